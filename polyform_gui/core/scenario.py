@@ -1,0 +1,506 @@
+"""The scenario: everything a run starts from, as immutable plain data.
+
+A `Scenario` is frozen: an edit makes a new one (`dataclasses.replace`), so an undo stack is
+a list of scenarios and nothing is ever half-changed. The JSON format (``format`` =
+``"polyform-scenario"``, ``version`` = 1) mirrors the dataclasses field by field;
+`load`/`save` round-trip exactly. Every way a file can be wrong raises one `ScenarioError`
+whose message names the field path and the bad value.
+
+Units: lengths in arena units (1 unit = 1 cm, the paper's "pixel"), times in seconds,
+headings ``theta`` in radians anticlockwise from +x, fields ending in ``_deg`` in degrees.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import MISSING, dataclass, field, fields, is_dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .lidar import LidarSpec
+
+FORMAT = "polyform-scenario"
+VERSION = 1
+
+ESTIMATORS = ("fit", "paper")
+METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy")
+SOLVERS = ("heap", "exact")
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used; the message names the field path and the value."""
+
+    def __init__(self, path: str, value: Any, reason: str) -> None:
+        self.path = path
+        self.value = value
+        self.reason = reason
+        super().__init__(f"{path}: {reason} (got {_show(value)})" if path else reason)
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+@dataclass(frozen=True)
+class Pose:
+    """A robot's pose: position and heading (radians, anticlockwise from +x)."""
+
+    x: float
+    y: float
+    theta: float = 0.0
+
+    def as_tuple(self) -> tuple[float, float, float]:
+        return (self.x, self.y, self.theta)
+
+
+@dataclass(frozen=True)
+class Arena:
+    """The rectangle [0, width] x [0, height]; its walls are visible to the LIDAR."""
+
+    width: float = 500.0
+    height: float = 500.0
+
+
+@dataclass(frozen=True)
+class RobotGeometry:
+    """Every robot is the same differential-drive disc (eqs. 1-8).
+
+    ``max_wheel_speed`` is the wheels' angular speed limit in rad/s, so the top linear speed
+    is ``wheel_radius * max_wheel_speed``. ``turn_radius`` is the radius of the visible-tangent
+    planner's turn circles (0 turns in place).
+    """
+
+    radius: float = 10.0
+    wheel_radius: float = 3.0
+    axle_length: float = 16.0
+    max_wheel_speed: float = 10.0
+    turn_radius: float = 15.0
+
+
+@dataclass(frozen=True)
+class FormationSpec:
+    """A regular polygon with one vertex per follower.
+
+    ``centre`` None means the leader's position; ``radius`` None means automatic (see
+    `polyform_gui.core.formation.auto_radius`).
+    """
+
+    shape: str = "polygon"
+    radius: float | None = None
+    rotation_deg: float = 0.0
+    centre: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class MotionSpec:
+    """Execution and supervision (the paper's Step 4) settings."""
+
+    dt: float = 0.05
+    supervision_interval: float = 0.1
+    safety_margin: float = 2.0
+    goal_tolerance: float = 0.5
+    time_limit: float = 120.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A leader, its followers, and every setting a run needs."""
+
+    leader: Pose = field(default_factory=lambda: Pose(250.0, 250.0, 0.0))
+    followers: tuple[Pose, ...] = ()
+    arena: Arena = field(default_factory=Arena)
+    robot: RobotGeometry = field(default_factory=RobotGeometry)
+    lidar: LidarSpec = field(default_factory=LidarSpec)
+    formation: FormationSpec = field(default_factory=FormationSpec)
+    motion: MotionSpec = field(default_factory=MotionSpec)
+    estimator: str = "fit"
+    method: str = "least-power"
+    solver: str = "heap"
+    seed: int = 0
+    name: str = ""
+
+    @property
+    def n_followers(self) -> int:
+        return len(self.followers)
+
+    @property
+    def robots(self) -> tuple[Pose, ...]:
+        """The leader first, then the followers (robot index 0 is the leader)."""
+        return (self.leader, *self.followers)
+
+    def poses(self) -> np.ndarray:
+        """All robots' poses as an (n + 1, 3) array, leader first."""
+        return np.array([p.as_tuple() for p in self.robots], dtype=float)
+
+    def with_robot(self, index: int, pose: Pose) -> Scenario:
+        """A copy with robot ``index`` (0 = leader) moved to ``pose``, validated."""
+        if index == 0:
+            new = replace(self, leader=pose)
+        else:
+            followers = list(self.followers)
+            followers[index - 1] = pose
+            new = replace(self, followers=tuple(followers))
+        return validate(new)
+
+    def with_follower_added(self, pose: Pose) -> Scenario:
+        return validate(replace(self, followers=(*self.followers, pose)))
+
+    def with_follower_removed(self, index: int) -> Scenario:
+        """A copy without follower ``index`` (1-based robot index)."""
+        followers = list(self.followers)
+        del followers[index - 1]
+        return validate(replace(self, followers=tuple(followers)))
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _check_robots(s: Scenario) -> None:
+    r = s.robot.radius
+    w, h = s.arena.width, s.arena.height
+    named = [("leader", s.leader)] + [(f"followers[{i}]", p) for i, p in enumerate(s.followers)]
+    for name, p in named:
+        for axis, value, size in (("x", p.x, w), ("y", p.y, h)):
+            if not (r <= value <= size - r):
+                raise ScenarioError(
+                    f"{name}.{axis}",
+                    value,
+                    f"robot is outside the arena (allowed {r:g}..{size - r:g} for radius {r:g})",
+                )
+    xy = np.array([(p.x, p.y) for _, p in named])
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    np.fill_diagonal(d, np.inf)
+    i, j = np.unravel_index(int(np.argmin(d)), d.shape)
+    if d[i, j] < 2 * r:
+        a, b = sorted((int(i), int(j)))
+        raise ScenarioError(
+            named[b][0],
+            (named[b][1].x, named[b][1].y),
+            f"overlaps {named[a][0]} (centres {d[i, j]:.3g} apart, need at least {2 * r:g})",
+        )
+
+
+def _positive(path: str, value: float, *, zero_ok: bool = False) -> None:
+    if value < 0 or (value == 0 and not zero_ok):
+        raise ScenarioError(path, value, "must be " + ("non-negative" if zero_ok else "positive"))
+
+
+def validate(s: Scenario) -> Scenario:
+    """Check a scenario's values and return it unchanged; raise `ScenarioError` otherwise."""
+    _check_finite(s, "")
+    for name in ("width", "height"):
+        _positive(f"arena.{name}", getattr(s.arena, name))
+    for name in ("radius", "wheel_radius", "axle_length", "max_wheel_speed"):
+        _positive(f"robot.{name}", getattr(s.robot, name))
+    _positive("robot.turn_radius", s.robot.turn_radius, zero_ok=True)
+    lid = s.lidar
+    _positive("lidar.step_deg", lid.step_deg)
+    beams = 360.0 / lid.step_deg
+    if abs(beams - round(beams)) > 1e-9:
+        raise ScenarioError("lidar.step_deg", lid.step_deg, "must divide 360 degrees")
+    _positive("lidar.min_range", lid.min_range, zero_ok=True)
+    if lid.max_range <= lid.min_range:
+        raise ScenarioError("lidar.max_range", lid.max_range, "must exceed lidar.min_range")
+    _positive("lidar.noise_frac", lid.noise_frac, zero_ok=True)
+    _positive("lidar.resolution", lid.resolution, zero_ok=True)
+    if not 0.0 <= lid.dropout < 1.0:
+        raise ScenarioError("lidar.dropout", lid.dropout, "must be in [0, 1)")
+    _positive("lidar.rate_hz", lid.rate_hz)
+    if s.formation.shape != "polygon":
+        raise ScenarioError("formation.shape", s.formation.shape, "must be 'polygon'")
+    if s.formation.radius is not None:
+        _positive("formation.radius", s.formation.radius)
+    m = s.motion
+    for name in ("dt", "supervision_interval", "goal_tolerance", "time_limit"):
+        _positive(f"motion.{name}", getattr(m, name))
+    _positive("motion.safety_margin", m.safety_margin, zero_ok=True)
+    for name, allowed in (("estimator", ESTIMATORS), ("method", METHODS), ("solver", SOLVERS)):
+        if getattr(s, name) not in allowed:
+            raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")
+    if s.seed < 0:
+        raise ScenarioError("seed", s.seed, "must be non-negative")
+    if not s.followers:
+        raise ScenarioError("followers", [], "needs at least 1 follower")
+    _check_robots(s)
+    return s
+
+
+def _check_finite(obj: Any, path: str) -> None:
+    if is_dataclass(obj):
+        for f in fields(obj):
+            _check_finite(getattr(obj, f.name), f"{path}.{f.name}" if path else f.name)
+    elif isinstance(obj, tuple):
+        for i, v in enumerate(obj):
+            sub = f"{path}[{i}]"
+            _check_finite(v, sub)
+    elif isinstance(obj, float) and not math.isfinite(obj):
+        raise ScenarioError(path, obj, "must be a finite number")
+
+
+# --------------------------------------------------------------------------- JSON
+
+
+def to_dict(s: Scenario) -> dict[str, Any]:
+    """The JSON-ready form of a scenario (format, version, then every field)."""
+
+    def plain(obj: Any) -> Any:
+        if is_dataclass(obj):
+            return {f.name: plain(getattr(obj, f.name)) for f in fields(obj)}
+        if isinstance(obj, tuple):
+            return [plain(v) for v in obj]
+        return obj
+
+    body = plain(s)
+    return {"format": FORMAT, "version": VERSION, **body}
+
+
+def _convert(value: Any, hint: Any, path: str) -> Any:
+    args = typing.get_args(hint)
+    if typing.get_origin(hint) in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        (hint,) = (a for a in args if a is not type(None))
+    if value is None:
+        raise ScenarioError(path, value, "is required")
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if is_dataclass(hint):
+        return _from_mapping(value, hint, path)
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise ScenarioError(path, value, "must be a list")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(v, args[0], f"{path}[{i}]") for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise ScenarioError(path, value, f"must be a list of {len(args)} numbers")
+        pairs = enumerate(zip(value, args))
+        return tuple(_convert(v, a, f"{path}[{i}]") for i, (v, a) in pairs)
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ScenarioError(path, value, "must be a number")
+        out = float(value)
+        if not math.isfinite(out):
+            raise ScenarioError(path, value, "must be a finite number")
+        return out
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(path, value, "must be a whole number")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ScenarioError(path, value, "must be a string")
+        return value
+    raise TypeError(f"unsupported field type {hint!r} at {path}")  # a programming error
+
+
+def _from_mapping(data: Any, cls: type, path: str) -> Any:
+    if not isinstance(data, Mapping):
+        raise ScenarioError(path or "(top level)", data, "must be an object")
+    hints = typing.get_type_hints(cls)
+    known = {f.name for f in fields(cls)}
+    for key in data:
+        if key not in known:
+            where = f"{path}.{key}" if path else str(key)
+            raise ScenarioError(where, data[key], "is not a known field")
+    kwargs = {}
+    for f in fields(cls):
+        if f.name in data:
+            where = f"{path}.{f.name}" if path else f.name
+            kwargs[f.name] = _convert(data[f.name], hints[f.name], where)
+    required = [
+        f.name
+        for f in fields(cls)
+        if f.name not in data
+        and f.default is MISSING
+        and f.default_factory is MISSING
+    ]
+    if required:
+        where = f"{path}.{required[0]}" if path else required[0]
+        raise ScenarioError(where, None, "is missing")
+    return cls(**kwargs)
+
+
+def from_dict(data: Any) -> Scenario:
+    """Build and validate a scenario from its JSON form."""
+    if not isinstance(data, Mapping):
+        raise ScenarioError("(top level)", data, "must be a JSON object")
+    if data.get("format") != FORMAT:
+        raise ScenarioError("format", data.get("format"), f"must be {FORMAT!r}")
+    if data.get("version") != VERSION:
+        raise ScenarioError("version", data.get("version"), f"unsupported; this reads {VERSION}")
+    body = {k: v for k, v in data.items() if k not in ("format", "version")}
+    if "followers" not in body:
+        raise ScenarioError("followers", None, "is missing")
+    return validate(_from_mapping(body, Scenario, ""))
+
+
+def dumps(s: Scenario) -> str:
+    return json.dumps(to_dict(s), indent=2) + "\n"
+
+
+def loads(text: str) -> Scenario:
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise ScenarioError(
+            "", None, f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from None
+    return from_dict(data)
+
+
+def _reject_constant(name: str) -> float:
+    # NaN and Infinity are not JSON; Python's parser would accept them silently.
+    raise ScenarioError("", name, f"{name} is not a valid JSON number")
+
+
+def load(path: str | os.PathLike[str]) -> Scenario:
+    """Read a scenario file; every failure is a `ScenarioError` naming the file."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError("", str(p), f"{p}: cannot read ({exc})") from None
+    try:
+        return loads(text)
+    except ScenarioError as exc:
+        raise ScenarioError(exc.path, exc.value, f"{p}: {exc.reason}") from None
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Write to a temporary name in the same folder, then rename over the target."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, p)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save(s: Scenario, path: str | os.PathLike[str]) -> None:
+    atomic_write_text(path, dumps(validate(s)))
+
+
+# --------------------------------------------------------------------------- overrides
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except (json.JSONDecodeError, ScenarioError):
+        return text
+
+
+def apply_overrides(s: Scenario, overrides: Mapping[str, Any]) -> Scenario:
+    """A copy of ``s`` with fields set by their dotted JSON paths.
+
+    ``{"lidar.step_deg": "2", "followers.0.x": "120"}``; string values are parsed as JSON
+    when they can be (so ``2`` is a number and ``null`` is None), else kept as strings.
+    """
+    data = to_dict(s)
+    for dotted, raw in overrides.items():
+        value = _parse_value(raw) if isinstance(raw, str) else raw
+        keys = dotted.split(".")
+        node: Any = data
+        for depth, key in enumerate(keys):
+            where = ".".join(keys[: depth + 1])
+            last = depth == len(keys) - 1
+            if isinstance(node, list):
+                if not key.isdigit() or int(key) >= len(node):
+                    raise ScenarioError(where, key, f"no such index (there are {len(node)})")
+                if last:
+                    node[int(key)] = value
+                else:
+                    node = node[int(key)]
+            elif isinstance(node, dict):
+                if key not in node or key in ("format", "version"):
+                    raise ScenarioError(where, value, "is not a known field")
+                if last:
+                    node[key] = value
+                else:
+                    node = node[key]
+            else:
+                raise ScenarioError(where, value, "is not a known field")
+    return from_dict(data)
+
+
+# --------------------------------------------------------------------------- layouts
+
+
+def default_scenario() -> Scenario:
+    """The built-in scenario: the paper's five followers around a leader, fixed by hand."""
+    followers = (
+        Pose(170.0, 330.0, math.radians(-30.0)),
+        Pose(340.0, 310.0, math.radians(200.0 - 360.0)),
+        Pose(320.0, 160.0, math.radians(95.0)),
+        Pose(190.0, 180.0, math.radians(45.0)),
+        Pose(260.0, 355.0, math.radians(-100.0)),
+    )
+    return validate(
+        Scenario(leader=Pose(250.0, 250.0, 0.0), followers=followers, name="five followers")
+    )
+
+
+def random_scenario(
+    n_followers: int,
+    spread: float,
+    rng: np.random.Generator,
+    *,
+    base: Scenario | None = None,
+    min_separation: float | None = None,
+    max_tries: int = 10_000,
+) -> Scenario:
+    """A leader and ``n_followers`` placed uniformly in a ``spread``-sided square.
+
+    The square is centred in the arena (the paper's spreads 100/150/200). Robots keep
+    centres at least ``min_separation`` apart (default three radii, so that every LIDAR
+    return is beyond the default minimum range); headings are uniform. Settings other than
+    the robots come from ``base`` (default: `Scenario()`); the scenario's seed is drawn from
+    ``rng`` so one generator decides everything.
+    """
+    base = base or Scenario()
+    if n_followers < 1:
+        raise ScenarioError("n_followers", n_followers, "needs at least 1 follower")
+    r = base.robot.radius
+    sep = 3.0 * r if min_separation is None else float(min_separation)
+    half = spread / 2.0
+    cx, cy = base.arena.width / 2.0, base.arena.height / 2.0
+    lo_x, hi_x = max(r, cx - half), min(base.arena.width - r, cx + half)
+    lo_y, hi_y = max(r, cy - half), min(base.arena.height - r, cy + half)
+    if not spread > 0 or hi_x <= lo_x or hi_y <= lo_y:
+        raise ScenarioError("spread", spread, "leaves no room for a robot")
+    placed: list[tuple[float, float]] = []
+    tries = 0
+    while len(placed) < n_followers + 1:
+        tries += 1
+        if tries > max_tries:
+            raise ScenarioError(
+                "spread",
+                spread,
+                f"too small to place {n_followers + 1} robots {sep:g} apart",
+            )
+        x, y = float(rng.uniform(lo_x, hi_x)), float(rng.uniform(lo_y, hi_y))
+        if all(math.hypot(x - px, y - py) >= sep for px, py in placed):
+            placed.append((x, y))
+    thetas = rng.uniform(-math.pi, math.pi, size=n_followers + 1)
+    poses = [Pose(x, y, float(t)) for (x, y), t in zip(placed, thetas)]
+    seed = int(rng.integers(0, 2**31 - 1))
+    return validate(
+        replace(
+            base,
+            leader=poses[0],
+            followers=tuple(poses[1:]),
+            seed=seed,
+            name=f"random {n_followers} followers, spread {spread:g}",
+        )
+    )

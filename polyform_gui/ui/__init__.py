@@ -1,0 +1,1 @@
+"""Desktop application (PySide6 + pyqtgraph)."""

@@ -1,0 +1,220 @@
+"""Scenario: immutability, JSON round trip, validation messages, random layouts."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from polyform_gui.core import scenario as S
+
+
+def test_default_follows_the_paper() -> None:
+    s = S.default_scenario()
+    assert (s.arena.width, s.arena.height) == (500.0, 500.0)
+    assert s.n_followers == 5
+    assert s.lidar.step_deg == 1.0
+    assert s.poses().shape == (6, 3)
+
+
+def test_scenario_is_frozen() -> None:
+    s = S.default_scenario()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.seed = 3  # type: ignore[misc]
+
+
+@given(
+    n=st.integers(1, 9),
+    spread=st.sampled_from([100.0, 150.0, 200.0, 400.0]),
+    seed=st.integers(0, 2**32 - 1),
+)
+@settings(max_examples=40, deadline=None)
+def test_random_round_trips_exactly(n: int, spread: float, seed: int) -> None:
+    s = S.random_scenario(n, spread, np.random.default_rng(seed))
+    again = S.loads(S.dumps(s))
+    assert again == s
+    assert S.dumps(again) == S.dumps(s)
+
+
+def test_save_and_load_file(tmp_path) -> None:
+    s = S.random_scenario(4, 150, np.random.default_rng(5))
+    path = tmp_path / "a.json"
+    S.save(s, path)
+    assert S.load(path) == s
+    assert not [p for p in tmp_path.iterdir() if p.name != "a.json"]  # no temp left behind
+
+
+def test_random_layout_stays_in_square_and_apart() -> None:
+    rng = np.random.default_rng(11)
+    for spread in (100.0, 150.0, 200.0):
+        for _ in range(20):
+            s = S.random_scenario(7, spread, rng)
+            xy = s.poses()[:, :2]
+            assert np.all(np.abs(xy - 250.0) <= spread / 2 + 1e-9)
+            d = np.hypot(*(xy[:, None] - xy[None, :]).transpose(2, 0, 1))
+            d[np.diag_indices(8)] = np.inf
+            assert d.min() >= 3 * s.robot.radius
+
+
+def test_same_generator_state_gives_same_scenario() -> None:
+    a = S.random_scenario(6, 200, np.random.default_rng(42))
+    b = S.random_scenario(6, 200, np.random.default_rng(42))
+    assert S.dumps(a) == S.dumps(b)
+
+
+def test_random_refuses_impossible_spread() -> None:
+    with pytest.raises(S.ScenarioError, match="spread"):
+        S.random_scenario(30, 40, np.random.default_rng(0), max_tries=2000)
+
+
+def _doc() -> dict:
+    return json.loads(S.dumps(S.default_scenario()))
+
+
+def _bad(mutate) -> S.ScenarioError:
+    doc = _doc()
+    mutate(doc)
+    with pytest.raises(S.ScenarioError) as info:
+        S.loads(json.dumps(doc))
+    return info.value
+
+
+def test_not_json() -> None:
+    with pytest.raises(S.ScenarioError, match="not valid JSON"):
+        S.loads("{ nope")
+
+
+def test_wrong_version() -> None:
+    err = _bad(lambda d: d.update(version=7))
+    assert err.path == "version" and "7" in str(err)
+
+
+def test_wrong_format() -> None:
+    err = _bad(lambda d: d.update(format="something"))
+    assert err.path == "format"
+
+
+def test_missing_field() -> None:
+    err = _bad(lambda d: d["followers"][1].pop("y"))
+    assert err.path == "followers[1].y" and "missing" in str(err)
+
+
+def test_missing_followers() -> None:
+    err = _bad(lambda d: d.pop("followers"))
+    assert err.path == "followers"
+
+
+def test_mistyped_field() -> None:
+    err = _bad(lambda d: d["lidar"].update(step_deg="two"))
+    assert err.path == "lidar.step_deg" and "'two'" in str(err)
+
+
+def test_bool_is_not_a_number() -> None:
+    err = _bad(lambda d: d["robot"].update(radius=True))
+    assert err.path == "robot.radius"
+
+
+def test_unknown_field() -> None:
+    err = _bad(lambda d: d["lidar"].update(stepdeg=2))
+    assert err.path == "lidar.stepdeg" and "not a known field" in str(err)
+
+
+def test_nan_rejected() -> None:
+    text = S.dumps(S.default_scenario()).replace('"x": 170.0', '"x": NaN', 1)
+    with pytest.raises(S.ScenarioError, match="NaN"):
+        S.loads(text)
+
+
+def test_nan_in_code_rejected() -> None:
+    s = S.default_scenario()
+    with pytest.raises(S.ScenarioError) as info:
+        S.validate(dataclasses.replace(s, leader=S.Pose(math.nan, 250.0)))
+    assert info.value.path == "leader.x"
+
+
+def test_robot_outside_arena() -> None:
+    err = _bad(lambda d: d["followers"][2].update(x=612.5))
+    assert err.path == "followers[2].x" and "612.5" in str(err) and "outside" in str(err)
+
+
+def test_robot_touching_wall_is_outside() -> None:
+    err = _bad(lambda d: d["leader"].update(y=5.0))
+    assert err.path == "leader.y"
+
+
+def test_overlap() -> None:
+    def move(d: dict) -> None:
+        d["followers"][3].update(x=d["followers"][0]["x"] + 12.0, y=d["followers"][0]["y"])
+
+    err = _bad(move)
+    assert err.path == "followers[3]" and "overlaps followers[0]" in str(err)
+
+
+def test_no_followers() -> None:
+    err = _bad(lambda d: d.update(followers=[]))
+    assert err.path == "followers" and "at least 1" in str(err)
+
+
+def test_step_must_divide_360() -> None:
+    err = _bad(lambda d: d["lidar"].update(step_deg=7.0))
+    assert err.path == "lidar.step_deg" and "divide" in str(err)
+
+
+def test_unknown_method() -> None:
+    err = _bad(lambda d: d.update(method="fastest"))
+    assert err.path == "method" and "least-power" in str(err)
+
+
+def test_load_names_the_file(tmp_path) -> None:
+    p = tmp_path / "broken.json"
+    p.write_text("[1, 2")
+    with pytest.raises(S.ScenarioError, match="broken.json"):
+        S.load(p)
+    with pytest.raises(S.ScenarioError, match="cannot read"):
+        S.load(tmp_path / "absent.json")
+
+
+def test_overrides_by_dotted_path() -> None:
+    s = S.apply_overrides(
+        S.default_scenario(),
+        {"lidar.step_deg": "2", "followers.0.x": "120", "formation.centre": "[240, 260]"},
+    )
+    assert s.lidar.step_deg == 2.0
+    assert s.followers[0].x == 120.0
+    assert s.formation.centre == (240.0, 260.0)
+    with pytest.raises(S.ScenarioError, match="lidar.stp"):
+        S.apply_overrides(s, {"lidar.stp": "2"})
+    with pytest.raises(S.ScenarioError, match="followers.9"):
+        S.apply_overrides(s, {"followers.9.x": "2"})
+
+
+def test_edits_are_validated_copies() -> None:
+    s = S.default_scenario()
+    moved = s.with_robot(2, S.Pose(100.0, 100.0, 1.0))
+    assert moved.followers[1] == S.Pose(100.0, 100.0, 1.0)
+    assert s.followers[1] != moved.followers[1]
+    with pytest.raises(S.ScenarioError):
+        s.with_robot(0, S.Pose(700.0, 100.0))
+    assert s.with_follower_added(S.Pose(60.0, 60.0)).n_followers == 6
+    assert s.with_follower_removed(1).followers == s.followers[1:]
+
+
+def test_core_never_imports_qt() -> None:
+    code = (
+        "import sys, polyform_gui.core, pkgutil, importlib\n"
+        "for m in pkgutil.iter_modules(polyform_gui.core.__path__):\n"
+        "    importlib.import_module('polyform_gui.core.' + m.name)\n"
+        "bad = [m for m in sys.modules if m.split('.')[0] in "
+        "('PySide6', 'PyQt5', 'PyQt6', 'pyqtgraph', 'shiboken6')]\n"
+        "print(bad)\n"
+        "sys.exit(1 if bad else 0)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
