@@ -1,2 +1,323 @@
-def main() -> int:
+"""`polyform`: the headless command line over the same core as the app.
+
+    polyform run [SCENARIO.json] [--method M] [--solver heap|exact] [--seed N]
+                 [--random N [--spread S]] [--set FIELD=VALUE ...]
+                 [--json PATH|-] [--followers PATH.csv] [--trajectory PATH.csv]
+
+    polyform experiment [--preset fig10a|fig10b|fig10c] [--robots 3-7]
+                 [--spread 100,150,200] [--lidar-step 1,2,3] [--method M,...]
+                 [--grid FIELD=V1,V2 ...] [--trials N] [--seed N] --out results.csv
+                 [--workers N] [--executor process|inline|dask-local|dask://HOST:PORT]
+                 [--resume]
+
+    polyform figure results.csv --out fig.png
+
+Bad arguments and bad files end with one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+
+from .core import scenario as sc
+from .core.formation import FormationError
+
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _write(path: str, text: str) -> None:
+    if path == "-":
+        sys.stdout.write(text)
+        return
+    try:
+        sc.atomic_write_text(path, text)
+    except OSError as exc:
+        raise CliError(f"cannot write {path}: {exc.strerror or exc}") from None
+
+
+def _overrides(pairs: Sequence[str]) -> dict[str, str]:
+    out = {}
+    for pair in pairs:
+        field, sep, value = pair.partition("=")
+        if not sep or not field:
+            raise CliError(f"--set needs FIELD=VALUE (got {pair!r})")
+        out[field.strip()] = value
+    return out
+
+
+def build_scenario(args: argparse.Namespace) -> sc.Scenario:
+    """The scenario a `run` asks for: a file, a random layout, or the built-in default."""
+    if args.scenario and args.random is not None:
+        raise CliError("give a scenario file or --random N, not both")
+    if args.random is not None:
+        seed = 0 if args.seed is None else args.seed
+        s = sc.random_scenario(args.random, args.spread, np.random.default_rng(seed))
+    elif args.scenario:
+        s = sc.load(args.scenario)
+    else:
+        s = sc.default_scenario()
+    if args.seed is not None and args.random is None:
+        s = dataclasses.replace(s, seed=args.seed)
+    if args.method:
+        s = dataclasses.replace(s, method=args.method)
+    if args.solver:
+        s = dataclasses.replace(s, solver=args.solver)
+    if args.set:
+        s = sc.apply_overrides(s, _overrides(args.set))
+    return sc.validate(s)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .core import report
+    from .core.simulation import simulate
+
+    s = build_scenario(args)
+    run = simulate(s)
+    if args.json:
+        _write(args.json, report.report_json(run))
+    if args.followers:
+        _write(args.followers, report.followers_csv(run))
+    if args.trajectory:
+        _write(args.trajectory, report.trajectory_csv(run))
+    if args.json != "-":
+        m = run.metrics
+        status = "success" if m.success else f"failed: {m.failure}"
+        print(
+            f"{run.method} ({run.solver}), {s.n_followers} followers: {status}; "
+            f"completion {m.completion_time:.2f} s, efficiency {m.efficiency:.1f} %, "
+            f"total path {m.total_path_length:.1f}, waits {m.waits}, "
+            f"collisions {m.collisions}, min separation {m.min_separation:.1f}"
+        )
     return 0
+
+
+def _ints(text: str) -> list[int]:
+    out: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        lo, sep, hi = part.partition("-")
+        try:
+            if sep:
+                a, b = int(lo), int(hi)
+                if b < a:
+                    raise CliError(f"--robots: empty range {part!r}")
+                out.extend(range(a, b + 1))
+            else:
+                out.append(int(part))
+        except ValueError:
+            raise CliError(f"--robots: {part!r} is not a number or a range like 3-7") from None
+    return out
+
+
+def _floats(flag: str, text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise CliError(f"{flag}: {text!r} is not a comma-separated list of numbers") from None
+
+
+def _words(text: str) -> list[str]:
+    return [v.strip() for v in text.split(",") if v.strip()]
+
+
+def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
+    """The grid a `polyform experiment` asks for: a preset, then the flags on top."""
+    from .core.experiments import PRESETS
+
+    grid: dict[str, list] = {}
+    if args.preset:
+        grid.update({k: list(v) for k, v in PRESETS[args.preset].items()})
+    if args.robots:
+        grid["robots"] = _ints(args.robots)
+    if args.spread:
+        grid["spread"] = _floats("--spread", args.spread)
+    if args.lidar_step:
+        grid["lidar.step_deg"] = _floats("--lidar-step", args.lidar_step)
+    if args.method:
+        grid["method"] = _words(args.method)
+    if args.solver:
+        grid["solver"] = _words(args.solver)
+    if args.estimator:
+        grid["estimator"] = _words(args.estimator)
+    if args.noise:
+        grid["lidar.noise_frac"] = _floats("--noise", args.noise)
+    for pair in args.grid:
+        field, sep, values = pair.partition("=")
+        if not sep or not field:
+            raise CliError(f"--grid needs FIELD=V1,V2,... (got {pair!r})")
+        grid[field.strip()] = [sc._parse_value(v) for v in values.split(",") if v.strip()]
+    if not grid:
+        raise CliError("nothing to sweep: give --preset or grid flags such as --robots 3-7")
+    for name, vals in grid.items():
+        if not vals:
+            raise CliError(f"{name}: empty list of values")
+    return grid
+
+
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    import time
+
+    from tqdm import tqdm
+
+    from .core import experiments as ex
+
+    base = sc.load(args.base) if args.base else sc.default_scenario()
+    exp = ex.make_experiment(experiment_grid(args), args.trials, args.seed, base)
+    out = Path(args.out)
+    partial = out.with_name(out.name + ".partial")
+    rows: list[dict] = []
+    if args.resume:
+        for p in (out, partial):
+            if p.exists():
+                rows += ex.read_csv(exp, p.read_text(encoding="utf-8"))
+    elif partial.exists():
+        partial.unlink()
+    unique = {}
+    for r in rows:
+        unique[ex.row_key(r, exp.columns)] = r
+    rows = list(unique.values())
+    skip = ex.done_keys(exp, rows)
+    if not out.parent.exists():
+        raise CliError(f"cannot write {out}: folder {out.parent} does not exist")
+    executor, close = ex.make_executor(args.executor, args.workers)
+    todo = exp.size - len(skip)
+    interrupted = False
+    started = time.perf_counter()
+    try:
+        with (
+            partial.open("a", encoding="utf-8", newline="") as stream,
+            tqdm(total=todo, unit="trial", disable=args.quiet, file=sys.stderr) as bar,
+        ):
+            gen = ex.run_experiment(exp, executor, skip=skip, batch_size=args.batch)
+            try:
+                for prog in gen:
+                    rows.extend(prog.rows)
+                    stream.write(ex.rows_to_csv(exp, prog.rows).split("\n", 1)[1])
+                    stream.flush()
+                    bar.update(len(prog.rows))
+            except KeyboardInterrupt:
+                interrupted = True
+                gen.close()
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        close()
+    try:
+        sc.atomic_write_text(out, ex.rows_to_csv(exp, rows))
+    except OSError as exc:
+        raise CliError(f"cannot write {out}: {exc.strerror or exc}") from None
+    partial.unlink(missing_ok=True)
+    elapsed = time.perf_counter() - started
+    if interrupted:
+        print(
+            f"polyform: interrupted; {len(rows)} of {exp.size} rows are in {out} "
+            "(run again with --resume to finish)",
+            file=sys.stderr,
+        )
+        return 130
+    if not args.quiet:
+        ran = len(rows) - len(skip)
+        print(f"{len(rows)} rows in {out} ({ran} run in {elapsed:.1f} s)", file=sys.stderr)
+    return 0
+
+
+def _cmd_figure(args: argparse.Namespace) -> int:
+    from .ui.figures import figure_from_csv
+
+    path = Path(args.csv)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CliError(f"cannot read {path}: {exc.strerror or exc}") from None
+    figure_from_csv(text, args.out, title=args.title or path.stem)
+    return 0
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="polyform", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    run = sub.add_parser("run", help="run one scenario end to end and report it")
+    run.add_argument("scenario", nargs="?", help="scenario JSON (default: built-in)")
+    run.add_argument("--method", choices=sc.METHODS)
+    run.add_argument("--solver", choices=sc.SOLVERS)
+    run.add_argument("--seed", type=int, help="sensor-noise seed (and layout seed with --random)")
+    run.add_argument("--random", type=int, metavar="N", help="a random layout of N followers")
+    run.add_argument("--spread", type=float, default=200.0, help="side of the random square")
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="override a scenario field by its dotted JSON path, e.g. lidar.step_deg=2",
+    )
+    run.add_argument("--json", metavar="PATH", help="write the JSON report ('-' = stdout)")
+    run.add_argument("--followers", metavar="PATH", help="write the per-follower CSV")
+    run.add_argument("--trajectory", metavar="PATH", help="write the trajectory CSV")
+    run.set_defaults(func=_cmd_run)
+
+    exp = sub.add_parser("experiment", help="sweep a grid of settings over seeded trials")
+    exp.add_argument("--preset", choices=("fig10a", "fig10b", "fig10c"))
+    exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
+    exp.add_argument("--spread", help="sides of the random square: 100,150,200")
+    exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
+    exp.add_argument("--method", help="methods: " + ",".join(sc.METHODS))
+    exp.add_argument("--solver", help="solvers: heap,exact")
+    exp.add_argument("--estimator", help="estimators: fit,paper")
+    exp.add_argument("--noise", help="LIDAR range noise fractions: 0,0.01")
+    exp.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="FIELD=V1,V2",
+        help="sweep any scenario field by its dotted JSON path",
+    )
+    exp.add_argument("--trials", type=int, default=200, help="trials per configuration")
+    exp.add_argument("--seed", type=int, default=1, help="experiment seed")
+    exp.add_argument("--base", help="scenario JSON whose settings the trials start from")
+    exp.add_argument("--out", required=True, help="CSV to write")
+    exp.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    exp.add_argument("--executor", help="process, inline, dask-local or dask://HOST:PORT")
+    exp.add_argument("--resume", action="store_true", help="skip rows already in --out")
+    exp.add_argument("--batch", type=int, default=8, help="trials per task sent to a worker")
+    exp.add_argument("--quiet", action="store_true", help="no progress bar")
+    exp.set_defaults(func=_cmd_experiment)
+
+    fig = sub.add_parser("figure", help="draw the summary plots of an experiment CSV")
+    fig.add_argument("csv")
+    fig.add_argument("--out", required=True, help="PNG (or SVG) to write")
+    fig.add_argument("--title", help="title above the plots")
+    fig.set_defaults(func=_cmd_figure)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (CliError, sc.ScenarioError, FormationError, ValueError, OSError) as exc:
+        print(f"polyform: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("polyform: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

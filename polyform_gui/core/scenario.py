@@ -107,8 +107,9 @@ class MotionSpec:
     dt: float = 0.05
     supervision_interval: float = 0.1
     safety_margin: float = 2.0
-    goal_tolerance: float = 0.5
+    goal_tolerance: float = 2.0
     time_limit: float = 120.0
+    max_corrections: int = 3
 
 
 @dataclass(frozen=True)
@@ -223,6 +224,8 @@ def validate(s: Scenario) -> Scenario:
     for name in ("dt", "supervision_interval", "goal_tolerance", "time_limit"):
         _positive(f"motion.{name}", getattr(m, name))
     _positive("motion.safety_margin", m.safety_margin, zero_ok=True)
+    if not 0 <= m.max_corrections <= 100:
+        raise ScenarioError("motion.max_corrections", m.max_corrections, "must be in 0..100")
     for name, allowed in (("estimator", ESTIMATORS), ("method", METHODS), ("solver", SOLVERS)):
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")

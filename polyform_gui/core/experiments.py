@@ -1,0 +1,463 @@
+"""Sweeps: a grid over scenario fields x seeded trials, on any executor (Fig. 10 and more).
+
+An `Experiment` is a grid (field -> values) and a number of trials. Every trial's layout
+comes from a seed derived from (experiment seed, robots, spread, trial index) only, so all
+methods, LIDAR steps and other settings of one trial are compared on the *same* robots
+(paired trials; the differences between methods are then not sampling noise). A row is
+keyed by (configuration, trial) and holds the configuration, the seed and the run's
+metrics; any row can be re-run alone (`run_trial`) and gives the same numbers.
+
+`run_experiment` is a generator that yields `Progress` items as rows finish on an
+in-process executor, a process pool, or a Dask cluster; closing it cancels what has not
+started. `write_csv` writes the rows sorted by key, so the file is the same bytes whatever
+ran them and in whatever order they finished.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import zlib
+from collections.abc import Callable, Generator, Iterable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+
+from .assignment import HEAP_LIMIT
+from .run import Metrics
+from .scenario import (
+    METHODS,
+    SOLVERS,
+    Scenario,
+    ScenarioError,
+    apply_overrides,
+    default_scenario,
+    random_scenario,
+)
+
+LAYOUT_FIELDS = ("robots", "spread")
+RUN_FIELDS = ("method", "solver")
+METRIC_COLUMNS = tuple(f.name for f in fields(Metrics))
+KEY_COLUMNS = ("trial", "seed")
+
+Row = dict[str, Any]
+
+
+class ExperimentError(ValueError):
+    """A grid that cannot run; raised before any work starts, naming the value."""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A grid over scenario fields x ``trials`` seeded trials.
+
+    ``grid`` maps a field to its values: ``robots`` (followers), ``spread``, ``method``,
+    ``solver``, or any scenario field by its dotted JSON path (``lidar.step_deg``,
+    ``lidar.noise_frac``, ``estimator``, ``robot.turn_radius`` ...).
+    """
+
+    grid: tuple[tuple[str, tuple[Any, ...]], ...]
+    trials: int = 200
+    seed: int = 1
+    base: Scenario = field(default_factory=default_scenario)
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.grid)
+
+    def configurations(self) -> list[tuple[tuple[str, Any], ...]]:
+        names = self.columns
+        values = [vals for _, vals in self.grid]
+        out = []
+        for combo in _product(values):
+            out.append(tuple(zip(names, combo)))
+        return out
+
+    def row_keys(self) -> list[tuple[tuple[tuple[str, Any], ...], int]]:
+        return [(c, t) for c in self.configurations() for t in range(self.trials)]
+
+    @property
+    def size(self) -> int:
+        return len(self.configurations()) * self.trials
+
+
+def _product(values: Sequence[Sequence[Any]]) -> Iterable[tuple[Any, ...]]:
+    if not values:
+        yield ()
+        return
+    for head in values[0]:
+        for rest in _product(values[1:]):
+            yield (head, *rest)
+
+
+def make_experiment(
+    grid: Mapping[str, Sequence[Any]],
+    trials: int = 200,
+    seed: int = 1,
+    base: Scenario | None = None,
+) -> Experiment:
+    """Build and check an experiment; every problem raises `ExperimentError` up front."""
+    base = base or default_scenario()
+    if trials < 1:
+        raise ExperimentError(f"trials: must be at least 1 (got {trials})")
+    if seed < 0:
+        raise ExperimentError(f"seed: must be non-negative (got {seed})")
+    items: list[tuple[str, tuple[Any, ...]]] = []
+    for name, vals in grid.items():
+        vals = tuple(vals)
+        if not vals:
+            raise ExperimentError(f"{name}: empty list of values")
+        if len(set(map(repr, vals))) != len(vals):
+            raise ExperimentError(f"{name}: repeated values in {list(vals)}")
+        items.append((name, vals))
+    grid_d = dict(items)
+    for name in LAYOUT_FIELDS:
+        if name not in grid_d:
+            default = 5 if name == "robots" else 200.0
+            items.insert(LAYOUT_FIELDS.index(name), (name, (default,)))
+    exp = Experiment(grid=tuple(items), trials=trials, seed=seed, base=base)
+    _check(exp)
+    return exp
+
+
+def _check(exp: Experiment) -> None:
+    for name, vals in exp.grid:
+        if name == "robots":
+            for v in vals:
+                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                    raise ExperimentError(f"robots: {v!r} is not a number of followers (>= 1)")
+        elif name == "spread":
+            for v in vals:
+                if not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+                    raise ExperimentError(f"spread: {v!r} must be a positive number")
+        elif name == "method":
+            for v in vals:
+                if v not in METHODS:
+                    raise ExperimentError(f"method: unknown {v!r} ({', '.join(METHODS)})")
+        elif name == "solver":
+            for v in vals:
+                if v not in SOLVERS:
+                    raise ExperimentError(f"solver: unknown {v!r} ({', '.join(SOLVERS)})")
+        else:
+            for v in vals:
+                try:
+                    apply_overrides(exp.base, {name: v})
+                except ScenarioError as err:
+                    raise ExperimentError(str(err)) from None
+    grid = dict(exp.grid)
+    solvers = grid.get("solver", (exp.base.solver,))
+    methods = grid.get("method", (exp.base.method,))
+    heap_methods = {"least-power", "minimum-time"} & set(methods)
+    if "heap" in solvers and heap_methods:
+        too_many = [n for n in grid["robots"] if n > HEAP_LIMIT]
+        if too_many:
+            raise ExperimentError(
+                f"robots: {too_many[0]} followers is above the Heap limit ({HEAP_LIMIT}); "
+                "use --solver exact"
+            )
+    # One layout per (robots, spread) must be possible: try trial 0 of each.
+    for n in grid["robots"]:
+        for spread in grid["spread"]:
+            try:
+                random_scenario(n, float(spread), np.random.default_rng(0), base=exp.base)
+            except ScenarioError as err:
+                raise ExperimentError(f"robots {n}, spread {spread:g}: {err}") from None
+
+
+def trial_seed(seed: int, robots: int, spread: float, trial: int) -> int:
+    """The layout seed of one trial: the same for every method and setting (paired)."""
+    tag = zlib.crc32(f"robots={robots};spread={float(spread)!r}".encode())
+    ss = np.random.SeedSequence([seed, tag, trial])
+    return int(ss.generate_state(1, dtype=np.uint32)[0])
+
+
+def trial_scenario(
+    base: Scenario, config: tuple[tuple[str, Any], ...], trial: int, seed: int
+) -> tuple[Scenario, int]:
+    """The scenario of one row (and its layout seed); also what the GUI opens for a row."""
+    cfg = dict(config)
+    overrides = {k: v for k, v in cfg.items() if k not in LAYOUT_FIELDS + RUN_FIELDS}
+    s = apply_overrides(base, overrides) if overrides else base
+    ts = trial_seed(seed, int(cfg["robots"]), float(cfg["spread"]), trial)
+    s = random_scenario(int(cfg["robots"]), float(cfg["spread"]), np.random.default_rng(ts), base=s)
+    s = replace(
+        s,
+        method=cfg.get("method", s.method),
+        solver=cfg.get("solver", s.solver),
+        name=f"trial {trial} of " + ", ".join(f"{k}={v}" for k, v in config),
+    )
+    return s, ts
+
+
+def run_trial(base: Scenario, config: tuple[tuple[str, Any], ...], trial: int, seed: int) -> Row:
+    """One row: the configuration, trial, seed and the run's metrics."""
+    from .report import metrics_dict
+    from .simulation import simulate
+
+    s, ts = trial_scenario(base, config, trial, seed)
+    run = simulate(s)
+    row: Row = dict(config)
+    row["trial"] = trial
+    row["seed"] = ts
+    row.update(metrics_dict(run))
+    return row
+
+
+def _run_batch(
+    base: Scenario, batch: list[tuple[tuple[tuple[str, Any], ...], int]], seed: int
+) -> list[Row]:
+    return [run_trial(base, c, t, seed) for c, t in batch]
+
+
+def row_key(row: Mapping[str, Any], columns: Sequence[str]) -> tuple[Any, ...]:
+    return (*(str(row[c]) for c in columns), int(row["trial"]))
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What the runner reports each time a batch of rows finishes."""
+
+    rows: list[Row]
+    done: int
+    total: int
+
+
+class InlineExecutor(Executor):
+    """Runs each task when submitted, in this process (``--workers 1``'s cheap cousin)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller via the future
+            fut.set_exception(exc)
+        return fut
+
+
+def run_experiment(
+    exp: Experiment,
+    executor: Executor | None = None,
+    *,
+    skip: set[tuple[Any, ...]] | None = None,
+    batch_size: int = 8,
+    max_pending: int | None = None,
+) -> Generator[Progress, None, None]:
+    """Run every (configuration, trial) not in ``skip`` (keys as `row_key` makes them).
+
+    Yields a `Progress` with the rows of each finished batch. Closing the generator
+    (``gen.close()``, or a cancelled GUI worker) cancels the batches not started and waits
+    for none of them; the rows already yielded are complete.
+    """
+    executor = executor or InlineExecutor()
+    skip = skip or set()
+    todo = [(c, t) for c, t in exp.row_keys() if (*(str(v) for _, v in c), t) not in skip]
+    total = len(todo)
+    batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
+    limit = max_pending or max(4, 4 * (os.cpu_count() or 1))
+    pending: set[Future] = set()
+    done = 0
+    queue = list(reversed(batches))
+    try:
+        while queue or pending:
+            while queue and len(pending) < limit:
+                pending.add(executor.submit(_run_batch, exp.base, queue.pop(), exp.seed))
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                rows = fut.result()
+                done += len(rows)
+                yield Progress(rows=rows, done=done, total=total)
+    finally:
+        for fut in pending:
+            fut.cancel()
+
+
+def csv_columns(exp: Experiment) -> tuple[str, ...]:
+    return (*exp.columns, *KEY_COLUMNS, *METRIC_COLUMNS)
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ""
+    return str(v)
+
+
+def rows_to_csv(exp: Experiment, rows: Iterable[Row]) -> str:
+    """The CSV text of ``rows``, sorted by key (configuration in grid order, then trial)."""
+    cols = csv_columns(exp)
+    order = {c: i for i, c in enumerate(exp.configurations())}
+
+    def key(row: Row) -> tuple[int, int]:
+        cfg = tuple((name, _typed(name, row[name], exp)) for name in exp.columns)
+        return (order[cfg], int(row["trial"]))
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for row in sorted(rows, key=key):
+        w.writerow([_cell(row.get(c)) for c in cols])
+    return buf.getvalue()
+
+
+def _typed(name: str, value: Any, exp: Experiment) -> Any:
+    """A grid value as the grid holds it (CSV cells come back as strings)."""
+    for v in dict(exp.grid)[name]:
+        if v == value or _cell(v) == str(value) or str(v) == str(value):
+            return v
+    raise ExperimentError(f"{name}: value {value!r} is not in this experiment's grid")
+
+
+def read_csv(exp: Experiment, text: str) -> list[Row]:
+    """Rows of a CSV this experiment wrote (for ``--resume``), checked against the grid."""
+    reader = csv.DictReader(io.StringIO(text))
+    cols = csv_columns(exp)
+    if tuple(reader.fieldnames or ()) != cols:
+        raise ExperimentError(
+            "resume: the CSV's columns do not match this experiment "
+            f"(found {list(reader.fieldnames or [])[:6]}...)"
+        )
+    rows = []
+    for rec in reader:
+        row: Row = {}
+        for name in exp.columns:
+            row[name] = _typed(name, rec[name], exp)
+        row["trial"] = int(rec["trial"])
+        row["seed"] = int(rec["seed"])
+        for m in METRIC_COLUMNS:
+            row[m] = _parse_metric(rec[m])
+        rows.append(row)
+    return rows
+
+
+def _parse_metric(text: str) -> Any:
+    if text in ("true", "false"):
+        return text == "true"
+    if text == "":
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def done_keys(exp: Experiment, rows: Iterable[Row]) -> set[tuple[Any, ...]]:
+    return {(*(str(r[c]) for c in exp.columns), int(r["trial"])) for r in rows}
+
+
+# --------------------------------------------------------------------------- presets
+
+_PAPER_METHODS = ("least-power", "minimum-time", "cluster-matching")
+
+PRESETS: dict[str, dict[str, tuple[Any, ...]]] = {
+    # Fig. 10(a): five followers, the three spreads, the three algorithms.
+    "fig10a": {"robots": (5,), "spread": (100.0, 150.0, 200.0), "method": _PAPER_METHODS},
+    # Fig. 10(b): the same with seven followers.
+    "fig10b": {"robots": (7,), "spread": (100.0, 150.0, 200.0), "method": _PAPER_METHODS},
+    # Fig. 10(c): the LIDAR's angular step, 3 to 7 followers, spread 200.
+    "fig10c": {
+        "robots": (3, 4, 5, 6, 7),
+        "spread": (200.0,),
+        "lidar.step_deg": (1.0, 2.0, 3.0),
+        "method": _PAPER_METHODS,
+    },
+}
+
+
+# --------------------------------------------------------------------------- summaries
+
+
+def summarise(rows: Sequence[Row], by: Sequence[str]) -> list[dict[str, Any]]:
+    """Per group of ``by`` values: trials, success %, mean completion time with a 95 %
+    confidence half-width (successful trials), mean efficiency (all trials)."""
+    groups: dict[tuple[Any, ...], list[Row]] = {}
+    for r in rows:
+        groups.setdefault(tuple(r[b] for b in by), []).append(r)
+    out = []
+    for key in sorted(groups, key=lambda k: tuple(map(_sort_key, k))):
+        rs = groups[key]
+        ok = [r for r in rs if r["success"]]
+        times = np.array([r["completion_time"] for r in ok], dtype=float)
+        eff = np.array([r["efficiency"] for r in rs], dtype=float)
+        half = 1.96 * times.std(ddof=1) / math.sqrt(len(times)) if len(times) > 1 else math.nan
+        out.append(
+            {
+                **dict(zip(by, key)),
+                "trials": len(rs),
+                "success_pct": 100.0 * len(ok) / len(rs),
+                "completion_mean": float(times.mean()) if len(times) else math.nan,
+                "completion_ci95": float(half),
+                "efficiency_mean": float(eff.mean()),
+                "total_path_mean": float(np.mean([r["total_path_length"] for r in rs])),
+            }
+        )
+    return out
+
+
+def _sort_key(v: Any) -> tuple[int, Any]:
+    return (0, v) if isinstance(v, int | float) else (1, str(v))
+
+
+# --------------------------------------------------------------------------- executors
+
+
+def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Callable[[], None]]:
+    """An executor from a command-line spec, and how to shut it down.
+
+    ``None``/``"process"``: a process pool, one worker per core (or ``workers``);
+    ``"inline"`` (or ``workers == 1`` with no spec): this process; ``"dask://HOST:PORT"``:
+    a running Dask scheduler through ``distributed.Client``; ``"dask-local"``: an
+    in-process Dask ``LocalCluster`` with ``workers`` worker processes.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if spec in (None, "process"):
+        n = workers or os.cpu_count() or 1
+        if n == 1 and spec is None:
+            return InlineExecutor(), lambda: None
+        # spawn, not fork: the GUI runs sweeps from a process that has Qt threads.
+        pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
+        return pool, lambda: pool.shutdown(wait=False, cancel_futures=True)
+    if spec == "inline":
+        return InlineExecutor(), lambda: None
+    if spec.startswith("dask://") or spec == "dask-local":
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ExperimentError(
+                f"executor: {spec!r} needs Dask; install it with pip install 'polyform[cluster]'"
+            ) from None
+        if spec == "dask-local":
+            cluster = LocalCluster(
+                n_workers=workers or os.cpu_count() or 1,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+            )
+            client = Client(cluster)
+
+            def close() -> None:
+                client.close()
+                cluster.close()
+
+            return client.get_executor(), close
+        address = "tcp://" + spec.removeprefix("dask://")
+        try:
+            client = Client(address, timeout=10)
+        except OSError as exc:
+            raise ExperimentError(f"executor: cannot reach {spec}: {exc}") from None
+        return client.get_executor(), client.close
+    raise ExperimentError(
+        f"executor: unknown {spec!r} (process, inline, dask-local or dask://HOST:PORT)"
+    )

@@ -1,0 +1,878 @@
+"""The leader localises its followers from their LIDAR reports (paper, Step 1, eqs. 9-21).
+
+Pipeline, per robot and in that robot's own frame:
+
+1. `segment_scan` cuts the sweep (eq. 9) into clusters of returns and drops the walls;
+2. each cluster's disc centre comes from the paper's estimator (shortest beam + r,
+   eqs. 16-21, `disc_centre_paper`) or from a known-radius circle fit to all its hits
+   (`disc_centre_fit`); range and bearing of that centre are eqs. 12-15.
+
+Then `localize` identifies who is where. The leader knows only its own pose. Its clusters
+are unlabelled, and so are the ones in each follower's report, including the one that is
+the leader. A hypothesis "follower j is the robot at spot s, and j's cluster k is the
+robot a that saw s" is feasible when the two centre distances agree (the distance matrix
+A is symmetric, eq. 10); it fixes j's heading from the reciprocal bearings (eq. 11),
+theta_j = theta_a + alpha_aj - alpha_ja + pi. The hypothesis is scored by how many of j's
+other clusters, carried into the arena with that pose, land on robots already seen, and it
+is rejected outright when it contradicts free space (j reports a robot where another
+robot's beams passed through, or j's beams pass through a robot already seen). Followers
+and spots are matched globally (`scipy.optimize.linear_sum_assignment`, gated), and a
+match is kept only if it is forced: forbidding it must lower the best total score. A
+follower that fits several spots equally well (a symmetric layout) stays None rather than
+being guessed. Localised followers become anchors for the next round, which places the
+followers the leader cannot see through them ("relay"); rounds repeat until nothing new.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import linear_sum_assignment
+
+from .geometry import wrap_angle
+from .lidar import Scan
+
+ESTIMATORS = ("fit", "paper")
+
+# Default sensor-noise model the leader assumes (the RPLIDAR A1 datasheet, as LidarSpec):
+# one standard deviation of a range reading is RANGE_NOISE * range + RANGE_FLOOR.
+RANGE_NOISE = 0.01
+RANGE_FLOOR = 0.5
+
+
+# --------------------------------------------------------------------------- clusters
+
+
+@dataclass(frozen=True, eq=False)
+class Cluster:
+    """Consecutive returns taken to come from one robot's disc, in the scanner's frame.
+
+    ``partial`` is True when something nearer hides one of its edges (the disc is only
+    partly seen, so the paper's shortest-beam estimate is biased).
+    """
+
+    beam_indices: NDArray[np.int64]
+    ranges: NDArray[np.float64]
+    angles: NDArray[np.float64]
+    centre_local: tuple[float, float]
+    residual: float
+    n_hits: int
+    partial: bool = False
+
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """Hit points (eqs. 12-13), (n_hits, 2)."""
+        return np.column_stack(
+            (self.ranges * np.cos(self.angles), self.ranges * np.sin(self.angles))
+        )
+
+    @property
+    def distance(self) -> float:
+        """Centre distance L_ij (eq. 14)."""
+        return math.hypot(*self.centre_local)
+
+    @property
+    def bearing(self) -> float:
+        """Centre bearing theta_ij in the scanner's frame (eq. 15)."""
+        return math.atan2(self.centre_local[1], self.centre_local[0])
+
+
+def _sigma(rng: ArrayLike, range_noise: float, range_floor: float) -> NDArray[np.float64]:
+    return range_noise * np.asarray(rng, dtype=float) + range_floor
+
+
+def _paper_centre(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float
+) -> NDArray[np.float64]:
+    k = int(np.argmin(ranges))
+    d = ranges[k] + radius  # eqs. 20-21: along the shortest beam, r beyond the hit
+    return np.array([d * math.cos(angles[k]), d * math.sin(angles[k])])
+
+
+def _fit_centre(
+    pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Gauss-Newton for min sum (|p_i - c| - r)^2 from ``start``; the radius is known."""
+    c = start.astype(float).copy()
+    for _ in range(20):
+        d = pts - c
+        n = np.hypot(d[:, 0], d[:, 1])
+        n = np.where(n > 1e-12, n, 1e-12)
+        f = n - radius
+        jac = -d / n[:, None]
+        step, *_ = np.linalg.lstsq(jac, -f, rcond=None)
+        c += step
+        if float(step @ step) < 1e-20:
+            break
+    return c
+
+
+def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
+    return float(np.sqrt(np.mean((np.hypot(*(pts - c).T) - radius) ** 2)))
+
+
+def _centre(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
+) -> NDArray[np.float64]:
+    paper = _paper_centre(ranges, angles, radius)
+    if estimator == "paper" or ranges.shape[0] < 3:
+        # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
+        return paper
+    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
+    c = _fit_centre(pts, radius, paper)
+    # The visible arc faces the scanner, so the centre lies beyond every hit; a fit that
+    # flipped to the near side (flat, noisy arc) or wandered off is not a disc centre.
+    if not np.all(np.isfinite(c)) or np.hypot(*c) < ranges.max() or np.hypot(*(c - paper)) > (
+        2.0 * radius
+    ):
+        return paper
+    return c
+
+
+def disc_centre_paper(cluster: Cluster, radius: float) -> tuple[float, float]:
+    """The paper's estimate (eqs. 16-21): shortest beam d, centre at d + r along it."""
+    c = _paper_centre(cluster.ranges, cluster.angles, radius)
+    return float(c[0]), float(c[1])
+
+
+def disc_centre_fit(cluster: Cluster, radius: float) -> tuple[float, float]:
+    """Least-squares centre of a circle of known radius through all hits (Gauss-Newton
+    from the paper's estimate); with 1-2 hits, or a degenerate fit, the paper's estimate."""
+    c = _centre(cluster.ranges, cluster.angles, radius, "fit")
+    return float(c[0]), float(c[1])
+
+
+def _extent(pts: NDArray[np.float64]) -> float:
+    """Largest distance from either end point: the chord span of an arc or a segment."""
+    if pts.shape[0] < 2:
+        return 0.0
+    a = np.hypot(*(pts - pts[0]).T).max()
+    b = np.hypot(*(pts - pts[-1]).T).max()
+    return float(max(a, b))
+
+
+def _tls_line(pts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Total-least-squares line through points: (centroid, unit normal)."""
+    m = pts.mean(axis=0)
+    _, _, vt = np.linalg.svd(pts - m)
+    return m, vt[-1]
+
+
+def _line_dev(pts: NDArray[np.float64], m: NDArray[np.float64], nrm: NDArray[np.float64]) -> float:
+    """Largest distance of the points from the line (m, nrm)."""
+    return float(np.abs((pts - m) @ nrm).max())
+
+
+def _line_rms(pts: NDArray[np.float64]) -> float:
+    """RMS distance to the total-least-squares line."""
+    q = pts - pts.mean(axis=0)
+    s = np.linalg.svd(q, compute_uv=False)
+    return float(s[-1] / math.sqrt(pts.shape[0]))
+
+
+def _douglas_peucker(pts: NDArray[np.float64], eps: NDArray[np.float64]) -> list[int]:
+    """Vertex indices of the iterative end-point fit; eps is a per-point tolerance."""
+    keep = {0, pts.shape[0] - 1}
+    stack = [(0, pts.shape[0] - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        a, b = pts[i], pts[j]
+        ab = b - a
+        L = math.hypot(*ab)
+        mid = pts[i + 1 : j]
+        if L < 1e-12:
+            dev = np.hypot(*(mid - a).T)
+        else:
+            dev = np.abs(ab[0] * (mid[:, 1] - a[1]) - ab[1] * (mid[:, 0] - a[0])) / L
+        m = int(np.argmax(dev - eps[i + 1 : j]))
+        if dev[m] > eps[i + 1 + m]:
+            keep.add(i + 1 + m)
+            stack += [(i, i + 1 + m), (i + 1 + m, j)]
+    return sorted(keep)
+
+
+def segment_scan(
+    scan: Scan,
+    radius: float,
+    estimator: str = "fit",
+    *,
+    range_noise: float = RANGE_NOISE,
+    range_floor: float = RANGE_FLOOR,
+    max_gap: int = 1,
+) -> list[Cluster]:
+    """Cut a sweep into robot clusters and drop the walls, without reading ``scan.target``.
+
+    The rule, in order:
+
+    1. Runs: cyclically consecutive returns (the sweep wraps at 360 degrees), broken where
+       more than ``max_gap`` beams in a row are missing or where adjacent ranges jump by
+       more than r + 3 sigma: a disc's visible face never spans more than r in range.
+    2. A run longer than a robot (chord > 2r + tol) is walls, or robots against walls or
+       against each other. An iterative end-point fit (tolerance 3 sigma) breaks it into
+       straight pieces; every straight piece longer than 2r + tol is a wall and goes. What
+       is left is regrouped, and a group still longer than a robot is split at its widest
+       gap between neighbouring hits until each piece could be one disc.
+    3. A piece is kept as a robot only if a circle of radius r fits it within 3 sigma (an
+       end point that spoils the fit is trimmed, up to a third of the points), its centre
+       lies beyond every hit, and, with 3 or more hits, that circle fits no worse than a
+       straight line (short wall pieces are straight). A piece hidden on both sides by
+       nearer returns is dropped: it is a wall sliver seen between two robots' shadows or a
+       robot seen through a gap, and neither can be told apart nor located reliably.
+
+    Failure modes: a robot touching a wall and seen along it merges into the wall (lost);
+    with 1-2 hits, or noise larger than the curvature over a short piece, a wall piece
+    that has a free edge on one side can pass as a robot. `localize` guards against both:
+    a lost robot is placed by relay or stays None, and a phantom disc behind a wall is
+    never corroborated by the followers' reports.
+    """
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
+    r_all = np.asarray(scan.ranges, dtype=float)
+    a_all = np.asarray(scan.angles, dtype=float)
+    n = r_all.shape[0]
+    fin = np.isfinite(r_all)
+    fi = np.flatnonzero(fin)
+    if fi.size == 0:
+        return []
+    pts_all = np.zeros((n, 2))
+    pts_all[fin, 0] = r_all[fin] * np.cos(a_all[fin])
+    pts_all[fin, 1] = r_all[fin] * np.sin(a_all[fin])
+    sig = np.where(fin, _sigma(np.where(fin, r_all, 0.0), range_noise, range_floor), np.inf)
+
+    # 1. runs, cyclically
+    nxt = np.roll(fi, -1)
+    gap = (nxt - fi) % n
+    gap[gap == 0] = n  # a single return is its own neighbour
+    dr = np.abs(r_all[nxt] - r_all[fi])
+    jump = radius + 3.0 * math.sqrt(2.0) * np.maximum(sig[fi], sig[nxt])
+    brk = (gap > max_gap + 1) | (dr > jump)
+    if not brk.any():
+        brk[int(np.argmax(dr))] = True  # a closed ring of returns: open it at its widest step
+    first = int(np.flatnonzero(brk)[0])
+    order = np.roll(fi, -(first + 1))
+    brk = np.roll(brk, -(first + 1))
+    ends = np.flatnonzero(brk)
+    runs: list[NDArray[np.int64]] = []
+    start = 0
+    for e in ends:
+        runs.append(order[start : e + 1])
+        start = e + 1
+
+    def tol_len(idx: NDArray[np.int64]) -> float:
+        return 2.0 * radius + 3.0 * math.sqrt(2.0) * float(sig[idx].max())
+
+    # 2. pieces no longer than a robot
+    def split(idx: NDArray[np.int64]) -> list[NDArray[np.int64]]:
+        pts = pts_all[idx]
+        if _extent(pts) <= tol_len(idx):
+            return [idx]
+        verts = _douglas_peucker(pts, 3.0 * sig[idx])
+        wall = np.zeros(idx.shape[0], dtype=bool)
+        seg = np.full(idx.shape[0], -1)
+        lines: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        for i, j in zip(verts[:-1], verts[1:], strict=True):
+            if math.hypot(*(pts[j] - pts[i])) > tol_len(idx[i : j + 1]):
+                wall[i : j + 1] = True
+                seg[i : j + 1] = len(lines)
+                lines.append(_tls_line(pts[i : j + 1]))
+        out: list[NDArray[np.int64]] = []
+        for grp in _true_runs(~wall):
+            # A short piece between (or next to) wall pieces and on their line is the
+            # wall too: noise spikes make the end-point fit cut a wall into short bits.
+            nbr = {int(seg[q]) for q in (grp[0] - 1, grp[-1] + 1) if 0 <= q < seg.shape[0]}
+            lim = 4.0 * float(sig[idx[grp]].max())
+            if any(_line_dev(pts[grp], *lines[t]) <= lim for t in nbr if t >= 0):
+                continue
+            sub = idx[grp]
+            if _extent(pts_all[sub]) <= tol_len(sub):
+                out.append(sub)
+                continue
+            steps = np.hypot(*np.diff(pts_all[sub], axis=0).T)
+            cut = int(np.argmax(steps)) + 1
+            out += split(sub[:cut]) + split(sub[cut:])
+        return out
+
+    pieces = [p for run in runs for p in split(run)]
+
+    # 3. keep the pieces that look like a disc
+    clusters: list[Cluster] = []
+    for piece in pieces:
+        c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius, tol_len)
+        if c is None:
+            continue
+        idx = c
+        near_l, near_r = _occluded_edges(idx, r_all, sig, radius)
+        if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
+            # Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall
+            # seen at a grazing angle looks exactly like this (one neighbour nearer, one
+            # farther), and so does a robot peeking out; neither can be placed.
+            continue
+        rr, aa = r_all[idx], a_all[idx]
+        centre = _centre(rr, aa, radius, estimator)
+        clusters.append(
+            Cluster(
+                beam_indices=idx.astype(np.int64),
+                ranges=rr.copy(),
+                angles=aa.copy(),
+                centre_local=(float(centre[0]), float(centre[1])),
+                residual=_rms_to_circle(pts_all[idx], centre, radius),
+                n_hits=int(idx.shape[0]),
+                partial=bool(near_l or near_r),
+            )
+        )
+    return clusters
+
+
+def _true_runs(mask: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
+    """Index arrays of the maximal runs of True in a 1-D mask."""
+    m = np.concatenate(([False], mask, [False]))
+    d = np.flatnonzero(np.diff(m.astype(np.int8)))
+    return [np.arange(s, e) for s, e in zip(d[::2], d[1::2], strict=True)]
+
+
+def _accept_disc(
+    idx: NDArray[np.int64],
+    r_all: NDArray[np.float64],
+    a_all: NDArray[np.float64],
+    pts_all: NDArray[np.float64],
+    sig: NDArray[np.float64],
+    radius: float,
+    tol_len: object,
+) -> NDArray[np.int64] | None:
+    """The piece (possibly trimmed at its ends) if it looks like one disc, else None."""
+    trims = max(0, idx.shape[0] // 3)
+    cur = idx
+    for _ in range(trims + 1):
+        pts = pts_all[cur]
+        rr, aa = r_all[cur], a_all[cur]
+        paper = _paper_centre(rr, aa, radius)
+        c = _fit_centre(pts, radius, paper) if cur.shape[0] >= 2 else paper
+        res = np.hypot(*(pts - c).T) - radius
+        rms = float(np.sqrt(np.mean(res**2)))
+        tol = 3.0 * float(sig[cur].mean())
+        fits = (
+            rms <= tol
+            and np.hypot(*c) >= rr.max()
+            and _extent(pts) <= tol_len(cur)  # type: ignore[operator]
+        )
+        if fits:
+            if cur.shape[0] >= 3 and _line_rms(pts) <= rms:
+                return None  # straight: a short piece of wall
+            return cur
+        if cur.shape[0] < 3:
+            return None
+        cur = cur[1:] if abs(res[0]) >= abs(res[-1]) else cur[:-1]
+    return None
+
+
+def _occluded_edges(
+    idx: NDArray[np.int64], r_all: NDArray[np.float64], sig: NDArray[np.float64], radius: float
+) -> tuple[bool, bool]:
+    """Whether the beam just outside each end of the cluster returned clearly nearer."""
+    n = r_all.shape[0]
+    out = []
+    for edge, nb in ((idx[0], (idx[0] - 1) % n), (idx[-1], (idx[-1] + 1) % n)):
+        rn = r_all[nb]
+        out.append(bool(np.isfinite(rn) and rn < r_all[edge] - 0.5 * radius - 3.0 * sig[edge]))
+    return out[0], out[1]
+
+
+# --------------------------------------------------------------------------- localisation
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A follower's estimated pose. ``how`` is "direct" (matched to one of the leader's own
+    clusters) or "relay" (placed through follower ``via``, already localised)."""
+
+    x: float
+    y: float
+    theta: float
+    how: str
+    via: int | None
+    residual: float
+
+
+@dataclass(frozen=True, eq=False)
+class Localization:
+    """The leader's picture (eqs. 10-11).
+
+    ``estimates[j - 1]`` is follower j's estimate, None when it could not be placed
+    unambiguously. ``A[i, j]`` / ``B[i, j]`` are the centre distance / bearing (robot i's
+    frame) of robot j as robot i measured it, nan where i's report has no identified
+    cluster for j (or i is not localised); the diagonal of A is 0.
+    """
+
+    estimates: tuple[Estimate | None, ...]
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    clusters: tuple[tuple[Cluster, ...], ...]
+
+    @property
+    def n_localised(self) -> int:
+        return sum(e is not None for e in self.estimates)
+
+
+@dataclass
+class _View:
+    """One robot's clusters as arrays: local centres, distances, bearings, gates."""
+
+    centres: NDArray[np.float64]  # (m, 2)
+    dist: NDArray[np.float64]
+    bear: NDArray[np.float64]
+    gate: NDArray[np.float64]
+    partial: NDArray[np.bool_]
+    n_hits: NDArray[np.int64]
+    scan: Scan
+
+
+@dataclass
+class _Spot:
+    """A robot seen by an anchor and not yet identified."""
+
+    xy: NDArray[np.float64]
+    obs: list[tuple[int, int]]  # (anchor robot, its cluster index)
+    gate: float
+
+
+@dataclass
+class _Hyp:
+    score: int
+    quality: float  # smaller is better, tie-break only
+    pose: tuple[float, float, float]
+    anchor: int
+    cluster_k: int
+    residual: float
+
+
+def localize(
+    scans: Sequence[Scan],
+    radius: float,
+    estimator: str = "fit",
+    leader_pose: tuple[float, float, float] | None = None,
+    *,
+    range_noise: float = RANGE_NOISE,
+    range_floor: float = RANGE_FLOOR,
+) -> Localization:
+    """Estimate every follower's pose from all robots' sweeps (Step 1, eqs. 9-21).
+
+    ``scans[0]`` is the leader's; its ``pose`` (or ``leader_pose``) is the only pose read.
+    ``range_noise`` / ``range_floor`` are the noise model the leader assumes for gates.
+    """
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
+    if len(scans) < 1:
+        raise ValueError("localize needs at least the leader's scan")
+    n1 = len(scans)
+    lp = tuple(float(v) for v in (leader_pose if leader_pose is not None else scans[0].pose))
+    kw = {"range_noise": range_noise, "range_floor": range_floor}
+    clusters = tuple(tuple(segment_scan(s, radius, estimator, **kw)) for s in scans)
+    views = []
+    for s, cl in zip(scans, clusters, strict=True):
+        cen = np.array([c.centre_local for c in cl], dtype=float).reshape(-1, 2)
+        d = np.hypot(cen[:, 0], cen[:, 1])
+        step = 2.0 * math.pi / max(s.n_beams, 1)
+        # The shortest beam is up to half a step off the centre's bearing (eqs. 20-21);
+        # a fit to 3+ hits is not, and a partly hidden disc biases the paper's estimate.
+        few = np.array([estimator == "paper" or c.n_hits < 3 for c in cl], dtype=bool)
+        hid = np.array([c.partial and (estimator == "paper" or c.n_hits < 3) for c in cl])
+        k_step = np.where(few, 0.5, 0.15)
+        g = 0.2 * radius + 3.0 * range_floor + d * (k_step * step + 3.0 * range_noise)
+        g = g + np.where(hid.astype(bool), 0.5 * radius, 0.0)
+        views.append(
+            _View(
+                cen,
+                d,
+                np.arctan2(cen[:, 1], cen[:, 0]),
+                np.minimum(g, 1.5 * radius),
+                np.array([c.partial for c in cl], dtype=bool),
+                np.array([c.n_hits for c in cl], dtype=np.int64),
+                s,
+            )
+        )
+    ctx = _Context(views, radius, range_noise, range_floor)
+
+    poses: dict[int, tuple[float, float, float]] = {0: lp}  # type: ignore[dict-item]
+    found: dict[int, Estimate] = {}
+    while True:
+        accepted = _round(ctx, poses)
+        if not accepted:
+            break
+        for j, h in accepted.items():
+            poses[j] = h.pose
+            found[j] = Estimate(
+                x=h.pose[0],
+                y=h.pose[1],
+                theta=h.pose[2],
+                how="direct" if h.anchor == 0 else "relay",
+                via=None if h.anchor == 0 else h.anchor,
+                residual=h.residual,
+            )
+    ident = _identify(ctx, poses)
+    for _ in range(2):
+        for j in sorted(found):
+            pose, res = _refine(ctx, poses, ident, j)
+            poses[j] = pose
+            e = found[j]
+            found[j] = Estimate(pose[0], pose[1], pose[2], e.how, e.via, res)
+    ident = _identify(ctx, poses)
+    A, B = _matrices(ctx, ident, n1)
+    return Localization(
+        estimates=tuple(found.get(j) for j in range(1, n1)), A=A, B=B, clusters=clusters
+    )
+
+
+class _Context:
+    def __init__(
+        self, views: list[_View], radius: float, range_noise: float, range_floor: float
+    ) -> None:
+        self.views = views
+        self.r = radius
+        self.noise = range_noise
+        self.floor = range_floor
+
+    def world(self, i: int, pose: tuple[float, float, float]) -> NDArray[np.float64]:
+        """Robot i's cluster centres in the arena frame under ``pose`` (eqs. 12-13)."""
+        v = self.views[i]
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        x = pose[0] + c * v.centres[:, 0] - s * v.centres[:, 1]
+        y = pose[1] + s * v.centres[:, 0] + c * v.centres[:, 1]
+        return np.column_stack((x, y))
+
+    def free(
+        self,
+        i: int,
+        pose: tuple[float, float, float],
+        pts: NDArray[np.float64],
+        unc: NDArray[np.float64],
+    ) -> NDArray[np.bool_]:
+        """Which world points robot i's beams clearly passed through (no robot there).
+
+        ``unc`` bounds how far each point may be from the robot it stands for. Only beams
+        that would hit that robot wherever it is within the bound are asked; one of them
+        reading clearly beyond it is proof. No return (inf) proves nothing (dropout).
+        """
+        out = np.zeros(pts.shape[0], dtype=bool)
+        if pts.shape[0] == 0:
+            return out
+        sc = self.views[i].scan
+        rel = pts - np.array(pose[:2])
+        D = np.hypot(rel[:, 0], rel[:, 1])
+        beta = np.arctan2(rel[:, 1], rel[:, 0]) - pose[2]
+        nb = sc.n_beams
+        step = 2.0 * math.pi / nb
+        for p in range(pts.shape[0]):
+            lateral = self.r - float(unc[p])
+            if lateral <= 0.0 or D[p] < 2.0 * self.r + unc[p]:
+                continue
+            half = math.asin(min(1.0, lateral / D[p]))
+            lo = math.ceil((beta[p] - half) / step)
+            hi = math.floor((beta[p] + half) / step)
+            if hi < lo:
+                continue
+            rr = sc.ranges[np.arange(lo, hi + 1) % nb]
+            # Each of these beams would hit the robot wherever within unc it is, short of
+            # D + unc; one finite reading beyond that went through where it would be.
+            far = D[p] + unc[p] + 0.5 * self.r + 3.0 * (self.noise * D[p] + self.floor)
+            out[p] = bool(np.any(np.isfinite(rr) & (rr > far)))
+        return out
+
+
+def _round(
+    ctx: _Context, poses: dict[int, tuple[float, float, float]]
+) -> dict[int, _Hyp]:
+    """One round: match the not-yet-localised followers to spots seen by the anchors."""
+    n1 = len(ctx.views)
+    known = sorted(poses)
+    unknown = [j for j in range(1, n1) if j not in poses]
+    if not unknown:
+        return {}
+    known_xy = np.array([poses[i][:2] for i in known], dtype=float)
+
+    # Spots: anchors' clusters that are not a robot already placed, merged across anchors.
+    spots: list[_Spot] = []
+    for a in known:
+        v = ctx.views[a]
+        w = ctx.world(a, poses[a])
+        for c in range(w.shape[0]):
+            g = float(v.gate[c])
+            dk = np.hypot(*(known_xy - w[c]).T)
+            if np.any(dk <= min(g + 0.5 * ctx.r, 1.5 * ctx.r)):  # a robot already placed
+                continue
+            for s in spots:
+                if math.hypot(*(s.xy - w[c])) <= max(g, s.gate):
+                    s.obs.append((a, c))
+                    break
+            else:
+                spots.append(_Spot(w[c].copy(), [(a, c)], g))
+    if not spots:
+        return {}
+    spot_xy = np.array([s.xy for s in spots])
+    spot_g = np.array([s.gate for s in spots])
+
+    hyps: dict[tuple[int, int], _Hyp] = {}
+    for j in unknown:
+        vj = ctx.views[j]
+        if vj.centres.shape[0] == 0:
+            continue
+        for si, s in enumerate(spots):
+            best: _Hyp | None = None
+            for a, c in s.obs:
+                va = ctx.views[a]
+                D = float(va.dist[c])
+                for k in np.flatnonzero(np.abs(vj.dist - D) <= np.hypot(va.gate[c], vj.gate)):
+                    h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
+                    if h is not None and (
+                        best is None or (h.score, -h.quality) > (best.score, -best.quality)
+                    ):
+                        best = h
+            if best is not None:
+                hyps[(j, si)] = best
+    if not hyps:
+        return {}
+
+    rows = unknown
+    nr, ns = len(rows), len(spots)
+    score = np.full((nr, ns), -np.inf)
+    qual = np.zeros((nr, ns))
+    for (j, si), h in hyps.items():
+        score[rows.index(j), si] = h.score
+        qual[rows.index(j), si] = h.quality
+    chosen, total = _assign(score, qual)
+    accepted: dict[int, _Hyp] = {}
+    for ri, si in chosen:
+        forbidden = score.copy()
+        forbidden[ri, si] = -np.inf
+        _, alt = _assign(forbidden, qual)
+        if total - alt >= 1:  # every best assignment puts this follower here
+            accepted[rows[ri]] = hyps[(rows[ri], si)]
+    return accepted
+
+
+def _assign(
+    score: NDArray[np.float64], qual: NDArray[np.float64]
+) -> tuple[list[tuple[int, int]], int]:
+    """Max-total-score matching of rows to columns (a row may stay unmatched, score 0).
+
+    Returns the matched pairs and the integer total; ``qual`` only breaks ties.
+    """
+    nr, ns = score.shape
+    feas = np.isfinite(score)
+    tie = 1e-3 / (1.0 + nr)
+    gain = np.where(feas, score - tie * np.tanh(qual), 0.0)
+    big = 1e6
+    cost = np.full((nr, ns + nr), big)
+    cost[:, :ns] = np.where(feas, -gain, big)
+    cost[np.arange(nr), ns + np.arange(nr)] = 0.0  # "not here": each row's own dummy
+    ri, ci = linear_sum_assignment(cost)
+    pairs = [(int(r), int(c)) for r, c in zip(ri, ci, strict=True) if c < ns and feas[r, c]]
+    return pairs, int(sum(score[r, c] for r, c in pairs))
+
+
+def _evaluate(
+    ctx: _Context,
+    poses: dict[int, tuple[float, float, float]],
+    known: list[int],
+    known_xy: NDArray[np.float64],
+    spot_xy: NDArray[np.float64],
+    spot_g: NDArray[np.float64],
+    si: int,
+    j: int,
+    a: int,
+    c: int,
+    k: int,
+) -> _Hyp | None:
+    """Score "j is at spot si, seen as anchor a's cluster c; j's cluster k is a"."""
+    va, vj = ctx.views[a], ctx.views[j]
+    pa = poses[a]
+    u_d, q_d = float(va.dist[c]), float(vj.dist[k])
+    alpha_aj, alpha_ja = float(va.bear[c]), float(vj.bear[k])
+    theta = float(wrap_angle(pa[2] + alpha_aj - alpha_ja + math.pi))  # reciprocal bearings
+    dirw = pa[2] + alpha_aj
+    dist = 0.5 * (u_d + q_d)  # both ends measured the same centre distance (eq. 10)
+    pose = (pa[0] + dist * math.cos(dirw), pa[1] + dist * math.sin(dirw), theta)
+
+    # j's other sightings, carried into the arena with this pose
+    others = np.array([i for i in range(vj.centres.shape[0]) if i != k], dtype=int)
+    wj = ctx.world(j, pose)[others]
+    dj = vj.dist[others]
+    g_ac, g_jk = float(va.gate[c]), float(vj.gate[k])
+    dtheta = math.hypot(g_ac, g_jk) / max(u_d, 1e-9)  # bearing error at both ends
+
+    # references: placed robots except the anchor, and the other spots
+    ref_mask_k = np.array([i != a for i in known], dtype=bool)
+    ref_xy = np.vstack((known_xy[ref_mask_k], np.delete(spot_xy, si, axis=0)))
+    ref_g = np.concatenate(
+        (np.full(int(ref_mask_k.sum()), 0.5 * ctx.r), np.delete(spot_g, si))
+    )
+    used = np.zeros(ref_xy.shape[0], dtype=bool)
+    matched = np.zeros(others.shape[0], dtype=bool)
+    errs = [u_d - q_d]
+    # how far each of j's claims may be off: its own centre error, j's heading error
+    # swung over its distance, and j's position error
+    unc_claim = np.sqrt(vj.gate[others] ** 2 + (dj * dtheta) ** 2 + g_ac**2)
+    if others.size and ref_xy.shape[0]:
+        dmat = np.hypot(
+            wj[:, None, 0] - ref_xy[None, :, 0], wj[:, None, 1] - ref_xy[None, :, 1]
+        )
+        tol = np.minimum(1.5 * ctx.r, np.sqrt(unc_claim[:, None] ** 2 + ref_g[None, :] ** 2))
+        ratio = dmat / tol
+        for p in np.argsort(ratio.min(axis=1)):
+            q = int(np.argmin(np.where(used, np.inf, ratio[p])))
+            if not used[q] and ratio[p, q] <= 1.0:
+                used[q] = matched[p] = True
+                errs.append(float(dmat[p, q]))
+
+    # Free space: what j claims must not be where a placed robot's beams went through...
+    probe = np.vstack((wj[~matched], np.array(pose[:2])[None, :]))
+    probe_unc = np.concatenate((unc_claim[~matched], [g_ac]))
+    for i in known:
+        if np.any(ctx.free(i, poses[i], probe, probe_unc)):
+            return None
+    # ...and j's beams must not go through a robot already seen.
+    unseen = ref_xy[~used]
+    if unseen.shape[0]:
+        d_un = np.hypot(*(unseen - np.array(pose[:2])).T)
+        unc_un = np.sqrt(ref_g[~used] ** 2 + (d_un * dtheta) ** 2 + g_ac**2)
+        if np.any(ctx.free(j, pose, unseen, unc_un)):
+            return None
+    res = float(np.sqrt(np.mean(np.square(errs))))
+    return _Hyp(
+        score=1 + int(matched.sum()),
+        quality=res / max(g_ac, 1e-9),
+        pose=pose,
+        anchor=a,
+        cluster_k=int(k),
+        residual=res,
+    )
+
+
+def _identify(
+    ctx: _Context, poses: dict[int, tuple[float, float, float]]
+) -> dict[int, list[tuple[int, int]]]:
+    """For each placed robot, (its cluster, the placed robot it is) pairs, by proximity."""
+    ids = sorted(poses)
+    xy = np.array([poses[i][:2] for i in ids], dtype=float)
+    out: dict[int, list[tuple[int, int]]] = {}
+    for i in ids:
+        v = ctx.views[i]
+        w = ctx.world(i, poses[i])
+        pairs: list[tuple[int, int]] = []
+        taken: set[int] = set()
+        for c in np.argsort(v.dist):  # nearer clusters are the better measured ones
+            d = np.hypot(*(xy - w[c]).T)
+            d[ids.index(i)] = np.inf
+            m = int(np.argmin(d))
+            if d[m] <= min(v.gate[c] + 0.5 * ctx.r, 1.5 * ctx.r) and ids[m] not in taken:
+                taken.add(ids[m])
+                pairs.append((int(c), ids[m]))
+        out[i] = pairs
+    return out
+
+
+def _sigma_cluster(ctx: _Context, i: int, c: int) -> float:
+    """How far robot i's centre estimate of its cluster c may be off (for weights)."""
+    v = ctx.views[i]
+    s = float(v.gate[c])
+    if v.partial[c]:
+        s *= 3.0  # one edge hidden: the shortest beam need not point at the centre
+    if v.n_hits[c] < 3:
+        s *= 2.0  # the paper's estimate: off by up to half a beam step sideways
+    return s
+
+
+def _refine(
+    ctx: _Context,
+    poses: dict[int, tuple[float, float, float]],
+    ident: dict[int, list[tuple[int, int]]],
+    j: int,
+) -> tuple[tuple[float, float, float], float]:
+    """Weighted least squares of follower j's pose over every identified mutual sighting:
+    others' views of j (eqs. 12-13 in the arena frame) and j's views of them."""
+    seen_by = []  # (world centre of j as robot i saw it, sigma)
+    for i, pairs in ident.items():
+        if i == j:
+            continue
+        w = ctx.world(i, poses[i])
+        for c, m in pairs:
+            if m == j:
+                seen_by.append((w[c], _sigma_cluster(ctx, i, c)))
+    sees = [
+        (np.array(poses[m][:2]), ctx.views[j].centres[c], _sigma_cluster(ctx, j, c))
+        for c, m in ident.get(j, [])
+    ]
+    p0 = np.array(poses[j], dtype=float)
+    if not sees or len(seen_by) + len(sees) < 2:
+        return poses[j], float("nan")
+    p = p0.copy()
+    for _ in range(10):
+        rows, res = [], []
+        for w, s in seen_by:
+            rows += [[1.0 / s, 0.0, 0.0], [0.0, 1.0 / s, 0.0]]
+            res += [(p[0] - w[0]) / s, (p[1] - w[1]) / s]
+        c, s_ = math.cos(p[2]), math.sin(p[2])
+        for pm, q, s in sees:
+            d = pm - p[:2]
+            f = np.array([c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1]])
+            df_dth = np.array([-s_ * d[0] + c * d[1], -c * d[0] - s_ * d[1]])
+            rows += [[-c / s, -s_ / s, df_dth[0] / s], [s_ / s, -c / s, df_dth[1] / s]]
+            res += [(f[0] - q[0]) / s, (f[1] - q[1]) / s]
+        J = np.array(rows)
+        step, *_ = np.linalg.lstsq(J, -np.array(res), rcond=None)
+        p += step
+        if float(step @ step) < 1e-18:
+            break
+    # a refinement that wanders off means the sightings disagree: keep the matched pose
+    if not np.all(np.isfinite(p)) or math.hypot(*(p[:2] - p0[:2])) > ctx.r:
+        return poses[j], float("nan")
+    errs = [math.hypot(*(p[:2] - w)) for w, _ in seen_by]
+    c, s_ = math.cos(p[2]), math.sin(p[2])
+    for pm, q, _ in sees:
+        d = pm - p[:2]
+        errs.append(math.hypot(c * d[0] + s_ * d[1] - q[0], -s_ * d[0] + c * d[1] - q[1]))
+    out = (float(p[0]), float(p[1]), float(wrap_angle(p[2])))
+    return out, float(np.sqrt(np.mean(np.square(errs))))
+
+
+def _matrices(
+    ctx: _Context, ident: dict[int, list[tuple[int, int]]], n1: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A and B (eqs. 10-11): each placed robot's measurement of each robot identified."""
+    A = np.full((n1, n1), np.nan)
+    B = np.full((n1, n1), np.nan)
+    np.fill_diagonal(A, 0.0)
+    for i, pairs in ident.items():
+        v = ctx.views[i]
+        for c, m in pairs:
+            A[i, m] = v.dist[c]
+            B[i, m] = v.bear[c]
+    return A, B
+
+
+def localization_errors(
+    loc: Localization, true_poses: ArrayLike
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Position and absolute heading errors per follower (nan where not localised).
+
+    ``true_poses`` is (N + 1, 3) with the leader first, or (N, 3) followers only.
+    """
+    tp = np.asarray(true_poses, dtype=float).reshape(-1, 3)
+    n = len(loc.estimates)
+    if tp.shape[0] == n + 1:
+        tp = tp[1:]
+    if tp.shape[0] != n:
+        raise ValueError(f"true_poses has {tp.shape[0]} rows for {n} followers")
+    pos = np.full(n, np.nan)
+    head = np.full(n, np.nan)
+    for j, e in enumerate(loc.estimates):
+        if e is None:
+            continue
+        pos[j] = math.hypot(e.x - tp[j, 0], e.y - tp[j, 1])
+        head[j] = abs(float(wrap_angle(e.theta - tp[j, 2])))
+    return pos, head

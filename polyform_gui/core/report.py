@@ -1,0 +1,164 @@
+"""A Run as a JSON report and CSV tables, with stable names (the CLI's and GUI's exports).
+
+Numbers are written with Python's shortest round-trip repr, so the same Run always gives
+the same bytes; NaN and infinity (no value) are written as JSON ``null`` / empty CSV cells.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict
+from typing import Any
+
+import numpy as np
+
+from .run import Run
+from .scenario import to_dict
+
+REPORT_FORMAT = "polyform-report"
+REPORT_VERSION = 1
+
+FOLLOWER_COLUMNS = (
+    "robot",
+    "true_x",
+    "true_y",
+    "true_theta",
+    "est_x",
+    "est_y",
+    "est_theta",
+    "est_error",
+    "goal_index",
+    "goal_x",
+    "goal_y",
+    "path_length",
+    "arrival_time",
+    "waits",
+    "final_x",
+    "final_y",
+    "final_theta",
+)
+TRAJECTORY_COLUMNS = ("t", "robot", "x", "y", "theta")
+
+
+def _clean(obj: Any) -> Any:
+    """JSON-safe copy: numpy to Python, non-finite floats to None, tuples to lists."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, np.bool_ | bool):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def metrics_dict(run: Run) -> dict[str, Any]:
+    """The run's metrics by their report names."""
+    return _clean(asdict(run.metrics))
+
+
+def report_dict(run: Run) -> dict[str, Any]:
+    """Everything a reader needs to check the run, as plain JSON data."""
+    a = run.assignment
+    followers = []
+    for f in run.followers:
+        followers.append(
+            {
+                "robot": f.robot,
+                "name": f"F{f.robot}",
+                "true_pose": f.true_pose,
+                "estimated_pose": f.estimated_pose,
+                "goal_index": f.goal_index,
+                "goal": f.goal,
+                "path_length": f.path_length,
+                "arrival_time": f.arrival_time,
+                "waits": f.waits,
+                "final_pose": f.final_pose,
+            }
+        )
+    return _clean(
+        {
+            "format": REPORT_FORMAT,
+            "version": REPORT_VERSION,
+            "method": run.method,
+            "solver": run.solver,
+            "seed": run.scenario.seed,
+            "scenario": to_dict(run.scenario),
+            "goals": run.goals,
+            "cost_matrix": run.cost,
+            "assignment": {
+                "goal_of": a.goal_of,
+                "sum_cost": a.sum_cost,
+                "max_cost": a.max_cost,
+                "objective": a.objective,
+                "candidates_evaluated": a.candidates_evaluated,
+                "order": a.order,
+            },
+            "localization": {"A": run.localization.A, "B": run.localization.B},
+            "followers": followers,
+            "events": [asdict(e) for e in run.events],
+            "metrics": asdict(run.metrics),
+        }
+    )
+
+
+def report_json(run: Run) -> str:
+    return json.dumps(report_dict(run), indent=2, allow_nan=False) + "\n"
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float | np.floating):
+        v = float(v)
+        return repr(v) if math.isfinite(v) else ""
+    return str(v)
+
+
+def _csv(columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> str:
+    lines = [",".join(columns)]
+    lines += [",".join(_cell(v) for v in row) for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def followers_csv(run: Run) -> str:
+    """One row per follower: truth, estimate, goal, path and arrival."""
+    rows = []
+    for f in run.followers:
+        est = f.estimated_pose or (None, None, None)
+        err = (
+            math.hypot(est[0] - f.true_pose[0], est[1] - f.true_pose[1])
+            if f.estimated_pose
+            else None
+        )
+        rows.append(
+            (
+                f.robot,
+                *f.true_pose,
+                *est,
+                err,
+                f.goal_index,
+                *f.goal,
+                f.path_length,
+                f.arrival_time,
+                f.waits,
+                *f.final_pose,
+            )
+        )
+    return _csv(FOLLOWER_COLUMNS, rows)
+
+
+def trajectory_csv(run: Run) -> str:
+    """``t,robot,x,y,theta`` for every tick and robot (robot 0 is the leader)."""
+    rows = []
+    for t, frame in zip(run.times, run.trajectory):
+        for k, (x, y, th) in enumerate(frame):
+            rows.append((float(t), k, float(x), float(y), float(th)))
+    return _csv(TRAJECTORY_COLUMNS, rows)

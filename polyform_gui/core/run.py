@@ -1,0 +1,95 @@
+"""What one run produces: plain frozen data that the GUI shows and the CLI writes.
+
+`polyform_gui.core.simulation.simulate` builds a `Run`; nothing else does. Robot index 0
+is the leader and 1..N the followers, everywhere (trajectory columns, events); follower
+tuples (``followers``, ``paths``) are indexed 0..N-1 for followers 1..N.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .assignment import Assignment, HeapTrace
+from .lidar import Scan
+from .localization import Localization
+from .routing import Route
+from .scenario import Scenario
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something the leader's supervision saw: ``kind`` is one of `EVENT_KINDS`."""
+
+    t: float
+    kind: str
+    robot: int
+    other: int | None = None
+    detail: str = ""
+
+
+EVENT_KINDS = ("wait", "resume", "replan", "collision", "arrival", "failure")
+
+
+@dataclass(frozen=True)
+class FollowerResult:
+    """One follower's part of the run."""
+
+    robot: int
+    true_pose: tuple[float, float, float]
+    estimated_pose: tuple[float, float, float] | None
+    goal_index: int
+    goal: tuple[float, float]
+    path_length: float
+    arrival_time: float  # nan when it never arrived
+    waits: int
+    final_pose: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """The run's summary; the names are the JSON report's and the CSV columns'."""
+
+    success: bool
+    failure: str
+    completion_time: float
+    total_path_length: float
+    collisions: int
+    min_separation: float
+    waits: int
+    efficiency: float
+    ideal_time: float
+    localised: int
+    localisation_error_mean: float
+    localisation_error_max: float
+    heading_error_mean: float
+    sum_cost: float
+    max_cost: float
+
+
+@dataclass(frozen=True)
+class Run:
+    """Everything of DESIGN.md section 1, from the scans to the metrics."""
+
+    scenario: Scenario
+    method: str
+    solver: str
+    scans: tuple[Scan, ...]
+    localization: Localization
+    goals: np.ndarray  # (N, 2)
+    cost: np.ndarray  # (N, N): cost[i, g], follower i+1 to goal g, from the leader's estimates
+    assignment: Assignment
+    trace: HeapTrace | None  # all Heap candidates' sum/max when the Heap search ran
+    paths: tuple[Route | None, ...]  # first-round routes, in the leader's frame
+    times: np.ndarray  # (T,)
+    trajectory: np.ndarray  # (T, N + 1, 3): x, y, theta of every robot at every tick
+    events: tuple[Event, ...]
+    followers: tuple[FollowerResult, ...]
+    metrics: Metrics
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def pose_at(self, t: float) -> np.ndarray:
+        """All robots' poses at time ``t`` (the last tick at or before it), (N + 1, 3)."""
+        k = int(np.searchsorted(self.times, t, side="right")) - 1
+        return self.trajectory[min(max(k, 0), len(self.times) - 1)]
