@@ -441,16 +441,21 @@ def apply_overrides(s: Scenario, overrides: Mapping[str, Any]) -> Scenario:
 
 
 def default_scenario() -> Scenario:
-    """The built-in scenario: the paper's five followers around a leader, fixed by hand."""
+    """The built-in scenario: five followers scattered around a leader (spread 200).
+
+    Least power and minimum time choose different assignments here, so the two
+    objectives can be told apart at a glance.
+    """
+    deg = math.radians
     followers = (
-        Pose(170.0, 330.0, math.radians(-30.0)),
-        Pose(340.0, 310.0, math.radians(200.0 - 360.0)),
-        Pose(320.0, 160.0, math.radians(95.0)),
-        Pose(190.0, 180.0, math.radians(45.0)),
-        Pose(260.0, 355.0, math.radians(-100.0)),
+        Pose(175.7, 172.7, deg(-40.0)),
+        Pose(280.7, 320.7, deg(15.0)),
+        Pose(293.3, 244.1, deg(66.0)),
+        Pose(233.0, 219.8, deg(45.0)),
+        Pose(162.8, 240.9, deg(87.0)),
     )
     return validate(
-        Scenario(leader=Pose(250.0, 250.0, 0.0), followers=followers, name="five followers")
+        Scenario(leader=Pose(288.8, 278.3, deg(-71.0)), followers=followers, name="five followers")
     )
 
 

@@ -26,7 +26,7 @@ from .lidar import Scan, sweep_all
 from .routing import Route, route
 from .run import Event, FollowerResult, Metrics, Run
 from .scenario import METHODS, Scenario, validate
-from .supervision import Leg, RoundResult, execute_round
+from .supervision import Leg, RoundResult, execute_round, min_separation
 from .tracking import track
 
 # Heap traces (every candidate's sum and max) are kept for the GUI up to this many followers.
@@ -151,7 +151,7 @@ def simulate_steps(
     travelled = np.zeros(n + 1)
     waits = np.zeros(n + 1, dtype=int)
     finished = np.full(n + 1, np.nan)
-    min_sep = math.inf
+    min_sep = min_separation(true0)
     collisions = 0
     failure = ""
     contacts: set[tuple[int, int]] = set()

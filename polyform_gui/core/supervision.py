@@ -170,7 +170,7 @@ def execute_round(
     tick = 0
     res.times.append(t)
     res.poses.append(true.copy())
-    res.min_separation = _min_separation(true)
+    res.min_separation = min_separation(true)
 
     while len(done) < len(by_robot):
         if tick % every == 0:
@@ -277,7 +277,8 @@ def execute_round(
     return res
 
 
-def _min_separation(poses: np.ndarray) -> float:
+def min_separation(poses: np.ndarray) -> float:
+    """The smallest centre-to-centre distance between any two robots of ``poses``."""
     xy = poses[:, :2]
     d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
     iu = np.triu_indices(len(xy), 1)

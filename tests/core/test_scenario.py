@@ -127,7 +127,7 @@ def test_unknown_field() -> None:
 
 
 def test_nan_rejected() -> None:
-    text = S.dumps(S.default_scenario()).replace('"x": 170.0', '"x": NaN', 1)
+    text = S.dumps(S.default_scenario()).replace('"x": 175.7', '"x": NaN', 1)
     with pytest.raises(S.ScenarioError, match="NaN"):
         S.loads(text)
 
