@@ -1,24 +1,163 @@
-"""The desktop application's entry point."""
+"""The desktop application: ``polyform-gui [SCENARIO.json] [--screenshot PNG] ...``.
+
+With ``--screenshot`` the window is shown, the scenario is simulated, the chosen phase and
+time are put on screen, the window is rendered to the PNG and the program exits (0 on
+success). ``POLYFORM_QUIT_AFTER_FIRST_FRAME=1`` quits with 0 as soon as the window has
+been shown (a smoke test for packaged builds).
+"""
 
 from __future__ import annotations
 
+import argparse
+import os
 import sys
+from importlib import resources
+from pathlib import Path
+
+ORGANISATION = "Polyform"
+APPLICATION = "Polyform"
+PHASE_CHOICES = ("scan", "localise", "assign", "plan", "execute")
+
+
+def set_application_names() -> None:
+    """The names `QSettings` files its values under (set once, before any settings use)."""
+    from PySide6.QtCore import QCoreApplication
+
+    QCoreApplication.setOrganizationName(ORGANISATION)
+    QCoreApplication.setOrganizationDomain("polyform.invalid")
+    QCoreApplication.setApplicationName(APPLICATION)
+
+
+def icon_path() -> str:
+    """The application icon's file, looked up by name among the package resources."""
+    return str(resources.files("polyform_gui.resources").joinpath("icon.svg"))
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="polyform-gui",
+        description="Leader-follower static polygon formation simulator.",
+    )
+    parser.add_argument("scenario", nargs="?", help="a scenario JSON file (default: built-in)")
+    parser.add_argument("--screenshot", metavar="PNG",
+                        help="simulate, render the window to PNG and exit")
+    parser.add_argument("--phase", choices=PHASE_CHOICES, default="execute",
+                        help="the phase the screenshot shows (default: execute)")
+    parser.add_argument("--time", type=float, default=None, metavar="T",
+                        help="execute: seconds into the motion (default: the end); "
+                        "scan: the share of the sweep revealed, 0..1 (default: 1)")
+    parser.add_argument("--compare", action="store_true",
+                        help="run every method first (Compare methods)")
+    parser.add_argument("--size", default="1600x1000", metavar="WxH",
+                        help="window size for the screenshot (default: 1600x1000)")
+    return parser.parse_args(argv)
+
+
+def _configure_pyqtgraph() -> None:
+    import pyqtgraph as pg
+
+    pg.setConfigOptions(antialias=True, background="w", foreground="k")
 
 
 def main(argv: list[str] | None = None) -> int:
-    import pyqtgraph as pg
-    from PySide6 import QtWidgets
+    """Run the application; returns the exit code."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    from PySide6 import QtCore, QtGui, QtWidgets
 
-    from polyform_gui.core.scenario import default_scenario
+    app = QtWidgets.QApplication.instance()
+    if app is None:
+        app = QtWidgets.QApplication(sys.argv[:1])
+    set_application_names()
+    app.setWindowIcon(QtGui.QIcon(icon_path()))
+    _configure_pyqtgraph()
 
-    app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
-    s = default_scenario()
-    w = pg.PlotWidget(title="Polyform")
-    w.setAspectLocked(True)
-    w.setXRange(0, s.arena.width)
-    w.setYRange(0, s.arena.height)
-    xy = s.poses()[:, :2]
-    w.plot(xy[:, 0], xy[:, 1], pen=None, symbol="o", symbolSize=20)
-    w.resize(800, 800)
-    w.show()
-    return app.exec()
+    from polyform_gui.core.scenario import ScenarioError, load
+
+    from .main_window import MainWindow
+
+    # A screenshot must look the same on every machine: no remembered layout.
+    window = MainWindow(remember_settings=not args.screenshot)
+    if args.screenshot:
+        w, _, h = args.size.partition("x")
+        window.resize(int(w), int(h))
+    load_error = ""
+    if args.scenario:
+        path = Path(args.scenario)
+        try:
+            window.document.new(load(path), path)
+        except ScenarioError as exc:
+            load_error = f"Cannot open {path.name}; starting with the built-in scenario.\n\n{exc}"
+
+    if os.environ.get("POLYFORM_QUIT_AFTER_FIRST_FRAME") == "1":
+        window.show()
+        QtCore.QTimer.singleShot(0, app.quit)
+        app.exec()
+        window.document.undo_stack.setClean()
+        window.close()
+        return 0
+
+    if args.screenshot:
+        if load_error:
+            print(load_error, file=sys.stderr)
+        return _screenshot(app, window, args)
+
+    window.show()
+    if load_error:
+        QtCore.QTimer.singleShot(0, lambda: window.show_error("Cannot open scenario",
+                                                              load_error))
+    QtCore.QTimer.singleShot(0, window.run_all)
+    code = app.exec()
+    return int(code)
+
+
+def _screenshot(app: object, window: object, args: argparse.Namespace) -> int:
+    """Simulate, show the requested phase and time, save the window as a PNG."""
+    from PySide6 import QtCore, QtWidgets
+
+    result: dict[str, object] = {}
+    loop = QtCore.QEventLoop()
+
+    def finished(run: object) -> None:
+        result["run"] = run
+        loop.quit()
+
+    def failed(message: str) -> None:
+        result["error"] = message
+        loop.quit()
+
+    window.show_error = lambda title, text: print(f"{title}: {text}", file=sys.stderr)
+    window.runFinished.connect(finished)
+    window.runFailed.connect(failed)
+    window.show()
+    QtWidgets.QApplication.processEvents()
+    started = window.compare_methods() if args.compare else window.run_all(play=False)
+    if not started:
+        return 1
+    loop.exec()
+    if "error" in result:
+        print(f"polyform-gui: the simulation failed: {result['error']}", file=sys.stderr)
+        return 1
+    run = result["run"]
+    window.show_phase(args.phase)
+    if args.phase == "execute":
+        window.show_time(float(run.times[-1]) if args.time is None else args.time)
+    elif args.phase == "scan":
+        share = 1.0 if args.time is None else min(max(args.time, 0.0), 1.0)
+        window.show_sweep(None, int(round(share * window.beams_layer.n_beams)))
+    elif args.phase == "assign" and args.time is not None:
+        window.permutation_panel.set_current(int(args.time))
+    for _ in range(3):
+        QtWidgets.QApplication.processEvents()
+    image = window.grab()
+    target = Path(args.screenshot)
+    ok = image.save(str(target), "PNG")
+    window.document.undo_stack.setClean()
+    window.close()
+    if not ok:
+        print(f"polyform-gui: cannot write {target}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

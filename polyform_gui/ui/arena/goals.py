@@ -1,0 +1,68 @@
+"""The formation's goals: the polygon's vertices (robot-sized rings) and its outline."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui
+
+from . import palette
+
+
+class GoalsLayer:
+    """One scatter of vertex rings, one closed outline, and the labels G1..GN."""
+
+    def __init__(self, plot_item: pg.PlotItem) -> None:
+        self._plot = plot_item
+        colour = QtGui.QColor(palette.GOAL)
+        outline = pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine)
+        self.outline = pg.PlotCurveItem(pen=outline)
+        self.vertices = pg.ScatterPlotItem(
+            pxMode=False, pen=pg.mkPen(colour, width=1.5), brush=pg.mkBrush(255, 255, 255, 0)
+        )
+        self.outline.setZValue(-10)
+        self.vertices.setZValue(-9)
+        plot_item.addItem(self.outline)
+        plot_item.addItem(self.vertices)
+        self._labels: list[pg.TextItem] = []
+        self._goals = np.zeros((0, 2))
+
+    @property
+    def goals(self) -> np.ndarray:
+        return self._goals
+
+    def set_goals(self, goals: np.ndarray | None, radius: float, *, preview: bool = False) -> None:
+        """Show ``goals`` ((N, 2), or None for none); ``preview`` draws them fainter."""
+        g = np.zeros((0, 2)) if goals is None else np.asarray(goals, dtype=float)
+        self._goals = g
+        alpha = 110 if preview else 255
+        colour = QtGui.QColor(palette.GOAL)
+        colour.setAlpha(alpha)
+        self.vertices.setPen(pg.mkPen(colour, width=1.5))
+        self.outline.setPen(pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine))
+        if len(g) == 0:
+            self.vertices.setData(x=[], y=[])
+            self.outline.setData(x=[], y=[])
+        else:
+            self.vertices.setData(x=g[:, 0], y=g[:, 1], size=2.0 * radius)
+            closed = np.vstack([g, g[:1]])
+            self.outline.setData(x=closed[:, 0], y=closed[:, 1])
+        while len(self._labels) < len(g):
+            label = pg.TextItem(anchor=(0.5, 0.5))
+            label.setZValue(-8)
+            self._plot.addItem(label, ignoreBounds=True)
+            self._labels.append(label)
+        for k, label in enumerate(self._labels):
+            if k < len(g):
+                label.setText(f"G{k + 1}", color=colour)
+                label.setPos(float(g[k, 0]), float(g[k, 1]))
+                label.show()
+            else:
+                label.hide()
+
+    def set_visible(self, visible: bool) -> None:
+        for item in (self.outline, self.vertices, *self._labels):
+            item.setVisible(visible)
+        if visible:
+            for k, label in enumerate(self._labels):
+                label.setVisible(k < len(self._goals))

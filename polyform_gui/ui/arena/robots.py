@@ -1,0 +1,267 @@
+"""The robots: one scatter of discs (data-sized), one heading curve, labels, and editing.
+
+Editing with the mouse (every edit is one undoable step on the `Document`):
+
+* drag a robot to move it; Shift-drag a robot to turn it (it faces the cursor);
+* click a robot to select it, then Delete removes it (the leader cannot be removed);
+* Ctrl-click empty space, or click it while "Add follower" mode is on, to add a follower
+  (facing the leader);
+* dragging empty space pans, the wheel zooms.
+
+An edit that would put a robot outside the arena or on another one is refused: the
+scenario stays as it was and `RobotEditor.message` says why.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui
+from PySide6.QtCore import QObject, Signal
+
+from polyform_gui.core.scenario import Pose
+
+from ..document import Document, EditRefused
+from . import palette
+from .view import ArenaViewBox
+
+SELECTED = "#f2a900"
+
+
+class _Discs(pg.ScatterPlotItem):
+    """A scatter that leaves clicks to the view box, where `RobotEditor` handles them."""
+
+    def mouseClickEvent(self, ev: object) -> None:  # noqa: N802 - pyqtgraph's name
+        ev.ignore()
+
+
+class RobotsLayer:
+    """All robots as one `ScatterPlotItem` (pxMode off: discs in arena units)."""
+
+    def __init__(self, plot_item: pg.PlotItem) -> None:
+        self._plot = plot_item
+        self.discs = _Discs(pxMode=False, symbol="o")
+        self.headings = pg.PlotCurveItem(
+            connect="pairs", pen=pg.mkPen(palette.LEADER, width=2.0)
+        )
+        self.discs.setZValue(20)
+        self.headings.setZValue(21)
+        plot_item.addItem(self.discs)
+        plot_item.addItem(self.headings)
+        self._labels: list[pg.TextItem] = []
+        self._poses = np.zeros((0, 3))
+        self._radius = 10.0
+        self._selected: int | None = None
+
+    @property
+    def poses(self) -> np.ndarray:
+        """The poses drawn now, (N + 1, 3), leader first."""
+        return self._poses
+
+    @property
+    def radius(self) -> float:
+        return self._radius
+
+    def set_radius(self, radius: float) -> None:
+        self._radius = float(radius)
+        self._redraw()
+
+    def set_poses(self, poses: np.ndarray) -> None:
+        """Draw the robots at ``poses`` ((N + 1, 3): x, y, theta), leader first."""
+        self._poses = np.array(poses, dtype=float).reshape(-1, 3)
+        if self._selected is not None and self._selected >= len(self._poses):
+            self._selected = None
+        self._redraw()
+
+    def set_selected(self, index: int | None) -> None:
+        self._selected = index
+        self._redraw()
+
+    def robot_at(self, x: float, y: float) -> int | None:
+        """The robot whose disc contains (x, y) (the nearest if several), or None."""
+        if len(self._poses) == 0:
+            return None
+        d = np.hypot(self._poses[:, 0] - x, self._poses[:, 1] - y)
+        k = int(np.argmin(d))
+        return k if d[k] <= self._radius else None
+
+    def _redraw(self) -> None:
+        p = self._poses
+        n = len(p)
+        r = self._radius
+        brushes = [pg.mkBrush(palette.robot_colour(i)) for i in range(n)]
+        pens = []
+        for i in range(n):
+            if i == self._selected:
+                pens.append(pg.mkPen(SELECTED, width=3.5))
+            elif i == 0:
+                pens.append(pg.mkPen("#000000", width=2.5))
+            else:
+                pens.append(pg.mkPen("#ffffff", width=1.0))
+        symbols = ["s" if i == 0 else "o" for i in range(n)]
+        self.discs.setData(
+            x=p[:, 0], y=p[:, 1], size=2.0 * r, brush=brushes, pen=pens, symbol=symbols
+        )
+        if n:
+            c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
+            start = p[:, :2] + 0.55 * r * np.column_stack((c, s))
+            end = p[:, :2] + 1.6 * r * np.column_stack((c, s))
+            seg = np.empty((2 * n, 2))
+            seg[0::2], seg[1::2] = start, end
+            self.headings.setData(x=seg[:, 0], y=seg[:, 1])
+        else:
+            self.headings.setData(x=[], y=[])
+        while len(self._labels) < n:
+            label = pg.TextItem(anchor=(0.5, 0.5))
+            font = QtGui.QFont()
+            font.setBold(True)
+            font.setPointSizeF(8.0)
+            label.setFont(font)
+            label.setZValue(22)
+            self._plot.addItem(label, ignoreBounds=True)
+            self._labels.append(label)
+        for i, label in enumerate(self._labels):
+            if i < n:
+                label.setText(palette.robot_label(i), color="w")
+                label.setPos(float(p[i, 0]), float(p[i, 1]))
+                label.show()
+            else:
+                label.hide()
+
+
+class RobotEditor(QObject):
+    """Mouse editing of the robots; writes every change to the `Document`."""
+
+    message = Signal(str)
+    selectionChanged = Signal(object)
+    addModeChanged = Signal(bool)
+
+    def __init__(
+        self, view_box: ArenaViewBox, layer: RobotsLayer, document: Document,
+        parent: QObject | None = None,
+    ) -> None:
+        super().__init__(parent)
+        self._view_box = view_box
+        self._layer = layer
+        self._document = document
+        self._selected: int | None = None
+        self._add_mode = False
+        self._drag: tuple[int, str, QtCore.QPointF] | None = None  # robot, mode, grab offset
+        self.enabled = True
+        view_box.handler = self
+        document.scenarioChanged.connect(self._on_scenario_changed)
+
+    # ------------------------------------------------------------------ state
+
+    @property
+    def selected(self) -> int | None:
+        return self._selected
+
+    @property
+    def add_mode(self) -> bool:
+        return self._add_mode
+
+    def set_add_mode(self, on: bool) -> None:
+        if on != self._add_mode:
+            self._add_mode = on
+            self.addModeChanged.emit(on)
+
+    def select(self, index: int | None) -> None:
+        if index != self._selected:
+            self._selected = index
+            self._layer.set_selected(index)
+            self.selectionChanged.emit(index)
+
+    def delete_selected(self) -> bool:
+        """Remove the selected follower; False (and a message) when that is not possible."""
+        if self._selected is None:
+            self.message.emit("Select a follower first (click it), then delete it.")
+            return False
+        try:
+            self._document.remove_follower(self._selected)
+        except EditRefused as exc:
+            self.message.emit(f"Cannot delete: {exc}")
+            return False
+        self.select(None)
+        return True
+
+    def add_at(self, x: float, y: float) -> bool:
+        """Add a follower at (x, y) facing the leader; False (and a message) if refused."""
+        leader = self._document.scenario.leader
+        theta = math.atan2(leader.y - y, leader.x - x)
+        try:
+            index = self._document.add_follower(Pose(float(x), float(y), theta))
+        except EditRefused as exc:
+            self.message.emit(f"Cannot add a follower there: {exc}")
+            return False
+        self.select(index)
+        self.message.emit(f"Added F{index} at ({x:.1f}, {y:.1f}).")
+        return True
+
+    # ------------------------------------------------------------------ ArenaHandler
+
+    def click(self, ev: object) -> bool:
+        if not self.enabled or ev.button() != QtCore.Qt.MouseButton.LeftButton:
+            return False
+        p = self._view_box.mapSceneToView(ev.scenePos())
+        hit = self._layer.robot_at(p.x(), p.y())
+        ev.accept()
+        ctrl = bool(ev.modifiers() & QtCore.Qt.KeyboardModifier.ControlModifier)
+        if hit is not None:
+            self.select(hit)
+        elif self._add_mode or ctrl:
+            self.add_at(p.x(), p.y())
+            self.set_add_mode(False)
+        else:
+            self.select(None)
+        return True
+
+    def drag(self, ev: object) -> bool:
+        if not self.enabled or ev.button() != QtCore.Qt.MouseButton.LeftButton:
+            return False
+        if ev.isStart():
+            down = self._view_box.mapSceneToView(ev.buttonDownScenePos())
+            hit = self._layer.robot_at(down.x(), down.y())
+            if hit is None:
+                return False
+            shift = bool(ev.modifiers() & QtCore.Qt.KeyboardModifier.ShiftModifier)
+            centre = self._layer.poses[hit]
+            offset = QtCore.QPointF(centre[0] - down.x(), centre[1] - down.y())
+            self._drag = (hit, "rotate" if shift else "move", offset)
+            self.select(hit)
+        if self._drag is None:
+            return False
+        ev.accept()
+        index, mode, offset = self._drag
+        p = self._view_box.mapSceneToView(ev.scenePos())
+        pose = self._dragged_pose(index, mode, offset, p)
+        preview = self._layer.poses.copy()
+        preview[index] = pose.as_tuple()
+        self._layer.set_poses(preview)
+        if ev.isFinish():
+            self._drag = None
+            verb = "Turn" if mode == "rotate" else "Move"
+            name = palette.robot_label(index)
+            try:
+                self._document.move_robot(index, pose, f"{verb} {name}")
+            except EditRefused as exc:
+                self.message.emit(f"{verb} refused: {exc}")
+                self._layer.set_poses(self._document.scenario.poses())
+        return True
+
+    def _dragged_pose(
+        self, index: int, mode: str, offset: QtCore.QPointF, p: QtCore.QPointF
+    ) -> Pose:
+        current = self._document.scenario.robots[index]
+        if mode == "rotate":
+            x, y = self._layer.poses[index][:2]
+            theta = math.atan2(p.y() - y, p.x() - x)
+            return Pose(current.x, current.y, theta)
+        return Pose(float(p.x() + offset.x()), float(p.y() + offset.y()), current.theta)
+
+    def _on_scenario_changed(self, scenario: object) -> None:
+        n = len(self._document.scenario.robots)
+        if self._selected is not None and self._selected >= n:
+            self.select(None)

@@ -1,0 +1,134 @@
+"""Executed trails (step 4): where every robot has been up to the playback time.
+
+All trails are one NaN-broken curve; waits so far are one scatter (amber rings where
+the robot held), collisions another (big red crosses).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtGui
+
+from .palette import COLLISION, WAIT
+
+Z_TRAILS = -15.0
+Z_WAITS = 8.0
+Z_COLLISIONS = 9.0
+MAX_TRAIL_POINTS = 1500
+
+
+class TrailsLayer:
+    """Each robot's trail up to ``t``, its waits and the collisions so far.
+
+    Items: ``trails`` (curve, connect="finite"), ``waits`` and ``collisions`` (scatters).
+    """
+
+    def __init__(self, plot_item: pg.PlotItem) -> None:
+        self._plot = plot_item
+        self.trails = pg.PlotCurveItem(
+            pen=pg.mkPen(QtGui.QColor(45, 50, 65, 210), width=2), connect="finite"
+        )
+        self.waits = pg.ScatterPlotItem(
+            symbol="o", size=14, brush=None, pen=pg.mkPen(WAIT, width=2.5)
+        )
+        self.collisions = pg.ScatterPlotItem(
+            symbol="x", size=22, pen=pg.mkPen("w", width=1), brush=pg.mkBrush(COLLISION)
+        )
+        self._items: list[pg.GraphicsObject] = [self.trails, self.waits, self.collisions]
+        for item, z in zip(self._items, (Z_TRAILS, Z_WAITS, Z_COLLISIONS)):
+            item.setZValue(z)
+            plot_item.addItem(item, ignoreBounds=True)
+        self._times = np.zeros(0)
+        self._xy = np.zeros((0, 0, 2))  # (robots, samples + 1, 2), a NaN row at the end
+        self._sample_index = np.zeros(0, dtype=int)  # tick of every kept sample
+        self._traj = np.zeros((0, 0, 3))
+        self._wait_t = np.zeros(0)
+        self._wait_xy = np.zeros((0, 2))
+        self._hit_t = np.zeros(0)
+        self._hit_xy = np.zeros((0, 2))
+        self._t = 0.0
+        self._visible = True
+        self.set_run(None)
+
+    def set_run(self, run: Any | None) -> None:
+        """Take ``run``'s trajectory and events; shows the state at t = 0."""
+        if run is None or len(getattr(run, "times", ())) == 0:
+            self._times = np.zeros(0)
+            self._xy = np.zeros((0, 0, 2))
+            self._sample_index = np.zeros(0, dtype=int)
+            self._traj = np.zeros((0, 0, 3))
+            self._wait_t, self._wait_xy = np.zeros(0), np.zeros((0, 2))
+            self._hit_t, self._hit_xy = np.zeros(0), np.zeros((0, 2))
+            self.set_time(0.0)
+            return
+        times = np.asarray(run.times, dtype=float)
+        traj = np.asarray(run.trajectory, dtype=float)
+        # Long runs keep every k-th tick (and the last); set_time adds the exact current pose.
+        stride = max(1, int(np.ceil(len(times) / MAX_TRAIL_POINTS)))
+        idx = np.arange(0, len(times), stride)
+        if idx[-1] != len(times) - 1:
+            idx = np.append(idx, len(times) - 1)
+        self._times, self._sample_index = times, idx
+        self._traj = traj
+        xy = np.full((traj.shape[1], len(idx) + 1, 2), np.nan)
+        xy[:, :-1] = traj[idx, :, :2].transpose(1, 0, 2)
+        self._xy = xy
+        waits, hits = [], []
+        for ev in getattr(run, "events", ()):
+            if ev.kind == "wait":
+                waits.append((ev.t, *self._pose(ev.t)[ev.robot, :2]))
+            elif ev.kind == "collision":
+                p = self._pose(ev.t)
+                xy_hit = p[ev.robot, :2]
+                if ev.other is not None and 0 <= ev.other < len(p):
+                    xy_hit = 0.5 * (xy_hit + p[ev.other, :2])
+                hits.append((ev.t, *xy_hit))
+        w = np.array(waits, dtype=float).reshape(-1, 3)
+        h = np.array(hits, dtype=float).reshape(-1, 3)
+        self._wait_t, self._wait_xy = w[:, 0], w[:, 1:]
+        self._hit_t, self._hit_xy = h[:, 0], h[:, 1:]
+        self.set_time(0.0)
+
+    def _pose(self, t: float) -> np.ndarray:
+        k = int(np.searchsorted(self._times, t, side="right")) - 1
+        return self._traj[min(max(k, 0), len(self._times) - 1)]
+
+    def set_time(self, t: float) -> None:
+        """Show the trails, waits and collisions up to time ``t``."""
+        self._t = float(t)
+        if len(self._times) == 0:
+            self.trails.setData(np.empty(0), np.empty(0), connect="finite")
+            self.waits.setData(pos=np.empty((0, 2)))
+            self.collisions.setData(pos=np.empty((0, 2)))
+            return
+        tick = max(int(np.searchsorted(self._times, t, side="right")) - 1, 0)
+        kept = int(np.searchsorted(self._sample_index, tick, side="right"))
+        data = self._xy[:, : kept + 1].copy()  # kept samples + room for the exact pose
+        data[:, kept] = self._traj[tick, :, :2]
+        data = np.concatenate([data, np.full((data.shape[0], 1, 2), np.nan)], axis=1)
+        data = data.reshape(-1, 2)
+        self.trails.setData(data[:, 0], data[:, 1], connect="finite")
+        self.waits.setData(pos=self._wait_xy[self._wait_t <= t])
+        self.collisions.setData(pos=self._hit_xy[self._hit_t <= t])
+
+    def time(self) -> float:
+        """The time shown."""
+        return self._t
+
+    def trail_points(self) -> int:
+        """Finite points in the trails curve (for tests)."""
+        x, _ = self.trails.getData()
+        return 0 if x is None else int(np.isfinite(x).sum())
+
+    def setVisible(self, visible: bool) -> None:
+        """Show or hide all of the layer's items."""
+        self._visible = bool(visible)
+        for item in self._items:
+            item.setVisible(self._visible)
+
+    def isVisible(self) -> bool:
+        """Whether the layer is shown."""
+        return self._visible

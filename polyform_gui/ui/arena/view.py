@@ -1,0 +1,110 @@
+"""The arena plot: a square-pixel view of the arena rectangle, its grid, and the cursor."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
+from PySide6.QtCore import Signal
+
+ARENA_PEN = "#495057"
+ARENA_FILL = "#fbfbfd"
+
+
+class ArenaHandler(Protocol):
+    """What the view box asks before panning: editing tools implement this."""
+
+    def click(self, ev: object) -> bool:
+        """Handle a click (a `pyqtgraph` MouseClickEvent); True when it was used."""
+        ...
+
+    def drag(self, ev: object) -> bool:
+        """Handle a drag event (start, moves, finish); True when it was used."""
+        ...
+
+
+class ArenaViewBox(pg.ViewBox):
+    """A view box that offers clicks and drags to an `ArenaHandler` before panning."""
+
+    def __init__(self) -> None:
+        super().__init__(lockAspect=True, enableMenu=False)
+        self.handler: ArenaHandler | None = None
+
+    def mouseClickEvent(self, ev: object) -> None:  # noqa: N802 - pyqtgraph's name
+        if self.handler is not None and self.handler.click(ev):
+            return
+        super().mouseClickEvent(ev)
+
+    def mouseDragEvent(self, ev: object, axis: int | None = None) -> None:  # noqa: N802
+        if axis is None and self.handler is not None and self.handler.drag(ev):
+            return
+        super().mouseDragEvent(ev, axis)
+
+
+class ArenaView(pg.PlotWidget):
+    """The central plot: arena units (cm) on both axes, aspect locked, a grid.
+
+    ``cursorMoved(x, y)`` reports the mouse in arena units; ``cursorLeft()`` when it
+    leaves the plot area.
+    """
+
+    cursorMoved = Signal(float, float)
+    cursorLeft = Signal()
+
+    def __init__(self, parent: QtWidgets.QWidget | None = None) -> None:
+        self.view_box = ArenaViewBox()
+        super().__init__(parent, viewBox=self.view_box)
+        self.setAspectLocked(True)
+        self.showGrid(x=True, y=True, alpha=0.15)
+        for side in ("left", "bottom"):
+            axis = self.getPlotItem().getAxis(side)
+            axis.setLabel("y" if side == "left" else "x", units=None)
+            axis.enableAutoSIPrefix(False)
+        self.getPlotItem().getAxis("left").setLabel("y (cm)")
+        self.getPlotItem().getAxis("bottom").setLabel("x (cm)")
+        self.getPlotItem().hideButtons()
+        self._bounds = QtWidgets.QGraphicsRectItem(0.0, 0.0, 1.0, 1.0)
+        pen = QtGui.QPen(QtGui.QColor(ARENA_PEN), 2.0)
+        pen.setCosmetic(True)
+        self._bounds.setPen(pen)
+        self._bounds.setBrush(QtGui.QBrush(QtGui.QColor(ARENA_FILL)))
+        self._bounds.setZValue(-100)
+        self.addItem(self._bounds, ignoreBounds=True)
+        self._size = (0.0, 0.0)
+        self.scene().sigMouseMoved.connect(self._on_mouse_moved)
+
+    @property
+    def plot_item(self) -> pg.PlotItem:
+        return self.getPlotItem()
+
+    def set_arena(self, width: float, height: float) -> None:
+        """Draw the walls of [0, width] x [0, height] and frame them (only on a change)."""
+        if (width, height) == self._size:
+            return
+        self._size = (width, height)
+        self._bounds.setRect(QtCore.QRectF(0.0, 0.0, width, height))
+        self.reset_zoom()
+
+    def reset_zoom(self) -> None:
+        """Show the whole arena with a small margin."""
+        width, height = self._size
+        self.view_box.setRange(
+            xRange=(0.0, width), yRange=(0.0, height), padding=0.04, update=True
+        )
+
+    def data_to_widget(self, x: float, y: float) -> QtCore.QPoint:
+        """Where arena point (x, y) is in viewport pixels (for tests and tooltips)."""
+        scene = self.view_box.mapViewToScene(QtCore.QPointF(x, y))
+        return self.mapFromScene(scene)
+
+    def _on_mouse_moved(self, scene_pos: QtCore.QPointF) -> None:
+        if not self.view_box.sceneBoundingRect().contains(scene_pos):
+            self.cursorLeft.emit()
+            return
+        p = self.view_box.mapSceneToView(scene_pos)
+        self.cursorMoved.emit(float(p.x()), float(p.y()))
+
+    def leaveEvent(self, ev: QtCore.QEvent) -> None:  # noqa: N802 - Qt's name
+        self.cursorLeft.emit()
+        super().leaveEvent(ev)

@@ -1,0 +1,1 @@
+"""Dock panels: scenario, permutations, playback, metrics, matrices."""

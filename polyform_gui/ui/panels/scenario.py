@@ -1,0 +1,401 @@
+"""Every setting of the scenario as a form; each edit is one undoable step on the document.
+
+Widgets never hold the truth: an edit builds a new `Scenario` with `dataclasses.replace`
+and hands it to `Document.apply`; the document's ``scenarioChanged`` fills the widgets
+back in (with their signals blocked, so nothing loops). A value the scenario refuses is
+reported under the form and the widget goes back to the document's value.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from PySide6 import QtCore, QtWidgets
+from PySide6.QtCore import Signal
+
+from polyform_gui.core import scenario as sc
+from polyform_gui.core.formation import FormationError, auto_radius, formation_goals
+from polyform_gui.core.scenario import Scenario, ScenarioError
+
+from ..document import Document
+
+
+@dataclass(frozen=True)
+class _Field:
+    """One numeric setting: its dotted path in the scenario and how to show it."""
+
+    path: str
+    label: str
+    tip: str
+    minimum: float
+    maximum: float
+    step: float = 1.0
+    decimals: int = 1
+    suffix: str = ""
+    scale: float = 1.0  # widget value = scenario value * scale (noise shown in %)
+
+
+def get_field(s: Any, path: str) -> Any:
+    """The value at dotted ``path`` (``"lidar.step_deg"``) of a nested dataclass."""
+    for key in path.split("."):
+        s = getattr(s, key)
+    return s
+
+
+def replace_field(s: Any, path: str, value: Any) -> Any:
+    """A copy of nested dataclass ``s`` with the dotted ``path`` set to ``value``."""
+    head, _, rest = path.partition(".")
+    if not rest:
+        return dataclasses.replace(s, **{head: value})
+    return dataclasses.replace(s, **{head: replace_field(getattr(s, head), rest, value)})
+
+
+_GROUPS: tuple[tuple[str, tuple[_Field, ...]], ...] = (
+    (
+        "LIDAR (eq. 9)",
+        (
+            _Field("lidar.step_deg", "Step", "Angle between beams; must divide 360 degrees.",
+                   0.1, 45.0, 0.5, 2, " °"),
+            _Field("lidar.min_range", "Min range", "Returns nearer than this are lost "
+                   "(RPLIDAR A1: 15 cm).", 0.0, 1000.0, 1.0, 1, " cm"),
+            _Field("lidar.max_range", "Max range", "Beams longer than this see nothing "
+                   "(RPLIDAR A1: 1200 cm).", 1.0, 100000.0, 10.0, 0, " cm"),
+            _Field("lidar.noise_frac", "Noise", "Range noise, standard deviation as a share "
+                   "of the range (RPLIDAR A1: about 1 %).", 0.0, 50.0, 0.1, 2, " %", 100.0),
+            _Field("lidar.resolution", "Resolution", "Ranges are rounded to this step "
+                   "(0 = exact).", 0.0, 100.0, 0.1, 2, " cm"),
+            _Field("lidar.dropout", "Dropout", "Chance that a beam returns nothing.",
+                   0.0, 0.99, 0.01, 2),
+            _Field("lidar.rate_hz", "Rate", "Sweeps per second (sets the sweep animation "
+                   "speed).", 0.1, 100.0, 0.5, 1, " Hz"),
+        ),
+    ),
+    (
+        "Robots (eqs. 1–8)",
+        (
+            _Field("robot.radius", "Radius", "Every robot is a disc of this radius.",
+                   0.5, 200.0, 0.5, 1, " cm"),
+            _Field("robot.wheel_radius", "Wheel radius", "R in eqs. 4–8.",
+                   0.1, 100.0, 0.1, 1, " cm"),
+            _Field("robot.axle_length", "Axle length", "L, the distance between the wheels "
+                   "(eqs. 6, 8).", 0.1, 400.0, 0.5, 1, " cm"),
+            _Field("robot.max_wheel_speed", "Max wheel speed", "Wheel angular speed limit; "
+                   "top speed is wheel radius times this.", 0.1, 1000.0, 0.5, 1, " rad/s"),
+            _Field("robot.turn_radius", "Turn radius", "Radius of the visible-tangent "
+                   "planner's turn circles (0 turns in place).", 0.0, 500.0, 1.0, 1, " cm"),
+        ),
+    ),
+    (
+        "Arena",
+        (
+            _Field("arena.width", "Width", "The arena is [0, width] x [0, height]; its walls "
+                   "are visible to the LIDAR.", 10.0, 100000.0, 10.0, 0, " cm"),
+            _Field("arena.height", "Height", "The arena's height.",
+                   10.0, 100000.0, 10.0, 0, " cm"),
+        ),
+    ),
+    (
+        "Motion and supervision",
+        (
+            _Field("motion.dt", "Time step", "Integration and playback tick.",
+                   0.001, 5.0, 0.01, 3, " s"),
+            _Field("motion.supervision_interval", "Supervision", "How often the leader "
+                   "checks every pose (Step 4).", 0.001, 10.0, 0.05, 3, " s"),
+            _Field("motion.safety_margin", "Safety margin", "Robots closer than 2r + this "
+                   "wait.", 0.0, 500.0, 0.5, 1, " cm"),
+            _Field("motion.goal_tolerance", "Goal tolerance", "A follower this close to its "
+                   "goal has arrived.", 0.01, 100.0, 0.1, 2, " cm"),
+            _Field("motion.time_limit", "Time limit", "The run stops here if not every "
+                   "follower has arrived.", 0.1, 100000.0, 10.0, 1, " s"),
+        ),
+    ),
+)
+
+
+class ScenarioPanel(QtWidgets.QWidget):
+    """The scenario dock: robots, LIDAR, formation, motion, assignment, randomise."""
+
+    message = Signal(str)
+
+    def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None) -> None:
+        super().__init__(parent)
+        self._document = document
+        self._spins: dict[str, tuple[QtWidgets.QDoubleSpinBox, _Field]] = {}
+        outer = QtWidgets.QVBoxLayout(self)
+        outer.setContentsMargins(0, 0, 0, 0)
+        scroll = QtWidgets.QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setFrameShape(QtWidgets.QFrame.Shape.NoFrame)
+        outer.addWidget(scroll)
+        body = QtWidgets.QWidget()
+        scroll.setWidget(body)
+        layout = QtWidgets.QVBoxLayout(body)
+        layout.setContentsMargins(6, 6, 6, 6)
+
+        self.name_edit = QtWidgets.QLineEdit()
+        self.name_edit.setPlaceholderText("(unnamed)")
+        self.name_edit.setToolTip("A name for this scenario, saved in the file.")
+        self.name_edit.editingFinished.connect(self._on_name_edited)
+        self.summary = QtWidgets.QLabel()
+        self.summary.setToolTip("Robots in the scenario; edit them on the arena.")
+        top = QtWidgets.QFormLayout()
+        top.addRow("Name", self.name_edit)
+        top.addRow("Robots", self.summary)
+        layout.addLayout(top)
+
+        layout.addWidget(self._assignment_group())
+        layout.addWidget(self._formation_group())
+        for title, specs in _GROUPS:
+            box = QtWidgets.QGroupBox(title)
+            form = QtWidgets.QFormLayout(box)
+            for spec in specs:
+                form.addRow(spec.label, self._spin(spec))
+            if title.startswith("LIDAR"):
+                self.estimator = self._combo(
+                    "estimator", sc.ESTIMATORS,
+                    "How a cluster of returns becomes a disc centre: 'paper' = shortest beam "
+                    "plus radius (eqs. 16–21), 'fit' = the known-radius circle fitted to all "
+                    "hits.",
+                )
+                form.addRow("Estimator", self.estimator)
+            layout.addWidget(box)
+        layout.addWidget(self._randomise_group())
+        scroll.setMinimumWidth(min(body.sizeHint().width() + 16, 300))
+        self.error = QtWidgets.QLabel()
+        self.error.setWordWrap(True)
+        self.error.setStyleSheet("color: #b00020;")
+        self.error.setToolTip("Why the last edit was refused.")
+        layout.addWidget(self.error)
+        layout.addStretch(1)
+        document.scenarioChanged.connect(self._on_scenario_changed)
+        self._on_scenario_changed(document.scenario)
+
+    # ------------------------------------------------------------------ building
+
+    def _spin(self, spec: _Field) -> QtWidgets.QDoubleSpinBox:
+        spin = QtWidgets.QDoubleSpinBox()
+        spin.setRange(spec.minimum, spec.maximum)
+        spin.setSingleStep(spec.step)
+        spin.setDecimals(spec.decimals)
+        spin.setSuffix(spec.suffix)
+        spin.setKeyboardTracking(False)
+        spin.setToolTip(spec.tip)
+        spin.setObjectName(spec.path)
+        spin.valueChanged.connect(lambda value, s=spec: self._on_spin_changed(s, value))
+        self._spins[spec.path] = (spin, spec)
+        return spin
+
+    def _combo(self, path: str, items: tuple[str, ...], tip: str) -> QtWidgets.QComboBox:
+        combo = QtWidgets.QComboBox()
+        combo.addItems(list(items))
+        combo.setToolTip(tip)
+        combo.setObjectName(path)
+        combo.currentTextChanged.connect(lambda text, p=path: self._on_value(p, text))
+        return combo
+
+    def _assignment_group(self) -> QtWidgets.QGroupBox:
+        box = QtWidgets.QGroupBox("Assignment")
+        form = QtWidgets.QFormLayout(box)
+        self.method = self._combo(
+            "method", sc.METHODS,
+            "least-power: minimum total distance (eqs. 23–25); minimum-time: minimum longest "
+            "distance (eqs. 37–38); cluster-matching and greedy: baselines.",
+        )
+        self.solver = self._combo(
+            "solver", sc.SOLVERS,
+            "heap: Heap's permutations, every candidate (the paper); exact: a polynomial "
+            "solver with the same answer.",
+        )
+        self.seed = QtWidgets.QSpinBox()
+        self.seed.setRange(0, 2**31 - 1)
+        self.seed.setKeyboardTracking(False)
+        self.seed.setToolTip("Seed of the run's random draws (LIDAR noise, dropout).")
+        self.seed.valueChanged.connect(lambda v: self._on_value("seed", int(v)))
+        form.addRow("Method", self.method)
+        form.addRow("Solver", self.solver)
+        form.addRow("Seed", self.seed)
+        return box
+
+    def _formation_group(self) -> QtWidgets.QGroupBox:
+        box = QtWidgets.QGroupBox("Formation (regular polygon)")
+        form = QtWidgets.QFormLayout(box)
+        self.radius_auto = QtWidgets.QCheckBox("auto")
+        self.radius_auto.setToolTip("Pick a radius that keeps neighbouring goals apart.")
+        self.radius_auto.toggled.connect(self._on_radius_auto_toggled)
+        self.radius = QtWidgets.QDoubleSpinBox()
+        self.radius.setRange(1.0, 100000.0)
+        self.radius.setDecimals(1)
+        self.radius.setSuffix(" cm")
+        self.radius.setKeyboardTracking(False)
+        self.radius.setObjectName("formation.radius")
+        self.radius.setToolTip("Circumradius of the goal polygon.")
+        self.radius.valueChanged.connect(
+            lambda v: self._on_value("formation.radius", float(v), "formation.radius")
+        )
+        self.rotation = QtWidgets.QDoubleSpinBox()
+        self.rotation.setRange(-360.0, 360.0)
+        self.rotation.setDecimals(1)
+        self.rotation.setSingleStep(5.0)
+        self.rotation.setSuffix(" °")
+        self.rotation.setKeyboardTracking(False)
+        self.rotation.setObjectName("formation.rotation_deg")
+        self.rotation.setToolTip("Angle of the first goal (G1) from the centre.")
+        self.rotation.valueChanged.connect(
+            lambda v: self._on_value("formation.rotation_deg", float(v), "rotation")
+        )
+        self.centre_auto = QtWidgets.QCheckBox("leader")
+        self.centre_auto.setToolTip("Centre the polygon on the leader.")
+        self.centre_auto.toggled.connect(self._on_centre_auto_toggled)
+        self.centre_x = QtWidgets.QDoubleSpinBox()
+        self.centre_y = QtWidgets.QDoubleSpinBox()
+        for spin, axis in ((self.centre_x, "x"), (self.centre_y, "y")):
+            spin.setRange(-100000.0, 100000.0)
+            spin.setDecimals(1)
+            spin.setSuffix(" cm")
+            spin.setKeyboardTracking(False)
+            spin.setToolTip(f"The polygon centre's {axis}.")
+            spin.valueChanged.connect(self._on_centre_edited)
+        radius_row = QtWidgets.QHBoxLayout()
+        radius_row.addWidget(self.radius, 1)
+        radius_row.addWidget(self.radius_auto)
+        centre_row = QtWidgets.QHBoxLayout()
+        centre_row.addWidget(self.centre_x, 1)
+        centre_row.addWidget(self.centre_y, 1)
+        centre_row.addWidget(self.centre_auto)
+        form.addRow("Radius", radius_row)
+        form.addRow("Rotation", self.rotation)
+        form.addRow("Centre", centre_row)
+        self.formation_note = QtWidgets.QLabel()
+        self.formation_note.setWordWrap(True)
+        self.formation_note.setStyleSheet("color: #8a5300;")
+        form.addRow(self.formation_note)
+        return box
+
+    def _randomise_group(self) -> QtWidgets.QGroupBox:
+        box = QtWidgets.QGroupBox("Randomise")
+        box.setToolTip("Scatter a new leader and followers; every other setting stays.")
+        form = QtWidgets.QFormLayout(box)
+        self.random_n = QtWidgets.QSpinBox()
+        self.random_n.setRange(1, 50)
+        self.random_n.setValue(5)
+        self.random_n.setToolTip("Number of followers.")
+        self.random_spread = QtWidgets.QDoubleSpinBox()
+        self.random_spread.setRange(20.0, 100000.0)
+        self.random_spread.setValue(200.0)
+        self.random_spread.setSuffix(" cm")
+        self.random_spread.setToolTip("Side of the square the robots are scattered in, "
+                                      "centred in the arena (the paper: 100, 150, 200).")
+        self.random_seed = QtWidgets.QSpinBox()
+        self.random_seed.setRange(0, 2**31 - 1)
+        self.random_seed.setToolTip("Seed of the layout; the same seed gives the same layout.")
+        self.randomise_button = QtWidgets.QPushButton("Randomise")
+        self.randomise_button.setToolTip("Replace the robots by a random layout (undoable).")
+        self.randomise_button.clicked.connect(self._on_randomise)
+        form.addRow("Followers", self.random_n)
+        form.addRow("Spread", self.random_spread)
+        form.addRow("Seed", self.random_seed)
+        form.addRow(self.randomise_button)
+        return box
+
+    def focus_randomise(self) -> None:
+        """Put the keyboard focus on the Randomise group (Edit ▸ Randomise…)."""
+        self.random_n.setFocus(QtCore.Qt.FocusReason.OtherFocusReason)
+        self.random_n.selectAll()
+
+    # ------------------------------------------------------------------ document → widgets
+
+    def _on_scenario_changed(self, scenario: Scenario) -> None:
+        widgets: list[QtCore.QObject] = [
+            self.name_edit, self.method, self.solver, self.seed, self.estimator,
+            self.radius, self.radius_auto, self.rotation, self.centre_auto,
+            self.centre_x, self.centre_y, *(spin for spin, _ in self._spins.values()),
+        ]
+        blockers = [QtCore.QSignalBlocker(w) for w in widgets]
+        try:
+            self.name_edit.setText(scenario.name)
+            self.summary.setText(f"leader + {scenario.n_followers} followers")
+            self.method.setCurrentText(scenario.method)
+            self.solver.setCurrentText(scenario.solver)
+            self.estimator.setCurrentText(scenario.estimator)
+            self.seed.setValue(scenario.seed)
+            for path, (spin, spec) in self._spins.items():
+                spin.setValue(float(get_field(scenario, path)) * spec.scale)
+            f = scenario.formation
+            self.radius_auto.setChecked(f.radius is None)
+            shown = (
+                f.radius if f.radius is not None
+                else auto_radius(scenario.n_followers, scenario.robot.radius)
+            )
+            self.radius.setValue(shown)
+            self.radius.setEnabled(f.radius is not None)
+            self.rotation.setValue(f.rotation_deg)
+            self.centre_auto.setChecked(f.centre is None)
+            cx, cy = f.centre if f.centre is not None else (scenario.leader.x, scenario.leader.y)
+            self.centre_x.setValue(cx)
+            self.centre_y.setValue(cy)
+            self.centre_x.setEnabled(f.centre is not None)
+            self.centre_y.setEnabled(f.centre is not None)
+        finally:
+            del blockers
+        try:
+            formation_goals(scenario)
+            self.formation_note.setText("")
+        except FormationError as exc:
+            self.formation_note.setText(str(exc))
+
+    # ------------------------------------------------------------------ widgets → document
+
+    def _on_spin_changed(self, spec: _Field, value: float) -> None:
+        self._on_value(spec.path, float(value) / spec.scale, spec.path)
+
+    def _on_value(self, path: str, value: Any, merge_key: str = "") -> None:
+        current = self._document.scenario
+        try:
+            new = replace_field(current, path, value)
+        except (TypeError, ValueError) as exc:
+            self._refuse(str(exc))
+            return
+        self._apply(new, f"Set {path}", merge_key)
+
+    def _on_name_edited(self) -> None:
+        self._on_value("name", self.name_edit.text().strip())
+
+    def _on_radius_auto_toggled(self, auto: bool) -> None:
+        value = None if auto else float(self.radius.value())
+        self._on_value("formation.radius", value)
+
+    def _on_centre_auto_toggled(self, auto: bool) -> None:
+        value = None if auto else (float(self.centre_x.value()), float(self.centre_y.value()))
+        self._on_value("formation.centre", value)
+
+    def _on_centre_edited(self) -> None:
+        centre = (float(self.centre_x.value()), float(self.centre_y.value()))
+        self._on_value("formation.centre", centre, "formation.centre")
+
+    def _on_randomise(self) -> None:
+        rng = np.random.default_rng(int(self.random_seed.value()))
+        try:
+            new = sc.random_scenario(
+                int(self.random_n.value()), float(self.random_spread.value()), rng,
+                base=self._document.scenario,
+            )
+        except ScenarioError as exc:
+            self._refuse(str(exc))
+            return
+        self._apply(new, "Randomise")
+
+    def _apply(self, new: Scenario, text: str, merge_key: str = "") -> None:
+        try:
+            self._document.apply(new, text, merge_key)
+        except ScenarioError as exc:
+            self._refuse(str(exc))
+            return
+        self.error.setText("")
+
+    def _refuse(self, reason: str) -> None:
+        self.error.setText(reason)
+        self.message.emit(f"Refused: {reason}")
+        self._on_scenario_changed(self._document.scenario)

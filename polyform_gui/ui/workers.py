@@ -1,0 +1,153 @@
+"""Run the core's long generators off the GUI thread, with progress and cancel.
+
+The core does long work as a generator that yields ``(phase, fraction)`` and returns its
+result (DESIGN.md section 4). `Task` drives such a generator on a `QThread`, relays each
+yield as `Task.progress`, and stops at the next yield after `Task.cancel`.
+"""
+
+from __future__ import annotations
+
+import threading
+import traceback
+from collections.abc import Callable, Generator
+from typing import Any
+
+from PySide6.QtCore import QObject, QThread, Signal, Slot
+
+GeneratorFactory = Callable[[], Generator[Any, Any, Any]]
+
+
+class _Worker(QObject):
+    """Lives on the worker thread; runs one generator to its end, a cancel, or an error."""
+
+    progress = Signal(str, float)
+    finished = Signal(object)
+    failed = Signal(str)
+    cancelled = Signal()
+
+    def __init__(self, factory: GeneratorFactory, stop: threading.Event) -> None:
+        super().__init__()
+        self._factory = factory
+        self._stop = stop
+
+    @Slot()
+    def run(self) -> None:
+        try:
+            gen = self._factory()
+            while True:
+                if self._stop.is_set():
+                    gen.close()
+                    self.cancelled.emit()
+                    return
+                try:
+                    item = next(gen)
+                except StopIteration as stop:
+                    self.finished.emit(stop.value)
+                    return
+                phase, fraction = _as_progress(item)
+                self.progress.emit(phase, fraction)
+        except Exception as exc:  # noqa: BLE001 - every failure is reported, not raised
+            detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+            self.failed.emit(detail)
+
+
+def _as_progress(item: Any) -> tuple[str, float]:
+    if isinstance(item, tuple) and len(item) == 2:
+        return str(item[0]), float(item[1])
+    return str(item), float("nan")
+
+
+class Task(QObject):
+    """One background job at a time: ``start(factory)``, then one of the end signals.
+
+    ``factory`` is a zero-argument callable returning the generator; it is called on the
+    worker thread, so the generator's set-up runs there too. Signals arrive on the thread
+    that owns the `Task` (the GUI thread).
+    """
+
+    progress = Signal(str, float)
+    finished = Signal(object)
+    failed = Signal(str)
+    cancelled = Signal()
+    runningChanged = Signal(bool)
+
+    def __init__(self, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._thread: QThread | None = None
+        self._worker: _Worker | None = None
+        self._stop = threading.Event()
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None
+
+    def start(self, factory: GeneratorFactory) -> None:
+        """Run the generator made by ``factory``; `RuntimeError` if a job is already running."""
+        if self._thread is not None:
+            raise RuntimeError("a task is already running")
+        self._stop = threading.Event()
+        thread = QThread()
+        worker = _Worker(factory, self._stop)
+        worker.moveToThread(thread)
+        thread.started.connect(worker.run)
+        worker.progress.connect(self._on_progress)
+        worker.finished.connect(self._on_finished)
+        worker.failed.connect(self._on_failed)
+        worker.cancelled.connect(self._on_cancelled)
+        self._thread, self._worker = thread, worker
+        thread.start()
+        self.runningChanged.emit(True)
+
+    def cancel(self) -> None:
+        """Ask the job to stop at its next yield (`cancelled` follows); no-op when idle."""
+        self._stop.set()
+
+    def wait(self, msecs: int = 10_000) -> bool:
+        """Cancel and block until the thread has ended (for closing the window)."""
+        if self._thread is None:
+            return True
+        self._stop.set()
+        self._thread.quit()  # leaves the thread's event loop once the job has returned
+        done = self._thread.wait(msecs)
+        self._cleanup()
+        self.runningChanged.emit(False)
+        return bool(done)
+
+    # The worker's signals are queued to this thread, so these run on the GUI thread.
+
+    def _on_progress(self, phase: str, fraction: float) -> None:
+        if self._thread is not None and not self._stop.is_set():
+            self.progress.emit(phase, fraction)
+
+    def _on_finished(self, result: object) -> None:
+        if self._worker is None:  # the job was abandoned by `wait`
+            return
+        self._end()
+        self.finished.emit(result)
+
+    def _on_failed(self, message: str) -> None:
+        if self._worker is None:
+            return
+        self._end()
+        self.failed.emit(message)
+
+    def _on_cancelled(self) -> None:
+        if self._worker is None:
+            return
+        self._end()
+        self.cancelled.emit()
+
+    def _end(self) -> None:
+        if self._thread is not None:
+            self._thread.quit()
+            self._thread.wait()
+        self._cleanup()
+        self.runningChanged.emit(False)
+
+    def _cleanup(self) -> None:
+        if self._worker is not None:
+            self._worker.deleteLater()
+        if self._thread is not None:
+            self._thread.deleteLater()
+        self._thread = None
+        self._worker = None

@@ -1,0 +1,137 @@
+"""UI test set-up: settings isolated per test, the application named as the app names it."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+from PySide6.QtCore import QSettings  # noqa: E402
+
+from polyform_gui.ui.app import set_application_names  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def fresh_settings(tmp_path: Path) -> Iterator[Path]:
+    """Point QSettings at a per-test folder so nothing leaks between tests or to the user."""
+    folder = tmp_path / "settings"
+    folder.mkdir()
+    QSettings.setDefaultFormat(QSettings.Format.IniFormat)
+    QSettings.setPath(QSettings.Format.IniFormat, QSettings.Scope.UserScope, str(folder))
+    set_application_names()
+    yield folder
+    QSettings().clear()
+
+
+def send_mouse(
+    widget: object,
+    kind: str,
+    pos: object,
+    button: object = None,
+    buttons: object = None,
+    modifiers: object = None,
+) -> None:
+    """Deliver one mouse event straight to ``widget`` (press, move or release).
+
+    pytest-qt's helpers do not carry the held buttons on moves, which pyqtgraph needs to
+    see a drag, so the event is built here.
+    """
+    from PySide6 import QtCore, QtGui, QtWidgets
+
+    qt = QtCore.Qt
+    types = {
+        "press": QtCore.QEvent.Type.MouseButtonPress,
+        "move": QtCore.QEvent.Type.MouseMove,
+        "release": QtCore.QEvent.Type.MouseButtonRelease,
+    }
+    button = qt.MouseButton.LeftButton if button is None else button
+    if buttons is None:
+        buttons = qt.MouseButton.NoButton if kind == "release" else button
+    if kind == "move":
+        button = qt.MouseButton.NoButton
+    modifiers = qt.KeyboardModifier.NoModifier if modifiers is None else modifiers
+    local = QtCore.QPointF(pos)
+    global_pos = QtCore.QPointF(widget.mapToGlobal(pos))
+    event = QtGui.QMouseEvent(types[kind], local, global_pos, button, buttons, modifiers)
+    QtWidgets.QApplication.sendEvent(widget, event)
+
+
+class ArenaMouse:
+    """Click and drag on an `ArenaView` at arena (data) coordinates."""
+
+    def __init__(self, view: object, qtbot: object) -> None:
+        self.view = view
+        self.qtbot = qtbot
+
+    def pixel(self, x: float, y: float) -> object:
+        """Data → scene (the view box's mapViewToScene) → viewport pixels."""
+        from PySide6 import QtCore
+
+        scene = self.view.view_box.mapViewToScene(QtCore.QPointF(x, y))
+        return self.view.mapFromScene(scene)
+
+    def _settle(self) -> None:
+        # pyqtgraph drops mouse moves that come faster than its rate limit.
+        self.view.scene()._lastMoveEventTime = 0
+        self.qtbot.wait(5)
+
+    def click(self, x: float, y: float, modifiers: object = None) -> None:
+        port = self.view.viewport()
+        p = self.pixel(x, y)
+        self._settle()
+        send_mouse(port, "move", p, buttons=_no_button(), modifiers=modifiers)
+        send_mouse(port, "press", p, modifiers=modifiers)
+        send_mouse(port, "release", p, modifiers=modifiers)
+        self.qtbot.wait(5)
+
+    def drag(
+        self, start: tuple[float, float], end: tuple[float, float], modifiers: object = None,
+        steps: int = 6,
+    ) -> None:
+        port = self.view.viewport()
+        self._settle()
+        send_mouse(port, "move", self.pixel(*start), buttons=_no_button(), modifiers=modifiers)
+        send_mouse(port, "press", self.pixel(*start), modifiers=modifiers)
+        for k in range(1, steps + 1):
+            f = k / steps
+            x = start[0] + f * (end[0] - start[0])
+            y = start[1] + f * (end[1] - start[1])
+            self._settle()
+            send_mouse(port, "move", self.pixel(x, y), modifiers=modifiers)
+        send_mouse(port, "release", self.pixel(*end), modifiers=modifiers)
+        self.qtbot.wait(5)
+
+
+def _no_button() -> object:
+    from PySide6.QtCore import Qt
+
+    return Qt.MouseButton.NoButton
+
+
+@pytest.fixture
+def window(qtbot: object) -> Iterator[object]:
+    """A shown main window with the built-in scenario; closed without prompts at the end."""
+    import pyqtgraph as pg
+
+    from polyform_gui.ui.main_window import MainWindow
+
+    pg.setConfigOptions(antialias=True, background="w", foreground="k")
+    win = MainWindow()
+    win.errors = []
+    win.show_error = lambda title, text: win.errors.append((title, text))
+    win.ask_unsaved = lambda: "discard"  # tests of the prompt replace this again
+    qtbot.addWidget(win)
+    win.resize(1400, 900)
+    win.show()
+    qtbot.waitExposed(win)
+    yield win
+    win.task.wait()
+
+
+@pytest.fixture
+def arena_mouse(window: object, qtbot: object) -> ArenaMouse:
+    return ArenaMouse(window.arena, qtbot)

@@ -1,0 +1,87 @@
+"""The background task: progress, result, failure and cancel of a core generator."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Generator
+
+from polyform_gui.ui.workers import Task
+
+
+def counting(n: int, delay: float = 0.0) -> Generator[tuple[str, float], None, int]:
+    for k in range(n):
+        if delay:
+            time.sleep(delay)
+        yield ("count", k / n)
+    return n * 10
+
+
+def test_result_and_progress(qtbot: object) -> None:
+    task = Task()
+    seen: list[tuple[str, float]] = []
+    task.progress.connect(lambda p, f: seen.append((p, f)))
+    with qtbot.waitSignal(task.finished, timeout=5000) as blocker:
+        task.start(lambda: counting(4))
+    assert blocker.args == [40]
+    assert not task.running
+    qtbot.waitUntil(lambda: len(seen) == 4)
+    assert seen[0] == ("count", 0.0)
+
+
+def test_runs_off_the_gui_thread(qtbot: object) -> None:
+    where: list[threading.Thread] = []
+
+    def gen() -> Generator[tuple[str, float], None, None]:
+        where.append(threading.current_thread())
+        yield ("x", 0.0)
+
+    task = Task()
+    with qtbot.waitSignal(task.finished, timeout=5000):
+        task.start(gen)
+    assert where and where[0] is not threading.main_thread()
+
+
+def test_failure_is_reported(qtbot: object) -> None:
+    def broken() -> Generator[tuple[str, float], None, None]:
+        yield ("a", 0.0)
+        raise ValueError("no formation here")
+
+    task = Task()
+    with qtbot.waitSignal(task.failed, timeout=5000) as blocker:
+        task.start(broken)
+    assert "no formation here" in blocker.args[0]
+    assert not task.running
+
+
+def test_cancel_stops_at_the_next_yield(qtbot: object) -> None:
+    closed = threading.Event()
+
+    def endless() -> Generator[tuple[str, float], None, None]:
+        try:
+            while True:
+                time.sleep(0.005)
+                yield ("spin", 0.5)
+        finally:
+            closed.set()
+
+    task = Task()
+    with qtbot.waitSignal(task.progress, timeout=5000):
+        task.start(endless)
+    with qtbot.waitSignal(task.cancelled, timeout=5000):
+        task.cancel()
+    assert closed.is_set() and not task.running
+    # A new job can start after a cancel.
+    with qtbot.waitSignal(task.finished, timeout=5000):
+        task.start(lambda: counting(2))
+
+
+def test_wait_abandons_a_running_job(qtbot: object) -> None:
+    task = Task()
+    got: list[object] = []
+    task.finished.connect(got.append)
+    task.start(lambda: counting(1000, 0.002))
+    assert task.wait(5000)
+    assert not task.running
+    qtbot.wait(20)
+    assert got == []
