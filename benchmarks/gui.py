@@ -1,0 +1,264 @@
+"""Arena frame time with every robot's LIDAR sweep on (DESIGN.md section 5).
+
+Builds synthetic run-like data (random robots, ranges, a random-walk trajectory), then
+times frames offscreen: each frame moves the robots, reveals more of the sweep, extends
+the trails and paints the view once (``processEvents()``, with a forced ``viewport().repaint()`` if
+Qt did not paint). The layered
+arena (one item per layer: robots, beams, trails) is measured side by side with a naive
+one that makes pyqtgraph items per robot (rays, hits, trail and disc for each robot) and,
+for few robots, one item per beam. Both draw the same segments; the counts are checked.
+
+Run: ``python benchmarks/gui.py [--frames 30] [--robots 7 50 200]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from types import SimpleNamespace
+
+os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+
+import numpy as np  # noqa: E402
+import pyqtgraph as pg  # noqa: E402
+from PySide6 import QtCore, QtWidgets  # noqa: E402
+
+from polyform_gui.ui.arena.beams import BeamsLayer  # noqa: E402
+from polyform_gui.ui.arena.palette import robot_colour  # noqa: E402
+from polyform_gui.ui.arena.trails import TrailsLayer  # noqa: E402
+
+try:  # the application's robots layer when it is there, else a stand-in
+    from polyform_gui.ui.arena.robots import RobotsLayer
+except ImportError:  # pragma: no cover - only while the package is being assembled
+    RobotsLayer = None  # type: ignore[assignment,misc]
+
+N_BEAMS = 360
+TICKS = 400
+RADIUS = 10.0
+TARGET_MS = 1000.0 / 60.0
+PER_BEAM_LIMIT = 7  # the one-item-per-beam baseline is only built for this many robots
+
+
+def synthetic_run(n_robots: int, rng: np.random.Generator) -> SimpleNamespace:
+    """Random robots in an arena sized for them, random ranges, a random walk."""
+    side = max(500.0, 70.0 * math.sqrt(n_robots))
+    xy = rng.uniform(0.1 * side, 0.9 * side, size=(n_robots, 2))
+    theta = rng.uniform(-math.pi, math.pi, size=n_robots)
+    angles = np.arange(N_BEAMS) * (2.0 * math.pi / N_BEAMS)
+    scans = []
+    for i in range(n_robots):
+        ranges = rng.uniform(2.0 * RADIUS, 0.5 * side, size=N_BEAMS)
+        ranges[rng.random(N_BEAMS) < 0.1] = np.inf
+        scans.append(SimpleNamespace(angles=angles, ranges=ranges, pose=(*xy[i], theta[i])))
+    times = np.arange(TICKS) * 0.05
+    steps = rng.normal(0.0, 0.8, size=(TICKS, n_robots, 2))
+    steps[0] = 0.0
+    traj = np.zeros((TICKS, n_robots, 3))
+    traj[:, :, :2] = xy[None] + np.cumsum(steps, axis=0)
+    traj[:, :, 2] = theta[None]
+    arena = SimpleNamespace(width=side, height=side)
+    return SimpleNamespace(
+        scenario=SimpleNamespace(arena=arena, lidar=SimpleNamespace(max_range=1200.0)),
+        scans=tuple(scans),
+        times=times,
+        trajectory=traj,
+        events=(),
+        side=side,
+    )
+
+
+def _plot(side: float) -> pg.PlotWidget:
+    w = pg.PlotWidget()
+    w.setAspectLocked(True)
+    w.resize(800, 800)
+    w.setXRange(0, side)
+    w.setYRange(0, side)
+    w.show()
+    return w
+
+
+class StandInRobots:
+    """One scatter of data-sized discs, as the application's robots layer draws them."""
+
+    def __init__(self, plot_item: pg.PlotItem) -> None:
+        self.discs = pg.ScatterPlotItem(pxMode=False, symbol="o", size=2 * RADIUS)
+        plot_item.addItem(self.discs)
+
+    def set_radius(self, radius: float) -> None:
+        self.discs.setSize(2 * radius)
+
+    def set_poses(self, poses: np.ndarray) -> None:
+        n = len(poses)
+        self.discs.setData(pos=poses[:, :2], brush=[pg.mkBrush(robot_colour(i)) for i in range(n)])
+
+
+class LayeredArena:
+    """The application's way: one item per layer."""
+
+    def __init__(self, run: SimpleNamespace) -> None:
+        self.widget = _plot(run.side)
+        pi = self.widget.getPlotItem()
+        self.robots = (RobotsLayer or StandInRobots)(pi)
+        self.robots.set_radius(RADIUS)
+        self.beams = BeamsLayer(pi)
+        self.beams.set_run(run)
+        self.trails = TrailsLayer(pi)
+        self.trails.set_run(run)
+        self.run = run
+
+    def frame(self, k: int, beams: int) -> int:
+        self.robots.set_poses(self.run.trajectory[k])
+        self.beams.show_sweep(None, beams)
+        self.trails.set_time(float(self.run.times[k]))
+        return len(self.beams.ray_data()[0]) // 2
+
+
+class NaiveArena:
+    """Items per robot (and, for few robots, per beam): what the layers replace."""
+
+    def __init__(self, run: SimpleNamespace, per_beam: bool) -> None:
+        self.widget = _plot(run.side)
+        pi = self.widget.getPlotItem()
+        self.run = run
+        self.per_beam = per_beam
+        ref = BeamsLayer(pg.PlotItem())  # the same ray geometry as the layered arena
+        ref.set_run(run)
+        self.segments = ref._segments
+        self.hit_pos = ref._hit_pos
+        self.rays: list[list[pg.PlotDataItem]] = []
+        self.hits: list[pg.PlotDataItem] = []
+        self.trails: list[pg.PlotDataItem] = []
+        self.discs: list[pg.ScatterPlotItem] = []
+        for i in range(len(run.scans)):
+            c = robot_colour(i)
+            faint = robot_colour(i, 60)
+            if per_beam:
+                items = [pi.plot(pen=pg.mkPen(faint)) for _ in range(N_BEAMS)]
+            else:
+                items = [pi.plot(pen=pg.mkPen(faint), connect="pairs")]
+            self.rays.append(items)
+            self.hits.append(
+                pi.plot(pen=None, symbol="o", symbolSize=4, symbolBrush=c, symbolPen=None)
+            )
+            self.trails.append(pi.plot(pen=pg.mkPen(c, width=1.5)))
+            disc = pg.ScatterPlotItem(pxMode=False, size=2 * RADIUS, brush=pg.mkBrush(c))
+            pi.addItem(disc)
+            self.discs.append(disc)
+
+    def frame(self, k: int, beams: int) -> int:
+        traj = self.run.trajectory
+        drawn = 0
+        for i in range(len(self.rays)):
+            seg = self.segments[i]
+            if self.per_beam:
+                for b, item in enumerate(self.rays[i]):
+                    if b < beams:
+                        item.setData(seg[b, :, 0], seg[b, :, 1])
+                        drawn += 1
+                    else:
+                        item.setData([], [])
+            else:
+                s = seg[:beams].reshape(-1, 2)
+                self.rays[i][0].setData(s[:, 0], s[:, 1], connect="pairs")
+                drawn += beams
+            h = self.hit_pos[i][:beams]
+            h = h[np.isfinite(h[:, 0])]
+            self.hits[i].setData(h[:, 0], h[:, 1])
+            self.trails[i].setData(traj[: k + 1, i, 0], traj[: k + 1, i, 1])
+            self.discs[i].setData(pos=traj[k, i : i + 1, :2])
+        return drawn
+
+
+class PaintCounter(QtCore.QObject):
+    """Counts the viewport's paint events, so every timed frame is known to be drawn."""
+
+    def __init__(self, widget: pg.PlotWidget) -> None:
+        super().__init__(widget)
+        self.paints = 0
+        widget.viewport().installEventFilter(self)
+
+    def eventFilter(self, obj: QtCore.QObject, event: QtCore.QEvent) -> bool:  # noqa: N802
+        if event.type() == QtCore.QEvent.Type.Paint:
+            self.paints += 1
+        return False
+
+
+def draw(arena: LayeredArena | NaiveArena, counter: PaintCounter) -> None:
+    """Let Qt deliver the scene's changes and paint once; force the paint if it did not."""
+    before = counter.paints
+    QtWidgets.QApplication.processEvents()
+    if counter.paints == before:
+        arena.widget.viewport().repaint()
+
+
+def time_frames(arena: LayeredArena | NaiveArena, frames: int) -> float:
+    """Median milliseconds per frame (update + paint) over ``frames`` frames after a warm-up.
+
+    The sweep advances 12 beams a frame (a 360-beam sweep in 30 frames, 0.5 s at 60 fps),
+    the trails one tick.
+    """
+    counter = PaintCounter(arena.widget)
+    per_frame = max(1, N_BEAMS // 30)
+    counts = []
+    for k in range(2):
+        arena.frame(k, per_frame * (k + 1))
+        draw(arena, counter)
+    samples = []
+    for k in range(frames):
+        beams = min(N_BEAMS, per_frame * (k + 3))
+        t0 = time.perf_counter()
+        counts.append(arena.frame(min(k + 2, TICKS - 1), beams))
+        draw(arena, counter)
+        samples.append(time.perf_counter() - t0)
+    # The median resists other processes' bursts on a shared machine.
+    dt = float(np.median(samples)) * 1000.0
+    arena.counts = counts  # type: ignore[union-attr]
+    return dt
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=30)
+    parser.add_argument("--robots", type=int, nargs="+", default=[7, 50, 200])
+    args = parser.parse_args(argv)
+    app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
+    pg.setConfigOptions(antialias=True, background="w", foreground="k")
+    robots_impl = "RobotsLayer" if RobotsLayer is not None else "stand-in scatter"
+    print(f"arena frame time, offscreen, 800x800, {N_BEAMS} beams per robot, sweeps on;")
+    print(f"robots drawn with {robots_impl}; {args.frames} frames each; 60 fps = 16.7 ms")
+    print()
+    header = f"{'robots':>6} {'layered ms':>11} {'fps':>6} {'60fps?':>7} "
+    header += f"{'per-robot ms':>13} {'ratio':>6} {'per-beam ms':>12} {'ratio':>6}"
+    print(header)
+    for n in args.robots:
+        run = synthetic_run(n, np.random.default_rng(n))
+        layered = LayeredArena(run)
+        ms = time_frames(layered, args.frames)
+        layered.widget.close()
+        naive = NaiveArena(run, per_beam=False)
+        ms_naive = time_frames(naive, args.frames)
+        naive.widget.close()
+        if layered.counts != naive.counts:  # type: ignore[attr-defined]
+            raise SystemExit(f"segment counts differ for {n} robots")
+        per_beam = ""
+        if n <= PER_BEAM_LIMIT:
+            pb = NaiveArena(run, per_beam=True)
+            ms_pb = time_frames(pb, max(5, args.frames // 3))
+            pb.widget.close()
+            per_beam = f"{ms_pb:12.1f} {ms_pb / ms:5.1f}x"
+        else:
+            per_beam = f"{'(skipped)':>12} {'':>6}"
+        ok = "yes" if ms <= TARGET_MS else "no"
+        print(
+            f"{n:6d} {ms:11.2f} {1000.0 / ms:6.1f} {ok:>7} "
+            f"{ms_naive:13.2f} {ms_naive / ms:5.1f}x {per_beam}"
+        )
+        app.processEvents()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,378 @@
+"""Arena layers: beams, estimates, paths and trails accept runs and draw what they say."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pyqtgraph as pg
+import pytest
+
+from polyform_gui.core.run import Event
+from polyform_gui.core.scenario import default_scenario
+from polyform_gui.core.simulation import simulate
+from polyform_gui.ui.arena.beams import BeamsLayer, miss_lengths
+from polyform_gui.ui.arena.estimates import EstimatesLayer
+from polyform_gui.ui.arena.palette import LEADER, robot_colour, robot_hex, robot_label
+from polyform_gui.ui.arena.paths import PathsLayer
+from polyform_gui.ui.arena.trails import TrailsLayer
+
+
+@pytest.fixture(scope="module")
+def run():
+    """The built-in scenario, simulated once for the module."""
+    return simulate(default_scenario(), rng=np.random.default_rng(0))
+
+
+@pytest.fixture
+def plot(qtbot):
+    """An arena-like plot widget, shown offscreen."""
+    w = pg.PlotWidget()
+    w.setAspectLocked(True)
+    w.resize(400, 400)
+    qtbot.addWidget(w)
+    w.show()
+    return w
+
+
+def _pairs(curve: pg.PlotCurveItem) -> int:
+    x, _ = curve.getData()
+    return 0 if x is None else len(x) // 2
+
+
+def _scatter_count(item: pg.ScatterPlotItem) -> int:
+    return len(item.data)
+
+
+def _with_missing_and_collision(run):
+    """The run with F2 unlocalised and a wait and a collision added (for drawing only)."""
+    ests = list(run.localization.estimates)
+    ests[1] = None
+    loc = dataclasses.replace(run.localization, estimates=tuple(ests))
+    t_mid = float(run.times[len(run.times) // 2])
+    events = (
+        *run.events,
+        Event(t=float(run.times[3]), kind="wait", robot=1, other=3),
+        Event(t=t_mid, kind="collision", robot=2, other=4),
+    )
+    return dataclasses.replace(run, localization=loc, events=events)
+
+
+# -- palette ------------------------------------------------------------------------------
+
+
+def test_palette_leader_dark_and_followers_distinct():
+    assert robot_hex(0) == LEADER
+    assert robot_colour(0).lightness() < 80
+    colours = {robot_hex(i) for i in range(1, 9)}
+    assert len(colours) == 8
+    assert robot_hex(9) == robot_hex(1)  # cycles
+    assert robot_colour(3, 100).alpha() == 100
+    assert [robot_label(i) for i in range(3)] == ["L", "F1", "F2"]
+
+
+# -- beams --------------------------------------------------------------------------------
+
+
+def test_beams_reveal_count_for_one_robot(plot, run):
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    n_beams = run.scans[0].n_beams
+    assert layer.n_beams == n_beams
+    for robot, beams in ((0, 1), (2, 100), (3, n_beams)):
+        layer.show_sweep(robot, beams)
+        assert _pairs(layer.rays) == beams
+        x, _ = layer.ray_data()
+        assert len(x) == 2 * beams
+        assert _pairs(layer.current) == 1
+        finite = int(np.isfinite(run.scans[robot].ranges[:beams]).sum())
+        assert _scatter_count(layer.hits) == finite
+        assert layer.state() == (robot, beams)
+
+
+def test_beams_sweep_all_robots(plot, run):
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    robots = len(run.scans)
+    layer.show_sweep(None, 50)
+    assert _pairs(layer.rays) == 50 * robots
+    assert _pairs(layer.current) == robots
+    finite = sum(int(np.isfinite(s.ranges[:50]).sum()) for s in run.scans)
+    assert _scatter_count(layer.hits) == finite
+    # hits are coloured by the scanning robot
+    brushes = {b.color().name() for b in layer.hits.data["brush"]}
+    assert brushes <= {robot_colour(i).name() for i in range(robots)}
+    assert len(brushes) > 1
+
+
+def test_beams_playing_forward_appends_returns(plot, run):
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+
+    def hits_of(robot, beams):
+        scans = run.scans if robot is None else (run.scans[robot],)
+        pts = [s.points()[: int(np.isfinite(s.ranges[:beams]).sum())] for s in scans]
+        return sorted(tuple(np.round(p, 9)) for p in np.concatenate(pts))
+
+    for robot in (None, 2):
+        layer.show_sweep(robot, 1)
+        for beams in (13, 60, 60, 200, 360, 90, 250):  # forward, still, back, forward
+            layer.show_sweep(robot, beams)
+            xy = np.column_stack([layer.hits.data["x"], layer.hits.data["y"]])
+            got = sorted(tuple(np.round(p, 9)) for p in xy)
+            assert got == hits_of(robot, beams)
+            assert _pairs(layer.rays) == beams * (len(run.scans) if robot is None else 1)
+    layer.show_sweep(None, 100)
+    colours = [b.color().name() for b in layer.hits.data["brush"]]
+    leader_hits = int(np.isfinite(run.scans[0].ranges[:100]).sum())
+    assert colours.count(robot_colour(0).name()) == leader_hits
+
+
+def test_beams_rays_end_on_hits(plot, run):
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    layer.show_sweep(1, run.scans[1].n_beams)
+    x, y = layer.ray_data()
+    ends = np.column_stack([x[1::2], y[1::2]])
+    ok = np.isfinite(run.scans[1].ranges)
+    np.testing.assert_allclose(ends[ok], run.scans[1].points(), atol=1e-9)
+    starts = np.column_stack([x[0::2], y[0::2]])
+    np.testing.assert_allclose(starts, np.tile(run.scans[1].pose[:2], (len(starts), 1)))
+
+
+def test_beams_clamp_and_clear(plot, run):
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    layer.show_sweep(None, 10_000)
+    assert layer.state()[1] == layer.n_beams
+    layer.show_sweep(0, 0)
+    assert _pairs(layer.rays) == 0
+    assert _scatter_count(layer.hits) == 0
+    layer.show_sweep(99, 5)  # unknown robot: all robots
+    assert layer.state() == (None, 5)
+    layer.set_run(None)
+    assert layer.n_beams == 0
+    assert _pairs(layer.rays) == 0
+    plot.grab()
+
+
+def test_misses_are_clipped_to_the_arena():
+    origin = np.array([100.0, 50.0])
+    a = np.radians([0.0, 90.0, 180.0, 270.0, 45.0])
+    d = np.column_stack([np.cos(a), np.sin(a)])
+    lengths = miss_lengths(origin, d, (0.0, 0.0, 500.0, 200.0), 1200.0)
+    np.testing.assert_allclose(lengths, [400.0, 150.0, 100.0, 50.0, 150.0 * math.sqrt(2)])
+    assert miss_lengths(origin, d, (0.0, 0.0, 500.0, 200.0), 60.0).max() == 60.0
+    assert miss_lengths(origin, d, None, 1200.0).max() <= 1200.0
+
+
+def test_beams_draw_misses(plot, run):
+    scan = run.scans[0]
+    ranges = scan.ranges.copy()
+    ranges[::2] = np.inf
+    run2 = dataclasses.replace(run, scans=(dataclasses.replace(scan, ranges=ranges),))
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run2)
+    layer.show_sweep(0, scan.n_beams)
+    x, y = layer.ray_data()
+    assert _pairs(layer.rays) == scan.n_beams
+    assert _scatter_count(layer.hits) == int(np.isfinite(ranges).sum())
+    arena = run.scenario.arena
+    mx, my = x[1::2][::2], y[1::2][::2]  # the ends of the missed beams
+    assert np.all((mx >= -1e-9) & (mx <= arena.width + 1e-9))
+    assert np.all((my >= -1e-9) & (my <= arena.height + 1e-9))
+    on_wall = np.minimum.reduce([mx, my, arena.width - mx, arena.height - my])
+    np.testing.assert_allclose(on_wall, 0.0, atol=1e-9)
+
+
+def test_beams_visibility(plot, run):
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    layer.setVisible(False)
+    assert not layer.isVisible()
+    assert not layer.rays.isVisible() and not layer.hits.isVisible()
+    layer.setVisible(True)
+    assert layer.rays.isVisible() and layer.current.isVisible()
+
+
+# -- estimates ----------------------------------------------------------------------------
+
+
+def test_estimates_ghosts_lines_and_labels(plot, run):
+    layer = EstimatesLayer(plot.getPlotItem())
+    layer.set_run(run)
+    n = len(run.localization.estimates)
+    localised = sum(e is not None for e in run.localization.estimates)
+    assert _scatter_count(layer.fill) == localised
+    assert layer.fill.opts["pxMode"] is False
+    assert layer.fill.opts["size"] == pytest.approx(2 * run.scenario.robot.radius)
+    assert _pairs(layer.errors) == localised
+    assert _pairs(layer.headings) == localised
+    assert len(layer.labels) == n
+    est = run.localization.estimates[0]
+    truth = run.trajectory[0, 1]
+    d = math.hypot(est.x - truth[0], est.y - truth[1])
+    assert layer.labels[0].textItem.toPlainText().startswith(f"F1 {d:.2f} cm / ")
+    plot.grab()
+
+
+def test_estimates_not_localised_marked(plot, run):
+    layer = EstimatesLayer(plot.getPlotItem())
+    layer.set_run(_with_missing_and_collision(run))
+    assert _scatter_count(layer.missing) == 1
+    np.testing.assert_allclose(layer.missing.data["x"][0], run.trajectory[0, 2, 0])
+    texts = [lbl.textItem.toPlainText() for lbl in layer.labels]
+    assert "F2 not localised" in texts
+    assert layer.summary()[1] == (2, None, None)
+    layer.set_run(None)
+    assert layer.labels == []
+    assert _scatter_count(layer.fill) == 0
+    plot.grab()
+
+
+def test_estimates_visibility_includes_labels(plot, run):
+    layer = EstimatesLayer(plot.getPlotItem())
+    layer.set_run(run)
+    layer.setVisible(False)
+    assert not any(lbl.isVisible() for lbl in layer.labels)
+    layer.set_run(run)  # new labels follow the layer's visibility
+    assert not any(lbl.isVisible() for lbl in layer.labels)
+    layer.setVisible(True)
+    assert all(lbl.isVisible() for lbl in layer.labels)
+
+
+# -- paths --------------------------------------------------------------------------------
+
+
+def test_paths_curve_circles_tangents(plot, run):
+    layer = PathsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    x, y = layer.paths.getData()
+    n_paths = sum(p is not None for p in run.paths)
+    assert int(np.isnan(x).sum()) == n_paths  # one break after each path
+    expected = sum(len(p.sample(1.0)) for p in run.paths if p is not None)
+    assert int(np.isfinite(x).sum()) == expected
+    assert _scatter_count(layer.tangents) == n_paths
+    arcs = sum(1 for p in run.paths if p is not None and p.arc_length > 0)
+    cx, _ = layer.circles.getData()
+    assert (0 if cx is None else int(np.isnan(cx).sum())) == arcs
+    plot.grab()
+
+
+def test_paths_raster_toggle(plot, run):
+    layer = PathsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    assert _scatter_count(layer.raster) == 0
+    layer.set_raster(True)
+    assert layer.raster_shown()
+    expected = sum(len(p.raster(1.0, 1.0)) for p in run.paths if p is not None)
+    assert _scatter_count(layer.raster) == expected
+    layer.set_raster(False)
+    assert _scatter_count(layer.raster) == 0
+    layer.set_raster(True)
+    layer.set_run(None)
+    assert _scatter_count(layer.raster) == 0
+    layer.set_run(run)  # the toggle is kept across runs
+    assert _scatter_count(layer.raster) == expected
+
+
+def test_paths_candidate_lines(plot, run):
+    layer = PathsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    n = len(run.goals)
+    perm = tuple(range(n))
+    layer.set_candidate_lines(perm)
+    assert layer.candidate_perm() == perm
+    assert _pairs(layer.candidate) == n
+    assert _pairs(layer.chosen) == n
+    x, y = layer.candidate.getData()
+    ends = np.column_stack([x[1::2], y[1::2]])
+    np.testing.assert_allclose(ends, run.goals[list(perm)])
+    cx, cy = layer.chosen.getData()
+    np.testing.assert_allclose(
+        np.column_stack([cx[1::2], cy[1::2]]), run.goals[run.assignment.goal_of]
+    )
+    est = run.localization.estimates[0]
+    assert (x[0], y[0]) == pytest.approx((est.x, est.y))
+    layer.set_candidate_lines(None)
+    assert _pairs(layer.candidate) == 0 and _pairs(layer.chosen) == 0
+
+
+def test_paths_skip_unlocalised_candidate(plot, run):
+    layer = PathsLayer(plot.getPlotItem())
+    layer.set_run(_with_missing_and_collision(run))
+    layer.set_candidate_lines(tuple(range(len(run.goals))))
+    assert _pairs(layer.candidate) == len(run.goals) - 1
+
+
+# -- trails -------------------------------------------------------------------------------
+
+
+def test_trails_up_to_t(plot, run):
+    layer = TrailsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    robots = run.trajectory.shape[1]
+    assert layer.trail_points() <= 2 * robots  # t = 0: the start (and its copy)
+    t_end = float(run.times[-1])
+    layer.set_time(t_end)
+    x, y = layer.trails.getData()
+    assert int(np.isnan(x).sum()) == robots
+    assert layer.trail_points() >= len(run.times) * robots
+    # every robot's last point is its final pose
+    ends = np.flatnonzero(np.isnan(x)) - 1
+    np.testing.assert_allclose(np.column_stack([x[ends], y[ends]]), run.trajectory[-1, :, :2])
+    mid = float(run.times[len(run.times) // 2])
+    layer.set_time(mid)
+    x, y = layer.trails.getData()
+    ends = np.flatnonzero(np.isnan(x)) - 1
+    np.testing.assert_allclose(np.column_stack([x[ends], y[ends]]), run.pose_at(mid)[:, :2])
+    assert layer.time() == mid
+    plot.grab()
+
+
+def test_trails_mark_waits_and_collisions(plot, run):
+    layer = TrailsLayer(plot.getPlotItem())
+    layer.set_run(_with_missing_and_collision(run))
+    assert _scatter_count(layer.waits) == 0
+    assert _scatter_count(layer.collisions) == 0
+    layer.set_time(float(run.times[-1]))
+    assert _scatter_count(layer.waits) == 1 + sum(e.kind == "wait" for e in run.events)
+    assert _scatter_count(layer.collisions) == 1 + sum(e.kind == "collision" for e in run.events)
+    assert layer.collisions.opts["symbol"] == "x"
+    plot.grab()
+    layer.set_run(None)
+    assert layer.trail_points() == 0
+    layer.set_time(3.0)
+    assert layer.trail_points() == 0
+
+
+def test_trails_decimate_long_runs(plot, run):
+    times = np.linspace(0.0, 100.0, 20_001)
+    traj = np.zeros((len(times), 3, 3))
+    traj[:, 1, 0] = times
+    traj[:, 2, 1] = times
+    long_run = dataclasses.replace(run, times=times, trajectory=traj, events=())
+    layer = TrailsLayer(plot.getPlotItem())
+    layer.set_run(long_run)
+    layer.set_time(50.0)
+    assert layer.trail_points() < 3 * 2000
+    x, y = layer.trails.getData()
+    ends = np.flatnonzero(np.isnan(x)) - 1
+    assert x[ends[1]] == pytest.approx(50.0)
+    assert y[ends[2]] == pytest.approx(50.0)
+
+
+def test_all_layers_together_render(plot, run):
+    pi = plot.getPlotItem()
+    layers = [BeamsLayer(pi), EstimatesLayer(pi), PathsLayer(pi), TrailsLayer(pi)]
+    for layer in layers:
+        layer.set_run(run)
+    layers[0].show_sweep(None, 120)
+    layers[2].set_raster(True)
+    layers[3].set_time(float(run.times[-1]) / 2)
+    image = plot.grab().toImage()
+    assert image.width() > 0
+    for layer in layers:
+        layer.set_run(None)
+    plot.grab()

@@ -1,0 +1,321 @@
+"""The Heap permutation explorer: Heap order, sums/maxima, running bests, big n, limits."""
+
+from __future__ import annotations
+
+import math
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from PySide6.QtCore import Qt
+
+from polyform_gui.core.assignment import HEAP_LIMIT, assign, heap_trace
+from polyform_gui.core.scenario import default_scenario
+from polyform_gui.core.simulation import simulate
+from polyform_gui.ui.panels.permutations import (
+    HeapCandidatesModel,
+    PermutationPanel,
+    perm_compact,
+    perm_long,
+)
+
+M = HeapCandidatesModel
+
+
+def heap_order(n: int) -> list[tuple[int, ...]]:
+    """Heap's algorithm, the recursive textbook form (independent of the core's)."""
+    a = list(range(n))
+    out: list[tuple[int, ...]] = []
+
+    def generate(k: int) -> None:
+        if k <= 1:
+            out.append(tuple(a))
+            return
+        generate(k - 1)
+        for i in range(k - 1):
+            if k % 2 == 0:
+                a[i], a[k - 1] = a[k - 1], a[i]
+            else:
+                a[0], a[k - 1] = a[k - 1], a[0]
+            generate(k - 1)
+
+    generate(n)
+    return out
+
+
+def brute(cost: np.ndarray) -> tuple[list[tuple[int, ...]], np.ndarray, np.ndarray]:
+    """Every Heap candidate with its sum and maximum, by plain Python."""
+    n = cost.shape[0]
+    perms = heap_order(n)
+    sums = np.array([math.fsum(cost[i, p[i]] for i in range(n)) for p in perms])
+    maxs = np.array([max(cost[i, p[i]] for i in range(n)) for p in perms])
+    return perms, sums, maxs
+
+
+def fake_run(cost: np.ndarray, objective: str = "sum", *, trace: bool = True):
+    """The Run attributes the explorer reads, built around ``cost``."""
+    n = cost.shape[0]
+    method = "heap" if n <= HEAP_LIMIT else "exact"
+    return SimpleNamespace(
+        cost=cost,
+        assignment=assign(cost, objective, method),
+        trace=heap_trace(cost) if trace and n <= 10 else None,
+    )
+
+
+def random_cost(n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.uniform(10.0, 300.0, size=(n, n)).round(1)
+
+
+@pytest.fixture
+def panel(qtbot):
+    p = PermutationPanel()
+    qtbot.addWidget(p)
+    p.resize(600, 700)
+    p.show()
+    return p
+
+
+def _cell(model: HeapCandidatesModel, row: int, col: int) -> str:
+    return model.data(model.index(row, col))
+
+
+def test_independent_heap_is_heap():
+    # the textbook recursion: each next permutation is one swap away, all distinct
+    perms = heap_order(5)
+    assert len(set(perms)) == 120
+    for a, b in zip(perms, perms[1:]):
+        assert sum(x != y for x, y in zip(a, b)) == 2
+
+
+def test_model_rows_are_heap_order_with_sums_and_maxima():
+    cost = random_cost(5)
+    perms, sums, maxs = brute(cost)
+    model = HeapCandidatesModel()
+    run = fake_run(cost)
+    model.set_candidates(cost, run.trace)
+    assert model.rowCount() == 120
+    assert model.columnCount() == 6
+    for r in range(120):
+        perm, s, m = model.candidate(r)
+        assert perm == perms[r]
+        assert s == pytest.approx(sums[r], rel=1e-12)
+        assert m == maxs[r]
+        assert _cell(model, r, M.COL_INDEX) == str(r)
+        assert _cell(model, r, M.COL_PERM) == perm_compact(perms[r])
+        assert _cell(model, r, M.COL_SUM) == f"{sums[r]:.2f}"
+        assert _cell(model, r, M.COL_MAX) == f"{maxs[r]:.2f}"
+
+
+def test_best_so_far_columns_are_prefix_minima():
+    cost = random_cost(6, seed=3)
+    _, sums, maxs = brute(cost)
+    best_sum = np.minimum.accumulate(sums)
+    best_max = np.minimum.accumulate(maxs)
+    model = HeapCandidatesModel()
+    model.set_candidates(cost, heap_trace(cost))
+    for r in range(720):
+        bs, bm = model.best_so_far(r)
+        assert bs == pytest.approx(best_sum[r], rel=1e-12)
+        assert bm == best_max[r]
+        assert _cell(model, r, M.COL_BEST_SUM) == f"{best_sum[r]:.2f}"
+        assert _cell(model, r, M.COL_BEST_MAX) == f"{best_max[r]:.2f}"
+
+
+def test_without_trace_rows_are_computed_and_bests_blank():
+    cost = random_cost(5, seed=1)
+    perms, sums, maxs = brute(cost)
+    model = HeapCandidatesModel()
+    model.set_candidates(cost, None)
+    assert model.rowCount() == 120
+    for r in (0, 1, 57, 119):
+        perm, s, m = model.candidate(r)
+        assert perm == perms[r]
+        assert s == pytest.approx(sums[r])
+        assert m == maxs[r]
+        assert _cell(model, r, M.COL_BEST_SUM) == "—"
+
+
+def test_tooltip_names_followers_and_vertices():
+    cost = random_cost(3)
+    model = HeapCandidatesModel()
+    model.set_candidates(cost, heap_trace(cost))
+    tip = model.data(model.index(1, M.COL_PERM), Qt.ItemDataRole.ToolTipRole)
+    assert tip.startswith(perm_long(heap_order(3)[1]))
+    assert perm_long((2, 0, 1)) == "F1→V3  F2→V1  F3→V2"
+    assert perm_compact((2, 0, 1)) == "[3 1 2]"
+
+
+def test_stepping_emits_candidates_in_heap_order(panel, qtbot):
+    cost = random_cost(4, seed=2)
+    perms, sums, maxs = brute(cost)
+    panel.set_run(fake_run(cost))
+    got: list[object] = []
+    panel.candidateChanged.connect(got.append)
+    assert panel.current() is None
+    for k in range(24):
+        panel.next_button.click()
+        assert panel.current() == k
+        perm, s, m = panel.current_candidate()
+        assert perm == perms[k]
+        assert s == pytest.approx(sums[k])
+        assert m == maxs[k]
+        sel = panel.table.selectionModel().selectedRows()
+        assert [i.row() for i in sel] == [k]
+    assert got == perms
+    assert not panel.next_button.isEnabled()
+    panel.prev_button.click()
+    assert panel.current() == 22
+    assert got[-1] == perms[22]
+    panel.first_button.click()
+    assert panel.current() == 0
+
+
+def test_clicking_a_row_makes_it_current(panel, qtbot):
+    cost = random_cost(4, seed=2)
+    panel.set_run(fake_run(cost))
+    with qtbot.waitSignal(panel.candidateChanged) as blocker:
+        panel.table.selectRow(7)
+    assert panel.current() == 7
+    assert blocker.args == [heap_order(4)[7]]
+
+
+def test_n8_model_is_lazy_and_fast(panel):
+    cost = random_cost(8, seed=5)
+    perms, sums, maxs = brute(cost)
+    run = fake_run(cost)
+    t0 = time.perf_counter()
+    panel.set_run(run)
+    assert time.perf_counter() - t0 < 1.0
+    model = panel.model
+    assert model.rowCount() == 40320
+    t0 = time.perf_counter()
+    for r in range(40320 - 200, 40320):
+        for c in range(6):
+            _cell(model, r, c)
+    assert time.perf_counter() - t0 < 0.5
+    for r in (0, 1, 20000, 40318, 40319):
+        perm, s, m = model.candidate(r)
+        assert perm == perms[r]
+        assert s == pytest.approx(sums[r])
+        assert m == maxs[r]
+    bs, bm = model.best_so_far(40319)
+    assert bs == pytest.approx(sums.min())
+    assert bm == maxs.min()
+
+
+def test_jump_and_last(panel):
+    cost = random_cost(8, seed=5)
+    perms, _, _ = brute(cost)
+    panel.set_run(fake_run(cost))
+    panel.jump_spin.setValue(31415)
+    assert panel.current() == 31415
+    assert panel.current_candidate()[0] == perms[31415]
+    assert panel.cursor.value() == 31415
+    panel.last_button.click()
+    assert panel.current() == 40319
+    assert panel.jump_spin.value() == 40319
+    assert panel.current_candidate()[0] == perms[-1]
+    rect = panel.table.visualRect(panel.model.index(40319, 0))
+    assert panel.table.viewport().rect().intersects(rect)  # scrolled to
+    panel.set_current(10**9)
+    assert panel.current() == 40319
+    panel.set_current(None)
+    assert panel.current() is None
+
+
+@pytest.mark.parametrize("objective", ["sum", "max"])
+def test_chosen_candidate_and_answer(panel, objective):
+    cost = random_cost(6, seed=7)
+    run = fake_run(cost, objective)
+    panel.set_run(run)
+    chosen = panel.model.chosen
+    assert chosen is not None
+    assert panel.model.candidate(chosen)[0] == tuple(run.assignment.goal_of)
+    text = panel.answer_label.text()
+    assert f"{run.assignment.sum_cost:.2f}" in text
+    assert f"{run.assignment.max_cost:.2f}" in text
+    assert f"#{chosen}" in text
+    pos = panel.chosen_marker.data
+    assert len(pos) == 2 and pos["x"][0] == chosen
+
+
+def test_plot_curves_and_best_steps(panel):
+    cost = random_cost(5, seed=9)
+    _, sums, maxs = brute(cost)
+    panel.set_run(fake_run(cost))
+    x, y = panel.sum_curve.getData()
+    np.testing.assert_allclose(y, sums)
+    bx, by = panel.best_sum_curve.getData()
+    assert np.all(np.diff(by) <= 0)  # monotone
+    assert by[-1] == pytest.approx(sums.min())
+    assert bx[-1] == 119
+    _, my = panel.best_max_curve.getData()
+    assert my[-1] == maxs.min()
+
+
+def test_plot_decimates_many_candidates(panel):
+    cost = random_cost(8, seed=5)
+    _, sums, _ = brute(cost)
+    panel.set_run(fake_run(cost))
+    x, y = panel.sum_curve.getData()
+    assert len(x) < 10_000
+    assert y.min() == pytest.approx(sums.min())
+    assert y.max() == pytest.approx(sums.max())
+
+
+def test_play_reaches_the_last_candidate(panel, qtbot):
+    cost = random_cost(5, seed=4)
+    panel.set_run(fake_run(cost))
+    panel.set_rate(2000)
+    panel.play()
+    assert panel.is_playing()
+    qtbot.waitUntil(lambda: not panel.is_playing(), timeout=5000)
+    assert panel.current() == 119
+    panel.play()  # from the end it starts again
+    assert panel.current() == 0
+    panel.pause()
+    assert not panel.play_button.isChecked()
+
+
+def test_above_heap_limit_shows_exact_answer(panel):
+    cost = random_cost(12, seed=1)
+    run = fake_run(cost)
+    panel.set_run(run)
+    assert panel.message_label.isVisible()
+    assert panel.message_label.text() == (
+        "N = 12 is above the Heap limit (11): exact solver's answer shown"
+    )
+    assert panel.model.rowCount() == 1
+    assert panel.count() == 0
+    assert _cell(panel.model, 0, M.COL_PERM) == perm_compact(tuple(run.assignment.goal_of))
+    assert _cell(panel.model, 0, M.COL_SUM) == f"{run.assignment.sum_cost:.2f}"
+    assert not panel.next_button.isEnabled()
+    panel.step(1)
+    assert panel.current() is None
+    assert not panel.plot.isVisible()
+
+
+def test_no_run(panel):
+    panel.set_run(None)
+    assert panel.model.rowCount() == 0
+    panel.step()
+    assert panel.current() is None
+    panel.play()
+    assert not panel.is_playing()
+
+
+def test_real_run(panel):
+    run = simulate(default_scenario(), rng=np.random.default_rng(0))
+    panel.set_run(run)
+    n = run.cost.shape[0]
+    assert panel.model.rowCount() == math.factorial(n)
+    perms, sums, _ = brute(np.asarray(run.cost))
+    panel.set_current(5)
+    assert panel.current_candidate()[0] == perms[5]
+    chosen = panel.model.chosen
+    assert panel.model.candidate(chosen)[0] == tuple(run.assignment.goal_of)
+    assert sums[chosen] == pytest.approx(run.assignment.sum_cost)
+    panel.grab()
