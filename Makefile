@@ -26,5 +26,23 @@ lint: $(STAMP)
 bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
+# Wheel, sdist and the standalone PyInstaller folder dist/polyform/ (for this platform).
+DIST_STAMP := $(VENV)/.installed-dist
+
+$(DIST_STAMP): $(STAMP) pyproject.toml
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test,dist]'
+	touch $(DIST_STAMP)
+
+dist: $(DIST_STAMP)
+	rm -rf dist/polyform dist/polyform-*.whl dist/polyform-*.tar.gz build/pyinstaller
+	$(PY) -m build --outdir dist .
+	$(PY) -m PyInstaller --noconfirm --clean --log-level WARN \
+		--distpath dist --workpath build/pyinstaller packaging/polyform.spec
+	@du -sh dist/polyform dist/polyform-*
+
+# Starts the built app offscreen and installs the wheel into a fresh venv (minutes).
+dist-test: dist
+	$(PY) packaging/smoke_test.py
+
 clean:
 	rm -rf $(VENV) build dist *.egg-info

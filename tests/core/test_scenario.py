@@ -218,3 +218,16 @@ def test_core_never_imports_qt() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_saved_files_get_umask_permissions(tmp_path) -> None:
+    import os
+    import stat
+
+    umask = os.umask(0o022)
+    try:
+        p = tmp_path / "s.json"
+        S.save(S.default_scenario(), p)
+        assert stat.S_IMODE(p.stat().st_mode) == 0o644
+    finally:
+        os.umask(umask)
