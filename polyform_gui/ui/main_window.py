@@ -18,6 +18,7 @@ import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 from PySide6.QtCore import QSettings, Qt, Signal
 
+from polyform_gui import __version__
 from polyform_gui.core import scenario as sc
 from polyform_gui.core.formation import FormationError, formation_goals
 from polyform_gui.core.scenario import ScenarioError, atomic_write_text
@@ -263,6 +264,7 @@ class MainWindow(QtWidgets.QMainWindow):
         file_menu = bar.addMenu("&File")
         file_menu.addActions([self.act_new, self.act_open])
         self.recent_menu = file_menu.addMenu("Open &Recent")
+        self._build_samples_menu(file_menu.addMenu("Open Sa&mple"))
         file_menu.addActions([self.act_save, self.act_save_as])
         file_menu.addSeparator()
         export = file_menu.addMenu("&Export")
@@ -488,6 +490,37 @@ class MainWindow(QtWidgets.QMainWindow):
         self._add_recent(p)
         self._on_message(f"Opened {p}.")
         return True
+
+    def open_sample(self, path: str | os.PathLike[str]) -> bool:
+        """Open a bundled sample as a new, untitled scenario (Save asks where)."""
+        if not self.confirm_discard():
+            return False
+        p = Path(path)
+        try:
+            scenario = sc.load(p)
+        except ScenarioError as exc:
+            self.show_error("Cannot open sample", f"Cannot open {p.name}:\n\n{exc}")
+            return False
+        self.open_scenario(scenario, confirmed=True)
+        return True
+
+    def open_scenario(self, scenario: sc.Scenario, *, confirmed: bool = False) -> bool:
+        """Show ``scenario`` as a new, untitled document (samples, experiment rows)."""
+        if not confirmed and not self.confirm_discard():
+            return False
+        self._cancel_task()
+        self.document.new(scenario, None)
+        self._on_message(f"Opened {scenario.name or 'scenario'}.")
+        return True
+
+    def _build_samples_menu(self, menu: QtWidgets.QMenu) -> None:
+        from polyform_gui.samples import sample_scenarios
+
+        for title, path in sample_scenarios():
+            action = menu.addAction(title)
+            action.setStatusTip(f"Open the sample scenario {path.name}.")
+            action.triggered.connect(lambda _=False, p=path: self.open_sample(p))
+        self.samples_menu = menu
 
     def save(self) -> bool:
         if self.document.path is None:
@@ -935,9 +968,13 @@ class MainWindow(QtWidgets.QMainWindow):
         QtWidgets.QMessageBox.about(
             self,
             "About Polyform",
-            "<h3>Polyform</h3><p>A leader–follower static polygon formation simulator: "
-            "RP LIDAR localisation, Heap-permutation assignment (least power, minimum "
-            "time), visible-tangent paths and supervised execution.</p>",
+            f"<h3>Polyform {__version__}</h3><p>A leader–follower static polygon formation "
+            "simulator: RP LIDAR localisation, Heap-permutation assignment (least power, "
+            "minimum time), visible-tangent paths and supervised execution.</p>"
+            "<p>It reproduces <i>Static polygon formation in leader-follower robotic system "
+            "by utilizing RP LIDAR sensor in unknown environment</i>, whose authors built "
+            "their simulator in Visual Basic 2010; see the README for where each of its "
+            "equations lives.</p>",
         )
 
     def shortcut_rows(self) -> list[tuple[str, str]]:

@@ -19,7 +19,9 @@ def menu_texts(window: MainWindow, title: str) -> list[str]:
 
 
 def test_menus_have_the_expected_entries(window: MainWindow) -> None:
-    assert menu_texts(window, "File")[:5] == ["New", "Open…", "Open Recent", "Save", "Save As…"]
+    assert menu_texts(window, "File")[:6] == [
+        "New", "Open…", "Open Recent", "Open Sample", "Save", "Save As…"
+    ]
     assert {"Undo", "Redo", "Add follower", "Delete selected", "Randomise…"} <= set(
         t.split(" ")[0] if t.startswith(("Undo", "Redo")) else t
         for t in menu_texts(window, "Edit")
@@ -209,3 +211,16 @@ def test_compare_methods_fills_the_comparison(window: MainWindow, qtbot: object)
 
     assert set(window._comparison) == set(METHODS)
     assert window.document.run.method == window.document.scenario.method
+
+
+def test_open_sample_is_an_untitled_copy(window: MainWindow) -> None:
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.samples import sample_scenarios
+
+    win = window
+    titles = [a.text() for a in win.samples_menu.actions()]
+    assert titles == [t for t, _ in sample_scenarios()] and len(titles) >= 4
+    title, path = next((t, p) for t, p in sample_scenarios() if p.name == "occlusion.json")
+    win.samples_menu.actions()[titles.index(title)].trigger()
+    assert win.document.scenario == sc.load(path)
+    assert win.document.path is None  # Save must not overwrite the bundled file
