@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from .export import write_picture
+
 # One colour per method, the same in every plot (colour-blind safe, Okabe-Ito).
 METHOD_COLOURS = {
     "least-power": "#0072B2",
@@ -162,23 +164,13 @@ def build_figure(text: str, title: str = "") -> Any:
 
 def export_widget_image(win: Any, out: str | os.PathLike[str], width: int | None = None) -> None:
     """Write ``win``'s scene to PNG or SVG by extension, through a temporary name."""
-    import pyqtgraph.exporters as ex
-
     target = Path(out)
-    suffix = target.suffix.lower()
-    if suffix not in (".png", ".svg"):
+    if target.suffix.lower() not in (".png", ".svg"):
         raise ValueError(f"--out: {target.name} must end in .png or .svg")
     if not target.parent.exists():
         raise OSError(f"folder {target.parent} does not exist")
-    tmp = target.with_name(f".{target.name}.tmp{suffix}")
     item = win.scene() if hasattr(win, "scene") else win
-    exporter = ex.SVGExporter(item) if suffix == ".svg" else ex.ImageExporter(item)
-    if width and suffix == ".png":
-        exporter.parameters()["width"] = width
-    exporter.export(str(tmp))
-    if not tmp.exists():
-        raise OSError(f"cannot write {target}")
-    os.replace(tmp, target)
+    write_picture(item, target, title=target.stem, width=width)
 
 
 def figure_from_csv(text: str, out: str | os.PathLike[str], title: str = "") -> None:

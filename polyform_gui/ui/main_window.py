@@ -9,7 +9,6 @@ the background `Task`. Everything that asks the user something goes through one 
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -31,6 +30,7 @@ from .arena.robots import RobotEditor, RobotsLayer
 from .arena.trails import TrailsLayer
 from .arena.view import ArenaView
 from .document import Document
+from .export import write_picture
 from .panels.matrices import MatricesPanel
 from .panels.metrics import MetricsPanel
 from .panels.permutations import PermutationPanel
@@ -80,6 +80,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self._task_scenario: sc.Scenario | None = None
         self._comparison: dict[str, Run] | None = None
         self._candidate: tuple[int, ...] | None = None
+        self.experiments_window: Any = None
         self._pending_play = False
         self.setObjectName("MainWindow")
         self.setAcceptDrops(True)
@@ -244,6 +245,10 @@ class MainWindow(QtWidgets.QMainWindow):
         self.act_cancel = self._action("&Cancel", self.cancel, "Esc",
                                        "Stop the running simulation.", icon=Px.SP_BrowserStop)
         self.act_cancel.setEnabled(False)
+        self.act_experiments = self._action(
+            "&Experiments…", self.show_experiments, "Ctrl+E",
+            "Sweep settings over many seeded trials (the paper's Fig. 10 and more).",
+        )
         self.act_reset_layout = self._action("&Reset layout", self.reset_layout,
                                              tip="Put every panel back where it started.")
         self.act_zoom = self._action("&Zoom to arena", self.arena.reset_zoom, "Ctrl+0",
@@ -282,6 +287,8 @@ class MainWindow(QtWidgets.QMainWindow):
         run.addActions(list(self.phase_actions.values()))
         run.addSeparator()
         run.addActions([self.act_run_all, self.act_compare, self.act_cancel])
+        run.addSeparator()
+        run.addAction(self.act_experiments)
         view = bar.addMenu("&View")
         for dock in self.docks:
             view.addAction(dock.toggleViewAction())
@@ -491,6 +498,24 @@ class MainWindow(QtWidgets.QMainWindow):
         self._on_message(f"Opened {p}.")
         return True
 
+    def show_experiments(self) -> None:
+        """The Experiments window (one per main window, kept between uses)."""
+        from .experiments_window import ExperimentsWindow
+
+        if self.experiments_window is None:
+            self.experiments_window = ExperimentsWindow(self, base=self.document.scenario)
+            self.experiments_window.openScenario.connect(self._on_open_trial)
+        else:
+            self.experiments_window.set_base(self.document.scenario)
+        self.experiments_window.show()
+        self.experiments_window.raise_()
+        self.experiments_window.activateWindow()
+
+    def _on_open_trial(self, scenario: object) -> None:
+        if isinstance(scenario, sc.Scenario) and self.open_scenario(scenario):
+            self.raise_()
+            self.activateWindow()
+
     def open_sample(self, path: str | os.PathLike[str]) -> bool:
         """Open a bundled sample as a new, untitled scenario (Save asks where)."""
         if not self.confirm_discard():
@@ -608,64 +633,21 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def write_arena_picture(self, path: Path) -> bool:
         """Render the arena to ``path`` (.png or .svg) via a temporary name, then rename."""
-        import pyqtgraph.exporters as exporters
-
-        suffix = path.suffix.lower()
-        if suffix not in (".png", ".svg"):
-            self.show_error("Cannot export arena", f"{path.name}: use a .png or .svg name.")
-            return False
         try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
-            os.close(fd)
-        except OSError as exc:
-            self.show_error("Cannot export arena", f"Cannot write {path}:\n\n{exc}")
+            write_picture(
+                self.arena.plot_item,
+                path,
+                title=f"Polyform arena: {self.document.display_name()}",
+                width=max(1200, self.arena.width() * 2),
+            )
+        except ValueError as exc:
+            self.show_error("Cannot export arena", str(exc))
             return False
-        try:
-            if suffix == ".png":
-                exporter = exporters.ImageExporter(self.arena.plot_item)
-                exporter.parameters()["width"] = max(1200, self.arena.width() * 2)
-                ok = exporter.export(tmp)
-                if ok is False or os.path.getsize(tmp) == 0:
-                    raise OSError("the image could not be written")
-            else:
-                self._write_svg(tmp)
-            os.replace(tmp, path)
         except OSError as exc:
-            Path(tmp).unlink(missing_ok=True)
             self.show_error("Cannot export arena", f"Cannot write {path}:\n\n{exc}")
             return False
         self._on_message(f"Exported the arena to {path}.")
         return True
-
-    def _write_svg(self, filename: str) -> None:
-        import pyqtgraph.exporters as exporters
-
-        try:
-            exporters.SVGExporter(self.arena.plot_item).export(filename)
-        except (ValueError, IndexError):
-            # pyqtgraph's exporter cannot parse the path data newer Qt versions write;
-            # draw the plot through Qt's own SVG generator instead (still vector output).
-            self._write_svg_with_qt(filename)
-
-    def _write_svg_with_qt(self, filename: str) -> None:
-        from PySide6.QtSvg import QSvgGenerator
-
-        source = self.arena.plot_item.sceneBoundingRect()
-        generator = QSvgGenerator()
-        generator.setFileName(filename)
-        generator.setSize(source.size().toSize())
-        generator.setViewBox(QtCore.QRectF(0.0, 0.0, source.width(), source.height()))
-        generator.setTitle(f"Polyform arena: {self.document.display_name()}")
-        painter = QtGui.QPainter()
-        if not painter.begin(generator):
-            raise OSError("the SVG file could not be opened")
-        try:
-            painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing)
-            self.arena.scene().render(
-                painter, QtCore.QRectF(0.0, 0.0, source.width(), source.height()), source
-            )
-        finally:
-            painter.end()
 
     # ================================================================== editing
 
@@ -1014,6 +996,8 @@ class MainWindow(QtWidgets.QMainWindow):
             ev.ignore()
             return
         self._cancel_task()
+        if self.experiments_window is not None:
+            self.experiments_window.shutdown()
         self._save_settings()
         ev.accept()
 

@@ -27,7 +27,8 @@ def test_menus_have_the_expected_entries(window: MainWindow) -> None:
         for t in menu_texts(window, "Edit")
     )
     assert menu_texts(window, "Run") == [
-        "Scan", "Localise", "Assign", "Plan", "Execute", "Run all", "Compare methods", "Cancel"
+        "Scan", "Localise", "Assign", "Plan", "Execute", "Run all", "Compare methods", "Cancel",
+        "Experiments…",
     ]
     view = menu_texts(window, "View")
     for dock in ("Scenario", "Permutations", "Metrics", "Matrices", "Playback"):
@@ -224,3 +225,19 @@ def test_open_sample_is_an_untitled_copy(window: MainWindow) -> None:
     win.samples_menu.actions()[titles.index(title)].trigger()
     assert win.document.scenario == sc.load(path)
     assert win.document.path is None  # Save must not overwrite the bundled file
+
+
+def test_experiments_window_opens_a_trial_in_the_arena(window: MainWindow) -> None:
+    from polyform_gui.core import experiments as ex
+
+    window.act_experiments.trigger()
+    exp_win = window.experiments_window
+    assert exp_win is not None and exp_win.isVisible()
+    config = (("robots", 4), ("spread", 150.0), ("method", "greedy"))
+    scenario, _ = ex.trial_scenario(window.document.scenario, config, 3, 1)
+    exp_win.openScenario.emit(scenario)
+    assert window.document.scenario == scenario and window.document.path is None
+    window.act_experiments.trigger()
+    assert window.experiments_window is exp_win  # one window, reused
+    exp_win.shutdown()
+    exp_win.close()

@@ -1,0 +1,1396 @@
+"""The Experiments window: edit a sweep grid, run it in the background, watch it fill.
+
+The grid editor builds the same `Experiment` the ``polyform experiment`` command builds
+(a preset, then the fields on top), so a sweep run here and one run on the command line
+write the same CSV bytes. The sweep is `run_experiment` on a `Task` (the shared worker
+thread); the executor is made and closed on that thread, so neither a process pool's
+start nor a Dask connection blocks the GUI. Rows arrive in batches: the summary table,
+the raw rows table and the plots (the summary panels of ``polyform figure``) update at
+most four times a second. Cancel keeps every finished row; Run on the same grid then
+resumes, skipping the rows already done (DESIGN.md section 6).
+"""
+
+from __future__ import annotations
+
+import bisect
+import contextlib
+import math
+import os
+import queue
+import re
+import time
+from collections.abc import Generator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
+from PySide6.QtCore import QSettings, Qt, Signal
+
+from ..core.experiments import (
+    PRESETS,
+    Experiment,
+    ExperimentError,
+    Progress,
+    Row,
+    done_keys,
+    make_executor,
+    make_experiment,
+    row_key,
+    rows_to_csv,
+    run_experiment,
+    summarise,
+    trial_scenario,
+)
+from ..core.scenario import ESTIMATORS, METHODS, SOLVERS, Scenario, atomic_write_text
+from ..core.scenario import default_scenario as _default_scenario
+from .figures import LABELS, PANELS, export_widget_image, method_colour, summary
+from .workers import Task
+
+SETTINGS_GROUP = "experiments"
+LAST_FOLDER_KEY = "experiments/last_folder"
+CUSTOM = "custom"
+PRESET_NAMES = (CUSTOM, *PRESETS)
+DASH = "—"
+REFRESH_MS = 250  # live views redraw at most 4 times a second
+
+# (label, executor spec) in the executor combo; "dask" takes the address field.
+EXECUTORS = (
+    ("Process pool", "process"),
+    ("Inline (one thread, no pool)", "inline"),
+    ("Dask, local cluster", "dask-local"),
+    ("Dask scheduler at address", "dask"),
+)
+
+# The numeric metrics a row may carry as None (non-finite in the run), read as nan.
+_NUMERIC_METRICS = (
+    "completion_time",
+    "efficiency",
+    "total_path_length",
+    "min_separation",
+    "ideal_time",
+)
+
+# Raw rows table: the metrics shown after the configuration, trial and seed.
+ROW_METRICS = (
+    ("success", "success"),
+    ("completion_time", "completion (s)"),
+    ("efficiency", "efficiency (%)"),
+    ("total_path_length", "total path (cm)"),
+    ("waits", "waits"),
+    ("collisions", "collisions"),
+    ("min_separation", "min separation (cm)"),
+    ("failure", "failure"),
+)
+
+SUMMARY_STATS = (
+    ("trials", "trials done"),
+    ("success_pct", "success (%)"),
+    ("completion", "completion time (s) ± 95 % CI"),
+    ("efficiency_mean", "efficiency (%)"),
+)
+
+_EXCEPTION_PREFIX = re.compile(r"^(?:[A-Za-z_][\w.]*\.)?[A-Z]\w*(?:Error|Exception): ")
+
+
+# =========================================================================== parsing
+
+
+def parse_robots(text: str) -> list[int]:
+    """Numbers of followers: ``"3-7"``, ``"3,5,7"`` or a mix such as ``"3-5,7"``."""
+    out: list[int] = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        lo, sep, hi = part.partition("-")
+        try:
+            a, b = (int(lo), int(hi)) if sep else (int(part), int(part))
+        except ValueError:
+            raise ExperimentError(
+                f"robots: {part!r} is not a number or a range like 3-7"
+            ) from None
+        if b < a:
+            raise ExperimentError(f"robots: empty range {part!r}")
+        out.extend(range(a, b + 1))
+    if not out:
+        raise ExperimentError("robots: give at least one number of followers, e.g. 3-7")
+    return out
+
+
+def parse_numbers(name: str, text: str, *, required: bool = True) -> list[float]:
+    """A comma-separated list of numbers (``name`` is how the message names the field)."""
+    out: list[float] = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        try:
+            out.append(float(part))
+        except ValueError:
+            raise ExperimentError(f"{name}: {part!r} is not a number") from None
+    if required and not out:
+        raise ExperimentError(f"{name}: give at least one value")
+    return out
+
+
+def format_ints(values: Sequence[int]) -> str:
+    """``[3, 4, 5, 7]`` as ``"3-5,7"`` (runs of three or more become ranges)."""
+    vals = list(values)
+    parts: list[str] = []
+    i = 0
+    while i < len(vals):
+        j = i
+        while j + 1 < len(vals) and vals[j + 1] == vals[j] + 1:
+            j += 1
+        if j - i >= 2:
+            parts.append(f"{vals[i]}-{vals[j]}")
+        else:
+            parts.extend(str(v) for v in vals[i : j + 1])
+        i = j + 1
+    return ",".join(parts)
+
+
+def format_numbers(values: Sequence[float]) -> str:
+    """``[100.0, 150.0]`` as ``"100,150"``."""
+    return ",".join(f"{float(v):g}" for v in values)
+
+
+def executor_spec(kind: str, address: str) -> str:
+    """The `make_executor` spec of an executor choice; a bad Dask address is refused."""
+    if kind != "dask":
+        return kind
+    addr = address.strip().removeprefix("dask://").removeprefix("tcp://")
+    host, sep, port = addr.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ExperimentError(
+            f"executor: {address.strip()!r} is not a Dask scheduler address like "
+            "localhost:8786"
+        )
+    return f"dask://{host}:{port}"
+
+
+def _num(value: Any) -> float:
+    return math.nan if value is None else float(value)
+
+
+def _plain_row(row: Row) -> Row:
+    """A row for the summaries: None metrics as nan, so means and CIs can be taken."""
+    out = dict(row)
+    for name in _NUMERIC_METRICS:
+        if name in out:
+            out[name] = _num(out[name])
+    return out
+
+
+def _duration(seconds: float) -> str:
+    s = int(round(max(seconds, 0.0)))
+    h, rem = divmod(s, 3600)
+    m, s = divmod(rem, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
+def _fmt(value: Any, digits: int) -> str:
+    if value is None:
+        return DASH
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return DASH if not math.isfinite(value) else f"{value:.{digits}f}"
+    return str(value) if value != "" else DASH
+
+
+def _cell(name: str, value: Any) -> str:
+    if isinstance(value, float) and name in ("spread", "lidar.step_deg"):
+        return f"{value:g}"
+    return _fmt(value, 2)
+
+
+def column_label(name: str) -> str:
+    """A configuration column's header (``lidar.step_deg`` → ``LIDAR step (°)``)."""
+    return LABELS.get(name, name)
+
+
+def _swatch(colour: str) -> QtGui.QIcon:
+    pix = QtGui.QPixmap(12, 12)
+    pix.fill(QtGui.QColor(colour))
+    return QtGui.QIcon(pix)
+
+
+def plotted_variables(exp: Experiment) -> list[str]:
+    """The grid fields the plots put on their x axes: those swept, method aside."""
+    names = [n for n, vals in exp.grid if n != "method" and len(vals) > 1]
+    return names or [n for n, _ in exp.grid if n != "method"][:1]
+
+
+# =========================================================================== the sweep
+
+
+@dataclass(frozen=True)
+class SweepRequest:
+    """Everything the worker thread needs to run one sweep."""
+
+    experiment: Experiment
+    executor: str
+    workers: int
+    skip: frozenset[tuple[Any, ...]] = frozenset()
+    batch_size: int = 8
+    max_pending: int | None = None
+
+
+def sweep_steps(
+    request: SweepRequest, inbox: queue.SimpleQueue[Progress]
+) -> Generator[tuple[str, float], None, int]:
+    """Run the sweep on the calling (worker) thread; each batch goes to ``inbox``.
+
+    The executor is made here and always closed here, whether the sweep ends, fails or
+    is cancelled (closing this generator closes `run_experiment`, which cancels the
+    batches not started).
+    """
+    executor, close = make_executor(request.executor, request.workers)
+    done = 0
+    try:
+        gen = run_experiment(
+            request.experiment,
+            executor,
+            skip=set(request.skip),
+            batch_size=request.batch_size,
+            max_pending=request.max_pending,
+        )
+        try:
+            for prog in gen:
+                inbox.put(prog)
+                done = prog.done
+                yield ("rows", prog.done / max(prog.total, 1))
+        finally:
+            gen.close()
+    finally:
+        close()
+    return done
+
+
+def batch_plan(spec: str, todo: int, workers: int) -> tuple[int, int | None]:
+    """(rows per task, tasks in flight): small batches for live rows and a quick cancel."""
+    if spec == "inline":
+        return 1, 1  # the inline executor runs at submit: one row per yield
+    per_worker = 8  # several batches per worker keep them all busy to the end
+    size = max(1, min(8, math.ceil(todo / max(workers * per_worker, 1))))
+    return size, None
+
+
+# =========================================================================== models
+
+
+class SummaryModel(QtCore.QAbstractTableModel):
+    """One line per configuration, in grid order: trials done, success, time, efficiency."""
+
+    def __init__(self, parent: QtCore.QObject | None = None) -> None:
+        super().__init__(parent)
+        self._columns: tuple[str, ...] = ()
+        self._configs: list[tuple[tuple[str, Any], ...]] = []
+        self._stats: dict[tuple[Any, ...], dict[str, Any]] = {}
+        self._trials = 0
+
+    def reset(self, exp: Experiment | None) -> None:
+        """Show every configuration of ``exp`` with no trials done yet."""
+        self.beginResetModel()
+        self._columns = exp.columns if exp else ()
+        self._configs = exp.configurations() if exp else []
+        self._trials = exp.trials if exp else 0
+        self._stats = {}
+        self.endResetModel()
+
+    def update(self, rows: Sequence[Row]) -> None:
+        """Recompute the statistics from all rows so far (``rows`` with nan, not None)."""
+        self._stats = {
+            tuple(s[c] for c in self._columns): s for s in summarise(rows, self._columns)
+        }
+        if self._configs:
+            last = self.index(len(self._configs) - 1, self.columnCount() - 1)
+            self.dataChanged.emit(self.index(0, 0), last)
+
+    def stats(self, row: int) -> dict[str, Any] | None:
+        """The summary of line ``row`` (None before its first trial)."""
+        return self._stats.get(tuple(v for _, v in self._configs[row]))
+
+    def rowCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        return 0 if parent is not None and parent.isValid() else len(self._configs)
+
+    def columnCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        if parent is not None and parent.isValid():
+            return 0
+        return len(self._columns) + len(SUMMARY_STATS) if self._columns else 0
+
+    def headerData(  # noqa: N802
+        self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
+    ) -> Any:
+        if orientation != Qt.Orientation.Horizontal:
+            return None
+        n = len(self._columns)
+        if role == Qt.ItemDataRole.DisplayRole:
+            if section < n:
+                return column_label(self._columns[section])
+            return SUMMARY_STATS[section - n][1]
+        if role == Qt.ItemDataRole.ToolTipRole and section >= n:
+            return {
+                "trials": "Trials finished for this configuration, of those asked for",
+                "success_pct": "Share of trials where every follower reached its goal "
+                "without a collision",
+                "completion": "Mean completion time of the successful trials, with the "
+                "half-width of its 95 % confidence interval",
+                "efficiency_mean": "Mean efficiency over all trials: ideal time over "
+                "actual time, in percent (Fig. 10)",
+            }[SUMMARY_STATS[section - n][0]]
+        return None
+
+    def data(self, index: QtCore.QModelIndex, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
+        if not index.isValid():
+            return None
+        config = self._configs[index.row()]
+        n = len(self._columns)
+        col = index.column()
+        if col < n:
+            name, value = config[col]
+            if role == Qt.ItemDataRole.DisplayRole:
+                return _cell(name, value)
+            if role == Qt.ItemDataRole.DecorationRole and name == "method":
+                return _swatch(method_colour(str(value)))
+            return None
+        stat = SUMMARY_STATS[col - n][0]
+        s = self.stats(index.row())
+        if role == Qt.ItemDataRole.TextAlignmentRole:
+            return Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter
+        if role == Qt.ItemDataRole.ForegroundRole and s is None:
+            return QtGui.QBrush(QtGui.QColor("#999999"))
+        if role != Qt.ItemDataRole.DisplayRole:
+            return None
+        if stat == "trials":
+            return f"{s['trials'] if s else 0} / {self._trials}"
+        if s is None:
+            return DASH
+        if stat == "completion":
+            mean, half = s["completion_mean"], s["completion_ci95"]
+            if not math.isfinite(mean):
+                return DASH
+            return f"{mean:.2f} ± {half:.2f}" if math.isfinite(half) else f"{mean:.2f}"
+        return _fmt(float(s[stat]), 1)
+
+
+class RowsModel(QtCore.QAbstractTableModel):
+    """Every finished trial, one line each, kept in the CSV's order (grid, then trial)."""
+
+    def __init__(self, parent: QtCore.QObject | None = None) -> None:
+        super().__init__(parent)
+        self._columns: tuple[str, ...] = ()
+        self._order: dict[tuple[Any, ...], int] = {}
+        self._keys: list[tuple[int, int]] = []
+        self._rows: list[Row] = []
+
+    def reset(self, exp: Experiment | None, rows: Sequence[Row] = ()) -> None:
+        """Empty the table for ``exp`` (then ``rows``, when a sweep resumes)."""
+        self.beginResetModel()
+        self._columns = exp.columns if exp else ()
+        self._order = {
+            tuple(v for _, v in c): i for i, c in enumerate(exp.configurations() if exp else [])
+        }
+        self._keys, self._rows = [], []
+        for row in rows:
+            self._insert(row)
+        self.endResetModel()
+
+    def _key(self, row: Row) -> tuple[int, int]:
+        return (self._order[tuple(row[c] for c in self._columns)], int(row["trial"]))
+
+    def _insert(self, row: Row) -> int:
+        key = self._key(row)
+        at = bisect.bisect(self._keys, key)
+        self._keys.insert(at, key)
+        self._rows.insert(at, row)
+        return at
+
+    def add(self, rows: Sequence[Row]) -> None:
+        """Insert newly finished rows in their places."""
+        for row in rows:
+            at = bisect.bisect(self._keys, self._key(row))
+            self.beginInsertRows(QtCore.QModelIndex(), at, at)
+            self._insert(row)
+            self.endInsertRows()
+
+    def row(self, i: int) -> Row:
+        """The ``i``-th line's row (configuration, trial, seed, metrics)."""
+        return self._rows[i]
+
+    @property
+    def headers(self) -> list[str]:
+        return [
+            *(column_label(c) for c in self._columns),
+            "trial",
+            "seed",
+            *(label for _, label in ROW_METRICS),
+        ]
+
+    def rowCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        return 0 if parent is not None and parent.isValid() else len(self._rows)
+
+    def columnCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        if parent is not None and parent.isValid() or not self._columns:
+            return 0
+        return len(self._columns) + 2 + len(ROW_METRICS)
+
+    def headerData(  # noqa: N802
+        self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
+    ) -> Any:
+        if role != Qt.ItemDataRole.DisplayRole:
+            return None
+        if orientation == Qt.Orientation.Horizontal:
+            return self.headers[section]
+        return str(section + 1)
+
+    def _name(self, col: int) -> str:
+        n = len(self._columns)
+        if col < n:
+            return self._columns[col]
+        if col < n + 2:
+            return ("trial", "seed")[col - n]
+        return ROW_METRICS[col - n - 2][0]
+
+    def data(self, index: QtCore.QModelIndex, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
+        if not index.isValid():
+            return None
+        row = self._rows[index.row()]
+        name = self._name(index.column())
+        value = row.get(name)
+        if role == Qt.ItemDataRole.DisplayRole:
+            if name == "failure" and not value:
+                return ""
+            return _cell(name, value)
+        if role == Qt.ItemDataRole.DecorationRole and name == "method":
+            return _swatch(method_colour(str(value)))
+        if role == Qt.ItemDataRole.ForegroundRole and name == "success" and not value:
+            return QtGui.QBrush(QtGui.QColor("#C0392B"))
+        if role == Qt.ItemDataRole.TextAlignmentRole and isinstance(value, int | float):
+            return Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter
+        if role == Qt.ItemDataRole.ToolTipRole:
+            return "Double-click to open this trial in the arena"
+        return None
+
+
+# =========================================================================== plots
+
+
+@dataclass
+class _Series:
+    curve: pg.PlotDataItem
+    bars: pg.ErrorBarItem | None
+
+
+class LivePlots(pg.GraphicsLayoutWidget):
+    """The summary panels of ``polyform figure``, kept up to date as rows arrive.
+
+    One row of panels per swept variable (success %, completion time with its 95 % CI,
+    efficiency), one line per method, in the method's colour everywhere. The panels are
+    made once per sweep and their data replaced, so zoom and pan survive an update.
+    """
+
+    def __init__(self, parent: QtWidgets.QWidget | None = None) -> None:
+        super().__init__(parent)
+        self.setBackground("w")
+        self._title: Any = None
+        self._panels: list[tuple[str, str, dict[Any, float], dict[str, _Series]]] = []
+        self.setToolTip("Summary of the trials so far; drag to pan, wheel to zoom")
+
+    def reset(self, exp: Experiment | None, title: str = "") -> None:
+        """New, empty panels for ``exp``'s swept variables and methods."""
+        self.clear()
+        self._panels = []
+        self._title = None
+        if exp is None:
+            return
+        grid = dict(exp.grid)
+        methods = [str(m) for m in grid.get("method", (exp.base.method,))]
+        self._title = self.addLabel(title, colspan=len(PANELS), size="12pt", color="k")
+        self.nextRow()
+        # One legend for all panels, in a row of its own: inside a panel it hides data.
+        legend = pg.LegendItem(colCount=len(methods), labelTextColor="k", frame=False)
+        self.addItem(legend, colspan=len(PANELS))
+        self.ci.layout.setAlignment(legend, Qt.AlignmentFlag.AlignHCenter)
+        self.nextRow()
+        for x in plotted_variables(exp):
+            values = sorted(grid[x], key=lambda v: (isinstance(v, str), v))
+            numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+            pos = {v: (float(v) if numeric else float(i)) for i, v in enumerate(values)}
+            lo, hi = min(pos.values()), max(pos.values())
+            pad = 0.12 * (hi - lo) if hi > lo else 0.5
+            for first, (key, label, err) in enumerate(PANELS):
+                plot = self.addPlot()
+                plot.showGrid(x=True, y=True, alpha=0.25)
+                plot.setLabel("bottom", column_label(x), color="k")
+                plot.setLabel("left", label, color="k")
+                for ax in ("left", "bottom"):
+                    plot.getAxis(ax).setPen("k")
+                    plot.getAxis(ax).setTextPen("k")
+                plot.getAxis("bottom").setTicks(
+                    [[(p, _cell(x, v)) for v, p in pos.items()]]
+                )
+                plot.setXRange(lo - pad, hi + pad, padding=0)
+                if key in ("success_pct", "efficiency_mean"):
+                    plot.setYRange(-2, 105, padding=0)
+                series: dict[str, _Series] = {}
+                for m in methods:
+                    colour = method_colour(m)
+                    curve = plot.plot(
+                        [],
+                        [],
+                        pen=pg.mkPen(colour, width=2),
+                        symbol="o",
+                        symbolBrush=colour,
+                        symbolPen=colour,
+                        symbolSize=7,
+                    )
+                    bars = None
+                    if err:
+                        bars = pg.ErrorBarItem(beam=0.0, pen=pg.mkPen(colour, width=1.5))
+                        bars.setVisible(False)
+                        plot.addItem(bars)
+                    series[m] = _Series(curve, bars)
+                    if first == 0 and not self._panels:
+                        legend.addItem(curve, m)
+                self._panels.append((x, key, pos, series))
+            self.nextRow()
+
+    def set_title(self, text: str) -> None:
+        """The line above the panels (the sweep and how many trials it holds)."""
+        if self._title is not None:
+            self._title.setText(text, size="12pt", color="k")
+
+    def update_rows(self, rows: Sequence[Row]) -> None:
+        """Redraw every panel from all rows so far (``rows`` with nan, not None)."""
+        by_x: dict[str, dict[str, dict[Any, dict[str, float]]]] = {}
+        for x, key, pos, series in self._panels:
+            if x not in by_x:
+                by_x[x] = summary(rows, x) if rows else {}
+            data = by_x[x]
+            err = next(e for k, _, e in PANELS if k == key)
+            for m, s in series.items():
+                per_x = data.get(m, {})
+                xs = [v for v in pos if v in per_x]
+                xv = np.array([pos[v] for v in xs], dtype=float)
+                yv = np.array([per_x[v][key] for v in xs], dtype=float)
+                good = np.isfinite(yv)
+                s.curve.setData(xv[good], yv[good])
+                if s.bars is not None and err:
+                    ev = np.array([per_x[v][err] for v in xs], dtype=float)[good]
+                    ev = np.where(np.isfinite(ev), ev, 0.0)
+                    if good.any():
+                        s.bars.setData(x=xv[good], y=yv[good], height=2 * ev)
+                    s.bars.setVisible(bool(good.any()))
+
+
+# =========================================================================== the window
+
+
+class ExperimentsWindow(QtWidgets.QMainWindow):
+    """Sweeps over followers, spread, LIDAR step and methods, with live results.
+
+    ``openScenario(Scenario)`` asks the main window to load one trial in the arena.
+    """
+
+    openScenario = Signal(object)  # noqa: N815 - Qt signal naming
+    runStarted = Signal()  # noqa: N815
+    runEnded = Signal(str)  # noqa: N815 - "finished", "cancelled" or "failed"
+
+    def __init__(
+        self, parent: QtWidgets.QWidget | None = None, base: Scenario | None = None
+    ) -> None:
+        super().__init__(parent)
+        if parent is not None:
+            self.setWindowFlag(Qt.WindowType.Window, True)
+        self.setWindowTitle("Experiments — Polyform")
+        self._base = base or _default_scenario()
+        self.task = Task(self)
+        self._inbox: queue.SimpleQueue[Progress] = queue.SimpleQueue()
+        self._exp: Experiment | None = None
+        self._rows: list[Row] = []
+        self._plain: list[Row] = []
+        self._keys: set[tuple[Any, ...]] = set()
+        self._started = 0.0
+        self._session_start_rows = 0
+        self._dirty = False
+        self._restoring = False
+        self._build()
+        self._connect()
+        self._restore_settings()
+        self._on_fields_changed()
+        self._on_task_running(False)
+        app = QtCore.QCoreApplication.instance()
+        if app is not None:
+            app.aboutToQuit.connect(self._on_about_to_quit)
+
+    # ------------------------------------------------------------------ building
+
+    def _build(self) -> None:
+        editor = QtWidgets.QWidget()
+        side = QtWidgets.QVBoxLayout(editor)
+        side.setContentsMargins(10, 10, 10, 10)
+        side.setSpacing(8)
+
+        grid_box = QtWidgets.QGroupBox("Grid")
+        form = QtWidgets.QFormLayout(grid_box)
+        form.setFieldGrowthPolicy(QtWidgets.QFormLayout.FieldGrowthPolicy.AllNonFixedFieldsGrow)
+        self.preset_combo = QtWidgets.QComboBox()
+        self.preset_combo.addItems(PRESET_NAMES)
+        self.preset_combo.setToolTip(
+            "Fill the grid with one of the paper's sweeps: fig10a (5 followers) and fig10b "
+            "(7 followers) over spreads 100, 150, 200; fig10c over 3-7 followers and LIDAR "
+            "steps 1°, 2°, 3°. Editing a field makes the grid custom."
+        )
+        form.addRow("Preset", self.preset_combo)
+        self.robots_edit = QtWidgets.QLineEdit()
+        self.robots_edit.setPlaceholderText("3-7 or 3,5,7")
+        self.robots_edit.setToolTip(
+            "Numbers of followers to sweep: a range such as 3-7, a list such as 3,5,7, or both"
+        )
+        form.addRow("Followers", self.robots_edit)
+        self.spread_edit = QtWidgets.QLineEdit()
+        self.spread_edit.setPlaceholderText("100,150,200")
+        self.spread_edit.setToolTip(
+            "Sides of the square the followers are scattered in (cm), comma-separated"
+        )
+        form.addRow("Spreads", self.spread_edit)
+        self.step_edit = QtWidgets.QLineEdit()
+        self.step_edit.setPlaceholderText(
+            f"not swept ({self._base.lidar.step_deg:g}°)"
+        )
+        self.step_edit.setToolTip(
+            "LIDAR angular steps in degrees to sweep, e.g. 1,2,3 (each must divide 360); "
+            "leave empty to keep the base scenario's step"
+        )
+        form.addRow("LIDAR steps (°)", self.step_edit)
+        self.methods_list = QtWidgets.QListWidget()
+        self.methods_list.setToolTip("The assignment methods to compare; one line per method")
+        for m in METHODS:
+            item = QtWidgets.QListWidgetItem(_swatch(method_colour(m)), m)
+            item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
+            item.setCheckState(Qt.CheckState.Unchecked)
+            item.setToolTip(
+                {
+                    "least-power": "Least power: minimum sum of distances (eqs. 23-25)",
+                    "minimum-time": "Minimum time: minimum largest distance (eqs. 37-38)",
+                    "cluster-matching": "Cluster matching baseline [10]: one follower at "
+                    "a time, each to the nearest free vertex",
+                    "greedy": "Greedy: repeatedly the closest free follower-goal pair",
+                }.get(m, m)
+            )
+            self.methods_list.addItem(item)
+        rows_h = self.methods_list.sizeHintForRow(0) * len(METHODS)
+        self.methods_list.setFixedHeight(rows_h + 2 * self.methods_list.frameWidth() + 4)
+        form.addRow("Methods", self.methods_list)
+        self.solver_combo = QtWidgets.QComboBox()
+        for s in SOLVERS:
+            self.solver_combo.addItem(s, [s])
+        self.solver_combo.addItem(" + ".join(SOLVERS), list(SOLVERS))
+        self.solver_combo.setToolTip(
+            "How least power and minimum time search the permutations: heap scans all n! "
+            "(the paper), exact is the polynomial solver; both sweeps the two"
+        )
+        form.addRow("Solver", self.solver_combo)
+        self.estimator_combo = QtWidgets.QComboBox()
+        for e in ESTIMATORS:
+            self.estimator_combo.addItem(e, [e])
+        self.estimator_combo.addItem(" + ".join(ESTIMATORS), list(ESTIMATORS))
+        self.estimator_combo.setToolTip(
+            "How a follower's centre is found from its LIDAR hits: fit the known-radius "
+            "circle to all hits, or the paper's shortest beam plus radius (eqs. 16-21)"
+        )
+        form.addRow("Estimator", self.estimator_combo)
+        side.addWidget(grid_box)
+
+        run_box = QtWidgets.QGroupBox("Trials and execution")
+        run_form = QtWidgets.QFormLayout(run_box)
+        run_form.setFieldGrowthPolicy(
+            QtWidgets.QFormLayout.FieldGrowthPolicy.AllNonFixedFieldsGrow
+        )
+        self.trials_spin = QtWidgets.QSpinBox()
+        self.trials_spin.setRange(1, 1_000_000)
+        self.trials_spin.setValue(200)
+        self.trials_spin.setToolTip(
+            "Random layouts per configuration; every method and setting sees the same layouts"
+        )
+        run_form.addRow("Trials", self.trials_spin)
+        self.seed_spin = QtWidgets.QSpinBox()
+        self.seed_spin.setRange(0, 2**31 - 1)
+        self.seed_spin.setValue(1)
+        self.seed_spin.setToolTip(
+            "Experiment seed: the same seed gives the same layouts and the same CSV"
+        )
+        run_form.addRow("Seed", self.seed_spin)
+        self.executor_combo = QtWidgets.QComboBox()
+        for label, spec in EXECUTORS:
+            self.executor_combo.addItem(label, spec)
+        self.executor_combo.setToolTip(
+            "Where the trials run: a pool of worker processes on this machine, inline on "
+            "one background thread, a local Dask cluster, or a running Dask scheduler. "
+            "The results are the same whichever runs them."
+        )
+        run_form.addRow("Executor", self.executor_combo)
+        self.address_edit = QtWidgets.QLineEdit()
+        self.address_edit.setPlaceholderText("HOST:PORT, e.g. localhost:8786")
+        self.address_edit.setToolTip("The Dask scheduler's address (dask-scheduler prints it)")
+        run_form.addRow("Scheduler", self.address_edit)
+        self.workers_spin = QtWidgets.QSpinBox()
+        self.workers_spin.setRange(1, max(256, 4 * (os.cpu_count() or 1)))
+        self.workers_spin.setValue(os.cpu_count() or 1)
+        self.workers_spin.setToolTip(
+            f"Worker processes for the pool or the local cluster "
+            f"(this machine has {os.cpu_count() or 1} cores)"
+        )
+        run_form.addRow("Workers", self.workers_spin)
+        side.addWidget(run_box)
+
+        self.size_label = QtWidgets.QLabel()
+        self.size_label.setWordWrap(True)
+        self.size_label.setToolTip("Configurations in the grid times trials per configuration")
+        font = self.size_label.font()
+        font.setBold(True)
+        self.size_label.setFont(font)
+        side.addWidget(self.size_label)
+
+        buttons = QtWidgets.QHBoxLayout()
+        self.run_button = QtWidgets.QPushButton("Run")
+        self.run_button.setToolTip(
+            "Run the sweep in the background; after a cancel, runs only the rows not done"
+        )
+        self.run_button.setDefault(True)
+        self.cancel_button = QtWidgets.QPushButton("Cancel")
+        self.cancel_button.setToolTip("Stop after the trials running now; finished rows stay")
+        buttons.addWidget(self.run_button)
+        buttons.addWidget(self.cancel_button)
+        side.addLayout(buttons)
+
+        self.progress_bar = QtWidgets.QProgressBar()
+        self.progress_bar.setRange(0, 1)
+        self.progress_bar.setValue(0)
+        self.progress_bar.setFormat("%v / %m runs")
+        self.progress_bar.setToolTip("Trials finished of the whole grid")
+        side.addWidget(self.progress_bar)
+        self.eta_label = QtWidgets.QLabel("")
+        self.eta_label.setToolTip("Time since Run and the estimated time left")
+        side.addWidget(self.eta_label)
+        self.status_label = QtWidgets.QLabel("")
+        self.status_label.setWordWrap(True)
+        self.status_label.setTextInteractionFlags(Qt.TextInteractionFlag.TextSelectableByMouse)
+        self.status_label.setToolTip("What the last action did, or why it was refused")
+        side.addWidget(self.status_label)
+
+        side.addStretch(1)
+        exports = QtWidgets.QGridLayout()
+        self.export_csv_button = QtWidgets.QPushButton("Export CSV…")
+        self.export_csv_button.setToolTip(
+            "Write the finished rows as CSV, sorted by configuration and trial (the same "
+            "bytes as polyform experiment)"
+        )
+        self.export_plots_button = QtWidgets.QPushButton("Export plots…")
+        self.export_plots_button.setToolTip("Write the plots as PNG or SVG")
+        self.open_button = QtWidgets.QPushButton("Open in arena")
+        self.open_button.setToolTip(
+            "Load the selected trial's scenario in the main window (or double-click a row)"
+        )
+        exports.addWidget(self.export_csv_button, 0, 0)
+        exports.addWidget(self.export_plots_button, 0, 1)
+        exports.addWidget(self.open_button, 1, 0, 1, 2)
+        side.addLayout(exports)
+
+        scroll = QtWidgets.QScrollArea()
+        scroll.setWidget(editor)
+        scroll.setWidgetResizable(True)
+        scroll.setFrameShape(QtWidgets.QFrame.Shape.NoFrame)
+        scroll.setHorizontalScrollBarPolicy(Qt.ScrollBarPolicy.ScrollBarAlwaysOff)
+        scroll.setMinimumWidth(editor.sizeHint().width() + 20)
+
+        self.plots = LivePlots()
+        self.summary_model = SummaryModel(self)
+        self.summary_view = self._table(self.summary_model)
+        self.summary_view.setToolTip("Per configuration: the trials so far")
+        self.rows_model = RowsModel(self)
+        self.rows_view = self._table(self.rows_model)
+        self.rows_view.verticalHeader().setVisible(True)
+        self.rows_view.setToolTip("One line per trial; double-click one to open it in the arena")
+        self.tabs = QtWidgets.QTabWidget()
+        self.tabs.addTab(self.summary_view, "Summary")
+        self.tabs.addTab(self.rows_view, "Trials")
+        self.splitter = QtWidgets.QSplitter(Qt.Orientation.Vertical)
+        self.splitter.addWidget(self.plots)
+        self.splitter.addWidget(self.tabs)
+        self.splitter.setStretchFactor(0, 3)
+        self.splitter.setStretchFactor(1, 2)
+
+        main = QtWidgets.QSplitter(Qt.Orientation.Horizontal)
+        main.addWidget(scroll)
+        main.addWidget(self.splitter)
+        main.setStretchFactor(0, 0)
+        main.setStretchFactor(1, 1)
+        main.setCollapsible(0, False)
+        self.setCentralWidget(main)
+        self.statusBar().showMessage("Choose a preset or edit the grid, then press Run.")
+        self.resize(1400, 900)
+
+        self._refresh_timer = QtCore.QTimer(self)
+        self._refresh_timer.setInterval(REFRESH_MS)
+
+    @staticmethod
+    def _table(model: QtCore.QAbstractTableModel) -> QtWidgets.QTableView:
+        view = QtWidgets.QTableView()
+        view.setModel(model)
+        view.setAlternatingRowColors(True)
+        view.setSelectionBehavior(QtWidgets.QAbstractItemView.SelectionBehavior.SelectRows)
+        view.setSelectionMode(QtWidgets.QAbstractItemView.SelectionMode.SingleSelection)
+        view.setEditTriggers(QtWidgets.QAbstractItemView.EditTrigger.NoEditTriggers)
+        view.verticalHeader().setVisible(False)
+        view.verticalHeader().setDefaultSectionSize(22)
+        view.horizontalHeader().setStretchLastSection(True)
+        view.horizontalHeader().setDefaultAlignment(Qt.AlignmentFlag.AlignLeft)
+        return view
+
+    def _connect(self) -> None:
+        self.preset_combo.currentTextChanged.connect(self._on_preset_chosen)
+        for edit in (self.robots_edit, self.spread_edit, self.step_edit, self.address_edit):
+            edit.textChanged.connect(self._on_fields_changed)
+        self.methods_list.itemChanged.connect(self._on_fields_changed)
+        for combo in (self.solver_combo, self.estimator_combo, self.executor_combo):
+            combo.currentIndexChanged.connect(self._on_fields_changed)
+        for spin in (self.trials_spin, self.seed_spin, self.workers_spin):
+            spin.valueChanged.connect(self._on_fields_changed)
+        self.run_button.clicked.connect(self._on_run)
+        self.cancel_button.clicked.connect(self._on_cancel)
+        self.export_csv_button.clicked.connect(self._on_export_csv)
+        self.export_plots_button.clicked.connect(self._on_export_plots)
+        self.open_button.clicked.connect(self._on_open_selected)
+        self.rows_view.doubleClicked.connect(self._on_row_double_clicked)
+        self.rows_view.selectionModel().selectionChanged.connect(self._on_selection_changed)
+        self.task.progress.connect(self._on_task_progress)
+        self.task.finished.connect(self._on_task_finished)
+        self.task.failed.connect(self._on_task_failed)
+        self.task.cancelled.connect(self._on_task_cancelled)
+        self.task.runningChanged.connect(self._on_task_running)
+        self._refresh_timer.timeout.connect(self._on_refresh_timer)
+
+    # ------------------------------------------------------------------ dialogs (testable)
+
+    def show_error(self, title: str, text: str) -> None:
+        """Tell the user something failed (tests replace this to read the message)."""
+        QtWidgets.QMessageBox.warning(self, title, text)
+
+    def ask_save_path(self, title: str, name_filter: str, suggested: str) -> str | None:
+        """Where to write a file, or None (tests replace this)."""
+        start = str(Path(self.last_folder()) / suggested)
+        name, _ = QtWidgets.QFileDialog.getSaveFileName(self, title, start, name_filter)
+        return name or None
+
+    def last_folder(self) -> str:
+        """The folder of the last export (the home folder at first)."""
+        folder = str(QSettings().value(LAST_FOLDER_KEY, "") or "")
+        return folder if folder and Path(folder).is_dir() else str(Path.home())
+
+    # ------------------------------------------------------------------ the grid
+
+    @property
+    def base(self) -> Scenario:
+        """The scenario every trial starts from (arena, robots, LIDAR, motion)."""
+        return self._base
+
+    def set_base(self, scenario: Scenario) -> None:
+        """Start future sweeps from ``scenario``'s settings (its followers are not used)."""
+        self._base = scenario
+        self.step_edit.setPlaceholderText(f"not swept ({scenario.lidar.step_deg:g}°)")
+        self._on_fields_changed()
+
+    def checked_methods(self) -> list[str]:
+        """The methods ticked in the list, in the list's order."""
+        out = []
+        for i in range(self.methods_list.count()):
+            item = self.methods_list.item(i)
+            if item.checkState() == Qt.CheckState.Checked:
+                out.append(item.text())
+        return out
+
+    def set_methods(self, methods: Sequence[str]) -> None:
+        """Tick exactly ``methods``."""
+        wanted = set(methods)
+        blocked = self.methods_list.blockSignals(True)
+        for i in range(self.methods_list.count()):
+            item = self.methods_list.item(i)
+            state = Qt.CheckState.Checked if item.text() in wanted else Qt.CheckState.Unchecked
+            item.setCheckState(state)
+        self.methods_list.blockSignals(blocked)
+        self._on_fields_changed()
+
+    def grid(self) -> dict[str, list[Any]]:
+        """The grid the fields describe, in the command line's order; `ExperimentError`
+        names the first bad field."""
+        grid: dict[str, list[Any]] = {
+            "robots": parse_robots(self.robots_edit.text()),
+            "spread": parse_numbers("spread", self.spread_edit.text()),
+        }
+        steps = parse_numbers("lidar.step_deg", self.step_edit.text(), required=False)
+        if steps:
+            grid["lidar.step_deg"] = steps
+        # A single setting equal to the base's is not a column (as on the command line).
+        estimators = list(self.estimator_combo.currentData() or [])
+        if estimators != [self._base.estimator]:
+            grid["estimator"] = estimators
+        solvers = list(self.solver_combo.currentData() or [])
+        if solvers != [self._base.solver]:
+            grid["solver"] = solvers
+        methods = self.checked_methods()
+        if not methods:
+            raise ExperimentError("method: tick at least one method")
+        grid["method"] = methods
+        return grid
+
+    def experiment(self) -> Experiment:
+        """The checked experiment of the fields (`ExperimentError` before any work)."""
+        try:
+            return make_experiment(
+                self.grid(), self.trials_spin.value(), self.seed_spin.value(), self._base
+            )
+        except ExperimentError as exc:
+            raise ExperimentError(
+                str(exc).replace("use --solver exact", "choose the exact solver")
+            ) from None
+
+    def executor_spec(self) -> str:
+        """The executor the fields ask for, as `make_executor` spells it."""
+        return executor_spec(str(self.executor_combo.currentData()), self.address_edit.text())
+
+    def apply_preset(self, name: str) -> None:
+        """Fill the grid fields from ``PRESETS[name]`` (trials, seed, executor unchanged)."""
+        preset = PRESETS[name]
+        self._restoring = True
+        try:
+            self.robots_edit.setText(format_ints(preset.get("robots", (5,))))
+            self.spread_edit.setText(format_numbers(preset.get("spread", (200.0,))))
+            self.step_edit.setText(format_numbers(preset.get("lidar.step_deg", ())))
+            self.solver_combo.setCurrentIndex(self.solver_combo.findText(self._base.solver))
+            self.estimator_combo.setCurrentIndex(
+                self.estimator_combo.findText(self._base.estimator)
+            )
+        finally:
+            self._restoring = False
+        self.set_methods(preset.get("method", (self._base.method,)))
+
+    def matching_preset(self) -> str:
+        """The preset whose grid the fields hold, or ``"custom"``."""
+        try:
+            grid = {k: tuple(v) for k, v in self.grid().items()}
+        except ExperimentError:
+            return CUSTOM
+        for name, preset in PRESETS.items():
+            if grid == {k: tuple(v) for k, v in preset.items()}:
+                return name
+        return CUSTOM
+
+    def _on_preset_chosen(self, name: str) -> None:
+        if name in PRESETS and not self._restoring:
+            self.apply_preset(name)
+
+    def _on_fields_changed(self, *_: Any) -> None:
+        if self._restoring:
+            return
+        dask = self.executor_combo.currentData() == "dask"
+        self.address_edit.setEnabled(dask and not self.task.running)
+        self.workers_spin.setEnabled(
+            self.executor_combo.currentData() in ("process", "dask-local")
+            and not self.task.running
+        )
+        preset = self.matching_preset()
+        if self.preset_combo.currentText() != preset:
+            blocked = self.preset_combo.blockSignals(True)
+            self.preset_combo.setCurrentText(preset)
+            self.preset_combo.blockSignals(blocked)
+        self.size_label.setText(self.size_text())
+        self._save_settings()
+
+    def size_text(self) -> str:
+        """"Size: 9 configurations × 200 trials = 1800 runs", or what is wrong."""
+        try:
+            grid = self.grid()
+        except ExperimentError as exc:
+            return f"Size: {DASH} ({exc})"
+        configs = math.prod(len(v) for v in grid.values())
+        trials = self.trials_spin.value()
+        c = "configuration" if configs == 1 else "configurations"
+        t = "trial" if trials == 1 else "trials"
+        return f"Size: {configs} {c} × {trials} {t} = {configs * trials} runs"
+
+    # ------------------------------------------------------------------ settings
+
+    _FIELDS = ("robots", "spread", "lidar_steps", "methods", "solver", "estimator",
+               "trials", "seed", "workers", "executor", "dask_address")
+
+    def _save_settings(self) -> None:
+        if self._restoring:
+            return
+        s = QSettings()
+        s.beginGroup(SETTINGS_GROUP)
+        s.setValue("robots", self.robots_edit.text())
+        s.setValue("spread", self.spread_edit.text())
+        s.setValue("lidar_steps", self.step_edit.text())
+        s.setValue("methods", ",".join(self.checked_methods()))
+        s.setValue("solver", self.solver_combo.currentText())
+        s.setValue("estimator", self.estimator_combo.currentText())
+        s.setValue("trials", str(self.trials_spin.value()))
+        s.setValue("seed", str(self.seed_spin.value()))
+        s.setValue("workers", str(self.workers_spin.value()))
+        s.setValue("executor", str(self.executor_combo.currentData()))
+        s.setValue("dask_address", self.address_edit.text())
+        s.endGroup()
+
+    def _restore_settings(self) -> None:
+        s = QSettings()
+        s.beginGroup(SETTINGS_GROUP)
+        saved = {k: s.value(k) for k in self._FIELDS if s.contains(k)}
+        geometry = s.value("geometry")
+        splitter = s.value("splitter")
+        s.endGroup()
+        if not saved:
+            self.apply_preset("fig10a")
+        else:
+            self._restoring = True
+            try:
+                self.robots_edit.setText(str(saved.get("robots", "5")))
+                self.spread_edit.setText(str(saved.get("spread", "200")))
+                self.step_edit.setText(str(saved.get("lidar_steps", "")))
+                for combo, key in ((self.solver_combo, "solver"),
+                                   (self.estimator_combo, "estimator")):
+                    i = combo.findText(str(saved.get(key, "")))
+                    if i >= 0:
+                        combo.setCurrentIndex(i)
+                for spin, key in ((self.trials_spin, "trials"), (self.seed_spin, "seed"),
+                                  (self.workers_spin, "workers")):
+                    with contextlib.suppress(ValueError):
+                        spin.setValue(int(str(saved.get(key, spin.value()))))
+                i = self.executor_combo.findData(str(saved.get("executor", "process")))
+                if i >= 0:
+                    self.executor_combo.setCurrentIndex(i)
+                self.address_edit.setText(str(saved.get("dask_address", "")))
+            finally:
+                self._restoring = False
+            methods = [m for m in str(saved.get("methods", "")).split(",") if m]
+            self.set_methods(methods)
+        if isinstance(geometry, QtCore.QByteArray):
+            self.restoreGeometry(geometry)
+        if isinstance(splitter, QtCore.QByteArray):
+            self.splitter.restoreState(splitter)
+
+    def _save_geometry(self) -> None:
+        s = QSettings()
+        s.setValue(f"{SETTINGS_GROUP}/geometry", self.saveGeometry())
+        s.setValue(f"{SETTINGS_GROUP}/splitter", self.splitter.saveState())
+
+    # ------------------------------------------------------------------ results
+
+    @property
+    def current_experiment(self) -> Experiment | None:
+        """The experiment whose rows the window holds (None before the first run)."""
+        return self._exp
+
+    @property
+    def rows(self) -> list[Row]:
+        """The finished rows, in the order they arrived."""
+        return list(self._rows)
+
+    def csv_text(self) -> str:
+        """The rows as CSV, exactly as ``polyform experiment`` writes them."""
+        if self._exp is None:
+            raise ExperimentError("there are no results yet: press Run")
+        return rows_to_csv(self._exp, self._rows)
+
+    def _title_text(self) -> str:
+        if self._exp is None:
+            return ""
+        preset = self.preset_combo.currentText()
+        name = preset if preset != CUSTOM else "custom grid"
+        return f"{name} — {len(self._rows)} of {self._exp.size} trials, seed {self._exp.seed}"
+
+    def _reset_results(self, exp: Experiment, rows: Sequence[Row] = ()) -> None:
+        self._exp = exp
+        self._rows = list(rows)
+        self._plain = [_plain_row(r) for r in self._rows]
+        self._keys = {row_key(r, exp.columns) for r in self._rows}
+        self.summary_model.reset(exp)
+        self.rows_model.reset(exp, self._rows)
+        self.plots.reset(exp, self._title_text())
+        self.summary_view.resizeColumnsToContents()
+        self._refresh_views()
+
+    def _take_rows(self) -> int:
+        """Move the batches the worker has queued into the tables; how many rows came."""
+        new: list[Row] = []
+        while True:
+            try:
+                prog = self._inbox.get_nowait()
+            except queue.Empty:
+                break
+            assert self._exp is not None
+            for row in prog.rows:
+                key = row_key(row, self._exp.columns)
+                if key not in self._keys:  # a resumed sweep never repeats a row
+                    self._keys.add(key)
+                    new.append(row)
+        if new:
+            self._rows.extend(new)
+            self._plain.extend(_plain_row(r) for r in new)
+            self.rows_model.add(new)
+            self._dirty = True
+            self._update_progress()
+        return len(new)
+
+    def _refresh_views(self) -> None:
+        self._dirty = False
+        self.summary_model.update(self._plain)
+        self.plots.update_rows(self._plain)
+        self.plots.set_title(self._title_text())
+        self._update_progress()
+
+    def _update_progress(self) -> None:
+        total = self._exp.size if self._exp else 1
+        self.progress_bar.setRange(0, max(total, 1))
+        self.progress_bar.setValue(len(self._rows))
+        if not self.task.running:
+            return
+        elapsed = time.monotonic() - self._started
+        ran = len(self._rows) - self._session_start_rows
+        text = f"{_duration(elapsed)} elapsed"
+        if ran > 0:
+            left = elapsed / ran * (total - len(self._rows))
+            text += f" · ETA {_duration(left)} · {ran / max(elapsed, 1e-9):.1f} runs/s"
+        self.eta_label.setText(text)
+
+    def _set_status(self, text: str, *, error: bool = False) -> None:
+        self.status_label.setStyleSheet("color: #B03A2E;" if error else "")
+        self.status_label.setText(text)
+        self.statusBar().showMessage(text.splitlines()[0] if text else "")
+
+    # ------------------------------------------------------------------ running
+
+    def start(self) -> bool:
+        """Check the grid and start the sweep in the background; False when refused."""
+        if self.task.running:
+            return False
+        try:
+            exp = self.experiment()
+            spec = self.executor_spec()
+        except ExperimentError as exc:
+            self._set_status(f"Not started: {exc}", error=True)
+            return False
+        resume = self._exp == exp and 0 < len(self._rows) < exp.size
+        if resume:
+            skip = frozenset(done_keys(exp, self._rows))
+            self._set_status(
+                f"Resuming: {len(self._rows)} rows kept, {exp.size - len(self._rows)} to run."
+            )
+        else:
+            skip = frozenset()
+            self._reset_results(exp)
+            self._set_status(f"Running {exp.size} trials…")
+        workers = self.workers_spin.value()
+        batch, pending = batch_plan(spec, exp.size - len(skip), workers)
+        request = SweepRequest(exp, spec, workers, skip, batch, pending)
+        self._inbox = queue.SimpleQueue()
+        inbox = self._inbox
+        self._started = time.monotonic()
+        self._session_start_rows = len(self._rows)
+        self.task.start(lambda: sweep_steps(request, inbox))
+        self._refresh_timer.start()
+        self._update_progress()
+        self.runStarted.emit()
+        return True
+
+    def cancel(self) -> None:
+        """Stop after the batches running now; the finished rows stay."""
+        if self.task.running:
+            self.task.cancel()
+            self._set_status("Cancelling after the trials running now…")
+
+    def _on_run(self) -> None:
+        self.start()
+
+    def _on_cancel(self) -> None:
+        self.cancel()
+
+    def _on_task_progress(self, _phase: str, _fraction: float) -> None:
+        self._take_rows()
+
+    def _on_refresh_timer(self) -> None:
+        self._take_rows()
+        if self._dirty:
+            self._refresh_views()
+
+    def _end_run(self) -> None:
+        self._refresh_timer.stop()
+        self._take_rows()
+        self._refresh_views()
+        elapsed = time.monotonic() - self._started
+        self.eta_label.setText(f"{_duration(elapsed)} elapsed")
+        self.summary_view.resizeColumnsToContents()
+        self.rows_view.resizeColumnsToContents()
+
+    def _on_task_finished(self, _result: object) -> None:
+        self._end_run()
+        ran = len(self._rows) - self._session_start_rows
+        elapsed = time.monotonic() - self._started
+        self._set_status(
+            f"Finished: {len(self._rows)} rows ({ran} run in {elapsed:.1f} s). "
+            "Double-click a trial to open it in the arena."
+        )
+        self.runEnded.emit("finished")
+
+    def _on_task_cancelled(self) -> None:
+        self._end_run()
+        total = self._exp.size if self._exp else 0
+        self._set_status(
+            f"Cancelled: {len(self._rows)} of {total} rows kept; export them, or press Run "
+            "to run the rest."
+        )
+        self.runEnded.emit("cancelled")
+
+    def _on_task_failed(self, message: str) -> None:
+        self._end_run()
+        text = _EXCEPTION_PREFIX.sub("", message, count=1)
+        self._set_status(f"Failed: {text} ({len(self._rows)} rows kept)", error=True)
+        self.show_error("Experiment failed", text)
+        self.runEnded.emit("failed")
+
+    def _on_task_running(self, running: bool) -> None:
+        editors: tuple[QtWidgets.QWidget, ...] = (
+            self.preset_combo, self.robots_edit, self.spread_edit, self.step_edit,
+            self.methods_list, self.solver_combo, self.estimator_combo, self.trials_spin,
+            self.seed_spin, self.executor_combo,
+        )
+        for w in editors:
+            w.setEnabled(not running)
+        self.run_button.setEnabled(not running)
+        self.cancel_button.setEnabled(running)
+        self._on_fields_changed()
+        self._on_selection_changed()
+
+    # ------------------------------------------------------------------ exports
+
+    def _suggested_name(self, suffix: str) -> str:
+        preset = self.preset_combo.currentText()
+        stem = preset if preset != CUSTOM else "experiment"
+        trials = self._exp.trials if self._exp else self.trials_spin.value()
+        return f"{stem}-{trials}-trials{suffix}"
+
+    def _remember_folder(self, path: Path) -> None:
+        QSettings().setValue(LAST_FOLDER_KEY, str(path.resolve().parent))
+
+    def write_csv(self, path: str | os.PathLike[str]) -> bool:
+        """Write the rows to ``path`` (atomically); a failure is shown, naming the file."""
+        p = Path(path)
+        if not self._rows:
+            self.show_error("Cannot export CSV", "There are no rows yet: press Run.")
+            return False
+        try:
+            atomic_write_text(p, self.csv_text())
+        except OSError as exc:
+            self.show_error("Cannot export CSV", f"Cannot write {p}:\n\n{exc.strerror or exc}")
+            return False
+        self._remember_folder(p)
+        self._set_status(f"Wrote {len(self._rows)} rows to {p.name}.")
+        return True
+
+    def write_plots(self, path: str | os.PathLike[str]) -> bool:
+        """Write the plots to ``path`` (PNG or SVG by its suffix); a failure is shown."""
+        p = Path(path)
+        if self._exp is None:
+            self.show_error("Cannot export plots", "There are no results yet: press Run.")
+            return False
+        if p.suffix.lower() not in (".png", ".svg"):
+            self.show_error("Cannot export plots", f"{p.name}: use a .png or .svg name.")
+            return False
+        try:
+            export_widget_image(self.plots, p)
+        except (OSError, ValueError) as exc:
+            reason = getattr(exc, "strerror", None) or exc
+            self.show_error("Cannot export plots", f"Cannot write {p}:\n\n{reason}")
+            return False
+        self._remember_folder(p)
+        self._set_status(f"Wrote the plots to {p.name}.")
+        return True
+
+    def _on_export_csv(self) -> None:
+        if not self._rows:
+            self.show_error("Cannot export CSV", "There are no rows yet: press Run.")
+            return
+        path = self.ask_save_path("Export CSV", "CSV files (*.csv)", self._suggested_name(".csv"))
+        if path:
+            if not Path(path).suffix:
+                path += ".csv"
+            self.write_csv(path)
+
+    def _on_export_plots(self) -> None:
+        if self._exp is None:
+            self.show_error("Cannot export plots", "There are no results yet: press Run.")
+            return
+        path = self.ask_save_path(
+            "Export plots", "PNG image (*.png);;SVG drawing (*.svg)", self._suggested_name(".png")
+        )
+        if path:
+            if not Path(path).suffix:
+                path += ".png"
+            self.write_plots(path)
+
+    # ------------------------------------------------------------------ opening a trial
+
+    def scenario_of_row(self, i: int) -> Scenario:
+        """The scenario of the ``i``-th line of the trials table (`trial_scenario`)."""
+        assert self._exp is not None
+        row = self.rows_model.row(i)
+        config = tuple((name, row[name]) for name in self._exp.columns)
+        scenario, _ = trial_scenario(self._exp.base, config, int(row["trial"]), self._exp.seed)
+        return scenario
+
+    def open_row(self, i: int) -> None:
+        """Emit `openScenario` with the ``i``-th trial's scenario."""
+        if self._exp is None or not 0 <= i < self.rows_model.rowCount():
+            return
+        scenario = self.scenario_of_row(i)
+        self.openScenario.emit(scenario)
+        self._set_status(f"Opened {scenario.name} in the arena.")
+
+    def _selected_row(self) -> int | None:
+        rows = self.rows_view.selectionModel().selectedRows()
+        return rows[0].row() if rows else None
+
+    def _on_selection_changed(self, *_: Any) -> None:
+        self.open_button.setEnabled(self._selected_row() is not None)
+
+    def _on_open_selected(self) -> None:
+        i = self._selected_row()
+        if i is not None:
+            self.open_row(i)
+
+    def _on_row_double_clicked(self, index: QtCore.QModelIndex) -> None:
+        if index.isValid():
+            self.open_row(index.row())
+
+    # ------------------------------------------------------------------ closing
+
+    def shutdown(self) -> None:
+        """Cancel a running sweep and wait for its thread (keeps the rows)."""
+        if self.task.running:
+            self.task.wait()
+            self._end_run()
+            self._set_status(f"Cancelled: {len(self._rows)} rows kept.")
+
+    def _on_about_to_quit(self) -> None:
+        self.shutdown()
+
+    def closeEvent(self, event: QtGui.QCloseEvent) -> None:  # noqa: N802
+        self.shutdown()
+        self._save_settings()
+        self._save_geometry()
+        super().closeEvent(event)
