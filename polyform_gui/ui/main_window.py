@@ -749,6 +749,8 @@ class MainWindow(QtWidgets.QMainWindow):
         else:
             run = result
         self.document.set_run(run)
+        if self._task_kind == "compare":
+            self.metrics_panel.tabs.setCurrentIndex(self.metrics_panel.tabs.count() - 1)
         phase = self._pending_phase or "execute"
         self._pending_phase = None
         self.show_phase(phase, play=self._pending_play)
