@@ -120,7 +120,6 @@ class Scan:
         return np.column_stack((x + r * np.cos(a), y + r * np.sin(a)))
 
 
-
 def _as_poses(poses: ArrayLike) -> NDArray[np.float64]:
     p = np.asarray(poses, dtype=float)
     if p.ndim == 1 and p.shape[0] == 3:
@@ -128,6 +127,24 @@ def _as_poses(poses: ArrayLike) -> NDArray[np.float64]:
     if p.ndim != 2 or p.shape[1] != 3:
         raise ValueError(f"poses must have shape (n, 3), got {p.shape}")
     return p
+
+
+def _box_exit(
+    o: NDArray[np.float64], u: NDArray[np.float64], arena: tuple[float, float]
+) -> NDArray[np.float64]:
+    """Distance from points inside [0, W] x [0, H] to the walls along u (slab method);
+    nan for origins outside the arena, which need the general segment test."""
+    w, h = float(arena[0]), float(arena[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tx = np.where(
+            u[:, 0] > 0, (w - o[:, 0]) / u[:, 0], np.where(u[:, 0] < 0, -o[:, 0] / u[:, 0], np.inf)
+        )
+        ty = np.where(
+            u[:, 1] > 0, (h - o[:, 1]) / u[:, 1], np.where(u[:, 1] < 0, -o[:, 1] / u[:, 1], np.inf)
+        )
+    t = np.minimum(tx, ty)
+    inside = (o[:, 0] >= 0) & (o[:, 0] <= w) & (o[:, 1] >= 0) & (o[:, 1] <= h)
+    return np.where(inside, t, np.nan)
 
 
 def true_ranges(
@@ -141,45 +158,73 @@ def true_ranges(
 
     Returns (ranges, target), each (len(rows), n_beams); target is -2 for a wall, j for
     robot j, -1 when nothing is hit (only possible outside a closed arena).
+
+    A disc at distance D can only be hit by the beams within asin(r / D) of its bearing,
+    so instead of every beam against every disc (n_beams x n per robot) only those beams
+    are intersected: a few per pair instead of hundreds. The ray-disc formula is the one
+    of `geometry.ray_disc_distance`; the index window is padded and the exact test decides.
     """
     p = _as_poses(poses)
     n = p.shape[0]
     idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int).reshape(-1)
     local = spec.angles
     nb = local.shape[0]
+    step = TWO_PI / nb
     centres = p[:, :2]
     wa, wb = arena_walls(*arena)
     out_r = np.empty((idx.shape[0], nb))
     out_t = np.empty((idx.shape[0], nb), dtype=np.int64)
-    per_row = nb * max(n, 1)
-    chunk = max(1, _CHUNK_ELEMENTS // per_row)
     r2 = float(radius) ** 2
+    chunk = max(1, _CHUNK_ELEMENTS // (8 * max(n, 1)))
     for s in range(0, idx.shape[0], chunk):
         rows_c = idx[s : s + chunk]
         m = rows_c.shape[0]
+        # walls: every beam against the 4 segments
         ang = p[rows_c, 2:3] + local[None, :]  # (m, nb)
-        ux, uy = np.cos(ang), np.sin(ang)
-        # One relative vector per (scanner, disc) pair, shared by all beams of the scanner.
-        rel = centres[None, :, :] - centres[rows_c, None, :]  # (m, n, 2)
-        c2 = np.einsum("mkd,mkd->mk", rel, rel) - r2  # (m, n)
-        c2[np.arange(m), rows_c] = -1.0  # own disc: origin "inside", never hit
-        b = ux[:, :, None] * rel[:, None, :, 0] + uy[:, :, None] * rel[:, None, :, 1]
-        disc = b * b - c2[:, None, :]
-        hit = (disc >= 0.0) & (c2[:, None, :] > 0.0) & (b > 0.0)
-        t = np.full(b.shape, np.inf)
-        np.divide(c2[:, None, :], b + np.sqrt(np.where(hit, disc, 0.0)), out=t, where=hit)
-        # Walls: the generic ray-segment test on the flattened beams (only 4 segments).
         o = np.repeat(centres[rows_c], nb, axis=0)
-        u = np.column_stack((ux.reshape(-1), uy.reshape(-1)))
-        tw = ray_segment_distance(o, u, wa, wb).min(axis=1).reshape(m, nb)
-        j = np.argmin(t, axis=2) if n else np.zeros((m, nb), dtype=int)
-        td = np.take_along_axis(t, j[:, :, None], axis=2)[:, :, 0] if n else tw + np.inf
-        disc_first = td <= tw
-        rng_ = np.where(disc_first, td, tw)
-        tgt = np.where(disc_first, j, WALL)
-        tgt = np.where(np.isfinite(rng_), tgt, NO_RETURN)
-        out_r[s : s + m] = rng_
-        out_t[s : s + m] = tgt
+        u = np.column_stack((np.cos(ang).reshape(-1), np.sin(ang).reshape(-1)))
+        rng_flat = _box_exit(o, u, arena)
+        outside = ~np.isfinite(rng_flat)
+        if outside.any():  # a robot outside the arena: the general ray-segment test
+            rng_flat[outside] = ray_segment_distance(o[outside], u[outside], wa, wb).min(axis=1)
+        tgt_flat = np.where(np.isfinite(rng_flat), WALL, NO_RETURN).astype(np.int64)
+        # discs: only the beams that can reach each one
+        rel = centres[None, :, :] - centres[rows_c, None, :]  # (m, n, 2)
+        c2 = np.einsum("mkd,mkd->mk", rel, rel) - r2
+        c2[np.arange(m), rows_c] = -1.0  # own disc: origin "inside", never hit
+        ii, jj = np.nonzero(c2 > 0.0)
+        if ii.size:
+            D = np.sqrt(c2[ii, jj] + r2)
+            rx, ry = rel[ii, jj, 0], rel[ii, jj, 1]
+            bearing = np.arctan2(ry, rx) - p[rows_c[ii], 2]
+            half = np.arcsin(np.minimum(1.0, radius / D)) + 1e-9
+            k_lo = np.ceil((bearing - half) / step).astype(np.int64)
+            cnt = np.floor((bearing + half) / step).astype(np.int64) - k_lo + 1
+            cnt = np.clip(cnt, 0, nb)
+            pair = np.repeat(np.arange(ii.size), cnt)
+            first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+            k = (k_lo[pair] + np.arange(pair.size) - first) % nb
+            a = p[rows_c[ii[pair]], 2] + local[k]
+            ux, uy = np.cos(a), np.sin(a)
+            b = ux * rx[pair] + uy * ry[pair]
+            cc = c2[ii[pair], jj[pair]]
+            disc = b * b - cc
+            hit = (disc >= 0.0) & (b > 0.0)
+            t = np.full(b.shape, np.inf)
+            np.divide(cc, b + np.sqrt(np.where(hit, disc, 0.0)), out=t, where=hit)
+            row = ii[pair] * nb + k
+            keep = np.isfinite(t)
+            row, t, who = row[keep], t[keep], jj[pair][keep]
+            order = np.lexsort((t, row))  # nearest disc first within each beam
+            row, t, who = row[order], t[order], who[order]
+            lead = np.ones(row.shape, dtype=bool)
+            lead[1:] = row[1:] != row[:-1]
+            row, t, who = row[lead], t[lead], who[lead]
+            closer = t <= rng_flat[row]
+            rng_flat[row[closer]] = t[closer]
+            tgt_flat[row[closer]] = who[closer]
+        out_r[s : s + m] = rng_flat.reshape(m, nb)
+        out_t[s : s + m] = tgt_flat.reshape(m, nb)
     return out_r, out_t
 
 

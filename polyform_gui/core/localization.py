@@ -12,15 +12,19 @@ are unlabelled, and so are the ones in each follower's report, including the one
 the leader. A hypothesis "follower j is the robot at spot s, and j's cluster k is the
 robot a that saw s" is feasible when the two centre distances agree (the distance matrix
 A is symmetric, eq. 10); it fixes j's heading from the reciprocal bearings (eq. 11),
-theta_j = theta_a + alpha_aj - alpha_ja + pi. The hypothesis is scored by how many of j's
-other clusters, carried into the arena with that pose, land on robots already seen, and it
-is rejected outright when it contradicts free space (j reports a robot where another
-robot's beams passed through, or j's beams pass through a robot already seen). Followers
-and spots are matched globally (`scipy.optimize.linear_sum_assignment`, gated), and a
-match is kept only if it is forced: forbidding it must lower the best total score. A
-follower that fits several spots equally well (a symmetric layout) stays None rather than
-being guessed. Localised followers become anchors for the next round, which places the
-followers the leader cannot see through them ("relay"); rounds repeat until nothing new.
+theta_j = theta_a + alpha_aj - alpha_ja + pi. The hypothesis is scored 1 + (j's other
+clusters that, carried into the arena with that pose, land on robots already seen) -
+(those that land where a placed robot's nearest beam went past) - (robots already seen
+that j's nearest beam went past), and it is rejected outright when it contradicts free
+space beyond doubt (a beam that must hit the robot wherever it is within its error bound
+read past it). Followers and spots are matched globally
+(`scipy.optimize.linear_sum_assignment`, gated), and a match is kept only if it is forced,
+i.e. forbidding it lowers the best total score, and has at least one corroboration
+(`MIN_SCORE`). A follower that fits several spots equally well (a symmetric layout) stays
+None rather than being guessed. Localised followers become anchors for the next round,
+which places the followers the leader cannot see through them ("relay"); rounds repeat
+until nothing new. Last, each pose is refined by weighted least squares over all its
+identified mutual sightings.
 """
 
 from __future__ import annotations
@@ -42,6 +46,8 @@ ESTIMATORS = ("fit", "paper")
 # one standard deviation of a range reading is RANGE_NOISE * range + RANGE_FLOOR.
 RANGE_NOISE = 0.01
 RANGE_FLOOR = 0.5
+# Least score (1 + corroborated sightings - sightings contradicted) for a match.
+MIN_SCORE = 2
 
 
 # --------------------------------------------------------------------------- clusters
@@ -103,10 +109,16 @@ def _fit_centre(
         n = np.hypot(d[:, 0], d[:, 1])
         n = np.where(n > 1e-12, n, 1e-12)
         f = n - radius
-        jac = -d / n[:, None]
-        step, *_ = np.linalg.lstsq(jac, -f, rcond=None)
-        c += step
-        if float(step @ step) < 1e-20:
+        ux, uy = d[:, 0] / n, d[:, 1] / n  # the Jacobian is -u; solve the 2x2 normal equations
+        a, b, e = ux @ ux, ux @ uy, uy @ uy
+        gx, gy = ux @ f, uy @ f
+        det = a * e - b * b
+        if det <= 1e-12 * max(a * e, 1e-300):
+            break  # all hits on one ray: no sideways information
+        sx, sy = (e * gx - b * gy) / det, (a * gy - b * gx) / det
+        c[0] += sx
+        c[1] += sy
+        if sx * sx + sy * sy < 1e-16:  # 1e-8 px
             break
     return c
 
@@ -126,8 +138,10 @@ def _centre(
     c = _fit_centre(pts, radius, paper)
     # The visible arc faces the scanner, so the centre lies beyond every hit; a fit that
     # flipped to the near side (flat, noisy arc) or wandered off is not a disc centre.
-    if not np.all(np.isfinite(c)) or np.hypot(*c) < ranges.max() or np.hypot(*(c - paper)) > (
-        2.0 * radius
+    if (
+        not np.all(np.isfinite(c))
+        or np.hypot(*c) < ranges.max()
+        or np.hypot(*(c - paper)) > (2.0 * radius)
     ):
         return paper
     return c
@@ -215,15 +229,21 @@ def segment_scan(
        more than r + 3 sigma: a disc's visible face never spans more than r in range.
     2. A run longer than a robot (chord > 2r + tol) is walls, or robots against walls or
        against each other. An iterative end-point fit (tolerance 3 sigma) breaks it into
-       straight pieces; every straight piece longer than 2r + tol is a wall and goes. What
-       is left is regrouped, and a group still longer than a robot is split at its widest
-       gap between neighbouring hits until each piece could be one disc.
+       straight pieces; every straight piece longer than 2r + tol is a wall and goes, and
+       so does a short piece beside one that lies on its line within 4 sigma (noise
+       spikes cut walls into bits). What is left is regrouped, and a group still longer
+       than a robot is split at its widest gap between neighbouring hits.
     3. A piece is kept as a robot only if a circle of radius r fits it within 3 sigma (an
-       end point that spoils the fit is trimmed, up to a third of the points), its centre
-       lies beyond every hit, and, with 3 or more hits, that circle fits no worse than a
-       straight line (short wall pieces are straight). A piece hidden on both sides by
-       nearer returns is dropped: it is a wall sliver seen between two robots' shadows or a
-       robot seen through a gap, and neither can be told apart nor located reliably.
+       end point that spoils the fit is trimmed, up to a third of the points) with its
+       centre beyond the hits (up to noise), and
+       - with 3+ hits, the circle fits better than a straight line (short wall pieces are
+         straight), unless the beams just outside both ends read clearly farther: in a
+         convex arena a piece of wall never stands out in front of both neighbours;
+       - it is not hidden on both sides by nearer returns (a wall sliver between two
+         robots' shadows, or a robot seen through a gap: neither can be placed);
+       - with 1-2 hits, it is not hidden on either side: a lone return on a wall seen at a
+         grazing angle has one neighbour nearer and one farther, just like a robot peeking
+         out from behind another.
 
     Failure modes: a robot touching a wall and seen along it merges into the wall (lost);
     with 1-2 hits, or noise larger than the curvature over a short piece, a wall piece
@@ -306,8 +326,13 @@ def segment_scan(
         c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius, tol_len)
         if c is None:
             continue
-        idx = c
-        near_l, near_r = _occluded_edges(idx, r_all, sig, radius)
+        idx, straight = c
+        (near_l, far_l), (near_r, far_r) = _edges(idx, r_all, sig, radius)
+        if straight and not (far_l and far_r):
+            # Straighter than a disc: a short piece of wall. Not when both neighbours lie
+            # clearly beyond: inside a convex arena a piece of wall never stands out in
+            # front of both its neighbours, so that is a noisy robot.
+            continue
         if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
             # Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall
             # seen at a grazing angle looks exactly like this (one neighbour nearer, one
@@ -344,8 +369,9 @@ def _accept_disc(
     sig: NDArray[np.float64],
     radius: float,
     tol_len: object,
-) -> NDArray[np.int64] | None:
-    """The piece (possibly trimmed at its ends) if it looks like one disc, else None."""
+) -> tuple[NDArray[np.int64], bool] | None:
+    """The piece (possibly trimmed at its ends) if a disc fits it, else None; and whether
+    a straight line fits it at least as well."""
     trims = max(0, idx.shape[0] // 3)
     cur = idx
     for _ in range(trims + 1):
@@ -358,28 +384,30 @@ def _accept_disc(
         tol = 3.0 * float(sig[cur].mean())
         fits = (
             rms <= tol
-            and np.hypot(*c) >= rr.max()
+            and np.hypot(*c) >= rr.max() - tol  # beyond the hits, up to noise
             and _extent(pts) <= tol_len(cur)  # type: ignore[operator]
         )
         if fits:
-            if cur.shape[0] >= 3 and _line_rms(pts) <= rms:
-                return None  # straight: a short piece of wall
-            return cur
+            return cur, bool(cur.shape[0] >= 3 and _line_rms(pts) <= rms)
         if cur.shape[0] < 3:
             return None
         cur = cur[1:] if abs(res[0]) >= abs(res[-1]) else cur[:-1]
     return None
 
 
-def _occluded_edges(
+def _edges(
     idx: NDArray[np.int64], r_all: NDArray[np.float64], sig: NDArray[np.float64], radius: float
-) -> tuple[bool, bool]:
-    """Whether the beam just outside each end of the cluster returned clearly nearer."""
+) -> tuple[tuple[bool, bool], tuple[bool, bool]]:
+    """For the beam just outside each end of the cluster: (clearly nearer, clearly beyond
+    or no return)."""
     n = r_all.shape[0]
     out = []
     for edge, nb in ((idx[0], (idx[0] - 1) % n), (idx[-1], (idx[-1] + 1) % n)):
-        rn = r_all[nb]
-        out.append(bool(np.isfinite(rn) and rn < r_all[edge] - 0.5 * radius - 3.0 * sig[edge]))
+        rn, re = r_all[nb], r_all[edge]
+        margin = 0.5 * radius + 3.0 * sig[edge]
+        near = bool(np.isfinite(rn) and rn < re - margin)
+        far = bool(not np.isfinite(rn) or rn > re + margin)
+        out.append((near, far))
     return out[0], out[1]
 
 
@@ -426,7 +454,9 @@ class _View:
     centres: NDArray[np.float64]  # (m, 2)
     dist: NDArray[np.float64]
     bear: NDArray[np.float64]
-    gate: NDArray[np.float64]
+    e_rng: NDArray[np.float64]  # bound on the centre's error along the line of sight
+    e_lat: NDArray[np.float64]  # ... and across it
+    gate: NDArray[np.float64]  # bound on the centre's position error, at most 1.5 r
     partial: NDArray[np.bool_]
     n_hits: NDArray[np.int64]
     scan: Scan
@@ -449,6 +479,40 @@ class _Hyp:
     anchor: int
     cluster_k: int
     residual: float
+    weak: bool = False  # the distance match uses a partly hidden cluster
+
+
+def _error_bounds(
+    cl: Sequence[Cluster],
+    radius: float,
+    step: float,
+    estimator: str,
+    range_noise: float,
+    range_floor: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Bounds (about 4 sigma) on each centre estimate's error along and across the beam.
+
+    Measured on simulated sweeps: a fit to 3+ hits is off by at most ~4 sigma of a
+    range reading. The paper's estimate is off sideways by up to half a step (the shortest
+    beam need not point at the centre, eqs. 20-21) and too far by the matching sagitta;
+    with 1-2 hits the one beam may graze the disc anywhere, up to r either way.
+    """
+    if not cl:
+        return np.zeros(0), np.zeros(0)
+    cen = np.array([c.centre_local for c in cl], dtype=float)
+    D = np.hypot(cen[:, 0], cen[:, 1])
+    sig = _sigma(D, range_noise, range_floor)
+    n = np.array([c.n_hits for c in cl])
+    part = np.array([c.partial for c in cl], dtype=bool)
+    half_w = np.arcsin(np.minimum(1.0, radius / np.maximum(D, radius)))
+    eps = np.where(n < 3, np.minimum(half_w, step), 0.5 * step)  # shortest beam's offset
+    sag = np.minimum(radius, D**2 * eps**2 / (2.0 * radius))
+    lat = np.minimum(radius, D * eps)
+    p_rng, p_lat = sag + 3.0 * sig, np.where(part, np.maximum(lat, 0.6 * radius), lat) + 5.0 * sig
+    if estimator == "paper":
+        return p_rng, p_lat
+    fit = n >= 3
+    return np.where(fit, 4.0 * sig, p_rng), np.where(fit, 4.0 * sig, p_lat)
 
 
 def localize(
@@ -476,24 +540,18 @@ def localize(
     views = []
     for s, cl in zip(scans, clusters, strict=True):
         cen = np.array([c.centre_local for c in cl], dtype=float).reshape(-1, 2)
-        d = np.hypot(cen[:, 0], cen[:, 1])
-        step = 2.0 * math.pi / max(s.n_beams, 1)
-        # The shortest beam is up to half a step off the centre's bearing (eqs. 20-21);
-        # a fit to 3+ hits is not, and a partly hidden disc biases the paper's estimate.
-        few = np.array([estimator == "paper" or c.n_hits < 3 for c in cl], dtype=bool)
-        hid = np.array([c.partial and (estimator == "paper" or c.n_hits < 3) for c in cl])
-        k_step = np.where(few, 0.5, 0.15)
-        g = 0.2 * radius + 3.0 * range_floor + d * (k_step * step + 3.0 * range_noise)
-        g = g + np.where(hid.astype(bool), 0.5 * radius, 0.0)
+        e_rng, e_lat = _error_bounds(cl, radius, s.step_rad, estimator, range_noise, range_floor)
         views.append(
             _View(
-                cen,
-                d,
-                np.arctan2(cen[:, 1], cen[:, 0]),
-                np.minimum(g, 1.5 * radius),
-                np.array([c.partial for c in cl], dtype=bool),
-                np.array([c.n_hits for c in cl], dtype=np.int64),
-                s,
+                centres=cen,
+                dist=np.hypot(cen[:, 0], cen[:, 1]),
+                bear=np.arctan2(cen[:, 1], cen[:, 0]),
+                e_rng=e_rng,
+                e_lat=e_lat,
+                gate=np.minimum(np.hypot(e_rng, e_lat), 1.5 * radius),
+                partial=np.array([c.partial for c in cl], dtype=bool),
+                n_hits=np.array([c.n_hits for c in cl], dtype=np.int64),
+                scan=s,
             )
         )
     ctx = _Context(views, radius, range_noise, range_floor)
@@ -551,12 +609,15 @@ class _Context:
         pose: tuple[float, float, float],
         pts: NDArray[np.float64],
         unc: NDArray[np.float64],
+        strict: bool = True,
     ) -> NDArray[np.bool_]:
         """Which world points robot i's beams clearly passed through (no robot there).
 
         ``unc`` bounds how far each point may be from the robot it stands for. Only beams
         that would hit that robot wherever it is within the bound are asked; one of them
         reading clearly beyond it is proof. No return (inf) proves nothing (dropout).
+        With ``strict=False`` the beam nearest the point's bearing decides alone, whatever
+        ``unc``: a hint (the robot may sit beside that beam), not a proof.
         """
         out = np.zeros(pts.shape[0], dtype=bool)
         if pts.shape[0] == 0:
@@ -567,6 +628,13 @@ class _Context:
         beta = np.arctan2(rel[:, 1], rel[:, 0]) - pose[2]
         nb = sc.n_beams
         step = 2.0 * math.pi / nb
+        if not strict:
+            k = np.rint(beta / step).astype(int)
+            off = np.abs(wrap_angle(beta - k * step))
+            rr = sc.ranges[k % nb]
+            far = D + self.r + 3.0 * (self.noise * D + self.floor)
+            hits_disc = D * np.sin(off) <= self.r
+            return hits_disc & (2.0 * self.r <= D) & np.isfinite(rr) & (rr > far)
         for p in range(pts.shape[0]):
             lateral = self.r - float(unc[p])
             if lateral <= 0.0 or D[p] < 2.0 * self.r + unc[p]:
@@ -584,9 +652,7 @@ class _Context:
         return out
 
 
-def _round(
-    ctx: _Context, poses: dict[int, tuple[float, float, float]]
-) -> dict[int, _Hyp]:
+def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[int, _Hyp]:
     """One round: match the not-yet-localised followers to spots seen by the anchors."""
     n1 = len(ctx.views)
     known = sorted(poses)
@@ -626,7 +692,8 @@ def _round(
             for a, c in s.obs:
                 va = ctx.views[a]
                 D = float(va.dist[c])
-                for k in np.flatnonzero(np.abs(vj.dist - D) <= np.hypot(va.gate[c], vj.gate)):
+                near = np.abs(vj.dist - D) <= np.hypot(va.e_rng[c], vj.e_rng)
+                for k in np.flatnonzero(near):
                     h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
                     if h is not None and (
                         best is None or (h.score, -h.quality) > (best.score, -best.quality)
@@ -650,7 +717,13 @@ def _round(
         forbidden = score.copy()
         forbidden[ri, si] = -np.inf
         _, alt = _assign(forbidden, qual)
-        if total - alt >= 1:  # every best assignment puts this follower here
+        # One corroboration at least, unless a lone follower meets a lone spot (a team of
+        # one, or the last follower left): a distance alone matches by chance too often.
+        h = hyps[(rows[ri], si)]
+        need = 1 if (nr == 1 and ns == 1) else MIN_SCORE
+        if h.weak:
+            need += 1  # the reciprocal sighting rests on a partly hidden disc: ask for more
+        if total - alt >= 1 and h.score >= need:
             accepted[rows[ri]] = hyps[(rows[ri], si)]
     return accepted
 
@@ -702,15 +775,13 @@ def _evaluate(
     others = np.array([i for i in range(vj.centres.shape[0]) if i != k], dtype=int)
     wj = ctx.world(j, pose)[others]
     dj = vj.dist[others]
-    g_ac, g_jk = float(va.gate[c]), float(vj.gate[k])
-    dtheta = math.hypot(g_ac, g_jk) / max(u_d, 1e-9)  # bearing error at both ends
+    g_ac = float(va.gate[c])
+    dtheta = math.hypot(va.e_lat[c], vj.e_lat[k]) / max(u_d, 1e-9)  # bearings at both ends
 
     # references: placed robots except the anchor, and the other spots
     ref_mask_k = np.array([i != a for i in known], dtype=bool)
     ref_xy = np.vstack((known_xy[ref_mask_k], np.delete(spot_xy, si, axis=0)))
-    ref_g = np.concatenate(
-        (np.full(int(ref_mask_k.sum()), 0.5 * ctx.r), np.delete(spot_g, si))
-    )
+    ref_g = np.concatenate((np.full(int(ref_mask_k.sum()), 0.5 * ctx.r), np.delete(spot_g, si)))
     used = np.zeros(ref_xy.shape[0], dtype=bool)
     matched = np.zeros(others.shape[0], dtype=bool)
     errs = [u_d - q_d]
@@ -718,9 +789,7 @@ def _evaluate(
     # swung over its distance, and j's position error
     unc_claim = np.sqrt(vj.gate[others] ** 2 + (dj * dtheta) ** 2 + g_ac**2)
     if others.size and ref_xy.shape[0]:
-        dmat = np.hypot(
-            wj[:, None, 0] - ref_xy[None, :, 0], wj[:, None, 1] - ref_xy[None, :, 1]
-        )
+        dmat = np.hypot(wj[:, None, 0] - ref_xy[None, :, 0], wj[:, None, 1] - ref_xy[None, :, 1])
         tol = np.minimum(1.5 * ctx.r, np.sqrt(unc_claim[:, None] ** 2 + ref_g[None, :] ** 2))
         ratio = dmat / tol
         for p in np.argsort(ratio.min(axis=1)):
@@ -742,14 +811,27 @@ def _evaluate(
         unc_un = np.sqrt(ref_g[~used] ** 2 + (d_un * dtheta) ** 2 + g_ac**2)
         if np.any(ctx.free(j, pose, unseen, unc_un)):
             return None
+    # Softer evidence against: claims where some placed robot's nearest beam went past,
+    # and robots already seen where j's nearest beam went past. A right pose scores
+    # about 0 here; a wrong one lands claims in the open, where beams went through.
+    odd = np.zeros(probe.shape[0] - 1, dtype=bool)
+    for i in known:
+        odd |= ctx.free(i, poses[i], probe[:-1], probe_unc[:-1], strict=False)
+    missed = 0
+    if unseen.shape[0]:
+        missed = int(ctx.free(j, pose, unseen, unc_un, strict=False).sum())
+    score = 1 + int(matched.sum()) - int(odd.sum()) - missed
+    if score < 1:
+        return None
     res = float(np.sqrt(np.mean(np.square(errs))))
     return _Hyp(
-        score=1 + int(matched.sum()),
+        score=score,
         quality=res / max(g_ac, 1e-9),
         pose=pose,
         anchor=a,
         cluster_k=int(k),
         residual=res,
+        weak=bool(va.partial[c] or vj.partial[k]),
     )
 
 

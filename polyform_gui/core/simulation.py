@@ -106,7 +106,7 @@ def simulate_steps(
     scans = tuple(sweep_all(true0, r, scenario.lidar, arena, rng))
     lap("scan")
     yield ("localise", 0.0)
-    located = loc.localize(scans, r, scenario.estimator)
+    located = loc.localize(scans, r, scenario.estimator, range_noise=scenario.lidar.noise_frac)
     lap("localise")
     estimates = located.estimates
 
@@ -198,7 +198,9 @@ def simulate_steps(
             (float(believed_end[0]), float(believed_end[1]), float(believed_end[2]))
             for believed_end in _believed_ends(believed, legs)
         ]
-        tracked = track(rescans, r, scenario.estimator, prior)
+        tracked = track(
+            rescans, r, scenario.estimator, prior, range_noise=scenario.lidar.noise_frac
+        )
         believed = true.copy()
         legs = []
         sequential = None

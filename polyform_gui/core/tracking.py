@@ -20,7 +20,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .geometry import wrap_angle
 from .lidar import Scan
-from .localization import Cluster, Estimate, segment_scan
+from .localization import RANGE_NOISE, Cluster, Estimate, segment_scan
 
 # A heading more than this far from the expected one is not the same robot's view.
 _HEADING_GATE = math.radians(45.0)
@@ -82,6 +82,7 @@ def track(
     prior: Sequence[Sequence[float]],
     *,
     gate: float | None = None,
+    range_noise: float = RANGE_NOISE,
 ) -> tuple[Estimate | None, ...]:
     """Estimates of followers 1..N near their expected poses ``prior`` (robot 0 first).
 
@@ -90,7 +91,7 @@ def track(
     """
     gate = 2.0 * radius if gate is None else gate
     n = len(scans) - 1
-    clusters = [segment_scan(s, radius, estimator) for s in scans]
+    clusters = [segment_scan(s, radius, estimator, range_noise=range_noise) for s in scans]
     leader = tuple(float(v) for v in scans[0].pose)
     found: dict[int, tuple[float, float]] = {0: (leader[0], leader[1])}
     how: dict[int, tuple[str, int | None]] = {}

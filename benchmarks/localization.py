@@ -1,0 +1,78 @@
+"""Localisation accuracy (Step 1, eqs. 9-21): position and heading errors for LIDAR steps
+of 1, 2 and 3 degrees, the paper's shortest-beam estimator vs. the known-radius circle fit,
+noise on (RPLIDAR A1: 1 % of range) and off, over many seeded random scenarios.
+
+Run: ``python benchmarks/localization.py [n_scenarios]`` (default 300). A scenario is the
+leader at (250, 250) heading 0 and 5 followers uniform in the 200 x 200 square around it,
+centres at least 30 apart, random headings; r = 10 in a 500 x 500 arena.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from polyform_gui.core.lidar import LidarSpec, sweep_all  # noqa: E402
+from polyform_gui.core.localization import ESTIMATORS, localization_errors, localize  # noqa: E402
+
+ARENA = (500.0, 500.0)
+R = 10.0
+N_FOLLOWERS = 5
+
+
+def scenario(seed: int) -> np.ndarray:
+    g = np.random.default_rng(seed)
+    pts = [(250.0, 250.0)]
+    while len(pts) < N_FOLLOWERS + 1:
+        p = (float(g.uniform(150, 350)), float(g.uniform(150, 350)))
+        if all(math.hypot(p[0] - q[0], p[1] - q[1]) >= 30.0 for q in pts):
+            pts.append(p)
+    th = np.concatenate(([0.0], g.uniform(-math.pi, math.pi, N_FOLLOWERS)))
+    return np.column_stack((np.array(pts), th))
+
+
+def main(n: int) -> None:
+    print(f"{n} scenarios x {N_FOLLOWERS} followers; errors over the localised followers")
+    print(
+        f"{'noise':>5} {'step':>4} {'estimator':>9} {'pos mean':>9} {'pos p95':>8} {'pos max':>8}"
+        f" {'head mean':>10} {'head p95':>9} {'localised':>9} {'wrong':>5} {'ms/trial':>8}"
+    )
+    t_all = time.perf_counter()
+    for noise in (0.01, 0.0):
+        for step in (1.0, 2.0, 3.0):
+            spec = LidarSpec(step_deg=step, noise_frac=noise)
+            pos: dict[str, list[float]] = {e: [] for e in ESTIMATORS}
+            head: dict[str, list[float]] = {e: [] for e in ESTIMATORS}
+            spent = dict.fromkeys(ESTIMATORS, 0.0)
+            for seed in range(n):
+                poses = scenario(seed)
+                scans = sweep_all(poses, R, spec, ARENA, np.random.default_rng(seed))
+                for est in ESTIMATORS:
+                    t0 = time.perf_counter()
+                    loc = localize(scans, R, est)
+                    spent[est] += time.perf_counter() - t0
+                    p, h = localization_errors(loc, poses)
+                    pos[est] += list(p)
+                    head[est] += list(np.degrees(h))
+            for est in ESTIMATORS:
+                p, h = np.array(pos[est]), np.array(head[est])
+                ok = ~np.isnan(p)
+                wrong = int(np.sum(p[ok] > 2 * R))  # placed on the wrong robot or nowhere
+                print(
+                    f"{noise:>5.2f} {step:>3.0f}° {est:>9} {p[ok].mean():>9.3f}"
+                    f" {np.percentile(p[ok], 95):>8.3f} {p[ok].max():>8.2f}"
+                    f" {h[ok].mean():>9.3f}° {np.percentile(h[ok], 95):>8.3f}°"
+                    f" {ok.mean():>9.1%} {wrong:>5d} {spent[est] / n * 1e3:>8.1f}"
+                )
+    print("position errors in arena units (px = cm), headings in degrees; 'wrong' = error > 2r")
+    print(f"total {time.perf_counter() - t_all:.0f} s")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 300)
