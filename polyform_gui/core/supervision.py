@@ -314,13 +314,21 @@ def _blockers(
     here = belief[k, :2]
     out = []
     for j in range(len(belief)):
-        if j == k:
-            continue
-        gap = np.hypot(mine[:, 0] - belief[j, 0], mine[:, 1] - belief[j, 1])
-        now = math.hypot(here[0] - belief[j, 0], here[1] - belief[j, 1])
-        if gap.min() < clear and gap.min() < now - 1e-9:
-            out.append((now, j))
+        if j != k and _crowds(mine, here, belief[j, :2], belief[j, :2], clear):
+            out.append((math.hypot(here[0] - belief[j, 0], here[1] - belief[j, 1]), j))
     return [j for _, j in sorted(out)]
+
+
+def _crowds(
+    mine: np.ndarray, here: np.ndarray, other: np.ndarray, there: np.ndarray, clear: float
+) -> bool:
+    """Whether moving from ``here`` through ``mine`` (predicted positions) closes in below
+    ``clear`` on a robot now at ``there`` and then at ``other`` (one position, or one per
+    prediction). Moving away from a robot that is already too close never does."""
+    other = np.broadcast_to(other, mine.shape)
+    gap = float(np.hypot(mine[:, 0] - other[:, 0], mine[:, 1] - other[:, 1]).min())
+    now = math.hypot(here[0] - there[0], here[1] - there[1])
+    return gap < clear and gap < now - 1e-9
 
 
 def _supervise(
@@ -344,10 +352,8 @@ def _supervise(
         for j in range(n):
             if j == k:
                 continue
-            other = predicted[j] if j in cleared else np.repeat(belief[j : j + 1, :2], len(taus), 0)
-            gap = np.hypot(*(mine - other).T)
-            now = math.hypot(here[0] - belief[j, 0], here[1] - belief[j, 1])
-            if gap.min() < clear and gap.min() < now - 1e-9:
+            other = predicted[j] if j in cleared else belief[j, :2]
+            if _crowds(mine, here, other, belief[j, :2], clear):
                 ok = False
                 break
         if ok:

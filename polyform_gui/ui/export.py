@@ -9,6 +9,8 @@ from typing import Any
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from polyform_gui.core.scenario import publish
+
 
 def _svg_with_qt(item: Any, filename: str, title: str) -> None:
     from PySide6.QtSvg import QSvgGenerator
@@ -63,10 +65,7 @@ def write_picture(
                 # pyqtgraph 0.14's exporter cannot parse the path data Qt 6.12 writes
                 # (pyqtgraph#3495); Qt's own SVG generator still gives vector output.
                 _svg_with_qt(item, tmp, title)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
+        publish(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -487,10 +487,8 @@ class MainWindow(QtWidgets.QMainWindow):
         if not confirmed and not self.confirm_discard():
             return False
         p = Path(path)
-        try:
-            scenario = sc.load(p)
-        except ScenarioError as exc:
-            self.show_error("Cannot open scenario", f"Cannot open {p.name}:\n\n{exc}")
+        scenario = self._load_or_report(p, "Cannot open scenario")
+        if scenario is None:
             return False
         self._cancel_task()
         self.document.new(scenario, p)
@@ -520,14 +518,16 @@ class MainWindow(QtWidgets.QMainWindow):
         """Open a bundled sample as a new, untitled scenario (Save asks where)."""
         if not self.confirm_discard():
             return False
-        p = Path(path)
+        scenario = self._load_or_report(Path(path), "Cannot open sample")
+        return scenario is not None and self.open_scenario(scenario, confirmed=True)
+
+    def _load_or_report(self, path: Path, title: str) -> sc.Scenario | None:
+        """The scenario in ``path``, or None after telling the user why not."""
         try:
-            scenario = sc.load(p)
+            return sc.load(path)
         except ScenarioError as exc:
-            self.show_error("Cannot open sample", f"Cannot open {p.name}:\n\n{exc}")
-            return False
-        self.open_scenario(scenario, confirmed=True)
-        return True
+            self.show_error(title, f"Cannot open {path.name}:\n\n{exc}")
+            return None
 
     def open_scenario(self, scenario: sc.Scenario, *, confirmed: bool = False) -> bool:
         """Show ``scenario`` as a new, untitled document (samples, experiment rows)."""

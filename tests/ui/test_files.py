@@ -233,3 +233,16 @@ def test_text_export_to_unwritable_place_writes_nothing(ran: object, tmp_path: P
     assert not window.export_report()
     assert "r.json" in window.errors[0][1]
     assert not target.parent.exists()
+
+
+def test_gui_report_is_byte_identical_to_the_cli(ran: object, tmp_path: Path, capsys) -> None:
+    from polyform_gui import cli
+
+    window = ran
+    gui_report, cli_report = tmp_path / "gui.json", tmp_path / "cli.json"
+    scenario_file = tmp_path / "s.json"
+    save(window.document.scenario, scenario_file)
+    window.ask_save_path = lambda *a: str(gui_report)
+    assert window.export_report()
+    assert cli.main(["run", str(scenario_file), "--json", str(cli_report)]) == 0
+    assert gui_report.read_bytes() == cli_report.read_bytes()
