@@ -26,7 +26,7 @@ import numpy as np  # noqa: E402
 import pyqtgraph as pg  # noqa: E402
 from PySide6 import QtCore, QtWidgets  # noqa: E402
 
-from polyform_gui.ui.arena.beams import BeamsLayer  # noqa: E402
+from polyform_gui.ui.arena.beams import MAX_RAYS, BeamsLayer  # noqa: E402
 from polyform_gui.ui.arena.palette import robot_colour  # noqa: E402
 from polyform_gui.ui.arena.trails import TrailsLayer  # noqa: E402
 
@@ -98,12 +98,12 @@ class StandInRobots:
 class LayeredArena:
     """The application's way: one item per layer."""
 
-    def __init__(self, run: SimpleNamespace) -> None:
+    def __init__(self, run: SimpleNamespace, max_rays: int | None = None) -> None:
         self.widget = _plot(run.side)
         pi = self.widget.getPlotItem()
         self.robots = (RobotsLayer or StandInRobots)(pi)
         self.robots.set_radius(RADIUS)
-        self.beams = BeamsLayer(pi)
+        self.beams = BeamsLayer(pi, max_rays=max_rays)
         self.beams.set_run(run)
         self.trails = TrailsLayer(pi)
         self.trails.set_run(run)
@@ -229,15 +229,20 @@ def main(argv: list[str] | None = None) -> int:
     robots_impl = "RobotsLayer" if RobotsLayer is not None else "stand-in scatter"
     print(f"arena frame time, offscreen, 800x800, {N_BEAMS} beams per robot, sweeps on;")
     print(f"robots drawn with {robots_impl}; {args.frames} frames each; 60 fps = 16.7 ms")
+    print(f"'app': as the app draws it (at most {MAX_RAYS} faint rays); 'all rays': every ray;")
+    print("the per-robot and per-beam ratios compare like with like (every ray drawn)")
     print()
-    header = f"{'robots':>6} {'layered ms':>11} {'fps':>6} {'60fps?':>7} "
+    header = f"{'robots':>6} {'app ms':>7} {'fps':>6} {'60fps?':>7} {'all rays ms':>12} "
     header += f"{'per-robot ms':>13} {'ratio':>6} {'per-beam ms':>12} {'ratio':>6}"
     print(header)
     for n in args.robots:
         run = synthetic_run(n, np.random.default_rng(n))
         layered = LayeredArena(run)
-        ms = time_frames(layered, args.frames)
+        ms_all = time_frames(layered, args.frames)
         layered.widget.close()
+        app_arena = LayeredArena(run, max_rays=MAX_RAYS)  # as the app draws it
+        ms = time_frames(app_arena, args.frames)
+        app_arena.widget.close()
         naive = NaiveArena(run, per_beam=False)
         ms_naive = time_frames(naive, args.frames)
         naive.widget.close()
@@ -248,13 +253,13 @@ def main(argv: list[str] | None = None) -> int:
             pb = NaiveArena(run, per_beam=True)
             ms_pb = time_frames(pb, max(5, args.frames // 3))
             pb.widget.close()
-            per_beam = f"{ms_pb:12.1f} {ms_pb / ms:5.1f}x"
+            per_beam = f"{ms_pb:12.1f} {ms_pb / ms_all:5.1f}x"
         else:
             per_beam = f"{'(skipped)':>12} {'':>6}"
         ok = "yes" if ms <= TARGET_MS else "no"
         print(
-            f"{n:6d} {ms:11.2f} {1000.0 / ms:6.1f} {ok:>7} "
-            f"{ms_naive:13.2f} {ms_naive / ms:5.1f}x {per_beam}"
+            f"{n:6d} {ms:7.2f} {1000.0 / ms:6.1f} {ok:>7} {ms_all:12.2f} "
+            f"{ms_naive:13.2f} {ms_naive / ms_all:5.1f}x {per_beam}"
         )
         app.processEvents()
     return 0

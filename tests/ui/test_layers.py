@@ -376,3 +376,25 @@ def test_all_layers_together_render(plot, run):
     for layer in layers:
         layer.set_run(None)
     plot.grab()
+
+
+def test_many_sweeps_are_thinned_to_the_ray_budget(plot) -> None:
+    from types import SimpleNamespace
+
+    from polyform_gui.core.lidar import LidarSpec, sweep_all
+    from polyform_gui.ui.arena.beams import BeamsLayer
+
+    rng = np.random.default_rng(0)
+    xy = np.column_stack([np.arange(30) * 15.0 + 25.0, np.full(30, 250.0), np.zeros(30)])
+    scans = sweep_all(xy, 5.0, LidarSpec(noise_frac=0.0), (500.0, 500.0), rng)
+    run = SimpleNamespace(scans=tuple(scans), scenario=None)
+    layer = BeamsLayer(plot.getPlotItem(), max_rays=1000)
+    layer.set_run(run)
+    layer.show_sweep(None, 360)
+    drawn = _pairs(layer.rays)
+    assert drawn <= 1000 and drawn >= 1000 // 2  # 30 x 360 = 10,800 rays thinned
+    assert _pairs(layer.current) == 30  # every robot's current beam still shown
+    hits = sum(int(np.isfinite(s.ranges).sum()) for s in scans)
+    assert len(layer.hits.data) == hits  # and every return
+    layer.show_sweep(3, 360)
+    assert _pairs(layer.rays) == 360  # one robot's sweep is never thinned

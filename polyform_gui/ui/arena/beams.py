@@ -7,6 +7,7 @@ whichever is nearer) so a 12 m range does not dwarf a 5 m arena.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,10 @@ def _max_range(run: Any) -> float:
     return float(getattr(lidar, "max_range", FALLBACK_MISS_LENGTH))
 
 
+# Most faint rays drawn at once when every robot's sweep is shown (see `_ray_arrays`).
+MAX_RAYS = 4000
+
+
 class BeamsLayer:
     """All robots' LIDAR sweeps: faint rays (one curve), the current beam, the returns so far.
 
@@ -65,8 +70,9 @@ class BeamsLayer:
     ``hits`` (one ScatterPlotItem, coloured by the scanning robot).
     """
 
-    def __init__(self, plot_item: pg.PlotItem) -> None:
+    def __init__(self, plot_item: pg.PlotItem, max_rays: int | None = MAX_RAYS) -> None:
         self._plot = plot_item
+        self.max_rays = max_rays
         self.rays = pg.PlotCurveItem(connect="pairs", antialias=False)
         self.current = pg.PlotCurveItem(connect="pairs")
         self.hits = pg.ScatterPlotItem(size=4, pen=None, symbol="o", pxMode=True)
@@ -192,7 +198,15 @@ class BeamsLayer:
             seg = self._segments[robot]
             return seg[:beams].reshape(-1, 2), seg[beams - 1].reshape(-1, 2)
         if self._seg_bm is not None:
-            return self._seg_bm[:beams].reshape(-1, 2), self._seg_bm[beams - 1].reshape(-1, 2)
+            # Every robot's sweep at once draws more rays than the arena has pixels to show
+            # them; past the budget only every k-th beam's rays are drawn (returns, and the
+            # current beams, are all shown), which keeps 50 robots above 60 frames/s.
+            step = 1
+            n_robots = self._seg_bm.shape[1]
+            if self.max_rays and beams * n_robots > self.max_rays:
+                step = math.ceil(beams * n_robots / self.max_rays)
+            rays = self._seg_bm[:beams:step].reshape(-1, 2)
+            return rays, self._seg_bm[beams - 1].reshape(-1, 2)
         rays = np.concatenate([s[:beams] for s in self._segments]).reshape(-1, 2)
         current = np.concatenate([s[beams - 1 : beams] for s in self._segments]).reshape(-1, 2)
         return rays, current
