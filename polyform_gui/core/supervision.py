@@ -300,6 +300,11 @@ def _check_contacts(
     contacts.update(touching)
 
 
+def _lookahead(horizon: float) -> np.ndarray:
+    """The times within the next interval at which separations are predicted."""
+    return horizon * np.arange(1, _LOOKAHEAD_SAMPLES + 1) / _LOOKAHEAD_SAMPLES
+
+
 def _blockers(
     k: int,
     legs: dict[int, Leg],
@@ -309,7 +314,7 @@ def _blockers(
     speed: tuple[float, float, float, float],
 ) -> list[int]:
     """The robots, standing where they are, that keep ``k`` from moving, nearest first."""
-    taus = horizon * np.arange(1, _LOOKAHEAD_SAMPLES + 1) / _LOOKAHEAD_SAMPLES
+    taus = _lookahead(horizon)
     mine = legs[k].predict(taus, speed)
     here = belief[k, :2]
     out = []
@@ -341,7 +346,7 @@ def _supervise(
 ) -> list[int]:
     """Which of ``active`` may move during the next interval (see the module docstring)."""
     order = sorted(active, key=lambda k: (-legs[k].remaining_time(speed), k))
-    taus = horizon * np.arange(1, _LOOKAHEAD_SAMPLES + 1) / _LOOKAHEAD_SAMPLES
+    taus = _lookahead(horizon)
     predicted = {k: legs[k].predict(taus, speed) for k in order}
     cleared: list[int] = []
     n = len(belief)

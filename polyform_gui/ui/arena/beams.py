@@ -14,6 +14,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtGui
 
+from .layer import Layer
 from .palette import robot_colour
 
 Z_BEAMS = -20.0
@@ -63,7 +64,7 @@ def _max_range(run: Any) -> float:
 MAX_RAYS = 4000
 
 
-class BeamsLayer:
+class BeamsLayer(Layer):
     """All robots' LIDAR sweeps: faint rays (one curve), the current beam, the returns so far.
 
     Items: ``rays`` (PlotCurveItem, pairs), ``current`` (PlotCurveItem, pairs) and
@@ -89,7 +90,7 @@ class BeamsLayer:
         self._hits_state: tuple[int | None, int] = (None, 0)
         self._robot: int | None = None
         self._beams = 0
-        self._visible = True
+        self._items = [self.rays, self.current, self.hits]
         self.set_run(None)
 
     # -- data -----------------------------------------------------------------------------
@@ -243,13 +244,3 @@ class BeamsLayer:
         """The rays curve's x and y (two points per beam)."""
         x, y = self.rays.getData()
         return (np.empty(0), np.empty(0)) if x is None else (x, y)
-
-    def setVisible(self, visible: bool) -> None:
-        """Show or hide all of the layer's items."""
-        self._visible = bool(visible)
-        for item in (self.rays, self.current, self.hits):
-            item.setVisible(self._visible)
-
-    def isVisible(self) -> bool:
-        """Whether the layer is shown."""
-        return self._visible

@@ -15,6 +15,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui
 
+from .layer import Layer
 from .palette import NOT_LOCALISED, robot_colour, robot_label
 
 Z_ESTIMATES = 5.0
@@ -51,7 +52,7 @@ def circles_xy(centres: np.ndarray, radius: float, segments: int = CIRCLE_SEGMEN
     return out.reshape(-1, 2)
 
 
-class EstimatesLayer:
+class EstimatesLayer(Layer):
     """Ghost discs of the leader's follower estimates, with their errors.
 
     Items: ``fill`` (scatter, pxMode=False), ``outline`` (dashed curve), ``headings`` and
@@ -156,12 +157,5 @@ class EstimatesLayer:
         """Per follower: (robot, position error or None, heading error in degrees or None)."""
         return list(self._summary)
 
-    def setVisible(self, visible: bool) -> None:
-        """Show or hide all of the layer's items."""
-        self._visible = bool(visible)
-        for item in [*self._items, *self.labels]:
-            item.setVisible(self._visible)
-
-    def isVisible(self) -> bool:
-        """Whether the layer is shown."""
-        return self._visible
+    def items(self) -> list[pg.GraphicsObject]:
+        return [*self._items, *self.labels]

@@ -16,6 +16,7 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtGui
 
 from .estimates import circles_xy
+from .layer import Layer
 from .palette import CANDIDATE, CHOSEN, robot_colour
 
 Z_CIRCLES = -12.0
@@ -41,7 +42,7 @@ def _set_curve(curve: pg.PlotCurveItem, xy: np.ndarray, connect: str) -> None:
         curve.setData(xy[:, 0], xy[:, 1], connect=connect)
 
 
-class PathsLayer:
+class PathsLayer(Layer):
     """Planned paths, turn circles, tangent points, rasters and candidate lines.
 
     Items: ``paths``, ``circles``, ``candidate`` and ``chosen`` (curves), ``tangents`` and
@@ -171,13 +172,3 @@ class PathsLayer:
             if i < len(starts) and 0 <= int(g) < len(goals) and np.isfinite(starts[i]).all()
         ]
         return np.array(rows, dtype=float).reshape(-1, 2)
-
-    def setVisible(self, visible: bool) -> None:
-        """Show or hide all of the layer's items."""
-        self._visible = bool(visible)
-        for item in self._items:
-            item.setVisible(self._visible)
-
-    def isVisible(self) -> bool:
-        """Whether the layer is shown."""
-        return self._visible

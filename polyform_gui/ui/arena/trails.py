@@ -12,6 +12,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtGui
 
+from .layer import Layer
 from .palette import COLLISION, WAIT
 
 Z_TRAILS = -15.0
@@ -20,7 +21,7 @@ Z_COLLISIONS = 9.0
 MAX_TRAIL_POINTS = 1500
 
 
-class TrailsLayer:
+class TrailsLayer(Layer):
     """Each robot's trail up to ``t``, its waits and the collisions so far.
 
     Items: ``trails`` (curve, connect="finite"), ``waits`` and ``collisions`` (scatters).
@@ -122,13 +123,3 @@ class TrailsLayer:
         """Finite points in the trails curve (for tests)."""
         x, _ = self.trails.getData()
         return 0 if x is None else int(np.isfinite(x).sum())
-
-    def setVisible(self, visible: bool) -> None:
-        """Show or hide all of the layer's items."""
-        self._visible = bool(visible)
-        for item in self._items:
-            item.setVisible(self._visible)
-
-    def isVisible(self) -> bool:
-        """Whether the layer is shown."""
-        return self._visible
