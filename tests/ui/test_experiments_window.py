@@ -293,3 +293,16 @@ def test_a_two_worker_process_pool_gives_the_same_bytes(
     assert _run(qtbot, win) == "finished"
     assert not win.errors
     assert win.csv_text() == _independent_csv(win.current_experiment)
+
+
+@pytest.mark.parametrize("preset", ["fig10b", "fig10c"])
+def test_the_other_presets_run_from_the_window(
+    win: ExperimentsWindow, qtbot: object, preset: str
+) -> None:
+    win.preset_combo.setCurrentText(preset)
+    win.trials_spin.setValue(1)
+    win.executor_combo.setCurrentIndex(win.executor_combo.findData("inline"))
+    assert _run(qtbot, win) == "finished"
+    exp = ex.make_experiment(ex.PRESETS[preset], trials=1, seed=win.seed_spin.value())
+    assert len(win.rows) == exp.size
+    assert win.csv_text() == _independent_csv(exp)

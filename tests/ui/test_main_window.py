@@ -241,3 +241,23 @@ def test_experiments_window_opens_a_trial_in_the_arena(window: MainWindow) -> No
     assert window.experiments_window is exp_win  # one window, reused
     exp_win.shutdown()
     exp_win.close()
+
+
+def test_every_control_has_a_tooltip(window: MainWindow) -> None:
+    from PySide6 import QtWidgets
+
+    kinds = (
+        QtWidgets.QAbstractButton, QtWidgets.QAbstractSpinBox, QtWidgets.QComboBox,
+        QtWidgets.QLineEdit, QtWidgets.QSlider,
+    )
+    missing = []
+    for kind in kinds:
+        for widget in window.findChildren(kind):
+            parent = widget.parentWidget()
+            if widget.objectName().startswith("qt_") or not widget.isVisibleTo(window):
+                continue  # Qt's own parts (dock buttons, a spin box's line edit)
+            if isinstance(parent, QtWidgets.QAbstractSpinBox | QtWidgets.QComboBox):
+                continue
+            if not widget.toolTip():
+                missing.append(f"{type(widget).__name__} in {type(parent).__name__}")
+    assert missing == []
