@@ -207,6 +207,13 @@ def run_trial(base: Scenario, config: tuple[tuple[str, Any], ...], trial: int, s
     return row
 
 
+def warm_up() -> int:
+    """Import the whole pipeline in a worker (spawned workers start empty); its pid."""
+    from . import simulation  # noqa: F401
+
+    return os.getpid()
+
+
 def _run_batch(
     base: Scenario, batch: list[tuple[tuple[tuple[str, Any], ...], int]], seed: int
 ) -> list[Row]:
@@ -410,6 +417,8 @@ def _sort_key(v: Any) -> tuple[int, Any]:
 
 # --------------------------------------------------------------------------- executors
 
+_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
 
 def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Callable[[], None]]:
     """An executor from a command-line spec, and how to shut it down.
@@ -426,9 +435,23 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
         n = workers or os.cpu_count() or 1
         if n == 1 and spec is None:
             return InlineExecutor(), lambda: None
+        # One BLAS thread per worker: the workers already use every core, and small
+        # matrices in several threaded BLAS pools at once only contend. Workers inherit
+        # the environment when they start (lazily), so it is put back on close.
+        saved = {k: os.environ.get(k) for k in _THREAD_VARS}
+        os.environ.update(dict.fromkeys(_THREAD_VARS, "1"))
         # spawn, not fork: the GUI runs sweeps from a process that has Qt threads.
         pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
-        return pool, lambda: pool.shutdown(wait=False, cancel_futures=True)
+
+        def close_pool() -> None:
+            pool.shutdown(wait=False, cancel_futures=True)
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+
+        return pool, close_pool
     if spec == "inline":
         return InlineExecutor(), lambda: None
     if spec.startswith("dask://") or spec == "dask-local":

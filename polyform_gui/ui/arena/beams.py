@@ -61,7 +61,7 @@ def _max_range(run: Any) -> float:
 
 
 # Most faint rays drawn at once when every robot's sweep is shown (see `_ray_arrays`).
-MAX_RAYS = 4000
+MAX_RAYS = 3000
 
 
 class BeamsLayer(Layer):
@@ -201,7 +201,7 @@ class BeamsLayer(Layer):
         if self._seg_bm is not None:
             # Every robot's sweep at once draws more rays than the arena has pixels to show
             # them; past the budget only every k-th beam's rays are drawn (returns, and the
-            # current beams, are all shown), which keeps 50 robots above 60 frames/s.
+            # current beams, are all shown), which keeps 50 robots near 60 frames/s.
             step = 1
             n_robots = self._seg_bm.shape[1]
             if self.max_rays and beams * n_robots > self.max_rays:

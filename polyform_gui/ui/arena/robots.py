@@ -15,6 +15,7 @@ scenario stays as it was and `RobotEditor.message` says why.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -54,6 +55,8 @@ class RobotsLayer:
         self._poses = np.zeros((0, 3))
         self._radius = 10.0
         self._selected: int | None = None
+        self._style_key: tuple[int, int | None] | None = None
+        self._style_cache: tuple[list[Any], list[Any], list[str]] = ([], [], [])
 
     @property
     def poses(self) -> np.ndarray:
@@ -91,16 +94,7 @@ class RobotsLayer:
         p = self._poses
         n = len(p)
         r = self._radius
-        brushes = [pg.mkBrush(palette.robot_colour(i)) for i in range(n)]
-        pens = []
-        for i in range(n):
-            if i == self._selected:
-                pens.append(pg.mkPen(SELECTED, width=3.5))
-            elif i == 0:
-                pens.append(pg.mkPen("#000000", width=2.5))
-            else:
-                pens.append(pg.mkPen("#ffffff", width=1.0))
-        symbols = ["s" if i == 0 else "o" for i in range(n)]
+        brushes, pens, symbols = self._style(n)
         self.discs.setData(
             x=p[:, 0], y=p[:, 1], size=2.0 * r, brush=brushes, pen=pens, symbol=symbols
         )
@@ -124,11 +118,31 @@ class RobotsLayer:
             self._labels.append(label)
         for i, label in enumerate(self._labels):
             if i < n:
-                label.setText(palette.robot_label(i), color="w")
+                if label.toPlainText() != palette.robot_label(i):
+                    label.setText(palette.robot_label(i), color="w")
                 label.setPos(float(p[i, 0]), float(p[i, 1]))
                 label.show()
             else:
                 label.hide()
+
+    def _style(self, n: int) -> tuple[list[Any], list[Any], list[str]]:
+        """Brushes, pens and symbols for ``n`` robots; made again only when the number of
+        robots or the selection changes, not on every animation frame."""
+        key = (n, self._selected)
+        if key != self._style_key:
+            brushes = [pg.mkBrush(palette.robot_colour(i)) for i in range(n)]
+            pens = []
+            for i in range(n):
+                if i == self._selected:
+                    pens.append(pg.mkPen(SELECTED, width=3.5))
+                elif i == 0:
+                    pens.append(pg.mkPen("#000000", width=2.5))
+                else:
+                    pens.append(pg.mkPen("#ffffff", width=1.0))
+            symbols = ["s" if i == 0 else "o" for i in range(n)]
+            self._style_cache = (brushes, pens, symbols)
+            self._style_key = key
+        return self._style_cache
 
 
 class RobotEditor(QObject):
