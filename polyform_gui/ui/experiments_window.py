@@ -772,7 +772,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         self.progress_bar = QtWidgets.QProgressBar()
         self.progress_bar.setRange(0, 1)
         self.progress_bar.setValue(0)
-        self.progress_bar.setFormat("%v / %m runs")
+        self.progress_bar.setFormat("no sweep yet")
         self.progress_bar.setToolTip("Trials finished of the whole grid")
         side.addWidget(self.progress_bar)
         self.eta_label = QtWidgets.QLabel("")
@@ -1156,6 +1156,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
 
     def _update_progress(self) -> None:
         total = self._exp.size if self._exp else 1
+        self.progress_bar.setFormat("%v / %m runs" if self._exp else "no sweep yet")
         self.progress_bar.setRange(0, max(total, 1))
         self.progress_bar.setValue(len(self._rows))
         if not self.task.running:
