@@ -802,6 +802,9 @@ class MainWindow(QtWidgets.QMainWindow):
             else:
                 self._start_run(phase, play=play)
             return
+        if self._phase == "scan" and phase != "scan" and self.playback_panel.is_playing():
+            # A sweep still playing would pull the view back to Scan at its next beam.
+            self.playback_panel.pause()
         self._phase = phase
         self._check_phase(phase)
         if phase in ("scan", "execute"):

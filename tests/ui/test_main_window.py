@@ -261,3 +261,12 @@ def test_every_control_has_a_tooltip(window: MainWindow) -> None:
             if not widget.toolTip():
                 missing.append(f"{type(widget).__name__} in {type(parent).__name__}")
     assert missing == []
+
+
+def test_leaving_a_playing_sweep_stays_left(ran: MainWindow, qtbot: object) -> None:
+    ran.show_phase("scan", play=True)
+    assert ran.playback_panel.is_playing()
+    ran.show_phase("localise")
+    qtbot.wait(300)  # the sweep's timer would have revealed more beams by now
+    assert ran._phase == "localise"
+    assert ran.estimates_layer.isVisible() and not ran.beams_layer.isVisible()
