@@ -38,11 +38,13 @@ SOLVERS = ("heap", "exact")
 class ScenarioError(ValueError):
     """A scenario that cannot be used; the message names the field path and the value."""
 
-    def __init__(self, path: str, value: Any, reason: str) -> None:
+    def __init__(self, path: str, value: Any, reason: str, file: str = "") -> None:
         self.path = path
         self.value = value
         self.reason = reason
-        super().__init__(f"{path}: {reason} (got {_show(value)})" if path else reason)
+        self.file = file
+        text = f"{path}: {reason} (got {_show(value)})" if path else reason
+        super().__init__(f"{file}: {text}" if file else text)
 
 
 def _show(value: Any) -> str:
@@ -370,11 +372,11 @@ def load(path: str | os.PathLike[str]) -> Scenario:
     try:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError("", str(p), f"{p}: cannot read ({exc})") from None
+        raise ScenarioError("", str(p), f"cannot read ({exc})", file=str(p)) from None
     try:
         return loads(text)
     except ScenarioError as exc:
-        raise ScenarioError(exc.path, exc.value, f"{p}: {exc.reason}") from None
+        raise ScenarioError(exc.path, exc.value, exc.reason, file=str(p)) from None
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:

@@ -231,3 +231,14 @@ def test_saved_files_get_umask_permissions(tmp_path) -> None:
         assert stat.S_IMODE(p.stat().st_mode) == 0o644
     finally:
         os.umask(umask)
+
+
+def test_file_errors_name_the_file_then_the_field(tmp_path) -> None:
+    p = tmp_path / "typo.json"
+    doc = _doc()
+    doc["lidar"]["step_deg"] = "a"
+    p.write_text(json.dumps(doc))
+    with pytest.raises(S.ScenarioError) as info:
+        S.load(p)
+    assert str(info.value).startswith(f"{p}: lidar.step_deg: must be a number")
+    assert info.value.path == "lidar.step_deg" and info.value.file == str(p)
