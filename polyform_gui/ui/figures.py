@@ -126,6 +126,9 @@ def build_figure(text: str, title: str = "") -> Any:
                 plot.getAxis(ax).setTextPen("k")
             if not numeric:
                 plot.getAxis("bottom").setTicks([[(pos[v], str(v)) for v in values]])
+            elif len(values) <= 12:
+                # Ticks at the swept values only (no "3.5 followers").
+                plot.getAxis("bottom").setTicks([[(v, f"{v:g}") for v in values]])
             if key == PANELS[0][0]:
                 plot.addLegend(offset=(-5, -5), labelTextColor="k")
             for m, by_x in sorted(data.items()):
