@@ -132,6 +132,7 @@ def route(
     goal (the plain visible-tangent path when no way round exists).
     """
     obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
+    obs = obs[np.isfinite(obs).all(axis=1)]  # robots whose place is unknown are no help
     direct = plan_path(start, goal, turn_radius)
     if len(obs) == 0:
         return [direct]

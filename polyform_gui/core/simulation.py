@@ -125,7 +125,10 @@ def simulate_steps(
     lap("assign")
 
     yield ("plan", 0.0)
-    believed0 = true0.copy()
+    # What the leader believes: its own pose, its estimates, and nothing (NaN) for a
+    # follower it could not find, which is then no obstacle it knows to keep clear of.
+    believed0 = np.full_like(true0, np.nan)
+    believed0[0] = true0[0]
     for i, e in enumerate(estimates):
         if e is not None:
             believed0[i + 1] = (e.x, e.y, e.theta)
@@ -201,7 +204,8 @@ def simulate_steps(
         tracked = track(
             rescans, r, scenario.estimator, prior, range_noise=scenario.lidar.noise_frac
         )
-        believed = true.copy()
+        believed = np.full_like(true, np.nan)
+        believed[0] = true[0]
         legs = []
         sequential = None
         for i in range(n):

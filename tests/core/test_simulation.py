@@ -136,8 +136,9 @@ def test_random_scenarios_collisions_never_hidden() -> None:
     assert sum(outcomes) >= 90
 
 
-def _drive(scenario, legs):
-    gen = execute_round(scenario, scenario.poses(), scenario.poses(), legs, 0.0)
+def _drive(scenario, legs, believed=None):
+    belief = scenario.poses() if believed is None else believed
+    gen = execute_round(scenario, scenario.poses(), belief, legs, 0.0)
     while True:
         try:
             next(gen)
@@ -187,3 +188,25 @@ def test_deadlock_is_a_failure_not_a_hang() -> None:
     assert "deadlock" in res.failure
     assert res.end_time < s.motion.time_limit
     assert res.collisions == 0
+
+
+def test_supervision_only_knows_what_the_leader_believes() -> None:
+    # F2 stands on F1's way. Known to the leader, F1 is routed around it; unknown (NaN,
+    # as for a follower the leader could not localise), F1 drives into it, and the
+    # contact is counted rather than hidden.
+    s = S.validate(
+        S.Scenario(
+            leader=S.Pose(60.0, 60.0, 0.0),
+            followers=(S.Pose(100.0, 250.0, 0.0), S.Pose(200.0, 250.0, 0.0)),
+        )
+    )
+    route = Route([plan_path((100.0, 250.0, 0.0), (300.0, 250.0), 15.0)])
+    res_known = _drive(s, [Leg(1, route, (100.0, 250.0, 0.0))])
+    assert res_known.collisions == 0 and res_known.failure == ""
+    assert _pairwise_min(np.array(res_known.poses)) >= 2 * s.robot.radius
+    unknown = s.poses()
+    unknown[2] = np.nan
+    route = Route([plan_path((100.0, 250.0, 0.0), (300.0, 250.0), 15.0)])
+    res_unknown = _drive(s, [Leg(1, route, (100.0, 250.0, 0.0))], unknown)
+    assert res_unknown.collisions >= 1
+    assert _pairwise_min(np.array(res_unknown.poses)) < 2 * s.robot.radius
