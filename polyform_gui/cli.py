@@ -107,6 +107,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 (got {value})")
+    return value
+
+
 def _ints(text: str) -> list[int]:
     out: list[int] = []
     for part in text.split(","):
@@ -185,12 +195,19 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     if args.resume:
         for p in (out, partial):
             if p.exists():
-                rows += ex.read_csv(exp, p.read_text(encoding="utf-8"))
+                text = p.read_text(encoding="utf-8")
+                # A sweep killed mid-write leaves a last line without its newline.
+                text = text[: text.rfind("\n") + 1]
+                if text:
+                    rows += ex.read_csv(exp, text)
     elif partial.exists():
         partial.unlink()
+    in_grid = {(*(str(v) for _, v in c), t) for c, t in exp.row_keys()}
     unique = {}
     for r in rows:
-        unique[ex.row_key(r, exp.columns)] = r
+        key = ex.row_key(r, exp.columns)
+        if key in in_grid:  # rows of a larger earlier sweep (more trials) are not this one's
+            unique[key] = r
     rows = list(unique.values())
     skip = ex.done_keys(exp, rows)
     if not out.parent.exists():
@@ -204,6 +221,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
             partial.open("a", encoding="utf-8", newline="") as stream,
             tqdm(total=todo, unit="trial", disable=args.quiet, file=sys.stderr) as bar,
         ):
+            if stream.tell() == 0:
+                # The header first, so a sweep killed outright can still be resumed.
+                stream.write(ex.rows_to_csv(exp, []))
+                stream.flush()
             gen = ex.run_experiment(exp, executor, skip=skip, batch_size=args.batch)
             try:
                 for prog in gen:
@@ -287,14 +308,18 @@ def make_parser() -> argparse.ArgumentParser:
         metavar="FIELD=V1,V2",
         help="sweep any scenario field by its dotted JSON path",
     )
-    exp.add_argument("--trials", type=int, default=200, help="trials per configuration")
+    exp.add_argument("--trials", type=_positive_int, default=200, help="trials per configuration")
     exp.add_argument("--seed", type=int, default=1, help="experiment seed")
     exp.add_argument("--base", help="scenario JSON whose settings the trials start from")
     exp.add_argument("--out", required=True, help="CSV to write")
-    exp.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    exp.add_argument(
+        "--workers", type=_positive_int, help="worker processes (default: one per core)"
+    )
     exp.add_argument("--executor", help="process, inline, dask-local or dask://HOST:PORT")
     exp.add_argument("--resume", action="store_true", help="skip rows already in --out")
-    exp.add_argument("--batch", type=int, default=8, help="trials per task sent to a worker")
+    exp.add_argument(
+        "--batch", type=_positive_int, default=8, help="trials per task sent to a worker"
+    )
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiment)
 

@@ -124,7 +124,18 @@ def make_experiment(
     return exp
 
 
+# Scenario fields a trial's layout overwrites: sweeping them would vary nothing.
+_LAYOUT_OWNED = ("leader", "followers", "seed", "name")
+
+
 def _check(exp: Experiment) -> None:
+    for name, _ in exp.grid:
+        if name in KEY_COLUMNS or name in METRIC_COLUMNS:
+            raise ExperimentError(f"{name}: is a result column, not a field that can be swept")
+        if name.split(".")[0] in _LAYOUT_OWNED:
+            raise ExperimentError(
+                f"{name}: every trial draws its own layout and seed, so it cannot be swept"
+            )
     for name, vals in exp.grid:
         if name == "robots":
             for v in vals:

@@ -38,13 +38,8 @@ def test_presets_run(tmp_path, preset) -> None:
         argv += ["--robots", "3"]  # keep the test short: one robot count, all steps
     assert cli.main([*argv, "--workers", "1"]) == 0
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
-    grid = dict(ex.PRESETS[preset])
-    if preset == "fig10c":
-        grid["robots"] = (3,)
-    expected = 1
-    for vals in grid.values():
-        expected *= len(vals)
-    assert len(rows) == expected
+    # fig10a/b: 3 spreads x 3 methods; fig10c (one robot count here): 3 steps x 3 methods.
+    assert len(rows) == 9
     assert {r["method"] for r in rows} == {"least-power", "minimum-time", "cluster-matching"}
 
 
@@ -100,3 +95,61 @@ def test_figure_png(tmp_path) -> None:
     assert cli.main(["figure", str(tmp_path / "none.csv"), "--out", str(png)]) == 2
     data.write_text("a,b\n1,2\n")
     assert cli.main(["figure", str(data), "--out", str(png)]) == 2
+
+
+def test_a_killed_sweep_resumes_from_its_partial_file(tmp_path) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    grid = ["--robots", "3", "--spread", "150", "--method", "greedy", "--trials", "40"]
+    full = tmp_path / "full.csv"
+    argv = ["experiment", *grid, "--batch", "1", "--workers", "1", "--quiet"]
+    assert cli.main([*argv, "--out", str(full)]) == 0
+    out = tmp_path / "killed.csv"
+    partial = tmp_path / "killed.csv.partial"
+    code = "import sys; from polyform_gui.cli import main; sys.exit(main(sys.argv[1:]))"
+    proc = subprocess.Popen([sys.executable, "-c", code, *argv, "--out", str(out)])
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if partial.exists() and partial.read_text().count("\n") >= 4:
+                break
+            time.sleep(0.05)
+        os.kill(proc.pid, signal.SIGKILL)  # no chance to tidy up
+    finally:
+        proc.wait()
+    assert not out.exists() and partial.exists()
+    assert partial.read_text().startswith("robots,spread,method,trial,seed,")
+    assert cli.main([*argv, "--out", str(out), "--resume"]) == 0
+    assert out.read_bytes() == full.read_bytes()
+    assert not partial.exists()
+
+
+def test_resume_with_fewer_trials_keeps_only_this_grid(tmp_path) -> None:
+    out = tmp_path / "r.csv"
+    base = ["experiment", "--robots", "3", "--spread", "150", "--method", "greedy"]
+    assert cli.main([*base, "--trials", "3", "--out", str(out), "--quiet", "--workers", "1"]) == 0
+    argv = [*base, "--trials", "2", "--out", str(out), "--quiet", "--workers", "1", "--resume"]
+    assert cli.main(argv) == 0
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
+    assert [r["trial"] for r in rows] == ["0", "1"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["--robots", "3", "--grid", "seed=1,2"], "result column"),
+        (["--robots", "3", "--grid", "leader.x=100,400"], "cannot be swept"),
+        (["--robots", "3", "--batch", "0"], "--batch"),
+        (["--robots", "3", "--workers", "0"], "--workers"),
+    ],
+)
+def test_grids_that_would_vary_nothing_are_refused(tmp_path, extra, needle, capsys) -> None:
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(cli.main(["experiment", *extra, "--out", str(tmp_path / "x.csv")]))
+    assert info.value.code == 2
+    assert needle in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []

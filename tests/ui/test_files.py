@@ -232,7 +232,7 @@ def test_text_export_to_unwritable_place_writes_nothing(ran: object, tmp_path: P
     window.ask_save_path = lambda *a: str(target)
     assert not window.export_report()
     assert "r.json" in window.errors[0][1]
-    assert not target.parent.exists()
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != "settings") == []
 
 
 def test_gui_report_is_byte_identical_to_the_cli(ran: object, tmp_path: Path, capsys) -> None:
