@@ -135,10 +135,20 @@ def run_commands(commands: list[list[str]], root: Path, workdir: Path, capsys) -
         except SystemExit as exc:  # argparse: bad flags in the README
             code = exc.code
         out = capsys.readouterr()
+        shown = shlex.join(words)
         if code != 0:
-            shown = shlex.join(words)
             failures.append(f"`{shown}` exited {code}: {(out.err or out.out).strip()[-500:]}")
+            continue
+        for flag, value in zip(args, args[1:]):
+            if flag in OUTPUT_FLAGS and value != "-":
+                written = workdir / value
+                if not written.exists() or written.stat().st_size == 0:
+                    failures.append(f"`{shown}` did not write {value}")
     return failures
+
+
+# Flags whose value is a file the command must write.
+OUTPUT_FLAGS = ("--json", "--out", "--followers", "--trajectory")
 
 
 def test_readme_shows_polyform_commands() -> None:
@@ -149,7 +159,7 @@ def test_readme_shows_polyform_commands() -> None:
     )
 
 
-@pytest.mark.slow  # the README's grid sweep is 135 trials even at --trials 1
+@pytest.mark.slow
 def test_readme_commands_exit_zero(tmp_path, monkeypatch, capsys) -> None:
     commands = polyform_commands(README.read_text(encoding="utf-8"))
     if not commands:
