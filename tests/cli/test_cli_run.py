@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import json
 import math
 
@@ -33,6 +34,18 @@ def test_run_default_json_to_stdout(capsys) -> None:
     assert len(doc["goals"]) == 5 and doc["metrics"]["success"] is True
     goal = doc["goals"][doc["assignment"]["goal_of"][0]]
     assert f["goal"] == goal
+    # The goals are the regular pentagon about the leader (auto radius 60), by hand.
+    lx, ly = doc["scenario"]["leader"]["x"], doc["scenario"]["leader"]["y"]
+    for k, (gx, gy) in enumerate(doc["goals"]):
+        a = 2 * math.pi * k / 5
+        assert math.isclose(gx, lx + 60 * math.cos(a), abs_tol=1e-9)
+        assert math.isclose(gy, ly + 60 * math.sin(a), abs_tol=1e-9)
+    # Least power: the reported sum is the brute-force minimum over the cost matrix.
+    cost = doc["cost_matrix"]
+    best = min(
+        sum(cost[i][p[i]] for i in range(5)) for p in itertools.permutations(range(5))
+    )
+    assert math.isclose(doc["assignment"]["sum_cost"], best, rel_tol=1e-9)
 
 
 def test_run_writes_files_and_set_overrides(tmp_path, capsys) -> None:

@@ -212,6 +212,17 @@ def test_compare_methods_fills_the_comparison(window: MainWindow, qtbot: object)
 
     assert set(window._comparison) == set(METHODS)
     assert window.document.run.method == window.document.scenario.method
+    # The table shows each method's own run of the same scenario, computed here anew.
+    from polyform_gui.core.simulation import simulate
+
+    panel = window.metrics_panel
+    for method in METHODS:
+        fresh = simulate(window.document.scenario, method)
+        shown = panel.comparison_text(method, "completion time (s)")
+        assert shown == f"{fresh.metrics.completion_time:.2f}"
+        assert panel.comparison_text(method, "total path (cm)") == (
+            f"{fresh.metrics.total_path_length:.1f}"
+        )
 
 
 def test_open_sample_is_an_untitled_copy(window: MainWindow) -> None:
