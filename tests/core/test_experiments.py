@@ -127,3 +127,13 @@ def test_base_scenario_settings_reach_the_trials() -> None:
     assert {r["lidar.noise_frac"] for r in rows} == {0.0, 0.02}
     s, _ = ex.trial_scenario(base, e.configurations()[1], 0, e.seed)
     assert s.robot.turn_radius == 0.0 and s.lidar.noise_frac == 0.02
+
+
+def test_a_swept_field_changes_the_runs() -> None:
+    # Noise-free ranges at a 1-degree step localise to rounding; 2 % noise does not. The
+    # rows must show the effect, not just echo the grid value.
+    e = ex.make_experiment({"robots": [4], "lidar.noise_frac": [0.0, 0.02]}, trials=3)
+    rows = [r for p in ex.run_experiment(e) for r in p.rows]
+    clean = [r["localisation_error_mean"] for r in rows if r["lidar.noise_frac"] == 0.0]
+    noisy = [r["localisation_error_mean"] for r in rows if r["lidar.noise_frac"] == 0.02]
+    assert max(clean) < 0.01 < min(noisy)
