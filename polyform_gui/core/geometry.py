@@ -17,13 +17,18 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
     return (np.asarray(a, dtype=float) + math.pi) % TWO_PI - math.pi
 
 
-def _as_points(a: ArrayLike, name: str) -> NDArray[np.float64]:
+def as_rows(a: ArrayLike, width: int, name: str) -> NDArray[np.float64]:
+    """``a`` as a float (n, width) array (one row may be given alone), or ValueError."""
     arr = np.asarray(a, dtype=float)
-    if arr.ndim == 1 and arr.shape[0] == 2:
+    if arr.ndim == 1 and arr.shape[0] == width:
         arr = arr[None, :]
-    if arr.ndim != 2 or arr.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (n, 2), got {arr.shape}")
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(f"{name} must have shape (n, {width}), got {arr.shape}")
     return arr
+
+
+def _as_points(a: ArrayLike, name: str) -> NDArray[np.float64]:
+    return as_rows(a, 2, name)
 
 
 def ray_disc_distance(

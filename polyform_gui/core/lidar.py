@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .geometry import TWO_PI, arena_walls, ray_segment_distance
+from .geometry import TWO_PI, arena_walls, as_rows, ray_segment_distance
 
 #: target codes in `Scan.target`
 NO_RETURN = -1
@@ -121,12 +121,7 @@ class Scan:
 
 
 def _as_poses(poses: ArrayLike) -> NDArray[np.float64]:
-    p = np.asarray(poses, dtype=float)
-    if p.ndim == 1 and p.shape[0] == 3:
-        p = p[None, :]
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"poses must have shape (n, 3), got {p.shape}")
-    return p
+    return as_rows(poses, 3, "poses")
 
 
 def _box_exit(
