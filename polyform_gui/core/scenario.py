@@ -478,6 +478,7 @@ def random_scenario(
     base: Scenario | None = None,
     min_separation: float | None = None,
     max_tries: int = 10_000,
+    max_restarts: int = 20,
 ) -> Scenario:
     """A leader and ``n_followers`` placed uniformly in a ``spread``-sided square.
 
@@ -486,6 +487,11 @@ def random_scenario(
     return is beyond the default minimum range); headings are uniform. Settings other than
     the robots come from ``base`` (default: `Scenario()`); the scenario's seed is drawn from
     ``rng`` so one generator decides everything.
+
+    Placement is sequential rejection sampling. Early robots can leave no room for the
+    rest (a dense square "jams"), so when one robot is rejected ``max_tries`` times in a
+    row the placement starts again, up to ``max_restarts`` times; a layout that cannot
+    fit by area alone is refused at once.
     """
     base = base or Scenario()
     if n_followers < 1:
@@ -498,19 +504,28 @@ def random_scenario(
     lo_y, hi_y = max(r, cy - half), min(base.arena.height - r, cy + half)
     if not spread > 0 or hi_x <= lo_x or hi_y <= lo_y:
         raise ScenarioError("spread", spread, "leaves no room for a robot")
+    n_robots = n_followers + 1
+    too_small = ScenarioError(
+        "spread", spread, f"too small to place {n_robots} robots {sep:g} apart"
+    )
+    # Discs of radius sep/2 around the centres do not overlap and lie inside the box
+    # grown by sep/2 on every side: their total area cannot exceed the grown box's.
+    if n_robots * math.pi * (sep / 2.0) ** 2 > (hi_x - lo_x + sep) * (hi_y - lo_y + sep):
+        raise too_small
     placed: list[tuple[float, float]] = []
-    tries = 0
-    while len(placed) < n_followers + 1:
+    tries = restarts = 0
+    while len(placed) < n_robots:
         tries += 1
         if tries > max_tries:
-            raise ScenarioError(
-                "spread",
-                spread,
-                f"too small to place {n_followers + 1} robots {sep:g} apart",
-            )
+            restarts += 1
+            if restarts > max_restarts:
+                raise too_small
+            placed, tries = [], 0
+            continue
         x, y = float(rng.uniform(lo_x, hi_x)), float(rng.uniform(lo_y, hi_y))
         if all(math.hypot(x - px, y - py) >= sep for px, py in placed):
             placed.append((x, y))
+            tries = 0
     thetas = rng.uniform(-math.pi, math.pi, size=n_followers + 1)
     poses = [Pose(x, y, float(t)) for (x, y), t in zip(placed, thetas)]
     seed = int(rng.integers(0, 2**31 - 1))

@@ -74,6 +74,28 @@ def test_random_refuses_impossible_spread() -> None:
         S.random_scenario(30, 40, np.random.default_rng(0), max_tries=2000)
 
 
+def test_a_dense_square_that_jams_is_placed_by_starting_again() -> None:
+    # Ten robots 30 apart in a 100-square fit (a hexagonal lattice holds 16), but plain
+    # sequential sampling from this seed leaves no room for the last one.
+    rng = np.random.default_rng(3)
+    s = S.random_scenario(9, 100.0, rng)
+    xy = s.poses()[:, :2]
+    assert np.all(np.abs(xy - 250.0) <= 50.0 + 1e-9)
+    d = np.hypot(*(xy[:, None] - xy[None, :]).transpose(2, 0, 1))
+    d[np.diag_indices(10)] = np.inf
+    assert d.min() >= 3 * s.robot.radius
+
+
+def test_a_layout_too_big_by_area_is_refused_without_sampling() -> None:
+    class NoDraws:
+        def uniform(self, *args: object, **kwargs: object) -> float:
+            raise AssertionError("sampled a layout that cannot fit")
+
+    # 25 discs of radius 15 cover 17,671, more than the 130-square they must lie in (16,900).
+    with pytest.raises(S.ScenarioError, match=r"spread: too small to place 25 robots 30 apart"):
+        S.random_scenario(24, 100.0, NoDraws())  # type: ignore[arg-type]
+
+
 def _doc() -> dict:
     return json.loads(S.dumps(S.default_scenario()))
 
