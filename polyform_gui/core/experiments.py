@@ -263,12 +263,15 @@ def run_experiment(
     skip: set[tuple[Any, ...]] | None = None,
     batch_size: int = 8,
     max_pending: int | None = None,
+    poll: float | None = None,
 ) -> Generator[Progress, None, None]:
     """Run every (configuration, trial) not in ``skip`` (keys as `row_key` makes them).
 
-    Yields a `Progress` with the rows of each finished batch. Closing the generator
-    (``gen.close()``, or a cancelled GUI worker) cancels the batches not started and waits
-    for none of them; the rows already yielded are complete.
+    Yields a `Progress` with the rows of each finished batch. With ``poll`` (seconds) it
+    also yields a `Progress` with no rows whenever that long passes with no batch done, so
+    a caller that stops at yields (the GUI's worker) can be cancelled while a slow batch
+    runs. Closing the generator (``gen.close()``, or a cancelled GUI worker) cancels the
+    batches not started and waits for none of them; the rows already yielded are complete.
     """
     executor = executor or InlineExecutor()
     skip = skip or set()
@@ -283,7 +286,9 @@ def run_experiment(
         while queue or pending:
             while queue and len(pending) < limit:
                 pending.add(executor.submit(_run_batch, exp.base, queue.pop(), exp.seed))
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            finished, pending = wait(pending, timeout=poll, return_when=FIRST_COMPLETED)
+            if not finished:
+                yield Progress(rows=[], done=done, total=total)
             for fut in finished:
                 rows = fut.result()
                 done += len(rows)

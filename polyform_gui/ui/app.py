@@ -62,7 +62,7 @@ def _configure_pyqtgraph() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the application; returns the exit code."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    from PySide6 import QtCore, QtGui, QtWidgets
+    from PySide6 import QtGui, QtWidgets
 
     app = QtWidgets.QApplication.instance()
     if app is None:
@@ -70,6 +70,19 @@ def main(argv: list[str] | None = None) -> int:
     set_application_names()
     app.setWindowIcon(QtGui.QIcon(icon_path()))
     _configure_pyqtgraph()
+    from .workers import GuiGarbageCollector
+
+    collector = GuiGarbageCollector(parent=app)  # cycles are freed on this thread only
+    try:
+        return _open_and_run(app, args)
+    finally:
+        collector.stop()
+        collector.deleteLater()
+
+
+def _open_and_run(app: object, args: argparse.Namespace) -> int:
+    """Open the window on the scenario asked for and run until it closes."""
+    from PySide6 import QtCore
 
     from polyform_gui.core.scenario import ScenarioError, load
 

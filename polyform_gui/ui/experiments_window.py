@@ -55,6 +55,7 @@ CUSTOM = "custom"
 PRESET_NAMES = (CUSTOM, *PRESETS)
 DASH = "—"
 REFRESH_MS = 250  # live views redraw at most 4 times a second
+POLL_SECONDS = 0.2  # a sweep waiting on a slow batch still sees a cancel this often
 
 # (label, executor spec) in the executor combo; "dask" takes the address field.
 EXECUTORS = (
@@ -258,10 +259,12 @@ def sweep_steps(
             skip=set(request.skip),
             batch_size=request.batch_size,
             max_pending=request.max_pending,
+            poll=POLL_SECONDS,
         )
         try:
             for prog in gen:
-                inbox.put(prog)
+                if prog.rows:  # a row-less progress is only a chance to see a cancel
+                    inbox.put(prog)
                 done = prog.done
                 yield ("rows", prog.done / max(prog.total, 1))
         finally:

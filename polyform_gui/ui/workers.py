@@ -7,14 +7,18 @@ yield as `Task.progress`, and stops at the next yield after `Task.cancel`.
 
 from __future__ import annotations
 
+import gc
 import threading
 import traceback
 from collections.abc import Callable, Generator
 from typing import Any
 
-from PySide6.QtCore import QObject, QThread, Signal, Slot
+from PySide6.QtCore import QObject, QThread, QTimer, Signal, Slot
 
 GeneratorFactory = Callable[[], Generator[Any, Any, Any]]
+
+# Threads whose job outlived `Task.wait`, kept referenced until they end.
+_ABANDONED: set[tuple[QThread, QObject]] = set()
 
 
 class _Worker(QObject):
@@ -108,10 +112,13 @@ class Task(QObject):
             return True
         self._stop.set()
         self._thread.quit()  # leaves the thread's event loop once the job has returned
-        done = self._thread.wait(msecs)
-        self._cleanup()
+        done = bool(self._thread.wait(msecs))
+        if done:
+            self._cleanup()
+        else:
+            self._abandon()
         self.runningChanged.emit(False)
-        return bool(done)
+        return done
 
     # The worker's signals are queued to this thread, so these run on the GUI thread.
 
@@ -144,6 +151,27 @@ class Task(QObject):
         self._cleanup()
         self.runningChanged.emit(False)
 
+    def _abandon(self) -> None:
+        """Let go of a job still inside a long step without destroying its thread.
+
+        Deleting a running `QThread` aborts the process, so the thread and its worker are
+        kept alive here until the step returns (the stop flag is already set) and are
+        deleted then; their late signals find no worker and are ignored.
+        """
+        thread, worker = self._thread, self._worker
+        assert thread is not None and worker is not None
+        _ABANDONED.add((thread, worker))
+
+        def release() -> None:
+            _ABANDONED.discard((thread, worker))
+            worker.deleteLater()
+            thread.deleteLater()
+
+        thread.finished.connect(release)
+        thread.quit()
+        self._thread = None
+        self._worker = None
+
     def _cleanup(self) -> None:
         if self._worker is not None:
             self._worker.deleteLater()
@@ -151,3 +179,38 @@ class Task(QObject):
             self._thread.deleteLater()
         self._thread = None
         self._worker = None
+
+
+class GuiGarbageCollector(QObject):
+    """Collect reference cycles on the GUI thread only, on a timer.
+
+    Python's collector runs in whichever thread happens to allocate when a threshold is
+    crossed. Worker threads allocate the most, so unreachable Qt wrappers (closed windows,
+    replaced plot items) would be destroyed there, off the thread that owns them, which
+    Qt does not allow and which can crash or deadlock against the GUI thread. Automatic
+    collection is therefore switched off and this timer runs the same generational
+    collection on the GUI thread (pyqtgraph's ``GarbageCollector`` does the same).
+    `stop` switches automatic collection back on.
+    """
+
+    def __init__(self, interval_ms: int = 500, parent: QObject | None = None) -> None:
+        super().__init__(parent)
+        self._threshold = gc.get_threshold()
+        self._timer = QTimer(self)
+        self._timer.setInterval(interval_ms)
+        self._timer.timeout.connect(self.check)
+        gc.disable()
+        self._timer.start()
+
+    @Slot()
+    def check(self) -> None:
+        """Collect the generations whose counts are above Python's own thresholds."""
+        c0, c1, c2 = gc.get_count()
+        t0, t1, t2 = self._threshold
+        if c0 > t0:
+            generation = 2 if (c1 > t1 and c2 > t2) else 1 if c1 > t1 else 0
+            gc.collect(generation)
+
+    def stop(self) -> None:
+        self._timer.stop()
+        gc.enable()

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import io
+import threading
+from concurrent.futures import Executor, ThreadPoolExecutor
 
 import pytest
 
@@ -93,6 +95,49 @@ def test_cancel_then_resume_gives_the_same_bytes(exp, inline_csv) -> None:
         rest += prog.rows
     assert len(rest) == exp.size - 4
     assert ex.rows_to_csv(exp, back + rest) == inline_csv
+
+
+class GatedExecutor(Executor):
+    """Runs tasks on a thread, each one only after ``gate`` opens (a slow cluster)."""
+
+    def __init__(self) -> None:
+        self.gate = threading.Event()
+        self._pool = ThreadPoolExecutor(1)
+
+    def submit(self, fn, /, *args, **kwargs):
+        return self._pool.submit(lambda: (self.gate.wait(30), fn(*args, **kwargs))[1])
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self.gate.set()
+        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+
+
+def test_poll_yields_while_a_batch_is_slow(exp, inline_csv) -> None:
+    executor = GatedExecutor()
+    try:
+        gen = ex.run_experiment(exp, executor, batch_size=4, poll=0.01)
+        first = next(gen)  # nothing can finish before the gate opens
+        assert first.rows == [] and first.done == 0 and first.total == exp.size
+        executor.gate.set()
+        rows = [r for prog in gen for r in prog.rows]
+    finally:
+        executor.shutdown()
+    assert ex.rows_to_csv(exp, rows) == inline_csv
+
+
+def test_without_poll_a_slow_batch_yields_nothing_early(exp) -> None:
+    executor = GatedExecutor()
+    got: list[ex.Progress] = []
+    gen = ex.run_experiment(exp, executor, batch_size=4)
+    reader = threading.Thread(target=lambda: got.append(next(gen)))
+    reader.start()
+    reader.join(0.3)
+    assert reader.is_alive() and not got  # still waiting on the gate
+    executor.gate.set()
+    reader.join(30)
+    assert got and len(got[0].rows) == 4
+    gen.close()
+    executor.shutdown()
 
 
 @pytest.mark.parametrize(

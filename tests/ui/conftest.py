@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import Iterator
 from pathlib import Path
@@ -13,6 +14,18 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 from PySide6.QtCore import QSettings  # noqa: E402
 
 from polyform_gui.ui.app import set_application_names  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def gui_thread_gc(qapp: object) -> Iterator[None]:
+    """Collect cycles on the GUI thread only, as the application does (see workers.py)."""
+    from polyform_gui.ui.workers import GuiGarbageCollector
+
+    collector = GuiGarbageCollector()
+    yield
+    collector.stop()
+    collector.deleteLater()
+    gc.collect()  # this test's windows and plots are freed here, on the GUI thread
 
 
 @pytest.fixture(autouse=True)

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import threading
+import time
 from collections.abc import Iterator
+from concurrent.futures import Executor, ThreadPoolExecutor
 from pathlib import Path
 
 import pyqtgraph as pg
@@ -10,6 +13,7 @@ import pytest
 from PySide6.QtCore import QSettings, Qt
 
 from polyform_gui.core import experiments as ex
+from polyform_gui.ui import experiments_window
 from polyform_gui.ui.experiments_window import (
     LAST_FOLDER_KEY,
     ExperimentsWindow,
@@ -293,6 +297,37 @@ def test_a_two_worker_process_pool_gives_the_same_bytes(
     assert _run(qtbot, win) == "finished"
     assert not win.errors
     assert win.csv_text() == _independent_csv(win.current_experiment)
+
+
+def test_cancel_is_prompt_while_a_batch_is_slow(
+    win: ExperimentsWindow, qtbot: object, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # A batch on a busy cluster can take minutes; Cancel and closing must not wait for it.
+    gate = threading.Event()
+    pool = ThreadPoolExecutor(1)
+
+    class Slow(Executor):
+        def submit(self, fn, /, *args, **kwargs):
+            return pool.submit(lambda: (gate.wait(30), fn(*args, **kwargs))[1])
+
+    def slow_executor(spec: str, workers: int) -> tuple[Executor, object]:
+        return Slow(), lambda: pool.shutdown(wait=False, cancel_futures=True)
+
+    monkeypatch.setattr(experiments_window, "make_executor", slow_executor)
+    _set_grid(win, robots="3", spread="150", methods=["least-power"], trials=2,
+              executor="process")
+    try:
+        assert win.start()
+        qtbot.wait(300)  # the sweep is now waiting on its first batch
+        started = time.monotonic()
+        with qtbot.waitSignal(win.runEnded, timeout=5000) as ended:
+            qtbot.mouseClick(win.cancel_button, Qt.MouseButton.LeftButton)
+        assert ended.args == ["cancelled"]
+        assert time.monotonic() - started < 3.0
+        assert win.rows == []
+    finally:
+        gate.set()
+        pool.shutdown(wait=True)
 
 
 @pytest.mark.parametrize("preset", ["fig10b", "fig10c"])

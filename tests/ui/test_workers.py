@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import gc
 import threading
 import time
 from collections.abc import Generator
 
+from polyform_gui.ui import workers
 from polyform_gui.ui.workers import Task
 
 
@@ -85,3 +87,53 @@ def test_wait_abandons_a_running_job(qtbot: object) -> None:
     assert not task.running
     qtbot.wait(20)
     assert got == []
+
+
+def test_a_step_longer_than_the_wait_is_let_go_not_destroyed(qtbot: object) -> None:
+    # Destroying a QThread that still runs aborts the process; `wait` must let it finish.
+    entered, release, ended = threading.Event(), threading.Event(), threading.Event()
+
+    def stuck() -> Generator[tuple[str, float], None, None]:
+        yield ("start", 0.0)
+        entered.set()
+        release.wait(30)
+        ended.set()
+        yield ("after", 1.0)
+
+    task = Task()
+    task.start(stuck)
+    assert entered.wait(5)
+    assert task.wait(100) is False  # the step is still blocked
+    assert not task.running  # a new job may start
+    qtbot.wait(50)  # deferred deletes run here; a destroyed running thread would abort
+    release.set()
+    assert ended.wait(5)
+    qtbot.waitUntil(lambda: not workers._ABANDONED, timeout=5000)
+
+
+def test_cycles_are_collected_on_the_gui_thread_only(qtbot: object) -> None:
+    # The conftest runs a GuiGarbageCollector, as the application does.
+    assert not gc.isenabled()
+    where: set[str] = set()
+
+    def note(phase: str, info: dict) -> None:
+        if phase == "start":
+            where.add(threading.current_thread().name)
+
+    def churn() -> Generator[tuple[str, float], None, int]:
+        for k in range(20):
+            for _ in range(20_000):
+                a: list = []
+                a.append(a)  # a cycle only the collector frees
+            yield ("churn", k / 20)
+        return 0
+
+    gc.callbacks.append(note)
+    try:
+        task = Task()
+        with qtbot.waitSignal(task.finished, timeout=30_000):
+            task.start(churn)
+        qtbot.waitUntil(lambda: bool(where), timeout=5000)  # the timer collected
+    finally:
+        gc.callbacks.remove(note)
+    assert where == {threading.main_thread().name}
