@@ -41,8 +41,17 @@ def _pairs(curve: pg.PlotCurveItem) -> int:
     return 0 if x is None else len(x) // 2
 
 
-def _scatter_count(item: pg.ScatterPlotItem) -> int:
-    return len(item.data)
+def _scatter_count(item: object) -> int:
+    """Dots drawn by a scatter or by the beams layer's returns item."""
+    if isinstance(item, pg.ScatterPlotItem):
+        return len(item.data)
+    return len(item.points()[0])
+
+
+def _hit_colours(item: object) -> list[str]:
+    """The colour name of every dot drawn, from the robot that scanned it."""
+    colours = item.colours()
+    return [colours[o].name() for o in item.points()[1]]
 
 
 def _with_missing_and_collision(run):
@@ -101,7 +110,7 @@ def test_beams_sweep_all_robots(plot, run):
     finite = sum(int(np.isfinite(s.ranges[:50]).sum()) for s in run.scans)
     assert _scatter_count(layer.hits) == finite
     # hits are coloured by the scanning robot
-    brushes = {b.color().name() for b in layer.hits.data["brush"]}
+    brushes = set(_hit_colours(layer.hits))
     assert brushes <= {robot_colour(i).name() for i in range(robots)}
     assert len(brushes) > 1
 
@@ -119,12 +128,12 @@ def test_beams_playing_forward_appends_returns(plot, run):
         layer.show_sweep(robot, 1)
         for beams in (13, 60, 60, 200, 360, 90, 250):  # forward, still, back, forward
             layer.show_sweep(robot, beams)
-            xy = np.column_stack([layer.hits.data["x"], layer.hits.data["y"]])
+            xy = layer.hits.points()[0]
             got = sorted(tuple(np.round(p, 9)) for p in xy)
             assert got == hits_of(robot, beams)
             assert _pairs(layer.rays) == beams * (len(run.scans) if robot is None else 1)
     layer.show_sweep(None, 100)
-    colours = [b.color().name() for b in layer.hits.data["brush"]]
+    colours = _hit_colours(layer.hits)
     leader_hits = int(np.isfinite(run.scans[0].ranges[:100]).sum())
     assert colours.count(robot_colour(0).name()) == leader_hits
 
@@ -184,6 +193,58 @@ def test_beams_draw_misses(plot, run):
     assert np.all((my >= -1e-9) & (my <= arena.height + 1e-9))
     on_wall = np.minimum.reduce([mx, my, arena.width - mx, arena.height - my])
     np.testing.assert_allclose(on_wall, 0.0, atol=1e-9)
+
+
+def test_returns_are_painted_where_they_are_in_their_robots_colours(plot, qtbot):
+    from types import SimpleNamespace
+
+    from PySide6 import QtCore
+
+    # Two robots, each with a single return at a known point (every other beam misses).
+    def scan(x, y, hit_at):
+        ranges = np.full(360, np.inf)
+        ranges[hit_at] = 60.0
+        return SimpleNamespace(pose=(x, y, 0.0), angles=np.radians(np.arange(360.0)),
+                               ranges=ranges)
+
+    run = SimpleNamespace(scans=(scan(100.0, 100.0, 0), scan(300.0, 300.0, 90)), scenario=None)
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    layer.rays.setVisible(False)
+    layer.current.setVisible(False)
+    vb = plot.getPlotItem().getViewBox()
+    vb.setRange(xRange=(0, 400), yRange=(0, 400), padding=0)
+    qtbot.wait(20)
+    expected = {(160.0, 100.0): robot_colour(0, 220), (300.0, 360.0): robot_colour(1, 220)}
+    image = plot.grab().toImage()
+    for (x, y), colour in expected.items():
+        pixel = plot.mapFromScene(vb.mapViewToScene(QtCore.QPointF(x, y)))
+        got = image.pixelColor(pixel)
+        back = image.pixelColor(pixel + QtCore.QPoint(8, 8))  # only background there
+        a = colour.alphaF()  # the dot is translucent: expect it blended over the background
+        want = [a * c + (1 - a) * b for c, b in zip(colour.getRgb()[:3], back.getRgb()[:3])]
+        assert sum(abs(g - w) for g, w in zip(got.getRgb()[:3], want)) < 30, (
+            (x, y), got.name(), colour.name(), back.name())
+        assert got.name() != back.name()
+    layer.show_sweep(1, 360)  # one robot: the other's dot goes
+    qtbot.wait(20)
+    image = plot.grab().toImage()
+    pixel = plot.mapFromScene(vb.mapViewToScene(QtCore.QPointF(160.0, 100.0)))
+    assert image.pixelColor(pixel).name() == image.pixelColor(pixel + QtCore.QPoint(8, 8)).name()
+
+
+def test_returns_export_to_svg_as_vector_dots(plot, run, tmp_path):
+    from polyform_gui.ui.export import write_picture
+
+    layer = BeamsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    layer.show_sweep(2, 90)
+    finite = int(np.isfinite(run.scans[2].ranges[:90]).sum())
+    target = tmp_path / "sweep.svg"
+    write_picture(plot.getPlotItem(), target)
+    text = target.read_text(encoding="utf-8")
+    assert "<image" not in text  # no bitmap per dot
+    assert text.count("<ellipse") + text.count("<circle") >= finite
 
 
 def test_beams_visibility(plot, run):
@@ -395,6 +456,6 @@ def test_many_sweeps_are_thinned_to_the_ray_budget(plot) -> None:
     assert drawn <= 1000 and drawn >= 1000 // 2  # 30 x 360 = 10,800 rays thinned
     assert _pairs(layer.current) == 30  # every robot's current beam still shown
     hits = sum(int(np.isfinite(s.ranges).sum()) for s in scans)
-    assert len(layer.hits.data) == hits  # and every return
+    assert _scatter_count(layer.hits) == hits  # and every return
     layer.show_sweep(3, 360)
     assert _pairs(layer.rays) == 360  # one robot's sweep is never thinned

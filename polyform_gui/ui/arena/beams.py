@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtGui
+import pyqtgraph.functions as fn
+from PySide6 import QtCore, QtGui
 
 from .layer import Layer
 from .palette import robot_colour
@@ -62,13 +63,157 @@ def _max_range(run: Any) -> float:
 
 # Most faint rays drawn at once when every robot's sweep is shown (see `_ray_arrays`).
 MAX_RAYS = 3000
+HIT_SIZE_PX = 4.0
+
+
+class HitsItem(pg.GraphicsObject):
+    """The LIDAR returns revealed so far: round dots of a fixed pixel size, one colour per
+    scanning robot.
+
+    Each robot's returns are kept in beam order, so "the first ``beams`` beams" is a prefix
+    of its array. A frame concatenates those prefixes and paints every dot in one
+    ``drawPixmapFragments`` call from a small atlas of one pre-rendered dot per colour (how
+    pyqtgraph's scatter paints, without the per-point records a scatter rebuilds on every
+    change, which cost several milliseconds a frame with 50 robots).
+    """
+
+    def __init__(self, size_px: float = HIT_SIZE_PX) -> None:
+        super().__init__()
+        self._size = float(size_px)
+        self._xy: list[np.ndarray] = []  # per robot (k, 2): its finite returns, beam order
+        self._upto: list[np.ndarray] = []  # per robot: returns among its first b beams
+        self._colours: list[QtGui.QColor] = []
+        self._shown: list[int] = []  # returns drawn per robot
+        self._drawn_xy = np.empty((0, 2))
+        self._drawn_owner = np.empty(0, dtype=np.intp)
+        self._rect = QtCore.QRectF()
+        self._atlas: QtGui.QPixmap | None = None
+        self._atlas_dpr = 0.0
+        self._fragments = pg.Qt.internals.PrimitiveArray(QtGui.QPainter.PixmapFragment, 10)
+
+    def set_returns(self, hit_pos: list[np.ndarray], colours: list[QtGui.QColor]) -> None:
+        """Each robot's returns per beam (nan for a miss) and its colour; nothing shown."""
+        self._xy, self._upto = [], []
+        for hp in hit_pos:
+            ok = np.isfinite(hp[:, 0])
+            self._xy.append(np.ascontiguousarray(hp[ok], dtype=np.float64))
+            self._upto.append(np.concatenate([[0], np.cumsum(ok)]))
+        self._colours = list(colours)
+        self._atlas = None
+        self.prepareGeometryChange()
+        every = [xy for xy in self._xy if len(xy)]
+        if every:
+            allxy = np.concatenate(every)
+            lo, hi = allxy.min(axis=0), allxy.max(axis=0)
+            self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
+        else:
+            self._rect = QtCore.QRectF()
+        self._shown = [-1] * len(self._xy)
+        self.reveal(None, 0)
+
+    def reveal(self, robot: int | None, beams: int) -> None:
+        """Show the returns of the first ``beams`` beams of ``robot`` (None: every robot)."""
+        shown = [
+            int(upto[min(max(beams, 0), len(upto) - 1)]) if robot is None or r == robot else 0
+            for r, upto in enumerate(self._upto)
+        ]
+        if shown == self._shown:
+            return
+        self._shown = shown
+        parts = [xy[:k] for xy, k in zip(self._xy, shown) if k]
+        self._drawn_xy = np.concatenate(parts) if parts else np.empty((0, 2))
+        self._drawn_owner = np.repeat(np.arange(len(shown), dtype=np.intp), shown)
+        self.update()
+
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The dots drawn: their (x, y) and the index of the robot that scanned each."""
+        return self._drawn_xy, self._drawn_owner
+
+    def colours(self) -> list[QtGui.QColor]:
+        """The colour of each robot's dots."""
+        return list(self._colours)
+
+    def __len__(self) -> int:
+        return len(self._drawn_xy)
+
+    def _dot_atlas(self, dpr: float) -> QtGui.QPixmap:
+        """One antialiased dot per colour, side by side, at the screen's pixel ratio."""
+        if self._atlas is None or self._atlas_dpr != dpr:
+            cell = int(math.ceil((self._size + 2) * dpr))
+            pix = QtGui.QPixmap(max(cell * len(self._colours), 1), cell)
+            pix.fill(QtCore.Qt.GlobalColor.transparent)
+            painter = QtGui.QPainter(pix)
+            painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
+            painter.setPen(QtCore.Qt.PenStyle.NoPen)
+            d = self._size * dpr
+            for i, colour in enumerate(self._colours):
+                painter.setBrush(QtGui.QBrush(colour))
+                painter.drawEllipse(QtCore.QRectF(i * cell + (cell - d) / 2, (cell - d) / 2, d, d))
+            painter.end()
+            pix.setDevicePixelRatio(dpr)
+            self._atlas, self._atlas_dpr = pix, dpr
+        return self._atlas
+
+    # -- QGraphicsItem --------------------------------------------------------------------
+
+    def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
+        if self._rect.isNull() and not len(self._drawn_xy):
+            return QtCore.QRectF()
+        # Dots are a few pixels wide whatever the zoom: pad by that many pixels.
+        px = self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0
+        py = self.pixelLength(QtCore.QPointF(0.0, 1.0)) or 0.0
+        pad = self._size
+        return self._rect.adjusted(-pad * px, -pad * py, pad * px, pad * py)
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        self.prepareGeometryChange()  # the pixel padding changed with the zoom
+        super().viewTransformChanged()
+
+    def paint(self, painter: QtGui.QPainter, option: Any, widget: Any = None) -> None:
+        n = len(self._drawn_xy)
+        if n == 0:
+            return
+        export = getattr(self, "_exportOpts", False)
+        engine = painter.paintEngine()
+        if export is not False or (engine is not None and engine.type() == engine.Type.SVG):
+            self._paint_vector(painter, export.get("resolutionScale", 1.0) if export else 1.0)
+            return
+        dpr = float(widget.devicePixelRatioF()) if widget is not None else 1.0
+        atlas = self._dot_atlas(dpr)
+        cell = atlas.height()
+        xy = fn.transformCoordinates(painter.transform(), self._drawn_xy.T)
+        xy = fn.clip_array(xy, -(2.0**30), 2.0**30)
+        painter.resetTransform()
+        self._fragments.resize(n)
+        frags = self._fragments.ndarray()
+        frags[:, 0:2] = xy.T  # the centre of each dot, in device pixels
+        frags[:, 2] = self._drawn_owner * cell  # its colour's cell in the atlas
+        frags[:, 3] = 0.0
+        frags[:, 4:6] = cell
+        frags[:, 6:10] = (1.0 / dpr, 1.0 / dpr, 0.0, 1.0)
+        painter.drawPixmapFragments(*self._fragments.drawargs(), atlas)
+
+    def _paint_vector(self, painter: QtGui.QPainter, scale: float) -> None:
+        """Exports (SVG, or an image at another resolution): one ellipse per dot."""
+        xy = fn.transformCoordinates(painter.transform(), self._drawn_xy.T).T
+        painter.resetTransform()
+        painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
+        painter.setPen(QtCore.Qt.PenStyle.NoPen)
+        d = self._size * scale
+        for r, colour in enumerate(self._colours):
+            mine = xy[self._drawn_owner == r]
+            if not len(mine):
+                continue
+            painter.setBrush(QtGui.QBrush(colour))
+            for x, y in mine:
+                painter.drawEllipse(QtCore.QRectF(x - d / 2, y - d / 2, d, d))
 
 
 class BeamsLayer(Layer):
     """All robots' LIDAR sweeps: faint rays (one curve), the current beam, the returns so far.
 
     Items: ``rays`` (PlotCurveItem, pairs), ``current`` (PlotCurveItem, pairs) and
-    ``hits`` (one ScatterPlotItem, coloured by the scanning robot).
+    ``hits`` (one `HitsItem`, coloured by the scanning robot).
     """
 
     def __init__(self, plot_item: pg.PlotItem, max_rays: int | None = MAX_RAYS) -> None:
@@ -76,18 +221,14 @@ class BeamsLayer(Layer):
         self.max_rays = max_rays
         self.rays = pg.PlotCurveItem(connect="pairs", antialias=False)
         self.current = pg.PlotCurveItem(connect="pairs")
-        self.hits = pg.ScatterPlotItem(size=4, pen=None, symbol="o", pxMode=True)
+        self.hits = HitsItem()
         for item, z in ((self.rays, Z_BEAMS), (self.current, Z_CURRENT), (self.hits, Z_HITS)):
             item.setZValue(z)
             plot_item.addItem(item, ignoreBounds=True)
         self._segments: list[np.ndarray] = []  # per robot (n_beams, 2, 2): origin, end
         self._hit_pos: list[np.ndarray] = []  # per robot (n_beams, 2), nan for misses
-        self._hit_brush: list[QtGui.QBrush] = []
         self._n_beams = 0
         self._seg_bm: np.ndarray | None = None
-        self._hit_bm: np.ndarray | None = None
-        self._brushes = np.empty(0, dtype=object)
-        self._hits_state: tuple[int | None, int] = (None, 0)
         self._robot: int | None = None
         self._beams = 0
         self._items = [self.rays, self.current, self.hits]
@@ -97,25 +238,23 @@ class BeamsLayer(Layer):
 
     def set_run(self, run: Any | None) -> None:
         """Take a run's scans; shows the complete sweep of all robots."""
-        self._segments, self._hit_pos, self._hit_brush = [], [], []
+        self._segments, self._hit_pos = [], []
         self._n_beams = 0
-        self._seg_bm = self._hit_bm = None
+        self._seg_bm = None
         if run is not None and getattr(run, "scans", None):
             bounds = _arena_bounds(run)
             max_range = _max_range(run)
-            for i, scan in enumerate(run.scans):
+            for scan in run.scans:
                 seg, hit = self._scan_geometry(scan, bounds, max_range)
                 self._segments.append(seg)
                 self._hit_pos.append(hit)
-                self._hit_brush.append(pg.mkBrush(robot_colour(i, 220)))
             self._n_beams = max(len(s) for s in self._segments)
             if all(len(s) == self._n_beams for s in self._segments):
-                # Beam-major copies: "the first k beams of every robot" is one slice.
+                # Beam-major copy: "the first k beams of every robot" is one slice.
                 self._seg_bm = np.stack(self._segments, axis=1)  # (beams, robots, 2, 2)
-                self._hit_bm = np.stack(self._hit_pos, axis=1)  # (beams, robots, 2)
-        self._brushes = np.empty(len(self._hit_brush), dtype=object)
-        self._brushes[:] = self._hit_brush
-        self._hits_state = (None, 0)
+        self.hits.set_returns(
+            self._hit_pos, [robot_colour(i, 220) for i in range(len(self._hit_pos))]
+        )
         self.show_sweep(None, self._n_beams)
 
     @staticmethod
@@ -181,17 +320,7 @@ class BeamsLayer(Layer):
             pen=pg.mkPen(cur_colour, width=2),
             skipFiniteCheck=True,
         )
-        prev_robot, prev_beams = self._hits_state
-        if prev_robot == robot and 0 < prev_beams <= beams:
-            # A sweep playing forward only adds returns: append them, keep the others.
-            if beams > prev_beams:
-                pos, brushes = self._hit_arrays(robot, prev_beams, beams)
-                if len(pos):
-                    self.hits.addPoints(pos=pos, brush=brushes)
-        else:
-            pos, brushes = self._hit_arrays(robot, 0, beams)
-            self.hits.setData(pos=pos, brush=brushes)
-        self._hits_state = (robot, beams)
+        self.hits.reveal(robot, beams)
 
     def _ray_arrays(self, robot: int | None, beams: int) -> tuple[np.ndarray, np.ndarray]:
         """Rays (2 points per beam) and current beams of the first ``beams`` beams."""
@@ -212,33 +341,11 @@ class BeamsLayer(Layer):
         current = np.concatenate([s[beams - 1 : beams] for s in self._segments]).reshape(-1, 2)
         return rays, current
 
-    def _hit_arrays(self, robot: int | None, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray]:
-        """Returns of beams lo..hi-1 (finite only) and their scanning robots' brushes."""
-        if robot is not None:
-            p = self._hit_pos[robot][lo:hi]
-            p = p[np.isfinite(p[:, 0])]
-            brushes = np.empty(len(p), dtype=object)
-            brushes[:] = [self._hit_brush[robot]] * len(p)
-            return p, brushes
-        if self._hit_bm is not None:
-            block = self._hit_bm[lo:hi]  # (k, robots, 2)
-            ok = np.isfinite(block[:, :, 0])
-            owner = np.broadcast_to(np.arange(block.shape[1]), ok.shape)[ok]
-            return block[ok], self._brushes[owner]
-        parts, owners = [], []
-        for r, hp in enumerate(self._hit_pos):
-            p = hp[lo:hi]
-            p = p[np.isfinite(p[:, 0])]
-            parts.append(p)
-            owners.append(np.full(len(p), r))
-        return np.concatenate(parts), self._brushes[np.concatenate(owners)]
-
     def _clear(self, robot: int | None = None) -> None:
         empty = np.empty(0)
         self.rays.setData(empty, empty, connect="pairs")
         self.current.setData(empty, empty, connect="pairs")
-        self.hits.setData(pos=np.empty((0, 2)))
-        self._hits_state = (robot, 0)
+        self.hits.reveal(robot, 0)
 
     def ray_data(self) -> tuple[np.ndarray, np.ndarray]:
         """The rays curve's x and y (two points per beam)."""
