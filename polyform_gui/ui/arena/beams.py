@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import pyqtgraph as pg
 import pyqtgraph.functions as fn
+from pyqtgraph.Qt.internals import PrimitiveArray
 from PySide6 import QtCore, QtGui
 
 from .layer import Layer
@@ -89,7 +90,7 @@ class HitsItem(pg.GraphicsObject):
         self._rect = QtCore.QRectF()
         self._atlas: QtGui.QPixmap | None = None
         self._atlas_dpr = 0.0
-        self._fragments = pg.Qt.internals.PrimitiveArray(QtGui.QPainter.PixmapFragment, 10)
+        self._fragments = PrimitiveArray(QtGui.QPainter.PixmapFragment, 10)
 
     def set_returns(self, hit_pos: list[np.ndarray], colours: list[QtGui.QColor]) -> None:
         """Each robot's returns per beam (nan for a miss) and its colour; nothing shown."""
