@@ -498,7 +498,7 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def show_experiments(self) -> None:
         """The Experiments window (one per main window, kept between uses)."""
-        from .experiments_window import ExperimentsWindow
+        from .experiments import ExperimentsWindow
 
         if self.experiments_window is None:
             self.experiments_window = ExperimentsWindow(self, base=self.document.scenario)

@@ -13,12 +13,12 @@ import pytest
 from PySide6.QtCore import QSettings, Qt
 
 from polyform_gui.core import experiments as ex
-from polyform_gui.ui import experiments_window
-from polyform_gui.ui.experiments_window import (
+from polyform_gui.ui.experiments import (
     LAST_FOLDER_KEY,
     ExperimentsWindow,
     format_ints,
     parse_robots,
+    sweep,
 )
 
 TIMEOUT = 120_000  # ms; the machine running the tests may be busy
@@ -313,7 +313,7 @@ def test_cancel_is_prompt_while_a_batch_is_slow(
     def slow_executor(spec: str, workers: int) -> tuple[Executor, object]:
         return Slow(), lambda: pool.shutdown(wait=False, cancel_futures=True)
 
-    monkeypatch.setattr(experiments_window, "make_executor", slow_executor)
+    monkeypatch.setattr(sweep, "make_executor", slow_executor)
     _set_grid(win, robots="3", spread="150", methods=["least-power"], trials=2,
               executor="process")
     try:

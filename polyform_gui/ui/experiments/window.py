@@ -12,50 +12,55 @@ resumes, skipping the rows already done (DESIGN.md section 6).
 
 from __future__ import annotations
 
-import bisect
 import contextlib
 import math
 import os
 import queue
 import re
 import time
-from collections.abc import Generator, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 from PySide6.QtCore import QSettings, Qt, Signal
 
-from ..core.experiments import (
+from ...core.experiments import (
     PRESETS,
     Experiment,
     ExperimentError,
     Progress,
     Row,
     done_keys,
-    make_executor,
     make_experiment,
     row_key,
     rows_to_csv,
-    run_experiment,
-    summarise,
     trial_scenario,
 )
-from ..core.scenario import ESTIMATORS, METHODS, SOLVERS, Scenario, atomic_write_text
-from ..core.scenario import default_scenario as _default_scenario
-from .figures import LABELS, PANELS, export_widget_image, method_colour, summary
-from .workers import Task
+from ...core.scenario import ESTIMATORS, METHODS, SOLVERS, Scenario, atomic_write_text
+from ...core.scenario import default_scenario as _default_scenario
+from ..figures import export_widget_image, method_colour
+from ..workers import Task
+from .fields import (
+    DASH,
+    executor_spec,
+    format_duration,
+    format_ints,
+    format_numbers,
+    parse_numbers,
+    parse_robots,
+    plain_row,
+    swatch,
+)
+from .models import RowsModel, SummaryModel
+from .plots import LivePlots
+from .sweep import SweepRequest, batch_plan, sweep_steps
 
 SETTINGS_GROUP = "experiments"
 LAST_FOLDER_KEY = "experiments/last_folder"
 CUSTOM = "custom"
 PRESET_NAMES = (CUSTOM, *PRESETS)
-DASH = "—"
 REFRESH_MS = 250  # live views redraw at most 4 times a second
-POLL_SECONDS = 0.2  # a sweep waiting on a slow batch still sees a cancel this often
 
 # (label, executor spec) in the executor combo; "dask" takes the address field.
 EXECUTORS = (
@@ -65,533 +70,7 @@ EXECUTORS = (
     ("Dask scheduler at address", "dask"),
 )
 
-# The numeric metrics a row may carry as None (non-finite in the run), read as nan.
-_NUMERIC_METRICS = (
-    "completion_time",
-    "efficiency",
-    "total_path_length",
-    "min_separation",
-    "ideal_time",
-)
-
-# Raw rows table: the metrics shown after the configuration, trial and seed.
-ROW_METRICS = (
-    ("success", "success"),
-    ("completion_time", "completion (s)"),
-    ("efficiency", "efficiency (%)"),
-    ("total_path_length", "total path (cm)"),
-    ("waits", "waits"),
-    ("collisions", "collisions"),
-    ("min_separation", "min separation (cm)"),
-    ("failure", "failure"),
-)
-
-SUMMARY_STATS = (
-    ("trials", "trials done"),
-    ("success_pct", "success (%)"),
-    ("completion", "completion time (s) ± 95 % CI"),
-    ("efficiency_mean", "efficiency (%)"),
-)
-
 _EXCEPTION_PREFIX = re.compile(r"^(?:[A-Za-z_][\w.]*\.)?[A-Z]\w*(?:Error|Exception): ")
-
-
-# =========================================================================== parsing
-
-
-def parse_robots(text: str) -> list[int]:
-    """Numbers of followers: ``"3-7"``, ``"3,5,7"`` or a mix such as ``"3-5,7"``."""
-    out: list[int] = []
-    for part in (p.strip() for p in text.split(",")):
-        if not part:
-            continue
-        lo, sep, hi = part.partition("-")
-        try:
-            a, b = (int(lo), int(hi)) if sep else (int(part), int(part))
-        except ValueError:
-            raise ExperimentError(
-                f"robots: {part!r} is not a number or a range like 3-7"
-            ) from None
-        if b < a:
-            raise ExperimentError(f"robots: empty range {part!r}")
-        out.extend(range(a, b + 1))
-    if not out:
-        raise ExperimentError("robots: give at least one number of followers, e.g. 3-7")
-    return out
-
-
-def parse_numbers(name: str, text: str, *, required: bool = True) -> list[float]:
-    """A comma-separated list of numbers (``name`` is how the message names the field)."""
-    out: list[float] = []
-    for part in (p.strip() for p in text.split(",")):
-        if not part:
-            continue
-        try:
-            out.append(float(part))
-        except ValueError:
-            raise ExperimentError(f"{name}: {part!r} is not a number") from None
-    if required and not out:
-        raise ExperimentError(f"{name}: give at least one value")
-    return out
-
-
-def format_ints(values: Sequence[int]) -> str:
-    """``[3, 4, 5, 7]`` as ``"3-5,7"`` (runs of three or more become ranges)."""
-    vals = list(values)
-    parts: list[str] = []
-    i = 0
-    while i < len(vals):
-        j = i
-        while j + 1 < len(vals) and vals[j + 1] == vals[j] + 1:
-            j += 1
-        if j - i >= 2:
-            parts.append(f"{vals[i]}-{vals[j]}")
-        else:
-            parts.extend(str(v) for v in vals[i : j + 1])
-        i = j + 1
-    return ",".join(parts)
-
-
-def format_numbers(values: Sequence[float]) -> str:
-    """``[100.0, 150.0]`` as ``"100,150"``."""
-    return ",".join(f"{float(v):g}" for v in values)
-
-
-def executor_spec(kind: str, address: str) -> str:
-    """The `make_executor` spec of an executor choice; a bad Dask address is refused."""
-    if kind != "dask":
-        return kind
-    addr = address.strip().removeprefix("dask://").removeprefix("tcp://")
-    host, sep, port = addr.rpartition(":")
-    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
-        raise ExperimentError(
-            f"executor: {address.strip()!r} is not a Dask scheduler address like "
-            "localhost:8786"
-        )
-    return f"dask://{host}:{port}"
-
-
-def _num(value: Any) -> float:
-    return math.nan if value is None else float(value)
-
-
-def _plain_row(row: Row) -> Row:
-    """A row for the summaries: None metrics as nan, so means and CIs can be taken."""
-    out = dict(row)
-    for name in _NUMERIC_METRICS:
-        if name in out:
-            out[name] = _num(out[name])
-    return out
-
-
-def _duration(seconds: float) -> str:
-    s = int(round(max(seconds, 0.0)))
-    h, rem = divmod(s, 3600)
-    m, s = divmod(rem, 60)
-    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
-
-
-def _fmt(value: Any, digits: int) -> str:
-    if value is None:
-        return DASH
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return DASH if not math.isfinite(value) else f"{value:.{digits}f}"
-    return str(value) if value != "" else DASH
-
-
-def _cell(name: str, value: Any) -> str:
-    if isinstance(value, float) and name in ("spread", "lidar.step_deg"):
-        return f"{value:g}"
-    return _fmt(value, 2)
-
-
-def column_label(name: str) -> str:
-    """A configuration column's header (``lidar.step_deg`` → ``LIDAR step (°)``)."""
-    return LABELS.get(name, name)
-
-
-def _swatch(colour: str) -> QtGui.QIcon:
-    pix = QtGui.QPixmap(12, 12)
-    pix.fill(QtGui.QColor(colour))
-    return QtGui.QIcon(pix)
-
-
-def plotted_variables(exp: Experiment) -> list[str]:
-    """The grid fields the plots put on their x axes: those swept, method aside."""
-    names = [n for n, vals in exp.grid if n != "method" and len(vals) > 1]
-    return names or [n for n, _ in exp.grid if n != "method"][:1]
-
-
-# =========================================================================== the sweep
-
-
-@dataclass(frozen=True)
-class SweepRequest:
-    """Everything the worker thread needs to run one sweep."""
-
-    experiment: Experiment
-    executor: str
-    workers: int
-    skip: frozenset[tuple[Any, ...]] = frozenset()
-    batch_size: int = 8
-    max_pending: int | None = None
-
-
-def sweep_steps(
-    request: SweepRequest, inbox: queue.SimpleQueue[Progress]
-) -> Generator[tuple[str, float], None, int]:
-    """Run the sweep on the calling (worker) thread; each batch goes to ``inbox``.
-
-    The executor is made here and always closed here, whether the sweep ends, fails or
-    is cancelled (closing this generator closes `run_experiment`, which cancels the
-    batches not started).
-    """
-    executor, close = make_executor(request.executor, request.workers)
-    done = 0
-    try:
-        gen = run_experiment(
-            request.experiment,
-            executor,
-            skip=set(request.skip),
-            batch_size=request.batch_size,
-            max_pending=request.max_pending,
-            poll=POLL_SECONDS,
-        )
-        try:
-            for prog in gen:
-                if prog.rows:  # a row-less progress is only a chance to see a cancel
-                    inbox.put(prog)
-                done = prog.done
-                yield ("rows", prog.done / max(prog.total, 1))
-        finally:
-            gen.close()
-    finally:
-        close()
-    return done
-
-
-def batch_plan(spec: str, todo: int, workers: int) -> tuple[int, int | None]:
-    """(rows per task, tasks in flight): small batches for live rows and a quick cancel."""
-    if spec == "inline":
-        return 1, 1  # the inline executor runs at submit: one row per yield
-    per_worker = 8  # several batches per worker keep them all busy to the end
-    size = max(1, min(8, math.ceil(todo / max(workers * per_worker, 1))))
-    return size, None
-
-
-# =========================================================================== models
-
-
-class SummaryModel(QtCore.QAbstractTableModel):
-    """One line per configuration, in grid order: trials done, success, time, efficiency."""
-
-    def __init__(self, parent: QtCore.QObject | None = None) -> None:
-        super().__init__(parent)
-        self._columns: tuple[str, ...] = ()
-        self._configs: list[tuple[tuple[str, Any], ...]] = []
-        self._stats: dict[tuple[Any, ...], dict[str, Any]] = {}
-        self._trials = 0
-
-    def reset(self, exp: Experiment | None) -> None:
-        """Show every configuration of ``exp`` with no trials done yet."""
-        self.beginResetModel()
-        self._columns = exp.columns if exp else ()
-        self._configs = exp.configurations() if exp else []
-        self._trials = exp.trials if exp else 0
-        self._stats = {}
-        self.endResetModel()
-
-    def update(self, rows: Sequence[Row]) -> None:
-        """Recompute the statistics from all rows so far (``rows`` with nan, not None)."""
-        self._stats = {
-            tuple(s[c] for c in self._columns): s for s in summarise(rows, self._columns)
-        }
-        if self._configs:
-            last = self.index(len(self._configs) - 1, self.columnCount() - 1)
-            self.dataChanged.emit(self.index(0, 0), last)
-
-    def stats(self, row: int) -> dict[str, Any] | None:
-        """The summary of line ``row`` (None before its first trial)."""
-        return self._stats.get(tuple(v for _, v in self._configs[row]))
-
-    def rowCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
-        return 0 if parent is not None and parent.isValid() else len(self._configs)
-
-    def columnCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
-        if parent is not None and parent.isValid():
-            return 0
-        return len(self._columns) + len(SUMMARY_STATS) if self._columns else 0
-
-    def headerData(  # noqa: N802
-        self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
-    ) -> Any:
-        if orientation != Qt.Orientation.Horizontal:
-            return None
-        n = len(self._columns)
-        if role == Qt.ItemDataRole.DisplayRole:
-            if section < n:
-                return column_label(self._columns[section])
-            return SUMMARY_STATS[section - n][1]
-        if role == Qt.ItemDataRole.ToolTipRole and section >= n:
-            return {
-                "trials": "Trials finished for this configuration, of those asked for",
-                "success_pct": "Share of trials where every follower reached its goal "
-                "without a collision",
-                "completion": "Mean completion time of the successful trials, with the "
-                "half-width of its 95 % confidence interval",
-                "efficiency_mean": "Mean efficiency over all trials: ideal time over "
-                "actual time, in percent (Fig. 10)",
-            }[SUMMARY_STATS[section - n][0]]
-        return None
-
-    def data(self, index: QtCore.QModelIndex, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
-        if not index.isValid():
-            return None
-        config = self._configs[index.row()]
-        n = len(self._columns)
-        col = index.column()
-        if col < n:
-            name, value = config[col]
-            if role == Qt.ItemDataRole.DisplayRole:
-                return _cell(name, value)
-            if role == Qt.ItemDataRole.DecorationRole and name == "method":
-                return _swatch(method_colour(str(value)))
-            return None
-        stat = SUMMARY_STATS[col - n][0]
-        s = self.stats(index.row())
-        if role == Qt.ItemDataRole.TextAlignmentRole:
-            return Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter
-        if role == Qt.ItemDataRole.ForegroundRole and s is None:
-            return QtGui.QBrush(QtGui.QColor("#999999"))
-        if role != Qt.ItemDataRole.DisplayRole:
-            return None
-        if stat == "trials":
-            return f"{s['trials'] if s else 0} / {self._trials}"
-        if s is None:
-            return DASH
-        if stat == "completion":
-            mean, half = s["completion_mean"], s["completion_ci95"]
-            if not math.isfinite(mean):
-                return DASH
-            return f"{mean:.2f} ± {half:.2f}" if math.isfinite(half) else f"{mean:.2f}"
-        return _fmt(float(s[stat]), 1)
-
-
-class RowsModel(QtCore.QAbstractTableModel):
-    """Every finished trial, one line each, kept in the CSV's order (grid, then trial)."""
-
-    def __init__(self, parent: QtCore.QObject | None = None) -> None:
-        super().__init__(parent)
-        self._columns: tuple[str, ...] = ()
-        self._order: dict[tuple[Any, ...], int] = {}
-        self._keys: list[tuple[int, int]] = []
-        self._rows: list[Row] = []
-
-    def reset(self, exp: Experiment | None, rows: Sequence[Row] = ()) -> None:
-        """Empty the table for ``exp`` (then ``rows``, when a sweep resumes)."""
-        self.beginResetModel()
-        self._columns = exp.columns if exp else ()
-        self._order = {
-            tuple(v for _, v in c): i for i, c in enumerate(exp.configurations() if exp else [])
-        }
-        self._keys, self._rows = [], []
-        for row in rows:
-            self._insert(row)
-        self.endResetModel()
-
-    def _key(self, row: Row) -> tuple[int, int]:
-        return (self._order[tuple(row[c] for c in self._columns)], int(row["trial"]))
-
-    def _insert(self, row: Row) -> int:
-        key = self._key(row)
-        at = bisect.bisect(self._keys, key)
-        self._keys.insert(at, key)
-        self._rows.insert(at, row)
-        return at
-
-    def add(self, rows: Sequence[Row]) -> None:
-        """Insert newly finished rows in their places."""
-        for row in rows:
-            at = bisect.bisect(self._keys, self._key(row))
-            self.beginInsertRows(QtCore.QModelIndex(), at, at)
-            self._insert(row)
-            self.endInsertRows()
-
-    def row(self, i: int) -> Row:
-        """The ``i``-th line's row (configuration, trial, seed, metrics)."""
-        return self._rows[i]
-
-    @property
-    def headers(self) -> list[str]:
-        return [
-            *(column_label(c) for c in self._columns),
-            "trial",
-            "seed",
-            *(label for _, label in ROW_METRICS),
-        ]
-
-    def rowCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
-        return 0 if parent is not None and parent.isValid() else len(self._rows)
-
-    def columnCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
-        if parent is not None and parent.isValid() or not self._columns:
-            return 0
-        return len(self._columns) + 2 + len(ROW_METRICS)
-
-    def headerData(  # noqa: N802
-        self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
-    ) -> Any:
-        if role != Qt.ItemDataRole.DisplayRole:
-            return None
-        if orientation == Qt.Orientation.Horizontal:
-            return self.headers[section]
-        return str(section + 1)
-
-    def _name(self, col: int) -> str:
-        n = len(self._columns)
-        if col < n:
-            return self._columns[col]
-        if col < n + 2:
-            return ("trial", "seed")[col - n]
-        return ROW_METRICS[col - n - 2][0]
-
-    def data(self, index: QtCore.QModelIndex, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
-        if not index.isValid():
-            return None
-        row = self._rows[index.row()]
-        name = self._name(index.column())
-        value = row.get(name)
-        if role == Qt.ItemDataRole.DisplayRole:
-            if name == "failure" and not value:
-                return ""
-            return _cell(name, value)
-        if role == Qt.ItemDataRole.DecorationRole and name == "method":
-            return _swatch(method_colour(str(value)))
-        if role == Qt.ItemDataRole.ForegroundRole and name == "success" and not value:
-            return QtGui.QBrush(QtGui.QColor("#C0392B"))
-        if role == Qt.ItemDataRole.TextAlignmentRole and isinstance(value, int | float):
-            return Qt.AlignmentFlag.AlignRight | Qt.AlignmentFlag.AlignVCenter
-        if role == Qt.ItemDataRole.ToolTipRole:
-            return "Double-click to open this trial in the arena"
-        return None
-
-
-# =========================================================================== plots
-
-
-@dataclass
-class _Series:
-    curve: pg.PlotDataItem
-    bars: pg.ErrorBarItem | None
-
-
-class LivePlots(pg.GraphicsLayoutWidget):
-    """The summary panels of ``polyform figure``, kept up to date as rows arrive.
-
-    One row of panels per swept variable (success %, completion time with its 95 % CI,
-    efficiency), one line per method, in the method's colour everywhere. The panels are
-    made once per sweep and their data replaced, so zoom and pan survive an update.
-    """
-
-    def __init__(self, parent: QtWidgets.QWidget | None = None) -> None:
-        super().__init__(parent)
-        self.setBackground("w")
-        self._title: Any = None
-        self._panels: list[tuple[str, str, dict[Any, float], dict[str, _Series]]] = []
-        self.setToolTip("Summary of the trials so far; drag to pan, wheel to zoom")
-
-    def reset(self, exp: Experiment | None, title: str = "") -> None:
-        """New, empty panels for ``exp``'s swept variables and methods."""
-        self.clear()
-        self._panels = []
-        self._title = None
-        if exp is None:
-            return
-        grid = dict(exp.grid)
-        methods = [str(m) for m in grid.get("method", (exp.base.method,))]
-        self._title = self.addLabel(title, colspan=len(PANELS), size="12pt", color="k")
-        self.nextRow()
-        # One legend for all panels, in a row of its own: inside a panel it hides data.
-        legend = pg.LegendItem(colCount=len(methods), labelTextColor="k", frame=False)
-        self.addItem(legend, colspan=len(PANELS))
-        self.ci.layout.setAlignment(legend, Qt.AlignmentFlag.AlignHCenter)
-        self.nextRow()
-        for x in plotted_variables(exp):
-            values = sorted(grid[x], key=lambda v: (isinstance(v, str), v))
-            numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
-            pos = {v: (float(v) if numeric else float(i)) for i, v in enumerate(values)}
-            lo, hi = min(pos.values()), max(pos.values())
-            pad = 0.12 * (hi - lo) if hi > lo else 0.5
-            for first, (key, label, err) in enumerate(PANELS):
-                plot = self.addPlot()
-                plot.showGrid(x=True, y=True, alpha=0.25)
-                plot.setLabel("bottom", column_label(x), color="k")
-                plot.setLabel("left", label, color="k")
-                for ax in ("left", "bottom"):
-                    plot.getAxis(ax).setPen("k")
-                    plot.getAxis(ax).setTextPen("k")
-                plot.getAxis("bottom").setTicks(
-                    [[(p, _cell(x, v)) for v, p in pos.items()]]
-                )
-                plot.setXRange(lo - pad, hi + pad, padding=0)
-                if key in ("success_pct", "efficiency_mean"):
-                    plot.setYRange(-2, 105, padding=0)
-                series: dict[str, _Series] = {}
-                for m in methods:
-                    colour = method_colour(m)
-                    curve = plot.plot(
-                        [],
-                        [],
-                        pen=pg.mkPen(colour, width=2),
-                        symbol="o",
-                        symbolBrush=colour,
-                        symbolPen=colour,
-                        symbolSize=7,
-                    )
-                    bars = None
-                    if err:
-                        bars = pg.ErrorBarItem(beam=0.0, pen=pg.mkPen(colour, width=1.5))
-                        bars.setVisible(False)
-                        plot.addItem(bars)
-                    series[m] = _Series(curve, bars)
-                    if first == 0 and not self._panels:
-                        legend.addItem(curve, m)
-                self._panels.append((x, key, pos, series))
-            self.nextRow()
-
-    def set_title(self, text: str) -> None:
-        """The line above the panels (the sweep and how many trials it holds)."""
-        if self._title is not None:
-            self._title.setText(text, size="12pt", color="k")
-
-    def update_rows(self, rows: Sequence[Row]) -> None:
-        """Redraw every panel from all rows so far (``rows`` with nan, not None)."""
-        by_x: dict[str, dict[str, dict[Any, dict[str, float]]]] = {}
-        for x, key, pos, series in self._panels:
-            if x not in by_x:
-                by_x[x] = summary(rows, x) if rows else {}
-            data = by_x[x]
-            err = next(e for k, _, e in PANELS if k == key)
-            for m, s in series.items():
-                per_x = data.get(m, {})
-                xs = [v for v in pos if v in per_x]
-                xv = np.array([pos[v] for v in xs], dtype=float)
-                yv = np.array([per_x[v][key] for v in xs], dtype=float)
-                good = np.isfinite(yv)
-                s.curve.setData(xv[good], yv[good])
-                if s.bars is not None and err:
-                    ev = np.array([per_x[v][err] for v in xs], dtype=float)[good]
-                    ev = np.where(np.isfinite(ev), ev, 0.0)
-                    if good.any():
-                        s.bars.setData(x=xv[good], y=yv[good], height=2 * ev)
-                    s.bars.setVisible(bool(good.any()))
-
-
-# =========================================================================== the window
 
 
 class ExperimentsWindow(QtWidgets.QMainWindow):
@@ -674,7 +153,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         self.methods_list = QtWidgets.QListWidget()
         self.methods_list.setToolTip("The assignment methods to compare; one line per method")
         for m in METHODS:
-            item = QtWidgets.QListWidgetItem(_swatch(method_colour(m)), m)
+            item = QtWidgets.QListWidgetItem(swatch(method_colour(m)), m)
             item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
             item.setCheckState(Qt.CheckState.Unchecked)
             item.setToolTip(
@@ -1120,7 +599,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
     def _reset_results(self, exp: Experiment, rows: Sequence[Row] = ()) -> None:
         self._exp = exp
         self._rows = list(rows)
-        self._plain = [_plain_row(r) for r in self._rows]
+        self._plain = [plain_row(r) for r in self._rows]
         self._keys = {row_key(r, exp.columns) for r in self._rows}
         self.summary_model.reset(exp)
         self.rows_model.reset(exp, self._rows)
@@ -1144,7 +623,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
                     new.append(row)
         if new:
             self._rows.extend(new)
-            self._plain.extend(_plain_row(r) for r in new)
+            self._plain.extend(plain_row(r) for r in new)
             self.rows_model.add(new)
             self._dirty = True
             self._update_progress()
@@ -1166,10 +645,10 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
             return
         elapsed = time.monotonic() - self._started
         ran = len(self._rows) - self._session_start_rows
-        text = f"{_duration(elapsed)} elapsed"
+        text = f"{format_duration(elapsed)} elapsed"
         if ran > 0:
             left = elapsed / ran * (total - len(self._rows))
-            text += f" · ETA {_duration(left)} · {ran / max(elapsed, 1e-9):.1f} runs/s"
+            text += f" · ETA {format_duration(left)} · {ran / max(elapsed, 1e-9):.1f} runs/s"
         self.eta_label.setText(text)
 
     def _set_status(self, text: str, *, error: bool = False) -> None:
@@ -1237,7 +716,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         self._take_rows()
         self._refresh_views()
         elapsed = time.monotonic() - self._started
-        self.eta_label.setText(f"{_duration(elapsed)} elapsed")
+        self.eta_label.setText(f"{format_duration(elapsed)} elapsed")
         self.summary_view.resizeColumnsToContents()
         self.rows_view.resizeColumnsToContents()
 
