@@ -323,9 +323,7 @@ def _from_mapping(data: Any, cls: type, path: str) -> Any:
     required = [
         f.name
         for f in fields(cls)
-        if f.name not in data
-        and f.default is MISSING
-        and f.default_factory is MISSING
+        if f.name not in data and f.default is MISSING and f.default_factory is MISSING
     ]
     if required:
         where = f"{path}.{required[0]}" if path else required[0]

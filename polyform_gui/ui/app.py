@@ -39,17 +39,32 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         description="Leader-follower static polygon formation simulator.",
     )
     parser.add_argument("scenario", nargs="?", help="a scenario JSON file (default: built-in)")
-    parser.add_argument("--screenshot", metavar="PNG",
-                        help="simulate, render the window to PNG and exit")
-    parser.add_argument("--phase", choices=PHASE_CHOICES, default="execute",
-                        help="the phase the screenshot shows (default: execute)")
-    parser.add_argument("--time", type=float, default=None, metavar="T",
-                        help="execute: seconds into the motion (default: the end); "
-                        "scan: the share of the sweep revealed, 0..1 (default: 1)")
-    parser.add_argument("--compare", action="store_true",
-                        help="run every method first (Compare methods)")
-    parser.add_argument("--size", default="1600x1000", metavar="WxH",
-                        help="window size for the screenshot (default: 1600x1000)")
+    parser.add_argument(
+        "--screenshot", metavar="PNG", help="simulate, render the window to PNG and exit"
+    )
+    parser.add_argument(
+        "--phase",
+        choices=PHASE_CHOICES,
+        default="execute",
+        help="the phase the screenshot shows (default: execute)",
+    )
+    parser.add_argument(
+        "--time",
+        type=float,
+        default=None,
+        metavar="T",
+        help="execute: seconds into the motion (default: the end); "
+        "scan: the share of the sweep revealed, 0..1 (default: 1)",
+    )
+    parser.add_argument(
+        "--compare", action="store_true", help="run every method first (Compare methods)"
+    )
+    parser.add_argument(
+        "--size",
+        default="1600x1000",
+        metavar="WxH",
+        help="window size for the screenshot (default: 1600x1000)",
+    )
     return parser.parse_args(argv)
 
 
@@ -116,8 +131,7 @@ def _open_and_run(app: object, args: argparse.Namespace) -> int:
 
     window.show()
     if load_error:
-        QtCore.QTimer.singleShot(0, lambda: window.show_error("Cannot open scenario",
-                                                              load_error))
+        QtCore.QTimer.singleShot(0, lambda: window.show_error("Cannot open scenario", load_error))
     QtCore.QTimer.singleShot(0, window.run_all)
     code = app.exec()
     return int(code)

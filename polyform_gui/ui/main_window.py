@@ -51,8 +51,7 @@ PHASE_TITLES = {
 }
 PHASE_TIPS = {
     "scan": "Step 1: every robot's RP LIDAR sweep (eq. 9), animated beam by beam.",
-    "localise": "Step 1: the leader's estimates of every follower (eqs. 10–21), "
-    "matrices A and B.",
+    "localise": "Step 1: the leader's estimates of every follower (eqs. 10–21), matrices A and B.",
     "assign": "Step 2: goals and Heap's permutations (eqs. 22–25, 37–38).",
     "plan": "Step 3: visible-tangent paths and their rasters (eqs. 26–36).",
     "execute": "Step 4: the supervised motion, played back.",
@@ -67,9 +66,7 @@ class MainWindow(QtWidgets.QMainWindow):
     runFinished = Signal(object)
     runFailed = Signal(str)
 
-    def __init__(
-        self, document: Document | None = None, *, remember_settings: bool = True
-    ) -> None:
+    def __init__(self, document: Document | None = None, *, remember_settings: bool = True) -> None:
         super().__init__()
         self.remember_settings = remember_settings
         self.document = document if document is not None else Document(parent=self)
@@ -158,8 +155,11 @@ class MainWindow(QtWidgets.QMainWindow):
             [self.permutations_dock, self.metrics_dock], [560, 300], Qt.Orientation.Vertical
         )
         self.docks = (
-            self.scenario_dock, self.permutations_dock, self.metrics_dock,
-            self.matrices_dock, self.playback_dock,
+            self.scenario_dock,
+            self.permutations_dock,
+            self.metrics_dock,
+            self.matrices_dock,
+            self.playback_dock,
         )
 
     def _action(
@@ -193,24 +193,41 @@ class MainWindow(QtWidgets.QMainWindow):
     def _build_actions(self) -> None:
         Key = QtGui.QKeySequence.StandardKey  # noqa: N806 - an alias of a Qt enum
         Px = QtWidgets.QStyle.StandardPixmap  # noqa: N806
-        self.act_new = self._action("&New", self.new_document, Key.New,
-                                    "Start again from the built-in scenario.", icon=Px.SP_FileIcon)
-        self.act_open = self._action("&Open…", self.open_dialog, Key.Open,
-                                     "Open a scenario file.", icon=Px.SP_DialogOpenButton)
-        self.act_save = self._action("&Save", self.save, Key.Save,
-                                     "Save the scenario.", icon=Px.SP_DialogSaveButton)
-        self.act_save_as = self._action("Save &As…", self.save_as, "Ctrl+Shift+S",
-                                        "Save the scenario under a new name.")
-        self.act_export_report = self._action("Report &JSON…", self.export_report,
-                                              tip="The run's full report as JSON.")
-        self.act_export_followers = self._action("&Followers CSV…", self.export_followers,
-                                                 tip="One row per follower.")
-        self.act_export_trajectory = self._action("&Trajectory CSV…", self.export_trajectory,
-                                                  tip="Every robot's pose at every tick.")
-        self.act_export_png = self._action("Arena &PNG…", self.export_png,
-                                           tip="The arena as a picture.")
-        self.act_export_svg = self._action("Arena &SVG…", self.export_svg,
-                                           tip="The arena as a vector drawing.")
+        self.act_new = self._action(
+            "&New",
+            self.new_document,
+            Key.New,
+            "Start again from the built-in scenario.",
+            icon=Px.SP_FileIcon,
+        )
+        self.act_open = self._action(
+            "&Open…",
+            self.open_dialog,
+            Key.Open,
+            "Open a scenario file.",
+            icon=Px.SP_DialogOpenButton,
+        )
+        self.act_save = self._action(
+            "&Save", self.save, Key.Save, "Save the scenario.", icon=Px.SP_DialogSaveButton
+        )
+        self.act_save_as = self._action(
+            "Save &As…", self.save_as, "Ctrl+Shift+S", "Save the scenario under a new name."
+        )
+        self.act_export_report = self._action(
+            "Report &JSON…", self.export_report, tip="The run's full report as JSON."
+        )
+        self.act_export_followers = self._action(
+            "&Followers CSV…", self.export_followers, tip="One row per follower."
+        )
+        self.act_export_trajectory = self._action(
+            "&Trajectory CSV…", self.export_trajectory, tip="Every robot's pose at every tick."
+        )
+        self.act_export_png = self._action(
+            "Arena &PNG…", self.export_png, tip="The arena as a picture."
+        )
+        self.act_export_svg = self._action(
+            "Arena &SVG…", self.export_svg, tip="The arena as a vector drawing."
+        )
         self.act_quit = self._action("&Quit", self.close, Key.Quit, "Quit Polyform.")
         stack = self.document.undo_stack
         self.act_undo = stack.createUndoAction(self, "&Undo")
@@ -220,13 +237,18 @@ class MainWindow(QtWidgets.QMainWindow):
             [QtGui.QKeySequence("Ctrl+Shift+Z"), QtGui.QKeySequence("Ctrl+Y")]
         )
         self.act_add = self._action(
-            "&Add follower", self._on_add_mode_toggled, "A",
-            "Click the arena to place a follower (or Ctrl-click at any time).", checkable=True,
+            "&Add follower",
+            self._on_add_mode_toggled,
+            "A",
+            "Click the arena to place a follower (or Ctrl-click at any time).",
+            checkable=True,
         )
-        self.act_delete = self._action("&Delete selected", self.delete_selected, Key.Delete,
-                                       "Delete the selected follower.")
-        self.act_randomise = self._action("&Randomise…", self._on_randomise_requested,
-                                          tip="Scatter the robots at random.")
+        self.act_delete = self._action(
+            "&Delete selected", self.delete_selected, Key.Delete, "Delete the selected follower."
+        )
+        self.act_randomise = self._action(
+            "&Randomise…", self._on_randomise_requested, tip="Scatter the robots at random."
+        )
         self.phase_group = QtGui.QActionGroup(self)
         self.phase_group.setExclusive(True)
         self.phase_actions: dict[str, QtGui.QAction] = {}
@@ -237,32 +259,52 @@ class MainWindow(QtWidgets.QMainWindow):
             action.triggered.connect(lambda _=False, p=phase: self.show_phase(p, play=True))
             self.phase_group.addAction(action)
             self.phase_actions[phase] = action
-        self.act_run_all = self._action("Run &all", self.run_all, "F5",
-                                        "Simulate scan to execute, then play it back.",
-                                        icon=Px.SP_MediaPlay)
-        self.act_compare = self._action("&Compare methods", self.compare_methods, "F6",
-                                        "Run every assignment method on this scenario.")
-        self.act_cancel = self._action("&Cancel", self.cancel, "Esc",
-                                       "Stop the running simulation.", icon=Px.SP_BrowserStop)
+        self.act_run_all = self._action(
+            "Run &all",
+            self.run_all,
+            "F5",
+            "Simulate scan to execute, then play it back.",
+            icon=Px.SP_MediaPlay,
+        )
+        self.act_compare = self._action(
+            "&Compare methods",
+            self.compare_methods,
+            "F6",
+            "Run every assignment method on this scenario.",
+        )
+        self.act_cancel = self._action(
+            "&Cancel", self.cancel, "Esc", "Stop the running simulation.", icon=Px.SP_BrowserStop
+        )
         self.act_cancel.setEnabled(False)
         self.act_experiments = self._action(
-            "&Experiments…", self.show_experiments, "Ctrl+E",
+            "&Experiments…",
+            self.show_experiments,
+            "Ctrl+E",
             "Sweep settings over many seeded trials (the paper's Fig. 10 and more).",
         )
-        self.act_reset_layout = self._action("&Reset layout", self.reset_layout,
-                                             tip="Put every panel back where it started.")
-        self.act_zoom = self._action("&Zoom to arena", self.arena.reset_zoom, "Ctrl+0",
-                                     "Show the whole arena.")
-        self.act_raster = self._action("Ra&ster points", self._on_raster_toggled, tip=
-                                       "Show the DDA raster every path follows (eqs. 26–36).",
-                                       checkable=True)
-        self.act_trails = self._action("&Trails", self._on_trails_toggled,
-                                       tip="Show the robots' trails while executing.",
-                                       checkable=True)
+        self.act_reset_layout = self._action(
+            "&Reset layout", self.reset_layout, tip="Put every panel back where it started."
+        )
+        self.act_zoom = self._action(
+            "&Zoom to arena", self.arena.reset_zoom, "Ctrl+0", "Show the whole arena."
+        )
+        self.act_raster = self._action(
+            "Ra&ster points",
+            self._on_raster_toggled,
+            tip="Show the DDA raster every path follows (eqs. 26–36).",
+            checkable=True,
+        )
+        self.act_trails = self._action(
+            "&Trails",
+            self._on_trails_toggled,
+            tip="Show the robots' trails while executing.",
+            checkable=True,
+        )
         self.act_trails.setChecked(True)
         self.act_about = self._action("&About Polyform", self.about)
-        self.act_shortcuts = self._action("&Keyboard shortcuts", self.show_shortcuts,
-                                          Key.HelpContents)
+        self.act_shortcuts = self._action(
+            "&Keyboard shortcuts", self.show_shortcuts, Key.HelpContents
+        )
 
     def _build_menus(self) -> None:
         bar = self.menuBar()
@@ -273,8 +315,9 @@ class MainWindow(QtWidgets.QMainWindow):
         file_menu.addActions([self.act_save, self.act_save_as])
         file_menu.addSeparator()
         export = file_menu.addMenu("&Export")
-        export.addActions([self.act_export_report, self.act_export_followers,
-                           self.act_export_trajectory])
+        export.addActions(
+            [self.act_export_report, self.act_export_followers, self.act_export_trajectory]
+        )
         export.addSeparator()
         export.addActions([self.act_export_png, self.act_export_svg])
         file_menu.addSeparator()
@@ -439,9 +482,7 @@ class MainWindow(QtWidgets.QMainWindow):
         box.setStandardButtons(buttons.Save | buttons.Discard | buttons.Cancel)
         box.setDefaultButton(buttons.Save)
         answer = box.exec()
-        return {buttons.Save: "save", buttons.Discard: "discard"}.get(
-            buttons(answer), "cancel"
-        )
+        return {buttons.Save: "save", buttons.Discard: "discard"}.get(buttons(answer), "cancel")
 
     def ask_open_path(self) -> str | None:
         """A scenario file to open, or None."""
@@ -579,12 +620,13 @@ class MainWindow(QtWidgets.QMainWindow):
             self.show_error(f"Cannot export {what}", "There is no run yet: press Run all (F5).")
         return run
 
-    def _export_text(self, what: str, suffix: str, name_filter: str,
-                     make: Callable[[Run], str]) -> bool:
+    def _export_text(
+        self, what: str, suffix: str, name_filter: str, make: Callable[[Run], str]
+    ) -> bool:
         run = self._require_run(what)
         if run is None:
             return False
-        base = (self.document.path.stem if self.document.path else "polyform")
+        base = self.document.path.stem if self.document.path else "polyform"
         target = self.ask_save_path(f"Export {what}", name_filter, f"{base}{suffix}")
         if not target:
             return False
@@ -614,9 +656,7 @@ class MainWindow(QtWidgets.QMainWindow):
     def export_trajectory(self) -> bool:
         from polyform_gui.core.report import trajectory_csv
 
-        return self._export_text(
-            "trajectory", "-trajectory.csv", "CSV (*.csv)", trajectory_csv
-        )
+        return self._export_text("trajectory", "-trajectory.csv", "CSV (*.csv)", trajectory_csv)
 
     def export_png(self) -> bool:
         return self._export_picture("PNG", ".png", "PNG image (*.png)")
@@ -829,19 +869,25 @@ class MainWindow(QtWidgets.QMainWindow):
         self.beams_layer.setVisible(phase == "scan")
         self.estimates_layer.setVisible(phase == "localise")
         self.paths_layer.setVisible(phase in ("assign", "plan", "execute"))
-        for item in (self.paths_layer.paths, self.paths_layer.circles,
-                     self.paths_layer.tangents, self.paths_layer.raster):
+        for item in (
+            self.paths_layer.paths,
+            self.paths_layer.circles,
+            self.paths_layer.tangents,
+            self.paths_layer.raster,
+        ):
             item.setVisible(phase in ("plan", "execute"))
         self.trails_layer.setVisible(phase == "execute" and self.act_trails.isChecked())
         if run is None:
             self.robots_layer.set_poses(scenario.poses())
             self._show_preview_goals()
             return
-        self.goals_layer.set_goals(run.goals, scenario.robot.radius, preview=phase in
-                                   ("scan", "localise"))
+        self.goals_layer.set_goals(
+            run.goals, scenario.robot.radius, preview=phase in ("scan", "localise")
+        )
         if phase == "assign":
-            self.paths_layer.set_candidate_lines(self._candidate or tuple(
-                int(g) for g in run.assignment.goal_of))
+            self.paths_layer.set_candidate_lines(
+                self._candidate or tuple(int(g) for g in run.assignment.goal_of)
+            )
             self.permutations_dock.show()
             self.permutations_dock.raise_()
         else:
@@ -923,9 +969,16 @@ class MainWindow(QtWidgets.QMainWindow):
             if self._comparison is not None:
                 self._comparison = None
                 self.metrics_panel.set_comparison(None)
-        for view in (self.beams_layer, self.estimates_layer, self.paths_layer,
-                     self.trails_layer, self.permutation_panel, self.playback_panel,
-                     self.metrics_panel, self.matrices_panel):
+        for view in (
+            self.beams_layer,
+            self.estimates_layer,
+            self.paths_layer,
+            self.trails_layer,
+            self.permutation_panel,
+            self.playback_panel,
+            self.metrics_panel,
+            self.matrices_panel,
+        ):
             view.set_run(run)
         self.paths_layer.set_raster(self.act_raster.isChecked())
         self._apply_phase()
@@ -967,16 +1020,26 @@ class MainWindow(QtWidgets.QMainWindow):
     def shortcut_rows(self) -> list[tuple[str, str]]:
         """(action, keys) for every action that has a shortcut."""
         actions = [
-            self.act_new, self.act_open, self.act_save, self.act_save_as, self.act_quit,
-            self.act_undo, self.act_redo, self.act_add, self.act_delete,
-            *self.phase_actions.values(), self.act_run_all, self.act_compare,
-            self.act_cancel, self.act_zoom, self.act_shortcuts,
+            self.act_new,
+            self.act_open,
+            self.act_save,
+            self.act_save_as,
+            self.act_quit,
+            self.act_undo,
+            self.act_redo,
+            self.act_add,
+            self.act_delete,
+            *self.phase_actions.values(),
+            self.act_run_all,
+            self.act_compare,
+            self.act_cancel,
+            self.act_zoom,
+            self.act_shortcuts,
         ]
         rows = []
         for action in actions:
             keys = ", ".join(
-                k.toString(QtGui.QKeySequence.SequenceFormat.NativeText)
-                for k in action.shortcuts()
+                k.toString(QtGui.QKeySequence.SequenceFormat.NativeText) for k in action.shortcuts()
             )
             if keys:
                 rows.append((action.text().replace("&", "").rstrip("…"), keys))

@@ -42,9 +42,7 @@ def test_run_default_json_to_stdout(capsys) -> None:
         assert math.isclose(gy, ly + 60 * math.sin(a), abs_tol=1e-9)
     # Least power: the reported sum is the brute-force minimum over the cost matrix.
     cost = doc["cost_matrix"]
-    best = min(
-        sum(cost[i][p[i]] for i in range(5)) for p in itertools.permutations(range(5))
-    )
+    best = min(sum(cost[i][p[i]] for i in range(5)) for p in itertools.permutations(range(5)))
     assert math.isclose(doc["assignment"]["sum_cost"], best, rel_tol=1e-9)
 
 

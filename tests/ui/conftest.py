@@ -102,7 +102,10 @@ class ArenaMouse:
         self.qtbot.wait(5)
 
     def drag(
-        self, start: tuple[float, float], end: tuple[float, float], modifiers: object = None,
+        self,
+        start: tuple[float, float],
+        end: tuple[float, float],
+        modifiers: object = None,
         steps: int = 6,
     ) -> None:
         port = self.view.viewport()

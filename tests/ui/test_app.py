@@ -38,8 +38,12 @@ def test_icon_is_a_resource() -> None:
 
 @pytest.mark.parametrize(
     "extra",
-    [["--phase", "execute", "--time", "1.0"], ["--phase", "scan", "--time", "0.4"],
-     ["--phase", "assign"], ["--compare", "--phase", "plan"]],
+    [
+        ["--phase", "execute", "--time", "1.0"],
+        ["--phase", "scan", "--time", "0.4"],
+        ["--phase", "assign"],
+        ["--compare", "--phase", "plan"],
+    ],
 )
 def test_screenshot_writes_a_png(qapp: object, tmp_path: Path, extra: list[str]) -> None:
     shot = tmp_path / "shot.png"
@@ -71,10 +75,17 @@ def test_a_bad_file_falls_back_to_the_default(
 
 def test_quit_after_first_frame_as_a_program(tmp_path: Path) -> None:
     # In a fresh interpreter: QApplication.exec() may run only once per process here.
-    env = dict(os.environ, QT_QPA_PLATFORM="offscreen", POLYFORM_QUIT_AFTER_FIRST_FRAME="1",
-               XDG_CONFIG_HOME=str(tmp_path))
+    env = dict(
+        os.environ,
+        QT_QPA_PLATFORM="offscreen",
+        POLYFORM_QUIT_AFTER_FIRST_FRAME="1",
+        XDG_CONFIG_HOME=str(tmp_path),
+    )
     done = subprocess.run(
         [sys.executable, "-W", "error", "-m", "polyform_gui.ui.app"],
-        env=env, capture_output=True, text=True, timeout=120,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert done.returncode == 0, done.stderr

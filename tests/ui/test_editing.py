@@ -55,9 +55,7 @@ def test_shift_drag_turns_a_robot(window: object, arena_mouse: object) -> None:
     assert doc.scenario == before
 
 
-def test_ctrl_click_adds_a_follower_facing_the_leader(
-    window: object, arena_mouse: object
-) -> None:
+def test_ctrl_click_adds_a_follower_facing_the_leader(window: object, arena_mouse: object) -> None:
     doc = window.document
     before = doc.scenario
     x, y = data_at(window, 80.0, 420.0)
@@ -222,10 +220,18 @@ def test_every_control_has_a_tooltip(window: object) -> None:
     from PySide6 import QtWidgets
 
     panel = window.scenario_panel
-    kinds = (QtWidgets.QAbstractSpinBox, QtWidgets.QComboBox, QtWidgets.QCheckBox,
-             QtWidgets.QLineEdit, QtWidgets.QPushButton)
-    controls = [w for w in panel.findChildren(QtWidgets.QWidget) if isinstance(w, kinds)
-                and not isinstance(w.parent(), QtWidgets.QAbstractSpinBox)]
+    kinds = (
+        QtWidgets.QAbstractSpinBox,
+        QtWidgets.QComboBox,
+        QtWidgets.QCheckBox,
+        QtWidgets.QLineEdit,
+        QtWidgets.QPushButton,
+    )
+    controls = [
+        w
+        for w in panel.findChildren(QtWidgets.QWidget)
+        if isinstance(w, kinds) and not isinstance(w.parent(), QtWidgets.QAbstractSpinBox)
+    ]
     assert len(controls) > 30
     missing = [w.objectName() or type(w).__name__ for w in controls if not w.toolTip()]
     assert missing == []

@@ -96,10 +96,23 @@ def test_preset_fills_the_grid_and_the_size_is_live(win: ExperimentsWindow) -> N
     win.solver_combo.setCurrentText("heap + exact")
     assert win.size_label.text().startswith("Size: 18 configurations")
     assert win.grid()["solver"] == ["heap", "exact"]
-    for w in (win.robots_edit, win.spread_edit, win.step_edit, win.methods_list,
-              win.solver_combo, win.estimator_combo, win.trials_spin, win.seed_spin,
-              win.workers_spin, win.executor_combo, win.preset_combo, win.run_button,
-              win.cancel_button, win.export_csv_button, win.export_plots_button):
+    for w in (
+        win.robots_edit,
+        win.spread_edit,
+        win.step_edit,
+        win.methods_list,
+        win.solver_combo,
+        win.estimator_combo,
+        win.trials_spin,
+        win.seed_spin,
+        win.workers_spin,
+        win.executor_combo,
+        win.preset_combo,
+        win.run_button,
+        win.cancel_button,
+        win.export_csv_button,
+        win.export_plots_button,
+    ):
         assert w.toolTip(), w
 
 
@@ -133,7 +146,8 @@ def test_fig10a_run_fills_the_tables_and_exports_the_cli_bytes(
     assert (tmp_path / "plots.png").stat().st_size > 10_000
     assert not win.errors
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != "settings") == [
-        "fig10a.csv", "plots.png",
+        "fig10a.csv",
+        "plots.png",
     ]
 
 
@@ -268,8 +282,9 @@ def test_export_to_an_unwritable_folder_shows_a_message(
 def test_settings_are_remembered(qtbot: object) -> None:
     first = ExperimentsWindow()
     qtbot.addWidget(first)
-    _set_grid(first, robots="3,5", spread="120", methods=["minimum-time", "greedy"],
-              trials=7, steps="2")
+    _set_grid(
+        first, robots="3,5", spread="120", methods=["minimum-time", "greedy"], trials=7, steps="2"
+    )
     first.seed_spin.setValue(42)
     first.estimator_combo.setCurrentText("paper")
     first.close()
@@ -291,8 +306,14 @@ def test_settings_are_remembered(qtbot: object) -> None:
 def test_a_two_worker_process_pool_gives_the_same_bytes(
     win: ExperimentsWindow, qtbot: object
 ) -> None:
-    _set_grid(win, robots="3", spread="150", methods=["least-power", "cluster-matching"],
-              trials=2, executor="process")
+    _set_grid(
+        win,
+        robots="3",
+        spread="150",
+        methods=["least-power", "cluster-matching"],
+        trials=2,
+        executor="process",
+    )
     win.workers_spin.setValue(2)
     assert _run(qtbot, win) == "finished"
     assert not win.errors
@@ -314,8 +335,7 @@ def test_cancel_is_prompt_while_a_batch_is_slow(
         return Slow(), lambda: pool.shutdown(wait=False, cancel_futures=True)
 
     monkeypatch.setattr(sweep, "make_executor", slow_executor)
-    _set_grid(win, robots="3", spread="150", methods=["least-power"], trials=2,
-              executor="process")
+    _set_grid(win, robots="3", spread="150", methods=["least-power"], trials=2, executor="process")
     try:
         assert win.start()
         qtbot.wait(300)  # the sweep is now waiting on its first batch

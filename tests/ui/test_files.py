@@ -74,7 +74,7 @@ def test_a_bad_file_is_reported_and_changes_nothing(
     assert not window.open_path(bad)
     assert window.document.scenario == before
     assert window.document.modified and window.document.path is None
-    (title, text), = window.errors
+    ((title, text),) = window.errors
     assert "broken.json" in text and reason in text
     assert window.recent_files() == []
 
@@ -162,8 +162,11 @@ def test_dropping_something_else_is_ignored(window: object, tmp_path: Path) -> N
     mime = QtCore.QMimeData()
     mime.setUrls([QtCore.QUrl.fromLocalFile(str(other))])
     enter = QtGui.QDragEnterEvent(
-        QtCore.QPointF(5.0, 5.0), QtCore.Qt.DropAction.CopyAction, mime,
-        QtCore.Qt.MouseButton.NoButton, QtCore.Qt.KeyboardModifier.NoModifier,
+        QtCore.QPointF(5.0, 5.0),
+        QtCore.Qt.DropAction.CopyAction,
+        mime,
+        QtCore.Qt.MouseButton.NoButton,
+        QtCore.Qt.KeyboardModifier.NoModifier,
     )
     window.dragEnterEvent(enter)
     assert not enter.isAccepted()
@@ -191,7 +194,7 @@ def test_arena_export_to_unwritable_place(window: object, tmp_path: Path, kind: 
     blocker.write_text("x", encoding="utf-8")
     window.ask_save_path = lambda *a: str(blocker / f"arena.{kind}")
     assert not (window.export_png() if kind == "png" else window.export_svg())
-    (title, text), = window.errors
+    ((title, text),) = window.errors
     assert f"arena.{kind}" in text
     assert sorted(p.name for p in tmp_path.iterdir()) == ["not-a-folder", "settings"]
 

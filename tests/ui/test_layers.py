@@ -204,8 +204,7 @@ def test_returns_are_painted_where_they_are_in_their_robots_colours(plot, qtbot)
     def scan(x, y, hit_at):
         ranges = np.full(360, np.inf)
         ranges[hit_at] = 60.0
-        return SimpleNamespace(pose=(x, y, 0.0), angles=np.radians(np.arange(360.0)),
-                               ranges=ranges)
+        return SimpleNamespace(pose=(x, y, 0.0), angles=np.radians(np.arange(360.0)), ranges=ranges)
 
     run = SimpleNamespace(scans=(scan(100.0, 100.0, 0), scan(300.0, 300.0, 90)), scenario=None)
     layer = BeamsLayer(plot.getPlotItem())
@@ -224,7 +223,11 @@ def test_returns_are_painted_where_they_are_in_their_robots_colours(plot, qtbot)
         a = colour.alphaF()  # the dot is translucent: expect it blended over the background
         want = [a * c + (1 - a) * b for c, b in zip(colour.getRgb()[:3], back.getRgb()[:3])]
         assert sum(abs(g - w) for g, w in zip(got.getRgb()[:3], want)) < 30, (
-            (x, y), got.name(), colour.name(), back.name())
+            (x, y),
+            got.name(),
+            colour.name(),
+            back.name(),
+        )
         assert got.name() != back.name()
     layer.show_sweep(1, 360)  # one robot: the other's dot goes
     qtbot.wait(20)

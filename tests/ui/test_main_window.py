@@ -20,14 +20,25 @@ def menu_texts(window: MainWindow, title: str) -> list[str]:
 
 def test_menus_have_the_expected_entries(window: MainWindow) -> None:
     assert menu_texts(window, "File")[:6] == [
-        "New", "Open…", "Open Recent", "Open Sample", "Save", "Save As…"
+        "New",
+        "Open…",
+        "Open Recent",
+        "Open Sample",
+        "Save",
+        "Save As…",
     ]
     assert {"Undo", "Redo", "Add follower", "Delete selected", "Randomise…"} <= set(
-        t.split(" ")[0] if t.startswith(("Undo", "Redo")) else t
-        for t in menu_texts(window, "Edit")
+        t.split(" ")[0] if t.startswith(("Undo", "Redo")) else t for t in menu_texts(window, "Edit")
     )
     assert menu_texts(window, "Run") == [
-        "Scan", "Localise", "Assign", "Plan", "Execute", "Run all", "Compare methods", "Cancel",
+        "Scan",
+        "Localise",
+        "Assign",
+        "Plan",
+        "Execute",
+        "Run all",
+        "Compare methods",
+        "Cancel",
         "Experiments…",
     ]
     view = menu_texts(window, "View")
@@ -89,8 +100,12 @@ def test_preview_goals_follow_the_scenario(window: MainWindow) -> None:
 
     doc = window.document
     assert window.goals_layer.goals == pytest.approx(formation_goals(doc.scenario))
-    doc.apply(dataclasses.replace(doc.scenario, formation=dataclasses.replace(
-        doc.scenario.formation, rotation_deg=30.0)), "Rotate")
+    doc.apply(
+        dataclasses.replace(
+            doc.scenario, formation=dataclasses.replace(doc.scenario.formation, rotation_deg=30.0)
+        ),
+        "Rotate",
+    )
     assert window.goals_layer.goals == pytest.approx(formation_goals(doc.scenario))
 
 
@@ -142,8 +157,10 @@ def test_each_phase_shows_its_layers(ran: MainWindow) -> None:
         "execute": {"paths", "trails"},
     }
     layers = {
-        "beams": window.beams_layer, "estimates": window.estimates_layer,
-        "paths": window.paths_layer, "trails": window.trails_layer,
+        "beams": window.beams_layer,
+        "estimates": window.estimates_layer,
+        "paths": window.paths_layer,
+        "trails": window.trails_layer,
     }
     for phase in PHASES:
         window.phase_actions[phase].trigger()
@@ -258,8 +275,11 @@ def test_every_control_has_a_tooltip(window: MainWindow) -> None:
     from PySide6 import QtWidgets
 
     kinds = (
-        QtWidgets.QAbstractButton, QtWidgets.QAbstractSpinBox, QtWidgets.QComboBox,
-        QtWidgets.QLineEdit, QtWidgets.QSlider,
+        QtWidgets.QAbstractButton,
+        QtWidgets.QAbstractSpinBox,
+        QtWidgets.QComboBox,
+        QtWidgets.QLineEdit,
+        QtWidgets.QSlider,
     )
     missing = []
     for kind in kinds:

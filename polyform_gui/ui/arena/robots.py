@@ -44,9 +44,7 @@ class RobotsLayer:
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
         self.discs = _Discs(pxMode=False, symbol="o")
-        self.headings = pg.PlotCurveItem(
-            connect="pairs", pen=pg.mkPen(palette.LEADER, width=2.0)
-        )
+        self.headings = pg.PlotCurveItem(connect="pairs", pen=pg.mkPen(palette.LEADER, width=2.0))
         self.discs.setZValue(20)
         self.headings.setZValue(21)
         plot_item.addItem(self.discs)
@@ -153,7 +151,10 @@ class RobotEditor(QObject):
     addModeChanged = Signal(bool)
 
     def __init__(
-        self, view_box: ArenaViewBox, layer: RobotsLayer, document: Document,
+        self,
+        view_box: ArenaViewBox,
+        layer: RobotsLayer,
+        document: Document,
         parent: QObject | None = None,
     ) -> None:
         super().__init__(parent)

@@ -89,9 +89,7 @@ class ArenaView(pg.PlotWidget):
     def reset_zoom(self) -> None:
         """Show the whole arena with a small margin."""
         width, height = self._size
-        self.view_box.setRange(
-            xRange=(0.0, width), yRange=(0.0, height), padding=0.04, update=True
-        )
+        self.view_box.setRange(xRange=(0.0, width), yRange=(0.0, height), padding=0.04, update=True)
 
     def data_to_widget(self, x: float, y: float) -> QtCore.QPoint:
         """Where arena point (x, y) is in viewport pixels (for tests and tooltips)."""

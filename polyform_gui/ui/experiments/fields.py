@@ -37,9 +37,7 @@ def parse_robots(text: str) -> list[int]:
         try:
             a, b = (int(lo), int(hi)) if sep else (int(part), int(part))
         except ValueError:
-            raise ExperimentError(
-                f"robots: {part!r} is not a number or a range like 3-7"
-            ) from None
+            raise ExperimentError(f"robots: {part!r} is not a number or a range like 3-7") from None
         if b < a:
             raise ExperimentError(f"robots: empty range {part!r}")
         out.extend(range(a, b + 1))
@@ -93,8 +91,7 @@ def executor_spec(kind: str, address: str) -> str:
     host, sep, port = addr.rpartition(":")
     if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
         raise ExperimentError(
-            f"executor: {address.strip()!r} is not a Dask scheduler address like "
-            "localhost:8786"
+            f"executor: {address.strip()!r} is not a Dask scheduler address like localhost:8786"
         )
     return f"dask://{host}:{port}"
 

@@ -70,9 +70,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 for ax in ("left", "bottom"):
                     plot.getAxis(ax).setPen("k")
                     plot.getAxis(ax).setTextPen("k")
-                plot.getAxis("bottom").setTicks(
-                    [[(p, cell_text(x, v)) for v, p in pos.items()]]
-                )
+                plot.getAxis("bottom").setTicks([[(p, cell_text(x, v)) for v, p in pos.items()]])
                 plot.setXRange(lo - pad, hi + pad, padding=0)
                 if key in ("success_pct", "efficiency_mean"):
                     plot.setYRange(-2, 105, padding=0)

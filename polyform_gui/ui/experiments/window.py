@@ -142,9 +142,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         )
         form.addRow("Spreads", self.spread_edit)
         self.step_edit = QtWidgets.QLineEdit()
-        self.step_edit.setPlaceholderText(
-            f"not swept ({self._base.lidar.step_deg:g}°)"
-        )
+        self.step_edit.setPlaceholderText(f"not swept ({self._base.lidar.step_deg:g}°)")
         self.step_edit.setToolTip(
             "LIDAR angular steps in degrees to sweep, e.g. 1,2,3 (each must divide 360); "
             "leave empty to keep the base scenario's step"
@@ -191,9 +189,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
 
         run_box = QtWidgets.QGroupBox("Trials and execution")
         run_form = QtWidgets.QFormLayout(run_box)
-        run_form.setFieldGrowthPolicy(
-            QtWidgets.QFormLayout.FieldGrowthPolicy.AllNonFixedFieldsGrow
-        )
+        run_form.setFieldGrowthPolicy(QtWidgets.QFormLayout.FieldGrowthPolicy.AllNonFixedFieldsGrow)
         self.trials_spin = QtWidgets.QSpinBox()
         self.trials_spin.setRange(1, 1_000_000)
         self.trials_spin.setValue(200)
@@ -483,8 +479,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         dask = self.executor_combo.currentData() == "dask"
         self.address_edit.setEnabled(dask and not self.task.running)
         self.workers_spin.setEnabled(
-            self.executor_combo.currentData() in ("process", "dask-local")
-            and not self.task.running
+            self.executor_combo.currentData() in ("process", "dask-local") and not self.task.running
         )
         preset = self.matching_preset()
         if self.preset_combo.currentText() != preset:
@@ -495,7 +490,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         self._save_settings()
 
     def size_text(self) -> str:
-        """"Size: 9 configurations × 200 trials = 1800 runs", or what is wrong."""
+        """ "Size: 9 configurations × 200 trials = 1800 runs", or what is wrong."""
         try:
             grid = self.grid()
         except ExperimentError as exc:
@@ -508,8 +503,19 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
 
     # ------------------------------------------------------------------ settings
 
-    _FIELDS = ("robots", "spread", "lidar_steps", "methods", "solver", "estimator",
-               "trials", "seed", "workers", "executor", "dask_address")
+    _FIELDS = (
+        "robots",
+        "spread",
+        "lidar_steps",
+        "methods",
+        "solver",
+        "estimator",
+        "trials",
+        "seed",
+        "workers",
+        "executor",
+        "dask_address",
+    )
 
     def _save_settings(self) -> None:
         if self._restoring:
@@ -544,13 +550,18 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
                 self.robots_edit.setText(str(saved.get("robots", "5")))
                 self.spread_edit.setText(str(saved.get("spread", "200")))
                 self.step_edit.setText(str(saved.get("lidar_steps", "")))
-                for combo, key in ((self.solver_combo, "solver"),
-                                   (self.estimator_combo, "estimator")):
+                for combo, key in (
+                    (self.solver_combo, "solver"),
+                    (self.estimator_combo, "estimator"),
+                ):
                     i = combo.findText(str(saved.get(key, "")))
                     if i >= 0:
                         combo.setCurrentIndex(i)
-                for spin, key in ((self.trials_spin, "trials"), (self.seed_spin, "seed"),
-                                  (self.workers_spin, "workers")):
+                for spin, key in (
+                    (self.trials_spin, "trials"),
+                    (self.seed_spin, "seed"),
+                    (self.workers_spin, "workers"),
+                ):
                     with contextlib.suppress(ValueError):
                         spin.setValue(int(str(saved.get(key, spin.value()))))
                 i = self.executor_combo.findData(str(saved.get("executor", "process")))
@@ -748,9 +759,16 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
 
     def _on_task_running(self, running: bool) -> None:
         editors: tuple[QtWidgets.QWidget, ...] = (
-            self.preset_combo, self.robots_edit, self.spread_edit, self.step_edit,
-            self.methods_list, self.solver_combo, self.estimator_combo, self.trials_spin,
-            self.seed_spin, self.executor_combo,
+            self.preset_combo,
+            self.robots_edit,
+            self.spread_edit,
+            self.step_edit,
+            self.methods_list,
+            self.solver_combo,
+            self.estimator_combo,
+            self.trials_spin,
+            self.seed_spin,
+            self.executor_combo,
         )
         for w in editors:
             w.setEnabled(not running)

@@ -57,59 +57,195 @@ _GROUPS: tuple[tuple[str, tuple[_Field, ...]], ...] = (
     (
         "LIDAR (eq. 9)",
         (
-            _Field("lidar.step_deg", "Step", "Angle between beams; must divide 360 degrees.",
-                   0.1, 45.0, 0.5, 2, " °"),
-            _Field("lidar.min_range", "Min range", "Returns nearer than this are lost "
-                   "(RPLIDAR A1: 15 cm).", 0.0, 1000.0, 1.0, 1, " cm"),
-            _Field("lidar.max_range", "Max range", "Beams longer than this see nothing "
-                   "(RPLIDAR A1: 1200 cm).", 1.0, 100000.0, 10.0, 0, " cm"),
-            _Field("lidar.noise_frac", "Noise", "Range noise, standard deviation as a share "
-                   "of the range (RPLIDAR A1: about 1 %).", 0.0, 50.0, 0.1, 2, " %", 100.0),
-            _Field("lidar.resolution", "Resolution", "Ranges are rounded to this step "
-                   "(0 = exact).", 0.0, 100.0, 0.1, 2, " cm"),
-            _Field("lidar.dropout", "Dropout", "Chance that a beam returns nothing.",
-                   0.0, 0.99, 0.01, 2),
-            _Field("lidar.rate_hz", "Rate", "Sweeps per second (sets the sweep animation "
-                   "speed).", 0.1, 100.0, 0.5, 1, " Hz"),
+            _Field(
+                "lidar.step_deg",
+                "Step",
+                "Angle between beams; must divide 360 degrees.",
+                0.1,
+                45.0,
+                0.5,
+                2,
+                " °",
+            ),
+            _Field(
+                "lidar.min_range",
+                "Min range",
+                "Returns nearer than this are lost (RPLIDAR A1: 15 cm).",
+                0.0,
+                1000.0,
+                1.0,
+                1,
+                " cm",
+            ),
+            _Field(
+                "lidar.max_range",
+                "Max range",
+                "Beams longer than this see nothing (RPLIDAR A1: 1200 cm).",
+                1.0,
+                100000.0,
+                10.0,
+                0,
+                " cm",
+            ),
+            _Field(
+                "lidar.noise_frac",
+                "Noise",
+                "Range noise, standard deviation as a share of the range (RPLIDAR A1: about 1 %).",
+                0.0,
+                50.0,
+                0.1,
+                2,
+                " %",
+                100.0,
+            ),
+            _Field(
+                "lidar.resolution",
+                "Resolution",
+                "Ranges are rounded to this step (0 = exact).",
+                0.0,
+                100.0,
+                0.1,
+                2,
+                " cm",
+            ),
+            _Field(
+                "lidar.dropout",
+                "Dropout",
+                "Chance that a beam returns nothing.",
+                0.0,
+                0.99,
+                0.01,
+                2,
+            ),
+            _Field(
+                "lidar.rate_hz",
+                "Rate",
+                "Sweeps per second (sets the sweep animation speed).",
+                0.1,
+                100.0,
+                0.5,
+                1,
+                " Hz",
+            ),
         ),
     ),
     (
         "Robots (eqs. 1–8)",
         (
-            _Field("robot.radius", "Radius", "Every robot is a disc of this radius.",
-                   0.5, 200.0, 0.5, 1, " cm"),
-            _Field("robot.wheel_radius", "Wheel radius", "R in eqs. 4–8.",
-                   0.1, 100.0, 0.1, 1, " cm"),
-            _Field("robot.axle_length", "Axle length", "L, the distance between the wheels "
-                   "(eqs. 6, 8).", 0.1, 400.0, 0.5, 1, " cm"),
-            _Field("robot.max_wheel_speed", "Max wheel speed", "Wheel angular speed limit; "
-                   "top speed is wheel radius times this.", 0.1, 1000.0, 0.5, 1, " rad/s"),
-            _Field("robot.turn_radius", "Turn radius", "Radius of the visible-tangent "
-                   "planner's turn circles (0 turns in place).", 0.0, 500.0, 1.0, 1, " cm"),
+            _Field(
+                "robot.radius",
+                "Radius",
+                "Every robot is a disc of this radius.",
+                0.5,
+                200.0,
+                0.5,
+                1,
+                " cm",
+            ),
+            _Field(
+                "robot.wheel_radius", "Wheel radius", "R in eqs. 4–8.", 0.1, 100.0, 0.1, 1, " cm"
+            ),
+            _Field(
+                "robot.axle_length",
+                "Axle length",
+                "L, the distance between the wheels (eqs. 6, 8).",
+                0.1,
+                400.0,
+                0.5,
+                1,
+                " cm",
+            ),
+            _Field(
+                "robot.max_wheel_speed",
+                "Max wheel speed",
+                "Wheel angular speed limit; top speed is wheel radius times this.",
+                0.1,
+                1000.0,
+                0.5,
+                1,
+                " rad/s",
+            ),
+            _Field(
+                "robot.turn_radius",
+                "Turn radius",
+                "Radius of the visible-tangent planner's turn circles (0 turns in place).",
+                0.0,
+                500.0,
+                1.0,
+                1,
+                " cm",
+            ),
         ),
     ),
     (
         "Arena",
         (
-            _Field("arena.width", "Width", "The arena is [0, width] x [0, height]; its walls "
-                   "are visible to the LIDAR.", 10.0, 100000.0, 10.0, 0, " cm"),
-            _Field("arena.height", "Height", "The arena's height.",
-                   10.0, 100000.0, 10.0, 0, " cm"),
+            _Field(
+                "arena.width",
+                "Width",
+                "The arena is [0, width] x [0, height]; its walls are visible to the LIDAR.",
+                10.0,
+                100000.0,
+                10.0,
+                0,
+                " cm",
+            ),
+            _Field("arena.height", "Height", "The arena's height.", 10.0, 100000.0, 10.0, 0, " cm"),
         ),
     ),
     (
         "Motion and supervision",
         (
-            _Field("motion.dt", "Time step", "Integration and playback tick.",
-                   0.001, 5.0, 0.01, 3, " s"),
-            _Field("motion.supervision_interval", "Supervision", "How often the leader "
-                   "checks every pose (Step 4).", 0.001, 10.0, 0.05, 3, " s"),
-            _Field("motion.safety_margin", "Safety margin", "Robots closer than 2r + this "
-                   "wait.", 0.0, 500.0, 0.5, 1, " cm"),
-            _Field("motion.goal_tolerance", "Goal tolerance", "A follower this close to its "
-                   "goal has arrived.", 0.01, 100.0, 0.1, 2, " cm"),
-            _Field("motion.time_limit", "Time limit", "The run stops here if not every "
-                   "follower has arrived.", 0.1, 100000.0, 10.0, 1, " s"),
+            _Field(
+                "motion.dt",
+                "Time step",
+                "Integration and playback tick.",
+                0.001,
+                5.0,
+                0.01,
+                3,
+                " s",
+            ),
+            _Field(
+                "motion.supervision_interval",
+                "Supervision",
+                "How often the leader checks every pose (Step 4).",
+                0.001,
+                10.0,
+                0.05,
+                3,
+                " s",
+            ),
+            _Field(
+                "motion.safety_margin",
+                "Safety margin",
+                "Robots closer than 2r + this wait.",
+                0.0,
+                500.0,
+                0.5,
+                1,
+                " cm",
+            ),
+            _Field(
+                "motion.goal_tolerance",
+                "Goal tolerance",
+                "A follower this close to its goal has arrived.",
+                0.01,
+                100.0,
+                0.1,
+                2,
+                " cm",
+            ),
+            _Field(
+                "motion.time_limit",
+                "Time limit",
+                "The run stops here if not every follower has arrived.",
+                0.1,
+                100000.0,
+                10.0,
+                1,
+                " s",
+            ),
         ),
     ),
 )
@@ -155,7 +291,8 @@ class ScenarioPanel(QtWidgets.QWidget):
                 form.addRow(spec.label, self._spin(spec))
             if title.startswith("LIDAR"):
                 self.estimator = self._combo(
-                    "estimator", sc.ESTIMATORS,
+                    "estimator",
+                    sc.ESTIMATORS,
                     "How a cluster of returns becomes a disc centre: 'paper' = shortest beam "
                     "plus radius (eqs. 16–21), 'fit' = the known-radius circle fitted to all "
                     "hits.",
@@ -200,12 +337,14 @@ class ScenarioPanel(QtWidgets.QWidget):
         box = QtWidgets.QGroupBox("Assignment")
         form = QtWidgets.QFormLayout(box)
         self.method = self._combo(
-            "method", sc.METHODS,
+            "method",
+            sc.METHODS,
             "least-power: minimum total distance (eqs. 23–25); minimum-time: minimum longest "
             "distance (eqs. 37–38); cluster-matching and greedy: baselines.",
         )
         self.solver = self._combo(
-            "solver", sc.SOLVERS,
+            "solver",
+            sc.SOLVERS,
             "heap: Heap's permutations, every candidate (the paper); exact: a polynomial "
             "solver with the same answer.",
         )
@@ -286,8 +425,10 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.random_spread.setRange(20.0, 100000.0)
         self.random_spread.setValue(200.0)
         self.random_spread.setSuffix(" cm")
-        self.random_spread.setToolTip("Side of the square the robots are scattered in, "
-                                      "centred in the arena (the paper: 100, 150, 200).")
+        self.random_spread.setToolTip(
+            "Side of the square the robots are scattered in, "
+            "centred in the arena (the paper: 100, 150, 200)."
+        )
         self.random_seed = QtWidgets.QSpinBox()
         self.random_seed.setRange(0, 2**31 - 1)
         self.random_seed.setToolTip("Seed of the layout; the same seed gives the same layout.")
@@ -309,9 +450,18 @@ class ScenarioPanel(QtWidgets.QWidget):
 
     def _on_scenario_changed(self, scenario: Scenario) -> None:
         widgets: list[QtCore.QObject] = [
-            self.name_edit, self.method, self.solver, self.seed, self.estimator,
-            self.radius, self.radius_auto, self.rotation, self.centre_auto,
-            self.centre_x, self.centre_y, *(spin for spin, _ in self._spins.values()),
+            self.name_edit,
+            self.method,
+            self.solver,
+            self.seed,
+            self.estimator,
+            self.radius,
+            self.radius_auto,
+            self.rotation,
+            self.centre_auto,
+            self.centre_x,
+            self.centre_y,
+            *(spin for spin, _ in self._spins.values()),
         ]
         blockers = [QtCore.QSignalBlocker(w) for w in widgets]
         try:
@@ -326,7 +476,8 @@ class ScenarioPanel(QtWidgets.QWidget):
             f = scenario.formation
             self.radius_auto.setChecked(f.radius is None)
             shown = (
-                f.radius if f.radius is not None
+                f.radius
+                if f.radius is not None
                 else auto_radius(scenario.n_followers, scenario.robot.radius)
             )
             self.radius.setValue(shown)
@@ -379,7 +530,9 @@ class ScenarioPanel(QtWidgets.QWidget):
         rng = np.random.default_rng(int(self.random_seed.value()))
         try:
             new = sc.random_scenario(
-                int(self.random_n.value()), float(self.random_spread.value()), rng,
+                int(self.random_n.value()),
+                float(self.random_spread.value()),
+                rng,
                 base=self._document.scenario,
             )
         except ScenarioError as exc:
