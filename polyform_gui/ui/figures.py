@@ -99,6 +99,18 @@ def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[
     return out
 
 
+def success_range(values: Sequence[float]) -> tuple[float, float]:
+    """The success axis: from a multiple of 5 below the lowest rate up to 100.
+
+    Success rates of a few hundred trials sit within a few percent of 100; on a 0-100 axis
+    every method's line would lie on the top edge.
+    """
+    finite = [float(v) for v in values if math.isfinite(float(v))]
+    lo = min(finite, default=0.0)
+    bottom = max(0.0, 5.0 * math.floor((lo - 1.0) / 5.0))
+    return bottom, 100.0 + 0.04 * (100.0 - bottom)
+
+
 def build_figure(text: str, title: str = "") -> Any:
     """A pyqtgraph GraphicsLayoutWidget with the summary panels (needs a QApplication)."""
     import pyqtgraph as pg
@@ -159,7 +171,10 @@ def build_figure(text: str, title: str = "") -> Any:
                             pen=pg.mkPen(colour, width=1.5),
                         )
                     )
-            if key == "success_pct" or key == "efficiency_mean":
+            if key == "success_pct":
+                shown = [by_x[v][key] for by_x in data.values() for v in values if v in by_x]
+                plot.setYRange(*success_range(shown), padding=0)
+            elif key == "efficiency_mean":
                 plot.setYRange(0, 102, padding=0)
         win.nextRow()
     return win

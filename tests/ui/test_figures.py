@@ -1,0 +1,59 @@
+"""The summary figure: its panels follow the CSV, and the success axis shows the spread."""
+
+from __future__ import annotations
+
+import math
+
+import pyqtgraph as pg
+import pytest
+
+from polyform_gui.ui.figures import PANELS, build_figure, success_range
+
+
+@pytest.mark.parametrize(
+    ("rates", "bottom"),
+    [
+        ([99.5, 98.7, 100.0], 95.0),
+        ([96.0, 100.0], 95.0),
+        ([95.0], 90.0),
+        ([62.0], 60.0),
+        ([0.5], 0.0),
+        ([], 0.0),
+        ([float("nan"), 97.0], 95.0),
+    ],
+)
+def test_success_range_starts_a_multiple_of_five_below_the_lowest(rates, bottom) -> None:
+    lo, hi = success_range(rates)
+    assert lo == bottom and lo % 5 == 0
+    assert hi > 100.0  # the 100 % points are not drawn on the frame
+    assert all(lo < r < hi for r in rates if math.isfinite(r))
+
+
+def _csv(rows: list[tuple[int, str, bool, float]]) -> str:
+    head = "robots,method,trial,seed,success,completion_time,efficiency"
+    lines = [
+        f"{n},{m},{t},{t},{'true' if ok else 'false'},{ct if ok else ''},{50.0}"
+        for t, (n, m, ok, ct) in enumerate(rows)
+    ]
+    return "\n".join([head, *lines]) + "\n"
+
+
+def test_the_success_panel_is_zoomed_to_the_rates(qtbot) -> None:
+    # 20 trials per (robots, method): 19, 20, 18 and 20 successes -> 95, 100, 90, 100 %.
+    rows = []
+    for n, m, fails in (
+        (3, "least-power", 1),
+        (3, "greedy", 0),
+        (4, "least-power", 2),
+        (4, "greedy", 0),
+    ):
+        rows += [(n, m, k >= fails, 5.0 + k % 3) for k in range(20)]
+    win = build_figure(_csv(rows), "t")
+    qtbot.addWidget(win)
+    plots = [item for item in win.ci.items if isinstance(item, pg.PlotItem)]
+    assert len(plots) == len(PANELS)  # one swept variable, one row of panels
+    success = plots[0]
+    (x0, x1), (y0, y1) = success.getViewBox().viewRange()
+    assert y0 == pytest.approx(85.0) and y1 > 100.0
+    ys = sorted(float(y) for curve in success.listDataItems() for y in curve.getData()[1])
+    assert ys == [90.0, 95.0, 100.0, 100.0]
