@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import threading
 import time
 from collections.abc import Iterator
@@ -132,6 +134,16 @@ def test_fig10a_run_fills_the_tables_and_exports_the_cli_bytes(
     assert win.rows_model.rowCount() == 9
     assert win.progress_bar.value() == win.progress_bar.maximum() == 9
     assert "Finished: 9 rows" in win.status_label.text()
+    # The success panel is zoomed to the rates (one trial each: 0 or 100 %).
+    rates = [100.0 * (r["success"] == "true") for r in csv.DictReader(io.StringIO(win.csv_text()))]
+    success_views = [
+        next(iter(series.values())).curve.getViewBox()
+        for _, key, _, series in win.plots._panels
+        if key == "success_pct"
+    ]
+    for view in success_views:
+        y0, y1 = view.viewRange()[1]
+        assert y0 == (0.0 if min(rates) < 96 else 95.0) and y1 > 100.0
 
     exp = ex.make_experiment(ex.PRESETS["fig10a"], trials=1, seed=1)
     assert win.current_experiment == exp

@@ -15,7 +15,7 @@ from ...core.experiments import (
     Experiment,
     Row,
 )
-from ..figures import PANELS, method_colour, summary
+from ..figures import PANELS, method_colour, success_range, summary
 from .fields import cell_text, column_label, plotted_variables
 
 
@@ -110,6 +110,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 by_x[x] = summary(rows, x) if rows else {}
             data = by_x[x]
             err = next(e for k, _, e in PANELS if k == key)
+            shown: list[float] = []
             for m, s in series.items():
                 per_x = data.get(m, {})
                 xs = [v for v in pos if v in per_x]
@@ -117,9 +118,15 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 yv = np.array([per_x[v][key] for v in xs], dtype=float)
                 good = np.isfinite(yv)
                 s.curve.setData(xv[good], yv[good])
+                shown.extend(yv[good].tolist())
                 if s.bars is not None and err:
                     ev = np.array([per_x[v][err] for v in xs], dtype=float)[good]
                     ev = np.where(np.isfinite(ev), ev, 0.0)
                     if good.any():
                         s.bars.setData(x=xv[good], y=yv[good], height=2 * ev)
                     s.bars.setVisible(bool(good.any()))
+            if key == "success_pct" and series:
+                # As in `polyform figure`: zoomed to the rates, which sit near 100.
+                view = next(iter(series.values())).curve.getViewBox()
+                if view is not None:
+                    view.setYRange(*success_range(shown), padding=0)
