@@ -85,14 +85,22 @@ def main(argv: list[str] | None = None) -> int:
     set_application_names()
     app.setWindowIcon(QtGui.QIcon(icon_path()))
     _configure_pyqtgraph()
-    from .workers import GuiGarbageCollector
+    from .workers import GuiGarbageCollector, wait_for_abandoned
 
     collector = GuiGarbageCollector(parent=app)  # cycles are freed on this thread only
     try:
-        return _open_and_run(app, args)
+        code = _open_and_run(app, args)
     finally:
         collector.stop()
         collector.deleteLater()
+    if not wait_for_abandoned():
+        # A job still inside one long step cannot be interrupted, and destroying its
+        # thread would abort: leave without running destructors (files are already
+        # written, each through a temporary name).
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 def _open_and_run(app: object, args: argparse.Namespace) -> int:

@@ -130,11 +130,13 @@ def test_without_poll_a_slow_batch_yields_nothing_early(exp) -> None:
     got: list[ex.Progress] = []
     gen = ex.run_experiment(exp, executor, batch_size=4)
     reader = threading.Thread(target=lambda: got.append(next(gen)))
-    reader.start()
-    reader.join(0.3)
-    assert reader.is_alive() and not got  # still waiting on the gate
-    executor.gate.set()
-    reader.join(30)
+    try:
+        reader.start()
+        reader.join(0.3)
+        assert reader.is_alive() and not got  # still waiting on the gate
+    finally:
+        executor.gate.set()
+        reader.join(30)
     assert got and len(got[0].rows) == 4
     gen.close()
     executor.shutdown()

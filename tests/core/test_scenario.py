@@ -86,6 +86,25 @@ def test_a_dense_square_that_jams_is_placed_by_starting_again() -> None:
     assert d.min() >= 3 * s.robot.radius
 
 
+def test_a_square_that_always_jams_is_refused_after_its_restarts() -> None:
+    class Counting:
+        def __init__(self) -> None:
+            self.rng, self.draws = np.random.default_rng(0), 0
+
+        def uniform(self, lo: float, hi: float, size: object = None) -> object:
+            self.draws += 1
+            return self.rng.uniform(lo, hi, size)
+
+    # 36 robots 30 apart fit a 150-square by area, but random placement jams long before.
+    rng = Counting()
+    with pytest.raises(S.ScenarioError, match=r"spread: too small to place 36 robots 30 apart"):
+        S.random_scenario(35, 150.0, rng, max_tries=200, max_restarts=2)  # type: ignore[arg-type]
+    # Three attempts (two restarts), each ending after 200 rejections in a row; a try
+    # draws x and y, and an attempt places at most 35 robots before its failing one.
+    tries = rng.draws // 2
+    assert 3 * (1 + 200) <= tries <= 3 * (36 * 201)
+
+
 def test_a_layout_too_big_by_area_is_refused_without_sampling() -> None:
     class NoDraws:
         def uniform(self, *args: object, **kwargs: object) -> float:

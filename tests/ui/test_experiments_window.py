@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import threading
-import time
 from collections.abc import Iterator
 from concurrent.futures import Executor, ThreadPoolExecutor
 from pathlib import Path
@@ -144,6 +143,10 @@ def test_fig10a_run_fills_the_tables_and_exports_the_cli_bytes(
     for view in success_views:
         y0, y1 = view.viewRange()[1]
         assert y0 == (0.0 if min(rates) < 96 else 95.0) and y1 > 100.0
+    # A zoom of the user's survives a redraw with the same rates.
+    success_views[0].setYRange(40.0, 60.0, padding=0)
+    win.plots.update_rows(win._plain)
+    assert success_views[0].viewRange()[1] == pytest.approx([40.0, 60.0])
 
     exp = ex.make_experiment(ex.PRESETS["fig10a"], trials=1, seed=1)
     assert win.current_experiment == exp
@@ -351,12 +354,11 @@ def test_cancel_is_prompt_while_a_batch_is_slow(
     try:
         assert win.start()
         qtbot.wait(300)  # the sweep is now waiting on its first batch
-        started = time.monotonic()
+        # The batch is held for 30 s; the cancel must not wait for it.
         with qtbot.waitSignal(win.runEnded, timeout=5000) as ended:
             qtbot.mouseClick(win.cancel_button, Qt.MouseButton.LeftButton)
         assert ended.args == ["cancelled"]
-        assert time.monotonic() - started < 3.0
-        assert win.rows == []
+        assert not gate.is_set() and win.rows == []
     finally:
         gate.set()
         pool.shutdown(wait=True)

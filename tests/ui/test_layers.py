@@ -462,3 +462,20 @@ def test_many_sweeps_are_thinned_to_the_ray_budget(plot) -> None:
     assert _scatter_count(layer.hits) == hits  # and every return
     layer.show_sweep(3, 360)
     assert _pairs(layer.rays) == 360  # one robot's sweep is never thinned
+
+
+def test_returns_bounds_cover_a_single_return_before_it_is_shown(plot) -> None:
+    from PySide6 import QtCore, QtGui
+
+    from polyform_gui.ui.arena.beams import HitsItem
+
+    item = HitsItem()
+    plot.getPlotItem().addItem(item)
+    hits = np.array([[np.nan, np.nan], [100.0, 200.0]])  # one return, on beam 1
+    item.set_returns([hits], [QtGui.QColor("red")])
+    # The bounds do not change as the sweep plays, so they must hold it from the start.
+    assert item.boundingRect().contains(QtCore.QPointF(100.0, 200.0))
+    item.reveal(None, 1)
+    assert len(item) == 0
+    item.reveal(None, 2)
+    assert len(item) == 1 and item.boundingRect().contains(QtCore.QPointF(100.0, 200.0))

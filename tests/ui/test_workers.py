@@ -137,3 +137,65 @@ def test_cycles_are_collected_on_the_gui_thread_only(qtbot: object) -> None:
     finally:
         gc.callbacks.remove(note)
     assert where == {threading.main_thread().name}
+
+
+def test_a_job_let_go_cannot_speak_for_the_next_one(qtbot: object) -> None:
+    entered, release = threading.Event(), threading.Event()
+
+    def stuck() -> Generator[tuple[str, float], None, str]:
+        yield ("old start", 0.0)
+        entered.set()
+        release.wait(30)
+        yield ("old late", 0.5)  # arrives while the next job runs
+        return "old"
+
+    def next_job() -> Generator[tuple[str, float], None, str]:
+        for k in range(40):
+            time.sleep(0.01)
+            yield ("new", k / 40)
+        return "new"
+
+    task = Task()
+    phases: list[str] = []
+    task.progress.connect(lambda phase, _: phases.append(phase))
+    ends: list[tuple[str, object]] = []
+    task.finished.connect(lambda r: ends.append(("finished", r)))
+    task.cancelled.connect(lambda: ends.append(("cancelled", None)))
+    task.start(stuck)
+    assert entered.wait(5)
+    assert task.wait(100) is False
+    with qtbot.waitSignal(task.finished, timeout=10_000):
+        task.start(next_job)
+        release.set()  # the old job now sends its late progress and its cancel
+    qtbot.waitUntil(lambda: not workers._ABANDONED, timeout=5000)
+    qtbot.wait(50)
+    assert ends == [("finished", "new")]
+    assert "old late" not in phases
+
+
+def test_the_worker_is_freed_when_its_thread_ends(qtbot: object) -> None:
+    import weakref
+
+    task = Task()
+    with qtbot.waitSignal(task.finished, timeout=5000):
+        task.start(lambda: counting(3))
+        ref = weakref.ref(task._worker)
+    qtbot.waitUntil(lambda: (gc.collect(), ref() is None)[1], timeout=5000)
+
+
+def test_waiting_for_jobs_let_go_before_exit(qtbot: object) -> None:
+    entered, release = threading.Event(), threading.Event()
+
+    def stuck() -> Generator[tuple[str, float], None, None]:
+        yield ("start", 0.0)
+        entered.set()
+        release.wait(30)
+
+    task = Task()
+    task.start(stuck)
+    assert entered.wait(5)
+    assert task.wait(50) is False
+    assert workers.wait_for_abandoned(50) is False  # app.main then leaves with os._exit
+    release.set()
+    assert workers.wait_for_abandoned(5000) is True
+    assert not workers._ABANDONED

@@ -88,6 +88,7 @@ class HitsItem(pg.GraphicsObject):
         self._drawn_xy = np.empty((0, 2))
         self._drawn_owner = np.empty(0, dtype=np.intp)
         self._rect = QtCore.QRectF()
+        self._has_returns = False
         self._atlas: QtGui.QPixmap | None = None
         self._atlas_dpr = 0.0
         self._fragments = PrimitiveArray(QtGui.QPainter.PixmapFragment, 10)
@@ -103,6 +104,7 @@ class HitsItem(pg.GraphicsObject):
         self._atlas = None
         self.prepareGeometryChange()
         every = [xy for xy in self._xy if len(xy)]
+        self._has_returns = bool(every)  # a single return has a null (zero-size) rect
         if every:
             allxy = np.concatenate(every)
             lo, hi = allxy.min(axis=0), allxy.max(axis=0)
@@ -158,7 +160,7 @@ class HitsItem(pg.GraphicsObject):
     # -- QGraphicsItem --------------------------------------------------------------------
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
-        if self._rect.isNull() and not len(self._drawn_xy):
+        if not self._has_returns:
             return QtCore.QRectF()
         # Dots are a few pixels wide whatever the zoom: pad by that many pixels.
         px = self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0

@@ -38,12 +38,14 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.setBackground("w")
         self._title: Any = None
         self._panels: list[tuple[str, str, dict[Any, float], dict[str, _Series]]] = []
+        self._success_ranges: dict[str, tuple[float, float]] = {}  # last set, per variable
         self.setToolTip("Summary of the trials so far; drag to pan, wheel to zoom")
 
     def reset(self, exp: Experiment | None, title: str = "") -> None:
         """New, empty panels for ``exp``'s swept variables and methods."""
         self.clear()
         self._panels = []
+        self._success_ranges = {}
         self._title = None
         if exp is None:
             return
@@ -126,7 +128,10 @@ class LivePlots(pg.GraphicsLayoutWidget):
                         s.bars.setData(x=xv[good], y=yv[good], height=2 * ev)
                     s.bars.setVisible(bool(good.any()))
             if key == "success_pct" and series:
-                # As in `polyform figure`: zoomed to the rates, which sit near 100.
+                # As in `polyform figure`: zoomed to the rates, which sit near 100. Set
+                # only when the rates move the range, so a zoom of the user's survives.
+                wanted = success_range(shown)
                 view = next(iter(series.values())).curve.getViewBox()
-                if view is not None:
-                    view.setYRange(*success_range(shown), padding=0)
+                if view is not None and self._success_ranges.get(x) != wanted:
+                    self._success_ranges[x] = wanted
+                    view.setYRange(*wanted, padding=0)
