@@ -19,6 +19,28 @@ def counting(n: int, delay: float = 0.0) -> Generator[tuple[str, float], None, i
     return n * 10
 
 
+class StuckJob:
+    """A job factory: the job yields once, then blocks in one long step until `release`."""
+
+    def __init__(self, late: str = "after", result: object = None) -> None:
+        self.entered, self.release, self.ended = (threading.Event() for _ in range(3))
+        self.late, self.result = late, result
+
+    def __call__(self) -> Generator[tuple[str, float], None, object]:
+        yield ("start", 0.0)
+        self.entered.set()
+        self.release.wait(30)
+        self.ended.set()
+        yield (self.late, 0.5)
+        return self.result
+
+    def let_go(self, task: Task, msecs: int) -> bool:
+        """Start the job on ``task``, wait until it is stuck, then `Task.wait` ``msecs``."""
+        task.start(self)
+        assert self.entered.wait(5)
+        return task.wait(msecs)
+
+
 def test_result_and_progress(qtbot: object) -> None:
     task = Task()
     seen: list[tuple[str, float]] = []
@@ -91,23 +113,13 @@ def test_wait_abandons_a_running_job(qtbot: object) -> None:
 
 def test_a_step_longer_than_the_wait_is_let_go_not_destroyed(qtbot: object) -> None:
     # Destroying a QThread that still runs aborts the process; `wait` must let it finish.
-    entered, release, ended = threading.Event(), threading.Event(), threading.Event()
-
-    def stuck() -> Generator[tuple[str, float], None, None]:
-        yield ("start", 0.0)
-        entered.set()
-        release.wait(30)
-        ended.set()
-        yield ("after", 1.0)
-
+    job = StuckJob()
     task = Task()
-    task.start(stuck)
-    assert entered.wait(5)
-    assert task.wait(100) is False  # the step is still blocked
+    assert job.let_go(task, 100) is False  # the step is still blocked
     assert not task.running  # a new job may start
     qtbot.wait(50)  # deferred deletes run here; a destroyed running thread would abort
-    release.set()
-    assert ended.wait(5)
+    job.release.set()
+    assert job.ended.wait(5)
     qtbot.waitUntil(lambda: not workers._ABANDONED, timeout=5000)
 
 
@@ -140,14 +152,7 @@ def test_cycles_are_collected_on_the_gui_thread_only(qtbot: object) -> None:
 
 
 def test_a_job_let_go_cannot_speak_for_the_next_one(qtbot: object) -> None:
-    entered, release = threading.Event(), threading.Event()
-
-    def stuck() -> Generator[tuple[str, float], None, str]:
-        yield ("old start", 0.0)
-        entered.set()
-        release.wait(30)
-        yield ("old late", 0.5)  # arrives while the next job runs
-        return "old"
+    job = StuckJob(late="old late", result="old")  # its late progress comes mid next job
 
     def next_job() -> Generator[tuple[str, float], None, str]:
         for k in range(40):
@@ -161,12 +166,10 @@ def test_a_job_let_go_cannot_speak_for_the_next_one(qtbot: object) -> None:
     ends: list[tuple[str, object]] = []
     task.finished.connect(lambda r: ends.append(("finished", r)))
     task.cancelled.connect(lambda: ends.append(("cancelled", None)))
-    task.start(stuck)
-    assert entered.wait(5)
-    assert task.wait(100) is False
+    assert job.let_go(task, 100) is False
     with qtbot.waitSignal(task.finished, timeout=10_000):
         task.start(next_job)
-        release.set()  # the old job now sends its late progress and its cancel
+        job.release.set()  # the old job now sends its late progress and its cancel
     qtbot.waitUntil(lambda: not workers._ABANDONED, timeout=5000)
     qtbot.wait(50)
     assert ends == [("finished", "new")]
@@ -184,18 +187,10 @@ def test_the_worker_is_freed_when_its_thread_ends(qtbot: object) -> None:
 
 
 def test_waiting_for_jobs_let_go_before_exit(qtbot: object) -> None:
-    entered, release = threading.Event(), threading.Event()
-
-    def stuck() -> Generator[tuple[str, float], None, None]:
-        yield ("start", 0.0)
-        entered.set()
-        release.wait(30)
-
+    job = StuckJob()
     task = Task()
-    task.start(stuck)
-    assert entered.wait(5)
-    assert task.wait(50) is False
+    assert job.let_go(task, 50) is False
     assert workers.wait_for_abandoned(50) is False  # app.main then leaves with os._exit
-    release.set()
+    job.release.set()
     assert workers.wait_for_abandoned(5000) is True
     assert not workers._ABANDONED
