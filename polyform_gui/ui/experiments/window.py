@@ -73,6 +73,16 @@ EXECUTORS = (
 _EXCEPTION_PREFIX = re.compile(r"^(?:[A-Za-z_][\w.]*\.)?[A-Z]\w*(?:Error|Exception): ")
 
 
+def _sweep_choice(values: Sequence[str], tip: str) -> QtWidgets.QComboBox:
+    """A combo of each value alone (data ``[v]``) and, last, all of them swept together."""
+    combo = QtWidgets.QComboBox()
+    for v in values:
+        combo.addItem(v, [v])
+    combo.addItem(" + ".join(values), list(values))
+    combo.setToolTip(tip)
+    return combo
+
+
 class ExperimentsWindow(QtWidgets.QMainWindow):
     """Sweeps over followers, spread, LIDAR step and methods, with live results.
 
@@ -167,22 +177,16 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         rows_h = self.methods_list.sizeHintForRow(0) * len(METHODS)
         self.methods_list.setFixedHeight(rows_h + 2 * self.methods_list.frameWidth() + 4)
         form.addRow("Methods", self.methods_list)
-        self.solver_combo = QtWidgets.QComboBox()
-        for s in SOLVERS:
-            self.solver_combo.addItem(s, [s])
-        self.solver_combo.addItem(" + ".join(SOLVERS), list(SOLVERS))
-        self.solver_combo.setToolTip(
+        self.solver_combo = _sweep_choice(
+            SOLVERS,
             "How least power and minimum time search the permutations: heap scans all n! "
-            "(the paper), exact is the polynomial solver; both sweeps the two"
+            "(the paper), exact is the polynomial solver; both sweeps the two",
         )
         form.addRow("Solver", self.solver_combo)
-        self.estimator_combo = QtWidgets.QComboBox()
-        for e in ESTIMATORS:
-            self.estimator_combo.addItem(e, [e])
-        self.estimator_combo.addItem(" + ".join(ESTIMATORS), list(ESTIMATORS))
-        self.estimator_combo.setToolTip(
+        self.estimator_combo = _sweep_choice(
+            ESTIMATORS,
             "How a follower's centre is found from its LIDAR hits: fit the known-radius "
-            "circle to all hits, or the paper's shortest beam plus radius (eqs. 16-21)"
+            "circle to all hits, or the paper's shortest beam plus radius (eqs. 16-21)",
         )
         form.addRow("Estimator", self.estimator_combo)
         side.addWidget(grid_box)
