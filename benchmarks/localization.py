@@ -18,8 +18,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from polyform_gui.core.identification import ESTIMATORS, localization_errors, localize  # noqa: E402
 from polyform_gui.core.lidar import LidarSpec, sweep_all  # noqa: E402
-from polyform_gui.core.localization import ESTIMATORS, localization_errors, localize  # noqa: E402
 
 ARENA = (500.0, 500.0)
 R = 10.0

@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assignment import Assignment, HeapTrace
+from .identification import Localization
 from .lidar import Scan
-from .localization import Localization
 from .routing import Route
 from .scenario import Scenario
 

@@ -19,7 +19,7 @@ from collections.abc import Generator
 
 import numpy as np
 
-from . import localization as loc
+from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .formation import formation_goals
 from .lidar import Scan, sweep_all

@@ -19,8 +19,9 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .geometry import wrap_angle
+from .identification import Estimate
 from .lidar import Scan
-from .localization import RANGE_NOISE, Cluster, Estimate, segment_scan
+from .segmentation import RANGE_NOISE, Cluster, segment_scan
 
 # A heading more than this far from the expected one is not the same robot's view.
 _HEADING_GATE = math.radians(45.0)

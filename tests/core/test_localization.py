@@ -9,14 +9,13 @@ import numpy as np
 import pytest
 
 from polyform_gui.core.geometry import ray_disc_distance
+from polyform_gui.core.identification import localization_errors, localize
 from polyform_gui.core.lidar import WALL, LidarSpec, Scan, sweep_all
-from polyform_gui.core.localization import (
+from polyform_gui.core.segmentation import (
     ESTIMATORS,
     Cluster,
     disc_centre_fit,
     disc_centre_paper,
-    localization_errors,
-    localize,
     segment_scan,
 )
 

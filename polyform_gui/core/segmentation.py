@@ -1,0 +1,399 @@
+"""Returns to robot clusters (the paper's Step 1, eqs. 9 and 16-21).
+
+`segment_scan` cuts one sweep (eq. 9) into clusters of returns and drops the walls; each
+cluster's disc centre comes from the paper's estimator (shortest beam + r, eqs. 16-21,
+`disc_centre_paper`) or from a known-radius circle fit to all its hits
+(`disc_centre_fit`); range and bearing of that centre are eqs. 12-15. Who is who is the
+job of `polyform_gui.core.identification`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .lidar import Scan
+
+ESTIMATORS = ("fit", "paper")
+
+# Default sensor-noise model the leader assumes (the RPLIDAR A1 datasheet, as LidarSpec):
+# one standard deviation of a range reading is RANGE_NOISE * range + RANGE_FLOOR.
+RANGE_NOISE = 0.01
+RANGE_FLOOR = 0.5
+
+# --------------------------------------------------------------------------- clusters
+
+
+@dataclass(frozen=True, eq=False)
+class Cluster:
+    """Consecutive returns taken to come from one robot's disc, in the scanner's frame.
+
+    ``partial`` is True when something nearer hides one of its edges (the disc is only
+    partly seen, so the paper's shortest-beam estimate is biased).
+    """
+
+    beam_indices: NDArray[np.int64]
+    ranges: NDArray[np.float64]
+    angles: NDArray[np.float64]
+    centre_local: tuple[float, float]
+    residual: float
+    n_hits: int
+    partial: bool = False
+
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """Hit points (eqs. 12-13), (n_hits, 2)."""
+        return np.column_stack(
+            (self.ranges * np.cos(self.angles), self.ranges * np.sin(self.angles))
+        )
+
+    @property
+    def distance(self) -> float:
+        """Centre distance L_ij (eq. 14)."""
+        return math.hypot(*self.centre_local)
+
+    @property
+    def bearing(self) -> float:
+        """Centre bearing theta_ij in the scanner's frame (eq. 15)."""
+        return math.atan2(self.centre_local[1], self.centre_local[0])
+
+
+def _sigma(rng: ArrayLike, range_noise: float, range_floor: float) -> NDArray[np.float64]:
+    return range_noise * np.asarray(rng, dtype=float) + range_floor
+
+
+def _paper_centre(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float
+) -> NDArray[np.float64]:
+    k = int(np.argmin(ranges))
+    d = ranges[k] + radius  # eqs. 20-21: along the shortest beam, r beyond the hit
+    return np.array([d * math.cos(angles[k]), d * math.sin(angles[k])])
+
+
+def _fit_centre(
+    pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Gauss-Newton for min sum (|p_i - c| - r)^2 from ``start``; the radius is known."""
+    c = start.astype(float).copy()
+    for _ in range(20):
+        d = pts - c
+        n = np.hypot(d[:, 0], d[:, 1])
+        n = np.where(n > 1e-12, n, 1e-12)
+        f = n - radius
+        ux, uy = d[:, 0] / n, d[:, 1] / n  # the Jacobian is -u; solve the 2x2 normal equations
+        a, b, e = ux @ ux, ux @ uy, uy @ uy
+        gx, gy = ux @ f, uy @ f
+        det = a * e - b * b
+        if det <= 1e-12 * max(a * e, 1e-300):
+            break  # all hits on one ray: no sideways information
+        sx, sy = (e * gx - b * gy) / det, (a * gy - b * gx) / det
+        c[0] += sx
+        c[1] += sy
+        if sx * sx + sy * sy < 1e-16:  # 1e-8 px
+            break
+    return c
+
+
+def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
+    return float(np.sqrt(np.mean((np.hypot(*(pts - c).T) - radius) ** 2)))
+
+
+def _centre(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
+) -> NDArray[np.float64]:
+    paper = _paper_centre(ranges, angles, radius)
+    if estimator == "paper" or ranges.shape[0] < 3:
+        # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
+        return paper
+    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
+    c = _fit_centre(pts, radius, paper)
+    # The visible arc faces the scanner, so the centre lies beyond every hit; a fit that
+    # flipped to the near side (flat, noisy arc) or wandered off is not a disc centre.
+    if (
+        not np.all(np.isfinite(c))
+        or np.hypot(*c) < ranges.max()
+        or np.hypot(*(c - paper)) > (2.0 * radius)
+    ):
+        return paper
+    return c
+
+
+def disc_centre_paper(cluster: Cluster, radius: float) -> tuple[float, float]:
+    """The paper's estimate (eqs. 16-21): shortest beam d, centre at d + r along it."""
+    c = _paper_centre(cluster.ranges, cluster.angles, radius)
+    return float(c[0]), float(c[1])
+
+
+def disc_centre_fit(cluster: Cluster, radius: float) -> tuple[float, float]:
+    """Least-squares centre of a circle of known radius through all hits (Gauss-Newton
+    from the paper's estimate); with 1-2 hits, or a degenerate fit, the paper's estimate."""
+    c = _centre(cluster.ranges, cluster.angles, radius, "fit")
+    return float(c[0]), float(c[1])
+
+
+def _extent(pts: NDArray[np.float64]) -> float:
+    """Largest distance from either end point: the chord span of an arc or a segment."""
+    if pts.shape[0] < 2:
+        return 0.0
+    a = np.hypot(*(pts - pts[0]).T).max()
+    b = np.hypot(*(pts - pts[-1]).T).max()
+    return float(max(a, b))
+
+
+def _tls_line(pts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Total-least-squares line through points: (centroid, unit normal)."""
+    m = pts.mean(axis=0)
+    return m, _scatter(pts - m)[1]
+
+
+def _line_dev(pts: NDArray[np.float64], m: NDArray[np.float64], nrm: NDArray[np.float64]) -> float:
+    """Largest distance of the points from the line (m, nrm)."""
+    return float(np.abs((pts - m) @ nrm).max())
+
+
+def _line_rms(pts: NDArray[np.float64]) -> float:
+    """RMS distance to the total-least-squares line."""
+    lam, _ = _scatter(pts - pts.mean(axis=0))
+    return float(math.sqrt(max(lam, 0.0) / pts.shape[0]))
+
+
+def _scatter(q: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
+    """The smaller eigenvalue of the 2 x 2 scatter matrix of centred points ``q`` and its
+    unit eigenvector (the normal of the total-least-squares line), in closed form: an
+    SVD of the (k, 2) array would build a k x k factor it does not need."""
+    sxx, sxy, syy = float(q[:, 0] @ q[:, 0]), float(q[:, 0] @ q[:, 1]), float(q[:, 1] @ q[:, 1])
+    half_tr, det_half = 0.5 * (sxx + syy), math.hypot(0.5 * (sxx - syy), sxy)
+    lam = half_tr - det_half
+    # eigenvector of [[sxx, sxy], [sxy, syy]] for lam, from whichever row is better scaled
+    if abs(sxx - lam) >= abs(syy - lam):
+        v = np.array([-sxy, sxx - lam]) if (sxy or sxx - lam) else np.array([1.0, 0.0])
+    else:
+        v = np.array([syy - lam, -sxy])
+    norm = math.hypot(v[0], v[1])
+    return lam, (v / norm if norm > 0 else np.array([0.0, 1.0]))
+
+
+def _douglas_peucker(pts: NDArray[np.float64], eps: NDArray[np.float64]) -> list[int]:
+    """Vertex indices of the iterative end-point fit; eps is a per-point tolerance."""
+    keep = {0, pts.shape[0] - 1}
+    stack = [(0, pts.shape[0] - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        a, b = pts[i], pts[j]
+        ab = b - a
+        L = math.hypot(*ab)
+        mid = pts[i + 1 : j]
+        if L < 1e-12:
+            dev = np.hypot(*(mid - a).T)
+        else:
+            dev = np.abs(ab[0] * (mid[:, 1] - a[1]) - ab[1] * (mid[:, 0] - a[0])) / L
+        m = int(np.argmax(dev - eps[i + 1 : j]))
+        if dev[m] > eps[i + 1 + m]:
+            keep.add(i + 1 + m)
+            stack += [(i, i + 1 + m), (i + 1 + m, j)]
+    return sorted(keep)
+
+
+def segment_scan(
+    scan: Scan,
+    radius: float,
+    estimator: str = "fit",
+    *,
+    range_noise: float = RANGE_NOISE,
+    range_floor: float = RANGE_FLOOR,
+    max_gap: int = 1,
+) -> list[Cluster]:
+    """Cut a sweep into robot clusters and drop the walls, without reading ``scan.target``.
+
+    The rule, in order:
+
+    1. Runs: cyclically consecutive returns (the sweep wraps at 360 degrees), broken where
+       more than ``max_gap`` beams in a row are missing or where adjacent ranges jump by
+       more than r + 3 sigma: a disc's visible face never spans more than r in range.
+    2. A run longer than a robot (chord > 2r + tol) is walls, or robots against walls or
+       against each other. An iterative end-point fit (tolerance 3 sigma) breaks it into
+       straight pieces; every straight piece longer than 2r + tol is a wall and goes, and
+       so does a short piece beside one that lies on its line within 4 sigma (noise
+       spikes cut walls into bits). What is left is regrouped, and a group still longer
+       than a robot is split at its widest gap between neighbouring hits.
+    3. A piece is kept as a robot only if a circle of radius r fits it within 3 sigma (an
+       end point that spoils the fit is trimmed, up to a third of the points) with its
+       centre beyond the hits (up to noise), and
+       - with 3+ hits, the circle fits better than a straight line (short wall pieces are
+         straight), unless the beams just outside both ends read clearly farther: in a
+         convex arena a piece of wall never stands out in front of both neighbours;
+       - it is not hidden on both sides by nearer returns (a wall sliver between two
+         robots' shadows, or a robot seen through a gap: neither can be placed);
+       - with 1-2 hits, it is not hidden on either side: a lone return on a wall seen at a
+         grazing angle has one neighbour nearer and one farther, just like a robot peeking
+         out from behind another.
+
+    Failure modes: a robot touching a wall and seen along it merges into the wall (lost);
+    with 1-2 hits, or noise larger than the curvature over a short piece, a wall piece
+    that has a free edge on one side can pass as a robot. `localize` guards against both:
+    a lost robot is placed by relay or stays None, and a phantom disc behind a wall is
+    never corroborated by the followers' reports.
+    """
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
+    r_all = np.asarray(scan.ranges, dtype=float)
+    a_all = np.asarray(scan.angles, dtype=float)
+    n = r_all.shape[0]
+    fin = np.isfinite(r_all)
+    fi = np.flatnonzero(fin)
+    if fi.size == 0:
+        return []
+    pts_all = np.zeros((n, 2))
+    pts_all[fin, 0] = r_all[fin] * np.cos(a_all[fin])
+    pts_all[fin, 1] = r_all[fin] * np.sin(a_all[fin])
+    sig = np.where(fin, _sigma(np.where(fin, r_all, 0.0), range_noise, range_floor), np.inf)
+
+    # 1. runs, cyclically
+    nxt = np.roll(fi, -1)
+    gap = (nxt - fi) % n
+    gap[gap == 0] = n  # a single return is its own neighbour
+    dr = np.abs(r_all[nxt] - r_all[fi])
+    jump = radius + 3.0 * math.sqrt(2.0) * np.maximum(sig[fi], sig[nxt])
+    brk = (gap > max_gap + 1) | (dr > jump)
+    if not brk.any():
+        brk[int(np.argmax(dr))] = True  # a closed ring of returns: open it at its widest step
+    first = int(np.flatnonzero(brk)[0])
+    order = np.roll(fi, -(first + 1))
+    brk = np.roll(brk, -(first + 1))
+    ends = np.flatnonzero(brk)
+    runs: list[NDArray[np.int64]] = []
+    start = 0
+    for e in ends:
+        runs.append(order[start : e + 1])
+        start = e + 1
+
+    def tol_len(idx: NDArray[np.int64]) -> float:
+        return 2.0 * radius + 3.0 * math.sqrt(2.0) * float(sig[idx].max())
+
+    # 2. pieces no longer than a robot
+    def split(idx: NDArray[np.int64]) -> list[NDArray[np.int64]]:
+        pts = pts_all[idx]
+        if _extent(pts) <= tol_len(idx):
+            return [idx]
+        verts = _douglas_peucker(pts, 3.0 * sig[idx])
+        wall = np.zeros(idx.shape[0], dtype=bool)
+        seg = np.full(idx.shape[0], -1)
+        lines: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+        for i, j in zip(verts[:-1], verts[1:], strict=True):
+            if math.hypot(*(pts[j] - pts[i])) > tol_len(idx[i : j + 1]):
+                wall[i : j + 1] = True
+                seg[i : j + 1] = len(lines)
+                lines.append(_tls_line(pts[i : j + 1]))
+        out: list[NDArray[np.int64]] = []
+        for grp in _true_runs(~wall):
+            # A short piece between (or next to) wall pieces and on their line is the
+            # wall too: noise spikes make the end-point fit cut a wall into short bits.
+            nbr = {int(seg[q]) for q in (grp[0] - 1, grp[-1] + 1) if 0 <= q < seg.shape[0]}
+            lim = 4.0 * float(sig[idx[grp]].max())
+            if any(_line_dev(pts[grp], *lines[t]) <= lim for t in nbr if t >= 0):
+                continue
+            sub = idx[grp]
+            if _extent(pts_all[sub]) <= tol_len(sub):
+                out.append(sub)
+                continue
+            steps = np.hypot(*np.diff(pts_all[sub], axis=0).T)
+            cut = int(np.argmax(steps)) + 1
+            out += split(sub[:cut]) + split(sub[cut:])
+        return out
+
+    pieces = [p for run in runs for p in split(run)]
+
+    # 3. keep the pieces that look like a disc
+    clusters: list[Cluster] = []
+    for piece in pieces:
+        c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius, tol_len)
+        if c is None:
+            continue
+        idx, straight = c
+        (near_l, far_l), (near_r, far_r) = _edges(idx, r_all, sig, radius)
+        if straight and not (far_l and far_r):
+            # Straighter than a disc: a short piece of wall. Not when both neighbours lie
+            # clearly beyond: inside a convex arena a piece of wall never stands out in
+            # front of both its neighbours, so that is a noisy robot.
+            continue
+        if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
+            # Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall
+            # seen at a grazing angle looks exactly like this (one neighbour nearer, one
+            # farther), and so does a robot peeking out; neither can be placed.
+            continue
+        rr, aa = r_all[idx], a_all[idx]
+        centre = _centre(rr, aa, radius, estimator)
+        clusters.append(
+            Cluster(
+                beam_indices=idx.astype(np.int64),
+                ranges=rr.copy(),
+                angles=aa.copy(),
+                centre_local=(float(centre[0]), float(centre[1])),
+                residual=_rms_to_circle(pts_all[idx], centre, radius),
+                n_hits=int(idx.shape[0]),
+                partial=bool(near_l or near_r),
+            )
+        )
+    return clusters
+
+
+def _true_runs(mask: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
+    """Index arrays of the maximal runs of True in a 1-D mask."""
+    m = np.concatenate(([False], mask, [False]))
+    d = np.flatnonzero(np.diff(m.astype(np.int8)))
+    return [np.arange(s, e) for s, e in zip(d[::2], d[1::2], strict=True)]
+
+
+def _accept_disc(
+    idx: NDArray[np.int64],
+    r_all: NDArray[np.float64],
+    a_all: NDArray[np.float64],
+    pts_all: NDArray[np.float64],
+    sig: NDArray[np.float64],
+    radius: float,
+    tol_len: object,
+) -> tuple[NDArray[np.int64], bool] | None:
+    """The piece (possibly trimmed at its ends) if a disc fits it, else None; and whether
+    a straight line fits it at least as well."""
+    trims = max(0, idx.shape[0] // 3)
+    cur = idx
+    for _ in range(trims + 1):
+        pts = pts_all[cur]
+        rr, aa = r_all[cur], a_all[cur]
+        paper = _paper_centre(rr, aa, radius)
+        c = _fit_centre(pts, radius, paper) if cur.shape[0] >= 2 else paper
+        res = np.hypot(*(pts - c).T) - radius
+        rms = float(np.sqrt(np.mean(res**2)))
+        tol = 3.0 * float(sig[cur].mean())
+        fits = (
+            rms <= tol
+            and np.hypot(*c) >= rr.max() - tol  # beyond the hits, up to noise
+            and _extent(pts) <= tol_len(cur)  # type: ignore[operator]
+        )
+        if fits:
+            return cur, bool(cur.shape[0] >= 3 and _line_rms(pts) <= rms)
+        if cur.shape[0] < 3:
+            return None
+        cur = cur[1:] if abs(res[0]) >= abs(res[-1]) else cur[:-1]
+    return None
+
+
+def _edges(
+    idx: NDArray[np.int64], r_all: NDArray[np.float64], sig: NDArray[np.float64], radius: float
+) -> tuple[tuple[bool, bool], tuple[bool, bool]]:
+    """For the beam just outside each end of the cluster: (clearly nearer, clearly beyond
+    or no return)."""
+    n = r_all.shape[0]
+    out = []
+    for edge, nb in ((idx[0], (idx[0] - 1) % n), (idx[-1], (idx[-1] + 1) % n)):
+        rn, re = r_all[nb], r_all[edge]
+        margin = 0.5 * radius + 3.0 * sig[edge]
+        near = bool(np.isfinite(rn) and rn < re - margin)
+        far = bool(not np.isfinite(rn) or rn > re + margin)
+        out.append((near, far))
+    return out[0], out[1]
