@@ -7,6 +7,7 @@ tuples (``followers``, ``paths``) are indexed 0..N-1 for followers 1..N.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,6 +32,17 @@ class Event:
 
 EVENT_KINDS = ("wait", "resume", "replan", "collision", "arrival", "failure")
 
+#: A follower's state at a tick (`Run.states`): what the leader is doing with it.
+STATE_CODES = {
+    "moving": 1,
+    "waiting": 2,
+    "replanning": 3,
+    "settling": 4,  # stopped on its vertex, the leader not yet sure enough
+    "arrived": 5,
+    "lost": 6,  # never localised: the leader cannot guide it
+    "leader": 0,
+}
+
 
 @dataclass(frozen=True)
 class FollowerResult:
@@ -45,6 +57,10 @@ class FollowerResult:
     arrival_time: float  # nan when it never arrived
     waits: int
     final_pose: tuple[float, float, float]
+    final_estimate: tuple[float, float, float] | None = None
+    final_covariance: tuple[tuple[float, ...], ...] | None = None  # 3 x 3, of (x, y, theta)
+    state: str = ""
+    replans: int = 0
 
 
 @dataclass(frozen=True)
@@ -66,6 +82,13 @@ class Metrics:
     heading_error_mean: float
     sum_cost: float
     max_cost: float
+    localisation_error_p95: float = math.nan
+    arrival_error_mean: float = math.nan  # leader's final estimate vs truth
+    arrival_error_p95: float = math.nan
+    believed_arrived: int = 0
+    truly_arrived: int = 0
+    sweeps: int = 0
+    replans: int = 0
 
 
 @dataclass(frozen=True)
@@ -88,6 +111,12 @@ class Run:
     followers: tuple[FollowerResult, ...]
     metrics: Metrics
     timings: dict[str, float] = field(default_factory=dict)
+    # the leader's belief at every tick: means (T, N + 1, 3) and covariances (T, N + 1, 3, 3)
+    # (the leader's own row is its pose, covariance 0; NaN for a follower never localised)
+    estimates: np.ndarray | None = None
+    covariances: np.ndarray | None = None
+    states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
+    sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
 
     def pose_at(self, t: float) -> np.ndarray:
         """All robots' poses at time ``t`` (the last tick at or before it), (N + 1, 3)."""

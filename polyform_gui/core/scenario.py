@@ -31,6 +31,8 @@ FORMAT = "polyform-scenario"
 VERSION = 1
 
 ESTIMATORS = ("fit", "paper")
+GUIDANCES = ("closed-loop", "open-loop")
+LOCALIZATION_MODES = ("leader", "cooperative")
 METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy")
 SOLVERS = ("heap", "exact")
 
@@ -73,6 +75,21 @@ class Arena:
 
 
 @dataclass(frozen=True)
+class OdometryNoise:
+    """Wheel slip: how far the true motion strays from the commanded one.
+
+    Each wheel's distance over a tick gets a Gaussian error of variance
+    ``travel**2 * |distance|`` (so ``travel`` is the standard deviation after one unit,
+    growing as the square root of the distance: units**0.5), and the heading an extra one
+    of variance ``turn**2 * |angle turned|`` (radians**0.5). The leader's filter predicts
+    with the same model, so this is both the truth's noise and the filter's process noise.
+    """
+
+    travel: float = 0.05
+    turn: float = 0.02
+
+
+@dataclass(frozen=True)
 class RobotGeometry:
     """Every robot is the same differential-drive disc (eqs. 1-8).
 
@@ -86,6 +103,7 @@ class RobotGeometry:
     axle_length: float = 16.0
     max_wheel_speed: float = 10.0
     turn_radius: float = 15.0
+    odometry_noise: OdometryNoise = field(default_factory=OdometryNoise)
 
 
 @dataclass(frozen=True)
@@ -104,7 +122,14 @@ class FormationSpec:
 
 @dataclass(frozen=True)
 class MotionSpec:
-    """Execution and supervision (the paper's Step 4) settings."""
+    """Execution and supervision (the paper's Step 4) settings.
+
+    ``guidance``: ``"closed-loop"`` (the leader re-localises every follower at each sweep
+    and steers it from its estimate) or ``"open-loop"`` (the plan driven blind from one
+    localisation, then up to ``max_corrections`` correction rounds). ``lookahead`` is the
+    pure-pursuit distance along the path; a follower more than ``replan_distance`` off its
+    path is re-planned from its estimate.
+    """
 
     dt: float = 0.05
     supervision_interval: float = 0.1
@@ -112,6 +137,21 @@ class MotionSpec:
     goal_tolerance: float = 2.0
     time_limit: float = 120.0
     max_corrections: int = 3
+    guidance: str = "closed-loop"
+    lookahead: float = 12.0
+    replan_distance: float = 6.0
+
+
+@dataclass(frozen=True)
+class LocalizationSpec:
+    """How the leader places its followers once they are identified.
+
+    ``"leader"``: from what involves the leader only (its sweep of each follower, and each
+    follower's sweep of the leader). ``"cooperative"``: from every mutual sighting of any
+    two robots, solved jointly (the A and B matrices of eqs. 10-11).
+    """
+
+    mode: str = "cooperative"
 
 
 @dataclass(frozen=True)
@@ -125,6 +165,7 @@ class Scenario:
     lidar: LidarSpec = field(default_factory=LidarSpec)
     formation: FormationSpec = field(default_factory=FormationSpec)
     motion: MotionSpec = field(default_factory=MotionSpec)
+    localization: LocalizationSpec = field(default_factory=LocalizationSpec)
     estimator: str = "fit"
     method: str = "least-power"
     solver: str = "heap"
@@ -228,6 +269,18 @@ def validate(s: Scenario) -> Scenario:
     _positive("motion.safety_margin", m.safety_margin, zero_ok=True)
     if not 0 <= m.max_corrections <= 100:
         raise ScenarioError("motion.max_corrections", m.max_corrections, "must be in 0..100")
+    for name in ("lookahead", "replan_distance"):
+        _positive(f"motion.{name}", getattr(m, name))
+    for name in ("travel", "turn"):
+        _positive(
+            f"robot.odometry_noise.{name}", getattr(s.robot.odometry_noise, name), zero_ok=True
+        )
+    for path, value, allowed in (
+        ("motion.guidance", m.guidance, GUIDANCES),
+        ("localization.mode", s.localization.mode, LOCALIZATION_MODES),
+    ):
+        if value not in allowed:
+            raise ScenarioError(path, value, f"must be one of {', '.join(allowed)}")
     for name, allowed in (("estimator", ESTIMATORS), ("method", METHODS), ("solver", SOLVERS)):
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")

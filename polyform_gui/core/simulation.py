@@ -4,11 +4,34 @@
 `simulate_steps` is the same pipeline as a generator that yields ``(phase, fraction)`` and
 returns the Run, so a GUI worker or a progress bar can follow it and stop it.
 
-After the first round of motion the leader scans again, re-localises every follower by
-tracking (it knows where it sent them) and sends back any follower whose estimate is more
-than half the goal tolerance from its vertex, up to ``MotionSpec.max_corrections`` times.
-Coarser LIDAR steps give worse estimates and so more and longer corrections: this is how
-the LIDAR step reaches the formation time (the paper's Fig. 10(c)).
+Execution (the paper's Step 4) is one loop over ticks of ``motion.dt`` whose cost is a few
+numpy calls over all robots:
+
+1. every ``supervision_interval`` the leader clears followers to move (`supervision`);
+2. cleared followers are steered along their paths from the leader's estimate
+   (`guidance`, pure pursuit within the wheel limits); the true robots move with the
+   commanded wheel speeds perturbed by wheel slip (`estimation.odometry_draw`), the
+   estimates are predicted from the commanded ones (`estimation.predict`);
+3. every ``1 / lidar.rate_hz`` seconds all robots complete a sweep. A sweep is modelled
+   as taken at its end: every beam sees the world as it is at the end of the tick in
+   which the sweep completes (the smear of a robot moving during the 0.18 s of a real
+   sweep is ignored). With ``motion.guidance = "closed-loop"`` the leader corrects every
+   estimate from it (`estimation.sightings` and `estimation.correct`, leader-only or
+   cooperative per ``localization.mode``);
+4. a follower more than ``motion.replan_distance`` off its path is re-planned from its
+   estimate; one whose estimate is within a quarter of the goal tolerance of its vertex
+   stops, and it has arrived once the leader is sure of it: the estimate's distance to
+   the vertex plus `CONFIDENCE_SIGMA` standard deviations (major axis) is within the
+   tolerance. An arrived follower whose estimate later leaves the tolerance moves again.
+
+With ``"open-loop"`` the plan is driven blind on the predicted estimate (no sweep while
+followers move); when every follower believes it has arrived the leader sweeps once,
+re-localises every follower from that sweep alone, and sends back whoever is more than
+half the tolerance off, up to ``motion.max_corrections`` rounds: the engine before the
+closed loop, kept for comparison.
+
+A run succeeds when every follower was localised, the leader believes every one arrived,
+and every true position is within the tolerance of its vertex, with no collision.
 """
 
 from __future__ import annotations
@@ -16,25 +39,59 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Generator
+from typing import TypeVar
 
 import numpy as np
 
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
+from .estimation import Hits, correct, move, odometry_draw, predict, sightings
 from .formation import formation_goals
-from .lidar import Scan, sweep_all
-from .routing import Route, route
-from .run import Event, FollowerResult, Metrics, Run
+from .guidance import make_polylines, polyline, replace_line, steer, wheel_distances
+from .lidar import Scan, measure, sweep_all, true_ranges
+from .routing import Route, plan_path, route
+from .run import STATE_CODES, Event, FollowerResult, Metrics, Run
 from .scenario import METHODS, Scenario, validate
-from .supervision import Leg, RoundResult, execute_round, min_separation
-from .tracking import track
+from .supervision import (
+    MAX_REPLANS,
+    PATIENCE,
+    blockers,
+    clear_to_move,
+    contacts,
+    crowding,
+    lookahead,
+    predict_positions,
+    separations,
+)
 
 # Heap traces (every candidate's sum and max) are kept for the GUI up to this many followers.
 RUN_TRACE_LIMIT = 9
+# How many standard deviations of the estimate the leader wants inside the tolerance.
+CONFIDENCE_SIGMA = 4.0
+# A follower stops when its estimate is within this fraction of the tolerance of its vertex.
+STOP_FRACTION = 0.25
+# Starting uncertainty of an identified follower, before its first correction: the
+# identification's estimate is the linearisation point, not a measurement.
+_SIGMA0_XY = 5.0
+_SIGMA0_THETA = 0.35
+# Supervision intervals in which no follower could move before the run is a deadlock.
+_DEADLOCK = 40
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
+MOVING, WAITING, REPLANNING, SETTLING, ARRIVED, LOST, LEADER = (
+    STATE_CODES[k]
+    for k in ("moving", "waiting", "replanning", "settling", "arrived", "lost", "leader")
+)
+
+# Which states want to move, and which stand on their vertex.
+_WANTS_TO_MOVE = np.zeros(8, dtype=bool)
+_WANTS_TO_MOVE[[MOVING, WAITING, REPLANNING]] = True
+_ON_VERTEX = np.zeros(8, dtype=bool)
+_ON_VERTEX[[SETTLING, ARRIVED]] = True
+
 Progress = tuple[str, float]
+_T = TypeVar("_T")
 
 
 def simulate(
@@ -45,7 +102,11 @@ def simulate(
     solver: str | None = None,
 ) -> Run:
     """Run the pipeline end to end (see `simulate_steps`)."""
-    gen = simulate_steps(scenario, method, rng, solver=solver)
+    return drain(simulate_steps(scenario, method, rng, solver=solver))
+
+
+def drain(gen: Generator[object, None, _T]) -> _T:
+    """Run a generator to its end and return its return value."""
     while True:
         try:
             next(gen)
@@ -53,10 +114,30 @@ def simulate(
             return stop.value
 
 
+_BLAS_LIMITED = False
+
+
+def _one_blas_thread() -> None:
+    """Limit BLAS to one thread in this process, once.
+
+    Every matrix here is small (at most 3N = 300 unknowns); a threaded BLAS spends more
+    on waking its threads than on the work, and on a busy machine far more (a 20-follower
+    run took 33 s instead of 3.9 s with two BLAS threads on two loaded cores). One thread
+    also makes every result independent of the machine's thread count, bit for bit.
+    """
+    global _BLAS_LIMITED
+    if not _BLAS_LIMITED:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(1, user_api="blas")
+        _BLAS_LIMITED = True
+
+
 def resolve_solver(n: int, method: str, solver: str) -> str:
-    """The solver actually used: Heap's search falls back to exact above `HEAP_LIMIT`."""
+    """The solver actually used: Heap's search falls back to exact above `HEAP_LIMIT`;
+    the baselines use none (``""``)."""
     if method not in _OBJECTIVE:
-        return method
+        return ""
     return "exact" if solver == "exact" or n > HEAP_LIMIT else "heap"
 
 
@@ -65,6 +146,17 @@ def cost_matrix(positions: np.ndarray, goals: np.ndarray) -> np.ndarray:
     return np.hypot(
         positions[:, None, 0] - goals[None, :, 0], positions[:, None, 1] - goals[None, :, 1]
     )
+
+
+class _Clock:
+    def __init__(self) -> None:
+        self.timings: dict[str, float] = {}
+        self._t = time.perf_counter()
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.timings[name] = self.timings.get(name, 0.0) + now - self._t
+        self._t = now
 
 
 def simulate_steps(
@@ -76,11 +168,12 @@ def simulate_steps(
 ) -> Generator[Progress, None, Run]:
     """The pipeline as a generator of ``(phase, fraction)``; its return value is the Run.
 
-    ``method`` and ``solver`` default to the scenario's; ``rng`` (the sensor noise) to
-    ``numpy.random.default_rng(scenario.seed)``. The same scenario and seed give the same
-    Run, bit for bit.
+    ``method`` and ``solver`` default to the scenario's; ``rng`` (sensor noise and wheel
+    slip) to ``numpy.random.default_rng(scenario.seed)``. The same scenario and seed give
+    the same Run, bit for bit.
     """
     validate(scenario)
+    _one_blas_thread()
     method = scenario.method if method is None else method
     if method not in METHODS:
         raise ValueError(f"method: unknown {method!r}; choose one of {', '.join(METHODS)}")
@@ -90,155 +183,68 @@ def simulate_steps(
     rng = np.random.default_rng(scenario.seed) if rng is None else rng
     n = scenario.n_followers
     r = scenario.robot.radius
-    timings: dict[str, float] = {}
-    clock = time.perf_counter()
-
-    def lap(name: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        timings[name] = timings.get(name, 0.0) + now - clock
-        clock = now
+    clock = _Clock()
 
     arena = (scenario.arena.width, scenario.arena.height)
     true0 = scenario.poses()
     goals = formation_goals(scenario)
     yield ("scan", 0.0)
     scans = tuple(sweep_all(true0, r, scenario.lidar, arena, rng))
-    lap("scan")
+    clock.lap("scan")
     yield ("localise", 0.0)
     located = loc.localize(scans, r, scenario.estimator, range_noise=scenario.lidar.noise_frac)
-    lap("localise")
-    estimates = located.estimates
+    tracked = np.zeros(n + 1, dtype=bool)
+    mean = np.full((n + 1, 3), np.nan)
+    mean[0] = true0[0]
+    cov = np.zeros((n + 1, 3, 3))
+    for i, e in enumerate(located.estimates):
+        if e is not None:
+            tracked[i + 1] = True
+            mean[i + 1] = (e.x, e.y, e.theta)
+            cov[i + 1] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+    sense = _Sensor(scenario)
+    ranges = np.array([s.ranges for s in scans])
+    mean, cov, _ = sense.correct(ranges, mean, cov, tracked, wide=False)
+    est0 = mean.copy()
+    clock.lap("localise")
 
     yield ("assign", 0.0)
-    est_xy = np.array([(e.x, e.y) if e is not None else (np.nan, np.nan) for e in estimates])
+    est_xy = est0[1:, :2]
     cost = cost_matrix(np.nan_to_num(est_xy), goals)
     # A follower the leader could not find costs nothing anywhere: it gets whichever
     # vertex is left over and cannot be sent there, so the run reports it as failed.
-    cost[np.isnan(est_xy[:, 0])] = 0.0
+    cost[~tracked[1:]] = 0.0
     used = resolve_solver(n, method, solver)
     if method in _OBJECTIVE:
         assignment = assign(cost, _OBJECTIVE[method], used)
     else:
         assignment = assign(cost, "sum", method)
     trace: HeapTrace | None = heap_trace(cost) if used == "heap" and n <= RUN_TRACE_LIMIT else None
-    lap("assign")
+    clock.lap("assign")
 
     yield ("plan", 0.0)
-    # What the leader believes: its own pose, its estimates, and nothing (NaN) for a
-    # follower it could not find, which is then no obstacle it knows to keep clear of.
-    believed0 = np.full_like(true0, np.nan)
-    believed0[0] = true0[0]
-    for i, e in enumerate(estimates):
-        if e is not None:
-            believed0[i + 1] = (e.x, e.y, e.theta)
-    paths: list[Route | None] = []
-    for i in range(n):
-        if estimates[i] is None:
-            paths.append(None)
-            continue
-        g = goals[assignment.goal_of[i]]
-        paths.append(_route_around_leader(scenario, tuple(believed0[i + 1]), g))
-    lap("plan")
+    goal_xy = np.full((n + 1, 2), np.nan)
+    goal_xy[1:] = goals[assignment.goal_of]
+    paths: list[Route | None] = [
+        _route_around_leader(scenario, tuple(est0[i + 1]), goal_xy[i + 1])
+        if tracked[i + 1]
+        else None
+        for i in range(n)
+    ]
+    clock.lap("plan")
 
     yield ("execute", 0.0)
-    legs = [Leg(i + 1, p, tuple(true0[i + 1])) for i, p in enumerate(paths) if p is not None]
     sequential = (
         [k + 1 for k in assignment.order]
         if method == "cluster-matching" and assignment.order
         else None
     )
-    times: list[float] = [0.0]
-    frames: list[np.ndarray] = [true0.copy()]
-    events: list[Event] = []
-    travelled = np.zeros(n + 1)
-    waits = np.zeros(n + 1, dtype=int)
-    finished = np.full(n + 1, np.nan)
-    min_sep = min_separation(true0)
-    collisions = 0
-    failure = ""
-    contacts: set[tuple[int, int]] = set()
-    t = 0.0
-    true = true0.copy()
-    believed = believed0.copy()
-    rounds = 0
-    while legs:
-        rounds += 1
-        run_gen = execute_round(
-            scenario, true, believed, legs, t, sequential=sequential, contacts=contacts
-        )
-        while True:
-            try:
-                frac = next(run_gen)
-                yield ("execute", min(0.99, frac))
-            except StopIteration as stop:
-                res: RoundResult = stop.value
-                break
-        times.extend(res.times[1:])
-        frames.extend(res.poses[1:])
-        events.extend(res.events)
-        for k, d in res.travelled.items():
-            travelled[k] += d
-        for k, w in res.waits.items():
-            waits[k] += w
-        for k, ft in res.finished_at.items():
-            finished[k] = ft
-        min_sep = min(min_sep, res.min_separation)
-        collisions += res.collisions
-        true = frames[-1].copy()
-        t = res.end_time
-        if res.failure:
-            failure = res.failure
-            break
-        if rounds > scenario.motion.max_corrections:
-            break
-        # The leader looks again (one sweep's time) and sends back whoever is off target.
-        t += 1.0 / scenario.lidar.rate_hz
-        times.append(t)
-        frames.append(true.copy())
-        rescans = sweep_all(true, r, scenario.lidar, arena, rng)
-        prior = [
-            (float(believed_end[0]), float(believed_end[1]), float(believed_end[2]))
-            for believed_end in _believed_ends(believed, legs)
-        ]
-        tracked = track(
-            rescans, r, scenario.estimator, prior, range_noise=scenario.lidar.noise_frac
-        )
-        believed = np.full_like(true, np.nan)
-        believed[0] = true[0]
-        legs = []
-        sequential = None
-        for i in range(n):
-            if paths[i] is None:
-                continue
-            e = tracked[i]
-            if e is None:
-                believed[i + 1] = prior[i + 1]
-                continue
-            believed[i + 1] = (e.x, e.y, e.theta)
-            g = goals[assignment.goal_of[i]]
-            if math.hypot(e.x - g[0], e.y - g[1]) > scenario.motion.goal_tolerance / 2.0:
-                p = _route_around_leader(scenario, (e.x, e.y, e.theta), g)
-                legs.append(Leg(i + 1, p, tuple(true[i + 1])))
-    lap("execute")
+    ex = _Execution(scenario, sense, rng, true0, mean, cov, tracked, goal_xy, paths, sequential)
+    for frac in ex.run(clock):
+        yield ("execute", min(0.99, frac))
+    clock.lap("execute")
 
-    trajectory = np.array(frames)
-    run_times = np.array(times)
-    followers, metrics = _summarise(
-        scenario,
-        goals,
-        assignment,
-        located,
-        paths,
-        trajectory,
-        travelled,
-        waits,
-        finished,
-        min_sep,
-        collisions,
-        failure,
-        t,
-    )
+    followers, metrics = _summarise(scenario, goals, assignment, located, est0, ex)
     yield ("done", 1.0)
     return Run(
         scenario=scenario,
@@ -251,13 +257,456 @@ def simulate_steps(
         assignment=assignment,
         trace=trace,
         paths=tuple(paths),
-        times=run_times,
-        trajectory=trajectory,
-        events=tuple(events),
+        times=np.array(ex.times),
+        trajectory=np.array(ex.frames),
+        events=tuple(ex.events),
         followers=followers,
         metrics=metrics,
-        timings=timings,
+        timings=clock.timings,
+        estimates=np.array(ex.est_frames),
+        covariances=np.array(ex.cov_frames),
+        states=np.array(ex.state_frames, dtype=np.int8),
+        sweep_times=np.array(ex.sweep_times),
     )
+
+
+class _Sensor:
+    """Sweeps and corrections with the scenario's LIDAR and localisation mode."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.s = scenario
+        self.spec = scenario.lidar
+        self.arena = (scenario.arena.width, scenario.arena.height)
+        self.r = scenario.robot.radius
+        self.cooperative = scenario.localization.mode == "cooperative"
+        self.step = self.spec.step_rad
+        floor = self.spec.resolution / math.sqrt(12.0)
+        self.noise = self.spec.noise_frac
+        self.floor = floor
+
+    def sweep(self, poses: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Every robot's measured ranges (n + 1, beams) at ``poses``."""
+        true_r, _ = true_ranges(poses, self.r, self.spec, self.arena)
+        return measure(true_r, self.spec, rng)
+
+    def hits(
+        self, ranges: np.ndarray, mean: np.ndarray, cov: np.ndarray, tracked: np.ndarray
+    ) -> Hits:
+        n1 = mean.shape[0]
+        known = tracked.copy()
+        known[0] = True
+        want = known[:, None] & known[None, :]
+        np.fill_diagonal(want, False)
+        if not self.cooperative:
+            lead = np.zeros_like(want)
+            lead[0, :] = want[0, :]
+            lead[:, 0] = want[:, 0]
+            want = lead
+        scanners = np.arange(n1)
+        rows = want.any(axis=1)
+        h = sightings(
+            ranges[rows],
+            scanners[rows],
+            want[rows],
+            mean,
+            cov,
+            self.r,
+            self.step,
+            self.noise,
+            self.spec.max_range,
+        )
+        if self.floor > 0:
+            h = Hits(h.a, h.b, h.q, np.hypot(h.sigma, self.floor))
+        return h
+
+    def correct(
+        self,
+        ranges: np.ndarray,
+        mean: np.ndarray,
+        cov: np.ndarray,
+        tracked: np.ndarray,
+        *,
+        wide: bool,
+    ) -> tuple[np.ndarray, np.ndarray, int]:
+        """One sweep's correction; ``wide`` forgets the prior first (open loop's one-shot
+        re-localisation: only the current sweep counts)."""
+        if wide:
+            cov = cov.copy()
+            cov[tracked] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+        h = self.hits(ranges, mean, cov, tracked)
+        return correct(mean, cov, h, self.r, tracked)
+
+
+class _Execution:
+    """Step 4: the tick loop of the module docstring, recording what happens."""
+
+    def __init__(
+        self,
+        s: Scenario,
+        sense: _Sensor,
+        rng: np.random.Generator,
+        true0: np.ndarray,
+        mean: np.ndarray,
+        cov: np.ndarray,
+        tracked: np.ndarray,
+        goal_xy: np.ndarray,
+        paths: list[Route | None],
+        sequential: list[int] | None,
+    ) -> None:
+        self.s, self.sense, self.rng = s, sense, rng
+        self.n1 = true0.shape[0]
+        self.true = true0.copy()
+        self.mean, self.cov = mean, cov
+        self.tracked = tracked
+        self.goal = goal_xy
+        self.routes: list[Route | None] = [None, *paths]
+        self.lines = make_polylines([polyline(p) for p in self.routes], self.n1)
+        self.queue = list(sequential) if sequential else []
+        self.promoted: set[int] = set()  # queued robots let go early: they were in the way
+        self.closed = s.motion.guidance == "closed-loop"
+        self.state = np.where(tracked, MOVING, LOST).astype(np.int8)
+        self.state[0] = LEADER
+        self.cleared = np.zeros(self.n1, dtype=bool)
+        self.waited = np.zeros(self.n1, dtype=np.int64)
+        self.replans = np.zeros(self.n1, dtype=np.int64)
+        self.wait_count = np.zeros(self.n1, dtype=np.int64)
+        self.travelled = np.zeros(self.n1)
+        self.arrived_at = np.full(self.n1, np.nan)
+        self.times: list[float] = [0.0]
+        self.frames: list[np.ndarray] = [self.true.copy()]
+        self.est_frames: list[np.ndarray] = [mean.copy()]
+        self.cov_frames: list[np.ndarray] = [cov.copy()]
+        self.state_frames: list[np.ndarray] = [self.state.copy()]
+        self.sweep_times: list[float] = [0.0]
+        self.events: list[Event] = []
+        self.collisions = 0
+        self.in_contact: set[tuple[int, int]] = set()
+        d = separations(self.true)
+        self.min_sep = float(d.min()) if self.n1 > 1 else math.inf
+        self.failure = ""
+        self.hard = 2.0 * s.robot.radius + 0.5 * s.motion.safety_margin
+        self.corrections = 0
+        self.end_time = 0.0
+
+    # ------------------------------------------------------------------ the loop
+
+    def run(self, clock: object) -> Generator[float, None, None]:
+        s = self.s
+        m = s.motion
+        g = s.robot
+        dt = m.dt
+        every = max(1, round(m.supervision_interval / dt))
+        horizon = every * dt
+        taus = lookahead(horizon)
+        clear = 2.0 * g.radius + m.safety_margin
+        v_max = g.wheel_radius * g.max_wheel_speed
+        period = 1.0 / s.lidar.rate_hz
+        next_sweep = period
+        tol = m.goal_tolerance
+        odo = g.odometry_noise
+        n_ticks = int(math.floor(m.time_limit / dt + 1e-9))
+        idle = 0
+        v = np.zeros(self.n1)
+        w = np.zeros(self.n1)
+        expect = max(1.0, float(np.nanmax(self.lines.length)) / v_max) if self.n1 > 1 else 1.0
+        self._check_arrivals(0.0, tol)
+        for tick in range(1, n_ticks + 1):
+            t = tick * dt
+            active = self._active()
+            if not active.any():
+                if self.closed or not self._correction_round(t, tol):
+                    break
+                active = self._active()
+            rows = np.flatnonzero(active)
+            st = steer(
+                self.lines,
+                rows,
+                self.mean[rows],
+                self.goal[rows],
+                m.lookahead,
+                v_max,
+                g.wheel_radius,
+                g.axle_length,
+                g.max_wheel_speed,
+            )
+            v[:] = 0.0
+            w[:] = 0.0
+            v[rows], w[rows] = st.v, st.w
+            if (tick - 1) % every == 0:
+                ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
+                idle = 0 if ok.any() else idle + 1
+                if idle >= _DEADLOCK:
+                    names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
+                    self._fail(
+                        t - dt,
+                        f"deadlock at t = {t - dt:.2f} s: {names} cannot move without a contact",
+                    )
+                    break
+            go = self.cleared & active
+            v[~go] = 0.0
+            w[~go] = 0.0
+            self._replan_if_off(t - dt, rows, st.cross_track, go)
+            dr, dl = wheel_distances(v, w, g.axle_length, dt)
+            ds, dth = odometry_draw(dr, dl, g.axle_length, odo.travel, odo.turn, self.rng)
+            new_true = move(self.true, ds, dth)
+            self.travelled += np.hypot(
+                new_true[:, 0] - self.true[:, 0], new_true[:, 1] - self.true[:, 1]
+            )
+            self.true = new_true
+            trk = self.tracked
+            self.mean[trk], self.cov[trk] = predict(
+                self.mean[trk], self.cov[trk], dr[trk], dl[trk], g.axle_length, odo.travel, odo.turn
+            )
+            self._contacts(t)
+            if self.closed and t >= next_sweep - 1e-9:
+                next_sweep += period
+                ranges = self.sense.sweep(self.true, self.rng)
+                self.mean, self.cov, _ = self.sense.correct(
+                    ranges, self.mean, self.cov, self.tracked, wide=False
+                )
+                self.sweep_times.append(t)
+            self._check_arrivals(t, tol)
+            self._record(t)
+            self.end_time = t
+            if tick % 20 == 0:
+                yield min(1.0, t / (2.0 * expect))
+            if self._done():
+                break
+        else:
+            if not self._done():
+                self._fail(self.end_time, f"time limit of {m.time_limit:g} s reached")
+
+    # ------------------------------------------------------------------ pieces
+
+    def _active(self) -> np.ndarray:
+        """Followers that still want to move (and, sequentially, only the queue's head)."""
+        act = _WANTS_TO_MOVE[self.state]
+        if self.queue:
+            head = next((k for k in self.queue if act[k]), None)
+            only = np.zeros_like(act)
+            if head is not None:
+                only[head] = True
+            for k in self.promoted:
+                only[k] = act[k]
+            act = only
+        return act
+
+    def _done(self) -> bool:
+        fol = self.state[1:]
+        return bool(np.all((fol == ARRIVED) | (fol == LOST)))
+
+    def _supervise(
+        self,
+        t: float,
+        active: np.ndarray,
+        v: np.ndarray,
+        w: np.ndarray,
+        taus: np.ndarray,
+        clear: float,
+        v_max: float,
+    ) -> np.ndarray:
+        here = np.where(
+            self.tracked[:, None] | (np.arange(self.n1) == 0)[:, None], self.mean, np.nan
+        )
+        future = predict_positions(np.nan_to_num(here), v, w, taus)
+        future[~active] = here[~active, None, :2]
+        vs_f, vs_s = crowding(here[:, :2], future, active, clear, self.hard)
+        remaining = self.lines.remaining() / v_max
+        ok = clear_to_move(vs_f, vs_s, active, remaining)
+        stuck = np.flatnonzero(active & ~ok)
+        if stuck.size:
+            if ok.any():
+                stuck = stuck[self.waited[stuck] >= PATIENCE]
+            stuck = stuck[np.lexsort((stuck, -remaining[stuck]))]
+        if self.queue and stuck.size and not ok.any():
+            # one at a time, but queued robots in the way of the one moving go too
+            k = int(stuck[0])
+            wanting = _WANTS_TO_MOVE[self.state]
+            ahead = [
+                int(j)
+                for j in blockers(k, vs_s, here)
+                if wanting[j] and j in self.queue and j not in self.promoted
+            ]
+            if ahead:
+                self.promoted.update(ahead)
+                stuck = stuck[:0]
+        for k in stuck:
+            if self.replans[k] >= MAX_REPLANS:
+                continue
+            if np.any(ok[blockers(int(k), vs_s, here)]):
+                continue  # someone in the way is about to move: wait for them
+            standing = np.flatnonzero(~ok & (np.arange(self.n1) != k))
+            self._reroute(t, int(k), here[standing, :2], 0.0, "around standing robots")
+            if not ok.any():
+                break  # nobody moves: one goes round the others, and they wait for it
+        for k in np.flatnonzero(active):
+            if ok[k]:
+                if self.state[k] == WAITING:
+                    self.events.append(Event(t, "resume", int(k)))
+                self.waited[k] = 0
+                self.state[k] = MOVING
+            else:
+                if self.state[k] != WAITING:
+                    self.wait_count[k] += 1
+                    self.events.append(Event(t, "wait", int(k), None, "too close ahead"))
+                self.waited[k] += 1
+                self.state[k] = WAITING
+        self.cleared = ok
+        return ok
+
+    def _reroute(self, t: float, k: int, obstacles: np.ndarray, turn: float, why: str) -> None:
+        s = self.s
+        r = s.robot.radius
+        clear = 2.0 * r + s.motion.safety_margin
+        start = tuple(float(v) for v in self.mean[k])
+        first: list = []
+        obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
+        obs = obs[np.isfinite(obs).all(axis=1)]
+        if len(obs) and turn == 0.0:
+            # Inside someone's clearance (robots stop at about that distance): back off
+            # straight away from the nearest one first, or every way round starts by
+            # grazing it.
+            d = np.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
+            j = int(np.argmin(d))
+            if 0.0 < d[j] < clear + 1.0:
+                away = (np.array(start[:2]) - obs[j]) / d[j]
+                esc = np.array(start[:2]) + (clear + 2.0 - d[j]) * away
+                w, h = s.arena.width, s.arena.height
+                if r < esc[0] < w - r and r < esc[1] < h - r:
+                    first = [plan_path(start, (float(esc[0]), float(esc[1])), 0.0)]
+                    start = first[0].pose_at(first[0].length)
+        parts = first + route(
+            start,
+            (float(self.goal[k, 0]), float(self.goal[k, 1])),
+            turn,
+            obstacles,
+            clear + 1.0,
+            (s.arena.width, s.arena.height),
+            r + 1.0,
+        )
+        rt = Route(parts)
+        self.routes[k] = rt
+        self.lines = replace_line(self.lines, k, polyline(rt))
+        self.replans[k] += 1
+        self.waited[k] = 0
+        self.state[k] = REPLANNING
+        self.events.append(Event(t, "replan", k, None, f"{len(parts)} parts, {why}"))
+
+    def _replan_if_off(self, t: float, rows: np.ndarray, cross: np.ndarray, go: np.ndarray) -> None:
+        off = rows[(cross > self.s.motion.replan_distance) & go[rows]]
+        for k in off:
+            leader = np.array([[self.s.leader.x, self.s.leader.y]])
+            self._reroute(t, int(k), leader, self.s.robot.turn_radius, "off its path")
+            self.state[k] = MOVING
+
+    def _check_arrivals(self, t: float, tol: float) -> None:
+        fol = np.flatnonzero(self.tracked)
+        d = np.hypot(self.mean[fol, 0] - self.goal[fol, 0], self.mean[fol, 1] - self.goal[fol, 1])
+        st = self.state[fol]
+        moving = _WANTS_TO_MOVE[st]
+        reached = moving & (d <= STOP_FRACTION * tol)
+        if self.closed:
+            cxy = self.cov[fol, :2, :2]
+            tr = cxy[:, 0, 0] + cxy[:, 1, 1]
+            det = cxy[:, 0, 0] * cxy[:, 1, 1] - cxy[:, 0, 1] ** 2
+            major = np.sqrt(
+                np.maximum(0.5 * tr + np.sqrt(np.maximum(0.25 * tr * tr - det, 0.0)), 0.0)
+            )
+            sure = d + CONFIDENCE_SIGMA * major <= tol
+            settle = (st == SETTLING) | reached
+            st = np.where(reached, SETTLING, st)
+            arrive = settle & sure
+            lost_it = _ON_VERTEX[st] & (d > tol)
+        else:
+            arrive = reached
+            lost_it = np.zeros_like(reached)
+        new_arrivals = arrive & (st != ARRIVED)
+        st = np.where(arrive, ARRIVED, st)
+        st = np.where(lost_it, MOVING, st)
+        self.state[fol] = st
+        for k in fol[new_arrivals]:
+            self.arrived_at[k] = t
+            self.events.append(Event(t, "arrival", int(k)))
+        for k in fol[lost_it]:
+            self.arrived_at[k] = np.nan
+            self.lines.progress[k] = 0
+            self.events.append(Event(t, "replan", int(k), None, "estimate left the tolerance"))
+
+    def _correction_round(self, t: float, tol: float) -> bool:
+        """Open loop: one sweep, a fresh re-localisation, and who is off goes back."""
+        if self.corrections >= self.s.motion.max_corrections:
+            return False
+        self.corrections += 1
+        ranges = self.sense.sweep(self.true, self.rng)
+        self.mean, self.cov, _ = self.sense.correct(
+            ranges, self.mean, self.cov, self.tracked, wide=True
+        )
+        self.sweep_times.append(t)
+        fol = np.flatnonzero(self.tracked)
+        d = np.hypot(self.mean[fol, 0] - self.goal[fol, 0], self.mean[fol, 1] - self.goal[fol, 1])
+        back = fol[d > 0.5 * tol]
+        leader = np.array([[self.s.leader.x, self.s.leader.y]])
+        for k in back:
+            self.arrived_at[k] = np.nan
+            self._reroute(t, int(k), leader, self.s.robot.turn_radius, "correction round")
+            self.state[k] = MOVING
+        return back.size > 0
+
+    def _contacts(self, t: float) -> None:
+        d = separations(self.true)
+        if self.n1 > 1:
+            self.min_sep = min(self.min_sep, float(d.min()))
+        now = contacts(d, self.s.robot.radius)
+        for a, b in sorted(now - self.in_contact):
+            self.collisions += 1
+            self.events.append(Event(t, "collision", b, a, f"centres {d[a, b]:.2f} apart"))
+        self.in_contact = now
+
+    def _record(self, t: float) -> None:
+        self.times.append(t)
+        self.frames.append(self.true.copy())
+        self.est_frames.append(self.mean.copy())
+        self.cov_frames.append(self.cov.copy())
+        self.state_frames.append(self.state.copy())
+
+    def _fail(self, t: float, why: str) -> None:
+        self.failure = why
+        self.events.append(Event(t, "failure", 0, None, why))
+
+
+def execute(
+    scenario: Scenario,
+    goals: np.ndarray,
+    *,
+    believed: np.ndarray | None = None,
+    rng: np.random.Generator | None = None,
+) -> _Execution:
+    """Step 4 alone, from the scenario's true poses: follower j drives to ``goals[j - 1]``
+    on the leader's visible-tangent route, the leader believing the poses ``believed``
+    (default: the truth; NaN rows are followers it does not know, which it cannot guide
+    and which are no obstacle it knows of). Returns the finished execution (``times``,
+    ``frames``, ``events``, ``failure``, ``collisions``, ...), for tests and notebooks."""
+    validate(scenario)
+    _one_blas_thread()
+    true0 = scenario.poses()
+    mean = true0.copy() if believed is None else np.array(believed, dtype=float)
+    n1 = true0.shape[0]
+    tracked = np.isfinite(mean).all(axis=1)
+    tracked[0] = False
+    cov = np.zeros((n1, 3, 3))
+    cov[tracked] = np.diag([1e-4, 1e-4, 1e-6])
+    goal_xy = np.full((n1, 2), np.nan)
+    goal_xy[1:] = goals
+    paths = [
+        _route_around_leader(scenario, tuple(mean[k]), goal_xy[k]) if tracked[k] else None
+        for k in range(1, n1)
+    ]
+    rng = np.random.default_rng(scenario.seed) if rng is None else rng
+    ex = _Execution(
+        scenario, _Sensor(scenario), rng, true0, mean, cov, tracked, goal_xy, paths, None
+    )
+    drain(ex.run(None))
+    return ex
 
 
 def _route_around_leader(scenario: Scenario, start: tuple[float, ...], goal: np.ndarray) -> Route:
@@ -276,14 +725,6 @@ def _route_around_leader(scenario: Scenario, start: tuple[float, ...], goal: np.
     return Route(parts)
 
 
-def _believed_ends(believed: np.ndarray, legs: list[Leg]) -> list[np.ndarray]:
-    """Where the leader believes every robot is once ``legs`` are done (robot 0 first)."""
-    out = [row.copy() for row in believed]
-    for leg in legs:
-        out[leg.robot] = np.array(leg.route.pose_at(leg.route.length))
-    return out
-
-
 def ideal_time(scenario: Scenario, goals: np.ndarray) -> float:
     """Straight-line bound at top speed for the exact minimum-time assignment on the
     true positions: no run can finish sooner."""
@@ -297,76 +738,116 @@ def _summarise(
     goals: np.ndarray,
     assignment: Assignment,
     located: loc.Localization,
-    paths: list[Route | None],
-    trajectory: np.ndarray,
-    travelled: np.ndarray,
-    waits: np.ndarray,
-    finished: np.ndarray,
-    min_sep: float,
-    collisions: int,
-    failure: str,
-    end_time: float,
+    est0: np.ndarray,
+    ex: _Execution,
 ) -> tuple[tuple[FollowerResult, ...], Metrics]:
     n = scenario.n_followers
-    estimates = located.estimates
     true0 = scenario.poses()
-    final = trajectory[-1]
+    final = ex.true
     tol = scenario.motion.goal_tolerance
     followers = []
     arrivals = []
-    reasons = [failure] if failure else []
+    reasons = [ex.failure] if ex.failure else []
+    err0 = np.full(n, np.nan)
+    err1 = np.full(n, np.nan)
     for i in range(n):
+        k = i + 1
         g = goals[assignment.goal_of[i]]
-        off = math.hypot(final[i + 1, 0] - g[0], final[i + 1, 1] - g[1])
-        arrived = paths[i] is not None and off <= tol and not math.isnan(finished[i + 1])
-        if paths[i] is None:
-            reasons.append(f"F{i + 1} was not localised")
+        off = math.hypot(final[k, 0] - g[0], final[k, 1] - g[1])
+        believed = ex.state[k] == ARRIVED
+        arrived = bool(ex.tracked[k]) and off <= tol and believed
+        if not ex.tracked[k]:
+            reasons.append(f"F{k} was not localised")
+        elif not believed:
+            reasons.append(f"F{k} did not arrive (it ended {off:.2f} from its vertex)")
         elif not arrived:
-            reasons.append(f"F{i + 1} ended {off:.2f} from its vertex")
-        arrival = float(finished[i + 1]) if arrived else math.nan
+            reasons.append(f"F{k} ended {off:.2f} from its vertex, believed within tolerance")
+        arrival = float(ex.arrived_at[k]) if arrived else math.nan
         arrivals.append(arrival)
-        e = estimates[i]
+        if ex.tracked[k]:
+            err0[i] = math.hypot(est0[k, 0] - true0[k, 0], est0[k, 1] - true0[k, 1])
+            err1[i] = math.hypot(ex.mean[k, 0] - final[k, 0], ex.mean[k, 1] - final[k, 1])
+        e = located.estimates[i]
         followers.append(
             FollowerResult(
-                robot=i + 1,
-                true_pose=tuple(float(v) for v in true0[i + 1]),
-                estimated_pose=None if e is None else (e.x, e.y, e.theta),
+                robot=k,
+                true_pose=_pose(true0[k]),
+                estimated_pose=None if e is None else _pose(est0[k]),
                 goal_index=int(assignment.goal_of[i]),
                 goal=(float(g[0]), float(g[1])),
-                path_length=float(travelled[i + 1]),
+                path_length=float(ex.travelled[k]),
                 arrival_time=arrival,
-                waits=int(waits[i + 1]),
-                final_pose=tuple(float(v) for v in final[i + 1]),
+                waits=int(ex.wait_count[k]),
+                final_pose=_pose(final[k]),
+                final_estimate=None if not ex.tracked[k] else _pose(ex.mean[k]),
+                final_covariance=None
+                if not ex.tracked[k]
+                else tuple(tuple(float(v) for v in row) for row in ex.cov[k]),
+                state=_state_name(int(ex.state[k])),
+                replans=int(ex.replans[k]),
             )
         )
-    if collisions:
-        reasons.append(f"{collisions} collision{'s' if collisions > 1 else ''}")
+    if ex.collisions:
+        reasons.append(f"{ex.collisions} collision{'s' if ex.collisions > 1 else ''}")
     success = not reasons
-    completion = max(arrivals) if success else float(end_time)
+    completion = max(arrivals) if success else float(ex.end_time)
     ideal = ideal_time(scenario, goals)
     efficiency = 100.0 * ideal / completion if success and completion > 0 else 0.0
     if success and completion == 0:
         efficiency = 100.0
     pos_err, head_err = loc.localization_errors(located, true0[1:])
-    found = ~np.isnan(pos_err)
+    found = ~np.isnan(err0)
+    truly = sum(
+        1
+        for i in range(n)
+        if ex.tracked[i + 1]
+        and math.hypot(*(final[i + 1, :2] - goals[assignment.goal_of[i]])) <= tol
+    )
     metrics = Metrics(
         success=success,
         failure="; ".join(dict.fromkeys(reasons)),
         completion_time=float(completion),
-        total_path_length=float(travelled[1:].sum()),
-        collisions=int(collisions),
-        min_separation=float(min_sep),
-        waits=int(waits.sum()),
+        total_path_length=float(ex.travelled[1:].sum()),
+        collisions=int(ex.collisions),
+        min_separation=float(ex.min_sep),
+        waits=int(ex.wait_count.sum()),
         efficiency=float(efficiency),
         ideal_time=float(ideal),
         localised=int(found.sum()),
-        localisation_error_mean=float(pos_err[found].mean()) if found.any() else math.nan,
-        localisation_error_max=float(pos_err[found].max()) if found.any() else math.nan,
-        heading_error_mean=float(np.degrees(head_err[found]).mean()) if found.any() else math.nan,
+        localisation_error_mean=_mean(err0),
+        localisation_error_max=float(np.nanmax(err0)) if found.any() else math.nan,
+        heading_error_mean=float(np.degrees(np.nanmean(head_err)))
+        if (~np.isnan(pos_err)).any()
+        else math.nan,
         sum_cost=float(assignment.sum_cost),
         max_cost=float(assignment.max_cost),
+        localisation_error_p95=_p95(err0),
+        arrival_error_mean=_mean(err1),
+        arrival_error_p95=_p95(err1),
+        believed_arrived=int(np.sum(ex.state[1:] == ARRIVED)),
+        truly_arrived=int(truly),
+        sweeps=len(ex.sweep_times),
+        replans=int(ex.replans.sum()),
     )
     return tuple(followers), metrics
+
+
+def _pose(p: np.ndarray) -> tuple[float, float, float]:
+    return (float(p[0]), float(p[1]), float(p[2]))
+
+
+def _mean(x: np.ndarray) -> float:
+    ok = ~np.isnan(x)
+    return float(x[ok].mean()) if ok.any() else math.nan
+
+
+def _p95(x: np.ndarray) -> float:
+    ok = ~np.isnan(x)
+    return float(np.percentile(x[ok], 95)) if ok.any() else math.nan
+
+
+def _state_name(code: int) -> str:
+    return next(k for k, v in STATE_CODES.items() if v == code)
 
 
 def compare_methods(
@@ -387,11 +868,13 @@ def compare_methods(
 
 
 __all__ = [
+    "CONFIDENCE_SIGMA",
     "RUN_TRACE_LIMIT",
     "Run",
     "Scan",
     "compare_methods",
     "cost_matrix",
+    "drain",
     "ideal_time",
     "resolve_solver",
     "simulate",

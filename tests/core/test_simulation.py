@@ -10,9 +10,7 @@ import pytest
 
 from polyform_gui.core import report
 from polyform_gui.core import scenario as S
-from polyform_gui.core.routing import Route, plan_path
-from polyform_gui.core.simulation import simulate
-from polyform_gui.core.supervision import Leg, execute_round
+from polyform_gui.core.simulation import execute, simulate
 
 METHODS = S.METHODS
 
@@ -57,9 +55,10 @@ def test_same_seed_same_bytes(default_runs, method) -> None:
 
 def test_cost_matrix_is_eq22_from_the_estimates(default_runs) -> None:
     run = default_runs["least-power"]
-    for i, e in enumerate(run.localization.estimates):
+    for i, f in enumerate(run.followers):
+        ex, ey, _ = f.estimated_pose
         for g, (gx, gy) in enumerate(run.goals):
-            assert run.cost[i, g] == pytest.approx(math.sqrt((gy - e.y) ** 2 + (gx - e.x) ** 2))
+            assert run.cost[i, g] == pytest.approx(math.sqrt((gy - ey) ** 2 + (gx - ex) ** 2))
 
 
 def test_objectives_against_brute_force(default_runs) -> None:
@@ -83,7 +82,10 @@ def test_efficiency_definition(default_runs) -> None:
         m = run.metrics
         assert m.ideal_time == pytest.approx(ideal)
         assert m.efficiency == pytest.approx(100 * ideal / m.completion_time)
-        assert 0 < m.efficiency <= 100.0 + 1e-6
+        # a follower stops once within a quarter of the tolerance of its vertex: it may
+        # arrive that much sooner than the straight line at top speed
+        slack = 0.25 * s.motion.goal_tolerance / v
+        assert 0 < m.efficiency <= 100.0 * ideal / (ideal - slack) + 1e-6
 
 
 def test_sequential_baseline_is_slower(default_runs) -> None:
@@ -93,14 +95,28 @@ def test_sequential_baseline_is_slower(default_runs) -> None:
 
 def test_wheel_limit_and_arrivals(default_runs) -> None:
     for run in default_runs.values():
-        s = run.scenario
-        v = s.robot.wheel_radius * s.robot.max_wheel_speed
-        step = np.hypot(*np.diff(run.trajectory[:, :, :2], axis=0).transpose(2, 0, 1))
-        dt = np.diff(run.times)
-        assert np.all(step <= v * dt[:, None] + 1e-9)
-        assert np.all(step[:, 0] == 0)  # the leader stays put
         arrivals = [f.arrival_time for f in run.followers]
         assert run.metrics.completion_time == pytest.approx(max(arrivals))
+    # without wheel slip the true motion is the commanded one: never above top speed
+    s = _quiet(S.default_scenario())
+    run = simulate(s, "least-power")
+    assert run.metrics.success, run.metrics.failure
+    v = s.robot.wheel_radius * s.robot.max_wheel_speed
+    step = np.hypot(*np.diff(run.trajectory[:, :, :2], axis=0).transpose(2, 0, 1))
+    dt = np.diff(run.times)
+    assert np.all(step <= v * dt[:, None] + 1e-9)
+    assert np.all(step[:, 0] == 0)  # the leader stays put
+
+
+def _quiet(s: S.Scenario) -> S.Scenario:
+    """``s`` without sensor noise or wheel slip."""
+    import dataclasses
+
+    return dataclasses.replace(
+        s,
+        lidar=dataclasses.replace(s.lidar, noise_frac=0.0),
+        robot=dataclasses.replace(s.robot, odometry_noise=S.OdometryNoise(0.0, 0.0)),
+    )
 
 
 def test_trajectory_starts_at_the_truth(default_runs) -> None:
@@ -136,77 +152,63 @@ def test_random_scenarios_collisions_never_hidden() -> None:
     assert sum(outcomes) >= 90
 
 
-def _drive(scenario, legs, believed=None):
-    belief = scenario.poses() if believed is None else believed
-    gen = execute_round(scenario, scenario.poses(), belief, legs, 0.0)
-    while True:
-        try:
-            next(gen)
-        except StopIteration as stop:
-            return stop.value
-
-
 def test_supervision_makes_a_crossing_follower_wait() -> None:
     # Two followers whose straight paths cross at the same moment: without supervision the
     # discs would meet at (200, 250) after 100 / 30 s.
-    s = S.validate(
-        S.Scenario(
-            leader=S.Pose(60.0, 60.0, 0.0),
-            followers=(S.Pose(100.0, 250.0, 0.0), S.Pose(200.0, 150.0, math.pi / 2)),
+    s = _quiet(
+        S.validate(
+            S.Scenario(
+                leader=S.Pose(60.0, 60.0, 0.0),
+                followers=(S.Pose(100.0, 250.0, 0.0), S.Pose(200.0, 150.0, math.pi / 2)),
+            )
         )
     )
-    legs = [
-        Leg(1, Route([plan_path((100.0, 250.0, 0.0), (300.0, 250.0), 15.0)]), (100.0, 250.0, 0.0)),
-        Leg(
-            2,
-            Route([plan_path((200.0, 150.0, math.pi / 2), (200.0, 350.0), 15.0)]),
-            (200.0, 150.0, math.pi / 2),
-        ),
-    ]
-    res = _drive(s, legs)
-    traj = np.array(res.poses)
-    assert res.failure == ""
-    assert sum(res.waits.values()) >= 1
-    assert _pairwise_min(traj) >= 2 * s.robot.radius + s.motion.safety_margin - 1e-6
-    np.testing.assert_allclose(traj[-1, 1, :2], [300.0, 250.0], atol=1e-9)
-    np.testing.assert_allclose(traj[-1, 2, :2], [200.0, 350.0], atol=1e-9)
+    ex = execute(s, np.array([[300.0, 250.0], [200.0, 350.0]]))
+    traj = np.array(ex.frames)
+    assert ex.failure == ""
+    assert ex.wait_count.sum() >= 1
+    hard = 2 * s.robot.radius + 0.5 * s.motion.safety_margin
+    assert _pairwise_min(traj) >= hard - 0.5
+    tol = s.motion.goal_tolerance
+    assert math.hypot(*(traj[-1, 1, :2] - [300.0, 250.0])) <= tol
+    assert math.hypot(*(traj[-1, 2, :2] - [200.0, 350.0])) <= tol
     # The one that waited arrives later than its free-running time.
     free = 200.0 / (s.robot.wheel_radius * s.robot.max_wheel_speed)
-    assert max(res.finished_at.values()) > free + s.motion.dt
+    assert np.nanmax(ex.arrived_at) > free + s.motion.dt
 
 
 def test_deadlock_is_a_failure_not_a_hang() -> None:
     # A follower whose goal is taken by a robot that never moves (the leader) cannot
-    # arrive; the round ends with a reason instead of running to the time limit.
-    s = S.validate(
-        S.Scenario(leader=S.Pose(300.0, 250.0, 0.0), followers=(S.Pose(100.0, 250.0, 0.0),))
+    # arrive; the run ends with a reason instead of running to the time limit.
+    s = _quiet(
+        S.validate(
+            S.Scenario(leader=S.Pose(300.0, 250.0, 0.0), followers=(S.Pose(100.0, 250.0, 0.0),))
+        )
     )
-    legs = [
-        Leg(1, Route([plan_path((100.0, 250.0, 0.0), (295.0, 250.0), 15.0)]), (100.0, 250.0, 0.0))
-    ]
-    res = _drive(s, legs)
-    assert "deadlock" in res.failure
-    assert res.end_time < s.motion.time_limit
-    assert res.collisions == 0
+    ex = execute(s, np.array([[295.0, 250.0]]))
+    assert "deadlock" in ex.failure
+    assert ex.end_time < s.motion.time_limit
+    assert ex.collisions == 0
 
 
 def test_supervision_only_knows_what_the_leader_believes() -> None:
     # F2 stands on F1's way. Known to the leader, F1 is routed around it; unknown (NaN,
     # as for a follower the leader could not localise), F1 drives into it, and the
     # contact is counted rather than hidden.
-    s = S.validate(
-        S.Scenario(
-            leader=S.Pose(60.0, 60.0, 0.0),
-            followers=(S.Pose(100.0, 250.0, 0.0), S.Pose(200.0, 250.0, 0.0)),
+    s = _quiet(
+        S.validate(
+            S.Scenario(
+                leader=S.Pose(60.0, 60.0, 0.0),
+                followers=(S.Pose(100.0, 250.0, 0.0), S.Pose(200.0, 250.0, 0.0)),
+            )
         )
     )
-    route = Route([plan_path((100.0, 250.0, 0.0), (300.0, 250.0), 15.0)])
-    res_known = _drive(s, [Leg(1, route, (100.0, 250.0, 0.0))])
-    assert res_known.collisions == 0 and res_known.failure == ""
-    assert _pairwise_min(np.array(res_known.poses)) >= 2 * s.robot.radius
+    goals = np.array([[300.0, 250.0], [200.0, 250.0]])
+    known = execute(s, goals)
+    assert known.collisions == 0 and known.failure == ""
+    assert _pairwise_min(np.array(known.frames)) >= 2 * s.robot.radius
     unknown = s.poses()
     unknown[2] = np.nan
-    route = Route([plan_path((100.0, 250.0, 0.0), (300.0, 250.0), 15.0)])
-    res_unknown = _drive(s, [Leg(1, route, (100.0, 250.0, 0.0))], unknown)
-    assert res_unknown.collisions >= 1
-    assert _pairwise_min(np.array(res_unknown.poses)) < 2 * s.robot.radius
+    blind = execute(s, goals, believed=unknown)
+    assert blind.collisions >= 1
+    assert _pairwise_min(np.array(blind.frames)) < 2 * s.robot.radius

@@ -1,0 +1,330 @@
+"""The leader's running estimate of every follower: one filter each, corrected jointly.
+
+State and prediction. Follower j's state is its pose ``(x, y, theta)`` with a 3 x 3
+covariance. Between sweeps the leader predicts every follower from the wheel speeds it
+commanded, with the same exact arc integration that moves the true robot
+(`kinematics.integrate_poses`), and grows the covariance with the odometry model of
+`scenario.OdometryNoise`: each wheel's distance has variance ``travel**2 * |distance|``
+and the heading an extra ``turn**2 * |angle|``. `odometry_draw` perturbs the true motion
+with that same model.
+
+Measurement. A completed sweep is a set of hit points, each in the scanning robot's own
+frame. The leader keeps only the hits that lie on a robot's disc where it expects that
+robot (`sightings`: the beams whose window can reach the predicted disc, gated by the
+predicted uncertainty; a beam that could belong to two robots goes to the one whose
+circle it fits best). Every kept hit says one thing exactly: it lies on the circle of
+radius r around the robot's centre, i.e. ``| p_a + R(theta_a) q - p_b | = r`` for scanner
+a, target b and local hit point q (eqs. 12-13 and the disc model of eqs. 16-21). That
+residual depends on a's full pose and b's position, so hits on the leader seen by a
+follower carry that follower's heading (the reciprocal bearings of eq. 11), and hits
+between followers (the A and B matrices of eqs. 10-11) tie neighbours together.
+
+Joint solve. Each sweep, `correct` minimises the filters' priors plus all kept hit
+residuals over every follower's pose at once (Gauss-Newton, two iterations: an iterated
+EKF update, with a Huber weight on each hit against mis-associations). The leader's pose
+is the anchor. With ``mode="leader"`` only hits involving the leader are used, every
+residual touches one follower, and the solve is one exact 3 x 3 update per follower.
+With ``mode="cooperative"`` hits between followers couple them; the normal equations are
+assembled block by block and solved densely (3N unknowns; N = 100 is a 300 x 300
+Cholesky). Each filter keeps the marginal covariance of its own pose: the cross
+covariances between followers are dropped after the solve, which makes cooperative
+estimates somewhat optimistic (measured in the NEES tests, documented there).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import cho_factor, cho_solve
+
+from .geometry import wrap_angle
+from .kinematics import integrate_poses
+
+FloatArray = NDArray[np.float64]
+
+# Hits further than this many sigma from the expected circle are another robot's or a wall's.
+_HIT_GATE_SIGMA = 3.0
+# Huber threshold (in sigma) for a hit residual in the joint solve.
+_HUBER = 2.0
+# A grazing beam's range error moves its hit along the disc's surface, not across it;
+# the residual's sigma is the range sigma times |cos(incidence)|, at least this fraction.
+_MIN_INCIDENCE = 0.3
+# Smallest sigma assumed for one range reading (quantisation, numerical floor).
+_SIGMA_FLOOR = 0.05
+
+
+@dataclass(frozen=True)
+class Hits:
+    """The hits a sweep contributes: scanner ``a``, target ``b`` (robot indices, 0 is the
+    leader), the local hit point ``q`` in the scanner's frame and its range sigma."""
+
+    a: NDArray[np.int64]
+    b: NDArray[np.int64]
+    q: FloatArray  # (m, 2)
+    sigma: FloatArray  # (m,)
+
+    @property
+    def size(self) -> int:
+        return int(self.a.shape[0])
+
+
+def odometry_variances(
+    ds_right: FloatArray, ds_left: FloatArray, axle: float, travel: float, turn: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Variances of (distance, heading) and their covariance for commanded wheel
+    distances, under the wheel-slip model of `scenario.OdometryNoise`."""
+    ar, al = np.abs(ds_right), np.abs(ds_left)
+    k = travel * travel
+    var_s = 0.25 * k * (ar + al)
+    var_th = k * (ar + al) / (axle * axle) + turn * turn * np.abs(ds_right - ds_left) / axle
+    cov = 0.5 * k * (ar - al) / axle
+    return var_s, var_th, cov
+
+
+def odometry_draw(
+    ds_right: FloatArray,
+    ds_left: FloatArray,
+    axle: float,
+    travel: float,
+    turn: float,
+    rng: np.random.Generator,
+) -> tuple[FloatArray, FloatArray]:
+    """The distance and heading change the wheels really produce (slip drawn from ``rng``:
+    two normals per robot, always drawn, so the stream does not depend on who moves)."""
+    z = rng.standard_normal((2, ds_right.shape[0]))
+    ar, al = np.abs(ds_right), np.abs(ds_left)
+    r = ds_right + travel * np.sqrt(ar) * z[0]
+    l_ = ds_left + travel * np.sqrt(al) * z[1]
+    extra = (
+        rng.standard_normal(ds_right.shape[0]) * turn * np.sqrt(np.abs(ds_right - ds_left) / axle)
+    )
+    return 0.5 * (r + l_), (r - l_) / axle + extra
+
+
+def move(poses: FloatArray, ds: FloatArray, dth: FloatArray) -> FloatArray:
+    """Poses after arcs of length ``ds`` turning by ``dth`` (exact, eqs. 1-3)."""
+    return integrate_poses(poses, ds, dth, 1.0)
+
+
+def predict(
+    mean: FloatArray,
+    cov: FloatArray,
+    ds_right: FloatArray,
+    ds_left: FloatArray,
+    axle: float,
+    travel: float,
+    turn: float,
+) -> tuple[FloatArray, FloatArray]:
+    """EKF prediction of every robot over one tick from its commanded wheel distances.
+
+    ``mean`` (n, 3), ``cov`` (n, 3, 3). The mean moves on the exact arc; the covariance
+    by the Jacobian of that arc (the chord at the mid heading) plus the odometry noise.
+    """
+    ds = 0.5 * (ds_right + ds_left)
+    dth = (ds_right - ds_left) / axle
+    new = move(mean, ds, dth)
+    half = 0.5 * dth
+    mid = mean[:, 2] + half
+    chord = ds * np.sinc(half / np.pi)
+    c, s = np.cos(mid), np.sin(mid)
+    n = mean.shape[0]
+    F = np.zeros((n, 3, 3))
+    F[:, 0, 0] = F[:, 1, 1] = F[:, 2, 2] = 1.0
+    F[:, 0, 2] = -chord * s
+    F[:, 1, 2] = chord * c
+    # noise enters through (ds, dth): G = d(pose) / d(ds, dth), chord ~ ds for small dth
+    G = np.zeros((n, 3, 2))
+    G[:, 0, 0], G[:, 1, 0] = c, s
+    G[:, 0, 1], G[:, 1, 1] = -0.5 * chord * s, 0.5 * chord * c
+    G[:, 2, 1] = 1.0
+    var_s, var_th, cov_st = odometry_variances(ds_right, ds_left, axle, travel, turn)
+    Qu = np.zeros((n, 2, 2))
+    Qu[:, 0, 0], Qu[:, 1, 1] = var_s, var_th
+    Qu[:, 0, 1] = Qu[:, 1, 0] = cov_st
+    P = F @ cov @ F.transpose(0, 2, 1) + G @ Qu @ G.transpose(0, 2, 1)
+    return new, P
+
+
+def sightings(
+    ranges: FloatArray,
+    scanners: NDArray[np.int64],
+    targets_of: NDArray[np.bool_],
+    mean: FloatArray,
+    cov: FloatArray,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+) -> Hits:
+    """The hits of the sweeps ``ranges[k]`` (taken by robot ``scanners[k]``) that lie on a
+    robot's disc where the leader expects that robot.
+
+    ``targets_of[k, b]`` says whether scanner k's hits on robot b are wanted; ``mean`` and
+    ``cov`` are the predicted poses (the leader's covariance is zero). A hit is kept when
+    its point lies within the gate of robot b's predicted circle: 3 sigma of the range
+    noise plus 3 sigma of where the two robots may be relative to each other, at most r.
+    """
+    nb = ranges.shape[1]
+    kk, bb = np.nonzero(targets_of)
+    if kk.size == 0:
+        return _no_hits()
+    aa = scanners[kk]
+    rel = mean[bb, :2] - mean[aa, :2]
+    D = np.hypot(rel[:, 0], rel[:, 1])
+    var_rel = cov[aa, 0, 0] + cov[aa, 1, 1] + cov[bb, 0, 0] + cov[bb, 1, 1] + D * D * cov[aa, 2, 2]
+    gate = np.minimum(radius, 3.0 * np.sqrt(var_rel) + 1.0)
+    ok = (radius + gate < D) & (D - radius - gate < max_range)
+    kk, bb, aa, rel, D, gate = kk[ok], bb[ok], aa[ok], rel[ok], D[ok], gate[ok]
+    if kk.size == 0:
+        return _no_hits()
+    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - mean[aa, 2]
+    half = np.arcsin(np.minimum(1.0, (radius + gate) / D))
+    lo = np.ceil((bearing - half) / step).astype(np.int64)
+    cnt = np.clip(np.floor((bearing + half) / step).astype(np.int64) - lo + 1, 0, nb)
+    pair = np.repeat(np.arange(kk.size), cnt)
+    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+    beam = (lo[pair] + np.arange(pair.size) - first) % nb
+    rho = ranges[kk[pair], beam]
+    fin = np.isfinite(rho)
+    pair, beam, rho = pair[fin], beam[fin], rho[fin]
+    ang = beam * step
+    q = np.column_stack((rho * np.cos(ang), rho * np.sin(ang)))
+    # the hit in the arena frame as predicted, against b's predicted circle
+    a_p = aa[pair]
+    th = mean[a_p, 2]
+    c, s = np.cos(th), np.sin(th)
+    wx = mean[a_p, 0] + c * q[:, 0] - s * q[:, 1]
+    wy = mean[a_p, 1] + s * q[:, 0] + c * q[:, 1]
+    b_p = bb[pair]
+    resid = np.abs(np.hypot(wx - mean[b_p, 0], wy - mean[b_p, 1]) - radius)
+    sig = np.maximum(noise_frac * rho, _SIGMA_FLOOR)
+    keep = resid <= gate[pair] + _HIT_GATE_SIGMA * sig
+    pair, beam, q, sig, resid = pair[keep], beam[keep], q[keep], sig[keep], resid[keep]
+    # one beam, one robot: the one whose circle it fits best
+    code = kk[pair] * nb + beam
+    order = np.lexsort((resid, code))
+    lead = np.ones(order.size, dtype=bool)
+    lead[1:] = code[order][1:] != code[order][:-1]
+    sel = order[lead]
+    sel.sort()
+    p = pair[sel]
+    return Hits(aa[p].astype(np.int64), bb[p].astype(np.int64), q[sel], sig[sel])
+
+
+def _no_hits() -> Hits:
+    return Hits(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0))
+
+
+def _residuals(
+    x: FloatArray, hits: Hits, radius: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Hit residuals and their Jacobians: e, de/dpose_a (m, 3), de/dxy_b (m, 2), sigma."""
+    a, b, q = hits.a, hits.b, hits.q
+    th = x[a, 2]
+    c, s = np.cos(th), np.sin(th)
+    rx = c * q[:, 0] - s * q[:, 1]
+    ry = s * q[:, 0] + c * q[:, 1]
+    dx = x[a, 0] + rx - x[b, 0]
+    dy = x[a, 1] + ry - x[b, 1]
+    n = np.maximum(np.hypot(dx, dy), 1e-9)
+    ux, uy = dx / n, dy / n
+    e = n - radius
+    Ja = np.column_stack((ux, uy, -ux * ry + uy * rx))
+    Jb = np.column_stack((-ux, -uy))
+    # incidence: the beam direction against the surface normal at the hit
+    qn = np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-9)
+    cos_inc = np.abs((rx * ux + ry * uy) / qn)
+    sig = hits.sigma * np.maximum(cos_inc, _MIN_INCIDENCE)
+    return e, Ja, Jb, sig
+
+
+def correct(
+    mean: FloatArray,
+    cov: FloatArray,
+    hits: Hits,
+    radius: float,
+    tracked: NDArray[np.bool_],
+    *,
+    iterations: int = 2,
+) -> tuple[FloatArray, FloatArray, int]:
+    """The joint update of every tracked follower from a sweep's ``hits``.
+
+    ``mean`` (n, 3), ``cov`` (n, 3, 3) are the predictions; robot 0 (the leader) and every
+    robot not ``tracked`` are held fixed (a hit on or by such a robot still informs the
+    other side when the fixed one is the leader; others are dropped). Returns the new
+    means, covariances and the number of hits used.
+    """
+    n = mean.shape[0]
+    fixed = ~tracked.copy()
+    fixed[0] = True
+    use = (~fixed[hits.a] | ~fixed[hits.b]) & ((hits.a == 0) | ~fixed[hits.a])
+    use &= (hits.b == 0) | ~fixed[hits.b]
+    if not use.any():
+        return mean, cov, 0
+    h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
+    free = np.flatnonzero(~fixed)
+    slot = np.full(n, -1)
+    slot[free] = np.arange(free.size)
+    m = free.size
+    prior_info = np.linalg.inv(cov[free])  # (m, 3, 3)
+    # Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y);
+    # a slot of a robot held fixed points at column 0 with value 0, so the normal
+    # equations are one bincount over the rows' 5 x 5 outer products.
+    sa, sb = slot[h.a], slot[h.b]
+    coupled = bool(np.any((sa >= 0) & (sb >= 0)))
+    free_a, free_b = sa >= 0, sb >= 0
+    cols = np.concatenate(
+        (
+            np.where(free_a[:, None], 3 * sa[:, None] + np.arange(3), 0),
+            np.where(free_b[:, None], 3 * sb[:, None] + np.arange(2), 0),
+        ),
+        axis=1,
+    )
+    pair_idx = (cols[:, :, None] * (3 * m) + cols[:, None, :]).reshape(-1)
+    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
+    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
+    x = mean.copy()
+    H = np.zeros((3 * m, 3 * m))
+    for _ in range(iterations):
+        e, Ja, Jb, sig = _residuals(x, h, radius)
+        z = e / sig
+        w = np.where(np.abs(z) <= _HUBER, 1.0, _HUBER / np.maximum(np.abs(z), 1e-12)) / sig**2
+        dx = x[free] - mean[free]
+        dx[:, 2] = wrap_angle(dx[:, 2])
+        vals = np.concatenate(
+            (np.where(free_a[:, None], Ja, 0.0), np.where(free_b[:, None], Jb, 0.0)), axis=1
+        )
+        g = np.einsum("mij,mj->mi", prior_info, dx).reshape(-1)
+        g += np.bincount(
+            cols.reshape(-1), weights=(vals * (w * e)[:, None]).reshape(-1), minlength=3 * m
+        )
+        outer = (w[:, None, None] * vals[:, :, None] * vals[:, None, :]).reshape(-1)
+        H = np.bincount(pair_idx, weights=outer, minlength=9 * m * m).reshape(3 * m, 3 * m)
+        H[ii, jj] += prior_info
+        if not coupled:
+            step = -np.linalg.solve(H[ii, jj], g.reshape(m, 3, 1))[:, :, 0]
+        else:
+            step = -cho_solve(cho_factor(H), g).reshape(m, 3)
+        x[free] = x[free] + step
+        x[free, 2] = wrap_angle(x[free, 2])
+    new_cov = cov.copy()
+    if not coupled:
+        new_cov[free] = np.linalg.inv(H[ii, jj])
+    else:
+        inv = cho_solve(cho_factor(H), np.eye(3 * m))
+        new_cov[free] = inv[ii, jj]
+    new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
+    return x, new_cov, int(h.size)
+
+
+def ellipse(cov_xy: FloatArray, k: float = 1.0) -> tuple[float, float, float]:
+    """The k-sigma ellipse of a 2 x 2 position covariance: semi-axes (major, minor) and
+    the major axis's angle (radians)."""
+    a, b, c = float(cov_xy[0, 0]), float(cov_xy[0, 1]), float(cov_xy[1, 1])
+    mid, rad = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
+    major = math.sqrt(max(mid + rad, 0.0))
+    minor = math.sqrt(max(mid - rad, 0.0))
+    return k * major, k * minor, 0.5 * math.atan2(2.0 * b, a - c)

@@ -1,0 +1,232 @@
+"""Steering every follower along its planned path from the leader's estimate.
+
+Each follower's route (visible-tangent paths, Step 3) is sampled into a polyline every
+`SAMPLE` units; all polylines sit in one padded array, so one tick of guidance is a few
+numpy calls over all followers:
+
+* progress: the nearest polyline point to the estimate within a window ahead of the last
+  one (progress never goes back), and the cross-track error to it;
+* pure pursuit: the point ``lookahead`` further along the polyline (the goal itself near
+  the end), turned into a curvature ``kappa = 2 y / l**2`` in the robot's frame, with
+  ``v`` the top speed slowed near the goal; a target more than `TURN_IN_PLACE` off the
+  heading is faced first by turning in place;
+* wheel limits: ``(v, w)`` scaled down together so both wheels stay within
+  ``max_wheel_speed`` (`kinematics.saturate`, vectorised), which keeps the curvature.
+
+Arrival and re-planning are decided by the caller (`simulation`) from what this module
+returns: the distance from the estimate to the goal and the cross-track error.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .geometry import wrap_angle
+from .routing import Route
+
+FloatArray = NDArray[np.float64]
+
+# Polyline spacing (arena units).
+SAMPLE = 1.0
+# How many samples ahead of the last progress point the nearest point is looked for.
+_WINDOW = 24
+# A target further off the heading than this is faced first, turning in place until it
+# is within ALIGNED of the heading.
+TURN_IN_PLACE = math.radians(35.0)
+ALIGNED = math.radians(3.0)
+# Where a path turns by more than this between two samples there is a corner (a route's
+# waypoint): the lookahead stops there, so the robot drives up to it and turns, instead
+# of cutting it.
+CORNER = math.radians(20.0)
+# Within this distance of the goal the speed falls linearly to a creep.
+_SLOW_DOWN = 10.0
+_CREEP = 0.15
+
+
+@dataclass
+class Polylines:
+    """Every follower's path as points ``xy[j, :count[j]]`` with arc lengths ``s``."""
+
+    xy: FloatArray  # (n, K, 2), padded with the last point
+    s: FloatArray  # (n, K), padded with the total length
+    count: NDArray[np.int64]  # (n,)
+    progress: NDArray[np.int64]  # (n,) index of the last progress point
+    corner: NDArray[np.int64]  # (n, K) index of the first corner at or after each point
+    spinning: NDArray[np.bool_] | None = None  # (n,) turning in place towards the target
+
+    def __post_init__(self) -> None:
+        if self.spinning is None:
+            self.spinning = np.zeros(self.count.shape[0], dtype=bool)
+
+    @property
+    def length(self) -> FloatArray:
+        return self.s[np.arange(self.s.shape[0]), np.maximum(self.count - 1, 0)]
+
+    def remaining(self) -> FloatArray:
+        """Path length left beyond each follower's progress point."""
+        rows = np.arange(self.s.shape[0])
+        return self.length - self.s[rows, self.progress]
+
+
+def polyline(route: Route | None) -> FloatArray:
+    """A route's points every `SAMPLE` units, start and goal included, (k, 2)."""
+    if route is None:
+        return np.zeros((0, 2))
+    pts = [part.sample(SAMPLE)[:, :2] for part in route.parts]
+    xy = np.concatenate(pts)
+    step = np.hypot(*np.diff(xy, axis=0).T)
+    keep = np.concatenate(([True], step > 1e-9))  # in-place turns repeat a point
+    return xy[keep]
+
+
+def make_polylines(lines: Sequence[FloatArray], n: int) -> Polylines:
+    """Pad ``lines`` (one per follower, possibly empty) into one `Polylines`."""
+    K = max([len(p) for p in lines] + [1])
+    xy = np.zeros((n, K, 2))
+    s = np.zeros((n, K))
+    count = np.zeros(n, dtype=np.int64)
+    corner = np.zeros((n, K), dtype=np.int64)
+    for j, p in enumerate(lines):
+        set_line(xy, s, count, corner, j, p)
+    return Polylines(xy, s, count, np.zeros(n, dtype=np.int64), corner)
+
+
+def set_line(
+    xy: FloatArray,
+    s: FloatArray,
+    count: NDArray[np.int64],
+    corner: NDArray[np.int64],
+    j: int,
+    p: FloatArray,
+) -> None:
+    """Write follower j's polyline ``p`` into the padded arrays."""
+    k = len(p)
+    count[j] = k
+    K = xy.shape[1]
+    if k == 0:
+        corner[j] = 0
+        return
+    xy[j, :k] = p
+    xy[j, k:] = p[-1]
+    seg = np.diff(p, axis=0)
+    acc = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    s[j, :k] = acc
+    s[j, k:] = acc[-1]
+    # a corner: a point where the direction turns by more than CORNER (a waypoint)
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    turn = np.abs(wrap_angle(np.diff(heading))) if k > 2 else np.zeros(0)
+    is_corner = np.zeros(K, dtype=bool)
+    is_corner[1 : k - 1] = turn > CORNER
+    is_corner[k - 1 :] = True
+    idx = np.where(is_corner, np.arange(K), K - 1)
+    corner[j] = np.minimum.accumulate(idx[::-1])[::-1]
+
+
+def replace_line(lines: Polylines, j: int, p: FloatArray) -> Polylines:
+    """``lines`` with follower j's path replaced by ``p`` (grows the padding if needed)."""
+    xy, s, count, corner = lines.xy, lines.s, lines.count, lines.corner
+    if len(p) > xy.shape[1]:
+        extra = len(p) - xy.shape[1]
+        K = xy.shape[1]
+        xy = np.concatenate((xy, np.repeat(xy[:, -1:], extra, axis=1)), axis=1)
+        s = np.concatenate((s, np.repeat(s[:, -1:], extra, axis=1)), axis=1)
+        last = np.minimum(corner[:, -1:], K - 1)
+        corner = np.concatenate((corner, np.repeat(last, extra, axis=1)), axis=1)
+        corner = np.where(corner == K - 1, len(p) - 1, corner)
+    set_line(xy, s, count, corner, j, p)
+    progress = lines.progress.copy()
+    progress[j] = 0
+    return Polylines(xy, s, count, progress, corner, lines.spinning)
+
+
+@dataclass(frozen=True)
+class Steering:
+    """One tick's guidance for the followers asked about."""
+
+    v: FloatArray
+    w: FloatArray
+    cross_track: FloatArray
+    to_goal: FloatArray
+
+
+def steer(
+    lines: Polylines,
+    rows: NDArray[np.int64],
+    pose: FloatArray,
+    goal: FloatArray,
+    lookahead: float,
+    v_max: float,
+    wheel_radius: float,
+    axle: float,
+    max_wheel_speed: float,
+) -> Steering:
+    """Pure pursuit for the followers ``rows`` (indices into ``lines``) at estimated poses
+    ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2). Advances their
+    progress points in place."""
+    K = lines.xy.shape[1]
+    start = lines.progress[rows]
+    win = np.minimum(start[:, None] + np.arange(_WINDOW)[None, :], K - 1)
+    pts = lines.xy[rows[:, None], win]  # (m, W, 2)
+    d = np.hypot(pts[..., 0] - pose[:, None, 0], pts[..., 1] - pose[:, None, 1])
+    k = np.argmin(d, axis=1)
+    near = win[np.arange(rows.size), k]
+    lines.progress[rows] = near
+    cross = d[np.arange(rows.size), k]
+    s_near = lines.s[rows, near]
+    target_s = s_near + lookahead
+    # the first polyline point at or beyond the lookahead arc length (points are at most
+    # SAMPLE apart, so it lies within lookahead / SAMPLE + 2 points of the nearest one)
+    span = int(math.ceil(lookahead / SAMPLE)) + 2
+    ahead = np.minimum(near[:, None] + np.arange(span)[None, :], K - 1)
+    idx = near + (lines.s[rows[:, None], ahead] < target_s[:, None]).sum(axis=1)
+    idx = np.minimum(idx, lines.count[rows] - 1)
+    nxt = lines.corner[rows, np.minimum(near + 1, K - 1)]
+    idx = np.minimum(idx, nxt)
+    tgt = lines.xy[rows, idx]
+    end = lines.count[rows] - 1 <= idx
+    tgt = np.where(end[:, None], goal, tgt)
+    dx, dy = tgt[:, 0] - pose[:, 0], tgt[:, 1] - pose[:, 1]
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    xl, yl = c * dx + s * dy, -s * dx + c * dy
+    l2 = np.maximum(xl * xl + yl * yl, 1e-12)
+    alpha = np.arctan2(yl, xl)
+    to_goal = np.hypot(goal[:, 0] - pose[:, 0], goal[:, 1] - pose[:, 1])
+    v = v_max * np.clip(to_goal / _SLOW_DOWN, _CREEP, 1.0)
+    w = 2.0 * yl / l2 * v
+    assert lines.spinning is not None
+    spin = np.abs(alpha) > np.where(lines.spinning[rows], ALIGNED, TURN_IN_PLACE)
+    lines.spinning[rows] = spin
+    turn_rate = 2.0 * wheel_radius * max_wheel_speed / axle
+    w = np.where(spin, np.sign(alpha) * turn_rate * np.minimum(1.0, 2.0 * np.abs(alpha)), w)
+    v = np.where(spin, 0.0, v)
+    v, w = saturate(v, w, wheel_radius, axle, max_wheel_speed)
+    return Steering(v, w, cross, to_goal)
+
+
+def saturate(
+    v: FloatArray, w: FloatArray, wheel_radius: float, axle: float, max_wheel_speed: float
+) -> tuple[FloatArray, FloatArray]:
+    """`kinematics.saturate` over arrays: scale each (v, w) so both wheels are within
+    ``max_wheel_speed``, keeping the curvature."""
+    half = 0.5 * w * axle
+    peak = np.maximum(np.abs(v + half), np.abs(v - half)) / wheel_radius
+    k = np.where(peak > max_wheel_speed, max_wheel_speed / np.maximum(peak, 1e-300), 1.0)
+    return v * k, w * k
+
+
+def wheel_distances(
+    v: FloatArray, w: FloatArray, axle: float, dt: float
+) -> tuple[FloatArray, FloatArray]:
+    """The distances the right and left wheels' rims travel in ``dt`` (eqs. 7-8)."""
+    half = 0.5 * w * axle
+    return (v + half) * dt, (v - half) * dt
+
+
+def heading_error(pose: FloatArray, target: FloatArray) -> FloatArray:
+    """Bearing of ``target`` (m, 2) from each pose (m, 3), relative to its heading."""
+    return wrap_angle(np.arctan2(target[:, 1] - pose[:, 1], target[:, 0] - pose[:, 0]) - pose[:, 2])

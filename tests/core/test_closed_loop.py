@@ -1,0 +1,313 @@
+"""The closed loop: guidance, the filter, cooperative localisation, vectorised supervision.
+
+Every expectation is computed here independently: by geometry, by a plain loop, by
+scipy's least squares, or by the chi-square distribution.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy import optimize, stats
+
+from polyform_gui.core import scenario as S
+from polyform_gui.core.estimation import Hits, correct, predict, sightings
+from polyform_gui.core.guidance import make_polylines, polyline, steer, wheel_distances
+from polyform_gui.core.lidar import LidarSpec, measure, true_ranges
+from polyform_gui.core.routing import Route, plan_path
+from polyform_gui.core.simulation import simulate
+from polyform_gui.core.supervision import clear_to_move, crowding
+
+R = 10.0
+
+
+def _quiet(s: S.Scenario) -> S.Scenario:
+    return dataclasses.replace(
+        s,
+        lidar=dataclasses.replace(s.lidar, noise_frac=0.0),
+        robot=dataclasses.replace(s.robot, odometry_noise=S.OdometryNoise(0.0, 0.0)),
+    )
+
+
+# --------------------------------------------------------------------------- guidance
+
+
+@pytest.mark.parametrize(
+    ("start", "goal"),
+    [
+        ((100.0, 100.0, 0.0), (300.0, 100.0)),  # straight ahead
+        ((100.0, 100.0, 0.0), (200.0, 250.0)),  # arc to the left, then a line
+        ((100.0, 100.0, math.pi / 2), (250.0, 60.0)),  # arc to the right
+    ],
+)
+def test_pure_pursuit_tracks_a_visible_tangent_path(start, goal) -> None:
+    # Drive the exact kinematics (no noise) with the controller and measure how far the
+    # robot's centre ever strays from the planned path (sampled finely, independently).
+    g = S.RobotGeometry()
+    route = Route([plan_path(start, goal, g.turn_radius)])
+    lines = make_polylines([polyline(route)], 1)
+    fine = route.sample(0.05)[:, :2]
+    pose = np.array([start], dtype=float)
+    v_max = g.wheel_radius * g.max_wheel_speed
+    worst = 0.0
+    dt = 0.05
+    for _ in range(2000):
+        st = steer(
+            lines, np.array([0]), pose, np.array([goal]), 12.0, v_max, g.wheel_radius,
+            g.axle_length, g.max_wheel_speed,
+        )  # fmt: skip
+        # wheel limits hold
+        wr = (st.v + 0.5 * st.w * g.axle_length) / g.wheel_radius
+        wl = (st.v - 0.5 * st.w * g.axle_length) / g.wheel_radius
+        assert max(abs(wr[0]), abs(wl[0])) <= g.max_wheel_speed + 1e-9
+        dr, dl = wheel_distances(st.v, st.w, g.axle_length, dt)
+        pose, _ = predict(pose, np.zeros((1, 3, 3)), dr, dl, g.axle_length, 0.0, 0.0)
+        worst = max(worst, float(np.hypot(*(fine - pose[0, :2]).T).min()))
+        if math.hypot(pose[0, 0] - goal[0], pose[0, 1] - goal[1]) <= 0.5:
+            break
+    else:
+        pytest.fail("the controller never reached the goal")
+    # stated bound: within 1.5 units of the path (pure pursuit cuts the turn-circle arc
+    # by about lookahead**2 / (8 rho) less a little, 1.2 units for rho = 15, l = 12)
+    assert worst <= 1.5
+
+
+# --------------------------------------------------------------------------- the filter
+
+
+def test_joint_correction_matches_scipy_least_squares() -> None:
+    # The joint solve (two Gauss-Newton steps from the prior) against scipy's
+    # least_squares on the same cost: priors plus hit residuals |w - p_b| - r, unit
+    # weights on hits whose residuals stay inside the Huber threshold.
+    g = np.random.default_rng(3)
+    truth = np.array([[250.0, 250.0, 0.3], [300.0, 260.0, 1.0], [270.0, 310.0, -2.0]])
+    spec = LidarSpec(noise_frac=0.0)
+    ranges, _ = true_ranges(truth, R, spec, (500.0, 500.0))
+    ranges = measure(ranges, dataclasses.replace(spec, noise_frac=0.002), g)
+    mean = truth + np.array([[0, 0, 0], [0.8, -0.6, 0.03], [-0.5, 0.7, -0.02]])
+    cov = np.zeros((3, 3, 3))
+    cov[1:] = np.diag([1.0, 1.0, 0.01])
+    want = np.ones((3, 3), dtype=bool)
+    np.fill_diagonal(want, False)
+    hits = sightings(ranges, np.arange(3), want, mean, cov, R, spec.step_rad, 0.01, 1200.0)
+    assert hits.size > 30
+    tracked = np.array([False, True, True])
+    x, P, used = correct(mean, cov, hits, R, tracked, iterations=8)
+    assert used == hits.size
+
+    from polyform_gui.core.estimation import _residuals
+
+    _, _, _, sig = _residuals(truth, hits, R)
+
+    def res(theta: np.ndarray) -> np.ndarray:
+        p = mean.copy()
+        p[1:] = theta.reshape(2, 3)
+        a, b, q = hits.a, hits.b, hits.q
+        c, s = np.cos(p[a, 2]), np.sin(p[a, 2])
+        wx = p[a, 0] + c * q[:, 0] - s * q[:, 1]
+        wy = p[a, 1] + s * q[:, 0] + c * q[:, 1]
+        e = (np.hypot(wx - p[b, 0], wy - p[b, 1]) - R) / sig
+        prior = (p[1:] - mean[1:]) / np.sqrt(np.diagonal(cov[1:], axis1=1, axis2=2))
+        return np.concatenate((e, prior.reshape(-1)))
+
+    ref = optimize.least_squares(res, mean[1:].reshape(-1), xtol=1e-12, ftol=1e-12)
+    # the sigma used in the solve depends on the pose through the incidence, so the two
+    # agree to the precision that small dependence allows
+    np.testing.assert_allclose(x[1:].reshape(-1), ref.x, atol=2e-3)
+    assert np.abs(x[1:, :2] - truth[1:, :2]).max() < 0.1
+
+
+def _nees_runs(mode: str, n_runs: int) -> np.ndarray:
+    """NEES of every tracked follower's position at the end of seeded runs."""
+    out = []
+    rng = np.random.default_rng(11)
+    for _ in range(n_runs):
+        base = S.Scenario(localization=S.LocalizationSpec(mode))
+        s = S.random_scenario(4, 180.0, rng, base=base)
+        run = simulate(s)
+        assert run.estimates is not None and run.covariances is not None
+        for k in range(1, s.n_followers + 1):
+            # at a time in the middle of the execution and at the end
+            for t_idx in (len(run.times) // 2, len(run.times) - 1):
+                m = run.estimates[t_idx, k]
+                if not np.isfinite(m).all():
+                    continue
+                P = run.covariances[t_idx, k, :2, :2]
+                e = run.trajectory[t_idx, k, :2] - m[:2]
+                out.append(float(e @ np.linalg.solve(P, e)))
+    return np.array(out)
+
+
+def test_filter_error_is_consistent_with_its_covariance() -> None:
+    # Leader-only: every residual touches one follower, so each filter is an exact
+    # (iterated) EKF and its position NEES should follow chi-square with 2 dof: the
+    # mean within the 99 % interval of the mean of that many chi2(2) draws.
+    nees = _nees_runs("leader", 12)
+    n = nees.size
+    assert n >= 60
+    lo = stats.chi2.ppf(0.005, 2 * n) / n
+    hi = stats.chi2.ppf(0.995, 2 * n) / n
+    assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
+
+
+def test_cooperative_covariance_is_not_wildly_optimistic() -> None:
+    # Cooperative: dropping the cross covariances after each joint solve makes the
+    # filters somewhat optimistic; bound how much (documented in estimation.py).
+    nees = _nees_runs("cooperative", 12)
+    assert nees.mean() <= 4.0 * 2.0
+
+
+def test_cooperative_beats_leader_only_on_a_chain() -> None:
+    # A chain of followers going away from the leader: the far end sees the leader only
+    # at long range (1 % range noise), or not at all when nearer followers hide it.
+    # Its neighbours see it at 30 units. Cooperative localisation should place it far
+    # better than the leader alone does.
+    leader = S.Pose(40.0, 250.0, 0.0)
+    followers = tuple(
+        S.Pose(80.0 + 30.0 * k, 250.0 + (4.0 if k % 2 else -4.0), 0.5 * k) for k in range(12)
+    )
+    errs = {}
+    for mode in ("leader", "cooperative"):
+        s = S.validate(
+            S.Scenario(
+                leader=leader,
+                followers=followers,
+                localization=S.LocalizationSpec(mode),
+                arena=S.Arena(500.0, 500.0),
+            )
+        )
+        from polyform_gui.core.simulation import _one_blas_thread, _Sensor
+
+        _one_blas_thread()
+        sense = _Sensor(s)
+        true = s.poses()
+        g = np.random.default_rng(5)
+        mean = true + np.column_stack(
+            (g.normal(0, 2.0, 13), g.normal(0, 2.0, 13), g.normal(0, 0.05, 13))
+        )
+        mean[0] = true[0]
+        cov = np.zeros((13, 3, 3))
+        cov[1:] = np.diag([4.0, 4.0, 0.0025])
+        tracked = np.ones(13, dtype=bool)
+        tracked[0] = False
+        for _ in range(5):  # five sweeps of a standing chain
+            mean, cov, _ = sense.correct(sense.sweep(true, g), mean, cov, tracked, wide=False)
+        errs[mode] = np.hypot(*(mean[1:, :2] - true[1:, :2]).T)
+    far = slice(8, 12)
+    assert errs["cooperative"][far].mean() < 0.5 * errs["leader"][far].mean()
+
+
+# --------------------------------------------------------------------------- supervision
+
+
+def _reference(here, future, movers, clear, hard, remaining):
+    """The priority rule of supervision.py as a plain loop over robots and pairs."""
+    n = len(here)
+    order = sorted((k for k in range(n) if movers[k]), key=lambda k: (-remaining[k], k))
+    cleared: list[int] = []
+    for k in order:
+        ok = True
+        for j in range(n):
+            if j == k:
+                continue
+            now = math.dist(here[k], here[j])
+            other = future[j] if j in cleared else [here[j]] * len(future[k])
+            gap = min(math.dist(a, b) for a, b in zip(future[k], other, strict=True))
+            if (gap < hard and gap < now - 1e-9) or (gap < clear and gap < now - 0.5):
+                ok = False
+                break
+        if ok:
+            cleared.append(k)
+    return sorted(cleared)
+
+
+def test_vectorised_supervision_decides_as_a_plain_loop() -> None:
+    g = np.random.default_rng(0)
+    checked = blocked = 0
+    for _ in range(300):
+        n = int(g.integers(2, 12))
+        here = g.uniform(0, 120, (n, 2))
+        movers = g.random(n) < 0.7
+        step = g.normal(0, 6, (n, 2))
+        future = here[:, None, :] + step[:, None, :] * (np.arange(1, 5) / 4)[None, :, None]
+        future[~movers] = here[~movers, None, :]
+        remaining = np.round(g.uniform(0, 5, n), 1)  # ties happen
+        vs_f, vs_s = crowding(here, future, movers, 22.0, 21.0)
+        got = sorted(np.flatnonzero(clear_to_move(vs_f, vs_s, movers, remaining)).tolist())
+        want = _reference(here.tolist(), future.tolist(), movers, 22.0, 21.0, remaining)
+        assert got == want
+        checked += 1
+        blocked += int(movers.sum()) - len(want)
+    assert checked == 300 and blocked > 50  # the cases do exercise the rule
+
+
+# --------------------------------------------------------------------------- whole runs
+
+
+def test_closed_loop_runs_arrive_with_small_error() -> None:
+    rng = np.random.default_rng(7)
+    ok = 0
+    for _ in range(10):
+        s = S.random_scenario(6, 150.0, rng)
+        run = simulate(s)
+        m = run.metrics
+        ok += m.success
+        if m.success:
+            assert m.truly_arrived == m.believed_arrived == s.n_followers
+            assert m.arrival_error_mean < 0.5
+            assert run.sweep_times is not None and len(run.sweep_times) == m.sweeps
+            # sweeps every 1 / rate seconds (to the tick)
+            gaps = np.diff(run.sweep_times)
+            assert np.all(np.abs(gaps - 1 / s.lidar.rate_hz) <= s.motion.dt + 1e-9)
+    assert ok >= 9
+
+
+def test_open_loop_is_kept_and_differs() -> None:
+    s = S.default_scenario()
+    closed = simulate(s)
+    opened = simulate(
+        dataclasses.replace(s, motion=dataclasses.replace(s.motion, guidance="open-loop"))
+    )
+    assert opened.metrics.sweeps < closed.metrics.sweeps
+    assert closed.metrics.success
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "needle"),
+    [
+        ("robot.odometry_noise.travel", "-0.1", "robot.odometry_noise.travel"),
+        ("robot.odometry_noise.turn", "-1", "robot.odometry_noise.turn"),
+        ("lidar.rate_hz", "0", "lidar.rate_hz"),
+        ("motion.guidance", '"closed"', "motion.guidance"),
+        ("localization.mode", '"both"', "localization.mode"),
+        ("motion.lookahead", "0", "motion.lookahead"),
+        ("motion.replan_distance", "-2", "motion.replan_distance"),
+    ],
+)
+def test_new_fields_are_validated(field, value, needle) -> None:
+    with pytest.raises(S.ScenarioError) as info:
+        S.apply_overrides(S.default_scenario(), {field: value})
+    assert str(info.value).startswith(needle)
+    assert "\n" not in str(info.value)
+
+
+def test_hits_only_on_expected_discs() -> None:
+    # Sightings keep the beams that hit the disc where it is expected and nothing else:
+    # checked against the ground-truth target of every beam.
+    truth = np.array([[250.0, 250.0, 0.0], [320.0, 250.0, 0.0], [250.0, 330.0, 1.0]])
+    spec = LidarSpec(noise_frac=0.0)
+    ranges, target = true_ranges(truth, R, spec, (500.0, 500.0))
+    cov = np.zeros((3, 3, 3))
+    cov[1:] = np.diag([1.0, 1.0, 0.01])
+    want = np.ones((3, 3), dtype=bool)
+    np.fill_diagonal(want, False)
+    h: Hits = sightings(ranges, np.arange(3), want, truth, cov, R, spec.step_rad, 0.0, 1200.0)
+    beams = np.rint(np.arctan2(h.q[:, 1], h.q[:, 0]) / spec.step_rad).astype(int) % 360
+    assert np.all(target[h.a, beams] == h.b)
+    for a in range(3):
+        for b in range(3):
+            if a != b:
+                assert np.sum((h.a == a) & (h.b == b)) == np.sum(target[a] == b)
