@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: run test lint bench dist dist-test clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $(STAMP)
@@ -34,11 +34,11 @@ $(DIST_STAMP): $(STAMP) pyproject.toml
 	touch $(DIST_STAMP)
 
 dist: $(DIST_STAMP)
-	rm -rf dist/polyform dist/polyform-*.whl dist/polyform-*.tar.gz build/pyinstaller
+	rm -rf dist/polyform dist/polyform_sim-* build/pyinstaller
 	$(PY) -m build --outdir dist .
 	$(PY) -m PyInstaller --noconfirm --clean --log-level WARN \
 		--distpath dist --workpath build/pyinstaller packaging/polyform.spec
-	@du -sh dist/polyform dist/polyform-*
+	@du -sh dist/polyform dist/polyform_sim-*
 
 # Starts the built app offscreen and installs the wheel into a fresh venv (minutes).
 dist-test: dist

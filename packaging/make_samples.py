@@ -1,4 +1,4 @@
-"""Write the sample scenarios in ``polyform_gui/resources/scenarios/``.
+"""Write the sample scenarios in ``resources/scenarios/``.
 
     python packaging/make_samples.py          # write the files, then check every one runs
     python packaging/make_samples.py --check  # only check the committed files
@@ -22,7 +22,7 @@ import numpy as np
 from polyform_gui.core import scenario as sc
 from polyform_gui.core.simulation import simulate
 
-FOLDER = Path(__file__).resolve().parent.parent / "polyform_gui" / "resources" / "scenarios"
+FOLDER = Path(__file__).resolve().parent.parent / "resources" / "scenarios"
 
 # random_scenario seeds, chosen so that every method's run succeeds (checked below).
 SEVEN_SEED = 4

@@ -12,13 +12,27 @@ from pathlib import Path
 
 HERE = Path(SPECPATH)
 ROOT = HERE.parent
-RESOURCES = ROOT / "polyform_gui" / "resources"
+RESOURCES = ROOT / "resources"
 
-# The resources stay plain files at polyform_gui/resources inside the bundle, where
-# importlib.resources (polyform_gui.samples.resource_path) looks for them.
-datas = [(str(RESOURCES), "polyform_gui/resources")]
+# resources/ (top level in the repository) is the package polyform_gui.resources, as in
+# the wheel: its files stay plain files at polyform_gui/resources inside the bundle, where
+# importlib.resources (polyform_gui.samples.resource_path) looks for them. The schemas are
+# package data of polyform_gui, and the distribution's metadata carries the version
+# (polyform_gui.__version__ reads it through importlib.metadata).
+datas = [
+    (str(RESOURCES), "polyform_gui/resources"),
+    (str(ROOT / "polyform_gui" / "schemas"), "polyform_gui/schemas"),
+]
+try:
+    from PyInstaller.utils.hooks import copy_metadata
+
+    datas += copy_metadata("polyform-sim")
+except Exception:  # noqa: BLE001 - not installed: the app then says version 0+unknown
+    pass
 
 hiddenimports = [
+    # The resources package is only ever reached through importlib.resources.
+    "polyform_gui.resources",
     # QIcon loads icon.svg through Qt's SVG icon engine, which needs the QtSvg library.
     "PySide6.QtSvg",
 ]
@@ -30,7 +44,8 @@ excludes = [
     "PyQt6",
     "PySide2",
     "IPython",
-    "matplotlib",
+    "matplotlib",  # polyform figure's backend; the app's plots are pyqtgraph
+    "pandas",
     "pytest",
     "_pytest",
     "hypothesis",

@@ -1,4 +1,4 @@
-"""Render the app icon's PNG sizes from ``polyform_gui/resources/icon.svg``.
+"""Render the app icon's PNG sizes from ``resources/icon.svg``.
 
     python packaging/render_icons.py
 
@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 SIZES = (16, 32, 48, 64, 128, 256)
-RESOURCES = Path(__file__).resolve().parent.parent / "polyform_gui" / "resources"
+RESOURCES = Path(__file__).resolve().parent.parent / "resources"
 
 
 def render(svg: Path, size: int, out: Path) -> None:

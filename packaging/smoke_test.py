@@ -6,7 +6,7 @@
    ``polyform-gui`` script of a venv) starts offscreen with
    ``POLYFORM_QUIT_AFTER_FIRST_FRAME=1`` and exits 0; then it renders a screenshot of a
    sample scenario that ships inside the bundle.
-2. The wheel (``dist/polyform-*.whl``) installs into a fresh venv, outside the source tree;
+2. The wheel (``dist/polyform_sim-*.whl``) installs into a fresh venv, outside the source tree;
    there ``sample_scenarios()`` finds the samples inside the installed package, ``polyform
    run`` runs each one, and ``polyform-gui --screenshot`` writes a PNG.
 
@@ -120,7 +120,7 @@ def check_app(app: Path, scratch: Path) -> None:
     if (app.parent / "_internal").is_dir():
         sample = check_frozen_resources(app, scratch, work)
     else:  # e.g. --app .venv/bin/polyform-gui
-        sample = ROOT / "polyform_gui" / "resources" / "scenarios" / "occlusion.json"
+        sample = ROOT / "resources" / "scenarios" / "occlusion.json"
     shot = work / "shot.png"
     cmd = [str(app), str(sample), "--screenshot", str(shot), "--size", "1200x800"]
     _run(cmd, _env(scratch), work, APP_TIMEOUT)
@@ -128,7 +128,7 @@ def check_app(app: Path, scratch: Path) -> None:
 
 
 def _newest_wheel() -> Path:
-    wheels = sorted(DIST.glob("polyform-*.whl"), key=lambda p: p.stat().st_mtime)
+    wheels = sorted(DIST.glob("polyform_sim-*.whl"), key=lambda p: p.stat().st_mtime)
     if not wheels:
         raise Failed(f"no wheel in {DIST} (run `make dist` first)")
     return wheels[-1]
@@ -138,8 +138,12 @@ def check_wheel_contents(wheel: Path) -> None:
     """Every resource file is in the wheel, and nothing from the tests or benchmarks is."""
     with zipfile.ZipFile(wheel) as zf:
         names = set(zf.namelist())
-    source = ROOT / "polyform_gui" / "resources"
-    wanted = {p.relative_to(ROOT).as_posix() for p in source.rglob("*") if p.is_file()}
+    source = ROOT / "resources"
+    wanted = {
+        "polyform_gui/resources/" + p.relative_to(source).as_posix()
+        for p in source.rglob("*")
+        if p.is_file() and "__pycache__" not in p.parts
+    }
     missing = sorted(wanted - names)
     if missing:
         raise Failed(f"{wheel.name} lacks resources: {missing}")

@@ -12,6 +12,10 @@
 
     polyform figure results.csv --out fig.png
 
+    polyform samples [--copy DIR]
+
+    polyform --version;  polyform -v|--verbose ... ;  polyform --log-file PATH ...
+
 Bad arguments and bad files end with one line on stderr and exit code 2.
 """
 
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -30,6 +35,8 @@ from .core import scenario as sc
 from .core.formation import FormationError
 
 EXIT_USAGE = 2
+
+log = logging.getLogger("polyform")
 
 
 class CliError(Exception):
@@ -270,8 +277,31 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_samples(args: argparse.Namespace) -> int:
+    from .samples import copy_samples, sample_scenarios
+
+    if args.copy:
+        try:
+            copied = copy_samples(args.copy)
+        except OSError as exc:
+            raise CliError(
+                f"cannot copy the samples to {args.copy}: {exc.strerror or exc}"
+            ) from None
+        for path in copied:
+            print(path)
+        log.info("copied %d samples to %s", len(copied), args.copy)
+        return 0
+    for title, path in sample_scenarios():
+        print(f"{path.name:28s} {title}")
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = _Parser(prog="polyform", description=__doc__.split("\n")[0])
+    parser.add_argument("--version", action="version", version=f"polyform {__version__}")
+    add_logging_options(parser)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run one scenario end to end and report it")
     run.add_argument("scenario", nargs="?", help="scenario JSON (default: built-in)")
@@ -328,13 +358,58 @@ def make_parser() -> argparse.ArgumentParser:
     fig.add_argument("--out", required=True, help="PNG (or SVG) to write")
     fig.add_argument("--title", help="title above the plots")
     fig.set_defaults(func=_cmd_figure)
+
+    smp = sub.add_parser(
+        "samples", help="list the sample scenarios shipped with the package, or copy them"
+    )
+    smp.add_argument("--copy", metavar="DIR", help="copy every sample into DIR (made if missing)")
+    smp.set_defaults(func=_cmd_samples)
     return parser
+
+
+def add_logging_options(parser: argparse.ArgumentParser) -> None:
+    """``-v/--verbose`` (repeat for debug) and ``--log-file``; shared with polyform-gui."""
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        default=0,
+        help="log progress to stderr (-v: info, -vv: debug)",
+    )
+    parser.add_argument("--log-file", metavar="PATH", help="also write the log (debug) to PATH")
+
+
+def configure_logging(verbose: int, log_file: str | None) -> None:
+    """The ``polyform`` logger: warnings by default, more with -v; a file gets everything."""
+    root = logging.getLogger("polyform")
+    for handler in list(root.handlers):
+        root.removeHandler(handler)
+        handler.close()
+    level = logging.WARNING if verbose <= 0 else logging.INFO if verbose == 1 else logging.DEBUG
+    fmt = logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s")
+    console = logging.StreamHandler(sys.stderr)
+    console.setLevel(level)
+    console.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    root.addHandler(console)
+    root.setLevel(level)
+    if log_file:
+        try:
+            handler = logging.FileHandler(log_file, encoding="utf-8")
+        except OSError as exc:
+            raise CliError(f"--log-file: cannot write {log_file}: {exc.strerror or exc}") from None
+        handler.setLevel(logging.DEBUG)
+        handler.setFormatter(fmt)
+        root.addHandler(handler)
+        root.setLevel(logging.DEBUG)
+    root.propagate = False
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
+        configure_logging(args.verbose, args.log_file)
+        log.debug("polyform %s", " ".join(sys.argv[1:] if argv is None else argv))
         return int(args.func(args))
     except (CliError, sc.ScenarioError, FormationError, ValueError, OSError) as exc:
         print(f"polyform: error: {exc}", file=sys.stderr)

@@ -9,7 +9,7 @@ redirection or ``&&``/``;``.
 How they run: all in order, in one fresh temporary folder (so a ``polyform figure`` can read
 the CSV an earlier ``polyform experiment`` wrote), through ``polyform_gui.cli.main``. Paths
 are written in the README as a reader in the repository's root folder types them: an
-argument that names a file of the repository (``polyform_gui/resources/scenarios/...``) is
+argument that names a file of the repository (``resources/scenarios/...``) is
 handed over as that file's absolute path; every other argument is left as it is, so outputs
 land in the temporary folder (with their parent folders made there). To stay fast,
 ``--trials N`` becomes ``--trials 1`` and ``--workers N`` becomes ``--workers 1``; commands
@@ -177,7 +177,7 @@ Intro `polyform run` in prose is not a command.
 ```sh
 make run                      # not the CLI
 polyform-gui                  # not the CLI either
-polyform run polyform_gui/resources/scenarios/crowded.json --json out/report.json
+polyform run resources/scenarios/crowded.json --json out/report.json
 $ polyform experiment --robots 3-7 --trials 200 --workers=8 \\
       --out results.csv   # a comment
 polyform experiment --executor dask://10.0.0.1:8786 --trials 5 --out x.csv
@@ -199,7 +199,7 @@ def test_extraction_keeps_polyform_lines_of_shell_blocks_only() -> None:
         [
             "polyform",
             "run",
-            "polyform_gui/resources/scenarios/crowded.json",
+            "resources/scenarios/crowded.json",
             "--json",
             "out/report.json",
         ],
@@ -231,7 +231,7 @@ def test_extraction_keeps_polyform_lines_of_shell_blocks_only() -> None:
 
 def test_prepare_shrinks_trials_resolves_inputs_and_skips_dask(tmp_path) -> None:
     run, exp, dask, _, fig = polyform_commands(SAMPLE_README)
-    sample = "polyform_gui/resources/scenarios/crowded.json"
+    sample = "resources/scenarios/crowded.json"
     assert prepare(run, ROOT, tmp_path) == ["run", str(ROOT / sample), "--json", "out/report.json"]
     assert (tmp_path / "out").is_dir()
     assert prepare(exp, ROOT, tmp_path) == [

@@ -1,4 +1,4 @@
-"""The files in ``polyform_gui/resources``: sample scenarios, icons and the .desktop file."""
+"""The files in ``resources/`` (``polyform_gui.resources``): samples, icons, the .desktop file."""
 
 from __future__ import annotations
 
@@ -118,4 +118,4 @@ def test_desktop_file_launches_the_gui() -> None:
     assert entry["Exec"] == "polyform-gui %f"
     assert entry["Icon"] == "polyform"
     assert entry["Categories"] == "Education;Science;"
-    assert entry["MimeType"].rstrip(";") == "application/json"
+    assert entry["MimeType"].rstrip(";") == "application/x-polyform-scenario"

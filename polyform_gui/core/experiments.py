@@ -475,7 +475,8 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
             from distributed import Client, LocalCluster
         except ImportError:
             raise ExperimentError(
-                f"executor: {spec!r} needs Dask; install it with pip install 'polyform[cluster]'"
+                f"executor: {spec!r} needs Dask; "
+                "install it with pip install 'polyform-sim[cluster]'"
             ) from None
         if spec == "dask-local":
             cluster = LocalCluster(

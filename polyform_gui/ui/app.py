@@ -3,7 +3,8 @@
 With ``--screenshot`` the window is shown, the scenario is simulated, the chosen phase and
 time are put on screen, the window is rendered to the PNG and the program exits (0 on
 success). ``POLYFORM_QUIT_AFTER_FIRST_FRAME=1`` quits with 0 as soon as the window has
-been shown (a smoke test for packaged builds).
+been shown (a smoke test for packaged builds). ``--version`` and ``--install-desktop``
+need no display (Qt is not even imported).
 """
 
 from __future__ import annotations
@@ -34,10 +35,21 @@ def icon_path() -> str:
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
+    from polyform_gui import __version__
+    from polyform_gui.cli import add_logging_options
+
     parser = argparse.ArgumentParser(
         prog="polyform-gui",
         description="Leader-follower static polygon formation simulator.",
     )
+    parser.add_argument("--version", action="version", version=f"polyform-gui {__version__}")
+    parser.add_argument(
+        "--install-desktop",
+        action="store_true",
+        help="install the menu entry, icons and scenario file type for this user "
+        "($XDG_DATA_HOME, default ~/.local/share) and exit",
+    )
+    add_logging_options(parser)
     parser.add_argument("scenario", nargs="?", help="a scenario JSON file (default: built-in)")
     parser.add_argument(
         "--screenshot", metavar="PNG", help="simulate, render the window to PNG and exit"
@@ -77,6 +89,19 @@ def _configure_pyqtgraph() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the application; returns the exit code."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    from polyform_gui.cli import CliError, configure_logging
+
+    try:
+        configure_logging(args.verbose, args.log_file)
+    except CliError as exc:
+        print(f"polyform-gui: error: {exc}", file=sys.stderr)
+        return 2
+    if args.install_desktop:
+        from polyform_gui.desktop import install_desktop
+
+        for path in install_desktop():
+            print(path)
+        return 0
     from PySide6 import QtGui, QtWidgets
 
     app = QtWidgets.QApplication.instance()
