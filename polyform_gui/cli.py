@@ -10,7 +10,7 @@
                  [--workers N] [--executor process|inline|dask-local|dask://HOST:PORT]
                  [--resume]
 
-    polyform figure results.csv --out fig.png
+    polyform figure results.csv --out fig.pdf|fig.svg|fig.png
 
     polyform samples [--copy DIR]
 
@@ -266,13 +266,14 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .ui.figures import figure_from_csv
+    from .figure import figure_from_csv
 
     path = Path(args.csv)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CliError(f"cannot read {path}: {exc.strerror or exc}") from None
+    log.info("drawing %s from %s", args.out, path)
     figure_from_csv(text, args.out, title=args.title or path.stem)
     return 0
 
@@ -355,7 +356,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     fig = sub.add_parser("figure", help="draw the summary plots of an experiment CSV")
     fig.add_argument("csv")
-    fig.add_argument("--out", required=True, help="PNG (or SVG) to write")
+    fig.add_argument("--out", required=True, help="PDF, SVG or PNG to write (by extension)")
     fig.add_argument("--title", help="title above the plots")
     fig.set_defaults(func=_cmd_figure)
 

@@ -1,15 +1,13 @@
-"""Summary plots of an experiment CSV, drawn with pyqtgraph and exported headless.
+"""Summary plots of an experiment CSV, drawn with pyqtgraph (the app's live plots).
 
 One row of panels per swept variable (followers, spread, LIDAR step, ...): success %,
 mean completion time of the successful trials with its 95 % confidence interval, and
-mean efficiency; one line per method. Used by ``polyform figure`` and the Experiments
-window.
+mean efficiency; one line per method. The Experiments window's live plots; the
+publication figures of ``polyform figure`` are drawn by `polyform_gui.figure` (matplotlib).
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 from collections.abc import Sequence
@@ -18,66 +16,17 @@ from typing import Any
 
 import numpy as np
 
+# The CSV parsing, labels and colours are shared with `polyform figure` (matplotlib).
+from polyform_gui.core.stats import t_interval
+from polyform_gui.figure import LABELS, method_colour, parse_rows, swept_variables
+
 from .export import write_picture
-
-# One colour per method, the same in every plot (colour-blind safe, Okabe-Ito).
-METHOD_COLOURS = {
-    "least-power": "#0072B2",
-    "minimum-time": "#D55E00",
-    "cluster-matching": "#009E73",
-    "greedy": "#CC79A7",
-}
-
-
-def method_colour(method: str) -> str:
-    return METHOD_COLOURS.get(method, "#555555")
-
 
 PANELS = (
     ("success_pct", "success (%)", None),
     ("completion_mean", "completion time (s)", "completion_ci95"),
     ("efficiency_mean", "efficiency (%)", None),
 )
-LABELS = {
-    "robots": "followers",
-    "spread": "spread",
-    "lidar.step_deg": "LIDAR step (°)",
-    "lidar.noise_frac": "range noise (fraction)",
-    "estimator": "estimator",
-}
-_NOT_X = {"method", "trial", "seed"}
-
-
-def parse_rows(text: str) -> tuple[list[str], list[dict[str, Any]]]:
-    """The experiment CSV's columns and typed rows."""
-    reader = csv.DictReader(io.StringIO(text))
-    rows = []
-    for rec in reader:
-        row: dict[str, Any] = {}
-        for k, v in rec.items():
-            if v in ("true", "false"):
-                row[k] = v == "true"
-            else:
-                try:
-                    row[k] = float(v) if v != "" else math.nan
-                except ValueError:
-                    row[k] = v
-        rows.append(row)
-    cols = list(reader.fieldnames or [])
-    need = {"success", "completion_time", "efficiency", "trial"}
-    if not need <= set(cols):
-        missing = sorted(need - set(cols))
-        raise ValueError(f"not an experiment CSV: missing column(s) {', '.join(missing)}")
-    if not rows:
-        raise ValueError("the CSV has no rows")
-    return cols, rows
-
-
-def swept_variables(cols: Sequence[str], rows: Sequence[dict[str, Any]]) -> list[str]:
-    """Configuration columns (those before ``trial``) with more than one value."""
-    config = cols[: cols.index("trial")]
-    out = [c for c in config if c not in _NOT_X and len({repr(r[c]) for r in rows}) > 1]
-    return out or [c for c in config if c not in _NOT_X][:1]
 
 
 def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[str, float]]]:
@@ -88,7 +37,8 @@ def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[
         groups.setdefault((str(r.get("method", "all")), r[x]), []).append(r)
     for (m, xv), rs in groups.items():
         ok = np.array([r["completion_time"] for r in rs if r["success"]], dtype=float)
-        ci = 1.96 * ok.std(ddof=1) / math.sqrt(len(ok)) if len(ok) > 1 else 0.0
+        mean, _, high = t_interval(ok)  # Student-t 95 %, as polyform figure draws it
+        ci = high - mean if math.isfinite(high) else 0.0
         out.setdefault(m, {})[xv] = {
             "success_pct": 100.0 * sum(bool(r["success"]) for r in rs) / len(rs),
             "completion_mean": float(ok.mean()) if len(ok) else math.nan,
@@ -189,16 +139,3 @@ def export_widget_image(win: Any, out: str | os.PathLike[str], width: int | None
         raise OSError(f"folder {target.parent} does not exist")
     item = win.scene() if hasattr(win, "scene") else win
     write_picture(item, target, title=target.stem, width=width)
-
-
-def figure_from_csv(text: str, out: str | os.PathLike[str], title: str = "") -> None:
-    """Headless: draw the summary of an experiment CSV and write it to ``out``."""
-    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    from PySide6 import QtWidgets
-
-    app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
-    win = build_figure(text, title)
-    win.show()
-    app.processEvents()
-    export_widget_image(win, out)
-    win.close()

@@ -1,0 +1,255 @@
+"""``polyform figure``: publication figures of an experiment CSV, through matplotlib.
+
+One row of panels per swept variable (followers, spread, LIDAR step, ...): the success
+rate with its Wilson 95 % interval, the mean completion time of the successful trials and
+the mean efficiency of all trials, each with its Student-t 95 % interval (clipped at 0);
+one line per method, told apart by colour (Okabe-Ito, colour-blind safe), marker and line
+style, so the figure survives greyscale printing. PDF, SVG or PNG by the file's
+extension; no Qt and no display needed (matplotlib's Agg/PDF/SVG canvases only).
+
+The CSV parsing, the variable labels and the method colours here are shared with the
+app's live (pyqtgraph) plots in `polyform_gui.ui.figures`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .core.scenario import publish
+from .core.stats import t_interval, wilson_interval
+
+# One colour per method, the same in every plot (colour-blind safe, Okabe-Ito).
+METHOD_COLOURS = {
+    "least-power": "#0072B2",
+    "minimum-time": "#D55E00",
+    "cluster-matching": "#009E73",
+    "greedy": "#CC79A7",
+}
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+_LINESTYLES = ("-", "--", "-.", ":")
+
+
+def method_colour(method: str) -> str:
+    return METHOD_COLOURS.get(method, "#555555")
+
+
+LABELS = {
+    "robots": "followers",
+    "spread": "spread",
+    "lidar.step_deg": "LIDAR step (°)",
+    "lidar.noise_frac": "range noise (fraction)",
+    "estimator": "estimator",
+}
+_NOT_X = {"method", "trial", "seed"}
+FORMATS = (".pdf", ".svg", ".png")
+
+
+def parse_rows(text: str) -> tuple[list[str], list[dict[str, Any]]]:
+    """The experiment CSV's columns and typed rows."""
+    reader = csv.DictReader(io.StringIO(text))
+    rows = []
+    for rec in reader:
+        row: dict[str, Any] = {}
+        for k, v in rec.items():
+            if v in ("true", "false"):
+                row[k] = v == "true"
+            elif k == "failure":  # text, even when it is empty
+                row[k] = v
+            else:
+                try:
+                    row[k] = float(v) if v != "" else math.nan
+                except ValueError:
+                    row[k] = v
+        rows.append(row)
+    cols = list(reader.fieldnames or [])
+    need = {"success", "completion_time", "efficiency", "trial"}
+    if not need <= set(cols):
+        missing = sorted(need - set(cols))
+        raise ValueError(f"not an experiment CSV: missing column(s) {', '.join(missing)}")
+    if not rows:
+        raise ValueError("the CSV has no rows")
+    return cols, rows
+
+
+def swept_variables(cols: Sequence[str], rows: Sequence[dict[str, Any]]) -> list[str]:
+    """Configuration columns (those before ``trial``) with more than one value."""
+    config = cols[: cols.index("trial")]
+    out = [c for c in config if c not in _NOT_X and len({repr(r[c]) for r in rows}) > 1]
+    return out or [c for c in config if c not in _NOT_X][:1]
+
+
+@dataclass(frozen=True)
+class Point:
+    """One plotted value with its 95 % interval and the trials behind it."""
+
+    value: float
+    low: float
+    high: float
+    n: int
+
+
+# (key, axis label): what each panel shows.
+PANELS = (
+    ("success", "success (%)"),
+    ("completion", "completion time (s)"),
+    ("efficiency", "efficiency (%)"),
+)
+
+
+def _sorted_values(values: set[Any]) -> list[Any]:
+    return sorted(values, key=lambda v: (isinstance(v, str), v))
+
+
+def panel_points(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[str, Point]]]:
+    """Per method, per value of ``x``, per panel: the value and its interval.
+
+    Success: the percentage of trials that succeeded, Wilson 95 %. Completion time: the
+    mean over the successful trials, Student-t 95 %, low end clipped at 0. Efficiency: the
+    mean over all trials, Student-t 95 %, low end clipped at 0.
+    """
+    groups: dict[tuple[str, Any], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((str(r.get("method", "all")), r[x]), []).append(r)
+    out: dict[str, dict[Any, dict[str, Point]]] = {}
+    for (method, xv), rs in groups.items():
+        ok = [r for r in rs if r["success"]]
+        lo, hi = wilson_interval(len(ok), len(rs))
+        times = [float(r["completion_time"]) for r in ok]
+        t_mean, t_lo, t_hi = t_interval(times)
+        e_mean, e_lo, e_hi = t_interval(float(r["efficiency"]) for r in rs)
+        out.setdefault(method, {})[xv] = {
+            "success": Point(100.0 * len(ok) / len(rs), 100.0 * lo, 100.0 * hi, len(rs)),
+            "completion": Point(t_mean, max(0.0, t_lo), t_hi, len(times)),
+            "efficiency": Point(e_mean, max(0.0, e_lo), e_hi, len(rs)),
+        }
+    return out
+
+
+# Print styling: small type, thin lines, no top/right spines; fonts embedded as text.
+PRINT_STYLE = {
+    "font.size": 8.0,
+    "axes.titlesize": 8.0,
+    "axes.labelsize": 8.0,
+    "xtick.labelsize": 7.0,
+    "ytick.labelsize": 7.0,
+    "legend.fontsize": 7.0,
+    "axes.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "xtick.major.width": 0.6,
+    "ytick.major.width": 0.6,
+    "lines.linewidth": 1.2,
+    "lines.markersize": 4.0,
+    "errorbar.capsize": 2.0,
+    "grid.linewidth": 0.4,
+    "grid.alpha": 0.35,
+    "legend.frameon": False,
+    "pdf.fonttype": 42,
+    "ps.fonttype": 42,
+    "svg.fonttype": "none",
+    "svg.hashsalt": "polyform",  # the same CSV gives the same SVG bytes
+    "savefig.bbox": "tight",
+    "savefig.pad_inches": 0.02,
+}
+PANEL_WIDTH_IN = 2.35  # three panels fit a 7-inch two-column text width
+PANEL_HEIGHT_IN = 1.9
+
+
+def build_figure(text: str, title: str = "") -> Any:
+    """A matplotlib `Figure` of the summary panels of an experiment CSV's text."""
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    cols, rows = parse_rows(text)
+    xs = swept_variables(cols, rows)
+    with matplotlib.rc_context(PRINT_STYLE):
+        fig = Figure(
+            figsize=(PANEL_WIDTH_IN * len(PANELS), PANEL_HEIGHT_IN * len(xs) + 0.3),
+            layout="constrained",
+        )
+        axes = fig.subplots(len(xs), len(PANELS), squeeze=False)
+        methods = sorted({str(r.get("method", "all")) for r in rows})
+        for row_axes, x in zip(axes, xs):
+            points = panel_points(rows, x)
+            values = _sorted_values({r[x] for r in rows})
+            numeric = all(isinstance(v, float) for v in values)
+            pos = {v: (float(v) if numeric else float(i)) for i, v in enumerate(values)}
+            # Methods side by side around each value, so their bars do not hide each other.
+            gaps = np.diff(sorted(pos.values()))
+            dodge = 0.06 * (float(gaps.min()) if gaps.size else 1.0)
+            for ax, (key, label) in zip(row_axes, PANELS):
+                for k, method in enumerate(methods):
+                    by_x = points.get(method, {})
+                    shown = [v for v in values if v in by_x and math.isfinite(by_x[v][key].value)]
+                    if not shown:
+                        continue
+                    offset = dodge * (k - (len(methods) - 1) / 2.0)
+                    px = np.array([pos[v] + offset for v in shown])
+                    py = np.array([by_x[v][key].value for v in shown])
+                    lo = np.array([by_x[v][key].low for v in shown])
+                    hi = np.array([by_x[v][key].high for v in shown])
+                    # A single trial has no interval: draw the point without a bar.
+                    yerr = np.nan_to_num(np.vstack([py - lo, hi - py]), nan=0.0)
+                    ax.errorbar(
+                        px,
+                        py,
+                        yerr=yerr,
+                        color=method_colour(method),
+                        marker=_MARKERS[k % len(_MARKERS)],
+                        linestyle=_LINESTYLES[k % len(_LINESTYLES)],
+                        label=method,
+                        elinewidth=0.8,
+                    )
+                ax.set_xlabel(LABELS.get(x, x))
+                ax.set_ylabel(label)
+                ax.grid(True)
+                if numeric and len(values) <= 12:
+                    ax.set_xticks(values, [f"{v:g}" for v in values])
+                elif not numeric:
+                    ax.set_xticks(list(pos.values()), [str(v) for v in values])
+                if key == "success":
+                    ax.set_ylim(top=100.0 + 0.04 * (100.0 - max(0.0, ax.get_ylim()[0])))
+                else:
+                    ax.set_ylim(bottom=0.0)
+        handles, labels = axes[0][0].get_legend_handles_labels()
+        if handles:
+            fig.legend(handles, labels, loc="outside lower center", ncols=len(labels))
+        if title:
+            fig.suptitle(f"{title} ({len(rows)} trials; bars: 95 % intervals)")
+    return fig
+
+
+def figure_from_csv(text: str, out: str | os.PathLike[str], title: str = "") -> Path:
+    """Draw the summary of an experiment CSV and write it to ``out`` (PDF, SVG or PNG)."""
+    import matplotlib
+
+    target = Path(out)
+    ext = target.suffix.lower()
+    if ext not in FORMATS:
+        raise ValueError(f"--out: {target.name} must end in .pdf, .svg or .png")
+    if not target.parent.exists():
+        raise OSError(f"folder {target.parent} does not exist")
+    fig = build_figure(text, title)
+    # No creation dates: the same CSV gives the same file.
+    meta: dict[str, Any] = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}
+    meta["png"] = {"Software": None}
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=ext, dir=target.parent)
+    os.close(fd)
+    try:
+        with matplotlib.rc_context(PRINT_STYLE):
+            fig.savefig(tmp, format=ext[1:], dpi=300, metadata=meta[ext[1:]])
+        publish(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return target
