@@ -33,6 +33,7 @@ import numpy as np
 
 from .core import scenario as sc
 from .core.formation import FormationError
+from .core.plugins import method_names
 
 EXIT_USAGE = 2
 
@@ -306,7 +307,7 @@ def make_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run one scenario end to end and report it")
     run.add_argument("scenario", nargs="?", help="scenario JSON (default: built-in)")
-    run.add_argument("--method", choices=sc.METHODS)
+    run.add_argument("--method", choices=method_names(), help="built-in or plugin method")
     run.add_argument("--solver", choices=sc.SOLVERS)
     run.add_argument("--seed", type=int, help="sensor-noise seed (and layout seed with --random)")
     run.add_argument("--random", type=int, metavar="N", help="a random layout of N followers")
@@ -328,7 +329,7 @@ def make_parser() -> argparse.ArgumentParser:
     exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
     exp.add_argument("--spread", help="sides of the random square: 100,150,200")
     exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
-    exp.add_argument("--method", help="methods: " + ",".join(sc.METHODS))
+    exp.add_argument("--method", help="methods: " + ",".join(method_names()))
     exp.add_argument("--solver", help="solvers: heap,exact")
     exp.add_argument("--estimator", help="estimators: fit,paper")
     exp.add_argument("--noise", help="LIDAR range noise fractions: 0,0.01")

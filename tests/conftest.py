@@ -14,3 +14,41 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 settings.register_profile("fixed", derandomize=True, database=None)
 settings.register_profile("explore", max_examples=500)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
+
+
+# --------------------------------------------------------------------------- schemas
+
+_VALIDATORS: dict[str, object] = {}
+
+
+def schema_validator(name: str):
+    """A jsonschema validator of the shipped ``name`` schema ("scenario" or "report")."""
+    if name not in _VALIDATORS:
+        from jsonschema import Draft202012Validator
+
+        from polyform_gui.core.schemas import load_schema
+
+        schema = load_schema(name)
+        Draft202012Validator.check_schema(schema)
+        _VALIDATORS[name] = Draft202012Validator(schema)
+    return _VALIDATORS[name]
+
+
+def _checked(original, name: str):
+    def wrapper(*args, **kwargs):
+        out = original(*args, **kwargs)
+        errors = sorted(schema_validator(name).iter_errors(out), key=str)
+        assert not errors, f"{name} does not match its schema: {errors[0].message}"
+        return out
+
+    wrapper.__wrapped__ = original
+    return wrapper
+
+
+def pytest_configure(config) -> None:
+    # Every report and every scenario file any test produces is checked against the
+    # shipped JSON Schema, at the one place each is made (report_dict / to_dict).
+    from polyform_gui.core import report, scenario
+
+    report.report_dict = _checked(report.report_dict, "report")
+    scenario.to_dict = _checked(scenario.to_dict, "scenario")

@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 
 from .assignment import HEAP_LIMIT
+from .plugins import PluginError, method_names
 from .run import Metrics
 from .scenario import (
-    METHODS,
     SOLVERS,
     Scenario,
     ScenarioError,
@@ -147,8 +147,8 @@ def _check(exp: Experiment) -> None:
                     raise ExperimentError(f"spread: {v!r} must be a positive number")
         elif name == "method":
             for v in vals:
-                if v not in METHODS:
-                    raise ExperimentError(f"method: unknown {v!r} ({', '.join(METHODS)})")
+                if v not in method_names():
+                    raise ExperimentError(f"method: unknown {v!r} ({', '.join(method_names())})")
         elif name == "solver":
             for v in vals:
                 if v not in SOLVERS:
@@ -210,12 +210,26 @@ def run_trial(base: Scenario, config: tuple[tuple[str, Any], ...], trial: int, s
     from .simulation import simulate
 
     s, ts = trial_scenario(base, config, trial, seed)
-    run = simulate(s)
     row: Row = dict(config)
     row["trial"] = trial
     row["seed"] = ts
+    try:
+        run = simulate(s)
+    except PluginError as exc:  # a user method's failure is this trial's result
+        row.update(failed_metrics(str(exc)))
+        return row
     row.update(metrics_dict(run))
     return row
+
+
+def failed_metrics(reason: str) -> Row:
+    """The metrics of a trial that could not run: failed, ``reason``, nothing measured."""
+    out: Row = {}
+    for f in fields(Metrics):
+        out[f.name] = {"success": False, "failure": reason}.get(
+            f.name, 0 if f.type in ("int", int) else None
+        )
+    return out
 
 
 def warm_up() -> int:
@@ -354,7 +368,8 @@ def read_csv(exp: Experiment, text: str) -> list[Row]:
         row["trial"] = int(rec["trial"])
         row["seed"] = int(rec["seed"])
         for m in METRIC_COLUMNS:
-            row[m] = _parse_metric(rec[m])
+            # failure is text, "" on success (as the run reported it), never None
+            row[m] = rec[m] if m == "failure" else _parse_metric(rec[m])
         rows.append(row)
     return rows
 

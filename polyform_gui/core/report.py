@@ -155,10 +155,23 @@ def followers_csv(run: Run) -> str:
     return _csv(FOLLOWER_COLUMNS, rows)
 
 
+def tick_times(run: Run) -> list[float]:
+    """The run's times rounded to the tick: exact multiples of ``motion.dt``.
+
+    Summed steps carry float error (19 x 0.05 is 0.9500000000000001), so ``t == 0.95``
+    would find nothing; each time becomes its tick number times dt, written with at most
+    9 decimals (the float nearest to that decimal). A time between ticks (a re-scan lasts
+    1/rate_hz) goes to the nearest tick.
+    """
+    dt = run.scenario.motion.dt
+    return [round(round(float(t) / dt) * dt, 9) for t in run.times]
+
+
 def trajectory_csv(run: Run) -> str:
-    """``t,robot,x,y,theta`` for every tick and robot (robot 0 is the leader)."""
+    """``t,robot,x,y,theta`` for every tick and robot (robot 0 is the leader); ``t`` is
+    rounded to the tick (`tick_times`)."""
     rows = []
-    for t, frame in zip(run.times, run.trajectory):
+    for t, frame in zip(tick_times(run), run.trajectory):
         for k, (x, y, th) in enumerate(frame):
-            rows.append((float(t), k, float(x), float(y), float(th)))
+            rows.append((t, k, float(x), float(y), float(th)))
     return _csv(TRAJECTORY_COLUMNS, rows)

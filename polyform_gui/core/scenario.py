@@ -228,7 +228,13 @@ def validate(s: Scenario) -> Scenario:
     _positive("motion.safety_margin", m.safety_margin, zero_ok=True)
     if not 0 <= m.max_corrections <= 100:
         raise ScenarioError("motion.max_corrections", m.max_corrections, "must be in 0..100")
-    for name, allowed in (("estimator", ESTIMATORS), ("method", METHODS), ("solver", SOLVERS)):
+    from .plugins import method_names  # the built-in methods and installed plugins
+
+    for name, allowed in (
+        ("estimator", ESTIMATORS),
+        ("method", method_names()),
+        ("solver", SOLVERS),
+    ):
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")
     if s.seed < 0:

@@ -20,6 +20,7 @@ from collections.abc import Generator
 import numpy as np
 
 from . import identification as loc
+from . import plugins
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .formation import formation_goals
 from .lidar import Scan, sweep_all
@@ -82,7 +83,7 @@ def simulate_steps(
     """
     validate(scenario)
     method = scenario.method if method is None else method
-    if method not in METHODS:
+    if method not in METHODS and not plugins.is_plugin(method):
         raise ValueError(f"method: unknown {method!r}; choose one of {', '.join(METHODS)}")
     solver = scenario.solver if solver is None else solver
     if solver not in ("heap", "exact"):
@@ -119,6 +120,10 @@ def simulate_steps(
     used = resolve_solver(n, method, solver)
     if method in _OBJECTIVE:
         assignment = assign(cost, _OBJECTIVE[method], used)
+    # -- user methods (core/plugins.py); their failures raise a one-line PluginError
+    elif plugins.is_plugin(method):
+        assignment = plugins.plugin_assign(method, cost)
+    # --
     else:
         assignment = assign(cost, "sum", method)
     trace: HeapTrace | None = heap_trace(cost) if used == "heap" and n <= RUN_TRACE_LIMIT else None

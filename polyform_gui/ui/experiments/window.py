@@ -37,7 +37,8 @@ from ...core.experiments import (
     rows_to_csv,
     trial_scenario,
 )
-from ...core.scenario import ESTIMATORS, METHODS, SOLVERS, Scenario, atomic_write_text
+from ...core.plugins import method_names
+from ...core.scenario import ESTIMATORS, SOLVERS, Scenario, atomic_write_text
 from ...core.scenario import default_scenario as _default_scenario
 from ..figures import export_widget_image, method_colour
 from ..workers import Task
@@ -160,7 +161,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         form.addRow("LIDAR steps (°)", self.step_edit)
         self.methods_list = QtWidgets.QListWidget()
         self.methods_list.setToolTip("The assignment methods to compare; one line per method")
-        for m in METHODS:
+        for m in method_names():  # built-in methods and installed plugins
             item = QtWidgets.QListWidgetItem(swatch(method_colour(m)), m)
             item.setFlags(item.flags() | Qt.ItemFlag.ItemIsUserCheckable)
             item.setCheckState(Qt.CheckState.Unchecked)
@@ -174,7 +175,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
                 }.get(m, m)
             )
             self.methods_list.addItem(item)
-        rows_h = self.methods_list.sizeHintForRow(0) * len(METHODS)
+        rows_h = self.methods_list.sizeHintForRow(0) * self.methods_list.count()
         self.methods_list.setFixedHeight(rows_h + 2 * self.methods_list.frameWidth() + 4)
         form.addRow("Methods", self.methods_list)
         self.solver_combo = _sweep_choice(

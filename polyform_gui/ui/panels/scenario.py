@@ -18,6 +18,7 @@ from PySide6.QtCore import Signal
 
 from polyform_gui.core import scenario as sc
 from polyform_gui.core.formation import FormationError, auto_radius, formation_goals
+from polyform_gui.core.plugins import method_names
 from polyform_gui.core.scenario import Scenario, ScenarioError
 
 from ..document import Document
@@ -338,7 +339,7 @@ class ScenarioPanel(QtWidgets.QWidget):
         form = QtWidgets.QFormLayout(box)
         self.method = self._combo(
             "method",
-            sc.METHODS,
+            method_names(),  # built-in methods and installed plugins (core/plugins.py)
             "least-power: minimum total distance (eqs. 23–25); minimum-time: minimum longest "
             "distance (eqs. 37–38); cluster-matching and greedy: baselines.",
         )

@@ -1,0 +1,148 @@
+"""User assignment methods, registered through the entry-point group ``polyform.methods``.
+
+A method is a callable ``method(cost) -> goal_of``: ``cost`` is the cost matrix (followers
+x vertices, a float numpy array, ``cost[i, g]`` the distance from follower i+1 to vertex
+g, from the leader's estimates); ``goal_of[i]`` is follower i+1's vertex index. A package
+registers one in its pyproject.toml::
+
+    [project.entry-points."polyform.methods"]
+    far-first = "my_package.methods:far_first"
+
+and, once installed, ``far-first`` is a method like the built-in ones: ``polyform run
+--method far-first``, ``polyform experiment --method least-power,far-first``, the app's
+method list. `register_method` adds one in-process (a notebook).
+
+A method's errors are reported, not fatal: an exception it raises, or an answer that is
+not a permutation of the vertices, becomes one `PluginError` naming the method (the CLI
+prints it as one line, a sweep records it in the trial's ``failure`` column, the app
+shows it), and a plugin that cannot even be loaded is logged and left out.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from importlib import metadata
+from typing import Any
+
+import numpy as np
+
+from .assignment import Assignment
+
+GROUP = "polyform.methods"
+
+log = logging.getLogger("polyform.plugins")
+
+Method = Callable[[np.ndarray], Any]
+
+_BUILTIN = ("least-power", "minimum-time", "cluster-matching", "greedy")
+_registered: dict[str, Method] = {}
+_loaded: dict[str, Method] | None = None
+load_errors: dict[str, str] = {}
+
+
+class PluginError(ValueError):
+    """A plugin method failed or answered something that is not an assignment."""
+
+
+def _entry_point_methods() -> dict[str, Method]:
+    global _loaded
+    if _loaded is None:
+        _loaded = {}
+        for ep in metadata.entry_points(group=GROUP):
+            if ep.name in _BUILTIN:
+                load_errors[ep.name] = "the name of a built-in method"
+                log.warning("plugin method %r ignored: a built-in method has that name", ep.name)
+                continue
+            try:
+                func = ep.load()
+            except Exception as exc:  # noqa: BLE001 - any failure of someone else's package
+                load_errors[ep.name] = f"{type(exc).__name__}: {exc}"
+                log.warning("plugin method %r (%s) cannot be loaded: %s", ep.name, ep.value, exc)
+                continue
+            if not callable(func):
+                load_errors[ep.name] = f"{ep.value} is not callable"
+                log.warning("plugin method %r: %s is not callable", ep.name, ep.value)
+                continue
+            _loaded[ep.name] = func
+    return _loaded
+
+
+def methods() -> dict[str, Method]:
+    """Every plugin method by name: installed entry points, then `register_method` ones."""
+    return {**_entry_point_methods(), **_registered}
+
+
+def method_names() -> tuple[str, ...]:
+    """The built-in methods, then the plugins' in name order."""
+    return (*_BUILTIN, *sorted(methods()))
+
+
+def is_plugin(name: str) -> bool:
+    return name not in _BUILTIN and name in methods()
+
+
+def register_method(name: str, func: Method) -> None:
+    """Add a method in this process (as an entry point would); replaces one of that name."""
+    if name in _BUILTIN:
+        raise ValueError(f"method: {name!r} is a built-in method")
+    if not callable(func):
+        raise TypeError(f"method {name!r}: {func!r} is not callable")
+    _registered[name] = func
+
+
+def unregister_method(name: str) -> None:
+    _registered.pop(name, None)
+
+
+def reload() -> None:
+    """Look for installed plugins again (after installing one in a running process)."""
+    global _loaded
+    _loaded = None
+    load_errors.clear()
+
+
+def check_permutation(name: str, answer: Any, n: int) -> np.ndarray:
+    """``answer`` as an int array if it gives each of n followers its own vertex 0..n-1."""
+    try:
+        goal_of = np.asarray(answer)
+    except Exception as exc:  # noqa: BLE001 - whatever the plugin returned
+        raise PluginError(f"method {name}: cannot read its answer ({exc})") from None
+    if goal_of.shape != (n,):
+        raise PluginError(
+            f"method {name}: returned shape {goal_of.shape}, expected one vertex for each "
+            f"of {n} followers"
+        )
+    if goal_of.dtype.kind not in "iu":
+        if goal_of.dtype.kind != "f" or not np.all(np.isfinite(goal_of)):
+            raise PluginError(f"method {name}: returned non-integer vertices {goal_of.tolist()}")
+        if not np.all(goal_of == np.round(goal_of)):
+            raise PluginError(f"method {name}: returned non-integer vertices {goal_of.tolist()}")
+    goal_of = goal_of.astype(np.int64)
+    if sorted(goal_of.tolist()) != list(range(n)):
+        raise PluginError(
+            f"method {name}: returned {goal_of.tolist()}, not a permutation of 0..{n - 1}"
+        )
+    return goal_of
+
+
+def plugin_assign(name: str, cost: np.ndarray) -> Assignment:
+    """Run plugin ``name`` on the cost matrix; its assignment with the sum and max cost."""
+    func = methods().get(name)
+    if func is None:
+        raise PluginError(f"method {name}: no such plugin method")
+    c = np.array(cost, dtype=float)  # the plugin's own copy
+    try:
+        answer = func(c)
+    except Exception as exc:  # noqa: BLE001 - reported, not fatal
+        raise PluginError(f"method {name} failed: {type(exc).__name__}: {exc}") from None
+    goal_of = check_permutation(name, answer, cost.shape[0])
+    picked = np.asarray(cost, dtype=float)[np.arange(len(goal_of)), goal_of]
+    return Assignment(
+        goal_of=goal_of,
+        sum_cost=float(picked.sum()),
+        max_cost=float(picked.max()) if len(picked) else 0.0,
+        objective="",
+        method=name,
+        candidates_evaluated=0,
+    )
