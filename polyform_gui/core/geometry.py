@@ -13,7 +13,8 @@ TWO_PI = 2.0 * math.pi
 def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
     """Wrap angles to [-pi, pi)."""
     if np.isscalar(a):
-        return (float(a) + math.pi) % TWO_PI - math.pi
+        # np.isscalar also admits str and bytes, which float() rejects, as it should.
+        return (float(a) + math.pi) % TWO_PI - math.pi  # type: ignore[arg-type]
     return (np.asarray(a, dtype=float) + math.pi) % TWO_PI - math.pi
 
 

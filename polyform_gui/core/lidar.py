@@ -53,7 +53,7 @@ class LidarSpec:
     @property
     def angles(self) -> NDArray[np.float64]:
         """Beam angles in the robot frame (eq. 9): beam k at k * step from the heading."""
-        return np.arange(self.n_beams) * self.step_rad
+        return np.arange(self.n_beams, dtype=np.float64) * self.step_rad
 
     def validate(self) -> LidarSpec:
         """Return self if every field makes sense, else raise ValueError naming the field."""

@@ -283,7 +283,7 @@ def _convert(value: Any, hint: Any, path: str) -> Any:
     if value is None:
         raise ScenarioError(path, value, "is required")
     origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if is_dataclass(hint):
+    if isinstance(hint, type) and is_dataclass(hint):
         return _from_mapping(value, hint, path)
     if origin is tuple:
         if not isinstance(value, list):

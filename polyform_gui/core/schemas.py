@@ -145,7 +145,7 @@ def _type(hint: Any, path: str, nullable_numbers: bool) -> dict[str, Any]:
     if origin in (typing.Union, types.UnionType):
         (inner,) = (a for a in args if a is not type(None))
         return {"anyOf": [_type(inner, path, nullable_numbers), {"type": "null"}]}
-    if is_dataclass(hint):
+    if isinstance(hint, type) and is_dataclass(hint):
         return {"$ref": f"#/$defs/{hint.__name__}"}
     if origin is tuple:
         if len(args) == 2 and args[1] is Ellipsis:
@@ -369,7 +369,10 @@ def data_dictionary() -> str:
         "`unit` is the arena length unit: 1 unit = 1 cm, the paper's pixel. Angles named",
         "`theta` are radians anticlockwise from +x; fields ending in `_deg` are degrees.",
         "Missing numbers are `null` in JSON and empty cells in CSV. Text columns",
-        "(`failure`, `method`, ...) are text even when empty.",
+        '(`failure`, `method`, ...) are text even when empty: `failure` is `""` on',
+        "success. pandas reads an all-empty column as float, so read an experiment with",
+        "`polyform_gui.api.read_experiment(path)` (fixed dtypes), or with",
+        '`pandas.read_csv(path, dtype={"failure": "string"}, keep_default_na=False)`.',
         "",
         "## Scenario file (`scenario.schema.json`)",
         "",

@@ -334,14 +334,14 @@ def _summarise(
         followers.append(
             FollowerResult(
                 robot=i + 1,
-                true_pose=tuple(float(v) for v in true0[i + 1]),
+                true_pose=(float(true0[i + 1, 0]), float(true0[i + 1, 1]), float(true0[i + 1, 2])),
                 estimated_pose=None if e is None else (e.x, e.y, e.theta),
                 goal_index=int(assignment.goal_of[i]),
                 goal=(float(g[0]), float(g[1])),
                 path_length=float(travelled[i + 1]),
                 arrival_time=arrival,
                 waits=int(waits[i + 1]),
-                final_pose=tuple(float(v) for v in final[i + 1]),
+                final_pose=(float(final[i + 1, 0]), float(final[i + 1, 1]), float(final[i + 1, 2])),
             )
         )
     if collisions:

@@ -77,14 +77,16 @@ class Leg:
         rest = sum(time_to_traverse(p, *speed) for p in self.route.parts[self.part + 1 :])
         return time_to_traverse(self.path, *speed, s=self.s) + rest
 
-    def step(self, dt: float, speed: tuple[float, float, float, float]) -> tuple[float, ...]:
+    def step(
+        self, dt: float, speed: tuple[float, float, float, float]
+    ) -> tuple[float, float, float]:
         """Advance by ``dt``; returns the believed pose. A junction between two parts ends
         the tick there (the rest of that tick is not carried over)."""
         self.s, pose, _, _ = advance(self.path, self.s, dt, *speed)
         if self.s >= self.path.length and self.part < len(self.route.parts) - 1:
             self.part += 1
             self.s = self.path.s_min
-        return pose
+        return (pose[0], pose[1], pose[2])
 
     def predict(self, taus: np.ndarray, speed: tuple[float, float, float, float]) -> np.ndarray:
         """Believed positions at the times ``taus`` from now, without moving."""

@@ -67,7 +67,7 @@ def _heading(
             if abs(c.distance - dist) > max(2.0, 0.05 * dist):
                 continue
             theta = float(wrap_angle(math.atan2(py - xy[1], px - xy[0]) - c.bearing))
-            if abs(wrap_angle(theta - prior_theta)) <= _HEADING_GATE:
+            if abs(float(wrap_angle(theta - prior_theta))) <= _HEADING_GATE:
                 votes.append(theta)
     if not votes:
         return None
@@ -93,7 +93,8 @@ def track(
     gate = 2.0 * radius if gate is None else gate
     n = len(scans) - 1
     clusters = [segment_scan(s, radius, estimator, range_noise=range_noise) for s in scans]
-    leader = tuple(float(v) for v in scans[0].pose)
+    lx, ly, lth = (float(v) for v in scans[0].pose)
+    leader = (lx, ly, lth)
     found: dict[int, tuple[float, float]] = {0: (leader[0], leader[1])}
     how: dict[int, tuple[str, int | None]] = {}
     poses: dict[int, tuple[float, float, float]] = {0: leader}  # robots with full poses
@@ -127,7 +128,7 @@ def track(
             out.append(None)
             continue
         x, y, th = poses[k]
-        kind, via = how[k]
+        kind, through = how[k]
         px, py = prior[k][0], prior[k][1]
-        out.append(Estimate(x, y, th, f"tracked-{kind}", via, math.hypot(x - px, y - py)))
+        out.append(Estimate(x, y, th, f"tracked-{kind}", through, math.hypot(x - px, y - py)))
     return tuple(out)
