@@ -136,7 +136,7 @@ def panel_points(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, 
 
 
 # Print styling: small type, thin lines, no top/right spines; fonts embedded as text.
-PRINT_STYLE = {
+PRINT_STYLE: Any = {  # (Any: matplotlib types its keys as a Literal)
     "font.size": 8.0,
     "axes.titlesize": 8.0,
     "axes.labelsize": 8.0,

@@ -132,9 +132,9 @@ def followers_csv(run: Run) -> str:
     """One row per follower: truth, estimate, goal, path and arrival."""
     rows = []
     for f in run.followers:
-        est = f.estimated_pose or (None, None, None)
+        est: tuple[float | None, ...] = f.estimated_pose or (None, None, None)
         err = (
-            math.hypot(est[0] - f.true_pose[0], est[1] - f.true_pose[1])
+            math.hypot(f.estimated_pose[0] - f.true_pose[0], f.estimated_pose[1] - f.true_pose[1])
             if f.estimated_pose
             else None
         )

@@ -8,6 +8,7 @@ tuples (``followers``, ``paths``) are indexed 0..N-1 for followers 1..N.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -88,6 +89,12 @@ class Run:
     followers: tuple[FollowerResult, ...]
     metrics: Metrics
     timings: dict[str, float] = field(default_factory=dict)
+
+    def to_frames(self) -> dict[str, Any]:
+        """pandas DataFrames of this run (see `polyform_gui.core.frames.run_frames`)."""
+        from .frames import run_frames
+
+        return run_frames(self)
 
     def pose_at(self, t: float) -> np.ndarray:
         """All robots' poses at time ``t`` (the last tick at or before it), (N + 1, 3)."""
