@@ -96,7 +96,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .core.simulation import simulate
 
     s = build_scenario(args)
+    log.info(
+        "scenario %r: %d followers, method %s, solver %s, seed %d",
+        s.name,
+        s.n_followers,
+        s.method,
+        s.solver,
+        s.seed,
+    )
     run = simulate(s)
+    log.debug("timings: %s", ", ".join(f"{k} {v:.3f} s" for k, v in run.timings.items()))
     if args.json:
         _write(args.json, report.report_json(run))
     if args.followers:
@@ -222,6 +231,16 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         raise CliError(f"cannot write {out}: folder {out.parent} does not exist")
     executor, close = ex.make_executor(args.executor, args.workers)
     todo = exp.size - len(skip)
+    log.info(
+        "%d configurations x %d trials = %d rows; %d already in %s, %d to run (executor %s)",
+        len(exp.configurations()),
+        exp.trials,
+        exp.size,
+        len(skip),
+        out,
+        todo,
+        args.executor or "process",
+    )
     interrupted = False
     started = time.perf_counter()
     try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -96,7 +97,7 @@ def test_figure_runs_without_qt(tmp_path) -> None:
         "bad = sorted(m for m in sys.modules if m.startswith(('PySide6', 'pyqtgraph'))); "
         "assert not bad, bad"
     )
-    env = {"PATH": "/usr/bin:/bin", "MPLBACKEND": ""}
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "QT_QPA_PLATFORM")}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr
     assert Path(tmp_path / "x.pdf").stat().st_size > 1000

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -35,23 +36,25 @@ def test_both_commands_print_their_version_without_a_display(command: str) -> No
     bindir = Path(sys.executable).parent
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "QT_QPA_PLATFORM")}
     proc = subprocess.run(
-        [str(bindir / command), "--version"], capture_output=True, text=True, env=env, timeout=60
+        [shutil.which(command, path=str(bindir)) or command, "--version"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == f"{command} {PYPROJECT['project']['version']}"
 
 
-def test_metadata_has_licence_classifiers_urls_and_an_index_description() -> None:
-    meta = metadata.metadata("polyform-sim")
-    assert meta["License-Expression"] == "MIT"
+def test_pyproject_has_licence_classifiers_urls_and_an_index_description() -> None:
+    project = PYPROJECT["project"]
+    assert project["license"] == "MIT" and project["license-files"] == ["LICENSE"]
     licence = (ROOT / "LICENSE").read_text(encoding="utf-8")
     assert licence.startswith("MIT License") and "WITHOUT WARRANTY" in licence
-    classifiers = meta.get_all("Classifier") or []
     for version in ("3.11", "3.12", "3.13"):
-        assert f"Programming Language :: Python :: {version}" in classifiers
-    urls = dict(u.split(", ", 1) for u in meta.get_all("Project-URL") or [])
-    assert {"Source", "Issues", "Changelog"} <= set(urls)
-    description = meta.get_payload() or ""
+        assert f"Programming Language :: Python :: {version}" in project["classifiers"]
+    assert {"Source", "Issues", "Changelog"} <= set(project["urls"])
+    description = (ROOT / project["readme"]["file"]).read_text(encoding="utf-8")
     assert "make run" not in description and "pip install polyform-sim" in description
     # No install hint anywhere names the unrelated "polyform" distribution.
     for path in [ROOT / "README.md", ROOT / "docs" / "pypi.md", *ROOT.glob("polyform_gui/**/*.py")]:
@@ -114,7 +117,7 @@ def test_gui_install_desktop_option_uses_xdg_data_home(tmp_path) -> None:
     bindir = Path(sys.executable).parent
     env = dict(os.environ, XDG_DATA_HOME=str(tmp_path))
     proc = subprocess.run(
-        [str(bindir / "polyform-gui"), "--install-desktop"],
+        [shutil.which("polyform-gui", path=str(bindir)) or "polyform-gui", "--install-desktop"],
         capture_output=True,
         text=True,
         env=env,

@@ -1,0 +1,200 @@
+"""The wheel, installed into a fresh venv outside the repository, does what the README says.
+
+Built once per session from a copy of the sources (``pip wheel --no-build-isolation``: no
+download, a few seconds), installed with ``--no-deps`` into a new venv whose site-packages
+reaches the test venv's through a ``.pth`` file (so numpy, Qt and the rest are not
+installed again; the test venv's editable finder is not activated that way, so
+``polyform_gui`` comes from the wheel, which a check asserts). The example plugin
+(docs/examples/plugin) is installed beside it with pip. Every command runs in a scratch
+folder outside the repository. `make dist-test` (packaging/smoke_test.py) does the same
+with a venv that installs every dependency from the index, and checks the frozen app.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+import tomllib
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+TIMEOUT = 300
+WHEEL_SOURCES = ("pyproject.toml", "setup.py", "LICENSE", "polyform_gui", "resources")
+
+pytestmark = pytest.mark.slow
+
+
+def _run(cmd: list[str], cwd: Path, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
+    proc = subprocess.run(
+        [str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, timeout=TIMEOUT
+    )
+    assert proc.returncode == 0, f"{cmd} exited {proc.returncode}:\n{proc.stdout}\n{proc.stderr}"
+    return proc
+
+
+def _copy_sources(target: Path) -> Path:
+    target.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build")
+    for name in WHEEL_SOURCES:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, target / name, ignore=ignore)
+        else:
+            shutil.copy2(src, target / name)
+    (target / "docs").mkdir()
+    shutil.copy2(ROOT / "docs" / "pypi.md", target / "docs" / "pypi.md")
+    return target
+
+
+class Installed:
+    """A venv with the wheel and the example plugin, and a scratch folder outside ROOT."""
+
+    def __init__(self, base: Path) -> None:
+        self.base = base
+        env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+        env["QT_QPA_PLATFORM"] = "offscreen"
+        env["PIP_DISABLE_PIP_VERSION_CHECK"] = "1"
+        self.env = env
+        src = _copy_sources(base / "src")
+        dist = base / "dist"
+        pip = [sys.executable, "-m", "pip"]
+        _run([*pip, "wheel", "-q", "--no-deps", "--no-build-isolation", "-w", dist, src], base, env)
+        (self.wheel,) = dist.glob("polyform_sim-*.whl")
+        venv = base / "venv"
+        _run([sys.executable, "-m", "venv", "--without-pip", venv], base, env)
+        scheme = {"base": str(venv), "platbase": str(venv)}
+        site = Path(sysconfig.get_path("purelib", vars=scheme))
+        site.mkdir(parents=True, exist_ok=True)
+        # The dependencies from the test venv, after the wheel's own site-packages.
+        (site / "_test_venv_deps.pth").write_text(
+            sysconfig.get_path("purelib") + "\n", encoding="utf-8"
+        )
+        self.bindir = venv / ("Scripts" if os.name == "nt" else "bin")
+        self.python = self.bindir / ("python.exe" if os.name == "nt" else "python")
+        target = [*pip, "--python", self.python, "install", "-q", "--no-deps"]
+        _run([*target, "--no-index", self.wheel], base, env)
+        plugin = base / "plugin"
+        shutil.copytree(ROOT / "docs" / "examples" / "plugin", plugin)
+        _run([*target, "--no-build-isolation", plugin], base, env)
+        self.work = base / "work"
+        self.work.mkdir()
+
+    def command(self, name: str, *args: str | Path) -> str:
+        exe = self.bindir / (f"{name}.exe" if os.name == "nt" else name)
+        return _run([exe, *args], self.work, self.env).stdout
+
+    def python_code(self, code: str) -> str:
+        return _run([self.python, "-c", code], self.work, self.env).stdout
+
+
+@pytest.fixture(scope="session")
+def installed(tmp_path_factory) -> Installed:
+    return Installed(tmp_path_factory.mktemp("wheel"))
+
+
+def test_the_wheel_is_imported_not_the_source_tree(installed) -> None:
+    where = json.loads(
+        installed.python_code(
+            "import json, polyform_gui, polyform_gui.samples as s; print(json.dumps("
+            "[polyform_gui.__file__, str(s.resource_path('icon.svg')), polyform_gui.__version__]))"
+        )
+    )
+    package, icon, version = (Path(where[0]), Path(where[1]), where[2])
+    assert ROOT not in package.parents and installed.base in package.parents
+    assert installed.base in icon.parents and icon.is_file()
+    assert version == VERSION
+
+
+def test_the_wheel_metadata_is_for_the_index(installed) -> None:
+    with zipfile.ZipFile(installed.wheel) as zf:
+        meta = zf.read(f"polyform_sim-{VERSION}.dist-info/METADATA").decode("utf-8")
+        names = set(zf.namelist())
+    head, _, body = meta.partition("\n\n")
+    assert "Name: polyform-sim" in head and "License-Expression: MIT" in head
+    assert "Classifier: Programming Language :: Python :: 3.13" in head
+    assert "Project-URL: Source," in head
+    assert body.startswith("# polyform-sim") and "make run" not in body
+    assert f"polyform_sim-{VERSION}.dist-info/licenses/LICENSE" in names
+    for name in ("py.typed", "schemas/scenario.schema.json", "schemas/report.schema.json"):
+        assert f"polyform_gui/{name}" in names
+    assert not any(n.startswith(("tests/", "docs/", "resources/")) for n in names)
+
+
+def test_version_on_both_commands(installed) -> None:
+    assert installed.command("polyform", "--version").strip() == f"polyform {VERSION}"
+    assert installed.command("polyform-gui", "--version").strip() == f"polyform-gui {VERSION}"
+
+
+def test_samples_listed_and_copied(installed) -> None:
+    listed = installed.command("polyform", "samples").splitlines()
+    names = sorted(p.name for p in (ROOT / "resources" / "scenarios").glob("*.json"))
+    assert sorted(line.split()[0] for line in listed) == names
+    installed.command("polyform", "samples", "--copy", "samples")
+    for name in names:
+        copied = installed.work / "samples" / name
+        assert copied.read_bytes() == (ROOT / "resources" / "scenarios" / name).read_bytes()
+
+
+def test_schemas_validate_the_copied_samples_and_a_fresh_report(installed) -> None:
+    installed.command("polyform", "samples", "--copy", "samples")
+    installed.command("polyform", "run", "samples/occlusion.json", "--json", "report.json")
+    code = (
+        "import json, pathlib, jsonschema; from polyform_gui.core.schemas import load_schema\n"
+        "s, r = load_schema('scenario'), load_schema('report')\n"
+        "files = sorted(pathlib.Path('samples').glob('*.json'))\n"
+        "for f in files: jsonschema.validate(json.loads(f.read_text()), s)\n"
+        "jsonschema.validate(json.loads(pathlib.Path('report.json').read_text()), r)\n"
+        "print(len(files))"
+    )
+    assert int(installed.python_code(code)) == len(list((ROOT / "resources/scenarios").glob("*")))
+
+
+def test_the_api_example_runs(installed) -> None:
+    script = installed.work / "notebook_api.py"
+    shutil.copy2(ROOT / "docs" / "examples" / "notebook_api.py", script)
+    out = _run([installed.python, script, "api-out"], installed.work, installed.env).stdout
+    assert "wrote" in out and (installed.work / "api-out" / "sweep.pdf").is_file()
+
+
+def test_a_plugin_method_through_method(installed) -> None:
+    installed.command(
+        "polyform",
+        "run",
+        "--random",
+        "5",
+        "--seed",
+        "2",
+        "--method",
+        "far-first",
+        "--json",
+        "p.json",
+    )
+    report = json.loads((installed.work / "p.json").read_text(encoding="utf-8"))
+    assert report["method"] == "far-first"
+    assert sorted(report["assignment"]["goal_of"]) == list(range(5))
+
+
+def test_figure_to_pdf(installed) -> None:
+    installed.command(
+        "polyform",
+        "experiment",
+        "--robots",
+        "3,4",
+        "--trials",
+        "2",
+        "--workers",
+        "1",
+        "--quiet",
+        "--out",
+        "x.csv",
+    )
+    installed.command("polyform", "figure", "x.csv", "--out", "x.pdf")
+    assert (installed.work / "x.pdf").read_bytes().startswith(b"%PDF")
