@@ -169,8 +169,10 @@ def localize(
         raise ValueError("localize needs at least the leader's scan")
     n1 = len(scans)
     lp = tuple(float(v) for v in (leader_pose if leader_pose is not None else scans[0].pose))
-    kw = {"range_noise": range_noise, "range_floor": range_floor}
-    clusters = tuple(tuple(segment_scan(s, radius, estimator, **kw)) for s in scans)
+    clusters = tuple(
+        tuple(segment_scan(s, radius, estimator, range_noise=range_noise, range_floor=range_floor))
+        for s in scans
+    )
     views = []
     for s, cl in zip(scans, clusters, strict=True):
         cen = np.array([c.centre_local for c in cl], dtype=float).reshape(-1, 2)
@@ -327,7 +329,7 @@ def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[
                 va = ctx.views[a]
                 D = float(va.dist[c])
                 near = np.abs(vj.dist - D) <= np.hypot(va.e_rng[c], vj.e_rng)
-                for k in np.flatnonzero(near):
+                for k in np.flatnonzero(near).tolist():
                     h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
                     if h is not None and (
                         best is None or (h.score, -h.quality) > (best.score, -best.quality)
@@ -532,12 +534,12 @@ def _refine(
         for w, s in seen_by:
             rows += [[1.0 / s, 0.0, 0.0], [0.0, 1.0 / s, 0.0]]
             res += [(p[0] - w[0]) / s, (p[1] - w[1]) / s]
-        c, s_ = math.cos(p[2]), math.sin(p[2])
+        cs, s_ = math.cos(p[2]), math.sin(p[2])
         for pm, q, s in sees:
             d = pm - p[:2]
-            f = np.array([c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1]])
-            df_dth = np.array([-s_ * d[0] + c * d[1], -c * d[0] - s_ * d[1]])
-            rows += [[-c / s, -s_ / s, df_dth[0] / s], [s_ / s, -c / s, df_dth[1] / s]]
+            f = np.array([cs * d[0] + s_ * d[1], -s_ * d[0] + cs * d[1]])
+            df_dth = np.array([-s_ * d[0] + cs * d[1], -cs * d[0] - s_ * d[1]])
+            rows += [[-cs / s, -s_ / s, df_dth[0] / s], [s_ / s, -cs / s, df_dth[1] / s]]
             res += [(f[0] - q[0]) / s, (f[1] - q[1]) / s]
         J = np.array(rows)
         step, *_ = np.linalg.lstsq(J, -np.array(res), rcond=None)
@@ -548,10 +550,10 @@ def _refine(
     if not np.all(np.isfinite(p)) or math.hypot(*(p[:2] - p0[:2])) > ctx.r:
         return poses[j], float("nan")
     errs = [math.hypot(*(p[:2] - w)) for w, _ in seen_by]
-    c, s_ = math.cos(p[2]), math.sin(p[2])
+    cs, s_ = math.cos(p[2]), math.sin(p[2])
     for pm, q, _ in sees:
         d = pm - p[:2]
-        errs.append(math.hypot(c * d[0] + s_ * d[1] - q[0], -s_ * d[0] + c * d[1] - q[1]))
+        errs.append(math.hypot(cs * d[0] + s_ * d[1] - q[0], -s_ * d[0] + cs * d[1] - q[1]))
     out = (float(p[0]), float(p[1]), float(wrap_angle(p[2])))
     return out, float(np.sqrt(np.mean(np.square(errs))))
 

@@ -268,7 +268,7 @@ def segment_scan(
     ends = np.flatnonzero(brk)
     runs: list[NDArray[np.int64]] = []
     start = 0
-    for e in ends:
+    for e in ends.tolist():
         runs.append(order[start : e + 1])
         start = e + 1
 
