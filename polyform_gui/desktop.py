@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import logging
 import os
-import shlex
 import shutil
 import subprocess
 import sys
@@ -41,10 +40,20 @@ def gui_command() -> str:
     return shutil.which("polyform-gui") or "polyform-gui"
 
 
+def exec_quote(arg: str) -> str:
+    """An argument quoted for a .desktop ``Exec`` line (Desktop Entry spec 1.5): in double
+    quotes, and ``"`$\\`` escaped by a backslash, which the file's own string escaping
+    then doubles."""
+    if arg and not any(ch in arg for ch in " \t\n\"'\\><~|&;$*?#()`"):
+        return arg
+    escaped = "".join("\\\\" + ch if ch in '"`$\\' else ch for ch in arg)
+    return f'"{escaped}"'
+
+
 def desktop_entry(command: str) -> str:
     """The shipped .desktop text with ``Exec`` set to ``command``."""
     lines = resource_path("polyform.desktop").read_text(encoding="utf-8").splitlines()
-    out = [f"Exec={shlex.quote(command)} %f" if ln.startswith("Exec=") else ln for ln in lines]
+    out = [f"Exec={exec_quote(command)} %f" if ln.startswith("Exec=") else ln for ln in lines]
     return "\n".join(out) + "\n"
 
 

@@ -134,3 +134,13 @@ def test_verbose_and_log_file(tmp_path, capsys) -> None:
     assert "copied 4 samples" in log.read_text(encoding="utf-8")
     assert cli.main(["samples"]) == 0
     assert capsys.readouterr().err == ""  # quiet without -v
+
+
+def test_exec_lines_quote_paths_as_the_desktop_spec_says() -> None:
+    from polyform_gui.desktop import desktop_entry, exec_quote
+
+    assert exec_quote("/usr/bin/polyform-gui") == "/usr/bin/polyform-gui"
+    assert exec_quote("/home/a b/polyform-gui") == '"/home/a b/polyform-gui"'
+    # "$" is escaped for the Exec parser (\$) and that backslash for the file (\\$).
+    assert exec_quote("/opt/$x/polyform-gui") == '"/opt/\\\\$x/polyform-gui"'
+    assert 'Exec="/home/a b/polyform-gui" %f' in desktop_entry("/home/a b/polyform-gui")
