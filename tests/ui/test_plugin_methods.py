@@ -30,3 +30,24 @@ def test_the_scenario_dock_and_the_sweep_window_list_it(far_last, qtbot) -> None
     exp.shutdown()
     window.document.undo_stack.setClean()
     window.close()
+
+
+def test_a_failing_plugin_is_a_message_and_the_app_goes_on(window, qtbot) -> None:
+    import dataclasses
+
+    plugins.register_method("boom", lambda cost: 1 / 0)
+    try:
+        doc = window.document
+        doc.new(dataclasses.replace(doc.scenario, method="boom"), None)
+        with qtbot.waitSignal(window.runFailed, timeout=120_000) as failed:
+            window.run_all(play=False)
+        assert "method boom failed: ZeroDivisionError" in failed.args[0]
+        assert window.errors and window.errors[-1][0] == "Simulation failed"
+        # The scenario is still open, and a built-in method runs as before.
+        doc.new(dataclasses.replace(doc.scenario, method="greedy"), None)
+        with qtbot.waitSignal(window.runFinished, timeout=120_000) as finished:
+            window.run_all(play=False)
+        assert finished.args[0].method == "greedy"
+    finally:
+        plugins.unregister_method("boom")
+        window.document.undo_stack.setClean()
