@@ -19,6 +19,8 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .report import FOLLOWER_COLUMNS, TRAJECTORY_COLUMNS, followers_csv, tick_times
 from .run import Metrics, Run
 
@@ -44,8 +46,9 @@ FOLLOWER_DTYPES = {
     name: ("int64" if name in ("robot", "goal_index", "waits") else "float64")
     for name in FOLLOWER_COLUMNS
 }
-TRAJECTORY_DTYPES = {"t": "float64", "robot": "int64", "x": "float64", "y": "float64"}
-TRAJECTORY_DTYPES["theta"] = "float64"
+TRAJECTORY_DTYPES = {
+    name: ("int64" if name == "robot" else "float64") for name in TRAJECTORY_COLUMNS
+}
 EVENT_DTYPES = {"t": "float64", "kind": TEXT, "robot": "int64", "other": "Int64", "detail": TEXT}
 
 
@@ -59,8 +62,6 @@ def run_frames(run: Run) -> dict[str, Any]:
     followers = pd.read_csv(io.StringIO(followers_csv(run)), dtype=FOLLOWER_DTYPES)
     times = tick_times(run)
     n_robots = run.trajectory.shape[1]
-    import numpy as np
-
     traj = pd.DataFrame(
         {
             "t": np.repeat(times, n_robots),
@@ -70,7 +71,6 @@ def run_frames(run: Run) -> dict[str, Any]:
             "theta": run.trajectory[:, :, 2].ravel(),
         }
     ).astype(TRAJECTORY_DTYPES)
-    assert tuple(traj.columns) == TRAJECTORY_COLUMNS
     events = pd.DataFrame(
         {
             "t": [e.t for e in run.events],
