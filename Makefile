@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: run test lint bench dist dist-test clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $(STAMP)
@@ -17,11 +17,13 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 	QT_QPA_PLATFORM=offscreen $(PY) -m pytest $(PYTEST_ARGS)
 
 lint: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
+	$(PY) -m mypy
 
 bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
@@ -34,11 +36,11 @@ $(DIST_STAMP): $(STAMP) pyproject.toml
 	touch $(DIST_STAMP)
 
 dist: $(DIST_STAMP)
-	rm -rf dist/polyform dist/polyform-*.whl dist/polyform-*.tar.gz build/pyinstaller
+	rm -rf dist/polyform dist/polyform_sim-* build/pyinstaller
 	$(PY) -m build --outdir dist .
 	$(PY) -m PyInstaller --noconfirm --clean --log-level WARN \
 		--distpath dist --workpath build/pyinstaller packaging/polyform.spec
-	@du -sh dist/polyform dist/polyform-*
+	@du -sh dist/polyform dist/polyform_sim-*
 
 # Starts the built app offscreen and installs the wheel into a fresh venv (minutes).
 dist-test: dist

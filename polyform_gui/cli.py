@@ -10,7 +10,11 @@
                  [--workers N] [--executor process|inline|dask-local|dask://HOST:PORT]
                  [--resume]
 
-    polyform figure results.csv --out fig.png
+    polyform figure results.csv --out fig.pdf|fig.svg|fig.png
+
+    polyform samples [--copy DIR]
+
+    polyform --version;  polyform -v|--verbose ... ;  polyform --log-file PATH ...
 
 Bad arguments and bad files end with one line on stderr and exit code 2.
 """
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import logging
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -28,8 +33,11 @@ import numpy as np
 
 from .core import scenario as sc
 from .core.formation import FormationError
+from .core.plugins import method_names
 
 EXIT_USAGE = 2
+
+log = logging.getLogger("polyform")
 
 
 class CliError(Exception):
@@ -88,7 +96,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .core.simulation import simulate
 
     s = build_scenario(args)
+    log.info(
+        "scenario %r: %d followers, method %s, solver %s, seed %d",
+        s.name,
+        s.n_followers,
+        s.method,
+        s.solver,
+        s.seed,
+    )
     run = simulate(s)
+    log.debug("timings: %s", ", ".join(f"{k} {v:.3f} s" for k, v in run.timings.items()))
     if args.json:
         _write(args.json, report.report_json(run))
     if args.followers:
@@ -214,6 +231,16 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         raise CliError(f"cannot write {out}: folder {out.parent} does not exist")
     executor, close = ex.make_executor(args.executor, args.workers)
     todo = exp.size - len(skip)
+    log.info(
+        "%d configurations x %d trials = %d rows; %d already in %s, %d to run (executor %s)",
+        len(exp.configurations()),
+        exp.trials,
+        exp.size,
+        len(skip),
+        out,
+        todo,
+        args.executor or "process",
+    )
     interrupted = False
     started = time.perf_counter()
     try:
@@ -259,23 +286,47 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .ui.figures import figure_from_csv
+    from .figure import figure_from_csv
 
     path = Path(args.csv)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CliError(f"cannot read {path}: {exc.strerror or exc}") from None
+    log.info("drawing %s from %s", args.out, path)
     figure_from_csv(text, args.out, title=args.title or path.stem)
     return 0
 
 
+def _cmd_samples(args: argparse.Namespace) -> int:
+    from .samples import copy_samples, sample_scenarios
+
+    if args.copy:
+        try:
+            copied = copy_samples(args.copy)
+        except OSError as exc:
+            raise CliError(
+                f"cannot copy the samples to {args.copy}: {exc.strerror or exc}"
+            ) from None
+        for path in copied:
+            print(path)
+        log.info("copied %d samples to %s", len(copied), args.copy)
+        return 0
+    for title, path in sample_scenarios():
+        print(f"{path.name:28s} {title}")
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = _Parser(prog="polyform", description=__doc__.split("\n")[0])
+    parser.add_argument("--version", action="version", version=f"polyform {__version__}")
+    add_logging_options(parser)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run one scenario end to end and report it")
     run.add_argument("scenario", nargs="?", help="scenario JSON (default: built-in)")
-    run.add_argument("--method", choices=sc.METHODS)
+    run.add_argument("--method", choices=method_names(), help="built-in or plugin method")
     run.add_argument("--solver", choices=sc.SOLVERS)
     run.add_argument("--seed", type=int, help="sensor-noise seed (and layout seed with --random)")
     run.add_argument("--random", type=int, metavar="N", help="a random layout of N followers")
@@ -297,7 +348,7 @@ def make_parser() -> argparse.ArgumentParser:
     exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
     exp.add_argument("--spread", help="sides of the random square: 100,150,200")
     exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
-    exp.add_argument("--method", help="methods: " + ",".join(sc.METHODS))
+    exp.add_argument("--method", help="methods: " + ",".join(method_names()))
     exp.add_argument("--solver", help="solvers: heap,exact")
     exp.add_argument("--estimator", help="estimators: fit,paper")
     exp.add_argument("--noise", help="LIDAR range noise fractions: 0,0.01")
@@ -325,16 +376,61 @@ def make_parser() -> argparse.ArgumentParser:
 
     fig = sub.add_parser("figure", help="draw the summary plots of an experiment CSV")
     fig.add_argument("csv")
-    fig.add_argument("--out", required=True, help="PNG (or SVG) to write")
+    fig.add_argument("--out", required=True, help="PDF, SVG or PNG to write (by extension)")
     fig.add_argument("--title", help="title above the plots")
     fig.set_defaults(func=_cmd_figure)
+
+    smp = sub.add_parser(
+        "samples", help="list the sample scenarios shipped with the package, or copy them"
+    )
+    smp.add_argument("--copy", metavar="DIR", help="copy every sample into DIR (made if missing)")
+    smp.set_defaults(func=_cmd_samples)
     return parser
+
+
+def add_logging_options(parser: argparse.ArgumentParser) -> None:
+    """``-v/--verbose`` (repeat for debug) and ``--log-file``; shared with polyform-gui."""
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="count",
+        default=0,
+        help="log progress to stderr (-v: info, -vv: debug)",
+    )
+    parser.add_argument("--log-file", metavar="PATH", help="also write the log (debug) to PATH")
+
+
+def configure_logging(verbose: int, log_file: str | None) -> None:
+    """The ``polyform`` logger: warnings by default, more with -v; a file gets everything."""
+    root = logging.getLogger("polyform")
+    for handler in list(root.handlers):
+        root.removeHandler(handler)
+        handler.close()
+    level = logging.WARNING if verbose <= 0 else logging.INFO if verbose == 1 else logging.DEBUG
+    fmt = logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s")
+    console = logging.StreamHandler(sys.stderr)
+    console.setLevel(level)
+    console.setFormatter(logging.Formatter("%(name)s: %(message)s"))
+    root.addHandler(console)
+    root.setLevel(level)
+    if log_file:
+        try:
+            handler = logging.FileHandler(log_file, encoding="utf-8")
+        except OSError as exc:
+            raise CliError(f"--log-file: cannot write {log_file}: {exc.strerror or exc}") from None
+        handler.setLevel(logging.DEBUG)
+        handler.setFormatter(fmt)
+        root.addHandler(handler)
+        root.setLevel(logging.DEBUG)
+    root.propagate = False
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
+        configure_logging(args.verbose, args.log_file)
+        log.debug("polyform %s", " ".join(sys.argv[1:] if argv is None else argv))
         return int(args.func(args))
     except (CliError, sc.ScenarioError, FormationError, ValueError, OSError) as exc:
         print(f"polyform: error: {exc}", file=sys.stderr)

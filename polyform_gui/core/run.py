@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -117,6 +118,12 @@ class Run:
     covariances: np.ndarray | None = None
     states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
+
+    def to_frames(self) -> dict[str, Any]:
+        """pandas DataFrames of this run (see `polyform_gui.core.frames.run_frames`)."""
+        from .frames import run_frames
+
+        return run_frames(self)
 
     def pose_at(self, t: float) -> np.ndarray:
         """All robots' poses at time ``t`` (the last tick at or before it), (N + 1, 3)."""

@@ -281,7 +281,13 @@ def validate(s: Scenario) -> Scenario:
     ):
         if value not in allowed:
             raise ScenarioError(path, value, f"must be one of {', '.join(allowed)}")
-    for name, allowed in (("estimator", ESTIMATORS), ("method", METHODS), ("solver", SOLVERS)):
+    from .plugins import method_names  # the built-in methods and installed plugins
+
+    for name, allowed in (
+        ("estimator", ESTIMATORS),
+        ("method", method_names()),
+        ("solver", SOLVERS),
+    ):
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")
     if s.seed < 0:
@@ -330,7 +336,7 @@ def _convert(value: Any, hint: Any, path: str) -> Any:
     if value is None:
         raise ScenarioError(path, value, "is required")
     origin, args = typing.get_origin(hint), typing.get_args(hint)
-    if is_dataclass(hint):
+    if isinstance(hint, type) and is_dataclass(hint):
         return _from_mapping(value, hint, path)
     if origin is tuple:
         if not isinstance(value, list):
