@@ -302,7 +302,9 @@ def correct(
             cols.reshape(-1), weights=(vals * (w * e)[:, None]).reshape(-1), minlength=3 * m
         )
         outer = (w[:, None, None] * vals[:, :, None] * vals[:, None, :]).reshape(-1)
-        H = np.bincount(pair_idx, weights=outer, minlength=9 * m * m).reshape(3 * m, 3 * m)
+        H = np.asarray(
+            np.bincount(pair_idx, weights=outer, minlength=9 * m * m), dtype=np.float64
+        ).reshape(3 * m, 3 * m)
         H[ii, jj] += prior_info
         if not coupled:
             step = -np.linalg.solve(H[ii, jj], g.reshape(m, 3, 1))[:, :, 0]

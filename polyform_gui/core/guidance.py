@@ -225,8 +225,3 @@ def wheel_distances(
     """The distances the right and left wheels' rims travel in ``dt`` (eqs. 7-8)."""
     half = 0.5 * w * axle
     return (v + half) * dt, (v - half) * dt
-
-
-def heading_error(pose: FloatArray, target: FloatArray) -> FloatArray:
-    """Bearing of ``target`` (m, 2) from each pose (m, 3), relative to its heading."""
-    return wrap_angle(np.arctan2(target[:, 1] - pose[:, 1], target[:, 0] - pose[:, 0]) - pose[:, 2])

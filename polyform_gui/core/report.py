@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from .estimation import ellipse
 from .run import Run
 from .scenario import to_dict
 
@@ -37,6 +38,18 @@ FOLLOWER_COLUMNS = (
     "final_x",
     "final_y",
     "final_theta",
+    "final_est_x",
+    "final_est_y",
+    "final_est_theta",
+    "cov_xx",
+    "cov_xy",
+    "cov_yy",
+    "cov_tt",
+    "sigma_major",
+    "sigma_minor",
+    "sigma_angle",
+    "state",
+    "replans",
 )
 TRAJECTORY_COLUMNS = ("t", "robot", "x", "y", "theta")
 
@@ -81,6 +94,10 @@ def report_dict(run: Run) -> dict[str, Any]:
                 "arrival_time": f.arrival_time,
                 "waits": f.waits,
                 "final_pose": f.final_pose,
+                "final_estimate": f.final_estimate,
+                "final_covariance": f.final_covariance,
+                "state": f.state,
+                "replans": f.replans,
             }
         )
     return _clean(
@@ -150,6 +167,10 @@ def followers_csv(run: Run) -> str:
                 f.arrival_time,
                 f.waits,
                 *f.final_pose,
+                *(f.final_estimate or (None, None, None)),
+                *_covariance_cells(f.final_covariance),
+                f.state,
+                f.replans,
             )
         )
     return _csv(FOLLOWER_COLUMNS, rows)
@@ -165,6 +186,15 @@ def tick_times(run: Run) -> list[float]:
     """
     dt = run.scenario.motion.dt
     return [round(round(float(t) / dt) * dt, 9) for t in run.times]
+
+
+def _covariance_cells(cov: tuple[tuple[float, ...], ...] | None) -> tuple[Any, ...]:
+    """xx, xy, yy, theta-theta and the 1-sigma ellipse (major, minor, angle in rad)."""
+    if cov is None:
+        return (None,) * 7
+    c = np.array(cov, dtype=float)
+    major, minor, angle = ellipse(c[:2, :2])
+    return (c[0, 0], c[0, 1], c[1, 1], c[2, 2], major, minor, angle)
 
 
 def trajectory_csv(run: Run) -> str:

@@ -275,12 +275,12 @@ def validate(s: Scenario) -> Scenario:
         _positive(
             f"robot.odometry_noise.{name}", getattr(s.robot.odometry_noise, name), zero_ok=True
         )
-    for path, value, allowed in (
+    for path, value, choices in (
         ("motion.guidance", m.guidance, GUIDANCES),
         ("localization.mode", s.localization.mode, LOCALIZATION_MODES),
     ):
-        if value not in allowed:
-            raise ScenarioError(path, value, f"must be one of {', '.join(allowed)}")
+        if value not in choices:
+            raise ScenarioError(path, value, f"must be one of {', '.join(choices)}")
     from .plugins import method_names  # the built-in methods and installed plugins
 
     for name, allowed in (

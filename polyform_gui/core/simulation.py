@@ -50,6 +50,7 @@ from .estimation import Hits, correct, move, odometry_draw, predict, sightings
 from .formation import formation_goals
 from .guidance import make_polylines, polyline, replace_line, steer, wheel_distances
 from .lidar import Scan, measure, sweep_all, true_ranges
+from .planning import Path
 from .routing import Route, plan_path, route
 from .run import STATE_CODES, Event, FollowerResult, Metrics, Run
 from .scenario import METHODS, Scenario, validate
@@ -128,7 +129,7 @@ def _one_blas_thread() -> None:
     """
     global _BLAS_LIMITED
     if not _BLAS_LIMITED:
-        from threadpoolctl import threadpool_limits
+        from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
 
         threadpool_limits(1, user_api="blas")
         _BLAS_LIMITED = True
@@ -525,11 +526,11 @@ class _Execution:
             stuck = stuck[np.lexsort((stuck, -remaining[stuck]))]
         if self.queue and stuck.size and not ok.any():
             # one at a time, but queued robots in the way of the one moving go too
-            k = int(stuck[0])
+            head = int(stuck[0])
             wanting = _WANTS_TO_MOVE[self.state]
             ahead = [
                 int(j)
-                for j in blockers(k, vs_s, here)
+                for j in blockers(head, vs_s, here)
                 if wanting[j] and j in self.queue and j not in self.promoted
             ]
             if ahead:
@@ -563,8 +564,8 @@ class _Execution:
         s = self.s
         r = s.robot.radius
         clear = 2.0 * r + s.motion.safety_margin
-        start = tuple(float(v) for v in self.mean[k])
-        first: list = []
+        start = (float(self.mean[k, 0]), float(self.mean[k, 1]), float(self.mean[k, 2]))
+        first: list[Path] = []
         obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
         obs = obs[np.isfinite(obs).all(axis=1)]
         if len(obs) and turn == 0.0:

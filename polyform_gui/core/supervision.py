@@ -94,7 +94,7 @@ def clear_to_move(
     order = idx[np.lexsort((idx, -remaining[idx]))]
     rank = np.full(n, n, dtype=np.int64)
     rank[order] = np.arange(order.size)
-    conflicted = vs_future.any(axis=1) | vs_standing.any(axis=1)
+    conflicted: BoolArray = np.asarray(vs_future.any(axis=1) | vs_standing.any(axis=1))
     cleared = movers & ~conflicted
     for k in order[conflicted[order]]:
         before = cleared & (rank < rank[k])
