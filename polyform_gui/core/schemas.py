@@ -239,6 +239,8 @@ def scenario_schema() -> dict[str, Any]:
         scenario.LidarSpec: "lidar",
         scenario.FormationSpec: "formation",
         scenario.MotionSpec: "motion",
+        scenario.OdometryNoise: "robot.odometry_noise",
+        scenario.LocalizationSpec: "localization",
     }
     for cls, prefix in prefixes.items():
         defs[cls.__name__] = _object(cls, prefix, nullable_numbers=False, defaults=True)
