@@ -43,7 +43,13 @@ def metric_dtypes() -> dict[str, str]:
 
 
 FOLLOWER_DTYPES = {
-    name: ("int64" if name in ("robot", "goal_index", "waits") else "float64")
+    name: (
+        "int64"
+        if name in ("robot", "goal_index", "waits", "replans")
+        else "string"
+        if name == "state"
+        else "float64"
+    )
     for name in FOLLOWER_COLUMNS
 }
 TRAJECTORY_DTYPES = {
