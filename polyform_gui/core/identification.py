@@ -230,6 +230,7 @@ class _Context:
         self.r = radius
         self.noise = range_noise
         self.floor = range_floor
+        self.ranges = np.array([v.scan.ranges for v in views], dtype=float)
 
     def world(self, i: int, pose: tuple[float, float, float]) -> NDArray[np.float64]:
         """Robot i's cluster centres in the arena frame under ``pose`` (eqs. 12-13)."""
@@ -255,37 +256,56 @@ class _Context:
         With ``strict=False`` the beam nearest the point's bearing decides alone, whatever
         ``unc``: a hint (the robot may sit beside that beam), not a proof.
         """
-        out = np.zeros(pts.shape[0], dtype=bool)
-        if pts.shape[0] == 0:
-            return out
-        sc = self.views[i].scan
-        rel = pts - np.array(pose[:2])
-        D = np.hypot(rel[:, 0], rel[:, 1])
-        beta = np.arctan2(rel[:, 1], rel[:, 0]) - pose[2]
-        nb = sc.n_beams
+        return self.free_many([i], {i: pose}, pts, unc, strict)
+
+    def free_many(
+        self,
+        robots: Sequence[int],
+        poses: dict[int, tuple[float, float, float]],
+        pts: NDArray[np.float64],
+        unc: NDArray[np.float64],
+        strict: bool = True,
+    ) -> NDArray[np.bool_]:
+        """`free` for several scanning robots at once: True where any of them proves
+        (or, with ``strict=False``, hints) that a point is empty."""
+        P = pts.shape[0]
+        if P == 0 or not robots:
+            return np.zeros(P, dtype=bool)
+        idx = np.asarray(robots, dtype=np.int64)
+        pose = np.array([poses[i] for i in robots], dtype=float)  # (m, 3)
+        rx = pts[None, :, 0] - pose[:, None, 0]
+        ry = pts[None, :, 1] - pose[:, None, 1]
+        D = np.hypot(rx, ry)  # (m, P)
+        beta = np.arctan2(ry, rx) - pose[:, None, 2]
+        nb = self.ranges.shape[1]
         step = 2.0 * math.pi / nb
+        scan_of = np.broadcast_to(idx[:, None], D.shape)
         if not strict:
-            k = np.rint(beta / step).astype(int)
+            k = np.rint(beta / step).astype(np.int64)
             off = np.abs(wrap_angle(beta - k * step))
-            rr = sc.ranges[k % nb]
+            rr = self.ranges[scan_of, k % nb]
             far = D + self.r + 3.0 * (self.noise * D + self.floor)
-            hits_disc = D * np.sin(off) <= self.r
-            return hits_disc & (2.0 * self.r <= D) & np.isfinite(rr) & (rr > far)
-        for p in range(pts.shape[0]):
-            lateral = self.r - float(unc[p])
-            if lateral <= 0.0 or D[p] < 2.0 * self.r + unc[p]:
-                continue
-            half = math.asin(min(1.0, lateral / D[p]))
-            lo = math.ceil((beta[p] - half) / step)
-            hi = math.floor((beta[p] + half) / step)
-            if hi < lo:
-                continue
-            rr = sc.ranges[np.arange(lo, hi + 1) % nb]
-            # Each of these beams would hit the robot wherever within unc it is, short of
-            # D + unc; one finite reading beyond that went through where it would be.
-            far = D[p] + unc[p] + 0.5 * self.r + 3.0 * (self.noise * D[p] + self.floor)
-            out[p] = bool(np.any(np.isfinite(rr) & (rr > far)))
-        return out
+            with np.errstate(invalid="ignore"):
+                hint = (D * np.sin(off) <= self.r) & (2.0 * self.r <= D)
+                hint &= np.isfinite(rr) & (rr > far)
+            return np.asarray(hint.any(axis=0))
+        u = np.broadcast_to(np.asarray(unc, dtype=float)[None, :], D.shape)
+        lateral = self.r - u
+        ok = (lateral > 0.0) & (2.0 * self.r + u <= D)
+        half = np.arcsin(np.minimum(1.0, np.maximum(lateral, 0.0) / np.maximum(D, 1e-12)))
+        lo = np.ceil((beta - half) / step).astype(np.int64)
+        hi = np.floor((beta + half) / step).astype(np.int64)
+        cnt = np.where(ok, np.clip(hi - lo + 1, 0, nb), 0).reshape(-1)
+        if cnt.sum() == 0:
+            return np.zeros(P, dtype=bool)
+        flat = np.repeat(np.arange(cnt.size), cnt)
+        first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+        k = (lo.reshape(-1)[flat] + np.arange(flat.size) - first) % nb
+        rr = self.ranges[scan_of.reshape(-1)[flat], k]
+        far = (D + u + 0.5 * self.r + 3.0 * (self.noise * D + self.floor)).reshape(-1)
+        beyond = np.isfinite(rr) & (rr > far[flat])
+        hit = np.bincount(flat, weights=beyond, minlength=cnt.size) > 0
+        return np.asarray(hit.reshape(D.shape).any(axis=0))
 
 
 def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[int, _Hyp]:
@@ -437,9 +457,8 @@ def _evaluate(
     # Free space: what j claims must not be where a placed robot's beams went through...
     probe = np.vstack((wj[~matched], np.array(pose[:2])[None, :]))
     probe_unc = np.concatenate((unc_claim[~matched], [g_ac]))
-    for i in known:
-        if np.any(ctx.free(i, poses[i], probe, probe_unc)):
-            return None
+    if np.any(ctx.free_many(known, poses, probe, probe_unc)):
+        return None
     # ...and j's beams must not go through a robot already seen.
     unseen = ref_xy[~used]
     if unseen.shape[0]:
@@ -450,9 +469,7 @@ def _evaluate(
     # Softer evidence against: claims where some placed robot's nearest beam went past,
     # and robots already seen where j's nearest beam went past. A right pose scores
     # about 0 here; a wrong one lands claims in the open, where beams went through.
-    odd = np.zeros(probe.shape[0] - 1, dtype=bool)
-    for i in known:
-        odd |= ctx.free(i, poses[i], probe[:-1], probe_unc[:-1], strict=False)
+    odd = ctx.free_many(known, poses, probe[:-1], probe_unc[:-1], strict=False)
     missed = 0
     if unseen.shape[0]:
         missed = int(ctx.free(j, pose, unseen, unc_un, strict=False).sum())
