@@ -48,6 +48,7 @@ LABELS = {
     "spread": "spread",
     "lidar.step_deg": "LIDAR step (°)",
     "lidar.noise_frac": "range noise (fraction)",
+    "lidar.max_range": "LIDAR range (scope)",
     "estimator": "estimator",
 }
 _NOT_X = {"method", "trial", "seed"}

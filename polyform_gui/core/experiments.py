@@ -416,34 +416,12 @@ PRESETS: dict[str, dict[str, tuple[Any, ...]]] = {
 
 
 def summarise(rows: Sequence[Row], by: Sequence[str]) -> list[dict[str, Any]]:
-    """Per group of ``by`` values: trials, success %, mean completion time with a 95 %
-    confidence half-width (successful trials), mean efficiency (all trials)."""
-    groups: dict[tuple[Any, ...], list[Row]] = {}
-    for r in rows:
-        groups.setdefault(tuple(r[b] for b in by), []).append(r)
-    out = []
-    for key in sorted(groups, key=lambda k: tuple(map(_sort_key, k))):
-        rs = groups[key]
-        ok = [r for r in rs if r["success"]]
-        times = np.array([r["completion_time"] for r in ok], dtype=float)
-        eff = np.array([r["efficiency"] for r in rs], dtype=float)
-        half = 1.96 * times.std(ddof=1) / math.sqrt(len(times)) if len(times) > 1 else math.nan
-        out.append(
-            {
-                **dict(zip(by, key)),
-                "trials": len(rs),
-                "success_pct": 100.0 * len(ok) / len(rs),
-                "completion_mean": float(times.mean()) if len(times) else math.nan,
-                "completion_ci95": float(half),
-                "efficiency_mean": float(eff.mean()),
-                "total_path_mean": float(np.mean([r["total_path_length"] for r in rs])),
-            }
-        )
-    return out
+    """Per group of ``by`` values, in first-appearance order: trials, success % with its
+    Wilson 95 % interval, completion time of the successful trials with its Student-t
+    95 % interval, efficiency and total path (see `summary.group_summary`)."""
+    from .summary import group_summary
 
-
-def _sort_key(v: Any) -> tuple[int, Any]:
-    return (0, v) if isinstance(v, int | float) else (1, str(v))
+    return group_summary(rows, by)
 
 
 # --------------------------------------------------------------------------- executors

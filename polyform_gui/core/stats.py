@@ -1,53 +1,71 @@
-"""Confidence intervals for summaries and figures (numpy + scipy only).
+"""Intervals and paired tests for summaries and figures (numpy + scipy only).
 
 ``wilson_interval`` for a success rate (the Wilson score interval: it stays inside [0, 1]
 and keeps its coverage near 0 % and 100 %, where the normal approximation collapses to a
 zero-width bar); ``t_interval`` for a mean of a few trials (Student's t with n - 1 degrees
-of freedom rather than the normal 1.96, which is too narrow below about 30 trials).
+of freedom rather than the normal 1.96, which is too narrow below about 30 trials). Methods run on the same layouts (paired trials,
+see `experiments`) are compared pair by pair: McNemar's test on success (exact binomial
+when the discordant pairs are few), a paired t-test and the Wilcoxon signed-rank test on
+completion time.
+
+Conventions: rates are *fractions* in [0, 1] (multiply by 100 for percent); every
+function returns nan where the data cannot say (no trials, one value); intervals of
+quantities that cannot be negative (times, lengths, efficiencies) are clipped at 0.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats as _st
 
+#: McNemar's test is exact (binomial) below this many discordant pairs, else chi-square.
+MCNEMAR_EXACT_BELOW = 25
 
-def _check_confidence(confidence: float) -> None:
+
+def _z(confidence: float) -> float:
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence: must be in (0, 1) (got {confidence!r})")
+    return float(_st.norm.ppf(0.5 + confidence / 2.0))
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """The Wilson score interval ``(low, high)`` of a proportion, both in [0, 1].
+    """Wilson score interval of a success rate, as fractions in [0, 1]; (nan, nan) for n = 0.
 
-    NaN for both when ``n`` is 0 (no trials, no rate).
+    centre = (p + z^2/2n) / (1 + z^2/n), half-width = z sqrt(p(1-p)/n + z^2/4n^2) / (1 + z^2/n).
     """
-    _check_confidence(confidence)
-    if n < 0 or not 0 <= successes <= max(n, 0):
+    if n < 0 or successes < 0 or successes > n:
         raise ValueError(f"successes: must be in 0..n (got {successes} of {n})")
     if n == 0:
         return (math.nan, math.nan)
-    z = float(_st.norm.ppf(0.5 + confidence / 2.0))
+    z = _z(confidence)
     p = successes / n
     denom = 1.0 + z * z / n
     centre = (p + z * z / (2.0 * n)) / denom
     half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / denom
-    # The formula gives exactly 0 or 1 at the extremes in exact arithmetic.
+    # At p = 0 (p = 1) the bound is exactly 0 (1); rounding would leave 1e-17 off it.
     low = 0.0 if successes == 0 else max(0.0, centre - half)
     high = 1.0 if successes == n else min(1.0, centre + half)
     return (low, high)
 
 
-def t_interval(values: Iterable[float], confidence: float = 0.95) -> tuple[float, float, float]:
-    """``(mean, low, high)``: the mean of ``values`` and its Student-t interval.
+def t_interval(
+    values: Iterable[float],
+    confidence: float = 0.95,
+    *,
+    floor: float | None = 0.0,
+) -> tuple[float, float, float]:
+    """Mean and Student-t interval of ``values`` (nan entries dropped): (mean, low, high).
 
-    Non-finite values are dropped. With no values all three are NaN; with one value the
-    interval is NaN (no spread to estimate) and the mean is that value.
+    mean +- t_{n-1, (1+c)/2} s / sqrt(n), with s the sample standard deviation. The low
+    bound is clipped at ``floor`` (default 0, for times and lengths; None for signed
+    quantities such as paired differences). One value gives (value, nan, nan), none
+    gives nan throughout.
     """
-    _check_confidence(confidence)
+    _z(confidence)  # checks the confidence
     x = np.asarray(list(values), dtype=float)
     x = x[np.isfinite(x)]
     if x.size == 0:
@@ -55,6 +73,81 @@ def t_interval(values: Iterable[float], confidence: float = 0.95) -> tuple[float
     mean = float(x.mean())
     if x.size == 1:
         return (mean, math.nan, math.nan)
-    sem = float(x.std(ddof=1)) / math.sqrt(x.size)
-    half = float(_st.t.ppf(0.5 + confidence / 2.0, df=x.size - 1)) * sem
-    return (mean, mean - half, mean + half)
+    half = float(_st.t.ppf(0.5 + confidence / 2.0, x.size - 1)) * float(x.std(ddof=1))
+    half /= math.sqrt(x.size)
+    low, high = mean - half, mean + half
+    if floor is not None:
+        low, high = max(floor, low), max(floor, high)
+    return (mean, low, high)
+
+
+@dataclass(frozen=True)
+class McNemar:
+    """McNemar's test on paired successes of methods a and b."""
+
+    pairs: int
+    a_only: int  # pairs where a succeeded and b failed
+    b_only: int  # pairs where b succeeded and a failed
+    p_value: float
+    exact: bool  # binomial (True) or chi-square with continuity correction
+
+
+def mcnemar(a_success: Sequence[bool], b_success: Sequence[bool]) -> McNemar:
+    """McNemar's test: do a and b succeed equally often on the same layouts?
+
+    Only the discordant pairs count. Below `MCNEMAR_EXACT_BELOW` of them the p-value is
+    the exact two-sided binomial test of a_only out of (a_only + b_only) at 1/2; above,
+    chi-square (|a_only - b_only| - 1)^2 / (a_only + b_only) with one degree of freedom.
+    No discordant pair gives p = 1.
+    """
+    a = np.asarray(a_success, dtype=bool)
+    b = np.asarray(b_success, dtype=bool)
+    if a.shape != b.shape:
+        raise ValueError(f"mcnemar: {a.size} and {b.size} results are not pairs")
+    n10, n01 = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    k = n10 + n01
+    if k == 0:
+        return McNemar(int(a.size), n10, n01, 1.0, True)
+    if k < MCNEMAR_EXACT_BELOW:
+        p = float(_st.binomtest(n10, k, 0.5).pvalue)
+        return McNemar(int(a.size), n10, n01, min(1.0, p), True)
+    chi = (abs(n10 - n01) - 1.0) ** 2 / k
+    return McNemar(int(a.size), n10, n01, float(_st.chi2.sf(chi, 1)), False)
+
+
+@dataclass(frozen=True)
+class PairedDifference:
+    """a - b over pairs where both have a value: mean with its t interval, and p-values."""
+
+    pairs: int
+    mean: float
+    low: float
+    high: float
+    t_p_value: float  # paired t-test (scipy.stats.ttest_rel)
+    wilcoxon_p_value: float  # Wilcoxon signed-rank (scipy.stats.wilcoxon), zeros dropped
+
+
+def paired_difference(
+    a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, confidence: float = 0.95
+) -> PairedDifference:
+    """Compare paired values of a and b (e.g. completion times on the same layouts).
+
+    Pairs with a nan on either side (a failed run has no completion time) are dropped.
+    Differences that are all equal have no spread: p = 1 when they are 0, else 0.
+    """
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if x.shape != y.shape:
+        raise ValueError(f"paired_difference: {x.size} and {y.size} values are not pairs")
+    keep = np.isfinite(x) & np.isfinite(y)
+    x, y = x[keep], y[keep]
+    d = x - y
+    mean, low, high = t_interval(d, confidence, floor=None)
+    if d.size < 2:
+        return PairedDifference(int(d.size), mean, low, high, math.nan, math.nan)
+    if np.all(d == d[0]):
+        p = 1.0 if d[0] == 0 else 0.0
+        return PairedDifference(int(d.size), mean, low, high, p, p)
+    t_p = float(_st.ttest_rel(x, y).pvalue)
+    nz = d[d != 0]
+    w_p = float(_st.wilcoxon(nz).pvalue) if nz.size else 1.0
+    return PairedDifference(int(d.size), mean, low, high, t_p, w_p)

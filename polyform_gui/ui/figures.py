@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 # The CSV parsing, labels and colours are shared with `polyform figure` (matplotlib).
-from polyform_gui.core.stats import t_interval
+from polyform_gui.core.stats import t_interval, wilson_interval
 from polyform_gui.figure import LABELS, method_colour, parse_rows, swept_variables
 
 from .export import write_picture
@@ -37,16 +37,30 @@ def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[
         groups.setdefault((str(r.get("method", "all")), r[x]), []).append(r)
     for (m, xv), rs in groups.items():
         ok = np.array([r["completion_time"] for r in rs if r["success"]], dtype=float)
-        mean, _, high = t_interval(ok)  # Student-t 95 %, as polyform figure draws it
-        ci = high - mean if math.isfinite(high) else 0.0
+        mean, low, high = t_interval(ok)
+        wins = sum(bool(r["success"]) for r in rs)
+        s_low, s_high = wilson_interval(wins, len(rs))
         out.setdefault(m, {})[xv] = {
-            "success_pct": 100.0 * sum(bool(r["success"]) for r in rs) / len(rs),
-            "completion_mean": float(ok.mean()) if len(ok) else math.nan,
-            "completion_ci95": float(ci),
+            "success_pct": 100.0 * wins / len(rs),
+            "success_low": 100.0 * s_low,
+            "success_high": 100.0 * s_high,
+            "completion_mean": mean,
+            # Student-t 95 % interval, clipped at 0 (so the bar can be lopsided)
+            "completion_low": low,
+            "completion_high": high,
+            "completion_ci95": high - mean,
             "efficiency_mean": float(np.mean([r["efficiency"] for r in rs])),
             "n": float(len(rs)),
         }
     return out
+
+
+def error_bars(by_x: dict[Any, dict[str, float]], xs: Sequence[Any]) -> tuple[Any, Any]:
+    """Lengths above and below the mean completion time of its t interval (0 if none)."""
+    mean = np.array([by_x[v]["completion_mean"] for v in xs], dtype=float)
+    top = np.array([by_x[v]["completion_high"] for v in xs], dtype=float) - mean
+    bottom = mean - np.array([by_x[v]["completion_low"] for v in xs], dtype=float)
+    return np.nan_to_num(top, nan=0.0), np.nan_to_num(bottom, nan=0.0)
 
 
 def success_range(values: Sequence[float]) -> tuple[float, float]:
@@ -111,12 +125,13 @@ def build_figure(text: str, title: str = "") -> Any:
                     name=m,
                 )
                 if err:
-                    ev = np.array([by_x[v][err] for v in values if v in by_x], dtype=float)
+                    top, bottom = error_bars(by_x, [v for v in values if v in by_x])
                     plot.addItem(
                         pg.ErrorBarItem(
                             x=xv[good],
                             y=yv[good],
-                            height=2 * ev[good],
+                            top=top[good],
+                            bottom=bottom[good],
                             beam=0.0,
                             pen=pg.mkPen(colour, width=1.5),
                         )

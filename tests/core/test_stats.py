@@ -8,7 +8,10 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from polyform_gui.core import stats as pstats
 from polyform_gui.core.stats import t_interval, wilson_interval
+
+sst = stats  # scipy.stats, in the paired-test cases below
 
 
 @pytest.mark.parametrize(("k", "n"), [(0, 10), (1, 10), (7, 10), (10, 10), (197, 200), (0, 1)])
@@ -60,3 +63,59 @@ def test_t_interval_small_samples() -> None:
     assert all(math.isnan(v) for v in t_interval([]))
     mean, low, high = t_interval([3.0, math.nan])
     assert mean == 3.0 and math.isnan(low) and math.isnan(high)
+
+
+def test_t_interval_two_trials_is_wide() -> None:
+    # Two completion times 5.0 and 7.6: s = 2.6/sqrt(2), s/sqrt(n) = 1.3; t(0.975, 1) = 12.7062.
+    # The normal interval said 6.30 +- 2.55; the t interval is +-16.52, clipped at 0 below.
+    mean, lo, hi = pstats.t_interval([5.0, 7.6])
+    assert mean == pytest.approx(6.3)
+    assert hi == pytest.approx(6.3 + 12.7062047 * 1.3, abs=1e-6)
+    assert lo == 0.0
+    mean, lo, hi = pstats.t_interval([5.0, 7.6], floor=None)
+    assert lo == pytest.approx(6.3 - 12.7062047 * 1.3, abs=1e-6)
+
+
+def test_mcnemar_exact_small_counts() -> None:
+    # a wins 6 discordant pairs, b wins 1: exact two-sided binomial of 6 out of 7 at 1/2
+    # = 2 * (C(7,6) + C(7,7)) / 2^7 = 16/128.
+    a = [True] * 6 + [False] * 1 + [True] * 10 + [False] * 3
+    b = [False] * 6 + [True] * 1 + [True] * 10 + [False] * 3
+    res = pstats.mcnemar(a, b)
+    assert (res.a_only, res.b_only, res.pairs, res.exact) == (6, 1, 20, True)
+    assert res.p_value == pytest.approx(16 / 128)
+    assert res.p_value == pytest.approx(sst.binomtest(6, 7, 0.5).pvalue)
+    assert pstats.mcnemar([True, False], [True, False]).p_value == 1.0
+
+
+def test_mcnemar_chi_square_large_counts() -> None:
+    a = [True] * 30 + [False] * 10
+    b = [False] * 30 + [True] * 10
+    res = pstats.mcnemar(a, b)
+    chi = (abs(30 - 10) - 1) ** 2 / 40
+    assert not res.exact
+    assert res.p_value == pytest.approx(math.erfc(math.sqrt(chi / 2)))  # chi2(1) tail
+
+
+def test_paired_difference_matches_scipy() -> None:
+    rng = np.random.default_rng(8)
+    a = rng.normal(6.0, 1.0, size=25)
+    b = a - 0.4 + rng.normal(0.0, 0.5, size=25)
+    a[3] = math.nan  # a failed run has no time: the pair is dropped
+    res = pstats.paired_difference(a, b)
+    keep = np.isfinite(a)
+    assert res.pairs == 24
+    assert res.t_p_value == pytest.approx(sst.ttest_rel(a[keep], b[keep]).pvalue)
+    assert res.wilcoxon_p_value == pytest.approx(sst.wilcoxon(a[keep] - b[keep]).pvalue)
+    d = a[keep] - b[keep]
+    half = sst.t.ppf(0.975, d.size - 1) * d.std(ddof=1) / math.sqrt(d.size)
+    assert (res.mean, res.low, res.high) == pytest.approx(
+        (d.mean(), d.mean() - half, d.mean() + half)
+    )
+
+
+def test_paired_difference_degenerate() -> None:
+    res = pstats.paired_difference([1.0, 2.0, 3.0], [1.0, 2.0, 3.0])
+    assert res.t_p_value == 1.0 and res.wilcoxon_p_value == 1.0
+    res = pstats.paired_difference([1.0], [2.0])
+    assert res.pairs == 1 and math.isnan(res.t_p_value)

@@ -375,3 +375,26 @@ def test_the_other_presets_run_from_the_window(
     exp = ex.make_experiment(ex.PRESETS[preset], trials=1, seed=win.seed_spin.value())
     assert len(win.rows) == exp.size
     assert win.csv_text() == _independent_csv(exp)
+
+
+def test_summary_table_shows_student_t_and_wilson_intervals(qtbot: object) -> None:
+    from scipy import stats as st
+
+    from polyform_gui.core.experiments import make_experiment
+    from polyform_gui.ui.experiments.models import SUMMARY_STATS, SummaryModel
+
+    exp = make_experiment({"robots": [3], "spread": [150.0]}, trials=2)
+    rows = [
+        {"robots": 3, "spread": 150.0, "trial": t, "success": True, "completion_time": ct,
+         "efficiency": 50.0, "total_path_length": 100.0}
+        for t, ct in enumerate((5.0, 7.6))
+    ]  # fmt: skip
+    model = SummaryModel()
+    model.reset(exp)
+    model.update(rows)
+    col = {key: 2 + i for i, (key, _) in enumerate(SUMMARY_STATS)}
+    text = model.data(model.index(0, col["completion"]))
+    high = 6.3 + st.t.ppf(0.975, 1) * 1.3  # was "6.30 ± 2.55" with 1.96 s / sqrt(n)
+    assert text == f"6.30 [0.00, {high:.2f}]"
+    low = 100 * st.binomtest(2, 2).proportion_ci(method="wilson").low
+    assert model.data(model.index(0, col["success_pct"])) == f"100.0 [{low:.1f}, 100.0]"

@@ -57,3 +57,20 @@ def test_the_success_panel_is_zoomed_to_the_rates(qtbot) -> None:
     assert y0 == pytest.approx(85.0) and y1 > 100.0
     ys = sorted(float(y) for curve in success.listDataItems() for y in curve.getData()[1])
     assert ys == [90.0, 95.0, 100.0, 100.0]
+
+
+def test_figure_and_window_intervals_are_wilson_and_student_t() -> None:
+    from scipy import stats as st
+
+    from polyform_gui.ui.figures import parse_rows, summary
+
+    # Two successful trials, 5.0 s and 7.6 s: t(0.975, 1) * s / sqrt(2) = 12.706 * 1.3,
+    # clipped at 0 below (a 1.96 s / sqrt(n) bar said 6.30 +- 2.55).
+    text = _csv([(3, "least-power", True, 5.0), (3, "least-power", True, 7.6)])
+    (_, rows) = parse_rows(text)
+    s = summary(rows, "robots")["least-power"][3.0]
+    assert s["completion_mean"] == pytest.approx(6.3)
+    assert s["completion_high"] == pytest.approx(6.3 + st.t.ppf(0.975, 1) * 1.3)
+    assert s["completion_low"] == 0.0
+    ci = st.binomtest(2, 2).proportion_ci(method="wilson")
+    assert (s["success_low"], s["success_high"]) == pytest.approx((100 * ci.low, 100 * ci.high))

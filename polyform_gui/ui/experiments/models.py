@@ -32,8 +32,8 @@ ROW_METRICS = (
 
 SUMMARY_STATS = (
     ("trials", "trials done"),
-    ("success_pct", "success (%)"),
-    ("completion", "completion time (s) ± 95 % CI"),
+    ("success_pct", "success (%) [95 % CI]"),
+    ("completion", "completion time (s) [95 % CI]"),
     ("efficiency_mean", "efficiency (%)"),
 )
 
@@ -92,9 +92,9 @@ class SummaryModel(QtCore.QAbstractTableModel):
             return {
                 "trials": "Trials finished for this configuration, of those asked for",
                 "success_pct": "Share of trials where every follower reached its goal "
-                "without a collision",
-                "completion": "Mean completion time of the successful trials, with the "
-                "half-width of its 95 % confidence interval",
+                "without a collision, with its Wilson 95 % confidence interval",
+                "completion": "Mean completion time of the successful trials, with its "
+                "Student-t 95 % confidence interval",
                 "efficiency_mean": "Mean efficiency over all trials: ideal time over "
                 "actual time, in percent (Fig. 10)",
             }[SUMMARY_STATS[section - n][0]]
@@ -126,10 +126,16 @@ class SummaryModel(QtCore.QAbstractTableModel):
         if s is None:
             return DASH
         if stat == "completion":
-            mean, half = s["completion_mean"], s["completion_ci95"]
+            mean = s["completion_time_mean"]
+            low, high = s["completion_time_low"], s["completion_time_high"]
             if not math.isfinite(mean):
                 return DASH
-            return f"{mean:.2f} ± {half:.2f}" if math.isfinite(half) else f"{mean:.2f}"
+            if not (math.isfinite(low) and math.isfinite(high)):
+                return f"{mean:.2f}"
+            return f"{mean:.2f} [{low:.2f}, {high:.2f}]"
+        if stat == "success_pct":
+            low, high = s["success_low"], s["success_high"]
+            return f"{s[stat]:.1f} [{low:.1f}, {high:.1f}]"
         return format_value(float(s[stat]), 1)
 
 

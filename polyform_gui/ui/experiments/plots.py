@@ -15,7 +15,7 @@ from ...core.experiments import (
     Experiment,
     Row,
 )
-from ..figures import PANELS, method_colour, success_range, summary
+from ..figures import PANELS, error_bars, method_colour, success_range, summary
 from .fields import cell_text, column_label, plotted_variables
 
 
@@ -122,10 +122,9 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 s.curve.setData(xv[good], yv[good])
                 shown.extend(yv[good].tolist())
                 if s.bars is not None and err:
-                    ev = np.array([per_x[v][err] for v in xs], dtype=float)[good]
-                    ev = np.where(np.isfinite(ev), ev, 0.0)
+                    top, bottom = error_bars(per_x, xs)
                     if good.any():
-                        s.bars.setData(x=xv[good], y=yv[good], height=2 * ev)
+                        s.bars.setData(x=xv[good], y=yv[good], top=top[good], bottom=bottom[good])
                     s.bars.setVisible(bool(good.any()))
             if key == "success_pct" and series:
                 # As in `polyform figure`: zoomed to the rates, which sit near 100. Set
