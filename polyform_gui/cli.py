@@ -1,10 +1,11 @@
 """`polyform`: the headless command line over the same core as the app.
 
-    polyform run [SCENARIO.json] [--method M] [--solver heap|exact] [--seed N]
+    polyform run [SCENARIO.json] [--profile paper|polyform] [--method M]
+                 [--solver heap|exact] [--seed N]
                  [--random N [--spread S]] [--set FIELD=VALUE ...]
                  [--json PATH|-] [--followers PATH.csv] [--trajectory PATH.csv]
 
-    polyform experiment [--preset fig10a|fig10b|fig10c] [--robots 3-7]
+    polyform experiment [--preset fig10a|fig10b|fig10c|fig10d] [--profile P] [--robots 3-7]
                  [--spread 100,150,200] [--lidar-step 1,2,3] [--method M,...]
                  [--grid FIELD=V1,V2 ...] [--trials N] [--seed N] --out results.csv
                  [--workers N] [--executor process|inline|dask-local|dask://HOST:PORT]
@@ -15,6 +16,9 @@
     polyform samples [--copy DIR]
 
     polyform --version;  polyform -v|--verbose ... ;  polyform --log-file PATH ...
+
+    polyform summary results.csv [--by FIELD,...] [--format text|csv|markdown]
+                 [--table groups|paired|both] [--profile NAME]
 
 Bad arguments and bad files end with one line on stderr and exit code 2.
 """
@@ -80,6 +84,8 @@ def build_scenario(args: argparse.Namespace) -> sc.Scenario:
         s = sc.load(args.scenario)
     else:
         s = sc.default_scenario()
+    if args.profile:
+        s = sc.apply_profile(s, args.profile)
     if args.seed is not None and args.random is None:
         s = dataclasses.replace(s, seed=args.seed)
     if args.method:
@@ -205,6 +211,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     from .core import experiments as ex
 
     base = sc.load(args.base) if args.base else sc.default_scenario()
+    if args.profile:
+        base = sc.apply_profile(base, args.profile)
     exp = ex.make_experiment(experiment_grid(args), args.trials, args.seed, base)
     out = Path(args.out)
     partial = out.with_name(out.name + ".partial")
@@ -317,6 +325,56 @@ def _cmd_samples(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_summary(args: argparse.Namespace) -> int:
+    from .core import summary as sm
+
+    path = Path(args.csv)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CliError(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        cols, rows = sm.parse_csv(text)
+    except ValueError as exc:
+        raise CliError(f"{path}: {exc}") from None
+    config = sm.config_columns(cols)
+    by = _words(args.by) if args.by else config
+    for b in by:
+        if b not in config:
+            raise CliError(f"--by: {b!r} is not a configuration column ({', '.join(config)})")
+    table = args.table or ("groups" if args.format == "csv" else "both")
+    parts: list[str] = []
+    if args.profile:
+        from .core.profiles import settings_line
+
+        parts.append(settings_line(args.profile, config) + "\n")
+    groups = sm.group_summary(rows, by)
+    pairs = sm.paired_comparisons(rows, by, config) if table != "groups" else []
+    if args.format == "csv":
+        if table != "paired":
+            parts.append(sm.as_csv(groups, [*by, *sm.GROUP_COLUMNS]))
+        if table != "groups":
+            pair_by = [b for b in by if b != "method"]
+            parts.append(sm.as_csv(pairs, [*pair_by, *sm.PAIRED_COLUMNS]))
+    else:
+        fmt = sm.as_markdown if args.format == "markdown" else sm.as_text
+        if table != "paired":
+            parts.append(fmt(sm.group_table(groups, by)))
+        if table != "groups":
+            if pairs:
+                parts.append(fmt(sm.paired_table(pairs, by)))
+            elif table == "paired":
+                raise CliError("--table paired: the CSV has no method column to pair on")
+    sys.stdout.write("\n".join(parts))
+    return 0
+
+
+PROFILE_HELP = (
+    "set every field of a profile before --set: polyform (our default) or paper "
+    "(the paper's estimator, exact ranges)"
+)
+
+
 def make_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -329,6 +387,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--method", choices=method_names(), help="built-in or plugin method")
     run.add_argument("--solver", choices=sc.SOLVERS)
     run.add_argument("--seed", type=int, help="sensor-noise seed (and layout seed with --random)")
+    run.add_argument("--profile", choices=sc.PROFILES, help=PROFILE_HELP)
     run.add_argument("--random", type=int, metavar="N", help="a random layout of N followers")
     run.add_argument("--spread", type=float, default=200.0, help="side of the random square")
     run.add_argument(
@@ -344,7 +403,8 @@ def make_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_cmd_run)
 
     exp = sub.add_parser("experiment", help="sweep a grid of settings over seeded trials")
-    exp.add_argument("--preset", choices=("fig10a", "fig10b", "fig10c"))
+    exp.add_argument("--preset", choices=("fig10a", "fig10b", "fig10c", "fig10d"))
+    exp.add_argument("--profile", choices=sc.PROFILES, help=PROFILE_HELP)
     exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
     exp.add_argument("--spread", help="sides of the random square: 100,150,200")
     exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
@@ -385,6 +445,27 @@ def make_parser() -> argparse.ArgumentParser:
     )
     smp.add_argument("--copy", metavar="DIR", help="copy every sample into DIR (made if missing)")
     smp.set_defaults(func=_cmd_samples)
+
+    summ = sub.add_parser(
+        "summary", help="intervals per group and paired method comparisons of an experiment CSV"
+    )
+    summ.add_argument("csv")
+    summ.add_argument(
+        "--by",
+        metavar="FIELD,...",
+        help="group by these configuration columns (default: all of them)",
+    )
+    summ.add_argument("--format", choices=("text", "csv", "markdown"), default="text")
+    summ.add_argument(
+        "--table",
+        choices=("groups", "paired", "both"),
+        help="which tables (default: both; groups only with --format csv)",
+    )
+    summ.add_argument(
+        "--profile",
+        help="name the profile the sweep ran with, and its settings, above the tables",
+    )
+    summ.set_defaults(func=_cmd_summary)
     return parser
 
 

@@ -409,6 +409,14 @@ PRESETS: dict[str, dict[str, tuple[Any, ...]]] = {
         "lidar.step_deg": (1.0, 2.0, 3.0),
         "method": _PAPER_METHODS,
     },
+    # The paper's second parameter, the "scope" of the RP LIDAR (the furthest distance it
+    # covers; lidar.max_range), which its Fig. 10 does not sweep: five followers, spread 200.
+    "fig10d": {
+        "robots": (5,),
+        "spread": (200.0,),
+        "lidar.max_range": (60.0, 100.0, 150.0, 200.0, 300.0),
+        "method": _PAPER_METHODS,
+    },
 }
 
 

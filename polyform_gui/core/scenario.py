@@ -26,6 +26,9 @@ from typing import Any
 import numpy as np
 
 from .lidar import LidarSpec
+from .profiles import DEFAULT as DEFAULT_PROFILE
+from .profiles import NAMES as PROFILES
+from .profiles import field_tree, profile
 
 FORMAT = "polyform-scenario"
 VERSION = 1
@@ -171,6 +174,7 @@ class Scenario:
     solver: str = "heap"
     seed: int = 0
     name: str = ""
+    profile: str = DEFAULT_PROFILE
 
     @property
     def n_followers(self) -> int:
@@ -287,6 +291,7 @@ def validate(s: Scenario) -> Scenario:
         ("estimator", ESTIMATORS),
         ("method", method_names()),
         ("solver", SOLVERS),
+        ("profile", PROFILES),
     ):
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")
@@ -401,7 +406,24 @@ def from_dict(data: Any) -> Scenario:
     body = {k: v for k, v in data.items() if k not in ("format", "version")}
     if "followers" not in body:
         raise ScenarioError("followers", None, "is missing")
+    if "profile" in body:
+        # The named profile's values stand in for the defaults; the file's own fields win.
+        name = body["profile"]
+        if not isinstance(name, str) or name not in PROFILES:
+            raise ScenarioError("profile", name, f"must be one of {', '.join(PROFILES)}")
+        body = _merge(field_tree(name), body)
     return validate(_from_mapping(body, Scenario, ""))
+
+
+def _merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
+    """``top`` over ``base``, objects merged key by key."""
+    out = dict(base)
+    for key, value in top.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
 
 
 def dumps(s: Scenario) -> str:
@@ -477,7 +499,11 @@ def apply_overrides(s: Scenario, overrides: Mapping[str, Any]) -> Scenario:
 
     ``{"lidar.step_deg": "2", "followers.0.x": "120"}``; string values are parsed as JSON
     when they can be (so ``2`` is a number and ``null`` is None), else kept as strings.
+    ``profile`` applies that profile's values first (`apply_profile`), then the others.
     """
+    if "profile" in overrides:
+        overrides = dict(overrides)
+        s = apply_profile(s, str(overrides.pop("profile")))
     data = to_dict(s)
     for dotted, raw in overrides.items():
         value = _parse_value(raw) if isinstance(raw, str) else raw
@@ -502,6 +528,21 @@ def apply_overrides(s: Scenario, overrides: Mapping[str, Any]) -> Scenario:
                     node = node[key]
             else:
                 raise ScenarioError(where, value, "is not a known field")
+    return from_dict(data)
+
+
+def apply_profile(s: Scenario, name: str) -> Scenario:
+    """A copy of ``s`` with every field of profile ``name`` set, and ``profile = name``."""
+    if name not in PROFILES:
+        raise ScenarioError("profile", name, f"must be one of {', '.join(PROFILES)}")
+    data = to_dict(s)
+    for dotted, value in profile(name).fields.items():
+        node = data
+        *parents, last = dotted.split(".")
+        for key in parents:
+            node = node[key]
+        node[last] = value
+    data["profile"] = name
     return from_dict(data)
 
 

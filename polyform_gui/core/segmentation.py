@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .beamline import paper_centre
 from .lidar import Scan
 
 ESTIMATORS = ("fit", "paper")
@@ -104,8 +105,10 @@ def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: flo
 def _centre(
     ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
 ) -> NDArray[np.float64]:
+    if estimator == "paper":
+        return paper_centre(ranges, angles, radius)  # eqs. 16-19, then 20-21
     paper = _paper_centre(ranges, angles, radius)
-    if estimator == "paper" or ranges.shape[0] < 3:
+    if ranges.shape[0] < 3:
         # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
         return paper
     pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
@@ -122,8 +125,9 @@ def _centre(
 
 
 def disc_centre_paper(cluster: Cluster, radius: float) -> tuple[float, float]:
-    """The paper's estimate (eqs. 16-21): shortest beam d, centre at d + r along it."""
-    c = _paper_centre(cluster.ranges, cluster.angles, radius)
+    """The paper's estimate (eqs. 16-21, `beamline.paper_centre`): the beam whose line
+    passes nearest the centre, and the centre r beyond its hit."""
+    c = paper_centre(cluster.ranges, cluster.angles, radius)
     return float(c[0]), float(c[1])
 
 

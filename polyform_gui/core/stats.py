@@ -3,10 +3,10 @@
 ``wilson_interval`` for a success rate (the Wilson score interval: it stays inside [0, 1]
 and keeps its coverage near 0 % and 100 %, where the normal approximation collapses to a
 zero-width bar); ``t_interval`` for a mean of a few trials (Student's t with n - 1 degrees
-of freedom rather than the normal 1.96, which is too narrow below about 30 trials). Methods run on the same layouts (paired trials,
-see `experiments`) are compared pair by pair: McNemar's test on success (exact binomial
-when the discordant pairs are few), a paired t-test and the Wilcoxon signed-rank test on
-completion time.
+of freedom rather than the normal 1.96, which is too narrow below about 30 trials).
+Methods run on the same layouts (paired trials, see `experiments`) are compared pair by
+pair: McNemar's test on success (exact binomial when the discordant pairs are few), a
+paired t-test and the Wilcoxon signed-rank test on completion time.
 
 Conventions: rates are *fractions* in [0, 1] (multiply by 100 for percent); every
 function returns nan where the data cannot say (no trials, one value); intervals of

@@ -30,17 +30,22 @@ def test_free_grid_writes_sorted_csv(tmp_path) -> None:
     assert not (tmp_path / "r.csv.partial").exists()
 
 
-@pytest.mark.parametrize("preset", ["fig10a", "fig10b", "fig10c"])
+@pytest.mark.parametrize("preset", ["fig10a", "fig10b", "fig10c", "fig10d"])
 def test_presets_run(tmp_path, preset) -> None:
     out = tmp_path / f"{preset}.csv"
     argv = ["experiment", "--preset", preset, "--trials", "1", "--out", str(out), "--quiet"]
     if preset == "fig10c":
         argv += ["--robots", "3"]  # keep the test short: one robot count, all steps
+    if preset == "fig10d":
+        argv += ["--robots", "3", "--grid", "lidar.max_range=60,300"]  # the two ends
     assert cli.main([*argv, "--workers", "1"]) == 0
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
-    # fig10a/b: 3 spreads x 3 methods; fig10c (one robot count here): 3 steps x 3 methods.
-    assert len(rows) == 9
+    # fig10a/b: 3 spreads x 3 methods; fig10c (one robot count here): 3 steps x 3 methods;
+    # fig10d here: 2 ranges x 3 methods.
+    assert len(rows) == (6 if preset == "fig10d" else 9)
     assert {r["method"] for r in rows} == {"least-power", "minimum-time", "cluster-matching"}
+    if preset == "fig10d":
+        assert [r["lidar.max_range"] for r in rows[::3]] == ["60.0", "300.0"]
 
 
 def test_interrupt_then_resume_same_bytes(tmp_path, monkeypatch) -> None:

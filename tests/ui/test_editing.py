@@ -240,3 +240,17 @@ def test_every_control_has_a_tooltip(window: object) -> None:
 def test_pose_type_is_the_cores() -> None:
     assert Pose(1.0, 2.0).theta == 0.0
     assert QtCore.QPointF(1.0, 2.0).x() == 1.0
+
+
+def test_profile_combo_sets_the_profile_in_one_undoable_step(window: object) -> None:
+    panel = window.scenario_panel
+    doc = window.document
+    before = doc.scenario
+    panel.profile.setCurrentText("paper")
+    s = doc.scenario
+    assert (s.profile, s.estimator, s.lidar.noise_frac) == ("paper", "paper", 0.0)
+    assert panel.estimator.currentText() == "paper"
+    assert panel._spins["lidar.noise_frac"][0].value() == 0.0
+    assert doc.undo_stack.undoText() == "Profile paper"
+    doc.undo_stack.undo()
+    assert doc.scenario == before and panel.profile.currentText() == "polyform"

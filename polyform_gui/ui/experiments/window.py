@@ -60,7 +60,11 @@ from .sweep import SweepRequest, batch_plan, sweep_steps
 SETTINGS_GROUP = "experiments"
 LAST_FOLDER_KEY = "experiments/last_folder"
 CUSTOM = "custom"
-PRESET_NAMES = (CUSTOM, *PRESETS)
+# Presets whose fields the grid form holds (fig10d sweeps lidar.max_range: command line only).
+PRESET_NAMES = (
+    CUSTOM,
+    *(n for n, p in PRESETS.items() if set(p) <= {"robots", "spread", "lidar.step_deg", "method"}),
+)
 REFRESH_MS = 250  # live views redraw at most 4 times a second
 
 # (label, executor spec) in the executor combo; "dask" takes the address field.
@@ -187,7 +191,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         self.estimator_combo = _sweep_choice(
             ESTIMATORS,
             "How a follower's centre is found from its LIDAR hits: fit the known-radius "
-            "circle to all hits, or the paper's shortest beam plus radius (eqs. 16-21)",
+            "circle to all hits, or the paper's central beam plus radius (eqs. 16-21)",
         )
         form.addRow("Estimator", self.estimator_combo)
         side.addWidget(grid_box)

@@ -278,8 +278,17 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.name_edit.editingFinished.connect(self._on_name_edited)
         self.summary = QtWidgets.QLabel()
         self.summary.setToolTip("Robots in the scenario; edit them on the arena.")
+        self.profile = QtWidgets.QComboBox()
+        self.profile.addItems(list(sc.PROFILES))
+        self.profile.setObjectName("profile")
+        self.profile.setToolTip(
+            "Set every field of a profile: 'polyform' (our default: RPLIDAR noise, circle "
+            "fit) or 'paper' (the paper's estimator, eqs. 16–21, and exact ranges)."
+        )
+        self.profile.currentTextChanged.connect(self._on_profile_chosen)
         top = QtWidgets.QFormLayout()
         top.addRow("Name", self.name_edit)
+        top.addRow("Profile", self.profile)
         top.addRow("Robots", self.summary)
         layout.addLayout(top)
 
@@ -294,9 +303,9 @@ class ScenarioPanel(QtWidgets.QWidget):
                 self.estimator = self._combo(
                     "estimator",
                     sc.ESTIMATORS,
-                    "How a cluster of returns becomes a disc centre: 'paper' = shortest beam "
-                    "plus radius (eqs. 16–21), 'fit' = the known-radius circle fitted to all "
-                    "hits.",
+                    "How a cluster of returns becomes a disc centre: 'paper' = the beam whose "
+                    "line passes nearest the centre, plus the radius (eqs. 16–21), 'fit' = "
+                    "the known-radius circle fitted to all hits.",
                 )
                 form.addRow("Estimator", self.estimator)
             layout.addWidget(box)
@@ -452,6 +461,7 @@ class ScenarioPanel(QtWidgets.QWidget):
     def _on_scenario_changed(self, scenario: Scenario) -> None:
         widgets: list[QtCore.QObject] = [
             self.name_edit,
+            self.profile,
             self.method,
             self.solver,
             self.seed,
@@ -467,6 +477,7 @@ class ScenarioPanel(QtWidgets.QWidget):
         blockers = [QtCore.QSignalBlocker(w) for w in widgets]
         try:
             self.name_edit.setText(scenario.name)
+            self.profile.setCurrentText(scenario.profile)
             self.summary.setText(f"leader + {scenario.n_followers} followers")
             self.method.setCurrentText(scenario.method)
             self.solver.setCurrentText(scenario.solver)
@@ -511,6 +522,14 @@ class ScenarioPanel(QtWidgets.QWidget):
             self._refuse(str(exc))
             return
         self._apply(new, f"Set {path}", merge_key)
+
+    def _on_profile_chosen(self, name: str) -> None:
+        try:
+            new = sc.apply_profile(self._document.scenario, name)
+        except ScenarioError as exc:
+            self._refuse(str(exc))
+            return
+        self._apply(new, f"Profile {name}")
 
     def _on_name_edited(self) -> None:
         self._on_value("name", self.name_edit.text().strip())
