@@ -45,7 +45,7 @@ def test_presets_run(tmp_path, preset) -> None:
     assert len(rows) == (6 if preset == "fig10d" else 9)
     assert {r["method"] for r in rows} == {"least-power", "minimum-time", "cluster-matching"}
     if preset == "fig10d":
-        assert [r["lidar.max_range"] for r in rows[::3]] == ["60.0", "300.0"]
+        assert [float(r["lidar.max_range"]) for r in rows[::3]] == [60.0, 300.0]
 
 
 def test_interrupt_then_resume_same_bytes(tmp_path, monkeypatch) -> None:
