@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test lint bench dist dist-test clean
+.PHONY: run test lint bench figures dist dist-test clean
 
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -27,6 +27,11 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+# The Fig. 10 sweeps under both profiles, their plots and the README's tables (long:
+# 31,200 runs at 200 trials). ARGS="--tables-only" redraws from the CSVs already there.
+figures: $(STAMP)
+	$(PY) docs/fig10/make_figures.py $(ARGS)
 
 # Wheel, sdist and the standalone PyInstaller folder dist/polyform/ (for this platform).
 DIST_STAMP := $(VENV)/.installed-dist

@@ -1,5 +1,5 @@
 """Localisation accuracy (Step 1, eqs. 9-21): position and heading errors for LIDAR steps
-of 1, 2 and 3 degrees, the paper's shortest-beam estimator vs. the known-radius circle fit,
+of 1, 2 and 3 degrees, the paper's estimator (eqs. 16-21) vs. the known-radius circle fit,
 noise on (RPLIDAR A1: 1 % of range) and off, over many seeded random scenarios.
 
 Run: ``python benchmarks/localization.py [n_scenarios]`` (default 300). A scenario is the
