@@ -12,9 +12,10 @@ profile's values then stand in for the defaults, and the file's own fields win).
 table is plain data so that the README can show it as it is (`markdown_table`).
 
 Step 4 (guidance and supervision): the paper steers each follower in closed loop from
-the leader's repeated localisation, with the leader alone localising. The fields that
-choose this belong in `PROFILES` beside the others, one entry per profile (see the
-comment there); the README's table and `settings_line` pick them up from there.
+the leader's repeated localisation, with the leader alone localising, and its simulated
+robots move exactly as commanded: ``paper`` sets ``motion.guidance = "closed-loop"``,
+``localization.mode = "leader"`` and no odometry noise. The README's table and
+`settings_line` are made from `_TABLE`.
 """
 
 from __future__ import annotations
@@ -36,10 +37,7 @@ class Profile:
 
 
 #: field -> (polyform value, paper value, why), one line per field, in README order.
-#: Step 4 fields of the closed-loop engine go here, one line each:
-#:   "motion.guidance": ("closed-loop", "closed-loop", "..."),
-#:   "localization.mode": ("cooperative", "leader", "..."),
-#:   "robot.odometry_noise": (<our default>, 0.0, "..."),
+#: A field the engine grows that a profile should set goes here, one line for both.
 _TABLE: dict[str, tuple[Any, Any, str]] = {
     "estimator": (
         "fit",
@@ -53,17 +51,41 @@ _TABLE: dict[str, tuple[Any, Any, str]] = {
         "range noise, a fraction of the range: the RPLIDAR A1's ~1 %, or exact ranges "
         "as in the paper's pixel simulation",
     ),
+    "motion.guidance": (
+        "closed-loop",
+        "closed-loop",
+        "Step 4: the leader re-localises every follower at each sweep and steers it from "
+        "the estimate (both profiles; open-loop is ours, for comparison)",
+    ),
+    "localization.mode": (
+        "cooperative",
+        "leader",
+        "who localises: every robot's sightings solved jointly, or the leader's own, "
+        "as the paper has it",
+    ),
+    "robot.odometry_noise.travel": (
+        0.05,
+        0.0,
+        "wheel slip along the path (std. dev. after one unit travelled): a real "
+        "drive's, or none (the paper's simulation moves robots exactly)",
+    ),
+    "robot.odometry_noise.turn": (
+        0.02,
+        0.0,
+        "wheel slip in heading per radian turned: a real drive's, or none",
+    ),
 }
 
 PROFILES: dict[str, Profile] = {
     "polyform": Profile(
         "polyform",
-        "our default: the RPLIDAR A1's noise and the circle-fit estimator",
+        "our default: the RPLIDAR A1's noise, the circle fit, cooperative localisation",
         {k: v[0] for k, v in _TABLE.items()},
     ),
     "paper": Profile(
         "paper",
-        "what the paper assumes: its estimator (eqs. 16-21) and exact ranges",
+        "what the paper assumes: its estimator (eqs. 16-21), exact ranges and motion, "
+        "the leader localising alone, closed loop",
         {k: v[1] for k, v in _TABLE.items()},
     ),
 }
@@ -130,15 +152,15 @@ def settings_line(name: str, swept: Sequence[str] = ()) -> str:
         return node
 
     guidance = value("motion.guidance")
-    if guidance is None:  # the open-loop engine: plans driven blind, then corrections
-        guidance = f"open loop, up to {s.motion.max_corrections} correction rounds"
+    if guidance == "open-loop":  # plans driven blind, then correction rounds
+        guidance = f"open-loop, up to {s.motion.max_corrections} correction rounds"
+    noise = s.robot.odometry_noise
     parts = [
         f"estimator {value('estimator')}",
         f"range noise {value('lidar.noise_frac')}",
         f"goal tolerance {value('motion.goal_tolerance')}",
         f"guidance {guidance}",
     ]
-    mode = value("localization.mode")
-    if mode is not None:
-        parts.append(f"localisation {mode}")
+    parts.append(f"localisation {value('localization.mode')}")
+    parts.append(f"odometry noise {noise.travel:g} / {noise.turn:g}")
     return f"Profile `{name}`: " + ", ".join(parts) + "."

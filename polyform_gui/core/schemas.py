@@ -84,6 +84,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "solver": ("", "heap (exhaustive, the paper's) or exact (polynomial)"),
     "seed": ("", "the sensor-noise seed"),
     "name": ("", "a title for the scenario"),
+    "profile": ("", "polyform (ours) or paper: its values stand in for the defaults"),
     # ---- metrics (report "metrics", experiment CSV columns)
     "success": ("", "every follower at its vertex, no collision, within the time limit"),
     "failure": ("text", "why not, in words; empty on success"),
@@ -192,6 +193,7 @@ def _type(hint: Any, path: str, nullable_numbers: bool) -> dict[str, Any]:
 CHOICES = {
     "estimator": scenario.ESTIMATORS,
     "solver": scenario.SOLVERS,
+    "profile": scenario.PROFILES,
 }
 
 
