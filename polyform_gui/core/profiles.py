@@ -1,0 +1,166 @@
+"""Profiles: named sets of scenario field values, applied like ``--set``.
+
+``polyform`` is our default: every value below is the scenario's default. ``paper`` is
+what the paper assumes (its Visual Basic simulation, in pixels): its disc-centre
+estimator (eqs. 16-21, ``estimator = "paper"``) and exact ranges (a pixel simulator's
+LIDAR has no range noise). Both profiles name the same fields, so switching from one to
+the other sets every field a profile owns, whatever was chosen before.
+
+A profile is chosen with ``--profile`` on ``polyform run`` and ``polyform experiment``,
+in the app's Scenario panel, or by a scenario file's top-level ``"profile"`` field (the
+profile's values then stand in for the defaults, and the file's own fields win). The
+table is plain data so that the README can show it as it is (`markdown_table`).
+
+Step 4 (guidance and supervision): the paper steers each follower in closed loop from
+the leader's repeated localisation, with the leader alone localising, and its simulated
+robots move exactly as commanded: ``paper`` sets ``motion.guidance = "closed-loop"``,
+``localization.mode = "leader"`` and no odometry noise. The README's table and
+`settings_line` are made from `_TABLE`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+DEFAULT = "polyform"
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A profile: what it stands for, and its field values (dotted path -> value)."""
+
+    name: str
+    description: str
+    fields: Mapping[str, Any]
+
+
+#: field -> (polyform value, paper value, why), one line per field, in README order.
+#: A field the engine grows that a profile should set goes here, one line for both.
+_TABLE: dict[str, tuple[Any, Any, str]] = {
+    "estimator": (
+        "fit",
+        "paper",
+        "disc centre from a cluster of returns: circle fit to all hits, or the paper's "
+        "eqs. 16-21 (beam lines, then the chosen beam's range plus the radius)",
+    ),
+    "lidar.noise_frac": (
+        0.01,
+        0.0,
+        "range noise, a fraction of the range: the RPLIDAR A1's ~1 %, or exact ranges "
+        "as in the paper's pixel simulation",
+    ),
+    "motion.guidance": (
+        "closed-loop",
+        "closed-loop",
+        "Step 4: the leader re-localises every follower at each sweep and steers it from "
+        "the estimate (both profiles; open-loop is ours, for comparison)",
+    ),
+    "localization.mode": (
+        "cooperative",
+        "leader",
+        "who localises: every robot's sightings solved jointly, or the leader's own, "
+        "as the paper has it",
+    ),
+    "robot.odometry_noise.travel": (
+        0.05,
+        0.0,
+        "wheel slip along the path (std. dev. after one unit travelled): a real "
+        "drive's, or none (the paper's simulation moves robots exactly)",
+    ),
+    "robot.odometry_noise.turn": (
+        0.02,
+        0.0,
+        "wheel slip in heading per radian turned: a real drive's, or none",
+    ),
+}
+
+PROFILES: dict[str, Profile] = {
+    "polyform": Profile(
+        "polyform",
+        "our default: the RPLIDAR A1's noise, the circle fit, cooperative localisation",
+        {k: v[0] for k, v in _TABLE.items()},
+    ),
+    "paper": Profile(
+        "paper",
+        "what the paper assumes: its estimator (eqs. 16-21), exact ranges and motion, "
+        "the leader localising alone, closed loop",
+        {k: v[1] for k, v in _TABLE.items()},
+    ),
+}
+
+NAMES = tuple(PROFILES)
+
+
+def profile(name: str) -> Profile:
+    """The profile called ``name``; KeyError names the choices."""
+    try:
+        return PROFILES[name]
+    except KeyError:
+        raise KeyError(f"unknown profile {name!r} (one of {', '.join(NAMES)})") from None
+
+
+def field_tree(name: str) -> dict[str, Any]:
+    """The profile's fields as a nested dict in the scenario file's shape."""
+    tree: dict[str, Any] = {}
+    for dotted, value in profile(name).fields.items():
+        node = tree
+        *parents, last = dotted.split(".")
+        for key in parents:
+            node = node.setdefault(key, {})
+        node[last] = value
+    return tree
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, str):
+        return f"`{value}`"
+    if isinstance(value, float) and value == int(value):
+        return f"{value:g}"
+    return str(value)
+
+
+def markdown_table() -> str:
+    """The README's table: one line per field, one column per profile."""
+    names = list(PROFILES)
+    lines = [
+        "| field | " + " | ".join(f"`{n}`" for n in names) + " | what it sets |",
+        "|---|" + "---|" * len(names) + "---|",
+    ]
+    for dotted, (*values, why) in _TABLE.items():
+        lines.append(f"| `{dotted}` | " + " | ".join(_show(v) for v in values) + f" | {why} |")
+    return "\n".join(lines) + "\n"
+
+
+def settings_line(name: str, swept: Sequence[str] = ()) -> str:
+    """One line naming a sweep's profile, estimator, noise, tolerance and guidance.
+
+    Values come from the default scenario with the profile applied; a field in ``swept``
+    (a CSV's configuration columns) is said to be swept instead.
+    """
+    from .scenario import apply_profile, default_scenario
+
+    s = apply_profile(default_scenario(), name)
+
+    def value(path: str) -> Any:
+        if path in swept:
+            return "swept"
+        node: Any = s
+        for key in path.split("."):
+            node = getattr(node, key, None)
+        return node
+
+    guidance = value("motion.guidance")
+    if guidance == "open-loop":  # plans driven blind, then correction rounds
+        guidance = f"open-loop, up to {s.motion.max_corrections} correction rounds"
+    noise = s.robot.odometry_noise
+    parts = [
+        f"estimator {value('estimator')}",
+        f"range noise {value('lidar.noise_frac')}",
+        f"goal tolerance {value('motion.goal_tolerance')}",
+        f"guidance {guidance}",
+    ]
+    parts.append(f"localisation {value('localization.mode')}")
+    parts.append(f"odometry noise {noise.travel:g} / {noise.turn:g}")
+    return f"Profile `{name}`: " + ", ".join(parts) + "."
