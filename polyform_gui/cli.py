@@ -121,8 +121,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.json != "-":
         m = run.metrics
         status = "success" if m.success else f"failed: {m.failure}"
+        named = f"{run.method} ({run.solver})" if run.solver else run.method
         print(
-            f"{run.method} ({run.solver}), {s.n_followers} followers: {status}; "
+            f"{named}, {s.n_followers} followers: {status}; "
             f"completion {m.completion_time:.2f} s, efficiency {m.efficiency:.1f} %, "
             f"total path {m.total_path_length:.1f}, waits {m.waits}, "
             f"collisions {m.collisions}, min separation {m.min_separation:.1f}"

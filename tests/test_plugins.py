@@ -86,7 +86,7 @@ def test_the_example_plugin_is_a_method_everywhere(example_plugin, tmp_path, cap
         == 0
     )
     report = json.loads(out.read_text(encoding="utf-8"))
-    assert report["method"] == "far-first" and report["solver"] == "far-first"
+    assert report["method"] == "far-first" and report["solver"] == ""  # a method, no solver
     cost = np.array(report["cost_matrix"], dtype=float)
     expected = far_first_by_brute_force(cost)
     assert report["assignment"]["goal_of"] == expected
