@@ -339,22 +339,39 @@ def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[
     spot_g = np.array([s.gate for s in spots])
 
     hyps: dict[tuple[int, int], _Hyp] = {}
+    # A hypothesis none of whose other sightings can land on any robot seen scores at
+    # most 1, below MIN_SCORE: with more than one follower or spot in play it can never
+    # be accepted, so a vectorised test finds them first and only the rest are evaluated.
+    prune = not (len(unknown) == 1 and len(spots) == 1)
+    refs = np.vstack((known_xy, spot_xy))
     for j in unknown:
         vj = ctx.views[j]
         if vj.centres.shape[0] == 0:
             continue
-        for si, s in enumerate(spots):
+        cand = [
+            (si, a, c, k)
+            for si, s in enumerate(spots)
+            for a, c in s.obs
+            for k in np.flatnonzero(
+                np.abs(vj.dist - float(ctx.views[a].dist[c]))
+                <= np.hypot(ctx.views[a].e_rng[c], vj.e_rng)
+            ).tolist()
+        ]
+        if not cand:
+            continue
+        hopeful = _could_corroborate(ctx, poses, j, cand, refs) if prune else None
+        by_spot: dict[int, list[tuple[int, int, int]]] = {}
+        for h_i, (si, a, c, k) in enumerate(cand):
+            if hopeful is None or hopeful[h_i]:
+                by_spot.setdefault(si, []).append((a, c, k))
+        for si, todo in by_spot.items():
             best: _Hyp | None = None
-            for a, c in s.obs:
-                va = ctx.views[a]
-                D = float(va.dist[c])
-                near = np.abs(vj.dist - D) <= np.hypot(va.e_rng[c], vj.e_rng)
-                for k in np.flatnonzero(near).tolist():
-                    h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
-                    if h is not None and (
-                        best is None or (h.score, -h.quality) > (best.score, -best.quality)
-                    ):
-                        best = h
+            for a, c, k in todo:
+                h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
+                if h is not None and (
+                    best is None or (h.score, -h.quality) > (best.score, -best.quality)
+                ):
+                    best = h
             if best is not None:
                 hyps[(j, si)] = best
     if not hyps:
@@ -382,6 +399,36 @@ def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[
         if total - alt >= 1 and h.score >= need:
             accepted[rows[ri]] = hyps[(rows[ri], si)]
     return accepted
+
+
+def _could_corroborate(
+    ctx: _Context,
+    poses: dict[int, tuple[float, float, float]],
+    j: int,
+    cand: list[tuple[int, int, int, int]],
+    refs: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """For each hypothesis (spot, anchor a, a's cluster c, j's cluster k) of follower j:
+    could one of j's other clusters, carried into the arena with the pose it implies,
+    land within 1.5 r (the widest gate `_evaluate` uses) of a robot seen?"""
+    vj = ctx.views[j]
+    arr = np.array([(a, c, k) for _, a, c, k in cand], dtype=np.int64)
+    a_i, c_i, k_i = arr[:, 0], arr[:, 1], arr[:, 2]
+    pa = np.array([poses[int(a)] for a in a_i], dtype=float)
+    dist_a = np.array([ctx.views[int(a)].dist[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    bear_a = np.array([ctx.views[int(a)].bear[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    theta = pa[:, 2] + bear_a - vj.bear[k_i] + math.pi
+    dirw = pa[:, 2] + bear_a
+    d = 0.5 * (dist_a + vj.dist[k_i])
+    px, py = pa[:, 0] + d * np.cos(dirw), pa[:, 1] + d * np.sin(dirw)
+    c, s = np.cos(theta), np.sin(theta)
+    cx, cy = vj.centres[:, 0], vj.centres[:, 1]
+    wx = px[:, None] + c[:, None] * cx[None, :] - s[:, None] * cy[None, :]  # (H, m)
+    wy = py[:, None] + s[:, None] * cx[None, :] + c[:, None] * cy[None, :]
+    gap = np.hypot(wx[:, :, None] - refs[None, None, :, 0], wy[:, :, None] - refs[None, None, :, 1])
+    near = (gap <= 1.5 * ctx.r).any(axis=2)  # (H, m)
+    near[np.arange(len(cand)), k_i] = False  # cluster k is the anchor itself
+    return np.asarray(near.any(axis=1))
 
 
 def _assign(

@@ -420,7 +420,11 @@ class _Execution:
             t = tick * dt
             active = self._active()
             if not active.any():
-                if self.closed or not self._correction_round(t, tol):
+                if self.closed:
+                    if self._done():
+                        break
+                    # nobody moves; followers settle on their vertices as sweeps come in
+                elif not self._correction_round(t, tol):
                     break
                 active = self._active()
             rows = np.flatnonzero(active)
@@ -440,7 +444,7 @@ class _Execution:
             v[rows], w[rows] = st.v, st.w
             if (tick - 1) % every == 0:
                 ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
-                idle = 0 if ok.any() else idle + 1
+                idle = 0 if ok.any() or not active.any() else idle + 1
                 if idle >= _DEADLOCK:
                     names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
                     self._fail(
@@ -476,7 +480,7 @@ class _Execution:
             self.end_time = t
             if tick % 20 == 0:
                 yield min(1.0, t / (2.0 * expect))
-            if self._done():
+            if self.closed and self._done():
                 break
         else:
             if not self._done():
