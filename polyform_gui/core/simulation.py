@@ -70,6 +70,8 @@ from .supervision import (
 RUN_TRACE_LIMIT = 9
 # How many standard deviations of the estimate the leader wants inside the tolerance.
 CONFIDENCE_SIGMA = 4.0
+# How many standard deviations of doubt the supervision adds to a pair's clearance.
+DOUBT_SIGMA = 2.0
 # A follower stops when its estimate is within this fraction of the tolerance of its vertex.
 STOP_FRACTION = 0.25
 # Starting uncertainty of an identified follower, before its first correction: the
@@ -520,7 +522,7 @@ class _Execution:
         )
         future = predict_positions(np.nan_to_num(here), v, w, taus)
         future[~active] = here[~active, None, :2]
-        vs_f, vs_s = crowding(here[:, :2], future, active, clear, self.hard)
+        vs_f, vs_s = crowding(here[:, :2], future, active, clear, self.hard, self._doubt())
         remaining = self.lines.remaining() / v_max
         ok = clear_to_move(vs_f, vs_s, active, remaining)
         stuck = np.flatnonzero(active & ~ok)
@@ -563,6 +565,10 @@ class _Execution:
                 self.state[k] = WAITING
         self.cleared = ok
         return ok
+
+    def _doubt(self) -> np.ndarray:
+        """Per robot, 2 standard deviations of the leader's position estimate (major axis)."""
+        return np.where(self.tracked, DOUBT_SIGMA * _major_sigma(self.cov), 0.0)
 
     def _reroute(self, t: float, k: int, obstacles: np.ndarray, turn: float, why: str) -> None:
         s = self.s
@@ -616,12 +622,7 @@ class _Execution:
         moving = _WANTS_TO_MOVE[st]
         reached = moving & (d <= STOP_FRACTION * tol)
         if self.closed:
-            cxy = self.cov[fol, :2, :2]
-            tr = cxy[:, 0, 0] + cxy[:, 1, 1]
-            det = cxy[:, 0, 0] * cxy[:, 1, 1] - cxy[:, 0, 1] ** 2
-            major = np.sqrt(
-                np.maximum(0.5 * tr + np.sqrt(np.maximum(0.25 * tr * tr - det, 0.0)), 0.0)
-            )
+            major = _major_sigma(self.cov[fol])
             sure = d + CONFIDENCE_SIGMA * major <= tol
             settle = (st == SETTLING) | reached
             st = np.where(reached, SETTLING, st)
@@ -717,6 +718,15 @@ def execute(
     )
     drain(ex.run(None))
     return ex
+
+
+def _major_sigma(cov: np.ndarray) -> np.ndarray:
+    """The standard deviation along the major axis of each (x, y) block of ``cov``."""
+    cxy = cov[:, :2, :2]
+    tr = cxy[:, 0, 0] + cxy[:, 1, 1]
+    det = cxy[:, 0, 0] * cxy[:, 1, 1] - cxy[:, 0, 1] ** 2
+    major = 0.5 * tr + np.sqrt(np.maximum(0.25 * tr * tr - det, 0.0))
+    return np.asarray(np.sqrt(np.maximum(major, 0.0)))
 
 
 def _route_around_leader(scenario: Scenario, start: tuple[float, ...], goal: np.ndarray) -> Route:

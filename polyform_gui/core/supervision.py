@@ -56,7 +56,12 @@ def predict_positions(
 
 
 def crowding(
-    here: FloatArray, future: FloatArray, movers: BoolArray, clear: float, hard: float
+    here: FloatArray,
+    future: FloatArray,
+    movers: BoolArray,
+    clear: float,
+    hard: float,
+    doubt: FloatArray | None = None,
 ) -> tuple[BoolArray, BoolArray]:
     """``(vs_future, vs_standing)``: [k, j] is True when mover k, going through its
     predicted positions ``future[k]``, crowds j where j will be (``future[j]``) or where it
@@ -66,13 +71,19 @@ def crowding(
     `SLACK`: robots stop at about ``clear`` from each other, so one that then drives round
     a standing one (nearly tangent to its clearance circle, with estimates that jitter by
     a few tenths) is not held up by a hair's approach; ``hard`` (above 2 r) bounds what
-    that slack can ever lose."""
+    that slack can ever lose. ``doubt`` (per robot, arena units) widens both distances
+    for a pair by the sum of the two robots' doubts: the leader keeps robots apart by
+    what it believes plus how unsure it is."""
     now = np.hypot(here[:, None, 0] - here[None, :, 0], here[:, None, 1] - here[None, :, 1])
     fx, fy = future[..., 0], future[..., 1]
     gap_s = np.hypot(
         fx[:, None, :] - here[None, :, 0, None], fy[:, None, :] - here[None, :, 1, None]
     )
     gap_f = np.hypot(fx[:, None, :] - fx[None, :, :], fy[:, None, :] - fy[None, :, :])
+    if doubt is not None:
+        extra = doubt[:, None] + doubt[None, :]
+        clear = clear + extra  # type: ignore[assignment]
+        hard = hard + extra  # type: ignore[assignment]
     with np.errstate(invalid="ignore"):
         gs, gf = gap_s.min(axis=2), gap_f.min(axis=2)
         vs_standing = ((gs < hard) & (gs < now - 1e-9)) | ((gs < clear) & (gs < now - SLACK))

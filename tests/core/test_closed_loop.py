@@ -311,3 +311,15 @@ def test_hits_only_on_expected_discs() -> None:
         for b in range(3):
             if a != b:
                 assert np.sum((h.a == a) & (h.b == b)) == np.sum(target[a] == b)
+
+
+def test_doubt_widens_the_clearance() -> None:
+    # Two robots 26 apart; the mover closes to 23 within the interval. With clear = 22 it
+    # may; with a doubt of 1.5 units on each (clear 25 for this pair) it must wait.
+    here = np.array([[0.0, 0.0], [26.0, 0.0]])
+    future = np.array([[[1.0, 0.0], [2.0, 0.0], [2.5, 0.0], [3.0, 0.0]], [[26.0, 0.0]] * 4])
+    movers = np.array([True, False])
+    vs_f, vs_s = crowding(here, future, movers, 22.0, 21.0)
+    assert not vs_s[0, 1]
+    vs_f, vs_s = crowding(here, future, movers, 22.0, 21.0, np.array([1.5, 1.5]))
+    assert vs_s[0, 1] and not vs_s[1, 0]
