@@ -17,14 +17,25 @@ import numpy as np
 from polyform_gui.core import scenario as S
 from polyform_gui.core.simulation import simulate
 
-STEPS = ("scan", "localise", "assign", "plan", "execute")
+STEPS = (
+    "scan",
+    "localise",
+    "assign",
+    "plan",
+    "execute: steer",
+    "execute: supervise",
+    "execute: move",
+    "execute: sense",
+    "execute: record",
+)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=30)
     args = ap.parse_args()
-    print(f"{'N':>2} {'trials/s':>9}  " + "  ".join(f"{s:>9}" for s in STEPS))
+    names = [s.removeprefix("execute: ") for s in STEPS]
+    print(f"{'N':>2} {'trials/s':>9}  " + "  ".join(f"{s:>9}" for s in names))
     for n in range(3, 8):
         rng = np.random.default_rng(n)
         scenarios = [S.random_scenario(n, 150.0, rng) for _ in range(args.trials)]

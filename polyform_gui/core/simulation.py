@@ -398,7 +398,9 @@ class _Execution:
 
     # ------------------------------------------------------------------ the loop
 
-    def run(self, clock: object) -> Generator[float, None, None]:
+    def run(self, clock: _Clock | None) -> Generator[float, None, None]:
+        """The tick loop; ``clock`` (if any) is told where the time goes."""
+        lap = clock.lap if clock is not None else _no_lap
         s = self.s
         m = s.motion
         g = s.robot
@@ -444,6 +446,7 @@ class _Execution:
             v[:] = 0.0
             w[:] = 0.0
             v[rows], w[rows] = st.v, st.w
+            lap("execute: steer")
             if (tick - 1) % every == 0:
                 ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
                 idle = 0 if ok.any() or not active.any() else idle + 1
@@ -458,6 +461,7 @@ class _Execution:
             v[~go] = 0.0
             w[~go] = 0.0
             self._replan_if_off(t - dt, rows, st.cross_track, go)
+            lap("execute: supervise")
             dr, dl = wheel_distances(v, w, g.axle_length, dt)
             ds, dth = odometry_draw(dr, dl, g.axle_length, odo.travel, odo.turn, self.rng)
             new_true = move(self.true, ds, dth)
@@ -470,6 +474,7 @@ class _Execution:
                 self.mean[trk], self.cov[trk], dr[trk], dl[trk], g.axle_length, odo.travel, odo.turn
             )
             self._contacts(t)
+            lap("execute: move")
             if self.closed and t >= next_sweep - 1e-9:
                 next_sweep += period
                 ranges = self.sense.sweep(self.true, self.rng)
@@ -477,9 +482,11 @@ class _Execution:
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
                 self.sweep_times.append(t)
+                lap("execute: sense")
             self._check_arrivals(t, tol)
             self._record(t)
             self.end_time = t
+            lap("execute: record")
             if tick % 20 == 0:
                 yield min(1.0, t / (2.0 * expect))
             if self.closed and self._done():
@@ -718,6 +725,10 @@ def execute(
     )
     drain(ex.run(None))
     return ex
+
+
+def _no_lap(name: str) -> None:
+    pass
 
 
 def _major_sigma(cov: np.ndarray) -> np.ndarray:
