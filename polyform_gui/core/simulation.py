@@ -574,7 +574,12 @@ class _Execution:
         return ok
 
     def _doubt(self) -> np.ndarray:
-        """Per robot, 2 standard deviations of the leader's position estimate (major axis)."""
+        """Per robot, 2 standard deviations of the leader's position estimate (major axis).
+
+        Closed loop only: open loop drives blind on dead reckoning, as the engine before
+        the closed loop did, and its doubt would only grow until nobody could move."""
+        if not self.closed:
+            return np.zeros(self.n1)
         return np.where(self.tracked, DOUBT_SIGMA * _major_sigma(self.cov), 0.0)
 
     def _reroute(self, t: float, k: int, obstacles: np.ndarray, turn: float, why: str) -> None:
