@@ -151,7 +151,7 @@ def main() -> None:
     print("\nwhere the time of a closed-loop cooperative run goes (share per step):")
     for n in sizes:
         tot = sum(v for k, v in step_time.items() if k.startswith(f"{n}:"))
-        parts = {k.split(":")[1]: v / tot for k, v in step_time.items() if k.startswith(f"{n}:")}
+        parts = {k.split(":", 1)[1]: v / tot for k, v in step_time.items() if k.startswith(f"{n}:")}
         print(f"{n:>4} " + "  ".join(f"{k} {100 * v:4.1f}%" for k, v in parts.items()))
 
 
