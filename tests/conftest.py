@@ -18,23 +18,10 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
 
 # --------------------------------------------------------------------------- schemas
 
-_VALIDATORS: dict[str, object] = {}
-
-
-def schema_validator(name: str):
-    """A jsonschema validator of the shipped ``name`` schema ("scenario" or "report")."""
-    if name not in _VALIDATORS:
-        from jsonschema import Draft202012Validator
-
-        from polyform_gui.core.schemas import load_schema
-
-        schema = load_schema(name)
-        Draft202012Validator.check_schema(schema)
-        _VALIDATORS[name] = Draft202012Validator(schema)
-    return _VALIDATORS[name]
-
 
 def _checked(original, name: str):
+    from schema_check import schema_validator
+
     def wrapper(*args, **kwargs):
         out = original(*args, **kwargs)
         errors = sorted(schema_validator(name).iter_errors(out), key=str)

@@ -61,7 +61,15 @@ def test_run_frames_have_fixed_dtypes_and_the_runs_numbers() -> None:
         "y": "float64",
         "theta": "float64",
     }
-    assert f["followers"]["robot"].dtype == "int64" and f["followers"]["est_x"].dtype == "float64"
+    fol = f["followers"]
+    assert fol["robot"].dtype == "int64" and fol["est_x"].dtype == "float64"
+    assert list(fol.columns) == list(report.FOLLOWER_COLUMNS) and len(fol) == len(run.followers)
+    # every column is a number column except the text ones, which hold the CSV's words
+    csv_rows = report.followers_csv(run).splitlines()[1:]
+    for k, name in enumerate(report.FOLLOWER_COLUMNS):
+        cells = [row.split(",")[k] for row in csv_rows]
+        numeric = all(re.fullmatch(r"-?[0-9.e+-]*|nan|inf", c) for c in cells)
+        assert (fol[name].dtype == "string") != numeric, name
     m = f["metrics"]
     assert m["success"].dtype == "bool" and m["failure"].dtype == "string"
     assert m["waits"].dtype == "int64" and len(m) == 1

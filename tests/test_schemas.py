@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import schema_validator
+from schema_check import schema_validator
 
 from polyform_gui import cli
 from polyform_gui.core import scenario as sc
@@ -99,3 +99,31 @@ def test_the_data_dictionary_names_every_column() -> None:
     text = (ROOT / "docs" / "data-dictionary.md").read_text(encoding="utf-8")
     for column in (*METRIC_COLUMNS, "trial", "seed", "t", "theta", "lidar.step_deg", "motion.dt"):
         assert f"`{column}`" in text
+
+
+def _refs(node) -> list[str]:
+    if isinstance(node, dict):
+        own = [node["$ref"]] if isinstance(node.get("$ref"), str) else []
+        return own + [r for v in node.values() for r in _refs(v)]
+    if isinstance(node, list):
+        return [r for v in node for r in _refs(v)]
+    return []
+
+
+@pytest.mark.parametrize("name", ["scenario", "report"])
+def test_every_ref_resolves(name: str) -> None:
+    schema = schemas.load_schema(name)
+    refs = set(_refs(schema))
+    assert refs, "no $ref at all"
+    for ref in refs:
+        assert ref.startswith("#/$defs/") and ref.split("/")[-1] in schema["$defs"], ref
+
+
+def test_every_scenario_field_has_its_unit_and_meaning() -> None:
+    missing = [k for k in schemas.scenario_field_names() if k not in schemas.FIELDS]
+    assert not missing, f"add these to schemas.FIELDS: {missing}"
+    # nested parts (robot.odometry_noise) are described too, not only the top level
+    robot = schemas.load_schema("scenario")["$defs"]["RobotGeometry"]["properties"]
+    assert robot["odometry_noise"] == {"$ref": "#/$defs/OdometryNoise"}
+    noise = schemas.load_schema("scenario")["$defs"]["OdometryNoise"]["properties"]
+    assert noise["travel"]["description"].endswith("[unit^0.5]")

@@ -194,6 +194,8 @@ CHOICES = {
     "estimator": scenario.ESTIMATORS,
     "solver": scenario.SOLVERS,
     "profile": scenario.PROFILES,
+    "motion.guidance": scenario.GUIDANCES,
+    "localization.mode": scenario.LOCALIZATION_MODES,
 }
 
 
@@ -231,20 +233,53 @@ def _object(
     return out
 
 
+def _dataclass_args(hint: Any) -> list[type]:
+    """The dataclasses a field's type refers to (through Optional and tuples)."""
+    if isinstance(hint, type) and is_dataclass(hint):
+        return [hint]
+    return [c for a in typing.get_args(hint) for c in _dataclass_args(a)]
+
+
+def scenario_parts() -> dict[type, str]:
+    """Every dataclass inside `Scenario`, however deep, with its dotted path in the file
+    (``Pose`` is ``pose``: the leader and every follower)."""
+    out: dict[type, str] = {scenario.Pose: "pose"}
+
+    def walk(cls: type, prefix: str) -> None:
+        hints = typing.get_type_hints(cls)
+        for f in fields(cls):
+            for part in _dataclass_args(hints[f.name]):
+                if part not in out:
+                    out[part] = f"{prefix}.{f.name}" if prefix else f.name
+                    walk(part, out[part])
+
+    walk(scenario.Scenario, "")
+    return out
+
+
+def scenario_field_names() -> list[str]:
+    """The dotted names of every leaf field of a scenario file, in file order."""
+    names: list[str] = []
+
+    def walk(cls: type, prefix: str) -> None:
+        hints = typing.get_type_hints(cls)
+        for f in fields(cls):
+            key = f"{prefix}.{f.name}" if prefix else f.name
+            parts = _dataclass_args(hints[f.name])
+            if parts and parts[0] is not scenario.Pose:
+                walk(parts[0], key)
+            else:
+                names.append(key)
+
+    walk(scenario.Pose, "pose")
+    walk(scenario.Scenario, "")
+    return names
+
+
 def scenario_schema() -> dict[str, Any]:
     """The schema of a scenario file (the format of `polyform_gui.core.scenario`)."""
     defs: dict[str, Any] = {}
-    prefixes = {
-        scenario.Pose: "pose",
-        scenario.Arena: "arena",
-        scenario.RobotGeometry: "robot",
-        scenario.LidarSpec: "lidar",
-        scenario.FormationSpec: "formation",
-        scenario.MotionSpec: "motion",
-        scenario.OdometryNoise: "robot.odometry_noise",
-        scenario.LocalizationSpec: "localization",
-    }
-    for cls, prefix in prefixes.items():
+    for cls, prefix in scenario_parts().items():
         defs[cls.__name__] = _object(cls, prefix, nullable_numbers=False, defaults=True)
     body = _object(scenario.Scenario, "", nullable_numbers=False, defaults=True)
     props = {
@@ -390,7 +425,8 @@ def data_dictionary() -> str:
     from .experiments import KEY_COLUMNS, METRIC_COLUMNS
 
     head = "| field | unit | meaning |\n|---|---|---|"
-    scen = [k for k in FIELDS if k.split(".")[0] not in _NOT_SCENARIO and k not in METRIC_COLUMNS]
+    scen = [k for k in scenario_field_names() if k in FIELDS]
+    in_scenario = set(scen)
     parts = [
         "# Data dictionary",
         "",
@@ -432,7 +468,7 @@ def data_dictionary() -> str:
         "## Report (`report.schema.json`, `polyform run --json`)",
         "",
         head,
-        *_rows([k for k in FIELDS if k.split(".")[0] in _REPORT]),
+        *_rows([k for k in FIELDS if k.split(".")[0] in _REPORT and k not in in_scenario]),
         "",
         "## Trajectory CSV (`polyform run --trajectory`)",
         "",
@@ -451,7 +487,6 @@ def data_dictionary() -> str:
 
 
 _REPORT = ("report", "assignment", "localization", "follower", "event")
-_NOT_SCENARIO = (*_REPORT, "trajectory", "experiment")
 
 
 def generated_files() -> dict[Path, str]:
