@@ -19,6 +19,8 @@
 
     polyform summary results.csv [--by FIELD,...] [--format text|csv|markdown]
                  [--table groups|paired|both] [--profile NAME]
+    polyform render [SCENARIO.json] --phase P --time T --out arena.png|svg|pdf
+    polyform animate [SCENARIO.json] --out run.mp4|run.gif [--fps F] [--phase execute|scan]
 
 Bad arguments and bad files end with one line on stderr and exit code 2.
 """
@@ -467,6 +469,10 @@ def make_parser() -> argparse.ArgumentParser:
         help="name the profile the sweep ran with, and its settings, above the tables",
     )
     summ.set_defaults(func=_cmd_summary)
+
+    from .ui.commands import add_commands  # render, animate: Qt loads only when they run
+
+    add_commands(sub)
     return parser
 
 

@@ -23,7 +23,24 @@ if TYPE_CHECKING:
 
 
 class EditRefused(ValueError):
-    """An edit that would give an invalid scenario; the document is unchanged."""
+    """An edit that would give an invalid scenario; the document is unchanged.
+
+    The text speaks of robots as the arena names them (L, F1, …), with lengths to one
+    decimal: the scenario's messages name file fields (``followers[3]``) and echo the
+    refused value in full, which is right for a file and noise under a dragged robot.
+    """
+
+
+def robot_names(reason: str) -> str:
+    """A scenario message in the arena's words: ``followers[3]`` → F4, ``leader`` → L,
+    numbers to one decimal, no echo of the refused pose."""
+    import re
+
+    text = re.sub(r"followers\[(\d+)\](\.\w+)?", lambda m: f"F{int(m.group(1)) + 1}", reason)
+    text = re.sub(r"\bleader(\.\w+)?\b", "L", text)
+    text = re.sub(r"\s*\(got \(.*?\)\)$", "", text)
+    text = re.sub(r"\s*\(got [^()]*\)$", "", text)
+    return re.sub(r"\d+\.\d{2,}", lambda m: f"{float(m.group(0)):.1f}", text)
 
 
 class _ScenarioCommand(QUndoCommand):
@@ -179,7 +196,7 @@ class Document(QObject):
         try:
             new = make(self._scenario)
         except ScenarioError as exc:
-            raise EditRefused(str(exc)) from None
+            raise EditRefused(robot_names(str(exc))) from None
         self.apply(new, text)
 
     # ------------------------------------------------------------------ internals

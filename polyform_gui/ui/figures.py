@@ -16,10 +16,13 @@ from typing import Any
 
 import numpy as np
 
-# The CSV parsing, labels and colours are shared with `polyform figure` (matplotlib).
+# The CSV parsing and labels are shared with `polyform figure` (matplotlib); the method
+# colours and markers are the app's one scheme (arena/palette.py).
 from polyform_gui.core.stats import t_interval, wilson_interval
-from polyform_gui.figure import LABELS, method_colour, parse_rows, swept_variables
+from polyform_gui.figure import LABELS, parse_rows, swept_variables
 
+from .arena.palette import method_hex as method_colour
+from .arena.palette import method_symbol
 from .export import write_picture
 
 PANELS = (
@@ -56,23 +59,35 @@ def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[
 
 
 def error_bars(by_x: dict[Any, dict[str, float]], xs: Sequence[Any]) -> tuple[Any, Any]:
-    """Lengths above and below the mean completion time of its t interval (0 if none)."""
+    """Lengths above and below the mean completion time of its t interval (0 if none); the
+    bar below stops at 0 s, since a time cannot be negative though the interval of a few
+    skewed trials can reach below it."""
     mean = np.array([by_x[v]["completion_mean"] for v in xs], dtype=float)
     top = np.array([by_x[v]["completion_high"] for v in xs], dtype=float) - mean
     bottom = mean - np.array([by_x[v]["completion_low"] for v in xs], dtype=float)
-    return np.nan_to_num(top, nan=0.0), np.nan_to_num(bottom, nan=0.0)
+    bottom = np.minimum(np.nan_to_num(bottom, nan=0.0), np.maximum(np.nan_to_num(mean), 0.0))
+    return np.nan_to_num(top, nan=0.0), bottom
 
 
 def success_range(values: Sequence[float]) -> tuple[float, float]:
-    """The success axis: from a multiple of 5 below the lowest rate up to 100.
+    """The success axis: from a multiple of 5 below the lowest rate up to a little above 100.
 
     Success rates of a few hundred trials sit within a few percent of 100; on a 0-100 axis
-    every method's line would lie on the top edge.
+    every method's line would lie on the top edge. The room above 100 (a tenth of the
+    span, at least 1) keeps markers at 100 whole; methods that share a rate are told apart
+    by `dodge`, not by the axis.
     """
     finite = [float(v) for v in values if math.isfinite(float(v))]
     lo = min(finite, default=0.0)
     bottom = max(0.0, 5.0 * math.floor((lo - 1.0) / 5.0))
-    return bottom, 100.0 + 0.04 * (100.0 - bottom)
+    return bottom, 100.0 + max(1.0, 0.1 * (100.0 - bottom))
+
+
+def dodge(methods: Sequence[str], step: float) -> dict[str, float]:
+    """A small x offset per method, centred on 0, so lines and 95 % bars at the same value
+    sit side by side instead of on top of each other (only one would show)."""
+    n = len(methods)
+    return {m: (k - 0.5 * (n - 1)) * step for k, m in enumerate(methods)}
 
 
 def build_figure(text: str, title: str = "") -> Any:
@@ -107,8 +122,10 @@ def build_figure(text: str, title: str = "") -> Any:
                 plot.getAxis("bottom").setTicks([[(v, f"{v:g}") for v in values]])
             if key == PANELS[0][0]:
                 plot.addLegend(offset=(-5, -5), labelTextColor="k")
+            gaps = np.diff(sorted(pos.values()))
+            offsets = dodge(sorted(data), 0.08 * (float(gaps.min()) if len(gaps) else 1.0))
             for m, by_x in sorted(data.items()):
-                xv = np.array([pos[v] for v in values if v in by_x], dtype=float)
+                xv = np.array([pos[v] for v in values if v in by_x], dtype=float) + offsets[m]
                 yv = np.array([by_x[v][key] for v in values if v in by_x], dtype=float)
                 colour = method_colour(m)
                 good = np.isfinite(yv)
@@ -118,7 +135,7 @@ def build_figure(text: str, title: str = "") -> Any:
                     xv[good],
                     yv[good],
                     pen=pg.mkPen(colour, width=2),
-                    symbol="o",
+                    symbol=method_symbol(m),
                     symbolBrush=colour,
                     symbolPen=colour,
                     symbolSize=7,

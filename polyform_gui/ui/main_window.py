@@ -22,13 +22,8 @@ from polyform_gui.core import scenario as sc
 from polyform_gui.core.formation import FormationError, formation_goals
 from polyform_gui.core.scenario import ScenarioError, atomic_write_text
 
-from .arena.beams import BeamsLayer
-from .arena.estimates import EstimatesLayer
-from .arena.goals import GoalsLayer
-from .arena.paths import PathsLayer
-from .arena.robots import RobotEditor, RobotsLayer
-from .arena.trails import TrailsLayer
-from .arena.view import ArenaView
+from .arena.robots import RobotEditor
+from .arena.stack import ArenaStack
 from .document import Document
 from .export import write_picture
 from .panels.matrices import MatricesPanel
@@ -50,11 +45,12 @@ PHASE_TITLES = {
     "execute": "Execute",
 }
 PHASE_TIPS = {
-    "scan": "Step 1: every robot's RP LIDAR sweep (eq. 9), animated beam by beam.",
-    "localise": "Step 1: the leader's estimates of every follower (eqs. 10–21), matrices A and B.",
-    "assign": "Step 2: goals and Heap's permutations (eqs. 22–25, 37–38).",
-    "plan": "Step 3: visible-tangent paths and their rasters (eqs. 26–36).",
-    "execute": "Step 4: the supervised motion, played back.",
+    "scan": "Scan (step 1): every robot's RP LIDAR sweep (eq. 9), animated beam by beam.",
+    "localise": "Localise (step 1): the leader's estimate of every follower (eqs. 10–21), "
+    "matrices A and B.",
+    "assign": "Assign (step 2): goals and Heap's permutations (eqs. 22–25, 37–38).",
+    "plan": "Plan (step 3): visible-tangent paths and their rasters (eqs. 26–36).",
+    "execute": "Execute (step 4): the supervised motion, played back.",
 }
 MAX_RECENT = 8
 SCENARIO_FILTER = "Polyform scenario (*.json);;All files (*)"
@@ -102,15 +98,15 @@ class MainWindow(QtWidgets.QMainWindow):
     # ================================================================== building
 
     def _build_arena(self) -> None:
-        self.arena = ArenaView()
+        self.stack = ArenaStack()
+        self.arena = self.stack.view
         self.arena.setObjectName("arena")
-        plot = self.arena.plot_item
-        self.goals_layer = GoalsLayer(plot)
-        self.beams_layer = BeamsLayer(plot)
-        self.estimates_layer = EstimatesLayer(plot)
-        self.paths_layer = PathsLayer(plot)
-        self.trails_layer = TrailsLayer(plot)
-        self.robots_layer = RobotsLayer(plot)
+        self.goals_layer = self.stack.goals
+        self.beams_layer = self.stack.beams
+        self.estimates_layer = self.stack.estimates
+        self.paths_layer = self.stack.paths
+        self.trails_layer = self.stack.trails
+        self.robots_layer = self.stack.robots
         self.editor = RobotEditor(self.arena.view_box, self.robots_layer, self.document, self)
         self.setCentralWidget(self.arena)
 
@@ -247,7 +243,7 @@ class MainWindow(QtWidgets.QMainWindow):
             "&Delete selected", self.delete_selected, Key.Delete, "Delete the selected follower."
         )
         self.act_randomise = self._action(
-            "&Randomise…", self._on_randomise_requested, tip="Scatter the robots at random."
+            "Rando&mise…", self._on_randomise_requested, tip="Scatter the robots at random."
         )
         self.phase_group = QtGui.QActionGroup(self)
         self.phase_group.setExclusive(True)
@@ -273,7 +269,7 @@ class MainWindow(QtWidgets.QMainWindow):
             "Run every assignment method on this scenario.",
         )
         self.act_cancel = self._action(
-            "&Cancel", self.cancel, "Esc", "Stop the running simulation.", icon=Px.SP_BrowserStop
+            "Cance&l", self.cancel, "Esc", "Stop the running simulation.", icon=Px.SP_BrowserStop
         )
         self.act_cancel.setEnabled(False)
         self.act_experiments = self._action(
@@ -360,6 +356,7 @@ class MainWindow(QtWidgets.QMainWindow):
         phases.setToolButtonStyle(Qt.ToolButtonStyle.ToolButtonTextBesideIcon)
         phases.addActions([self.act_run_all, self.act_compare, self.act_cancel])
         self.phase_toolbar = phases
+        phases.toggleViewAction().setEnabled(False)  # the phase bar cannot be hidden
 
     def _build_status_bar(self) -> None:
         status = self.statusBar()
@@ -672,14 +669,9 @@ class MainWindow(QtWidgets.QMainWindow):
         return self.write_arena_picture(Path(target))
 
     def write_arena_picture(self, path: Path) -> bool:
-        """Render the arena to ``path`` (.png or .svg) via a temporary name, then rename."""
+        """Render the arena as on screen to ``path`` (.png, .svg or .pdf), atomically."""
         try:
-            write_picture(
-                self.arena.plot_item,
-                path,
-                title=f"Polyform arena: {self.document.display_name()}",
-                width=max(1200, self.arena.width() * 2),
-            )
+            write_picture(self.arena, path, title=f"Polyform arena: {self.document.display_name()}")
         except ValueError as exc:
             self.show_error("Cannot export arena", str(exc))
             return False
@@ -707,10 +699,26 @@ class MainWindow(QtWidgets.QMainWindow):
     def _on_selection_changed(self, index: object) -> None:
         self.act_delete.setEnabled(isinstance(index, int) and index > 0)
 
-    def _on_randomise_requested(self) -> None:
-        self.scenario_dock.show()
-        self.scenario_dock.raise_()
-        self.scenario_panel.focus_randomise()
+    def ask_randomise(self) -> tuple[int, float, int] | None:
+        """Followers, spread and seed for a random layout, or None (tests replace this)."""
+        from .panels.scenario import RandomiseDialog
+
+        dialog = RandomiseDialog(self.scenario_panel.randomise_settings(), self)
+        ok = dialog.exec() == QtWidgets.QDialog.DialogCode.Accepted
+        values = dialog.values()
+        dialog.deleteLater()
+        return values if ok else None
+
+    def _on_randomise_requested(self) -> bool:
+        values = self.ask_randomise()
+        if values is None:
+            return False
+        done = self.scenario_panel.randomise(*values)
+        if done:
+            self._on_message(
+                f"Randomised: {values[0]} followers in {values[1]:g} cm, seed {values[2]}."
+            )
+        return done
 
     # ================================================================== running
 
@@ -865,44 +873,19 @@ class MainWindow(QtWidgets.QMainWindow):
     def _apply_phase(self) -> None:
         run = self.document.run
         phase = self._phase if run is not None else None
-        scenario = self.document.scenario
-        self.beams_layer.setVisible(phase == "scan")
-        self.estimates_layer.setVisible(phase == "localise")
-        self.paths_layer.setVisible(phase in ("assign", "plan", "execute"))
-        for item in (
-            self.paths_layer.paths,
-            self.paths_layer.circles,
-            self.paths_layer.tangents,
-            self.paths_layer.raster,
-        ):
-            item.setVisible(phase in ("plan", "execute"))
-        self.trails_layer.setVisible(phase == "execute" and self.act_trails.isChecked())
-        if run is None:
-            self.robots_layer.set_poses(scenario.poses())
-            self._show_preview_goals()
-            return
-        self.goals_layer.set_goals(
-            run.goals, scenario.robot.radius, preview=phase in ("scan", "localise")
+        self.stack.trails_on = self.act_trails.isChecked()
+        self.stack.show(
+            phase,
+            time=self.playback_panel.time(),
+            sweep=self.playback_panel.sweep_state(),
+            candidate=self._candidate,
         )
         if phase == "assign":
-            self.paths_layer.set_candidate_lines(
-                self._candidate or tuple(int(g) for g in run.assignment.goal_of)
-            )
             self.permutations_dock.show()
             self.permutations_dock.raise_()
-        else:
-            self.paths_layer.set_candidate_lines(None)
         if phase == "localise":
             self.matrices_dock.show()
             self.matrices_dock.raise_()
-        if phase == "scan":
-            self.beams_layer.show_sweep(*self.playback_panel.sweep_state())
-        if phase == "execute":
-            t = self.playback_panel.time()
-            self.trails_layer.set_time(t)
-            self.robots_layer.set_poses(run.pose_at(t))
-        else:
-            self.robots_layer.set_poses(run.trajectory[0])
 
     def show_time(self, t: float) -> None:
         """Show the run at time ``t`` (the Execute phase's playback position)."""
@@ -913,12 +896,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.playback_panel.set_sweep(robot, beams)
 
     def _on_time_changed(self, t: float) -> None:
-        run = self.document.run
-        if run is None:
-            return
-        self.trails_layer.set_time(t)
-        if self._phase == "execute":
-            self.robots_layer.set_poses(run.pose_at(t))
+        self.stack.set_time(t)
 
     def _on_sweep_changed(self, robot: object, beams: int) -> None:
         if self.document.run is None:
@@ -946,20 +924,8 @@ class MainWindow(QtWidgets.QMainWindow):
 
     # ================================================================== document → views
 
-    def _show_preview_goals(self) -> None:
-        scenario = self.document.scenario
-        try:
-            goals = formation_goals(scenario)
-        except FormationError:
-            goals = None
-        self.goals_layer.set_goals(goals, scenario.robot.radius, preview=True)
-
     def _on_scenario_changed(self, scenario: sc.Scenario) -> None:
-        self.arena.set_arena(scenario.arena.width, scenario.arena.height)
-        self.robots_layer.set_radius(scenario.robot.radius)
-        if self.document.run is None:
-            self.robots_layer.set_poses(scenario.poses())
-            self._show_preview_goals()
+        self.stack.set_scenario(scenario)
 
     def _on_run_changed(self, run: Run | None) -> None:
         self._candidate = None
@@ -969,18 +935,14 @@ class MainWindow(QtWidgets.QMainWindow):
             if self._comparison is not None:
                 self._comparison = None
                 self.metrics_panel.set_comparison(None)
+        self.stack.set_run(run, raster=self.act_raster.isChecked())
         for view in (
-            self.beams_layer,
-            self.estimates_layer,
-            self.paths_layer,
-            self.trails_layer,
             self.permutation_panel,
             self.playback_panel,
             self.metrics_panel,
             self.matrices_panel,
         ):
             view.set_run(run)
-        self.paths_layer.set_raster(self.act_raster.isChecked())
         self._apply_phase()
 
     def _on_path_changed(self, path: object) -> None:
@@ -1018,31 +980,26 @@ class MainWindow(QtWidgets.QMainWindow):
         )
 
     def shortcut_rows(self) -> list[tuple[str, str]]:
-        """(action, keys) for every action that has a shortcut."""
-        actions = [
-            self.act_new,
-            self.act_open,
-            self.act_save,
-            self.act_save_as,
-            self.act_quit,
-            self.act_undo,
-            self.act_redo,
-            self.act_add,
-            self.act_delete,
-            *self.phase_actions.values(),
-            self.act_run_all,
-            self.act_compare,
-            self.act_cancel,
-            self.act_zoom,
-            self.act_shortcuts,
-        ]
-        rows = []
-        for action in actions:
-            keys = ", ".join(
-                k.toString(QtGui.QKeySequence.SequenceFormat.NativeText) for k in action.shortcuts()
-            )
-            if keys:
-                rows.append((action.text().replace("&", "").rstrip("…"), keys))
+        """(action, keys) for every action that has a shortcut, in menu order."""
+        rows: list[tuple[str, str]] = []
+        seen: set[int] = set()
+
+        def walk(actions: list[QtGui.QAction]) -> None:
+            for action in actions:
+                if action.menu() is not None:
+                    walk(action.menu().actions())
+                    continue
+                if id(action) in seen:
+                    continue
+                seen.add(id(action))
+                keys = ", ".join(
+                    k.toString(QtGui.QKeySequence.SequenceFormat.NativeText)
+                    for k in action.shortcuts()
+                )
+                if keys:
+                    rows.append((action.text().replace("&", "").rstrip("…"), keys))
+
+        walk(self.menuBar().actions())
         rows += [
             ("Move a robot", "drag it"),
             ("Turn a robot", "Shift + drag it"),
@@ -1058,6 +1015,14 @@ class MainWindow(QtWidgets.QMainWindow):
         )
 
     # ================================================================== Qt events
+
+    def createPopupMenu(self) -> QtWidgets.QMenu:  # noqa: N802 - Qt's name
+        """The docks' and toolbars' menu, without the phase bar: hidden, only Reset layout
+        brought it back."""
+        menu = super().createPopupMenu()
+        if menu is not None:
+            menu.removeAction(self.phase_toolbar.toggleViewAction())
+        return menu
 
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802 - Qt's name
         if not self.confirm_discard():

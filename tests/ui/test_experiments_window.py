@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import threading
 from collections.abc import Iterator
@@ -259,6 +260,10 @@ def test_double_click_opens_the_trial(win: ExperimentsWindow, qtbot: object) -> 
     assert seed == row["seed"]
     assert scenario.followers == expected.followers
     assert scenario.method == row["method"] == "greedy"
+    # The seed the table shows is named where the trial opens, beside the noise seed.
+    assert f"layout seed {row['seed']}" in scenario.name
+    assert f"noise seed {scenario.seed}" in scenario.name
+    assert win.rows_model.headers[len(exp.columns) + 1] == "layout seed"
 
     view.selectRow(0)
     assert win.open_button.isEnabled()
@@ -266,7 +271,8 @@ def test_double_click_opens_the_trial(win: ExperimentsWindow, qtbot: object) -> 
         qtbot.mouseClick(win.open_button, Qt.MouseButton.LeftButton)
     first = win.rows_model.row(0)
     config = tuple((c, first[c]) for c in exp.columns)
-    assert opened.args[0] == ex.trial_scenario(exp.base, config, first["trial"], exp.seed)[0]
+    want = ex.trial_scenario(exp.base, config, first["trial"], exp.seed)[0]
+    assert dataclasses.replace(opened.args[0], name=want.name) == want
 
 
 def test_export_to_an_unwritable_folder_shows_a_message(

@@ -74,3 +74,34 @@ def test_figure_and_window_intervals_are_wilson_and_student_t() -> None:
     assert s["completion_low"] == 0.0
     ci = st.binomtest(2, 2).proportion_ci(method="wilson")
     assert (s["success_low"], s["success_high"]) == pytest.approx((100 * ci.low, 100 * ci.high))
+
+
+def test_methods_at_the_same_value_sit_side_by_side_and_bars_stay_above_zero(qtbot) -> None:
+    # Both methods succeed every time (100 %); greedy's times are skewed so that
+    # mean - 1.96 sd / sqrt(n) would be below 0 for a normal-theory bar.
+    rows = []
+    for n in (3, 4):
+        rows += [(n, "least-power", True, 5.0 + k % 3) for k in range(6)]
+        rows += [(n, "greedy", True, 0.1 if k else 30.0) for k in range(6)]
+    win = build_figure(_csv(rows), "t")
+    qtbot.addWidget(win)
+    plots = [item for item in win.ci.items if isinstance(item, pg.PlotItem)]
+    success, completion = plots[0], plots[1]
+    xs = {
+        curve.name(): tuple(float(v) for v in curve.getData()[0])
+        for curve in success.listDataItems()
+    }
+    assert set(xs) == {"least-power", "greedy"}
+    assert all(a != b for a, b in zip(xs["least-power"], xs["greedy"]))  # dodged
+    # Both lines are at 100 and inside the axis, not on its edge.
+    y0, y1 = success.getViewBox().viewRange()[1]
+    assert y1 - 100.0 >= 1.0
+    bars = [item for item in completion.items if isinstance(item, pg.ErrorBarItem)]
+    assert bars
+    for bar in bars:
+        y = bar.opts["y"]
+        bottom = bar.opts["bottom"]
+        assert (y - bottom >= -1e-12).all()
+    # And the two methods have different marker shapes as well as colours.
+    symbols = {curve.opts["symbol"] for curve in success.listDataItems()}
+    assert len(symbols) == 2

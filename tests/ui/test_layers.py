@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pyqtgraph as pg
 import pytest
+from PySide6 import QtCore
 
 from polyform_gui.core.run import Event
 from polyform_gui.core.scenario import default_scenario
@@ -71,12 +72,27 @@ def _with_missing_and_collision(run):
 # -- palette ------------------------------------------------------------------------------
 
 
+def _lab(hex_colour: str) -> np.ndarray:
+    """CIELAB (D65) of an sRGB colour, from the standard formulas (not Qt's)."""
+    rgb = np.array([int(hex_colour[k : k + 2], 16) for k in (1, 3, 5)]) / 255.0
+    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    m = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
+    xyz = m @ lin / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > 0.008856, np.cbrt(xyz), 7.787 * xyz + 16 / 116)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
 def test_palette_leader_dark_and_followers_distinct():
     assert robot_hex(0) == LEADER
     assert robot_colour(0).lightness() < 80
-    colours = {robot_hex(i) for i in range(1, 9)}
-    assert len(colours) == 8
-    assert robot_hex(9) == robot_hex(1)  # cycles
+    # 24 followers, every pair at least 20 Delta-E (CIE76) apart, and from the leader.
+    labs = [_lab(robot_hex(i)) for i in range(0, 25)]
+    nearest = min(
+        float(np.linalg.norm(labs[i] - labs[j])) for i in range(25) for j in range(i + 1, 25)
+    )
+    assert nearest >= 20.0
+    assert robot_hex(9) != robot_hex(1)  # nine followers: F1 and F9 were both blue
+    assert len({robot_hex(i) for i in range(1, 50)}) == 49  # past 24: lighter tints
     assert robot_colour(3, 100).alpha() == 100
     assert [robot_label(i) for i in range(3)] == ["L", "F1", "F2"]
 
@@ -395,6 +411,38 @@ def test_trails_up_to_t(plot, run):
     plot.grab()
 
 
+def test_trails_take_their_robots_colours(plot, run):
+    layer = TrailsLayer(plot.getPlotItem())
+    layer.set_run(run)
+    t_end = float(run.times[-1])
+    layer.set_time(t_end)
+    vb = plot.getPlotItem().getViewBox()
+    vb.setRange(xRange=(0, 500), yRange=(0, 500), padding=0)
+    image = plot.grab().toImage()
+    # Halfway along each follower's trail (where it moved at least a radius) the pixel is
+    # the follower's colour, not one grey for every trail.
+    checked = 0
+    for i in range(1, run.trajectory.shape[1]):
+        path = run.trajectory[:, i, :2]
+        if np.hypot(*(path[-1] - path[0])) < 20:
+            continue
+        x, y = path[len(path) // 2]
+        p = plot.mapFromScene(vb.mapViewToScene(QtCore.QPointF(float(x), float(y))))
+        want = robot_colour(i)
+        near = [
+            image.pixelColor(p + QtCore.QPoint(dx, dy))
+            for dx in range(-1, 2)
+            for dy in range(-1, 2)
+        ]
+        best = min(
+            abs(c.red() - want.red()) + abs(c.green() - want.green()) + abs(c.blue() - want.blue())
+            for c in near
+        )
+        assert best < 90, (i, [c.name() for c in near], want.name())
+        checked += 1
+    assert checked >= 3
+
+
 def test_trails_mark_waits_and_collisions(plot, run):
     layer = TrailsLayer(plot.getPlotItem())
     layer.set_run(_with_missing_and_collision(run))
@@ -479,3 +527,24 @@ def test_returns_bounds_cover_a_single_return_before_it_is_shown(plot) -> None:
     assert len(item) == 0
     item.reveal(None, 2)
     assert len(item) == 1 and item.boundingRect().contains(QtCore.QPointF(100.0, 200.0))
+
+
+def test_every_kind_of_line_has_its_own_style(plot, run):
+    from polyform_gui.ui.arena.goals import GoalsLayer
+
+    pi = plot.getPlotItem()
+    goals, paths, trails = GoalsLayer(pi), PathsLayer(pi), TrailsLayer(pi)
+    goals.set_goals(run.goals, 10.0)
+    paths.set_run(run)
+    trails.set_run(run)
+    styles = {
+        "formation": goals.outline.opts["pen"].style(),
+        "planned path": paths.paths.pen(1).style(),
+        "candidate": paths.candidate.opts["pen"].style(),
+        "trail": trails.trails.pen(1).style(),
+    }
+    assert len(set(styles.values())) == len(styles), styles
+    # Planned paths and trails are in their robot's colour; the two robots differ.
+    assert paths.paths.pen(1).color().rgb() == robot_colour(1).rgb()
+    assert trails.trails.pen(2).color().rgb() == robot_colour(2).rgb()
+    assert paths.chosen.opts["pen"].color().rgb() != paths.candidate.opts["pen"].color().rgb()

@@ -78,12 +78,49 @@ def test_follower_table(panel, runs):
     assert t.rowCount() == len(run.followers)
     for row, f in enumerate(run.followers):
         assert t.item(row, 0).text() == f"F{f.robot}"
-        assert t.item(row, 1).text() == f"V{f.goal_index + 1}"
+        assert t.item(row, 1).text() == f"G{f.goal_index + 1}"  # as the arena names goals
         assert t.item(row, 2).text() == f"{f.path_length:.1f} cm"
         assert t.item(row, 3).text() == fmt(f.arrival_time, 2, " s")
         assert t.item(row, 4).text() == str(f.waits)
         err = math.hypot(f.estimated_pose[0] - f.true_pose[0], f.estimated_pose[1] - f.true_pose[1])
         assert t.item(row, 5).text() == f"{err:.2f} cm"
+
+
+def test_follower_headers_are_not_truncated(panel, runs):
+    panel.set_run(runs["least-power"])
+    panel.tabs.setCurrentIndex(1)
+    panel.resize(420, 400)
+    panel.grab()
+    header = panel.followers.horizontalHeader()
+    fm = header.fontMetrics()
+    for col in range(panel.followers.columnCount()):
+        text = panel.followers.horizontalHeaderItem(col).text()
+        assert header.sectionSize(col) >= fm.horizontalAdvance(text) + 4, text
+
+
+def test_compare_chart_labels_do_not_touch_and_use_method_colours(panel, runs):
+    from PySide6 import QtGui
+
+    from polyform_gui.ui.arena import palette
+
+    panel.set_comparison(runs)
+    panel.tabs.setCurrentIndex(2)
+    panel.resize(360, 600)
+    panel.grab()
+    axis = panel.time_plot.getAxis("bottom")
+    ticks = axis._tickLevels[0]
+    fm = QtGui.QFontMetrics(axis.style["tickFont"] or axis.font())
+    view = panel.time_plot.getViewBox()
+    px_per_bar = view.width() / (view.viewRange()[0][1] - view.viewRange()[0][0])
+    for _, text in ticks:
+        widest = max(fm.horizontalAdvance(line) for line in text.split("\n"))
+        assert widest < px_per_bar - 4, (text, widest, px_per_bar)
+    bars = panel._bars[0]
+    got = [b.color().name() for b in bars.opts["brushes"]]
+    want = [palette.method_hex(m) if r.metrics.success else "#d9d9d9" for m, r in runs.items()]
+    assert got == want
+    robots = {palette.robot_hex(i) for i in range(0, 25)}
+    assert not robots & set(palette.METHODS.values())
 
 
 def test_comparison_table_and_bars(panel, runs):

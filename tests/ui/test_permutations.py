@@ -261,9 +261,36 @@ def test_plot_decimates_many_candidates(panel):
     _, sums, _ = brute(cost)
     panel.set_run(fake_run(cost))
     x, y = panel.sum_curve.getData()
-    assert len(x) < 10_000
-    assert y.min() == pytest.approx(sums.min())
-    assert y.max() == pytest.approx(sums.max())
+    assert len(x) < 1000  # bin means, not a solid band of 40,320 zig-zags
+    lo, hi, band = panel._bands[0]
+    assert band.isVisible()
+    assert lo.getData()[1].min() == pytest.approx(sums.min())
+    assert hi.getData()[1].max() == pytest.approx(sums.max())
+    # Each bin's mean lies inside its band, and the means average to the mean of all sums.
+    assert np.all(lo.getData()[1] <= y + 1e-9) and np.all(y <= hi.getData()[1] + 1e-9)
+    assert np.average(y, weights=np.diff(np.append(x, len(sums))).clip(1)) == pytest.approx(
+        sums.mean(), rel=0.01
+    )
+
+
+def test_legend_sits_outside_the_plot_and_columns_fit(panel):
+    cost = random_cost(8, seed=5)
+    panel.set_run(fake_run(cost))
+    assert panel.plot.getPlotItem().legend is None
+    for name in ("sum (eq. 24)", "max (eq. 37)", "best sum so far", "best max so far"):
+        assert name in panel.legend_label.text()
+    header = panel.table.horizontalHeader()
+    fm = header.fontMetrics()
+    for col, title in enumerate(panel.model.COLUMNS):
+        assert panel.table.columnWidth(col) >= fm.horizontalAdvance(title) + 8, title
+    # The widest permutation of 8 followers fits its column.
+    widest = max(
+        (panel.model.data(panel.model.index(r, 1)) for r in range(0, panel.model.rowCount(), 997)),
+        key=len,
+    )
+    assert panel.table.columnWidth(1) >= panel.table.fontMetrics().horizontalAdvance(widest)
+    # The answer never breaks inside a permutation.
+    assert "white-space:nowrap'>[" in panel.answer_label.text()
 
 
 def test_play_reaches_the_last_candidate(panel, qtbot):

@@ -15,7 +15,7 @@ class GoalsLayer:
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
         colour = QtGui.QColor(palette.GOAL)
-        outline = pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine)
+        outline = pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DotLine)
         self.outline = pg.PlotCurveItem(pen=outline)
         self.vertices = pg.ScatterPlotItem(
             pxMode=False, pen=pg.mkPen(colour, width=1.5), brush=pg.mkBrush(255, 255, 255, 0)
@@ -39,7 +39,7 @@ class GoalsLayer:
         colour = QtGui.QColor(palette.GOAL)
         colour.setAlpha(alpha)
         self.vertices.setPen(pg.mkPen(colour, width=1.5))
-        self.outline.setPen(pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DashLine))
+        self.outline.setPen(pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DotLine))
         if len(g) == 0:
             self.vertices.setData(x=[], y=[])
             self.outline.setData(x=[], y=[])

@@ -1,7 +1,11 @@
-"""The arena's colours: one scheme shared by every layer and panel.
+"""The colours of the app: robots, methods and marks, one scheme for every view.
 
-The leader is drawn dark (slate); followers take a qualitative palette (Okabe-Ito,
-colour-blind safe, readable on the light background) that cycles past eight robots.
+The leader is drawn dark (slate). Followers take a qualitative palette of 24 colours:
+Okabe-Ito's first (colour-blind safe) and then colours picked one by one as far as
+possible, in CIELAB, from every colour already taken, the leader and the arena; the
+nearest two are about 26 Delta-E apart. Past 24 the palette cycles with a lighter tint.
+Methods have their own scheme, dark or grey, away from every robot colour, so a chart of
+methods never reads as a chart of robots.
 """
 
 from __future__ import annotations
@@ -18,7 +22,31 @@ FOLLOWERS = (
     "#d55e00",  # vermillion
     "#7a5195",  # violet
     "#8c6d1f",  # ochre
+    "#93c62f",
+    "#e42750",
+    "#2e70f0",
+    "#cf6eec",
+    "#dc248f",
+    "#f1a28e",
+    "#aabe7d",
+    "#2c6606",
+    "#8c443f",
+    "#06d16d",
+    "#4ac7cb",
+    "#baaeee",
+    "#6f3cb8",
+    "#c3ba0e",
+    "#b11909",
+    "#a5255b",
 )
+METHODS = {
+    "least-power": "#064086",  # deep navy
+    "minimum-time": "#662f4f",  # plum
+    "cluster-matching": "#003919",  # forest
+    "greedy": "#919191",  # grey
+}
+METHOD_SYMBOLS = {"least-power": "o", "minimum-time": "s", "cluster-matching": "t", "greedy": "d"}
+OTHER_METHOD = "#555555"
 GOAL = "#6c757d"
 COLLISION = "#d62828"
 WAIT = "#f4a261"
@@ -31,7 +59,10 @@ def robot_hex(i: int) -> str:
     """Hex colour of robot ``i`` (0 = leader, 1..N followers)."""
     if i <= 0:
         return LEADER
-    return FOLLOWERS[(i - 1) % len(FOLLOWERS)]
+    cycle, k = divmod(i - 1, len(FOLLOWERS))
+    if cycle == 0:
+        return FOLLOWERS[k]
+    return QtGui.QColor(FOLLOWERS[k]).lighter(100 + 25 * cycle).name()
 
 
 def robot_colour(i: int, alpha: int = 255) -> QtGui.QColor:
@@ -44,3 +75,13 @@ def robot_colour(i: int, alpha: int = 255) -> QtGui.QColor:
 def robot_label(i: int) -> str:
     """Short name of robot ``i``: "L" for the leader, "F1".."FN" for followers."""
     return "L" if i <= 0 else f"F{i}"
+
+
+def method_hex(method: str) -> str:
+    """Hex colour of an assignment method, the same in every chart."""
+    return METHODS.get(method, OTHER_METHOD)
+
+
+def method_symbol(method: str) -> str:
+    """pyqtgraph symbol of a method's markers (shape tells methods apart without colour)."""
+    return METHOD_SYMBOLS.get(method, "o")

@@ -17,6 +17,7 @@ from PySide6 import QtCore, QtGui
 
 from .estimates import circles_xy
 from .layer import Layer
+from .lines import ColouredPolylines
 from .palette import CANDIDATE, CHOSEN, robot_colour
 
 Z_CIRCLES = -12.0
@@ -54,14 +55,14 @@ class PathsLayer(Layer):
         self.circles = pg.PlotCurveItem(
             pen=pg.mkPen(QtGui.QColor(120, 130, 145, 70), width=1), connect="finite"
         )
-        path_pen = pg.mkPen(QtGui.QColor(55, 65, 80, 170), width=1.5)
-        path_pen.setStyle(QtCore.Qt.PenStyle.DashLine)
-        self.paths = pg.PlotCurveItem(pen=path_pen, connect="finite")
+        # Line styles, one per kind: planned paths dashed in their robot's colour, trails
+        # solid (trails.py), the formation dotted grey (goals.py), Heap candidates dash-dot.
+        self.paths = ColouredPolylines(width=1.6, alpha=200, style=QtCore.Qt.PenStyle.DashLine)
         self.tangents = pg.ScatterPlotItem(size=7, symbol="d", pen=pg.mkPen("w", width=1))
         self.raster = pg.ScatterPlotItem(
             size=3, symbol="s", pen=None, brush=pg.mkBrush(40, 40, 50, 150)
         )
-        cand_pen = pg.mkPen(CANDIDATE, width=1.5, style=QtCore.Qt.PenStyle.DashLine)
+        cand_pen = pg.mkPen(CANDIDATE, width=1.5, style=QtCore.Qt.PenStyle.DashDotLine)
         self.candidate = pg.PlotCurveItem(pen=cand_pen, connect="pairs")
         self.chosen = pg.PlotCurveItem(pen=pg.mkPen(CHOSEN, width=2.5), connect="pairs")
         self._items: list[pg.GraphicsObject] = [
@@ -93,9 +94,7 @@ class PathsLayer(Layer):
         self._perm = None
         paths = [p for p in (getattr(run, "paths", None) or ()) if p is not None]
         owners = [i + 1 for i, p in enumerate(getattr(run, "paths", None) or ()) if p is not None]
-        _set_curve(
-            self.paths, _nan_join([np.asarray(p.sample(SAMPLE_DS))[:, :2] for p in paths]), "finite"
-        )
+        self.paths.set_lines([np.asarray(p.sample(SAMPLE_DS))[:, :2] for p in paths], owners)
         centres = np.array(
             [p.centre for p in paths if p.centre is not None and p.arc_length > 0.0], dtype=float
         ).reshape(-1, 2)

@@ -29,6 +29,7 @@ from . import palette
 from .view import ArenaViewBox
 
 SELECTED = "#f2a900"
+CONFLICT = "#d62828"
 
 
 class _Discs(pg.ScatterPlotItem):
@@ -53,7 +54,8 @@ class RobotsLayer:
         self._poses = np.zeros((0, 3))
         self._radius = 10.0
         self._selected: int | None = None
-        self._style_key: tuple[int, int | None] | None = None
+        self._conflict: int | None = None
+        self._style_key: tuple[int, int | None, int | None] | None = None
         self._style_cache: tuple[list[Any], list[Any], list[str]] = ([], [], [])
 
     @property
@@ -79,6 +81,16 @@ class RobotsLayer:
     def set_selected(self, index: int | None) -> None:
         self._selected = index
         self._redraw()
+
+    @property
+    def conflict(self) -> int | None:
+        """The robot drawn with a red rim because where it is dragged would be refused."""
+        return self._conflict
+
+    def set_conflict(self, index: int | None) -> None:
+        if index != self._conflict:
+            self._conflict = index
+            self._redraw()
 
     def robot_at(self, x: float, y: float) -> int | None:
         """The robot whose disc contains (x, y) (the nearest if several), or None."""
@@ -126,12 +138,14 @@ class RobotsLayer:
     def _style(self, n: int) -> tuple[list[Any], list[Any], list[str]]:
         """Brushes, pens and symbols for ``n`` robots; made again only when the number of
         robots or the selection changes, not on every animation frame."""
-        key = (n, self._selected)
+        key = (n, self._selected, self._conflict)
         if key != self._style_key:
             brushes = [pg.mkBrush(palette.robot_colour(i)) for i in range(n)]
             pens = []
             for i in range(n):
-                if i == self._selected:
+                if i == self._conflict:
+                    pens.append(pg.mkPen(CONFLICT, width=4.0, style=QtCore.Qt.PenStyle.DashLine))
+                elif i == self._selected:
                     pens.append(pg.mkPen(SELECTED, width=3.5))
                 elif i == 0:
                     pens.append(pg.mkPen("#000000", width=2.5))
@@ -255,8 +269,10 @@ class RobotEditor(QObject):
         preview = self._layer.poses.copy()
         preview[index] = pose.as_tuple()
         self._layer.set_poses(preview)
+        self._layer.set_conflict(index if self._would_refuse(index, pose) else None)
         if ev.isFinish():
             self._drag = None
+            self._layer.set_conflict(None)
             verb = "Turn" if mode == "rotate" else "Move"
             name = palette.robot_label(index)
             try:
@@ -265,6 +281,14 @@ class RobotEditor(QObject):
                 self.message.emit(f"{verb} refused: {exc}")
                 self._layer.set_poses(self._document.scenario.poses())
         return True
+
+    def _would_refuse(self, index: int, pose: Pose) -> bool:
+        """Whether putting robot ``index`` at ``pose`` would be refused (marked while dragging)."""
+        try:
+            self._document.scenario.with_robot(index, pose)
+        except ValueError:
+            return True
+        return False
 
     def _dragged_pose(
         self, index: int, mode: str, offset: QtCore.QPointF, p: QtCore.QPointF

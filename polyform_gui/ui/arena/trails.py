@@ -1,7 +1,8 @@
 """Executed trails (step 4): where every robot has been up to the playback time.
 
-All trails are one NaN-broken curve; waits so far are one scatter (amber rings where
-the robot held), collisions another (big red crosses).
+All trails are one item that draws each robot's polyline in the robot's colour; waits so
+far are one scatter (amber rings where the robot held), collisions another (big red
+crosses).
 """
 
 from __future__ import annotations
@@ -10,9 +11,9 @@ from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtGui
 
 from .layer import Layer
+from .lines import ColouredPolylines
 from .palette import COLLISION, WAIT
 
 Z_TRAILS = -15.0
@@ -24,14 +25,13 @@ MAX_TRAIL_POINTS = 1500
 class TrailsLayer(Layer):
     """Each robot's trail up to ``t``, its waits and the collisions so far.
 
-    Items: ``trails`` (curve, connect="finite"), ``waits`` and ``collisions`` (scatters).
+    Items: ``trails`` (`ColouredPolylines`, each robot in its colour), ``waits`` and
+    ``collisions`` (scatters).
     """
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
-        self.trails = pg.PlotCurveItem(
-            pen=pg.mkPen(QtGui.QColor(45, 50, 65, 210), width=2), connect="finite"
-        )
+        self.trails = ColouredPolylines(width=2.5, alpha=210)
         self.waits = pg.ScatterPlotItem(
             symbol="o", size=14, brush=None, pen=pg.mkPen(WAIT, width=2.5)
         )
@@ -101,7 +101,7 @@ class TrailsLayer(Layer):
         """Show the trails, waits and collisions up to time ``t``."""
         self._t = float(t)
         if len(self._times) == 0:
-            self.trails.setData(np.empty(0), np.empty(0), connect="finite")
+            self.trails.set_lines([], [])
             self.waits.setData(pos=np.empty((0, 2)))
             self.collisions.setData(pos=np.empty((0, 2)))
             return
@@ -109,9 +109,7 @@ class TrailsLayer(Layer):
         kept = int(np.searchsorted(self._sample_index, tick, side="right"))
         data = self._xy[:, : kept + 1].copy()  # kept samples + room for the exact pose
         data[:, kept] = self._traj[tick, :, :2]
-        data = np.concatenate([data, np.full((data.shape[0], 1, 2), np.nan)], axis=1)
-        data = data.reshape(-1, 2)
-        self.trails.setData(data[:, 0], data[:, 1], connect="finite")
+        self.trails.set_lines(list(data), range(len(data)))
         self.waits.setData(pos=self._wait_xy[self._wait_t <= t])
         self.collisions.setData(pos=self._hit_xy[self._hit_t <= t])
 

@@ -188,7 +188,7 @@ class RowsModel(QtCore.QAbstractTableModel):
         return [
             *(column_label(c) for c in self._columns),
             "trial",
-            "seed",
+            "layout seed",
             *(label for _, label in ROW_METRICS),
         ]
 
@@ -203,6 +203,15 @@ class RowsModel(QtCore.QAbstractTableModel):
     def headerData(  # noqa: N802
         self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
     ) -> Any:
+        if (
+            role == Qt.ItemDataRole.ToolTipRole
+            and orientation == Qt.Orientation.Horizontal
+            and self._name(section) == "seed"
+        ):
+            return (
+                "The seed of the trial's random layout; the run's sensor-noise seed is the "
+                "scenario's own (the Scenario dock's Seed), the same for every trial"
+            )
         if role != Qt.ItemDataRole.DisplayRole:
             return None
         if orientation == Qt.Orientation.Horizontal:

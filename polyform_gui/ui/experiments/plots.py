@@ -15,7 +15,15 @@ from ...core.experiments import (
     Experiment,
     Row,
 )
-from ..figures import PANELS, error_bars, method_colour, success_range, summary
+from ..figures import (
+    PANELS,
+    dodge,
+    error_bars,
+    method_colour,
+    method_symbol,
+    success_range,
+    summary,
+)
 from .fields import cell_text, column_label, plotted_variables
 
 
@@ -39,6 +47,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._title: Any = None
         self._panels: list[tuple[str, str, dict[Any, float], dict[str, _Series]]] = []
         self._success_ranges: dict[str, tuple[float, float]] = {}  # last set, per variable
+        self._offsets: dict[tuple[str, str], dict[str, float]] = {}
+        self._legend_samples: list[pg.PlotDataItem] = []
         self.setToolTip("Summary of the trials so far; drag to pan, wheel to zoom")
 
     def reset(self, exp: Experiment | None, title: str = "") -> None:
@@ -46,6 +56,8 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self.clear()
         self._panels = []
         self._success_ranges = {}
+        self._offsets = {}
+        self._legend_samples = []
         self._title = None
         if exp is None:
             return
@@ -83,7 +95,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
                         [],
                         [],
                         pen=pg.mkPen(colour, width=2),
-                        symbol="o",
+                        symbol=method_symbol(m),
                         symbolBrush=colour,
                         symbolPen=colour,
                         symbolSize=7,
@@ -95,7 +107,22 @@ class LivePlots(pg.GraphicsLayoutWidget):
                         plot.addItem(bars)
                     series[m] = _Series(curve, bars)
                     if first == 0 and not self._panels:
-                        legend.addItem(curve, m)
+                        # A sample item of its own: the curve's sample stays grey until the
+                        # curve has data.
+                        sample = pg.PlotDataItem(
+                            [0.0],
+                            [0.0],
+                            pen=pg.mkPen(colour, width=2),
+                            symbol=method_symbol(m),
+                            symbolBrush=colour,
+                            symbolPen=colour,
+                            symbolSize=7,
+                        )
+                        legend.addItem(sample, m)
+                        self._legend_samples.append(sample)
+                gaps = np.diff(sorted(pos.values()))
+                step = 0.08 * (float(gaps.min()) if len(gaps) else 1.0)
+                self._offsets[(x, key)] = dodge(methods, step)
                 self._panels.append((x, key, pos, series))
             self.nextRow()
 
@@ -116,7 +143,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
             for m, s in series.items():
                 per_x = data.get(m, {})
                 xs = [v for v in pos if v in per_x]
-                xv = np.array([pos[v] for v in xs], dtype=float)
+                xv = np.array([pos[v] for v in xs], dtype=float) + self._offsets[(x, key)][m]
                 yv = np.array([per_x[v][key] for v in xs], dtype=float)
                 good = np.isfinite(yv)
                 s.curve.setData(xv[good], yv[good])

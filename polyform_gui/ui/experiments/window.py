@@ -13,6 +13,7 @@ resumes, skipping the rows already done (DESIGN.md section 6).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
 import queue
@@ -58,7 +59,7 @@ from .plots import LivePlots
 from .sweep import SweepRequest, batch_plan, sweep_steps
 
 SETTINGS_GROUP = "experiments"
-LAST_FOLDER_KEY = "experiments/last_folder"
+LAST_FOLDER_KEY = "lastFolder"  # one last folder for the whole app (the main window's)
 CUSTOM = "custom"
 # Presets whose fields the grid form holds (fig10d sweeps lidar.max_range: command line only).
 PRESET_NAMES = (
@@ -868,6 +869,12 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         if self._exp is None or not 0 <= i < self.rows_model.rowCount():
             return
         scenario = self.scenario_of_row(i)
+        seed = self.rows_model.row(i)["seed"]
+        # The table's seed is the trial's layout seed; the scenario's own seed (the Scenario
+        # dock's) is the sensor-noise seed, shared by every trial. The name says both.
+        scenario = dataclasses.replace(
+            scenario, name=f"{scenario.name}; layout seed {seed}, noise seed {scenario.seed}"
+        )
         self.openScenario.emit(scenario)
         self._set_status(f"Opened {scenario.name} in the arena.")
 

@@ -14,10 +14,15 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..arena.palette import COLLISION, FOLLOWERS, robot_label
+from ..arena.palette import COLLISION, method_hex, robot_label
 
 DASH = "—"
-BAR_COLOURS = FOLLOWERS
+FAILED_BAR = "#d9d9d9"
+
+
+def method_tick(method: str) -> str:
+    """A method's name on two lines at its hyphen, so neighbouring bar labels never touch."""
+    return method.replace("-", "\n", 1)
 
 
 def fmt(value: Any, digits: int = 2, unit: str = "") -> str:
@@ -110,9 +115,10 @@ class MetricsPanel(QtWidgets.QWidget):
         self.followers = _table(0, len(FOLLOWER_COLUMNS))
         self.followers.setHorizontalHeaderLabels(list(FOLLOWER_COLUMNS))
         self.followers.verticalHeader().hide()
-        self.followers.horizontalHeader().setSectionResizeMode(
-            QtWidgets.QHeaderView.ResizeMode.Stretch
-        )
+        # Columns as wide as their headers and cells ("path length" used to lose its "p").
+        header = self.followers.horizontalHeader()
+        header.setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+        header.setStretchLastSection(True)
 
         self.comparison = _table(len(COMPARISON_ROWS), 0)
         self.comparison.setVerticalHeaderLabels([label for label, _ in COMPARISON_ROWS])
@@ -181,7 +187,7 @@ class MetricsPanel(QtWidgets.QWidget):
             for row, f in enumerate(fol):
                 cells = (
                     robot_label(int(f.robot)),
-                    f"V{int(f.goal_index) + 1}",
+                    f"G{int(f.goal_index) + 1}",  # as the arena labels the goals
                     fmt(f.path_length, 1, " cm"),
                     fmt(f.arrival_time, 2, " s"),
                     fmt(int(f.waits)),
@@ -236,7 +242,7 @@ class MetricsPanel(QtWidgets.QWidget):
                 if bar in plot.items:
                     plot.removeItem(bar)
         self._bars = []
-        ticks = [[(i, name) for i, name in enumerate(names)]]
+        ticks = [[(i, method_tick(name)) for i, name in enumerate(names)]]
         for plot, read in (
             (self.time_plot, lambda r: r.metrics.completion_time),
             (self.path_plot, lambda r: r.metrics.total_path_length),
@@ -247,12 +253,8 @@ class MetricsPanel(QtWidgets.QWidget):
             values = np.array([float(read(self._comparison[n])) for n in names])
             values = np.where(np.isfinite(values), values, 0.0)
             brushes = [
-                pg.mkBrush(
-                    BAR_COLOURS[i % len(BAR_COLOURS)]
-                    if self._comparison[n].metrics.success
-                    else "#bbbbbb"
-                )
-                for i, n in enumerate(names)
+                pg.mkBrush(method_hex(n) if self._comparison[n].metrics.success else FAILED_BAR)
+                for n in names
             ]
             bar = pg.BarGraphItem(
                 x=np.arange(len(names)),

@@ -24,7 +24,9 @@ from ..arena.palette import CHOSEN
 BLOCK_ROWS = 512
 CACHE_BLOCKS = 64
 RAW_PLOT_LIMIT = 5000
-PLOT_BINS = 2000
+# Above RAW_PLOT_LIMIT candidates a line through every one is a solid band (9! = 362,880):
+# each bin's mean is drawn as the line and its range as a faint band behind it.
+BAND_BINS = 300
 SUM_COLOUR = "#0072b2"
 MAX_COLOUR = "#d55e00"
 OBJECTIVE_NAMES = {"sum": "least power (eqs. 24–25)", "max": "minimum time (eqs. 37–38)"}
@@ -77,6 +79,25 @@ class HeapCandidatesModel(QtCore.QAbstractTableModel):
         self._bold = QtGui.QFont()
         self._bold.setBold(True)
         self._chosen_brush = QtGui.QBrush(QtGui.QColor(255, 214, 102, 150))
+
+    def _fit_columns(self, n: int) -> None:
+        """Columns as wide as their title and their widest value for ``n`` followers
+        (measured from the text, not from 40,320 rows: ResizeToContents would read them all).
+        """
+        fm = self.table.horizontalHeader().fontMetrics()
+        cells = self.table.fontMetrics()
+        bold = QtGui.QFont(self.table.font())
+        bold.setBold(True)
+        bold_fm = QtGui.QFontMetrics(bold)
+        widest = {
+            HeapCandidatesModel.COL_INDEX: str(math.factorial(max(n, 1))),
+            HeapCandidatesModel.COL_PERM: perm_compact(tuple(range(10, 10 + max(n, 1)))),
+        }
+        for col, title in enumerate(HeapCandidatesModel.COLUMNS):
+            sample = widest.get(col, "99999.99")
+            width = max(fm.horizontalAdvance(title), bold_fm.horizontalAdvance(sample))
+            width = max(width, cells.horizontalAdvance(sample))
+            self.table.setColumnWidth(col, width + 24)
 
     # -- filling --------------------------------------------------------------------------
 
@@ -239,20 +260,19 @@ def _step_xy(x: np.ndarray, y: np.ndarray, x_end: float) -> tuple[np.ndarray, np
     return xs, ys
 
 
-def _envelope(values: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per-bin minimum and maximum as one zig-zag (the 'peak' decimation)."""
+def _bins(values: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per-bin centre, minimum, mean and maximum of ``values`` in about ``bins`` bins."""
     size = math.ceil(len(values) / bins)
     n_full = len(values) // size
     head = values[: n_full * size].reshape(n_full, size)
-    lo, hi = head.min(axis=1), head.max(axis=1)
+    lo, mean, hi = head.min(axis=1), head.mean(axis=1), head.max(axis=1)
     centres = np.arange(n_full) * size + 0.5 * (size - 1)
     if n_full * size < len(values):
         tail = values[n_full * size :]
         lo, hi = np.append(lo, tail.min()), np.append(hi, tail.max())
+        mean = np.append(mean, tail.mean())
         centres = np.append(centres, n_full * size + 0.5 * (len(tail) - 1))
-    x = np.repeat(centres, 2)
-    y = np.column_stack([lo, hi]).reshape(-1)
-    return x, y
+    return centres, lo, mean, hi
 
 
 class PermutationPanel(QtWidgets.QWidget):
@@ -293,8 +313,7 @@ class PermutationPanel(QtWidgets.QWidget):
         hh = self.table.horizontalHeader()
         hh.setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Interactive)
         hh.setStretchLastSection(True)
-        for col, width in enumerate((64, 150, 80, 80, 110, 110)):
-            self.table.setColumnWidth(col, width)
+        self._fit_columns(5)
         self.table.selectionModel().currentRowChanged.connect(self._on_row_changed)
 
         style = self.style()
@@ -346,16 +365,36 @@ class PermutationPanel(QtWidgets.QWidget):
         pi.setLabel("bottom", "candidate (Heap order)")
         pi.setLabel("left", "cost (cm)")
         pi.showGrid(x=False, y=True, alpha=0.2)
-        pi.addLegend(
-            offset=(-10, 10),
-            labelTextSize="8pt",
-            brush=pg.mkBrush(255, 255, 255, 210),
-            pen=pg.mkPen(200, 200, 200),
+        # The legend is a line of text above the plot: inside it covered a quarter of the
+        # curves and the cursor.
+        self.legend_label = QtWidgets.QLabel(
+            " &nbsp; ".join(
+                f"<span style='color:{c}; white-space:nowrap'>{'━' if bold else '─'} {name}</span>"
+                for c, bold, name in (
+                    (SUM_COLOUR, False, "sum (eq. 24)"),
+                    (MAX_COLOUR, False, "max (eq. 37)"),
+                    (SUM_COLOUR, True, "best sum so far"),
+                    (MAX_COLOUR, True, "best max so far"),
+                    ("#b8860b", True, "★ chosen"),
+                )
+            )
         )
-        self.sum_curve = pi.plot(pen=pg.mkPen(SUM_COLOUR + "80", width=1), name="sum (eq. 24)")
-        self.max_curve = pi.plot(pen=pg.mkPen(MAX_COLOUR + "80", width=1), name="max (eq. 37)")
-        self.best_sum_curve = pi.plot(pen=pg.mkPen(SUM_COLOUR, width=2.5), name="best sum")
-        self.best_max_curve = pi.plot(pen=pg.mkPen(MAX_COLOUR, width=2.5), name="best max")
+        self.legend_label.setWordWrap(True)
+        self.legend_label.setToolTip(
+            "Every candidate's sum and max in Heap order, and the best of each so far; "
+            "above 5,000 candidates a line per bin mean with the bin's range as a band."
+        )
+        self.sum_curve = pi.plot(pen=pg.mkPen(SUM_COLOUR + "80", width=1))
+        self.max_curve = pi.plot(pen=pg.mkPen(MAX_COLOUR + "80", width=1))
+        self._bands: list[tuple[pg.PlotCurveItem, pg.PlotCurveItem, pg.FillBetweenItem]] = []
+        for colour in (SUM_COLOUR, MAX_COLOUR):
+            lo, hi = pg.PlotCurveItem(pen=None), pg.PlotCurveItem(pen=None)
+            band = pg.FillBetweenItem(lo, hi, brush=pg.mkBrush(colour + "30"))
+            band.setZValue(-5)
+            pi.addItem(band)
+            self._bands.append((lo, hi, band))
+        self.best_sum_curve = pi.plot(pen=pg.mkPen(SUM_COLOUR, width=2.5))
+        self.best_max_curve = pi.plot(pen=pg.mkPen(MAX_COLOUR, width=2.5))
         self.chosen_marker = pg.ScatterPlotItem(
             symbol="star", size=16, pen=pg.mkPen(CHOSEN, width=1), brush=pg.mkBrush("#ffd166")
         )
@@ -378,7 +417,13 @@ class PermutationPanel(QtWidgets.QWidget):
         top_layout.addLayout(controls)
         splitter = QtWidgets.QSplitter(QtCore.Qt.Orientation.Vertical)
         splitter.addWidget(top)
-        splitter.addWidget(self.plot)
+        plot_box = QtWidgets.QWidget()
+        plot_layout = QtWidgets.QVBoxLayout(plot_box)
+        plot_layout.setContentsMargins(0, 0, 0, 0)
+        plot_layout.setSpacing(0)
+        plot_layout.addWidget(self.legend_label)
+        plot_layout.addWidget(self.plot, 1)
+        splitter.addWidget(plot_box)
         splitter.setStretchFactor(0, 3)
         splitter.setStretchFactor(1, 2)
         layout = QtWidgets.QVBoxLayout(self)
@@ -487,6 +532,25 @@ class PermutationPanel(QtWidgets.QWidget):
         """Candidates per second while playing."""
         self.rate_spin.setValue(int(per_second))
 
+    def _fit_columns(self, n: int) -> None:
+        """Columns as wide as their title and their widest value for ``n`` followers
+        (measured from the text, not from 40,320 rows: ResizeToContents would read them all).
+        """
+        fm = self.table.horizontalHeader().fontMetrics()
+        cells = self.table.fontMetrics()
+        bold = QtGui.QFont(self.table.font())
+        bold.setBold(True)
+        bold_fm = QtGui.QFontMetrics(bold)
+        widest = {
+            HeapCandidatesModel.COL_INDEX: str(math.factorial(max(n, 1))),
+            HeapCandidatesModel.COL_PERM: perm_compact(tuple(range(10, 10 + max(n, 1)))),
+        }
+        for col, title in enumerate(HeapCandidatesModel.COLUMNS):
+            sample = widest.get(col, "99999.99")
+            width = max(fm.horizontalAdvance(title), bold_fm.horizontalAdvance(sample))
+            width = max(width, cells.horizontalAdvance(sample))
+            self.table.setColumnWidth(col, width + 24)
+
     # -- filling --------------------------------------------------------------------------
 
     def _fill(self, run: Any | None) -> None:
@@ -497,13 +561,14 @@ class PermutationPanel(QtWidgets.QWidget):
             return
         cost = np.asarray(run.cost, dtype=float)
         n = int(cost.shape[0])
+        self._fit_columns(n)
         a = run.assignment
         objective = getattr(a, "objective", "")
         perm = tuple(int(g) for g in a.goal_of)
         what = OBJECTIVE_NAMES.get(objective, f"{getattr(a, 'method', '')} (baseline)")
         answer = (
             f"<b>{what}</b>: sum {a.sum_cost:.2f} cm, max {a.max_cost:.2f} cm &nbsp; "
-            f"<span style='color:#555'>{perm_compact(perm)}</span>"
+            f"<span style='color:#555; white-space:nowrap'>{perm_compact(perm)}</span>"
         )
         if n > HEAP_LIMIT:
             self.model.set_single(perm, a.sum_cost, a.max_cost)
@@ -517,7 +582,11 @@ class PermutationPanel(QtWidgets.QWidget):
         chosen = chosen_index(trace, objective)
         self.model.set_candidates(cost, trace, chosen)
         total = math.factorial(n)
-        where = "" if chosen is None else f" — candidate #{chosen} of {total}"
+        where = (
+            ""
+            if chosen is None
+            else f" — <span style='white-space:nowrap'>candidate #{chosen} of {total}</span>"
+        )
         self.answer_label.setText(answer + where)
         if trace is None:
             self.message_label.setText(
@@ -554,6 +623,10 @@ class PermutationPanel(QtWidgets.QWidget):
         if trace is None or len(trace.sums) == 0:
             for c in curves:
                 c.setData([], [])
+            for lo, hi, band in self._bands:
+                lo.setData([], [])
+                hi.setData([], [])
+                band.setVisible(False)
             self.chosen_marker.setData(pos=np.empty((0, 2)))
             self.cursor.setVisible(False)
             self.plot.setVisible(False)
@@ -566,9 +639,19 @@ class PermutationPanel(QtWidgets.QWidget):
             x = np.arange(total, dtype=float)
             self.sum_curve.setData(x, sums)
             self.max_curve.setData(x, maxs)
+            for lo, hi, band in self._bands:
+                lo.setData([], [])
+                hi.setData([], [])
+                band.setVisible(False)
         else:
-            self.sum_curve.setData(*_envelope(sums, PLOT_BINS))
-            self.max_curve.setData(*_envelope(maxs, PLOT_BINS))
+            for curve, values, (lo, hi, band) in zip(
+                (self.sum_curve, self.max_curve), (sums, maxs), self._bands
+            ):
+                centres, v_lo, v_mean, v_hi = _bins(values, BAND_BINS)
+                curve.setData(centres, v_mean)
+                lo.setData(centres, v_lo)
+                hi.setData(centres, v_hi)
+                band.setVisible(True)
         for curve, idx, vals in (
             (self.best_sum_curve, np.asarray(trace.best_sum_index), sums),
             (self.best_max_curve, np.asarray(trace.best_max_index), maxs),

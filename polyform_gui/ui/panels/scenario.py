@@ -319,6 +319,25 @@ class ScenarioPanel(QtWidgets.QWidget):
         layout.addStretch(1)
         document.scenarioChanged.connect(self._on_scenario_changed)
         self._on_scenario_changed(document.scenario)
+        # The wheel scrolls the form; it changes a field only once that field has focus
+        # (a click or Tab). Otherwise turning it over the dock edits whatever lies under
+        # the pointer: twelve notches took the robot radius from 10 to 16.
+        self.scroll = scroll
+        for w in body.findChildren(QtWidgets.QAbstractSpinBox) + body.findChildren(
+            QtWidgets.QComboBox
+        ):
+            w.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
+            w.installEventFilter(self)
+
+    def eventFilter(self, obj: QtCore.QObject, event: QtCore.QEvent) -> bool:  # noqa: N802
+        if (
+            event.type() == QtCore.QEvent.Type.Wheel
+            and isinstance(obj, QtWidgets.QWidget)
+            and not obj.hasFocus()
+        ):
+            QtCore.QCoreApplication.sendEvent(self.scroll.verticalScrollBar(), event)
+            return True
+        return super().eventFilter(obj, event)
 
     # ------------------------------------------------------------------ building
 
@@ -451,10 +470,22 @@ class ScenarioPanel(QtWidgets.QWidget):
         form.addRow(self.randomise_button)
         return box
 
-    def focus_randomise(self) -> None:
-        """Put the keyboard focus on the Randomise group (Edit ▸ Randomise…)."""
-        self.random_n.setFocus(QtCore.Qt.FocusReason.OtherFocusReason)
-        self.random_n.selectAll()
+    def randomise_settings(self) -> tuple[int, float, int]:
+        """(followers, spread, seed) of the Randomise group."""
+        return (
+            int(self.random_n.value()),
+            float(self.random_spread.value()),
+            int(self.random_seed.value()),
+        )
+
+    def randomise(self, n: int, spread: float, seed: int) -> bool:
+        """Replace the robots by a random layout (one undoable step); False if refused."""
+        for spin, value in ((self.random_n, n), (self.random_spread, spread)):
+            spin.setValue(value)
+        self.random_seed.setValue(seed)
+        before = self._document.scenario
+        self._on_randomise()
+        return self._document.scenario is not before
 
     # ------------------------------------------------------------------ document → widgets
 
@@ -572,3 +603,44 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.error.setText(reason)
         self.message.emit(f"Refused: {reason}")
         self._on_scenario_changed(self._document.scenario)
+
+
+class RandomiseDialog(QtWidgets.QDialog):
+    """Edit ▸ Randomise…: followers, spread and seed of a new random layout."""
+
+    def __init__(self, settings: tuple[int, float, int], parent: QtWidgets.QWidget | None = None):
+        super().__init__(parent)
+        self.setWindowTitle("Randomise the robots")
+        n, spread, seed = settings
+        self.n = QtWidgets.QSpinBox()
+        self.n.setRange(1, 50)
+        self.n.setValue(n)
+        self.n.setToolTip("Number of followers.")
+        self.spread = QtWidgets.QDoubleSpinBox()
+        self.spread.setRange(20.0, 100000.0)
+        self.spread.setSuffix(" cm")
+        self.spread.setValue(spread)
+        self.spread.setToolTip(
+            "Side of the square the robots are scattered in (the paper: 100-200)."
+        )
+        self.seed = QtWidgets.QSpinBox()
+        self.seed.setRange(0, 2**31 - 1)
+        self.seed.setValue(seed)
+        self.seed.setToolTip("Seed of the layout; the same seed gives the same layout.")
+        form = QtWidgets.QFormLayout(self)
+        form.addRow("&Followers", self.n)
+        form.addRow("S&pread", self.spread)
+        form.addRow("&Seed", self.seed)
+        buttons = QtWidgets.QDialogButtonBox(
+            QtWidgets.QDialogButtonBox.StandardButton.Ok
+            | QtWidgets.QDialogButtonBox.StandardButton.Cancel
+        )
+        buttons.button(QtWidgets.QDialogButtonBox.StandardButton.Ok).setText("Randomise")
+        buttons.accepted.connect(self.accept)
+        buttons.rejected.connect(self.reject)
+        form.addRow(buttons)
+        self.n.setFocus()
+
+    def values(self) -> tuple[int, float, int]:
+        """(followers, spread, seed) as chosen."""
+        return int(self.n.value()), float(self.spread.value()), int(self.seed.value())
