@@ -382,6 +382,9 @@ def _cli_scenario(args: Any) -> Any:
 
 def cli_render(args: Any) -> int:
     """``polyform render [SCENARIO] --phase P --time T --out arena.png|svg|pdf [--size WxH]``."""
+    name = Path(args.out).name
+    if Path(name).suffix.lower() not in PICTURE_SUFFIXES:
+        raise ValueError(f"--out: {name}: use a name ending in {', '.join(PICTURE_SUFFIXES)}")
     scenario = _cli_scenario(args)
     render_scenario(
         scenario, args.out, phase=args.phase, time=args.time, size=parse_size(args.size)

@@ -19,9 +19,9 @@ from PySide6.QtCore import QSettings, Qt, Signal
 
 from polyform_gui import __version__
 from polyform_gui.core import scenario as sc
-from polyform_gui.core.formation import FormationError, formation_goals
 from polyform_gui.core.scenario import ScenarioError, atomic_write_text
 
+from . import actions
 from .arena.robots import RobotEditor
 from .arena.stack import ArenaStack
 from .document import Document
@@ -31,7 +31,8 @@ from .panels.metrics import MetricsPanel
 from .panels.permutations import PermutationPanel
 from .panels.playback import PlaybackPanel
 from .panels.scenario import ScenarioPanel
-from .workers import Task
+from .runner import Runner
+from .view_state import ViewState
 
 if TYPE_CHECKING:
     from polyform_gui.core.run import Run
@@ -66,15 +67,10 @@ class MainWindow(QtWidgets.QMainWindow):
         super().__init__()
         self.remember_settings = remember_settings
         self.document = document if document is not None else Document(parent=self)
-        self.task = Task(self)
-        self._phase: str | None = None
-        self._pending_phase: str | None = None
-        self._task_kind = ""
-        self._task_scenario: sc.Scenario | None = None
-        self._comparison: dict[str, Run] | None = None
-        self._candidate: tuple[int, ...] | None = None
+        self.view = ViewState(self)
+        self.runner = Runner(self.document, self)
+        self.task = self.runner.task
         self.experiments_window: Any = None
-        self._pending_play = False
         self.setObjectName("MainWindow")
         self.setAcceptDrops(True)
         self.setDockOptions(
@@ -84,7 +80,6 @@ class MainWindow(QtWidgets.QMainWindow):
         self._build_arena()
         self._build_docks()
         self._build_actions()
-        self._build_menus()
         self._build_toolbar()
         self._build_status_bar()
         self._connect()
@@ -158,185 +153,48 @@ class MainWindow(QtWidgets.QMainWindow):
             self.playback_dock,
         )
 
-    def _action(
-        self,
-        text: str,
-        slot: Callable[..., Any] | None = None,
-        shortcut: QtGui.QKeySequence | str | list[QtGui.QKeySequence] | None = None,
-        tip: str = "",
-        checkable: bool = False,
-        icon: QtWidgets.QStyle.StandardPixmap | None = None,
-    ) -> QtGui.QAction:
-        action = QtGui.QAction(text, self)
-        if shortcut is not None:
-            if isinstance(shortcut, list):
-                action.setShortcuts(shortcut)
-            else:
-                action.setShortcut(QtGui.QKeySequence(shortcut))
-        if tip:
-            action.setStatusTip(tip)
-            action.setToolTip(tip)
-        if icon is not None:
-            action.setIcon(self.style().standardIcon(icon))
-        action.setCheckable(checkable)
-        if slot is not None:
-            if checkable:
-                action.toggled.connect(slot)
-            else:
-                action.triggered.connect(lambda _=False: slot())
-        return action
-
     def _build_actions(self) -> None:
-        Key = QtGui.QKeySequence.StandardKey  # noqa: N806 - an alias of a Qt enum
-        Px = QtWidgets.QStyle.StandardPixmap  # noqa: N806
-        self.act_new = self._action(
-            "&New",
-            self.new_document,
-            Key.New,
-            "Start again from the built-in scenario.",
-            icon=Px.SP_FileIcon,
-        )
-        self.act_open = self._action(
-            "&Open…",
-            self.open_dialog,
-            Key.Open,
-            "Open a scenario file.",
-            icon=Px.SP_DialogOpenButton,
-        )
-        self.act_save = self._action(
-            "&Save", self.save, Key.Save, "Save the scenario.", icon=Px.SP_DialogSaveButton
-        )
-        self.act_save_as = self._action(
-            "Save &As…", self.save_as, "Ctrl+Shift+S", "Save the scenario under a new name."
-        )
-        self.act_export_report = self._action(
-            "Report &JSON…", self.export_report, tip="The run's full report as JSON."
-        )
-        self.act_export_followers = self._action(
-            "&Followers CSV…", self.export_followers, tip="One row per follower."
-        )
-        self.act_export_trajectory = self._action(
-            "&Trajectory CSV…", self.export_trajectory, tip="Every robot's pose at every tick."
-        )
-        self.act_export_png = self._action(
-            "Arena &PNG…", self.export_png, tip="The arena as a picture."
-        )
-        self.act_export_svg = self._action(
-            "Arena &SVG…", self.export_svg, tip="The arena as a vector drawing."
-        )
-        self.act_quit = self._action("&Quit", self.close, Key.Quit, "Quit Polyform.")
-        stack = self.document.undo_stack
-        self.act_undo = stack.createUndoAction(self, "&Undo")
-        self.act_undo.setShortcuts([QtGui.QKeySequence(Key.Undo)])
-        self.act_redo = stack.createRedoAction(self, "&Redo")
-        self.act_redo.setShortcuts(
-            [QtGui.QKeySequence("Ctrl+Shift+Z"), QtGui.QKeySequence("Ctrl+Y")]
-        )
-        self.act_add = self._action(
-            "&Add follower",
-            self._on_add_mode_toggled,
-            "A",
-            "Click the arena to place a follower (or Ctrl-click at any time).",
-            checkable=True,
-        )
-        self.act_delete = self._action(
-            "&Delete selected", self.delete_selected, Key.Delete, "Delete the selected follower."
-        )
-        self.act_randomise = self._action(
-            "Rando&mise…", self._on_randomise_requested, tip="Scatter the robots at random."
-        )
-        self.phase_group = QtGui.QActionGroup(self)
-        self.phase_group.setExclusive(True)
-        self.phase_actions: dict[str, QtGui.QAction] = {}
-        for k, phase in enumerate(PHASES, start=1):
-            action = self._action(
-                PHASE_TITLES[phase], None, f"Ctrl+{k}", PHASE_TIPS[phase], checkable=True
+        """Every action and menu from the table in actions.py; the window fills the parts
+        that depend on it (undo, recent files, samples, phases, docks)."""
+
+        def undo(menu: QtWidgets.QMenu) -> None:
+            stack = self.document.undo_stack
+            self.act_undo = stack.createUndoAction(self, "&Undo")
+            self.act_undo.setShortcuts([QtGui.QKeySequence(QtGui.QKeySequence.StandardKey.Undo)])
+            self.act_redo = stack.createRedoAction(self, "&Redo")
+            self.act_redo.setShortcuts(
+                [QtGui.QKeySequence("Ctrl+Shift+Z"), QtGui.QKeySequence("Ctrl+Y")]
             )
-            action.triggered.connect(lambda _=False, p=phase: self.show_phase(p, play=True))
-            self.phase_group.addAction(action)
-            self.phase_actions[phase] = action
-        self.act_run_all = self._action(
-            "Run &all",
-            self.run_all,
-            "F5",
-            "Simulate scan to execute, then play it back.",
-            icon=Px.SP_MediaPlay,
-        )
-        self.act_compare = self._action(
-            "&Compare methods",
-            self.compare_methods,
-            "F6",
-            "Run every assignment method on this scenario.",
-        )
-        self.act_cancel = self._action(
-            "Cance&l", self.cancel, "Esc", "Stop the running simulation.", icon=Px.SP_BrowserStop
+            menu.addActions([self.act_undo, self.act_redo])
+
+        def phases(menu: QtWidgets.QMenu) -> None:
+            self.phase_group = QtGui.QActionGroup(self)
+            self.phase_actions: dict[str, QtGui.QAction] = {}
+            for k, phase in enumerate(PHASES, start=1):
+                action = QtGui.QAction(PHASE_TITLES[phase], self)
+                action.setShortcut(QtGui.QKeySequence(f"Ctrl+{k}"))
+                action.setToolTip(PHASE_TIPS[phase])
+                action.setStatusTip(PHASE_TIPS[phase])
+                action.setCheckable(True)
+                action.triggered.connect(lambda _=False, p=phase: self.show_phase(p, play=True))
+                self.phase_group.addAction(action)
+                self.phase_actions[phase] = action
+            menu.addActions(list(self.phase_actions.values()))
+
+        def recent(menu: QtWidgets.QMenu) -> None:
+            self.recent_menu = menu.addMenu("Open &Recent")
+
+        def samples(menu: QtWidgets.QMenu) -> None:
+            self._build_samples_menu(menu.addMenu("Open Sa&mple"))
+
+        def docks(menu: QtWidgets.QMenu) -> None:
+            menu.addActions([dock.toggleViewAction() for dock in self.docks])
+
+        actions.build(
+            self,
+            {"undo": undo, "phases": phases, "recent": recent, "samples": samples, "docks": docks},
         )
         self.act_cancel.setEnabled(False)
-        self.act_experiments = self._action(
-            "&Experiments…",
-            self.show_experiments,
-            "Ctrl+E",
-            "Sweep settings over many seeded trials (the paper's Fig. 10 and more).",
-        )
-        self.act_reset_layout = self._action(
-            "&Reset layout", self.reset_layout, tip="Put every panel back where it started."
-        )
-        self.act_zoom = self._action(
-            "&Zoom to arena", self.arena.reset_zoom, "Ctrl+0", "Show the whole arena."
-        )
-        self.act_raster = self._action(
-            "Ra&ster points",
-            self._on_raster_toggled,
-            tip="Show the DDA raster every path follows (eqs. 26–36).",
-            checkable=True,
-        )
-        self.act_trails = self._action(
-            "&Trails",
-            self._on_trails_toggled,
-            tip="Show the robots' trails while executing.",
-            checkable=True,
-        )
-        self.act_trails.setChecked(True)
-        self.act_about = self._action("&About Polyform", self.about)
-        self.act_shortcuts = self._action(
-            "&Keyboard shortcuts", self.show_shortcuts, Key.HelpContents
-        )
-
-    def _build_menus(self) -> None:
-        bar = self.menuBar()
-        file_menu = bar.addMenu("&File")
-        file_menu.addActions([self.act_new, self.act_open])
-        self.recent_menu = file_menu.addMenu("Open &Recent")
-        self._build_samples_menu(file_menu.addMenu("Open Sa&mple"))
-        file_menu.addActions([self.act_save, self.act_save_as])
-        file_menu.addSeparator()
-        export = file_menu.addMenu("&Export")
-        export.addActions(
-            [self.act_export_report, self.act_export_followers, self.act_export_trajectory]
-        )
-        export.addSeparator()
-        export.addActions([self.act_export_png, self.act_export_svg])
-        file_menu.addSeparator()
-        file_menu.addAction(self.act_quit)
-        edit = bar.addMenu("&Edit")
-        edit.addActions([self.act_undo, self.act_redo])
-        edit.addSeparator()
-        edit.addActions([self.act_add, self.act_delete, self.act_randomise])
-        run = bar.addMenu("&Run")
-        run.addActions(list(self.phase_actions.values()))
-        run.addSeparator()
-        run.addActions([self.act_run_all, self.act_compare, self.act_cancel])
-        run.addSeparator()
-        run.addAction(self.act_experiments)
-        view = bar.addMenu("&View")
-        for dock in self.docks:
-            view.addAction(dock.toggleViewAction())
-        view.addSeparator()
-        view.addActions([self.act_raster, self.act_trails, self.act_zoom])
-        view.addSeparator()
-        view.addAction(self.act_reset_layout)
-        help_menu = bar.addMenu("&Help")
-        help_menu.addActions([self.act_shortcuts, self.act_about])
         self._rebuild_recent_menu()
 
     def _build_toolbar(self) -> None:
@@ -388,14 +246,23 @@ class MainWindow(QtWidgets.QMainWindow):
         self.editor.selectionChanged.connect(self._on_selection_changed)
         self.scenario_panel.message.connect(self._on_message)
         self.task.progress.connect(self._on_task_progress)
-        self.task.finished.connect(self._on_task_finished)
-        self.task.failed.connect(self._on_task_failed)
-        self.task.cancelled.connect(self._on_task_cancelled)
         self.task.runningChanged.connect(self._on_task_running)
-        self.playback_panel.timeChanged.connect(self._on_time_changed)
-        self.playback_panel.sweepChanged.connect(self._on_sweep_changed)
+        self.runner.finished.connect(self._on_runner_finished)
+        self.runner.failed.connect(self.runFailed)
+        self.runner.error.connect(self._on_runner_error)
+        self.runner.message.connect(self._on_message)
+        # Panels write to the view state; the arena and the other panels listen to it.
+        view = self.view
+        self.playback_panel.timeChanged.connect(view.set_time)
+        self.playback_panel.sweepChanged.connect(view.set_sweep)
         self.playback_panel.modeChanged.connect(self._on_playback_mode_changed)
-        self.permutation_panel.candidateChanged.connect(self._on_candidate_changed)
+        self.permutation_panel.candidateChanged.connect(view.set_candidate)
+        self.editor.selectionChanged.connect(view.set_selection)
+        view.phaseChanged.connect(self._on_phase_changed)
+        view.timeChanged.connect(self.stack.set_time)
+        view.sweepChanged.connect(self._on_sweep_changed)
+        view.candidateChanged.connect(self._on_candidate_changed)
+        view.comparisonChanged.connect(self.metrics_panel.set_comparison)
         self._on_selection_changed(None)
 
     # ================================================================== settings
@@ -661,6 +528,65 @@ class MainWindow(QtWidgets.QMainWindow):
     def export_svg(self) -> bool:
         return self._export_picture("SVG", ".svg", "SVG drawing (*.svg)")
 
+    def export_pdf(self) -> bool:
+        return self._export_picture("PDF", ".pdf", "PDF document (*.pdf)")
+
+    def export_animation(self) -> bool:
+        """File ▸ Export ▸ Animation: the execution (or the sweep, from Scan) as MP4/GIF."""
+        run = self._require_run("animation")
+        if run is None:
+            return False
+        base = self.document.path.stem if self.document.path else "polyform"
+        target = self.ask_save_path(
+            "Export animation", "MP4 video (*.mp4);;Animated GIF (*.gif)", base + ".mp4"
+        )
+        if not target:
+            return False
+        phase = "scan" if self.view.phase == "scan" else "execute"
+        return self.write_animation(Path(target), phase=phase)
+
+    def write_animation(
+        self,
+        path: Path,
+        *,
+        phase: str = "execute",
+        fps: float = 25.0,
+        size: tuple[int, int] = (800, 800),
+    ) -> bool:
+        """Write the run's animation frame by frame, with a progress dialog and Cancel."""
+        from .export import animate_run
+
+        run = self.document.run
+        if run is None:
+            return False
+        dialog = QtWidgets.QProgressDialog("Writing frames…", "Cancel", 0, 100, self)
+        dialog.setWindowTitle("Export animation")
+        dialog.setWindowModality(Qt.WindowModality.WindowModal)
+        dialog.setMinimumDuration(300)
+
+        def progress(done: int, total: int) -> bool:
+            dialog.setMaximum(total)
+            dialog.setValue(done)
+            QtWidgets.QApplication.processEvents()
+            return not dialog.wasCanceled()
+
+        try:
+            frames = animate_run(
+                run.scenario, run, path, phase=phase, fps=fps, size=size, progress=progress
+            )
+        except (ValueError, OSError) as exc:
+            self.show_error("Cannot export animation", f"Cannot write {path}:\n\n{exc}")
+            return False
+        finally:
+            dialog.reset()
+            dialog.deleteLater()
+        if frames is None:
+            self._on_message("Animation export cancelled; nothing was written.")
+            return False
+        QSettings().setValue("lastFolder", str(path.resolve().parent))
+        self._on_message(f"Exported {frames} frames to {path}.")
+        return True
+
     def _export_picture(self, kind: str, suffix: str, name_filter: str) -> bool:
         base = self.document.path.stem if self.document.path else "arena"
         target = self.ask_save_path(f"Export arena {kind}", name_filter, base + suffix)
@@ -724,46 +650,17 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def run_all(self, *, play: bool = True) -> bool:
         """Simulate the scenario in the background, then show (and play) the Execute phase."""
-        return self._start_run("execute", play=play)
-
-    def _start_run(self, phase: str, *, play: bool = False) -> bool:
-        from polyform_gui.core.simulation import simulate_steps
-
-        scenario = self.document.scenario
-        self._pending_phase = phase
-        self._pending_play = play
-        return self._start_task("run", scenario, lambda: simulate_steps(scenario))
+        return self.runner.run("execute", play=play)
 
     def compare_methods(self, *, play: bool = False) -> bool:
         """Run every assignment method on this scenario; show them side by side."""
-        from polyform_gui.core.simulation import compare_methods
-
-        scenario = self.document.scenario
-        self._pending_phase = "execute"
-        self._pending_play = play
-        return self._start_task("compare", scenario, lambda: compare_methods(scenario))
-
-    def _start_task(self, kind: str, scenario: sc.Scenario, factory: Callable[[], Any]) -> bool:
-        if self.task.running:
-            self._on_message("A simulation is already running (Esc cancels it).")
-            return False
-        try:
-            formation_goals(scenario)
-        except FormationError as exc:
-            self.show_error("Cannot run", str(exc))
-            return False
-        self._task_kind = kind
-        self._task_scenario = scenario
-        self.task.start(factory)
-        return True
+        return self.runner.compare(play=play)
 
     def cancel(self) -> None:
-        if self.task.running:
-            self.task.cancel()
+        self.runner.cancel()
 
     def _cancel_task(self) -> None:
-        if self.task.running:
-            self.task.wait()
+        self.runner.wait()
 
     def _on_task_running(self, running: bool) -> None:
         self.act_cancel.setEnabled(running)
@@ -780,42 +677,25 @@ class MainWindow(QtWidgets.QMainWindow):
             self.progress.setValue(int(round(1000 * min(max(fraction, 0.0), 1.0))))
         self.progress.setFormat(f"{phase} %p%")
 
-    def _on_task_finished(self, result: object) -> None:
-        scenario = self._task_scenario
-        self._task_scenario = None
-        if scenario != self.document.scenario:
-            self._on_message("The scenario changed during the run; its result was dropped.")
-            self._pending_phase = None
-            return
-        if self._task_kind == "compare":
+    def _on_runner_error(self, title: str, text: str) -> None:
+        self.show_error(title, text)
+
+    def _on_runner_finished(self, kind: str, result: object, phase: str, play: bool) -> None:
+        scenario = self.document.scenario
+        if kind == "compare":
             runs = dict(result)  # type: ignore[call-overload]
-            self._comparison = runs
-            self.metrics_panel.set_comparison(runs)
             run = runs.get(scenario.method) or next(iter(runs.values()))
+        else:
+            runs, run = None, result
+        self.document.set_run(run)
+        if runs is not None:
+            self.view.set_comparison(runs)
             self.metrics_dock.show()
             self.metrics_dock.raise_()
-        else:
-            run = result
-        self.document.set_run(run)
-        if self._task_kind == "compare":
             self.metrics_panel.tabs.setCurrentIndex(self.metrics_panel.tabs.count() - 1)
-        phase = self._pending_phase or "execute"
-        self._pending_phase = None
-        self.show_phase(phase, play=self._pending_play)
+        self.show_phase(phase, play=play)
         self._on_message(self._run_summary(run))
         self.runFinished.emit(run)
-
-    def _on_task_failed(self, message: str) -> None:
-        self._pending_phase = None
-        self._task_scenario = None
-        self.show_error("Simulation failed", message)
-        self._on_message(f"Simulation failed: {message}")
-        self.runFailed.emit(message)
-
-    def _on_task_cancelled(self) -> None:
-        self._pending_phase = None
-        self._task_scenario = None
-        self._on_message("Simulation cancelled.")
 
     @staticmethod
     def _run_summary(run: Any) -> str:
@@ -832,7 +712,7 @@ class MainWindow(QtWidgets.QMainWindow):
     @property
     def phase(self) -> str | None:
         """The phase on show, or None while editing (no run)."""
-        return self._phase
+        return self.view.phase
 
     def show_phase(self, phase: str, *, play: bool = False) -> None:
         """Show ``phase``'s layers of the current run, simulating first if there is none.
@@ -841,26 +721,19 @@ class MainWindow(QtWidgets.QMainWindow):
         """
         if phase not in PHASES:
             raise ValueError(f"unknown phase {phase!r}; one of {', '.join(PHASES)}")
-        run = self.document.run
-        if run is None:
+        if self.document.run is None:
             self._check_phase(None)
-            if self.task.running:
-                self._pending_phase = phase
-                self._pending_play = play
-            else:
-                self._start_run(phase, play=play)
+            self.runner.show_when_done(phase, play=play)
             return
-        if self._phase == "scan" and phase != "scan" and self.playback_panel.is_playing():
+        if self.view.phase == "scan" and phase != "scan" and self.playback_panel.is_playing():
             # A sweep still playing would pull the view back to Scan at its next beam.
             self.playback_panel.pause()
-        self._phase = phase
-        self._check_phase(phase)
         if phase in ("scan", "execute"):
             blocker = QtCore.QSignalBlocker(self.playback_panel)
             self.playback_panel.set_mode("sweep" if phase == "scan" else "execute")
             del blocker
             self.playback_dock.show()
-        self._apply_phase()
+        self.view.set_phase(phase)
         if play and phase in ("scan", "execute"):
             self.playback_panel.play()
 
@@ -870,22 +743,21 @@ class MainWindow(QtWidgets.QMainWindow):
             action.setChecked(name == phase)
             del blocker
 
-    def _apply_phase(self) -> None:
-        run = self.document.run
-        phase = self._phase if run is not None else None
-        self.stack.trails_on = self.act_trails.isChecked()
-        self.stack.show(
-            phase,
-            time=self.playback_panel.time(),
-            sweep=self.playback_panel.sweep_state(),
-            candidate=self._candidate,
-        )
+    def _on_phase_changed(self, phase: object) -> None:
+        self._check_phase(phase if isinstance(phase, str) else None)
+        self._apply_phase()
         if phase == "assign":
             self.permutations_dock.show()
             self.permutations_dock.raise_()
         if phase == "localise":
             self.matrices_dock.show()
             self.matrices_dock.raise_()
+
+    def _apply_phase(self) -> None:
+        """Every layer as the view state says (a phase, a candidate, the trails toggle)."""
+        view = self.view
+        self.stack.trails_on = self.act_trails.isChecked()
+        self.stack.show(view.phase, time=view.time, sweep=view.sweep, candidate=view.candidate)
 
     def show_time(self, t: float) -> None:
         """Show the run at time ``t`` (the Execute phase's playback position)."""
@@ -895,16 +767,11 @@ class MainWindow(QtWidgets.QMainWindow):
         """Reveal the first ``beams`` beams of ``robot``'s sweep (None = every robot)."""
         self.playback_panel.set_sweep(robot, beams)
 
-    def _on_time_changed(self, t: float) -> None:
-        self.stack.set_time(t)
-
     def _on_sweep_changed(self, robot: object, beams: int) -> None:
         if self.document.run is None:
             return
-        if self._phase != "scan":
-            self._phase = "scan"
-            self._check_phase("scan")
-            self._apply_phase()
+        if self.view.phase != "scan":
+            self.view.set_phase("scan")
         self.beams_layer.show_sweep(robot if isinstance(robot, int) else None, int(beams))
 
     def _on_playback_mode_changed(self, mode: str) -> None:
@@ -912,9 +779,46 @@ class MainWindow(QtWidgets.QMainWindow):
             self.show_phase("scan" if mode == "sweep" else "execute")
 
     def _on_candidate_changed(self, perm: object) -> None:
-        self._candidate = tuple(perm) if perm is not None else None  # type: ignore[arg-type]
-        if self._phase == "assign":
+        if self.view.phase == "assign":
             self._apply_phase()
+
+    def toggle_play(self) -> None:
+        """Space: play or pause the phase's animation (the sweep, or the execution)."""
+        if self.document.run is None:
+            return
+        if self.view.phase not in ("scan", "execute"):
+            self.show_phase("execute")
+        if self.playback_panel.is_playing():
+            self.playback_panel.pause()
+        else:
+            self.playback_panel.play()
+
+    def step_forward(self) -> None:
+        """Right arrow: one beam (Scan) or one tick (otherwise) on."""
+        self._step(1)
+
+    def step_back(self) -> None:
+        """Left arrow: one beam or one tick back."""
+        self._step(-1)
+
+    def _step(self, k: int) -> None:
+        if self.document.run is None:
+            return
+        if self.view.phase not in ("scan", "execute"):
+            self.show_phase("execute")
+        self.playback_panel.step(k)
+
+    def zoom_to_arena(self) -> None:
+        self.arena.reset_zoom()
+
+    def fit_to_robots(self) -> None:
+        """Zoom to the robots and the goals (a crowded scene fills a fifth of the arena)."""
+        poses = self.robots_layer.poses
+        points = [poses[:, :2]] if len(poses) else []
+        if len(self.goals_layer.goals):
+            points.append(self.goals_layer.goals)
+        if points:
+            self.arena.fit(np.concatenate(points), margin=3.0 * self.robots_layer.radius)
 
     def _on_raster_toggled(self, on: bool) -> None:
         self.paths_layer.set_raster(on)
@@ -928,13 +832,13 @@ class MainWindow(QtWidgets.QMainWindow):
         self.stack.set_scenario(scenario)
 
     def _on_run_changed(self, run: Run | None) -> None:
-        self._candidate = None
+        blockers = [QtCore.QSignalBlocker(self.view)]
+        self.view.reset(run)
         if run is None:
-            self._phase = None
-            self._check_phase(None)
-            if self._comparison is not None:
-                self._comparison = None
-                self.metrics_panel.set_comparison(None)
+            self.view.set_comparison(None)
+        del blockers
+        self._check_phase(self.view.phase)
+        self.metrics_panel.set_comparison(self.view.comparison)
         self.stack.set_run(run, raster=self.act_raster.isChecked())
         for view in (
             self.permutation_panel,

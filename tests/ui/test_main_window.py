@@ -227,7 +227,7 @@ def test_compare_methods_fills_the_comparison(window: MainWindow, qtbot: object)
         assert window.compare_methods()
     from polyform_gui.core.simulation import METHODS
 
-    assert set(window._comparison) == set(METHODS)
+    assert set(window.view.comparison) == set(METHODS)
     assert window.document.run.method == window.document.scenario.method
     # The table shows each method's own run of the same scenario, computed here anew.
     from polyform_gui.core.simulation import simulate
@@ -299,5 +299,5 @@ def test_leaving_a_playing_sweep_stays_left(ran: MainWindow, qtbot: object) -> N
     assert ran.playback_panel.is_playing()
     ran.show_phase("localise")
     qtbot.wait(300)  # the sweep's timer would have revealed more beams by now
-    assert ran._phase == "localise"
+    assert ran.view.phase == "localise"
     assert ran.estimates_layer.isVisible() and not ran.beams_layer.isVisible()

@@ -91,6 +91,17 @@ class ArenaView(pg.PlotWidget):
         width, height = self._size
         self.view_box.setRange(xRange=(0.0, width), yRange=(0.0, height), padding=0.04, update=True)
 
+    def fit(self, points: object, margin: float = 0.0) -> None:
+        """Zoom to the bounding box of ``points`` ((k, 2) arena units) plus ``margin``."""
+        import numpy as np
+
+        xy = np.asarray(points, dtype=float).reshape(-1, 2)
+        xy = xy[np.isfinite(xy).all(axis=1)]
+        if not len(xy):
+            return
+        (x0, y0), (x1, y1) = xy.min(axis=0) - margin, xy.max(axis=0) + margin
+        self.view_box.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0.0, update=True)
+
     def data_to_widget(self, x: float, y: float) -> QtCore.QPoint:
         """Where arena point (x, y) is in viewport pixels (for tests and tooltips)."""
         scene = self.view_box.mapViewToScene(QtCore.QPointF(x, y))

@@ -260,6 +260,17 @@ class PlaybackPanel(QtWidgets.QWidget):
         self.robot_combo.blockSignals(False)
         self._set_beams(float(beams))
 
+    def step(self, k: int = 1) -> None:
+        """Pause and move ``k`` frames (back when negative): ticks of the execution, beams
+        of the sweep."""
+        self.pause()
+        if self._mode == "sweep":
+            self._set_beams(float(int(self._beam_pos) + k))
+            return
+        i = int(np.searchsorted(self._times, self._t, side="right")) - 1
+        i = min(max(i + k, 0), len(self._times) - 1)
+        self._set_time(float(self._times[i]))
+
     def set_sweep_rate(self, beams_per_second: int) -> None:
         """Sweep replay rate."""
         self.rate_spin.setValue(int(beams_per_second))
