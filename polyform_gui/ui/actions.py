@@ -18,6 +18,23 @@ Key = QtGui.QKeySequence.StandardKey
 Px = QtWidgets.QStyle.StandardPixmap
 
 
+PHASE_TITLES = {
+    "scan": "Scan",
+    "localise": "Localise",
+    "assign": "Assign",
+    "plan": "Plan",
+    "execute": "Execute",
+}
+PHASE_TIPS = {
+    "scan": "Scan (step 1): every robot's RP LIDAR sweep (eq. 9), animated beam by beam.",
+    "localise": "Localise (step 1): the leader's estimate of every follower (eqs. 10–21), "
+    "matrices A and B.",
+    "assign": "Assign (step 2): goals and Heap's permutations (eqs. 22–25, 37–38).",
+    "plan": "Plan (step 3): visible-tangent paths and their rasters (eqs. 26–36).",
+    "execute": "Execute (step 4): the supervised motion, played back.",
+}
+
+
 @dataclass(frozen=True)
 class ActionSpec:
     """One action: ``window.act_<name>`` calls ``window.<slot>()`` (``(on)`` for toggles)."""
@@ -147,3 +164,32 @@ def build(window: Any, specials: dict[str, Any]) -> None:
     bar = window.menuBar()
     for title, items in MENUS:
         fill(bar.addMenu(title), items)
+
+
+def shortcut_rows(bar: QtWidgets.QMenuBar) -> list[tuple[str, str]]:
+    """(action, keys) of every action with a shortcut in the menus of ``bar``, in menu
+    order, then the mouse gestures of the arena."""
+    rows: list[tuple[str, str]] = []
+    seen: set[int] = set()
+
+    def walk(items: list[QtGui.QAction]) -> None:
+        for action in items:
+            if action.menu() is not None:
+                walk(action.menu().actions())
+                continue
+            if id(action) in seen:
+                continue
+            seen.add(id(action))
+            keys = ", ".join(
+                k.toString(QtGui.QKeySequence.SequenceFormat.NativeText) for k in action.shortcuts()
+            )
+            if keys:
+                rows.append((action.text().replace("&", "").rstrip("…"), keys))
+
+    walk(bar.actions())
+    return rows + [
+        ("Move a robot", "drag it"),
+        ("Turn a robot", "Shift + drag it"),
+        ("Add a follower", "Ctrl + click empty space"),
+        ("Pan / zoom", "drag empty space / wheel"),
+    ]

@@ -72,6 +72,21 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         "--compare", action="store_true", help="run every method first (Compare methods)"
     )
     parser.add_argument(
+        "--raise",
+        dest="raise_docks",
+        action="append",
+        default=[],
+        metavar="DOCK",
+        help="bring a dock to the front for the screenshot: layers, matrices, metrics, ... "
+        "(repeatable)",
+    )
+    parser.add_argument(
+        "--select",
+        type=int,
+        metavar="ROBOT",
+        help="select robot ROBOT (1 = F1) for the screenshot",
+    )
+    parser.add_argument(
         "--size",
         default="1600x1000",
         metavar="WxH",
@@ -206,6 +221,15 @@ def _screenshot(app: object, window: object, args: argparse.Namespace) -> int:
         window.show_sweep(None, int(round(share * window.beams_layer.n_beams)))
     elif args.phase == "assign" and args.time is not None:
         window.permutation_panel.set_current(int(args.time))
+    for name in args.raise_docks:
+        dock = getattr(window, f"{name}_dock", None)
+        if dock is None:
+            print(f"polyform-gui: --raise: no dock {name!r}", file=sys.stderr)
+            return 2
+        dock.show()
+        dock.raise_()
+    if args.select is not None:
+        window.editor.select(args.select)
     for _ in range(3):
         QtWidgets.QApplication.processEvents()
     image = window.grab()

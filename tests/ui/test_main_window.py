@@ -149,24 +149,23 @@ def test_playing_reaches_the_end(ran: MainWindow, qtbot: object) -> None:
 
 def test_each_phase_shows_its_layers(ran: MainWindow) -> None:
     window = ran
+    always = {"robots", "goals"}
     expected = {
-        "scan": {"beams"},
-        "localise": {"estimates"},
-        "assign": {"paths"},
-        "plan": {"paths"},
-        "execute": {"paths", "trails"},
+        "scan": always | {"sweep"},
+        "localise": always | {"estimates"},
+        "assign": always | {"candidates"},
+        "plan": always | {"paths"},
+        "execute": always | {"paths", "trails"},
     }
-    layers = {
-        "beams": window.beams_layer,
-        "estimates": window.estimates_layer,
-        "paths": window.paths_layer,
-        "trails": window.trails_layer,
-    }
+    stack = window.stack
     for phase in PHASES:
         window.phase_actions[phase].trigger()
         assert window.phase == phase
-        shown = {name for name, layer in layers.items() if layer.isVisible()}
+        shown = {name for name in stack.entries if stack.layer_shown(name)}
         assert shown == expected[phase], phase
+        # Every item of a layer follows it (a hidden layer draws nothing).
+        for name, entry in stack.entries.items():
+            assert {item.isVisible() for item in entry.parts()} <= {name in shown}, name
         window.playback_panel.pause()
     window.show_phase("assign")
     assert window.paths_layer.candidate_perm() == tuple(window.document.run.assignment.goal_of)
@@ -193,7 +192,7 @@ def test_a_phase_without_a_run_simulates_first(window: MainWindow, qtbot: object
     with qtbot.waitSignal(window.runFinished, timeout=60_000):
         window.show_phase("plan")
     assert window.phase == "plan"
-    assert window.paths_layer.isVisible() and not window.trails_layer.isVisible()
+    assert window.stack.layer_shown("paths") and not window.stack.layer_shown("trails")
 
 
 def test_cancel_stops_the_run(window: MainWindow, qtbot: object) -> None:
@@ -300,4 +299,4 @@ def test_leaving_a_playing_sweep_stays_left(ran: MainWindow, qtbot: object) -> N
     ran.show_phase("localise")
     qtbot.wait(300)  # the sweep's timer would have revealed more beams by now
     assert ran.view.phase == "localise"
-    assert ran.estimates_layer.isVisible() and not ran.beams_layer.isVisible()
+    assert ran.stack.layer_shown("estimates") and not ran.stack.layer_shown("sweep")

@@ -26,6 +26,8 @@ class GoalsLayer:
         plot_item.addItem(self.vertices)
         self._labels: list[pg.TextItem] = []
         self._goals = np.zeros((0, 2))
+        self._shown = True
+        self.colour = palette.GOAL  # the Layers panel may change it
 
     @property
     def goals(self) -> np.ndarray:
@@ -36,7 +38,7 @@ class GoalsLayer:
         g = np.zeros((0, 2)) if goals is None else np.asarray(goals, dtype=float)
         self._goals = g
         alpha = 110 if preview else 255
-        colour = QtGui.QColor(palette.GOAL)
+        colour = QtGui.QColor(self.colour)
         colour.setAlpha(alpha)
         self.vertices.setPen(pg.mkPen(colour, width=1.5))
         self.outline.setPen(pg.mkPen(colour, width=1.5, style=QtCore.Qt.PenStyle.DotLine))
@@ -56,11 +58,22 @@ class GoalsLayer:
             if k < len(g):
                 label.setText(f"G{k + 1}", color=colour)
                 label.setPos(float(g[k, 0]), float(g[k, 1]))
-                label.show()
+                label.setVisible(self._shown)
             else:
                 label.hide()
 
+    def items(self) -> list[pg.GraphicsObject]:
+        """Every item of the layer (the labels made so far included)."""
+        return [self.outline, self.vertices, *self._labels]
+
+    def setVisible(self, visible: bool) -> None:  # noqa: N802 - as the other layers
+        self.set_visible(visible)
+
+    def isVisible(self) -> bool:  # noqa: N802
+        return self._shown
+
     def set_visible(self, visible: bool) -> None:
+        self._shown = bool(visible)
         for item in (self.outline, self.vertices, *self._labels):
             item.setVisible(visible)
         if visible:

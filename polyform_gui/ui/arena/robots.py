@@ -51,6 +51,7 @@ class RobotsLayer:
         plot_item.addItem(self.discs)
         plot_item.addItem(self.headings)
         self._labels: list[pg.TextItem] = []
+        self._shown = True
         self._poses = np.zeros((0, 3))
         self._radius = 10.0
         self._selected: int | None = None
@@ -77,6 +78,20 @@ class RobotsLayer:
         if self._selected is not None and self._selected >= len(self._poses):
             self._selected = None
         self._redraw()
+
+    def items(self) -> list[pg.GraphicsObject]:
+        """Every item of the layer (the labels made so far included)."""
+        return [self.discs, self.headings, *self._labels]
+
+    def setVisible(self, visible: bool) -> None:  # noqa: N802 - as the other layers
+        self._shown = bool(visible)
+        self.discs.setVisible(self._shown)
+        self.headings.setVisible(self._shown)
+        for i, label in enumerate(self._labels):
+            label.setVisible(self._shown and i < len(self._poses))
+
+    def isVisible(self) -> bool:  # noqa: N802
+        return self._shown
 
     def set_selected(self, index: int | None) -> None:
         self._selected = index
@@ -131,7 +146,7 @@ class RobotsLayer:
                 if label.toPlainText() != palette.robot_label(i):
                     label.setText(palette.robot_label(i), color="w")
                 label.setPos(float(p[i, 0]), float(p[i, 1]))
-                label.show()
+                label.setVisible(self._shown)
             else:
                 label.hide()
 

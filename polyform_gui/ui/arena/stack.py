@@ -8,16 +8,20 @@ Heap candidate to all of them.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from PySide6 import QtCore, QtGui
 
 from polyform_gui.core.formation import FormationError, formation_goals
 
+from ..view_state import PHASES
 from .beams import BeamsLayer
 from .estimates import EstimatesLayer
 from .goals import GoalsLayer
+from .palette import robot_colour
 from .paths import PathsLayer
 from .robots import RobotsLayer
 from .trails import TrailsLayer
@@ -27,7 +31,38 @@ if TYPE_CHECKING:
     from polyform_gui.core.run import Run
     from polyform_gui.core.scenario import Scenario
 
-PHASES = ("scan", "localise", "assign", "plan", "execute")
+
+EDITING = "edit"  # shown while there is no run
+
+
+@dataclass
+class LayerEntry:
+    """One line of the layer list: what it draws, in which phases, and the user's choice.
+
+    ``parts`` lists the graphics items (called each time: labels come and go); ``pen`` is
+    the legend's sample line; ``set_colour`` is None for layers in the robots' colours.
+    A new kind of thing to show (an estimate's covariance, a follower's state) is one more
+    layer class and one more entry here.
+    """
+
+    name: str
+    title: str
+    phases: tuple[str, ...]
+    parts: Callable[[], list[Any]]
+    pen: QtGui.QPen
+    robot_colours: bool = False
+    set_colour: Callable[[str], None] | None = None
+    on: bool = True
+    opacity: float = 1.0
+
+    def colour(self) -> str:
+        return self.pen.color().name()
+
+
+def _pen(colour: Any, style: QtCore.Qt.PenStyle, width: float = 2.0) -> QtGui.QPen:
+    pen = QtGui.QPen(QtGui.QColor(colour), width)
+    pen.setStyle(style)
+    return pen
 
 
 class ArenaStack:
@@ -45,7 +80,122 @@ class ArenaStack:
         self.scenario: Scenario | None = None
         self.run: Run | None = None
         self.phase: str | None = None
-        self.trails_on = True
+        self.entries = self._entries()
+
+    def _entries(self) -> dict[str, LayerEntry]:
+        ps = QtCore.Qt.PenStyle
+        paths, goals = self.paths, self.goals
+
+        def goal_colour(c: str) -> None:
+            goals.colour = c
+
+        def candidate_colour(c: str) -> None:
+            pen = paths.candidate.opts["pen"]
+            paths.candidate.setPen(_pen(c, pen.style(), pen.widthF()))
+
+        rows = (
+            LayerEntry(
+                "robots",
+                "Robots",
+                (*PHASES, EDITING),
+                self.robots.items,
+                _pen(robot_colour(1), ps.SolidLine, 6),
+                robot_colours=True,
+            ),
+            LayerEntry(
+                "goals",
+                "Formation (goals)",
+                (*PHASES, EDITING),
+                goals.items,
+                _pen(goals.colour, ps.DotLine),
+                set_colour=goal_colour,
+            ),
+            LayerEntry(
+                "sweep",
+                "LIDAR sweep and returns",
+                ("scan",),
+                lambda: list(self.beams.items()),
+                _pen(robot_colour(1), ps.SolidLine, 1),
+                robot_colours=True,
+            ),
+            LayerEntry(
+                "estimates",
+                "Leader's estimates",
+                ("localise",),
+                self.estimates.items,
+                _pen("#282832", ps.DashLine),
+            ),
+            LayerEntry(
+                "candidates",
+                "Heap candidate lines",
+                ("assign",),
+                lambda: [paths.candidate, paths.chosen],
+                _pen(paths.candidate.opts["pen"].color(), ps.DashDotLine),
+                set_colour=candidate_colour,
+            ),
+            LayerEntry(
+                "paths",
+                "Planned paths",
+                ("plan", "execute"),
+                lambda: [paths.paths, paths.circles, paths.tangents, paths.raster],
+                _pen(robot_colour(1), ps.DashLine),
+                robot_colours=True,
+            ),
+            LayerEntry(
+                "trails",
+                "Trails, waits, collisions",
+                ("execute",),
+                lambda: list(self.trails.items()),
+                _pen(robot_colour(1), ps.SolidLine, 2.5),
+                robot_colours=True,
+            ),
+        )
+        return {e.name: e for e in rows}
+
+    @property
+    def trails_on(self) -> bool:
+        return self.entries["trails"].on
+
+    @trails_on.setter
+    def trails_on(self, on: bool) -> None:
+        self.entries["trails"].on = bool(on)
+
+    def set_layer(
+        self,
+        name: str,
+        *,
+        on: bool | None = None,
+        opacity: float | None = None,
+        colour: str | None = None,
+    ) -> None:
+        """The user's choice for layer ``name``: shown, opacity (0-1), colour."""
+        entry = self.entries[name]
+        if on is not None:
+            entry.on = bool(on)
+        if opacity is not None:
+            entry.opacity = min(max(float(opacity), 0.0), 1.0)
+        if colour is not None and entry.set_colour is not None:
+            entry.set_colour(colour)
+            entry.pen.setColor(QtGui.QColor(colour))
+        self.show(self.phase, time=self.trails.time(), sweep=self.beams.state())
+
+    def layer_shown(self, name: str) -> bool:
+        """Whether layer ``name`` is drawn now (its phase and the user's choice)."""
+        entry = self.entries[name]
+        return entry.on and (self.phase or EDITING) in entry.phases
+
+    def _apply_layers(self) -> None:
+        phase = self.phase or EDITING
+        for entry in self.entries.values():
+            shown = entry.on and phase in entry.phases
+            if entry.name == "robots":
+                self.robots.setVisible(shown)
+            elif entry.name == "goals":
+                self.goals.set_visible(shown)
+            for item in entry.parts():
+                if entry.name not in ("robots", "goals"):
+                    item.setVisible(shown)
+                item.setOpacity(entry.opacity)
 
     def set_scenario(self, scenario: Scenario) -> None:
         """The arena's walls and robot size; without a run, the robots where they stand."""
@@ -55,6 +205,7 @@ class ArenaStack:
         if self.run is None:
             self.robots.set_poses(scenario.poses())
             self._show_preview_goals()
+            self._apply_layers()
 
     def set_run(self, run: Run | None, *, raster: bool = False) -> None:
         """Give every layer ``run`` (None: back to editing the scenario)."""
@@ -90,16 +241,11 @@ class ArenaStack:
         run = self.run
         phase = phase if run is not None else None
         self.phase = phase
-        self.beams.setVisible(phase == "scan")
-        self.estimates.setVisible(phase == "localise")
-        self.paths.setVisible(phase in ("assign", "plan", "execute"))
-        for item in (self.paths.paths, self.paths.circles, self.paths.tangents, self.paths.raster):
-            item.setVisible(phase in ("plan", "execute"))
-        self.trails.setVisible(phase == "execute" and self.trails_on)
         if run is None:
             if self.scenario is not None:
                 self.robots.set_poses(self.scenario.poses())
             self._show_preview_goals()
+            self._apply_layers()
             return
         self.goals.set_goals(
             run.goals, run.scenario.robot.radius, preview=phase in ("scan", "localise")
@@ -117,6 +263,7 @@ class ArenaStack:
             self.robots.set_poses(run.pose_at(time))
         else:
             self.robots.set_poses(np.asarray(run.trajectory[0]))
+        self._apply_layers()
 
     def set_time(self, time: float) -> None:
         """Move the execution to ``time`` (trails always; robots when executing)."""

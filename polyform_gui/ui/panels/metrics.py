@@ -8,13 +8,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..arena.palette import COLLISION, method_hex, robot_label
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 DASH = "—"
 FAILED_BAR = "#d9d9d9"
@@ -142,6 +145,8 @@ class MetricsPanel(QtWidgets.QWidget):
             p.hideButtons()
             p.showGrid(x=False, y=True, alpha=0.2)
             p.getAxis("bottom").setStyle(tickFont=tick_font)
+            # Room for the two-line method names under the bars.
+            p.getAxis("bottom").setHeight(2 * QtGui.QFontMetrics(tick_font).height() + 12)
         self._bars: list[pg.BarGraphItem] = []
 
         compare = QtWidgets.QWidget()
@@ -166,7 +171,7 @@ class MetricsPanel(QtWidgets.QWidget):
 
     # -- run ------------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Show ``run``'s metrics (None clears)."""
         self.summary.blockSignals(True)
         self.followers.blockSignals(True)

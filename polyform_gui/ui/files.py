@@ -1,0 +1,362 @@
+"""The window's files: open, save, recent files, samples, exports, and its settings.
+
+A mixin of `MainWindow` (it uses the window's document, arena, view state and status
+bar). Everything that asks the user something goes through one method (`show_error`,
+`ask_unsaved`, `ask_open_path`, `ask_save_path`) so tests can replace it; every file is
+written to a temporary name and renamed.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from PySide6 import QtCore, QtWidgets
+from PySide6.QtCore import QSettings, Qt
+
+from polyform_gui.core import scenario as sc
+from polyform_gui.core.scenario import ScenarioError, atomic_write_text
+
+from .export import write_picture
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
+
+MAX_RECENT = 8
+SCENARIO_FILTER = "Polyform scenario (*.json);;All files (*)"
+
+
+class FileCommands:
+    """File menu commands and settings of the main window (see `MainWindow`)."""
+
+    document: Any
+    arena: Any
+    view: Any
+    recent_menu: QtWidgets.QMenu
+    remember_settings: bool
+
+    # ================================================================== settings
+
+    def _restore_settings(self) -> None:
+        if not self.remember_settings:
+            return
+        s = QSettings()
+        geometry = s.value("window/geometry")
+        if isinstance(geometry, QtCore.QByteArray) and not geometry.isEmpty():
+            self.restoreGeometry(geometry)
+        state = s.value("window/state")
+        if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
+            self.restoreState(state)
+
+    def _save_settings(self) -> None:
+        if not self.remember_settings:
+            return
+        s = QSettings()
+        s.setValue("window/geometry", self.saveGeometry())
+        s.setValue("window/state", self.saveState())
+        s.sync()
+
+    def recent_files(self) -> list[str]:
+        """The recently opened or saved scenario files, newest first (at most 8)."""
+        value = QSettings().value("recentFiles", [])
+        if isinstance(value, str):
+            value = [value]
+        return [str(v) for v in (value or [])][:MAX_RECENT]
+
+    def _add_recent(self, path: Path) -> None:
+        name = str(path.resolve())
+        files = [name] + [f for f in self.recent_files() if f != name]
+        s = QSettings()
+        s.setValue("recentFiles", files[:MAX_RECENT])
+        s.setValue("lastFolder", str(path.resolve().parent))
+        self._rebuild_recent_menu()
+
+    def last_folder(self) -> str:
+        """The folder of the last file opened or saved (the home folder at first)."""
+        folder = QSettings().value("lastFolder", "")
+        return str(folder) if folder and Path(str(folder)).is_dir() else str(Path.home())
+
+    def _rebuild_recent_menu(self) -> None:
+        self.recent_menu.clear()
+        files = self.recent_files()
+        for k, name in enumerate(files, start=1):
+            action = self.recent_menu.addAction(f"&{k} {Path(name).name}")
+            action.setToolTip(name)
+            action.setStatusTip(name)
+            action.triggered.connect(lambda _=False, n=name: self.open_path(n))
+        if files:
+            self.recent_menu.addSeparator()
+            self.recent_menu.addAction("Clear list", self._on_clear_recent)
+        self.recent_menu.setEnabled(bool(files))
+
+    def _on_clear_recent(self) -> None:
+        QSettings().setValue("recentFiles", [])
+        self._rebuild_recent_menu()
+
+    def reset_layout(self) -> None:
+        """Every dock back in its first place, all of them shown."""
+        self.restoreState(self._default_state)
+        for dock in self.docks:
+            dock.show()
+
+    # ================================================================== dialogs (testable)
+
+    def show_error(self, title: str, text: str) -> None:
+        """Tell the user something failed (tests replace this to read the message)."""
+        QtWidgets.QMessageBox.warning(self, title, text)
+
+    def ask_unsaved(self) -> str:
+        """Ask what to do with unsaved changes: "save", "discard" or "cancel"."""
+        box = QtWidgets.QMessageBox(self)
+        box.setIcon(QtWidgets.QMessageBox.Icon.Warning)
+        box.setWindowTitle("Unsaved changes")
+        box.setText(f"Save the changes to {self.document.display_name()}?")
+        box.setInformativeText("Your changes will be lost if you don't save them.")
+        buttons = QtWidgets.QMessageBox.StandardButton
+        box.setStandardButtons(buttons.Save | buttons.Discard | buttons.Cancel)
+        box.setDefaultButton(buttons.Save)
+        answer = box.exec()
+        return {buttons.Save: "save", buttons.Discard: "discard"}.get(buttons(answer), "cancel")
+
+    def ask_open_path(self) -> str | None:
+        """A scenario file to open, or None."""
+        name, _ = QtWidgets.QFileDialog.getOpenFileName(
+            self, "Open scenario", self.last_folder(), SCENARIO_FILTER
+        )
+        return name or None
+
+    def ask_save_path(self, title: str, name_filter: str, suggested: str) -> str | None:
+        """Where to write a file, or None."""
+        start = str(Path(self.last_folder()) / suggested)
+        name, _ = QtWidgets.QFileDialog.getSaveFileName(self, title, start, name_filter)
+        return name or None
+
+    def confirm_discard(self) -> bool:
+        """True when unsaved changes may go (saved first if the user asks)."""
+        if not self.document.modified:
+            return True
+        answer = self.ask_unsaved()
+        if answer == "save":
+            return self.save()
+        return answer == "discard"
+
+    # ================================================================== files
+
+    def new_document(self) -> bool:
+        """File ▸ New: the built-in scenario, untitled."""
+        if not self.confirm_discard():
+            return False
+        self._cancel_task()
+        self.document.new()
+        self._on_message("New scenario.")
+        return True
+
+    def open_dialog(self) -> bool:
+        if not self.confirm_discard():
+            return False
+        name = self.ask_open_path()
+        return self.open_path(name, confirmed=True) if name else False
+
+    def open_path(self, path: str | os.PathLike[str], *, confirmed: bool = False) -> bool:
+        """Open a scenario file; a bad file is reported and nothing changes."""
+        if not confirmed and not self.confirm_discard():
+            return False
+        p = Path(path)
+        scenario = self._load_or_report(p, "Cannot open scenario")
+        if scenario is None:
+            return False
+        self._cancel_task()
+        self.document.new(scenario, p)
+        self._add_recent(p)
+        self._on_message(f"Opened {p}.")
+        return True
+
+    def open_sample(self, path: str | os.PathLike[str]) -> bool:
+        """Open a bundled sample as a new, untitled scenario (Save asks where)."""
+        if not self.confirm_discard():
+            return False
+        scenario = self._load_or_report(Path(path), "Cannot open sample")
+        return scenario is not None and self.open_scenario(scenario, confirmed=True)
+
+    def _load_or_report(self, path: Path, title: str) -> sc.Scenario | None:
+        """The scenario in ``path``, or None after telling the user why not."""
+        try:
+            return sc.load(path)
+        except ScenarioError as exc:
+            self.show_error(title, f"Cannot open {path.name}:\n\n{exc}")
+            return None
+
+    def open_scenario(self, scenario: sc.Scenario, *, confirmed: bool = False) -> bool:
+        """Show ``scenario`` as a new, untitled document (samples, experiment rows)."""
+        if not confirmed and not self.confirm_discard():
+            return False
+        self._cancel_task()
+        self.document.new(scenario, None)
+        self._on_message(f"Opened {scenario.name or 'scenario'}.")
+        return True
+
+    def _build_samples_menu(self, menu: QtWidgets.QMenu) -> None:
+        from polyform_gui.samples import sample_scenarios
+
+        for title, path in sample_scenarios():
+            action = menu.addAction(title)
+            action.setStatusTip(f"Open the sample scenario {path.name}.")
+            action.triggered.connect(lambda _=False, p=path: self.open_sample(p))
+        self.samples_menu = menu
+
+    def save(self) -> bool:
+        if self.document.path is None:
+            return self.save_as()
+        return self._save_to(self.document.path)
+
+    def save_as(self) -> bool:
+        suggested = self.document.display_name()
+        if not suggested.endswith(".json"):
+            suggested = (self.document.scenario.name or "scenario").replace(" ", "-") + ".json"
+        name = self.ask_save_path("Save scenario", SCENARIO_FILTER, suggested)
+        if not name:
+            return False
+        return self._save_to(Path(name))
+
+    def _save_to(self, path: Path) -> bool:
+        try:
+            self.document.save(path)
+        except (OSError, ScenarioError) as exc:
+            self.show_error("Cannot save scenario", f"Cannot save {path}:\n\n{exc}")
+            return False
+        self._add_recent(path)
+        self._on_message(f"Saved {path}.")
+        return True
+
+    # ================================================================== export
+
+    def _require_run(self, what: str) -> Run | None:
+        run = self.document.run
+        if run is None:
+            self.show_error(f"Cannot export {what}", "There is no run yet: press Run all (F5).")
+        return run
+
+    def _export_text(
+        self, what: str, suffix: str, name_filter: str, make: Callable[[Run], str]
+    ) -> bool:
+        run = self._require_run(what)
+        if run is None:
+            return False
+        base = self.document.path.stem if self.document.path else "polyform"
+        target = self.ask_save_path(f"Export {what}", name_filter, f"{base}{suffix}")
+        if not target:
+            return False
+        return self.write_text_export(Path(target), make(run), what)
+
+    def write_text_export(self, path: Path, text: str, what: str) -> bool:
+        """Write ``text`` atomically; a failure is reported and leaves nothing behind."""
+        try:
+            atomic_write_text(path, text)
+        except OSError as exc:
+            self.show_error(f"Cannot export {what}", f"Cannot write {path}:\n\n{exc}")
+            return False
+        QSettings().setValue("lastFolder", str(path.resolve().parent))
+        self._on_message(f"Exported {what} to {path}.")
+        return True
+
+    def export_report(self) -> bool:
+        from polyform_gui.core.report import report_json
+
+        return self._export_text("report", "-report.json", "JSON (*.json)", report_json)
+
+    def export_followers(self) -> bool:
+        from polyform_gui.core.report import followers_csv
+
+        return self._export_text("followers", "-followers.csv", "CSV (*.csv)", followers_csv)
+
+    def export_trajectory(self) -> bool:
+        from polyform_gui.core.report import trajectory_csv
+
+        return self._export_text("trajectory", "-trajectory.csv", "CSV (*.csv)", trajectory_csv)
+
+    def export_png(self) -> bool:
+        return self._export_picture("PNG", ".png", "PNG image (*.png)")
+
+    def export_svg(self) -> bool:
+        return self._export_picture("SVG", ".svg", "SVG drawing (*.svg)")
+
+    def export_pdf(self) -> bool:
+        return self._export_picture("PDF", ".pdf", "PDF document (*.pdf)")
+
+    def export_animation(self) -> bool:
+        """File ▸ Export ▸ Animation: the execution (or the sweep, from Scan) as MP4/GIF."""
+        run = self._require_run("animation")
+        if run is None:
+            return False
+        base = self.document.path.stem if self.document.path else "polyform"
+        target = self.ask_save_path(
+            "Export animation", "MP4 video (*.mp4);;Animated GIF (*.gif)", base + ".mp4"
+        )
+        if not target:
+            return False
+        phase = "scan" if self.view.phase == "scan" else "execute"
+        return self.write_animation(Path(target), phase=phase)
+
+    def write_animation(
+        self,
+        path: Path,
+        *,
+        phase: str = "execute",
+        fps: float = 25.0,
+        size: tuple[int, int] = (800, 800),
+    ) -> bool:
+        """Write the run's animation frame by frame, with a progress dialog and Cancel."""
+        from .export import animate_run
+
+        run = self.document.run
+        if run is None:
+            return False
+        dialog = QtWidgets.QProgressDialog("Writing frames…", "Cancel", 0, 100, self)
+        dialog.setWindowTitle("Export animation")
+        dialog.setWindowModality(Qt.WindowModality.WindowModal)
+        dialog.setMinimumDuration(300)
+
+        def progress(done: int, total: int) -> bool:
+            dialog.setMaximum(total)
+            dialog.setValue(done)
+            QtWidgets.QApplication.processEvents()
+            return not dialog.wasCanceled()
+
+        try:
+            frames = animate_run(
+                run.scenario, run, path, phase=phase, fps=fps, size=size, progress=progress
+            )
+        except (ValueError, OSError) as exc:
+            self.show_error("Cannot export animation", f"Cannot write {path}:\n\n{exc}")
+            return False
+        finally:
+            dialog.reset()
+            dialog.deleteLater()
+        if frames is None:
+            self._on_message("Animation export cancelled; nothing was written.")
+            return False
+        QSettings().setValue("lastFolder", str(path.resolve().parent))
+        self._on_message(f"Exported {frames} frames to {path}.")
+        return True
+
+    def _export_picture(self, kind: str, suffix: str, name_filter: str) -> bool:
+        base = self.document.path.stem if self.document.path else "arena"
+        target = self.ask_save_path(f"Export arena {kind}", name_filter, base + suffix)
+        if not target:
+            return False
+        return self.write_arena_picture(Path(target))
+
+    def write_arena_picture(self, path: Path) -> bool:
+        """Render the arena as on screen to ``path`` (.png, .svg or .pdf), atomically."""
+        try:
+            write_picture(self.arena, path, title=f"Polyform arena: {self.document.display_name()}")
+        except ValueError as exc:
+            self.show_error("Cannot export arena", str(exc))
+            return False
+        except OSError as exc:
+            self.show_error("Cannot export arena", f"Cannot write {path}:\n\n{exc}")
+            return False
+        self._on_message(f"Exported the arena to {path}.")
+        return True

@@ -1,0 +1,66 @@
+"""The timeline: one cursor from the sweep through the execution, linked per-robot plots."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from polyform_gui.ui.panels.timeline import TRACKS, distance_to_goal, speed, wheel_speeds
+
+
+@pytest.fixture
+def ran(window, qtbot):
+    with qtbot.waitSignal(window.runFinished, timeout=60_000):
+        assert window.run_all(play=False)
+    return window
+
+
+def test_tracks_against_hand_computations(ran) -> None:
+    run = ran.document.run
+    t, traj = run.times, run.trajectory
+    k = len(t) // 2
+    i = 2  # follower F3
+    goal = run.goals[run.assignment.goal_of[i - 1]]
+    assert distance_to_goal(run)[k, i - 1] == pytest.approx(math.dist(traj[k, i, :2], goal))
+    step = math.dist(traj[k + 1, i, :2], traj[k, i, :2]) / (t[k + 1] - t[k])
+    assert abs(speed(run)[k, i - 1]) == pytest.approx(step, rel=1e-6, abs=1e-9)
+    # Wheels: R (wr + wl) / 2 is the speed; R (wr - wl) / L the turn rate.
+    wheels = wheel_speeds(run)
+    n = len(run.followers)
+    g = run.scenario.robot
+    wr, wl = wheels[k, i - 1], wheels[k, n + i - 1]
+    assert g.wheel_radius * (wr + wl) / 2 == pytest.approx(speed(run)[k, i - 1])
+    dth = (traj[k + 1, i, 2] - traj[k, i, 2] + math.pi) % (2 * math.pi) - math.pi
+    assert g.wheel_radius * (wr - wl) / g.axle_length == pytest.approx(dth / (t[k + 1] - t[k]))
+    # The robots end still, at their goals (the run succeeded).
+    if run.metrics.success:
+        assert np.all(distance_to_goal(run)[-1] <= run.scenario.motion.goal_tolerance + 1e-9)
+
+
+def test_one_cursor_from_the_sweep_to_the_execution(ran) -> None:
+    window = ran
+    panel, view, run = window.timeline_panel, window.view, window.document.run
+    assert set(panel.plots) == {t.name for t in TRACKS}
+    assert len(panel.curves["distance"]) == len(run.followers)
+    # The view's time moves every plot's cursor.
+    t = float(run.times[len(run.times) // 2])
+    window.show_time(t)
+    assert all(c.value() == pytest.approx(t) for c in panel.cursors)
+    # Dragging the cursor into the shaded sweep shows Scan at that share of the sweep.
+    sweep_s = 1.0 / run.scenario.lidar.rate_hz
+    panel.cursors[1].setValue(-0.25 * sweep_s)
+    beams = len(run.scans[0].ranges)
+    assert view.phase == "scan" and view.sweep == (None, round(0.75 * beams))
+    assert window.beams_layer.state() == (None, round(0.75 * beams))
+    assert window.playback_panel.mode() == "sweep"
+    # And past 0 the execution at that time, the robots where the run had them.
+    panel.cursors[2].setValue(float(run.times[10]))
+    assert view.phase == "execute" and view.time == pytest.approx(float(run.times[10]))
+    np.testing.assert_allclose(window.robots_layer.poses, run.pose_at(float(run.times[10])))
+    assert window.playback_panel.time() == pytest.approx(float(run.times[10]))
+    # The selected robot's curves are drawn thicker.
+    window.editor.select(2)
+    widths = {c.robot: c.opts["pen"].widthF() for c in panel.curves["speed"]}
+    assert widths[2] > max(w for r, w in widths.items() if r != 2)
