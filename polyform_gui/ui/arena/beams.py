@@ -8,7 +8,7 @@ whichever is nearer) so a 12 m range does not dwarf a 5 m arena.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -18,6 +18,9 @@ from PySide6 import QtCore, QtGui
 
 from .layer import Layer
 from .palette import robot_colour
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 Z_BEAMS = -20.0
 Z_CURRENT = -19.0
@@ -239,7 +242,7 @@ class BeamsLayer(Layer):
 
     # -- data -----------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Take a run's scans; shows the complete sweep of all robots."""
         self._segments, self._hit_pos = [], []
         self._n_beams = 0

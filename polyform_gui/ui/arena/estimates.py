@@ -9,7 +9,7 @@ could not place is marked with a red ring and "not localised".
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -17,6 +17,9 @@ from PySide6 import QtCore, QtGui
 
 from .layer import Layer
 from .palette import NOT_LOCALISED, robot_colour, robot_label
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 Z_ESTIMATES = 5.0
 CIRCLE_SEGMENTS = 48
@@ -92,7 +95,7 @@ class EstimatesLayer(Layer):
         self._summary: list[tuple[int, float | None, float | None]] = []
         self.set_run(None)
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Show ``run``'s estimates (None clears the layer)."""
         for label in self.labels:
             self._plot.removeItem(label)

@@ -9,7 +9,7 @@ chosen assignment's.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -19,6 +19,9 @@ from .estimates import circles_xy
 from .layer import Layer
 from .lines import ColouredPolylines
 from .palette import CANDIDATE, CHOSEN, robot_colour
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 Z_CIRCLES = -12.0
 Z_PATHS = -10.0
@@ -87,7 +90,7 @@ class PathsLayer(Layer):
 
     # -- data -----------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Draw ``run``'s planned paths (None clears the layer); keeps the raster toggle."""
         self._run = run
         self._raster_xy = None

@@ -7,7 +7,7 @@ crosses).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pyqtgraph as pg
@@ -15,6 +15,9 @@ import pyqtgraph as pg
 from .layer import Layer
 from .lines import ColouredPolylines
 from .palette import COLLISION, WAIT
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 Z_TRAILS = -15.0
 Z_WAITS = 8.0
@@ -54,7 +57,7 @@ class TrailsLayer(Layer):
         self._visible = True
         self.set_run(None)
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Take ``run``'s trajectory and events; shows the state at t = 0."""
         if run is None or len(getattr(run, "times", ())) == 0:
             self._times = np.zeros(0)

@@ -7,12 +7,15 @@ Bearings are shown in degrees, in the observer's frame.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..arena.palette import robot_label
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 DASH = "—"
 _DISPLAY = QtCore.Qt.ItemDataRole.DisplayRole
@@ -110,7 +113,7 @@ class MatricesPanel(QtWidgets.QWidget):
         v.verticalHeader().setDefaultSectionSize(v.fontMetrics().height() + 6)
         return v
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Show ``run``'s A and B matrices (None clears)."""
         loc = None if run is None else getattr(run, "localization", None)
         if loc is None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -20,6 +20,9 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from polyform_gui.core.assignment import HEAP_LIMIT, heap_permutation_table
 
 from ..arena.palette import CHOSEN
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 BLOCK_ROWS = 512
 CACHE_BLOCKS = 64
@@ -433,7 +436,7 @@ class PermutationPanel(QtWidgets.QWidget):
 
     # -- public ---------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Show ``run``'s Heap scan (or the exact answer above the Heap limit)."""
         self.pause()
         self._run = run

@@ -6,12 +6,15 @@ at the right pace whatever the frame rate; the timer only decides how often we l
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PySide6 import QtCore, QtWidgets
 
 from ..arena.palette import robot_label
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 SWEEP_SECONDS = 3.0
@@ -144,7 +147,7 @@ class PlaybackPanel(QtWidgets.QWidget):
 
     # -- public ---------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Load ``run``: time 0, the complete sweep of all robots, paused."""
         self.pause()
         self._run = run
