@@ -6,21 +6,23 @@ Export runs), imported only when one of them runs, so `polyform run` never loads
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 PHASES = ("scan", "localise", "assign", "plan", "execute")  # as ui/view_state.py
 
 
-def _render(args: Any) -> int:
-    from .export import cli_render
+def _export() -> Any:
+    # Imported by name: the Qt side is outside the type-checked part (core, cli, api).
+    return importlib.import_module(".export", __package__)
 
-    return cli_render(args)
+
+def _render(args: Any) -> int:
+    return int(_export().cli_render(args))
 
 
 def _animate(args: Any) -> int:
-    from .export import cli_animate
-
-    return cli_animate(args)
+    return int(_export().cli_animate(args))
 
 
 def add_commands(sub: Any) -> None:
