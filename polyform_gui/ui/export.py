@@ -192,7 +192,8 @@ def write_animation(
         import imageio.v2 as imageio
     except ImportError:  # pragma: no cover - the animation extra is missing
         raise OSError(
-            "animation export needs imageio and imageio-ffmpeg: pip install 'polyform-sim[animation]'"
+            "animation export needs imageio and imageio-ffmpeg: "
+            "pip install 'polyform-sim[animation]'"
         ) from None
     import numpy as np
 

@@ -83,25 +83,6 @@ class HeapCandidatesModel(QtCore.QAbstractTableModel):
         self._bold.setBold(True)
         self._chosen_brush = QtGui.QBrush(QtGui.QColor(255, 214, 102, 150))
 
-    def _fit_columns(self, n: int) -> None:
-        """Columns as wide as their title and their widest value for ``n`` followers
-        (measured from the text, not from 40,320 rows: ResizeToContents would read them all).
-        """
-        fm = self.table.horizontalHeader().fontMetrics()
-        cells = self.table.fontMetrics()
-        bold = QtGui.QFont(self.table.font())
-        bold.setBold(True)
-        bold_fm = QtGui.QFontMetrics(bold)
-        widest = {
-            HeapCandidatesModel.COL_INDEX: str(math.factorial(max(n, 1))),
-            HeapCandidatesModel.COL_PERM: perm_compact(tuple(range(10, 10 + max(n, 1)))),
-        }
-        for col, title in enumerate(HeapCandidatesModel.COLUMNS):
-            sample = widest.get(col, "99999.99")
-            width = max(fm.horizontalAdvance(title), bold_fm.horizontalAdvance(sample))
-            width = max(width, cells.horizontalAdvance(sample))
-            self.table.setColumnWidth(col, width + 24)
-
     # -- filling --------------------------------------------------------------------------
 
     def set_candidates(
