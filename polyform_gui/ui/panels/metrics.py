@@ -8,16 +8,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from ..arena.palette import COLLISION, FOLLOWERS, robot_label
+from ..arena.palette import COLLISION, method_hex, robot_label
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 DASH = "—"
-BAR_COLOURS = FOLLOWERS
+FAILED_BAR = "#d9d9d9"
+
+
+def method_tick(method: str) -> str:
+    """A method's name on two lines at its hyphen, so neighbouring bar labels never touch."""
+    return method.replace("-", "\n", 1)
 
 
 def fmt(value: Any, digits: int = 2, unit: str = "") -> str:
@@ -110,9 +118,10 @@ class MetricsPanel(QtWidgets.QWidget):
         self.followers = _table(0, len(FOLLOWER_COLUMNS))
         self.followers.setHorizontalHeaderLabels(list(FOLLOWER_COLUMNS))
         self.followers.verticalHeader().hide()
-        self.followers.horizontalHeader().setSectionResizeMode(
-            QtWidgets.QHeaderView.ResizeMode.Stretch
-        )
+        # Columns as wide as their headers and cells ("path length" used to lose its "p").
+        header = self.followers.horizontalHeader()
+        header.setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+        header.setStretchLastSection(True)
 
         self.comparison = _table(len(COMPARISON_ROWS), 0)
         self.comparison.setVerticalHeaderLabels([label for label, _ in COMPARISON_ROWS])
@@ -136,6 +145,8 @@ class MetricsPanel(QtWidgets.QWidget):
             p.hideButtons()
             p.showGrid(x=False, y=True, alpha=0.2)
             p.getAxis("bottom").setStyle(tickFont=tick_font)
+            # Room for the two-line method names under the bars.
+            p.getAxis("bottom").setHeight(2 * QtGui.QFontMetrics(tick_font).height() + 12)
         self._bars: list[pg.BarGraphItem] = []
 
         compare = QtWidgets.QWidget()
@@ -160,7 +171,7 @@ class MetricsPanel(QtWidgets.QWidget):
 
     # -- run ------------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Show ``run``'s metrics (None clears)."""
         self.summary.blockSignals(True)
         self.followers.blockSignals(True)
@@ -181,7 +192,7 @@ class MetricsPanel(QtWidgets.QWidget):
             for row, f in enumerate(fol):
                 cells = (
                     robot_label(int(f.robot)),
-                    f"V{int(f.goal_index) + 1}",
+                    f"G{int(f.goal_index) + 1}",  # as the arena labels the goals
                     fmt(f.path_length, 1, " cm"),
                     fmt(f.arrival_time, 2, " s"),
                     fmt(int(f.waits)),
@@ -236,7 +247,7 @@ class MetricsPanel(QtWidgets.QWidget):
                 if bar in plot.items:
                     plot.removeItem(bar)
         self._bars = []
-        ticks = [[(i, name) for i, name in enumerate(names)]]
+        ticks = [[(i, method_tick(name)) for i, name in enumerate(names)]]
         for plot, read in (
             (self.time_plot, lambda r: r.metrics.completion_time),
             (self.path_plot, lambda r: r.metrics.total_path_length),
@@ -247,12 +258,8 @@ class MetricsPanel(QtWidgets.QWidget):
             values = np.array([float(read(self._comparison[n])) for n in names])
             values = np.where(np.isfinite(values), values, 0.0)
             brushes = [
-                pg.mkBrush(
-                    BAR_COLOURS[i % len(BAR_COLOURS)]
-                    if self._comparison[n].metrics.success
-                    else "#bbbbbb"
-                )
-                for i, n in enumerate(names)
+                pg.mkBrush(method_hex(n) if self._comparison[n].metrics.success else FAILED_BAR)
+                for n in names
             ]
             bar = pg.BarGraphItem(
                 x=np.arange(len(names)),

@@ -6,12 +6,15 @@ at the right pace whatever the frame rate; the timer only decides how often we l
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from PySide6 import QtCore, QtWidgets
 
 from ..arena.palette import robot_label
+
+if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 SWEEP_SECONDS = 3.0
@@ -144,7 +147,7 @@ class PlaybackPanel(QtWidgets.QWidget):
 
     # -- public ---------------------------------------------------------------------------
 
-    def set_run(self, run: Any | None) -> None:
+    def set_run(self, run: Run | None) -> None:
         """Load ``run``: time 0, the complete sweep of all robots, paused."""
         self.pause()
         self._run = run
@@ -259,6 +262,17 @@ class PlaybackPanel(QtWidgets.QWidget):
         self.robot_combo.setCurrentIndex(max(k, 0))
         self.robot_combo.blockSignals(False)
         self._set_beams(float(beams))
+
+    def step(self, k: int = 1) -> None:
+        """Pause and move ``k`` frames (back when negative): ticks of the execution, beams
+        of the sweep."""
+        self.pause()
+        if self._mode == "sweep":
+            self._set_beams(float(int(self._beam_pos) + k))
+            return
+        i = int(np.searchsorted(self._times, self._t, side="right")) - 1
+        i = min(max(i + k, 0), len(self._times) - 1)
+        self._set_time(float(self._times[i]))
 
     def set_sweep_rate(self, beams_per_second: int) -> None:
         """Sweep replay rate."""
