@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from polyform_gui.core.run import STATE_CODES
 from polyform_gui.ui.panels.timeline import TRACKS, distance_to_goal, speed, wheel_speeds
 
 
@@ -64,3 +65,48 @@ def test_one_cursor_from_the_sweep_to_the_execution(ran) -> None:
     window.editor.select(2)
     widths = {c.robot: c.opts["pen"].widthF() for c in panel.curves["speed"]}
     assert widths[2] > max(w for r, w in widths.items() if r != 2)
+
+
+def test_estimate_error_track_and_sweep_ticks(ran) -> None:
+    from polyform_gui.ui.panels.timeline import estimate_error
+
+    panel, run = ran.timeline_panel, ran.document.run
+    k = len(run.times) // 2
+    i = 3
+    want = math.dist(run.estimates[k, i, :2], run.trajectory[k, i, :2])
+    assert estimate_error(run)[k, i - 1] == pytest.approx(want)
+    # one tick per completed sweep, at its time
+    xs, _ = panel.sweep_marks.getData()
+    np.testing.assert_allclose(np.sort(xs), np.sort(run.sweep_times))
+    assert len(xs) == run.metrics.sweeps
+
+
+def test_belief_layer_follows_the_estimates(ran) -> None:
+    from polyform_gui.ui.arena.belief import MAGNIFY, STATE_COLOURS
+
+    window, run = ran, ran.document.run
+    layer = window.stack.belief
+    k = len(run.times) // 3
+    t = float(run.times[k])
+    window.show_time(t)
+    # the ghost outlines are circles of the robot's radius around the estimates
+    x, y = layer.ghosts.getData()
+    pts = np.column_stack((x, y))
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    r = run.scenario.robot.radius
+    est = run.estimates[k, 1:, :2]
+    d = np.hypot(pts[:, None, 0] - est[None, :, 0], pts[:, None, 1] - est[None, :, 1]).min(1)
+    np.testing.assert_allclose(d, r, atol=1e-9)
+    # the ellipse of follower 1: MAGNIFY x its 1-sigma major axis from the estimate, at most
+    ex, ey = layer.ellipses.getData()
+    first = np.column_stack((ex, ey))[:41]
+    cov = run.covariances[k, 1, :2, :2]
+    major = math.sqrt(max(np.linalg.eigvalsh(cov)))
+    reach = np.hypot(first[:, 0] - est[0, 0], first[:, 1] - est[0, 1]).max()
+    assert reach == pytest.approx(MAGNIFY * major, rel=1e-6)
+    # ring colours are the states at that tick
+    states = layer.states_at(t)
+    codes = {v: n for n, v in STATE_CODES.items()}
+    assert states == {j: codes[int(c)] for j, c in enumerate(run.states[k]) if j > 0}
+    pens = [p.color().name() for p in layer.rings.data["pen"]]
+    assert pens == [STATE_COLOURS[states[j]] for j in range(1, len(run.followers) + 1)]

@@ -19,6 +19,7 @@ from polyform_gui.core.formation import FormationError, formation_goals
 
 from ..view_state import PHASES
 from .beams import BeamsLayer
+from .belief import BeliefLayer
 from .estimates import EstimatesLayer
 from .goals import GoalsLayer
 from .palette import robot_colour
@@ -77,6 +78,7 @@ class ArenaStack:
         self.paths = PathsLayer(plot)
         self.trails = TrailsLayer(plot)
         self.robots = RobotsLayer(plot)
+        self.belief = BeliefLayer(plot)
         self.scenario: Scenario | None = None
         self.run: Run | None = None
         self.phase: str | None = None
@@ -140,6 +142,13 @@ class ArenaStack:
                 lambda: [paths.paths, paths.circles, paths.tangents, paths.raster],
                 _pen(robot_colour(1), ps.DashLine),
                 robot_colours=True,
+            ),
+            LayerEntry(
+                "belief",
+                "Leader's belief (estimate, 1-σ ×20, state)",
+                ("execute",),
+                lambda: list(self.belief.items()),
+                _pen("#282832", ps.DashLine),
             ),
             LayerEntry(
                 "trails",
@@ -210,7 +219,7 @@ class ArenaStack:
     def set_run(self, run: Run | None, *, raster: bool = False) -> None:
         """Give every layer ``run`` (None: back to editing the scenario)."""
         self.run = run
-        for layer in (self.beams, self.estimates, self.paths, self.trails):
+        for layer in (self.beams, self.estimates, self.paths, self.trails, self.belief):
             layer.set_run(run)
         self.paths.set_raster(raster)
         if run is None:
@@ -260,6 +269,7 @@ class ArenaStack:
             self.beams.show_sweep(robot, beams)
         if phase == "execute":
             self.trails.set_time(time)
+            self.belief.set_time(time)
             self.robots.set_poses(run.pose_at(time))
         else:
             self.robots.set_poses(np.asarray(run.trajectory[0]))
@@ -270,5 +280,6 @@ class ArenaStack:
         if self.run is None:
             return
         self.trails.set_time(time)
+        self.belief.set_time(time)
         if self.phase == "execute":
             self.robots.set_poses(self.run.pose_at(time))

@@ -2,11 +2,12 @@
 
 The x axis is time in seconds: the LIDAR sweep occupies [-1/rate, 0) (shaded "scan"),
 the execution [0, end]. Per-robot plots over time share it: each follower's distance to
-its goal, its speed, and its wheel speeds (eqs. 4–8 solved for the wheels from the
-executed motion). Dragging the cursor writes the view state (into the sweep it shows
-Scan at that share of the sweep, after 0 Execute at that time); the view state's time
-and sweep move the cursor. Each track is one `Track`: a new per-robot quantity over time
-(the estimate error, a follower's state) is one more entry in `TRACKS`.
+its goal, its speed, its wheel speeds (eqs. 4–8 solved for the wheels from the
+executed motion) and how far the leader's estimate of it is from the truth, with a tick
+at every LIDAR sweep (each one a re-localisation of every follower). Dragging the
+cursor writes the view state (into the sweep it shows Scan at that share of the sweep,
+after 0 Execute at that time); the view state's time and sweep move the cursor. Each
+track is one `Track`: a new per-robot quantity over time is one more entry in `TRACKS`.
 """
 
 from __future__ import annotations
@@ -66,6 +67,16 @@ def wheel_speeds(run: Run) -> np.ndarray:
     return np.hstack([right[:, 1:], left[:, 1:]])
 
 
+def estimate_error(run: Run) -> np.ndarray:
+    """Distance from the leader's estimate of each follower to the truth at every tick,
+    (T, N); NaN where the leader has no estimate (a follower it never localised)."""
+    if run.estimates is None:
+        return np.full((len(run.times), len(run.followers)), np.nan)
+    est = np.asarray(run.estimates, dtype=float)[:, 1:, :2]
+    xy = np.asarray(run.trajectory, dtype=float)[:, 1:, :2]
+    return np.hypot(*(est - xy).transpose(2, 0, 1))
+
+
 @dataclass(frozen=True)
 class Track:
     """One plot of the timeline: ``values(run)`` is (T, N) or (T, 2N) for two per robot."""
@@ -80,6 +91,7 @@ TRACKS: tuple[Track, ...] = (
     Track("distance", "to goal (cm)", distance_to_goal),
     Track("speed", "speed (cm/s)", speed),
     Track("wheels", "wheels (rad/s)", wheel_speeds, two_per_robot=True),
+    Track("error", "estimate error (cm); ticks: sweeps", estimate_error),
 )
 
 
@@ -98,6 +110,11 @@ class TimelinePanel(pg.GraphicsLayoutWidget):
         self.cursors: list[pg.InfiniteLine] = []
         self.curves: dict[str, list[pg.PlotDataItem]] = {}
         self.scan_regions: list[pg.LinearRegionItem] = []
+        # when a LIDAR sweep completed (the leader re-localised everyone), as ticks on the
+        # estimate-error plot's zero line
+        self.sweep_marks = pg.ScatterPlotItem(
+            symbol="t1", size=7, pen=None, brush=pg.mkBrush(70, 70, 90, 200)
+        )
         first: pg.PlotItem | None = None
         for k, track in enumerate(TRACKS):
             plot = self.addPlot(row=k, col=0)
@@ -149,6 +166,7 @@ class TimelinePanel(pg.GraphicsLayoutWidget):
             curves.clear()
         if run is None or len(run.times) == 0:
             self._scan_seconds, self._beams = 0.0, 0
+            self.sweep_marks.setData([], [])
             for region in self.scan_regions:
                 region.setVisible(False)
             return
@@ -160,6 +178,8 @@ class TimelinePanel(pg.GraphicsLayoutWidget):
             values = track.values(run)
             plot = self.plots[track.name]
             for j in range(values.shape[1]):
+                if not np.isfinite(values[:, j]).any():
+                    continue  # nothing to draw (a follower the leader never localised)
                 robot = 1 + (j % n)
                 pen = pg.mkPen(robot_colour(robot), width=1.2)
                 if track.two_per_robot and j >= n:
@@ -167,6 +187,11 @@ class TimelinePanel(pg.GraphicsLayoutWidget):
                 curve = plot.plot(t, values[:, j], pen=pen)
                 curve.robot = robot
                 self.curves[track.name].append(curve)
+        sweeps = np.asarray(run.sweep_times if run.sweep_times is not None else [], dtype=float)
+        err_plot = self.plots["error"]
+        self.sweep_marks.setData(sweeps, np.zeros_like(sweeps))
+        if self.sweep_marks not in err_plot.items:
+            err_plot.addItem(self.sweep_marks)
         for region in self.scan_regions:
             region.setRegion((-self._scan_seconds, 0.0))
             region.setVisible(True)

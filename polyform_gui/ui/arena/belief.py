@@ -1,0 +1,129 @@
+"""The leader's belief during execution: where it thinks each follower is, how sure it is,
+and what it is doing with it.
+
+At the current time each localised follower gets a ghost disc (dashed, the robot's
+radius) at the leader's estimate, its 1-sigma position ellipse drawn `MAGNIFY` times
+larger than it is (the factor is printed: a real ellipse is a few hundredths of a
+robot's radius once the filter has settled), and a ring whose colour is the follower's
+state (`STATE_COLOURS`: moving, waiting, re-planning, settling on its vertex, arrived).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui
+
+from polyform_gui.core.estimation import ellipse
+from polyform_gui.core.run import STATE_CODES, Run
+
+from .estimates import circles_xy
+from .layer import Layer
+
+Z_BELIEF = 5.5
+MAGNIFY = 20.0
+_SEGMENTS = 40
+
+#: ring colour per follower state (names of `core.run.STATE_CODES`)
+STATE_COLOURS = {
+    "moving": "#1f77b4",
+    "waiting": "#f4a261",
+    "replanning": "#7b2cbf",
+    "settling": "#e9c46a",
+    "arrived": "#2a9d8f",
+    "lost": "#d62828",
+}
+
+
+def ellipse_xy(centres: np.ndarray, covs: np.ndarray, k: float) -> np.ndarray:
+    """Closed k-sigma ellipse polylines of 2 x 2 covariances ``covs`` around ``centres``,
+    NaN-separated, ((segments + 2) * n, 2)."""
+    if len(centres) == 0:
+        return np.empty((0, 2))
+    a = np.linspace(0.0, 2.0 * math.pi, _SEGMENTS + 1)
+    out = np.full((len(centres), _SEGMENTS + 2, 2), np.nan)
+    for i, (c, cov) in enumerate(zip(centres, covs, strict=True)):
+        major, minor, angle = ellipse(cov, k)
+        ca, sa = math.cos(angle), math.sin(angle)
+        ex, ey = major * np.cos(a), minor * np.sin(a)
+        out[i, : _SEGMENTS + 1, 0] = c[0] + ca * ex - sa * ey
+        out[i, : _SEGMENTS + 1, 1] = c[1] + sa * ex + ca * ey
+    return out.reshape(-1, 2)
+
+
+class BeliefLayer(Layer):
+    """Ghost discs, magnified covariance ellipses and state rings at the current time."""
+
+    def __init__(self, plot_item: pg.PlotItem) -> None:
+        self._plot = plot_item
+        ghost_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1.2)
+        ghost_pen.setStyle(QtCore.Qt.PenStyle.DashLine)
+        self.ghosts = pg.PlotCurveItem(pen=ghost_pen, connect="finite")
+        self.ellipses = pg.PlotCurveItem(
+            pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.4), connect="finite"
+        )
+        self.rings = pg.ScatterPlotItem(pxMode=False, symbol="o", brush=None)
+        self.caption = pg.TextItem(
+            f"leader's belief: 1-σ ellipses ×{MAGNIFY:g}", color="#333", anchor=(0, 0)
+        )
+        self._items = [self.ghosts, self.ellipses, self.rings, self.caption]
+        for item in self._items:
+            item.setZValue(Z_BELIEF)
+            plot_item.addItem(item, ignoreBounds=True)
+        self._run: Run | None = None
+        self._names = {v: k for k, v in STATE_CODES.items()}
+        self.set_run(None)
+
+    def set_run(self, run: Run | None) -> None:
+        self._run = run if run is not None and run.estimates is not None else None
+        if self._run is None:
+            empty = np.empty(0)
+            self.ghosts.setData(empty, empty)
+            self.ellipses.setData(empty, empty)
+            self.rings.setData(pos=np.empty((0, 2)))
+            self.caption.setVisible(False)
+            return
+        self.caption.setPos(0.0, float(self._run.scenario.arena.height))
+        self.set_time(0.0)
+
+    def states_at(self, t: float) -> dict[int, str]:
+        """Each follower's state name at time ``t`` (robot index -> name)."""
+        run = self._run
+        if run is None or run.states is None:
+            return {}
+        k = self._tick(t)
+        return {j: self._names[int(c)] for j, c in enumerate(run.states[k]) if j > 0}
+
+    def _tick(self, t: float) -> int:
+        assert self._run is not None
+        k = int(np.searchsorted(self._run.times, t, side="right")) - 1
+        return min(max(k, 0), len(self._run.times) - 1)
+
+    def set_time(self, t: float) -> None:
+        run = self._run
+        if run is None or run.estimates is None or run.covariances is None:
+            return
+        k = self._tick(t)
+        est = run.estimates[k]
+        ok = np.isfinite(est).all(axis=1)
+        ok[0] = False  # the leader knows where it is
+        idx = np.flatnonzero(ok)
+        xy = est[idx, :2]
+        r = float(run.scenario.robot.radius)
+        ring = circles_xy(xy, r)
+        self.ghosts.setData(ring[:, 0], ring[:, 1], connect="finite")
+        ell = ellipse_xy(xy, run.covariances[k][idx, :2, :2], MAGNIFY)
+        self.ellipses.setData(ell[:, 0], ell[:, 1], connect="finite")
+        states = run.states[k] if run.states is not None else np.zeros(len(est), dtype=int)
+        pens = [
+            pg.mkPen(STATE_COLOURS.get(self._names.get(int(states[j]), ""), "#999999"), width=3)
+            for j in idx
+        ]
+        true_xy = run.trajectory[k][idx, :2]
+        if len(idx):
+            self.rings.setData(pos=true_xy, size=2.6 * r, pen=pens)
+        else:
+            self.rings.setData(pos=np.empty((0, 2)))
+        self.caption.setVisible(self._visible)
