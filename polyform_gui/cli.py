@@ -25,21 +25,23 @@ Bad arguments and bad files end with one line on stderr and exit code 2.
 
 from __future__ import annotations
 
+# Only the standard library at import time: `polyform --help` and a refused argument
+# answer before numpy and the pipeline load (see each command for its imports).
 import argparse
-import dataclasses
 import logging
 import sys
 from collections.abc import Sequence
-from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
-import numpy as np
+from .core.choices import METHODS, SOLVERS
+from .core.profiles import NAMES as PROFILES
 
-from .core import scenario as sc
-from .core.formation import FormationError
-from .core.plugins import method_names
+if TYPE_CHECKING:
+    from .core import scenario as sc
 
 EXIT_USAGE = 2
+#: Largest seed (layout and noise seeds are 64-bit).
+MAX_SEED = 2**63 - 1
 
 log = logging.getLogger("polyform")
 
@@ -50,58 +52,120 @@ class CliError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {_one_line(message)}\n")
 
 
-def _write(path: str, text: str) -> None:
-    if path == "-":
-        sys.stdout.write(text)
-        return
+def _one_line(text: str, limit: int = 300) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _short(text: str) -> str:
+    return repr(text) if len(text) <= 40 else repr(text[:30]) + f"... ({len(text)} characters)"
+
+
+def _whole(text: str, lo: int, hi: int) -> int:
+    t = text.strip()
+    body = t[1:] if t[:1] in "+-" else t
+    if not body.isdigit() or len(body) > 20:
+        raise argparse.ArgumentTypeError(f"{_short(text)} is not a whole number in {lo}..{hi}")
+    value = int(t)
+    if not lo <= value <= hi:
+        raise argparse.ArgumentTypeError(f"must be in {lo}..{hi} (got {value})")
+    return value
+
+
+def _seed(text: str) -> int:
+    return _whole(text, 0, MAX_SEED)
+
+
+def _followers(text: str) -> int:
+    from .core.scenario import MAX_FOLLOWERS
+
+    return _whole(text, 1, MAX_FOLLOWERS)
+
+
+def _finite(text: str) -> float:
+    import math
+
     try:
-        sc.atomic_write_text(path, text)
-    except OSError as exc:
-        raise CliError(f"cannot write {path}: {exc.strerror or exc}") from None
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{_short(text)} is not a number") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive finite number (got {_short(text)})")
+    return value
 
 
 def _overrides(pairs: Sequence[str]) -> dict[str, str]:
     out = {}
     for pair in pairs:
         field, sep, value = pair.partition("=")
-        if not sep or not field:
-            raise CliError(f"--set needs FIELD=VALUE (got {pair!r})")
+        if not sep or not field.strip():
+            raise CliError(f"--set needs FIELD=VALUE (got {_short(pair)})")
         out[field.strip()] = value
     return out
 
 
+# Fields a random layout decides; --set on them applies after the layout is drawn.
+_LAYOUT_KEYS = ("leader", "followers", "seed", "name")
+
+
 def build_scenario(args: argparse.Namespace) -> sc.Scenario:
-    """The scenario a `run` asks for: a file, a random layout, or the built-in default."""
+    """The scenario a `run` asks for: a file, a random layout, or the built-in default.
+
+    With ``--random``, every ``--set`` except those of the robots (and the seed and
+    name, which the layout draws) applies first, so the layout is drawn in the arena
+    (and with the robot size) asked for.
+    """
+    import dataclasses
+
+    import numpy as np
+
+    from .core import scenario as sc
+
     if args.scenario and args.random is not None:
         raise CliError("give a scenario file or --random N, not both")
+    overrides = _overrides(args.set)
     if args.random is not None:
+        before = {k: v for k, v in overrides.items() if k.split(".")[0] not in _LAYOUT_KEYS}
+        after = {k: v for k, v in overrides.items() if k not in before}
+        # The default robots stand in until the layout replaces them (not checked).
+        base = sc.apply_overrides(sc.default_scenario(), before, robots=False) if before else None
         seed = 0 if args.seed is None else args.seed
-        s = sc.random_scenario(args.random, args.spread, np.random.default_rng(seed))
-    elif args.scenario:
-        s = sc.load(args.scenario)
+        s = sc.random_scenario(args.random, args.spread, np.random.default_rng(seed), base=base)
+        if args.profile:
+            s = sc.apply_profile(s, args.profile)
+            if before:  # --set wins over the profile, as without --random
+                s = sc.apply_overrides(s, before)
     else:
-        s = sc.default_scenario()
-    if args.profile:
-        s = sc.apply_profile(s, args.profile)
-    if args.seed is not None and args.random is None:
-        s = dataclasses.replace(s, seed=args.seed)
+        s = sc.load(args.scenario) if args.scenario else sc.default_scenario()
+        if args.profile:
+            s = sc.apply_profile(s, args.profile)
+        after = overrides
+        if args.seed is not None:
+            s = dataclasses.replace(s, seed=args.seed)
     if args.method:
         s = dataclasses.replace(s, method=args.method)
     if args.solver:
         s = dataclasses.replace(s, solver=args.solver)
-    if args.set:
-        s = sc.apply_overrides(s, _overrides(args.set))
+    if after:
+        s = sc.apply_overrides(s, after)
     return sc.validate(s)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from .core import outputs
+
+    # Every output is checked before the run: a bad one refuses the run, and no file
+    # is touched until every output is ready (outputs.write_all).
+    targets = outputs.check_all(
+        [("--json", args.json), ("--followers", args.followers), ("--trajectory", args.trajectory)]
+    )
+    s = build_scenario(args)
     from .core import report
     from .core.simulation import simulate
 
-    s = build_scenario(args)
     log.info(
         "scenario %r: %d followers, method %s, solver %s, seed %d",
         s.name,
@@ -112,17 +176,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     run = simulate(s)
     log.debug("timings: %s", ", ".join(f"{k} {v:.3f} s" for k, v in run.timings.items()))
-    if args.json:
-        _write(args.json, report.report_json(run))
-    if args.followers:
-        _write(args.followers, report.followers_csv(run))
-    if args.trajectory:
-        _write(args.trajectory, report.trajectory_csv(run))
-    if args.json != "-":
+    make = {
+        "--json": report.report_json,
+        "--followers": report.followers_csv,
+        "--trajectory": report.trajectory_csv,
+    }
+    outputs.write_all([(t, make[t.label](run)) for t in targets])
+    if not any(t.to_stdout for t in targets):
         m = run.metrics
         status = "success" if m.success else f"failed: {m.failure}"
         named = f"{run.method} ({run.solver})" if run.solver else run.method
-        print(
+        _say(
             f"{named}, {s.n_followers} followers: {status}; "
             f"completion {m.completion_time:.2f} s, efficiency {m.efficiency:.1f} %, "
             f"total path {m.total_path_length:.1f}, waits {m.waits}, "
@@ -131,39 +195,51 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _positive_int(text: str) -> int:
+def _say(line: str) -> None:
     try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1 (got {value})")
-    return value
+        print(line, flush=True)
+    except OSError as exc:
+        raise CliError(f"cannot write to standard output: {exc.strerror or exc}") from None
+
+
+def _positive_int(text: str) -> int:
+    return _whole(text, 1, 1_000_000)
 
 
 def _ints(text: str) -> list[int]:
+    from .core.scenario import MAX_FOLLOWERS
+
     out: list[int] = []
     for part in text.split(","):
         part = part.strip()
         lo, sep, hi = part.partition("-")
-        try:
-            if sep:
-                a, b = int(lo), int(hi)
-                if b < a:
-                    raise CliError(f"--robots: empty range {part!r}")
-                out.extend(range(a, b + 1))
-            else:
-                out.append(int(part))
-        except ValueError:
-            raise CliError(f"--robots: {part!r} is not a number or a range like 3-7") from None
+        ok = lo.strip().isdigit() and (not sep or hi.strip().isdigit())
+        if not ok or len(lo) > 6 or len(hi) > 6:
+            raise CliError(f"--robots: {_short(part)} is not a number or a range like 3-7")
+        a, b = int(lo), int(hi) if sep else int(lo)
+        if b < a:
+            raise CliError(f"--robots: empty range {part!r}")
+        if a < 1 or b > MAX_FOLLOWERS:
+            raise CliError(f"--robots: {part!r} is outside 1..{MAX_FOLLOWERS}")
+        out.extend(range(a, b + 1))
     return out
 
 
 def _floats(flag: str, text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise CliError(f"{flag}: {text!r} is not a comma-separated list of numbers") from None
+    import math
+
+    out = []
+    for v in text.split(","):
+        if not v.strip():
+            continue
+        try:
+            value = float(v)
+        except ValueError:
+            raise CliError(f"{flag}: {_short(v)} is not a number") from None
+        if not math.isfinite(value):
+            raise CliError(f"{flag}: {_short(v)} is not a finite number")
+        out.append(value)
+    return out
 
 
 def _words(text: str) -> list[str]:
@@ -173,6 +249,7 @@ def _words(text: str) -> list[str]:
 def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
     """The grid a `polyform experiment` asks for: a preset, then the flags on top."""
     from .core.experiments import PRESETS
+    from .core.scenario import parse_value
 
     grid: dict[str, list] = {}
     if args.preset:
@@ -193,9 +270,9 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
         grid["lidar.noise_frac"] = _floats("--noise", args.noise)
     for pair in args.grid:
         field, sep, values = pair.partition("=")
-        if not sep or not field:
-            raise CliError(f"--grid needs FIELD=V1,V2,... (got {pair!r})")
-        grid[field.strip()] = [sc._parse_value(v) for v in values.split(",") if v.strip()]
+        if not sep or not field.strip():
+            raise CliError(f"--grid needs FIELD=V1,V2,... (got {_short(pair)})")
+        grid[field.strip()] = [parse_value(v) for v in values.split(",") if v.strip()]
     if not grid:
         raise CliError("nothing to sweep: give --preset or grid flags such as --robots 3-7")
     for name, vals in grid.items():
@@ -206,38 +283,64 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
     import time
-
-    from tqdm import tqdm
+    from pathlib import Path
 
     from .core import experiments as ex
+    from .core import outputs, results
+    from .core import scenario as sc
 
+    # The output first: a folder, a device or an unwritable place is refused before a
+    # lock, a .partial file or a worker exists.
+    target = outputs.check(args.out, label="--out")
+    if target.in_place:
+        raise CliError(
+            f"--out {args.out}: must be a regular file (the sweep keeps "
+            f"{Path(args.out).name}.partial and .lock beside it)"
+        )
+    outputs.check(results.provenance_path(args.out), label="--out")
     base = sc.load(args.base) if args.base else sc.default_scenario()
     if args.profile:
         base = sc.apply_profile(base, args.profile)
     exp = ex.make_experiment(experiment_grid(args), args.trials, args.seed, base)
     out = Path(args.out)
     partial = out.with_name(out.name + ".partial")
+    with ex.SweepLock(out):
+        rows = _resumed_rows(ex, results, exp, out, partial) if args.resume else []
+        if not args.resume:
+            for p in (partial, results.provenance_path(partial)):
+                p.unlink(missing_ok=True)
+        return _sweep(ex, exp, args, out, partial, rows, time.perf_counter())
+
+
+def _resumed_rows(ex, results, exp, out, partial) -> list[dict]:  # noqa: ANN001
+    """The rows of ``out`` and ``out.partial`` that belong to ``exp``, checked."""
     rows: list[dict] = []
-    if args.resume:
-        for p in (out, partial):
-            if p.exists():
-                text = p.read_text(encoding="utf-8")
-                # A sweep killed mid-write leaves a last line without its newline.
-                text = text[: text.rfind("\n") + 1]
-                if text:
-                    rows += ex.read_csv(exp, text)
-    elif partial.exists():
-        partial.unlink()
-    in_grid = {(*(str(v) for _, v in c), t) for c, t in exp.row_keys()}
-    unique = {}
-    for r in rows:
-        key = ex.row_key(r, exp.columns)
-        if key in in_grid:  # rows of a larger earlier sweep (more trials) are not this one's
-            unique[key] = r
-    rows = list(unique.values())
+    for p in (out, partial):
+        if not p.exists():
+            continue
+        found = results.read_provenance(p)
+        text = results.read_text(p)
+        if found is None and text.strip():
+            raise CliError(
+                f"resume: {p} has no provenance file ({results.provenance_path(p).name}), "
+                "so it cannot be told apart from another experiment's; move it away "
+                "or run without --resume"
+            )
+        if text.strip():
+            # A sweep killed mid-write leaves a last line without its newline.
+            rows += ex.read_csv(exp, text, found=found, source=str(p), drop_cut_last_line=True)
+    unique = {ex.row_key(r, exp.columns): r for r in rows}
+    return list(unique.values())
+
+
+def _sweep(ex, exp, args, out, partial, rows, started) -> int:  # noqa: ANN001
+    import time
+
+    from tqdm import tqdm
+
+    from .core import outputs, results
+
     skip = ex.done_keys(exp, rows)
-    if not out.parent.exists():
-        raise CliError(f"cannot write {out}: folder {out.parent} does not exist")
     executor, close = ex.make_executor(args.executor, args.workers)
     todo = exp.size - len(skip)
     log.info(
@@ -251,8 +354,8 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         args.executor or "process",
     )
     interrupted = False
-    started = time.perf_counter()
     try:
+        outputs.write_text(results.provenance_path(partial), ex.provenance_json(exp))
         with (
             partial.open("a", encoding="utf-8", newline="") as stream,
             tqdm(total=todo, unit="trial", disable=args.quiet, file=sys.stderr) as bar,
@@ -273,13 +376,13 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
                 gen.close()
     except KeyboardInterrupt:
         interrupted = True
+    except OSError as exc:
+        raise CliError(f"cannot write {partial}: {exc.strerror or exc}") from None
     finally:
         close()
-    try:
-        sc.atomic_write_text(out, ex.rows_to_csv(exp, rows))
-    except OSError as exc:
-        raise CliError(f"cannot write {out}: {exc.strerror or exc}") from None
-    partial.unlink(missing_ok=True)
+    ex.write_results(out, exp, rows)
+    for p in (partial, results.provenance_path(partial)):
+        p.unlink(missing_ok=True)
     elapsed = time.perf_counter() - started
     if interrupted:
         print(
@@ -290,20 +393,29 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
         return 130
     if not args.quiet:
         ran = len(rows) - len(skip)
-        print(f"{len(rows)} rows in {out} ({ran} run in {elapsed:.1f} s)", file=sys.stderr)
+        failed = sum(1 for r in rows if str(r.get("failure", "")).startswith("cannot set up"))
+        note = f"; {failed} could not be set up (see their failure column)" if failed else ""
+        print(f"{len(rows)} rows in {out} ({ran} run in {elapsed:.1f} s){note}", file=sys.stderr)
     return 0
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .figure import figure_from_csv
+    from pathlib import Path
+
+    from .core import outputs, results
 
     path = Path(args.csv)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CliError(f"cannot read {path}: {exc.strerror or exc}") from None
+    if Path(args.out).suffix.lower() not in (".pdf", ".svg", ".png"):
+        raise CliError(f"--out: {Path(args.out).name} must end in .pdf, .svg or .png")
+    outputs.check(args.out, label="--out")
+    # Columns, cell types and provenance, each refusal naming the file and the line.
+    data = results.read(path)
+    if not data.rows:
+        raise CliError(f"{path}: the CSV has no rows")
+    from .figure import figure_from_csv
+
     log.info("drawing %s from %s", args.out, path)
-    figure_from_csv(text, args.out, title=args.title or path.stem)
+    figure_from_csv(results.read_text(path), args.out, title=args.title or path.stem)
     return 0
 
 
@@ -327,6 +439,8 @@ def _cmd_samples(args: argparse.Namespace) -> int:
 
 
 def _cmd_summary(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from .core import summary as sm
 
     path = Path(args.csv)
@@ -384,13 +498,19 @@ def make_parser() -> argparse.ArgumentParser:
     add_logging_options(parser)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run one scenario end to end and report it")
-    run.add_argument("scenario", nargs="?", help="scenario JSON (default: built-in)")
-    run.add_argument("--method", choices=method_names(), help="built-in or plugin method")
-    run.add_argument("--solver", choices=sc.SOLVERS)
-    run.add_argument("--seed", type=int, help="sensor-noise seed (and layout seed with --random)")
-    run.add_argument("--profile", choices=sc.PROFILES, help=PROFILE_HELP)
-    run.add_argument("--random", type=int, metavar="N", help="a random layout of N followers")
-    run.add_argument("--spread", type=float, default=200.0, help="side of the random square")
+    run.add_argument("scenario", nargs="?", help="scenario JSON, TOML or YAML (default: built-in)")
+    run.add_argument(
+        "--method",
+        metavar="M",
+        help=f"{', '.join(METHODS)} or an installed plugin's method",
+    )
+    run.add_argument("--solver", choices=SOLVERS)
+    run.add_argument("--seed", type=_seed, help="sensor-noise seed (and layout seed with --random)")
+    run.add_argument("--profile", choices=PROFILES, help=PROFILE_HELP)
+    run.add_argument(
+        "--random", type=_followers, metavar="N", help="a random layout of N followers"
+    )
+    run.add_argument("--spread", type=_finite, default=200.0, help="side of the random square")
     run.add_argument(
         "--set",
         action="append",
@@ -405,11 +525,11 @@ def make_parser() -> argparse.ArgumentParser:
 
     exp = sub.add_parser("experiment", help="sweep a grid of settings over seeded trials")
     exp.add_argument("--preset", choices=("fig10a", "fig10b", "fig10c", "fig10d"))
-    exp.add_argument("--profile", choices=sc.PROFILES, help=PROFILE_HELP)
+    exp.add_argument("--profile", choices=PROFILES, help=PROFILE_HELP)
     exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
     exp.add_argument("--spread", help="sides of the random square: 100,150,200")
     exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
-    exp.add_argument("--method", help="methods: " + ",".join(method_names()))
+    exp.add_argument("--method", help=f"methods: {','.join(METHODS)} or an installed plugin's")
     exp.add_argument("--solver", help="solvers: heap,exact")
     exp.add_argument("--estimator", help="estimators: fit,paper")
     exp.add_argument("--noise", help="LIDAR range noise fractions: 0,0.01")
@@ -421,8 +541,8 @@ def make_parser() -> argparse.ArgumentParser:
         help="sweep any scenario field by its dotted JSON path",
     )
     exp.add_argument("--trials", type=_positive_int, default=200, help="trials per configuration")
-    exp.add_argument("--seed", type=int, default=1, help="experiment seed")
-    exp.add_argument("--base", help="scenario JSON whose settings the trials start from")
+    exp.add_argument("--seed", type=_seed, default=1, help="experiment seed")
+    exp.add_argument("--base", help="scenario file whose settings the trials start from")
     exp.add_argument("--out", required=True, help="CSV to write")
     exp.add_argument(
         "--workers", type=_positive_int, help="worker processes (default: one per core)"
@@ -514,8 +634,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         configure_logging(args.verbose, args.log_file)
         log.debug("polyform %s", " ".join(sys.argv[1:] if argv is None else argv))
         return int(args.func(args))
-    except (CliError, sc.ScenarioError, FormationError, ValueError, OSError) as exc:
-        print(f"polyform: error: {exc}", file=sys.stderr)
+    except (CliError, ValueError, OSError) as exc:
+        # ScenarioError, FormationError, ExperimentError, ResultsError are ValueErrors;
+        # OutputError is an OSError: each is one line naming the field, file or path.
+        print(f"polyform: error: {_one_line(exc, 2000)}", file=sys.stderr)
+        return EXIT_USAGE
+    except RecursionError:
+        print("polyform: error: the input is nested too deeply", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("polyform: interrupted", file=sys.stderr)

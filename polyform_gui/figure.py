@@ -17,7 +17,6 @@ import csv
 import io
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .core.scenario import publish
+from .core import outputs
 from .core.stats import t_interval, wilson_interval
 
 # One colour per method, the same in every plot (colour-blind safe, Okabe-Ito).
@@ -238,19 +237,16 @@ def figure_from_csv(text: str, out: str | os.PathLike[str], title: str = "") -> 
     ext = target.suffix.lower()
     if ext not in FORMATS:
         raise ValueError(f"--out: {target.name} must end in .pdf, .svg or .png")
-    if not target.parent.exists():
-        raise OSError(f"folder {target.parent} does not exist")
+    outputs.check(target)  # before the drawing: a bad place is refused first
     fig = build_figure(text, title)
     # No creation dates: the same CSV gives the same file.
     meta: dict[str, Any] = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}
     meta["png"] = {"Software": None}
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=ext, dir=target.parent)
-    os.close(fd)
-    try:
+
+    def produce(tmp: str) -> None:
         with matplotlib.rc_context(PRINT_STYLE):
             fig.savefig(tmp, format=ext[1:], dpi=300, metadata=meta[ext[1:]])
-        publish(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    # Temp-and-rename for a file, in place for a device or FIFO (core/outputs.py).
+    outputs.write_with(target, produce, suffix=ext)
     return target

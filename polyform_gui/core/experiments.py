@@ -15,21 +15,23 @@ ran them and in whatever order they finished.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
+import json
 import math
 import os
 import zlib
 from collections.abc import Callable, Generator, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from . import outputs, results
 from .assignment import HEAP_LIMIT
 from .plugins import PluginError, method_names
-from .run import Metrics
 from .scenario import (
     SOLVERS,
     Scenario,
@@ -41,8 +43,8 @@ from .scenario import (
 
 LAYOUT_FIELDS = ("robots", "spread")
 RUN_FIELDS = ("method", "solver")
-METRIC_COLUMNS = tuple(f.name for f in fields(Metrics))
-KEY_COLUMNS = ("trial", "seed")
+METRIC_COLUMNS = results.METRIC_COLUMNS
+KEY_COLUMNS = results.KEY_COLUMNS
 
 Row = dict[str, Any]
 
@@ -128,7 +130,17 @@ def make_experiment(
 _LAYOUT_OWNED = ("leader", "followers", "seed", "name")
 
 
+#: Rows per sweep (configurations x trials): the row keys and rows are held in memory.
+MAX_ROWS = 1_000_000
+
+
 def _check(exp: Experiment) -> None:
+    configs = math.prod(len(vals) for _, vals in exp.grid)
+    if configs * exp.trials > MAX_ROWS:
+        raise ExperimentError(
+            f"trials: {configs} configurations x {exp.trials} trials is "
+            f"{configs * exp.trials} rows; at most {MAX_ROWS:,} are allowed"
+        )
     for name, _ in exp.grid:
         if name in KEY_COLUMNS or name in METRIC_COLUMNS:
             raise ExperimentError(f"{name}: is a result column, not a field that can be swept")
@@ -206,29 +218,35 @@ def trial_scenario(
 
 def run_trial(base: Scenario, config: tuple[tuple[str, Any], ...], trial: int, seed: int) -> Row:
     """One row: the configuration, trial, seed and the run's metrics."""
+    from .formation import FormationError
     from .report import metrics_dict
     from .simulation import simulate
 
-    s, ts = trial_scenario(base, config, trial, seed)
+    cfg = dict(config)
     row: Row = dict(config)
     row["trial"] = trial
-    row["seed"] = ts
+    row["seed"] = trial_seed(seed, int(cfg["robots"]), float(cfg["spread"]), trial)
     try:
+        s, _ = trial_scenario(base, config, trial, seed)
         run = simulate(s)
     except PluginError as exc:  # a user method's failure is this trial's result
         row.update(failed_metrics(str(exc)))
+        return row
+    except (ScenarioError, FormationError) as exc:
+        # A trial that cannot be set up (its layout does not fit, its formation leaves
+        # the arena) is a failed row with its reason, never the end of the sweep.
+        row.update(failed_metrics(f"cannot set up: {exc}"))
         return row
     row.update(metrics_dict(run))
     return row
 
 
-def failed_metrics(reason: str) -> Row:
-    """The metrics of a trial that could not run: failed, ``reason``, nothing measured."""
-    out: Row = {}
-    for f in fields(Metrics):
-        out[f.name] = {"success": False, "failure": reason}.get(
-            f.name, 0 if f.type in ("int", int) else None
-        )
+def failed_metrics(reason: str) -> dict[str, Any]:
+    """The metrics of a trial that never ran: failed, with its reason; nothing measured
+    (empty cells), efficiency 0 as for any failed run, every count 0."""
+    out: dict[str, Any] = dict.fromkeys(METRIC_COLUMNS)
+    out.update(success=False, failure=reason.replace("\n", " "), efficiency=0.0)
+    out.update(dict.fromkeys(results.INT_COLUMNS, 0))  # counts: nothing happened
     return out
 
 
@@ -278,6 +296,7 @@ def run_experiment(
     batch_size: int = 8,
     max_pending: int | None = None,
     poll: float | None = None,
+    retries: int = 3,
 ) -> Generator[Progress, None, None]:
     """Run every (configuration, trial) not in ``skip`` (keys as `row_key` makes them).
 
@@ -286,6 +305,8 @@ def run_experiment(
     a caller that stops at yields (the GUI's worker) can be cancelled while a slow batch
     runs. Closing the generator (``gen.close()``, or a cancelled GUI worker) cancels the
     batches not started and waits for none of them; the rows already yielded are complete.
+    A batch whose worker was lost (a Dask worker that died or left, `lost_worker`) is
+    submitted again, up to ``retries`` times; any other error ends the sweep.
     """
     executor = executor or InlineExecutor()
     skip = skip or set()
@@ -294,22 +315,57 @@ def run_experiment(
     batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
     limit = max_pending or max(4, 4 * (os.cpu_count() or 1))
     pending: set[Future] = set()
+    batch_of: dict[Future, tuple[list, int]] = {}
     done = 0
-    queue = list(reversed(batches))
+    queue = [(b, 0) for b in reversed(batches)]
     try:
         while queue or pending:
             while queue and len(pending) < limit:
-                pending.add(executor.submit(_run_batch, exp.base, queue.pop(), exp.seed))
+                batch, attempt = queue.pop()
+                fut = executor.submit(_run_batch, exp.base, batch, exp.seed)
+                batch_of[fut] = (batch, attempt)
+                pending.add(fut)
             finished, pending = wait(pending, timeout=poll, return_when=FIRST_COMPLETED)
             if not finished:
                 yield Progress(rows=[], done=done, total=total)
             for fut in finished:
-                rows = fut.result()
+                batch, attempt = batch_of.pop(fut)
+                try:
+                    rows = fut.result()
+                except Exception as exc:
+                    if lost_worker(exc) and attempt < retries:
+                        queue.append((batch, attempt + 1))  # run it again, elsewhere
+                        continue
+                    raise
                 done += len(rows)
                 yield Progress(rows=rows, done=done, total=total)
     finally:
         for fut in pending:
             fut.cancel()
+
+
+#: Exceptions that mean "the worker running this task went away", not "the task failed".
+_LOST_WORKER = {
+    ("distributed.scheduler", "KilledWorker"),
+    ("distributed.comm.core", "CommClosedError"),
+    ("distributed.client", "FutureCancelledError"),
+    ("concurrent.futures._base", "CancelledError"),
+    ("asyncio.exceptions", "CancelledError"),
+}
+
+
+def lost_worker(exc: BaseException) -> bool:
+    """True when ``exc`` says a worker was lost (Dask's KilledWorker, a closed comm, a
+    future cancelled under it) rather than that the trial itself raised."""
+    return any((type(e).__module__, type(e).__name__) in _LOST_WORKER for e in _chain(exc))
+
+
+def _chain(exc: BaseException) -> Iterable[BaseException]:
+    seen = 0
+    while exc is not None and seen < 10:
+        yield exc
+        exc = exc.__cause__ or exc.__context__
+        seen += 1
 
 
 def csv_columns(exp: Experiment) -> tuple[str, ...]:
@@ -351,46 +407,149 @@ def _typed(name: str, value: Any, exp: Experiment) -> Any:
     raise ExperimentError(f"{name}: value {value!r} is not in this experiment's grid")
 
 
-def read_csv(exp: Experiment, text: str) -> list[Row]:
-    """Rows of a CSV this experiment wrote (for ``--resume``), checked against the grid."""
-    reader = csv.DictReader(io.StringIO(text))
-    cols = csv_columns(exp)
-    if tuple(reader.fieldnames or ()) != cols:
+def provenance(exp: Experiment, rows: int = 0) -> dict[str, Any]:
+    """The record that says which experiment made a CSV (see `polyform_gui.core.results`)."""
+    from .scenario import to_dict
+
+    return results.provenance_record(
+        seed=exp.seed,
+        trials=exp.trials,
+        grid={name: list(vals) for name, vals in exp.grid},
+        base_sha256=results.scenario_digest(to_dict(exp.base)),
+        rows=rows,
+    )
+
+
+def provenance_json(exp: Experiment, rows: int = 0) -> str:
+    return json.dumps(provenance(exp, rows), indent=2) + "\n"
+
+
+def write_results(path: str | os.PathLike[str], exp: Experiment, rows: Sequence[Row]) -> None:
+    """The CSV and its provenance file, both or neither (`outputs.write_all`)."""
+    targets = outputs.check_all([("", path), ("", results.provenance_path(path))])
+    outputs.write_all(
+        [(targets[0], rows_to_csv(exp, rows)), (targets[1], provenance_json(exp, len(rows)))]
+    )
+
+
+def read_csv(
+    exp: Experiment,
+    text: str,
+    *,
+    found: Mapping[str, Any] | None = None,
+    source: str = "",
+    drop_cut_last_line: bool = False,
+) -> list[Row]:
+    """Rows of a CSV this experiment wrote (for ``--resume``), checked cell by cell.
+
+    ``found`` is the CSV's provenance record: when it belongs to another experiment
+    (another seed, base scenario, program version or grid fields) the CSV is refused,
+    saying what differs. Rows outside this grid or these trials (a larger earlier sweep of
+    the same experiment) are dropped; a row whose layout seed is not this experiment's is
+    refused.
+    """
+    where = f"{source}: " if source else ""
+    if found is not None:
+        diff = results.differences(found, provenance(exp))
+        if diff:
+            raise ExperimentError(f"resume: {where}is from another experiment ({'; '.join(diff)})")
+    parsed = results.parse(
+        text, source, provenance=found, drop_cut_last_line=drop_cut_last_line, complete=True
+    )
+    if parsed.config_columns != exp.columns:
         raise ExperimentError(
-            "resume: the CSV's columns do not match this experiment "
-            f"(found {list(reader.fieldnames or [])[:6]}...)"
+            f"resume: {where}its grid columns ({', '.join(parsed.config_columns)}) are not "
+            f"this experiment's ({', '.join(exp.columns)})"
         )
+    grid = dict(exp.grid)
     rows = []
-    for rec in reader:
+    for rec in parsed.rows:
         row: Row = {}
         for name in exp.columns:
-            row[name] = _typed(name, rec[name], exp)
-        row["trial"] = int(rec["trial"])
-        row["seed"] = int(rec["seed"])
-        for m in METRIC_COLUMNS:
-            # failure is text, "" on success (as the run reported it), never None
-            row[m] = rec[m] if m == "failure" else _parse_metric(rec[m])
-        rows.append(row)
+            match = [v for v in grid[name] if results.same_value(v, rec[name])]
+            if not match:
+                break
+            row[name] = match[0]
+        else:
+            if rec["trial"] >= exp.trials:
+                continue
+            want = trial_seed(exp.seed, int(row["robots"]), float(row["spread"]), rec["trial"])
+            if rec["seed"] != want:
+                raise ExperimentError(
+                    f"resume: {where}trial {rec['trial']} of "
+                    f"{', '.join(f'{k}={row[k]}' for k in exp.columns)} has layout seed "
+                    f"{rec['seed']}, not this experiment's {want} (made with another --seed?)"
+                )
+            row.update({k: rec[k] for k in (*KEY_COLUMNS, *METRIC_COLUMNS)})
+            rows.append(row)
     return rows
-
-
-def _parse_metric(text: str) -> Any:
-    if text in ("true", "false"):
-        return text == "true"
-    if text == "":
-        return None
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def done_keys(exp: Experiment, rows: Iterable[Row]) -> set[tuple[Any, ...]]:
     return {(*(str(r[c]) for c in exp.columns), int(r["trial"])) for r in rows}
+
+
+class SweepLock:
+    """``OUT.lock`` held while a sweep writes ``OUT``: a second sweep on the same ``--out``
+    is refused, naming the process that holds it. The lock is an advisory ``flock`` on the
+    file, so a sweep that was killed leaves no stale lock (the file may stay; it is free)."""
+
+    def __init__(self, out: str | os.PathLike[str]) -> None:
+        self.path = f"{os.fspath(out)}.lock"
+        self._fd: int | None = None
+
+    def __enter__(self) -> SweepLock:
+        try:
+            import fcntl
+        except ImportError:  # not POSIX: an exclusive create is the lock
+            fcntl = None
+        while True:
+            try:
+                flags = os.O_RDWR | os.O_CREAT | (0 if fcntl else os.O_EXCL)
+                fd = os.open(self.path, flags, 0o644)
+            except FileExistsError:
+                raise ExperimentError(self._held()) from None
+            except OSError as exc:
+                raise ExperimentError(f"cannot lock {self.path}: {exc.strerror or exc}") from None
+            if fcntl is None:
+                break
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(fd)
+                raise ExperimentError(self._held()) from None
+            # The holder before us may have removed the file after we opened it: only a
+            # lock on the file that is still at the path counts.
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self._fd = fd
+        return self
+
+    def _held(self) -> str:
+        try:
+            with open(self.path, encoding="utf-8", errors="replace") as fh:
+                pid = fh.read(32).strip()
+        except OSError:
+            pid = ""
+        who = f" (process {pid})" if pid.isdigit() else ""
+        return (
+            f"another sweep{who} is writing {self.path.removesuffix('.lock')}; "
+            f"wait for it or remove {self.path} if no sweep is running"
+        )
+
+    def __exit__(self, *exc: object) -> None:
+        if self._fd is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self.path)
+            os.close(self._fd)
+            self._fd = None
 
 
 # --------------------------------------------------------------------------- presets

@@ -42,12 +42,28 @@ def regular_polygon(
     )
 
 
+def _shift_inside(goals: np.ndarray, w: float, h: float, r: float, radius: float) -> np.ndarray:
+    """The polygon moved by the smallest translation that keeps every robot inside the
+    arena (``formation.fit = "shift"``); one too wide for the arena is refused."""
+    lo, hi = goals.min(axis=0), goals.max(axis=0)
+    shift = np.zeros(2)
+    for axis, size in ((0, w), (1, h)):
+        if hi[axis] - lo[axis] > size - 2 * r + 1e-9:
+            raise FormationError(
+                f"formation: the polygon (radius {radius:g}) is wider than the arena "
+                f"({w:g} x {h:g}) even when shifted; shrink the radius"
+            )
+        shift[axis] = max(r - lo[axis], 0.0) - max(hi[axis] - (size - r), 0.0)
+    return goals + shift
+
+
 def formation_goals(scenario: Scenario) -> np.ndarray:
     """The goal of every vertex for ``scenario``, checked for spacing and arena bounds.
 
     The centre is the leader's position unless the scenario gives one. Vertices closer than
     two robot diameters, or a vertex whose robot would not fit inside the arena, raise
-    `FormationError` naming the value.
+    `FormationError` naming the value; with ``formation.fit = "shift"`` a polygon that
+    leaves the arena is first moved inside it (then a vertex on the leader is refused).
     """
     spec = scenario.formation
     n = scenario.n_followers
@@ -64,11 +80,14 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
                 f"so a radius of at least {2.0 * r / math.sin(math.pi / n):.4g}"
             )
     w, h = scenario.arena.width, scenario.arena.height
+    if spec.fit == "shift":
+        goals = _shift_inside(goals, w, h, r, radius)
     for k, (x, y) in enumerate(goals):
         if not (r <= x <= w - r and r <= y <= h - r):
             raise FormationError(
                 f"formation: vertex {k + 1} at ({x:.1f}, {y:.1f}) leaves the arena "
-                f"({w:g} x {h:g}); move the centre or shrink the radius ({radius:g})"
+                f"({w:g} x {h:g}); move the centre, shrink the radius ({radius:g}) "
+                'or set formation.fit = "shift"'
             )
     leader = np.array([scenario.leader.x, scenario.leader.y])
     gap = np.hypot(*(goals - leader).T)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .errors import ScenarioError
 from .geometry import TWO_PI, arena_walls, as_rows, ray_segment_distance
 
 #: target codes in `Scan.target`
@@ -56,32 +57,75 @@ class LidarSpec:
         return np.arange(self.n_beams, dtype=np.float64) * self.step_rad
 
     def validate(self) -> LidarSpec:
-        """Return self if every field makes sense, else raise ValueError naming the field."""
-
-        def bad(name: str, why: str) -> ValueError:
-            return ValueError(f"lidar.{name} = {getattr(self, name)!r}: {why}")
-
-        for name in ("step_deg", "min_range", "max_range", "noise_frac", "resolution"):
-            if not math.isfinite(getattr(self, name)):
-                raise bad(name, "must be finite")
-        if not self.step_deg > 0:
-            raise bad("step_deg", "must be positive")
-        beams = 360.0 / self.step_deg
-        if abs(beams - round(beams)) > 1e-9:
-            raise bad("step_deg", "must divide 360 degrees")
-        if self.min_range < 0:
-            raise bad("min_range", "must be >= 0")
-        if not self.max_range > self.min_range:
-            raise bad("max_range", "must exceed min_range")
-        if self.noise_frac < 0:
-            raise bad("noise_frac", "must be >= 0")
-        if self.resolution < 0:
-            raise bad("resolution", "must be >= 0")
-        if not 0.0 <= self.dropout < 1.0:
-            raise bad("dropout", "must be in [0, 1)")
-        if not self.rate_hz > 0:
-            raise bad("rate_hz", "must be positive")
+        """Return self if every field makes sense, else raise `ScenarioError` naming the
+        field (``lidar.step_deg: must divide 360 degrees (got 7.0)``)."""
+        problem = lidar_problem(self)
+        if problem is not None:
+            name, value, reason = problem
+            raise ScenarioError(f"lidar.{name}", value, reason)
         return self
+
+
+#: The finest step allowed: 3600 beams per sweep bounds every sweep's memory and time.
+MIN_STEP_DEG = 0.1
+#: The longest range allowed, in arena units (1 km); the arena's limit is the same.
+MAX_RANGE = 100_000.0
+#: Sweeps per second allowed (a sweep takes 1 / rate_hz of simulated time).
+RATE_HZ_RANGE = (0.1, 1000.0)
+
+
+def lidar_problem(spec: LidarSpec) -> tuple[str, object, str] | None:
+    """The first field of ``spec`` that cannot be used, as (field, value, reason), or None.
+
+    The one place the LIDAR spec is checked: `LidarSpec.validate` and scenario validation
+    both report what this returns.
+    """
+    for name in (
+        "step_deg",
+        "min_range",
+        "max_range",
+        "noise_frac",
+        "resolution",
+        "dropout",
+        "rate_hz",
+    ):
+        value = getattr(spec, name)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            return name, value, "must be a number"
+        if not math.isfinite(value):
+            return name, value, "must be a finite number"
+    if not spec.step_deg > 0:
+        return "step_deg", spec.step_deg, "must be positive"
+    if spec.step_deg < MIN_STEP_DEG:
+        return (
+            "step_deg",
+            spec.step_deg,
+            f"must be at least {MIN_STEP_DEG:g} (at most {round(360 / MIN_STEP_DEG)} beams "
+            "per sweep)",
+        )
+    beams = 360.0 / spec.step_deg
+    if abs(beams - round(beams)) > 1e-9:
+        return "step_deg", spec.step_deg, "must divide 360 degrees"
+    if spec.min_range < 0:
+        return "min_range", spec.min_range, "must be non-negative"
+    if not spec.max_range > spec.min_range:
+        return "max_range", spec.max_range, "must exceed lidar.min_range"
+    if spec.max_range > MAX_RANGE:
+        return "max_range", spec.max_range, f"must be at most {MAX_RANGE:g}"
+    if spec.noise_frac < 0:
+        return "noise_frac", spec.noise_frac, "must be non-negative"
+    if spec.noise_frac > 1:
+        return "noise_frac", spec.noise_frac, "must be at most 1"
+    if spec.resolution < 0:
+        return "resolution", spec.resolution, "must be non-negative"
+    if spec.resolution > MAX_RANGE:
+        return "resolution", spec.resolution, f"must be at most {MAX_RANGE:g}"
+    if not 0.0 <= spec.dropout < 1.0:
+        return "dropout", spec.dropout, "must be in [0, 1)"
+    lo, hi = RATE_HZ_RANGE
+    if not lo <= spec.rate_hz <= hi:
+        return "rate_hz", spec.rate_hz, f"must be in {lo:g}..{hi:g}"
+    return None
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -25,7 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from .lidar import LidarSpec
+from . import outputs
+from .choices import ESTIMATORS, FITS, GUIDANCES, LOCALIZATION_MODES, METHODS, SOLVERS  # noqa: F401
+from .errors import ScenarioError
+from .lidar import MAX_RANGE, LidarSpec
 from .profiles import DEFAULT as DEFAULT_PROFILE
 from .profiles import NAMES as PROFILES
 from .profiles import field_tree, profile
@@ -33,28 +36,29 @@ from .profiles import field_tree, profile
 FORMAT = "polyform-scenario"
 VERSION = 1
 
-ESTIMATORS = ("fit", "paper")
-GUIDANCES = ("closed-loop", "open-loop")
-LOCALIZATION_MODES = ("leader", "cooperative")
-METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy")
-SOLVERS = ("heap", "exact")
 
-
-class ScenarioError(ValueError):
-    """A scenario that cannot be used; the message names the field path and the value."""
-
-    def __init__(self, path: str, value: Any, reason: str, file: str = "") -> None:
-        self.path = path
-        self.value = value
-        self.reason = reason
-        self.file = file
-        text = f"{path}: {reason} (got {_show(value)})" if path else reason
-        super().__init__(f"{file}: {text}" if file else text)
-
-
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+# ---- limits: every one bounds memory or time, and each refusal names its limit.
+#: Followers per scenario (the exact solvers and vectorised sweeps stay fast up to here).
+MAX_FOLLOWERS = 500
+#: Ticks per run, ``motion.time_limit / motion.dt`` (the trajectory keeps every tick).
+MAX_TICKS = 100_000
+#: Robot-ticks per run, ``(followers + 1) * ticks``: the trajectory's size (~120 MB).
+MAX_ROBOT_TICKS = 5_000_000
+#: Every length (arena sides, robot sizes, ranges, radii, margins), in arena units (1 km).
+MAX_LENGTH = MAX_RANGE
+#: Wheel speed limit in rad/s.
+MAX_WHEEL_SPEED = 10_000.0
+#: Correction rounds after the first move.
+MAX_CORRECTIONS = 100
+#: Seeds are 0 .. 2**63 - 1.
+MAX_SEED = 2**63 - 1
+#: Characters in ``name`` (and any other string field).
+MAX_NAME = 200
+#: Bytes in a scenario file, and nesting depth of its objects and lists.
+MAX_FILE_BYTES = 1_048_576
+MAX_DEPTH = 16
+#: Digits in one integer literal of a file (a longer one is refused before it is parsed).
+MAX_DIGITS = 40
 
 
 @dataclass(frozen=True)
@@ -114,13 +118,16 @@ class FormationSpec:
     """A regular polygon with one vertex per follower.
 
     ``centre`` None means the leader's position; ``radius`` None means automatic (see
-    `polyform_gui.core.formation.auto_radius`).
+    `polyform_gui.core.formation.auto_radius`). ``fit`` says what happens when a vertex
+    would leave the arena: ``"refuse"`` (the run cannot be set up) or ``"shift"`` (the whole
+    polygon is moved inside the arena, keeping its shape).
     """
 
     shape: str = "polygon"
     radius: float | None = None
     rotation_deg: float = 0.0
     centre: tuple[float, float] | None = None
+    fit: str = "refuse"
 
 
 @dataclass(frozen=True)
@@ -237,42 +244,57 @@ def _check_robots(s: Scenario) -> None:
         )
 
 
-def _positive(path: str, value: float, *, zero_ok: bool = False) -> None:
+def _positive(path: str, value: float, *, zero_ok: bool = False, most: float = MAX_LENGTH) -> None:
     if value < 0 or (value == 0 and not zero_ok):
         raise ScenarioError(path, value, "must be " + ("non-negative" if zero_ok else "positive"))
+    if value > most:
+        raise ScenarioError(path, value, f"must be at most {most:g}")
 
 
-def validate(s: Scenario) -> Scenario:
-    """Check a scenario's values and return it unchanged; raise `ScenarioError` otherwise."""
-    _check_finite(s, "")
+def validate(s: Scenario, *, robots: bool = True) -> Scenario:
+    """Check a scenario's values and return it unchanged; raise `ScenarioError` otherwise.
+
+    ``robots=False`` skips the checks of the leader's and followers' places (for a base
+    scenario whose robots a random layout is about to replace).
+    """
+    _check_types(s, "")
     for name in ("width", "height"):
         _positive(f"arena.{name}", getattr(s.arena, name))
-    for name in ("radius", "wheel_radius", "axle_length", "max_wheel_speed"):
+    for name in ("radius", "wheel_radius", "axle_length"):
         _positive(f"robot.{name}", getattr(s.robot, name))
+    _positive("robot.max_wheel_speed", s.robot.max_wheel_speed, most=MAX_WHEEL_SPEED)
     _positive("robot.turn_radius", s.robot.turn_radius, zero_ok=True)
-    lid = s.lidar
-    _positive("lidar.step_deg", lid.step_deg)
-    beams = 360.0 / lid.step_deg
-    if abs(beams - round(beams)) > 1e-9:
-        raise ScenarioError("lidar.step_deg", lid.step_deg, "must divide 360 degrees")
-    _positive("lidar.min_range", lid.min_range, zero_ok=True)
-    if lid.max_range <= lid.min_range:
-        raise ScenarioError("lidar.max_range", lid.max_range, "must exceed lidar.min_range")
-    _positive("lidar.noise_frac", lid.noise_frac, zero_ok=True)
-    _positive("lidar.resolution", lid.resolution, zero_ok=True)
-    if not 0.0 <= lid.dropout < 1.0:
-        raise ScenarioError("lidar.dropout", lid.dropout, "must be in [0, 1)")
-    _positive("lidar.rate_hz", lid.rate_hz)
-    if s.formation.shape != "polygon":
-        raise ScenarioError("formation.shape", s.formation.shape, "must be 'polygon'")
-    if s.formation.radius is not None:
-        _positive("formation.radius", s.formation.radius)
+    s.lidar.validate()  # the one LIDAR check (lidar.lidar_problem)
+    f = s.formation
+    if f.shape != "polygon":
+        raise ScenarioError("formation.shape", f.shape, "must be 'polygon'")
+    if f.radius is not None:
+        _positive("formation.radius", f.radius)
+    if abs(f.rotation_deg) > 1e6:
+        raise ScenarioError("formation.rotation_deg", f.rotation_deg, "must be within ±1e6")
+    if f.centre is not None:
+        for k, v in enumerate(f.centre):
+            if abs(v) > MAX_LENGTH:
+                raise ScenarioError(f"formation.centre[{k}]", v, f"must be within ±{MAX_LENGTH:g}")
+    if f.fit not in FITS:
+        raise ScenarioError("formation.fit", f.fit, f"must be one of {', '.join(FITS)}")
     m = s.motion
     for name in ("dt", "supervision_interval", "goal_tolerance", "time_limit"):
-        _positive(f"motion.{name}", getattr(m, name))
+        _positive(f"motion.{name}", getattr(m, name), most=1e6)
     _positive("motion.safety_margin", m.safety_margin, zero_ok=True)
-    if not 0 <= m.max_corrections <= 100:
-        raise ScenarioError("motion.max_corrections", m.max_corrections, "must be in 0..100")
+    if not 0 <= m.max_corrections <= MAX_CORRECTIONS:
+        raise ScenarioError(
+            "motion.max_corrections", m.max_corrections, f"must be in 0..{MAX_CORRECTIONS}"
+        )
+    ticks = m.time_limit / m.dt
+    if ticks > MAX_TICKS:
+        raise ScenarioError(
+            "motion.dt",
+            m.dt,
+            f"gives {ticks:.3g} ticks (motion.time_limit / motion.dt); at most {MAX_TICKS} "
+            f"are allowed, so dt >= {m.time_limit / MAX_TICKS:.3g} for a time limit of "
+            f"{m.time_limit:g}",
+        )
     for name in ("lookahead", "replan_distance"):
         _positive(f"motion.{name}", getattr(m, name))
     for name in ("travel", "turn"):
@@ -295,24 +317,68 @@ def validate(s: Scenario) -> Scenario:
     ):
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")
-    if s.seed < 0:
-        raise ScenarioError("seed", s.seed, "must be non-negative")
-    if not s.followers:
-        raise ScenarioError("followers", [], "needs at least 1 follower")
-    _check_robots(s)
+    if not 0 <= s.seed <= MAX_SEED:
+        raise ScenarioError("seed", s.seed, "must be in 0..2**63-1")
+    if len(s.name) > MAX_NAME:
+        raise ScenarioError("name", s.name, f"must be at most {MAX_NAME} characters")
+    if robots:
+        if not s.followers:
+            raise ScenarioError("followers", [], "needs at least 1 follower")
+        if s.n_followers > MAX_FOLLOWERS:
+            raise ScenarioError(
+                "followers", f"{s.n_followers} followers", f"at most {MAX_FOLLOWERS} are allowed"
+            )
+        robot_ticks = (s.n_followers + 1) * ticks
+        if robot_ticks > MAX_ROBOT_TICKS:
+            raise ScenarioError(
+                "motion.time_limit",
+                m.time_limit,
+                f"with dt {m.dt:g} and {s.n_followers + 1} robots gives {robot_ticks:.3g} "
+                f"robot-ticks; at most {MAX_ROBOT_TICKS:.3g} are allowed",
+            )
+        _check_robots(s)
     return s
 
 
-def _check_finite(obj: Any, path: str) -> None:
+_NUMBER_TYPES = {float: "a number", int: "a whole number", str: "a string"}
+
+
+def _check_types(obj: Any, path: str) -> None:
+    """Exact types, finite numbers (a scenario built in code gets the file's checks)."""
     if is_dataclass(obj):
+        hints = typing.get_type_hints(type(obj))
         for f in fields(obj):
-            _check_finite(getattr(obj, f.name), f"{path}.{f.name}" if path else f.name)
+            sub = f"{path}.{f.name}" if path else f.name
+            value = getattr(obj, f.name)
+            hint = hints[f.name]
+            if hint in _NUMBER_TYPES:
+                _check_scalar(value, hint, sub)
+            else:
+                _check_types(value, sub)
     elif isinstance(obj, tuple):
         for i, v in enumerate(obj):
             sub = f"{path}[{i}]"
-            _check_finite(v, sub)
+            if isinstance(v, int | float | bool):
+                _check_scalar(v, float, sub)
+            else:
+                _check_types(v, sub)
     elif isinstance(obj, float) and not math.isfinite(obj):
         raise ScenarioError(path, obj, "must be a finite number")
+
+
+def _check_scalar(value: Any, hint: type, path: str) -> None:
+    if hint is str:
+        ok = isinstance(value, str)
+    elif hint is int:
+        ok = isinstance(value, int | np.integer) and not isinstance(value, bool)
+    else:
+        ok = isinstance(value, int | float | np.integer | np.floating) and not isinstance(
+            value, bool | np.bool_
+        )
+    if not ok:
+        raise ScenarioError(path, value, f"must be {_NUMBER_TYPES[hint]}")
+    if hint is float and not math.isfinite(float(value)):
+        raise ScenarioError(path, value, "must be a finite number")
 
 
 # --------------------------------------------------------------------------- JSON
@@ -352,10 +418,15 @@ def _convert(value: Any, hint: Any, path: str) -> Any:
             raise ScenarioError(path, value, f"must be a list of {len(args)} numbers")
         pairs = enumerate(zip(value, args))
         return tuple(_convert(v, a, f"{path}[{i}]") for i, (v, a) in pairs)
+    if isinstance(value, _LongNumber):
+        raise ScenarioError(path, value, f"is too large ({value.digits} digits)")
     if hint is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ScenarioError(path, value, "must be a number")
-        out = float(value)
+        try:
+            out = float(value)
+        except OverflowError:
+            raise ScenarioError(path, value, "is too large") from None
         if not math.isfinite(out):
             raise ScenarioError(path, value, "must be a finite number")
         return out
@@ -366,6 +437,8 @@ def _convert(value: Any, hint: Any, path: str) -> Any:
     if hint is str:
         if not isinstance(value, str):
             raise ScenarioError(path, value, "must be a string")
+        if len(value) > MAX_NAME:
+            raise ScenarioError(path, value, f"must be at most {MAX_NAME} characters")
         return value
     raise TypeError(f"unsupported field type {hint!r} at {path}")  # a programming error
 
@@ -395,14 +468,15 @@ def _from_mapping(data: Any, cls: type, path: str) -> Any:
     return cls(**kwargs)
 
 
-def from_dict(data: Any) -> Scenario:
+def from_dict(data: Any, *, robots: bool = True) -> Scenario:
     """Build and validate a scenario from its JSON form."""
     if not isinstance(data, Mapping):
         raise ScenarioError("(top level)", data, "must be a JSON object")
     if data.get("format") != FORMAT:
         raise ScenarioError("format", data.get("format"), f"must be {FORMAT!r}")
-    if data.get("version") != VERSION:
-        raise ScenarioError("version", data.get("version"), f"unsupported; this reads {VERSION}")
+    version = data.get("version")
+    if type(version) is not int or version != VERSION:  # exact: true is not 1
+        raise ScenarioError("version", version, f"unsupported; this reads {VERSION}")
     body = {k: v for k, v in data.items() if k not in ("format", "version")}
     if "followers" not in body:
         raise ScenarioError("followers", None, "is missing")
@@ -412,7 +486,7 @@ def from_dict(data: Any) -> Scenario:
         if not isinstance(name, str) or name not in PROFILES:
             raise ScenarioError("profile", name, f"must be one of {', '.join(PROFILES)}")
         body = _merge(field_tree(name), body)
-    return validate(_from_mapping(body, Scenario, ""))
+    return validate(_from_mapping(body, Scenario, ""), robots=robots)
 
 
 def _merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
@@ -426,18 +500,20 @@ def _merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def dumps(s: Scenario) -> str:
-    return json.dumps(to_dict(s), indent=2) + "\n"
+class _LongNumber:
+    """An integer literal longer than `MAX_DIGITS`: kept unparsed so the field's check can
+    name it (Python refuses to convert more than 4300 digits, with a message of its own)."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.digits = len(text.lstrip("+-"))
+
+    def __repr__(self) -> str:
+        return f"{self.text[:12]}...({self.digits} digits)"
 
 
-def loads(text: str) -> Scenario:
-    try:
-        data = json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as exc:
-        raise ScenarioError(
-            "", None, f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
-        ) from None
-    return from_dict(data)
+def _parse_int(text: str) -> int | _LongNumber:
+    return _LongNumber(text) if len(text) > MAX_DIGITS else int(text)
 
 
 def _reject_constant(name: str) -> float:
@@ -445,68 +521,245 @@ def _reject_constant(name: str) -> float:
     raise ScenarioError("", name, f"{name} is not a valid JSON number")
 
 
+_JSON_TOKENS = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+
+
+def _check_depth(text: str) -> None:
+    """Refuse objects and lists nested deeper than `MAX_DEPTH` before the parser recurses."""
+    depth = 0
+    for m in _JSON_TOKENS.finditer(text):
+        c = m.group()
+        if c in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                line = text.count("\n", 0, m.start()) + 1
+                raise ScenarioError(
+                    "", None, f"nested deeper than {MAX_DEPTH} levels at line {line}"
+                )
+        elif c in "]}":
+            depth -= 1
+
+
+def _check_size(text: str) -> None:
+    if len(text) > MAX_FILE_BYTES:
+        raise ScenarioError(
+            "", None, f"too large ({len(text)} characters; at most {MAX_FILE_BYTES})"
+        )
+
+
+#: File formats by suffix; anything else is read as JSON.
+FORMATS = {".json": "json", ".toml": "toml", ".yaml": "yaml", ".yml": "yaml"}
+
+
+def format_of(path: str | os.PathLike[str]) -> str:
+    return FORMATS.get(Path(path).suffix.lower(), "json")
+
+
+def dumps(s: Scenario, fmt: str = "json") -> str:
+    """The scenario as file text: ``json`` (default), ``toml`` or ``yaml``."""
+    data = to_dict(s)
+    if fmt == "toml":
+        return _toml_dumps(data)
+    if fmt == "yaml":
+        import yaml
+
+        return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+    return json.dumps(data, indent=2) + "\n"
+
+
+def loads(text: str, fmt: str = "json") -> Scenario:
+    """Parse and validate scenario text; every failure is a `ScenarioError`."""
+    _check_size(text)
+    if fmt == "toml":
+        data = _toml_loads(text)
+    elif fmt == "yaml":
+        data = _yaml_loads(text)
+    else:
+        _check_depth(text)
+        try:
+            data = json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
+        except json.JSONDecodeError as exc:
+            raise ScenarioError(
+                "", None, f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+            ) from None
+        except RecursionError:
+            raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
+    if fmt != "json":
+        _check_data_depth(data)
+    return from_dict(data)
+
+
+def _check_data_depth(data: Any) -> None:
+    stack = [(data, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, Mapping | list):
+            if depth >= MAX_DEPTH:
+                raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels")
+            children = node.values() if isinstance(node, Mapping) else node
+            stack.extend((c, depth + 1) for c in children)
+
+
+_LONG_DIGITS = re.compile(rf"[0-9_]{{{MAX_DIGITS + 1},}}")
+
+
+def _check_digit_runs(text: str) -> None:
+    # tomllib and PyYAML convert integers with int(), which refuses more than 4300 digits
+    # in words of its own; refuse any long digit run first, naming the line.
+    m = _LONG_DIGITS.search(text)
+    if m:
+        line = text.count("\n", 0, m.start()) + 1
+        raise ScenarioError(
+            "", None, f"line {line}: a number of {len(m.group())} digits is too large"
+        )
+
+
+def _toml_loads(text: str) -> Any:
+    import tomllib
+
+    _check_digit_runs(text)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError("", None, f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
+
+
+def _yaml_loads(text: str) -> Any:
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        """Safe YAML without aliases (a few lines of anchors can expand to gigabytes)."""
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.AliasEvent):
+                mark = self.peek_event().start_mark
+                raise ScenarioError(
+                    "", None, f"YAML aliases are not allowed (line {mark.line + 1})"
+                )
+            return super().compose_node(parent, index)
+
+    _check_digit_runs(text)
+    try:
+        return yaml.load(text, Loader=Loader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1} column {mark.column + 1}" if mark else ""
+        raise ScenarioError("", None, f"not valid YAML: {problem}{where}") from None
+    except RecursionError:
+        raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int | float):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"no TOML form for {v!r}")  # a programming error
+
+
+def _toml_dumps(data: Mapping[str, Any]) -> str:
+    """The scenario dict as TOML: scalars, then one table per part (``[robot]``,
+    ``[robot.odometry_noise]``), then one ``[[followers]]`` table per follower.
+
+    TOML has no null: fields that are None are left out (they default to None)."""
+    lines: list[str] = []
+
+    def table(prefix: str, node: Mapping[str, Any]) -> None:
+        subs, arrays = [], []
+        for key, v in node.items():
+            if isinstance(v, Mapping):
+                subs.append((key, v))
+            elif isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
+                arrays.append((key, v))
+            elif v is not None:
+                lines.append(f"{key} = {_toml_value(v)}")
+        for key, v in subs:
+            name = f"{prefix}.{key}" if prefix else key
+            lines.extend(["", f"[{name}]"])
+            table(name, v)
+        for key, items in arrays:
+            name = f"{prefix}.{key}" if prefix else key
+            for item in items:
+                lines.extend(["", f"[[{name}]]"])
+                table(name, item)
+
+    table("", data)
+    return "\n".join(lines) + "\n"
+
+
 def load(path: str | os.PathLike[str]) -> Scenario:
-    """Read a scenario file; every failure is a `ScenarioError` naming the file."""
+    """Read a scenario file (JSON, TOML or YAML by suffix); every failure is a
+    `ScenarioError` naming the file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError("", str(p), f"cannot read ({exc})", file=str(p)) from None
-    try:
-        return loads(text)
-    except ScenarioError as exc:
-        raise ScenarioError(exc.path, exc.value, exc.reason, file=str(p)) from None
+        if p.is_dir():
+            raise ScenarioError("", None, "is a folder, not a scenario file")
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            raise ScenarioError("", None, f"too large (more than {MAX_FILE_BYTES} bytes)")
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            line = raw.count(b"\n", 0, exc.start) + 1
+            raise ScenarioError(
+                "", None, f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at line {line})"
+            ) from None
+        return loads(text, format_of(p))
+    except OSError as exc:
+        raise ScenarioError("", None, f"cannot read ({exc.strerror or exc})", file=str(p)) from None
+    except ValueError as exc:  # ScenarioError, or an embedded NUL byte in the name
+        if isinstance(exc, ScenarioError):
+            raise ScenarioError(exc.path, exc.value, exc.reason, file=str(p)) from None
+        raise ScenarioError("", None, f"cannot read ({exc})", file=repr(str(p))) from None
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write to a temporary name in the same folder, then rename over the target."""
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        publish(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write by the output rules of `polyform_gui.core.outputs` (temp-and-rename for a
+    regular file, in place for a device or FIFO); `OutputError` (an OSError) on failure."""
+    outputs.write_text(path, text)
 
 
-def publish(tmp: str | os.PathLike[str], target: str | os.PathLike[str]) -> None:
-    """Rename a finished temporary file over ``target``, with the usual permissions
-    (``mkstemp`` makes owner-only files; the result should honour the umask)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    os.replace(tmp, target)
+publish = outputs.publish
 
 
 def save(s: Scenario, path: str | os.PathLike[str]) -> None:
-    atomic_write_text(path, dumps(validate(s)))
+    """Write the scenario in the format its suffix names (JSON by default)."""
+    atomic_write_text(path, dumps(validate(s), format_of(path)))
 
 
 # --------------------------------------------------------------------------- overrides
 
 
-def _parse_value(text: str) -> Any:
+def parse_value(text: str) -> Any:
+    """A command-line value: JSON when it parses (``2``, ``null``), else the text itself."""
     try:
-        return json.loads(text, parse_constant=_reject_constant)
-    except (json.JSONDecodeError, ScenarioError):
+        return json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
+    except (json.JSONDecodeError, ScenarioError, RecursionError):
         return text
 
 
-def apply_overrides(s: Scenario, overrides: Mapping[str, Any]) -> Scenario:
+def apply_overrides(s: Scenario, overrides: Mapping[str, Any], *, robots: bool = True) -> Scenario:
     """A copy of ``s`` with fields set by their dotted JSON paths.
 
     ``{"lidar.step_deg": "2", "followers.0.x": "120"}``; string values are parsed as JSON
     when they can be (so ``2`` is a number and ``null`` is None), else kept as strings.
     ``profile`` applies that profile's values first (`apply_profile`), then the others.
+    ``robots=False`` skips the robots' checks (see `validate`).
     """
     if "profile" in overrides:
         overrides = dict(overrides)
         s = apply_profile(s, str(overrides.pop("profile")))
     data = to_dict(s)
     for dotted, raw in overrides.items():
-        value = _parse_value(raw) if isinstance(raw, str) else raw
+        value = parse_value(raw) if isinstance(raw, str) else raw
         keys = dotted.split(".")
         node: Any = data
         for depth, key in enumerate(keys):
@@ -528,7 +781,7 @@ def apply_overrides(s: Scenario, overrides: Mapping[str, Any]) -> Scenario:
                     node = node[key]
             else:
                 raise ScenarioError(where, value, "is not a known field")
-    return from_dict(data)
+    return from_dict(data, robots=robots)
 
 
 def apply_profile(s: Scenario, name: str) -> Scenario:
@@ -593,19 +846,30 @@ def random_scenario(
     a layout that cannot fit by area alone is refused at once.
     """
     base = base or Scenario()
-    if n_followers < 1:
-        raise ScenarioError("n_followers", n_followers, "needs at least 1 follower")
+    if isinstance(n_followers, bool) or not 1 <= n_followers <= MAX_FOLLOWERS:
+        raise ScenarioError("followers", n_followers, f"must be in 1..{MAX_FOLLOWERS}")
+    if isinstance(spread, bool) or not (math.isfinite(spread) and 0 < spread <= MAX_LENGTH):
+        raise ScenarioError("spread", spread, f"must be a number in (0, {MAX_LENGTH:g}]")
     r = base.robot.radius
     sep = 3.0 * r if min_separation is None else float(min_separation)
     half = spread / 2.0
-    cx, cy = base.arena.width / 2.0, base.arena.height / 2.0
-    lo_x, hi_x = max(r, cx - half), min(base.arena.width - r, cx + half)
-    lo_y, hi_y = max(r, cy - half), min(base.arena.height - r, cy + half)
-    if not spread > 0 or hi_x <= lo_x or hi_y <= lo_y:
-        raise ScenarioError("spread", spread, "leaves no room for a robot")
+    w, h = base.arena.width, base.arena.height
+    cx, cy = w / 2.0, h / 2.0
+    lo_x, hi_x = max(r, cx - half), min(w - r, cx + half)
+    lo_y, hi_y = max(r, cy - half), min(h - r, cy + half)
+    # A square wider than the arena is cut to it: then the arena, not the spread, is what
+    # is too small, and the message says so.
+    cut = spread > min(w, h) - 2 * r
+    if cut:
+        where, value = "arena", f"{w:g} x {h:g}"
+        why = f"(the spread {spread:g} is cut to the arena) "
+    else:
+        where, value, why = "spread", spread, ""
+    if hi_x <= lo_x or hi_y <= lo_y:
+        raise ScenarioError(where, value, f"{why}leaves no room for a robot")
     n_robots = n_followers + 1
     too_small = ScenarioError(
-        "spread", spread, f"too small to place {n_robots} robots {sep:g} apart"
+        where, value, f"{why}too small to place {n_robots} robots {sep:g} apart"
     )
     # Discs of radius sep/2 around the centres do not overlap and lie inside the box
     # grown by sep/2 on every side: their total area cannot exceed the grown box's.

@@ -58,6 +58,7 @@ FIELDS: dict[str, tuple[str, str]] = {
     "formation.radius": (U, "circumradius; null = automatic"),
     "formation.rotation_deg": ("deg", "angle of the first vertex"),
     "formation.centre": (U, "[x, y] of the centre; null = the leader's position"),
+    "formation.fit": ("", "a polygon leaving the arena: refuse, or shift it inside"),
     "motion.dt": ("s", "integration tick"),
     "motion.supervision_interval": ("s", "how often the leader checks every pose"),
     "motion.safety_margin": (U, "a follower waits rather than come closer than 2r + margin"),

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import typing
 from importlib import resources
 from pathlib import Path
 
@@ -34,11 +35,43 @@ def icon_path() -> str:
     return str(resources.files("polyform_gui.resources").joinpath("icon.svg"))
 
 
+#: Screenshot sizes allowed, in pixels per side (larger ones exhaust the image memory).
+SIZE_RANGE = (200, 8192)
+
+
+def _size(text: str) -> tuple[int, int]:
+    w, sep, h = text.strip().lower().partition("x")
+    lo, hi = SIZE_RANGE
+    if not (sep and w.isdigit() and h.isdigit() and len(w) <= 6 and len(h) <= 6):
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not WIDTHxHEIGHT, e.g. 1600x1000")
+    size = int(w), int(h)
+    if not all(lo <= v <= hi for v in size):
+        raise argparse.ArgumentTypeError(f"each side must be in {lo}..{hi} pixels (got {text})")
+    return size
+
+
+def _time(text: str) -> float:
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text[:40]!r} is not a number") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0 (got {text[:40]})")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> typing.NoReturn:
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
 def parse_args(argv: list[str]) -> argparse.Namespace:
     from polyform_gui import __version__
     from polyform_gui.cli import add_logging_options
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="polyform-gui",
         description="Leader-follower static polygon formation simulator.",
     )
@@ -50,7 +83,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         "($XDG_DATA_HOME, default ~/.local/share) and exit",
     )
     add_logging_options(parser)
-    parser.add_argument("scenario", nargs="?", help="a scenario JSON file (default: built-in)")
+    parser.add_argument(
+        "scenario", nargs="?", help="a scenario JSON, TOML or YAML file (default: built-in)"
+    )
     parser.add_argument(
         "--screenshot", metavar="PNG", help="simulate, render the window to PNG and exit"
     )
@@ -62,7 +97,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     )
     parser.add_argument(
         "--time",
-        type=float,
+        type=_time,
         default=None,
         metavar="T",
         help="execute: seconds into the motion (default: the end); "
@@ -73,7 +108,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     )
     parser.add_argument(
         "--size",
-        default="1600x1000",
+        type=_size,
+        default=(1600, 1000),
         metavar="WxH",
         help="window size for the screenshot (default: 1600x1000)",
     )
@@ -102,6 +138,14 @@ def main(argv: list[str] | None = None) -> int:
         for path in install_desktop():
             print(path)
         return 0
+    batch = args.screenshot is not None or os.environ.get("POLYFORM_QUIT_AFTER_FIRST_FRAME") == "1"
+    if batch:
+        # Non-interactive: a scenario that cannot be opened, or a picture that cannot be
+        # written, ends the program with one line and exit code 2, before any window.
+        problem = _check_batch_inputs(args)
+        if problem:
+            print(f"polyform-gui: error: {problem}", file=sys.stderr)
+            return 2
     from PySide6 import QtGui, QtWidgets
 
     app = QtWidgets.QApplication.instance()
@@ -128,6 +172,26 @@ def main(argv: list[str] | None = None) -> int:
     return code
 
 
+def _check_batch_inputs(args: argparse.Namespace) -> str:
+    """Why a non-interactive run cannot start ("" when it can)."""
+    from polyform_gui.core import outputs
+    from polyform_gui.core.scenario import ScenarioError, load
+
+    if args.screenshot is not None:
+        try:
+            outputs.check(args.screenshot, label="--screenshot")
+        except OSError as exc:
+            return str(exc)
+        if Path(args.screenshot).suffix.lower() != ".png":
+            return f"--screenshot {args.screenshot}: must end in .png"
+    if args.scenario:
+        try:
+            load(args.scenario)
+        except ScenarioError as exc:
+            return f"cannot open {exc}" if exc.file else str(exc)
+    return ""
+
+
 def _open_and_run(app: object, args: argparse.Namespace) -> int:
     """Open the window on the scenario asked for and run until it closes."""
     from PySide6 import QtCore
@@ -137,10 +201,9 @@ def _open_and_run(app: object, args: argparse.Namespace) -> int:
     from .main_window import MainWindow
 
     # A screenshot must look the same on every machine: no remembered layout.
-    window = MainWindow(remember_settings=not args.screenshot)
-    if args.screenshot:
-        w, _, h = args.size.partition("x")
-        window.resize(int(w), int(h))
+    window = MainWindow(remember_settings=args.screenshot is None)
+    if args.screenshot is not None:
+        window.resize(*args.size)
     load_error = ""
     if args.scenario:
         path = Path(args.scenario)
@@ -157,7 +220,7 @@ def _open_and_run(app: object, args: argparse.Namespace) -> int:
         window.close()
         return 0
 
-    if args.screenshot:
+    if args.screenshot is not None:
         if load_error:
             print(load_error, file=sys.stderr)
         return _screenshot(app, window, args)
@@ -209,13 +272,19 @@ def _screenshot(app: object, window: object, args: argparse.Namespace) -> int:
     for _ in range(3):
         QtWidgets.QApplication.processEvents()
     image = window.grab()
-    target = Path(args.screenshot)
-    ok = image.save(str(target), "PNG")
     window.document.undo_stack.setClean()
     window.close()
-    if not ok:
-        print(f"polyform-gui: cannot write {target}", file=sys.stderr)
-        return 1
+    from polyform_gui.core import outputs
+
+    def produce(tmp: str) -> None:
+        if not image.save(tmp, "PNG"):
+            raise OSError("the image could not be encoded")
+
+    try:
+        outputs.write_with(args.screenshot, produce, suffix=".png", label="--screenshot")
+    except OSError as exc:
+        print(f"polyform-gui: error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

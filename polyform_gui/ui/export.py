@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from polyform_gui.core.scenario import publish
+from polyform_gui.core import outputs
 
 
 def _svg_with_qt(item: Any, filename: str, title: str) -> None:
@@ -48,15 +47,13 @@ def write_picture(
     suffix = target.suffix.lower()
     if suffix not in (".png", ".svg"):
         raise ValueError(f"{target.name}: use a .png or .svg name")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=suffix, dir=target.parent)
-    os.close(fd)
-    try:
+
+    def produce(tmp: str) -> None:
         if suffix == ".png":
             exporter = exporters.ImageExporter(item)
             if width:
                 exporter.parameters()["width"] = int(width)
-            ok = exporter.export(tmp)
-            if ok is False or os.path.getsize(tmp) == 0:
+            if exporter.export(tmp) is False:
                 raise OSError("the image could not be written")
         else:
             try:
@@ -65,7 +62,6 @@ def write_picture(
                 # pyqtgraph 0.14's exporter cannot parse the path data Qt 6.12 writes
                 # (pyqtgraph#3495); Qt's own SVG generator still gives vector output.
                 _svg_with_qt(item, tmp, title)
-        publish(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+    # Through a temporary name, renamed over a regular file, copied into a device.
+    outputs.write_with(target, produce, suffix=suffix)

@@ -150,7 +150,5 @@ def export_widget_image(win: Any, out: str | os.PathLike[str], width: int | None
     target = Path(out)
     if target.suffix.lower() not in (".png", ".svg"):
         raise ValueError(f"--out: {target.name} must end in .png or .svg")
-    if not target.parent.exists():
-        raise OSError(f"folder {target.parent} does not exist")
     item = win.scene() if hasattr(win, "scene") else win
     write_picture(item, target, title=target.stem, width=width)

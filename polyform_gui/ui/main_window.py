@@ -57,7 +57,8 @@ PHASE_TIPS = {
     "execute": "Step 4: the supervised motion, played back.",
 }
 MAX_RECENT = 8
-SCENARIO_FILTER = "Polyform scenario (*.json);;All files (*)"
+SCENARIO_FILTER = "Polyform scenario (*.json *.toml *.yaml *.yml);;All files (*)"
+SCENARIO_SUFFIXES = (".json", ".toml", ".yaml", ".yml")
 
 
 class MainWindow(QtWidgets.QMainWindow):
@@ -427,7 +428,9 @@ class MainWindow(QtWidgets.QMainWindow):
         value = QSettings().value("recentFiles", [])
         if isinstance(value, str):
             value = [value]
-        return [str(v) for v in (value or [])][:MAX_RECENT]
+        if not isinstance(value, list | tuple):  # a corrupt settings file: start afresh
+            return []
+        return [v for v in value if isinstance(v, str) and v][:MAX_RECENT]
 
     def _add_recent(self, path: Path) -> None:
         name = str(path.resolve())
@@ -1081,11 +1084,18 @@ class MainWindow(QtWidgets.QMainWindow):
             ev.ignore()
             return
         ev.acceptProposedAction()
+        if Path(path).is_dir():  # a folder is refused with a message; nothing changes
+            self.show_error(
+                "Cannot open scenario", f"{path} is a folder; drop a scenario file instead."
+            )
+            return
         self.open_path(path)
 
     @staticmethod
     def _dropped_scenario(mime: QtCore.QMimeData) -> str | None:
+        """The first local scenario file (or folder, to be refused) dropped."""
         for url in mime.urls():
-            if url.isLocalFile() and url.toLocalFile().lower().endswith(".json"):
-                return url.toLocalFile()
+            name = url.toLocalFile() if url.isLocalFile() else ""
+            if name and (name.lower().endswith(SCENARIO_SUFFIXES) or Path(name).is_dir()):
+                return name
         return None

@@ -61,16 +61,18 @@ def test_screenshot_of_a_file(qapp: object, tmp_path: Path) -> None:
     assert shot.is_file()
 
 
-def test_a_bad_file_falls_back_to_the_default(
+def test_a_screenshot_of_a_bad_file_is_refused_and_draws_nothing(
     qapp: object, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    # A script must be able to tell: exit 2, one line naming the file, no picture (not
+    # a picture of the built-in scenario).
     bad = tmp_path / "bad.json"
     bad.write_text("[1, 2", encoding="utf-8")
     shot = tmp_path / "shot.png"
-    assert app.main([str(bad), "--screenshot", str(shot)]) == 0
+    assert app.main([str(bad), "--screenshot", str(shot)]) == 2
     err = capsys.readouterr().err
-    assert "bad.json" in err and "not valid JSON" in err
-    assert shot.is_file()
+    assert "bad.json" in err and "not valid JSON" in err and err.count("\n") == 1
+    assert not shot.exists()
 
 
 def test_quit_after_first_frame_as_a_program(tmp_path: Path) -> None:

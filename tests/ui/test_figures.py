@@ -7,6 +7,7 @@ import math
 import pyqtgraph as pg
 import pytest
 
+from polyform_gui.core.results import METRIC_COLUMNS
 from polyform_gui.ui.figures import PANELS, build_figure, success_range
 
 
@@ -30,11 +31,13 @@ def test_success_range_starts_a_multiple_of_five_below_the_lowest(rates, bottom)
 
 
 def _csv(rows: list[tuple[int, str, bool, float]]) -> str:
-    head = "robots,method,trial,seed,success,completion_time,efficiency"
-    lines = [
-        f"{n},{m},{t},{t},{'true' if ok else 'false'},{ct if ok else ''},{50.0}"
-        for t, (n, m, ok, ct) in enumerate(rows)
-    ]
+    head = ",".join(("robots", "method", "trial", "seed", *METRIC_COLUMNS))
+    lines = []
+    for t, (n, m, ok, ct) in enumerate(rows):
+        cells = dict.fromkeys(METRIC_COLUMNS, "")
+        cells.update(success="true" if ok else "false", efficiency="50.0")
+        cells["completion_time"] = str(ct) if ok else ""
+        lines.append(",".join([str(n), m, str(t), str(t), *cells.values()]))
     return "\n".join([head, *lines]) + "\n"
 
 

@@ -36,9 +36,10 @@ from ...core.experiments import (
     row_key,
     rows_to_csv,
     trial_scenario,
+    write_results,
 )
 from ...core.plugins import method_names
-from ...core.scenario import ESTIMATORS, SOLVERS, Scenario, atomic_write_text
+from ...core.scenario import ESTIMATORS, SOLVERS, Scenario
 from ...core.scenario import default_scenario as _default_scenario
 from ..figures import export_widget_image, method_colour
 from ..workers import Task
@@ -804,7 +805,9 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
             self.show_error("Cannot export CSV", "There are no rows yet: press Run.")
             return False
         try:
-            atomic_write_text(p, self.csv_text())
+            if self._exp is None:
+                raise ExperimentError("there are no results yet: press Run")
+            write_results(p, self._exp, self._rows)  # with its provenance file
         except OSError as exc:
             self.show_error("Cannot export CSV", f"Cannot write {p}:\n\n{exc.strerror or exc}")
             return False

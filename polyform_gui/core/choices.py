@@ -1,0 +1,10 @@
+"""The names a scenario's choice fields take. No numpy here: the command line builds its
+parser (and answers ``--help``) from these before anything heavy is imported. (Methods
+also come from plugins: see `polyform_gui.core.plugins.method_names`.)"""
+
+ESTIMATORS = ("fit", "paper")
+GUIDANCES = ("closed-loop", "open-loop")
+LOCALIZATION_MODES = ("leader", "cooperative")
+METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy")
+SOLVERS = ("heap", "exact")
+FITS = ("refuse", "shift")

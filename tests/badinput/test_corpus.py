@@ -1,0 +1,670 @@
+"""The bad-input corpus: every case is refused with exit code 2 and one line that names the
+field, file or path, and every file that was there before is byte-identical afterwards
+(nothing is created, replaced or removed).
+
+The cases run in this process (``cli.main`` and ``app.main``), in a fresh folder holding a
+few "victim" files that a careless refusal would clobber. Cases are plain rows of
+``CASES``: ``(id, command line, expected words, setup)``; ``{dir}`` in an argument is the
+case's folder.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import shutil
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from polyform_gui import cli
+from polyform_gui.core import scenario as sc
+from polyform_gui.ui import app
+
+# --------------------------------------------------------------------------- fixtures
+
+DEFAULT = sc.to_dict(sc.default_scenario())
+VICTIMS = {
+    "out.json": b'{"keep": "me"}\n',
+    "out.csv": b"keep,me\n1,2\n",
+    "t.csv": b"t,robot\n",
+    "shot.png": b"not really a png, but keep it\n",
+}
+
+
+def _scenario_with(path: str, value_json: str) -> str:
+    """The default scenario's JSON with the field at dotted ``path`` set to raw JSON."""
+    data = json.loads(json.dumps(DEFAULT))
+    marker = "__MARK__"
+    node = data
+    keys = path.split(".")
+    for k in keys[:-1]:
+        node = node[int(k)] if isinstance(node, list) else node[k]
+    last = keys[-1]
+    if isinstance(node, list):
+        node[int(last)] = marker
+    else:
+        node[last] = marker
+    return json.dumps(data, indent=1).replace(f'"{marker}"', value_json)
+
+
+def _write(name: str, text: str | bytes) -> Callable[[Path], None]:
+    def setup(d: Path) -> None:
+        p = d / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        if isinstance(text, bytes):
+            p.write_bytes(text)
+        else:
+            p.write_text(text, encoding="utf-8")
+
+    return setup
+
+
+def _setups(*fns: Callable[[Path], None]) -> Callable[[Path], None]:
+    def setup(d: Path) -> None:
+        for f in fns:
+            f(d)
+
+    return setup
+
+
+def _none(d: Path) -> None:
+    pass
+
+
+# --------------------------------------------------------------------------- the table
+
+CASES: list[tuple[str, list[str], list[str], Callable[[Path], None]]] = []
+
+
+def case(
+    cid: str, argv: list[str], words: list[str], setup: Callable[[Path], None] = _none
+) -> None:
+    CASES.append((cid, argv, words, setup))
+
+
+# 1. Every numeric field of a scenario file, given the wrong kind of value.
+NUMERIC = [
+    "leader.x",
+    "leader.y",
+    "leader.theta",
+    "followers.0.x",
+    "followers.2.theta",
+    "arena.width",
+    "arena.height",
+    "robot.radius",
+    "robot.wheel_radius",
+    "robot.axle_length",
+    "robot.max_wheel_speed",
+    "robot.turn_radius",
+    "lidar.step_deg",
+    "lidar.min_range",
+    "lidar.max_range",
+    "lidar.noise_frac",
+    "lidar.resolution",
+    "lidar.dropout",
+    "lidar.rate_hz",
+    "formation.rotation_deg",
+    "motion.dt",
+    "motion.supervision_interval",
+    "motion.safety_margin",
+    "motion.goal_tolerance",
+    "motion.time_limit",
+    "motion.max_corrections",
+    "seed",
+]
+BAD_KINDS = [
+    ("bool", "true", "must be"),
+    ("string", '"5"', "must be"),
+    ("overflow", "1e999", "finite"),
+    ("hugeint", "1" + "0" * 400, "too large"),
+    ("null", "null", "is required"),
+]
+
+
+def _shown(path: str) -> str:
+    # followers.0.x is reported as followers[0].x
+    parts = path.split(".")
+    out = parts[0]
+    for p in parts[1:]:
+        out += f"[{p}]" if p.isdigit() else f".{p}"
+    return out
+
+
+for field in NUMERIC:
+    for kind, raw, why in BAD_KINDS:
+        if field in ("seed", "motion.max_corrections") and kind == "overflow":
+            why = "must be a whole number"
+        case(
+            f"file-{field}-{kind}",
+            ["run", "{dir}/bad.json"],
+            ["bad.json", _shown(field), why],
+            _write("bad.json", _scenario_with(field, raw)),
+        )
+
+# 2. Values of the right kind outside their documented range.
+RANGES = [
+    ("lidar.step_deg", "1e-9", "at least 0.1"),
+    ("lidar.step_deg", "7", "must divide 360"),
+    ("lidar.step_deg", "0", "positive"),
+    ("lidar.step_deg", "-1", "positive"),
+    ("lidar.max_range", "1e9", "at most"),
+    ("lidar.max_range", "10", "must exceed"),
+    ("lidar.min_range", "-1", "non-negative"),
+    ("lidar.noise_frac", "-0.1", "non-negative"),
+    ("lidar.noise_frac", "5", "at most 1"),
+    ("lidar.dropout", "1", "[0, 1)"),
+    ("lidar.rate_hz", "0", "0.1..1000"),
+    ("lidar.rate_hz", "1e-9", "0.1..1000"),
+    ("lidar.rate_hz", "1e9", "0.1..1000"),
+    ("lidar.resolution", "-1", "non-negative"),
+    ("motion.dt", "1e-9", "ticks"),
+    ("motion.dt", "0", "positive"),
+    ("motion.time_limit", "1e12", "at most"),
+    ("motion.max_corrections", "101", "0..100"),
+    ("motion.max_corrections", "-1", "0..100"),
+    ("motion.safety_margin", "-2", "non-negative"),
+    ("arena.width", "1e9", "at most"),
+    ("arena.width", "0", "positive"),
+    ("arena.height", "-500", "positive"),
+    ("robot.radius", "0", "positive"),
+    ("robot.radius", "1e9", "at most"),
+    ("robot.max_wheel_speed", "1e12", "at most"),
+    ("robot.turn_radius", "-1", "non-negative"),
+    ("seed", "-1", "0..2**63-1"),
+    ("seed", str(2**64), "0..2**63-1"),
+    ("formation.radius", "-5", "positive"),
+    ("formation.radius", "1e9", "at most"),
+    ("formation.shape", '"star"', "polygon"),
+    ("formation.fit", '"squeeze"', "refuse, shift"),
+    ("formation.centre", "[1]", "list of 2"),
+    ("formation.centre", "[1e999, 2]", "finite"),
+    ("followers.0.x", "5000", "outside the arena"),
+    ("followers.1", '{"x": 175.7, "y": 172.7}', "overlaps"),
+    ("method", '"fastest"', "least-power"),
+    ("solver", '"magic"', "heap, exact"),
+    ("estimator", '"guess"', "fit, paper"),
+    ("name", '"' + "n" * 500 + '"', "at most 200"),
+    ("version", "true", "unsupported"),
+    ("version", "2", "unsupported"),
+    ("format", '"something-else"', "polyform-scenario"),
+    ("followers", "[]", "at least 1"),
+    ("followers", "{}", "must be a list"),
+    ("leader", "[1, 2]", "must be an object"),
+]
+for k, (field, raw, why) in enumerate(RANGES):
+    case(
+        f"range-{k}-{field}",
+        ["run", "{dir}/bad.json"],
+        ["bad.json", _shown(field), why],
+        _write("bad.json", _scenario_with(field, raw)),
+    )
+
+# 3. Files that are not scenarios at all.
+many = [{"x": 20.0 + 25 * (i % 19), "y": 20.0 + 25 * (i // 19), "theta": 0} for i in range(501)]
+STRUCTURE = [
+    ("deep", "[" * 100_000 + "]" * 100_000, "nested deeper"),
+    ("big", " " * 1_100_000 + "{}", "too large"),
+    ("notjson", "{not json", "not valid JSON"),
+    ("empty", "", "not valid JSON"),
+    ("array", "[1, 2]", "must be a JSON object"),
+    ("nan", json.dumps(DEFAULT).replace('"seed": 0', '"seed": NaN'), "NaN"),
+    ("infinity", json.dumps(DEFAULT).replace('"seed": 0', '"seed": -Infinity'), "Infinity"),
+    ("unknown", json.dumps({**DEFAULT, "colour": "red"}), "colour"),
+    (
+        "nofollowers",
+        json.dumps({k: v for k, v in DEFAULT.items() if k != "followers"}),
+        "followers",
+    ),
+    ("seed5000", json.dumps(DEFAULT).replace('"seed": 0', '"seed": ' + "7" * 5000), "seed"),
+    ("toomany", json.dumps({**DEFAULT, "followers": many}), "at most 500"),
+]
+for name, text, why in STRUCTURE:
+    case(f"struct-{name}", ["run", "{dir}/bad.json"], ["bad.json", why], _write("bad.json", text))
+case(
+    "struct-latin1",
+    ["run", "{dir}/bad.json"],
+    ["bad.json", "not UTF-8"],
+    _write("bad.json", json.dumps(DEFAULT).replace("five", "f\u00e9").encode("latin-1")),
+)
+case("struct-missing", ["run", "{dir}/nothere.json"], ["nothere.json", "cannot read"])
+case(
+    "struct-folder",
+    ["run", "{dir}/adir.json"],
+    ["adir.json", "folder"],
+    lambda d: (d / "adir.json").mkdir(),
+)
+TOML = sc.dumps(sc.default_scenario(), "toml")
+YAML = sc.dumps(sc.default_scenario(), "yaml")
+TEXT_FORMATS = [
+    ("toml-syntax", "bad.toml", "seed = \n", "not valid TOML"),
+    ("toml-step", "bad.toml", TOML.replace("step_deg = 1.0", "step_deg = 7.0"), "lidar.step_deg"),
+    ("toml-bool", "bad.toml", TOML.replace("width = 500.0", "width = true"), "arena.width"),
+    ("toml-inf", "bad.toml", TOML.replace("width = 500.0", "width = inf"), "finite"),
+    ("toml-seed", "bad.toml", TOML.replace("seed = 0", "seed = " + "9" * 5000), "digits"),
+    ("toml-unknown", "bad.toml", TOML + "\n[extra]\na = 1\n", "extra"),
+    ("toml-date", "bad.toml", TOML.replace("seed = 0", "seed = 1979-05-27"), "seed"),
+    ("yaml-syntax", "bad.yaml", "a: [1\n", "not valid YAML"),
+    ("yaml-alias", "bad.yaml", "x: &a [1]\ny: *a\n", "aliases"),
+    ("yaml-yes", "bad.yml", YAML.replace("seed: 0", "seed: yes"), "seed"),
+    ("yaml-dt", "bad.yaml", YAML.replace("dt: 0.05", "dt: 1.0e-9"), "motion.dt"),
+    ("yaml-deep", "bad.yaml", "a: " + "[" * 5000 + "]" * 5000, "nested deeper"),
+    ("yaml-nan", "bad.yaml", YAML.replace("width: 500.0", "width: .nan"), "finite"),
+    ("yaml-list", "bad.yaml", "- 1\n- 2\n", "must be a JSON object"),
+]
+for cid, name, text, why in TEXT_FORMATS:
+    case(f"format-{cid}", ["run", f"{{dir}}/{name}"], [name, why], _write(name, text))
+
+# 4. `run` arguments and outputs.
+LONG = "1" * 5000
+RUN_ARGS = [
+    ("seed-word", ["--seed", "x"], ["--seed"]),
+    ("seed-long", ["--seed", LONG], ["--seed", "5000 characters"]),
+    ("seed-negative", ["--seed", "-1"], ["--seed", "0..9223372036854775807"]),
+    ("seed-float", ["--seed", "1.5"], ["--seed"]),
+    ("random-zero", ["--random", "0"], ["--random", "1..500"]),
+    ("random-many", ["--random", "501"], ["--random", "1..500"]),
+    ("random-word", ["--random", "abc"], ["--random"]),
+    ("spread-inf", ["--random", "5", "--spread", "inf"], ["--spread", "finite"]),
+    ("spread-nan", ["--random", "5", "--spread", "nan"], ["--spread", "finite"]),
+    ("spread-zero", ["--random", "5", "--spread", "0"], ["--spread"]),
+    ("spread-word", ["--random", "5", "--spread", "wide"], ["--spread"]),
+    ("spread-arena", ["--random", "300", "--spread", "5000"], ["arena", "500 x 500"]),
+    ("spread-small", ["--random", "40", "--spread", "40"], ["spread", "too small"]),
+    ("set-noeq", ["--set", "lidar.step_deg"], ["--set", "FIELD=VALUE"]),
+    ("set-unknown", ["--set", "lidar.colour=1"], ["lidar.colour", "not a known field"]),
+    ("set-step", ["--set", "lidar.step_deg=0"], ["lidar.step_deg", "positive"]),
+    ("set-index", ["--set", "followers.99.x=1"], ["followers.99", "no such index"]),
+    ("set-version", ["--set", "version=2"], ["version", "not a known field"]),
+    ("set-seed-long", ["--set", "seed=" + LONG], ["seed", "too large"]),
+    ("set-dt", ["--set", "motion.dt=1e-9"], ["motion.dt", "ticks"]),
+    ("set-random-arena", ["--random", "5", "--set", "arena.width=1e9"], ["arena.width"]),
+    ("method", ["--method", "fastest"], ["method", "fastest"]),
+    ("solver", ["--solver", "magic"], ["--solver"]),
+    ("both", ["{dir}/out.json", "--random", "3"], ["not both"]),
+    ("option", ["--frobnicate"], ["unrecognized arguments"]),
+    ("json-empty", ["--json", ""], ["--json", "empty"]),
+    ("json-folder", ["--json", "{dir}"], ["--json", "folder"]),
+    ("json-nodir", ["--json", "{dir}/missing/r.json"], ["--json", "does not exist"]),
+    ("json-proc", ["--json", "/proc/polyform-report.json"], ["--json", "/proc"]),
+    ("followers-nodir", ["--followers", "{dir}/no/f.csv"], ["--followers", "does not exist"]),
+    (
+        "traj-nodir-keeps-json",
+        ["--json", "{dir}/out.json", "--trajectory", "{dir}/missing-dir/t.csv"],
+        ["--trajectory", "missing-dir"],
+    ),
+    (
+        "same-file",
+        ["--json", "{dir}/out.json", "--followers", "{dir}/out.json"],
+        ["--followers", "same file", "--json"],
+    ),
+    ("stdout-twice", ["--json", "-", "--trajectory", "-"], ["--trajectory", "same file"]),
+    ("readonly", ["--json", "{dir}/ro.json"], ["--json", "ro.json"]),
+]
+QUICK = ["--set", "motion.time_limit=2"]
+
+
+def _readonly(d: Path) -> None:
+    p = d / "ro.json"
+    p.write_text("old\n")
+    p.chmod(0o444)
+
+
+for cid, extra, words in RUN_ARGS:
+    setup = _readonly if cid == "readonly" else _none
+    if cid == "readonly" and os.geteuid() == 0:
+        continue  # root may write a read-only file; /proc covers an unwritable place
+    case(f"run-{cid}", ["run", *extra], words, setup)
+# These run the scenario (briefly), then the write fails: still exit 2, one line.
+case("run-json-devfull", ["run", *QUICK, "--json", "/dev/full"], ["--json /dev/full", "space"])
+case(
+    "run-traj-devfull-keeps-json",
+    ["run", *QUICK, "--json", "{dir}/out.json", "--trajectory", "/dev/full"],
+    ["--trajectory /dev/full", "space"],
+)
+
+# 5. `experiment`.
+SMALL = ["--robots", "2", "--spread", "150", "--method", "greedy", "--trials", "2"]
+SMALL += ["--seed", "1", "--workers", "1", "--quiet"]
+EXP_ARGS = [
+    ("trials-zero", ["--robots", "3", "--trials", "0"], ["--trials"]),
+    ("trials-word", ["--robots", "3", "--trials", "many"], ["--trials"]),
+    ("trials-huge", ["--robots", "3", "--trials", "10000000"], ["--trials", "1..1000000"]),
+    ("rows-too-many", ["--robots", "1-500", "--trials", "10000"], ["trials", "5000000 rows"]),
+    ("seed-negative", ["--robots", "3", "--seed", "-1"], ["--seed"]),
+    ("seed-long", ["--robots", "3", "--seed", LONG], ["--seed", "5000 characters"]),
+    ("robots-zero", ["--robots", "0"], ["--robots", "1..500"]),
+    ("robots-open", ["--robots", "3-"], ["--robots", "3-"]),
+    ("robots-empty", ["--robots", "7-3"], ["--robots", "empty range"]),
+    ("robots-huge", ["--robots", "1-100000000"], ["--robots"]),
+    ("robots-word", ["--robots", "few"], ["--robots", "few"]),
+    ("spread-inf", ["--robots", "3", "--spread", "inf"], ["--spread", "finite"]),
+    ("spread-word", ["--robots", "3", "--spread", "wide"], ["--spread", "wide"]),
+    ("spread-negative", ["--robots", "3", "--spread", "-5"], ["spread", "positive"]),
+    ("step", ["--robots", "3", "--lidar-step", "7"], ["lidar.step_deg", "divide 360"]),
+    ("step-tiny", ["--robots", "3", "--lidar-step", "1e-9"], ["lidar.step_deg", "0.1"]),
+    ("noise", ["--robots", "3", "--noise", "-1"], ["lidar.noise_frac"]),
+    ("method", ["--robots", "3", "--method", "fastest"], ["method", "fastest"]),
+    ("solver", ["--robots", "3", "--solver", "magic"], ["solver", "magic"]),
+    ("estimator", ["--robots", "3", "--estimator", "guess"], ["estimator", "guess"]),
+    ("grid-unknown", ["--grid", "lidar.colour=1,2"], ["lidar.colour"]),
+    ("grid-noeq", ["--grid", "lidar.step_deg"], ["--grid"]),
+    ("grid-result", ["--grid", "success=1,2"], ["success", "result column"]),
+    ("grid-layout", ["--grid", "followers=1,2"], ["followers", "cannot be swept"]),
+    ("grid-repeat", ["--robots", "3,3"], ["robots", "repeated"]),
+    ("grid-dt", ["--robots", "3", "--grid", "motion.dt=1e-9"], ["motion.dt"]),
+    ("heap-limit", ["--robots", "12"], ["Heap limit"]),
+    ("nothing", [], ["nothing to sweep"]),
+    ("workers", ["--robots", "3", "--workers", "0"], ["--workers"]),
+    ("batch", ["--robots", "3", "--batch", "0"], ["--batch"]),
+    ("executor", ["--robots", "3", "--executor", "carrier-pigeon"], ["executor"]),
+    ("base-missing", ["--robots", "3", "--base", "{dir}/nobase.json"], ["nobase.json"]),
+    ("base-bad", ["--robots", "3", "--base", "{dir}/bad.json"], ["bad.json", "lidar.step_deg"]),
+    ("preset", ["--preset", "fig99"], ["--preset"]),
+    ("spread-cramped", ["--robots", "60", "--spread", "60", "--solver", "exact"], ["spread"]),
+]
+bad_base = _write("bad.json", _scenario_with("lidar.step_deg", "7"))
+for cid, extra, words in EXP_ARGS:
+    case(f"exp-{cid}", ["experiment", *extra, "--out", "{dir}/r.csv"], words, bad_base)
+OUT_CASES = [
+    ("out-folder", "{dir}/adir", ["--out", "folder"]),
+    ("out-devnull", "/dev/null", ["--out", "regular file"]),
+    ("out-stdout", "-", ["--out", "regular file"]),
+    ("out-empty", "", ["--out", "empty"]),
+    ("out-nodir", "{dir}/missing/r.csv", ["--out", "does not exist"]),
+    ("out-proc", "/proc/polyform-r.csv", ["--out", "/proc"]),
+]
+for cid, out, words in OUT_CASES:
+    case(
+        f"exp-{cid}",
+        ["experiment", "--robots", "3", "--out", out],
+        words,
+        lambda d: (d / "adir").mkdir(),
+    )
+
+
+def _done_sweep(d: Path) -> None:
+    shutil.copy(SWEEP["csv"], d / "r.csv")
+    shutil.copy(SWEEP["prov"], d / "r.csv.provenance.json")
+
+
+def _edited(edit: Callable[[str], str], prov: Callable[[dict], dict] | None = None):
+    def setup(d: Path) -> None:
+        _done_sweep(d)
+        p = d / "r.csv"
+        p.write_text(edit(p.read_text()))
+        if prov is not None:
+            q = d / "r.csv.provenance.json"
+            q.write_text(json.dumps(prov(json.loads(q.read_text()))))
+
+    return setup
+
+
+def _cell_edit(line: int, column: str, value: str) -> Callable[[str], str]:
+    def edit(text: str) -> str:
+        lines = text.splitlines()
+        head = lines[0].split(",")
+        cells = lines[line - 1].split(",")
+        cells[head.index(column)] = value
+        lines[line - 1] = ",".join(cells)
+        return "\n".join(lines) + "\n"
+
+    return edit
+
+
+def _cut(text: str) -> str:
+    lines = text.splitlines()
+    lines[1] = lines[1][: len(lines[1]) // 2]
+    return "\n".join(lines) + "\n"
+
+
+RESUME = [
+    (
+        "other-seed",
+        ["--seed", "2"],
+        _done_sweep,
+        ["r.csv", "another experiment", "seed 1 there, 2 here"],
+    ),
+    (
+        "other-base",
+        ["--base", "{dir}/base.json"],
+        _setups(_done_sweep, _write("base.json", _scenario_with("lidar.noise_frac", "0"))),
+        ["r.csv", "base scenario"],
+    ),
+    (
+        "other-program",
+        [],
+        _edited(lambda t: t, lambda p: {**p, "program": "polyform 0.0.1"}),
+        ["r.csv", "program polyform 0.0.1 there"],
+    ),
+    ("maybe", [], _edited(_cell_edit(2, "success", "maybe")), ["r.csv", "line 2", "success"]),
+    (
+        "time-word",
+        [],
+        _edited(_cell_edit(3, "completion_time", "soon")),
+        ["r.csv", "line 3", "completion_time"],
+    ),
+    (
+        "time-nan",
+        [],
+        _edited(_cell_edit(2, "completion_time", "nan")),
+        ["r.csv", "line 2", "finite"],
+    ),
+    ("trial-word", [], _edited(_cell_edit(2, "trial", "first")), ["r.csv", "line 2", "trial"]),
+    ("seed-cell", [], _edited(_cell_edit(2, "seed", "12345")), ["r.csv", "layout seed 12345"]),
+    ("cut-row", [], _edited(_cut), ["r.csv", "line 2", "cells"]),
+    (
+        "columns",
+        [],
+        _edited(lambda t: t.replace(",success,", ",succes,", 1)),
+        ["r.csv", "line 1"],
+    ),
+    (
+        "no-provenance",
+        [],
+        lambda d: shutil.copy(SWEEP["csv"], d / "r.csv"),
+        ["r.csv", "no provenance"],
+    ),
+    (
+        "bad-provenance",
+        [],
+        _setups(_done_sweep, _write("r.csv.provenance.json", "{nope")),
+        ["r.csv.provenance.json", "not valid JSON"],
+    ),
+    (
+        "provenance-format",
+        [],
+        _edited(lambda t: t, lambda p: {**p, "format": "x"}),
+        ["r.csv.provenance.json", "format"],
+    ),
+    (
+        "provenance-grid",
+        [],
+        _edited(lambda t: t, lambda p: {**p, "grid": {"robots": [2]}}),
+        ["r.csv", "grid"],
+    ),
+    (
+        "duplicate-row",
+        [],
+        _edited(lambda t: t + t.splitlines()[1] + "\n"),
+        ["r.csv", "line 6", "repeats the row of line 2"],
+    ),
+    (
+        "not-utf8",
+        [],
+        _edited(lambda t: t),
+        ["r.csv", "not UTF-8"],
+    ),
+]
+for cid, extra, setup, words in RESUME:
+    if cid == "not-utf8":
+        setup = _setups(_done_sweep, lambda d: (d / "r.csv").write_bytes(b"robots\xff\n"))
+    case(
+        f"resume-{cid}",
+        ["experiment", *SMALL, *extra, "--resume", "--out", "{dir}/r.csv"],
+        words,
+        setup,
+    )
+
+# 6. `figure`.
+FIGURE = [
+    ("json", _write("r.csv", json.dumps(DEFAULT)), ["r.csv", "line 1", "not an experiment CSV"]),
+    ("missing", _none, ["r.csv", "cannot read"]),
+    ("folder", lambda d: (d / "r.csv").mkdir(), ["r.csv", "folder"]),
+    ("latin1", _write("r.csv", b"robots,caf\xe9\n"), ["r.csv", "not UTF-8"]),
+    ("empty", _write("r.csv", ""), ["r.csv", "line 1", "empty"]),
+    ("header-only", _edited(lambda t: t.splitlines()[0] + "\n"), ["r.csv", "no rows"]),
+    ("cut-row", _edited(lambda t: t[: len(t) - 30]), ["r.csv", "line 5", "cells"]),
+    ("maybe", _edited(_cell_edit(3, "success", "maybe")), ["r.csv", "line 3", "success"]),
+    ("nul", _edited(lambda t: t.replace("greedy", "gre\x00dy", 1)), ["r.csv", "NUL"]),
+    ("method", _edited(_cell_edit(2, "method", "fastest")), ["r.csv", "line 2", "method"]),
+    ("robots", _edited(_cell_edit(2, "robots", "-1")), ["r.csv", "line 2", "robots"]),
+    ("time-inf", _edited(_cell_edit(2, "completion_time", "inf")), ["r.csv", "line 2", "finite"]),
+    ("waits", _edited(_cell_edit(2, "waits", "2.5")), ["r.csv", "line 2", "waits"]),
+    ("columns", _edited(lambda t: t.replace(",efficiency,", ",eff,", 1)), ["r.csv", "line 1"]),
+    (
+        "prov-grid",
+        _edited(lambda t: t, lambda p: {**p, "grid": {"robots": [2], "spread": [150.0]}}),
+        ["r.csv", "line 1", "provenance"],
+    ),
+    (
+        "prov-trials",
+        _edited(lambda t: t, lambda p: {**p, "trials": 1}),
+        ["r.csv", "line 3", "trials"],
+    ),
+    (
+        "prov-value",
+        _edited(_cell_edit(2, "spread", "175.0")),
+        ["r.csv", "line 2", "spread", "grid"],
+    ),
+    ("prov-json", _setups(_done_sweep, _write("r.csv.provenance.json", "[")), ["provenance"]),
+    ("dup", _edited(lambda t: t + t.splitlines()[2] + "\n"), ["r.csv", "line 6", "line 3"]),
+]
+for cid, setup, words in FIGURE:
+    case(f"figure-{cid}", ["figure", "{dir}/r.csv", "--out", "{dir}/f.png"], words, setup)
+case(
+    "figure-out-txt",
+    ["figure", "{dir}/r.csv", "--out", "{dir}/f.txt"],
+    ["--out", ".pdf, .svg or .png"],
+    _done_sweep,
+)
+case(
+    "figure-out-nodir",
+    ["figure", "{dir}/r.csv", "--out", "{dir}/no/f.png"],
+    ["--out", "does not exist"],
+    _done_sweep,
+)
+case(
+    "figure-out-folder",
+    ["figure", "{dir}/r.csv", "--out", "{dir}/adir.png"],
+    ["--out", "folder"],
+    _setups(_done_sweep, lambda d: (d / "adir.png").mkdir()),
+)
+
+# 7. The app's non-interactive modes.
+APP = [
+    ("size-word", ["--screenshot", "{dir}/s.png", "--size", "abc"], ["--size", "abc"]),
+    ("size-zero", ["--screenshot", "{dir}/s.png", "--size", "0x0"], ["--size", "200..8192"]),
+    ("size-huge", ["--screenshot", "{dir}/s.png", "--size", "100000x100000"], ["--size"]),
+    ("size-half", ["--screenshot", "{dir}/s.png", "--size", "800x"], ["--size"]),
+    ("size-neg", ["--screenshot", "{dir}/s.png", "--size", "-800x600"], ["--size"]),
+    ("time-nan", ["--screenshot", "{dir}/s.png", "--time", "nan"], ["--time", "finite"]),
+    ("time-inf", ["--screenshot", "{dir}/s.png", "--time", "inf"], ["--time", "finite"]),
+    ("time-neg", ["--screenshot", "{dir}/s.png", "--time", "-1"], ["--time"]),
+    ("time-word", ["--screenshot", "{dir}/s.png", "--time", "later"], ["--time", "later"]),
+    ("phase", ["--screenshot", "{dir}/s.png", "--phase", "dance"], ["--phase"]),
+    ("bad-step", ["{dir}/bad.json", "--screenshot", "{dir}/s.png"], ["bad.json", "lidar"]),
+    ("missing", ["{dir}/gone.json", "--screenshot", "{dir}/s.png"], ["gone.json", "cannot read"]),
+    ("folder", ["{dir}/adir", "--screenshot", "{dir}/s.png"], ["adir", "folder"]),
+    ("keeps-png", ["{dir}/bad.json", "--screenshot", "{dir}/shot.png"], ["bad.json"]),
+    ("shot-txt", ["--screenshot", "{dir}/s.txt"], ["--screenshot", ".png"]),
+    ("shot-nodir", ["--screenshot", "{dir}/no/s.png"], ["--screenshot", "does not exist"]),
+    ("shot-folder", ["--screenshot", "{dir}/adir.png"], ["--screenshot", "folder"]),
+    ("shot-empty", ["--screenshot", ""], ["--screenshot"]),
+]
+app_setup = _setups(bad_base, lambda d: (d / "adir").mkdir(), lambda d: (d / "adir.png").mkdir())
+for cid, argv, words in APP:
+    case(f"app-{cid}", ["@app", *argv], words, app_setup)
+case(
+    "app-quit-after-first-frame",
+    ["@app-smoke", "{dir}/bad.json"],
+    ["bad.json"],
+    bad_base,
+)
+
+
+# --------------------------------------------------------------------------- the runner
+
+SWEEP: dict[str, Path] = {}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def finished_sweep(tmp_path_factory) -> None:
+    """One small real sweep (4 trials), copied into the cases that resume or plot it."""
+    d = tmp_path_factory.mktemp("sweep")
+    out = d / "r.csv"
+    argv = ["experiment", *SMALL, "--spread", "150,200", "--out", str(out)]
+    assert cli.main(argv) == 0
+    SWEEP.update(csv=out, prov=d / "r.csv.provenance.json")
+
+
+def _snapshot(d: Path) -> dict[str, bytes | None]:
+    out: dict[str, bytes | None] = {}
+    for p in sorted(d.rglob("*")):
+        out[str(p.relative_to(d))] = None if p.is_dir() else p.read_bytes()
+    return out
+
+
+def test_the_corpus_is_large() -> None:
+    assert len(CASES) >= 150
+    assert len({c[0] for c in CASES}) == len(CASES)
+
+
+@pytest.mark.parametrize(
+    ("argv", "words", "setup"), [c[1:] for c in CASES], ids=[c[0] for c in CASES]
+)
+def test_refused_cleanly(tmp_path, capsys, monkeypatch, argv, words, setup) -> None:
+    for name, data in VICTIMS.items():
+        (tmp_path / name).write_bytes(data)
+    setup(tmp_path)
+    before = _snapshot(tmp_path)
+    args = [a.replace("{dir}", str(tmp_path)) for a in argv]
+    monkeypatch.chdir(tmp_path)
+    try:
+        if args[0] == "@app":
+            code = app.main(args[1:])
+        elif args[0] == "@app-smoke":
+            monkeypatch.setenv("POLYFORM_QUIT_AFTER_FIRST_FRAME", "1")
+            code = app.main(args[1:])
+        else:
+            code = cli.main(args)
+    except SystemExit as exc:  # argparse's refusals
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.endswith("\n") and err.count("\n") == 1, f"not one line: {err!r}"
+    assert "Traceback" not in err
+    for w in words:
+        assert w in err, f"{w!r} not in {err!r}"
+    assert _snapshot(tmp_path) == before, "a refusal changed the files"
+    if os.path.exists(tmp_path / "ro.json"):
+        (tmp_path / "ro.json").chmod(0o644)
+
+
+def test_a_held_lock_refuses_a_second_sweep(tmp_path, capsys) -> None:
+    (tmp_path / "out.csv").write_bytes(VICTIMS["out.csv"])
+    lock = tmp_path / "r.csv.lock"
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT)
+    os.write(fd, b"4242\n")
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    try:
+        before = _snapshot(tmp_path)
+        code = cli.main(["experiment", *SMALL, "--out", str(tmp_path / "r.csv")])
+        err = capsys.readouterr().err
+    finally:
+        os.close(fd)
+    assert code == 2 and err.count("\n") == 1
+    assert "another sweep (process 4242)" in err and "r.csv" in err
+    assert _snapshot(tmp_path) == before

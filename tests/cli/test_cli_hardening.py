@@ -1,0 +1,46 @@
+"""The command line's boundary: --set before --random, outputs in place, provenance."""
+
+from __future__ import annotations
+
+import json
+
+from polyform_gui import cli
+from polyform_gui.core import results
+
+QUICK = ["--set", "motion.time_limit=2"]
+
+
+def test_set_applies_before_random_lays_robots_out(tmp_path) -> None:
+    out = tmp_path / "r.json"
+    argv = ["run", "--random", "30", "--spread", "1500", "--set", "arena.width=2000"]
+    argv += ["--set", "arena.height=2000", *QUICK, "--solver", "exact", "--json", str(out)]
+    assert cli.main(argv) == 0
+    sc = json.loads(out.read_text())["scenario"]
+    xs = [f["x"] for f in sc["followers"]]
+    assert sc["arena"]["width"] == 2000.0 and max(xs) - min(xs) > 500
+
+
+def test_trajectory_to_dev_stdout_is_printed(capfd) -> None:
+    assert cli.main(["run", *QUICK, "--trajectory", "/dev/stdout"]) == 0
+    out = capfd.readouterr().out
+    assert out.startswith("t,robot,x,y,theta\n") and "followers:" not in out
+
+
+def test_a_sweep_writes_its_provenance_and_resumes_a_larger_one(tmp_path, capsys) -> None:
+    out = tmp_path / "g.csv"
+    small = ["experiment", "--robots", "2", "--method", "greedy", "--seed", "4"]
+    small += ["--workers", "1", "--out", str(out)]
+    assert cli.main([*small, "--trials", "2", "--quiet"]) == 0
+    prov = json.loads(results.provenance_path(out).read_text())
+    assert prov["seed"] == 4 and prov["trials"] == 2 and prov["rows"] == 2
+    assert list(prov["grid"]) == ["robots", "spread", "method"]
+    assert prov["program"].startswith("polyform ") and len(prov["base_sha256"]) == 64
+    first = out.read_text()
+    # Three trials: the two rows are kept, one is run.
+    assert cli.main([*small, "--trials", "3", "--resume"]) == 0
+    assert "(1 run in" in capsys.readouterr().err
+    text = out.read_text()
+    assert text.startswith(first) and len(text.splitlines()) == 4
+    assert results.read(out).provenance["trials"] == 3
+    leftovers = sorted(p.name for p in tmp_path.iterdir())
+    assert leftovers == ["g.csv", "g.csv.provenance.json"]  # no .partial, no .lock
