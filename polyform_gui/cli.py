@@ -637,7 +637,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (CliError, ValueError, OSError) as exc:
         # ScenarioError, FormationError, ExperimentError, ResultsError are ValueErrors;
         # OutputError is an OSError: each is one line naming the field, file or path.
-        print(f"polyform: error: {_one_line(exc, 2000)}", file=sys.stderr)
+        print(f"polyform: error: {_one_line(str(exc), 2000)}", file=sys.stderr)
         return EXIT_USAGE
     except RecursionError:
         print("polyform: error: the input is nested too deeply", file=sys.stderr)

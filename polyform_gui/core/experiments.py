@@ -361,10 +361,11 @@ def lost_worker(exc: BaseException) -> bool:
 
 
 def _chain(exc: BaseException) -> Iterable[BaseException]:
+    cur: BaseException | None = exc
     seen = 0
-    while exc is not None and seen < 10:
-        yield exc
-        exc = exc.__cause__ or exc.__context__
+    while cur is not None and seen < 10:
+        yield cur
+        cur = cur.__cause__ or cur.__context__
         seen += 1
 
 
@@ -499,6 +500,7 @@ class SweepLock:
         self._fd: int | None = None
 
     def __enter__(self) -> SweepLock:
+        fcntl: Any
         try:
             import fcntl
         except ImportError:  # not POSIX: an exclusive create is the lock

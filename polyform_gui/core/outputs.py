@@ -119,12 +119,18 @@ def check_all(named: Sequence[tuple[str, str | os.PathLike[str] | None]]) -> lis
 def _same_file(a: Target, b: Target) -> bool:
     if a.to_stdout or b.to_stdout:
         return a.to_stdout and b.to_stdout
-    if a.path == b.path:
-        return True
+    if a.path is None or b.path is None or a.path == b.path:
+        return a.path == b.path
     try:
         return os.path.samefile(a.path, b.path)
     except OSError:
         return False
+
+
+def _file(target: Target) -> Path:
+    if target.path is None:  # pragma: no cover - standard output has no file
+        raise OutputError(f"cannot write {target.describe()}: it is standard output")
+    return target.path
 
 
 def publish(tmp: str | os.PathLike[str], target: str | os.PathLike[str]) -> None:
@@ -137,7 +143,7 @@ def publish(tmp: str | os.PathLike[str], target: str | os.PathLike[str]) -> None
 
 
 def _temp_for(target: Target, suffix: str = ".tmp") -> str:
-    folder = target.path.parent if not target.in_place else None
+    folder = target.path.parent if target.path is not None and not target.in_place else None
     name = target.path.name if target.path is not None else "stdout"
     fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=suffix, dir=folder)
     os.close(fd)
@@ -156,7 +162,7 @@ def _write_in_place(target: Target, data: bytes) -> None:
             stream.flush()
         return
     # No O_TRUNC games: a device or FIFO is opened for writing as it is.
-    with open(target.path, "wb", buffering=0) as fh:
+    with open(_file(target), "wb", buffering=0) as fh:
         view = memoryview(data)
         while view:
             n = fh.write(view)
@@ -187,7 +193,7 @@ def write_all(items: Sequence[tuple[Target, str | bytes]]) -> None:
         while temps:
             tmp, target = temps[0]
             current = target
-            publish(tmp, target.path)
+            publish(tmp, _file(target))
             temps.pop(0)
     except OSError as exc:
         for tmp, _ in temps:
@@ -226,7 +232,7 @@ def write_with(
             write_all([(target, Path(tmp).read_bytes())])
         else:
             try:
-                publish(tmp, target.path)
+                publish(tmp, _file(target))
             except OSError as exc:
                 raise _fail(target.name, label, exc.strerror or str(exc)) from None
     finally:

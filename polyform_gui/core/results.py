@@ -187,6 +187,7 @@ def parse(
     if len(set(config)) != len(config):
         raise _err(source, 1, "a column is named twice")
     grid = _check_provenance(provenance, config, source) if provenance is not None else None
+    trials = provenance["trials"] if provenance is not None else 0
     rows: list[dict[str, Any]] = []
     seen: dict[tuple[Any, ...], int] = {}
     reader = csv.reader(io.StringIO(text))
@@ -216,12 +217,11 @@ def parse(
                         line,
                         f"{name}: {show(row[name])} is not in the grid of its provenance file",
                     )
-            if row["trial"] >= provenance["trials"]:
+            if row["trial"] >= trials:
                 raise _err(
                     source,
                     line,
-                    f"trial: {row['trial']} but the provenance file says "
-                    f"{provenance['trials']} trials",
+                    f"trial: {row['trial']} but the provenance file says {trials} trials",
                 )
         key = (*(repr(row[c]) for c in config), row["trial"])
         if key in seen:

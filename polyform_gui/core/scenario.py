@@ -860,6 +860,7 @@ def random_scenario(
     # A square wider than the arena is cut to it: then the arena, not the spread, is what
     # is too small, and the message says so.
     cut = spread > min(w, h) - 2 * r
+    value: Any
     if cut:
         where, value = "arena", f"{w:g} x {h:g}"
         why = f"(the spread {spread:g} is cut to the arena) "
