@@ -490,6 +490,25 @@ PROFILE_HELP = (
 )
 
 
+# = core.plugins.GROUP, not imported from there: that module loads numpy, and --help
+# must answer without it.
+_PLUGIN_GROUP = "polyform.methods"
+
+
+def _method_names() -> str:
+    """The built-in methods and the installed plugins' (by their entry-point names, so the
+    plugins are not imported for --help; methods registered in this process too)."""
+    from importlib import metadata
+
+    plugins = sys.modules.get("polyform_gui.core.plugins")
+    if plugins is not None:
+        names = list(plugins.method_names())
+    else:
+        names = list(METHODS)
+        names += sorted({ep.name for ep in metadata.entry_points(group=_PLUGIN_GROUP)} - set(names))
+    return ", ".join(names)
+
+
 def make_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -499,11 +518,7 @@ def make_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run one scenario end to end and report it")
     run.add_argument("scenario", nargs="?", help="scenario JSON, TOML or YAML (default: built-in)")
-    run.add_argument(
-        "--method",
-        metavar="M",
-        help=f"{', '.join(METHODS)} or an installed plugin's method",
-    )
+    run.add_argument("--method", metavar="M", help=f"method: {_method_names()}")
     run.add_argument("--solver", choices=SOLVERS)
     run.add_argument("--seed", type=_seed, help="sensor-noise seed (and layout seed with --random)")
     run.add_argument("--profile", choices=PROFILES, help=PROFILE_HELP)
@@ -529,7 +544,7 @@ def make_parser() -> argparse.ArgumentParser:
     exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
     exp.add_argument("--spread", help="sides of the random square: 100,150,200")
     exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
-    exp.add_argument("--method", help=f"methods: {','.join(METHODS)} or an installed plugin's")
+    exp.add_argument("--method", help=f"methods: {_method_names()}")
     exp.add_argument("--solver", help="solvers: heap,exact")
     exp.add_argument("--estimator", help="estimators: fit,paper")
     exp.add_argument("--noise", help="LIDAR range noise fractions: 0,0.01")

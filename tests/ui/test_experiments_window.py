@@ -162,6 +162,7 @@ def test_fig10a_run_fills_the_tables_and_exports_the_cli_bytes(
     assert not win.errors
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != "settings") == [
         "fig10a.csv",
+        "fig10a.csv.provenance.json",  # the CSV's provenance, as the command line writes it
         "plots.png",
     ]
 
