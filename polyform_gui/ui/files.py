@@ -25,7 +25,8 @@ if TYPE_CHECKING:
     from polyform_gui.core.run import Run
 
 MAX_RECENT = 8
-SCENARIO_FILTER = "Polyform scenario (*.json);;All files (*)"
+SCENARIO_FILTER = "Polyform scenario (*.json *.toml *.yaml *.yml);;All files (*)"
+SCENARIO_SUFFIXES = (".json", ".toml", ".yaml", ".yml")
 
 
 class FileCommands:
@@ -63,7 +64,9 @@ class FileCommands:
         value = QSettings().value("recentFiles", [])
         if isinstance(value, str):
             value = [value]
-        return [str(v) for v in (value or [])][:MAX_RECENT]
+        if not isinstance(value, list | tuple):  # a corrupt settings file: start afresh
+            return []
+        return [v for v in value if isinstance(v, str) and v][:MAX_RECENT]
 
     def _add_recent(self, path: Path) -> None:
         name = str(path.resolve())

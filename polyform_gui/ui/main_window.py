@@ -8,6 +8,7 @@ the background `Task`. Everything that asks the user something goes through one 
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -21,7 +22,7 @@ from . import actions
 from .arena.robots import RobotEditor
 from .arena.stack import ArenaStack
 from .document import Document
-from .files import FileCommands
+from .files import SCENARIO_SUFFIXES, FileCommands
 from .panels.layers import LayersPanel
 from .panels.matrices import MatricesPanel
 from .panels.metrics import MetricsPanel
@@ -479,11 +480,18 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
             ev.ignore()
             return
         ev.acceptProposedAction()
+        if Path(path).is_dir():  # a folder is refused with a message; nothing changes
+            self.show_error(
+                "Cannot open scenario", f"{path} is a folder; drop a scenario file instead."
+            )
+            return
         self.open_path(path)
 
     @staticmethod
     def _dropped_scenario(mime: QtCore.QMimeData) -> str | None:
+        """The first local scenario file (or folder, to be refused) dropped."""
         for url in mime.urls():
-            if url.isLocalFile() and url.toLocalFile().lower().endswith(".json"):
-                return url.toLocalFile()
+            name = url.toLocalFile() if url.isLocalFile() else ""
+            if name and (name.lower().endswith(SCENARIO_SUFFIXES) or Path(name).is_dir()):
+                return name
         return None
