@@ -443,13 +443,15 @@ def _cmd_samples(args: argparse.Namespace) -> int:
 def _cmd_summary(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from .core import results
     from .core import summary as sm
 
     path = Path(args.csv)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CliError(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
+    # Columns, cell types and provenance, as `figure` checks them: one line naming the
+    # file and the line.
+    if not results.read(path).rows:
+        raise CliError(f"{path}: the CSV has no rows")
+    text = results.read_text(path)
     try:
         cols, rows = sm.parse_csv(text)
     except ValueError as exc:

@@ -68,7 +68,8 @@ def test_summary_bad_input(tmp_path, paper_sweep, capsys) -> None:
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n")
     assert cli.main(["summary", str(bad)]) == 2
-    assert "missing column" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.csv: line 1" in err and "column" in err
 
 
 def test_run_paper_profile_reports_its_settings(capsys) -> None:
