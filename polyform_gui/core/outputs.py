@@ -20,7 +20,8 @@ import os
 import stat
 import sys
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -219,13 +220,23 @@ def write_with(
     """Write a file that a library must write itself (a picture): ``produce(tmp_name)``
     writes a temporary file, which is then renamed over the target (or, for an in-place
     target, copied into it). An empty result counts as a failed write."""
+    with writing(path, suffix=suffix, label=label) as tmp:
+        produce(tmp)
+
+
+@contextmanager
+def writing(
+    path: str | os.PathLike[str], *, suffix: str = ".tmp", label: str = ""
+) -> Iterator[str]:
+    """`write_with` as a context manager: the block writes the temporary file it is
+    given; when the block succeeds that file becomes ``path`` by the rules above."""
     target = check(path, label=label)
     try:
         tmp = _temp_for(target, suffix)
     except OSError as exc:
         raise _fail(target.name, label, exc.strerror or str(exc)) from None
     try:
-        produce(tmp)
+        yield tmp
         if os.path.getsize(tmp) == 0:
             raise _fail(target.name, label, "nothing was written")
         if target.in_place:

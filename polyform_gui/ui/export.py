@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import os
 import sys
-import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -24,7 +23,7 @@ from typing import Any
 
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from polyform_gui.core.scenario import publish
+from polyform_gui.core import outputs
 
 PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
 ANIMATION_SUFFIXES = (".mp4", ".gif")
@@ -76,21 +75,15 @@ def render_image(item: Any, scale: float = 1.0) -> QtGui.QImage:
 
 @contextmanager
 def temporary_target(path: str | os.PathLike[str], suffixes: tuple[str, ...]) -> Iterator[str]:
-    """A temporary file beside ``path`` that becomes ``path`` when the block succeeds."""
+    """A temporary file beside ``path`` that becomes ``path`` when the block succeeds, by
+    the output rules of `core.outputs` (a device, FIFO or standard output is written in
+    place, never replaced; an empty result is a failed write)."""
     target = Path(path)
     suffix = target.suffix.lower()
     if suffix not in suffixes:
         raise ValueError(f"{target.name}: use a name ending in {', '.join(suffixes)}")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=suffix, dir=target.parent)
-    os.close(fd)
-    try:
+    with outputs.writing(path, suffix=suffix) as tmp:
         yield tmp
-        if os.path.getsize(tmp) == 0:
-            raise OSError(f"{target.name}: nothing was written")
-        publish(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _write_svg(item: Any, filename: str, title: str) -> None:
