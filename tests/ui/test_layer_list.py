@@ -50,7 +50,7 @@ def test_rows_outside_the_phase_are_greyed_and_legends_differ(ran) -> None:
         for name, row in panel._rows.items()
         if panel.table.item(row, 0).foreground().color().name() != "#000000"
     }
-    assert grey == {"estimates", "candidates", "paths", "trails"}
+    assert grey == {"estimates", "candidates", "paths", "trails", "belief"}
     icons = [panel.table.item(r, 0).icon().pixmap(36, 12).toImage() for r in panel._rows.values()]
     assert all(not icon.isNull() for icon in icons)
     styles = {e.pen.style() for e in window.stack.entries.values()}

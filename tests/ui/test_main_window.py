@@ -155,7 +155,7 @@ def test_each_phase_shows_its_layers(ran: MainWindow) -> None:
         "localise": always | {"estimates"},
         "assign": always | {"candidates"},
         "plan": always | {"paths"},
-        "execute": always | {"paths", "trails"},
+        "execute": always | {"paths", "trails", "belief"},
     }
     stack = window.stack
     for phase in PHASES:
