@@ -150,7 +150,8 @@ def sweep_rows(
     ``grid`` maps ``robots``, ``spread``, ``method``, ``solver`` or any dotted scenario
     field to its values. ``workers=1`` runs in this process (methods added with
     `register_method` work only there), more uses a process pool (installed plugins work
-    everywhere). ``out`` also writes the CSV, byte for byte as the command would.
+    everywhere). ``out`` also writes the CSV and its provenance file, byte for byte as
+    the command would.
     """
     exp = _ex.make_experiment(grid, trials, seed, base)
     executor: Executor
@@ -162,10 +163,9 @@ def sweep_rows(
         rows = [r for p in _ex.run_experiment(exp, executor) for r in p.rows]
     finally:
         close()
-    text = _ex.rows_to_csv(exp, rows)
     if out is not None:
-        _sc.atomic_write_text(out, text)
-    return _ex.read_csv(exp, text)
+        _ex.write_results(out, exp, rows)  # the CSV and its provenance file
+    return _ex.read_csv(exp, _ex.rows_to_csv(exp, rows))
 
 
 def sweep(
