@@ -11,7 +11,9 @@ clusters that, carried into the arena with that pose, land on robots already see
 (those that land where a placed robot's nearest beam went past) - (robots already seen
 that j's nearest beam went past), and it is rejected outright when it contradicts free
 space beyond doubt (a beam that must hit the robot wherever it is within its error bound
-read past it). Followers and spots are matched globally
+read past it); the hypotheses free space refutes are found for all of a follower's at once
+(`_not_refuted`), so only the plausible few are scored one by one. Followers and spots
+are matched globally
 (`scipy.optimize.linear_sum_assignment`, gated), and a match is kept only if it is forced,
 i.e. forbidding it lowers the best total score, and has at least one corroboration
 (`MIN_SCORE`). A follower that fits several spots equally well (a symmetric layout) stays
@@ -273,39 +275,68 @@ class _Context:
             return np.zeros(P, dtype=bool)
         idx = np.asarray(robots, dtype=np.int64)
         pose = np.array([poses[i] for i in robots], dtype=float)  # (m, 3)
-        rx = pts[None, :, 0] - pose[:, None, 0]
-        ry = pts[None, :, 1] - pose[:, None, 1]
-        D = np.hypot(rx, ry)  # (m, P)
-        beta = np.arctan2(ry, rx) - pose[:, None, 2]
+        m = idx.size
+        hit = self.free_pairs(
+            np.repeat(idx, P),
+            np.repeat(pose, P, axis=0),
+            np.tile(pts, (m, 1)),
+            np.tile(np.asarray(unc, dtype=float).reshape(-1), m),
+            strict,
+        )
+        return np.asarray(hit.reshape(m, P).any(axis=0))
+
+    def free_pairs(
+        self,
+        scanner: NDArray[np.int64],
+        pose: NDArray[np.float64],
+        pts: NDArray[np.float64],
+        unc: NDArray[np.float64],
+        strict: bool = True,
+        margin: float = 0.0,
+    ) -> NDArray[np.bool_]:
+        """`free` pair by pair: does robot ``scanner[i]``'s sweep, taken from
+        ``pose[i]``, prove (or hint) that ``pts[i]`` (within ``unc[i]``) is empty?
+
+        A hint with ``margin`` > 0 holds only where it would hold however the pose is
+        rounded: every threshold moved by ``margin`` against it, and no hint at all for a
+        point that falls halfway between two beams."""
+        K = pts.shape[0]
+        if K == 0:
+            return np.zeros(0, dtype=bool)
+        rx = pts[:, 0] - pose[:, 0]
+        ry = pts[:, 1] - pose[:, 1]
+        D = np.hypot(rx, ry)
+        beta = np.arctan2(ry, rx) - pose[:, 2]
         nb = self.ranges.shape[1]
         step = 2.0 * math.pi / nb
-        scan_of = np.broadcast_to(idx[:, None], D.shape)
         if not strict:
             k = np.rint(beta / step).astype(np.int64)
             off = np.abs(wrap_angle(beta - k * step))
-            rr = self.ranges[scan_of, k % nb]
+            rr = self.ranges[scanner, k % nb]
             far = D + self.r + 3.0 * (self.noise * D + self.floor)
             with np.errstate(invalid="ignore"):
-                hint = (D * np.sin(off) <= self.r) & (2.0 * self.r <= D)
-                hint &= np.isfinite(rr) & (rr > far)
-            return np.asarray(hint.any(axis=0))
-        u = np.broadcast_to(np.asarray(unc, dtype=float)[None, :], D.shape)
+                hint = (D * np.sin(off) <= self.r - margin) & (2.0 * self.r + margin <= D)
+                hint &= np.isfinite(rr) & (rr > far + margin)
+            if margin > 0.0:
+                frac = beta / step - np.floor(beta / step)
+                hint &= np.abs(frac - 0.5) > 1e-6
+            return np.asarray(hint)
+        u = unc
         lateral = self.r - u
         ok = (lateral > 0.0) & (2.0 * self.r + u <= D)
         half = np.arcsin(np.minimum(1.0, np.maximum(lateral, 0.0) / np.maximum(D, 1e-12)))
         lo = np.ceil((beta - half) / step).astype(np.int64)
         hi = np.floor((beta + half) / step).astype(np.int64)
-        cnt = np.where(ok, np.clip(hi - lo + 1, 0, nb), 0).reshape(-1)
+        cnt = np.where(ok, np.clip(hi - lo + 1, 0, nb), 0)
         if cnt.sum() == 0:
-            return np.zeros(P, dtype=bool)
-        flat = np.repeat(np.arange(cnt.size), cnt)
+            return np.zeros(K, dtype=bool)
+        flat = np.repeat(np.arange(K), cnt)
         first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-        k = (lo.reshape(-1)[flat] + np.arange(flat.size) - first) % nb
-        rr = self.ranges[scan_of.reshape(-1)[flat], k]
-        far = (D + u + 0.5 * self.r + 3.0 * (self.noise * D + self.floor)).reshape(-1)
+        k = (lo[flat] + np.arange(flat.size) - first) % nb
+        rr = self.ranges[scanner[flat], k]
+        far = D + u + 0.5 * self.r + 3.0 * (self.noise * D + self.floor)
         beyond = np.isfinite(rr) & (rr > far[flat])
-        hit = np.bincount(flat, weights=beyond, minlength=cnt.size) > 0
-        return np.asarray(hit.reshape(D.shape).any(axis=0))
+        return np.asarray(np.bincount(flat, weights=beyond, minlength=K) > 0)
 
 
 def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[int, _Hyp]:
@@ -364,6 +395,8 @@ def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[
         for h_i, (si, a, c, k) in enumerate(cand):
             if hopeful is None or hopeful[h_i]:
                 by_spot.setdefault(si, []).append((a, c, k))
+        if prune and by_spot:
+            by_spot = _not_refuted(ctx, poses, known, known_xy, spot_xy, spot_g, j, by_spot)
         for si, todo in by_spot.items():
             best: _Hyp | None = None
             for a, c, k in todo:
@@ -429,6 +462,129 @@ def _could_corroborate(
     near = (gap <= 1.5 * ctx.r).any(axis=2)  # (H, m)
     near[np.arange(len(cand)), k_i] = False  # cluster k is the anchor itself
     return np.asarray(near.any(axis=1))
+
+
+# How much `_not_refuted` widens every bound, so that rounding can never make it refute a
+# hypothesis that `_evaluate` would keep.
+_REFUTE_MARGIN = 1e-7
+
+
+def _not_refuted(
+    ctx: _Context,
+    poses: dict[int, tuple[float, float, float]],
+    known: list[int],
+    known_xy: NDArray[np.float64],
+    spot_xy: NDArray[np.float64],
+    spot_g: NDArray[np.float64],
+    j: int,
+    by_spot: dict[int, list[tuple[int, int, int]]],
+) -> dict[int, list[tuple[int, int, int]]]:
+    """``by_spot`` without the hypotheses `_evaluate` would reject for free space, found for
+    all of follower j's hypotheses at once.
+
+    `_evaluate` rejects a hypothesis when a placed robot's beams prove one of j's
+    unmatched claims (or j's own spot) empty, or when j's beams, from the hypothesised
+    pose, prove a reference robot that no claim matched empty. A claim farther than its
+    tolerance from every reference cannot be matched, and a reference farther than every
+    claim's tolerance cannot be used, whatever order the matching takes; so testing only
+    those, with every bound widened by `_REFUTE_MARGIN`, refutes a subset of what
+    `_evaluate` rejects. Most wrong hypotheses of a large team go here, in a handful of
+    array operations instead of one evaluation each.
+    """
+    items = [(si, a, c, k) for si, todo in by_spot.items() for a, c, k in todo]
+    H = len(items)
+    vj = ctx.views[j]
+    m = vj.centres.shape[0]
+    r = ctx.r
+    arr = np.array(items, dtype=np.int64).reshape(H, 4)
+    si_i, a_i, c_i, k_i = arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3]
+    pa = np.array([poses[int(a)] for a in a_i], dtype=float).reshape(H, 3)
+    u_d = np.array([ctx.views[int(a)].dist[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    al_a = np.array([ctx.views[int(a)].bear[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    lat_a = np.array([ctx.views[int(a)].e_lat[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    g_ac = np.array([ctx.views[int(a)].gate[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    theta = np.asarray(wrap_angle(pa[:, 2] + al_a - vj.bear[k_i] + math.pi), dtype=float)
+    dirw = pa[:, 2] + al_a
+    dist = 0.5 * (u_d + vj.dist[k_i])
+    px, py = pa[:, 0] + dist * np.cos(dirw), pa[:, 1] + dist * np.sin(dirw)
+    dtheta = np.hypot(lat_a, vj.e_lat[k_i]) / np.maximum(u_d, 1e-9)
+    cs, sn = np.cos(theta), np.sin(theta)
+    cx, cy = vj.centres[:, 0], vj.centres[:, 1]
+    wx = px[:, None] + cs[:, None] * cx[None, :] - sn[:, None] * cy[None, :]  # (H, m)
+    wy = py[:, None] + sn[:, None] * cx[None, :] + cs[:, None] * cy[None, :]
+    claim = np.ones((H, m), dtype=bool)
+    claim[np.arange(H), k_i] = False  # cluster k is the anchor itself
+    unc = np.sqrt(
+        vj.gate[None, :] ** 2 + (vj.dist[None, :] * dtheta[:, None]) ** 2 + g_ac[:, None] ** 2
+    )
+    # references: placed robots but the anchor, spots but the hypothesis's own
+    n_k = len(known)
+    ref_xy = np.vstack((known_xy, spot_xy))
+    ref_g = np.concatenate((np.full(n_k, 0.5 * r), spot_g))
+    known_idx = np.asarray(known, dtype=np.int64)
+    is_ref = np.ones((H, ref_xy.shape[0]), dtype=bool)
+    is_ref[:, :n_k] = known_idx[None, :] != a_i[:, None]
+    is_ref[np.arange(H), n_k + si_i] = False
+    gap = np.hypot(
+        wx[:, :, None] - ref_xy[None, None, :, 0], wy[:, :, None] - ref_xy[None, None, :, 1]
+    )
+    tol = np.minimum(1.5 * r, np.sqrt(unc[:, :, None] ** 2 + ref_g[None, None, :] ** 2))
+    near = (gap <= tol * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN) & is_ref[:, None, :]
+    near &= claim[:, :, None]
+    lone_claim = claim & ~near.any(axis=2)  # (H, m): cannot be matched
+    lone_ref = is_ref & ~near.any(axis=1)  # (H, R): cannot be used
+    refuted = np.zeros(H, dtype=bool)
+    # `_evaluate`'s score, 1 + matched - odd - missed, is at most 1 + (matches possible)
+    # - (lone claims a placed robot's nearest beam went past) - (lone references j's
+    # nearest beam went past); below 1 it is rejected
+    can_claim = (claim & near.any(axis=2)).sum(axis=1)
+    can_ref = near.any(axis=1).sum(axis=1)
+    bound = 1 + np.minimum(can_claim, can_ref)
+    # placed robots' beams through j's lone claims, or through j's spot
+    h_c, k_c = np.nonzero(lone_claim)
+    pts = np.concatenate((np.column_stack((wx[h_c, k_c], wy[h_c, k_c])), np.column_stack((px, py))))
+    p_unc = np.concatenate((unc[h_c, k_c], g_ac)) * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN
+    owner = np.concatenate((h_c, np.arange(H)))
+    P = owner.size
+    if P and n_k:
+        known_pose = np.array([poses[i] for i in known], dtype=float)
+        hit = ctx.free_pairs(
+            np.repeat(known_idx, P),
+            np.repeat(known_pose, P, axis=0),
+            np.tile(pts, (n_k, 1)),
+            np.tile(p_unc, n_k),
+        )
+        refuted[owner[hit.reshape(n_k, P).any(axis=0)]] = True
+        n_c = h_c.size
+        if n_c:
+            soft = ctx.free_pairs(
+                np.repeat(known_idx, n_c),
+                np.repeat(known_pose, n_c, axis=0),
+                np.tile(pts[:n_c], (n_k, 1)),
+                np.tile(p_unc[:n_c], n_k),
+                strict=False,
+                margin=_REFUTE_MARGIN,
+            )
+            odd = soft.reshape(n_k, n_c).any(axis=0)
+            bound -= np.bincount(h_c[odd], minlength=H)
+    # j's beams, from the hypothesised pose, through a reference no claim can match
+    h_r, q_r = np.nonzero(lone_ref & ~refuted[:, None])
+    if h_r.size:
+        d_un = np.hypot(ref_xy[q_r, 0] - px[h_r], ref_xy[q_r, 1] - py[h_r])
+        u_un = np.sqrt(ref_g[q_r] ** 2 + (d_un * dtheta[h_r]) ** 2 + g_ac[h_r] ** 2)
+        j_at = np.full(h_r.size, j, dtype=np.int64)
+        j_pose = np.column_stack((px[h_r], py[h_r], theta[h_r]))
+        hit = ctx.free_pairs(
+            j_at, j_pose, ref_xy[q_r], u_un * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN
+        )
+        refuted[h_r[hit]] = True
+        soft = ctx.free_pairs(j_at, j_pose, ref_xy[q_r], u_un, strict=False, margin=_REFUTE_MARGIN)
+        bound -= np.bincount(h_r[soft], minlength=H)
+    refuted |= bound < 1
+    out: dict[int, list[tuple[int, int, int]]] = {}
+    for h_i in np.flatnonzero(~refuted):
+        out.setdefault(int(si_i[h_i]), []).append((int(a_i[h_i]), int(c_i[h_i]), int(k_i[h_i])))
+    return out
 
 
 def _assign(

@@ -327,3 +327,80 @@ def test_scan_type_is_plain_data() -> None:
     assert isinstance(scans[0], Scan)
     loc = localize(scans, R)
     assert loc.estimates == () and loc.A.shape == (1, 1)
+
+
+def _crowd_scans(n: int, seed: int) -> tuple[list[Scan], float]:
+    """A crowd of n followers at the density of seven in a 150-square, one noisy sweep each."""
+    g = np.random.default_rng(seed)
+    half = 75.0 * math.sqrt((n + 1) / 8.0)
+    side = 2.0 * half + 200.0
+    c = side / 2.0
+    poses = layout(g, n, sep=2.0 * R + 5.0, box=(c - half, c + half, c - half, c + half))
+    scans = sweep_all(poses, R, LidarSpec(), (side, side), g)
+    return list(scans), side
+
+
+@pytest.mark.parametrize(("n", "seeds"), [(3, range(12)), (5, range(8)), (15, [2]), (25, [4])])
+def test_batched_refutation_decides_as_one_evaluation_each(
+    monkeypatch: pytest.MonkeyPatch, n: int, seeds: range
+) -> None:
+    """The batched free-space refutation only skips hypotheses the one-by-one evaluation
+    rejects: with it turned off, every estimate and the matrices A and B are the same,
+    bit for bit (small teams, where few corroborations decide, and crowds)."""
+    from polyform_gui.core import identification as ident
+
+    layouts = [_crowd_scans(n, seed)[0] for seed in seeds]
+    fast = [localize(scans, R) for scans in layouts]
+    calls: list[int] = []
+
+    def keep_all(ctx, poses, known, known_xy, spot_xy, spot_g, j, by_spot):  # type: ignore[no-untyped-def]
+        calls.append(j)
+        return by_spot
+
+    monkeypatch.setattr(ident, "_not_refuted", keep_all)
+    plain = [localize(scans, R) for scans in layouts]
+    assert calls, "the refutation was never asked"
+    for f, p in zip(fast, plain, strict=True):
+        assert f.estimates == p.estimates
+        assert np.array_equal(f.A, p.A, equal_nan=True)
+        assert np.array_equal(f.B, p.B, equal_nan=True)
+
+
+def test_free_pairs_is_free_many_pair_by_pair() -> None:
+    """`free_pairs` on the cross product of scanners and points answers what `free_many`
+    answers for each point (any scanner), strict and soft, on a noisy crowd."""
+    from polyform_gui.core import identification as ident
+
+    scans, side = _crowd_scans(12, 5)
+    ctx = ident._Context(
+        [
+            ident._View(
+                np.zeros((0, 2)),
+                np.zeros(0),
+                np.zeros(0),
+                np.zeros(0),
+                np.zeros(0),
+                np.zeros(0),
+                np.zeros(0, bool),
+                np.zeros(0, np.int64),
+                s,
+            )  # fmt: skip
+            for s in scans
+        ],
+        R,
+        0.01,
+        0.5,
+    )
+    g = np.random.default_rng(9)
+    pts = g.uniform(0.0, side, (300, 2))
+    unc = g.uniform(0.0, 1.5 * R, 300)
+    poses = {i: tuple(float(v) for v in s.pose) for i, s in enumerate(scans)}
+    robots = list(poses)
+    for strict in (True, False):
+        many = ctx.free_many(robots, poses, pts, unc, strict)
+        ref = np.zeros(300, dtype=bool)
+        for p in range(300):
+            for i in robots:
+                ref[p] |= bool(ctx.free(i, poses[i], pts[p : p + 1], unc[p : p + 1], strict)[0])
+        assert np.array_equal(many, ref)
+        assert many.any() and not many.all()
