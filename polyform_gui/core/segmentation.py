@@ -1,9 +1,10 @@
 """Returns to robot clusters (the paper's Step 1, eqs. 9 and 16-21).
 
 `segment_scan` cuts one sweep (eq. 9) into clusters of returns and drops the walls; each
-cluster's disc centre comes from the paper's estimator (shortest beam + r, eqs. 16-21,
-`disc_centre_paper`) or from a known-radius circle fit to all its hits
-(`disc_centre_fit`); range and bearing of that centre are eqs. 12-15. Who is who is the
+cluster's disc centre comes from the paper's estimator (eqs. 16-19 pick the beam whose
+line passes nearest the centre, eqs. 20-21 put the centre r beyond its hit;
+`disc_centre_paper`) or from a known-radius circle fit to all its hits, started from the
+shortest beam + r (`disc_centre_fit`); range and bearing of that centre are eqs. 12-15. Who is who is the
 job of `polyform_gui.core.identification`.
 """
 
@@ -66,9 +67,11 @@ def _sigma(rng: ArrayLike, range_noise: float, range_floor: float) -> NDArray[np
     return range_noise * np.asarray(rng, dtype=float) + range_floor
 
 
-def _paper_centre(
+def _shortest_beam_centre(
     ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float
 ) -> NDArray[np.float64]:
+    """Eqs. 20-21 on the shortest beam alone: the fit's start, and its fallback with 1-2
+    hits or a fit that fails (`disc_centre_paper` chooses the beam by eqs. 16-19)."""
     k = int(np.argmin(ranges))
     d = ranges[k] + radius  # eqs. 20-21: along the shortest beam, r beyond the hit
     return np.array([d * math.cos(angles[k]), d * math.sin(angles[k])])
@@ -107,7 +110,7 @@ def _centre(
 ) -> NDArray[np.float64]:
     if estimator == "paper":
         return paper_centre(ranges, angles, radius)  # eqs. 16-19, then 20-21
-    paper = _paper_centre(ranges, angles, radius)
+    paper = _shortest_beam_centre(ranges, angles, radius)
     if ranges.shape[0] < 3:
         # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
         return paper
@@ -369,7 +372,7 @@ def _accept_disc(
     for _ in range(trims + 1):
         pts = pts_all[cur]
         rr, aa = r_all[cur], a_all[cur]
-        paper = _paper_centre(rr, aa, radius)
+        paper = _shortest_beam_centre(rr, aa, radius)
         c = _fit_centre(pts, radius, paper) if cur.shape[0] >= 2 else paper
         res = np.hypot(*(pts - c).T) - radius
         rms = float(np.sqrt(np.mean(res**2)))
