@@ -102,9 +102,15 @@ def main() -> None:
     ap.add_argument("--sizes", default="3,5,7,10,20,30,50,100")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--closed-only", action="store_true", help="skip the open-loop cells")
+    ap.add_argument(
+        "--default-only",
+        action="store_true",
+        help="only the default cells (closed loop, cooperative), both objectives",
+    )
     args = ap.parse_args()
     sizes = [int(v) for v in args.sizes.split(",")]
-    guidance = GUIDANCE[:1] if args.closed_only else GUIDANCE
+    guidance = GUIDANCE[:1] if args.closed_only or args.default_only else GUIDANCE
+    modes = ("cooperative",) if args.default_only else MODES
     print(f"{'N':>4} {'spread':>7} {'arena':>7}")
     for n in sizes:
         spread, side = geometry(n)
@@ -120,7 +126,7 @@ def main() -> None:
         for n in sizes:
             trials = args.trials if n <= 30 else args.big_trials
             for g in guidance:
-                for mode in MODES:
+                for mode in modes:
                     for method in METHODS:
                         jobs = [(n, k, method, g, mode) for k in range(trials)]
                         rows = list(pool.map(trial, jobs))

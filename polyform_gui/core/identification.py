@@ -159,11 +159,15 @@ def localize(
     *,
     range_noise: float = RANGE_NOISE,
     range_floor: float = RANGE_FLOOR,
+    anchors: dict[int, tuple[float, float, float]] | None = None,
 ) -> Localization:
     """Estimate every follower's pose from all robots' sweeps (Step 1, eqs. 9-21).
 
     ``scans[0]`` is the leader's; its ``pose`` (or ``leader_pose``) is the only pose read.
     ``range_noise`` / ``range_floor`` are the noise model the leader assumes for gates.
+    ``anchors`` are followers whose poses the leader already knows (its estimates while
+    they drive): they are placed from the start and held fixed, and only the others are
+    looked for; their entries in ``estimates`` stay None.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
@@ -195,6 +199,10 @@ def localize(
     ctx = _Context(views, radius, range_noise, range_floor)
 
     poses: dict[int, tuple[float, float, float]] = {0: lp}  # type: ignore[dict-item]
+    for j, pose in (anchors or {}).items():
+        if not 0 < j < n1:
+            raise ValueError(f"anchors: robot {j} is not a follower of these {n1} scans")
+        poses[j] = (float(pose[0]), float(pose[1]), float(pose[2]))
     found: dict[int, Estimate] = {}
     while True:
         accepted = _round(ctx, poses)

@@ -31,7 +31,7 @@ class Event:
     detail: str = ""
 
 
-EVENT_KINDS = ("wait", "resume", "replan", "collision", "arrival", "failure")
+EVENT_KINDS = ("wait", "resume", "replan", "collision", "arrival", "failure", "found")
 
 #: A follower's state at a tick (`Run.states`): what the leader is doing with it.
 STATE_CODES = {

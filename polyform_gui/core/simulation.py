@@ -22,7 +22,12 @@ numpy calls over all robots:
    estimate; one whose estimate is within a quarter of the goal tolerance of its vertex
    stops, and it has arrived once the leader is sure of it: the estimate's distance to
    the vertex plus `CONFIDENCE_SIGMA` standard deviations (major axis) is within the
-   tolerance. An arrived follower whose estimate later leaves the tolerance moves again.
+   tolerance. An arrived follower whose estimate later leaves the tolerance moves again;
+5. closed loop only: a follower the leader could not identify at the start (hidden in a
+   crowd, or ambiguous) is looked for again in the sweeps of `SEARCH_TIMES` (1, 2, 4, 8 …
+   s), through the followers it already tracks (`identification.localize` with their
+   estimates as anchors), as the others drive away and uncover it; once found it is
+   tracked and sent to the vertex it was assigned (event ``found``).
 
 With ``"open-loop"`` the plan is driven blind on the predicted estimate (no sweep while
 followers move); when every follower believes it has arrived the leader sweeps once,
@@ -80,6 +85,9 @@ _SIGMA0_XY = 5.0
 _SIGMA0_THETA = 0.35
 # Supervision intervals in which no follower could move before the run is a deadlock.
 _DEADLOCK = 40
+#: Closed loop: when (s) the leader looks again for followers it has not identified;
+#: after the last, every doubling of the time.
+SEARCH_TIMES = (1.0, 2.0, 4.0, 8.0)
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -395,6 +403,7 @@ class _Execution:
         self.hard = 2.0 * s.robot.radius + 0.5 * s.motion.safety_margin
         self.corrections = 0
         self.end_time = 0.0
+        self.search_at = SEARCH_TIMES[0]
 
     # ------------------------------------------------------------------ the loop
 
@@ -482,6 +491,8 @@ class _Execution:
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
                 self.sweep_times.append(t)
+                if t >= self.search_at - 1e-9 and not self.tracked[1:].all():
+                    self._search(t, ranges)
                 lap("execute: sense")
             self._check_arrivals(t, tol)
             self._record(t)
@@ -654,6 +665,40 @@ class _Execution:
             self.arrived_at[k] = np.nan
             self.lines.progress[k] = 0
             self.events.append(Event(t, "replan", int(k), None, "estimate left the tolerance"))
+
+    def _search(self, t: float, ranges: np.ndarray) -> None:
+        """Look for the followers not identified yet in this sweep, through the tracked
+        ones (their estimates are the anchors); who is found is tracked and sent off."""
+        later = [v for v in SEARCH_TIMES if v > t + 1e-9]
+        self.search_at = later[0] if later else 2.0 * t
+        spec = self.sense.spec
+        none = np.full(ranges.shape[1], -1, dtype=np.int64)
+        lead = (float(self.mean[0, 0]), float(self.mean[0, 1]), float(self.mean[0, 2]))
+        unknown = (math.nan, math.nan, math.nan)
+        scans = [
+            Scan(spec.angles, ranges[i], none, lead if i == 0 else unknown) for i in range(self.n1)
+        ]
+        anchors = {
+            int(k): (float(self.mean[k, 0]), float(self.mean[k, 1]), float(self.mean[k, 2]))
+            for k in np.flatnonzero(self.tracked)
+            if k > 0
+        }
+        located = loc.localize(
+            scans, self.s.robot.radius, self.s.estimator, range_noise=spec.noise_frac,
+            anchors=anchors,
+        )  # fmt: skip
+        for j, e in enumerate(located.estimates, start=1):
+            if e is None or self.tracked[j]:
+                continue
+            self.tracked[j] = True
+            self.mean[j] = (e.x, e.y, e.theta)
+            self.cov[j] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+            rt = _route_around_leader(self.s, tuple(self.mean[j]), self.goal[j])
+            self.routes[j] = rt
+            self.lines = replace_line(self.lines, j, polyline(rt))
+            self.state[j] = MOVING
+            how = "directly" if e.via is None else f"through F{e.via}"
+            self.events.append(Event(t, "found", j, e.via, f"identified {how}"))
 
     def _correction_round(self, t: float, tol: float) -> bool:
         """Open loop: one sweep, a fresh re-localisation, and who is off goes back."""

@@ -15,6 +15,7 @@ from scipy import optimize, stats
 
 from polyform_gui.core import scenario as S
 from polyform_gui.core.estimation import Hits, correct, predict, sightings
+from polyform_gui.core.formation import auto_radius
 from polyform_gui.core.guidance import make_polylines, polyline, steer, wheel_distances
 from polyform_gui.core.lidar import LidarSpec, measure, true_ranges
 from polyform_gui.core.routing import Route, plan_path
@@ -323,3 +324,61 @@ def test_doubt_widens_the_clearance() -> None:
     assert not vs_s[0, 1]
     vs_f, vs_s = crowding(here, future, movers, 22.0, 21.0, np.array([1.5, 1.5]))
     assert vs_s[0, 1] and not vs_s[1, 0]
+
+
+# --------------------------------------------------------------------------- late search
+
+
+def _crowd_with_a_hidden_follower() -> S.Scenario:
+    """20 followers at the scale benchmark's density; with this seed the first sweep
+    leaves one follower unidentified (checked by the tests that use it)."""
+    spread = 150.0 * math.sqrt(21 / 8.0)
+    side = max(500.0, 2.0 * (auto_radius(20, R) + spread / 2.0) + 60.0)
+    base = S.Scenario(arena=S.Arena(side, side), solver="exact")
+    return S.random_scenario(20, spread, np.random.default_rng(54), base=base)
+
+
+def test_a_follower_hidden_at_the_start_is_found_while_the_others_drive(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Closed loop: a follower the first sweep could not identify is looked for again,
+    found through a tracked follower, and driven to the vertex it was left; without the
+    search the same run fails on it."""
+    from polyform_gui.core import simulation
+
+    s = _crowd_with_a_hidden_follower()
+    run = simulate(s, "least-power")
+    hidden = [j + 1 for j, e in enumerate(run.localization.estimates) if e is None]
+    assert len(hidden) == 1, "the layout no longer hides a follower at the start"
+    j = hidden[0]
+    found = [e for e in run.events if e.kind == "found"]
+    assert [e.robot for e in found] == [j]
+    assert found[0].t >= simulation.SEARCH_TIMES[0] - 1e-9
+    goal = run.goals[run.assignment.goal_of[j - 1]]
+    final = run.trajectory[-1, j, :2]
+    assert math.hypot(*(final - goal)) <= s.motion.goal_tolerance
+    assert run.metrics.success, run.metrics.failure
+    assert run.metrics.localised == 19  # the start's count, as reported
+
+    monkeypatch.setattr(simulation, "SEARCH_TIMES", (1e9,))
+    blind = simulate(s, "least-power")
+    assert not blind.metrics.success
+    assert f"F{j} was not localised" in blind.metrics.failure
+
+
+def test_localize_with_anchors_looks_only_for_the_others() -> None:
+    """Anchors are held where they are and reported as None; the one follower left is
+    placed near its true pose; an anchor that is not a follower is refused."""
+    from polyform_gui.core.identification import localize
+    from polyform_gui.core.lidar import sweep_all
+
+    s = _crowd_with_a_hidden_follower()
+    poses = s.poses()
+    scans = sweep_all(poses, R, s.lidar, (s.arena.width, s.arena.height), np.random.default_rng(3))
+    anchors = {k: tuple(poses[k]) for k in range(1, 21) if k != 5}
+    got = localize(scans, R, anchors=anchors)
+    assert [k + 1 for k, e in enumerate(got.estimates) if e is not None] == [5]
+    e = got.estimates[4]
+    assert e is not None and math.hypot(e.x - poses[5, 0], e.y - poses[5, 1]) < 2.0
+    with pytest.raises(ValueError, match="anchors: robot 21"):
+        localize(scans, R, anchors={21: (0.0, 0.0, 0.0)})

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from polyform_gui.core import report
+from polyform_gui.core import report, simulation
 from polyform_gui.core import scenario as S
 from polyform_gui.core.simulation import execute, simulate
 
@@ -191,10 +191,11 @@ def test_deadlock_is_a_failure_not_a_hang() -> None:
     assert ex.collisions == 0
 
 
-def test_supervision_only_knows_what_the_leader_believes() -> None:
+def test_supervision_only_knows_what_the_leader_believes(monkeypatch: pytest.MonkeyPatch) -> None:
     # F2 stands on F1's way. Known to the leader, F1 is routed around it; unknown (NaN,
-    # as for a follower the leader could not localise), F1 drives into it, and the
-    # contact is counted rather than hidden.
+    # as for a follower the leader could not localise) and never looked for again, F1
+    # drives into it, and the contact is counted rather than hidden. Looked for again
+    # (the default), F2 is found in the first search and F1 keeps clear of it.
     s = _quiet(
         S.validate(
             S.Scenario(
@@ -209,6 +210,11 @@ def test_supervision_only_knows_what_the_leader_believes() -> None:
     assert _pairwise_min(np.array(known.frames)) >= 2 * s.robot.radius
     unknown = s.poses()
     unknown[2] = np.nan
+    searched = execute(s, goals, believed=unknown)
+    assert [(e.kind, e.robot) for e in searched.events if e.kind == "found"] == [("found", 2)]
+    assert searched.collisions == 0
+    assert _pairwise_min(np.array(searched.frames)) >= 2 * s.robot.radius
+    monkeypatch.setattr(simulation, "SEARCH_TIMES", (1e9,))
     blind = execute(s, goals, believed=unknown)
     assert blind.collisions >= 1
     assert _pairwise_min(np.array(blind.frames)) < 2 * s.robot.radius
