@@ -19,8 +19,10 @@ i.e. forbidding it lowers the best total score, and has at least one corroborati
 (`MIN_SCORE`). A follower that fits several spots equally well (a symmetric layout) stays
 None rather than being guessed. Localised followers become anchors for the next round,
 which places the followers the leader cannot see through them ("relay"); rounds repeat
-until nothing new. Last, each pose is refined by weighted least squares over all its
-identified mutual sightings.
+until nothing new. Then each pose is refined by weighted least squares over all its
+identified mutual sightings. Last, a placement that leaves most of the follower's own
+clusters on no placed robot (`_unexplained`: a chance match in a crowd) is forgotten, and
+the rounds run again without that follower.
 """
 
 from __future__ import annotations
@@ -204,28 +206,38 @@ def localize(
             raise ValueError(f"anchors: robot {j} is not a follower of these {n1} scans")
         poses[j] = (float(pose[0]), float(pose[1]), float(pose[2]))
     found: dict[int, Estimate] = {}
+    barred: set[int] = set()
     while True:
-        accepted = _round(ctx, poses)
-        if not accepted:
+        while True:
+            accepted = _round(ctx, poses, barred)
+            if not accepted:
+                break
+            for j, h in accepted.items():
+                poses[j] = h.pose
+                found[j] = Estimate(
+                    x=h.pose[0],
+                    y=h.pose[1],
+                    theta=h.pose[2],
+                    how="direct" if h.anchor == 0 else "relay",
+                    via=None if h.anchor == 0 else h.anchor,
+                    residual=h.residual,
+                )
+        ident = _identify(ctx, poses)
+        for _ in range(2):
+            for j in sorted(found):
+                pose, res = _refine(ctx, poses, ident, j)
+                poses[j] = pose
+                e = found[j]
+                found[j] = Estimate(pose[0], pose[1], pose[2], e.how, e.via, res)
+        ident = _identify(ctx, poses)
+        wrong = _unexplained(ctx, poses, found)
+        if not wrong:
             break
-        for j, h in accepted.items():
-            poses[j] = h.pose
-            found[j] = Estimate(
-                x=h.pose[0],
-                y=h.pose[1],
-                theta=h.pose[2],
-                how="direct" if h.anchor == 0 else "relay",
-                via=None if h.anchor == 0 else h.anchor,
-                residual=h.residual,
-            )
-    ident = _identify(ctx, poses)
-    for _ in range(2):
-        for j in sorted(found):
-            pose, res = _refine(ctx, poses, ident, j)
-            poses[j] = pose
-            e = found[j]
-            found[j] = Estimate(pose[0], pose[1], pose[2], e.how, e.via, res)
-    ident = _identify(ctx, poses)
+        # a pose that leaves most of the follower's own sightings on no robot is a chance
+        # match in a crowd: forget it (and look again for the others without it)
+        for j in wrong:
+            del found[j], poses[j]
+        barred.update(wrong)
     A, B = _matrices(ctx, ident, n1)
     return Localization(
         estimates=tuple(found.get(j) for j in range(1, n1)), A=A, B=B, clusters=clusters
@@ -347,11 +359,47 @@ class _Context:
         return np.asarray(np.bincount(flat, weights=beyond, minlength=K) > 0)
 
 
-def _round(ctx: _Context, poses: dict[int, tuple[float, float, float]]) -> dict[int, _Hyp]:
-    """One round: match the not-yet-localised followers to spots seen by the anchors."""
+#: A placed follower whose own sweep leaves at least `UNEXPLAINED_LIMIT` clusters on no
+#: placed robot, and fewer than `EXPLAINED_SHARE` of them on one, is taken for a chance
+#: match and forgotten. Checked on 255 seeded layouts of 3-50 followers at the scale
+#: benchmark's density (30 of them with 10 % of the beams lost): of 1,770 right placements
+#: one (among 50 followers) was forgotten, and both misplacements (by 90-250) were; a
+#: forgotten follower is looked for again while the others drive (closed loop).
+UNEXPLAINED_LIMIT = 3
+EXPLAINED_SHARE = 0.6
+
+
+def _unexplained(
+    ctx: _Context, poses: dict[int, tuple[float, float, float]], found: dict[int, Estimate]
+) -> list[int]:
+    """Placed followers whose own clusters mostly land on no placed robot (within the
+    gate `_identify` uses; a disc split in two by a lost beam is explained twice)."""
+    ids = sorted(poses)
+    xy = np.array([poses[i][:2] for i in ids], dtype=float)
+    out = []
+    for j in sorted(found):
+        v = ctx.views[j]
+        m = v.centres.shape[0]
+        if m < UNEXPLAINED_LIMIT:
+            continue
+        w = ctx.world(j, poses[j])
+        d = np.hypot(w[:, None, 0] - xy[None, :, 0], w[:, None, 1] - xy[None, :, 1])
+        d[:, ids.index(j)] = np.inf
+        gate = np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)
+        seen = int(np.sum(d.min(axis=1) <= gate))
+        if m - seen >= UNEXPLAINED_LIMIT and seen < EXPLAINED_SHARE * m:
+            out.append(j)
+    return out
+
+
+def _round(
+    ctx: _Context, poses: dict[int, tuple[float, float, float]], barred: set[int] | None = None
+) -> dict[int, _Hyp]:
+    """One round: match the not-yet-localised followers (but the ``barred``) to spots
+    seen by the anchors."""
     n1 = len(ctx.views)
     known = sorted(poses)
-    unknown = [j for j in range(1, n1) if j not in poses]
+    unknown = [j for j in range(1, n1) if j not in poses and j not in (barred or ())]
     if not unknown:
         return {}
     known_xy = np.array([poses[i][:2] for i in known], dtype=float)

@@ -404,3 +404,27 @@ def test_free_pairs_is_free_many_pair_by_pair() -> None:
                 ref[p] |= bool(ctx.free(i, poses[i], pts[p : p + 1], unc[p : p + 1], strict)[0])
         assert np.array_equal(many, ref)
         assert many.any() and not many.all()
+
+
+@pytest.mark.parametrize(("n", "layout_seed", "scan_seed"), [(15, 1159, 4), (30, 2311, 1)])
+def test_crowd_chance_matches_are_forgotten(n: int, layout_seed: int, scan_seed: int) -> None:
+    """In a crowd (the scale benchmark's density) a wrong pose can land a follower's
+    claims on robots by chance; the placement is kept only if the follower's own sweep
+    is mostly explained by it, so every placement is right (within 2 r) or None, and the
+    robot whose spot the wrong pose had taken is placed. These layouts misplaced a
+    follower by 90-250 units before."""
+    from polyform_gui.core import scenario as S
+    from polyform_gui.core.formation import auto_radius
+
+    spread = 150.0 * math.sqrt((n + 1) / 8.0)
+    side = max(500.0, 2.0 * (auto_radius(n, R) + spread / 2.0) + 60.0)
+    s = S.random_scenario(
+        n, spread, np.random.default_rng(layout_seed), base=S.Scenario(arena=S.Arena(side, side))
+    )
+    poses = s.poses()
+    scans = sweep_all(poses, R, s.lidar, (side, side), np.random.default_rng(scan_seed))
+    got = localize(scans, R)
+    pos, _ = localization_errors(got, poses)
+    placed = ~np.isnan(pos)
+    assert np.all(pos[placed] < 2.0 * R), pos
+    assert placed.sum() >= n - 1
