@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
 
 from .geometry import wrap_angle
 from .lidar import Scan
@@ -514,15 +515,37 @@ def _could_corroborate(
     cx, cy = vj.centres[:, 0], vj.centres[:, 1]
     wx = px[:, None] + c[:, None] * cx[None, :] - s[:, None] * cy[None, :]  # (H, m)
     wy = py[:, None] + s[:, None] * cx[None, :] + c[:, None] * cy[None, :]
-    gap = np.hypot(wx[:, :, None] - refs[None, None, :, 0], wy[:, :, None] - refs[None, None, :, 1])
-    near = (gap <= 1.5 * ctx.r).any(axis=2)  # (H, m)
+    H, m = wx.shape
+    p, q = _pairs_within(wx, wy, refs, 1.5 * ctx.r)
+    gap = np.hypot(wx.reshape(-1)[p] - refs[q, 0], wy.reshape(-1)[p] - refs[q, 1])
+    near = np.zeros(H * m, dtype=bool)
+    near[p[gap <= 1.5 * ctx.r]] = True
+    near = near.reshape(H, m)
     near[np.arange(len(cand)), k_i] = False  # cluster k is the anchor itself
     return np.asarray(near.any(axis=1))
+
+
+def _pairs_within(
+    wx: NDArray[np.float64], wy: NDArray[np.float64], refs: NDArray[np.float64], radius: float
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """(flat index into ``wx``, row of ``refs``) of every pair that may be within
+    ``radius``: a k-d tree's candidates, a hair wider than ``radius``, for the caller to
+    decide exactly with its own arithmetic."""
+    if refs.shape[0] == 0 or wx.size == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    pts = np.column_stack((wx.reshape(-1), wy.reshape(-1)))
+    found = cKDTree(refs).query_ball_point(pts, radius * (1.0 + 1e-6) + 1e-6)
+    counts = np.fromiter((len(f) for f in found), dtype=np.int64, count=len(found))
+    if counts.sum() == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.repeat(np.arange(len(found)), counts), np.concatenate(found).astype(np.int64)
 
 
 # How much `_not_refuted` widens every bound, so that rounding can never make it refute a
 # hypothesis that `_evaluate` would keep.
 _REFUTE_MARGIN = 1e-7
+# Scanners asked first about each point (the nearest); the rest only for what is left.
+_FIRST_SCANNERS = 6
 
 
 def _not_refuted(
@@ -581,20 +604,27 @@ def _not_refuted(
     is_ref = np.ones((H, ref_xy.shape[0]), dtype=bool)
     is_ref[:, :n_k] = known_idx[None, :] != a_i[:, None]
     is_ref[np.arange(H), n_k + si_i] = False
-    gap = np.hypot(
-        wx[:, :, None] - ref_xy[None, None, :, 0], wy[:, :, None] - ref_xy[None, None, :, 1]
-    )
-    tol = np.minimum(1.5 * r, np.sqrt(unc[:, :, None] ** 2 + ref_g[None, None, :] ** 2))
-    near = (gap <= tol * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN) & is_ref[:, None, :]
-    near &= claim[:, :, None]
-    lone_claim = claim & ~near.any(axis=2)  # (H, m): cannot be matched
-    lone_ref = is_ref & ~near.any(axis=1)  # (H, R): cannot be used
+    n_ref = ref_xy.shape[0]
+    p, q = _pairs_within(wx, wy, ref_xy, 1.5 * r * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN)
+    h_p = p // m
+    gap = np.hypot(wx.reshape(-1)[p] - ref_xy[q, 0], wy.reshape(-1)[p] - ref_xy[q, 1])
+    tol = np.minimum(1.5 * r, np.sqrt(unc.reshape(-1)[p] ** 2 + ref_g[q] ** 2))
+    near = (gap <= tol * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN) & is_ref[h_p, q]
+    near &= claim.reshape(-1)[p]
+    claim_near = np.zeros(H * m, dtype=bool)
+    claim_near[p[near]] = True
+    claim_near = claim_near.reshape(H, m)
+    ref_near = np.zeros(H * n_ref, dtype=bool)
+    ref_near[h_p[near] * n_ref + q[near]] = True
+    ref_near = ref_near.reshape(H, n_ref)
+    lone_claim = claim & ~claim_near  # (H, m): cannot be matched
+    lone_ref = is_ref & ~ref_near  # (H, R): cannot be used
     refuted = np.zeros(H, dtype=bool)
     # `_evaluate`'s score, 1 + matched - odd - missed, is at most 1 + (matches possible)
     # - (lone claims a placed robot's nearest beam went past) - (lone references j's
     # nearest beam went past); below 1 it is rejected
-    can_claim = (claim & near.any(axis=2)).sum(axis=1)
-    can_ref = near.any(axis=1).sum(axis=1)
+    can_claim = (claim & claim_near).sum(axis=1)
+    can_ref = ref_near.sum(axis=1)
     bound = 1 + np.minimum(can_claim, can_ref)
     # placed robots' beams through j's lone claims, or through j's spot
     h_c, k_c = np.nonzero(lone_claim)
@@ -604,6 +634,22 @@ def _not_refuted(
     P = owner.size
     if P and n_k:
         known_pose = np.array([poses[i] for i in known], dtype=float)
+        if n_k > _FIRST_SCANNERS:
+            # the nearest few scanners refute most wrong hypotheses; every scanner is
+            # asked only about the points of those left
+            _, nearest = cKDTree(known_xy).query(pts, k=_FIRST_SCANNERS)
+            nearest = nearest.reshape(-1)
+            hit = ctx.free_pairs(
+                known_idx[nearest],
+                known_pose[nearest],
+                np.repeat(pts, _FIRST_SCANNERS, axis=0),
+                np.repeat(p_unc, _FIRST_SCANNERS),
+            )
+            refuted[owner[hit.reshape(P, _FIRST_SCANNERS).any(axis=1)]] = True
+            keep = ~refuted[owner]
+            pts, p_unc, owner = pts[keep], p_unc[keep], owner[keep]
+            h_c, k_c = h_c[keep[: h_c.size]], k_c[keep[: h_c.size]]
+            P = owner.size
         hit = ctx.free_pairs(
             np.repeat(known_idx, P),
             np.repeat(known_pose, P, axis=0),
