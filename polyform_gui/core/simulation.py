@@ -27,7 +27,9 @@ numpy calls over all robots:
    crowd, or ambiguous) is looked for again in the sweeps of `SEARCH_TIMES` (1, 2, 4, 8 …
    s), through the followers it already tracks (`identification.localize` with their
    estimates as anchors), as the others drive away and uncover it; once found it is
-   tracked and sent to the vertex it was assigned (event ``found``).
+   tracked and sent to the vertex it was assigned (event ``found``). Until then
+   supervision keeps clear of every robot the first sweep saw that is none of those the
+   leader knows, where it was seen (`_unseen_robots`).
 
 With ``"open-loop"`` the plan is driven blind on the predicted estimate (no sweep while
 followers move); when every follower believes it has arrived the leader sweeps once,
@@ -88,6 +90,8 @@ _DEADLOCK = 40
 #: Closed loop: when (s) the leader looks again for followers it has not identified;
 #: after the last, every doubling of the time.
 SEARCH_TIMES = (1.0, 2.0, 4.0, 8.0)
+#: Closed loop: the doubt (in robot radii) about where a robot seen but not identified is.
+_UNSEEN_DOUBT = 0.25
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -256,6 +260,8 @@ def simulate_steps(
         else None
     )
     ex = _Execution(scenario, sense, rng, true0, mean, cov, tracked, goal_xy, paths, sequential)
+    if ex.closed:
+        ex.unseen = _unseen_robots(located, est0, tracked, r)
     for frac in ex.run(clock):
         yield ("execute", min(0.99, frac))
     clock.lap("execute")
@@ -404,6 +410,8 @@ class _Execution:
         self.corrections = 0
         self.end_time = 0.0
         self.search_at = SEARCH_TIMES[0]
+        # robots seen but not identified (standing still until found): obstacles
+        self.unseen = np.zeros((0, 2))
 
     # ------------------------------------------------------------------ the loop
 
@@ -540,9 +548,23 @@ class _Execution:
         )
         future = predict_positions(np.nan_to_num(here), v, w, taus)
         future[~active] = here[~active, None, :2]
-        vs_f, vs_s = crowding(here[:, :2], future, active, clear, self.hard, self._doubt())
+        doubt = self._doubt()
         remaining = self.lines.remaining() / v_max
-        ok = clear_to_move(vs_f, vs_s, active, remaining)
+        movers = active
+        u = self.unseen.shape[0]
+        if u:
+            # robots seen but not identified stand where they were seen, rows n1...
+            here = np.vstack((here, np.column_stack((self.unseen, np.zeros(u)))))
+            future = np.concatenate(
+                (future, np.repeat(self.unseen[:, None, :], future.shape[1], axis=1))
+            )
+            doubt = np.concatenate((doubt, np.full(u, _UNSEEN_DOUBT * self.s.robot.radius)))
+            remaining = np.concatenate((remaining, np.zeros(u)))
+            movers = np.concatenate((active, np.zeros(u, dtype=bool)))
+        vs_f, vs_s = crowding(here[:, :2], future, movers, clear, self.hard, doubt)
+        ok_all = clear_to_move(vs_f, vs_s, movers, remaining)
+        ok = ok_all[: self.n1]
+        remaining = remaining[: self.n1]
         stuck = np.flatnonzero(active & ~ok)
         if stuck.size:
             if ok.any():
@@ -555,7 +577,7 @@ class _Execution:
             ahead = [
                 int(j)
                 for j in blockers(head, vs_s, here)
-                if wanting[j] and j in self.queue and j not in self.promoted
+                if j < self.n1 and wanting[j] and j in self.queue and j not in self.promoted
             ]
             if ahead:
                 self.promoted.update(ahead)
@@ -563,9 +585,9 @@ class _Execution:
         for k in stuck:
             if self.replans[k] >= MAX_REPLANS:
                 continue
-            if np.any(ok[blockers(int(k), vs_s, here)]):
+            if np.any(ok_all[blockers(int(k), vs_s, here)]):
                 continue  # someone in the way is about to move: wait for them
-            standing = np.flatnonzero(~ok & (np.arange(self.n1) != k))
+            standing = np.flatnonzero(~ok_all & (np.arange(ok_all.size) != k))
             self._reroute(t, int(k), here[standing, :2], 0.0, "around standing robots")
             if not ok.any():
                 break  # nobody moves: one goes round the others, and they wait for it
@@ -699,6 +721,11 @@ class _Execution:
             self.state[j] = MOVING
             how = "directly" if e.via is None else f"through F{e.via}"
             self.events.append(Event(t, "found", j, e.via, f"identified {how}"))
+            if self.unseen.shape[0]:
+                d = np.hypot(self.unseen[:, 0] - e.x, self.unseen[:, 1] - e.y)
+                self.unseen = self.unseen[d > 2.0 * self.s.robot.radius]
+        if self.tracked[1:].all():
+            self.unseen = np.zeros((0, 2))
 
     def _correction_round(self, t: float, tol: float) -> bool:
         """Open loop: one sweep, a fresh re-localisation, and who is off goes back."""
@@ -775,6 +802,35 @@ def execute(
     )
     drain(ex.run(None))
     return ex
+
+
+def _unseen_robots(
+    located: loc.Localization, est: np.ndarray, tracked: np.ndarray, radius: float
+) -> np.ndarray:
+    """(k, 2): robots the first sweep saw (clusters of the leader's and the localised
+    followers' scans, carried into the arena with their estimates) that are none of the
+    robots the leader knows; one point per robot (points within r of each other merge).
+    Followers not localised stand still until found, so supervision keeps clear of them
+    there."""
+    known = tracked.copy()
+    known[0] = True
+    if known.all():
+        return np.zeros((0, 2))
+    pts = []
+    for i in np.flatnonzero(known):
+        x, y, th = est[i]
+        c, s = math.cos(th), math.sin(th)
+        for cl in located.clusters[i]:
+            u, w = cl.centre_local
+            pts.append((x + c * u - s * w, y + s * u + c * w))
+    kept: list[tuple[float, float]] = []
+    ref = est[known, :2]
+    for p in pts:
+        if np.min(np.hypot(ref[:, 0] - p[0], ref[:, 1] - p[1])) <= 1.5 * radius:
+            continue  # a robot the leader knows
+        if all(math.hypot(p[0] - q[0], p[1] - q[1]) > radius for q in kept):
+            kept.append(p)
+    return np.array(kept, dtype=float).reshape(-1, 2)
 
 
 def _no_lap(name: str) -> None:

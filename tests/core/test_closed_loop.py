@@ -382,3 +382,31 @@ def test_localize_with_anchors_looks_only_for_the_others() -> None:
     assert e is not None and math.hypot(e.x - poses[5, 0], e.y - poses[5, 1]) < 2.0
     with pytest.raises(ValueError, match="anchors: robot 21"):
         localize(scans, R, anchors={21: (0.0, 0.0, 0.0)})
+
+
+def test_robots_seen_but_not_identified_are_kept_clear_of(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Three followers of which the first sweep identifies one: the two others stand
+    where the scans saw them until found, and the one moving keeps clear of them; told
+    nothing of them, it drives into one of them before they are found."""
+    from polyform_gui.core import simulation
+
+    spread = 150.0 * math.sqrt(4 / 8.0)
+    base = S.Scenario(solver="exact")
+    s = S.random_scenario(3, spread, np.random.default_rng(3000), base=base)
+    run = simulate(s, "least-power")
+    assert run.metrics.localised == 1, "the layout no longer hides two followers"
+    assert run.metrics.collisions == 0
+    assert run.metrics.success, run.metrics.failure
+    hidden = [j + 1 for j, e in enumerate(run.localization.estimates) if e is None]
+    assert sorted(e.robot for e in run.events if e.kind == "found") == hidden
+    est0 = run.estimates[0]
+    spots = simulation._unseen_robots(
+        run.localization, est0, np.isfinite(est0).all(axis=1), s.robot.radius
+    )
+    true0 = s.poses()
+    for j in hidden:  # each hidden follower stands on one of the points kept clear of
+        assert np.min(np.hypot(*(spots - true0[j, :2]).T)) < 0.5 * s.robot.radius
+
+    monkeypatch.setattr(simulation, "_unseen_robots", lambda *a: np.zeros((0, 2)))
+    blind = simulate(s, "least-power")
+    assert blind.metrics.collisions >= 1
