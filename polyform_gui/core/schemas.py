@@ -139,7 +139,11 @@ FIELDS: dict[str, tuple[str, str]] = {
     "follower.state": ("", "moving, waiting, replanning, settling, arrived or lost, at the end"),
     "follower.replans": ("count", "times it was re-planned"),
     "event.t": ("s", "when"),
-    "event.kind": ("", "wait, resume, replan, collision, arrival or failure"),
+    "event.kind": (
+        "",
+        "wait, resume, replan, collision, arrival, failure or found (a follower not "
+        "identified at the start, identified while the others drive)",
+    ),
     "event.robot": ("index", "the robot it concerns"),
     "event.other": ("index", "the other robot, if any"),
     "event.detail": ("text", "what happened, in words"),
