@@ -122,6 +122,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
         help="select robot ROBOT (1 = F1) for the screenshot",
     )
     parser.add_argument(
+        "--fit", action="store_true", help="zoom the arena to the robots for the screenshot"
+    )
+    parser.add_argument(
         "--size",
         type=_size,
         default=(1600, 1000),
@@ -293,6 +296,8 @@ def _screenshot(app: object, window: object, args: argparse.Namespace) -> int:
         dock.raise_()
     if args.select is not None:
         window.editor.select(args.select)
+    if args.fit:
+        window.fit_to_robots()
     for _ in range(3):
         QtWidgets.QApplication.processEvents()
     image = window.grab()

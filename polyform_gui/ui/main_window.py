@@ -23,6 +23,7 @@ from .arena.robots import RobotEditor
 from .arena.stack import ArenaStack
 from .document import Document
 from .files import SCENARIO_SUFFIXES, FileCommands
+from .panels.inspector import InspectorPanel
 from .panels.layers import LayersPanel
 from .panels.matrices import MatricesPanel
 from .panels.metrics import MetricsPanel
@@ -31,7 +32,7 @@ from .panels.playback import PlaybackPanel
 from .panels.scenario import ScenarioPanel
 from .panels.timeline import TimelinePanel
 from .phases import PhaseCommands
-from .runner import Runner
+from .runner import Runner, run_summary
 from .view_state import PHASES, ViewState
 
 if TYPE_CHECKING:
@@ -120,6 +121,10 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.timeline_dock = self._dock("Timeline", "timelineDock", self.timeline_panel, bottom)
         self.layers_panel = LayersPanel(self.stack)
         self.layers_dock = self._dock("Layers", "layersDock", self.layers_panel, left)
+        self.inspector_panel = InspectorPanel(self.document, self.view)
+        self.inspector_dock = self._dock("Inspector", "inspectorDock", self.inspector_panel, right)
+        self.tabifyDockWidget(self.metrics_dock, self.inspector_dock)
+        self.metrics_dock.raise_()
         self.tabifyDockWidget(self.scenario_dock, self.layers_dock)
         self.scenario_dock.raise_()
         self.tabifyDockWidget(self.permutations_dock, self.matrices_dock)
@@ -139,6 +144,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.docks = (
             self.scenario_dock,
             self.layers_dock,
+            self.inspector_dock,
             self.timeline_dock,
             self.permutations_dock,
             self.metrics_dock,
@@ -238,6 +244,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.editor.addModeChanged.connect(self._on_add_mode_changed)
         self.editor.selectionChanged.connect(self._on_selection_changed)
         self.scenario_panel.message.connect(self._on_message)
+        self.inspector_panel.message.connect(self._on_message)
         self.task.progress.connect(self._on_task_progress)
         self.task.runningChanged.connect(self._on_task_running)
         self.runner.finished.connect(self._on_runner_finished)
@@ -251,6 +258,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.playback_panel.modeChanged.connect(self._on_playback_mode_changed)
         self.permutation_panel.candidateChanged.connect(view.set_candidate)
         self.editor.selectionChanged.connect(view.set_selection)
+        view.selectionChanged.connect(self.stack.set_selection)
         view.phaseChanged.connect(self._on_phase_changed)
         self.layers_panel.layerChanged.connect(self._on_layer_changed)
         view.timeChanged.connect(self.stack.set_time)
@@ -367,18 +375,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
             self.metrics_dock.raise_()
             self.metrics_panel.tabs.setCurrentIndex(self.metrics_panel.tabs.count() - 1)
         self.show_phase(phase, play=play)
-        self._on_message(self._run_summary(run))
+        self._on_message(run_summary(run))
         self.runFinished.emit(run)
-
-    @staticmethod
-    def _run_summary(run: Any) -> str:
-        m = run.metrics
-        verdict = "formation reached" if m.success else f"failed: {m.failure}"
-        return (
-            f"{run.method}: {verdict} in {m.completion_time:.2f} s, "
-            f"total path {m.total_path_length:.0f} cm, {m.waits} waits, "
-            f"{m.collisions} collisions."
-        )
 
     # ================================================================== document → views
 

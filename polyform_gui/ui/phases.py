@@ -113,7 +113,7 @@ class PhaseCommands:
             self.playback_panel.set_sweep(robot if isinstance(robot, int) else None, beams)
         if self.view.phase != "scan":
             self.view.set_phase("scan")
-        self.beams_layer.show_sweep(robot if isinstance(robot, int) else None, int(beams))
+        self.stack.show_sweep(robot if isinstance(robot, int) else None, int(beams))
 
     def _on_playback_mode_changed(self, mode: str) -> None:
         if self.document.run is not None:

@@ -17,9 +17,21 @@ from polyform_gui.core.formation import FormationError, formation_goals
 from .workers import Task
 
 if TYPE_CHECKING:
+    from polyform_gui.core.run import Run
     from polyform_gui.core.scenario import Scenario
 
     from .document import Document
+
+
+def run_summary(run: Run) -> str:
+    """One line on a finished run for the status bar."""
+    m = run.metrics
+    verdict = "formation reached" if m.success else f"failed: {m.failure}"
+    return (
+        f"{run.method}: {verdict} in {m.completion_time:.2f} s, "
+        f"total path {m.total_path_length:.0f} cm, {m.waits} waits, "
+        f"{m.collisions} collisions."
+    )
 
 
 class Runner(QObject):

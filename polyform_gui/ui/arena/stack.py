@@ -25,6 +25,7 @@ from .goals import GoalsLayer
 from .palette import robot_colour
 from .paths import PathsLayer
 from .robots import RobotsLayer
+from .selection import SelectionLayer
 from .trails import TrailsLayer
 from .view import ArenaView
 
@@ -79,6 +80,7 @@ class ArenaStack:
         self.trails = TrailsLayer(plot)
         self.robots = RobotsLayer(plot)
         self.belief = BeliefLayer(plot)
+        self.selection = SelectionLayer(plot)
         self.scenario: Scenario | None = None
         self.run: Run | None = None
         self.phase: str | None = None
@@ -158,6 +160,13 @@ class ArenaStack:
                 _pen(robot_colour(1), ps.SolidLine, 2.5),
                 robot_colours=True,
             ),
+            LayerEntry(
+                "selection",
+                "Selected robot (its returns, its error ×k)",
+                PHASES,
+                lambda: list(self.selection.items()),
+                _pen("#111111", ps.SolidLine, 2.5),
+            ),
         )
         return {e.name: e for e in rows}
 
@@ -219,7 +228,14 @@ class ArenaStack:
     def set_run(self, run: Run | None, *, raster: bool = False) -> None:
         """Give every layer ``run`` (None: back to editing the scenario)."""
         self.run = run
-        for layer in (self.beams, self.estimates, self.paths, self.trails, self.belief):
+        for layer in (
+            self.beams,
+            self.estimates,
+            self.paths,
+            self.trails,
+            self.belief,
+            self.selection,
+        ):
             layer.set_run(run)
         self.paths.set_raster(raster)
         if run is None:
@@ -267,6 +283,8 @@ class ArenaStack:
         if phase == "scan":
             robot, beams = sweep if sweep is not None else (None, self.beams.n_beams)
             self.beams.show_sweep(robot, beams)
+            sweep = (robot, beams)
+        self.selection.show(phase, time, sweep)
         if phase == "execute":
             self.trails.set_time(time)
             self.belief.set_time(time)
@@ -283,3 +301,13 @@ class ArenaStack:
         self.belief.set_time(time)
         if self.phase == "execute":
             self.robots.set_poses(self.run.pose_at(time))
+            self.selection.show(self.phase, time)
+
+    def show_sweep(self, robot: int | None, beams: int) -> None:
+        """Reveal the first ``beams`` beams of ``robot``'s sweep (None: every robot's)."""
+        self.beams.show_sweep(robot, beams)
+        self.selection.show(self.phase, self.trails.time(), (robot, beams))
+
+    def set_selection(self, robot: object) -> None:
+        """Highlight robot ``robot`` (None: no robot)."""
+        self.selection.set_selection(robot if isinstance(robot, int) else None)

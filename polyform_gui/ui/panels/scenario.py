@@ -22,6 +22,7 @@ from polyform_gui.core.plugins import method_names
 from polyform_gui.core.scenario import Scenario, ScenarioError
 
 from ..document import Document
+from .wheel import WheelGuard
 
 
 @dataclass(frozen=True)
@@ -319,25 +320,8 @@ class ScenarioPanel(QtWidgets.QWidget):
         layout.addStretch(1)
         document.scenarioChanged.connect(self._on_scenario_changed)
         self._on_scenario_changed(document.scenario)
-        # The wheel scrolls the form; it changes a field only once that field has focus
-        # (a click or Tab). Otherwise turning it over the dock edits whatever lies under
-        # the pointer: twelve notches took the robot radius from 10 to 16.
         self.scroll = scroll
-        for w in body.findChildren(QtWidgets.QAbstractSpinBox) + body.findChildren(
-            QtWidgets.QComboBox
-        ):
-            w.setFocusPolicy(QtCore.Qt.FocusPolicy.StrongFocus)
-            w.installEventFilter(self)
-
-    def eventFilter(self, obj: QtCore.QObject, event: QtCore.QEvent) -> bool:  # noqa: N802
-        if (
-            event.type() == QtCore.QEvent.Type.Wheel
-            and isinstance(obj, QtWidgets.QWidget)
-            and not obj.hasFocus()
-        ):
-            QtCore.QCoreApplication.sendEvent(self.scroll.verticalScrollBar(), event)
-            return True
-        return super().eventFilter(obj, event)
+        self.wheel_guard = WheelGuard(scroll, WheelGuard.fields_of(body))  # see wheel.py
 
     # ------------------------------------------------------------------ building
 
