@@ -3,9 +3,10 @@
 One row of panels per swept variable (followers, spread, LIDAR step, ...): the success
 rate with its Wilson 95 % interval, the mean completion time of the successful trials and
 the mean efficiency of all trials, each with its Student-t 95 % interval (clipped at 0);
-one line per method, told apart by colour (Okabe-Ito, colour-blind safe), marker and line
-style, so the figure survives greyscale printing. PDF, SVG or PNG by the file's
-extension; no Qt and no display needed (matplotlib's Agg/PDF/SVG canvases only).
+one line per method, told apart by colour (the app's method colours, one table in
+`polyform_gui.colours`), marker and line style, so the figure survives greyscale
+printing. PDF, SVG or PNG by the file's extension; no Qt and no display needed
+(matplotlib's Agg/PDF/SVG canvases only).
 
 The CSV parsing, the variable labels and the method colours here are shared with the
 app's live (pyqtgraph) plots in `polyform_gui.ui.figures`.
@@ -24,22 +25,17 @@ from typing import Any
 
 import numpy as np
 
+from .colours import method_hex
 from .core import outputs
 from .core.stats import t_interval, wilson_interval
 
-# One colour per method, the same in every plot (colour-blind safe, Okabe-Ito).
-METHOD_COLOURS = {
-    "least-power": "#0072B2",
-    "minimum-time": "#D55E00",
-    "cluster-matching": "#009E73",
-    "greedy": "#CC79A7",
-}
 _MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 _LINESTYLES = ("-", "--", "-.", ":")
 
 
 def method_colour(method: str) -> str:
-    return METHOD_COLOURS.get(method, "#555555")
+    """A method's colour: the app's (polyform_gui/colours.py), so figures and charts agree."""
+    return method_hex(method)
 
 
 LABELS = {

@@ -4,13 +4,19 @@ The leader is drawn dark (slate). Followers take a qualitative palette of 24 col
 Okabe-Ito's first (colour-blind safe) and then colours picked one by one as far as
 possible, in CIELAB, from every colour already taken, the leader and the arena; the
 nearest two are about 26 Delta-E apart. Past 24 the palette cycles with a lighter tint.
-Methods have their own scheme, dark or grey, away from every robot colour, so a chart of
-methods never reads as a chart of robots.
+Methods have their own scheme (polyform_gui/colours.py, shared with `polyform figure`),
+dark or grey, away from every robot colour, so a chart of methods never reads as a chart
+of robots.
 """
 
 from __future__ import annotations
 
 from PySide6 import QtGui
+
+# The method scheme lives outside the Qt side, for `polyform figure`; re-exported here.
+from polyform_gui.colours import METHODS as METHODS
+from polyform_gui.colours import OTHER_METHOD as OTHER_METHOD
+from polyform_gui.colours import method_hex as method_hex
 
 LEADER = "#2b2d42"
 FOLLOWERS = (
@@ -39,14 +45,7 @@ FOLLOWERS = (
     "#b11909",
     "#a5255b",
 )
-METHODS = {
-    "least-power": "#064086",  # deep navy
-    "minimum-time": "#662f4f",  # plum
-    "cluster-matching": "#003919",  # forest
-    "greedy": "#919191",  # grey
-}
 METHOD_SYMBOLS = {"least-power": "o", "minimum-time": "s", "cluster-matching": "t", "greedy": "d"}
-OTHER_METHOD = "#555555"
 GOAL = "#6c757d"
 COLLISION = "#d62828"
 WAIT = "#f4a261"
@@ -75,11 +74,6 @@ def robot_colour(i: int, alpha: int = 255) -> QtGui.QColor:
 def robot_label(i: int) -> str:
     """Short name of robot ``i``: "L" for the leader, "F1".."FN" for followers."""
     return "L" if i <= 0 else f"F{i}"
-
-
-def method_hex(method: str) -> str:
-    """Hex colour of an assignment method, the same in every chart."""
-    return METHODS.get(method, OTHER_METHOD)
 
 
 def method_symbol(method: str) -> str:
