@@ -8,7 +8,13 @@ arena (one item per layer: robots, beams, trails) is measured side by side with 
 one that makes pyqtgraph items per robot (rays, hits, trail and disc for each robot) and,
 for few robots, one item per beam. Both draw the same segments; the counts are checked.
 
-Run: ``python benchmarks/gui.py [--frames 30] [--robots 7 50 200]``.
+Then the whole arena as the app builds it (`ArenaStack`, every layer of the layer list),
+on a real seeded run of 50 followers, in the Execute phase: once with the phase's default
+layers, once with every layer on (sweep and returns, estimates and their labels, Heap
+candidate lines, planned paths and rasters, belief, trails, labels, the selected robot's
+error arrow), side by side. The issue's goal: a frame in at most 8 ms (over 60 fps).
+
+Run: ``python benchmarks/gui.py [--frames 30] [--robots 7 50 200] [--layers-only]``.
 """
 
 from __future__ import annotations
@@ -219,13 +225,92 @@ def time_frames(arena: LayeredArena | NaiveArena, frames: int) -> float:
     return dt
 
 
+GOAL_MS = 8.0
+
+
+def real_run(n_followers: int = 50, seed: int = 0) -> tuple[object, float]:
+    """A seeded run of ``n_followers`` in a layout as dense as the paper's seven (the
+    sizes of benchmarks/scale.py), and the seconds it took."""
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core.formation import auto_radius
+    from polyform_gui.core.simulation import simulate
+
+    spread = 150.0 * math.sqrt((n_followers + 1) / 8.0)
+    side = max(500.0, 2.0 * (auto_radius(n_followers, 10.0) + spread / 2.0) + 60.0)
+    base = sc.Scenario(arena=sc.Arena(side, side), solver="exact")
+    scenario = sc.random_scenario(
+        n_followers, spread, np.random.default_rng(1000 * n_followers + seed), base=base
+    )
+    t0 = time.perf_counter()
+    run = simulate(scenario, "least-power")
+    return run, time.perf_counter() - t0
+
+
+class StackArena:
+    """The app's arena (`ArenaStack`) playing a real run's execution, one tick a frame."""
+
+    def __init__(self, run: object, every_layer: bool) -> None:
+        from polyform_gui.ui.arena.stack import ArenaStack
+
+        self.stack = ArenaStack()
+        self.widget = self.stack.view
+        self.widget.resize(800, 800)
+        self.run = run
+        self.stack.set_scenario(run.scenario)  # type: ignore[attr-defined]
+        self.stack.set_run(run, raster=every_layer)  # type: ignore[arg-type]
+        if every_layer:
+            for entry in self.stack.entries.values():
+                entry.on = True
+                entry.phases = (*entry.phases, "execute")
+            self.stack.set_selection(1)
+        self.stack.show("execute", time=0.0)
+        if every_layer:  # the chosen assignment's lines, as Assign draws them
+            goal_of = run.assignment.goal_of  # type: ignore[attr-defined]
+            self.stack.paths.set_candidate_lines(tuple(int(g) for g in goal_of))
+        self.widget.show()
+        self.shown = sorted(n for n in self.stack.entries if self.stack.layer_shown(n))
+
+    def frame(self, k: int, beams: int) -> int:
+        times = self.run.times  # type: ignore[attr-defined]
+        self.stack.set_time(float(times[min(k, len(times) - 1)]))
+        return 0
+
+
+def layers_table(frames: int, n_followers: int = 50) -> None:
+    """Default layers vs every layer, on the app's arena, printed side by side."""
+    run, sec = real_run(n_followers)
+    print(
+        f"the app's arena (ArenaStack), 800x800, a real run of {n_followers} followers "
+        f"(seeded, simulated in {sec:.1f} s), Execute phase, one tick a frame; "
+        f"goal <= {GOAL_MS:g} ms"
+    )
+    rows = []
+    for every in (False, True):
+        arena = StackArena(run, every)
+        ms = time_frames(arena, frames)  # type: ignore[arg-type]
+        arena.widget.close()
+        rows.append((ms, arena.shown))
+    (ms_d, shown_d), (ms_e, shown_e) = rows
+    print(f"{'layers':>10} {'ms/frame':>9} {'fps':>6} {'<=8 ms?':>8}  layers drawn")
+    for name, ms, shown in (("default", ms_d, shown_d), ("every", ms_e, shown_e)):
+        ok = "yes" if ms <= GOAL_MS else "no"
+        print(f"{name:>10} {ms:9.2f} {1000.0 / ms:6.1f} {ok:>8}  {', '.join(shown)}")
+    print(f"every / default: {ms_e / ms_d:.2f}x the frame time")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=30)
     parser.add_argument("--robots", type=int, nargs="+", default=[7, 50, 200])
+    parser.add_argument(
+        "--layers-only", action="store_true", help="only the every-layer table (50 followers)"
+    )
     args = parser.parse_args(argv)
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
     pg.setConfigOptions(antialias=True, background="w", foreground="k")
+    if args.layers_only:
+        layers_table(args.frames)
+        return 0
     robots_impl = "RobotsLayer" if RobotsLayer is not None else "stand-in scatter"
     print(f"arena frame time, offscreen, 800x800, {N_BEAMS} beams per robot, sweeps on;")
     print(f"robots drawn with {robots_impl}; {args.frames} frames each; 60 fps = 16.7 ms")
@@ -262,6 +347,8 @@ def main(argv: list[str] | None = None) -> int:
             f"{ms_naive:13.2f} {ms_naive / ms_all:5.1f}x {per_beam}"
         )
         app.processEvents()
+    print()
+    layers_table(args.frames)
     return 0
 
 

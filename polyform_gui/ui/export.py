@@ -52,7 +52,17 @@ def paint(item: Any, painter: QtGui.QPainter) -> None:
     painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing)
     painter.setRenderHint(QtGui.QPainter.RenderHint.TextAntialiasing)
     target = QtCore.QRectF(0.0, 0.0, source.width(), source.height())
-    scene.render(painter, target, source, QtCore.Qt.AspectRatioMode.IgnoreAspectRatio)
+    # Items cached as pixmaps for the screen (arena/stack.py) are painted as themselves:
+    # vectors in an SVG or PDF, exact pixels at any scale.
+    no_cache = QtWidgets.QGraphicsItem.CacheMode.NoCache
+    cached = [(it, it.cacheMode()) for it in scene.items() if it.cacheMode() != no_cache]
+    for it, _ in cached:
+        it.setCacheMode(no_cache)
+    try:
+        scene.render(painter, target, source, QtCore.Qt.AspectRatioMode.IgnoreAspectRatio)
+    finally:
+        for it, mode in cached:
+            it.setCacheMode(mode)
 
 
 def render_image(item: Any, scale: float = 1.0) -> QtGui.QImage:

@@ -14,12 +14,10 @@ import math
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtCore, QtGui
+from PySide6 import QtGui
 
-from polyform_gui.core.estimation import ellipse
 from polyform_gui.core.run import STATE_CODES, Run
 
-from .estimates import circles_xy
 from .layer import Layer
 
 Z_BELIEF = 5.5
@@ -39,18 +37,37 @@ STATE_COLOURS = {
 
 def ellipse_xy(centres: np.ndarray, covs: np.ndarray, k: float) -> np.ndarray:
     """Closed k-sigma ellipse polylines of 2 x 2 covariances ``covs`` around ``centres``,
-    NaN-separated, ((segments + 2) * n, 2)."""
+    NaN-separated, ((segments + 2) * n, 2); the axes as `ellipse` gives them, for all
+    followers at once."""
     if len(centres) == 0:
         return np.empty((0, 2))
+    covs = np.asarray(covs, dtype=float)
+    a_, b_, c_ = covs[:, 0, 0], covs[:, 0, 1], covs[:, 1, 1]
+    mid, rad = 0.5 * (a_ + c_), np.hypot(0.5 * (a_ - c_), b_)
+    major = k * np.sqrt(np.maximum(mid + rad, 0.0))
+    minor = k * np.sqrt(np.maximum(mid - rad, 0.0))
+    angle = 0.5 * np.arctan2(2.0 * b_, a_ - c_)
     a = np.linspace(0.0, 2.0 * math.pi, _SEGMENTS + 1)
+    ex = major[:, None] * np.cos(a)[None]
+    ey = minor[:, None] * np.sin(a)[None]
+    ca, sa = np.cos(angle)[:, None], np.sin(angle)[:, None]
     out = np.full((len(centres), _SEGMENTS + 2, 2), np.nan)
-    for i, (c, cov) in enumerate(zip(centres, covs, strict=True)):
-        major, minor, angle = ellipse(cov, k)
-        ca, sa = math.cos(angle), math.sin(angle)
-        ex, ey = major * np.cos(a), minor * np.sin(a)
-        out[i, : _SEGMENTS + 1, 0] = c[0] + ca * ex - sa * ey
-        out[i, : _SEGMENTS + 1, 1] = c[1] + sa * ex + ca * ey
+    out[:, : _SEGMENTS + 1, 0] = centres[:, 0, None] + ca * ex - sa * ey
+    out[:, : _SEGMENTS + 1, 1] = centres[:, 1, None] + sa * ex + ca * ey
     return out.reshape(-1, 2)
+
+
+def dashed_circles(centres: np.ndarray, radius: float, dashes: int = 16) -> np.ndarray:
+    """Circles of ``radius`` around ``centres`` as dashes, two chords each, for a
+    ``connect="pairs"`` curve: ``(4 * dashes * n, 2)``. A solid pen over these costs a
+    fraction of a dashed pen over whole circles (Qt strokes dashes one by one)."""
+    if len(centres) == 0:
+        return np.empty((0, 2))
+    start = np.arange(dashes) * (2.0 * math.pi / dashes)
+    span = math.pi / dashes
+    ang = np.stack([start, start + span / 2, start + span / 2, start + span], axis=1).ravel()
+    ring = np.column_stack([np.cos(ang), np.sin(ang)]) * radius
+    return (np.asarray(centres, dtype=float)[:, None, :] + ring[None]).reshape(-1, 2)
 
 
 class BeliefLayer(Layer):
@@ -59,8 +76,7 @@ class BeliefLayer(Layer):
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
         ghost_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1.2)
-        ghost_pen.setStyle(QtCore.Qt.PenStyle.DashLine)
-        self.ghosts = pg.PlotCurveItem(pen=ghost_pen, connect="finite")
+        self.ghosts = pg.PlotCurveItem(pen=ghost_pen, connect="pairs")  # dashed_circles
         self.ellipses = pg.PlotCurveItem(
             pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.4), connect="finite"
         )
@@ -74,6 +90,7 @@ class BeliefLayer(Layer):
             plot_item.addItem(item, ignoreBounds=True)
         self._run: Run | None = None
         self._names = {v: k for k, v in STATE_CODES.items()}
+        self._pens: dict[int, QtGui.QPen] = {}
         self.set_run(None)
 
     def set_run(self, run: Run | None) -> None:
@@ -96,6 +113,14 @@ class BeliefLayer(Layer):
         k = self._tick(t)
         return {j: self._names[int(c)] for j, c in enumerate(run.states[k]) if j > 0}
 
+    def _pen(self, code: int) -> QtGui.QPen:
+        """The ring pen of state ``code``, made once."""
+        pen = self._pens.get(code)
+        if pen is None:
+            colour = STATE_COLOURS.get(self._names.get(code, ""), "#999999")
+            pen = self._pens[code] = pg.mkPen(colour, width=3)
+        return pen
+
     def _tick(self, t: float) -> int:
         assert self._run is not None
         k = int(np.searchsorted(self._run.times, t, side="right")) - 1
@@ -112,15 +137,12 @@ class BeliefLayer(Layer):
         idx = np.flatnonzero(ok)
         xy = est[idx, :2]
         r = float(run.scenario.robot.radius)
-        ring = circles_xy(xy, r)
-        self.ghosts.setData(ring[:, 0], ring[:, 1], connect="finite")
+        ring = dashed_circles(xy, r)
+        self.ghosts.setData(ring[:, 0], ring[:, 1], connect="pairs", skipFiniteCheck=True)
         ell = ellipse_xy(xy, run.covariances[k][idx, :2, :2], MAGNIFY)
         self.ellipses.setData(ell[:, 0], ell[:, 1], connect="finite")
         states = run.states[k] if run.states is not None else np.zeros(len(est), dtype=int)
-        pens = [
-            pg.mkPen(STATE_COLOURS.get(self._names.get(int(states[j]), ""), "#999999"), width=3)
-            for j in idx
-        ]
+        pens = [self._pen(int(states[j])) for j in idx]
         true_xy = run.trajectory[k][idx, :2]
         if len(idx):
             self.rings.setData(pos=true_xy, size=2.6 * r, pen=pens)

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from PySide6 import QtCore, QtGui
+import pyqtgraph as pg
+from PySide6 import QtCore, QtGui, QtWidgets
 
 from polyform_gui.core.formation import FormationError, formation_goals
 
@@ -35,6 +36,16 @@ if TYPE_CHECKING:
 
 
 EDITING = "edit"  # shown while there is no run
+PIXMAP_CACHE_KB = 256 * 1024
+# The phases in which a layer changes frame by frame (the sweep plays in Scan, the motion
+# in Execute; robots are dragged while editing); in any other it is still.
+ANIMATED = {
+    "robots": (*PHASES, EDITING),
+    "sweep": ("scan",),
+    "trails": ("execute",),
+    "belief": ("execute",),
+    "selection": ("scan", "execute"),
+}
 
 
 @dataclass
@@ -71,8 +82,15 @@ class ArenaStack:
     """An `ArenaView` and one instance of every arena layer."""
 
     def __init__(self, view: ArenaView | None = None) -> None:
+        # Still layers are cached as pixmaps of the view's size (see `_apply_layers`);
+        # Qt's default 10 MB of pixmap cache holds four of them at 800 x 800 and then
+        # repaints every layer every frame.
+        if QtGui.QPixmapCache.cacheLimit() < PIXMAP_CACHE_KB:
+            QtGui.QPixmapCache.setCacheLimit(PIXMAP_CACHE_KB)
         self.view = view if view is not None else ArenaView()
         plot = self.view.plot_item
+        for axis in plot.axes.values():  # axes and grid change only with the zoom
+            axis["item"].setCacheMode(QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache)
         self.goals = GoalsLayer(plot)
         self.beams = BeamsLayer(plot)
         self.estimates = EstimatesLayer(plot)
@@ -204,8 +222,17 @@ class ArenaStack:
 
     def _apply_layers(self) -> None:
         phase = self.phase or EDITING
+        cache = QtWidgets.QGraphicsItem.CacheMode
         for entry in self.entries.values():
             shown = entry.on and phase in entry.phases
+            # A layer that stays still while this phase plays is painted once into a
+            # pixmap and blitted each frame (with 50 robots, the dashed paths took half
+            # the frame and a finished sweep's 18,000 rays and returns more than that).
+            still = phase not in ANIMATED.get(entry.name, ())
+            mode = cache.DeviceCoordinateCache if still else cache.NoCache
+            for item in entry.parts():
+                if not isinstance(item, pg.TextItem) and item.cacheMode() != mode:
+                    item.setCacheMode(mode)
             if entry.name == "robots":
                 self.robots.setVisible(shown)
             elif entry.name == "goals":
