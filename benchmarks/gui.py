@@ -212,16 +212,19 @@ def time_frames(arena: LayeredArena | NaiveArena, frames: int) -> float:
     for k in range(2):
         arena.frame(k, per_frame * (k + 1))
         draw(arena, counter)
-    samples = []
+    samples, cpu = [], []
     for k in range(frames):
         beams = min(N_BEAMS, per_frame * (k + 3))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         counts.append(arena.frame(min(k + 2, TICKS - 1), beams))
         draw(arena, counter)
         samples.append(time.perf_counter() - t0)
-    # The median resists other processes' bursts on a shared machine.
+        cpu.append(time.thread_time() - c0)
+    # The median resists other processes' bursts on a shared machine; the CPU time of
+    # this thread (offscreen, Qt paints on it) does not count time spent waiting for a core.
     dt = float(np.median(samples)) * 1000.0
     arena.counts = counts  # type: ignore[union-attr]
+    arena.cpu_ms = float(np.median(cpu)) * 1000.0  # type: ignore[union-attr]
     return dt
 
 
@@ -262,7 +265,8 @@ class StackArena:
             for entry in self.stack.entries.values():
                 entry.on = True
                 entry.phases = (*entry.phases, "execute")
-            self.stack.set_selection(1)
+            if hasattr(self.stack, "set_selection"):  # the inspector's robot
+                self.stack.set_selection(1)
         self.stack.show("execute", time=0.0)
         if every_layer:  # the chosen assignment's lines, as Assign draws them
             goal_of = run.assignment.goal_of  # type: ignore[attr-defined]
@@ -276,7 +280,7 @@ class StackArena:
         return 0
 
 
-def layers_table(frames: int, n_followers: int = 50) -> None:
+def layers_table(frames: int, n_followers: int = 50, reps: int = 3) -> None:
     """Default layers vs every layer, on the app's arena, printed side by side."""
     run, sec = real_run(n_followers)
     print(
@@ -284,18 +288,35 @@ def layers_table(frames: int, n_followers: int = 50) -> None:
         f"(seeded, simulated in {sec:.1f} s), Execute phase, one tick a frame; "
         f"goal <= {GOAL_MS:g} ms"
     )
-    rows = []
-    for every in (False, True):
-        arena = StackArena(run, every)
-        ms = time_frames(arena, frames)  # type: ignore[arg-type]
-        arena.widget.close()
-        rows.append((ms, arena.shown))
-    (ms_d, shown_d), (ms_e, shown_e) = rows
-    print(f"{'layers':>10} {'ms/frame':>9} {'fps':>6} {'<=8 ms?':>8}  layers drawn")
-    for name, ms, shown in (("default", ms_d, shown_d), ("every", ms_e, shown_e)):
-        ok = "yes" if ms <= GOAL_MS else "no"
-        print(f"{name:>10} {ms:9.2f} {1000.0 / ms:6.1f} {ok:>8}  {', '.join(shown)}")
-    print(f"every / default: {ms_e / ms_d:.2f}x the frame time")
+    best: dict[bool, tuple[float, float, list[str]]] = {}
+    for _ in range(reps):  # interleaved; the best of each resists the other processes
+        for every in (False, True):
+            arena = StackArena(run, every)
+            ms = time_frames(arena, frames)  # type: ignore[arg-type]
+            arena.widget.close()
+            cpu = arena.cpu_ms  # type: ignore[attr-defined]
+            old = best.get(every)
+            best[every] = (
+                min(ms, old[0]) if old else ms,
+                min(cpu, old[1]) if old else cpu,
+                arena.shown,
+            )
+    (ms_d, cpu_d, shown_d), (ms_e, cpu_e, shown_e) = best[False], best[True]
+    print(f"best of {reps} interleaved runs of {frames} frames (median each)")
+    print("ms/frame: wall clock; cpu ms: this thread's CPU time (load-independent)")
+    print(
+        f"{'layers':>8} {'ms/frame':>9} {'fps':>6} {'cpu ms':>7} {'cpu fps':>8} {'<=8?':>5}  drawn"
+    )
+    for name, ms, cpu, shown in (
+        ("default", ms_d, cpu_d, shown_d),
+        ("every", ms_e, cpu_e, shown_e),
+    ):
+        ok = "yes" if cpu <= GOAL_MS else "no"
+        print(
+            f"{name:>8} {ms:9.2f} {1000.0 / ms:6.1f} {cpu:7.2f} {1000.0 / cpu:8.1f} {ok:>5}  "
+            f"{', '.join(shown)}"
+        )
+    print(f"every / default: {ms_e / ms_d:.2f}x wall, {cpu_e / cpu_d:.2f}x cpu")
 
 
 def main(argv: list[str] | None = None) -> int:

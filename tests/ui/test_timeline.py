@@ -82,7 +82,7 @@ def test_estimate_error_track_and_sweep_ticks(ran) -> None:
 
 
 def test_belief_layer_follows_the_estimates(ran) -> None:
-    from polyform_gui.ui.arena.belief import MAGNIFY, STATE_COLOURS
+    from polyform_gui.ui.arena.belief import _SEGMENTS, MAGNIFY, STATE_COLOURS
 
     window, run = ran, ran.document.run
     layer = window.stack.belief
@@ -99,7 +99,7 @@ def test_belief_layer_follows_the_estimates(ran) -> None:
     np.testing.assert_allclose(d, r, atol=1e-9)
     # the ellipse of follower 1: MAGNIFY x its 1-sigma major axis from the estimate, at most
     ex, ey = layer.ellipses.getData()
-    first = np.column_stack((ex, ey))[:41]
+    first = np.column_stack((ex, ey))[: _SEGMENTS + 1]
     cov = run.covariances[k, 1, :2, :2]
     major = math.sqrt(max(np.linalg.eigvalsh(cov)))
     reach = np.hypot(first[:, 0] - est[0, 0], first[:, 1] - est[0, 1]).max()

@@ -18,11 +18,12 @@ from PySide6 import QtGui
 
 from polyform_gui.core.run import STATE_CODES, Run
 
+from .discs import UnitDiscs
 from .layer import Layer
 
 Z_BELIEF = 5.5
 MAGNIFY = 20.0
-_SEGMENTS = 40
+_SEGMENTS = 24  # enough for an ellipse a few pixels across
 
 #: ring colour per follower state (names of `core.run.STATE_CODES`)
 STATE_COLOURS = {
@@ -57,15 +58,15 @@ def ellipse_xy(centres: np.ndarray, covs: np.ndarray, k: float) -> np.ndarray:
     return out.reshape(-1, 2)
 
 
-def dashed_circles(centres: np.ndarray, radius: float, dashes: int = 16) -> np.ndarray:
-    """Circles of ``radius`` around ``centres`` as dashes, two chords each, for a
-    ``connect="pairs"`` curve: ``(4 * dashes * n, 2)``. A solid pen over these costs a
-    fraction of a dashed pen over whole circles (Qt strokes dashes one by one)."""
+def dashed_circles(centres: np.ndarray, radius: float, dashes: int = 18) -> np.ndarray:
+    """Circles of ``radius`` around ``centres`` as ``dashes`` chords each (half the turn
+    drawn), for a ``connect="pairs"`` curve: ``(2 * dashes * n, 2)``. A solid hairline
+    over these costs a fraction of a dashed pen over whole circles (Qt strokes a dash
+    pattern piece by piece)."""
     if len(centres) == 0:
         return np.empty((0, 2))
     start = np.arange(dashes) * (2.0 * math.pi / dashes)
-    span = math.pi / dashes
-    ang = np.stack([start, start + span / 2, start + span / 2, start + span], axis=1).ravel()
+    ang = np.stack([start, start + math.pi / dashes], axis=1).ravel()
     ring = np.column_stack([np.cos(ang), np.sin(ang)]) * radius
     return (np.asarray(centres, dtype=float)[:, None, :] + ring[None]).reshape(-1, 2)
 
@@ -75,12 +76,12 @@ class BeliefLayer(Layer):
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
-        ghost_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1.2)
+        ghost_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1.0)  # a hairline: fast
         self.ghosts = pg.PlotCurveItem(pen=ghost_pen, connect="pairs")  # dashed_circles
         self.ellipses = pg.PlotCurveItem(
-            pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.4), connect="finite"
+            pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.0), connect="finite"
         )
-        self.rings = pg.ScatterPlotItem(pxMode=False, symbol="o", brush=None)
+        self.rings = UnitDiscs(symbol="o", brush=None)
         self.caption = pg.TextItem(
             f"leader's belief: 1-σ ellipses ×{MAGNIFY:g}", color="#333", anchor=(0, 0)
         )
@@ -145,7 +146,7 @@ class BeliefLayer(Layer):
         pens = [self._pen(int(states[j])) for j in idx]
         true_xy = run.trajectory[k][idx, :2]
         if len(idx):
-            self.rings.setData(pos=true_xy, size=2.6 * r, pen=pens)
+            self.rings.setData(pos=true_xy, size=self.rings.set_units_size(2.6 * r), pen=pens)
         else:
             self.rings.setData(pos=np.empty((0, 2)))
         self.caption.setVisible(self._visible)

@@ -26,13 +26,15 @@ from polyform_gui.core.scenario import Pose
 
 from ..document import Document, EditRefused
 from . import palette
+from .discs import UnitDiscs
+from .labels import LabelsItem
 from .view import ArenaViewBox
 
 SELECTED = "#f2a900"
 CONFLICT = "#d62828"
 
 
-class _Discs(pg.ScatterPlotItem):
+class _Discs(UnitDiscs):
     """A scatter that leaves clicks to the view box, where `RobotEditor` handles them."""
 
     def mouseClickEvent(self, ev: object) -> None:  # noqa: N802 - pyqtgraph's name
@@ -40,18 +42,24 @@ class _Discs(pg.ScatterPlotItem):
 
 
 class RobotsLayer:
-    """All robots as one `ScatterPlotItem` (pxMode off: discs in arena units)."""
+    """All robots as one scatter of discs in arena units (`UnitDiscs`)."""
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
-        self.discs = _Discs(pxMode=False, symbol="o")
+        self.discs = _Discs(symbol="o")
         self.headings = pg.PlotCurveItem(connect="pairs", pen=pg.mkPen(palette.LEADER, width=2.0))
         self.discs.setZValue(20)
         self.headings.setZValue(21)
         plot_item.addItem(self.discs)
         plot_item.addItem(self.headings)
-        self._labels: list[pg.TextItem] = []
+        font = QtGui.QFont()
+        font.setBold(True)
+        font.setPointSizeF(8.0)
+        self.labels = LabelsItem(font, "#ffffff")
+        self.labels.setZValue(22)
+        plot_item.addItem(self.labels, ignoreBounds=True)
         self._shown = True
+        self._names: list[str] = []
         self._poses = np.zeros((0, 3))
         self._radius = 10.0
         self._selected: int | None = None
@@ -81,14 +89,12 @@ class RobotsLayer:
 
     def items(self) -> list[pg.GraphicsObject]:
         """Every item of the layer (the labels made so far included)."""
-        return [self.discs, self.headings, *self._labels]
+        return [self.discs, self.headings, self.labels]
 
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - as the other layers
         self._shown = bool(visible)
-        self.discs.setVisible(self._shown)
-        self.headings.setVisible(self._shown)
-        for i, label in enumerate(self._labels):
-            label.setVisible(self._shown and i < len(self._poses))
+        for item in self.items():
+            item.setVisible(self._shown)
 
     def isVisible(self) -> bool:  # noqa: N802
         return self._shown
@@ -121,7 +127,12 @@ class RobotsLayer:
         r = self._radius
         brushes, pens, symbols = self._style(n)
         self.discs.setData(
-            x=p[:, 0], y=p[:, 1], size=2.0 * r, brush=brushes, pen=pens, symbol=symbols
+            x=p[:, 0],
+            y=p[:, 1],
+            size=self.discs.set_units_size(2.0 * r),
+            brush=brushes,
+            pen=pens,
+            symbol=symbols,
         )
         if n:
             c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
@@ -132,23 +143,9 @@ class RobotsLayer:
             self.headings.setData(x=seg[:, 0], y=seg[:, 1])
         else:
             self.headings.setData(x=[], y=[])
-        while len(self._labels) < n:
-            label = pg.TextItem(anchor=(0.5, 0.5))
-            font = QtGui.QFont()
-            font.setBold(True)
-            font.setPointSizeF(8.0)
-            label.setFont(font)
-            label.setZValue(22)
-            self._plot.addItem(label, ignoreBounds=True)
-            self._labels.append(label)
-        for i, label in enumerate(self._labels):
-            if i < n:
-                if label.toPlainText() != palette.robot_label(i):
-                    label.setText(palette.robot_label(i), color="w")
-                label.setPos(float(p[i, 0]), float(p[i, 1]))
-                label.setVisible(self._shown)
-            else:
-                label.hide()
+        if len(self._names) != n:
+            self._names = [palette.robot_label(i) for i in range(n)]
+        self.labels.set_labels(p[:, :2], self._names)
 
     def _style(self, n: int) -> tuple[list[Any], list[Any], list[str]]:
         """Brushes, pens and symbols for ``n`` robots; made again only when the number of

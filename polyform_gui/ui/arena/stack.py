@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from polyform_gui.core.formation import FormationError, formation_goals
@@ -231,7 +230,7 @@ class ArenaStack:
             still = phase not in ANIMATED.get(entry.name, ())
             mode = cache.DeviceCoordinateCache if still else cache.NoCache
             for item in entry.parts():
-                if not isinstance(item, pg.TextItem) and item.cacheMode() != mode:
+                if item.cacheMode() != mode:
                     item.setCacheMode(mode)
             if entry.name == "robots":
                 self.robots.setVisible(shown)

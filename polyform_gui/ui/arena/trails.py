@@ -54,6 +54,7 @@ class TrailsLayer(Layer):
         self._hit_t = np.zeros(0)
         self._hit_xy = np.zeros((0, 2))
         self._t = 0.0
+        self._restart = True
         self._visible = True
         self.set_run(None)
 
@@ -80,6 +81,7 @@ class TrailsLayer(Layer):
         xy = np.full((traj.shape[1], len(idx) + 1, 2), np.nan)
         xy[:, :-1] = traj[idx, :, :2].transpose(1, 0, 2)
         self._xy = xy
+        self._restart = True
         waits, hits = [], []
         for ev in getattr(run, "events", ()):
             if ev.kind == "wait":
@@ -104,15 +106,16 @@ class TrailsLayer(Layer):
         """Show the trails, waits and collisions up to time ``t``."""
         self._t = float(t)
         if len(self._times) == 0:
+            self._restart = True
             self.trails.set_lines([], [])
             self.waits.setData(pos=np.empty((0, 2)))
             self.collisions.setData(pos=np.empty((0, 2)))
             return
         tick = max(int(np.searchsorted(self._times, t, side="right")) - 1, 0)
         kept = int(np.searchsorted(self._sample_index, tick, side="right"))
-        data = self._xy[:, : kept + 1].copy()  # kept samples + room for the exact pose
-        data[:, kept] = self._traj[tick, :, :2]
-        self.trails.set_lines(list(data), range(len(data)))
+        # The kept samples, then the exact pose now.
+        self.trails.set_growing(self._xy, kept, self._traj[tick, :, :2], restart=self._restart)
+        self._restart = False
         self.waits.setData(pos=self._wait_xy[self._wait_t <= t])
         self.collisions.setData(pos=self._hit_xy[self._hit_t <= t])
 

@@ -1,0 +1,54 @@
+"""Discs sized in arena units, painted from pre-rendered sprites.
+
+A pyqtgraph scatter in data units (``pxMode=False``) strokes and fills every disc as a
+path on every frame (a tenth of a 50-robot frame for the robots alone); in pixel units
+(``pxMode=True``) it stamps pre-rendered sprites in one call. `UnitDiscs` is the latter,
+with its pixel size kept equal to a size in arena units as the view zooms, so what is
+drawn is the same. Painted for an export (no widget: an SVG, a PDF, a picture at another
+resolution), it draws each disc as a vector, as a data-unit scatter does.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pyqtgraph as pg
+
+
+class UnitDiscs(pg.ScatterPlotItem):
+    """A scatter whose symbols are ``size_units`` across in arena units, at any zoom."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(pxMode=True, **kwargs)
+        self._units = 10.0
+
+    def px_per_unit(self) -> float:
+        vb = self.getViewBox()
+        if vb is None:
+            return 1.0
+        sx, _ = vb.viewPixelSize()
+        return 1.0 / sx if sx and math.isfinite(sx) and sx > 0 else 1.0
+
+    def set_units_size(self, size_units: float) -> float:
+        """Set the symbols' size in arena units; returns it in pixels now."""
+        self._units = float(size_units)
+        return self._units * self.px_per_unit()
+
+    def size_px(self) -> float:
+        return self._units * self.px_per_unit()
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        if len(self.data):
+            self.setSize(self.size_px())
+        super().viewTransformChanged()
+
+    def paint(self, p: Any, option: Any, widget: Any = None) -> None:
+        if widget is None and self._exportOpts is False:
+            self._exportOpts = {"antialias": True, "resolutionScale": 1.0}
+            try:
+                super().paint(p, option, widget)
+            finally:
+                self._exportOpts = False
+            return
+        super().paint(p, option, widget)
