@@ -250,7 +250,8 @@ def real_run(n_followers: int = 50, seed: int = 0) -> tuple[object, float]:
 
 
 class StackArena:
-    """The app's arena (`ArenaStack`) playing a real run's execution, one tick a frame."""
+    """The app's arena (`ArenaStack`) playing a real run's execution, ``stride`` ticks a
+    frame (the trails grow as they do over the whole run)."""
 
     def __init__(self, run: object, every_layer: bool) -> None:
         from polyform_gui.ui.arena.stack import ArenaStack
@@ -274,9 +275,11 @@ class StackArena:
         self.widget.show()
         self.shown = sorted(n for n in self.stack.entries if self.stack.layer_shown(n))
 
+    stride = 1  # ticks a frame: set so that the timed frames span the whole run
+
     def frame(self, k: int, beams: int) -> int:
         times = self.run.times  # type: ignore[attr-defined]
-        self.stack.set_time(float(times[min(k, len(times) - 1)]))
+        self.stack.set_time(float(times[min(k * self.stride, len(times) - 1)]))
         return 0
 
 
@@ -285,13 +288,14 @@ def layers_table(frames: int, n_followers: int = 50, reps: int = 3) -> None:
     run, sec = real_run(n_followers)
     print(
         f"the app's arena (ArenaStack), 800x800, a real run of {n_followers} followers "
-        f"(seeded, simulated in {sec:.1f} s), Execute phase, one tick a frame; "
+        f"(seeded, simulated in {sec:.1f} s), Execute phase, frames spread over the run; "
         f"goal <= {GOAL_MS:g} ms"
     )
     best: dict[bool, tuple[float, float, list[str]]] = {}
     for _ in range(reps):  # interleaved; the best of each resists the other processes
         for every in (False, True):
             arena = StackArena(run, every)
+            arena.stride = max(1, len(run.times) // (frames + 2))  # type: ignore[attr-defined]
             ms = time_frames(arena, frames)  # type: ignore[arg-type]
             arena.widget.close()
             cpu = arena.cpu_ms  # type: ignore[attr-defined]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 import pyqtgraph as pg
@@ -10,6 +11,15 @@ import pyqtgraph.functions as fn
 from PySide6 import QtCore, QtGui
 
 from .palette import robot_colour
+
+HISTORY_CHUNK = 4  # samples stroked live before they join the cached history
+
+
+def _polygon(points: np.ndarray) -> QtGui.QPolygonF:
+    """A (k, 2) array as a polygon, filled through its buffer."""
+    poly = fn.create_qpolygonf(len(points))
+    fn.ndarray_from_qpolygonf(poly)[:] = points
+    return poly
 
 
 class ColouredPolylines(pg.GraphicsObject):
@@ -37,6 +47,13 @@ class ColouredPolylines(pg.GraphicsObject):
         self._rect = QtCore.QRectF()
         self._growing: np.ndarray | None = None  # set_growing's samples
         self._kept = 0
+        self._cut = 0  # samples in the history (the pixmap, with the pending pieces)
+        self._paths_cut = 0  # samples in self._paths
+        self._lo = self._hi = np.zeros(2)
+        self._live = np.empty((0, 0, 2))
+        self._history_key: tuple[float, ...] | None = None
+        self._history_pixmap: QtGui.QPixmap | None = None
+        self._pending: list[np.ndarray] = []  # history pieces not yet on the pixmap
         self._tails = np.empty((0, 4))  # per robot: last kept sample -> the tail point
 
     def pen(self, robot: int) -> QtGui.QPen:
@@ -75,36 +92,98 @@ class ColouredPolylines(pg.GraphicsObject):
         self, samples: np.ndarray, kept: int, tail: np.ndarray, restart: bool = False
     ) -> None:
         """Lines that grow as a playback goes on: robot r's is its first ``kept`` rows of
-        ``samples`` (robots, samples, 2), then ``tail[r]``. Moving forward only extends
-        the paths made so far (a playback frame adds a point or two per robot instead of
-        building every path again); going back, or ``restart``, builds them anew."""
+        ``samples`` (robots, samples, 2), then ``tail[r]``.
+
+        The history (up to a checkpoint) is one path per robot, painted into a pixmap
+        that is blitted while the view does not move; only the last few samples and the
+        tail are stroked each frame. Moving forward extends the history every
+        `HISTORY_CHUNK` samples; going back, or ``restart``, builds it anew.
+        """
         n = len(samples)
         kept = max(int(kept), 1)
-        if restart or kept < self._kept or len(self._paths) != n or self._growing is None:
-            self._paths = []
-            for line in samples[:, :kept]:
-                path = QtGui.QPainterPath()
-                path.moveTo(float(line[0, 0]), float(line[0, 1]))
-                if kept > 1:
-                    path.addPath(fn.arrayToQPath(line[:, 0], line[:, 1], connect="all"))
-                self._paths.append(path)
-        else:
-            for path, line in zip(self._paths, samples[:, self._kept : kept]):
-                for x, y in line:
-                    path.lineTo(float(x), float(y))
+        tail = np.asarray(tail, dtype=float)
+        if restart or kept < self._cut or len(self._owners) != n or self._growing is None:
+            self._growing = samples
+            self._cut = kept
+            self._paths_cut = 0  # the paths are made when first painted
+            self._history_key = None
+            self._pending = []
+            first = samples[:, :kept].reshape(-1, 2)
+            self._lo, self._hi = first.min(axis=0), first.max(axis=0)
+        elif kept - self._cut >= HISTORY_CHUNK:
+            chunk = samples[:, self._cut - 1 : kept]
+            self._pending.append(chunk)  # painted onto the history pixmap as it is
+            flat = chunk.reshape(-1, 2)
+            self._lo = np.minimum(self._lo, flat.min(axis=0))
+            self._hi = np.maximum(self._hi, flat.max(axis=0))
+            self._cut = kept
         self.prepareGeometryChange()
-        self._growing = samples
         self._kept = kept
         self._owners = list(range(n))
-        self._tails = np.concatenate([samples[:, kept - 1], np.asarray(tail, float)], axis=1)
+        self._tails = np.concatenate([samples[:, kept - 1], tail], axis=1)
+        # The live part: from the checkpoint's sample to the tail.
+        self._live = np.concatenate([samples[:, self._cut - 1 : kept], tail[:, None]], axis=1)
         self._lines = []
-        shown = np.concatenate([samples[:, :kept].reshape(-1, 2), np.asarray(tail, float)])
-        if len(shown):
-            lo, hi = shown.min(axis=0), shown.max(axis=0)
-            self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
-        else:
-            self._rect = QtCore.QRectF()
+        lo = np.minimum(self._lo, self._live.reshape(-1, 2).min(axis=0))
+        hi = np.maximum(self._hi, self._live.reshape(-1, 2).max(axis=0))
+        self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
         self.update()
+
+    def _history_paths(self) -> list[QtGui.QPainterPath]:
+        """One path per robot of its samples up to the checkpoint (standing still adds
+        no point), made when a full repaint or an export needs them."""
+        if self._growing is not None and self._paths_cut != self._cut:
+            self._paths = []
+            for line in self._growing[:, : self._cut]:
+                moved = np.ones(len(line), dtype=bool)
+                moved[1:] = (line[1:] != line[:-1]).any(axis=1)
+                line = line[moved]
+                path = QtGui.QPainterPath()
+                path.moveTo(float(line[0, 0]), float(line[0, 1]))
+                if len(line) > 1:
+                    path.addPath(fn.arrayToQPath(line[:, 0], line[:, 1], connect="all"))
+                self._paths.append(path)
+            self._paths_cut = self._cut
+        return self._paths
+
+    def _history(self, painter: QtGui.QPainter, widget: Any) -> QtGui.QPixmap:
+        """The history paths as the view shows them now, painted once per view change."""
+        t = painter.transform()
+        dpr = float(widget.devicePixelRatioF())
+        size = widget.size()
+        key = (
+            t.m11(), t.m12(), t.m21(), t.m22(), t.dx(), t.dy(),
+            size.width(), size.height(), dpr, len(self._pens),
+        )  # fmt: skip
+        if key == self._history_key and self._history_pixmap is not None:
+            if self._pending:  # the view is as it was: add the new pieces only
+                p = QtGui.QPainter(self._history_pixmap)
+                p.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
+                p.setTransform(t)
+                for chunk in self._pending:
+                    for line, robot in zip(chunk, self._owners):
+                        if (line[1:] != line[:-1]).any():
+                            p.setPen(self.pen(robot))
+                            p.drawPolyline(_polygon(line))
+                p.end()
+                self._pending = []
+        else:
+            pix = QtGui.QPixmap(
+                max(1, round(size.width() * dpr)), max(1, round(size.height() * dpr))
+            )
+            pix.setDevicePixelRatio(dpr)
+            pix.fill(QtCore.Qt.GlobalColor.transparent)
+            p = QtGui.QPainter(pix)
+            p.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
+            p.setTransform(t)
+            for path, robot in zip(self._history_paths(), self._owners):
+                if not path.isEmpty():
+                    p.setPen(self.pen(robot))
+                    p.drawPath(path)
+            p.end()
+            self._history_pixmap, self._history_key = pix, key
+            self._pending = []
+        return self._history_pixmap
 
     def getData(self) -> tuple[np.ndarray, np.ndarray]:  # noqa: N802 - like a curve's
         """Every robot's points, robot after robot, a NaN row between them."""
@@ -121,13 +200,25 @@ class ColouredPolylines(pg.GraphicsObject):
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
         return self._rect
 
-    def paint(self, painter: QtGui.QPainter, option: object, widget: object = None) -> None:
+    def paint(self, painter: QtGui.QPainter, option: object, widget: Any = None) -> None:
         painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
-        growing = self._growing is not None
-        for k, (path, robot) in enumerate(zip(self._paths, self._owners)):
+        if self._growing is None:
+            for path, robot in zip(self._paths, self._owners):
+                if not path.isEmpty():
+                    painter.setPen(self.pen(robot))
+                    painter.drawPath(path)
+            return
+        if widget is not None and getattr(self, "_exportOpts", False) is False:
+            history = self._history(painter, widget)
+            painter.save()
+            painter.resetTransform()
+            painter.drawPixmap(0, 0, history)
+            painter.restore()
+        else:  # an export: vectors
+            for path, robot in zip(self._history_paths(), self._owners):
+                if not path.isEmpty():
+                    painter.setPen(self.pen(robot))
+                    painter.drawPath(path)
+        for live, robot in zip(self._live, self._owners):
             painter.setPen(self.pen(robot))
-            if not path.isEmpty():
-                painter.drawPath(path)
-            if growing:
-                x0, y0, x1, y1 = self._tails[k]
-                painter.drawLine(QtCore.QLineF(x0, y0, x1, y1))
+            painter.drawPolyline(_polygon(live))
