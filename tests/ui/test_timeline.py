@@ -89,14 +89,15 @@ def test_belief_layer_follows_the_estimates(ran) -> None:
     k = len(run.times) // 3
     t = float(run.times[k])
     window.show_time(t)
-    # the ghost outlines are circles of the robot's radius around the estimates
+    # the ghost outlines are circles of the robot's radius around the estimates: centred
+    # on them, as wide in pixels as 2 r is in the view's own cm-to-pixel mapping
     x, y = layer.ghosts.getData()
-    pts = np.column_stack((x, y))
-    pts = pts[np.isfinite(pts).all(axis=1)]
     r = run.scenario.robot.radius
     est = run.estimates[k, 1:, :2]
-    d = np.hypot(pts[:, None, 0] - est[None, :, 0], pts[:, None, 1] - est[None, :, 1]).min(1)
-    np.testing.assert_allclose(d, r, atol=1e-9)
+    np.testing.assert_allclose(np.column_stack((x, y)), est, atol=1e-9)
+    vb = window.arena.plot_item.vb
+    px_per_cm = 1.0 / vb.viewPixelSize()[0]
+    assert layer.ghosts.opts["size"] == pytest.approx(2 * r * px_per_cm)
     # the ellipse of follower 1: MAGNIFY x its 1-sigma major axis from the estimate, at most
     ex, ey = layer.ellipses.getData()
     first = np.column_stack((ex, ey))[: _SEGMENTS + 1]

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtGui
+from PySide6 import QtCore, QtGui
 
 from polyform_gui.core.run import STATE_CODES, Run
 
@@ -58,26 +58,16 @@ def ellipse_xy(centres: np.ndarray, covs: np.ndarray, k: float) -> np.ndarray:
     return out.reshape(-1, 2)
 
 
-def dashed_circles(centres: np.ndarray, radius: float, dashes: int = 18) -> np.ndarray:
-    """Circles of ``radius`` around ``centres`` as ``dashes`` chords each (half the turn
-    drawn), for a ``connect="pairs"`` curve: ``(2 * dashes * n, 2)``. A solid hairline
-    over these costs a fraction of a dashed pen over whole circles (Qt strokes a dash
-    pattern piece by piece)."""
-    if len(centres) == 0:
-        return np.empty((0, 2))
-    start = np.arange(dashes) * (2.0 * math.pi / dashes)
-    ang = np.stack([start, start + math.pi / dashes], axis=1).ravel()
-    ring = np.column_stack([np.cos(ang), np.sin(ang)]) * radius
-    return (np.asarray(centres, dtype=float)[:, None, :] + ring[None]).reshape(-1, 2)
-
-
 class BeliefLayer(Layer):
     """Ghost discs, magnified covariance ellipses and state rings at the current time."""
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
-        ghost_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1.0)  # a hairline: fast
-        self.ghosts = pg.PlotCurveItem(pen=ghost_pen, connect="pairs")  # dashed_circles
+        ghost_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1.2)
+        ghost_pen.setStyle(QtCore.Qt.PenStyle.DashLine)
+        # Dashed rings of the robot's radius, stamped from one sprite (a dashed pen over
+        # 50 circles each frame cost more than the rest of the layer).
+        self.ghosts = UnitDiscs(symbol="o", brush=None, pen=ghost_pen)
         self.ellipses = pg.PlotCurveItem(
             pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.0), connect="finite"
         )
@@ -92,13 +82,16 @@ class BeliefLayer(Layer):
         self._run: Run | None = None
         self._names = {v: k for k, v in STATE_CODES.items()}
         self._pens: dict[int, QtGui.QPen] = {}
+        self._rings_key: tuple[object, ...] | None = None
+        self._ghost_size = 0.0
         self.set_run(None)
 
     def set_run(self, run: Run | None) -> None:
+        self._rings_key = None
         self._run = run if run is not None and run.estimates is not None else None
         if self._run is None:
             empty = np.empty(0)
-            self.ghosts.setData(empty, empty)
+            self.ghosts.setData(pos=np.empty((0, 2)))
             self.ellipses.setData(empty, empty)
             self.rings.setData(pos=np.empty((0, 2)))
             self.caption.setVisible(False)
@@ -138,15 +131,24 @@ class BeliefLayer(Layer):
         idx = np.flatnonzero(ok)
         xy = est[idx, :2]
         r = float(run.scenario.robot.radius)
-        ring = dashed_circles(xy, r)
-        self.ghosts.setData(ring[:, 0], ring[:, 1], connect="pairs", skipFiniteCheck=True)
+        size = self.ghosts.set_units_size(2.0 * r)
+        if len(xy) and len(xy) == len(self.ghosts.data) and size == self._ghost_size:
+            self.ghosts.move(xy[:, 0], xy[:, 1])
+        else:
+            self.ghosts.setData(pos=xy, size=size)
+            self._ghost_size = size
         ell = ellipse_xy(xy, run.covariances[k][idx, :2, :2], MAGNIFY)
         self.ellipses.setData(ell[:, 0], ell[:, 1], connect="finite")
         states = run.states[k] if run.states is not None else np.zeros(len(est), dtype=int)
-        pens = [self._pen(int(states[j])) for j in idx]
         true_xy = run.trajectory[k][idx, :2]
-        if len(idx):
-            self.rings.setData(pos=true_xy, size=self.rings.set_units_size(2.6 * r), pen=pens)
-        else:
+        size = self.rings.set_units_size(2.6 * r)
+        key = (idx.tobytes(), states[idx].tobytes(), size)
+        if not len(idx):
             self.rings.setData(pos=np.empty((0, 2)))
+        elif key == self._rings_key:
+            self.rings.move(true_xy[:, 0], true_xy[:, 1])  # same followers, same states
+        else:
+            pens = [self._pen(int(states[j])) for j in idx]
+            self.rings.setData(pos=true_xy, size=size, pen=pens)
+        self._rings_key = key if len(idx) else None
         self.caption.setVisible(self._visible)

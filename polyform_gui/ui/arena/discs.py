@@ -38,6 +38,19 @@ class UnitDiscs(pg.ScatterPlotItem):
     def size_px(self) -> float:
         return self._units * self.px_per_unit()
 
+    def move(self, x: Any, y: Any) -> None:
+        """New centres for the same discs (same count, sizes and styles): the styles'
+        sprites are kept, where `setData` would look every one of them up again."""
+        if len(x) != len(self.data):
+            raise ValueError(f"move: {len(x)} points for {len(self.data)} discs")
+        self.data["x"] = x
+        self.data["y"] = y
+        self.prepareGeometryChange()
+        self.informViewBoundsChanged()
+        self.bounds = [None, None]
+        self.invalidate()
+        self.sigPlotChanged.emit(self)
+
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
         if len(self.data):
             self.setSize(self.size_px())

@@ -7,6 +7,7 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtGui
 
 from . import palette
+from .labels import LabelsItem
 
 
 class GoalsLayer:
@@ -24,7 +25,9 @@ class GoalsLayer:
         self.vertices.setZValue(-9)
         plot_item.addItem(self.outline)
         plot_item.addItem(self.vertices)
-        self._labels: list[pg.TextItem] = []
+        self.labels = LabelsItem(QtGui.QFont(), colour)  # G1..GN, one item
+        self.labels.setZValue(-8)
+        plot_item.addItem(self.labels, ignoreBounds=True)
         self._goals = np.zeros((0, 2))
         self._shown = True
         self.colour = palette.GOAL  # the Layers panel may change it
@@ -49,22 +52,12 @@ class GoalsLayer:
             self.vertices.setData(x=g[:, 0], y=g[:, 1], size=2.0 * radius)
             closed = np.vstack([g, g[:1]])
             self.outline.setData(x=closed[:, 0], y=closed[:, 1])
-        while len(self._labels) < len(g):
-            label = pg.TextItem(anchor=(0.5, 0.5))
-            label.setZValue(-8)
-            self._plot.addItem(label, ignoreBounds=True)
-            self._labels.append(label)
-        for k, label in enumerate(self._labels):
-            if k < len(g):
-                label.setText(f"G{k + 1}", color=colour)
-                label.setPos(float(g[k, 0]), float(g[k, 1]))
-                label.setVisible(self._shown)
-            else:
-                label.hide()
+        self.labels.set_colour(colour)
+        self.labels.set_labels(g, [f"G{k + 1}" for k in range(len(g))])
 
     def items(self) -> list[pg.GraphicsObject]:
-        """Every item of the layer (the labels made so far included)."""
-        return [self.outline, self.vertices, *self._labels]
+        """Every item of the layer."""
+        return [self.outline, self.vertices, self.labels]
 
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - as the other layers
         self.set_visible(visible)
@@ -74,8 +67,5 @@ class GoalsLayer:
 
     def set_visible(self, visible: bool) -> None:
         self._shown = bool(visible)
-        for item in (self.outline, self.vertices, *self._labels):
+        for item in self.items():
             item.setVisible(visible)
-        if visible:
-            for k, label in enumerate(self._labels):
-                label.setVisible(k < len(self._goals))

@@ -1,4 +1,4 @@
-"""Many short labels (robot names) painted by one item, at a fixed size in pixels.
+"""Many short labels (robot and goal names) painted by one item, at a fixed size in pixels.
 
 A pyqtgraph `TextItem` per robot is a text document per robot, positioned and laid out
 on every frame: with 50 robots that was a tenth of the frame. This item keeps one
@@ -30,6 +30,12 @@ class LabelsItem(pg.GraphicsObject):
         self._texts: list[str] = []
         self._static: dict[str, QtGui.QStaticText] = {}
         self._rect = QtCore.QRectF()
+
+    def set_colour(self, colour: Any) -> None:
+        colour = QtGui.QColor(colour)
+        if colour != self._pen.color():
+            self._pen = QtGui.QPen(colour)
+            self.update()
 
     def set_labels(self, xy: np.ndarray, texts: Sequence[str]) -> None:
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)

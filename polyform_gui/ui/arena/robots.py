@@ -65,6 +65,7 @@ class RobotsLayer:
         self._selected: int | None = None
         self._conflict: int | None = None
         self._style_key: tuple[int, int | None, int | None] | None = None
+        self._drawn: tuple[object, ...] | None = None  # what the discs were last set with
         self._style_cache: tuple[list[Any], list[Any], list[str]] = ([], [], [])
 
     @property
@@ -126,14 +127,15 @@ class RobotsLayer:
         n = len(p)
         r = self._radius
         brushes, pens, symbols = self._style(n)
-        self.discs.setData(
-            x=p[:, 0],
-            y=p[:, 1],
-            size=self.discs.set_units_size(2.0 * r),
-            brush=brushes,
-            pen=pens,
-            symbol=symbols,
-        )
+        size = self.discs.set_units_size(2.0 * r)
+        drawn = (self._style_key, size, len(self.discs.data))
+        if drawn == self._drawn and n:
+            self.discs.move(p[:, 0], p[:, 1])  # a playback frame: the robots only move
+        else:
+            self.discs.setData(
+                x=p[:, 0], y=p[:, 1], size=size, brush=brushes, pen=pens, symbol=symbols
+            )
+            self._drawn = (self._style_key, size, len(self.discs.data))
         if n:
             c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
             start = p[:, :2] + 0.55 * r * np.column_stack((c, s))

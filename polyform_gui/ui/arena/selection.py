@@ -120,7 +120,8 @@ class SelectionLayer(Layer):
             pair = estimate_at(run, robot, self._phase, self._time)
         if pair is None or run is None:
             self.arrow.setData([], [])
-            self.label.setText("")
+            if self.label.toPlainText():
+                self.label.setText("")
             return
         true_xy, est_xy = pair
         tip, k = error_arrow(true_xy, est_xy, float(run.scenario.robot.radius))
@@ -136,7 +137,9 @@ class SelectionLayer(Layer):
                 pts += [tip, tip + head * np.array([c * u[0] - sn * u[1], sn * u[0] + c * u[1]])]
         xy = np.array(pts)
         self.arrow.setData(xy[:, 0], xy[:, 1], connect="pairs")
-        self.label.setText(f"error ×{k:g}")
+        text = f"error ×{k:g}"
+        if self.label.toPlainText() != text:  # a text layout costs more than the arrow
+            self.label.setText(text)
         # Beyond the tip, on the side it points to (away from the robot and its label).
         ux, uy = (d / length) if length > 0 else (1.0, 1.0)
         self.label.setAnchor((0.0 if ux >= 0 else 1.0, 1.0 if uy >= 0 else 0.0))
@@ -144,7 +147,8 @@ class SelectionLayer(Layer):
 
     def _draw_returns(self, run: Run | None, robot: int | None) -> None:
         if run is None or robot is None or self._phase != "scan" or robot >= len(run.scans):
-            self.returns.setData(pos=np.empty((0, 2)))
+            if len(self.returns.data):
+                self.returns.setData(pos=np.empty((0, 2)))
             return
         swept, beams = self._sweep
         scan = run.scans[robot]
