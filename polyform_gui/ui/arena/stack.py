@@ -230,8 +230,10 @@ class ArenaStack:
             still = phase not in ANIMATED.get(entry.name, ())
             mode = cache.DeviceCoordinateCache if still else cache.NoCache
             for item in entry.parts():
-                if item.cacheMode() != mode:
-                    item.setCacheMode(mode)
+                # A text item's words are a child item, cached on their own.
+                for part in (item, getattr(item, "textItem", None)):
+                    if part is not None and part.cacheMode() != mode:
+                        part.setCacheMode(mode)
             if entry.name == "robots":
                 self.robots.setVisible(shown)
             elif entry.name == "goals":
