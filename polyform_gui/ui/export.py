@@ -14,6 +14,7 @@ write leaves the target as it was.
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 from collections.abc import Callable, Iterator
@@ -345,6 +346,34 @@ def draw_frame(stack: Any, phase: str, k: int, frames: int, fps: float) -> None:
             stack.set_time(t)
 
 
+def frame_caption(run: Any, phase: str, k: int, frames: int, fps: float) -> str:
+    """What frame ``k`` shows: the execution's time, or how far the sweep is. Every frame's
+    differs from the one before, so a GIF writer (Pillow merges identical frames into one
+    longer frame) keeps fps x duration frames, as an MP4 does."""
+    if phase == "scan":
+        return f"sweep {k + 1}/{frames}"
+    t = float(run.times[0]) + k / fps
+    decimals = max(2, math.ceil(math.log10(fps)) + 1) if fps > 0 else 2
+    return f"t = {t:.{decimals}f} s"
+
+
+def stamp(image: QtGui.QImage, text: str) -> None:
+    """``text`` in the top-left corner of ``image``, dark on a light box."""
+    painter = QtGui.QPainter(image)
+    try:
+        painter.setRenderHint(QtGui.QPainter.RenderHint.TextAntialiasing, True)
+        font = QtGui.QFont()
+        font.setPixelSize(max(8, round(image.height() / image.devicePixelRatio() / 32)))
+        painter.setFont(font)
+        box = painter.fontMetrics().boundingRect(text).adjusted(-3, -2, 3, 2)
+        box.moveTopLeft(QtCore.QPoint(2, 2))
+        painter.fillRect(box, QtGui.QColor(255, 255, 255, 220))
+        painter.setPen(QtGui.QColor("#111111"))
+        painter.drawText(box, int(QtCore.Qt.AlignmentFlag.AlignCenter), text)
+    finally:
+        painter.end()
+
+
 def _check_animation(phase: str, fps: float) -> None:
     if phase not in ("execute", "scan"):
         raise ValueError(f"--phase: animate execute or scan (got {phase!r})")
@@ -370,7 +399,9 @@ def animate_run(
 
     def draw(k: int) -> QtGui.QImage:
         draw_frame(stack, phase, k, frames, fps)
-        return render_image(stack.view, 1.0)
+        image = render_image(stack.view, 1.0)
+        stamp(image, frame_caption(run, phase, k, frames, fps))
+        return image
 
     return write_animation(path, frames, draw, fps=fps, progress=progress)
 

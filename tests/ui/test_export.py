@@ -210,3 +210,19 @@ def test_the_cli_hook_loads_no_qt_and_knows_every_phase() -> None:
     code += "print(any(m.startswith('PySide6') for m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"  # `polyform run` stays as quick to start as before
+
+
+@pytest.mark.parametrize("fps", [4.0, 25.0, 120.0])
+def test_every_animation_frame_has_its_own_caption(fps) -> None:
+    """Pillow merges identical GIF frames: the caption keeps each frame distinct, so a run
+    that ends at rest still gives fps x duration frames."""
+    from polyform_gui.ui.export import frame_caption
+
+    r = simulate(default_scenario())
+    frames = round(fps * float(r.times[-1] - r.times[0]))
+    for phase in ("execute", "scan"):
+        captions = [frame_caption(r, phase, k, frames, fps) for k in range(frames)]
+        assert len(set(captions)) == frames, phase
+    assert frame_caption(r, "execute", 3, frames, fps) == (
+        f"t = {float(r.times[0]) + 3 / fps:.{max(2, int(np.ceil(np.log10(fps))) + 1)}f} s"
+    )
