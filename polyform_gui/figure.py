@@ -33,6 +33,7 @@ METHOD_COLOURS = {
     "minimum-time": "#D55E00",
     "cluster-matching": "#009E73",
     "greedy": "#CC79A7",
+    "capt": "#E69F00",
 }
 _MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 _LINESTYLES = ("-", "--", "-.", ":")

@@ -61,7 +61,7 @@ SUM_BITS: int = 30
 """Significant bits kept when sums are compared for ties (relative 2**-30)."""
 
 OBJECTIVES: tuple[str, ...] = ("sum", "max")
-METHODS: tuple[str, ...] = ("heap", "exact", "cluster-matching", "greedy")
+METHODS: tuple[str, ...] = ("heap", "exact", "cluster-matching", "greedy", "capt")
 
 # Rows of the permutation table handled at once by the vectorised scan; keeps the
 # working set of one chunk to a few tens of MB whatever n is.
@@ -564,6 +564,15 @@ def _cluster_matching(c: FloatArray) -> tuple[IntArray, tuple[int, ...]]:
     return goal_of, tuple(int(i) for i in order)
 
 
+def _capt(c: FloatArray) -> IntArray:
+    """CAPT's assignment (Turpin, Michael and Kumar, IJRR 2014): the minimum sum of squared
+    distances, solved exactly (`scipy.optimize.linear_sum_assignment` on ``c ** 2``)."""
+    rows, cols = linear_sum_assignment(c * c)
+    goal_of = np.empty(c.shape[0], dtype=np.intp)
+    goal_of[rows] = cols
+    return goal_of
+
+
 def _greedy(c: FloatArray) -> IntArray:
     """Greedy baseline: take the globally cheapest remaining pair, ties by row then column."""
     n = c.shape[0]
@@ -589,8 +598,9 @@ def assign(cost: ArrayLike, objective: str = "sum", method: str = "heap") -> Ass
 
     ``objective``: ``"sum"`` is least power (eqs. 24-25), ``"max"`` minimum time (eqs.
     37-38). ``method``: ``"heap"`` scans all n! candidates in Heap order (vectorised, n <=
-    HEAP_LIMIT); ``"exact"`` gives the same costs in polynomial time; ``"cluster-matching"``
-    and ``"greedy"`` are baselines and ignore the objective. See the module docstring for
+    HEAP_LIMIT); ``"exact"`` gives the same costs in polynomial time; ``"cluster-matching"``,
+    ``"greedy"`` and ``"capt"`` (minimum sum of squared distances) are baselines and
+    ignore the objective. See the module docstring for
     the tie rules.
     """
     _check_choice("objective", objective, OBJECTIVES)
@@ -613,6 +623,8 @@ def assign(cost: ArrayLike, objective: str = "sum", method: str = "heap") -> Ass
     if method == "cluster-matching":
         goal_of, order = _cluster_matching(c)
         return _result(c, goal_of, "", method, n, order)
+    if method == "capt":
+        return _result(c, _capt(c), "", method, 0)
     return _result(c, _greedy(c), "", method, n)
 
 

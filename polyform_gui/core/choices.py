@@ -5,6 +5,7 @@ also come from plugins: see `polyform_gui.core.plugins.method_names`.)"""
 ESTIMATORS = ("fit", "paper")
 GUIDANCES = ("closed-loop", "open-loop")
 LOCALIZATION_MODES = ("leader", "cooperative")
-METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy")
+METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy", "capt")
 SOLVERS = ("heap", "exact")
 FITS = ("refuse", "shift")
+SHAPES = ("polygon", "circle", "line", "column", "wedge", "grid", "points")

@@ -1,4 +1,31 @@
-"""Goal shapes: the regular polygon the followers form around the leader (Fig. 2)."""
+"""Goal shapes: the vertices the followers form around the leader (Fig. 2 and beyond).
+
+``formation.shape`` picks one; every shape is laid out around the formation's centre (the
+leader's position unless ``formation.centre`` is given), turned by ``rotation_deg``
+(``u = (cos rot, sin rot)`` is the formation's direction, ``p`` = ``u`` turned a quarter
+anticlockwise), with neighbouring followers ``spacing`` apart:
+
+* ``polygon``: the paper's regular polygon, vertex k at angle rot + 2 pi k / n, radius
+  ``formation.radius`` (else the one whose side is ``spacing``, else `auto_radius`);
+* ``circle``: the same vertices, named for what the followers make: a circle with a robot
+  at its centre, which is the leader (the leader always stands in the middle here);
+* ``line``: on the line through the centre along ``p`` (across the direction), at
+  offsets +-1, +-2, ... spacings (an odd follower out on the +p side), the leader in the gap;
+* ``column``: the same along ``u``, the leader in the middle of the file;
+* ``wedge``: a V whose apex is the leader, two arms behind it (along -u) at
+  `WEDGE_HALF_ANGLE` either side, followers every ``spacing`` along each arm, alternately
+  on the +p and the -p arm;
+* ``grid``: the square lattice of ``spacing`` with k = ceil(sqrt(n)) columns and rows
+  centred on the centre (for odd k its middle point, the leader's, is left out, and k
+  grows by one when the rest is too few), the n points nearest the centre;
+* ``points``: ``formation.points``, one [x, y] per follower relative to the centre
+  (turned by ``rotation_deg`` as well).
+
+``spacing`` None means `auto_spacing`: the polygon's automatic neighbour distance, 2.5
+robot diameters. Every shape must keep its vertices ``2 r + motion.safety_margin`` apart
+and clear of the leader (the polygon keeps its stricter two diameters between
+neighbours), and inside the arena, or with ``formation.fit = "shift"`` be moved inside it.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +36,10 @@ import numpy as np
 from .scenario import Scenario
 
 MIN_RADIUS = 60.0
+#: The wedge's arms make this angle with the formation's backward direction.
+WEDGE_HALF_ANGLE = 45.0
+#: Neighbouring vertices of the automatic spacing, in robot diameters.
+AUTO_DIAMETERS = 2.5
 
 
 class FormationError(ValueError):
@@ -22,7 +53,13 @@ def auto_radius(n: int, robot_radius: float) -> float:
     """
     if n < 2:
         return MIN_RADIUS
-    return max(MIN_RADIUS, 2.5 * 2.0 * robot_radius / (2.0 * math.sin(math.pi / n)))
+    return max(MIN_RADIUS, auto_spacing(robot_radius) / (2.0 * math.sin(math.pi / n)))
+
+
+def auto_spacing(robot_radius: float) -> float:
+    """The automatic distance between neighbouring followers of the line, column, wedge
+    and grid: `AUTO_DIAMETERS` robot diameters, the polygon's for many followers."""
+    return AUTO_DIAMETERS * 2.0 * robot_radius
 
 
 def regular_polygon(
@@ -42,16 +79,101 @@ def regular_polygon(
     )
 
 
-def _shift_inside(goals: np.ndarray, w: float, h: float, r: float, radius: float) -> np.ndarray:
-    """The polygon moved by the smallest translation that keeps every robot inside the
+def _slots(n: int) -> np.ndarray:
+    """Offsets 1, -1, 2, -2, ... (n of them, in spacings), sorted: the line's and column's."""
+    k = np.arange(n)
+    return np.sort(np.where(k % 2 == 0, k // 2 + 1, -(k // 2 + 1))).astype(float)
+
+
+def local_shape(shape: str, n: int, spacing: float, points: object = None) -> np.ndarray:
+    """The (n, 2) vertices of ``shape`` in the formation's own frame: centre at the
+    origin, direction u = +x, p = +y (see the module docstring). Not for the polygon."""
+    if n < 1:
+        raise FormationError(f"a formation needs at least 1 vertex (got {n})")
+    if shape == "line":
+        return np.column_stack((np.zeros(n), spacing * _slots(n)))
+    if shape == "column":
+        return np.column_stack((spacing * _slots(n), np.zeros(n)))
+    if shape == "wedge":
+        k = np.arange(n)
+        along = spacing * (k // 2 + 1)
+        sign = np.where(k % 2 == 0, 1.0, -1.0)
+        a = math.radians(WEDGE_HALF_ANGLE)
+        return np.column_stack((-along * math.cos(a), sign * along * math.sin(a)))
+    if shape == "grid":
+        side = math.isqrt(n - 1) + 1 if n > 1 else 1  # ceil(sqrt(n))
+        if side % 2 == 1 and side * side - 1 < n:
+            side += 1
+        idx = np.arange(side) - (side - 1) / 2.0
+        a, b = np.meshgrid(idx, idx, indexing="ij")
+        a, b = a.ravel(), b.ravel()
+        keep = (a != 0.0) | (b != 0.0)
+        a, b = a[keep], b[keep]
+        order = np.lexsort((b, a, np.round(a * a + b * b, 9)))[:n]
+        return spacing * np.column_stack((a[order], b[order]))
+    if shape == "points":
+        if points is None or len(points) != n:  # type: ignore[arg-type]
+            count = 0 if points is None else len(points)  # type: ignore[arg-type]
+            raise FormationError(
+                f"formation.points: {count} points for {n} followers; give one per follower"
+            )
+        return np.array(points, dtype=float).reshape(-1, 2)
+    raise FormationError(f"formation.shape: no local layout for {shape!r}")
+
+
+def shape_vertices(
+    shape: str,
+    n: int,
+    centre: tuple[float, float],
+    *,
+    spacing: float,
+    rotation_deg: float = 0.0,
+    radius: float | None = None,
+    points: object = None,
+) -> np.ndarray:
+    """The (n, 2) goals of ``shape`` around ``centre``, turned by ``rotation_deg``
+    (``radius`` is the polygon's and circle's circumradius)."""
+    if shape in ("polygon", "circle"):
+        assert radius is not None
+        return regular_polygon(n, centre, radius, rotation_deg)
+    local = local_shape(shape, n, spacing, points)
+    c, s = math.cos(math.radians(rotation_deg)), math.sin(math.radians(rotation_deg))
+    x, y = local[:, 0], local[:, 1]
+    return np.column_stack((centre[0] + c * x - s * y, centre[1] + s * x + c * y))
+
+
+def polygon_radius(scenario: Scenario) -> float:
+    """The polygon's (and circle's) circumradius: ``formation.radius``, else the one whose
+    side is ``formation.spacing``, else `auto_radius`."""
+    spec = scenario.formation
+    n = scenario.n_followers
+    if spec.radius is not None:
+        return spec.radius
+    if spec.spacing is not None and n >= 2:
+        return spec.spacing / (2.0 * math.sin(math.pi / n))
+    return auto_radius(n, scenario.robot.radius)
+
+
+def _closest_pair(goals: np.ndarray) -> tuple[int, int, float]:
+    """The two nearest vertices (i < j) and their distance; (0, 0, inf) for one vertex."""
+    if len(goals) < 2:
+        return 0, 0, math.inf
+    d = np.hypot(*(goals[:, None, :] - goals[None, :, :]).transpose(2, 0, 1))
+    d[np.tril_indices(len(goals))] = np.inf
+    i, j = np.unravel_index(int(np.argmin(d)), d.shape)
+    return int(i), int(j), float(d[i, j])
+
+
+def _shift_inside(goals: np.ndarray, w: float, h: float, r: float, what: str) -> np.ndarray:
+    """The formation moved by the smallest translation that keeps every robot inside the
     arena (``formation.fit = "shift"``); one too wide for the arena is refused."""
     lo, hi = goals.min(axis=0), goals.max(axis=0)
     shift = np.zeros(2)
     for axis, size in ((0, w), (1, h)):
         if hi[axis] - lo[axis] > size - 2 * r + 1e-9:
             raise FormationError(
-                f"formation: the polygon (radius {radius:g}) is wider than the arena "
-                f"({w:g} x {h:g}) even when shifted; shrink the radius"
+                f"formation: the {what} is wider than the arena "
+                f"({w:g} x {h:g}) even when shifted; shrink it"
             )
         shift[axis] = max(r - lo[axis], 0.0) - max(hi[axis] - (size - r), 0.0)
     return goals + shift
@@ -60,41 +182,73 @@ def _shift_inside(goals: np.ndarray, w: float, h: float, r: float, radius: float
 def formation_goals(scenario: Scenario) -> np.ndarray:
     """The goal of every vertex for ``scenario``, checked for spacing and arena bounds.
 
-    The centre is the leader's position unless the scenario gives one. Vertices closer than
-    two robot diameters, or a vertex whose robot would not fit inside the arena, raise
-    `FormationError` naming the value; with ``formation.fit = "shift"`` a polygon that
-    leaves the arena is first moved inside it (then a vertex on the leader is refused).
+    The centre is the leader's position unless the scenario gives one. Vertices too close
+    (polygon and circle: two robot diameters between neighbours; every other shape: ``2 r +
+    motion.safety_margin`` between any two), or a vertex whose robot would not fit inside
+    the arena, raise `FormationError` naming the value; with ``formation.fit = "shift"`` a
+    formation that leaves the arena is first moved inside it (then a vertex on the leader
+    is refused).
     """
     spec = scenario.formation
     n = scenario.n_followers
     r = scenario.robot.radius
+    gap_min = 2.0 * r + scenario.motion.safety_margin
     centre = spec.centre if spec.centre is not None else (scenario.leader.x, scenario.leader.y)
-    radius = spec.radius if spec.radius is not None else auto_radius(n, r)
-    goals = regular_polygon(n, centre, radius, spec.rotation_deg)
-    if n >= 2:
-        side = 2.0 * radius * math.sin(math.pi / n)
-        if side < 4.0 * r - 1e-9:
+    spacing = spec.spacing if spec.spacing is not None else auto_spacing(r)
+    if spec.shape in ("polygon", "circle"):
+        radius = polygon_radius(scenario)
+        what = f"{spec.shape} (radius {radius:g})"
+        if n >= 2:
+            side = 2.0 * radius * math.sin(math.pi / n)
+            if side < 4.0 * r - 1e-9:
+                name = "formation.radius" if spec.radius is not None else "formation.spacing"
+                value = spec.radius if spec.radius is not None else spacing
+                raise FormationError(
+                    f"{name}: {value:g} puts vertices {side:.3g} apart; "
+                    f"{n} followers need at least {4.0 * r:g} (two robot diameters), "
+                    f"so a radius of at least {2.0 * r / math.sin(math.pi / n):.4g}"
+                )
+    else:
+        radius = None
+        what = f"{spec.shape} (spacing {spacing:g})" if spec.shape != "points" else "points"
+    goals = shape_vertices(
+        spec.shape,
+        n,
+        centre,
+        spacing=spacing,
+        rotation_deg=spec.rotation_deg,
+        radius=radius,
+        points=spec.points,
+    )
+    if spec.shape not in ("polygon", "circle"):
+        i, j, d = _closest_pair(goals)
+        if d < gap_min - 1e-9:
+            if spec.shape == "points":
+                raise FormationError(
+                    f"formation.points: points {i + 1} and {j + 1} are {d:.3g} apart; "
+                    f"they need at least {gap_min:g} (2 r + motion.safety_margin)"
+                )
             raise FormationError(
-                f"formation.radius: {radius:g} puts vertices {side:.3g} apart; "
-                f"{n} followers need at least {4.0 * r:g} (two robot diameters), "
-                f"so a radius of at least {2.0 * r / math.sin(math.pi / n):.4g}"
+                f"formation.spacing: {spacing:g} puts vertices {i + 1} and {j + 1} "
+                f"{d:.3g} apart; they need at least {gap_min:g} (2 r + motion.safety_margin)"
             )
     w, h = scenario.arena.width, scenario.arena.height
     if spec.fit == "shift":
-        goals = _shift_inside(goals, w, h, r, radius)
+        goals = _shift_inside(goals, w, h, r, what)
     for k, (x, y) in enumerate(goals):
         if not (r <= x <= w - r and r <= y <= h - r):
             raise FormationError(
                 f"formation: vertex {k + 1} at ({x:.1f}, {y:.1f}) leaves the arena "
-                f"({w:g} x {h:g}); move the centre, shrink the radius ({radius:g}) "
+                f"({w:g} x {h:g}); move the centre, shrink the {what} "
                 'or set formation.fit = "shift"'
             )
     leader = np.array([scenario.leader.x, scenario.leader.y])
     gap = np.hypot(*(goals - leader).T)
     k = int(np.argmin(gap))
-    if gap[k] < 2.0 * r:
+    need = 2.0 * r if spec.shape in ("polygon", "circle") else gap_min
+    if gap[k] < need - 1e-9:
         raise FormationError(
             f"formation: vertex {k + 1} at ({goals[k][0]:.1f}, {goals[k][1]:.1f}) is on the "
-            f"leader ({gap[k]:.3g} from its centre, need {2.0 * r:g})"
+            f"leader ({gap[k]:.3g} from its centre, need {need:g})"
         )
     return goals

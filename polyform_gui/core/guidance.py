@@ -160,14 +160,14 @@ def steer(
     pose: FloatArray,
     goal: FloatArray,
     lookahead: float,
-    v_max: float,
+    v_max: float | FloatArray,
     wheel_radius: float,
     axle: float,
     max_wheel_speed: float,
 ) -> Steering:
     """Pure pursuit for the followers ``rows`` (indices into ``lines``) at estimated poses
-    ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2). Advances their
-    progress points in place."""
+    ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2), at most at
+    ``v_max`` (one for all, or one per row). Advances their progress points in place."""
     K = lines.xy.shape[1]
     start = lines.progress[rows]
     win = np.minimum(start[:, None] + np.arange(_WINDOW)[None, :], K - 1)

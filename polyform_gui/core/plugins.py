@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .assignment import Assignment
+from .choices import METHODS
 
 GROUP = "polyform.methods"
 
@@ -35,7 +36,7 @@ log = logging.getLogger("polyform.plugins")
 
 Method = Callable[[np.ndarray], Any]
 
-_BUILTIN = ("least-power", "minimum-time", "cluster-matching", "greedy")
+_BUILTIN = METHODS
 _registered: dict[str, Method] = {}
 _loaded: dict[str, Method] | None = None
 load_errors: dict[str, str] = {}

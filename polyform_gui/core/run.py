@@ -31,7 +31,17 @@ class Event:
     detail: str = ""
 
 
-EVENT_KINDS = ("wait", "resume", "replan", "collision", "arrival", "failure", "found")
+#: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words.
+EVENT_KINDS = (
+    "wait",
+    "resume",
+    "replan",
+    "collision",
+    "arrival",
+    "failure",
+    "found",
+    "capt",
+)
 
 #: A follower's state at a tick (`Run.states`): what the leader is doing with it.
 STATE_CODES = {

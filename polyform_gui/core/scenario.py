@@ -26,7 +26,15 @@ from typing import Any
 import numpy as np
 
 from . import outputs
-from .choices import ESTIMATORS, FITS, GUIDANCES, LOCALIZATION_MODES, METHODS, SOLVERS  # noqa: F401
+from .choices import (  # noqa: F401
+    ESTIMATORS,
+    FITS,
+    GUIDANCES,
+    LOCALIZATION_MODES,
+    METHODS,
+    SHAPES,
+    SOLVERS,
+)
 from .errors import ScenarioError
 from .lidar import MAX_RANGE, LidarSpec
 from .profiles import DEFAULT as DEFAULT_PROFILE
@@ -115,12 +123,17 @@ class RobotGeometry:
 
 @dataclass(frozen=True)
 class FormationSpec:
-    """A regular polygon with one vertex per follower.
+    """The goal shape, one vertex per follower (`polyform_gui.core.formation`).
 
-    ``centre`` None means the leader's position; ``radius`` None means automatic (see
-    `polyform_gui.core.formation.auto_radius`). ``fit`` says what happens when a vertex
-    would leave the arena: ``"refuse"`` (the run cannot be set up) or ``"shift"`` (the whole
-    polygon is moved inside the arena, keeping its shape).
+    ``shape`` is one of `SHAPES`: the paper's regular ``polygon`` (also ``circle``, the same
+    vertices with the leader as the centre robot), ``line``, ``column``, ``wedge``, ``grid``,
+    or ``points``. ``centre`` None means the leader's position; ``radius`` None means
+    automatic (see `polyform_gui.core.formation.auto_radius`; polygon and circle only);
+    ``spacing`` is the distance between neighbouring followers (None: 2.5 robot diameters;
+    for the polygon, its side when no radius is given); ``points`` are the ``points``
+    shape's vertices relative to the centre, one per follower. ``fit`` says what happens
+    when a vertex would leave the arena: ``"refuse"`` (the run cannot be set up) or
+    ``"shift"`` (the whole formation is moved inside the arena, keeping its shape).
     """
 
     shape: str = "polygon"
@@ -128,6 +141,8 @@ class FormationSpec:
     rotation_deg: float = 0.0
     centre: tuple[float, float] | None = None
     fit: str = "refuse"
+    spacing: float | None = None
+    points: tuple[tuple[float, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -266,10 +281,12 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
     _positive("robot.turn_radius", s.robot.turn_radius, zero_ok=True)
     s.lidar.validate()  # the one LIDAR check (lidar.lidar_problem)
     f = s.formation
-    if f.shape != "polygon":
-        raise ScenarioError("formation.shape", f.shape, "must be 'polygon'")
+    if f.shape not in SHAPES:
+        raise ScenarioError("formation.shape", f.shape, f"must be one of {', '.join(SHAPES)}")
     if f.radius is not None:
         _positive("formation.radius", f.radius)
+    if f.spacing is not None:
+        _positive("formation.spacing", f.spacing)
     if abs(f.rotation_deg) > 1e6:
         raise ScenarioError("formation.rotation_deg", f.rotation_deg, "must be within ±1e6")
     if f.centre is not None:
@@ -337,7 +354,40 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
                 f"robot-ticks; at most {MAX_ROBOT_TICKS:.3g} are allowed",
             )
         _check_robots(s)
+    _check_points(s, robots)
     return s
+
+
+def _check_points(s: Scenario, robots: bool) -> None:
+    """``formation.points``: given for the ``points`` shape, one per follower, within the
+    length limit, and no two closer than ``2 r + motion.safety_margin``."""
+    pts = s.formation.points
+    if s.formation.shape != "points":
+        return
+    if pts is None:
+        raise ScenarioError("formation.points", None, "is required for shape 'points'")
+    for k, (x, y) in enumerate(pts):
+        if abs(x) > MAX_LENGTH or abs(y) > MAX_LENGTH:
+            raise ScenarioError(f"formation.points[{k}]", [x, y], f"must be within ±{MAX_LENGTH:g}")
+    if robots and len(pts) != s.n_followers:
+        raise ScenarioError(
+            "formation.points",
+            [list(p) for p in pts],
+            f"has {len(pts)} points; needs one per follower ({s.n_followers})",
+        )
+    need = 2.0 * s.robot.radius + s.motion.safety_margin
+    if len(pts) >= 2:
+        xy = np.array(pts, dtype=float)
+        d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+        d[np.tril_indices(len(xy))] = np.inf
+        i, j = np.unravel_index(int(np.argmin(d)), d.shape)
+        if d[i, j] < need - 1e-9:
+            raise ScenarioError(
+                f"formation.points[{j}]",
+                [pts[j][0], pts[j][1]],
+                f"is {d[i, j]:.3g} from formation.points[{i}]; points need at least "
+                f"{need:g} between them (2 r + motion.safety_margin)",
+            )
 
 
 _NUMBER_TYPES = {float: "a number", int: "a whole number", str: "a string"}

@@ -54,11 +54,27 @@ FIELDS: dict[str, tuple[str, str]] = {
     "lidar.resolution": (U, "range quantisation step (0 = none)"),
     "lidar.dropout": ("probability", "chance that a return is lost"),
     "lidar.rate_hz": ("Hz", "sweeps per second (a re-scan takes 1/rate_hz s)"),
-    "formation.shape": ("", "goal shape: polygon"),
-    "formation.radius": (U, "circumradius; null = automatic"),
-    "formation.rotation_deg": ("deg", "angle of the first vertex"),
+    "formation.shape": (
+        "",
+        "goal shape: polygon, circle (the polygon around the leader), line, column, wedge, "
+        "grid or points",
+    ),
+    "formation.radius": (U, "polygon and circle: circumradius; null = automatic"),
+    "formation.rotation_deg": (
+        "deg",
+        "polygon: angle of the first vertex; other shapes: the formation's direction",
+    ),
     "formation.centre": (U, "[x, y] of the centre; null = the leader's position"),
-    "formation.fit": ("", "a polygon leaving the arena: refuse, or shift it inside"),
+    "formation.fit": ("", "a formation leaving the arena: refuse, or shift it inside"),
+    "formation.spacing": (
+        U,
+        "distance between neighbouring followers; null = 2.5 robot diameters "
+        "(the polygon: its side when no radius is given)",
+    ),
+    "formation.points": (
+        U,
+        "shape points: [[x, y], ...] relative to the centre, one per follower",
+    ),
     "motion.dt": ("s", "integration tick"),
     "motion.supervision_interval": ("s", "how often the leader checks every pose"),
     "motion.safety_margin": (U, "a follower waits rather than come closer than 2r + margin"),
@@ -201,6 +217,8 @@ CHOICES = {
     "profile": scenario.PROFILES,
     "motion.guidance": scenario.GUIDANCES,
     "localization.mode": scenario.LOCALIZATION_MODES,
+    "formation.shape": scenario.SHAPES,
+    "formation.fit": scenario.FITS,
 }
 
 

@@ -50,8 +50,8 @@ from typing import TypeVar
 
 import numpy as np
 
+from . import capt, plugins
 from . import identification as loc
-from . import plugins
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits, correct, move, odometry_draw, predict, sightings
 from .formation import formation_goals
@@ -245,12 +245,14 @@ def simulate_steps(
     yield ("plan", 0.0)
     goal_xy = np.full((n + 1, 2), np.nan)
     goal_xy[1:] = goals[assignment.goal_of]
+    turn_radius = 0.0 if method == "capt" else scenario.robot.turn_radius
     paths: list[Route | None] = [
-        _route_around_leader(scenario, tuple(est0[i + 1]), goal_xy[i + 1])
+        _route_around_leader(scenario, tuple(est0[i + 1]), goal_xy[i + 1], turn_radius)
         if tracked[i + 1]
         else None
         for i in range(n)
     ]
+    speed = capt.speeds(scenario, paths, STOP_FRACTION) if method == "capt" else None
     clock.lap("plan")
 
     yield ("execute", 0.0)
@@ -259,9 +261,14 @@ def simulate_steps(
         if method == "cluster-matching" and assignment.order
         else None
     )
-    ex = _Execution(scenario, sense, rng, true0, mean, cov, tracked, goal_xy, paths, sequential)
+    ex = _Execution(
+        scenario, sense, rng, true0, mean, cov, tracked, goal_xy, paths, sequential, speed
+    )
     if ex.closed:
         ex.unseen = _unseen_robots(located, est0, tracked, r)
+    if method == "capt":
+        held = capt.condition(true0[1:, :2], goals, r)
+        ex.events.append(Event(0.0, "capt", 0, None, held.detail()))
     for frac in ex.run(clock):
         yield ("execute", min(0.99, frac))
     clock.lap("execute")
@@ -374,8 +381,10 @@ class _Execution:
         goal_xy: np.ndarray,
         paths: list[Route | None],
         sequential: list[int] | None,
+        speed: np.ndarray | None = None,
     ) -> None:
         self.s, self.sense, self.rng = s, sense, rng
+        self.speed = speed  # per robot top speed (CAPT's synchrony); None: the wheels' limit
         self.n1 = true0.shape[0]
         self.true = true0.copy()
         self.mean, self.cov = mean, cov
@@ -455,7 +464,7 @@ class _Execution:
                 self.mean[rows],
                 self.goal[rows],
                 m.lookahead,
-                v_max,
+                v_max if self.speed is None else self.speed[rows],
                 g.wheel_radius,
                 g.axle_length,
                 g.max_wheel_speed,
@@ -846,14 +855,20 @@ def _major_sigma(cov: np.ndarray) -> np.ndarray:
     return np.asarray(np.sqrt(np.maximum(major, 0.0)))
 
 
-def _route_around_leader(scenario: Scenario, start: tuple[float, ...], goal: np.ndarray) -> Route:
+def _route_around_leader(
+    scenario: Scenario,
+    start: tuple[float, ...],
+    goal: np.ndarray,
+    turn_radius: float | None = None,
+) -> Route:
     """The visible-tangent route from ``start`` to ``goal`` that keeps clear of the leader,
-    which stands still in the formation's middle (Step 3; see `routing`)."""
+    which stands still in the formation's middle (Step 3; see `routing`); ``turn_radius``
+    defaults to the robots' (CAPT's straight lines use 0: a turn in place, then the line)."""
     r = scenario.robot.radius
     parts = route(
         (float(start[0]), float(start[1]), float(start[2])),
         (float(goal[0]), float(goal[1])),
-        scenario.robot.turn_radius,
+        scenario.robot.turn_radius if turn_radius is None else turn_radius,
         [(scenario.leader.x, scenario.leader.y)],
         2.0 * r + scenario.motion.safety_margin + 1.0,
         (scenario.arena.width, scenario.arena.height),

@@ -44,8 +44,15 @@ METHODS = {
     "minimum-time": "#662f4f",  # plum
     "cluster-matching": "#003919",  # forest
     "greedy": "#919191",  # grey
+    "capt": "#6b4400",  # umber
 }
-METHOD_SYMBOLS = {"least-power": "o", "minimum-time": "s", "cluster-matching": "t", "greedy": "d"}
+METHOD_SYMBOLS = {
+    "least-power": "o",
+    "minimum-time": "s",
+    "cluster-matching": "t",
+    "greedy": "d",
+    "capt": "p",
+}
 OTHER_METHOD = "#555555"
 GOAL = "#6c757d"
 COLLISION = "#d62828"

@@ -178,6 +178,8 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
                     "cluster-matching": "Cluster matching baseline [10]: one follower at "
                     "a time, each to the nearest free vertex",
                     "greedy": "Greedy: repeatedly the closest free follower-goal pair",
+                    "capt": "CAPT (Turpin et al. 2014): minimum sum of squared distances, "
+                    "straight lines, all arriving together",
                 }.get(m, m)
             )
             self.methods_list.addItem(item)

@@ -17,7 +17,12 @@ from PySide6 import QtCore, QtWidgets
 from PySide6.QtCore import Signal
 
 from polyform_gui.core import scenario as sc
-from polyform_gui.core.formation import FormationError, auto_radius, formation_goals
+from polyform_gui.core.formation import (
+    FormationError,
+    auto_radius,
+    auto_spacing,
+    formation_goals,
+)
 from polyform_gui.core.plugins import method_names
 from polyform_gui.core.scenario import Scenario, ScenarioError
 
@@ -369,7 +374,8 @@ class ScenarioPanel(QtWidgets.QWidget):
             "method",
             method_names(),  # built-in methods and installed plugins (core/plugins.py)
             "least-power: minimum total distance (eqs. 23–25); minimum-time: minimum longest "
-            "distance (eqs. 37–38); cluster-matching and greedy: baselines.",
+            "distance (eqs. 37–38); cluster-matching, greedy and capt (minimum sum of squared "
+            "distances, synchronised straight lines): baselines.",
         )
         self.solver = self._combo(
             "solver",
@@ -388,8 +394,41 @@ class ScenarioPanel(QtWidgets.QWidget):
         return box
 
     def _formation_group(self) -> QtWidgets.QGroupBox:
-        box = QtWidgets.QGroupBox("Formation (regular polygon)")
+        box = QtWidgets.QGroupBox("Formation")
         form = QtWidgets.QFormLayout(box)
+        self.shape = self._combo(
+            "formation.shape",
+            sc.SHAPES,
+            "The goal shape around the leader: the paper's regular polygon; circle (the same "
+            "vertices, the leader as the centre robot); a line across the direction; a column "
+            "along it; a wedge (a V, the leader at its apex); a grid; or points from the file "
+            "(formation.points, relative to the centre).",
+        )
+        self.fit = self._combo(
+            "formation.fit",
+            sc.FITS,
+            "A formation that would leave the arena: refuse it, or shift it inside.",
+        )
+        self.spacing_auto = QtWidgets.QCheckBox("auto")
+        self.spacing_auto.setToolTip("2.5 robot diameters between neighbouring followers.")
+        self.spacing_auto.toggled.connect(self._on_spacing_auto_toggled)
+        self.spacing = QtWidgets.QDoubleSpinBox()
+        self.spacing.setRange(1.0, 100000.0)
+        self.spacing.setDecimals(1)
+        self.spacing.setSuffix(" cm")
+        self.spacing.setKeyboardTracking(False)
+        self.spacing.setObjectName("formation.spacing")
+        self.spacing.setToolTip(
+            "Distance between neighbouring followers (line, column, wedge, grid; the "
+            "polygon's side when its radius is automatic)."
+        )
+        self.spacing.valueChanged.connect(
+            lambda v: self._on_value("formation.spacing", float(v), "formation.spacing")
+        )
+        spacing_row = QtWidgets.QHBoxLayout()
+        spacing_row.addWidget(self.spacing, 1)
+        spacing_row.addWidget(self.spacing_auto)
+        form.addRow("Shape", self.shape)
         self.radius_auto = QtWidgets.QCheckBox("auto")
         self.radius_auto.setToolTip("Pick a radius that keeps neighbouring goals apart.")
         self.radius_auto.toggled.connect(self._on_radius_auto_toggled)
@@ -399,7 +438,7 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.radius.setSuffix(" cm")
         self.radius.setKeyboardTracking(False)
         self.radius.setObjectName("formation.radius")
-        self.radius.setToolTip("Circumradius of the goal polygon.")
+        self.radius.setToolTip("Circumradius of the goal polygon (polygon and circle).")
         self.radius.valueChanged.connect(
             lambda v: self._on_value("formation.radius", float(v), "formation.radius")
         )
@@ -410,12 +449,14 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.rotation.setSuffix(" °")
         self.rotation.setKeyboardTracking(False)
         self.rotation.setObjectName("formation.rotation_deg")
-        self.rotation.setToolTip("Angle of the first goal (G1) from the centre.")
+        self.rotation.setToolTip(
+            "Polygon: angle of the first goal (G1) from the centre; other shapes: their direction."
+        )
         self.rotation.valueChanged.connect(
             lambda v: self._on_value("formation.rotation_deg", float(v), "rotation")
         )
         self.centre_auto = QtWidgets.QCheckBox("leader")
-        self.centre_auto.setToolTip("Centre the polygon on the leader.")
+        self.centre_auto.setToolTip("Centre the formation on the leader.")
         self.centre_auto.toggled.connect(self._on_centre_auto_toggled)
         self.centre_x = QtWidgets.QDoubleSpinBox()
         self.centre_y = QtWidgets.QDoubleSpinBox()
@@ -424,7 +465,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             spin.setDecimals(1)
             spin.setSuffix(" cm")
             spin.setKeyboardTracking(False)
-            spin.setToolTip(f"The polygon centre's {axis}.")
+            spin.setToolTip(f"The formation centre's {axis}.")
             spin.valueChanged.connect(self._on_centre_edited)
         radius_row = QtWidgets.QHBoxLayout()
         radius_row.addWidget(self.radius, 1)
@@ -434,8 +475,10 @@ class ScenarioPanel(QtWidgets.QWidget):
         centre_row.addWidget(self.centre_y, 1)
         centre_row.addWidget(self.centre_auto)
         form.addRow("Radius", radius_row)
+        form.addRow("Spacing", spacing_row)
         form.addRow("Rotation", self.rotation)
         form.addRow("Centre", centre_row)
+        form.addRow("Fit", self.fit)
         self.formation_note = QtWidgets.QLabel()
         self.formation_note.setWordWrap(True)
         self.formation_note.setStyleSheet("color: #8a5300;")
@@ -499,6 +542,10 @@ class ScenarioPanel(QtWidgets.QWidget):
             self.estimator,
             self.radius,
             self.radius_auto,
+            self.shape,
+            self.fit,
+            self.spacing,
+            self.spacing_auto,
             self.rotation,
             self.centre_auto,
             self.centre_x,
@@ -525,6 +572,13 @@ class ScenarioPanel(QtWidgets.QWidget):
             )
             self.radius.setValue(shown)
             self.radius.setEnabled(f.radius is not None)
+            self.shape.setCurrentText(f.shape)
+            self.fit.setCurrentText(f.fit)
+            self.spacing_auto.setChecked(f.spacing is None)
+            self.spacing.setValue(
+                f.spacing if f.spacing is not None else auto_spacing(scenario.robot.radius)
+            )
+            self.spacing.setEnabled(f.spacing is not None)
             self.rotation.setValue(f.rotation_deg)
             self.centre_auto.setChecked(f.centre is None)
             cx, cy = f.centre if f.centre is not None else (scenario.leader.x, scenario.leader.y)
@@ -568,6 +622,10 @@ class ScenarioPanel(QtWidgets.QWidget):
     def _on_radius_auto_toggled(self, auto: bool) -> None:
         value = None if auto else float(self.radius.value())
         self._on_value("formation.radius", value)
+
+    def _on_spacing_auto_toggled(self, auto: bool) -> None:
+        value = None if auto else float(self.spacing.value())
+        self._on_value("formation.spacing", value)
 
     def _on_centre_auto_toggled(self, auto: bool) -> None:
         value = None if auto else (float(self.centre_x.value()), float(self.centre_y.value()))
