@@ -87,11 +87,31 @@ def crowded() -> sc.Scenario:
     return replace(s, name="Crowded: nine followers in a 120-unit square")
 
 
+#: The ``points`` sample's vertices: a five-pointed arrow, relative to the leader.
+ARROW = ((70.0, 0.0), (20.0, 50.0), (20.0, -50.0), (-40.0, 50.0), (-40.0, -50.0))
+
+
+def shape(name: str) -> Callable[[], sc.Scenario]:
+    """The paper's five followers forming ``name`` instead of the polygon."""
+
+    def make() -> sc.Scenario:
+        s = paper_five()
+        spec = replace(s.formation, shape=name, points=ARROW if name == "points" else None)
+        title = f"Shape: {name}" + (" (an arrow)" if name == "points" else "")
+        return sc.validate(replace(s, formation=spec, name=title))
+
+    make.__doc__ = f"The paper's five followers in the {name} shape."
+    return make
+
+
+SHAPE_SAMPLES = ("circle", "line", "column", "wedge", "grid", "points")
+
 SAMPLES: dict[str, Callable[[], sc.Scenario]] = {
     "paper-five-followers.json": paper_five,
     "paper-seven-followers.json": paper_seven,
     "occlusion.json": occlusion,
     "crowded.json": crowded,
+    **{f"shape-{name}.json": shape(name) for name in SHAPE_SAMPLES},
 }
 
 
