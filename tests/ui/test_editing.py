@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from PySide6 import QtCore
 from PySide6.QtCore import Qt
@@ -254,3 +255,28 @@ def test_profile_combo_sets_the_profile_in_one_undoable_step(window: object) -> 
     assert doc.undo_stack.undoText() == "Profile paper"
     doc.undo_stack.undo()
     assert doc.scenario == before and panel.profile.currentText() == "polyform"
+
+
+def test_panel_formation_shape_spacing_and_fit(window: object) -> None:
+    from polyform_gui.core.formation import formation_goals
+
+    panel = window.scenario_panel
+    doc = window.document
+    panel.shape.setCurrentText("wedge")
+    assert doc.scenario.formation.shape == "wedge"
+    panel.spacing_auto.setChecked(False)
+    panel.spacing.setValue(60.0)
+    assert doc.scenario.formation.spacing == 60.0 and panel.spacing.isEnabled()
+    panel.spacing.setValue(15.0)  # too tight for the wedge: accepted, and said under the form
+    assert "formation.spacing: 15" in panel.formation_note.text()
+    panel.spacing.setValue(60.0)
+    panel.fit.setCurrentText("shift")
+    assert doc.scenario.formation.fit == "shift"
+    # points with none yet: the vertices on show become the points, the goals stay put
+    before = formation_goals(doc.scenario)
+    panel.shape.setCurrentText("points")
+    f = doc.scenario.formation
+    assert f.shape == "points" and f.points is not None and len(f.points) == 5
+    np.testing.assert_allclose(formation_goals(doc.scenario), before, atol=1e-2)
+    doc.undo_stack.undo()
+    assert doc.scenario.formation.shape == "wedge" and panel.shape.currentText() == "wedge"

@@ -393,17 +393,32 @@ class ScenarioPanel(QtWidgets.QWidget):
         form.addRow("Seed", self.seed)
         return box
 
+    def _length(self, path: str, tip: str) -> QtWidgets.QDoubleSpinBox:
+        """A spin box for the length at ``path`` (1 .. 100 000 cm), one undo step per edit."""
+        spin = QtWidgets.QDoubleSpinBox()
+        spin.setRange(1.0, 100000.0)
+        spin.setDecimals(1)
+        spin.setSuffix(" cm")
+        spin.setKeyboardTracking(False)
+        spin.setObjectName(path)
+        spin.setToolTip(tip)
+        spin.valueChanged.connect(lambda v, p=path: self._on_value(p, float(v), p))
+        return spin
+
     def _formation_group(self) -> QtWidgets.QGroupBox:
         box = QtWidgets.QGroupBox("Formation")
         form = QtWidgets.QFormLayout(box)
-        self.shape = self._combo(
-            "formation.shape",
-            sc.SHAPES,
+        self.shape = QtWidgets.QComboBox()
+        self.shape.addItems(list(sc.SHAPES))
+        self.shape.setObjectName("formation.shape")
+        self.shape.setToolTip(
             "The goal shape around the leader: the paper's regular polygon; circle (the same "
             "vertices, the leader as the centre robot); a line across the direction; a column "
-            "along it; a wedge (a V, the leader at its apex); a grid; or points from the file "
-            "(formation.points, relative to the centre).",
+            "along it; a wedge (a V, the leader at its apex); a grid; or points "
+            "(formation.points, relative to the centre: from the file, or else the current "
+            "shape's vertices to edit there)."
         )
+        self.shape.currentTextChanged.connect(self._on_shape_chosen)
         self.fit = self._combo(
             "formation.fit",
             sc.FITS,
@@ -412,18 +427,10 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.spacing_auto = QtWidgets.QCheckBox("auto")
         self.spacing_auto.setToolTip("2.5 robot diameters between neighbouring followers.")
         self.spacing_auto.toggled.connect(self._on_spacing_auto_toggled)
-        self.spacing = QtWidgets.QDoubleSpinBox()
-        self.spacing.setRange(1.0, 100000.0)
-        self.spacing.setDecimals(1)
-        self.spacing.setSuffix(" cm")
-        self.spacing.setKeyboardTracking(False)
-        self.spacing.setObjectName("formation.spacing")
-        self.spacing.setToolTip(
+        self.spacing = self._length(
+            "formation.spacing",
             "Distance between neighbouring followers (line, column, wedge, grid; the "
-            "polygon's side when its radius is automatic)."
-        )
-        self.spacing.valueChanged.connect(
-            lambda v: self._on_value("formation.spacing", float(v), "formation.spacing")
+            "polygon's side when its radius is automatic).",
         )
         spacing_row = QtWidgets.QHBoxLayout()
         spacing_row.addWidget(self.spacing, 1)
@@ -432,15 +439,8 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.radius_auto = QtWidgets.QCheckBox("auto")
         self.radius_auto.setToolTip("Pick a radius that keeps neighbouring goals apart.")
         self.radius_auto.toggled.connect(self._on_radius_auto_toggled)
-        self.radius = QtWidgets.QDoubleSpinBox()
-        self.radius.setRange(1.0, 100000.0)
-        self.radius.setDecimals(1)
-        self.radius.setSuffix(" cm")
-        self.radius.setKeyboardTracking(False)
-        self.radius.setObjectName("formation.radius")
-        self.radius.setToolTip("Circumradius of the goal polygon (polygon and circle).")
-        self.radius.valueChanged.connect(
-            lambda v: self._on_value("formation.radius", float(v), "formation.radius")
+        self.radius = self._length(
+            "formation.radius", "Circumradius of the goal polygon (polygon and circle)."
         )
         self.rotation = QtWidgets.QDoubleSpinBox()
         self.rotation.setRange(-360.0, 360.0)
@@ -622,6 +622,29 @@ class ScenarioPanel(QtWidgets.QWidget):
     def _on_radius_auto_toggled(self, auto: bool) -> None:
         value = None if auto else float(self.radius.value())
         self._on_value("formation.radius", value)
+
+    def _on_shape_chosen(self, shape: str) -> None:
+        current = self._document.scenario
+        f = current.formation
+        if shape != "points" or f.points is not None:
+            self._on_value("formation.shape", shape)
+            return
+        # No points yet: start from the vertices on show, relative to the centre.
+        try:
+            goals = formation_goals(current)
+        except FormationError as exc:
+            self._refuse(str(exc))
+            return
+        centre = f.centre if f.centre is not None else (current.leader.x, current.leader.y)
+        turn = -np.radians(f.rotation_deg)
+        rel = goals - np.asarray(centre)
+        c, s = np.cos(turn), np.sin(turn)
+        points = tuple(
+            (round(float(c * x - s * y), 3), round(float(s * x + c * y), 3)) for x, y in rel
+        )
+        spec = dataclasses.replace(f, shape="points", points=points)
+        new = dataclasses.replace(current, formation=spec)
+        self._apply(new, "Set formation.shape")
 
     def _on_spacing_auto_toggled(self, auto: bool) -> None:
         value = None if auto else float(self.spacing.value())
