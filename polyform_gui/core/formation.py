@@ -21,6 +21,10 @@ anticlockwise), with neighbouring followers ``spacing`` apart:
 * ``points``: ``formation.points``, one [x, y] per follower relative to the centre
   (turned by ``rotation_deg`` as well).
 
+With ``formation.rotation = "best"`` the run tries `ROTATION_STEPS` rotations, from
+``rotation_deg`` round the circle, and keeps the cheapest for its method
+(`best_rotation`).
+
 ``spacing`` None means `auto_spacing`: the polygon's automatic neighbour distance, 2.5
 robot diameters. Every shape must keep its vertices ``2 r + motion.safety_margin`` apart
 and clear of the leader (the polygon keeps its stricter two diameters between
@@ -30,9 +34,11 @@ neighbours), and inside the arena, or with ``formation.fit = "shift"`` be moved 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
+from .assignment import assign
 from .scenario import Scenario
 
 MIN_RADIUS = 60.0
@@ -40,6 +46,8 @@ MIN_RADIUS = 60.0
 WEDGE_HALF_ANGLE = 45.0
 #: Neighbouring vertices of the automatic spacing, in robot diameters.
 AUTO_DIAMETERS = 2.5
+#: ``formation.rotation = "best"`` tries this many rotations (every 5 degrees).
+ROTATION_STEPS = 72
 
 
 class FormationError(ValueError):
@@ -252,3 +260,60 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
             f"leader ({gap[k]:.3g} from its centre, need {need:g})"
         )
     return goals
+
+
+def rotation_score(cost: np.ndarray, method: str) -> tuple[float, float]:
+    """What a rotation costs ``method`` on the cost matrix ``cost`` (eq. 22), smaller is
+    better: minimum time its largest distance (then the sum), CAPT its sum of squared
+    distances, every other method least power's sum (then the largest distance)."""
+    if method == "minimum-time":
+        a = assign(cost, "max", "exact")
+        return (a.max_cost, a.sum_cost)
+    if method == "capt":
+        a = assign(cost, "sum", "capt")
+        picked = cost[np.arange(cost.shape[0]), a.goal_of]
+        return (math.fsum((picked * picked).tolist()), a.max_cost)
+    a = assign(cost, "sum", "exact")
+    return (a.sum_cost, a.max_cost)
+
+
+def best_rotation(
+    scenario: Scenario, positions: np.ndarray, method: str, steps: int = ROTATION_STEPS
+) -> tuple[float, np.ndarray]:
+    """The rotation (deg) among ``rotation_deg + 360 k / steps`` whose goals cost least
+    for ``method`` (`rotation_score`) from the followers' ``positions`` (n, 2; a NaN row is
+    a follower not found, which costs nothing anywhere), and those goals. Rotations the
+    formation cannot take (it would leave the arena, or sit on the leader) are skipped;
+    when none can, the first one's `FormationError` is raised. Ties keep the first."""
+    spec = scenario.formation
+    pos = np.asarray(positions, dtype=float).reshape(-1, 2)
+    known = np.isfinite(pos).all(axis=1)
+    xy = np.where(known[:, None], pos, 0.0)
+    best: tuple[tuple[float, float], float, np.ndarray] | None = None
+    first_error: FormationError | None = None
+    for k in range(steps):
+        rot = spec.rotation_deg + 360.0 * k / steps
+        try:
+            goals = formation_goals(replace(scenario, formation=replace(spec, rotation_deg=rot)))
+        except FormationError as exc:
+            first_error = first_error or exc
+            continue
+        cost = np.hypot(xy[:, None, 0] - goals[None, :, 0], xy[:, None, 1] - goals[None, :, 1])
+        cost[~known] = 0.0
+        score = rotation_score(cost, method)
+        if best is None or _better(score, best[0]):
+            best = (score, rot, goals)
+    if best is None:
+        assert first_error is not None
+        raise first_error
+    return best[1], best[2]
+
+
+def _better(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """``a`` smaller than ``b`` beyond rounding (relative 1e-9), first key first."""
+    for x, y in zip(a, b, strict=True):
+        if x < y - 1e-9 * max(1.0, abs(y)):
+            return True
+        if x > y + 1e-9 * max(1.0, abs(y)):
+            return False
+    return False

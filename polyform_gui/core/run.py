@@ -31,7 +31,8 @@ class Event:
     detail: str = ""
 
 
-#: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words.
+#: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words;
+#: ``formation`` (t = 0, robot 0): the rotation ``formation.rotation = "best"`` chose.
 EVENT_KINDS = (
     "wait",
     "resume",
@@ -41,6 +42,7 @@ EVENT_KINDS = (
     "failure",
     "found",
     "capt",
+    "formation",
 )
 
 #: A follower's state at a tick (`Run.states`): what the leader is doing with it.

@@ -32,6 +32,7 @@ from .choices import (  # noqa: F401
     GUIDANCES,
     LOCALIZATION_MODES,
     METHODS,
+    ROTATIONS,
     SHAPES,
     SOLVERS,
 )
@@ -131,7 +132,10 @@ class FormationSpec:
     automatic (see `polyform_gui.core.formation.auto_radius`; polygon and circle only);
     ``spacing`` is the distance between neighbouring followers (None: 2.5 robot diameters;
     for the polygon, its side when no radius is given); ``points`` are the ``points``
-    shape's vertices relative to the centre, one per follower. ``fit`` says what happens
+    shape's vertices relative to the centre, one per follower. ``rotation`` ``"fixed"``
+    turns the shape by ``rotation_deg``; ``"best"`` tries `formation.ROTATION_STEPS`
+    rotations from it round the circle and keeps the one whose assignment costs least
+    for the run's method, from the leader's estimates. ``fit`` says what happens
     when a vertex would leave the arena: ``"refuse"`` (the run cannot be set up) or
     ``"shift"`` (the whole formation is moved inside the arena, keeping its shape).
     """
@@ -143,6 +147,7 @@ class FormationSpec:
     fit: str = "refuse"
     spacing: float | None = None
     points: tuple[tuple[float, float], ...] | None = None
+    rotation: str = "fixed"
 
 
 @dataclass(frozen=True)
@@ -295,6 +300,10 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
                 raise ScenarioError(f"formation.centre[{k}]", v, f"must be within ±{MAX_LENGTH:g}")
     if f.fit not in FITS:
         raise ScenarioError("formation.fit", f.fit, f"must be one of {', '.join(FITS)}")
+    if f.rotation not in ROTATIONS:
+        raise ScenarioError(
+            "formation.rotation", f.rotation, f"must be one of {', '.join(ROTATIONS)}"
+        )
     m = s.motion
     for name in ("dt", "supervision_interval", "goal_tolerance", "time_limit"):
         _positive(f"motion.{name}", getattr(m, name), most=1e6)

@@ -71,6 +71,10 @@ FIELDS: dict[str, tuple[str, str]] = {
         "distance between neighbouring followers; null = 2.5 robot diameters "
         "(the polygon: its side when no radius is given)",
     ),
+    "formation.rotation": (
+        "",
+        "fixed (rotation_deg) or best (the cheapest of 72 rotations for the method)",
+    ),
     "formation.points": (
         U,
         "shape points: [[x, y], ...] relative to the centre, one per follower",
@@ -219,6 +223,7 @@ CHOICES = {
     "localization.mode": scenario.LOCALIZATION_MODES,
     "formation.shape": scenario.SHAPES,
     "formation.fit": scenario.FITS,
+    "formation.rotation": scenario.ROTATIONS,
 }
 
 

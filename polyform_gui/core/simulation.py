@@ -54,7 +54,7 @@ from . import capt, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits, correct, move, odometry_draw, predict, sightings
-from .formation import formation_goals
+from .formation import ROTATION_STEPS, best_rotation, formation_goals
 from .guidance import make_polylines, polyline, replace_line, steer, wheel_distances
 from .lidar import Scan, measure, sweep_all, true_ranges
 from .planning import Path
@@ -226,6 +226,8 @@ def simulate_steps(
 
     yield ("assign", 0.0)
     est_xy = est0[1:, :2]
+    if scenario.formation.rotation == "best":  # the cheapest rotation, from the estimates
+        turned, goals = best_rotation(scenario, np.where(tracked[1:, None], est_xy, np.nan), method)
     cost = cost_matrix(np.nan_to_num(est_xy), goals)
     # A follower the leader could not find costs nothing anywhere: it gets whichever
     # vertex is left over and cannot be sent there, so the run reports it as failed.
@@ -266,6 +268,9 @@ def simulate_steps(
     )
     if ex.closed:
         ex.unseen = _unseen_robots(located, est0, tracked, r)
+    if scenario.formation.rotation == "best":
+        why = f"rotation {turned:g} deg, the cheapest of {ROTATION_STEPS} for {method}"
+        ex.events.append(Event(0.0, "formation", 0, None, why))
     if method == "capt":
         held = capt.condition(true0[1:, :2], goals, r)
         ex.events.append(Event(0.0, "capt", 0, None, held.detail()))

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import json
 import math
 
@@ -200,3 +201,55 @@ def test_five_followers_form_every_shape(shape: str) -> None:
     final = run.trajectory[-1, 1:, :2]
     goals = F.formation_goals(s)[run.assignment.goal_of]
     assert np.hypot(*(final - goals).T).max() <= s.motion.goal_tolerance
+
+
+def _brute(cost: np.ndarray, key) -> float:
+    n = cost.shape[0]
+    return min(key(cost[np.arange(n), list(p)]) for p in itertools.permutations(range(n)))
+
+
+def test_best_rotation_finds_a_square_turned_by_30_degrees() -> None:
+    s = _scenario("polygon", radius=60.0, rotation="best")
+    a = np.radians(30.0 + 90.0 * np.arange(4))
+    at = np.column_stack((250 + 60 * np.cos(a), 250 + 60 * np.sin(a)))
+    rot, goals = F.best_rotation(s, at, "least-power")
+    assert rot % 90.0 == pytest.approx(30.0)
+    np.testing.assert_allclose(sorted(map(tuple, goals)), sorted(map(tuple, at)), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("method", "key"),
+    [
+        ("least-power", lambda d: math.fsum(d)),
+        ("minimum-time", lambda d: d.max()),
+        ("capt", lambda d: math.fsum(d * d)),
+    ],
+)
+@pytest.mark.parametrize("shape", ["wedge", "grid", "polygon"])
+def test_best_rotation_is_the_brute_force_best_of_the_72(method, key, shape) -> None:
+    rng = np.random.default_rng(7)
+    s = _scenario(shape, n=5, rotation="best")
+    at = rng.uniform(150, 350, (5, 2))
+    rot, goals = F.best_rotation(s, at, method)
+    scores = []
+    for k in range(72):
+        turned = dataclasses.replace(s.formation, rotation_deg=5.0 * k)
+        g = F.formation_goals(dataclasses.replace(s, formation=turned))
+        scores.append(_brute(np.hypot(*(at[:, None, :] - g[None, :, :]).transpose(2, 0, 1)), key))
+    chosen = _brute(np.hypot(*(at[:, None, :] - goals[None, :, :]).transpose(2, 0, 1)), key)
+    assert chosen == pytest.approx(min(scores), rel=1e-12)
+    assert rot == pytest.approx(5.0 * int(np.argmin(np.round(scores, 9))))
+
+
+def test_a_run_with_the_best_rotation_costs_no_more_than_the_fixed_one() -> None:
+    s = S.default_scenario()
+    best = dataclasses.replace(s, formation=dataclasses.replace(s.formation, rotation="best"))
+    fixed_run, best_run = simulate(s), simulate(best)
+    assert best_run.metrics.success, best_run.metrics.failure
+    assert best_run.assignment.sum_cost <= fixed_run.assignment.sum_cost + 1e-9
+    (event,) = [e for e in best_run.events if e.kind == "formation"]
+    rot = float(event.detail.split()[1])
+    turned = dataclasses.replace(s.formation, rotation_deg=rot)
+    np.testing.assert_allclose(
+        best_run.goals, F.formation_goals(dataclasses.replace(s, formation=turned))
+    )

@@ -130,8 +130,10 @@ def test_gui_install_desktop_option_uses_xdg_data_home(tmp_path) -> None:
 def test_verbose_and_log_file(tmp_path, capsys) -> None:
     log = tmp_path / "polyform.log"
     assert cli.main(["-v", "--log-file", str(log), "samples", "--copy", str(tmp_path / "s")]) == 0
-    assert "copied 4 samples" in capsys.readouterr().err
-    assert "copied 4 samples" in log.read_text(encoding="utf-8")
+    copied = f"copied {len(sample_scenarios())} samples"  # one file per sample
+    assert len(list((tmp_path / "s").glob("*.json"))) == len(sample_scenarios())
+    assert copied in capsys.readouterr().err
+    assert copied in log.read_text(encoding="utf-8")
     assert cli.main(["samples"]) == 0
     assert capsys.readouterr().err == ""  # quiet without -v
 

@@ -272,6 +272,10 @@ def test_panel_formation_shape_spacing_and_fit(window: object) -> None:
     panel.spacing.setValue(60.0)
     panel.fit.setCurrentText("shift")
     assert doc.scenario.formation.fit == "shift"
+    panel.rotation_best.setChecked(True)
+    assert doc.scenario.formation.rotation == "best"
+    doc.undo_stack.undo()
+    assert doc.scenario.formation.rotation == "fixed" and not panel.rotation_best.isChecked()
     # points with none yet: the vertices on show become the points, the goals stay put
     before = formation_goals(doc.scenario)
     panel.shape.setCurrentText("points")

@@ -476,7 +476,20 @@ class ScenarioPanel(QtWidgets.QWidget):
         centre_row.addWidget(self.centre_auto)
         form.addRow("Radius", radius_row)
         form.addRow("Spacing", spacing_row)
-        form.addRow("Rotation", self.rotation)
+        self.rotation_best = QtWidgets.QCheckBox("best")
+        self.rotation_best.setObjectName("formation.rotation")
+        self.rotation_best.setToolTip(
+            "Try 72 rotations from this one (every 5°) and keep the one whose assignment "
+            "costs least for the method, from the leader's estimates (the arena previews "
+            "the rotation above; the run shows the one chosen)."
+        )
+        self.rotation_best.toggled.connect(
+            lambda on: self._on_value("formation.rotation", "best" if on else "fixed")
+        )
+        rotation_row = QtWidgets.QHBoxLayout()
+        rotation_row.addWidget(self.rotation, 1)
+        rotation_row.addWidget(self.rotation_best)
+        form.addRow("Rotation", rotation_row)
         form.addRow("Centre", centre_row)
         form.addRow("Fit", self.fit)
         self.formation_note = QtWidgets.QLabel()
@@ -547,6 +560,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             self.spacing,
             self.spacing_auto,
             self.rotation,
+            self.rotation_best,
             self.centre_auto,
             self.centre_x,
             self.centre_y,
@@ -580,6 +594,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             )
             self.spacing.setEnabled(f.spacing is not None)
             self.rotation.setValue(f.rotation_deg)
+            self.rotation_best.setChecked(f.rotation == "best")
             self.centre_auto.setChecked(f.centre is None)
             cx, cy = f.centre if f.centre is not None else (scenario.leader.x, scenario.leader.y)
             self.centre_x.setValue(cx)
