@@ -13,6 +13,7 @@ METHODS = {
     "minimum-time": "#662f4f",  # plum
     "cluster-matching": "#003919",  # forest
     "greedy": "#919191",  # grey
+    "capt": "#6b4400",  # umber
 }
 OTHER_METHOD = "#555555"  # a plugin's method
 

@@ -45,7 +45,13 @@ FOLLOWERS = (
     "#b11909",
     "#a5255b",
 )
-METHOD_SYMBOLS = {"least-power": "o", "minimum-time": "s", "cluster-matching": "t", "greedy": "d"}
+METHOD_SYMBOLS = {
+    "least-power": "o",
+    "minimum-time": "s",
+    "cluster-matching": "t",
+    "greedy": "d",
+    "capt": "p",
+}
 GOAL = "#6c757d"
 COLLISION = "#d62828"
 WAIT = "#f4a261"

@@ -17,7 +17,12 @@ from PySide6 import QtCore, QtWidgets
 from PySide6.QtCore import Signal
 
 from polyform_gui.core import scenario as sc
-from polyform_gui.core.formation import FormationError, auto_radius, formation_goals
+from polyform_gui.core.formation import (
+    FormationError,
+    auto_radius,
+    auto_spacing,
+    formation_goals,
+)
 from polyform_gui.core.plugins import method_names
 from polyform_gui.core.scenario import Scenario, ScenarioError
 
@@ -353,7 +358,8 @@ class ScenarioPanel(QtWidgets.QWidget):
             "method",
             method_names(),  # built-in methods and installed plugins (core/plugins.py)
             "least-power: minimum total distance (eqs. 23–25); minimum-time: minimum longest "
-            "distance (eqs. 37–38); cluster-matching and greedy: baselines.",
+            "distance (eqs. 37–38); cluster-matching, greedy and capt (minimum sum of squared "
+            "distances, synchronised straight lines): baselines.",
         )
         self.solver = self._combo(
             "solver",
@@ -371,21 +377,54 @@ class ScenarioPanel(QtWidgets.QWidget):
         form.addRow("Seed", self.seed)
         return box
 
+    def _length(self, path: str, tip: str) -> QtWidgets.QDoubleSpinBox:
+        """A spin box for the length at ``path`` (1 .. 100 000 cm), one undo step per edit."""
+        spin = QtWidgets.QDoubleSpinBox()
+        spin.setRange(1.0, 100000.0)
+        spin.setDecimals(1)
+        spin.setSuffix(" cm")
+        spin.setKeyboardTracking(False)
+        spin.setObjectName(path)
+        spin.setToolTip(tip)
+        spin.valueChanged.connect(lambda v, p=path: self._on_value(p, float(v), p))
+        return spin
+
     def _formation_group(self) -> QtWidgets.QGroupBox:
-        box = QtWidgets.QGroupBox("Formation (regular polygon)")
+        box = QtWidgets.QGroupBox("Formation")
         form = QtWidgets.QFormLayout(box)
+        self.shape = QtWidgets.QComboBox()
+        self.shape.addItems(list(sc.SHAPES))
+        self.shape.setObjectName("formation.shape")
+        self.shape.setToolTip(
+            "The goal shape around the leader: the paper's regular polygon; circle (the same "
+            "vertices, the leader as the centre robot); a line across the direction; a column "
+            "along it; a wedge (a V, the leader at its apex); a grid; or points "
+            "(formation.points, relative to the centre: from the file, or else the current "
+            "shape's vertices to edit there)."
+        )
+        self.shape.currentTextChanged.connect(self._on_shape_chosen)
+        self.fit = self._combo(
+            "formation.fit",
+            sc.FITS,
+            "A formation that would leave the arena: refuse it, or shift it inside.",
+        )
+        self.spacing_auto = QtWidgets.QCheckBox("auto")
+        self.spacing_auto.setToolTip("2.5 robot diameters between neighbouring followers.")
+        self.spacing_auto.toggled.connect(self._on_spacing_auto_toggled)
+        self.spacing = self._length(
+            "formation.spacing",
+            "Distance between neighbouring followers (line, column, wedge, grid; the "
+            "polygon's side when its radius is automatic).",
+        )
+        spacing_row = QtWidgets.QHBoxLayout()
+        spacing_row.addWidget(self.spacing, 1)
+        spacing_row.addWidget(self.spacing_auto)
+        form.addRow("Shape", self.shape)
         self.radius_auto = QtWidgets.QCheckBox("auto")
         self.radius_auto.setToolTip("Pick a radius that keeps neighbouring goals apart.")
         self.radius_auto.toggled.connect(self._on_radius_auto_toggled)
-        self.radius = QtWidgets.QDoubleSpinBox()
-        self.radius.setRange(1.0, 100000.0)
-        self.radius.setDecimals(1)
-        self.radius.setSuffix(" cm")
-        self.radius.setKeyboardTracking(False)
-        self.radius.setObjectName("formation.radius")
-        self.radius.setToolTip("Circumradius of the goal polygon.")
-        self.radius.valueChanged.connect(
-            lambda v: self._on_value("formation.radius", float(v), "formation.radius")
+        self.radius = self._length(
+            "formation.radius", "Circumradius of the goal polygon (polygon and circle)."
         )
         self.rotation = QtWidgets.QDoubleSpinBox()
         self.rotation.setRange(-360.0, 360.0)
@@ -394,12 +433,14 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.rotation.setSuffix(" °")
         self.rotation.setKeyboardTracking(False)
         self.rotation.setObjectName("formation.rotation_deg")
-        self.rotation.setToolTip("Angle of the first goal (G1) from the centre.")
+        self.rotation.setToolTip(
+            "Polygon: angle of the first goal (G1) from the centre; other shapes: their direction."
+        )
         self.rotation.valueChanged.connect(
             lambda v: self._on_value("formation.rotation_deg", float(v), "rotation")
         )
         self.centre_auto = QtWidgets.QCheckBox("leader")
-        self.centre_auto.setToolTip("Centre the polygon on the leader.")
+        self.centre_auto.setToolTip("Centre the formation on the leader.")
         self.centre_auto.toggled.connect(self._on_centre_auto_toggled)
         self.centre_x = QtWidgets.QDoubleSpinBox()
         self.centre_y = QtWidgets.QDoubleSpinBox()
@@ -408,7 +449,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             spin.setDecimals(1)
             spin.setSuffix(" cm")
             spin.setKeyboardTracking(False)
-            spin.setToolTip(f"The polygon centre's {axis}.")
+            spin.setToolTip(f"The formation centre's {axis}.")
             spin.valueChanged.connect(self._on_centre_edited)
         radius_row = QtWidgets.QHBoxLayout()
         radius_row.addWidget(self.radius, 1)
@@ -418,8 +459,23 @@ class ScenarioPanel(QtWidgets.QWidget):
         centre_row.addWidget(self.centre_y, 1)
         centre_row.addWidget(self.centre_auto)
         form.addRow("Radius", radius_row)
-        form.addRow("Rotation", self.rotation)
+        form.addRow("Spacing", spacing_row)
+        self.rotation_best = QtWidgets.QCheckBox("best")
+        self.rotation_best.setObjectName("formation.rotation")
+        self.rotation_best.setToolTip(
+            "Try 72 rotations from this one (every 5°) and keep the one whose assignment "
+            "costs least for the method, from the leader's estimates (the arena previews "
+            "the rotation above; the run shows the one chosen)."
+        )
+        self.rotation_best.toggled.connect(
+            lambda on: self._on_value("formation.rotation", "best" if on else "fixed")
+        )
+        rotation_row = QtWidgets.QHBoxLayout()
+        rotation_row.addWidget(self.rotation, 1)
+        rotation_row.addWidget(self.rotation_best)
+        form.addRow("Rotation", rotation_row)
         form.addRow("Centre", centre_row)
+        form.addRow("Fit", self.fit)
         self.formation_note = QtWidgets.QLabel()
         self.formation_note.setWordWrap(True)
         self.formation_note.setStyleSheet("color: #8a5300;")
@@ -483,7 +539,12 @@ class ScenarioPanel(QtWidgets.QWidget):
             self.estimator,
             self.radius,
             self.radius_auto,
+            self.shape,
+            self.fit,
+            self.spacing,
+            self.spacing_auto,
             self.rotation,
+            self.rotation_best,
             self.centre_auto,
             self.centre_x,
             self.centre_y,
@@ -509,7 +570,15 @@ class ScenarioPanel(QtWidgets.QWidget):
             )
             self.radius.setValue(shown)
             self.radius.setEnabled(f.radius is not None)
+            self.shape.setCurrentText(f.shape)
+            self.fit.setCurrentText(f.fit)
+            self.spacing_auto.setChecked(f.spacing is None)
+            self.spacing.setValue(
+                f.spacing if f.spacing is not None else auto_spacing(scenario.robot.radius)
+            )
+            self.spacing.setEnabled(f.spacing is not None)
             self.rotation.setValue(f.rotation_deg)
+            self.rotation_best.setChecked(f.rotation == "best")
             self.centre_auto.setChecked(f.centre is None)
             cx, cy = f.centre if f.centre is not None else (scenario.leader.x, scenario.leader.y)
             self.centre_x.setValue(cx)
@@ -552,6 +621,33 @@ class ScenarioPanel(QtWidgets.QWidget):
     def _on_radius_auto_toggled(self, auto: bool) -> None:
         value = None if auto else float(self.radius.value())
         self._on_value("formation.radius", value)
+
+    def _on_shape_chosen(self, shape: str) -> None:
+        current = self._document.scenario
+        f = current.formation
+        if shape != "points" or f.points is not None:
+            self._on_value("formation.shape", shape)
+            return
+        # No points yet: start from the vertices on show, relative to the centre.
+        try:
+            goals = formation_goals(current)
+        except FormationError as exc:
+            self._refuse(str(exc))
+            return
+        centre = f.centre if f.centre is not None else (current.leader.x, current.leader.y)
+        turn = -np.radians(f.rotation_deg)
+        rel = goals - np.asarray(centre)
+        c, s = np.cos(turn), np.sin(turn)
+        points = tuple(
+            (round(float(c * x - s * y), 3), round(float(s * x + c * y), 3)) for x, y in rel
+        )
+        spec = dataclasses.replace(f, shape="points", points=points)
+        new = dataclasses.replace(current, formation=spec)
+        self._apply(new, "Set formation.shape")
+
+    def _on_spacing_auto_toggled(self, auto: bool) -> None:
+        value = None if auto else float(self.spacing.value())
+        self._on_value("formation.spacing", value)
 
     def _on_centre_auto_toggled(self, auto: bool) -> None:
         value = None if auto else (float(self.centre_x.value()), float(self.centre_y.value()))
