@@ -127,7 +127,7 @@ def test_comparison_table_and_bars(panel, runs):
     panel.set_comparison(runs)
     t = panel.comparison
     assert t.columnCount() == len(runs)
-    heads = [t.horizontalHeaderItem(c).text().replace("\n", "") for c in range(t.columnCount())]
+    heads = [t.horizontalHeaderItem(c).text().replace("\n", "-") for c in range(t.columnCount())]
     assert heads == list(runs)
     assert t.rowCount() == len(COMPARISON_ROWS)
     for name, run in runs.items():

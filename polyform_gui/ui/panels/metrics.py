@@ -128,6 +128,10 @@ class MetricsPanel(QtWidgets.QWidget):
         self.comparison.horizontalHeader().setSectionResizeMode(
             QtWidgets.QHeaderView.ResizeMode.Stretch
         )
+        # five two-line method names fit the dock's width in a slightly smaller font
+        head_font = QtGui.QFont(self.comparison.font())
+        head_font.setPointSizeF(max(head_font.pointSizeF() - 1.5, 6.0))
+        self.comparison.horizontalHeader().setFont(head_font)
         self.comparison.setSizeAdjustPolicy(
             QtWidgets.QAbstractScrollArea.SizeAdjustPolicy.AdjustToContents
         )
@@ -223,8 +227,8 @@ class MetricsPanel(QtWidgets.QWidget):
         t.blockSignals(True)
         try:
             t.setColumnCount(len(names))
-            # Long method names break at their hyphens so the columns stay narrow.
-            t.setHorizontalHeaderLabels([name.replace("-", "-\n") for name in names])
+            # Long method names break at their hyphens (dropped) so the columns stay narrow.
+            t.setHorizontalHeaderLabels([name.replace("-", "\n") for name in names])
             for col, name in enumerate(names):
                 run = self._comparison[name]
                 for row, (_label, read) in enumerate(COMPARISON_ROWS):
