@@ -75,12 +75,10 @@ def test_a_corrupt_settings_file_is_survived(qtbot, fresh_settings) -> None:
     win.close()
 
 
-def test_a_folder_dropped_on_the_window_gives_a_message(window, tmp_path) -> None:
-    folder = tmp_path / "scenarios"
-    folder.mkdir()
-    before = window.document.scenario
+def _drop(window, path) -> None:
+    """Drop ``path`` on the window as a file manager would."""
     mime = QtCore.QMimeData()
-    mime.setUrls([QtCore.QUrl.fromLocalFile(str(folder))])
+    mime.setUrls([QtCore.QUrl.fromLocalFile(str(path))])
     args = (
         QtCore.QPointF(5.0, 5.0),
         QtCore.Qt.DropAction.CopyAction,
@@ -89,6 +87,13 @@ def test_a_folder_dropped_on_the_window_gives_a_message(window, tmp_path) -> Non
         QtCore.Qt.KeyboardModifier.NoModifier,
     )
     window.dropEvent(QtGui.QDropEvent(*args))
+
+
+def test_a_folder_dropped_on_the_window_gives_a_message(window, tmp_path) -> None:
+    folder = tmp_path / "scenarios"
+    folder.mkdir()
+    before = window.document.scenario
+    _drop(window, folder)
     ((title, text),) = window.errors
     assert "scenarios" in text and "folder" in text
     assert window.document.scenario == before
@@ -97,16 +102,7 @@ def test_a_folder_dropped_on_the_window_gives_a_message(window, tmp_path) -> Non
 def test_a_toml_scenario_can_be_dropped(window, tmp_path) -> None:
     src = tmp_path / "dropped.toml"
     save(dataclasses.replace(default_scenario(), seed=77), src)
-    mime = QtCore.QMimeData()
-    mime.setUrls([QtCore.QUrl.fromLocalFile(str(src))])
-    args = (
-        QtCore.QPointF(5.0, 5.0),
-        QtCore.Qt.DropAction.CopyAction,
-        mime,
-        QtCore.Qt.MouseButton.NoButton,
-        QtCore.Qt.KeyboardModifier.NoModifier,
-    )
-    window.dropEvent(QtGui.QDropEvent(*args))
+    _drop(window, src)
     assert window.document.scenario == load(src)
 
 
