@@ -648,7 +648,7 @@ def _not_refuted(
             refuted[owner[hit.reshape(P, _FIRST_SCANNERS).any(axis=1)]] = True
             keep = ~refuted[owner]
             pts, p_unc, owner = pts[keep], p_unc[keep], owner[keep]
-            h_c, k_c = h_c[keep[: h_c.size]], k_c[keep[: h_c.size]]
+            h_c = h_c[keep[: h_c.size]]
             P = owner.size
         hit = ctx.free_pairs(
             np.repeat(known_idx, P),
