@@ -167,7 +167,6 @@ def sightings(
     its point lies within the gate of robot b's predicted circle: 3 sigma of the range
     noise plus 3 sigma of where the two robots may be relative to each other, at most r.
     """
-    nb = ranges.shape[1]
     kk, bb = np.nonzero(targets_of)
     if kk.size == 0:
         return _no_hits()
@@ -180,38 +179,24 @@ def sightings(
     kk, bb, aa, rel, D, gate = kk[ok], bb[ok], aa[ok], rel[ok], D[ok], gate[ok]
     if kk.size == 0:
         return _no_hits()
-    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - mean[aa, 2]
-    half = np.arcsin(np.minimum(1.0, (radius + gate) / D))
-    lo = np.ceil((bearing - half) / step).astype(np.int64)
-    cnt = np.clip(np.floor((bearing + half) / step).astype(np.int64) - lo + 1, 0, nb)
-    pair = np.repeat(np.arange(kk.size), cnt)
-    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-    beam = (lo[pair] + np.arange(pair.size) - first) % nb
-    rho = ranges[kk[pair], beam]
-    fin = np.isfinite(rho)
-    pair, beam, rho = pair[fin], beam[fin], rho[fin]
-    ang = beam * step
-    q = np.column_stack((rho * np.cos(ang), rho * np.sin(ang)))
-    # the hit in the arena frame as predicted, against b's predicted circle
-    a_p = aa[pair]
-    th = mean[a_p, 2]
-    c, s = np.cos(th), np.sin(th)
-    wx = mean[a_p, 0] + c * q[:, 0] - s * q[:, 1]
-    wy = mean[a_p, 1] + s * q[:, 0] + c * q[:, 1]
-    b_p = bb[pair]
-    resid = np.abs(np.hypot(wx - mean[b_p, 0], wy - mean[b_p, 1]) - radius)
-    sig = np.maximum(noise_frac * rho, _SIGMA_FLOOR)
-    keep = resid <= gate[pair] + _HIT_GATE_SIGMA * sig
-    pair, beam, q, sig, resid = pair[keep], beam[keep], q[keep], sig[keep], resid[keep]
-    # one beam, one robot: the one whose circle it fits best
-    code = kk[pair] * nb + beam
-    order = np.lexsort((resid, code))
-    lead = np.ones(order.size, dtype=bool)
-    lead[1:] = code[order][1:] != code[order][:-1]
-    sel = order[lead]
-    sel.sort()
-    p = pair[sel]
-    return Hits(aa[p].astype(np.int64), bb[p].astype(np.int64), q[sel], sig[sel])
+    from . import kernels
+
+    pair, _, q, sig = kernels.sightings(
+        np.ascontiguousarray(ranges, dtype=np.float64),
+        kk.astype(np.int64),
+        aa.astype(np.int64),
+        bb.astype(np.int64),
+        np.ascontiguousarray(rel),
+        D,
+        gate,
+        np.ascontiguousarray(mean),
+        float(radius),
+        float(step),
+        float(noise_frac),
+        _SIGMA_FLOOR,
+        _HIT_GATE_SIGMA,
+    )
+    return Hits(aa[pair].astype(np.int64), bb[pair].astype(np.int64), q, sig)
 
 
 def _no_hits() -> Hits:
@@ -257,6 +242,8 @@ def correct(
     other side when the fixed one is the leader; others are dropped). Returns the new
     means, covariances and the number of hits used.
     """
+    from . import kernels
+
     n = mean.shape[0]
     fixed = ~tracked.copy()
     fixed[0] = True
@@ -272,51 +259,44 @@ def correct(
     prior_info = np.linalg.inv(cov[free])  # (m, 3, 3)
     # Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y);
     # a slot of a robot held fixed points at column 0 with value 0, so the normal
-    # equations are one bincount over the rows' 5 x 5 outer products.
+    # equations are one sum over the rows' 5 x 5 outer products
+    # (`kernels.gauss_newton_terms`, which also computes the residuals and weights).
     sa, sb = slot[h.a], slot[h.b]
     coupled = bool(np.any((sa >= 0) & (sb >= 0)))
-    free_a, free_b = sa >= 0, sb >= 0
-    cols = np.concatenate(
-        (
-            np.where(free_a[:, None], 3 * sa[:, None] + np.arange(3), 0),
-            np.where(free_b[:, None], 3 * sb[:, None] + np.arange(2), 0),
-        ),
-        axis=1,
-    )
-    pair_idx = (cols[:, :, None] * (3 * m) + cols[:, None, :]).reshape(-1)
     ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
     jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
-    x = mean.copy()
+    x = np.array(mean, dtype=np.float64, order="C")
+    args = (
+        np.ascontiguousarray(h.a, dtype=np.int64),
+        np.ascontiguousarray(h.b, dtype=np.int64),
+        np.ascontiguousarray(h.q, dtype=np.float64),
+        np.ascontiguousarray(h.sigma, dtype=np.float64),
+        sa.astype(np.int64),
+        sb.astype(np.int64),
+    )
     H = np.zeros((3 * m, 3 * m))
+    factor = None
     for _ in range(iterations):
-        e, Ja, Jb, sig = _residuals(x, h, radius)
-        z = e / sig
-        w = np.where(np.abs(z) <= _HUBER, 1.0, _HUBER / np.maximum(np.abs(z), 1e-12)) / sig**2
+        H, g_hits = kernels.gauss_newton_terms(
+            x, *args, float(radius), 3 * m, _HUBER, _MIN_INCIDENCE
+        )
         dx = x[free] - mean[free]
         dx[:, 2] = wrap_angle(dx[:, 2])
-        vals = np.concatenate(
-            (np.where(free_a[:, None], Ja, 0.0), np.where(free_b[:, None], Jb, 0.0)), axis=1
-        )
         g = np.einsum("mij,mj->mi", prior_info, dx).reshape(-1)
-        g += np.bincount(
-            cols.reshape(-1), weights=(vals * (w * e)[:, None]).reshape(-1), minlength=3 * m
-        )
-        outer = (w[:, None, None] * vals[:, :, None] * vals[:, None, :]).reshape(-1)
-        H = np.asarray(
-            np.bincount(pair_idx, weights=outer, minlength=9 * m * m), dtype=np.float64
-        ).reshape(3 * m, 3 * m)
+        g += g_hits
         H[ii, jj] += prior_info
         if not coupled:
             step = -np.linalg.solve(H[ii, jj], g.reshape(m, 3, 1))[:, :, 0]
         else:
-            step = -cho_solve(cho_factor(H), g).reshape(m, 3)
+            factor = cho_factor(H)
+            step = -cho_solve(factor, g).reshape(m, 3)
         x[free] = x[free] + step
         x[free, 2] = wrap_angle(x[free, 2])
     new_cov = cov.copy()
     if not coupled:
         new_cov[free] = np.linalg.inv(H[ii, jj])
     else:
-        inv = cho_solve(cho_factor(H), np.eye(3 * m))
+        inv = cho_solve(factor if factor is not None else cho_factor(H), np.eye(3 * m))
         new_cov[free] = inv[ii, jj]
     new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
     return x, new_cov, int(h.size)

@@ -168,43 +168,33 @@ def steer(
     """Pure pursuit for the followers ``rows`` (indices into ``lines``) at estimated poses
     ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2), at most at
     ``v_max`` (one for all, or one per row). Advances their progress points in place."""
-    K = lines.xy.shape[1]
-    start = lines.progress[rows]
-    win = np.minimum(start[:, None] + np.arange(_WINDOW)[None, :], K - 1)
-    pts = lines.xy[rows[:, None], win]  # (m, W, 2)
-    d = np.hypot(pts[..., 0] - pose[:, None, 0], pts[..., 1] - pose[:, None, 1])
-    k = np.argmin(d, axis=1)
-    near = win[np.arange(rows.size), k]
-    lines.progress[rows] = near
-    cross = d[np.arange(rows.size), k]
-    s_near = lines.s[rows, near]
-    target_s = s_near + lookahead
-    # the first polyline point at or beyond the lookahead arc length (points are at most
-    # SAMPLE apart, so it lies within lookahead / SAMPLE + 2 points of the nearest one)
-    span = int(math.ceil(lookahead / SAMPLE)) + 2
-    ahead = np.minimum(near[:, None] + np.arange(span)[None, :], K - 1)
-    idx = near + (lines.s[rows[:, None], ahead] < target_s[:, None]).sum(axis=1)
-    idx = np.minimum(idx, lines.count[rows] - 1)
-    nxt = lines.corner[rows, np.minimum(near + 1, K - 1)]
-    idx = np.minimum(idx, nxt)
-    tgt = lines.xy[rows, idx]
-    end = lines.count[rows] - 1 <= idx
-    tgt = np.where(end[:, None], goal, tgt)
-    dx, dy = tgt[:, 0] - pose[:, 0], tgt[:, 1] - pose[:, 1]
-    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
-    xl, yl = c * dx + s * dy, -s * dx + c * dy
-    l2 = np.maximum(xl * xl + yl * yl, 1e-12)
-    alpha = np.arctan2(yl, xl)
-    to_goal = np.hypot(goal[:, 0] - pose[:, 0], goal[:, 1] - pose[:, 1])
-    v = v_max * np.clip(to_goal / _SLOW_DOWN, _CREEP, 1.0)
-    w = 2.0 * yl / l2 * v
+    from . import kernels
+
     assert lines.spinning is not None
-    spin = np.abs(alpha) > np.where(lines.spinning[rows], ALIGNED, TURN_IN_PLACE)
-    lines.spinning[rows] = spin
-    turn_rate = 2.0 * wheel_radius * max_wheel_speed / axle
-    w = np.where(spin, np.sign(alpha) * turn_rate * np.minimum(1.0, 2.0 * np.abs(alpha)), w)
-    v = np.where(spin, 0.0, v)
-    v, w = saturate(v, w, wheel_radius, axle, max_wheel_speed)
+    m = rows.shape[0]
+    vm = np.broadcast_to(np.asarray(v_max, dtype=np.float64), (m,))
+    v, w, cross, to_goal = kernels.steer(
+        lines.xy,
+        lines.s,
+        lines.count,
+        lines.corner,
+        lines.progress,
+        lines.spinning,
+        np.ascontiguousarray(rows, dtype=np.int64),
+        np.ascontiguousarray(pose, dtype=np.float64),
+        np.ascontiguousarray(goal, dtype=np.float64),
+        float(lookahead),
+        np.ascontiguousarray(vm),
+        float(wheel_radius),
+        float(axle),
+        float(max_wheel_speed),
+        _WINDOW,
+        int(math.ceil(lookahead / SAMPLE)) + 2,
+        _SLOW_DOWN,
+        _CREEP,
+        ALIGNED,
+        TURN_IN_PLACE,
+    )
     return Steering(v, w, cross, to_goal)
 
 

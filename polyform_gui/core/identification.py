@@ -324,40 +324,33 @@ class _Context:
         K = pts.shape[0]
         if K == 0:
             return np.zeros(0, dtype=bool)
-        rx = pts[:, 0] - pose[:, 0]
-        ry = pts[:, 1] - pose[:, 1]
-        D = np.hypot(rx, ry)
-        beta = np.arctan2(ry, rx) - pose[:, 2]
-        nb = self.ranges.shape[1]
-        step = 2.0 * math.pi / nb
-        if not strict:
-            k = np.rint(beta / step).astype(np.int64)
-            off = np.abs(wrap_angle(beta - k * step))
-            rr = self.ranges[scanner, k % nb]
-            far = D + self.r + 3.0 * (self.noise * D + self.floor)
-            with np.errstate(invalid="ignore"):
-                hint = (D * np.sin(off) <= self.r - margin) & (2.0 * self.r + margin <= D)
-                hint &= np.isfinite(rr) & (rr > far + margin)
-            if margin > 0.0:
-                frac = beta / step - np.floor(beta / step)
-                hint &= np.abs(frac - 0.5) > 1e-6
-            return np.asarray(hint)
-        u = unc
-        lateral = self.r - u
-        ok = (lateral > 0.0) & (2.0 * self.r + u <= D)
-        half = np.arcsin(np.minimum(1.0, np.maximum(lateral, 0.0) / np.maximum(D, 1e-12)))
-        lo = np.ceil((beta - half) / step).astype(np.int64)
-        hi = np.floor((beta + half) / step).astype(np.int64)
-        cnt = np.where(ok, np.clip(hi - lo + 1, 0, nb), 0)
-        if cnt.sum() == 0:
-            return np.zeros(K, dtype=bool)
-        flat = np.repeat(np.arange(K), cnt)
-        first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-        k = (lo[flat] + np.arange(flat.size) - first) % nb
-        rr = self.ranges[scanner[flat], k]
-        far = D + u + 0.5 * self.r + 3.0 * (self.noise * D + self.floor)
-        beyond = np.isfinite(rr) & (rr > far[flat])
-        return np.asarray(np.bincount(flat, weights=beyond, minlength=K) > 0)
+        from . import kernels
+
+        if strict:
+            return np.asarray(
+                kernels.free_pairs(
+                    self.ranges,
+                    np.ascontiguousarray(scanner, dtype=np.int64),
+                    np.ascontiguousarray(pose, dtype=np.float64),
+                    np.ascontiguousarray(pts, dtype=np.float64),
+                    np.ascontiguousarray(unc, dtype=np.float64),
+                    float(self.r),
+                    float(self.noise),
+                    float(self.floor),
+                )
+            )
+        return np.asarray(
+            kernels.hint_pairs(
+                self.ranges,
+                np.ascontiguousarray(scanner, dtype=np.int64),
+                np.ascontiguousarray(pose, dtype=np.float64),
+                np.ascontiguousarray(pts, dtype=np.float64),
+                float(self.r),
+                float(self.noise),
+                float(self.floor),
+                float(margin),
+            )
+        )
 
 
 #: A placed follower whose own sweep leaves at least `UNEXPLAINED_LIMIT` clusters on no
@@ -534,11 +527,10 @@ def _pairs_within(
     if refs.shape[0] == 0 or wx.size == 0:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     pts = np.column_stack((wx.reshape(-1), wy.reshape(-1)))
-    found = cKDTree(refs).query_ball_point(pts, radius * (1.0 + 1e-6) + 1e-6)
-    counts = np.fromiter((len(f) for f in found), dtype=np.int64, count=len(found))
-    if counts.sum() == 0:
-        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    return np.repeat(np.arange(len(found)), counts), np.concatenate(found).astype(np.int64)
+    found = cKDTree(pts).sparse_distance_matrix(
+        cKDTree(refs), radius * (1.0 + 1e-6) + 1e-6, output_type="ndarray"
+    )
+    return found["i"].astype(np.int64), found["j"].astype(np.int64)
 
 
 # How much `_not_refuted` widens every bound, so that rounding can never make it refute a

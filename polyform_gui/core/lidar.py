@@ -1,8 +1,8 @@
 """Simulated RP LIDAR (eq. 9): a 360-degree sweep from the robot's heading, anticlockwise.
 
-`sweep_all` scans every robot of a world in one vectorised pass: all beams of all robots
-against all other robots' discs and the four arena walls, by broadcasting (chunked so
-the temporaries stay small). The measurement model, in order: true range to the first
+`sweep_all` scans every robot of a world in one pass: all beams of all robots against
+the four arena walls and, for each other robot's disc, the few beams that can reach it
+(compiled loops in `kernels`). The measurement model, in order: true range to the first
 obstacle; Gaussian noise with standard deviation ``noise_frac * range``; rounding to
 ``resolution``; readings outside [min_range, max_range] are lost; each remaining return is
 lost with probability ``dropout``. "Lost" means inf, as an RP LIDAR reports no return.
@@ -22,9 +22,6 @@ from .geometry import TWO_PI, arena_walls, as_rows, ray_segment_distance
 #: target codes in `Scan.target`
 NO_RETURN = -1
 WALL = -2
-
-# Elements of one (robots x beams x robots) temporary; bounds memory per chunk (~16 MB).
-_CHUNK_ELEMENTS = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -168,24 +165,6 @@ def _as_poses(poses: ArrayLike) -> NDArray[np.float64]:
     return as_rows(poses, 3, "poses")
 
 
-def _box_exit(
-    o: NDArray[np.float64], u: NDArray[np.float64], arena: tuple[float, float]
-) -> NDArray[np.float64]:
-    """Distance from points inside [0, W] x [0, H] to the walls along u (slab method);
-    nan for origins outside the arena, which need the general segment test."""
-    w, h = float(arena[0]), float(arena[1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tx = np.where(
-            u[:, 0] > 0, (w - o[:, 0]) / u[:, 0], np.where(u[:, 0] < 0, -o[:, 0] / u[:, 0], np.inf)
-        )
-        ty = np.where(
-            u[:, 1] > 0, (h - o[:, 1]) / u[:, 1], np.where(u[:, 1] < 0, -o[:, 1] / u[:, 1], np.inf)
-        )
-    t = np.minimum(tx, ty)
-    inside = (o[:, 0] >= 0) & (o[:, 0] <= w) & (o[:, 1] >= 0) & (o[:, 1] <= h)
-    return np.where(inside, t, np.nan)
-
-
 def true_ranges(
     poses: ArrayLike,
     radius: float,
@@ -202,68 +181,24 @@ def true_ranges(
     so instead of every beam against every disc (n_beams x n per robot) only those beams
     are intersected: a few per pair instead of hundreds. The ray-disc formula is the one
     of `geometry.ray_disc_distance`; the index window is padded and the exact test decides.
+    The walls and discs are `kernels.box_exit` and `kernels.cast_discs`.
     """
-    p = _as_poses(poses)
+    from . import kernels
+
+    p = np.ascontiguousarray(_as_poses(poses))
     n = p.shape[0]
-    idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int).reshape(-1)
-    local = spec.angles
-    nb = local.shape[0]
-    step = TWO_PI / nb
-    centres = p[:, :2]
-    wa, wb = arena_walls(*arena)
-    out_r = np.empty((idx.shape[0], nb))
-    out_t = np.empty((idx.shape[0], nb), dtype=np.int64)
-    r2 = float(radius) ** 2
-    chunk = max(1, _CHUNK_ELEMENTS // (8 * max(n, 1)))
-    for s in range(0, idx.shape[0], chunk):
-        rows_c = idx[s : s + chunk]
-        m = rows_c.shape[0]
-        # walls: every beam against the 4 segments
-        ang = p[rows_c, 2:3] + local[None, :]  # (m, nb)
-        o = np.repeat(centres[rows_c], nb, axis=0)
-        u = np.column_stack((np.cos(ang).reshape(-1), np.sin(ang).reshape(-1)))
-        rng_flat = _box_exit(o, u, arena)
-        outside = ~np.isfinite(rng_flat)
-        if outside.any():  # a robot outside the arena: the general ray-segment test
-            rng_flat[outside] = ray_segment_distance(o[outside], u[outside], wa, wb).min(axis=1)
-        tgt_flat = np.where(np.isfinite(rng_flat), WALL, NO_RETURN).astype(np.int64)
-        # discs: only the beams that can reach each one
-        rel = centres[None, :, :] - centres[rows_c, None, :]  # (m, n, 2)
-        c2 = np.einsum("mkd,mkd->mk", rel, rel) - r2
-        c2[np.arange(m), rows_c] = -1.0  # own disc: origin "inside", never hit
-        ii, jj = np.nonzero(c2 > 0.0)
-        if ii.size:
-            D = np.sqrt(c2[ii, jj] + r2)
-            rx, ry = rel[ii, jj, 0], rel[ii, jj, 1]
-            bearing = np.arctan2(ry, rx) - p[rows_c[ii], 2]
-            half = np.arcsin(np.minimum(1.0, radius / D)) + 1e-9
-            k_lo = np.ceil((bearing - half) / step).astype(np.int64)
-            cnt = np.floor((bearing + half) / step).astype(np.int64) - k_lo + 1
-            cnt = np.clip(cnt, 0, nb)
-            pair = np.repeat(np.arange(ii.size), cnt)
-            first = np.repeat(np.cumsum(cnt) - cnt, cnt)
-            k = (k_lo[pair] + np.arange(pair.size) - first) % nb
-            a = p[rows_c[ii[pair]], 2] + local[k]
-            ux, uy = np.cos(a), np.sin(a)
-            b = ux * rx[pair] + uy * ry[pair]
-            cc = c2[ii[pair], jj[pair]]
-            disc = b * b - cc
-            hit = (disc >= 0.0) & (b > 0.0)
-            t = np.full(b.shape, np.inf)
-            np.divide(cc, b + np.sqrt(np.where(hit, disc, 0.0)), out=t, where=hit)
-            row = ii[pair] * nb + k
-            keep = np.isfinite(t)
-            row, t, who = row[keep], t[keep], jj[pair][keep]
-            order = np.lexsort((t, row))  # nearest disc first within each beam
-            row, t, who = row[order], t[order], who[order]
-            lead = np.ones(row.shape, dtype=bool)
-            lead[1:] = row[1:] != row[:-1]
-            row, t, who = row[lead], t[lead], who[lead]
-            closer = t <= rng_flat[row]
-            rng_flat[row[closer]] = t[closer]
-            tgt_flat[row[closer]] = who[closer]
-        out_r[s : s + m] = rng_flat.reshape(m, nb)
-        out_t[s : s + m] = tgt_flat.reshape(m, nb)
+    idx = np.arange(n) if rows is None else np.asarray(rows, dtype=np.int64).reshape(-1)
+    local = np.ascontiguousarray(spec.angles, dtype=np.float64)
+    out_r = kernels.box_exit(p, idx, local, float(arena[0]), float(arena[1]))
+    outside = ~np.isfinite(out_r)
+    if outside.any():  # a robot outside the arena: the general ray-segment test
+        wa, wb = arena_walls(*arena)
+        ang = p[idx, 2:3] + local[None, :]
+        o = np.broadcast_to(p[idx, None, :2], ang.shape + (2,))[outside]
+        u = np.column_stack((np.cos(ang[outside]), np.sin(ang[outside])))
+        out_r[outside] = ray_segment_distance(o, u, wa, wb).min(axis=1)
+    out_t = np.where(np.isfinite(out_r), WALL, NO_RETURN).astype(np.int64)
+    kernels.cast_discs(p, idx, local, float(radius), out_r, out_t)
     return out_r, out_t
 
 

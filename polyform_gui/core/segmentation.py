@@ -81,24 +81,15 @@ def _fit_centre(
     pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """Gauss-Newton for min sum (|p_i - c| - r)^2 from ``start``; the radius is known."""
-    c = start.astype(float).copy()
-    for _ in range(20):
-        d = pts - c
-        n = np.hypot(d[:, 0], d[:, 1])
-        n = np.where(n > 1e-12, n, 1e-12)
-        f = n - radius
-        ux, uy = d[:, 0] / n, d[:, 1] / n  # the Jacobian is -u; solve the 2x2 normal equations
-        a, b, e = ux @ ux, ux @ uy, uy @ uy
-        gx, gy = ux @ f, uy @ f
-        det = a * e - b * b
-        if det <= 1e-12 * max(a * e, 1e-300):
-            break  # all hits on one ray: no sideways information
-        sx, sy = (e * gx - b * gy) / det, (a * gy - b * gx) / det
-        c[0] += sx
-        c[1] += sy
-        if sx * sx + sy * sy < 1e-16:  # 1e-8 px
-            break
-    return c
+    from . import kernels
+
+    return np.asarray(
+        kernels.fit_centre(
+            np.ascontiguousarray(pts, dtype=np.float64),
+            float(radius),
+            np.array(start, dtype=np.float64),
+        )
+    )
 
 
 def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:

@@ -53,9 +53,9 @@ import numpy as np
 from . import capt, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
-from .estimation import Hits, correct, move, odometry_draw, predict, sightings
+from .estimation import Hits, correct, sightings
 from .formation import ROTATION_STEPS, best_rotation, formation_goals
-from .guidance import make_polylines, polyline, replace_line, steer, wheel_distances
+from .guidance import make_polylines, polyline, replace_line, steer
 from .lidar import Scan, measure, sweep_all, true_ranges
 from .planning import Path
 from .routing import Route, plan_path, route
@@ -431,6 +431,8 @@ class _Execution:
 
     def run(self, clock: _Clock | None) -> Generator[float, None, None]:
         """The tick loop; ``clock`` (if any) is told where the time goes."""
+        from . import kernels
+
         lap = clock.lap if clock is not None else _no_lap
         s = self.s
         m = s.motion
@@ -493,16 +495,25 @@ class _Execution:
             w[~go] = 0.0
             self._replan_if_off(t - dt, rows, st.cross_track, go)
             lap("execute: supervise")
-            dr, dl = wheel_distances(v, w, g.axle_length, dt)
-            ds, dth = odometry_draw(dr, dl, g.axle_length, odo.travel, odo.turn, self.rng)
-            new_true = move(self.true, ds, dth)
-            self.travelled += np.hypot(
-                new_true[:, 0] - self.true[:, 0], new_true[:, 1] - self.true[:, 1]
-            )
-            self.true = new_true
-            trk = self.tracked
-            self.mean[trk], self.cov[trk] = predict(
-                self.mean[trk], self.cov[trk], dr[trk], dl[trk], g.axle_length, odo.travel, odo.turn
+            # the slip, drawn as `estimation.odometry_draw` draws it; then the motion and
+            # the prediction (`estimation.predict`) in one compiled pass
+            z = self.rng.standard_normal((2, self.n1))
+            z_turn = np.asarray(self.rng.standard_normal(self.n1))
+            self.true = self.true.copy()
+            kernels.move_and_predict(
+                self.true,
+                self.mean,
+                self.cov,
+                self.tracked,
+                v,
+                w,
+                z,
+                z_turn,
+                self.travelled,
+                g.axle_length,
+                dt,
+                odo.travel,
+                odo.turn,
             )
             self._contacts(t)
             lap("execute: move")

@@ -74,25 +74,18 @@ def crowding(
     that slack can ever lose. ``doubt`` (per robot, arena units) widens both distances
     for a pair by the sum of the two robots' doubts: the leader keeps robots apart by
     what it believes plus how unsure it is."""
-    now = np.hypot(here[:, None, 0] - here[None, :, 0], here[:, None, 1] - here[None, :, 1])
-    fx, fy = future[..., 0], future[..., 1]
-    gap_s = np.hypot(
-        fx[:, None, :] - here[None, :, 0, None], fy[:, None, :] - here[None, :, 1, None]
+    from . import kernels
+
+    d = np.zeros(0) if doubt is None else np.ascontiguousarray(doubt, dtype=np.float64)
+    vs_future, vs_standing = kernels.crowding(
+        np.ascontiguousarray(here, dtype=np.float64),
+        np.ascontiguousarray(future, dtype=np.float64),
+        np.ascontiguousarray(movers, dtype=np.bool_),
+        float(clear),
+        float(hard),
+        d,
+        SLACK,
     )
-    gap_f = np.hypot(fx[:, None, :] - fx[None, :, :], fy[:, None, :] - fy[None, :, :])
-    if doubt is not None:
-        extra = doubt[:, None] + doubt[None, :]
-        clear = clear + extra  # type: ignore[assignment]
-        hard = hard + extra  # type: ignore[assignment]
-    with np.errstate(invalid="ignore"):
-        gs, gf = gap_s.min(axis=2), gap_f.min(axis=2)
-        vs_standing = ((gs < hard) & (gs < now - 1e-9)) | ((gs < clear) & (gs < now - SLACK))
-        vs_future = ((gf < hard) & (gf < now - 1e-9)) | ((gf < clear) & (gf < now - SLACK))
-    rows = ~movers
-    vs_standing[rows] = False
-    vs_future[rows] = False
-    np.fill_diagonal(vs_standing, False)
-    np.fill_diagonal(vs_future, False)
     return vs_future, vs_standing
 
 

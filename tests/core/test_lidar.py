@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-import polyform_gui.core.lidar as lidar
 from polyform_gui.core.geometry import arena_walls, ray_disc_distance, ray_segment_distance
 from polyform_gui.core.lidar import NO_RETURN, WALL, LidarSpec, sweep_all, sweep_one
 
@@ -118,17 +117,6 @@ def test_matches_geometry_per_beam() -> None:
             ray_segment_distance(o, u, wa, wb).min(axis=1),
         )
         np.testing.assert_allclose(s.ranges, t, rtol=1e-12)
-
-
-def test_chunked_equals_unchunked(monkeypatch: pytest.MonkeyPatch) -> None:
-    g = rng(4)
-    poses = np.column_stack((g.uniform(20, 480, (40, 2)), g.uniform(-math.pi, math.pi, 40)))
-    whole = sweep_all(poses, R, EXACT, ARENA, rng())
-    monkeypatch.setattr(lidar, "_CHUNK_ELEMENTS", 1000)
-    parts = sweep_all(poses, R, EXACT, ARENA, rng())
-    for a, b in zip(whole, parts, strict=True):
-        np.testing.assert_array_equal(a.ranges, b.ranges)
-        np.testing.assert_array_equal(a.target, b.target)
 
 
 def test_sweep_one_equals_sweep_all_row() -> None:

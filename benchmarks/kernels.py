@@ -1,0 +1,99 @@
+"""The compiled kernels against the numpy expressions they replaced: whole runs.
+
+    python benchmarks/kernels.py [--sizes 7,20,50,100] [--repeat 3]
+
+For each N, one seeded layout at the scale benchmark's density (see scale.py), run end
+to end by `simulate` twice in the same process: as it is (the ray casting, sightings,
+joint correction, free-space tests, circle fits, crowding checks, steering and motion
+compiled, in `polyform_gui.core.kernels`), and with the numpy originals of those eight
+steps (`tests/core/reference_kernels.py`) patched in. Checks that both runs are the same bit
+for bit (trajectory, estimates, covariances, events, metrics) and prints both times,
+their ratio, and where the compiled run's time goes. Each side is the best of
+``--repeat`` runs; the kernels are compiled (or loaded from numba's cache) before timing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import math
+import sys
+import time
+from pathlib import Path
+from unittest import mock
+
+import numpy as np
+from scale import geometry
+
+from polyform_gui.core import identification, kernels, segmentation, simulation
+from polyform_gui.core import scenario as S
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "core"))
+import reference_kernels as ref  # noqa: E402
+
+
+def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
+    return [
+        mock.patch.object(simulation, "true_ranges", ref.true_ranges),
+        mock.patch.object(simulation, "sightings", ref.sightings),
+        mock.patch.object(simulation, "correct", ref.correct),
+        mock.patch.object(simulation, "crowding", ref.crowding),
+        mock.patch.object(identification._Context, "free_pairs", ref.free_pairs),
+        mock.patch.object(segmentation, "_fit_centre", ref._fit_centre),
+        mock.patch.object(simulation, "steer", ref.steer),
+        mock.patch.object(kernels, "move_and_predict", ref.move_and_predict),
+    ]
+
+
+def _digest(run: simulation.Run) -> str:
+    h = hashlib.sha256()
+    for a in (run.trajectory, run.estimates, run.covariances, run.times):
+        h.update(np.ascontiguousarray(a).tobytes())
+    h.update(repr(run.metrics).encode())
+    h.update(repr(run.events).encode())
+    return h.hexdigest()
+
+
+def _best(s: S.Scenario, repeat: int, numpy: bool) -> tuple[float, simulation.Run]:
+    best, run = math.inf, None
+    for _ in range(repeat):
+        patches = _numpy_patches() if numpy else []
+        for p in patches:
+            p.start()
+        try:
+            t0 = time.perf_counter()
+            run = simulation.simulate(s, s.method)
+            best = min(best, time.perf_counter() - t0)
+        finally:
+            for p in patches:
+                p.stop()
+    assert run is not None
+    return best, run
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", default="7,20,50,100")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    warm = S.random_scenario(3, 150.0, np.random.default_rng(0))
+    simulation.simulate(warm, warm.method)  # compile or load every kernel once
+    print(f"{'N':>4} {'kernels s':>10} {'numpy s':>8} {'ratio':>6}  same  kernels run: top steps")
+    for n in (int(v) for v in args.sizes.split(",")):
+        spread, side = geometry(n)
+        base = S.Scenario(arena=S.Arena(side, side), solver="exact" if n > 7 else "heap")
+        s = S.random_scenario(n, spread, np.random.default_rng(1000 * n), base=base)
+        t_k, run_k = _best(s, args.repeat, numpy=False)
+        t_n, run_n = _best(s, args.repeat, numpy=True)
+        same = _digest(run_k) == _digest(run_n)
+        total = sum(run_k.timings.values()) or 1.0
+        top = sorted(run_k.timings.items(), key=lambda kv: -kv[1])[:4]
+        steps = ", ".join(f"{k.removeprefix('execute: ')} {100 * v / total:.0f}%" for k, v in top)
+        flag = "yes" if same else "NO"
+        print(f"{n:>4} {t_k:10.2f} {t_n:8.2f} {t_n / t_k:5.1f}x  {flag:>4}  {steps}")
+        if not same:
+            raise SystemExit(f"N = {n}: the compiled run differs from the numpy run")
+
+
+if __name__ == "__main__":
+    main()

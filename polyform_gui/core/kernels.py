@@ -1,0 +1,575 @@
+"""Compiled inner loops: the per-sweep work of the closed loop and identification's
+free-space test, each a loop over what numpy did in many whole-array passes.
+
+Every kernel here replaces one numpy expression and does the same floating-point
+operations in the same order (`math.sin` and `np.sin` call the same C library, and
+the sums run in the order numpy's ``bincount`` ran them), so the results are the same
+bit for bit: the tests compare each with the numpy expression it replaced, kept in
+``tests/core/reference_kernels.py``, on random cases, and ``benchmarks/kernels.py``
+prints the speed-up side by side.
+
+numba compiles each kernel on its first call and caches the machine code beside this
+file (a frozen app, which has no source files, compiles once per start instead). The
+module is imported only by the functions that call it, so ``polyform --help`` and a
+refused input never load numba.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numba
+import numpy as np
+
+# A frozen app has no source files to key a cache on: it compiles once per start.
+_CACHE = not getattr(sys, "frozen", False)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def box_exit(  # pragma: no cover - compiled
+    p: np.ndarray, rows: np.ndarray, local: np.ndarray, w: float, h: float
+) -> np.ndarray:
+    """(len(rows), beams): distance to the walls of [0, w] x [0, h] along each beam (the
+    slab method of `lidar._box_exit`); nan for a robot outside the arena."""
+    m, nb = rows.shape[0], local.shape[0]
+    out = np.empty((m, nb))
+    for r in range(m):
+        i = rows[r]
+        ox, oy, th = p[i, 0], p[i, 1], p[i, 2]
+        inside = ox >= 0.0 and ox <= w and oy >= 0.0 and oy <= h
+        for k in range(nb):
+            if not inside:
+                out[r, k] = np.nan
+                continue
+            a = th + local[k]
+            ux, uy = math.cos(a), math.sin(a)
+            if ux > 0.0:
+                tx = (w - ox) / ux
+            elif ux < 0.0:
+                tx = -ox / ux
+            else:
+                tx = np.inf
+            if uy > 0.0:
+                ty = (h - oy) / uy
+            elif uy < 0.0:
+                ty = -oy / uy
+            else:
+                ty = np.inf
+            out[r, k] = min(tx, ty)
+    return out
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def cast_discs(  # pragma: no cover - compiled
+    p: np.ndarray,
+    rows: np.ndarray,
+    local: np.ndarray,
+    radius: float,
+    ranges: np.ndarray,
+    target: np.ndarray,
+) -> None:
+    """Shorten ``ranges`` (len(rows), beams) in place to the nearest robot disc each beam
+    hits, and set ``target`` to that robot. Only the beams within asin(r / D) (padded by
+    1e-9) of a disc's bearing are intersected, as in `lidar.true_ranges`; a disc ties
+    with a wall in the disc's favour and with another disc in the lower index's."""
+    n, nb = p.shape[0], local.shape[0]
+    step = 2.0 * math.pi / nb
+    r2 = radius * radius
+    best = np.empty(nb)
+    for r in range(rows.shape[0]):
+        i = rows[r]
+        ox, oy, th = p[i, 0], p[i, 1], p[i, 2]
+        best[:] = np.inf
+        for j in range(n):
+            if j == i:
+                continue
+            rx, ry = p[j, 0] - ox, p[j, 1] - oy
+            c2 = (rx * rx + ry * ry) - r2
+            if not c2 > 0.0:
+                continue
+            d = math.sqrt(c2 + r2)
+            bearing = math.atan2(ry, rx) - th
+            half = math.asin(min(1.0, radius / d)) + 1e-9
+            lo = math.ceil((bearing - half) / step)
+            cnt = math.floor((bearing + half) / step) - lo + 1
+            cnt = min(max(cnt, 0), nb)
+            for q in range(cnt):
+                k = (lo + q) % nb
+                a = th + local[k]
+                ux, uy = math.cos(a), math.sin(a)
+                b = ux * rx + uy * ry
+                disc = b * b - c2
+                if disc >= 0.0 and b > 0.0:
+                    t = c2 / (b + math.sqrt(disc))
+                    if t < best[k]:
+                        best[k] = t
+                        if t <= ranges[r, k]:
+                            ranges[r, k] = t
+                            target[r, k] = j
+    return
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def sightings(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    kk: np.ndarray,
+    aa: np.ndarray,
+    bb: np.ndarray,
+    rel: np.ndarray,
+    dist: np.ndarray,
+    gate: np.ndarray,
+    mean: np.ndarray,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    sigma_floor: float,
+    gate_sigma: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The kept hits of `estimation.sightings` for its gated pairs (k = row of ``ranges``,
+    scanner a, target b): (pair index, beam, local point q, sigma) in pair-then-beam order,
+    one per (row, beam), the one whose residual is smallest (the first of equals)."""
+    nb = ranges.shape[1]
+    npair = kk.shape[0]
+    lo = np.empty(npair, np.int64)
+    cnt = np.empty(npair, np.int64)
+    total = 0
+    for t in range(npair):
+        bearing = math.atan2(rel[t, 1], rel[t, 0]) - mean[aa[t], 2]
+        half = math.asin(min(1.0, (radius + gate[t]) / dist[t]))
+        lo[t] = math.ceil((bearing - half) / step)
+        c = math.floor((bearing + half) / step) - lo[t] + 1
+        cnt[t] = min(max(c, 0), nb)
+        total += cnt[t]
+    c_pair = np.empty(total, np.int64)
+    c_beam = np.empty(total, np.int64)
+    c_q = np.empty((total, 2))
+    c_sig = np.empty(total)
+    c_res = np.empty(total)
+    best = np.full((ranges.shape[0], nb), -1, np.int64)
+    m = 0
+    for t in range(npair):
+        a, b, row = aa[t], bb[t], kk[t]
+        th = mean[a, 2]
+        c, s = math.cos(th), math.sin(th)
+        for u in range(cnt[t]):
+            beam = (lo[t] + u) % nb
+            rho = ranges[row, beam]
+            if not math.isfinite(rho):
+                continue
+            ang = beam * step
+            qx, qy = rho * math.cos(ang), rho * math.sin(ang)
+            wx = mean[a, 0] + c * qx - s * qy
+            wy = mean[a, 1] + s * qx + c * qy
+            res = abs(math.hypot(wx - mean[b, 0], wy - mean[b, 1]) - radius)
+            sig = max(noise_frac * rho, sigma_floor)
+            if not res <= gate[t] + gate_sigma * sig:
+                continue
+            c_pair[m], c_beam[m] = t, beam
+            c_q[m, 0], c_q[m, 1] = qx, qy
+            c_sig[m], c_res[m] = sig, res
+            prev = best[row, beam]
+            if prev < 0 or res < c_res[prev]:
+                best[row, beam] = m
+            m += 1
+    keep = np.zeros(m, np.bool_)
+    for i in range(m):
+        keep[i] = best[kk[c_pair[i]], c_beam[i]] == i
+    sel = np.flatnonzero(keep)
+    return c_pair[sel], c_beam[sel], c_q[sel], c_sig[sel]
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def normal_equations(  # pragma: no cover - compiled
+    cols: np.ndarray, vals: np.ndarray, w: np.ndarray, e: np.ndarray, size: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """(H, g) of `estimation.correct`'s Gauss-Newton step, before the priors: the sums
+    over hits of w vals vals^T and vals w e scattered to ``cols`` (each hit's 5 slots),
+    accumulated hit by hit, slot by slot, as ``np.bincount`` accumulated them."""
+    H = np.zeros((size, size))
+    g = np.zeros(size)
+    for h in range(cols.shape[0]):
+        we = w[h] * e[h]
+        for r in range(5):
+            g[cols[h, r]] += vals[h, r] * we
+            wr = w[h] * vals[h, r]
+            for c in range(5):
+                H[cols[h, r], cols[h, c]] += wr * vals[h, c]
+    return H, g
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def free_pairs(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    scanner: np.ndarray,
+    pose: np.ndarray,
+    pts: np.ndarray,
+    unc: np.ndarray,
+    radius: float,
+    noise: float,
+    floor: float,
+) -> np.ndarray:
+    """The strict test of `identification._Context.free_pairs`: does one of the beams that
+    would hit a robot anywhere within ``unc[i]`` of ``pts[i]`` read clearly beyond it?"""
+    nb = ranges.shape[1]
+    step = 2.0 * math.pi / nb
+    out = np.zeros(pts.shape[0], np.bool_)
+    for i in range(pts.shape[0]):
+        rx = pts[i, 0] - pose[i, 0]
+        ry = pts[i, 1] - pose[i, 1]
+        d = math.hypot(rx, ry)
+        u = unc[i]
+        lateral = radius - u
+        if not (lateral > 0.0 and 2.0 * radius + u <= d):
+            continue
+        beta = math.atan2(ry, rx) - pose[i, 2]
+        half = math.asin(min(1.0, max(lateral, 0.0) / max(d, 1e-12)))
+        lo = math.ceil((beta - half) / step)
+        cnt = math.floor((beta + half) / step) - lo + 1
+        cnt = min(max(cnt, 0), nb)
+        far = d + u + 0.5 * radius + 3.0 * (noise * d + floor)
+        row = scanner[i]
+        for q in range(cnt):
+            rr = ranges[row, (lo + q) % nb]
+            if math.isfinite(rr) and rr > far:
+                out[i] = True
+                break
+    return out
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def hint_pairs(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    scanner: np.ndarray,
+    pose: np.ndarray,
+    pts: np.ndarray,
+    radius: float,
+    noise: float,
+    floor: float,
+    margin: float,
+) -> np.ndarray:
+    """The hint of `identification._Context.free_pairs` (``strict=False``): the beam
+    nearest each point's bearing reads clearly beyond it, by ``margin`` against it, and
+    (with ``margin`` > 0) the point is not halfway between two beams."""
+    nb = ranges.shape[1]
+    step = 2.0 * math.pi / nb
+    two_pi = 2.0 * math.pi
+    out = np.zeros(pts.shape[0], np.bool_)
+    for i in range(pts.shape[0]):
+        rx = pts[i, 0] - pose[i, 0]
+        ry = pts[i, 1] - pose[i, 1]
+        d = math.hypot(rx, ry)
+        beta = math.atan2(ry, rx) - pose[i, 2]
+        k = np.int64(np.rint(beta / step))
+        off = abs((beta - k * step + math.pi) % two_pi - math.pi)
+        rr = ranges[scanner[i], k % nb]
+        far = d + radius + 3.0 * (noise * d + floor)
+        hint = d * math.sin(off) <= radius - margin and 2.0 * radius + margin <= d
+        hint = hint and math.isfinite(rr) and rr > far + margin
+        if hint and margin > 0.0:
+            frac = beta / step - math.floor(beta / step)
+            hint = abs(frac - 0.5) > 1e-6
+        out[i] = hint
+    return out
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def gauss_newton_terms(  # pragma: no cover - compiled
+    x: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    q: np.ndarray,
+    sigma: np.ndarray,
+    sa: np.ndarray,
+    sb: np.ndarray,
+    radius: float,
+    size: int,
+    huber: float,
+    min_incidence: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(H, g) of one Gauss-Newton step of `estimation.correct`, before the priors.
+
+    For each hit: its residual and Jacobian (`estimation._residuals`), its Huber weight,
+    and its 5 slots (scanner a's x, y, theta at ``3 sa``, target b's x, y at ``3 sb``; a
+    robot held fixed has slot -1, whose entries are 0 at column 0), summed into H and g
+    hit by hit and slot by slot, the order in which ``np.bincount`` summed them."""
+    H = np.zeros((size, size))
+    g = np.zeros(size)
+    cols = np.zeros(5, np.int64)
+    vals = np.zeros(5)
+    for h in range(a.shape[0]):
+        ia, ib = a[h], b[h]
+        th = x[ia, 2]
+        c, s = math.cos(th), math.sin(th)
+        q0, q1 = q[h, 0], q[h, 1]
+        rx = c * q0 - s * q1
+        ry = s * q0 + c * q1
+        dx = x[ia, 0] + rx - x[ib, 0]
+        dy = x[ia, 1] + ry - x[ib, 1]
+        n = max(math.hypot(dx, dy), 1e-9)
+        ux, uy = dx / n, dy / n
+        e = n - radius
+        qn = max(math.hypot(q0, q1), 1e-9)
+        cos_inc = abs((rx * ux + ry * uy) / qn)
+        sig = sigma[h] * max(cos_inc, min_incidence)
+        az = abs(e / sig)
+        w = (1.0 if az <= huber else huber / max(az, 1e-12)) / sig**2
+        if sa[h] >= 0:
+            cols[0], cols[1], cols[2] = 3 * sa[h], 3 * sa[h] + 1, 3 * sa[h] + 2
+            vals[0], vals[1], vals[2] = ux, uy, -ux * ry + uy * rx
+        else:
+            cols[0] = cols[1] = cols[2] = 0
+            vals[0] = vals[1] = vals[2] = 0.0
+        if sb[h] >= 0:
+            cols[3], cols[4] = 3 * sb[h], 3 * sb[h] + 1
+            vals[3], vals[4] = -ux, -uy
+        else:
+            cols[3] = cols[4] = 0
+            vals[3] = vals[4] = 0.0
+        we = w * e
+        for r in range(5):
+            g[cols[r]] += vals[r] * we
+            wr = w * vals[r]
+            for k in range(5):
+                H[cols[r], cols[k]] += wr * vals[k]
+    return H, g
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _nanmin_step(m: float, d: float) -> float:  # pragma: no cover - compiled
+    """One step of ``np.min``: nan wins, as it does there."""
+    if m != m or d != d:
+        return np.nan
+    return d if d < m else m
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def crowding(  # pragma: no cover - compiled
+    here: np.ndarray,
+    future: np.ndarray,
+    movers: np.ndarray,
+    clear: float,
+    hard: float,
+    doubt: np.ndarray,
+    slack: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`supervision.crowding` (``doubt`` of length 0 for none): the closest approach of
+    each mover's predicted positions to every other robot's (future) and standing
+    (here) position, against ``hard`` and ``clear`` widened by the two doubts."""
+    n, steps = future.shape[0], future.shape[1]
+    vs_future = np.zeros((n, n), np.bool_)
+    vs_standing = np.zeros((n, n), np.bool_)
+    widen = doubt.shape[0] > 0
+    for k in range(n):
+        if not movers[k]:
+            continue
+        for j in range(n):
+            if j == k:
+                continue
+            now = math.hypot(here[k, 0] - here[j, 0], here[k, 1] - here[j, 1])
+            gs = np.inf
+            gf = np.inf
+            for t in range(steps):
+                fx, fy = future[k, t, 0], future[k, t, 1]
+                gs = _nanmin_step(gs, math.hypot(fx - here[j, 0], fy - here[j, 1]))
+                gf = _nanmin_step(gf, math.hypot(fx - future[j, t, 0], fy - future[j, t, 1]))
+            cl, hd = clear, hard
+            if widen:
+                extra = doubt[k] + doubt[j]
+                cl, hd = clear + extra, hard + extra
+            vs_standing[k, j] = (gs < hd and gs < now - 1e-9) or (gs < cl and gs < now - slack)
+            vs_future[k, j] = (gf < hd and gf < now - 1e-9) or (gf < cl and gf < now - slack)
+    return vs_future, vs_standing
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def fit_centre(  # pragma: no cover - compiled
+    pts: np.ndarray, radius: float, start: np.ndarray
+) -> np.ndarray:
+    """`segmentation._fit_centre`: Gauss-Newton for min sum (|p_i - c| - r)^2 from
+    ``start`` (the dot products through BLAS, as numpy's ``@`` does them)."""
+    c = start.copy()
+    m = pts.shape[0]
+    ux = np.empty(m)
+    uy = np.empty(m)
+    f = np.empty(m)
+    for _ in range(20):
+        for i in range(m):
+            dx, dy = pts[i, 0] - c[0], pts[i, 1] - c[1]
+            n = math.hypot(dx, dy)
+            n = n if n > 1e-12 else 1e-12
+            f[i] = n - radius
+            ux[i], uy[i] = dx / n, dy / n
+        a, b, e = np.dot(ux, ux), np.dot(ux, uy), np.dot(uy, uy)
+        gx, gy = np.dot(ux, f), np.dot(uy, f)
+        det = a * e - b * b
+        if det <= 1e-12 * max(a * e, 1e-300):
+            break
+        sx, sy = (e * gx - b * gy) / det, (a * gy - b * gx) / det
+        c[0] += sx
+        c[1] += sy
+        if sx * sx + sy * sy < 1e-16:
+            break
+    return c
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def steer(  # pragma: no cover - compiled
+    xy: np.ndarray,
+    s: np.ndarray,
+    count: np.ndarray,
+    corner: np.ndarray,
+    progress: np.ndarray,
+    spinning: np.ndarray,
+    rows: np.ndarray,
+    pose: np.ndarray,
+    goal: np.ndarray,
+    lookahead: float,
+    v_max: np.ndarray,
+    wheel_radius: float,
+    axle: float,
+    max_wheel_speed: float,
+    window: int,
+    span: int,
+    slow_down: float,
+    creep: float,
+    aligned: float,
+    turn_in_place: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`guidance.steer` row by row: (v, w, cross-track, to goal); advances ``progress``
+    and ``spinning`` in place."""
+    K = xy.shape[1]
+    m = rows.shape[0]
+    v_out, w_out = np.empty(m), np.empty(m)
+    cross_out, goal_out = np.empty(m), np.empty(m)
+    turn_rate = 2.0 * wheel_radius * max_wheel_speed / axle
+    for i in range(m):
+        j = rows[i]
+        px, py, pth = pose[i, 0], pose[i, 1], pose[i, 2]
+        start = progress[j]
+        near, best = -1, 0.0
+        for u in range(window):
+            p = min(start + u, K - 1)
+            d = math.hypot(xy[j, p, 0] - px, xy[j, p, 1] - py)
+            if d != d:  # np.argmin stops at the first nan
+                near, best = p, d
+                break
+            if near < 0 or d < best:
+                near, best = p, d
+        progress[j] = near
+        target_s = s[j, near] + lookahead
+        idx = near
+        for u in range(span):
+            if s[j, min(near + u, K - 1)] < target_s:
+                idx += 1
+        idx = min(idx, count[j] - 1)
+        idx = min(idx, corner[j, min(near + 1, K - 1)])
+        if count[j] - 1 <= idx:
+            tx, ty = goal[i, 0], goal[i, 1]
+        else:
+            tx, ty = xy[j, idx, 0], xy[j, idx, 1]
+        dx, dy = tx - px, ty - py
+        c, sn = math.cos(pth), math.sin(pth)
+        xl, yl = c * dx + sn * dy, -sn * dx + c * dy
+        l2 = max(xl * xl + yl * yl, 1e-12)
+        alpha = math.atan2(yl, xl)
+        to_goal = math.hypot(goal[i, 0] - px, goal[i, 1] - py)
+        v = v_max[i] * min(max(to_goal / slow_down, creep), 1.0)
+        w = 2.0 * yl / l2 * v
+        spin = abs(alpha) > (aligned if spinning[j] else turn_in_place)
+        spinning[j] = spin
+        if spin:
+            sign = 1.0 if alpha > 0.0 else (-1.0 if alpha < 0.0 else 0.0)
+            w = sign * turn_rate * min(1.0, 2.0 * abs(alpha))
+            v = 0.0
+        half = 0.5 * w * axle
+        peak = max(abs(v + half), abs(v - half)) / wheel_radius
+        k = max_wheel_speed / max(peak, 1e-300) if peak > max_wheel_speed else 1.0
+        v_out[i], w_out[i] = v * k, w * k
+        cross_out[i], goal_out[i] = best, to_goal
+    return v_out, w_out, cross_out, goal_out
+
+
+_EPS = float(np.finfo(np.float64).eps)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _sinc(x: float) -> float:  # pragma: no cover - compiled
+    """``np.sinc`` as numpy computes it: sin(pi x) / (pi x), eps in place of 0."""
+    y = math.pi * x
+    if y == 0.0:
+        y = _EPS
+    return math.sin(y) / y
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _wrap(a: float) -> float:  # pragma: no cover - compiled
+    """`geometry.wrap_angle`."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def move_and_predict(  # pragma: no cover - compiled
+    true: np.ndarray,
+    mean: np.ndarray,
+    cov: np.ndarray,
+    tracked: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    z: np.ndarray,
+    z_turn: np.ndarray,
+    travelled: np.ndarray,
+    axle: float,
+    dt: float,
+    travel: float,
+    turn: float,
+) -> None:
+    """One tick's motion, in place: the wheel distances of (v, w) over ``dt``
+    (`guidance.wheel_distances`), the slip drawn as ``z`` (2, n) and ``z_turn`` (n,)
+    (`estimation.odometry_draw`), the true poses moved on their exact arcs and the
+    distance added to ``travelled``; then every tracked robot's estimate predicted
+    from the commanded distances (`estimation.predict`)."""
+    k2 = travel * travel
+    F = np.zeros((3, 3))
+    G = np.zeros((3, 2))
+    Q = np.zeros((2, 2))
+    for i in range(true.shape[0]):
+        half = 0.5 * w[i] * axle
+        dr, dl = (v[i] + half) * dt, (v[i] - half) * dt
+        ar, al = abs(dr), abs(dl)
+        r = dr + travel * math.sqrt(ar) * z[0, i]
+        left = dl + travel * math.sqrt(al) * z[1, i]
+        extra = z_turn[i] * turn * math.sqrt(abs(dr - dl) / axle)
+        ds, dth = 0.5 * (r + left), (r - left) / axle + extra
+        x0, y0, th0 = true[i, 0], true[i, 1], true[i, 2]
+        a = dth * 1.0
+        mid = th0 + 0.5 * a
+        chord = ds * 1.0 * _sinc(0.5 * a / math.pi)
+        x1, y1 = x0 + chord * math.cos(mid), y0 + chord * math.sin(mid)
+        true[i, 0], true[i, 1], true[i, 2] = x1, y1, _wrap(th0 + a)
+        travelled[i] += math.hypot(x1 - x0, y1 - y0)
+        if not tracked[i]:
+            continue
+        ds, dth = 0.5 * (dr + dl), (dr - dl) / axle
+        mx, my, mth = mean[i, 0], mean[i, 1], mean[i, 2]
+        a = dth * 1.0
+        mid = mth + 0.5 * a
+        chord = ds * 1.0 * _sinc(0.5 * a / math.pi)
+        mean[i, 0], mean[i, 1] = mx + chord * math.cos(mid), my + chord * math.sin(mid)
+        mean[i, 2] = _wrap(mth + a)
+        hd = 0.5 * dth
+        mid = mth + hd
+        chord = ds * _sinc(hd / math.pi)
+        c, s = math.cos(mid), math.sin(mid)
+        F[:] = 0.0
+        F[0, 0] = F[1, 1] = F[2, 2] = 1.0
+        F[0, 2] = -chord * s
+        F[1, 2] = chord * c
+        G[:] = 0.0
+        G[0, 0], G[1, 0] = c, s
+        G[0, 1], G[1, 1] = -0.5 * chord * s, 0.5 * chord * c
+        G[2, 1] = 1.0
+        Q[0, 0] = 0.25 * k2 * (ar + al)
+        Q[1, 1] = k2 * (ar + al) / (axle * axle) + turn * turn * abs(dr - dl) / axle
+        Q[0, 1] = Q[1, 0] = 0.5 * k2 * (ar - al) / axle
+        cov[i] = np.dot(np.dot(F, cov[i]), F.T) + np.dot(np.dot(G, Q), G.T)

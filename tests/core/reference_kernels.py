@@ -1,0 +1,504 @@
+"""The numpy expressions that `polyform_gui.core.kernels` replaced, kept as they were
+so that tests can check that the compiled kernels decide bit for bit as they did, and
+`benchmarks/kernels.py` can time the two side by side."""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import cho_factor, cho_solve
+
+from polyform_gui.core.estimation import (
+    _HIT_GATE_SIGMA,
+    _HUBER,
+    _SIGMA_FLOOR,
+    FloatArray,
+    Hits,
+    _no_hits,
+    _residuals,
+    move,
+    predict,
+)
+from polyform_gui.core.geometry import arena_walls, as_rows, ray_segment_distance, wrap_angle
+from polyform_gui.core.guidance import (
+    _CREEP,
+    _SLOW_DOWN,
+    _WINDOW,
+    ALIGNED,
+    SAMPLE,
+    TURN_IN_PLACE,
+    Polylines,
+    Steering,
+    saturate,
+    wheel_distances,
+)
+from polyform_gui.core.lidar import NO_RETURN, WALL, LidarSpec
+from polyform_gui.core.supervision import SLACK, BoolArray
+
+TWO_PI = 2.0 * math.pi
+_CHUNK_ELEMENTS = 2_000_000
+
+
+class Context(Protocol):
+    """What `free_pairs` reads of identification's context."""
+
+    ranges: NDArray[np.float64]
+    r: float
+    noise: float
+    floor: float
+
+
+def _as_poses(poses: ArrayLike) -> NDArray[np.float64]:
+    return as_rows(poses, 3, "poses")
+
+
+def _box_exit(
+    o: NDArray[np.float64], u: NDArray[np.float64], arena: tuple[float, float]
+) -> NDArray[np.float64]:
+    """Distance from points inside [0, W] x [0, H] to the walls along u (slab method);
+    nan for origins outside the arena, which need the general segment test."""
+    w, h = float(arena[0]), float(arena[1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tx = np.where(
+            u[:, 0] > 0, (w - o[:, 0]) / u[:, 0], np.where(u[:, 0] < 0, -o[:, 0] / u[:, 0], np.inf)
+        )
+        ty = np.where(
+            u[:, 1] > 0, (h - o[:, 1]) / u[:, 1], np.where(u[:, 1] < 0, -o[:, 1] / u[:, 1], np.inf)
+        )
+    t = np.minimum(tx, ty)
+    inside = (o[:, 0] >= 0) & (o[:, 0] <= w) & (o[:, 1] >= 0) & (o[:, 1] <= h)
+    return np.where(inside, t, np.nan)
+
+
+def true_ranges(
+    poses: ArrayLike,
+    radius: float,
+    spec: LidarSpec,
+    arena: tuple[float, float],
+    rows: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """Noise-free range to the first obstacle and what it is, for the robots in ``rows``.
+
+    Returns (ranges, target), each (len(rows), n_beams); target is -2 for a wall, j for
+    robot j, -1 when nothing is hit (only possible outside a closed arena).
+
+    A disc at distance D can only be hit by the beams within asin(r / D) of its bearing,
+    so instead of every beam against every disc (n_beams x n per robot) only those beams
+    are intersected: a few per pair instead of hundreds. The ray-disc formula is the one
+    of `geometry.ray_disc_distance`; the index window is padded and the exact test decides.
+    """
+    p = _as_poses(poses)
+    n = p.shape[0]
+    idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int).reshape(-1)
+    local = spec.angles
+    nb = local.shape[0]
+    step = TWO_PI / nb
+    centres = p[:, :2]
+    wa, wb = arena_walls(*arena)
+    out_r = np.empty((idx.shape[0], nb))
+    out_t = np.empty((idx.shape[0], nb), dtype=np.int64)
+    r2 = float(radius) ** 2
+    chunk = max(1, _CHUNK_ELEMENTS // (8 * max(n, 1)))
+    for s in range(0, idx.shape[0], chunk):
+        rows_c = idx[s : s + chunk]
+        m = rows_c.shape[0]
+        # walls: every beam against the 4 segments
+        ang = p[rows_c, 2:3] + local[None, :]  # (m, nb)
+        o = np.repeat(centres[rows_c], nb, axis=0)
+        u = np.column_stack((np.cos(ang).reshape(-1), np.sin(ang).reshape(-1)))
+        rng_flat = _box_exit(o, u, arena)
+        outside = ~np.isfinite(rng_flat)
+        if outside.any():  # a robot outside the arena: the general ray-segment test
+            rng_flat[outside] = ray_segment_distance(o[outside], u[outside], wa, wb).min(axis=1)
+        tgt_flat = np.where(np.isfinite(rng_flat), WALL, NO_RETURN).astype(np.int64)
+        # discs: only the beams that can reach each one
+        rel = centres[None, :, :] - centres[rows_c, None, :]  # (m, n, 2)
+        c2 = np.einsum("mkd,mkd->mk", rel, rel) - r2
+        c2[np.arange(m), rows_c] = -1.0  # own disc: origin "inside", never hit
+        ii, jj = np.nonzero(c2 > 0.0)
+        if ii.size:
+            D = np.sqrt(c2[ii, jj] + r2)
+            rx, ry = rel[ii, jj, 0], rel[ii, jj, 1]
+            bearing = np.arctan2(ry, rx) - p[rows_c[ii], 2]
+            half = np.arcsin(np.minimum(1.0, radius / D)) + 1e-9
+            k_lo = np.ceil((bearing - half) / step).astype(np.int64)
+            cnt = np.floor((bearing + half) / step).astype(np.int64) - k_lo + 1
+            cnt = np.clip(cnt, 0, nb)
+            pair = np.repeat(np.arange(ii.size), cnt)
+            first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+            k = (k_lo[pair] + np.arange(pair.size) - first) % nb
+            a = p[rows_c[ii[pair]], 2] + local[k]
+            ux, uy = np.cos(a), np.sin(a)
+            b = ux * rx[pair] + uy * ry[pair]
+            cc = c2[ii[pair], jj[pair]]
+            disc = b * b - cc
+            hit = (disc >= 0.0) & (b > 0.0)
+            t = np.full(b.shape, np.inf)
+            np.divide(cc, b + np.sqrt(np.where(hit, disc, 0.0)), out=t, where=hit)
+            row = ii[pair] * nb + k
+            keep = np.isfinite(t)
+            row, t, who = row[keep], t[keep], jj[pair][keep]
+            order = np.lexsort((t, row))  # nearest disc first within each beam
+            row, t, who = row[order], t[order], who[order]
+            lead = np.ones(row.shape, dtype=bool)
+            lead[1:] = row[1:] != row[:-1]
+            row, t, who = row[lead], t[lead], who[lead]
+            closer = t <= rng_flat[row]
+            rng_flat[row[closer]] = t[closer]
+            tgt_flat[row[closer]] = who[closer]
+        out_r[s : s + m] = rng_flat.reshape(m, nb)
+        out_t[s : s + m] = tgt_flat.reshape(m, nb)
+    return out_r, out_t
+
+
+def sightings(
+    ranges: FloatArray,
+    scanners: NDArray[np.int64],
+    targets_of: NDArray[np.bool_],
+    mean: FloatArray,
+    cov: FloatArray,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+) -> Hits:
+    """The hits of the sweeps ``ranges[k]`` (taken by robot ``scanners[k]``) that lie on a
+    robot's disc where the leader expects that robot.
+
+    ``targets_of[k, b]`` says whether scanner k's hits on robot b are wanted; ``mean`` and
+    ``cov`` are the predicted poses (the leader's covariance is zero). A hit is kept when
+    its point lies within the gate of robot b's predicted circle: 3 sigma of the range
+    noise plus 3 sigma of where the two robots may be relative to each other, at most r.
+    """
+    nb = ranges.shape[1]
+    kk, bb = np.nonzero(targets_of)
+    if kk.size == 0:
+        return _no_hits()
+    aa = scanners[kk]
+    rel = mean[bb, :2] - mean[aa, :2]
+    D = np.hypot(rel[:, 0], rel[:, 1])
+    var_rel = cov[aa, 0, 0] + cov[aa, 1, 1] + cov[bb, 0, 0] + cov[bb, 1, 1] + D * D * cov[aa, 2, 2]
+    gate = np.minimum(radius, 3.0 * np.sqrt(var_rel) + 1.0)
+    ok = (radius + gate < D) & (D - radius - gate < max_range)
+    kk, bb, aa, rel, D, gate = kk[ok], bb[ok], aa[ok], rel[ok], D[ok], gate[ok]
+    if kk.size == 0:
+        return _no_hits()
+    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - mean[aa, 2]
+    half = np.arcsin(np.minimum(1.0, (radius + gate) / D))
+    lo = np.ceil((bearing - half) / step).astype(np.int64)
+    cnt = np.clip(np.floor((bearing + half) / step).astype(np.int64) - lo + 1, 0, nb)
+    pair = np.repeat(np.arange(kk.size), cnt)
+    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+    beam = (lo[pair] + np.arange(pair.size) - first) % nb
+    rho = ranges[kk[pair], beam]
+    fin = np.isfinite(rho)
+    pair, beam, rho = pair[fin], beam[fin], rho[fin]
+    ang = beam * step
+    q = np.column_stack((rho * np.cos(ang), rho * np.sin(ang)))
+    # the hit in the arena frame as predicted, against b's predicted circle
+    a_p = aa[pair]
+    th = mean[a_p, 2]
+    c, s = np.cos(th), np.sin(th)
+    wx = mean[a_p, 0] + c * q[:, 0] - s * q[:, 1]
+    wy = mean[a_p, 1] + s * q[:, 0] + c * q[:, 1]
+    b_p = bb[pair]
+    resid = np.abs(np.hypot(wx - mean[b_p, 0], wy - mean[b_p, 1]) - radius)
+    sig = np.maximum(noise_frac * rho, _SIGMA_FLOOR)
+    keep = resid <= gate[pair] + _HIT_GATE_SIGMA * sig
+    pair, beam, q, sig, resid = pair[keep], beam[keep], q[keep], sig[keep], resid[keep]
+    # one beam, one robot: the one whose circle it fits best
+    code = kk[pair] * nb + beam
+    order = np.lexsort((resid, code))
+    lead = np.ones(order.size, dtype=bool)
+    lead[1:] = code[order][1:] != code[order][:-1]
+    sel = order[lead]
+    sel.sort()
+    p = pair[sel]
+    return Hits(aa[p].astype(np.int64), bb[p].astype(np.int64), q[sel], sig[sel])
+
+
+def correct(
+    mean: FloatArray,
+    cov: FloatArray,
+    hits: Hits,
+    radius: float,
+    tracked: NDArray[np.bool_],
+    *,
+    iterations: int = 2,
+) -> tuple[FloatArray, FloatArray, int]:
+    """The joint update of every tracked follower from a sweep's ``hits``.
+
+    ``mean`` (n, 3), ``cov`` (n, 3, 3) are the predictions; robot 0 (the leader) and every
+    robot not ``tracked`` are held fixed (a hit on or by such a robot still informs the
+    other side when the fixed one is the leader; others are dropped). Returns the new
+    means, covariances and the number of hits used.
+    """
+    n = mean.shape[0]
+    fixed = ~tracked.copy()
+    fixed[0] = True
+    use = (~fixed[hits.a] | ~fixed[hits.b]) & ((hits.a == 0) | ~fixed[hits.a])
+    use &= (hits.b == 0) | ~fixed[hits.b]
+    if not use.any():
+        return mean, cov, 0
+    h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
+    free = np.flatnonzero(~fixed)
+    slot = np.full(n, -1)
+    slot[free] = np.arange(free.size)
+    m = free.size
+    prior_info = np.linalg.inv(cov[free])  # (m, 3, 3)
+    # Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y);
+    # a slot of a robot held fixed points at column 0 with value 0, so the normal
+    # equations are one bincount over the rows' 5 x 5 outer products.
+    sa, sb = slot[h.a], slot[h.b]
+    coupled = bool(np.any((sa >= 0) & (sb >= 0)))
+    free_a, free_b = sa >= 0, sb >= 0
+    cols = np.concatenate(
+        (
+            np.where(free_a[:, None], 3 * sa[:, None] + np.arange(3), 0),
+            np.where(free_b[:, None], 3 * sb[:, None] + np.arange(2), 0),
+        ),
+        axis=1,
+    )
+    pair_idx = (cols[:, :, None] * (3 * m) + cols[:, None, :]).reshape(-1)
+    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
+    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
+    x = mean.copy()
+    H = np.zeros((3 * m, 3 * m))
+    for _ in range(iterations):
+        e, Ja, Jb, sig = _residuals(x, h, radius)
+        z = e / sig
+        w = np.where(np.abs(z) <= _HUBER, 1.0, _HUBER / np.maximum(np.abs(z), 1e-12)) / sig**2
+        dx = x[free] - mean[free]
+        dx[:, 2] = wrap_angle(dx[:, 2])
+        vals = np.concatenate(
+            (np.where(free_a[:, None], Ja, 0.0), np.where(free_b[:, None], Jb, 0.0)), axis=1
+        )
+        g = np.einsum("mij,mj->mi", prior_info, dx).reshape(-1)
+        g += np.bincount(
+            cols.reshape(-1), weights=(vals * (w * e)[:, None]).reshape(-1), minlength=3 * m
+        )
+        outer = (w[:, None, None] * vals[:, :, None] * vals[:, None, :]).reshape(-1)
+        H = np.asarray(
+            np.bincount(pair_idx, weights=outer, minlength=9 * m * m), dtype=np.float64
+        ).reshape(3 * m, 3 * m)
+        H[ii, jj] += prior_info
+        if not coupled:
+            step = -np.linalg.solve(H[ii, jj], g.reshape(m, 3, 1))[:, :, 0]
+        else:
+            step = -cho_solve(cho_factor(H), g).reshape(m, 3)
+        x[free] = x[free] + step
+        x[free, 2] = wrap_angle(x[free, 2])
+    new_cov = cov.copy()
+    if not coupled:
+        new_cov[free] = np.linalg.inv(H[ii, jj])
+    else:
+        inv = cho_solve(cho_factor(H), np.eye(3 * m))
+        new_cov[free] = inv[ii, jj]
+    new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
+    return x, new_cov, int(h.size)
+
+
+def free_pairs(
+    ctx: Context,
+    scanner: NDArray[np.int64],
+    pose: NDArray[np.float64],
+    pts: NDArray[np.float64],
+    unc: NDArray[np.float64],
+    strict: bool = True,
+    margin: float = 0.0,
+) -> NDArray[np.bool_]:
+    """`free` pair by pair: does robot ``scanner[i]``'s sweep, taken from
+    ``pose[i]``, prove (or hint) that ``pts[i]`` (within ``unc[i]``) is empty?
+
+    A hint with ``margin`` > 0 holds only where it would hold however the pose is
+    rounded: every threshold moved by ``margin`` against it, and no hint at all for a
+    point that falls halfway between two beams."""
+    K = pts.shape[0]
+    if K == 0:
+        return np.zeros(0, dtype=bool)
+    rx = pts[:, 0] - pose[:, 0]
+    ry = pts[:, 1] - pose[:, 1]
+    D = np.hypot(rx, ry)
+    beta = np.arctan2(ry, rx) - pose[:, 2]
+    nb = ctx.ranges.shape[1]
+    step = 2.0 * math.pi / nb
+    if not strict:
+        k = np.rint(beta / step).astype(np.int64)
+        off = np.abs(wrap_angle(beta - k * step))
+        rr = ctx.ranges[scanner, k % nb]
+        far = D + ctx.r + 3.0 * (ctx.noise * D + ctx.floor)
+        with np.errstate(invalid="ignore"):
+            hint = (D * np.sin(off) <= ctx.r - margin) & (2.0 * ctx.r + margin <= D)
+            hint &= np.isfinite(rr) & (rr > far + margin)
+        if margin > 0.0:
+            frac = beta / step - np.floor(beta / step)
+            hint &= np.abs(frac - 0.5) > 1e-6
+        return np.asarray(hint)
+    u = unc
+    lateral = ctx.r - u
+    ok = (lateral > 0.0) & (2.0 * ctx.r + u <= D)
+    half = np.arcsin(np.minimum(1.0, np.maximum(lateral, 0.0) / np.maximum(D, 1e-12)))
+    lo = np.ceil((beta - half) / step).astype(np.int64)
+    hi = np.floor((beta + half) / step).astype(np.int64)
+    cnt = np.where(ok, np.clip(hi - lo + 1, 0, nb), 0)
+    if cnt.sum() == 0:
+        return np.zeros(K, dtype=bool)
+    flat = np.repeat(np.arange(K), cnt)
+    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+    k = (lo[flat] + np.arange(flat.size) - first) % nb
+    rr = ctx.ranges[scanner[flat], k]
+    far = D + u + 0.5 * ctx.r + 3.0 * (ctx.noise * D + ctx.floor)
+    beyond = np.isfinite(rr) & (rr > far[flat])
+    return np.asarray(np.bincount(flat, weights=beyond, minlength=K) > 0)
+
+
+def _fit_centre(
+    pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Gauss-Newton for min sum (|p_i - c| - r)^2 from ``start``; the radius is known."""
+    c = start.astype(float).copy()
+    for _ in range(20):
+        d = pts - c
+        n = np.hypot(d[:, 0], d[:, 1])
+        n = np.where(n > 1e-12, n, 1e-12)
+        f = n - radius
+        ux, uy = d[:, 0] / n, d[:, 1] / n  # the Jacobian is -u; solve the 2x2 normal equations
+        a, b, e = ux @ ux, ux @ uy, uy @ uy
+        gx, gy = ux @ f, uy @ f
+        det = a * e - b * b
+        if det <= 1e-12 * max(a * e, 1e-300):
+            break  # all hits on one ray: no sideways information
+        sx, sy = (e * gx - b * gy) / det, (a * gy - b * gx) / det
+        c[0] += sx
+        c[1] += sy
+        if sx * sx + sy * sy < 1e-16:  # 1e-8 px
+            break
+    return c
+
+
+def crowding(
+    here: FloatArray,
+    future: FloatArray,
+    movers: BoolArray,
+    clear: float,
+    hard: float,
+    doubt: FloatArray | None = None,
+) -> tuple[BoolArray, BoolArray]:
+    """``(vs_future, vs_standing)``: [k, j] is True when mover k, going through its
+    predicted positions ``future[k]``, crowds j where j will be (``future[j]``) or where it
+    stands (``here[j]``). Rows of robots that do not move are all False.
+
+    Crowding is coming closer than ``hard`` at all, or closer than ``clear`` by more than
+    `SLACK`: robots stop at about ``clear`` from each other, so one that then drives round
+    a standing one (nearly tangent to its clearance circle, with estimates that jitter by
+    a few tenths) is not held up by a hair's approach; ``hard`` (above 2 r) bounds what
+    that slack can ever lose. ``doubt`` (per robot, arena units) widens both distances
+    for a pair by the sum of the two robots' doubts: the leader keeps robots apart by
+    what it believes plus how unsure it is."""
+    now = np.hypot(here[:, None, 0] - here[None, :, 0], here[:, None, 1] - here[None, :, 1])
+    fx, fy = future[..., 0], future[..., 1]
+    gap_s = np.hypot(
+        fx[:, None, :] - here[None, :, 0, None], fy[:, None, :] - here[None, :, 1, None]
+    )
+    gap_f = np.hypot(fx[:, None, :] - fx[None, :, :], fy[:, None, :] - fy[None, :, :])
+    if doubt is not None:
+        extra = doubt[:, None] + doubt[None, :]
+        clear = clear + extra  # type: ignore[assignment]
+        hard = hard + extra  # type: ignore[assignment]
+    with np.errstate(invalid="ignore"):
+        gs, gf = gap_s.min(axis=2), gap_f.min(axis=2)
+        vs_standing = ((gs < hard) & (gs < now - 1e-9)) | ((gs < clear) & (gs < now - SLACK))
+        vs_future = ((gf < hard) & (gf < now - 1e-9)) | ((gf < clear) & (gf < now - SLACK))
+    rows = ~movers
+    vs_standing[rows] = False
+    vs_future[rows] = False
+    np.fill_diagonal(vs_standing, False)
+    np.fill_diagonal(vs_future, False)
+    return vs_future, vs_standing
+
+
+def steer(
+    lines: Polylines,
+    rows: NDArray[np.int64],
+    pose: FloatArray,
+    goal: FloatArray,
+    lookahead: float,
+    v_max: float | FloatArray,
+    wheel_radius: float,
+    axle: float,
+    max_wheel_speed: float,
+) -> Steering:
+    """Pure pursuit for the followers ``rows`` (indices into ``lines``) at estimated poses
+    ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2), at most at
+    ``v_max`` (one for all, or one per row). Advances their progress points in place."""
+    K = lines.xy.shape[1]
+    start = lines.progress[rows]
+    win = np.minimum(start[:, None] + np.arange(_WINDOW)[None, :], K - 1)
+    pts = lines.xy[rows[:, None], win]  # (m, W, 2)
+    d = np.hypot(pts[..., 0] - pose[:, None, 0], pts[..., 1] - pose[:, None, 1])
+    k = np.argmin(d, axis=1)
+    near = win[np.arange(rows.size), k]
+    lines.progress[rows] = near
+    cross = d[np.arange(rows.size), k]
+    s_near = lines.s[rows, near]
+    target_s = s_near + lookahead
+    # the first polyline point at or beyond the lookahead arc length (points are at most
+    # SAMPLE apart, so it lies within lookahead / SAMPLE + 2 points of the nearest one)
+    span = int(math.ceil(lookahead / SAMPLE)) + 2
+    ahead = np.minimum(near[:, None] + np.arange(span)[None, :], K - 1)
+    idx = near + (lines.s[rows[:, None], ahead] < target_s[:, None]).sum(axis=1)
+    idx = np.minimum(idx, lines.count[rows] - 1)
+    nxt = lines.corner[rows, np.minimum(near + 1, K - 1)]
+    idx = np.minimum(idx, nxt)
+    tgt = lines.xy[rows, idx]
+    end = lines.count[rows] - 1 <= idx
+    tgt = np.where(end[:, None], goal, tgt)
+    dx, dy = tgt[:, 0] - pose[:, 0], tgt[:, 1] - pose[:, 1]
+    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    xl, yl = c * dx + s * dy, -s * dx + c * dy
+    l2 = np.maximum(xl * xl + yl * yl, 1e-12)
+    alpha = np.arctan2(yl, xl)
+    to_goal = np.hypot(goal[:, 0] - pose[:, 0], goal[:, 1] - pose[:, 1])
+    v = v_max * np.clip(to_goal / _SLOW_DOWN, _CREEP, 1.0)
+    w = 2.0 * yl / l2 * v
+    assert lines.spinning is not None
+    spin = np.abs(alpha) > np.where(lines.spinning[rows], ALIGNED, TURN_IN_PLACE)
+    lines.spinning[rows] = spin
+    turn_rate = 2.0 * wheel_radius * max_wheel_speed / axle
+    w = np.where(spin, np.sign(alpha) * turn_rate * np.minimum(1.0, 2.0 * np.abs(alpha)), w)
+    v = np.where(spin, 0.0, v)
+    v, w = saturate(v, w, wheel_radius, axle, max_wheel_speed)
+    return Steering(v, w, cross, to_goal)
+
+
+def move_and_predict(
+    true: FloatArray,
+    mean: FloatArray,
+    cov: FloatArray,
+    tracked: NDArray[np.bool_],
+    v: FloatArray,
+    w: FloatArray,
+    z: FloatArray,
+    z_turn: FloatArray,
+    travelled: FloatArray,
+    axle: float,
+    dt: float,
+    travel: float,
+    turn: float,
+) -> None:
+    """The tick's motion as the loop did it, in place: wheel distances, the slip of
+    `estimation.odometry_draw` (its draws given), the exact arcs, the prediction."""
+    dr, dl = wheel_distances(v, w, axle, dt)
+    ar, al = np.abs(dr), np.abs(dl)
+    r = dr + travel * np.sqrt(ar) * z[0]
+    l_ = dl + travel * np.sqrt(al) * z[1]
+    extra = z_turn * turn * np.sqrt(np.abs(dr - dl) / axle)
+    ds, dth = 0.5 * (r + l_), (r - l_) / axle + extra
+    new_true = move(true, ds, dth)
+    travelled += np.hypot(new_true[:, 0] - true[:, 0], new_true[:, 1] - true[:, 1])
+    true[:] = new_true
+    trk = tracked
+    mean[trk], cov[trk] = predict(mean[trk], cov[trk], dr[trk], dl[trk], axle, travel, turn)

@@ -1,0 +1,249 @@
+"""The compiled kernels decide bit for bit as the numpy expressions they replaced.
+
+Each case draws a random scene (robots anywhere, some touching, some outside the arena,
+noisy and lossy sweeps, random uncertainties) and compares the engine's function with
+its numpy original in `reference_kernels` with ``assert_array_equal``: not close, equal.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import reference_kernels as ref
+
+from polyform_gui.core import (
+    estimation,
+    guidance,
+    identification,
+    kernels,
+    lidar,
+    segmentation,
+    supervision,
+)
+from polyform_gui.core.guidance import SAMPLE
+from polyform_gui.core.lidar import LidarSpec
+
+R = 10.0
+SEEDS = range(12)
+
+
+def _scene(seed: int, n: int | None = None) -> tuple[np.ndarray, tuple[float, float], LidarSpec]:
+    g = np.random.default_rng(seed)
+    n = int(g.integers(2, 40)) if n is None else n
+    side = float(g.choice([200.0, 500.0, 900.0]))
+    lo, hi = (-30.0, side + 30.0) if seed % 4 == 3 else (R, side - R)
+    poses = np.column_stack((g.uniform(lo, hi, (n, 2)), g.uniform(-4.0, 4.0, n)))
+    if n > 3:  # two robots touching, one exactly on a beam's bearing from another
+        poses[1, :2] = poses[0, :2] + (2.0 * R, 0.0)
+        poses[2, :2] = poses[0, :2] + (0.0, 3.0 * R)
+        poses[0, 2] = 0.0
+    if n > 5:  # two robots on one spot: every beam that hits one ties with the other
+        poses[5] = poses[4]
+    step = float(g.choice([0.5, 1.0, 2.0, 3.0]))
+    spec = LidarSpec(
+        step_deg=step,
+        max_range=float(g.choice([150.0, 6000.0])),
+        noise_frac=float(g.choice([0.0, 0.01])),
+        dropout=float(g.choice([0.0, 0.1])),
+    )
+    return poses, (side, side), spec
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_ray_casting_equals_numpy(seed: int) -> None:
+    poses, arena, spec = _scene(seed)
+    rows = None if seed % 2 else np.random.default_rng(seed).permutation(len(poses))[:5]
+    got_r, got_t = lidar.true_ranges(poses, R, spec, arena, rows)
+    want_r, want_t = ref.true_ranges(poses, R, spec, arena, rows)
+    np.testing.assert_array_equal(got_r, want_r)
+    np.testing.assert_array_equal(got_t, want_t)
+    assert (got_t >= 0).any()  # the case does test discs
+
+
+def _tracking_case(seed: int):  # type: ignore[no-untyped-def]
+    g = np.random.default_rng(100 + seed)
+    poses, arena, spec = _scene(seed, int(g.integers(3, 30)))
+    poses[:, :2] = np.clip(poses[:, :2], R, arena[0] - R)
+    true_r, _ = lidar.true_ranges(poses, R, spec, arena)
+    ranges = lidar.measure(true_r, spec, g)
+    n = poses.shape[0]
+    mean = poses + g.normal(0.0, 0.5, poses.shape) * (g.random((n, 1)) < 0.7)
+    a = g.normal(0.0, 1.0, (n, 3, 3)) * np.array([1.0, 1.0, 0.02])[None, :, None]
+    cov = a @ a.transpose(0, 2, 1) + np.eye(3) * 1e-4
+    cov[0] = 0.0
+    if n > 4:  # two robots predicted on one spot: their hits tie
+        mean[4], cov[4] = mean[3], cov[3]
+    want = g.random((n, n)) < 0.8
+    np.fill_diagonal(want, False)
+    return ranges, mean, cov, want, spec
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_sightings_equal_numpy(seed: int) -> None:
+    ranges, mean, cov, want, spec = _tracking_case(seed)
+    rows = want.any(axis=1)
+    scanners = np.arange(mean.shape[0])
+    args = (ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad)
+    got = estimation.sightings(*args, 0.01, spec.max_range)
+    exp = ref.sightings(*args, 0.01, spec.max_range)
+    assert exp.size > 0
+    for name in ("a", "b", "q", "sigma"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(exp, name))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("cooperative", [True, False])
+def test_joint_correction_equals_numpy(seed: int, cooperative: bool) -> None:
+    ranges, mean, cov, want, spec = _tracking_case(seed)
+    if not cooperative:
+        lead = np.zeros_like(want)
+        lead[0], lead[:, 0] = want[0], want[:, 0]
+        want = lead
+    rows = want.any(axis=1)
+    scanners = np.arange(mean.shape[0])
+    hits = ref.sightings(
+        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
+    )
+    tracked = np.random.default_rng(seed).random(mean.shape[0]) < 0.8
+    tracked[0] = False
+    got = estimation.correct(mean, cov, hits, R, tracked)
+    exp = ref.correct(mean, cov, hits, R, tracked)
+    assert got[2] == exp[2]
+    np.testing.assert_array_equal(got[0], exp[0])
+    np.testing.assert_array_equal(got[1], exp[1])
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize(("strict", "margin"), [(True, 0.0), (False, 0.0), (False, 1e-7)])
+def test_free_space_test_equals_numpy(seed: int, strict: bool, margin: float) -> None:
+    g = np.random.default_rng(200 + seed)
+    poses, arena, spec = _scene(seed)
+    true_r, _ = lidar.true_ranges(poses, R, spec, arena)
+    ctx = SimpleNamespace(ranges=lidar.measure(true_r, spec, g), r=R, noise=0.01, floor=0.03)
+    k = 4000
+    scanner = g.integers(0, poses.shape[0], k)
+    pose = poses[scanner] + g.normal(0.0, 0.3, (k, 3))
+    pts = np.where(
+        (g.random(k) < 0.5)[:, None],
+        poses[g.integers(0, poses.shape[0], k), :2] + g.normal(0.0, 3.0, (k, 2)),
+        g.uniform(0.0, arena[0], (k, 2)),
+    )
+    pts[:50] = (
+        pose[:50, :2]
+        + 40.0
+        * np.column_stack(  # exactly on a beam, or halfway
+            (
+                np.cos(pose[:50, 2] + np.arange(50) * spec.step_rad / 2),
+                np.sin(pose[:50, 2] + np.arange(50) * spec.step_rad / 2),
+            )
+        )
+    )
+    unc = g.uniform(0.0, 1.2 * R, k)
+    got = identification._Context.free_pairs(ctx, scanner, pose, pts, unc, strict, margin)  # type: ignore[arg-type]
+    exp = ref.free_pairs(ctx, scanner, pose, pts, unc, strict, margin)  # type: ignore[arg-type]
+    assert exp.any() and not exp.all()
+    np.testing.assert_array_equal(got, exp)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_circle_fit_equals_numpy(seed: int) -> None:
+    g = np.random.default_rng(300 + seed)
+    for _ in range(40):
+        m = int(g.integers(2, 40))
+        c = g.uniform(-200.0, 200.0, 2)
+        ang = g.uniform(-1.0, 1.0) + g.uniform(0.0, math.pi * g.uniform(0.05, 1.0), m)
+        pts = c + R * np.column_stack((np.cos(ang), np.sin(ang))) + g.normal(0.0, 0.2, (m, 2))
+        if m == 2:
+            pts[1] = pts[0] * 1.5  # both hits on one ray: no sideways information
+        start = c + g.normal(0.0, 3.0, 2)
+        np.testing.assert_array_equal(
+            segmentation._fit_centre(pts, R, start), ref._fit_centre(pts, R, start)
+        )
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_crowding_equals_numpy(seed: int) -> None:
+    g = np.random.default_rng(400 + seed)
+    n = int(g.integers(2, 40))
+    here = g.uniform(0.0, 200.0, (n, 2))
+    here[1] = here[0] + (2.0 * R + 1.0, 0.0)
+    future = here[:, None, :] + np.cumsum(g.normal(0.0, 3.0, (n, 4, 2)), axis=1)
+    stand = g.random(n) < 0.3
+    future[stand] = here[stand][:, None, :]
+    movers = g.random(n) < 0.6
+    movers[0] = True  # robot 0 drives straight at robot 1
+    future[0] = here[0] + np.outer(np.arange(1, 5), here[1] - here[0]) / 8.0
+    doubt = None if seed % 2 else g.uniform(0.0, 3.0, n)
+    if doubt is not None and n > 2:
+        doubt[2] = np.nan  # an unknown doubt: nothing it is compared with holds
+    got = supervision.crowding(here, future, movers, 22.0, 20.5, doubt)
+    exp = ref.crowding(here, future, movers, 22.0, 20.5, doubt)
+    assert exp[0].any() and exp[1].any()
+    np.testing.assert_array_equal(got[0], exp[0])
+    np.testing.assert_array_equal(got[1], exp[1])
+
+
+def _random_lines(g: np.random.Generator, n: int) -> guidance.Polylines:
+    lines = []
+    for j in range(n):
+        k = int(g.integers(0, 120)) if j else 0  # row 0 (the leader) has no path
+        heading = np.cumsum(np.where(g.random(k) < 0.05, g.uniform(-2.0, 2.0, k), 0.02))
+        steps = np.column_stack((np.cos(heading), np.sin(heading))) * SAMPLE
+        lines.append(g.uniform(50.0, 150.0, 2) + np.cumsum(steps, axis=0))
+    return guidance.make_polylines(lines, n)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_steering_equals_numpy(seed: int) -> None:
+    g = np.random.default_rng(500 + seed)
+    n = int(g.integers(8, 30))
+    lines = _random_lines(g, n)
+    rows = np.flatnonzero(lines.count > 0)
+    lines.progress[rows] = g.integers(0, np.maximum(lines.count[rows], 1))
+    assert lines.spinning is not None
+    lines.spinning[:] = g.random(n) < 0.3
+    at = lines.xy[rows, lines.progress[rows]]
+    ahead = lines.xy[rows, np.minimum(lines.progress[rows] + 5, lines.xy.shape[1] - 1)]
+    facing = np.arctan2(ahead[:, 1] - at[:, 1], ahead[:, 0] - at[:, 0])  # half face ahead
+    heading = np.where(np.arange(rows.size) % 2 == 0, facing, g.uniform(-4.0, 4.0, rows.size))
+    pose = np.column_stack((at + g.normal(0.0, 0.5, at.shape), heading))
+    goal = lines.xy[rows, np.maximum(lines.count[rows] - 1, 0)] + g.normal(0.0, 0.5, at.shape)
+    v_max = 30.0 if seed % 2 else g.uniform(5.0, 30.0, rows.size)
+    ours, theirs = copy.deepcopy(lines), copy.deepcopy(lines)
+    got = guidance.steer(ours, rows, pose, goal, 12.0, v_max, 3.0, 16.0, 10.0)
+    exp = ref.steer(theirs, rows, pose, goal, 12.0, v_max, 3.0, 16.0, 10.0)
+    for name in ("v", "w", "cross_track", "to_goal"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(exp, name))
+    np.testing.assert_array_equal(ours.progress, theirs.progress)
+    np.testing.assert_array_equal(ours.spinning, theirs.spinning)
+    assert theirs.spinning.any() and not theirs.spinning.all()
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_motion_and_prediction_equal_numpy(seed: int) -> None:
+    g = np.random.default_rng(600 + seed)
+    n = int(g.integers(1, 30))
+    true = np.column_stack((g.uniform(0.0, 500.0, (n, 2)), g.uniform(-4.0, 4.0, n)))
+    mean = true + g.normal(0.0, 0.5, true.shape)
+    a = g.normal(0.0, 1.0, (n, 3, 3))
+    cov = a @ a.transpose(0, 2, 1)
+    tracked = g.random(n) < 0.7
+    v = np.where(g.random(n) < 0.2, 0.0, g.uniform(-30.0, 30.0, n))
+    w = np.where(g.random(n) < 0.3, 0.0, g.uniform(-3.0, 3.0, n))
+    z, z_turn = g.standard_normal((2, n)), g.standard_normal(n)
+    travelled = g.uniform(0.0, 100.0, n)
+    ours = [x.copy() for x in (true, mean, cov, travelled)]
+    theirs = [x.copy() for x in (true, mean, cov, travelled)]
+    kernels.move_and_predict(
+        ours[0], ours[1], ours[2], tracked, v, w, z, z_turn, ours[3], 16.0, 0.05, 0.05, 0.02
+    )
+    ref.move_and_predict(
+        theirs[0], theirs[1], theirs[2], tracked, v, w, z, z_turn, theirs[3], 16.0, 0.05, 0.05, 0.02
+    )
+    for got, exp, before in zip(ours, theirs, (true, mean, cov, travelled), strict=True):
+        np.testing.assert_array_equal(got, exp)
+        assert not np.array_equal(exp, before)
