@@ -296,15 +296,37 @@ class _Context:
             return np.zeros(P, dtype=bool)
         idx = np.asarray(robots, dtype=np.int64)
         pose = np.array([poses[i] for i in robots], dtype=float)  # (m, 3)
-        m = idx.size
-        hit = self.free_pairs(
-            np.repeat(idx, P),
-            np.repeat(pose, P, axis=0),
-            np.tile(pts, (m, 1)),
-            np.tile(np.asarray(unc, dtype=float).reshape(-1), m),
-            strict,
+        return self.free_any(idx, pose, pts, np.asarray(unc, dtype=float).reshape(-1), strict)
+
+    def free_any(
+        self,
+        scanners: NDArray[np.int64],
+        poses: NDArray[np.float64],
+        pts: NDArray[np.float64],
+        unc: NDArray[np.float64],
+        strict: bool = True,
+        margin: float = 0.0,
+    ) -> NDArray[np.bool_]:
+        """Per point, `free_pairs` for every one of ``scanners`` (at ``poses``), any of
+        them: the same answer as the pairs tiled out, without tiling them."""
+        from . import kernels
+
+        if pts.shape[0] == 0:
+            return np.zeros(0, dtype=bool)
+        return np.asarray(
+            kernels.free_any(
+                self.ranges,
+                np.ascontiguousarray(scanners, dtype=np.int64),
+                np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3),
+                np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 2),
+                np.ascontiguousarray(unc, dtype=np.float64).reshape(-1),
+                float(self.r),
+                float(self.noise),
+                float(self.floor),
+                bool(strict),
+                float(margin),
+            )
         )
-        return np.asarray(hit.reshape(m, P).any(axis=0))
 
     def free_pairs(
         self,
@@ -321,33 +343,21 @@ class _Context:
         A hint with ``margin`` > 0 holds only where it would hold however the pose is
         rounded: every threshold moved by ``margin`` against it, and no hint at all for a
         point that falls halfway between two beams."""
-        K = pts.shape[0]
-        if K == 0:
-            return np.zeros(0, dtype=bool)
         from . import kernels
 
-        if strict:
-            return np.asarray(
-                kernels.free_pairs(
-                    self.ranges,
-                    np.ascontiguousarray(scanner, dtype=np.int64),
-                    np.ascontiguousarray(pose, dtype=np.float64),
-                    np.ascontiguousarray(pts, dtype=np.float64),
-                    np.ascontiguousarray(unc, dtype=np.float64),
-                    float(self.r),
-                    float(self.noise),
-                    float(self.floor),
-                )
-            )
+        if pts.shape[0] == 0:
+            return np.zeros(0, dtype=bool)
         return np.asarray(
-            kernels.hint_pairs(
+            kernels.free_pairs(
                 self.ranges,
                 np.ascontiguousarray(scanner, dtype=np.int64),
                 np.ascontiguousarray(pose, dtype=np.float64),
                 np.ascontiguousarray(pts, dtype=np.float64),
+                np.ascontiguousarray(unc, dtype=np.float64),
                 float(self.r),
                 float(self.noise),
                 float(self.floor),
+                bool(strict),
                 float(margin),
             )
         )
@@ -642,24 +652,12 @@ def _not_refuted(
             pts, p_unc, owner = pts[keep], p_unc[keep], owner[keep]
             h_c = h_c[keep[: h_c.size]]
             P = owner.size
-        hit = ctx.free_pairs(
-            np.repeat(known_idx, P),
-            np.repeat(known_pose, P, axis=0),
-            np.tile(pts, (n_k, 1)),
-            np.tile(p_unc, n_k),
-        )
-        refuted[owner[hit.reshape(n_k, P).any(axis=0)]] = True
+        refuted[owner[ctx.free_any(known_idx, known_pose, pts, p_unc)]] = True
         n_c = h_c.size
         if n_c:
-            soft = ctx.free_pairs(
-                np.repeat(known_idx, n_c),
-                np.repeat(known_pose, n_c, axis=0),
-                np.tile(pts[:n_c], (n_k, 1)),
-                np.tile(p_unc[:n_c], n_k),
-                strict=False,
-                margin=_REFUTE_MARGIN,
+            odd = ctx.free_any(
+                known_idx, known_pose, pts[:n_c], p_unc[:n_c], strict=False, margin=_REFUTE_MARGIN
             )
-            odd = soft.reshape(n_k, n_c).any(axis=0)
             bound -= np.bincount(h_c[odd], minlength=H)
     # j's beams, from the hypothesised pose, through a reference no claim can match
     h_r, q_r = np.nonzero(lone_ref & ~refuted[:, None])

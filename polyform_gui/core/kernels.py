@@ -180,22 +180,72 @@ def sightings(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
-def normal_equations(  # pragma: no cover - compiled
-    cols: np.ndarray, vals: np.ndarray, w: np.ndarray, e: np.ndarray, size: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """(H, g) of `estimation.correct`'s Gauss-Newton step, before the priors: the sums
-    over hits of w vals vals^T and vals w e scattered to ``cols`` (each hit's 5 slots),
-    accumulated hit by hit, slot by slot, as ``np.bincount`` accumulated them."""
-    H = np.zeros((size, size))
-    g = np.zeros(size)
-    for h in range(cols.shape[0]):
-        we = w[h] * e[h]
-        for r in range(5):
-            g[cols[h, r]] += vals[h, r] * we
-            wr = w[h] * vals[h, r]
-            for c in range(5):
-                H[cols[h, r], cols[h, c]] += wr * vals[h, c]
-    return H, g
+def _free_one(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    row: int,
+    ox: float,
+    oy: float,
+    oth: float,
+    x: float,
+    y: float,
+    u: float,
+    radius: float,
+    noise: float,
+    floor: float,
+) -> bool:
+    """The strict test for one pair: scanner ``row`` at (ox, oy, oth), point (x, y)."""
+    nb = ranges.shape[1]
+    step = 2.0 * math.pi / nb
+    rx = x - ox
+    ry = y - oy
+    d = math.hypot(rx, ry)
+    lateral = radius - u
+    if not (lateral > 0.0 and 2.0 * radius + u <= d):
+        return False
+    beta = math.atan2(ry, rx) - oth
+    half = math.asin(min(1.0, max(lateral, 0.0) / max(d, 1e-12)))
+    lo = math.ceil((beta - half) / step)
+    cnt = math.floor((beta + half) / step) - lo + 1
+    cnt = min(max(cnt, 0), nb)
+    far = d + u + 0.5 * radius + 3.0 * (noise * d + floor)
+    for q in range(cnt):
+        rr = ranges[row, (lo + q) % nb]
+        if math.isfinite(rr) and rr > far:
+            return True
+    return False
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _hint_one(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    row: int,
+    ox: float,
+    oy: float,
+    oth: float,
+    x: float,
+    y: float,
+    radius: float,
+    noise: float,
+    floor: float,
+    margin: float,
+) -> bool:
+    """The hint for one pair: the beam nearest the point's bearing reads beyond it."""
+    nb = ranges.shape[1]
+    step = 2.0 * math.pi / nb
+    rx = x - ox
+    ry = y - oy
+    d = math.hypot(rx, ry)
+    beta = math.atan2(ry, rx) - oth
+    k = np.int64(np.rint(beta / step))
+    off = abs(_wrap(beta - k * step))
+    rr = ranges[row, k % nb]
+    far = d + radius + 3.0 * (noise * d + floor)
+    hint = d * math.sin(off) <= radius - margin and 2.0 * radius + margin <= d
+    hint = hint and math.isfinite(rr) and rr > far + margin
+    if hint and margin > 0.0:
+        frac = beta / step - math.floor(beta / step)
+        hint = abs(frac - 0.5) > 1e-6
+    return hint
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -208,68 +258,63 @@ def free_pairs(  # pragma: no cover - compiled
     radius: float,
     noise: float,
     floor: float,
+    strict: bool,
+    margin: float,
 ) -> np.ndarray:
-    """The strict test of `identification._Context.free_pairs`: does one of the beams that
-    would hit a robot anywhere within ``unc[i]`` of ``pts[i]`` read clearly beyond it?"""
-    nb = ranges.shape[1]
-    step = 2.0 * math.pi / nb
+    """`identification._Context.free_pairs` pair by pair: with ``strict``, does one of
+    the beams that would hit a robot anywhere within ``unc[i]`` of ``pts[i]`` read
+    clearly beyond it? Otherwise the hint: the beam nearest the point's bearing reads
+    clearly beyond it, by ``margin`` against it, and (with ``margin`` > 0) the point is
+    not halfway between two beams."""
     out = np.zeros(pts.shape[0], np.bool_)
     for i in range(pts.shape[0]):
-        rx = pts[i, 0] - pose[i, 0]
-        ry = pts[i, 1] - pose[i, 1]
-        d = math.hypot(rx, ry)
-        u = unc[i]
-        lateral = radius - u
-        if not (lateral > 0.0 and 2.0 * radius + u <= d):
-            continue
-        beta = math.atan2(ry, rx) - pose[i, 2]
-        half = math.asin(min(1.0, max(lateral, 0.0) / max(d, 1e-12)))
-        lo = math.ceil((beta - half) / step)
-        cnt = math.floor((beta + half) / step) - lo + 1
-        cnt = min(max(cnt, 0), nb)
-        far = d + u + 0.5 * radius + 3.0 * (noise * d + floor)
-        row = scanner[i]
-        for q in range(cnt):
-            rr = ranges[row, (lo + q) % nb]
-            if math.isfinite(rr) and rr > far:
-                out[i] = True
-                break
+        o = pose[i]
+        if strict:
+            out[i] = _free_one(
+                ranges, scanner[i], o[0], o[1], o[2], pts[i, 0], pts[i, 1], unc[i],
+                radius, noise, floor,
+            )  # fmt: skip
+        else:
+            out[i] = _hint_one(
+                ranges, scanner[i], o[0], o[1], o[2], pts[i, 0], pts[i, 1],
+                radius, noise, floor, margin,
+            )  # fmt: skip
     return out
 
 
 @numba.njit(cache=_CACHE, nogil=True)
-def hint_pairs(  # pragma: no cover - compiled
+def free_any(  # pragma: no cover - compiled
     ranges: np.ndarray,
     scanner: np.ndarray,
     pose: np.ndarray,
     pts: np.ndarray,
+    unc: np.ndarray,
     radius: float,
     noise: float,
     floor: float,
+    strict: bool,
     margin: float,
 ) -> np.ndarray:
-    """The hint of `identification._Context.free_pairs` (``strict=False``): the beam
-    nearest each point's bearing reads clearly beyond it, by ``margin`` against it, and
-    (with ``margin`` > 0) the point is not halfway between two beams."""
-    nb = ranges.shape[1]
-    step = 2.0 * math.pi / nb
-    two_pi = 2.0 * math.pi
+    """Per point, whether any of the scanners ``scanner`` (at ``pose``) proves it empty
+    (or hints so): `free_pairs` over every (scanner, point) pair, then any over the
+    scanners, stopping at the first that says so."""
     out = np.zeros(pts.shape[0], np.bool_)
     for i in range(pts.shape[0]):
-        rx = pts[i, 0] - pose[i, 0]
-        ry = pts[i, 1] - pose[i, 1]
-        d = math.hypot(rx, ry)
-        beta = math.atan2(ry, rx) - pose[i, 2]
-        k = np.int64(np.rint(beta / step))
-        off = abs((beta - k * step + math.pi) % two_pi - math.pi)
-        rr = ranges[scanner[i], k % nb]
-        far = d + radius + 3.0 * (noise * d + floor)
-        hint = d * math.sin(off) <= radius - margin and 2.0 * radius + margin <= d
-        hint = hint and math.isfinite(rr) and rr > far + margin
-        if hint and margin > 0.0:
-            frac = beta / step - math.floor(beta / step)
-            hint = abs(frac - 0.5) > 1e-6
-        out[i] = hint
+        for t in range(scanner.shape[0]):
+            o = pose[t]
+            if strict:
+                yes = _free_one(
+                    ranges, scanner[t], o[0], o[1], o[2], pts[i, 0], pts[i, 1], unc[i],
+                    radius, noise, floor,
+                )  # fmt: skip
+            else:
+                yes = _hint_one(
+                    ranges, scanner[t], o[0], o[1], o[2], pts[i, 0], pts[i, 1],
+                    radius, noise, floor, margin,
+                )  # fmt: skip
+            if yes:
+                out[i] = True
+                break
     return out
 
 

@@ -247,3 +247,31 @@ def test_motion_and_prediction_equal_numpy(seed: int) -> None:
     for got, exp, before in zip(ours, theirs, (true, mean, cov, travelled), strict=True):
         np.testing.assert_array_equal(got, exp)
         assert not np.array_equal(exp, before)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize(("strict", "margin"), [(True, 0.0), (False, 1e-7)])
+def test_free_space_over_many_scanners_equals_the_pairs_tiled(
+    seed: int, strict: bool, margin: float
+) -> None:
+    g = np.random.default_rng(700 + seed)
+    poses, arena, spec = _scene(seed)
+    true_r, _ = lidar.true_ranges(poses, R, spec, arena)
+    ctx = SimpleNamespace(ranges=lidar.measure(true_r, spec, g), r=R, noise=0.01, floor=0.03)
+    scanners = g.permutation(poses.shape[0])[: max(1, poses.shape[0] // 2)]
+    at = poses[scanners] + g.normal(0.0, 0.3, (scanners.size, 3))
+    k = 500
+    pts = np.where(
+        (g.random(k) < 0.5)[:, None],
+        poses[g.integers(0, poses.shape[0], k), :2] + g.normal(0.0, 3.0, (k, 2)),
+        g.uniform(0.0, arena[0], (k, 2)),
+    )
+    unc = g.uniform(0.0, 1.2 * R, k)
+    m = scanners.size
+    tiled = ref.free_pairs(
+        ctx, np.repeat(scanners, k), np.repeat(at, k, axis=0), np.tile(pts, (m, 1)),
+        np.tile(unc, m), strict, margin,
+    ).reshape(m, k).any(axis=0)  # fmt: skip
+    got = identification._Context.free_any(ctx, scanners, at, pts, unc, strict, margin)  # type: ignore[arg-type]
+    assert tiled.any() and not tiled.all()
+    np.testing.assert_array_equal(got, tiled)
