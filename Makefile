@@ -10,6 +10,8 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	# compile the engine's numba kernels once (about 15 s), so the first run does not wait
+	$(PY) -m polyform_gui.core.kernels
 	touch $(STAMP)
 
 run: $(STAMP)

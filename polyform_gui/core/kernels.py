@@ -8,22 +8,21 @@ bit for bit: the tests compare each with the numpy expression it replaced, kept 
 ``tests/core/reference_kernels.py``, on random cases, and ``benchmarks/kernels.py``
 prints the speed-up side by side.
 
-numba compiles each kernel on its first call and caches the machine code beside this
-file (a frozen app, which has no source files, compiles once per start instead). The
-module is imported only by the functions that call it, so ``polyform --help`` and a
-refused input never load numba.
+numba compiles each kernel on its first call (about 15 s for all of them) and caches the
+machine code beside this file, or in the user's cache directory when that is not
+writable or the app is frozen; `warm` (``python -m polyform_gui.core.kernels``, which
+``make`` runs after installing) does it once up front. The module is imported only by
+the functions that call it, so ``polyform --help`` and a refused input never load numba.
 """
 
 from __future__ import annotations
 
 import math
-import sys
 
 import numba
 import numpy as np
 
-# A frozen app has no source files to key a cache on: it compiles once per start.
-_CACHE = not getattr(sys, "frozen", False)
+_CACHE = True
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -618,3 +617,22 @@ def move_and_predict(  # pragma: no cover - compiled
         Q[1, 1] = k2 * (ar + al) / (axle * axle) + turn * turn * abs(dr - dl) / axle
         Q[0, 1] = Q[1, 0] = 0.5 * k2 * (ar - al) / axle
         cov[i] = np.dot(np.dot(F, cov[i]), F.T) + np.dot(np.dot(G, Q), G.T)
+
+
+def warm() -> None:
+    """Compile (or load from the cache) every kernel, on small runs that call each one
+    with the argument types the engine uses."""
+    from dataclasses import replace
+
+    from .scenario import LocalizationSpec, Scenario, random_scenario
+    from .simulation import simulate
+
+    for k, mode in enumerate(("cooperative", "leader")):
+        base = Scenario(localization=LocalizationSpec(mode))
+        s = random_scenario(6, 200.0, np.random.default_rng(k), base=base)
+        simulate(s, s.method)
+        simulate(replace(s, motion=replace(s.motion, guidance="open-loop")), s.method)
+
+
+if __name__ == "__main__":
+    warm()
