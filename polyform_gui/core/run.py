@@ -31,6 +31,7 @@ class Event:
     detail: str = ""
 
 
+#: ``lost``: a tracked follower's estimate fell on another's disc; it is looked for again;
 #: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words;
 #: ``formation`` (t = 0, robot 0): the rotation ``formation.rotation = "best"`` chose.
 EVENT_KINDS = (
@@ -41,6 +42,7 @@ EVENT_KINDS = (
     "arrival",
     "failure",
     "found",
+    "lost",
     "capt",
     "formation",
 )

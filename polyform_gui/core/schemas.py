@@ -161,8 +161,9 @@ FIELDS: dict[str, tuple[str, str]] = {
     "event.t": ("s", "when"),
     "event.kind": (
         "",
-        "wait, resume, replan, collision, arrival, failure or found (a follower not "
-        "identified at the start, identified while the others drive)",
+        "wait, resume, replan, collision, arrival, failure, found (a follower not "
+        "identified at the start, identified while the others drive) or lost (a "
+        "follower's estimate fell on another's disc: it stops and is looked for again)",
     ),
     "event.robot": ("index", "the robot it concerns"),
     "event.other": ("index", "the other robot, if any"),

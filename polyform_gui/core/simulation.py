@@ -77,6 +77,8 @@ from .supervision import (
 RUN_TRACE_LIMIT = 9
 # How many standard deviations of the estimate the leader wants inside the tolerance.
 CONFIDENCE_SIGMA = 4.0
+# Two tracked estimates closer than this many radii sit on one disc (`_forget_merged`).
+_MERGED = 1.0
 # How many standard deviations of doubt the supervision adds to a pair's clearance.
 DOUBT_SIGMA = 2.0
 # A follower stops when its estimate is within this fraction of the tolerance of its vertex.
@@ -524,6 +526,7 @@ class _Execution:
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
                 self.sweep_times.append(t)
+                self._forget_merged(t, period)
                 if t >= self.search_at - 1e-9 and not self.tracked[1:].all():
                     self._search(t, ranges)
                 lap("execute: sense")
@@ -751,6 +754,37 @@ class _Execution:
                 self.unseen = self.unseen[d > 2.0 * self.s.robot.radius]
         if self.tracked[1:].all():
             self.unseen = np.zeros((0, 2))
+
+    def _forget_merged(self, t: float, period: float) -> None:
+        """Two tracked estimates on one disc (centres closer than `_MERGED` radii): two
+        robots cannot stand there, so one estimate has followed the other robot's hits
+        (after a contact, say). The leader cannot tell which, so it forgets both: they
+        stop where they are, the others keep clear of them there, and the next sweep
+        looks for them again (`_search`)."""
+        fol = np.flatnonzero(self.tracked)
+        fol = fol[fol > 0]
+        if fol.size < 2:
+            return
+        xy = self.mean[fol, :2]
+        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+        a, b = np.nonzero(np.triu(d < _MERGED * self.s.robot.radius, 1))
+        if a.size == 0:
+            return
+        gone: list[int] = []
+        for i, j in zip(a.tolist(), b.tolist(), strict=True):
+            for k, other in ((fol[i], fol[j]), (fol[j], fol[i])):
+                k, other = int(k), int(other)
+                self.events.append(
+                    Event(t, "lost", k, other, f"estimates {d[i, j]:.2f} apart, on one disc")
+                )
+                if k not in gone:
+                    gone.append(k)
+        for k in gone:
+            self.tracked[k] = False
+            self.state[k] = LOST
+            self.arrived_at[k] = np.nan
+            self.unseen = np.vstack((self.unseen, self.mean[k : k + 1, :2]))
+        self.search_at = min(self.search_at, t + period)
 
     def _correction_round(self, t: float, tol: float) -> bool:
         """Open loop: one sweep, a fresh re-localisation, and who is off goes back."""

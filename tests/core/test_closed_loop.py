@@ -410,3 +410,45 @@ def test_robots_seen_but_not_identified_are_kept_clear_of(monkeypatch: pytest.Mo
     monkeypatch.setattr(simulation, "_unseen_robots", lambda *a: np.zeros((0, 2)))
     blind = simulate(s, "least-power")
     assert blind.metrics.collisions >= 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
+    monkeypatch: pytest.MonkeyPatch, seed: int
+) -> None:
+    """After the sixth correction (the start's included) F2's estimate is put on F1's disc (as a contact can make
+    its hits go to the wrong estimate). The leader sees two estimates where one robot
+    stands, forgets both, finds them again at the next sweep, and the run succeeds; with
+    the rule turned off F2 follows F1's hits and the run fails."""
+    from polyform_gui.core import simulation
+
+    real = simulation.correct
+    calls = {"n": 0}
+
+    def latched(mean, cov, hits, r, tracked):  # type: ignore[no-untyped-def]
+        m, c, k = real(mean, cov, hits, r, tracked)
+        calls["n"] += 1
+        if calls["n"] == 6:
+            m, c = m.copy(), c.copy()
+            m[2], c[2] = m[1] + (0.3, 0.0, 0.0), c[1]
+        return m, c, k
+
+    monkeypatch.setattr(simulation, "correct", latched)
+    s = S.random_scenario(5, 150.0, np.random.default_rng(seed))
+    run = simulate(s, "least-power")
+    lost = [e for e in run.events if e.kind == "lost"]
+    assert sorted((e.robot, e.other) for e in lost) == [(1, 2), (2, 1)]
+    t_lost = lost[0].t
+    assert t_lost == pytest.approx(run.sweep_times[5])  # the sixth correction's sweep
+    found = [e for e in run.events if e.kind == "found" and e.t > t_lost]
+    assert sorted(e.robot for e in found) == [1, 2]
+    assert run.metrics.success, run.metrics.failure
+    for j in (1, 2):
+        goal = run.goals[run.assignment.goal_of[j - 1]]
+        assert math.hypot(*(run.trajectory[-1, j, :2] - goal)) <= s.motion.goal_tolerance
+
+    calls["n"] = 0
+    monkeypatch.setattr(simulation, "_MERGED", 0.0)
+    blind = simulate(s, "least-power")
+    assert not [e for e in blind.events if e.kind == "lost"]
+    assert not blind.metrics.success
