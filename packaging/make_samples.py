@@ -104,6 +104,33 @@ def shape(name: str) -> Callable[[], sc.Scenario]:
     return make
 
 
+def obstacles() -> sc.Scenario:
+    """The paper's five followers spread wide, with two circles, a polygon and a segment
+    standing between them and the formation: every route goes round something."""
+    p, deg = sc.Pose, math.radians
+    return sc.validate(
+        sc.Scenario(
+            leader=p(250.0, 250.0, 0.0),
+            followers=(
+                p(100.0, 400.0, deg(-45.0)),
+                p(400.0, 410.0, deg(-135.0)),
+                p(420.0, 110.0, deg(135.0)),
+                p(90.0, 120.0, deg(30.0)),
+                p(250.0, 445.0, deg(-90.0)),
+            ),
+            obstacles=(
+                sc.CircleObstacle(165.0, 335.0, 20.0),
+                sc.CircleObstacle(345.0, 165.0, 15.0),
+                sc.PolygonObstacle(
+                    ((320.0, 330.0), (370.0, 340.0), (355.0, 380.0), (315.0, 365.0))
+                ),
+                sc.SegmentObstacle((120.0, 190.0), (185.0, 140.0)),
+            ),
+            name="Obstacles: two circles, a polygon and a segment",
+        )
+    )
+
+
 SHAPE_SAMPLES = ("circle", "line", "column", "wedge", "grid", "points")
 
 SAMPLES: dict[str, Callable[[], sc.Scenario]] = {
@@ -111,6 +138,7 @@ SAMPLES: dict[str, Callable[[], sc.Scenario]] = {
     "paper-seven-followers.json": paper_seven,
     "occlusion.json": occlusion,
     "crowded.json": crowded,
+    "obstacles.json": obstacles,
     **{f"shape-{name}.json": shape(name) for name in SHAPE_SAMPLES},
 }
 

@@ -20,6 +20,7 @@ SAMPLE_FILES = {
     "paper-seven-followers.json",
     "occlusion.json",
     "crowded.json",
+    "obstacles.json",
     *(f"shape-{s}.json" for s in ("circle", "line", "column", "wedge", "grid", "points")),
 }
 ICON_SIZES = (16, 32, 48, 64, 128, 256)

@@ -39,6 +39,7 @@ from dataclasses import replace
 import numpy as np
 
 from .assignment import assign
+from .obstacles import describe, vertex_problem
 from .scenario import Scenario
 
 MIN_RADIUS = 60.0
@@ -259,6 +260,18 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
             f"formation: vertex {k + 1} at ({goals[k][0]:.1f}, {goals[k][1]:.1f}) is on the "
             f"leader ({gap[k]:.3g} from its centre, need {need:g})"
         )
+    if scenario.obstacles:
+        clear = r + scenario.motion.safety_margin
+        hit = vertex_problem(goals, scenario.obstacles, clear)
+        if hit is not None:
+            k, j, gap_k = hit
+            where = "inside" if gap_k <= 0 else f"{gap_k:.3g} from"
+            raise FormationError(
+                f"formation: vertex {k + 1} at ({goals[k][0]:.1f}, {goals[k][1]:.1f}) is "
+                f"{where} obstacles[{j}] ({describe(scenario.obstacles[j])}); a vertex needs "
+                f"{clear:g} clear (r + motion.safety_margin): move the centre, turn the "
+                'formation or set formation.rotation = "best"'
+            )
     return goals
 
 

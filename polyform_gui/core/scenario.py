@@ -38,6 +38,14 @@ from .choices import (  # noqa: F401
 )
 from .errors import ScenarioError
 from .lidar import MAX_RANGE, LidarSpec
+from .obstacles import TYPES as OBSTACLE_TYPES
+from .obstacles import (  # noqa: F401 - the obstacle shapes are parts of a scenario
+    CircleObstacle,
+    Obstacle,
+    PolygonObstacle,
+    SegmentObstacle,
+)
+from .obstacles import check as check_obstacles
 from .profiles import DEFAULT as DEFAULT_PROFILE
 from .profiles import NAMES as PROFILES
 from .profiles import field_tree, profile
@@ -190,6 +198,7 @@ class Scenario:
 
     leader: Pose = field(default_factory=lambda: Pose(250.0, 250.0, 0.0))
     followers: tuple[Pose, ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
     arena: Arena = field(default_factory=Arena)
     robot: RobotGeometry = field(default_factory=RobotGeometry)
     lidar: LidarSpec = field(default_factory=LidarSpec)
@@ -363,6 +372,15 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
                 f"robot-ticks; at most {MAX_ROBOT_TICKS:.3g} are allowed",
             )
         _check_robots(s)
+    named = [("leader", s.leader)] + [(f"followers[{i}]", p) for i, p in enumerate(s.followers)]
+    check_obstacles(
+        s.obstacles,
+        s.arena.width,
+        s.arena.height,
+        [(name, p.x, p.y) for name, p in named] if robots else (),
+        s.robot.radius,
+        max_length=MAX_LENGTH,
+    )
     _check_points(s, robots)
     return s
 
@@ -457,7 +475,23 @@ def to_dict(s: Scenario) -> dict[str, Any]:
     return {"format": FORMAT, "version": VERSION, **body}
 
 
+def _obstacle(value: Any, path: str) -> Obstacle:
+    """One obstacle from its JSON form: its ``type`` picks the shape."""
+    if not isinstance(value, Mapping):
+        raise ScenarioError(path, value, "must be an object")
+    if "type" not in value:
+        raise ScenarioError(f"{path}.type", None, "is missing")
+    kind = value["type"]
+    cls = OBSTACLE_TYPES.get(kind) if isinstance(kind, str) else None
+    if cls is None:
+        raise ScenarioError(f"{path}.type", kind, f"must be one of {', '.join(OBSTACLE_TYPES)}")
+    obstacle: Obstacle = _from_mapping({k: v for k, v in value.items() if k != "type"}, cls, path)
+    return obstacle
+
+
 def _convert(value: Any, hint: Any, path: str) -> Any:
+    if hint == Obstacle:
+        return _obstacle(value, path)
     args = typing.get_args(hint)
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
         if value is None and type(None) in args:

@@ -100,6 +100,17 @@ FIELDS: dict[str, tuple[str, str]] = {
         "rad^0.5",
         "extra heading error: sd after turning 1 rad, growing as sqrt(angle)",
     ),
+    "obstacles": (
+        "",
+        "obstacles the LIDAR sees and the paths avoid: circles, simple polygons, segments",
+    ),
+    "obstacles.type": ("", "circle, polygon or segment"),
+    "obstacles.x": (U, "circle: centre, x"),
+    "obstacles.y": (U, "circle: centre, y"),
+    "obstacles.r": (U, "circle: radius"),
+    "obstacles.points": (U, "polygon: [[x, y], ...], at least 3, edges not crossing"),
+    "obstacles.a": (U, "segment: [x, y] of one end"),
+    "obstacles.b": (U, "segment: [x, y] of the other end"),
     "estimator": ("", "disc centre from the returns: fit (circle fit) or paper (eqs. 16-21)"),
     "method": ("", "assignment method: a built-in one or a registered plugin's name"),
     "solver": ("", "heap (exhaustive, the paper's) or exact (polynomial)"),
@@ -198,8 +209,10 @@ def _leaf(hint: Any, nullable_numbers: bool) -> dict[str, Any]:
 def _type(hint: Any, path: str, nullable_numbers: bool) -> dict[str, Any]:
     origin, args = typing.get_origin(hint), typing.get_args(hint)
     if origin in (typing.Union, types.UnionType):
-        (inner,) = (a for a in args if a is not type(None))
-        return {"anyOf": [_type(inner, path, nullable_numbers), {"type": "null"}]}
+        inner = [a for a in args if a is not type(None)]
+        if len(inner) > 1:  # the obstacle shapes, told apart by their "type"
+            return {"oneOf": [_type(a, path, nullable_numbers) for a in inner]}
+        return {"anyOf": [_type(inner[0], path, nullable_numbers), {"type": "null"}]}
     if isinstance(hint, type) and is_dataclass(hint):
         return {"$ref": f"#/$defs/{hint.__name__}"}
     if origin is tuple:
@@ -295,7 +308,11 @@ def scenario_field_names() -> list[str]:
             key = f"{prefix}.{f.name}" if prefix else f.name
             parts = _dataclass_args(hints[f.name])
             if parts and parts[0] is not scenario.Pose:
-                walk(parts[0], key)
+                if typing.get_origin(hints[f.name]) is tuple:
+                    names.append(key)  # a list of parts: the list, then its items' fields
+                for part in parts:
+                    walk(part, key)
+                names[:] = list(dict.fromkeys(names))  # the obstacle shapes share "type"
             else:
                 names.append(key)
 
@@ -316,8 +333,12 @@ def scenario_schema() -> dict[str, Any]:
         **body["properties"],
     }
     props["followers"]["minItems"] = 1
-    for name in ("leader", "followers"):
+    for name in ("leader", "followers", "obstacles"):
         props[name].update(describe(name))
+    for kind, cls in scenario.OBSTACLE_TYPES.items():
+        shape = defs[cls.__name__]
+        shape["properties"]["type"] = {"const": kind, **describe("obstacles.type")}
+        shape["required"] = ["type", *shape.get("required", [])]
     return {
         "$schema": DRAFT,
         "$id": BASE_ID + "scenario.schema.json",

@@ -15,6 +15,7 @@ import json
 import os
 import shutil
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -201,6 +202,113 @@ for k, (field, raw, why) in enumerate(RANGES):
         ["bad.json", _shown(field), why],
         _write("bad.json", _scenario_with(field, raw)),
     )
+
+# 2b. Obstacles: each malformed one is named by its index and field.
+OBSTACLES = [
+    ("nan-r", '[{"type": "circle", "x": 400, "y": 400, "r": 1e999}]', "obstacles[0].r", "finite"),
+    (
+        "negative-r",
+        '[{"type": "circle", "x": 400, "y": 400, "r": -3}]',
+        "obstacles[0].r",
+        "positive",
+    ),
+    ("zero-r", '[{"type": "circle", "x": 400, "y": 400, "r": 0}]', "obstacles[0].r", "positive"),
+    ("string-x", '[{"type": "circle", "x": "4", "y": 400, "r": 3}]', "obstacles[0].x", "number"),
+    ("outside", '[{"type": "circle", "x": 495, "y": 400, "r": 20}]', "obstacles[0].x", "outside"),
+    (
+        "on-robot",
+        '[{"type": "circle", "x": 180, "y": 175, "r": 8}]',
+        "obstacles[0]",
+        "followers[0]",
+    ),
+    (
+        "on-leader",
+        '[{"type": "segment", "a": [280, 278], "b": [300, 278]}]',
+        "obstacles[0]",
+        "leader",
+    ),
+    ("unknown-type", '[{"type": "star", "x": 1, "y": 1}]', "obstacles[0].type", "circle, polygon"),
+    ("no-type", '[{"x": 400, "y": 400, "r": 3}]', "obstacles[0].type", "missing"),
+    (
+        "extra-field",
+        '[{"type": "circle", "x": 400, "y": 400, "r": 3, "h": 1}]',
+        "obstacles[0].h",
+        "known",
+    ),
+    ("not-object", "[[400, 400, 3]]", "obstacles[0]", "object"),
+    ("not-list", '{"type": "circle"}', "obstacles", "list"),
+    (
+        "two-points",
+        '[{"type": "polygon", "points": [[400, 400], [450, 450]]}]',
+        "obstacles[0].points",
+        "at least 3",
+    ),
+    (
+        "bowtie",
+        '[{"type": "polygon", "points": [[400, 400], [450, 450], [450, 400], [400, 450]]}]',
+        "obstacles[0].points",
+        "not simple",
+    ),
+    (
+        "point-arity",
+        '[{"type": "polygon", "points": [[400, 400], [450, 450, 1], [450, 400]]}]',
+        "obstacles[0].points[1]",
+        "list of 2",
+    ),
+    (
+        "segment-arity",
+        '[{"type": "segment", "a": [400], "b": [450, 450]}]',
+        "obstacles[0].a",
+        "list of 2",
+    ),
+    (
+        "segment-point",
+        '[{"type": "segment", "a": [400, 400], "b": [400, 400]}]',
+        "obstacles[0].b",
+        "same point",
+    ),
+    (
+        "segment-outside",
+        '[{"type": "segment", "a": [400, 400], "b": [400, 600]}]',
+        "obstacles[0].b",
+        "outside the arena",
+    ),
+    (
+        "second-bad",
+        '[{"type": "circle", "x": 400, "y": 400, "r": 3}, {"type": "circle", "x": 60, "y": 60}]',
+        "obstacles[1].r",
+        "missing",
+    ),
+]
+for name, raw, field, why in OBSTACLES:
+    case(
+        f"obstacle-{name}",
+        ["run", "{dir}/bad.json"],
+        ["bad.json", field, why],
+        _write("bad.json", _scenario_with("obstacles", raw)),
+    )
+_WITH_CIRCLE = replace(sc.default_scenario(), obstacles=(sc.CircleObstacle(400.0, 400.0, 3.0),))
+case(
+    "obstacle-nan-toml",
+    ["run", "{dir}/bad.toml"],
+    ["bad.toml", "obstacles[0].r", "finite", "nan"],
+    _write("bad.toml", sc.dumps(_WITH_CIRCLE, "toml").replace("r = 3.0", "r = nan")),
+)
+case(
+    "obstacle-nan-yaml",
+    ["run", "{dir}/bad.yaml"],
+    ["bad.yaml", "obstacles[0].x", "finite", "nan"],
+    _write("bad.yaml", sc.dumps(_WITH_CIRCLE, "yaml").replace("x: 400.0", "x: .nan")),
+)
+case(
+    "obstacle-on-vertex",
+    ["run", "{dir}/bad.json"],
+    ["formation: vertex 1", "obstacles[0]"],
+    _write(
+        "bad.json",
+        _scenario_with("obstacles", '[{"type": "circle", "x": 350, "y": 280, "r": 10}]'),
+    ),
+)
 
 # 3. Files that are not scenarios at all.
 many = [{"x": 20.0 + 25 * (i % 19), "y": 20.0 + 25 * (i // 19), "theta": 0} for i in range(501)]

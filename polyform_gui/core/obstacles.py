@@ -1,0 +1,440 @@
+"""Obstacles: the shapes a scenario may hold, their geometry, and random fields of them.
+
+Three shapes, each a frozen dataclass whose ``type`` names it in the file:
+
+* ``{"type": "circle", "x": ..., "y": ..., "r": ...}``: a disc;
+* ``{"type": "polygon", "points": [[x, y], ...]}``: a simple polygon (at least three
+  points, no two edges crossing or touching except neighbours at their shared point),
+  solid inside;
+* ``{"type": "segment", "a": [x, y], "b": [x, y]}``: a thin wall.
+
+The LIDAR sees circles and every edge (`lidar.true_ranges`); the planner goes round them
+inflated by the robot's radius plus a margin (`routing`); the simulation counts a contact
+whenever a robot's disc overlaps one (`clearance`).
+
+Random fields for sweeps (`random_obstacles`): each obstacle is a circle with probability
+`CIRCLE_SHARE` (radius uniform in `CIRCLE_RADIUS`), otherwise a segment or a polygon with
+equal chances (a segment of length uniform in `SEGMENT_LENGTH`, a regular polygon of 3 to 5
+vertices, circumradius uniform in `POLYGON_RADIUS`, both at a uniform angle). Each is
+placed uniformly in the arena and redrawn until it keeps `field_gap` from the walls, every
+robot's disc, every formation vertex's disc and every obstacle already placed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import ScenarioError
+
+FloatArray = NDArray[np.float64]
+
+#: Obstacles per scenario, and vertices per polygon (each bounds the LIDAR's work per beam).
+MAX_OBSTACLES = 500
+MAX_POLYGON_POINTS = 100
+
+# ---- random fields
+CIRCLE_SHARE = 0.7
+CIRCLE_RADIUS = (8.0, 25.0)
+SEGMENT_LENGTH = (20.0, 60.0)
+POLYGON_RADIUS = (10.0, 25.0)
+POLYGON_SIDES = (3, 5)
+#: Draws per obstacle before a random field gives up.
+MAX_DRAWS = 2000
+
+
+@dataclass(frozen=True)
+class CircleObstacle:
+    """A disc of radius ``r`` centred at (x, y)."""
+
+    type: str = field(default="circle", init=False)
+    x: float
+    y: float
+    r: float
+
+
+@dataclass(frozen=True)
+class PolygonObstacle:
+    """A simple polygon, solid inside: its vertices in order (either way round)."""
+
+    type: str = field(default="polygon", init=False)
+    points: tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class SegmentObstacle:
+    """A thin wall from ``a`` to ``b``."""
+
+    type: str = field(default="segment", init=False)
+    a: tuple[float, float]
+    b: tuple[float, float]
+
+
+Obstacle = CircleObstacle | PolygonObstacle | SegmentObstacle
+#: The shapes by their ``type`` name, in file order.
+TYPES: dict[str, type] = {
+    "circle": CircleObstacle,
+    "polygon": PolygonObstacle,
+    "segment": SegmentObstacle,
+}
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+def edges(obstacle: Obstacle) -> FloatArray:
+    """The straight edges of ``obstacle`` as (m, 4) rows ``ax, ay, bx, by`` (none for a circle)."""
+    if isinstance(obstacle, SegmentObstacle):
+        return np.array([[*obstacle.a, *obstacle.b]], dtype=float)
+    if isinstance(obstacle, PolygonObstacle):
+        p = np.array(obstacle.points, dtype=float)
+        return np.hstack((p, np.roll(p, -1, axis=0)))
+    return np.zeros((0, 4))
+
+
+def point_segment_distance(xy: ArrayLike, seg: ArrayLike) -> FloatArray:
+    """(n, m) distances from points xy (n, 2) to segments seg (m, 4)."""
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    s = np.asarray(seg, dtype=float).reshape(-1, 4)
+    a, ab = s[:, :2], s[:, 2:] - s[:, :2]
+    l2 = np.maximum((ab * ab).sum(axis=1), 1e-300)
+    ap = p[:, None, :] - a[None, :, :]
+    t = np.clip((ap * ab[None]).sum(axis=2) / l2[None], 0.0, 1.0)
+    d = ap - t[..., None] * ab[None]
+    return np.hypot(d[..., 0], d[..., 1])
+
+
+def inside_polygon(xy: ArrayLike, points: ArrayLike) -> NDArray[np.bool_]:
+    """Whether each point (n, 2) is strictly inside the polygon (even-odd rule)."""
+    p = np.asarray(xy, dtype=float).reshape(-1, 2)
+    v = np.asarray(points, dtype=float).reshape(-1, 2)
+    a, b = v, np.roll(v, -1, axis=0)
+    x, y = p[:, None, 0], p[:, None, 1]
+    straddle = (a[None, :, 1] > y) != (b[None, :, 1] > y)
+    dy = np.where(straddle, b[None, :, 1] - a[None, :, 1], 1.0)
+    cross_x = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / dy
+    return np.asarray((straddle & (x < cross_x)).sum(axis=1) % 2 == 1)
+
+
+@dataclass(frozen=True)
+class ObstacleField:
+    """Every obstacle of a scenario as arrays: ``circles`` (k, 3) rows x, y, r; ``segments``
+    (m, 4), every polygon edge and every segment; ``polygons``, each polygon's vertices."""
+
+    circles: FloatArray
+    segments: FloatArray
+    polygons: tuple[FloatArray, ...]
+
+    @classmethod
+    def of(cls, obstacles: Sequence[Obstacle]) -> ObstacleField:
+        circles = [(o.x, o.y, o.r) for o in obstacles if isinstance(o, CircleObstacle)]
+        segs = [edges(o) for o in obstacles if not isinstance(o, CircleObstacle)]
+        polys = tuple(
+            np.array(o.points, dtype=float) for o in obstacles if isinstance(o, PolygonObstacle)
+        )
+        return cls(
+            np.array(circles, dtype=float).reshape(-1, 3),
+            np.vstack(segs) if segs else np.zeros((0, 4)),
+            polys,
+        )
+
+    def __len__(self) -> int:
+        return len(self.circles) + len(self.segments)
+
+    @property
+    def empty(self) -> bool:
+        return len(self) == 0
+
+    def clearance(self, xy: ArrayLike) -> FloatArray:
+        """Per point (n, 2): its distance to the nearest obstacle's surface, negative
+        inside a circle, 0 inside a polygon; inf without obstacles."""
+        p = np.asarray(xy, dtype=float).reshape(-1, 2)
+        out = np.full(p.shape[0], np.inf)
+        if len(self.circles):
+            c = self.circles
+            d = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
+            out = np.minimum(out, (d - c[None, :, 2]).min(axis=1))
+        if len(self.segments):
+            out = np.minimum(out, point_segment_distance(p, self.segments).min(axis=1))
+        for poly in self.polygons:
+            out = np.where(inside_polygon(p, poly), np.minimum(out, 0.0), out)
+        return out
+
+
+def clearance(obstacles: Sequence[Obstacle], xy: ArrayLike) -> FloatArray:
+    """`ObstacleField.clearance` of a list of obstacles."""
+    return ObstacleField.of(obstacles).clearance(xy)
+
+
+def _segments_cross(s: FloatArray, t: FloatArray) -> NDArray[np.bool_]:
+    """(m, k): whether segment s[i] and t[j] (rows ax, ay, bx, by) touch or cross."""
+
+    def orient(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray:
+        return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
+            c[..., 0] - a[..., 0]
+        )
+
+    p, q = s[:, None, :2], s[:, None, 2:]
+    r, u = t[None, :, :2], t[None, :, 2:]
+    d1, d2 = orient(p, q, r), orient(p, q, u)
+    d3, d4 = orient(r, u, p), orient(r, u, q)
+    proper = (d1 * d2 < 0) & (d3 * d4 < 0)
+    # a touch: an end point on the other segment (collinear and within its box)
+    near = point_segment_distance(s[:, :2], t) < 1e-9
+    near |= point_segment_distance(s[:, 2:], t) < 1e-9
+    near |= (point_segment_distance(t[:, :2], s) < 1e-9).T
+    near |= (point_segment_distance(t[:, 2:], s) < 1e-9).T
+    return np.asarray(proper | near)
+
+
+def core_distance(a: Obstacle, b: Obstacle) -> float:
+    """The distance between two obstacles' surfaces (0 when they touch or overlap)."""
+    pa, ra = _core(a)
+    pb, rb = _core(b)
+    if (
+        isinstance(pa, np.ndarray)
+        and pa.shape == (2,)
+        and isinstance(pb, np.ndarray)
+        and (pb.shape == (2,))
+    ):
+        d = float(np.hypot(*(pa - pb)))
+    elif isinstance(pa, np.ndarray) and pa.shape == (2,):
+        d = _point_to(pa, b)
+    elif isinstance(pb, np.ndarray) and pb.shape == (2,):
+        d = _point_to(pb, a)
+    else:
+        ea, eb = edges(a), edges(b)
+        if _segments_cross(ea, eb).any():
+            d = 0.0
+        else:
+            d = float(
+                min(
+                    point_segment_distance(ea[:, :2], eb).min(),
+                    point_segment_distance(eb[:, :2], ea).min(),
+                )
+            )
+            for x, y in ((a, b), (b, a)):
+                if isinstance(x, PolygonObstacle) and inside_polygon(edges(y)[:1, :2], x.points)[0]:
+                    d = 0.0
+    return max(0.0, d - ra - rb)
+
+
+def _core(o: Obstacle) -> tuple[FloatArray | None, float]:
+    if isinstance(o, CircleObstacle):
+        return np.array([o.x, o.y]), o.r
+    return None, 0.0
+
+
+def _point_to(p: FloatArray, o: Obstacle) -> float:
+    e = edges(o)
+    d = float(point_segment_distance(p, e).min())
+    if isinstance(o, PolygonObstacle) and inside_polygon(p, o.points)[0]:
+        return 0.0
+    return d
+
+
+def bounds(o: Obstacle) -> tuple[float, float, float, float]:
+    """The obstacle's bounding box: x min, y min, x max, y max."""
+    if isinstance(o, CircleObstacle):
+        return (o.x - o.r, o.y - o.r, o.x + o.r, o.y + o.r)
+    e = edges(o).reshape(-1, 2)
+    lo, hi = e.min(axis=0), e.max(axis=0)
+    return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+
+def describe(o: Obstacle) -> str:
+    """A few words naming an obstacle in messages: ``circle at (120, 80)``."""
+    if isinstance(o, CircleObstacle):
+        return f"circle at ({o.x:g}, {o.y:g}) r {o.r:g}"
+    if isinstance(o, SegmentObstacle):
+        return f"segment ({o.a[0]:g}, {o.a[1]:g})-({o.b[0]:g}, {o.b[1]:g})"
+    x0, y0, x1, y1 = bounds(o)
+    return f"polygon around ({(x0 + x1) / 2:.4g}, {(y0 + y1) / 2:.4g})"
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def polygon_problem(points: Sequence[Sequence[float]]) -> str:
+    """Why ``points`` is not a simple polygon, in words; "" when it is one."""
+    n = len(points)
+    if n < 3:
+        return f"has {n} points; a polygon needs at least 3"
+    p = np.array(points, dtype=float)
+    e = np.hstack((p, np.roll(p, -1, axis=0)))
+    length = np.hypot(e[:, 2] - e[:, 0], e[:, 3] - e[:, 1])
+    if (length < 1e-9).any():
+        k = int(np.argmax(length < 1e-9))
+        return f"points {k} and {(k + 1) % n} are the same point"
+    cross = _segments_cross(e, e)
+    idx = np.arange(n)
+    cross[idx, idx] = False
+    # neighbouring edges share an end point and may touch there only: not fold back
+    # along each other
+    nxt = (idx + 1) % n
+    u, v = e[:, 2:] - e[:, :2], e[nxt, 2:] - e[nxt, :2]
+    parallel = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]) <= 1e-12 * length * length[nxt]
+    folded = parallel & ((u * v).sum(axis=1) < 0)
+    cross[idx, nxt] = folded
+    cross[nxt, idx] = folded
+    if cross.any():
+        ij = np.unravel_index(int(np.argmax(cross)), cross.shape)
+        i, j = sorted((int(ij[0]), int(ij[1])))
+        return f"is not simple: edge {i}-{(i + 1) % n} crosses edge {j}-{(j + 1) % n}"
+    area = 0.5 * float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+    if abs(area) < 1e-9:
+        return "has no area (every point on one line)"
+    return ""
+
+
+def check(
+    obstacles: Sequence[Obstacle],
+    width: float,
+    height: float,
+    robots: Sequence[tuple[str, float, float]] = (),
+    radius: float = 0.0,
+    *,
+    max_length: float = math.inf,
+) -> None:
+    """Raise `ScenarioError` (path ``obstacles[k]...``) for the first obstacle that is
+    malformed, outside the arena [0, width] x [0, height], or overlapping one of the
+    ``robots`` (name, x, y) discs of ``radius``."""
+    if len(obstacles) > MAX_OBSTACLES:
+        raise ScenarioError(
+            "obstacles", f"{len(obstacles)} obstacles", f"at most {MAX_OBSTACLES} are allowed"
+        )
+    for k, o in enumerate(obstacles):
+        where = f"obstacles[{k}]"
+        if isinstance(o, CircleObstacle):
+            if not o.r > 0:
+                raise ScenarioError(f"{where}.r", o.r, "must be positive")
+            if o.r > max_length:
+                raise ScenarioError(f"{where}.r", o.r, f"must be at most {max_length:g}")
+            for axis, v, size in (("x", o.x, width), ("y", o.y, height)):
+                if not (o.r <= v <= size - o.r):
+                    raise ScenarioError(
+                        f"{where}.{axis}",
+                        v,
+                        f"puts the circle outside the arena (allowed {o.r:g}..{size - o.r:g} "
+                        f"for r {o.r:g})",
+                    )
+        elif isinstance(o, SegmentObstacle):
+            for name, (x, y) in (("a", o.a), ("b", o.b)):
+                _inside(f"{where}.{name}", x, y, width, height)
+            if math.hypot(o.b[0] - o.a[0], o.b[1] - o.a[1]) < 1e-9:
+                raise ScenarioError(f"{where}.b", list(o.b), "is the same point as a")
+        elif isinstance(o, PolygonObstacle):
+            if len(o.points) > MAX_POLYGON_POINTS:
+                raise ScenarioError(
+                    f"{where}.points",
+                    f"{len(o.points)} points",
+                    f"at most {MAX_POLYGON_POINTS} are allowed",
+                )
+            for i, (x, y) in enumerate(o.points):
+                _inside(f"{where}.points[{i}]", x, y, width, height)
+            why = polygon_problem(o.points)
+            if why:
+                raise ScenarioError(f"{where}.points", [list(p) for p in o.points], why)
+        else:  # a programming error: from_dict builds only the shapes above
+            raise TypeError(f"not an obstacle: {o!r}")
+    if robots and obstacles:
+        xy = np.array([(x, y) for _, x, y in robots], dtype=float)
+        for k, o in enumerate(obstacles):
+            gap = clearance([o], xy)
+            i = int(np.argmin(gap))
+            if gap[i] < radius - 1e-9:
+                name, x, y = robots[i]
+                raise ScenarioError(
+                    f"obstacles[{k}]",
+                    _plain(o),
+                    f"overlaps {name} at ({x:g}, {y:g}) (its centre is "
+                    + ("inside the obstacle" if gap[i] <= 0 else f"{gap[i]:.3g} from it")
+                    + f"; it must be at least {radius:g} from every obstacle)",
+                )
+
+
+def _inside(path: str, x: float, y: float, width: float, height: float) -> None:
+    if not (0.0 <= x <= width and 0.0 <= y <= height):
+        raise ScenarioError(path, [x, y], f"is outside the arena (0..{width:g} x 0..{height:g})")
+
+
+def _plain(o: Obstacle) -> dict[str, object]:
+    if isinstance(o, CircleObstacle):
+        return {"type": o.type, "x": o.x, "y": o.y, "r": o.r}
+    if isinstance(o, SegmentObstacle):
+        return {"type": o.type, "a": list(o.a), "b": list(o.b)}
+    return {"type": o.type, "points": [list(p) for p in o.points]}
+
+
+def vertex_problem(
+    goals: ArrayLike, obstacles: Sequence[Obstacle], need: float
+) -> tuple[int, int, float] | None:
+    """The first formation vertex (index, obstacle index, gap) whose centre is closer than
+    ``need`` to an obstacle's surface, or None."""
+    xy = np.asarray(goals, dtype=float).reshape(-1, 2)
+    for j, o in enumerate(obstacles):
+        gap = clearance([o], xy)
+        bad = np.flatnonzero(gap < need - 1e-9)
+        if bad.size:
+            return int(bad[0]), j, float(gap[bad[0]])
+    return None
+
+
+# --------------------------------------------------------------------------- random fields
+
+
+def random_obstacle(rng: np.random.Generator, width: float, height: float) -> Obstacle:
+    """One obstacle of the random field (module docstring), placed uniformly in the arena."""
+    kind = rng.random()
+    x, y = float(rng.uniform(0.0, width)), float(rng.uniform(0.0, height))
+    if kind < CIRCLE_SHARE:
+        return CircleObstacle(x, y, float(rng.uniform(*CIRCLE_RADIUS)))
+    angle = float(rng.uniform(0.0, 2.0 * math.pi))
+    if kind < CIRCLE_SHARE + (1.0 - CIRCLE_SHARE) / 2.0:
+        half = float(rng.uniform(*SEGMENT_LENGTH)) / 2.0
+        dx, dy = half * math.cos(angle), half * math.sin(angle)
+        return SegmentObstacle((x - dx, y - dy), (x + dx, y + dy))
+    sides = int(rng.integers(POLYGON_SIDES[0], POLYGON_SIDES[1] + 1))
+    rad = float(rng.uniform(*POLYGON_RADIUS))
+    a = angle + 2.0 * math.pi * np.arange(sides) / sides
+    pts = tuple((float(x + rad * math.cos(t)), float(y + rad * math.sin(t))) for t in a)
+    return PolygonObstacle(pts)
+
+
+def random_obstacles(
+    k: int,
+    rng: np.random.Generator,
+    width: float,
+    height: float,
+    keep_clear: ArrayLike,
+    radius: float,
+    gap: float,
+) -> tuple[Obstacle, ...]:
+    """``k`` random obstacles (module docstring) in the arena, each at least ``gap`` from
+    the walls, from every other obstacle, and from the discs (``radius``) centred at
+    ``keep_clear`` (n, 2: the robots and the formation's vertices). Raises `ValueError`
+    when one cannot be placed in `MAX_DRAWS` draws."""
+    pts = np.asarray(keep_clear, dtype=float).reshape(-1, 2)
+    placed: list[Obstacle] = []
+    for i in range(k):
+        for _ in range(MAX_DRAWS):
+            o = random_obstacle(rng, width, height)
+            x0, y0, x1, y1 = bounds(o)
+            if x0 < gap or y0 < gap or x1 > width - gap or y1 > height - gap:
+                continue
+            if len(pts) and clearance([o], pts).min() < radius + gap:
+                continue
+            if any(core_distance(o, p) < gap for p in placed):
+                continue
+            placed.append(o)
+            break
+        else:
+            raise ValueError(
+                f"cannot place obstacle {i + 1} of {k} in {MAX_DRAWS} draws "
+                f"(each {gap:g} clear of walls, robots, vertices and the others)"
+            )
+    return tuple(placed)
