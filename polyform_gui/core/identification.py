@@ -163,6 +163,7 @@ def localize(
     range_noise: float = RANGE_NOISE,
     range_floor: float = RANGE_FLOOR,
     anchors: dict[int, tuple[float, float, float]] | None = None,
+    clutter: bool = False,
 ) -> Localization:
     """Estimate every follower's pose from all robots' sweeps (Step 1, eqs. 9-21).
 
@@ -170,7 +171,9 @@ def localize(
     ``range_noise`` / ``range_floor`` are the noise model the leader assumes for gates.
     ``anchors`` are followers whose poses the leader already knows (its estimates while
     they drive): they are placed from the start and held fixed, and only the others are
-    looked for; their entries in ``estimates`` stay None.
+    looked for; their entries in ``estimates`` stay None. ``clutter``: the scene holds
+    things besides robots (obstacles), so a follower's cluster that lands where another
+    placed robot also saw something is explained by it (`_unexplained`).
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
@@ -231,7 +234,7 @@ def localize(
                 e = found[j]
                 found[j] = Estimate(pose[0], pose[1], pose[2], e.how, e.via, res)
         ident = _identify(ctx, poses)
-        wrong = _unexplained(ctx, poses, found)
+        wrong = _unexplained(ctx, poses, found, clutter)
         if not wrong:
             break
         # a pose that leaves most of the follower's own sightings on no robot is a chance
@@ -371,12 +374,18 @@ EXPLAINED_SHARE = 0.6
 
 
 def _unexplained(
-    ctx: _Context, poses: dict[int, tuple[float, float, float]], found: dict[int, Estimate]
+    ctx: _Context,
+    poses: dict[int, tuple[float, float, float]],
+    found: dict[int, Estimate],
+    clutter: bool = False,
 ) -> list[int]:
     """Placed followers whose own clusters mostly land on no placed robot (within the
-    gate `_identify` uses; a disc split in two by a lost beam is explained twice)."""
+    gate `_identify` uses; a disc split in two by a lost beam is explained twice). With
+    ``clutter`` a cluster landing on another placed robot's cluster (a thing both saw:
+    an obstacle stands still and looks the same from everywhere) is explained too."""
     ids = sorted(poses)
     xy = np.array([poses[i][:2] for i in ids], dtype=float)
+    seen_by = {i: ctx.world(i, poses[i]) for i in ids} if clutter else {}
     out = []
     for j in sorted(found):
         v = ctx.views[j]
@@ -386,6 +395,12 @@ def _unexplained(
         w = ctx.world(j, poses[j])
         d = np.hypot(w[:, None, 0] - xy[None, :, 0], w[:, None, 1] - xy[None, :, 1])
         d[:, ids.index(j)] = np.inf
+        if clutter:
+            others = [seen_by[i] for i in ids if i != j]
+            pts = np.vstack(others) if others else np.zeros((0, 2))
+            if len(pts):
+                dc = np.hypot(w[:, None, 0] - pts[None, :, 0], w[:, None, 1] - pts[None, :, 1])
+                d = np.hstack((d, dc))
         gate = np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)
         seen = int(np.sum(d.min(axis=1) <= gate))
         if m - seen >= UNEXPLAINED_LIMIT and seen < EXPLAINED_SHARE * m:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,9 +20,13 @@ from numpy.typing import ArrayLike, NDArray
 from .errors import ScenarioError
 from .geometry import TWO_PI, arena_walls, as_rows, ray_segment_distance
 
+if TYPE_CHECKING:
+    from .obstacles import ObstacleField
+
 #: target codes in `Scan.target`
 NO_RETURN = -1
 WALL = -2
+OBSTACLE = -3
 
 # Elements of one (robots x beams x robots) temporary; bounds memory per chunk (~16 MB).
 _CHUNK_ELEMENTS = 2_000_000
@@ -192,10 +197,12 @@ def true_ranges(
     spec: LidarSpec,
     arena: tuple[float, float],
     rows: ArrayLike | None = None,
+    obstacles: ObstacleField | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Noise-free range to the first obstacle and what it is, for the robots in ``rows``.
 
-    Returns (ranges, target), each (len(rows), n_beams); target is -2 for a wall, j for
+    Returns (ranges, target), each (len(rows), n_beams); target is -2 for a wall, -3 for
+    one of ``obstacles`` (circles, and every polygon edge and segment, all exact), j for
     robot j, -1 when nothing is hit (only possible outside a closed arena).
 
     A disc at distance D can only be hit by the beams within asin(r / D) of its bearing,
@@ -227,6 +234,11 @@ def true_ranges(
         if outside.any():  # a robot outside the arena: the general ray-segment test
             rng_flat[outside] = ray_segment_distance(o[outside], u[outside], wa, wb).min(axis=1)
         tgt_flat = np.where(np.isfinite(rng_flat), WALL, NO_RETURN).astype(np.int64)
+        if obstacles is not None and not obstacles.empty:
+            t_obs = obstacle_ranges(o, u, obstacles)
+            closer = t_obs < rng_flat
+            rng_flat[closer] = t_obs[closer]
+            tgt_flat[closer] = OBSTACLE
         # discs: only the beams that can reach each one
         rel = centres[None, :, :] - centres[rows_c, None, :]  # (m, n, 2)
         c2 = np.einsum("mkd,mkd->mk", rel, rel) - r2
@@ -267,6 +279,30 @@ def true_ranges(
     return out_r, out_t
 
 
+def obstacle_ranges(
+    origins: NDArray[np.float64], directions: NDArray[np.float64], obstacles: ObstacleField
+) -> NDArray[np.float64]:
+    """Distance along each ray (origins, unit directions: (M, 2)) to the nearest obstacle:
+    circles by the ray-disc formula of `geometry.ray_disc_distance` (a ray starting inside
+    a circle sees nothing of it), edges by `geometry.ray_segment_distance`; inf if none."""
+    t = np.full(origins.shape[0], np.inf)
+    if len(obstacles.circles):
+        c = obstacles.circles
+        rel = c[None, :, :2] - origins[:, None, :]  # (M, K, 2)
+        b = rel[..., 0] * directions[:, 0:1] + rel[..., 1] * directions[:, 1:2]
+        c2 = (rel * rel).sum(axis=2) - c[None, :, 2] ** 2
+        disc = b * b - c2
+        hit = (disc >= 0.0) & (c2 > 0.0) & (b > 0.0)
+        tc = np.full(b.shape, np.inf)
+        np.divide(c2, b + np.sqrt(np.where(hit, disc, 0.0)), out=tc, where=hit)
+        t = np.minimum(t, tc.min(axis=1))
+    if len(obstacles.segments):
+        seg = obstacles.segments
+        ts = ray_segment_distance(origins, directions, seg[:, :2], seg[:, 2:])
+        t = np.minimum(t, ts.min(axis=1))
+    return t
+
+
 def measure(
     ranges: NDArray[np.float64], spec: LidarSpec, rng: np.random.Generator
 ) -> NDArray[np.float64]:
@@ -294,11 +330,12 @@ def sweep_all(
     spec: LidarSpec,
     arena: tuple[float, float],
     rng: np.random.Generator,
+    obstacles: ObstacleField | None = None,
 ) -> list[Scan]:
     """Every robot's sweep (eq. 9) in one vectorised pass; robot i's scan is element i."""
     spec.validate()
     p = _as_poses(poses)
-    true_r, tgt = true_ranges(p, radius, spec, arena)
+    true_r, tgt = true_ranges(p, radius, spec, arena, obstacles=obstacles)
     meas = measure(true_r, spec, rng)
     tgt = np.where(np.isfinite(meas), tgt, NO_RETURN)
     angles = spec.angles
@@ -320,13 +357,14 @@ def sweep_one(
     spec: LidarSpec,
     arena: tuple[float, float],
     rng: np.random.Generator,
+    obstacles: ObstacleField | None = None,
 ) -> Scan:
     """Robot ``index``'s sweep among all ``poses`` (the others block its beams)."""
     spec.validate()
     p = _as_poses(poses)
     if not 0 <= index < p.shape[0]:
         raise IndexError(f"robot index {index} out of range for {p.shape[0]} robots")
-    true_r, tgt = true_ranges(p, radius, spec, arena, rows=[index])
+    true_r, tgt = true_ranges(p, radius, spec, arena, rows=[index], obstacles=obstacles)
     meas = measure(true_r[0], spec, rng)
     return Scan(
         angles=spec.angles,
