@@ -2,12 +2,13 @@
 
     polyform run [SCENARIO.json] [--profile paper|polyform] [--method M]
                  [--solver heap|exact] [--seed N]
-                 [--random N [--spread S]] [--set FIELD=VALUE ...]
+                 [--random N [--spread S]] [--obstacles K] [--set FIELD=VALUE ...]
                  [--json PATH|-] [--followers PATH.csv] [--trajectory PATH.csv]
 
     polyform experiment [--preset fig10a|fig10b|fig10c|fig10d] [--profile P] [--robots 3-7]
                  [--spread 100,150,200] [--lidar-step 1,2,3] [--method M,...]
-                 [--grid FIELD=V1,V2 ...] [--trials N] [--seed N] --out results.csv
+                 [--obstacles 0,2,5,10] [--grid FIELD=V1,V2 ...] [--trials N] [--seed N]
+                 --out results.csv
                  [--workers N] [--executor process|inline|dask-local|dask://HOST:PORT]
                  [--resume]
 
@@ -87,6 +88,12 @@ def _followers(text: str) -> int:
     return _whole(text, 1, MAX_FOLLOWERS)
 
 
+def _obstacle_count(text: str) -> int:
+    from .core.obstacles import MAX_OBSTACLES
+
+    return _whole(text, 0, MAX_OBSTACLES)
+
+
 def _finite(text: str) -> float:
     import math
 
@@ -153,6 +160,11 @@ def build_scenario(args: argparse.Namespace) -> sc.Scenario:
         s = dataclasses.replace(s, solver=args.solver)
     if after:
         s = sc.apply_overrides(s, after)
+    if args.obstacles is not None:
+        # drawn from the layout seed (--seed), after every other setting
+        seed = args.seed if args.seed is not None else (0 if args.random is not None else s.seed)
+        spread = args.spread if args.random is not None else None
+        s = sc.with_random_obstacles(s, args.obstacles, sc.obstacle_rng(seed), spread)
     return sc.validate(s)
 
 
@@ -193,6 +205,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             f"completion {m.completion_time:.2f} s, efficiency {m.efficiency:.1f} %, "
             f"total path {m.total_path_length:.1f}, waits {m.waits}, "
             f"collisions {m.collisions}, min separation {m.min_separation:.1f}"
+            + (f", obstacle contacts {m.obstacle_contacts}" if s.obstacles else "")
         )
     return 0
 
@@ -244,6 +257,18 @@ def _floats(flag: str, text: str) -> list[float]:
     return out
 
 
+def _counts(flag: str, text: str) -> list[int]:
+    out = []
+    for v in text.split(","):
+        v = v.strip()
+        if not v:
+            continue
+        if not v.isdigit() or len(v) > 6:
+            raise CliError(f"{flag}: {_short(v)} is not a whole number of obstacles")
+        out.append(int(v))
+    return out
+
+
 def _words(text: str) -> list[str]:
     return [v.strip() for v in text.split(",") if v.strip()]
 
@@ -270,6 +295,8 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
         grid["estimator"] = _words(args.estimator)
     if args.noise:
         grid["lidar.noise_frac"] = _floats("--noise", args.noise)
+    if args.obstacles:
+        grid["obstacles"] = _counts("--obstacles", args.obstacles)
     for pair in args.grid:
         field, sep, values = pair.partition("=")
         if not sep or not field.strip():
@@ -531,6 +558,12 @@ def make_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--spread", type=_finite, default=200.0, help="side of the random square")
     run.add_argument(
+        "--obstacles",
+        type=_obstacle_count,
+        metavar="K",
+        help="K random obstacles in place of the scenario's, drawn from --seed",
+    )
+    run.add_argument(
         "--set",
         action="append",
         default=[],
@@ -552,6 +585,7 @@ def make_parser() -> argparse.ArgumentParser:
     exp.add_argument("--solver", help="solvers: heap,exact")
     exp.add_argument("--estimator", help="estimators: fit,paper")
     exp.add_argument("--noise", help="LIDAR range noise fractions: 0,0.01")
+    exp.add_argument("--obstacles", help="random obstacles per trial: 0,2,5,10")
     exp.add_argument(
         "--grid",
         action="append",

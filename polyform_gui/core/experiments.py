@@ -31,6 +31,7 @@ import numpy as np
 
 from . import outputs, results
 from .assignment import HEAP_LIMIT
+from .obstacles import MAX_OBSTACLES
 from .plugins import PluginError, method_names
 from .scenario import (
     SOLVERS,
@@ -38,10 +39,15 @@ from .scenario import (
     ScenarioError,
     apply_overrides,
     default_scenario,
+    obstacle_rng,
     random_scenario,
+    with_random_obstacles,
 )
 
 LAYOUT_FIELDS = ("robots", "spread")
+#: The grid field of random obstacles: K per trial (`scenario.with_random_obstacles`),
+#: drawn from the trial's layout seed, so every K of one trial has the same robots.
+OBSTACLE_FIELD = "obstacles"
 RUN_FIELDS = ("method", "solver")
 METRIC_COLUMNS = results.METRIC_COLUMNS
 KEY_COLUMNS = results.KEY_COLUMNS
@@ -57,8 +63,9 @@ class ExperimentError(ValueError):
 class Experiment:
     """A grid over scenario fields x ``trials`` seeded trials.
 
-    ``grid`` maps a field to its values: ``robots`` (followers), ``spread``, ``method``,
-    ``solver``, or any scenario field by its dotted JSON path (``lidar.step_deg``,
+    ``grid`` maps a field to its values: ``robots`` (followers), ``spread``,
+    ``obstacles`` (random obstacles per trial), ``method``, ``solver``, or any scenario
+    field by its dotted JSON path (``lidar.step_deg``,
     ``lidar.noise_frac``, ``estimator``, ``robot.turn_radius`` ...).
     """
 
@@ -165,6 +172,12 @@ def _check(exp: Experiment) -> None:
             for v in vals:
                 if v not in SOLVERS:
                     raise ExperimentError(f"solver: unknown {v!r} ({', '.join(SOLVERS)})")
+        elif name == OBSTACLE_FIELD:
+            for v in vals:
+                if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= MAX_OBSTACLES:
+                    raise ExperimentError(
+                        f"obstacles: {v!r} is not a number of obstacles (0..{MAX_OBSTACLES})"
+                    )
         else:
             for v in vals:
                 try:
@@ -203,10 +216,16 @@ def trial_scenario(
 ) -> tuple[Scenario, int]:
     """The scenario of one row (and its layout seed); also what the GUI opens for a row."""
     cfg = dict(config)
-    overrides = {k: v for k, v in cfg.items() if k not in LAYOUT_FIELDS + RUN_FIELDS}
+    own = (*LAYOUT_FIELDS, *RUN_FIELDS, OBSTACLE_FIELD)
+    overrides = {k: v for k, v in cfg.items() if k not in own}
     s = apply_overrides(base, overrides) if overrides else base
     ts = trial_seed(seed, int(cfg["robots"]), float(cfg["spread"]), trial)
+    if OBSTACLE_FIELD in cfg:
+        s = replace(s, obstacles=())  # the trial's own field replaces the base's
     s = random_scenario(int(cfg["robots"]), float(cfg["spread"]), np.random.default_rng(ts), base=s)
+    if OBSTACLE_FIELD in cfg:
+        k = int(cfg[OBSTACLE_FIELD])
+        s = with_random_obstacles(s, k, obstacle_rng(ts), float(cfg["spread"]))
     s = replace(
         s,
         method=cfg.get("method", s.method),

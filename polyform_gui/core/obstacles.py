@@ -16,8 +16,9 @@ Random fields for sweeps (`random_obstacles`): each obstacle is a circle with pr
 `CIRCLE_SHARE` (radius uniform in `CIRCLE_RADIUS`), otherwise a segment or a polygon with
 equal chances (a segment of length uniform in `SEGMENT_LENGTH`, a regular polygon of 3 to 5
 vertices, circumradius uniform in `POLYGON_RADIUS`, both at a uniform angle). Each is
-placed uniformly in the arena and redrawn until it keeps `field_gap` from the walls, every
-robot's disc, every formation vertex's disc and every obstacle already placed.
+centred uniformly in a region and redrawn until it keeps a gap from the walls, every
+robot's disc, every formation vertex's disc and every obstacle already placed
+(`scenario.with_random_obstacles` says which region and gap).
 """
 
 from __future__ import annotations
@@ -128,6 +129,7 @@ class ObstacleField:
     circles: FloatArray
     segments: FloatArray
     polygons: tuple[FloatArray, ...]
+    source: tuple[Obstacle, ...] = ()
 
     @classmethod
     def of(cls, obstacles: Sequence[Obstacle]) -> ObstacleField:
@@ -140,6 +142,7 @@ class ObstacleField:
             np.array(circles, dtype=float).reshape(-1, 3),
             np.vstack(segs) if segs else np.zeros((0, 4)),
             polys,
+            tuple(obstacles),
         )
 
     def __len__(self) -> int:
@@ -163,6 +166,15 @@ class ObstacleField:
         for poly in self.polygons:
             out = np.where(inside_polygon(p, poly), np.minimum(out, 0.0), out)
         return out
+
+    def per_obstacle(self, xy: ArrayLike) -> FloatArray:
+        """(n, k): each point's `clearance` from each obstacle, in the scenario's order."""
+        p = np.asarray(xy, dtype=float).reshape(-1, 2)
+        return np.column_stack([_one(o).clearance(p) for o in self.source]).reshape(p.shape[0], -1)
+
+
+def _one(o: Obstacle) -> ObstacleField:
+    return ObstacleField.of([o])
 
 
 def clearance(obstacles: Sequence[Obstacle], xy: ArrayLike) -> FloatArray:
@@ -387,10 +399,13 @@ def vertex_problem(
 # --------------------------------------------------------------------------- random fields
 
 
-def random_obstacle(rng: np.random.Generator, width: float, height: float) -> Obstacle:
-    """One obstacle of the random field (module docstring), placed uniformly in the arena."""
+def random_obstacle(
+    rng: np.random.Generator, region: tuple[float, float, float, float]
+) -> Obstacle:
+    """One obstacle of the random field (module docstring), its centre uniform in the
+    ``region`` (x min, y min, x max, y max)."""
     kind = rng.random()
-    x, y = float(rng.uniform(0.0, width)), float(rng.uniform(0.0, height))
+    x, y = float(rng.uniform(region[0], region[2])), float(rng.uniform(region[1], region[3]))
     if kind < CIRCLE_SHARE:
         return CircleObstacle(x, y, float(rng.uniform(*CIRCLE_RADIUS)))
     angle = float(rng.uniform(0.0, 2.0 * math.pi))
@@ -413,16 +428,18 @@ def random_obstacles(
     keep_clear: ArrayLike,
     radius: float,
     gap: float,
+    region: tuple[float, float, float, float] | None = None,
 ) -> tuple[Obstacle, ...]:
-    """``k`` random obstacles (module docstring) in the arena, each at least ``gap`` from
-    the walls, from every other obstacle, and from the discs (``radius``) centred at
-    ``keep_clear`` (n, 2: the robots and the formation's vertices). Raises `ValueError`
-    when one cannot be placed in `MAX_DRAWS` draws."""
+    """``k`` random obstacles (module docstring), centres in ``region`` (default: the
+    arena), each at least ``gap`` from the walls, from every other obstacle, and from the
+    discs (``radius``) centred at ``keep_clear`` (n, 2: the robots and the formation's
+    vertices). Raises `ValueError` when one cannot be placed in `MAX_DRAWS` draws."""
     pts = np.asarray(keep_clear, dtype=float).reshape(-1, 2)
+    box = (0.0, 0.0, width, height) if region is None else region
     placed: list[Obstacle] = []
     for i in range(k):
         for _ in range(MAX_DRAWS):
-            o = random_obstacle(rng, width, height)
+            o = random_obstacle(rng, box)
             x0, y0, x1, y1 = bounds(o)
             if x0 < gap or y0 < gap or x1 > width - gap or y1 > height - gap:
                 continue

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
+from .obstacles import ObstacleField, inside_polygon, point_segment_distance
 from .planning import Path, candidate_paths
 
 Pose = tuple[float, float, float]
@@ -123,6 +125,7 @@ def route(
     clear: float,
     arena: Point,
     margin: float,
+    fixed: Inflated | None = None,
 ) -> list[Path]:
     """Paths from ``start`` to ``goal`` that keep ``clear`` from every obstacle they can.
 
@@ -130,9 +133,18 @@ def route(
     a visibility graph around the obstacles, turning in place at each waypoint. ``margin``
     keeps waypoints that far inside the arena. Returns at least one path, ending on the
     goal (the plain visible-tangent path when no way round exists).
+
+    ``fixed``: the scene's obstacles, inflated (`Inflated.of`). With any, the standing
+    robots join them as circles of radius ``clear`` and the route is the tangent graph's
+    (`obstacle_route`).
     """
     obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
     obs = obs[np.isfinite(obs).all(axis=1)]  # robots whose place is unknown are no help
+    if fixed is not None and len(fixed.circles):
+        scene = fixed.with_circles(np.column_stack((obs, np.full(len(obs), clear))))
+        scene = scene.relaxed(start, goal)
+        parts = obstacle_route(start, goal, turn_radius, scene, arena, margin)
+        return parts if parts is not None else [plan_path(start, goal, turn_radius)]
     direct = plan_path(start, goal, turn_radius)
     if len(obs) == 0:
         return [direct]
@@ -207,3 +219,372 @@ class Route:
 
     def __repr__(self) -> str:
         return f"Route({len(self.parts)} parts, length {self.length:.2f})"
+
+
+# --------------------------------------------------------------------------- obstacles
+#
+# Round obstacles the route is the shortest path of a tangent visibility graph. Every
+# obstacle, inflated by the robot's radius plus a margin ``R``, is a union of circles and
+# thick walls: a circle of radius r + R; a polygon or segment becomes a circle of radius
+# R at each vertex (end) and a wall, its edges, that no line may come within R of (the
+# Minkowski sum of the shape and a disc, whose outline is those circles' arcs and the
+# edges' offset lines). Standing robots are circles of the robots' clearance. The
+# shortest collision-free path between two points among them runs along common tangents
+# of the circles and arcs of the circles between tangent points, so those are the graph's
+# edges (Dijkstra, scipy.sparse.csgraph). The path is driven as straight lines through
+# corners (`tangent_waypoints`): each arc becomes the polyline circumscribed about it, so
+# the robot keeps at least the inflated radius and pure pursuit, which would cut an arc
+# as tight as its lookahead, follows lines exactly. The first line starts with today's
+# turn-then-tangent start when that keeps clear, else with a turn in place.
+
+_TOL = 1e-7
+#: An arc of the tangent path is driven as corners of at most this turn (above the
+#: guidance's `CORNER`, so the robot stops and turns at each instead of cutting it).
+CORNER_TURN = math.radians(45.0)
+# Points per unit of arc when an arc is checked against the walls and the other circles.
+_ARC_CHECK = 1.0
+
+
+@dataclass(frozen=True)
+class Inflated:
+    """Obstacles grown by ``R``: ``circles`` (k, 3) rows x, y, radius; ``walls`` (m, 4)
+    edges no path may come within ``wall_radius`` (m,) of; ``polygons``, the solid ones
+    (no point inside one is free)."""
+
+    circles: np.ndarray
+    walls: np.ndarray
+    wall_radius: np.ndarray
+    polygons: tuple[np.ndarray, ...] = ()
+
+    @classmethod
+    def of(cls, field: ObstacleField, grow: float) -> Inflated:
+        corners = np.unique(field.segments.reshape(-1, 2), axis=0)
+        circles = np.vstack(
+            (
+                np.column_stack((field.circles[:, :2], field.circles[:, 2] + grow)),
+                np.column_stack((corners, np.full(len(corners), grow))),
+            )
+        ).reshape(-1, 3)
+        return cls(
+            circles, field.segments.copy(), np.full(len(field.segments), grow), field.polygons
+        )
+
+    def with_circles(self, extra: np.ndarray) -> Inflated:
+        return Inflated(
+            np.vstack((self.circles, np.asarray(extra, dtype=float).reshape(-1, 3))),
+            self.walls,
+            self.wall_radius,
+            self.polygons,
+        )
+
+    def relaxed(self, *points: Sequence[float]) -> Inflated:
+        """Every circle and wall shrunk to leave each of ``points`` just outside: a route
+        may always leave a place already too close (as round standing robots)."""
+        c, wr = self.circles.copy(), self.wall_radius.copy()
+        for p in points:
+            d = np.hypot(c[:, 0] - p[0], c[:, 1] - p[1])
+            c[:, 2] = np.minimum(c[:, 2], d - 1e-6)
+            if len(self.walls):
+                wr = np.minimum(wr, point_segment_distance(p[:2], self.walls)[0] - 1e-6)
+        c[:, 2] = np.maximum(c[:, 2], 0.0)
+        return Inflated(c, self.walls, np.maximum(wr, 0.0), self.polygons)
+
+    def free(self, xy: np.ndarray, own: np.ndarray | None = None) -> np.ndarray:
+        """Whether each point (n, 2) is clear of every circle (but its ``own``, index per
+        point or -1) and wall, to `_TOL`."""
+        ok = np.ones(len(xy), dtype=bool)
+        if len(self.circles):
+            c = self.circles
+            d = np.hypot(xy[:, None, 0] - c[None, :, 0], xy[:, None, 1] - c[None, :, 1])
+            bad = d < c[None, :, 2] - _TOL * np.maximum(1.0, c[None, :, 2])
+            if own is not None:
+                rows = np.flatnonzero(own >= 0)
+                bad[rows, own[rows]] = False
+            ok &= ~bad.any(axis=1)
+        if len(self.walls):
+            d = point_segment_distance(xy, self.walls)
+            ok &= (d >= self.wall_radius[None, :] - _TOL).all(axis=1)
+        for poly in self.polygons:
+            ok &= ~inside_polygon(xy, poly)
+        return ok
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether each segment a[e]-b[e] keeps clear of every circle and wall."""
+        ok = np.ones(len(a), dtype=bool)
+        if len(self.circles):
+            c = self.circles
+            gap = _segment_gaps(a, b, c[:, :2])
+            ok &= (gap >= c[None, :, 2] - _TOL * np.maximum(1.0, c[None, :, 2])).all(axis=1)
+        if len(self.walls):
+            gap = _segment_segment_distance(np.hstack((a, b)), self.walls)
+            ok &= (gap >= self.wall_radius[None, :] - _TOL).all(axis=1)
+        return ok
+
+
+def _segment_segment_distance(s: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(E, M) distances between segments s (E, 4) and t (M, 4): 0 when they cross."""
+    d = np.minimum(
+        np.minimum(point_segment_distance(s[:, :2], t), point_segment_distance(s[:, 2:], t)),
+        np.minimum(point_segment_distance(t[:, :2], s), point_segment_distance(t[:, 2:], s)).T,
+    )
+
+    def orient(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (
+            r[..., 0] - p[..., 0]
+        )
+
+    p, q = s[:, None, :2], s[:, None, 2:]
+    r, u = t[None, :, :2], t[None, :, 2:]
+    cross = (orient(p, q, r) * orient(p, q, u) < 0) & (orient(r, u, p) * orient(r, u, q) < 0)
+    return np.where(cross, 0.0, d)
+
+
+def _tangents(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every common tangent segment of every pair of circles c (k, 3) (radius 0: a point):
+    ``(i, j, p, q)``, the circles and the touching points (t, 2) on each. Outer tangents
+    for every pair that does not nest, inner ones for pairs apart (both radii > 0)."""
+    k = len(c)
+    ii, jj = np.triu_indices(k, 1)
+    out_i, out_j, out_p, out_q = [], [], [], []
+    for inner in (False, True):
+        i, j = ii, jj
+        if inner:
+            keep = (c[i, 2] > 0) & (c[j, 2] > 0)
+            i, j = i[keep], j[keep]
+        d = c[j, :2] - c[i, :2]
+        dist = np.hypot(d[:, 0], d[:, 1])
+        dr = (-c[j, 2] - c[i, 2]) if inner else (c[j, 2] - c[i, 2])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rr = dr / dist
+        ok = (dist > 1e-12) & (np.abs(rr) < 1.0)
+        i, j, d, dist, rr = i[ok], j[ok], d[ok], dist[ok], rr[ok]
+        x, y = d[:, 0] / dist, d[:, 1] / dist
+        h = np.sqrt(1.0 - rr * rr)
+        k2 = -1.0 if inner else 1.0
+        for sign in (1.0, -1.0):
+            a = rr * x - sign * y * h
+            b = rr * y + sign * x * h
+            n = np.column_stack((a, b))
+            # the line a x + b y + e = 0 is at signed distance r_i from c_i, k2 r_j from c_j
+            p = c[i, :2] - c[i, 2:3] * n
+            q = c[j, :2] - k2 * c[j, 2:3] * n
+            out_i.append(i)
+            out_j.append(j)
+            out_p.append(p)
+            out_q.append(q)
+    if not out_i:
+        z = np.zeros(0, dtype=np.int64)
+        return z, z, np.zeros((0, 2)), np.zeros((0, 2))
+    return (
+        np.concatenate(out_i),
+        np.concatenate(out_j),
+        np.concatenate(out_p),
+        np.concatenate(out_q),
+    )
+
+
+@dataclass(frozen=True)
+class TangentPath:
+    """A shortest path of the tangent graph: ``points`` where it touches down (start,
+    then each circle's entry and exit, then the goal), and per circle visited its
+    ``circle`` row, entry and exit indices into points, and signed ``sweep`` (radians,
+    + anticlockwise); ``length`` is the whole path's."""
+
+    points: np.ndarray
+    visits: tuple[tuple[int, int, int, float], ...]
+    length: float
+    circles: np.ndarray
+
+
+def tangent_graph_path(
+    start: Point, goal: Point, obstacles: Inflated, arena: Point, margin: float
+) -> TangentPath | None:
+    """The shortest path from ``start`` to ``goal`` among ``obstacles`` (kept ``margin``
+    inside the arena), by Dijkstra over the tangent graph; None when none exists."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    c = np.vstack(([[start[0], start[1], 0.0], [goal[0], goal[1], 0.0]], obstacles.circles))
+    ti, tj, tp, tq = _tangents(c)
+    # nodes: 0 the start, 1 the goal, then both ends of every tangent on a real circle
+    on_circle_p = ti >= 2
+    on_circle_q = tj >= 2
+    n_t = len(ti)
+    node_p = np.where(on_circle_p, 0, ti)  # a point object is its own node
+    node_q = np.where(on_circle_q, 0, tj)
+    extra_p = np.flatnonzero(on_circle_p)
+    extra_q = np.flatnonzero(on_circle_q)
+    node_p[extra_p] = 2 + np.arange(extra_p.size)
+    node_q[extra_q] = 2 + extra_p.size + np.arange(extra_q.size)
+    m = 2 + extra_p.size + extra_q.size
+    xy = np.zeros((m, 2))
+    xy[0], xy[1] = start, goal
+    xy[node_p[extra_p]] = tp[extra_p]
+    xy[node_q[extra_q]] = tq[extra_q]
+    own = np.full(m, -1)
+    own[node_p[extra_p]] = ti[extra_p] - 2
+    own[node_q[extra_q]] = tj[extra_q] - 2
+    w, h = arena
+    in_arena = (
+        (xy[:, 0] >= margin) & (xy[:, 0] <= w - margin) & (xy[:, 1] >= margin)
+        & (xy[:, 1] <= h - margin)
+    )  # fmt: skip
+    node_ok = in_arena & obstacles.free(xy, own)
+    node_ok[:2] = True
+    keep_t = node_ok[node_p] & node_ok[node_q]
+    if n_t:
+        keep_t[keep_t] = obstacles.segments_free(tp[keep_t], tq[keep_t])
+    rows = [node_p[keep_t]]
+    cols = [node_q[keep_t]]
+    lens = [np.hypot(*(tq[keep_t] - tp[keep_t]).T)]
+    # arcs: consecutive nodes round each circle
+    arc_from, arc_to, arc_len = [], [], []
+    valid = np.flatnonzero(node_ok & (own >= 0))
+    ang = np.arctan2(xy[valid, 1] - c[own[valid] + 2, 1], xy[valid, 0] - c[own[valid] + 2, 0])
+    order = np.lexsort((ang, own[valid]))
+    valid, ang = valid[order], ang[order]
+    circle_of = own[valid]
+    starts = np.flatnonzero(np.r_[True, circle_of[1:] != circle_of[:-1]])
+    ends = np.r_[starts[1:], len(valid)]
+    for s0, e0 in zip(starts, ends, strict=True):
+        if e0 - s0 < 2:
+            continue
+        ci = int(circle_of[s0]) + 2
+        a0 = ang[s0:e0]
+        a1 = np.r_[a0[1:], a0[0] + 2.0 * math.pi]
+        span = a1 - a0
+        rho = c[ci, 2]
+        # check each arc at points every _ARC_CHECK units
+        cnt = np.maximum(2, np.ceil(rho * span / _ARC_CHECK).astype(int) + 1)
+        which = np.repeat(np.arange(len(a0)), cnt)
+        frac = (np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)) / np.repeat(
+            cnt - 1, cnt
+        )
+        th = a0[which] + frac * span[which]
+        pts = np.column_stack((c[ci, 0] + rho * np.cos(th), c[ci, 1] + rho * np.sin(th)))
+        fine = obstacles.free(pts, np.full(len(pts), ci - 2)) & (
+            (pts[:, 0] >= margin - _TOL) & (pts[:, 0] <= w - margin + _TOL)
+            & (pts[:, 1] >= margin - _TOL) & (pts[:, 1] <= h - margin + _TOL)
+        )  # fmt: skip
+        arc_ok = np.bincount(which, weights=~fine, minlength=len(a0)) == 0
+        idx = valid[s0:e0]
+        nxt = np.r_[idx[1:], idx[0]]
+        arc_from.append(idx[arc_ok])
+        arc_to.append(nxt[arc_ok])
+        arc_len.append(rho * span[arc_ok])
+    rows += arc_from
+    cols += arc_to
+    lens += arc_len
+    r_all = np.concatenate(rows).astype(np.int64)
+    c_all = np.concatenate(cols).astype(np.int64)
+    l_all = np.concatenate(lens) + 1e-12  # explicit zeros would be no edge
+    # duplicates (the same two nodes twice) keep the shorter edge
+    a, b = np.minimum(r_all, c_all), np.maximum(r_all, c_all)
+    o = np.lexsort((l_all, b, a))
+    a, b, l_all = a[o], b[o], l_all[o]
+    first = np.r_[True, (a[1:] != a[:-1]) | (b[1:] != b[:-1])]
+    a, b, l_all = a[first], b[first], l_all[first]
+    graph = coo_matrix((l_all, (a, b)), shape=(m, m)).tocsr()
+    dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+    if not math.isfinite(dist[1]):
+        return None
+    chain = [1]
+    while chain[-1] != 0:
+        chain.append(int(pred[chain[-1]]))
+    chain.reverse()
+    # group consecutive nodes on one circle into a visit with a signed sweep: each arc
+    # step went the way round whose length the distances say it did
+    points: list[np.ndarray] = [xy[0]]
+    visits: list[tuple[int, int, int, float]] = []
+    i = 1
+    while i < len(chain) - 1:
+        u = chain[i]
+        ci = int(own[u])
+        points.append(xy[u])
+        entry = len(points) - 1
+        sweep = 0.0
+        cx, cy, rho = c[ci + 2]
+        while i + 1 < len(chain) - 1 and own[chain[i + 1]] == ci:
+            v = chain[i + 1]
+            au = math.atan2(xy[u, 1] - cy, xy[u, 0] - cx)
+            av = math.atan2(xy[v, 1] - cy, xy[v, 0] - cx)
+            ccw = (av - au) % (2.0 * math.pi)
+            used = dist[v] - dist[u]
+            cw = 2.0 * math.pi - ccw
+            sweep += ccw if abs(rho * ccw - used) <= abs(rho * cw - used) else -cw
+            u = v
+            i += 1
+        points.append(xy[u])
+        visits.append((ci, entry, len(points) - 1, sweep))
+        i += 1
+    points.append(xy[1])
+    return TangentPath(np.array(points), tuple(visits), float(dist[1]), obstacles.circles)
+
+
+def tangent_waypoints(tp: TangentPath, max_turn: float = CORNER_TURN) -> list[Point]:
+    """The corners a robot drives through to follow ``tp``: each arc is replaced by the
+    circumscribed polyline of m = ceil(|sweep| / max_turn) equal turns (its corners at
+    radius rho / cos(delta / 2), every point of it at least rho from the centre), whose
+    first and last edges run on the arc's tangent lines in and out; then the goal.
+    Straight lines and turns in place at corners are what guidance follows exactly."""
+    out: list[Point] = []
+    for ci, entry, _leave, sweep in tp.visits:
+        if abs(sweep) < 1e-9:
+            continue
+        cx, cy, rho = (float(v) for v in tp.circles[ci])
+        ex, ey = tp.points[entry]
+        a0 = math.atan2(ey - cy, ex - cx)
+        m = max(1, math.ceil(abs(sweep) / max_turn - 1e-9))
+        delta = sweep / m
+        far = rho / math.cos(0.5 * delta)
+        for k in range(m):
+            a = a0 + (k + 0.5) * delta
+            out.append((cx + far * math.cos(a), cy + far * math.sin(a)))
+    gx, gy = tp.points[-1]
+    out.append((float(gx), float(gy)))
+    return out
+
+
+def waypoint_parts(start: Pose, points: Sequence[Point], turn_radius: float) -> list[Path]:
+    """A turn-then-tangent start to the first point, then a turn in place and a line to
+    each next one."""
+    parts = [plan_path(start, points[0], turn_radius)]
+    for p in points[1:]:
+        last = parts[-1]
+        parts.append(plan_path(last.pose_at(last.length), p, 0.0))
+    return parts
+
+
+def path_clear(paths: Sequence[Path], obstacles: Inflated, arena: Point, margin: float) -> bool:
+    """Whether sampled points of ``paths`` keep clear of ``obstacles`` and the walls."""
+    pts = np.concatenate([p.sample(_SAMPLE)[:, :2] for p in paths])
+    w, h = arena
+    inside = (
+        (pts[:, 0] >= margin - _TOL) & (pts[:, 0] <= w - margin + _TOL)
+        & (pts[:, 1] >= margin - _TOL) & (pts[:, 1] <= h - margin + _TOL)
+    )  # fmt: skip
+    return bool(inside.all() and obstacles.free(pts).all())
+
+
+def obstacle_route(
+    start: Pose,
+    goal: Point,
+    turn_radius: float,
+    obstacles: Inflated,
+    arena: Point,
+    margin: float,
+) -> list[Path] | None:
+    """Paths from ``start`` to ``goal`` round ``obstacles`` (already relaxed for the start
+    and goal): the visible-tangent path when it is clear, else the tangent graph's
+    shortest path as pieces (`tangent_path_pieces`); None when no way exists."""
+    direct = plan_path(start, goal, turn_radius)
+    if path_clear([direct], obstacles, arena, 0.0):
+        return [direct]
+    tp = tangent_graph_path(start[:2], goal, obstacles, arena, margin)
+    if tp is None:
+        return None
+    points = tangent_waypoints(tp)
+    parts = waypoint_parts(start, points, turn_radius)
+    if turn_radius > 0.0 and not path_clear(parts[:1], obstacles, arena, 0.0):
+        parts = waypoint_parts(start, points, 0.0)
+    return parts

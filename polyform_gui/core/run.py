@@ -32,7 +32,8 @@ class Event:
 
 
 #: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words;
-#: ``formation`` (t = 0, robot 0): the rotation ``formation.rotation = "best"`` chose.
+#: ``formation`` (t = 0, robot 0): the rotation ``formation.rotation = "best"`` chose;
+#: ``obstacle``: a robot's disc began to overlap an obstacle (its index in the detail).
 EVENT_KINDS = (
     "wait",
     "resume",
@@ -43,6 +44,7 @@ EVENT_KINDS = (
     "found",
     "capt",
     "formation",
+    "obstacle",
 )
 
 #: A follower's state at a tick (`Run.states`): what the leader is doing with it.
@@ -102,6 +104,7 @@ class Metrics:
     truly_arrived: int = 0
     sweeps: int = 0
     replans: int = 0
+    obstacle_contacts: int = 0
 
 
 @dataclass(frozen=True)

@@ -38,13 +38,14 @@ from .choices import (  # noqa: F401
 )
 from .errors import ScenarioError
 from .lidar import MAX_RANGE, LidarSpec
-from .obstacles import TYPES as OBSTACLE_TYPES
 from .obstacles import (  # noqa: F401 - the obstacle shapes are parts of a scenario
+    MAX_OBSTACLES,
     CircleObstacle,
     Obstacle,
     PolygonObstacle,
     SegmentObstacle,
 )
+from .obstacles import TYPES as OBSTACLE_TYPES
 from .obstacles import check as check_obstacles
 from .profiles import DEFAULT as DEFAULT_PROFILE
 from .profiles import NAMES as PROFILES
@@ -995,3 +996,62 @@ def random_scenario(
             name=f"random {n_followers} followers, spread {spread:g}",
         )
     )
+
+
+#: Random obstacles are placed in the layout's square grown by this on every side.
+OBSTACLE_REGION_MARGIN = 50.0
+# The stream of a seed that random obstacles are drawn from (the robots use the seed itself,
+# so a layout keeps its robots whatever the number of obstacles).
+_OBSTACLE_STREAM = 0x0B57
+
+
+def obstacle_rng(seed: int) -> np.random.Generator:
+    """The generator random obstacles of layout seed ``seed`` are drawn from."""
+    return np.random.default_rng(np.random.SeedSequence([int(seed), _OBSTACLE_STREAM]))
+
+
+def obstacle_gap(s: Scenario) -> float:
+    """How far random obstacles keep from the walls, robots, formation vertices and each
+    other: a robot's width of passage, 2 (r + motion.safety_margin), plus 4."""
+    return 2.0 * (s.robot.radius + s.motion.safety_margin) + 4.0
+
+
+def with_random_obstacles(
+    s: Scenario, k: int, rng: np.random.Generator, spread: float | None = None
+) -> Scenario:
+    """``s`` with ``k`` random obstacles in place of its own (`obstacles.random_obstacles`):
+    centres uniform in the square of side ``spread`` (default: the one holding the robots)
+    grown by `OBSTACLE_REGION_MARGIN`, centred in the arena and cut to it; each
+    `obstacle_gap` clear of the walls, every robot, every formation vertex and the
+    others. A field that cannot be placed raises `ScenarioError` (path ``obstacles``)."""
+    from .formation import FormationError, formation_goals
+    from .obstacles import random_obstacles
+
+    if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_OBSTACLES:
+        raise ScenarioError("obstacles", k, f"must be a whole number in 0..{MAX_OBSTACLES}")
+    s = replace(s, obstacles=())
+    if k == 0:
+        return s
+    w, h = s.arena.width, s.arena.height
+    xy = s.poses()[:, :2]
+    if spread is None:
+        spread = float(2.0 * np.max(np.abs(xy - [w / 2.0, h / 2.0])))
+    half = spread / 2.0 + OBSTACLE_REGION_MARGIN
+    region = (
+        max(0.0, w / 2 - half),
+        max(0.0, h / 2 - half),
+        min(w, w / 2 + half),
+        min(h, h / 2 + half),
+    )
+    try:
+        goals = formation_goals(s)
+    except FormationError:
+        goals = np.zeros((0, 2))  # the run refuses the formation itself, with its reason
+    keep = np.vstack((xy, goals))
+    try:
+        placed = random_obstacles(
+            k, rng, w, h, keep, s.robot.radius, obstacle_gap(s), region=region
+        )
+    except ValueError as exc:
+        raise ScenarioError("obstacles", k, str(exc)) from None
+    return validate(replace(s, obstacles=placed))

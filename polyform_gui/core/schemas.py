@@ -140,6 +140,10 @@ FIELDS: dict[str, tuple[str, str]] = {
     "truly_arrived": ("count", "followers truly within tolerance at the end"),
     "sweeps": ("count", "LIDAR sweeps taken, the first one included"),
     "replans": ("count", "re-plans of all followers"),
+    "obstacle_contacts": (
+        "count",
+        "contacts between a robot's disc and an obstacle, counted once per contact",
+    ),
     # ---- report
     "report.method": ("", "the method that ran"),
     "report.solver": ("", "heap or exact; empty for the baselines, which use none"),
@@ -172,8 +176,9 @@ FIELDS: dict[str, tuple[str, str]] = {
     "event.t": ("s", "when"),
     "event.kind": (
         "",
-        "wait, resume, replan, collision, arrival, failure or found (a follower not "
-        "identified at the start, identified while the others drive)",
+        "wait, resume, replan, collision, arrival, failure, found (a follower not "
+        "identified at the start, identified while the others drive), capt, formation "
+        "or obstacle (a robot's disc began to overlap an obstacle)",
     ),
     "event.robot": ("index", "the robot it concerns"),
     "event.other": ("index", "the other robot, if any"),

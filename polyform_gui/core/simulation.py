@@ -57,8 +57,9 @@ from .estimation import Hits, correct, move, odometry_draw, predict, sightings
 from .formation import ROTATION_STEPS, best_rotation, formation_goals
 from .guidance import make_polylines, polyline, replace_line, steer, wheel_distances
 from .lidar import Scan, measure, sweep_all, true_ranges
+from .obstacles import ObstacleField
 from .planning import Path
-from .routing import Route, plan_path, route
+from .routing import Inflated, Route, plan_path, route
 from .run import STATE_CODES, Event, FollowerResult, Metrics, Run
 from .scenario import METHODS, Scenario, validate
 from .supervision import (
@@ -68,6 +69,7 @@ from .supervision import (
     clear_to_move,
     contacts,
     crowding,
+    crowding_fixed,
     lookahead,
     predict_positions,
     separations,
@@ -92,6 +94,9 @@ _DEADLOCK = 40
 SEARCH_TIMES = (1.0, 2.0, 4.0, 8.0)
 #: Closed loop: the doubt (in robot radii) about where a robot seen but not identified is.
 _UNSEEN_DOUBT = 0.25
+#: Routes keep r + motion.safety_margin + this from every obstacle (as they keep 2 r +
+#: margin + 1 from standing robots); supervision stops a follower at r + margin.
+OBSTACLE_ROUTE_EXTRA = 1.0
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -205,10 +210,18 @@ def simulate_steps(
     true0 = scenario.poses()
     goals = formation_goals(scenario)
     yield ("scan", 0.0)
-    scans = tuple(sweep_all(true0, r, scenario.lidar, arena, rng))
+    field = ObstacleField.of(scenario.obstacles)
+    fixed = _fixed_obstacles(scenario, field)
+    scans = tuple(sweep_all(true0, r, scenario.lidar, arena, rng, obstacles=field))
     clock.lap("scan")
     yield ("localise", 0.0)
-    located = loc.localize(scans, r, scenario.estimator, range_noise=scenario.lidar.noise_frac)
+    located = loc.localize(
+        scans,
+        r,
+        scenario.estimator,
+        range_noise=scenario.lidar.noise_frac,
+        clutter=bool(scenario.obstacles),
+    )
     tracked = np.zeros(n + 1, dtype=bool)
     mean = np.full((n + 1, 3), np.nan)
     mean[0] = true0[0]
@@ -249,7 +262,7 @@ def simulate_steps(
     goal_xy[1:] = goals[assignment.goal_of]
     turn_radius = 0.0 if method == "capt" else scenario.robot.turn_radius
     paths: list[Route | None] = [
-        _route_around_leader(scenario, tuple(est0[i + 1]), goal_xy[i + 1], turn_radius)
+        _route_around_leader(scenario, tuple(est0[i + 1]), goal_xy[i + 1], turn_radius, fixed)
         if tracked[i + 1]
         else None
         for i in range(n)
@@ -313,6 +326,7 @@ class _Sensor:
         self.arena = (scenario.arena.width, scenario.arena.height)
         self.r = scenario.robot.radius
         self.cooperative = scenario.localization.mode == "cooperative"
+        self.field = ObstacleField.of(scenario.obstacles)
         self.step = self.spec.step_rad
         floor = self.spec.resolution / math.sqrt(12.0)
         self.noise = self.spec.noise_frac
@@ -320,7 +334,7 @@ class _Sensor:
 
     def sweep(self, poses: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Every robot's measured ranges (n + 1, beams) at ``poses``."""
-        true_r, _ = true_ranges(poses, self.r, self.spec, self.arena)
+        true_r, _ = true_ranges(poses, self.r, self.spec, self.arena, obstacles=self.field)
         return measure(true_r, self.spec, rng)
 
     def hits(
@@ -426,6 +440,11 @@ class _Execution:
         self.search_at = SEARCH_TIMES[0]
         # robots seen but not identified (standing still until found): obstacles
         self.unseen = np.zeros((0, 2))
+        # the scene's obstacles: contacts with them, and inflated for routes
+        self.field = sense.field
+        self.fixed = _fixed_obstacles(s, self.field)
+        self.obstacle_contacts = 0
+        self.touching: set[tuple[int, int]] = set()
 
     # ------------------------------------------------------------------ the loop
 
@@ -565,6 +584,16 @@ class _Execution:
         doubt = self._doubt()
         remaining = self.lines.remaining() / v_max
         movers = active
+        if not self.field.empty:
+            # obstacles are robots that never move: who would crowd one stands this
+            # interval, and the others are judged against where it stands
+            r = self.s.robot.radius
+            margin = self.s.motion.safety_margin
+            fixed = crowding_fixed(
+                here, future, active, self.field.clearance, r + margin, r + 0.5 * margin, doubt
+            )
+            movers = active & ~fixed
+            future[fixed] = here[fixed, None, :2]
         u = self.unseen.shape[0]
         if u:
             # robots seen but not identified stand where they were seen, rows n1...
@@ -647,7 +676,8 @@ class _Execution:
                 away = (np.array(start[:2]) - obs[j]) / d[j]
                 esc = np.array(start[:2]) + (clear + 2.0 - d[j]) * away
                 w, h = s.arena.width, s.arena.height
-                if r < esc[0] < w - r and r < esc[1] < h - r:
+                free = self.field.empty or self.field.clearance(esc)[0] > r + s.motion.safety_margin
+                if r < esc[0] < w - r and r < esc[1] < h - r and free:
                     first = [plan_path(start, (float(esc[0]), float(esc[1])), 0.0)]
                     start = first[0].pose_at(first[0].length)
         parts = first + route(
@@ -658,6 +688,7 @@ class _Execution:
             clear + 1.0,
             (s.arena.width, s.arena.height),
             r + 1.0,
+            self.fixed,
         )
         rt = Route(parts)
         self.routes[k] = rt
@@ -721,7 +752,7 @@ class _Execution:
         }
         located = loc.localize(
             scans, self.s.robot.radius, self.s.estimator, range_noise=spec.noise_frac,
-            anchors=anchors,
+            anchors=anchors, clutter=bool(self.s.obstacles),
         )  # fmt: skip
         for j, e in enumerate(located.estimates, start=1):
             if e is None or self.tracked[j]:
@@ -729,7 +760,7 @@ class _Execution:
             self.tracked[j] = True
             self.mean[j] = (e.x, e.y, e.theta)
             self.cov[j] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
-            rt = _route_around_leader(self.s, tuple(self.mean[j]), self.goal[j])
+            rt = _route_around_leader(self.s, tuple(self.mean[j]), self.goal[j], None, self.fixed)
             self.routes[j] = rt
             self.lines = replace_line(self.lines, j, polyline(rt))
             self.state[j] = MOVING
@@ -770,6 +801,18 @@ class _Execution:
             self.collisions += 1
             self.events.append(Event(t, "collision", b, a, f"centres {d[a, b]:.2f} apart"))
         self.in_contact = now
+        if self.touching or (
+            not self.field.empty
+            and self.field.clearance(self.true[:, :2]).min() < self.s.robot.radius - 1e-9
+        ):
+            gap = self.field.per_obstacle(self.true[:, :2])
+            touch = gap < self.s.robot.radius - 1e-9
+            pairs = set(zip(*(x.tolist() for x in np.nonzero(touch)), strict=True))
+            for k, j in sorted(pairs - self.touching):
+                self.obstacle_contacts += 1
+                why = f"obstacle {j}: the centre {max(gap[k, j], 0.0):.2f} from it"
+                self.events.append(Event(t, "obstacle", k, None, why))
+            self.touching = pairs
 
     def _record(self, t: float) -> None:
         self.times.append(t)
@@ -806,8 +849,11 @@ def execute(
     cov[tracked] = np.diag([1e-4, 1e-4, 1e-6])
     goal_xy = np.full((n1, 2), np.nan)
     goal_xy[1:] = goals
+    fixed = _fixed_obstacles(scenario, ObstacleField.of(scenario.obstacles))
     paths = [
-        _route_around_leader(scenario, tuple(mean[k]), goal_xy[k]) if tracked[k] else None
+        _route_around_leader(scenario, tuple(mean[k]), goal_xy[k], None, fixed)
+        if tracked[k]
+        else None
         for k in range(1, n1)
     ]
     rng = np.random.default_rng(scenario.seed) if rng is None else rng
@@ -865,9 +911,11 @@ def _route_around_leader(
     start: tuple[float, ...],
     goal: np.ndarray,
     turn_radius: float | None = None,
+    fixed: Inflated | None = None,
 ) -> Route:
     """The visible-tangent route from ``start`` to ``goal`` that keeps clear of the leader,
-    which stands still in the formation's middle (Step 3; see `routing`); ``turn_radius``
+    which stands still in the formation's middle (Step 3; see `routing`), and of the
+    scene's obstacles ``fixed`` (inflated, `_fixed_obstacles`); ``turn_radius``
     defaults to the robots' (CAPT's straight lines use 0: a turn in place, then the line)."""
     r = scenario.robot.radius
     parts = route(
@@ -878,8 +926,17 @@ def _route_around_leader(
         2.0 * r + scenario.motion.safety_margin + 1.0,
         (scenario.arena.width, scenario.arena.height),
         r + 1.0,
+        fixed,
     )
     return Route(parts)
+
+
+def _fixed_obstacles(scenario: Scenario, field: ObstacleField) -> Inflated | None:
+    """The scene's obstacles grown by r + margin + `OBSTACLE_ROUTE_EXTRA` for routes."""
+    if field.empty:
+        return None
+    grow = scenario.robot.radius + scenario.motion.safety_margin + OBSTACLE_ROUTE_EXTRA
+    return Inflated.of(field, grow)
 
 
 def ideal_time(scenario: Scenario, goals: np.ndarray) -> float:
@@ -946,6 +1003,9 @@ def _summarise(
         )
     if ex.collisions:
         reasons.append(f"{ex.collisions} collision{'s' if ex.collisions > 1 else ''}")
+    if ex.obstacle_contacts:
+        n_c = ex.obstacle_contacts
+        reasons.append(f"{n_c} obstacle contact{'s' if n_c > 1 else ''}")
     success = not reasons
     completion = max(arrivals) if success else float(ex.end_time)
     ideal = ideal_time(scenario, goals)
@@ -985,6 +1045,7 @@ def _summarise(
         truly_arrived=int(truly),
         sweeps=len(ex.sweep_times),
         replans=int(ex.replans.sum()),
+        obstacle_contacts=int(ex.obstacle_contacts),
     )
     return tuple(followers), metrics
 

@@ -22,6 +22,8 @@ obstacle it knows of. Contacts are measured on the true poses at every tick
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -94,6 +96,32 @@ def crowding(
     np.fill_diagonal(vs_standing, False)
     np.fill_diagonal(vs_future, False)
     return vs_future, vs_standing
+
+
+def crowding_fixed(
+    here: FloatArray,
+    future: FloatArray,
+    movers: BoolArray,
+    clearance: Callable[[FloatArray], FloatArray],
+    clear: float,
+    hard: float,
+    doubt: FloatArray | None = None,
+) -> BoolArray:
+    """Per robot: mover k, going through ``future[k]``, crowds an obstacle, by the rule of
+    `crowding` with ``clearance`` (points (p, 2) -> distance to the nearest obstacle's
+    surface) for the distance: obstacles are robots that never move. ``clear`` and
+    ``hard`` are centre-to-surface distances (r + margin, r + margin / 2)."""
+    n, s = future.shape[0], future.shape[1]
+    out = np.zeros(n, dtype=bool)
+    rows = np.flatnonzero(movers & np.isfinite(here[:, 0]))
+    if rows.size == 0:
+        return out
+    now = clearance(here[rows, :2])
+    ahead = clearance(future[rows].reshape(-1, 2)).reshape(rows.size, s).min(axis=1)
+    extra = 0.0 if doubt is None else doubt[rows]
+    c, h = clear + extra, hard + extra
+    out[rows] = ((ahead < h) & (ahead < now - 1e-9)) | ((ahead < c) & (ahead < now - SLACK))
+    return out
 
 
 def clear_to_move(

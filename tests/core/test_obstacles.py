@@ -158,7 +158,9 @@ def test_random_obstacles_keep_their_gaps_and_repeat_by_seed() -> None:
 
 def test_random_obstacles_that_cannot_fit_say_so() -> None:
     with pytest.raises(ValueError, match="cannot place obstacle"):
-        ob.random_obstacles(50, np.random.default_rng(0), 120.0, 120.0, [], 10.0, 24.0)
+        ob.random_obstacles(
+            50, np.random.default_rng(0), 120.0, 120.0, np.zeros((0, 2)), 10.0, 24.0
+        )
 
 
 def _outline(o: ob.Obstacle) -> np.ndarray:
