@@ -167,6 +167,38 @@ class ObstacleField:
             out = np.where(inside_polygon(p, poly), np.minimum(out, 0.0), out)
         return out
 
+    def away(self, xy: ArrayLike) -> FloatArray:
+        """Per point (n, 2): the unit vector from the nearest obstacle's nearest surface
+        point to it (the way out; +x for a point on a segment or at a centre)."""
+        p = np.asarray(xy, dtype=float).reshape(-1, 2)
+        best = np.full(p.shape[0], np.inf)
+        out = np.tile([1.0, 0.0], (p.shape[0], 1))
+        if len(self.circles):
+            c = self.circles
+            rel = p[:, None, :] - c[None, :, :2]
+            d = np.hypot(rel[..., 0], rel[..., 1])
+            gap = d - c[None, :, 2]
+            j = np.argmin(gap, axis=1)
+            rows = np.arange(p.shape[0])
+            dj = np.maximum(d[rows, j], 1e-12)
+            out = np.where((d[rows, j] > 1e-12)[:, None], rel[rows, j] / dj[:, None], out)
+            best = gap[rows, j]
+        if len(self.segments):
+            e = self.segments
+            a, ab = e[:, :2], e[:, 2:] - e[:, :2]
+            ap = p[:, None, :] - a[None]
+            u = np.clip(
+                (ap * ab[None]).sum(axis=2) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0, 1
+            )
+            rel = ap - u[..., None] * ab[None]
+            d = np.hypot(rel[..., 0], rel[..., 1])
+            j = np.argmin(d, axis=1)
+            rows = np.arange(p.shape[0])
+            closer = (d[rows, j] < best) & (d[rows, j] > 1e-12)
+            vec = rel[rows, j] / np.maximum(d[rows, j], 1e-12)[:, None]
+            out = np.where(closer[:, None], vec, out)
+        return out
+
     def per_obstacle(self, xy: ArrayLike) -> FloatArray:
         """(n, k): each point's `clearance` from each obstacle, in the scenario's order."""
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
@@ -429,11 +461,17 @@ def random_obstacles(
     radius: float,
     gap: float,
     region: tuple[float, float, float, float] | None = None,
+    keep_gap: ArrayLike | None = None,
 ) -> tuple[Obstacle, ...]:
     """``k`` random obstacles (module docstring), centres in ``region`` (default: the
-    arena), each at least ``gap`` from the walls, from every other obstacle, and from the
-    discs (``radius``) centred at ``keep_clear`` (n, 2: the robots and the formation's
+    arena), each at least ``gap`` from the walls and from every other obstacle, and
+    ``keep_gap`` (default ``gap``; one for all or one per point) from the discs
+    (``radius``) centred at ``keep_clear`` (n, 2: the robots and the formation's
     vertices). Raises `ValueError` when one cannot be placed in `MAX_DRAWS` draws."""
+    near = np.broadcast_to(
+        np.asarray(gap if keep_gap is None else keep_gap, dtype=float),
+        (len(np.asarray(keep_clear).reshape(-1, 2)),),
+    )
     pts = np.asarray(keep_clear, dtype=float).reshape(-1, 2)
     box = (0.0, 0.0, width, height) if region is None else region
     placed: list[Obstacle] = []
@@ -443,7 +481,7 @@ def random_obstacles(
             x0, y0, x1, y1 = bounds(o)
             if x0 < gap or y0 < gap or x1 > width - gap or y1 > height - gap:
                 continue
-            if len(pts) and clearance([o], pts).min() < radius + gap:
+            if len(pts) and (clearance([o], pts) < radius + near).any():
                 continue
             if any(core_distance(o, p) < gap for p in placed):
                 continue
@@ -452,6 +490,7 @@ def random_obstacles(
         else:
             raise ValueError(
                 f"cannot place obstacle {i + 1} of {k} in {MAX_DRAWS} draws "
-                f"(each {gap:g} clear of walls, robots, vertices and the others)"
+                f"(each {gap:g} clear of the walls and the others, and clear of the "
+                "robots and vertices)"
             )
     return tuple(placed)

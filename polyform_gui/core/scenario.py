@@ -1011,9 +1011,17 @@ def obstacle_rng(seed: int) -> np.random.Generator:
 
 
 def obstacle_gap(s: Scenario) -> float:
-    """How far random obstacles keep from the walls, robots, formation vertices and each
-    other: a robot's width of passage, 2 (r + motion.safety_margin), plus 4."""
+    """How far random obstacles keep from the walls and each other: a robot's width of
+    passage, 2 (r + motion.safety_margin), plus 4."""
     return 2.0 * (s.robot.radius + s.motion.safety_margin) + 4.0
+
+
+def obstacle_keep_gap(s: Scenario) -> float:
+    """How far random obstacles keep from every robot's disc where it starts: r +
+    motion.safety_margin + 2, a little more than routes keep (r + margin + 1). (From the
+    formation's vertices, where robots stand at the end and others pass them, they keep
+    `obstacle_gap`.)"""
+    return s.robot.radius + s.motion.safety_margin + 2.0
 
 
 def with_random_obstacles(
@@ -1022,8 +1030,9 @@ def with_random_obstacles(
     """``s`` with ``k`` random obstacles in place of its own (`obstacles.random_obstacles`):
     centres uniform in the square of side ``spread`` (default: the one holding the robots)
     grown by `OBSTACLE_REGION_MARGIN`, centred in the arena and cut to it; each
-    `obstacle_gap` clear of the walls, every robot, every formation vertex and the
-    others. A field that cannot be placed raises `ScenarioError` (path ``obstacles``)."""
+    `obstacle_gap` clear of the walls, the others and every formation vertex's disc, and
+    `obstacle_keep_gap` of every robot's disc. A field that cannot be placed raises
+    `ScenarioError` (path ``obstacles``)."""
     from .formation import FormationError, formation_goals
     from .obstacles import random_obstacles
 
@@ -1048,9 +1057,18 @@ def with_random_obstacles(
     except FormationError:
         goals = np.zeros((0, 2))  # the run refuses the formation itself, with its reason
     keep = np.vstack((xy, goals))
+    gaps = np.r_[np.full(len(xy), obstacle_keep_gap(s)), np.full(len(goals), obstacle_gap(s))]
     try:
         placed = random_obstacles(
-            k, rng, w, h, keep, s.robot.radius, obstacle_gap(s), region=region
+            k,
+            rng,
+            w,
+            h,
+            keep,
+            s.robot.radius,
+            obstacle_gap(s),
+            region=region,
+            keep_gap=gaps,
         )
     except ValueError as exc:
         raise ScenarioError("obstacles", k, str(exc)) from None

@@ -680,6 +680,22 @@ class _Execution:
                 if r < esc[0] < w - r and r < esc[1] < h - r and free:
                     first = [plan_path(start, (float(esc[0]), float(esc[1])), 0.0)]
                     start = first[0].pose_at(first[0].length)
+        if not self.field.empty:
+            # Closer to an obstacle than routes keep (supervision stopped it there): back
+            # off straight away from it first, as from a robot.
+            grow = r + s.motion.safety_margin + OBSTACLE_ROUTE_EXTRA
+            here = np.array(start[:2])
+            gap = float(self.field.clearance(here)[0])
+            if gap < grow:
+                esc = here + (grow + 1.0 - gap) * self.field.away(here)[0]
+                w, h = s.arena.width, s.arena.height
+                if (
+                    r < esc[0] < w - r
+                    and r < esc[1] < h - r
+                    and (self.field.clearance(esc)[0] > grow)
+                ):
+                    first.append(plan_path(start, (float(esc[0]), float(esc[1])), 0.0))
+                    start = first[-1].pose_at(first[-1].length)
         parts = first + route(
             start,
             (float(self.goal[k, 0]), float(self.goal[k, 1])),

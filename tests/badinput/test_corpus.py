@@ -300,6 +300,18 @@ case(
     ["bad.yaml", "obstacles[0].x", "finite", "nan"],
     _write("bad.yaml", sc.dumps(_WITH_CIRCLE, "yaml").replace("x: 400.0", "x: .nan")),
 )
+case("obstacle-count-negative", ["run", "--obstacles", "-1"], ["--obstacles", "0..500"])
+case("obstacle-count-word", ["run", "--obstacles", "many"], ["--obstacles", "whole number"])
+case(
+    "obstacle-count-grid",
+    ["experiment", "--robots", "3", "--obstacles", "2,x", "--out", "{dir}/o.csv"],
+    ["--obstacles", "x"],
+)
+case(
+    "obstacle-count-too-many",
+    ["experiment", "--robots", "3", "--obstacles", "9999", "--out", "{dir}/o.csv"],
+    ["obstacles", "9999"],
+)
 case(
     "obstacle-on-vertex",
     ["run", "{dir}/bad.json"],

@@ -125,6 +125,15 @@ def test_clearance_matches_hand_values() -> None:
     np.testing.assert_allclose(field.clearance(pts), want, atol=1e-12)
 
 
+def test_the_way_out_points_from_the_nearest_surface() -> None:
+    field = ob.ObstacleField.of(
+        [sc.CircleObstacle(0.0, 0.0, 5.0), sc.SegmentObstacle((100.0, 0.0), (100.0, 50.0))]
+    )
+    pts = [(13.0, 0.0), (0.0, -9.0), (90.0, 25.0), (104.0, 53.0)]
+    want = [(1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (0.8, 0.6)]
+    np.testing.assert_allclose(field.away(pts), want, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     ("points", "simple"),
     [

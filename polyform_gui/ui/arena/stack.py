@@ -22,6 +22,7 @@ from .beams import BeamsLayer
 from .belief import BeliefLayer
 from .estimates import EstimatesLayer
 from .goals import GoalsLayer
+from .obstacles import ObstaclesLayer
 from .palette import robot_colour
 from .paths import PathsLayer
 from .robots import RobotsLayer
@@ -91,6 +92,7 @@ class ArenaStack:
         for axis in plot.axes.values():  # axes and grid change only with the zoom
             axis["item"].setCacheMode(QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache)
         self.goals = GoalsLayer(plot)
+        self.obstacles = ObstaclesLayer(plot)
         self.beams = BeamsLayer(plot)
         self.estimates = EstimatesLayer(plot)
         self.paths = PathsLayer(plot)
@@ -130,6 +132,14 @@ class ArenaStack:
                 goals.items,
                 _pen(goals.colour, ps.DotLine),
                 set_colour=goal_colour,
+            ),
+            LayerEntry(
+                "obstacles",
+                "Obstacles",
+                (*PHASES, EDITING),
+                self.obstacles.items,
+                _pen(self.obstacles.colour, ps.SolidLine),
+                set_colour=self.obstacles.set_colour,
             ),
             LayerEntry(
                 "sweep",
@@ -247,6 +257,7 @@ class ArenaStack:
         """The arena's walls and robot size; without a run, the robots where they stand."""
         self.scenario = scenario
         self.view.set_arena(scenario.arena.width, scenario.arena.height)
+        self.obstacles.set_obstacles(scenario.obstacles)
         self.robots.set_radius(scenario.robot.radius)
         if self.run is None:
             self.robots.set_poses(scenario.poses())
@@ -266,6 +277,10 @@ class ArenaStack:
         ):
             layer.set_run(run)
         self.paths.set_raster(raster)
+        if run is not None:
+            self.obstacles.set_obstacles(run.scenario.obstacles)
+        elif self.scenario is not None:
+            self.obstacles.set_obstacles(self.scenario.obstacles)
         if run is None:
             self.phase = None
 
