@@ -38,6 +38,15 @@ from .choices import (  # noqa: F401
 )
 from .errors import ScenarioError
 from .lidar import MAX_RANGE, LidarSpec
+from .obstacles import (  # noqa: F401 - the obstacle shapes are parts of a scenario
+    MAX_OBSTACLES,
+    CircleObstacle,
+    Obstacle,
+    PolygonObstacle,
+    SegmentObstacle,
+)
+from .obstacles import TYPES as OBSTACLE_TYPES
+from .obstacles import check as check_obstacles
 from .profiles import DEFAULT as DEFAULT_PROFILE
 from .profiles import NAMES as PROFILES
 from .profiles import field_tree, profile
@@ -190,6 +199,7 @@ class Scenario:
 
     leader: Pose = field(default_factory=lambda: Pose(250.0, 250.0, 0.0))
     followers: tuple[Pose, ...] = ()
+    obstacles: tuple[Obstacle, ...] = ()
     arena: Arena = field(default_factory=Arena)
     robot: RobotGeometry = field(default_factory=RobotGeometry)
     lidar: LidarSpec = field(default_factory=LidarSpec)
@@ -363,6 +373,15 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
                 f"robot-ticks; at most {MAX_ROBOT_TICKS:.3g} are allowed",
             )
         _check_robots(s)
+    named = [("leader", s.leader)] + [(f"followers[{i}]", p) for i, p in enumerate(s.followers)]
+    check_obstacles(
+        s.obstacles,
+        s.arena.width,
+        s.arena.height,
+        [(name, p.x, p.y) for name, p in named] if robots else (),
+        s.robot.radius,
+        max_length=MAX_LENGTH,
+    )
     _check_points(s, robots)
     return s
 
@@ -457,7 +476,23 @@ def to_dict(s: Scenario) -> dict[str, Any]:
     return {"format": FORMAT, "version": VERSION, **body}
 
 
+def _obstacle(value: Any, path: str) -> Obstacle:
+    """One obstacle from its JSON form: its ``type`` picks the shape."""
+    if not isinstance(value, Mapping):
+        raise ScenarioError(path, value, "must be an object")
+    if "type" not in value:
+        raise ScenarioError(f"{path}.type", None, "is missing")
+    kind = value["type"]
+    cls = OBSTACLE_TYPES.get(kind) if isinstance(kind, str) else None
+    if cls is None:
+        raise ScenarioError(f"{path}.type", kind, f"must be one of {', '.join(OBSTACLE_TYPES)}")
+    obstacle: Obstacle = _from_mapping({k: v for k, v in value.items() if k != "type"}, cls, path)
+    return obstacle
+
+
 def _convert(value: Any, hint: Any, path: str) -> Any:
+    if hint == Obstacle:
+        return _obstacle(value, path)
     args = typing.get_args(hint)
     if typing.get_origin(hint) in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
@@ -961,3 +996,80 @@ def random_scenario(
             name=f"random {n_followers} followers, spread {spread:g}",
         )
     )
+
+
+#: Random obstacles are placed in the layout's square grown by this on every side.
+OBSTACLE_REGION_MARGIN = 50.0
+# The stream of a seed that random obstacles are drawn from (the robots use the seed itself,
+# so a layout keeps its robots whatever the number of obstacles).
+_OBSTACLE_STREAM = 0x0B57
+
+
+def obstacle_rng(seed: int) -> np.random.Generator:
+    """The generator random obstacles of layout seed ``seed`` are drawn from."""
+    return np.random.default_rng(np.random.SeedSequence([int(seed), _OBSTACLE_STREAM]))
+
+
+def obstacle_gap(s: Scenario) -> float:
+    """How far random obstacles keep from the walls and each other: a robot's width of
+    passage, 2 (r + motion.safety_margin), plus 4."""
+    return 2.0 * (s.robot.radius + s.motion.safety_margin) + 4.0
+
+
+def obstacle_keep_gap(s: Scenario) -> float:
+    """How far random obstacles keep from every robot's disc where it starts: r +
+    motion.safety_margin + 2, a little more than routes keep (r + margin + 1). (From the
+    formation's vertices, where robots stand at the end and others pass them, they keep
+    `obstacle_gap`.)"""
+    return s.robot.radius + s.motion.safety_margin + 2.0
+
+
+def with_random_obstacles(
+    s: Scenario, k: int, rng: np.random.Generator, spread: float | None = None
+) -> Scenario:
+    """``s`` with ``k`` random obstacles in place of its own (`obstacles.random_obstacles`):
+    centres uniform in the square of side ``spread`` (default: the one holding the robots)
+    grown by `OBSTACLE_REGION_MARGIN`, centred in the arena and cut to it; each
+    `obstacle_gap` clear of the walls, the others and every formation vertex's disc, and
+    `obstacle_keep_gap` of every robot's disc. A field that cannot be placed raises
+    `ScenarioError` (path ``obstacles``)."""
+    from .formation import FormationError, formation_goals
+    from .obstacles import random_obstacles
+
+    if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k <= MAX_OBSTACLES:
+        raise ScenarioError("obstacles", k, f"must be a whole number in 0..{MAX_OBSTACLES}")
+    s = replace(s, obstacles=())
+    if k == 0:
+        return s
+    w, h = s.arena.width, s.arena.height
+    xy = s.poses()[:, :2]
+    if spread is None:
+        spread = float(2.0 * np.max(np.abs(xy - [w / 2.0, h / 2.0])))
+    half = spread / 2.0 + OBSTACLE_REGION_MARGIN
+    region = (
+        max(0.0, w / 2 - half),
+        max(0.0, h / 2 - half),
+        min(w, w / 2 + half),
+        min(h, h / 2 + half),
+    )
+    try:
+        goals = formation_goals(s)
+    except FormationError:
+        goals = np.zeros((0, 2))  # the run refuses the formation itself, with its reason
+    keep = np.vstack((xy, goals))
+    gaps = np.r_[np.full(len(xy), obstacle_keep_gap(s)), np.full(len(goals), obstacle_gap(s))]
+    try:
+        placed = random_obstacles(
+            k,
+            rng,
+            w,
+            h,
+            keep,
+            s.robot.radius,
+            obstacle_gap(s),
+            region=region,
+            keep_gap=gaps,
+        )
+    except ValueError as exc:
+        raise ScenarioError("obstacles", k, str(exc)) from None
+    return validate(replace(s, obstacles=placed))
