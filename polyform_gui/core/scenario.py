@@ -188,9 +188,17 @@ class LocalizationSpec:
     ``"leader"``: from what involves the leader only (its sweep of each follower, and each
     follower's sweep of the leader). ``"cooperative"``: from every mutual sighting of any
     two robots, solved jointly (the A and B matrices of eqs. 10-11).
+
+    ``follower_range``: in the closed loop's joint update, a follower's hits on another
+    follower farther than this are not used (its hits on the leader, and the leader's
+    hits, always are). At long range a hit's position across the beam pins the
+    scanner's heading hard while its match to a robot is least sure: a heading a few
+    degrees off can match a far crowd's hits to the wrong neighbours and then hold
+    itself there. A value of at least ``lidar.max_range`` uses every hit.
     """
 
     mode: str = "cooperative"
+    follower_range: float = 250.0
 
 
 @dataclass(frozen=True)
@@ -333,6 +341,7 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
         )
     for name in ("lookahead", "replan_distance"):
         _positive(f"motion.{name}", getattr(m, name))
+    _positive("localization.follower_range", s.localization.follower_range)
     for name in ("travel", "turn"):
         _positive(
             f"robot.odometry_noise.{name}", getattr(s.robot.odometry_noise, name), zero_ok=True

@@ -92,6 +92,12 @@ FIELDS: dict[str, tuple[str, str]] = {
     "motion.lookahead": (U, "pure-pursuit distance along the path"),
     "motion.replan_distance": (U, "a follower further than this off its path is re-planned"),
     "localization.mode": ("", "leader (sightings involving the leader) or cooperative (all)"),
+    "localization.follower_range": (
+        U,
+        "a follower's hits on other followers farther than this are left out of the joint "
+        "update (far hits pin the heading hard and match least surely); at least "
+        "lidar.max_range: all used",
+    ),
     "robot.odometry_noise.travel": (
         "unit^0.5",
         "wheel slip: sd of a wheel's distance error after 1 unit, growing as sqrt(distance)",

@@ -328,6 +328,7 @@ class _Sensor:
         self.arena = (scenario.arena.width, scenario.arena.height)
         self.r = scenario.robot.radius
         self.cooperative = scenario.localization.mode == "cooperative"
+        self.follower_range = scenario.localization.follower_range
         self.field = ObstacleField.of(scenario.obstacles)
         self.step = self.spec.step_rad
         floor = self.spec.resolution / math.sqrt(12.0)
@@ -367,6 +368,12 @@ class _Sensor:
         )
         if self.floor > 0:
             h = Hits(h.a, h.b, h.q, np.hypot(h.sigma, self.floor))
+        if self.follower_range < self.spec.max_range:
+            far = (h.a != 0) & (h.b != 0)
+            far &= np.hypot(h.q[:, 0], h.q[:, 1]) > self.follower_range
+            if far.any():
+                keep = ~far
+                h = Hits(h.a[keep], h.b[keep], h.q[keep], h.sigma[keep])
         return h
 
     def correct(

@@ -286,6 +286,9 @@ def test_open_loop_is_kept_and_differs() -> None:
         ("localization.mode", '"both"', "localization.mode"),
         ("motion.lookahead", "0", "motion.lookahead"),
         ("motion.replan_distance", "-2", "motion.replan_distance"),
+        ("localization.follower_range", "0", "localization.follower_range"),
+        ("localization.follower_range", "-50", "localization.follower_range"),
+        ("localization.follower_range", "nan", "localization.follower_range"),
     ],
 )
 def test_new_fields_are_validated(field, value, needle) -> None:
@@ -416,9 +419,10 @@ def test_robots_seen_but_not_identified_are_kept_clear_of(monkeypatch: pytest.Mo
 def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
     monkeypatch: pytest.MonkeyPatch, seed: int
 ) -> None:
-    """After the sixth correction (the start's included) F2's estimate is put on F1's disc (as a contact can make
-    its hits go to the wrong estimate). The leader sees two estimates where one robot
-    stands, forgets both, finds them again at the next sweep, and the run succeeds; with
+    """After the sixth correction (the start's included) F2's estimate is put on F1's
+    disc (as a contact can make its hits go to the wrong estimate). The leader sees two
+    estimates where one robot stands, forgets both, finds them again at the next sweep,
+    and the run succeeds; with
     the rule turned off F2 follows F1's hits and the run fails."""
     from polyform_gui.core import simulation
 
@@ -452,3 +456,31 @@ def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
     blind = simulate(s, "least-power")
     assert not [e for e in blind.events if e.kind == "lost"]
     assert not blind.metrics.success
+
+
+def test_far_hits_between_followers_are_left_out_of_the_joint_update() -> None:
+    """With ``localization.follower_range`` below the LIDAR's range, the hits a follower
+    takes of another follower farther than it are dropped, and only those: every hit
+    by the leader or of the leader stays, whatever its range; at the LIDAR's range
+    nothing is dropped."""
+    from polyform_gui.core import simulation
+
+    poses = np.array(
+        [[250.0, 250.0, 0.0], [100.0, 250.0, 0.3], [470.0, 330.0, 2.0], [130.0, 300.0, -1.0]]
+    )
+    lidar = dataclasses.replace(S.LidarSpec(), noise_frac=0.0)
+    base = S.Scenario(lidar=lidar, localization=S.LocalizationSpec(follower_range=lidar.max_range))
+    ranges, _ = true_ranges(poses, R, base.lidar, (500.0, 500.0))
+    cov = np.zeros((4, 3, 3))
+    cov[1:] = np.diag([0.01, 0.01, 1e-5])
+    tracked = np.array([False, True, True, True])
+    everything = simulation._Sensor(base).hits(ranges, poses, cov, tracked)
+    limit = 200.0
+    near = dataclasses.replace(base, localization=S.LocalizationSpec(follower_range=limit))
+    kept = simulation._Sensor(near).hits(ranges, poses, cov, tracked)
+    rho = np.hypot(everything.q[:, 0], everything.q[:, 1])
+    far = (everything.a != 0) & (everything.b != 0) & (rho > limit)
+    assert far.any() and (~far).any()
+    assert ((everything.a == 0) & (rho > limit)).any()  # the leader's far hits are kept
+    for name in ("a", "b", "q", "sigma"):
+        np.testing.assert_array_equal(getattr(kept, name), getattr(everything, name)[~far])
