@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -16,6 +17,7 @@ from PySide6.QtCore import QObject, Signal
 from PySide6.QtGui import QUndoCommand, QUndoStack
 
 from polyform_gui.core import scenario as sc
+from polyform_gui.core.obstacles import Obstacle
 from polyform_gui.core.scenario import Pose, Scenario, ScenarioError
 
 if TYPE_CHECKING:
@@ -191,6 +193,59 @@ class Document(QObject):
         if not 1 <= index <= self._scenario.n_followers:
             raise EditRefused(f"there is no follower F{index}")
         self._edit(lambda s: s.with_follower_removed(index), f"Delete F{index}")
+
+    def add_obstacle(self, obstacle: Obstacle) -> int:
+        """Add ``obstacle`` (drawn last, on top) and return its index; `EditRefused` if the
+        scenario would be invalid (outside the arena, on a robot, a polygon not simple)."""
+        self._edit(
+            lambda s: sc.validate(replace(s, obstacles=(*s.obstacles, obstacle))),
+            f"Add {obstacle.type}",
+        )
+        return len(self._scenario.obstacles) - 1
+
+    def replace_obstacle(self, index: int, obstacle: Obstacle, text: str | None = None) -> None:
+        """Put ``obstacle`` in place of obstacle ``index`` (a move); `EditRefused` if invalid."""
+        self._check_obstacle(index)
+
+        def make(s: Scenario) -> Scenario:
+            obstacles = list(s.obstacles)
+            obstacles[index] = obstacle
+            return sc.validate(replace(s, obstacles=tuple(obstacles)))
+
+        self._edit(make, text or f"Move {obstacle.type} {index + 1}")
+
+    def remove_obstacle(self, index: int) -> None:
+        """Delete obstacle ``index``; `EditRefused` if there is none."""
+        self._check_obstacle(index)
+        kind = self._scenario.obstacles[index].type
+
+        def make(s: Scenario) -> Scenario:
+            obstacles = list(s.obstacles)
+            del obstacles[index]
+            return sc.validate(replace(s, obstacles=tuple(obstacles)))
+
+        self._edit(make, f"Delete {kind} {index + 1}")
+
+    def set_formation_points(self, points: tuple[tuple[float, float], ...]) -> None:
+        """Make the formation the ``points`` shape with these vertices (relative to the
+        formation's centre, before its rotation), one per follower; `EditRefused` if the
+        scenario would be invalid or its formation could not be set up."""
+        from polyform_gui.core.formation import FormationError, formation_goals
+
+        def make(s: Scenario) -> Scenario:
+            spec = replace(s.formation, shape="points", points=tuple(points))
+            new = sc.validate(replace(s, formation=spec))
+            try:
+                formation_goals(new)
+            except FormationError as exc:
+                raise EditRefused(robot_names(str(exc))) from None
+            return new
+
+        self._edit(make, "Draw formation points")
+
+    def _check_obstacle(self, index: int) -> None:
+        if not 0 <= index < len(self._scenario.obstacles):
+            raise EditRefused(f"there is no obstacle {index + 1}")
 
     def _edit(self, make: Callable[[Scenario], Scenario], text: str) -> None:
         try:

@@ -19,6 +19,7 @@ from polyform_gui import __version__
 from polyform_gui.core import scenario as sc
 
 from . import actions
+from .arena.obstacles import TOOLS, ObstacleEditor
 from .arena.robots import RobotEditor
 from .arena.stack import ArenaStack
 from .document import Document
@@ -85,6 +86,10 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.trails_layer = self.stack.trails
         self.robots_layer = self.stack.robots
         self.editor = RobotEditor(self.arena.view_box, self.robots_layer, self.document, self)
+        self.obstacles_layer = self.stack.obstacles
+        self.obstacle_editor = ObstacleEditor(
+            self.arena, self.obstacles_layer, self.editor, self.robots_layer, self.document, self
+        )
         self.setCentralWidget(self.arena)
 
     def _dock(
@@ -195,6 +200,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         )
         self.act_cancel.setEnabled(False)
         self._rebuild_recent_menu()
+        self.tool_actions = {tool: getattr(self, f"act_tool_{tool}") for tool in TOOLS}
 
     def _build_toolbar(self) -> None:
         files = self.addToolBar("File")
@@ -214,6 +220,17 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         phases.addActions([self.act_run_all, self.act_compare, self.act_cancel])
         self.phase_toolbar = phases
         phases.toggleViewAction().setEnabled(False)  # the phase bar cannot be hidden
+        draw = self.addToolBar("Draw")
+        draw.setObjectName("drawToolBar")
+        draw.setToolButtonStyle(Qt.ToolButtonStyle.ToolButtonTextOnly)
+        titles = {"circle": "Circle", "polygon": "Polygon", "segment": "Segment"}
+        for tool, title in (*titles.items(), ("points", "Formation points")):
+            if tool == "points":
+                draw.addSeparator()
+            action = self.tool_actions[tool]
+            action.setIconText(title)  # the button's word; the menu keeps the full text
+            draw.addAction(action)
+        self.draw_toolbar = draw
 
     def _build_status_bar(self) -> None:
         status = self.statusBar()
@@ -243,6 +260,9 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.editor.message.connect(self._on_message)
         self.editor.addModeChanged.connect(self._on_add_mode_changed)
         self.editor.selectionChanged.connect(self._on_selection_changed)
+        self.obstacle_editor.message.connect(self._on_message)
+        self.obstacle_editor.selectionChanged.connect(self._on_selection_changed)
+        self.obstacle_editor.toolChanged.connect(self._on_tool_changed)
         self.scenario_panel.message.connect(self._on_message)
         self.inspector_panel.message.connect(self._on_message)
         self.task.progress.connect(self._on_task_progress)
@@ -291,12 +311,44 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
     # ================================================================== editing
 
     def delete_selected(self) -> bool:
+        """Delete the selected obstacle, or else the selected follower."""
+        if self.obstacle_editor.selected is not None:
+            return self.obstacle_editor.delete_selected()
         return self.editor.delete_selected()
 
     def _on_add_mode_toggled(self, on: bool) -> None:
         self.editor.set_add_mode(on)
         if on:
+            self.obstacle_editor.set_tool(None)
             self._on_message("Click the arena where the new follower should stand.")
+
+    def set_tool(self, tool: str | None) -> None:
+        """Turn a drawing tool on (circle, polygon, segment, points) or every tool off."""
+        self.obstacle_editor.set_tool(tool)
+
+    def _on_tool_toggled(self, tool: str, on: bool) -> None:
+        if on:
+            self.set_tool(tool)
+        elif self.obstacle_editor.tool == tool:
+            self.set_tool(None)
+
+    def _on_circle_tool(self, on: bool) -> None:
+        self._on_tool_toggled("circle", on)
+
+    def _on_polygon_tool(self, on: bool) -> None:
+        self._on_tool_toggled("polygon", on)
+
+    def _on_segment_tool(self, on: bool) -> None:
+        self._on_tool_toggled("segment", on)
+
+    def _on_points_tool(self, on: bool) -> None:
+        self._on_tool_toggled("points", on)
+
+    def _on_tool_changed(self, tool: object) -> None:
+        for name, action in self.tool_actions.items():
+            blocker = QtCore.QSignalBlocker(action)
+            action.setChecked(name == tool)
+            del blocker
 
     def _on_add_mode_changed(self, on: bool) -> None:
         blocker = QtCore.QSignalBlocker(self.act_add)
@@ -304,7 +356,10 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         del blocker
 
     def _on_selection_changed(self, index: object) -> None:
-        self.act_delete.setEnabled(isinstance(index, int) and index > 0)
+        robot = self.editor.selected
+        self.act_delete.setEnabled(
+            self.obstacle_editor.selected is not None or (robot is not None and robot > 0)
+        )
 
     def ask_randomise(self) -> tuple[int, float, int] | None:
         """Followers, spread and seed for a random layout, or None (tests replace this)."""

@@ -58,6 +58,10 @@ WAIT = "#f4a261"
 CHOSEN = "#111111"
 CANDIDATE = "#9aa5b1"
 NOT_LOCALISED = "#d62828"
+# Obstacles: the walls' slate for edges and segments, a light stone fill, away from every
+# robot colour and from the formation's grey (which is only ever an outline).
+OBSTACLE = "#495057"
+OBSTACLE_FILL_ALPHA = 70  # of the edge colour, over the arena's near-white
 
 
 def robot_hex(i: int) -> str:

@@ -22,6 +22,7 @@ from .beams import BeamsLayer
 from .belief import BeliefLayer
 from .estimates import EstimatesLayer
 from .goals import GoalsLayer
+from .obstacles import ObstaclesLayer
 from .palette import robot_colour
 from .paths import PathsLayer
 from .robots import RobotsLayer
@@ -40,6 +41,7 @@ PIXMAP_CACHE_KB = 256 * 1024
 # in Execute; robots are dragged while editing); in any other it is still.
 ANIMATED = {
     "robots": (*PHASES, EDITING),
+    "obstacles": (EDITING,),
     "sweep": ("scan",),
     "trails": ("execute",),
     "belief": ("execute",),
@@ -90,6 +92,7 @@ class ArenaStack:
         plot = self.view.plot_item
         for axis in plot.axes.values():  # axes and grid change only with the zoom
             axis["item"].setCacheMode(QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache)
+        self.obstacles = ObstaclesLayer(plot)
         self.goals = GoalsLayer(plot)
         self.beams = BeamsLayer(plot)
         self.estimates = EstimatesLayer(plot)
@@ -105,7 +108,7 @@ class ArenaStack:
 
     def _entries(self) -> dict[str, LayerEntry]:
         ps = QtCore.Qt.PenStyle
-        paths, goals = self.paths, self.goals
+        paths, goals, obstacles = self.paths, self.goals, self.obstacles
 
         def goal_colour(c: str) -> None:
             goals.colour = c
@@ -122,6 +125,14 @@ class ArenaStack:
                 self.robots.items,
                 _pen(robot_colour(1), ps.SolidLine, 6),
                 robot_colours=True,
+            ),
+            LayerEntry(
+                "obstacles",
+                "Obstacles",
+                (*PHASES, EDITING),
+                obstacles.items,
+                _pen(obstacles.colour, ps.SolidLine, 4),
+                set_colour=obstacles.set_colour,
             ),
             LayerEntry(
                 "goals",
@@ -244,14 +255,16 @@ class ArenaStack:
                 item.setOpacity(entry.opacity)
 
     def set_scenario(self, scenario: Scenario) -> None:
-        """The arena's walls and robot size; without a run, the robots where they stand."""
+        """The arena's walls, obstacles and robot size; without a run, the robots where they
+        stand."""
         self.scenario = scenario
         self.view.set_arena(scenario.arena.width, scenario.arena.height)
         self.robots.set_radius(scenario.robot.radius)
+        self.obstacles.set_obstacles(scenario.obstacles)
         if self.run is None:
             self.robots.set_poses(scenario.poses())
             self._show_preview_goals()
-            self._apply_layers()
+        self._apply_layers()
 
     def set_run(self, run: Run | None, *, raster: bool = False) -> None:
         """Give every layer ``run`` (None: back to editing the scenario)."""
