@@ -112,30 +112,61 @@ def _pixel(image: QtGui.QImage, view: object, x: float, y: float, scale: float) 
     return np.array([c.red(), c.green(), c.blue()], dtype=float)
 
 
-def test_exports_draw_the_obstacles(tmp_path: Path, sample) -> None:
+FLOOR = np.array(QtGui.QColor("#fbfbfd").getRgb()[:3], dtype=float)
+EDGE = np.array(QtGui.QColor(palette.OBSTACLE).getRgb()[:3], dtype=float)
+
+
+def _tint(image: QtGui.QImage, view: object, x: float, y: float) -> float:
+    """How far the pixel at arena (x, y) is from the floor towards the obstacles' edge
+    colour: 0 bare floor, 1 the edge colour, the fill's alpha inside a filled obstacle."""
+    px = _pixel(image, view, x, y, image.width() / view.width())
+    return float(np.dot(FLOOR - px, FLOOR - EDGE) / np.dot(FLOOR - EDGE, FLOOR - EDGE))
+
+
+FILL = palette.OBSTACLE_FILL_ALPHA / 255.0
+INSIDE = ((165.0, 335.0), (345.0, 165.0), (340.0, 355.0))  # both circles, the polygon
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg"])
+def test_exports_draw_the_obstacles(tmp_path: Path, sample, suffix: str) -> None:
     from polyform_gui.ui.export import offscreen_stack, write_picture
 
     stack = offscreen_stack(sample, None, (500, 500))
-    out = tmp_path / "arena.png"
-    write_picture(stack.view, out)
-    image = QtGui.QImage(str(out))
-    scale = image.width() / stack.view.width()
-    floor = np.array(QtGui.QColor("#fbfbfd").getRgb()[:3], dtype=float)
-    edge = np.array(QtGui.QColor(palette.OBSTACLE).getRgb()[:3], dtype=float)
-    # Inside a circle and the polygon: the fill, a tint between the floor and the edge.
-    for x, y in ((165.0, 335.0), (345.0, 165.0), (340.0, 355.0)):
-        px = _pixel(image, stack.view, x, y, scale)
-        share = float(np.dot(floor - px, floor - edge) / np.dot(floor - edge, floor - edge))
-        alpha = palette.OBSTACLE_FILL_ALPHA / 255.0
-        assert share == pytest.approx(alpha, abs=0.05), (x, y)
-    # On the segment's middle: the edge colour itself; beside it the floor.
-    assert np.abs(_pixel(image, stack.view, 152.5, 165.0, scale) - edge).max() < 40
-    assert np.abs(_pixel(image, stack.view, 152.5, 185.0, scale) - floor).max() < 8
-    # With the layer off, the circle's centre is bare floor.
+    out = tmp_path / f"arena{suffix}"
+
+    def picture() -> QtGui.QImage:
+        write_picture(stack.view, out)
+        if suffix == ".png":
+            return QtGui.QImage(str(out))
+        from PySide6.QtSvg import QSvgRenderer
+
+        image = QtGui.QImage(1000, 1000, QtGui.QImage.Format.Format_ARGB32)
+        image.fill(QtGui.QColor("white"))
+        painter = QtGui.QPainter(image)
+        QSvgRenderer(str(out)).render(painter)
+        painter.end()
+        return image
+
+    image = picture()
+    for x, y in INSIDE:  # inside: the fill, a tint between the floor and the edge
+        assert _tint(image, stack.view, x, y) == pytest.approx(FILL, abs=0.05), (x, y)
+    assert _tint(image, stack.view, 152.5, 165.0) > 0.8  # on the segment's middle
+    assert abs(_tint(image, stack.view, 152.5, 185.0)) < 0.03  # beside it, bare floor
     stack.set_layer("obstacles", on=False)
-    write_picture(stack.view, out)
-    image = QtGui.QImage(str(out))
-    assert np.abs(_pixel(image, stack.view, 165.0, 335.0, scale) - floor).max() < 8
+    image = picture()
+    assert abs(_tint(image, stack.view, 165.0, 335.0)) < 0.03
+
+
+def test_animation_frames_draw_the_obstacles(sample) -> None:
+    from polyform_gui.core.simulation import simulate
+    from polyform_gui.ui.export import draw_frame, offscreen_stack, render_image
+
+    run = simulate(sample)
+    stack = offscreen_stack(sample, run, (400, 400))
+    draw_frame(stack, "execute", 0, 10, 25.0)
+    image = render_image(stack.view, 1.0)
+    for x, y in INSIDE:
+        assert _tint(image, stack.view, x, y) == pytest.approx(FILL, abs=0.05), (x, y)
 
 
 # --------------------------------------------------------------------------- drawing
@@ -460,3 +491,14 @@ def test_formation_points_inside_an_obstacle_are_refused(
     assert "obstacles[0]" in status(editing)
     assert doc.scenario == sample
     assert len(editing.obstacle_editor.vertices) == 5
+
+
+def test_the_scenario_dock_counts_the_obstacles(editing: object, sample) -> None:
+    label = editing.scenario_panel.obstacles_summary
+    assert label.text() == "2 circles, 1 polygon, 1 segment"
+    editing.document.remove_obstacle(3)
+    editing.document.remove_obstacle(2)
+    editing.document.remove_obstacle(1)
+    assert label.text() == "1 circle"
+    editing.document.remove_obstacle(0)
+    assert label.text() == "none"

@@ -284,6 +284,11 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.name_edit.editingFinished.connect(self._on_name_edited)
         self.summary = QtWidgets.QLabel()
         self.summary.setToolTip("Robots in the scenario; edit them on the arena.")
+        self.obstacles_summary = QtWidgets.QLabel()
+        self.obstacles_summary.setToolTip(
+            "Obstacles in the scenario; draw them on the arena (Edit: circle C, polygon P, "
+            "segment S), drag to move, Delete to remove."
+        )
         self.profile = QtWidgets.QComboBox()
         self.profile.addItems(list(sc.PROFILES))
         self.profile.setObjectName("profile")
@@ -296,6 +301,7 @@ class ScenarioPanel(QtWidgets.QWidget):
         top.addRow("Name", self.name_edit)
         top.addRow("Profile", self.profile)
         top.addRow("Robots", self.summary)
+        top.addRow("Obstacles", self.obstacles_summary)
         layout.addLayout(top)
 
         layout.addWidget(self._assignment_group())
@@ -555,6 +561,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             self.name_edit.setText(scenario.name)
             self.profile.setCurrentText(scenario.profile)
             self.summary.setText(f"leader + {scenario.n_followers} followers")
+            self.obstacles_summary.setText(obstacle_counts(scenario.obstacles))
             self.method.setCurrentText(scenario.method)
             self.solver.setCurrentText(scenario.solver)
             self.estimator.setCurrentText(scenario.estimator)
@@ -683,6 +690,16 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.error.setText(reason)
         self.message.emit(f"Refused: {reason}")
         self._on_scenario_changed(self._document.scenario)
+
+
+def obstacle_counts(obstacles: tuple[Any, ...]) -> str:
+    """``2 circles, 1 polygon`` (each kind where it first appears), or ``none``."""
+    counts: dict[str, int] = {}
+    for o in obstacles:
+        counts[o.type] = counts.get(o.type, 0) + 1
+    if not counts:
+        return "none"
+    return ", ".join(f"{k} {kind}{'s' if k > 1 else ''}" for kind, k in counts.items())
 
 
 class RandomiseDialog(QtWidgets.QDialog):
