@@ -328,7 +328,11 @@ class ObstacleEditor(QObject):
         if tool == self._tool:
             return
         self._tool = tool
-        if tool is not None:
+        port = self._view.viewport()
+        if tool is None:
+            port.unsetCursor()
+        else:
+            port.setCursor(QtCore.Qt.CursorShape.CrossCursor)
             self.select(None)
             self._robots.set_add_mode(False)
             self._view.setFocus(QtCore.Qt.FocusReason.OtherFocusReason)
@@ -490,6 +494,8 @@ class ObstacleEditor(QObject):
             scenario = self._document.scenario
             refused = self._refusal(replace(scenario, obstacles=(*scenario.obstacles, shape)))
             self._show_draft(obstacle_path(shape), refused is not None)
+            if not ev.isFinish():
+                self.message.emit(_live(shape) + (f"; refused: {refused}" if refused else ""))
         if ev.isFinish():
             self._shape_start = None
             self._clear_draft()
@@ -677,6 +683,11 @@ class ObstacleEditor(QObject):
         return True
 
     def _on_scenario_changed(self, scenario: object) -> None:
+        if self._document.undo_stack.count() == 0 and self.drawing:
+            # another document (New, Open): what was being drawn belonged to the last one
+            self._vertices = []
+            self._shape_start = None
+            self._clear_draft()
         n = len(self._document.scenario.obstacles)
         if self._selected is not None and self._selected >= n:
             self.select(None)
@@ -684,6 +695,17 @@ class ObstacleEditor(QObject):
     def _on_robot_selected(self, index: object) -> None:
         if index is not None:
             self.select(None)
+
+
+def _live(shape: Obstacle) -> str:
+    """The shape under the mouse in the status bar, to a millimetre."""
+    if isinstance(shape, CircleObstacle):
+        return f"Circle at ({shape.x:.1f}, {shape.y:.1f}), r {shape.r:.1f}"
+    if isinstance(shape, SegmentObstacle):
+        (ax, ay), (bx, by) = shape.a, shape.b
+        length = math.hypot(bx - ax, by - ay)
+        return f"Segment ({ax:.1f}, {ay:.1f}) to ({bx:.1f}, {by:.1f}), length {length:.1f}"
+    return describe(shape)
 
 
 def relative_points(

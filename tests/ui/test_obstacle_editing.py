@@ -502,3 +502,57 @@ def test_the_scenario_dock_counts_the_obstacles(editing: object, sample) -> None
     assert label.text() == "1 circle"
     editing.document.remove_obstacle(0)
     assert label.text() == "none"
+
+
+def test_typing_a_tool_letter_in_a_field_does_not_pick_the_tool(
+    editing: object, qtbot: object
+) -> None:
+    name = editing.scenario_panel.name_edit
+    editing.scenario_dock.raise_()
+    editing.activateWindow()
+    name.setFocus()
+    name.selectAll()
+    qtbot.keyClicks(name, "Cops")
+    assert name.text() == "Cops"
+    assert editing.obstacle_editor.tool is None
+    editing.arena.setFocus()
+    qtbot.keyClick(editing.arena, Qt.Key.Key_P)  # in the arena the letter is the shortcut
+    assert editing.obstacle_editor.tool == "polygon"
+    assert editing.arena.viewport().cursor().shape() == Qt.CursorShape.CrossCursor
+
+
+def test_opening_another_scenario_drops_the_draft(
+    editing: object, arena_mouse: object, sample
+) -> None:
+    editing.set_tool("polygon")
+    arena_mouse.click(60.0, 40.0)
+    arena_mouse.click(160.0, 40.0)
+    assert len(editing.obstacle_editor.vertices) == 2
+    editing.document.new(sample)
+    assert editing.obstacle_editor.vertices == []
+
+
+def test_a_circle_being_dragged_shows_its_radius_and_a_refusal(
+    editing: object, arena_mouse: object
+) -> None:
+    from conftest import send_mouse
+
+    editing.set_tool("circle")
+    port = editing.arena.viewport()
+    arena_mouse._settle()
+    send_mouse(port, "press", arena_mouse.pixel(250.0, 150.0))
+    for y in (160.0, 170.0, 180.0):
+        arena_mouse._settle()
+        send_mouse(port, "move", arena_mouse.pixel(250.0, y))
+    cx, cy = landed(editing, 250.0, 150.0)
+    r = math.hypot(*np.subtract(landed(editing, 250.0, 180.0), (cx, cy)))
+    assert status(editing) == f"Circle at ({cx:.1f}, {cy:.1f}), r {r:.1f}"
+    assert not editing.obstacle_editor.draft_refused
+    for y in (210.0, 245.0):  # r 95 comes within 10 of the leader at (250, 250)
+        arena_mouse._settle()
+        send_mouse(port, "move", arena_mouse.pixel(250.0, y))
+    assert editing.obstacle_editor.draft_refused
+    assert "; refused: obstacles[4]: overlaps L at (250, 250)" in status(editing)
+    send_mouse(port, "release", arena_mouse.pixel(250.0, 245.0))
+    assert len(editing.document.scenario.obstacles) == 4
+    assert status(editing).startswith("Circle refused: obstacles[4]: overlaps L")
