@@ -556,3 +556,26 @@ def test_a_circle_being_dragged_shows_its_radius_and_a_refusal(
     send_mouse(port, "release", arena_mouse.pixel(250.0, 245.0))
     assert len(editing.document.scenario.obstacles) == 4
     assert status(editing).startswith("Circle refused: obstacles[4]: overlaps L")
+
+
+def test_escape_during_a_press_drag_gives_the_shape_up(
+    editing: object, arena_mouse: object, qtbot: object, sample
+) -> None:
+    from conftest import send_mouse
+
+    editing.set_tool("segment")
+    port = editing.arena.viewport()
+    arena_mouse._settle()
+    send_mouse(port, "press", arena_mouse.pixel(300.0, 60.0))
+    for x in (320.0, 340.0):
+        arena_mouse._settle()
+        send_mouse(port, "move", arena_mouse.pixel(x, 70.0))
+    assert editing.obstacle_editor.drawing
+    key(editing, qtbot, Qt.Key.Key_Escape)
+    assert not editing.obstacle_editor.drawing
+    arena_mouse._settle()
+    send_mouse(port, "move", arena_mouse.pixel(380.0, 90.0))
+    send_mouse(port, "release", arena_mouse.pixel(380.0, 90.0))
+    assert editing.document.scenario == sample
+    assert editing.obstacle_editor.tool == "segment"
+    assert editing.obstacle_editor._draft.path().isEmpty()

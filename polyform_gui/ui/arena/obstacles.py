@@ -485,9 +485,11 @@ class ObstacleEditor(QObject):
 
     def _drag_shape(self, ev: Any) -> bool:
         ev.accept()
-        if ev.isStart() or self._shape_start is None:
+        if ev.isStart():
             down = self._view_box.mapSceneToView(ev.buttonDownScenePos())
             self._shape_start = (float(down.x()), float(down.y()))
+        if self._shape_start is None:  # given up with Esc (or begun before the tool)
+            return True
         p = self._view_box.mapSceneToView(ev.scenePos())
         shape = self._pressed_shape(self._shape_start, (float(p.x()), float(p.y())))
         if shape is not None:
