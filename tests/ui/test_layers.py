@@ -548,3 +548,30 @@ def test_every_kind_of_line_has_its_own_style(plot, run):
     assert paths.paths.pen(1).color().rgb() == robot_colour(1).rgb()
     assert trails.trails.pen(2).color().rgb() == robot_colour(2).rgb()
     assert paths.chosen.opts["pen"].color().rgb() != paths.candidate.opts["pen"].color().rgb()
+
+
+def test_obstacles_layer_draws_every_shape(plot) -> None:
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.ui.arena.obstacles import ObstaclesLayer
+
+    layer = ObstaclesLayer(plot.getPlotItem())
+    layer.set_obstacles(
+        [
+            sc.CircleObstacle(100.0, 400.0, 20.0),
+            sc.PolygonObstacle(((300.0, 100.0), (350.0, 100.0), (340.0, 150.0))),
+            sc.SegmentObstacle((50.0, 50.0), (50.0, 120.0)),
+        ]
+    )
+    disc, triangle, wall = layer.items()  # one item per obstacle, in the scenario's order
+    box = disc.path().boundingRect() | triangle.path().boundingRect() | wall.path().boundingRect()
+    assert (box.left(), box.top(), box.right(), box.bottom()) == pytest.approx(
+        (50.0, 50.0, 350.0, 420.0)
+    )
+    assert disc.path().contains(QtCore.QPointF(100.0, 400.0))  # inside the disc
+    assert triangle.path().contains(QtCore.QPointF(330.0, 110.0))  # inside the triangle
+    assert not any(i.path().contains(QtCore.QPointF(200.0, 200.0)) for i in layer.items())
+    assert layer.obstacle_at(330.0, 110.0, tolerance=1.0) == 1
+    assert layer.obstacle_at(51.5, 80.0, tolerance=2.0) == 2  # beside the wall
+    assert layer.obstacle_at(200.0, 200.0, tolerance=2.0) is None
+    layer.set_obstacles([])
+    assert layer.items() == []

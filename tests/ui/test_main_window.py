@@ -149,8 +149,8 @@ def test_playing_reaches_the_end(ran: MainWindow, qtbot: object) -> None:
 
 def test_each_phase_shows_its_layers(ran: MainWindow) -> None:
     window = ran
-    # the obstacles and the selected robot's marks show in every phase
-    always = {"robots", "obstacles", "goals", "selection"}
+    # the selected robot's marks and the obstacles, in every phase
+    always = {"robots", "goals", "selection", "obstacles"}
     expected = {
         "scan": always | {"sweep"},
         "localise": always | {"estimates"},

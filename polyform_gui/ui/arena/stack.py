@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 EDITING = "edit"  # shown while there is no run
 PIXMAP_CACHE_KB = 256 * 1024
 # The phases in which a layer changes frame by frame (the sweep plays in Scan, the motion
-# in Execute; robots are dragged while editing); in any other it is still.
+# in Execute; robots and obstacles are dragged while editing); in any other it is still.
 ANIMATED = {
     "robots": (*PHASES, EDITING),
     "obstacles": (EDITING,),
@@ -92,8 +92,8 @@ class ArenaStack:
         plot = self.view.plot_item
         for axis in plot.axes.values():  # axes and grid change only with the zoom
             axis["item"].setCacheMode(QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache)
-        self.obstacles = ObstaclesLayer(plot)
         self.goals = GoalsLayer(plot)
+        self.obstacles = ObstaclesLayer(plot)
         self.beams = BeamsLayer(plot)
         self.estimates = EstimatesLayer(plot)
         self.paths = PathsLayer(plot)
@@ -108,7 +108,7 @@ class ArenaStack:
 
     def _entries(self) -> dict[str, LayerEntry]:
         ps = QtCore.Qt.PenStyle
-        paths, goals, obstacles = self.paths, self.goals, self.obstacles
+        paths, goals = self.paths, self.goals
 
         def goal_colour(c: str) -> None:
             goals.colour = c
@@ -127,20 +127,20 @@ class ArenaStack:
                 robot_colours=True,
             ),
             LayerEntry(
-                "obstacles",
-                "Obstacles",
-                (*PHASES, EDITING),
-                obstacles.items,
-                _pen(obstacles.colour, ps.SolidLine, 4),
-                set_colour=obstacles.set_colour,
-            ),
-            LayerEntry(
                 "goals",
                 "Formation (goals)",
                 (*PHASES, EDITING),
                 goals.items,
                 _pen(goals.colour, ps.DotLine),
                 set_colour=goal_colour,
+            ),
+            LayerEntry(
+                "obstacles",
+                "Obstacles",
+                (*PHASES, EDITING),
+                self.obstacles.items,
+                _pen(self.obstacles.colour, ps.SolidLine),
+                set_colour=self.obstacles.set_colour,
             ),
             LayerEntry(
                 "sweep",
@@ -255,16 +255,15 @@ class ArenaStack:
                 item.setOpacity(entry.opacity)
 
     def set_scenario(self, scenario: Scenario) -> None:
-        """The arena's walls, obstacles and robot size; without a run, the robots where they
-        stand."""
+        """The arena's walls and robot size; without a run, the robots where they stand."""
         self.scenario = scenario
         self.view.set_arena(scenario.arena.width, scenario.arena.height)
-        self.robots.set_radius(scenario.robot.radius)
         self.obstacles.set_obstacles(scenario.obstacles)
+        self.robots.set_radius(scenario.robot.radius)
         if self.run is None:
             self.robots.set_poses(scenario.poses())
             self._show_preview_goals()
-        self._apply_layers()
+            self._apply_layers()
 
     def set_run(self, run: Run | None, *, raster: bool = False) -> None:
         """Give every layer ``run`` (None: back to editing the scenario)."""
@@ -279,6 +278,10 @@ class ArenaStack:
         ):
             layer.set_run(run)
         self.paths.set_raster(raster)
+        if run is not None:
+            self.obstacles.set_obstacles(run.scenario.obstacles)
+        elif self.scenario is not None:
+            self.obstacles.set_obstacles(self.scenario.obstacles)
         if run is None:
             self.phase = None
 
