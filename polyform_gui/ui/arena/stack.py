@@ -38,9 +38,10 @@ if TYPE_CHECKING:
 EDITING = "edit"  # shown while there is no run
 PIXMAP_CACHE_KB = 256 * 1024
 # The phases in which a layer changes frame by frame (the sweep plays in Scan, the motion
-# in Execute; robots are dragged while editing); in any other it is still.
+# in Execute; robots and obstacles are dragged while editing); in any other it is still.
 ANIMATED = {
     "robots": (*PHASES, EDITING),
+    "obstacles": (EDITING,),
     "sweep": ("scan",),
     "trails": ("execute",),
     "belief": ("execute",),
