@@ -55,6 +55,10 @@ def test_run_summary(panel, runs):
     assert panel.summary_text("heading error mean") == f"{m.heading_error_mean:.2f}°"
     assert panel.summary_text("sum cost (eq. 24)") == f"{m.sum_cost:.2f} cm"
     assert panel.summary_text("max cost (eq. 37)") == f"{m.max_cost:.2f} cm"
+    assert panel.summary_text("obstacle contacts") == "0"
+    touched = dataclasses.replace(run, metrics=dataclasses.replace(m, obstacle_contacts=3))
+    panel.set_run(touched)
+    assert panel.summary_text("obstacle contacts") == "3"
     panel.set_run(None)
     assert panel.summary_text("completion time") == "—"
     assert panel.followers.rowCount() == 0

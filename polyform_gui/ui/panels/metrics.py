@@ -59,6 +59,7 @@ SUMMARY_ROWS: tuple[tuple[str, Callable[[Any], str]], ...] = (
     ("waits", lambda r: fmt(int(r.metrics.waits))),
     ("min separation", lambda r: fmt(r.metrics.min_separation, 2, " cm")),
     ("collisions", lambda r: fmt(int(r.metrics.collisions))),
+    ("obstacle contacts", lambda r: fmt(int(r.metrics.obstacle_contacts))),
     ("localised", lambda r: f"{int(r.metrics.localised)} / {len(r.followers)}"),
     ("localisation error mean", lambda r: fmt(r.metrics.localisation_error_mean, 2, " cm")),
     ("localisation error max", lambda r: fmt(r.metrics.localisation_error_max, 2, " cm")),
@@ -76,6 +77,7 @@ COMPARISON_ROWS: tuple[tuple[str, Callable[[Any], str]], ...] = (
     ("total path (cm)", lambda r: fmt(r.metrics.total_path_length, 1)),
     ("waits", lambda r: fmt(int(r.metrics.waits))),
     ("collisions", lambda r: fmt(int(r.metrics.collisions))),
+    ("obstacle contacts", lambda r: fmt(int(r.metrics.obstacle_contacts))),
     ("success", lambda r: "yes" if r.metrics.success else "no"),
 )
 
