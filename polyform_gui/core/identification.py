@@ -317,18 +317,7 @@ class _Context:
         if pts.shape[0] == 0:
             return np.zeros(0, dtype=bool)
         return np.asarray(
-            kernels.free_any(
-                self.ranges,
-                np.ascontiguousarray(scanners, dtype=np.int64),
-                np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3),
-                np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 2),
-                np.ascontiguousarray(unc, dtype=np.float64).reshape(-1),
-                float(self.r),
-                float(self.noise),
-                float(self.floor),
-                bool(strict),
-                float(margin),
-            )
+            kernels.free_any(*_kernel_args(self, scanners, poses, pts, unc, strict, margin))
         )
 
     def free_pairs(
@@ -351,19 +340,43 @@ class _Context:
         if pts.shape[0] == 0:
             return np.zeros(0, dtype=bool)
         return np.asarray(
-            kernels.free_pairs(
-                self.ranges,
-                np.ascontiguousarray(scanner, dtype=np.int64),
-                np.ascontiguousarray(pose, dtype=np.float64),
-                np.ascontiguousarray(pts, dtype=np.float64),
-                np.ascontiguousarray(unc, dtype=np.float64),
-                float(self.r),
-                float(self.noise),
-                float(self.floor),
-                bool(strict),
-                float(margin),
-            )
+            kernels.free_pairs(*_kernel_args(self, scanner, pose, pts, unc, strict, margin))
         )
+
+
+def _kernel_args(
+    ctx: _Context,
+    scanners: NDArray[np.int64],
+    poses: NDArray[np.float64],
+    pts: NDArray[np.float64],
+    unc: NDArray[np.float64],
+    strict: bool,
+    margin: float,
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    float,
+    float,
+    float,
+    bool,
+    float,
+]:
+    """The arguments of `kernels.free_pairs` and `kernels.free_any`, as they type them."""
+    return (
+        ctx.ranges,
+        np.ascontiguousarray(scanners, dtype=np.int64).reshape(-1),
+        np.ascontiguousarray(poses, dtype=np.float64).reshape(-1, 3),
+        np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 2),
+        np.ascontiguousarray(unc, dtype=np.float64).reshape(-1),
+        float(ctx.r),
+        float(ctx.noise),
+        float(ctx.floor),
+        bool(strict),
+        float(margin),
+    )
 
 
 #: A placed follower whose own sweep leaves at least `UNEXPLAINED_LIMIT` clusters on no

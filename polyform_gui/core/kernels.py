@@ -248,6 +248,26 @@ def _hint_one(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def _says_free(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    row: int,
+    o: np.ndarray,
+    x: float,
+    y: float,
+    u: float,
+    radius: float,
+    noise: float,
+    floor: float,
+    strict: bool,
+    margin: float,
+) -> bool:
+    """One pair's proof (``strict``) or hint, scanner ``row`` at pose ``o``."""
+    if strict:
+        return _free_one(ranges, row, o[0], o[1], o[2], x, y, u, radius, noise, floor)
+    return _hint_one(ranges, row, o[0], o[1], o[2], x, y, radius, noise, floor, margin)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def free_pairs(  # pragma: no cover - compiled
     ranges: np.ndarray,
     scanner: np.ndarray,
@@ -267,17 +287,10 @@ def free_pairs(  # pragma: no cover - compiled
     not halfway between two beams."""
     out = np.zeros(pts.shape[0], np.bool_)
     for i in range(pts.shape[0]):
-        o = pose[i]
-        if strict:
-            out[i] = _free_one(
-                ranges, scanner[i], o[0], o[1], o[2], pts[i, 0], pts[i, 1], unc[i],
-                radius, noise, floor,
-            )  # fmt: skip
-        else:
-            out[i] = _hint_one(
-                ranges, scanner[i], o[0], o[1], o[2], pts[i, 0], pts[i, 1],
-                radius, noise, floor, margin,
-            )  # fmt: skip
+        out[i] = _says_free(
+            ranges, scanner[i], pose[i], pts[i, 0], pts[i, 1], unc[i],
+            radius, noise, floor, strict, margin,
+        )  # fmt: skip
     return out
 
 
@@ -300,18 +313,10 @@ def free_any(  # pragma: no cover - compiled
     out = np.zeros(pts.shape[0], np.bool_)
     for i in range(pts.shape[0]):
         for t in range(scanner.shape[0]):
-            o = pose[t]
-            if strict:
-                yes = _free_one(
-                    ranges, scanner[t], o[0], o[1], o[2], pts[i, 0], pts[i, 1], unc[i],
-                    radius, noise, floor,
-                )  # fmt: skip
-            else:
-                yes = _hint_one(
-                    ranges, scanner[t], o[0], o[1], o[2], pts[i, 0], pts[i, 1],
-                    radius, noise, floor, margin,
-                )  # fmt: skip
-            if yes:
+            if _says_free(
+                ranges, scanner[t], pose[t], pts[i, 0], pts[i, 1], unc[i],
+                radius, noise, floor, strict, margin,
+            ):  # fmt: skip
                 out[i] = True
                 break
     return out
