@@ -2,11 +2,12 @@
 free-space test, each a loop over what numpy did in many whole-array passes.
 
 Every kernel here replaces one numpy expression and does the same floating-point
-operations in the same order (`math.sin` and `np.sin` call the same C library, and
-the sums run in the order numpy's ``bincount`` ran them), so the results are the same
-bit for bit: the tests compare each with the numpy expression it replaced, kept in
-``tests/core/reference_kernels.py``, on random cases, and ``benchmarks/kernels.py``
-prints the speed-up side by side.
+operations in the same order (the sums run in the order numpy's ``bincount`` ran them,
+the dot products go through BLAS as numpy's do), so the results are the same bit for
+bit where numpy's sin, cos, arctan2, arcsin and hypot are the C library's, as the
+compiled ones are (x86 without AVX-512): the tests compare each with the numpy expression
+it replaced, kept in ``tests/core/reference_kernels.py``, on random cases, and
+``benchmarks/kernels.py`` prints the speed-up side by side.
 
 numba compiles each kernel on its first call (about 15 s for all of them) and caches the
 machine code beside this file, or in the user's cache directory when that is not
@@ -30,7 +31,7 @@ def box_exit(  # pragma: no cover - compiled
     p: np.ndarray, rows: np.ndarray, local: np.ndarray, w: float, h: float
 ) -> np.ndarray:
     """(len(rows), beams): distance to the walls of [0, w] x [0, h] along each beam (the
-    slab method of `lidar._box_exit`); nan for a robot outside the arena."""
+    slab method); nan for a robot outside the arena, which needs the general segment test."""
     m, nb = rows.shape[0], local.shape[0]
     out = np.empty((m, nb))
     for r in range(m):
