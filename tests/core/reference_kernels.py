@@ -79,8 +79,11 @@ def true_ranges(
     spec: LidarSpec,
     arena: tuple[float, float],
     rows: ArrayLike | None = None,
+    obstacles: object | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Noise-free range to the first obstacle and what it is, for the robots in ``rows``.
+
+    (As it was before obstacles: ``obstacles`` is accepted only empty.)
 
     Returns (ranges, target), each (len(rows), n_beams); target is -2 for a wall, j for
     robot j, -1 when nothing is hit (only possible outside a closed arena).
@@ -90,6 +93,8 @@ def true_ranges(
     are intersected: a few per pair instead of hundreds. The ray-disc formula is the one
     of `geometry.ray_disc_distance`; the index window is padded and the exact test decides.
     """
+    if obstacles is not None and not getattr(obstacles, "empty", True):
+        raise ValueError("the reference ray caster predates obstacles")
     p = _as_poses(poses)
     n = p.shape[0]
     idx = np.arange(n) if rows is None else np.asarray(rows, dtype=int).reshape(-1)
