@@ -33,9 +33,11 @@ def _as_points(a: ArrayLike, name: str) -> NDArray[np.float64]:
 
 
 def ray_disc_distance(
-    origins: ArrayLike, directions: ArrayLike, centres: ArrayLike, radius: float
+    origins: ArrayLike, directions: ArrayLike, centres: ArrayLike, radius: float | ArrayLike
 ) -> NDArray[np.float64]:
     """Distance along each ray to its first crossing of each disc's boundary, shape (M, K).
+
+    ``radius`` is one for all discs, or one per disc (K,).
 
     ``directions`` must be unit vectors. Solves |o + t u - c| = r for the smaller root t >= 0.
     A ray that misses, or whose disc lies behind its origin, gets inf. A ray that starts
@@ -50,7 +52,8 @@ def ray_disc_distance(
         raise ValueError("origins and directions must have the same length")
     rel = c[None, :, :] - o[:, None, :]  # (M, K, 2)
     b = np.einsum("mkd,md->mk", rel, u)  # projection of the centre on the ray
-    c2 = np.einsum("mkd,mkd->mk", rel, rel) - radius * radius
+    r = np.asarray(radius, dtype=float)
+    c2 = np.einsum("mkd,mkd->mk", rel, rel) - r * r
     return _smaller_root(b, c2)
 
 

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ScenarioError
-from .geometry import TWO_PI, arena_walls, as_rows, ray_segment_distance
+from .geometry import TWO_PI, arena_walls, as_rows, ray_disc_distance, ray_segment_distance
 
 if TYPE_CHECKING:
     from .obstacles import ObstacleField
@@ -221,19 +221,12 @@ def obstacle_ranges(
     origins: NDArray[np.float64], directions: NDArray[np.float64], obstacles: ObstacleField
 ) -> NDArray[np.float64]:
     """Distance along each ray (origins, unit directions: (M, 2)) to the nearest obstacle:
-    circles by the ray-disc formula of `geometry.ray_disc_distance` (a ray starting inside
-    a circle sees nothing of it), edges by `geometry.ray_segment_distance`; inf if none."""
+    circles by `geometry.ray_disc_distance` (a ray starting inside a circle sees nothing
+    of it), edges by `geometry.ray_segment_distance`; inf if none."""
     t = np.full(origins.shape[0], np.inf)
     if len(obstacles.circles):
         c = obstacles.circles
-        rel = c[None, :, :2] - origins[:, None, :]  # (M, K, 2)
-        b = rel[..., 0] * directions[:, 0:1] + rel[..., 1] * directions[:, 1:2]
-        c2 = (rel * rel).sum(axis=2) - c[None, :, 2] ** 2
-        disc = b * b - c2
-        hit = (disc >= 0.0) & (c2 > 0.0) & (b > 0.0)
-        tc = np.full(b.shape, np.inf)
-        np.divide(c2, b + np.sqrt(np.where(hit, disc, 0.0)), out=tc, where=hit)
-        t = np.minimum(t, tc.min(axis=1))
+        t = np.minimum(t, ray_disc_distance(origins, directions, c[:, :2], c[:, 2]).min(axis=1))
     if len(obstacles.segments):
         seg = obstacles.segments
         ts = ray_segment_distance(origins, directions, seg[:, :2], seg[:, 2:])
