@@ -227,9 +227,10 @@ def localize(
                     residual=h.residual,
                 )
         ident = _identify(ctx, poses)
+        seen = _seen_by(ident)
         for _ in range(2):
             for j in sorted(found):
-                pose, res = _refine(ctx, poses, ident, j)
+                pose, res = _refine(ctx, poses, ident, j, seen.get(j, []))
                 poses[j] = pose
                 e = found[j]
                 found[j] = Estimate(pose[0], pose[1], pose[2], e.how, e.via, res)
@@ -257,14 +258,32 @@ class _Context:
         self.noise = range_noise
         self.floor = range_floor
         self.ranges = np.array([v.scan.ranges for v in views], dtype=float)
+        # every view's per-cluster values end to end, robot i's from offset[i]: lookups
+        # of many (robot, cluster) pairs at once
+        sizes = [v.centres.shape[0] for v in views]
+        self.offset = np.concatenate(([0], np.cumsum(sizes, dtype=np.int64)))
+        self.flat_dist = np.concatenate([v.dist for v in views])
+        self.flat_bear = np.concatenate([v.bear for v in views])
+        self.flat_lat = np.concatenate([v.e_lat for v in views])
+        self.flat_gate = np.concatenate([v.gate for v in views])
+        self._world: dict[int, tuple[tuple[float, float, float], NDArray[np.float64]]] = {}
 
     def world(self, i: int, pose: tuple[float, float, float]) -> NDArray[np.float64]:
-        """Robot i's cluster centres in the arena frame under ``pose`` (eqs. 12-13)."""
+        """Robot i's cluster centres in the arena frame under ``pose`` (eqs. 12-13).
+
+        The answer for each robot's latest pose is kept (read-only): the rounds and the
+        refinement ask for the same placed robots' centres many times over."""
+        hit = self._world.get(i)
+        if hit is not None and hit[0] == pose:
+            return hit[1]
         v = self.views[i]
         c, s = math.cos(pose[2]), math.sin(pose[2])
         x = pose[0] + c * v.centres[:, 0] - s * v.centres[:, 1]
         y = pose[1] + s * v.centres[:, 0] + c * v.centres[:, 1]
-        return np.column_stack((x, y))
+        out = np.column_stack((x, y))
+        out.flags.writeable = False
+        self._world[i] = (pose, out)
+        return out
 
     def free(
         self,
@@ -535,9 +554,9 @@ def _could_corroborate(
     vj = ctx.views[j]
     arr = np.array([(a, c, k) for _, a, c, k in cand], dtype=np.int64)
     a_i, c_i, k_i = arr[:, 0], arr[:, 1], arr[:, 2]
-    pa = np.array([poses[int(a)] for a in a_i], dtype=float)
-    dist_a = np.array([ctx.views[int(a)].dist[int(c)] for a, c in zip(a_i, c_i, strict=True)])
-    bear_a = np.array([ctx.views[int(a)].bear[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    pa = _pose_table(poses, len(ctx.views))[a_i]
+    ac = ctx.offset[a_i] + c_i
+    dist_a, bear_a = ctx.flat_dist[ac], ctx.flat_bear[ac]
     theta = pa[:, 2] + bear_a - vj.bear[k_i] + math.pi
     dirw = pa[:, 2] + bear_a
     d = 0.5 * (dist_a + vj.dist[k_i])
@@ -556,19 +575,31 @@ def _could_corroborate(
     return np.asarray(near.any(axis=1))
 
 
+def _pose_table(poses: dict[int, tuple[float, float, float]], n1: int) -> NDArray[np.float64]:
+    """``poses`` as an (n1, 3) array, NaN for the robots not placed."""
+    out = np.full((n1, 3), np.nan)
+    for i, p in poses.items():
+        out[i] = p
+    return out
+
+
 def _pairs_within(
     wx: NDArray[np.float64], wy: NDArray[np.float64], refs: NDArray[np.float64], radius: float
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """(flat index into ``wx``, row of ``refs``) of every pair that may be within
-    ``radius``: a k-d tree's candidates, a hair wider than ``radius``, for the caller to
-    decide exactly with its own arithmetic."""
+    ``radius``: the candidates of a grid lookup (`kernels.pairs_within`), a hair wider
+    than ``radius``, for the caller to decide exactly with its own arithmetic."""
+    from . import kernels
+
     if refs.shape[0] == 0 or wx.size == 0:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    pts = np.column_stack((wx.reshape(-1), wy.reshape(-1)))
-    found = cKDTree(pts).sparse_distance_matrix(
-        cKDTree(refs), radius * (1.0 + 1e-6) + 1e-6, output_type="ndarray"
+    p, q = kernels.pairs_within(
+        np.ascontiguousarray(wx, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(wy, dtype=np.float64).reshape(-1),
+        np.ascontiguousarray(refs, dtype=np.float64),
+        float(radius * (1.0 + 1e-6) + 1e-6),
     )
-    return found["i"].astype(np.int64), found["j"].astype(np.int64)
+    return np.asarray(p), np.asarray(q)
 
 
 # How much `_not_refuted` widens every bound, so that rounding can never make it refute a
@@ -607,11 +638,10 @@ def _not_refuted(
     r = ctx.r
     arr = np.array(items, dtype=np.int64).reshape(H, 4)
     si_i, a_i, c_i, k_i = arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3]
-    pa = np.array([poses[int(a)] for a in a_i], dtype=float).reshape(H, 3)
-    u_d = np.array([ctx.views[int(a)].dist[int(c)] for a, c in zip(a_i, c_i, strict=True)])
-    al_a = np.array([ctx.views[int(a)].bear[int(c)] for a, c in zip(a_i, c_i, strict=True)])
-    lat_a = np.array([ctx.views[int(a)].e_lat[int(c)] for a, c in zip(a_i, c_i, strict=True)])
-    g_ac = np.array([ctx.views[int(a)].gate[int(c)] for a, c in zip(a_i, c_i, strict=True)])
+    pa = _pose_table(poses, len(ctx.views))[a_i].reshape(H, 3)
+    ac = ctx.offset[a_i] + c_i
+    u_d, al_a = ctx.flat_dist[ac], ctx.flat_bear[ac]
+    lat_a, g_ac = ctx.flat_lat[ac], ctx.flat_gate[ac]
     theta = np.asarray(wrap_angle(pa[:, 2] + al_a - vj.bear[k_i] + math.pi), dtype=float)
     dirw = pa[:, 2] + al_a
     dist = 0.5 * (u_d + vj.dist[k_i])
@@ -667,15 +697,19 @@ def _not_refuted(
         if n_k > _FIRST_SCANNERS:
             # the nearest few scanners refute most wrong hypotheses; every scanner is
             # asked only about the points of those left
-            _, nearest = cKDTree(known_xy).query(pts, k=_FIRST_SCANNERS)
-            nearest = nearest.reshape(-1)
-            hit = ctx.free_pairs(
-                known_idx[nearest],
-                known_pose[nearest],
-                np.repeat(pts, _FIRST_SCANNERS, axis=0),
-                np.repeat(p_unc, _FIRST_SCANNERS),
-            )
-            refuted[owner[hit.reshape(P, _FIRST_SCANNERS).any(axis=1)]] = True
+            # (a point whose bound reaches a robot's radius can never be proven empty:
+            # no beam hits a robot anywhere within it; those are not asked)
+            sel = np.flatnonzero(r - p_unc > 0.0)
+            if sel.size:
+                _, nearest = cKDTree(known_xy).query(pts[sel], k=_FIRST_SCANNERS)
+                nearest = nearest.reshape(-1)
+                hit = ctx.free_pairs(
+                    known_idx[nearest],
+                    known_pose[nearest],
+                    np.repeat(pts[sel], _FIRST_SCANNERS, axis=0),
+                    np.repeat(p_unc[sel], _FIRST_SCANNERS),
+                )
+                refuted[owner[sel[hit.reshape(-1, _FIRST_SCANNERS).any(axis=1)]]] = True
             keep = ~refuted[owner]
             pts, p_unc, owner = pts[keep], p_unc[keep], owner[keep]
             h_c = h_c[keep[: h_c.size]]
@@ -845,22 +879,28 @@ def _sigma_cluster(ctx: _Context, i: int, c: int) -> float:
     return s
 
 
+def _seen_by(ident: dict[int, list[tuple[int, int]]]) -> dict[int, list[tuple[int, int]]]:
+    """For each robot identified, (who saw it, that one's cluster) in ``ident``'s order."""
+    out: dict[int, list[tuple[int, int]]] = {}
+    for i, pairs in ident.items():
+        for c, m in pairs:
+            if m != i:
+                out.setdefault(m, []).append((i, c))
+    return out
+
+
 def _refine(
     ctx: _Context,
     poses: dict[int, tuple[float, float, float]],
     ident: dict[int, list[tuple[int, int]]],
     j: int,
+    seen: list[tuple[int, int]],
 ) -> tuple[tuple[float, float, float], float]:
     """Weighted least squares of follower j's pose over every identified mutual sighting:
-    others' views of j (eqs. 12-13 in the arena frame) and j's views of them."""
-    seen_by = []  # (world centre of j as robot i saw it, sigma)
-    for i, pairs in ident.items():
-        if i == j:
-            continue
-        w = ctx.world(i, poses[i])
-        for c, m in pairs:
-            if m == j:
-                seen_by.append((w[c], _sigma_cluster(ctx, i, c)))
+    others' views of j (eqs. 12-13 in the arena frame; ``seen`` says who saw j, as
+    `_seen_by` lists them) and j's views of them."""
+    # (world centre of j as robot i saw it, sigma)
+    seen_by = [(ctx.world(i, poses[i])[c], _sigma_cluster(ctx, i, c)) for i, c in seen]
     sees = [
         (np.array(poses[m][:2]), ctx.views[j].centres[c], _sigma_cluster(ctx, j, c))
         for c, m in ident.get(j, [])

@@ -313,6 +313,8 @@ def free_any(  # pragma: no cover - compiled
     scanners, stopping at the first that says so."""
     out = np.zeros(pts.shape[0], np.bool_)
     for i in range(pts.shape[0]):
+        if strict and not radius - unc[i] > 0.0:
+            continue  # no beam hits a robot anywhere within unc of the point: no proof
         for t in range(scanner.shape[0]):
             if _says_free(
                 ranges, scanner[t], pose[t], pts[i, 0], pts[i, 1], unc[i],
@@ -321,6 +323,64 @@ def free_any(  # pragma: no cover - compiled
                 out[i] = True
                 break
     return out
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def pairs_within(  # pragma: no cover - compiled
+    px: np.ndarray, py: np.ndarray, refs: np.ndarray, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every (point index, row of ``refs``) pair with ``hypot(px - x, py - y) <= radius``,
+    point by point and, for each point, in no particular order of ``refs``: the points
+    are looked up in a grid of cells at least ``radius`` wide over ``refs``. Points or
+    refs that are not finite pair with nothing."""
+    n_r = refs.shape[0]
+    n_p = px.shape[0]
+    if n_r == 0 or n_p == 0 or not radius >= 0.0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    x0 = y0 = np.inf
+    x1 = y1 = -np.inf
+    for q in range(n_r):
+        x, y = refs[q, 0], refs[q, 1]
+        if math.isfinite(x) and math.isfinite(y):
+            x0, y0 = min(x0, x), min(y0, y)
+            x1, y1 = max(x1, x), max(y1, y)
+    if not x0 <= x1:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    # at most 256 cells a side, and a little wider than the radius, so a pair within it
+    # is never more than one cell apart, however the divisions round
+    cell = max(radius, (x1 - x0) / 256.0, (y1 - y0) / 256.0, 1e-9) * (1.0 + 1e-6)
+    nx = int((x1 - x0) / cell) + 1
+    ny = int((y1 - y0) / cell) + 1
+    head = np.full(nx * ny, -1, np.int64)
+    nxt = np.full(n_r, -1, np.int64)
+    for q in range(n_r - 1, -1, -1):
+        x, y = refs[q, 0], refs[q, 1]
+        if math.isfinite(x) and math.isfinite(y):
+            k = min(int((x - x0) / cell), nx - 1) * ny + min(int((y - y0) / cell), ny - 1)
+            nxt[q] = head[k]
+            head[k] = q
+    out_p = np.empty(16, np.int64)
+    out_q = np.empty(16, np.int64)
+    m = 0
+    for i in range(n_p):
+        x, y = px[i], py[i]
+        if not (x0 - cell <= x <= x1 + cell and y0 - cell <= y <= y1 + cell):
+            continue  # also NaN: no ref within radius
+        cx = int((x - x0) / cell + 1.0) - 1  # floor, for x a little left of x0 too
+        cy = int((y - y0) / cell + 1.0) - 1
+        for gx in range(max(cx - 1, 0), min(cx + 2, nx)):
+            for gy in range(max(cy - 1, 0), min(cy + 2, ny)):
+                q = head[gx * ny + gy]
+                while q >= 0:
+                    if math.hypot(x - refs[q, 0], y - refs[q, 1]) <= radius:
+                        if m == out_p.shape[0]:
+                            out_p = np.concatenate((out_p, np.empty(m, np.int64)))
+                            out_q = np.concatenate((out_q, np.empty(m, np.int64)))
+                        out_p[m] = i
+                        out_q[m] = q
+                        m += 1
+                    q = nxt[q]
+    return out_p[:m].copy(), out_q[:m].copy()
 
 
 @numba.njit(cache=_CACHE, nogil=True)

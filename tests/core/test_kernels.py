@@ -309,3 +309,25 @@ def test_free_space_over_many_scanners_equals_the_pairs_tiled(
     got = identification._Context.free_any(ctx, scanners, at, pts, unc, strict, margin)  # type: ignore[arg-type]
     assert tiled.any() and not tiled.all()
     np.testing.assert_array_equal(got, tiled)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_pairs_within_finds_exactly_the_pairs_brute_force_finds(seed: int) -> None:
+    g = np.random.default_rng(800 + seed)
+    for _ in range(30):
+        scale = float(g.choice([1.0, 50.0, 5000.0]))
+        pts = g.normal(0.0, scale, (int(g.integers(0, 400)), 2))
+        refs = g.normal(0.0, scale, (int(g.integers(0, 80)), 2))
+        if refs.shape[0] > 3:
+            refs[1] = refs[0]  # two refs on one spot
+            refs[2, 0] = refs[0, 0] + 1e6 * scale  # one far off: a grid wider than 256 cells
+        if pts.shape[0] > 3:
+            pts[0] = np.nan
+            pts[1, 1] = np.inf
+            if refs.shape[0]:
+                pts[2] = refs[-1]  # on a ref, at distance 0
+        radius = float(g.choice([0.0, 0.01, 0.3, 3.0])) * scale
+        p, q = kernels.pairs_within(pts[:, 0].copy(), pts[:, 1].copy(), refs, radius)
+        d = np.hypot(pts[:, None, 0] - refs[None, :, 0], pts[:, None, 1] - refs[None, :, 1])
+        want = sorted(zip(*(a.tolist() for a in np.nonzero(d <= radius)), strict=True))
+        assert sorted(zip(p.tolist(), q.tolist(), strict=True)) == want
