@@ -4,9 +4,10 @@
 
 For each N, one seeded layout at the scale benchmark's density (see scale.py), run end
 to end by `simulate` twice in the same process: as it is (the ray casting, sightings,
-joint correction, free-space tests, circle fits, crowding checks, steering and motion
-compiled, in `polyform_gui.core.kernels`), and with the numpy originals of those eight
-steps (`tests/core/reference_kernels.py`) patched in. Checks that both runs are the same bit
+joint correction, free-space tests, candidate pairs, circle fits and disc tests, crowding
+checks, steering and motion compiled, in `polyform_gui.core.kernels`), and with the
+numpy (and k-d tree) originals of those steps (`tests/core/reference_kernels.py`)
+patched in. Checks that both runs are the same bit
 for bit (trajectory, estimates, covariances, events, metrics) and prints both times,
 their ratio, and where the compiled run's time goes. Each side is the best of
 ``--repeat`` runs; the kernels are compiled (or loaded from numba's cache) before timing.
@@ -40,6 +41,9 @@ def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
         mock.patch.object(simulation, "crowding", ref.crowding),
         mock.patch.object(identification._Context, "free_pairs", ref.free_pairs),
         mock.patch.object(segmentation, "_fit_centre", ref._fit_centre),
+        mock.patch.object(segmentation, "_accept_disc", ref.accept_disc),
+        mock.patch.object(segmentation, "_rms_to_circle", ref.rms_to_circle),
+        mock.patch.object(identification, "_pairs_within", ref.pairs_within),
         mock.patch.object(simulation, "steer", ref.steer),
         mock.patch.object(kernels, "move_and_predict", ref.move_and_predict),
     ]

@@ -77,6 +77,11 @@ def cast_discs(  # pragma: no cover - compiled
     step = 2.0 * math.pi / nb
     r2 = radius * radius
     best = np.empty(nb)
+    # a beam's direction, computed the first time a disc's window asks for it and kept
+    # for the scanner's other discs (``seen[k] == r``): the same values as inline
+    cos_a = np.empty(nb)
+    sin_a = np.empty(nb)
+    seen = np.full(nb, -1, np.int64)
     for r in range(rows.shape[0]):
         i = rows[r]
         ox, oy, th = p[i, 0], p[i, 1], p[i, 2]
@@ -96,8 +101,11 @@ def cast_discs(  # pragma: no cover - compiled
             cnt = min(max(cnt, 0), nb)
             for q in range(cnt):
                 k = (lo + q) % nb
-                a = th + local[k]
-                ux, uy = math.cos(a), math.sin(a)
+                if seen[k] != r:
+                    a = th + local[k]
+                    cos_a[k], sin_a[k] = math.cos(a), math.sin(a)
+                    seen[k] = r
+                ux, uy = cos_a[k], sin_a[k]
                 b = ux * rx + uy * ry
                 disc = b * b - c2
                 if disc >= 0.0 and b > 0.0:
@@ -147,6 +155,11 @@ def sightings(  # pragma: no cover - compiled
     c_sig = np.empty(total)
     c_res = np.empty(total)
     best = np.full((ranges.shape[0], nb), -1, np.int64)
+    # each beam's direction in the scanner's frame, computed when first asked for and
+    # kept (the same values as inline)
+    cos_b = np.empty(nb)
+    sin_b = np.empty(nb)
+    have = np.zeros(nb, np.bool_)
     m = 0
     for t in range(npair):
         a, b, row = aa[t], bb[t], kk[t]
@@ -157,8 +170,11 @@ def sightings(  # pragma: no cover - compiled
             rho = ranges[row, beam]
             if not math.isfinite(rho):
                 continue
-            ang = beam * step
-            qx, qy = rho * math.cos(ang), rho * math.sin(ang)
+            if not have[beam]:
+                ang = beam * step
+                cos_b[beam], sin_b[beam] = math.cos(ang), math.sin(ang)
+                have[beam] = True
+            qx, qy = rho * cos_b[beam], rho * sin_b[beam]
             wx = mean[a, 0] + c * qx - s * qy
             wy = mean[a, 1] + s * qx + c * qy
             res = abs(math.hypot(wx - mean[b, 0], wy - mean[b, 1]) - radius)
@@ -521,6 +537,161 @@ def fit_centre(  # pragma: no cover - compiled
         if sx * sx + sy * sy < 1e-16:
             break
     return c
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _block_sum(a: np.ndarray, lo: int, n: int) -> float:  # pragma: no cover - compiled
+    """numpy's sum of at most 128 values: in order below 8, else eight running sums."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - (n % 8):
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:  # pragma: no cover - compiled
+    """``np.sum(a[lo:lo + n])`` of a contiguous float64 array, as numpy adds it up: a
+    block of up to 128 directly (`_block_sum`), a longer stretch as the sum of its two
+    halves (the first a multiple of 8 long). The halving is numpy's recursion, run on
+    an explicit stack: numba cannot load a cached recursive function."""
+    if n <= 128:
+        return _block_sum(a, lo, n)
+    s_lo = np.empty(64, np.int64)
+    s_n = np.empty(64, np.int64)
+    s_stage = np.zeros(64, np.int64)
+    s_left = np.empty(64)
+    s_lo[0], s_n[0], top = lo, n, 1
+    ret, have = 0.0, False
+    while top > 0:
+        f = top - 1
+        m = s_n[f]
+        half = m // 2
+        half -= half % 8
+        if have:  # a child of frame f has returned ret
+            if s_stage[f] == 1:
+                s_left[f], s_stage[f] = ret, 2
+                s_lo[top], s_n[top], s_stage[top] = s_lo[f] + half, m - half, 0
+                top += 1
+                have = False
+            else:
+                ret = s_left[f] + ret
+                top -= 1
+            continue
+        if m <= 128:
+            ret = _block_sum(a, s_lo[f], m)
+            top -= 1
+            have = True
+            continue
+        s_stage[f] = 1
+        s_lo[top], s_n[top], s_stage[top] = s_lo[f], half, 0
+        top += 1
+    return ret
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def np_mean(a: np.ndarray) -> float:  # pragma: no cover - compiled
+    """``np.mean`` of a contiguous 1-D float64 array, bit for bit."""
+    return _pairwise_sum(a, 0, a.shape[0]) / a.shape[0]
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def rms_to_circle(  # pragma: no cover - compiled
+    pts: np.ndarray, cx: float, cy: float, radius: float
+) -> float:
+    """`segmentation._rms_to_circle`: the RMS distance of ``pts`` from the circle."""
+    m = pts.shape[0]
+    sq = np.empty(m)
+    for i in range(m):
+        e = math.hypot(pts[i, 0] - cx, pts[i, 1] - cy) - radius
+        sq[i] = e * e
+    return math.sqrt(np_mean(sq))
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _extent(pts: np.ndarray) -> float:  # pragma: no cover - compiled
+    """`segmentation._extent`: the largest distance from either end point."""
+    m = pts.shape[0]
+    if m < 2:
+        return 0.0
+    a = -np.inf
+    b = -np.inf
+    for i in range(m):
+        a = max(a, math.hypot(pts[i, 0] - pts[0, 0], pts[i, 1] - pts[0, 1]))
+        b = max(b, math.hypot(pts[i, 0] - pts[m - 1, 0], pts[i, 1] - pts[m - 1, 1]))
+    return max(a, b)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def accept_disc(  # pragma: no cover - compiled
+    idx: np.ndarray,
+    r_all: np.ndarray,
+    a_all: np.ndarray,
+    pts_all: np.ndarray,
+    sig: np.ndarray,
+    radius: float,
+) -> tuple[int, int, float, float, float]:
+    """The disc test of `segmentation._accept_disc` up to its last step: ``(lo, hi, rms,
+    cx, cy)``, where ``idx[lo:hi]`` is the piece (trimmed at its ends) a disc fits, with
+    the fit's RMS and centre; ``lo = hi = -1`` if none does. Whether a straight line
+    fits as well (a BLAS dot product in numpy) is left to the caller."""
+    n = idx.shape[0]
+    trims = max(0, n // 3)
+    lo, hi = 0, n
+    sqrt2 = math.sqrt(2.0)
+    for _ in range(trims + 1):
+        m = hi - lo
+        cur = idx[lo:hi]
+        pts = np.empty((m, 2))
+        sg = np.empty(m)
+        k_min = 0
+        r_max = -np.inf
+        s_max = -np.inf
+        for i in range(m):
+            pts[i, 0], pts[i, 1] = pts_all[cur[i], 0], pts_all[cur[i], 1]
+            sg[i] = sig[cur[i]]
+            if r_all[cur[i]] < r_all[cur[k_min]]:
+                k_min = i
+            r_max = max(r_max, r_all[cur[i]])
+            s_max = max(s_max, sg[i])
+        d = r_all[cur[k_min]] + radius  # eqs. 20-21, the fit's start
+        paper = np.array([d * math.cos(a_all[cur[k_min]]), d * math.sin(a_all[cur[k_min]])])
+        c = fit_centre(pts, radius, paper) if m >= 2 else paper
+        res = np.empty(m)
+        sq = np.empty(m)
+        for i in range(m):
+            res[i] = math.hypot(pts[i, 0] - c[0], pts[i, 1] - c[1]) - radius
+            sq[i] = res[i] * res[i]
+        rms = math.sqrt(np_mean(sq))
+        tol = 3.0 * np_mean(sg)
+        tol_len = 2.0 * radius + 3.0 * sqrt2 * s_max
+        if rms <= tol and math.hypot(c[0], c[1]) >= r_max - tol and _extent(pts) <= tol_len:
+            return lo, hi, rms, c[0], c[1]
+        if m < 3:
+            return -1, -1, np.nan, np.nan, np.nan
+        if abs(res[0]) >= abs(res[m - 1]):
+            lo += 1
+        else:
+            hi -= 1
+    return -1, -1, np.nan, np.nan, np.nan
 
 
 @numba.njit(cache=_CACHE, nogil=True)

@@ -93,20 +93,36 @@ def _fit_centre(
 
 
 def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
-    return float(np.sqrt(np.mean((np.hypot(*(pts - c).T) - radius) ** 2)))
+    """RMS distance of ``pts`` from the circle (c, radius) (`kernels.rms_to_circle`)."""
+    from . import kernels
+
+    return float(
+        kernels.rms_to_circle(
+            np.ascontiguousarray(pts, dtype=np.float64), float(c[0]), float(c[1]), float(radius)
+        )
+    )
 
 
 def _centre(
-    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    radius: float,
+    estimator: str,
+    fitted: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
+    """The cluster's centre by ``estimator``; ``fitted``, if given, is the circle fit of
+    these hits from the shortest beam + r, already made."""
     if estimator == "paper":
         return paper_centre(ranges, angles, radius)  # eqs. 16-19, then 20-21
     paper = _shortest_beam_centre(ranges, angles, radius)
     if ranges.shape[0] < 3:
         # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
         return paper
-    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
-    c = _fit_centre(pts, radius, paper)
+    if fitted is not None:
+        c = fitted
+    else:
+        pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
+        c = _fit_centre(pts, radius, paper)
     # The visible arc faces the scanner, so the centre lies beyond every hit; a fit that
     # flipped to the near side (flat, noisy arc) or wandered off is not a disc centre.
     if (
@@ -309,10 +325,10 @@ def segment_scan(
     # 3. keep the pieces that look like a disc
     clusters: list[Cluster] = []
     for piece in pieces:
-        c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius, tol_len)
+        c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius)
         if c is None:
             continue
-        idx, straight = c
+        idx, straight, fitted = c
         (near_l, far_l), (near_r, far_r) = _edges(idx, r_all, sig, radius)
         if straight and not (far_l and far_r):
             # Straighter than a disc: a short piece of wall. Not when both neighbours lie
@@ -325,7 +341,8 @@ def segment_scan(
             # farther), and so does a robot peeking out; neither can be placed.
             continue
         rr, aa = r_all[idx], a_all[idx]
-        centre = _centre(rr, aa, radius, estimator)
+        # the disc test's last fit is the fit `_centre` would make again
+        centre = _centre(rr, aa, radius, estimator, fitted)
         clusters.append(
             Cluster(
                 beam_indices=idx.astype(np.int64),
@@ -354,31 +371,23 @@ def _accept_disc(
     pts_all: NDArray[np.float64],
     sig: NDArray[np.float64],
     radius: float,
-    tol_len: object,
-) -> tuple[NDArray[np.int64], bool] | None:
-    """The piece (possibly trimmed at its ends) if a disc fits it, else None; and whether
-    a straight line fits it at least as well."""
-    trims = max(0, idx.shape[0] // 3)
-    cur = idx
-    for _ in range(trims + 1):
-        pts = pts_all[cur]
-        rr, aa = r_all[cur], a_all[cur]
-        paper = _shortest_beam_centre(rr, aa, radius)
-        c = _fit_centre(pts, radius, paper) if cur.shape[0] >= 2 else paper
-        res = np.hypot(*(pts - c).T) - radius
-        rms = float(np.sqrt(np.mean(res**2)))
-        tol = 3.0 * float(sig[cur].mean())
-        fits = (
-            rms <= tol
-            and np.hypot(*c) >= rr.max() - tol  # beyond the hits, up to noise
-            and _extent(pts) <= tol_len(cur)  # type: ignore[operator]
-        )
-        if fits:
-            return cur, bool(cur.shape[0] >= 3 and _line_rms(pts) <= rms)
-        if cur.shape[0] < 3:
-            return None
-        cur = cur[1:] if abs(res[0]) >= abs(res[-1]) else cur[:-1]
-    return None
+) -> tuple[NDArray[np.int64], bool, NDArray[np.float64]] | None:
+    """The piece (possibly trimmed at its ends) if a disc fits it, else None; whether a
+    straight line fits it at least as well; and the fitted centre.
+
+    A circle of radius r is fitted (`_fit_centre`, from the shortest beam + r); it fits
+    if its RMS is within 3 sigma (the piece's mean), its centre lies beyond the hits (up
+    to that tolerance) and the piece is no longer than a robot. If not, the end point
+    farther off the circle is trimmed and the fit tried again, up to a third of the
+    points (`kernels.accept_disc`, compiled)."""
+    from . import kernels
+
+    lo, hi, rms, cx, cy = kernels.accept_disc(idx, r_all, a_all, pts_all, sig, float(radius))
+    if lo < 0:
+        return None
+    cur = idx[lo:hi]
+    straight = bool(cur.shape[0] >= 3 and _line_rms(pts_all[cur]) <= rms)
+    return cur, straight, np.array([cx, cy])
 
 
 def _edges(

@@ -36,6 +36,7 @@ from polyform_gui.core.guidance import (
     wheel_distances,
 )
 from polyform_gui.core.lidar import NO_RETURN, WALL, LidarSpec
+from polyform_gui.core.segmentation import _extent, _line_rms, _shortest_beam_centre
 from polyform_gui.core.supervision import SLACK, BoolArray
 
 TWO_PI = 2.0 * math.pi
@@ -507,3 +508,61 @@ def move_and_predict(
     true[:] = new_true
     trk = tracked
     mean[trk], cov[trk] = predict(mean[trk], cov[trk], dr[trk], dl[trk], axle, travel, turn)
+
+
+# segmentation._accept_disc before `kernels.accept_disc` (its ``tol_len`` written out)
+def accept_disc(
+    idx: NDArray[np.int64],
+    r_all: NDArray[np.float64],
+    a_all: NDArray[np.float64],
+    pts_all: NDArray[np.float64],
+    sig: NDArray[np.float64],
+    radius: float,
+) -> tuple[NDArray[np.int64], bool, NDArray[np.float64]] | None:
+    """The piece (possibly trimmed at its ends) if a disc fits it, else None; whether a
+    straight line fits it at least as well; and the fitted centre."""
+
+    def tol_len(idx: NDArray[np.int64]) -> float:
+        return 2.0 * radius + 3.0 * math.sqrt(2.0) * float(sig[idx].max())
+
+    trims = max(0, idx.shape[0] // 3)
+    cur = idx
+    for _ in range(trims + 1):
+        pts = pts_all[cur]
+        rr, aa = r_all[cur], a_all[cur]
+        paper = _shortest_beam_centre(rr, aa, radius)
+        c = _fit_centre(pts, radius, paper) if cur.shape[0] >= 2 else paper
+        res = np.hypot(*(pts - c).T) - radius
+        rms = float(np.sqrt(np.mean(res**2)))
+        tol = 3.0 * float(sig[cur].mean())
+        fits = (
+            rms <= tol
+            and np.hypot(*c) >= rr.max() - tol  # beyond the hits, up to noise
+            and _extent(pts) <= tol_len(cur)
+        )
+        if fits:
+            return cur, bool(cur.shape[0] >= 3 and _line_rms(pts) <= rms), c
+        if cur.shape[0] < 3:
+            return None
+        cur = cur[1:] if abs(res[0]) >= abs(res[-1]) else cur[:-1]
+    return None
+
+
+def rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
+    """segmentation._rms_to_circle before `kernels.rms_to_circle`."""
+    return float(np.sqrt(np.mean((np.hypot(*(pts - c).T) - radius) ** 2)))
+
+
+def pairs_within(
+    wx: NDArray[np.float64], wy: NDArray[np.float64], refs: NDArray[np.float64], radius: float
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """identification._pairs_within before `kernels.pairs_within`: two k-d trees."""
+    from scipy.spatial import cKDTree
+
+    if refs.shape[0] == 0 or wx.size == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    pts = np.column_stack((wx.reshape(-1), wy.reshape(-1)))
+    found = cKDTree(pts).sparse_distance_matrix(
+        cKDTree(refs), radius * (1.0 + 1e-6) + 1e-6, output_type="ndarray"
+    )
+    return found["i"].astype(np.int64), found["j"].astype(np.int64)

@@ -331,3 +331,49 @@ def test_pairs_within_finds_exactly_the_pairs_brute_force_finds(seed: int) -> No
         d = np.hypot(pts[:, None, 0] - refs[None, :, 0], pts[:, None, 1] - refs[None, :, 1])
         want = sorted(zip(*(a.tolist() for a in np.nonzero(d <= radius)), strict=True))
         assert sorted(zip(p.tolist(), q.tolist(), strict=True)) == want
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_disc_test_equals_numpy(seed: int) -> None:
+    """`kernels.accept_disc` (via `segmentation._accept_disc`) on every run of a real
+    sweep's returns, and on random stretches of it (walls, discs, both, trimmed)."""
+    g = np.random.default_rng(900 + seed)
+    poses, arena, spec = _scene(seed)
+    true_r, _ = lidar.true_ranges(poses, R, spec, arena)
+    ranges = lidar.measure(true_r, spec, g)
+    outcomes = set()
+    for row in range(min(6, ranges.shape[0])):
+        r_all = ranges[row]
+        a_all = spec.angles
+        fin = np.isfinite(r_all)
+        pts_all = np.zeros((r_all.shape[0], 2))
+        pts_all[fin, 0] = r_all[fin] * np.cos(a_all[fin])
+        pts_all[fin, 1] = r_all[fin] * np.sin(a_all[fin])
+        sig = np.where(fin, 0.01 * np.where(fin, r_all, 0.0) + 0.5, np.inf)
+        fi = np.flatnonzero(fin)
+        for _ in range(60):
+            if fi.size == 0:
+                break
+            start = int(g.integers(0, fi.size))
+            idx = fi[start : start + int(g.integers(1, 40))]
+            got = segmentation._accept_disc(idx, r_all, a_all, pts_all, sig, R)
+            want = ref.accept_disc(idx, r_all, a_all, pts_all, sig, R)
+            assert (got is None) == (want is None)
+            if got is not None and want is not None:
+                np.testing.assert_array_equal(got[0], want[0])
+                assert got[1] == want[1]
+                np.testing.assert_array_equal(got[2], want[2])
+                outcomes.add(("trimmed" if got[0].size < idx.size else "whole", got[1]))
+                assert segmentation._rms_to_circle(pts_all[idx], got[2], R) == ref.rms_to_circle(
+                    pts_all[idx], got[2], R
+                )
+            else:
+                outcomes.add(("rejected", False))
+    assert ("rejected", False) in outcomes and len(outcomes) >= 2
+
+
+def test_numpy_mean_is_matched_bit_for_bit() -> None:
+    g = np.random.default_rng(5)
+    for n in [*range(1, 300), 1000, 4099]:
+        a = g.normal(0.0, 1.0, n) * float(g.choice([1.0, 1e9]))
+        assert kernels.np_mean(a) == np.mean(a)
