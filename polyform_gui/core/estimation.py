@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg import LinAlgError, get_lapack_funcs
 
 from .geometry import wrap_angle
 from .kinematics import integrate_poses
@@ -226,6 +226,34 @@ def _residuals(
     return e, Ja, Jb, sig
 
 
+_POTRF, _POTRS = get_lapack_funcs(("potrf", "potrs"), (np.zeros((1, 1)),))
+
+
+def _cho_factor(a: FloatArray) -> FloatArray:
+    """``scipy.linalg.cho_factor(a)[0]`` (upper, not cleaned): the same LAPACK call on the
+    same array, and the same errors, without the wrapper's per-call cost."""
+    if not np.isfinite(a).all():
+        raise ValueError("array must not contain infs or NaNs")
+    c, info = _POTRF(a, lower=False, overwrite_a=False, clean=False)
+    if info > 0:
+        raise LinAlgError(f"{info}-th leading minor of the array is not positive definite")
+    if info < 0:
+        raise ValueError(
+            f'LAPACK reported an illegal value in {-info}-th argument on entry to "POTRF".'
+        )
+    return np.asarray(c)
+
+
+def _cho_solve(c: FloatArray, b: FloatArray) -> FloatArray:
+    """``scipy.linalg.cho_solve((c, False), b)``, as `_cho_factor` is cho_factor."""
+    if not (np.isfinite(b).all() and np.isfinite(c).all()):
+        raise ValueError("array must not contain infs or NaNs")
+    x, info = _POTRS(c, b, lower=False, overwrite_b=False)
+    if info != 0:
+        raise ValueError(f"illegal value in {-info}th argument of internal potrs")
+    return np.asarray(x)
+
+
 def correct(
     mean: FloatArray,
     cov: FloatArray,
@@ -288,15 +316,15 @@ def correct(
         if not coupled:
             step = -np.linalg.solve(H[ii, jj], g.reshape(m, 3, 1))[:, :, 0]
         else:
-            factor = cho_factor(H)
-            step = -cho_solve(factor, g).reshape(m, 3)
+            factor = _cho_factor(H)
+            step = -_cho_solve(factor, g).reshape(m, 3)
         x[free] = x[free] + step
         x[free, 2] = wrap_angle(x[free, 2])
     new_cov = cov.copy()
     if not coupled:
         new_cov[free] = np.linalg.inv(H[ii, jj])
     else:
-        inv = cho_solve(factor if factor is not None else cho_factor(H), np.eye(3 * m))
+        inv = _cho_solve(factor if factor is not None else _cho_factor(H), np.eye(3 * m))
         new_cov[free] = inv[ii, jj]
     new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
     return x, new_cov, int(h.size)

@@ -77,7 +77,7 @@ def polyline(route: Route | None) -> FloatArray:
     """A route's points every `SAMPLE` units, start and goal included, (k, 2)."""
     if route is None:
         return np.zeros((0, 2))
-    pts = [part.sample(SAMPLE)[:, :2] for part in route.parts]
+    pts = [part.sample_xy(SAMPLE) for part in route.parts]
     xy = np.concatenate(pts)
     step = np.hypot(*np.diff(xy, axis=0).T)
     keep = np.concatenate(([True], step > 1e-9))  # in-place turns repeat a point

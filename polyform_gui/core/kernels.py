@@ -423,10 +423,14 @@ def gauss_newton_terms(  # pragma: no cover - compiled
     g = np.zeros(size)
     cols = np.zeros(5, np.int64)
     vals = np.zeros(5)
+    # each scanner's heading's cosine and sine, once (the same values as per hit)
+    cos_t = np.empty(x.shape[0])
+    sin_t = np.empty(x.shape[0])
+    for i in range(x.shape[0]):
+        cos_t[i], sin_t[i] = math.cos(x[i, 2]), math.sin(x[i, 2])
     for h in range(a.shape[0]):
         ia, ib = a[h], b[h]
-        th = x[ia, 2]
-        c, s = math.cos(th), math.sin(th)
+        c, s = cos_t[ia], sin_t[ia]
         q0, q1 = q[h, 0], q[h, 1]
         rx = c * q0 - s * q1
         ry = s * q0 + c * q1
@@ -467,6 +471,34 @@ def _nanmin_step(m: float, d: float) -> float:  # pragma: no cover - compiled
     if m != m or d != d:
         return np.nan
     return d if d < m else m
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def close_pairs(  # pragma: no cover - compiled
+    xy: np.ndarray, limit: float
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """The smallest centre distance of the robots at ``xy`` (nan if one is nan, as
+    ``np.min`` of `supervision.separations` gives it), and the pairs (a < b) closer than
+    ``limit``, in row order, with their distances."""
+    n = xy.shape[0]
+    low = np.inf
+    a_out = np.empty(0, np.int64)
+    b_out = np.empty(0, np.int64)
+    d_out = np.empty(0)
+    pa, pb, pd = [], [], []
+    for a in range(n):
+        for b in range(a + 1, n):
+            d = math.hypot(xy[a, 0] - xy[b, 0], xy[a, 1] - xy[b, 1])
+            low = _nanmin_step(low, d)
+            if d < limit:
+                pa.append(a)
+                pb.append(b)
+                pd.append(d)
+    if len(pa):
+        a_out = np.array(pa, np.int64)
+        b_out = np.array(pb, np.int64)
+        d_out = np.array(pd)
+    return low, a_out, b_out, d_out
 
 
 @numba.njit(cache=_CACHE, nogil=True)

@@ -121,6 +121,39 @@ class Path:
             poses.insert(0, self.pose_at(self.s_min))
         return np.array(poses, dtype=float).reshape(-1, 3)
 
+    def sample_xy(self, ds: float) -> NDArray[np.float64]:
+        """``sample(ds)[:, :2]``, the same numbers, without a Python call per point."""
+        if not ds > 0.0:
+            raise ValueError(f"ds must be positive, got {ds!r}")
+        n = math.ceil(self.length / ds - 1e-9) if self.length > 0.0 else 0
+        s = np.minimum(np.arange(n + 1) * ds, self.length)
+        s[-1] = self.length
+        out = np.empty((s.shape[0], 2))
+        # as `pose_at`: these s lie in [0, length] already, so its clamp changes none
+        on_arc = s < self.arc_length
+        at_end = ~on_arc & (s >= self.length)
+        on_line = ~on_arc & ~at_end
+        if on_arc.any():
+            assert self.centre is not None
+            cx, cy = self.centre
+            rx, ry = self.start[0] - cx, self.start[1] - cy
+            arc = []
+            for v in s[on_arc].tolist():
+                a = self.direction * v / self.turn_radius
+                ca, sa = math.cos(a), math.sin(a)
+                arc.append((cx + ca * rx - sa * ry, cy + sa * rx + ca * ry))
+            out[on_arc] = arc
+        out[at_end] = self.goal
+        if on_line.any():
+            u = (s[on_line] - self.arc_length) / self.line_length
+            tx, ty = self.tangent_point
+            gx, gy = self.goal
+            out[on_line, 0] = tx + u * (gx - tx)
+            out[on_line, 1] = ty + u * (gy - ty)
+        if self.in_place_turn != 0.0:
+            out = np.vstack((np.array([self.start[:2]], dtype=float), out))
+        return out
+
     def raster(self, step: float = 1.0, c: float = 1.0) -> NDArray[np.float64]:
         """``(k, 2)`` DDA points from start to goal: the arc (eqs. 33–36), then the
         tangent line (eqs. 26–32), every point rounded to a multiple of ``c``.

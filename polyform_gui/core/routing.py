@@ -49,7 +49,7 @@ def _segment_gaps(a: np.ndarray, b: np.ndarray, obs: np.ndarray) -> np.ndarray:
 
 
 def _path_gap(path: Path, obs: np.ndarray) -> np.ndarray:
-    pts = path.sample(_SAMPLE)[:, :2]
+    pts = path.sample_xy(_SAMPLE)
     return np.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1]).min(0)
 
 
@@ -168,7 +168,7 @@ def clearance_of(paths: Sequence[Path], obstacles: np.ndarray) -> float:
     obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
     if len(obs) == 0:
         return math.inf
-    pts = np.concatenate([p.sample(_SAMPLE)[:, :2] for p in paths])
+    pts = np.concatenate([p.sample_xy(_SAMPLE) for p in paths])
     d = np.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1])
     return float(d.min())
 
@@ -557,7 +557,7 @@ def waypoint_parts(start: Pose, points: Sequence[Point], turn_radius: float) -> 
 
 def path_clear(paths: Sequence[Path], obstacles: Inflated, arena: Point, margin: float) -> bool:
     """Whether sampled points of ``paths`` keep clear of ``obstacles`` and the walls."""
-    pts = np.concatenate([p.sample(_SAMPLE)[:, :2] for p in paths])
+    pts = np.concatenate([p.sample_xy(_SAMPLE) for p in paths])
     w, h = arena
     inside = (
         (pts[:, 0] >= margin - _TOL) & (pts[:, 0] <= w - margin + _TOL)

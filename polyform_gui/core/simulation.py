@@ -67,7 +67,6 @@ from .supervision import (
     PATIENCE,
     blockers,
     clear_to_move,
-    contacts,
     crowding,
     crowding_fixed,
     lookahead,
@@ -861,10 +860,16 @@ class _Execution:
         return back.size > 0
 
     def _contacts(self, t: float) -> None:
-        d = separations(self.true)
+        from . import kernels
+
+        # `supervision.separations`' smallest entry and `supervision.contacts`, in one pass
+        low, a_in, b_in, d_in = kernels.close_pairs(
+            np.ascontiguousarray(self.true[:, :2]), 2.0 * self.s.robot.radius - 1e-9
+        )
         if self.n1 > 1:
-            self.min_sep = min(self.min_sep, float(d.min()))
-        now = contacts(d, self.s.robot.radius)
+            self.min_sep = min(self.min_sep, float(low))
+        d = dict(zip(zip(a_in.tolist(), b_in.tolist(), strict=True), d_in.tolist(), strict=True))
+        now = set(d)
         for a, b in sorted(now - self.in_contact):
             self.collisions += 1
             self.events.append(Event(t, "collision", b, a, f"centres {d[a, b]:.2f} apart"))

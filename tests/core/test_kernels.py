@@ -377,3 +377,41 @@ def test_numpy_mean_is_matched_bit_for_bit() -> None:
     for n in [*range(1, 300), 1000, 4099]:
         a = g.normal(0.0, 1.0, n) * float(g.choice([1.0, 1e9]))
         assert kernels.np_mean(a) == np.mean(a)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_close_pairs_equal_the_separation_matrix(seed: int) -> None:
+    poses, _, _ = _scene(seed)
+    if seed % 5 == 4:
+        poses[-1, 0] = np.nan
+    d = supervision.separations(poses)
+    low, a, b, dist = kernels.close_pairs(np.ascontiguousarray(poses[:, :2]), 2.0 * R - 1e-9)
+    want = float(d.min())
+    assert (math.isnan(low) and math.isnan(want)) or low == want
+    pairs = sorted(zip(a.tolist(), b.tolist(), strict=True))
+    assert pairs == sorted(supervision.contacts(d, R))
+    assert len(pairs) > 0 or poses.shape[0] < 4
+    np.testing.assert_array_equal(dist, d[a, b])
+
+
+def test_direct_cholesky_calls_equal_scipys_wrappers() -> None:
+    from scipy.linalg import LinAlgError, cho_factor, cho_solve
+
+    g = np.random.default_rng(12)
+    for n in (1, 3, 21, 150):
+        a = g.normal(size=(n, n))
+        h = a @ a.T + n * np.eye(n)
+        h[0, -1] += 1e-3  # not exactly symmetric, as the assembled normal equations are not
+        b = g.normal(size=n)
+        c = estimation._cho_factor(h)
+        np.testing.assert_array_equal(c, cho_factor(h)[0])
+        np.testing.assert_array_equal(estimation._cho_solve(c, b), cho_solve(cho_factor(h), b))
+        np.testing.assert_array_equal(
+            estimation._cho_solve(c, np.eye(n)), cho_solve(cho_factor(h), np.eye(n))
+        )
+    with pytest.raises(LinAlgError, match="2-th leading minor"):
+        estimation._cho_factor(np.array([[1.0, 2.0], [2.0, 1.0]]))
+    with pytest.raises(ValueError, match="infs or NaNs"):
+        estimation._cho_factor(np.array([[1.0, np.nan], [0.0, 1.0]]))
+    with pytest.raises(ValueError, match="infs or NaNs"):
+        estimation._cho_solve(np.eye(2), np.array([np.inf, 0.0]))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,6 +12,7 @@ from hypothesis import strategies as st
 
 from polyform_gui.core import kinematics as K
 from polyform_gui.core import planning as P
+from polyform_gui.core import routing
 
 coord = st.floats(-200.0, 200.0, allow_nan=False)
 heading = st.floats(-4.0, 4.0)
@@ -435,3 +437,21 @@ def test_advance_tracks_random_paths(
     total = P.time_to_traverse(path, V_MAX, WHEEL, AXLE, W_MAX)
     steps, _ = _run(path, dt)
     assert (steps - 1) * dt < total + 1e-9 and total <= steps * dt + 1e-9
+
+
+def test_sample_xy_gives_sample_positions_bit_for_bit() -> None:
+    g = np.random.default_rng(11)
+    cases = 0
+    for _ in range(400):
+        start = (*g.uniform(-300.0, 300.0, 2), float(g.uniform(-4.0, 4.0)))
+        goal = tuple(g.uniform(-300.0, 300.0, 2))
+        if g.random() < 0.1:  # a goal on the turn circle, beside the start, or on it
+            goal = (start[0] + 1e-13, start[1])
+        path = routing.plan_path(start, goal, float(g.choice([0.0, 5.0, 20.0, 80.0])))
+        path = path if g.random() < 0.7 else dataclasses.replace(path, in_place_turn=0.7)
+        for ds in (0.3, 1.0, 7.0):
+            np.testing.assert_array_equal(path.sample_xy(ds), path.sample(ds)[:, :2])
+            cases += path.arc_length > 0.0 and path.line_length > 0.0
+    assert cases > 100
+    with pytest.raises(ValueError, match="ds must be positive"):
+        P.visible_tangent_path((0.0, 0.0, 0.0), (10.0, 0.0), 5.0).sample_xy(0.0)
