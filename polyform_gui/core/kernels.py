@@ -816,6 +816,85 @@ def _sinc(x: float) -> float:  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def predict_positions(  # pragma: no cover - compiled
+    pose: np.ndarray, v: np.ndarray, w: np.ndarray, taus: np.ndarray
+) -> np.ndarray:
+    """`supervision.predict_positions`: (n, S, 2) positions after driving (v, w) for each
+    of ``taus``, by `kinematics.integrate_poses`' arithmetic."""
+    n, m = pose.shape[0], taus.shape[0]
+    out = np.empty((n, m, 2))
+    for i in range(n):
+        for t in range(m):
+            a = w[i] * taus[t]
+            mid = pose[i, 2] + 0.5 * a
+            chord = v[i] * taus[t] * _sinc(0.5 * a / math.pi)
+            out[i, t, 0] = pose[i, 0] + chord * math.cos(mid)
+            out[i, t, 1] = pose[i, 1] + chord * math.sin(mid)
+    return out
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _np_max0(x: float) -> float:  # pragma: no cover - compiled
+    """``np.maximum(x, 0.0)``: nan stays nan, and -0.0 stays -0.0."""
+    return x if (x >= 0.0 or x != x) else 0.0
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def arrivals(  # pragma: no cover - compiled
+    mean: np.ndarray,
+    goal: np.ndarray,
+    cov: np.ndarray,
+    state: np.ndarray,
+    tracked: np.ndarray,
+    closed: bool,
+    stop: float,
+    tol: float,
+    confidence: float,
+    wants_to_move: np.ndarray,
+    on_vertex: np.ndarray,
+    settling: int,
+    arrived: int,
+    moving: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`simulation._Execution._check_arrivals`' state changes, made in ``state``: the
+    tracked followers that arrive now and those whose estimate left the tolerance, each
+    in index order. ``stop`` is the distance at which a mover stops (settles); closed
+    loop, a settling follower arrives when its estimate is within ``tol`` by
+    ``confidence`` standard deviations of its major axis (`simulation._major_sigma`)."""
+    n = mean.shape[0]
+    new = np.zeros(n, np.bool_)
+    lost = np.zeros(n, np.bool_)
+    for k in range(n):
+        if not tracked[k]:
+            continue
+        d = math.hypot(mean[k, 0] - goal[k, 0], mean[k, 1] - goal[k, 1])
+        st = state[k]
+        reached = wants_to_move[st] and d <= stop
+        if closed:
+            c00, c01, c11 = cov[k, 0, 0], cov[k, 0, 1], cov[k, 1, 1]
+            tr = c00 + c11
+            det = c00 * c11 - c01 * c01
+            major = 0.5 * tr + math.sqrt(_np_max0(0.25 * tr * tr - det))
+            sure = d + confidence * math.sqrt(_np_max0(major)) <= tol
+            settle = st == settling or reached
+            if reached:
+                st = settling
+            arrive = settle and sure
+            lost_it = on_vertex[st] and d > tol
+        else:
+            arrive = reached
+            lost_it = False
+        new[k] = arrive and st != arrived
+        if arrive:
+            st = arrived
+        if lost_it:
+            st = moving
+        state[k] = st
+        lost[k] = lost_it
+    return np.flatnonzero(new), np.flatnonzero(lost)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def _wrap(a: float) -> float:  # pragma: no cover - compiled
     """`geometry.wrap_angle`."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi

@@ -742,29 +742,21 @@ class _Execution:
             self.state[k] = MOVING
 
     def _check_arrivals(self, t: float, tol: float) -> None:
-        fol = np.flatnonzero(self.tracked)
-        d = np.hypot(self.mean[fol, 0] - self.goal[fol, 0], self.mean[fol, 1] - self.goal[fol, 1])
-        st = self.state[fol]
-        moving = _WANTS_TO_MOVE[st]
-        reached = moving & (d <= STOP_FRACTION * tol)
-        if self.closed:
-            major = _major_sigma(self.cov[fol])
-            sure = d + CONFIDENCE_SIGMA * major <= tol
-            settle = (st == SETTLING) | reached
-            st = np.where(reached, SETTLING, st)
-            arrive = settle & sure
-            lost_it = _ON_VERTEX[st] & (d > tol)
-        else:
-            arrive = reached
-            lost_it = np.zeros_like(reached)
-        new_arrivals = arrive & (st != ARRIVED)
-        st = np.where(arrive, ARRIVED, st)
-        st = np.where(lost_it, MOVING, st)
-        self.state[fol] = st
-        for k in fol[new_arrivals]:
+        """A mover whose estimate is within `STOP_FRACTION` of the tolerance stops and
+        settles; closed loop, it arrives when the estimate is within the tolerance by
+        `CONFIDENCE_SIGMA` of its major axis, and it drives again when the estimate
+        leaves the tolerance. Open loop, stopping is arriving. (`kernels.arrivals`.)"""
+        from . import kernels
+
+        new_arrivals, lost_it = kernels.arrivals(
+            self.mean, self.goal, self.cov, self.state, self.tracked, self.closed,
+            STOP_FRACTION * tol, tol, CONFIDENCE_SIGMA, _WANTS_TO_MOVE, _ON_VERTEX,
+            SETTLING, ARRIVED, MOVING,
+        )  # fmt: skip
+        for k in new_arrivals.tolist():
             self.arrived_at[k] = t
             self.events.append(Event(t, "arrival", int(k)))
-        for k in fol[lost_it]:
+        for k in lost_it.tolist():
             self.arrived_at[k] = np.nan
             self.lines.progress[k] = 0
             self.events.append(Event(t, "replan", int(k), None, "estimate left the tolerance"))

@@ -27,8 +27,6 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from .kinematics import integrate_poses
-
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
@@ -50,11 +48,18 @@ def lookahead(horizon: float) -> FloatArray:
 def predict_positions(
     pose: FloatArray, v: FloatArray, w: FloatArray, taus: FloatArray
 ) -> FloatArray:
-    """Positions (n, S, 2) after driving (v, w) for each of the times ``taus`` (exact arcs)."""
-    n, m = pose.shape[0], taus.shape[0]
-    rep = np.repeat(pose, m, axis=0)
-    out = integrate_poses(rep, np.repeat(v, m), np.repeat(w, m), np.tile(taus, n))
-    return out[:, :2].reshape(n, m, 2)
+    """Positions (n, S, 2) after driving (v, w) for each of the times ``taus`` (exact arcs,
+    `kinematics.integrate_poses` compiled: `kernels.predict_positions`)."""
+    from . import kernels
+
+    return np.asarray(
+        kernels.predict_positions(
+            np.ascontiguousarray(pose, dtype=np.float64),
+            np.ascontiguousarray(v, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(w, dtype=np.float64).reshape(-1),
+            np.ascontiguousarray(taus, dtype=np.float64).reshape(-1),
+        )
+    )
 
 
 def crowding(

@@ -566,3 +566,59 @@ def pairs_within(
         cKDTree(refs), radius * (1.0 + 1e-6) + 1e-6, output_type="ndarray"
     )
     return found["i"].astype(np.int64), found["j"].astype(np.int64)
+
+
+def predict_positions(
+    pose: FloatArray, v: FloatArray, w: FloatArray, taus: FloatArray
+) -> FloatArray:
+    """supervision.predict_positions before `kernels.predict_positions`."""
+    from polyform_gui.core.kinematics import integrate_poses
+
+    n, m = pose.shape[0], taus.shape[0]
+    rep = np.repeat(pose, m, axis=0)
+    out = integrate_poses(rep, np.repeat(v, m), np.repeat(w, m), np.tile(taus, n))
+    return out[:, :2].reshape(n, m, 2)
+
+
+def arrivals(
+    mean: FloatArray,
+    goal: FloatArray,
+    cov: FloatArray,
+    state: NDArray[np.int8],
+    tracked: NDArray[np.bool_],
+    closed: bool,
+    tol: float,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """simulation._Execution._check_arrivals' state changes before `kernels.arrivals`:
+    changes ``state`` in place, returns (arriving, leaving the tolerance)."""
+    from polyform_gui.core.simulation import (
+        _ON_VERTEX,
+        _WANTS_TO_MOVE,
+        ARRIVED,
+        CONFIDENCE_SIGMA,
+        MOVING,
+        SETTLING,
+        STOP_FRACTION,
+        _major_sigma,
+    )
+
+    fol = np.flatnonzero(tracked)
+    d = np.hypot(mean[fol, 0] - goal[fol, 0], mean[fol, 1] - goal[fol, 1])
+    st = state[fol]
+    moving = _WANTS_TO_MOVE[st]
+    reached = moving & (d <= STOP_FRACTION * tol)
+    if closed:
+        major = _major_sigma(cov[fol])
+        sure = d + CONFIDENCE_SIGMA * major <= tol
+        settle = (st == SETTLING) | reached
+        st = np.where(reached, SETTLING, st)
+        arrive = settle & sure
+        lost_it = _ON_VERTEX[st] & (d > tol)
+    else:
+        arrive = reached
+        lost_it = np.zeros_like(reached)
+    new_arrivals = arrive & (st != ARRIVED)
+    st = np.where(arrive, ARRIVED, st)
+    st = np.where(lost_it, MOVING, st)
+    state[fol] = st
+    return fol[new_arrivals], fol[lost_it]

@@ -415,3 +415,51 @@ def test_direct_cholesky_calls_equal_scipys_wrappers() -> None:
         estimation._cho_factor(np.array([[1.0, np.nan], [0.0, 1.0]]))
     with pytest.raises(ValueError, match="infs or NaNs"):
         estimation._cho_solve(np.eye(2), np.array([np.inf, 0.0]))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_predicted_positions_equal_numpy(seed: int) -> None:
+    g = np.random.default_rng(1000 + seed)
+    n = int(g.integers(1, 30))
+    pose = np.column_stack((g.uniform(-500.0, 500.0, (n, 2)), g.uniform(-4.0, 4.0, n)))
+    v = g.uniform(-30.0, 30.0, n) * (g.random(n) < 0.8)
+    w = g.uniform(-3.0, 3.0, n) * (g.random(n) < 0.7)  # some straight, some turning in place
+    taus = supervision.lookahead(float(g.choice([0.1, 0.5, 2.0])))
+    np.testing.assert_array_equal(
+        supervision.predict_positions(pose, v, w, taus), ref.predict_positions(pose, v, w, taus)
+    )
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("closed", [True, False])
+def test_arrival_states_equal_numpy(seed: int, closed: bool) -> None:
+    from polyform_gui.core import simulation as sim
+
+    g = np.random.default_rng(1100 + seed)
+    n, tol = 40, 2.0
+    goal = g.uniform(0.0, 100.0, (n, 2))
+    mean = np.column_stack((goal + g.normal(0.0, 1.5, (n, 2)), g.uniform(-3.0, 3.0, n)))
+    a = g.normal(0.0, 0.3, (n, 3, 3)) * (g.random((n, 1, 1)) < 0.8)
+    cov = a @ a.transpose(0, 2, 1)
+    cov[3, 0, 1] = cov[3, 1, 0] = 5.0  # not positive definite: the clipped square roots
+    cov[4, 0, 0] = np.nan
+    codes = [sim.MOVING, sim.WAITING, sim.REPLANNING, sim.SETTLING, sim.ARRIVED, sim.LOST]
+    state = g.choice(codes, n).astype(np.int8)
+    state[0] = sim.LEADER
+    state[5], mean[5, :2] = sim.ARRIVED, goal[5] + 5.0  # an estimate that left the tolerance
+    state[6], mean[6, :2] = sim.MOVING, goal[6]  # one on its vertex, and sure of it
+    cov[6] = np.eye(3) * 0.01
+    tracked = state != sim.LOST
+    tracked[0] = False
+    got_state, want_state = state.copy(), state.copy()
+    got = kernels.arrivals(
+        mean, goal, cov, got_state, tracked, closed, sim.STOP_FRACTION * tol, tol,
+        sim.CONFIDENCE_SIGMA, sim._WANTS_TO_MOVE, sim._ON_VERTEX,
+        sim.SETTLING, sim.ARRIVED, sim.MOVING,
+    )  # fmt: skip
+    want = ref.arrivals(mean, goal, cov, want_state, tracked, closed, tol)
+    np.testing.assert_array_equal(got_state, want_state)
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
+    assert want[0].size > 0 and (want[1].size > 0 or not closed)
+    assert (got_state != state).any()
