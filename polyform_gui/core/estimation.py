@@ -167,36 +167,38 @@ def sightings(
     its point lies within the gate of robot b's predicted circle: 3 sigma of the range
     noise plus 3 sigma of where the two robots may be relative to each other, at most r.
     """
-    kk, bb = np.nonzero(targets_of)
-    if kk.size == 0:
-        return _no_hits()
-    aa = scanners[kk]
-    rel = mean[bb, :2] - mean[aa, :2]
-    D = np.hypot(rel[:, 0], rel[:, 1])
-    var_rel = cov[aa, 0, 0] + cov[aa, 1, 1] + cov[bb, 0, 0] + cov[bb, 1, 1] + D * D * cov[aa, 2, 2]
-    gate = np.minimum(radius, 3.0 * np.sqrt(var_rel) + 1.0)
-    ok = (radius + gate < D) & (D - radius - gate < max_range)
-    kk, bb, aa, rel, D, gate = kk[ok], bb[ok], aa[ok], rel[ok], D[ok], gate[ok]
-    if kk.size == 0:
-        return _no_hits()
     from . import kernels
 
+    mean = np.ascontiguousarray(mean, dtype=np.float64)
+    # the pairs, their distances and gates (`kernels.gate_pairs`: for each wanted pair
+    # the relative position D, var = the four position variances + D^2 var(theta_a),
+    # gate = min(r, 3 sqrt(var) + 1), kept where r + gate < D < range + r + gate)
+    kk, aa, bb, rel, D, gate = kernels.gate_pairs(
+        np.ascontiguousarray(scanners, dtype=np.int64),
+        np.ascontiguousarray(targets_of, dtype=np.bool_),
+        mean,
+        np.ascontiguousarray(cov, dtype=np.float64),
+        float(radius),
+        float(max_range),
+    )
+    if kk.size == 0:
+        return _no_hits()
     pair, _, q, sig = kernels.sightings(
         np.ascontiguousarray(ranges, dtype=np.float64),
-        kk.astype(np.int64),
-        aa.astype(np.int64),
-        bb.astype(np.int64),
-        np.ascontiguousarray(rel),
+        kk,
+        aa,
+        bb,
+        rel,
         D,
         gate,
-        np.ascontiguousarray(mean),
+        mean,
         float(radius),
         float(step),
         float(noise_frac),
         _SIGMA_FLOOR,
         _HIT_GATE_SIGMA,
     )
-    return Hits(aa[pair].astype(np.int64), bb[pair].astype(np.int64), q, sig)
+    return Hits(aa[pair], bb[pair], q, sig)
 
 
 def _no_hits() -> Hits:

@@ -172,7 +172,9 @@ def steer(
 
     assert lines.spinning is not None
     m = rows.shape[0]
-    vm = np.broadcast_to(np.asarray(v_max, dtype=np.float64), (m,))
+    vm = np.asarray(v_max, dtype=np.float64)
+    # one writable contiguous array either way, so the kernel has one signature
+    vm = np.full(m, float(vm)) if vm.ndim == 0 else np.array(np.broadcast_to(vm, (m,)))
     v, w, cross, to_goal = kernels.steer(
         lines.xy,
         lines.s,

@@ -263,6 +263,7 @@ class _Context:
         sizes = [v.centres.shape[0] for v in views]
         self.offset = np.concatenate(([0], np.cumsum(sizes, dtype=np.int64)))
         self.flat_dist = np.concatenate([v.dist for v in views])
+        self.flat_rng = np.concatenate([v.e_rng for v in views])
         self.flat_bear = np.concatenate([v.bear for v in views])
         self.flat_lat = np.concatenate([v.e_lat for v in views])
         self.flat_gate = np.concatenate([v.gate for v in views])
@@ -460,11 +461,12 @@ def _round(
     for a in known:
         v = ctx.views[a]
         w = ctx.world(a, poses[a])
-        for c in range(w.shape[0]):
+        if w.shape[0] == 0:
+            continue
+        dk = np.hypot(known_xy[None, :, 0] - w[:, None, 0], known_xy[None, :, 1] - w[:, None, 1])
+        placed = (dk <= np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)[:, None]).any(axis=1)
+        for c in np.flatnonzero(~placed).tolist():  # not a robot already placed
             g = float(v.gate[c])
-            dk = np.hypot(*(known_xy - w[c]).T)
-            if np.any(dk <= min(g + 0.5 * ctx.r, 1.5 * ctx.r)):  # a robot already placed
-                continue
             for s in spots:
                 if math.hypot(*(s.xy - w[c])) <= max(g, s.gate):
                     s.obs.append((a, c))
@@ -482,19 +484,20 @@ def _round(
     # be accepted, so a vectorised test finds them first and only the rest are evaluated.
     prune = not (len(unknown) == 1 and len(spots) == 1)
     refs = np.vstack((known_xy, spot_xy))
+    # every anchor's sighting of every spot, (spot, anchor, cluster), spot by spot
+    obs = np.array([(si, a, c) for si, s in enumerate(spots) for a, c in s.obs], dtype=np.int64)
+    ac = ctx.offset[obs[:, 1]] + obs[:, 2]
+    obs_dist, obs_rng = ctx.flat_dist[ac], ctx.flat_rng[ac]
     for j in unknown:
         vj = ctx.views[j]
         if vj.centres.shape[0] == 0:
             continue
-        cand = [
-            (si, a, c, k)
-            for si, s in enumerate(spots)
-            for a, c in s.obs
-            for k in np.flatnonzero(
-                np.abs(vj.dist - float(ctx.views[a].dist[c]))
-                <= np.hypot(ctx.views[a].e_rng[c], vj.e_rng)
-            ).tolist()
-        ]
+        # j's clusters k as far from j as the anchor's sighting is from the anchor
+        o, ks = np.nonzero(
+            np.abs(vj.dist[None, :] - obs_dist[:, None])
+            <= np.hypot(obs_rng[:, None], vj.e_rng[None, :])
+        )
+        cand = list(zip(*(x.tolist() for x in (obs[o, 0], obs[o, 1], obs[o, 2], ks)), strict=True))
         if not cand:
             continue
         hopeful = _could_corroborate(ctx, poses, j, cand, refs) if prune else None
@@ -715,12 +718,6 @@ def _not_refuted(
             h_c = h_c[keep[: h_c.size]]
             P = owner.size
         refuted[owner[ctx.free_any(known_idx, known_pose, pts, p_unc)]] = True
-        n_c = h_c.size
-        if n_c:
-            odd = ctx.free_any(
-                known_idx, known_pose, pts[:n_c], p_unc[:n_c], strict=False, margin=_REFUTE_MARGIN
-            )
-            bound -= np.bincount(h_c[odd], minlength=H)
     # j's beams, from the hypothesised pose, through a reference no claim can match
     h_r, q_r = np.nonzero(lone_ref & ~refuted[:, None])
     if h_r.size:
@@ -732,8 +729,23 @@ def _not_refuted(
             j_at, j_pose, ref_xy[q_r], u_un * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN
         )
         refuted[h_r[hit]] = True
-        soft = ctx.free_pairs(j_at, j_pose, ref_xy[q_r], u_un, strict=False, margin=_REFUTE_MARGIN)
-        bound -= np.bincount(h_r[soft], minlength=H)
+        # The soft evidence only lowers the bound, and the bound only matters while a
+        # hypothesis stands: each count below is taken for those still standing (the
+        # cheap one first), which refutes exactly the same hypotheses.
+        live = ~refuted[h_r]
+        soft = ctx.free_pairs(
+            j_at[live], j_pose[live], ref_xy[q_r[live]], u_un[live],
+            strict=False, margin=_REFUTE_MARGIN,
+        )  # fmt: skip
+        bound -= np.bincount(h_r[live][soft], minlength=H)
+    if P and n_k and h_c.size:
+        n_c = h_c.size
+        live = ~refuted[h_c] & (bound[h_c] >= 1)
+        odd = ctx.free_any(
+            known_idx, known_pose, pts[:n_c][live], p_unc[:n_c][live],
+            strict=False, margin=_REFUTE_MARGIN,
+        )  # fmt: skip
+        bound -= np.bincount(h_c[live][odd], minlength=H)
     refuted |= bound < 1
     out: dict[int, list[tuple[int, int, int]]] = {}
     for h_i in np.flatnonzero(~refuted):

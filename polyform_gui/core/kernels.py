@@ -119,6 +119,48 @@ def cast_discs(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def gate_pairs(  # pragma: no cover - compiled
+    scanners: np.ndarray,
+    targets_of: np.ndarray,
+    mean: np.ndarray,
+    cov: np.ndarray,
+    radius: float,
+    max_range: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The pairs `estimation.sightings` looks for hits of: (row k, scanner a, target b)
+    for every True of ``targets_of`` in row order, with the relative position, distance
+    and gate, kept where the target's disc lies beyond the scanner's and within range."""
+    nk, n = targets_of.shape[0], targets_of.shape[1]
+    total = 0
+    for k in range(nk):
+        for b in range(n):
+            total += targets_of[k, b]
+    kk = np.empty(total, np.int64)
+    aa = np.empty(total, np.int64)
+    bb = np.empty(total, np.int64)
+    rel = np.empty((total, 2))
+    dist = np.empty(total)
+    gate = np.empty(total)
+    m = 0
+    for k in range(nk):
+        a = scanners[k]
+        for b in range(n):
+            if not targets_of[k, b]:
+                continue
+            rx, ry = mean[b, 0] - mean[a, 0], mean[b, 1] - mean[a, 1]
+            d = math.hypot(rx, ry)
+            var = cov[a, 0, 0] + cov[a, 1, 1] + cov[b, 0, 0] + cov[b, 1, 1] + d * d * cov[a, 2, 2]
+            g = 3.0 * math.sqrt(var) + 1.0
+            g = radius if radius <= g else g  # np.minimum(radius, g), nan kept
+            if radius + g < d and d - radius - g < max_range:
+                kk[m], aa[m], bb[m] = k, a, b
+                rel[m, 0], rel[m, 1] = rx, ry
+                dist[m], gate[m] = d, g
+                m += 1
+    return kk[:m], aa[:m], bb[:m], rel[:m], dist[:m], gate[:m]
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def sightings(  # pragma: no cover - compiled
     ranges: np.ndarray,
     kk: np.ndarray,
@@ -972,13 +1014,15 @@ def warm() -> None:
     with the argument types the engine uses."""
     from dataclasses import replace
 
+    from .choices import METHODS
     from .scenario import LocalizationSpec, Scenario, random_scenario
     from .simulation import simulate
 
     for k, mode in enumerate(("cooperative", "leader")):
         base = Scenario(localization=LocalizationSpec(mode))
         s = random_scenario(6, 200.0, np.random.default_rng(k), base=base)
-        simulate(s, s.method)
+        for method in METHODS if k == 0 else (s.method,):
+            simulate(s, method)  # CAPT's per-robot speeds, too
         simulate(replace(s, motion=replace(s.motion, guidance="open-loop")), s.method)
 
 

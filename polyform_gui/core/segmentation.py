@@ -328,17 +328,17 @@ def segment_scan(
         c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius)
         if c is None:
             continue
-        idx, straight, fitted = c
+        idx, fitted, rms = c
         (near_l, far_l), (near_r, far_r) = _edges(idx, r_all, sig, radius)
-        if straight and not (far_l and far_r):
-            # Straighter than a disc: a short piece of wall. Not when both neighbours lie
-            # clearly beyond: inside a convex arena a piece of wall never stands out in
-            # front of both its neighbours, so that is a noisy robot.
-            continue
         if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
             # Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall
             # seen at a grazing angle looks exactly like this (one neighbour nearer, one
             # farther), and so does a robot peeking out; neither can be placed.
+            continue
+        if not (far_l and far_r) and _straight(pts_all[idx], rms):
+            # Straighter than a disc: a short piece of wall. Not when both neighbours lie
+            # clearly beyond: inside a convex arena a piece of wall never stands out in
+            # front of both its neighbours, so that is a noisy robot.
             continue
         rr, aa = r_all[idx], a_all[idx]
         # the disc test's last fit is the fit `_centre` would make again
@@ -364,6 +364,12 @@ def _true_runs(mask: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
     return [np.arange(s, e) for s, e in zip(d[::2], d[1::2], strict=True)]
 
 
+def _straight(pts: NDArray[np.float64], rms: float) -> bool:
+    """Whether 3+ points lie on a straight line at least as well as on a disc whose fit
+    left an RMS of ``rms``."""
+    return bool(pts.shape[0] >= 3 and _line_rms(pts) <= rms)
+
+
 def _accept_disc(
     idx: NDArray[np.int64],
     r_all: NDArray[np.float64],
@@ -371,9 +377,9 @@ def _accept_disc(
     pts_all: NDArray[np.float64],
     sig: NDArray[np.float64],
     radius: float,
-) -> tuple[NDArray[np.int64], bool, NDArray[np.float64]] | None:
-    """The piece (possibly trimmed at its ends) if a disc fits it, else None; whether a
-    straight line fits it at least as well; and the fitted centre.
+) -> tuple[NDArray[np.int64], NDArray[np.float64], float] | None:
+    """The piece (possibly trimmed at its ends) if a disc fits it, else None; with the
+    fitted centre and the fit's RMS (for `_straight`).
 
     A circle of radius r is fitted (`_fit_centre`, from the shortest beam + r); it fits
     if its RMS is within 3 sigma (the piece's mean), its centre lies beyond the hits (up
@@ -385,9 +391,7 @@ def _accept_disc(
     lo, hi, rms, cx, cy = kernels.accept_disc(idx, r_all, a_all, pts_all, sig, float(radius))
     if lo < 0:
         return None
-    cur = idx[lo:hi]
-    straight = bool(cur.shape[0] >= 3 and _line_rms(pts_all[cur]) <= rms)
-    return cur, straight, np.array([cx, cy])
+    return idx[lo:hi], np.array([cx, cy]), float(rms)
 
 
 def _edges(

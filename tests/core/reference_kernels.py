@@ -518,9 +518,9 @@ def accept_disc(
     pts_all: NDArray[np.float64],
     sig: NDArray[np.float64],
     radius: float,
-) -> tuple[NDArray[np.int64], bool, NDArray[np.float64]] | None:
+) -> tuple[NDArray[np.int64], bool, NDArray[np.float64], float] | None:
     """The piece (possibly trimmed at its ends) if a disc fits it, else None; whether a
-    straight line fits it at least as well; and the fitted centre."""
+    straight line fits it at least as well; the fitted centre and the fit's RMS."""
 
     def tol_len(idx: NDArray[np.int64]) -> float:
         return 2.0 * radius + 3.0 * math.sqrt(2.0) * float(sig[idx].max())
@@ -541,7 +541,7 @@ def accept_disc(
             and _extent(pts) <= tol_len(cur)
         )
         if fits:
-            return cur, bool(cur.shape[0] >= 3 and _line_rms(pts) <= rms), c
+            return cur, bool(cur.shape[0] >= 3 and _line_rms(pts) <= rms), c, rms
         if cur.shape[0] < 3:
             return None
         cur = cur[1:] if abs(res[0]) >= abs(res[-1]) else cur[:-1]
@@ -622,3 +622,16 @@ def arrivals(
     st = np.where(lost_it, MOVING, st)
     state[fol] = st
     return fol[new_arrivals], fol[lost_it]
+
+
+def engine_accept_disc(
+    idx: NDArray[np.int64],
+    r_all: NDArray[np.float64],
+    a_all: NDArray[np.float64],
+    pts_all: NDArray[np.float64],
+    sig: NDArray[np.float64],
+    radius: float,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], float] | None:
+    """`accept_disc` answering as segmentation._accept_disc does: (piece, centre, RMS)."""
+    got = accept_disc(idx, r_all, a_all, pts_all, sig, radius)
+    return None if got is None else (got[0], got[2], got[3])

@@ -361,11 +361,12 @@ def test_disc_test_equals_numpy(seed: int) -> None:
             assert (got is None) == (want is None)
             if got is not None and want is not None:
                 np.testing.assert_array_equal(got[0], want[0])
-                assert got[1] == want[1]
-                np.testing.assert_array_equal(got[2], want[2])
-                outcomes.add(("trimmed" if got[0].size < idx.size else "whole", got[1]))
-                assert segmentation._rms_to_circle(pts_all[idx], got[2], R) == ref.rms_to_circle(
-                    pts_all[idx], got[2], R
+                np.testing.assert_array_equal(got[1], want[2])
+                straight = segmentation._straight(pts_all[got[0]], got[2])
+                assert straight == want[1]
+                outcomes.add(("trimmed" if got[0].size < idx.size else "whole", straight))
+                assert segmentation._rms_to_circle(pts_all[idx], got[1], R) == ref.rms_to_circle(
+                    pts_all[idx], got[1], R
                 )
             else:
                 outcomes.add(("rejected", False))
