@@ -921,20 +921,30 @@ def _refine(
     if not sees or len(seen_by) + len(sees) < 2:
         return poses[j], float("nan")
     p = p0.copy()
+    # the rows: two per sighting of j (x, y of j against where i saw it), then two per
+    # sighting by j (where j sees m against where m is, in j's frame), each over sigma
+    nb = len(seen_by)
+    w_b = np.array([w for w, _ in seen_by], dtype=float).reshape(-1, 2)
+    s_b = np.array([s for _, s in seen_by], dtype=float)
+    pm = np.array([m for m, _, _ in sees], dtype=float).reshape(-1, 2)
+    q = np.array([c for _, c, _ in sees], dtype=float).reshape(-1, 2)
+    s_s = np.array([s for _, _, s in sees], dtype=float)
+    J = np.zeros((2 * nb + 2 * len(sees), 3))
+    J[0 : 2 * nb : 2, 0] = 1.0 / s_b
+    J[1 : 2 * nb : 2, 1] = 1.0 / s_b
+    res = np.empty(J.shape[0])
     for _ in range(10):
-        rows, res = [], []
-        for w, s in seen_by:
-            rows += [[1.0 / s, 0.0, 0.0], [0.0, 1.0 / s, 0.0]]
-            res += [(p[0] - w[0]) / s, (p[1] - w[1]) / s]
+        res[0 : 2 * nb : 2] = (p[0] - w_b[:, 0]) / s_b
+        res[1 : 2 * nb : 2] = (p[1] - w_b[:, 1]) / s_b
         cs, s_ = math.cos(p[2]), math.sin(p[2])
-        for pm, q, s in sees:
-            d = pm - p[:2]
-            f = np.array([cs * d[0] + s_ * d[1], -s_ * d[0] + cs * d[1]])
-            df_dth = np.array([-s_ * d[0] + cs * d[1], -cs * d[0] - s_ * d[1]])
-            rows += [[-cs / s, -s_ / s, df_dth[0] / s], [s_ / s, -cs / s, df_dth[1] / s]]
-            res += [(f[0] - q[0]) / s, (f[1] - q[1]) / s]
-        J = np.array(rows)
-        step, *_ = np.linalg.lstsq(J, -np.array(res), rcond=None)
+        d0, d1 = pm[:, 0] - p[0], pm[:, 1] - p[1]
+        J[2 * nb :: 2, 0], J[2 * nb :: 2, 1] = -cs / s_s, -s_ / s_s
+        J[2 * nb :: 2, 2] = (-s_ * d0 + cs * d1) / s_s
+        J[2 * nb + 1 :: 2, 0], J[2 * nb + 1 :: 2, 1] = s_ / s_s, -cs / s_s
+        J[2 * nb + 1 :: 2, 2] = (-cs * d0 - s_ * d1) / s_s
+        res[2 * nb :: 2] = (cs * d0 + s_ * d1 - q[:, 0]) / s_s
+        res[2 * nb + 1 :: 2] = (-s_ * d0 + cs * d1 - q[:, 1]) / s_s
+        step, *_ = np.linalg.lstsq(J, -res, rcond=None)
         p += step
         if float(step @ step) < 1e-18:
             break

@@ -29,21 +29,25 @@ _CACHE = True
 @numba.njit(cache=_CACHE, nogil=True)
 def box_exit(  # pragma: no cover - compiled
     p: np.ndarray, rows: np.ndarray, local: np.ndarray, w: float, h: float
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(len(rows), beams): distance to the walls of [0, w] x [0, h] along each beam (the
-    slab method); nan for a robot outside the arena, which needs the general segment test."""
+    slab method); nan for a robot outside the arena, which needs the general segment
+    test. Also each beam's direction (cosine, sine), for `cast_discs`."""
     m, nb = rows.shape[0], local.shape[0]
     out = np.empty((m, nb))
+    cos_a = np.empty((m, nb))
+    sin_a = np.empty((m, nb))
     for r in range(m):
         i = rows[r]
         ox, oy, th = p[i, 0], p[i, 1], p[i, 2]
         inside = ox >= 0.0 and ox <= w and oy >= 0.0 and oy <= h
         for k in range(nb):
+            a = th + local[k]
+            ux, uy = math.cos(a), math.sin(a)
+            cos_a[r, k], sin_a[r, k] = ux, uy
             if not inside:
                 out[r, k] = np.nan
                 continue
-            a = th + local[k]
-            ux, uy = math.cos(a), math.sin(a)
             if ux > 0.0:
                 tx = (w - ox) / ux
             elif ux < 0.0:
@@ -57,7 +61,7 @@ def box_exit(  # pragma: no cover - compiled
             else:
                 ty = np.inf
             out[r, k] = min(tx, ty)
-    return out
+    return out, cos_a, sin_a
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -68,20 +72,18 @@ def cast_discs(  # pragma: no cover - compiled
     radius: float,
     ranges: np.ndarray,
     target: np.ndarray,
+    cos_a: np.ndarray,
+    sin_a: np.ndarray,
 ) -> None:
     """Shorten ``ranges`` (len(rows), beams) in place to the nearest robot disc each beam
     hits, and set ``target`` to that robot. Only the beams within asin(r / D) (padded by
     1e-9) of a disc's bearing are intersected, as in `lidar.true_ranges`; a disc ties
-    with a wall in the disc's favour and with another disc in the lower index's."""
+    with a wall in the disc's favour and with another disc in the lower index's.
+    ``cos_a``, ``sin_a`` are the beams' directions as `box_exit` gives them."""
     n, nb = p.shape[0], local.shape[0]
     step = 2.0 * math.pi / nb
     r2 = radius * radius
     best = np.empty(nb)
-    # a beam's direction, computed the first time a disc's window asks for it and kept
-    # for the scanner's other discs (``seen[k] == r``): the same values as inline
-    cos_a = np.empty(nb)
-    sin_a = np.empty(nb)
-    seen = np.full(nb, -1, np.int64)
     for r in range(rows.shape[0]):
         i = rows[r]
         ox, oy, th = p[i, 0], p[i, 1], p[i, 2]
@@ -101,11 +103,7 @@ def cast_discs(  # pragma: no cover - compiled
             cnt = min(max(cnt, 0), nb)
             for q in range(cnt):
                 k = (lo + q) % nb
-                if seen[k] != r:
-                    a = th + local[k]
-                    cos_a[k], sin_a[k] = math.cos(a), math.sin(a)
-                    seen[k] = r
-                ux, uy = cos_a[k], sin_a[k]
+                ux, uy = cos_a[r, k], sin_a[r, k]
                 b = ux * rx + uy * ry
                 disc = b * b - c2
                 if disc >= 0.0 and b > 0.0:

@@ -196,7 +196,7 @@ def true_ranges(
     n = p.shape[0]
     idx = np.arange(n) if rows is None else np.asarray(rows, dtype=np.int64).reshape(-1)
     local = np.ascontiguousarray(spec.angles, dtype=np.float64)
-    out_r = kernels.box_exit(p, idx, local, float(arena[0]), float(arena[1]))
+    out_r, cos_a, sin_a = kernels.box_exit(p, idx, local, float(arena[0]), float(arena[1]))
     outside = ~np.isfinite(out_r)
     if outside.any():  # a robot outside the arena: the general ray-segment test
         wa, wb = arena_walls(*arena)
@@ -213,7 +213,7 @@ def true_ranges(
         closer = t_obs < out_r
         out_r[closer] = t_obs[closer]
         out_t[closer] = OBSTACLE
-    kernels.cast_discs(p, idx, local, float(radius), out_r, out_t)
+    kernels.cast_discs(p, idx, local, float(radius), out_r, out_t, cos_a, sin_a)
     return out_r, out_t
 
 

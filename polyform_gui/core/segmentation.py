@@ -149,12 +149,13 @@ def disc_centre_fit(cluster: Cluster, radius: float) -> tuple[float, float]:
 
 
 def _extent(pts: NDArray[np.float64]) -> float:
-    """Largest distance from either end point: the chord span of an arc or a segment."""
+    """Largest distance from either end point: the chord span of an arc or a segment
+    (`kernels._extent`)."""
+    from . import kernels
+
     if pts.shape[0] < 2:
         return 0.0
-    a = np.hypot(*(pts - pts[0]).T).max()
-    b = np.hypot(*(pts - pts[-1]).T).max()
-    return float(max(a, b))
+    return float(kernels._extent(np.ascontiguousarray(pts, dtype=np.float64)))
 
 
 def _tls_line(pts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

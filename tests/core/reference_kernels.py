@@ -36,7 +36,7 @@ from polyform_gui.core.guidance import (
     wheel_distances,
 )
 from polyform_gui.core.lidar import NO_RETURN, WALL, LidarSpec
-from polyform_gui.core.segmentation import _extent, _line_rms, _shortest_beam_centre
+from polyform_gui.core.segmentation import _line_rms, _shortest_beam_centre
 from polyform_gui.core.supervision import SLACK, BoolArray
 
 TWO_PI = 2.0 * math.pi
@@ -508,6 +508,15 @@ def move_and_predict(
     true[:] = new_true
     trk = tracked
     mean[trk], cov[trk] = predict(mean[trk], cov[trk], dr[trk], dl[trk], axle, travel, turn)
+
+
+def _extent(pts: NDArray[np.float64]) -> float:
+    """segmentation._extent before `kernels._extent`."""
+    if pts.shape[0] < 2:
+        return 0.0
+    a = np.hypot(*(pts - pts[0]).T).max()
+    b = np.hypot(*(pts - pts[-1]).T).max()
+    return float(max(a, b))
 
 
 # segmentation._accept_disc before `kernels.accept_disc` (its ``tol_len`` written out)

@@ -356,6 +356,7 @@ def test_disc_test_equals_numpy(seed: int) -> None:
                 break
             start = int(g.integers(0, fi.size))
             idx = fi[start : start + int(g.integers(1, 40))]
+            assert segmentation._extent(pts_all[idx]) == ref._extent(pts_all[idx])
             got = segmentation._accept_disc(idx, r_all, a_all, pts_all, sig, R)
             want = ref.accept_disc(idx, r_all, a_all, pts_all, sig, R)
             assert (got is None) == (want is None)
