@@ -41,7 +41,7 @@ def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
         mock.patch.object(simulation, "crowding", ref.crowding),
         mock.patch.object(identification._Context, "free_pairs", ref.free_pairs),
         mock.patch.object(segmentation, "_fit_centre", ref._fit_centre),
-        mock.patch.object(segmentation, "_accept_disc", ref.engine_accept_disc),
+        mock.patch.object(segmentation, "_keep_discs", ref.keep_discs),
         mock.patch.object(segmentation, "_rms_to_circle", ref.rms_to_circle),
         mock.patch.object(identification, "_pairs_within", ref.pairs_within),
         mock.patch.object(simulation, "steer", ref.steer),

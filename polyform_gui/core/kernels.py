@@ -767,6 +767,80 @@ def accept_disc(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def discs(  # pragma: no cover - compiled
+    flat: np.ndarray,
+    starts: np.ndarray,
+    r_all: np.ndarray,
+    a_all: np.ndarray,
+    pts_all: np.ndarray,
+    sig: np.ndarray,
+    radius: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Step 3 of `segmentation.segment_scan` for every piece ``flat[starts[p]:starts[p +
+    1]]``: ``(code, lo, hi, fit, rms, residual)`` per piece. ``code`` 0 drops the piece
+    (no disc fits, or it is hidden on both sides, or with 1-2 hits on one), 1 keeps
+    ``flat[lo:hi]`` (`accept_disc`'s trimmed piece), 2 keeps it unless a straight line
+    fits it as well as the disc (RMS ``rms``; the BLAS dot products of that test stay
+    in numpy), and -1 or -2 say the same of a piece partly hidden (one edge nearer).
+    ``fit`` (P, 2) is the circle-fit estimator's centre (`segmentation._centre`: the
+    fit, or the shortest beam + r when the fit is unfit or 1-2 hits) and ``residual``
+    the RMS distance of the piece from that circle."""
+    P = starts.shape[0] - 1
+    n = r_all.shape[0]
+    code = np.zeros(P, np.int64)
+    lo_out = np.zeros(P, np.int64)
+    hi_out = np.zeros(P, np.int64)
+    fit = np.full((P, 2), np.nan)
+    rms_out = np.full(P, np.nan)
+    resid = np.full(P, np.nan)
+    for p in range(P):
+        idx = flat[starts[p] : starts[p + 1]]
+        lo, hi, rms, cx, cy = accept_disc(idx, r_all, a_all, pts_all, sig, radius)
+        if lo < 0:
+            continue
+        cur = idx[lo:hi]
+        m = hi - lo
+        # `segmentation._edges`: the beam just outside each end, clearly nearer / beyond
+        near = np.zeros(2, np.bool_)
+        far = np.zeros(2, np.bool_)
+        for side in range(2):
+            edge = cur[0] if side == 0 else cur[m - 1]
+            nb = (edge - 1) % n if side == 0 else (edge + 1) % n
+            rn, re = r_all[nb], r_all[edge]
+            margin = 0.5 * radius + 3.0 * sig[edge]
+            near[side] = math.isfinite(rn) and rn < re - margin
+            far[side] = (not math.isfinite(rn)) or rn > re + margin
+        if (near[0] and near[1]) or ((near[0] or near[1]) and m < 3):
+            continue
+        c = 2 if (not (far[0] and far[1]) and m >= 3) else 1
+        code[p] = -c if (near[0] or near[1]) else c
+        lo_out[p], hi_out[p] = starts[p] + lo, starts[p] + hi
+        rms_out[p] = rms
+        # `segmentation._centre` ("fit"): the shortest beam + r, or the fit if it is fit
+        k_min = 0
+        r_max = -np.inf
+        for i in range(m):
+            if r_all[cur[i]] < r_all[cur[k_min]]:
+                k_min = i
+            r_max = max(r_max, r_all[cur[i]])
+        d = r_all[cur[k_min]] + radius
+        px, py = d * math.cos(a_all[cur[k_min]]), d * math.sin(a_all[cur[k_min]])
+        fx, fy = px, py
+        if m >= 3 and not (
+            not (math.isfinite(cx) and math.isfinite(cy))
+            or math.hypot(cx, cy) < r_max
+            or math.hypot(cx - px, cy - py) > (2.0 * radius)
+        ):
+            fx, fy = cx, cy
+        fit[p, 0], fit[p, 1] = fx, fy
+        pts = np.empty((m, 2))
+        for i in range(m):
+            pts[i, 0], pts[i, 1] = pts_all[cur[i], 0], pts_all[cur[i], 1]
+        resid[p] = rms_to_circle(pts, fx, fy, radius)
+    return code, lo_out, hi_out, fit, rms_out, resid
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def steer(  # pragma: no cover - compiled
     xy: np.ndarray,
     s: np.ndarray,

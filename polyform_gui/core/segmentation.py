@@ -104,25 +104,18 @@ def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: flo
 
 
 def _centre(
-    ranges: NDArray[np.float64],
-    angles: NDArray[np.float64],
-    radius: float,
-    estimator: str,
-    fitted: NDArray[np.float64] | None = None,
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
 ) -> NDArray[np.float64]:
-    """The cluster's centre by ``estimator``; ``fitted``, if given, is the circle fit of
-    these hits from the shortest beam + r, already made."""
+    """The cluster's centre by ``estimator`` (`kernels.discs` makes the same choice for
+    ``"fit"`` inside the segmentation)."""
     if estimator == "paper":
         return paper_centre(ranges, angles, radius)  # eqs. 16-19, then 20-21
     paper = _shortest_beam_centre(ranges, angles, radius)
     if ranges.shape[0] < 3:
         # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
         return paper
-    if fitted is not None:
-        c = fitted
-    else:
-        pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
-        c = _fit_centre(pts, radius, paper)
+    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
+    c = _fit_centre(pts, radius, paper)
     # The visible arc faces the scanner, so the centre lies beyond every hit; a fit that
     # flipped to the near side (flat, noisy arc) or wandered off is not a disc centre.
     if (
@@ -324,38 +317,7 @@ def segment_scan(
     pieces = [p for run in runs for p in split(run)]
 
     # 3. keep the pieces that look like a disc
-    clusters: list[Cluster] = []
-    for piece in pieces:
-        c = _accept_disc(piece, r_all, a_all, pts_all, sig, radius)
-        if c is None:
-            continue
-        idx, fitted, rms = c
-        (near_l, far_l), (near_r, far_r) = _edges(idx, r_all, sig, radius)
-        if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
-            # Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall
-            # seen at a grazing angle looks exactly like this (one neighbour nearer, one
-            # farther), and so does a robot peeking out; neither can be placed.
-            continue
-        if not (far_l and far_r) and _straight(pts_all[idx], rms):
-            # Straighter than a disc: a short piece of wall. Not when both neighbours lie
-            # clearly beyond: inside a convex arena a piece of wall never stands out in
-            # front of both its neighbours, so that is a noisy robot.
-            continue
-        rr, aa = r_all[idx], a_all[idx]
-        # the disc test's last fit is the fit `_centre` would make again
-        centre = _centre(rr, aa, radius, estimator, fitted)
-        clusters.append(
-            Cluster(
-                beam_indices=idx.astype(np.int64),
-                ranges=rr.copy(),
-                angles=aa.copy(),
-                centre_local=(float(centre[0]), float(centre[1])),
-                residual=_rms_to_circle(pts_all[idx], centre, radius),
-                n_hits=int(idx.shape[0]),
-                partial=bool(near_l or near_r),
-            )
-        )
-    return clusters
+    return _keep_discs(pieces, r_all, a_all, pts_all, sig, radius, estimator)
 
 
 def _true_runs(mask: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
@@ -371,41 +333,54 @@ def _straight(pts: NDArray[np.float64], rms: float) -> bool:
     return bool(pts.shape[0] >= 3 and _line_rms(pts) <= rms)
 
 
-def _accept_disc(
-    idx: NDArray[np.int64],
+def _keep_discs(
+    pieces: list[NDArray[np.int64]],
     r_all: NDArray[np.float64],
     a_all: NDArray[np.float64],
     pts_all: NDArray[np.float64],
     sig: NDArray[np.float64],
     radius: float,
-) -> tuple[NDArray[np.int64], NDArray[np.float64], float] | None:
-    """The piece (possibly trimmed at its ends) if a disc fits it, else None; with the
-    fitted centre and the fit's RMS (for `_straight`).
+    estimator: str,
+) -> list[Cluster]:
+    """Step 3 of `segment_scan`: the pieces a disc fits, as clusters (`kernels.discs`,
+    compiled: the disc test of rule 3, the edges, the fit estimator's centre).
 
-    A circle of radius r is fitted (`_fit_centre`, from the shortest beam + r); it fits
-    if its RMS is within 3 sigma (the piece's mean), its centre lies beyond the hits (up
-    to that tolerance) and the piece is no longer than a robot. If not, the end point
-    farther off the circle is trimmed and the fit tried again, up to a third of the
-    points (`kernels.accept_disc`, compiled)."""
+    - Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall seen
+      at a grazing angle looks exactly like this (one neighbour nearer, one farther),
+      and so does a robot peeking out; neither can be placed, and both go.
+    - Straighter than a disc: a short piece of wall, which goes. Not when both
+      neighbours lie clearly beyond: inside a convex arena a piece of wall never stands
+      out in front of both its neighbours, so that is a noisy robot.
+    """
     from . import kernels
 
-    lo, hi, rms, cx, cy = kernels.accept_disc(idx, r_all, a_all, pts_all, sig, float(radius))
-    if lo < 0:
-        return None
-    return idx[lo:hi], np.array([cx, cy]), float(rms)
-
-
-def _edges(
-    idx: NDArray[np.int64], r_all: NDArray[np.float64], sig: NDArray[np.float64], radius: float
-) -> tuple[tuple[bool, bool], tuple[bool, bool]]:
-    """For the beam just outside each end of the cluster: (clearly nearer, clearly beyond
-    or no return)."""
-    n = r_all.shape[0]
-    out = []
-    for edge, nb in ((idx[0], (idx[0] - 1) % n), (idx[-1], (idx[-1] + 1) % n)):
-        rn, re = r_all[nb], r_all[edge]
-        margin = 0.5 * radius + 3.0 * sig[edge]
-        near = bool(np.isfinite(rn) and rn < re - margin)
-        far = bool(not np.isfinite(rn) or rn > re + margin)
-        out.append((near, far))
-    return out[0], out[1]
+    if not pieces:
+        return []
+    flat = np.concatenate(pieces).astype(np.int64)
+    starts = np.concatenate(([0], np.cumsum([len(p) for p in pieces]))).astype(np.int64)
+    code, lo, hi, fit, rms, resid = kernels.discs(
+        flat, starts, r_all, a_all, pts_all, np.ascontiguousarray(sig), float(radius)
+    )
+    clusters: list[Cluster] = []
+    for p in np.flatnonzero(code).tolist():
+        idx = flat[lo[p] : hi[p]]
+        if abs(code[p]) == 2 and _straight(pts_all[idx], float(rms[p])):
+            continue
+        rr, aa = r_all[idx], a_all[idx]
+        if estimator == "fit":
+            centre, residual = (float(fit[p, 0]), float(fit[p, 1])), float(resid[p])
+        else:
+            c = _centre(rr, aa, radius, estimator)
+            centre, residual = (float(c[0]), float(c[1])), _rms_to_circle(pts_all[idx], c, radius)
+        clusters.append(
+            Cluster(
+                beam_indices=idx.copy(),
+                ranges=rr,
+                angles=aa,
+                centre_local=centre,
+                residual=residual,
+                n_hits=int(idx.shape[0]),
+                partial=bool(code[p] < 0),
+            )
+        )
+    return clusters

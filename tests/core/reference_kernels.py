@@ -36,7 +36,7 @@ from polyform_gui.core.guidance import (
     wheel_distances,
 )
 from polyform_gui.core.lidar import NO_RETURN, WALL, LidarSpec
-from polyform_gui.core.segmentation import _line_rms, _shortest_beam_centre
+from polyform_gui.core.segmentation import Cluster, _line_rms, _shortest_beam_centre
 from polyform_gui.core.supervision import SLACK, BoolArray
 
 TWO_PI = 2.0 * math.pi
@@ -633,14 +633,76 @@ def arrivals(
     return fol[new_arrivals], fol[lost_it]
 
 
-def engine_accept_disc(
-    idx: NDArray[np.int64],
+def _edges(
+    idx: NDArray[np.int64], r_all: NDArray[np.float64], sig: NDArray[np.float64], radius: float
+) -> tuple[tuple[bool, bool], tuple[bool, bool]]:
+    """segmentation._edges before `kernels.discs`: for the beam just outside each end of
+    the cluster, (clearly nearer, clearly beyond or no return)."""
+    n = r_all.shape[0]
+    out = []
+    for edge, nb in ((idx[0], (idx[0] - 1) % n), (idx[-1], (idx[-1] + 1) % n)):
+        rn, re = r_all[nb], r_all[edge]
+        margin = 0.5 * radius + 3.0 * sig[edge]
+        near = bool(np.isfinite(rn) and rn < re - margin)
+        far = bool(not np.isfinite(rn) or rn > re + margin)
+        out.append((near, far))
+    return out[0], out[1]
+
+
+def _centre(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
+) -> NDArray[np.float64]:
+    """segmentation._centre with the numpy circle fit."""
+    from polyform_gui.core.beamline import paper_centre
+
+    if estimator == "paper":
+        return paper_centre(ranges, angles, radius)
+    paper = _shortest_beam_centre(ranges, angles, radius)
+    if ranges.shape[0] < 3:
+        return paper
+    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
+    c = _fit_centre(pts, radius, paper)
+    if (
+        not np.all(np.isfinite(c))
+        or np.hypot(*c) < ranges.max()
+        or np.hypot(*(c - paper)) > (2.0 * radius)
+    ):
+        return paper
+    return c
+
+
+def keep_discs(
+    pieces: list[NDArray[np.int64]],
     r_all: NDArray[np.float64],
     a_all: NDArray[np.float64],
     pts_all: NDArray[np.float64],
     sig: NDArray[np.float64],
     radius: float,
-) -> tuple[NDArray[np.int64], NDArray[np.float64], float] | None:
-    """`accept_disc` answering as segmentation._accept_disc does: (piece, centre, RMS)."""
-    got = accept_disc(idx, r_all, a_all, pts_all, sig, radius)
-    return None if got is None else (got[0], got[2], got[3])
+    estimator: str,
+) -> list[Cluster]:
+    """segmentation._keep_discs (step 3 of segment_scan) before `kernels.discs`."""
+    clusters: list[Cluster] = []
+    for piece in pieces:
+        c = accept_disc(piece, r_all, a_all, pts_all, sig, radius)
+        if c is None:
+            continue
+        idx, straight, _, _ = c
+        (near_l, far_l), (near_r, far_r) = _edges(idx, r_all, sig, radius)
+        if straight and not (far_l and far_r):
+            continue
+        if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
+            continue
+        rr, aa = r_all[idx], a_all[idx]
+        centre = _centre(rr, aa, radius, estimator)
+        clusters.append(
+            Cluster(
+                beam_indices=idx.astype(np.int64),
+                ranges=rr.copy(),
+                angles=aa.copy(),
+                centre_local=(float(centre[0]), float(centre[1])),
+                residual=rms_to_circle(pts_all[idx], centre, radius),
+                n_hits=int(idx.shape[0]),
+                partial=bool(near_l or near_r),
+            )
+        )
+    return clusters

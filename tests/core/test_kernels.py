@@ -333,15 +333,30 @@ def test_pairs_within_finds_exactly_the_pairs_brute_force_finds(seed: int) -> No
         assert sorted(zip(p.tolist(), q.tolist(), strict=True)) == want
 
 
+def _same_clusters(got: list, want: list) -> None:  # type: ignore[type-arg]
+    assert len(got) == len(want)
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g.beam_indices, w.beam_indices)
+        np.testing.assert_array_equal(g.ranges, w.ranges)
+        np.testing.assert_array_equal(g.angles, w.angles)
+        assert g.centre_local == w.centre_local
+        assert g.residual == w.residual
+        assert (g.n_hits, g.partial) == (w.n_hits, w.partial)
+
+
 @pytest.mark.parametrize("seed", SEEDS)
-def test_disc_test_equals_numpy(seed: int) -> None:
-    """`kernels.accept_disc` (via `segmentation._accept_disc`) on every run of a real
-    sweep's returns, and on random stretches of it (walls, discs, both, trimmed)."""
+@pytest.mark.parametrize("estimator", ["fit", "paper"])
+def test_disc_test_equals_numpy(seed: int, estimator: str) -> None:
+    """`kernels.discs` (via `segmentation._keep_discs`) against the numpy step 3 it
+    replaced: on random stretches of real sweeps (walls, discs, both, trimmed), and in
+    `segment_scan` on every sweep of the scene."""
+    from unittest import mock
+
     g = np.random.default_rng(900 + seed)
     poses, arena, spec = _scene(seed)
     true_r, _ = lidar.true_ranges(poses, R, spec, arena)
     ranges = lidar.measure(true_r, spec, g)
-    outcomes = set()
+    kept = 0
     for row in range(min(6, ranges.shape[0])):
         r_all = ranges[row]
         a_all = spec.angles
@@ -351,27 +366,32 @@ def test_disc_test_equals_numpy(seed: int) -> None:
         pts_all[fin, 1] = r_all[fin] * np.sin(a_all[fin])
         sig = np.where(fin, 0.01 * np.where(fin, r_all, 0.0) + 0.5, np.inf)
         fi = np.flatnonzero(fin)
+        if fi.size == 0:
+            continue
+        pieces = []
         for _ in range(60):
-            if fi.size == 0:
-                break
             start = int(g.integers(0, fi.size))
             idx = fi[start : start + int(g.integers(1, 40))]
             assert segmentation._extent(pts_all[idx]) == ref._extent(pts_all[idx])
-            got = segmentation._accept_disc(idx, r_all, a_all, pts_all, sig, R)
-            want = ref.accept_disc(idx, r_all, a_all, pts_all, sig, R)
-            assert (got is None) == (want is None)
-            if got is not None and want is not None:
-                np.testing.assert_array_equal(got[0], want[0])
-                np.testing.assert_array_equal(got[1], want[2])
-                straight = segmentation._straight(pts_all[got[0]], got[2])
-                assert straight == want[1]
-                outcomes.add(("trimmed" if got[0].size < idx.size else "whole", straight))
-                assert segmentation._rms_to_circle(pts_all[idx], got[1], R) == ref.rms_to_circle(
-                    pts_all[idx], got[1], R
-                )
-            else:
-                outcomes.add(("rejected", False))
-    assert ("rejected", False) in outcomes and len(outcomes) >= 2
+            pieces.append(idx)
+        args = (r_all, a_all, pts_all, sig, R, estimator)
+        got = segmentation._keep_discs(pieces, *args)
+        _same_clusters(got, ref.keep_discs(pieces, *args))
+        kept += len(got)
+        scans = lidar.sweep_all(poses, R, spec, arena, np.random.default_rng(seed))
+    for scan in scans:
+        got = segmentation.segment_scan(scan, R, estimator)
+        with mock.patch.object(segmentation, "_keep_discs", ref.keep_discs):
+            want = segmentation.segment_scan(scan, R, estimator)
+        _same_clusters(got, want)
+    assert kept > 0
+    # one robot half behind another: a partly hidden cluster
+    poses = np.array([[100.0, 100.0, 0.0], [150.0, 100.0, 0.0], [200.0, 120.0, 0.0]])
+    scan = lidar.sweep_all(poses, R, LidarSpec(), (400.0, 400.0), np.random.default_rng(1))[0]
+    got = segmentation.segment_scan(scan, R, estimator)
+    with mock.patch.object(segmentation, "_keep_discs", ref.keep_discs):
+        _same_clusters(got, segmentation.segment_scan(scan, R, estimator))
+    assert any(c.partial for c in got)
 
 
 def test_numpy_mean_is_matched_bit_for_bit() -> None:
