@@ -864,18 +864,23 @@ def _identify(
     ids = sorted(poses)
     xy = np.array([poses[i][:2] for i in ids], dtype=float)
     out: dict[int, list[tuple[int, int]]] = {}
-    for i in ids:
+    for col, i in enumerate(ids):
         v = ctx.views[i]
         w = ctx.world(i, poses[i])
         pairs: list[tuple[int, int]] = []
         taken: set[int] = set()
-        for c in np.argsort(v.dist):  # nearer clusters are the better measured ones
-            d = np.hypot(*(xy - w[c]).T)
-            d[ids.index(i)] = np.inf
-            m = int(np.argmin(d))
-            if d[m] <= min(v.gate[c] + 0.5 * ctx.r, 1.5 * ctx.r) and ids[m] not in taken:
-                taken.add(ids[m])
-                pairs.append((int(c), ids[m]))
+        if w.shape[0]:
+            # every cluster against every placed robot but i, nearest robot per cluster
+            d = np.hypot(xy[None, :, 0] - w[:, None, 0], xy[None, :, 1] - w[:, None, 1])
+            d[:, col] = np.inf
+            nearest = np.argmin(d, axis=1)
+            gap = d[np.arange(d.shape[0]), nearest]
+            lim = np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)
+            for c in np.argsort(v.dist).tolist():  # nearer clusters are the better measured
+                m = int(nearest[c])
+                if gap[c] <= lim[c] and ids[m] not in taken:
+                    taken.add(ids[m])
+                    pairs.append((int(c), ids[m]))
         out[i] = pairs
     return out
 
