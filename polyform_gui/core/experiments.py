@@ -665,6 +665,9 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=None,
+                # no dashboard, and the scheduler's HTTP endpoints on any free local
+                # port: two sweeps at once must not compete for the default 8787
+                scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
             )
             client = Client(cluster)
 

@@ -83,6 +83,27 @@ def test_dask_local_cluster_same_bytes(exp, inline_csv) -> None:
         close()
 
 
+def test_dask_local_cluster_starts_while_the_dashboard_port_is_taken(exp, inline_csv) -> None:
+    """Two sweeps at once (or any program on Dask's default 8787) must not stop a third."""
+    import socket
+
+    pytest.importorskip("distributed")
+    blocker = socket.socket()
+    try:
+        blocker.bind(("0.0.0.0", 8787))
+        blocker.listen(1)
+    except OSError:
+        pass  # already taken by someone else: the case itself
+    try:
+        executor, close = ex.make_executor("dask-local", 1)
+        try:
+            assert _csv(exp, executor, batch_size=3) == inline_csv
+        finally:
+            close()
+    finally:
+        blocker.close()
+
+
 def test_cancel_then_resume_gives_the_same_bytes(exp, inline_csv) -> None:
     gen = ex.run_experiment(exp, batch_size=2)
     first = next(gen).rows + next(gen).rows
