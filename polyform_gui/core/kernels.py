@@ -720,11 +720,12 @@ def accept_disc(  # pragma: no cover - compiled
     pts_all: np.ndarray,
     sig: np.ndarray,
     radius: float,
-) -> tuple[int, int, float, float, float]:
+) -> tuple[int, int, float, float, float, float, float, float]:
     """The disc test of `segmentation._accept_disc` up to its last step: ``(lo, hi, rms,
-    cx, cy)``, where ``idx[lo:hi]`` is the piece (trimmed at its ends) a disc fits, with
-    the fit's RMS and centre; ``lo = hi = -1`` if none does. Whether a straight line
-    fits as well (a BLAS dot product in numpy) is left to the caller."""
+    cx, cy, px, py, r_max)``, where ``idx[lo:hi]`` is the piece (trimmed at its ends) a
+    disc fits, with the fit's RMS and centre, the fit's start (the shortest beam + r,
+    eqs. 20-21) and the piece's longest range; ``lo = hi = -1`` if none does. Whether a
+    straight line fits as well (a BLAS dot product in numpy) is left to the caller."""
     n = idx.shape[0]
     trims = max(0, n // 3)
     lo, hi = 0, n
@@ -756,14 +757,14 @@ def accept_disc(  # pragma: no cover - compiled
         tol = 3.0 * np_mean(sg)
         tol_len = 2.0 * radius + 3.0 * sqrt2 * s_max
         if rms <= tol and math.hypot(c[0], c[1]) >= r_max - tol and _extent(pts) <= tol_len:
-            return lo, hi, rms, c[0], c[1]
+            return lo, hi, rms, c[0], c[1], paper[0], paper[1], r_max
         if m < 3:
-            return -1, -1, np.nan, np.nan, np.nan
+            break
         if abs(res[0]) >= abs(res[m - 1]):
             lo += 1
         else:
             hi -= 1
-    return -1, -1, np.nan, np.nan, np.nan
+    return -1, -1, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -795,7 +796,7 @@ def discs(  # pragma: no cover - compiled
     resid = np.full(P, np.nan)
     for p in range(P):
         idx = flat[starts[p] : starts[p + 1]]
-        lo, hi, rms, cx, cy = accept_disc(idx, r_all, a_all, pts_all, sig, radius)
+        lo, hi, rms, cx, cy, px, py, r_max = accept_disc(idx, r_all, a_all, pts_all, sig, radius)
         if lo < 0:
             continue
         cur = idx[lo:hi]
@@ -817,14 +818,6 @@ def discs(  # pragma: no cover - compiled
         lo_out[p], hi_out[p] = starts[p] + lo, starts[p] + hi
         rms_out[p] = rms
         # `segmentation._centre` ("fit"): the shortest beam + r, or the fit if it is fit
-        k_min = 0
-        r_max = -np.inf
-        for i in range(m):
-            if r_all[cur[i]] < r_all[cur[k_min]]:
-                k_min = i
-            r_max = max(r_max, r_all[cur[i]])
-        d = r_all[cur[k_min]] + radius
-        px, py = d * math.cos(a_all[cur[k_min]]), d * math.sin(a_all[cur[k_min]])
         fx, fy = px, py
         if m >= 3 and not (
             not (math.isfinite(cx) and math.isfinite(cy))
@@ -833,10 +826,7 @@ def discs(  # pragma: no cover - compiled
         ):
             fx, fy = cx, cy
         fit[p, 0], fit[p, 1] = fx, fy
-        pts = np.empty((m, 2))
-        for i in range(m):
-            pts[i, 0], pts[i, 1] = pts_all[cur[i], 0], pts_all[cur[i], 1]
-        resid[p] = rms_to_circle(pts, fx, fy, radius)
+        resid[p] = rms_to_circle(pts_all[cur], fx, fy, radius)
     return code, lo_out, hi_out, fit, rms_out, resid
 
 

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import cho_factor, cho_solve
 
+from polyform_gui.core import segmentation
 from polyform_gui.core.estimation import (
     _HIT_GATE_SIGMA,
     _HUBER,
@@ -649,28 +650,6 @@ def _edges(
     return out[0], out[1]
 
 
-def _centre(
-    ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
-) -> NDArray[np.float64]:
-    """segmentation._centre with the numpy circle fit."""
-    from polyform_gui.core.beamline import paper_centre
-
-    if estimator == "paper":
-        return paper_centre(ranges, angles, radius)
-    paper = _shortest_beam_centre(ranges, angles, radius)
-    if ranges.shape[0] < 3:
-        return paper
-    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
-    c = _fit_centre(pts, radius, paper)
-    if (
-        not np.all(np.isfinite(c))
-        or np.hypot(*c) < ranges.max()
-        or np.hypot(*(c - paper)) > (2.0 * radius)
-    ):
-        return paper
-    return c
-
-
 def keep_discs(
     pieces: list[NDArray[np.int64]],
     r_all: NDArray[np.float64],
@@ -680,7 +659,8 @@ def keep_discs(
     radius: float,
     estimator: str,
 ) -> list[Cluster]:
-    """segmentation._keep_discs (step 3 of segment_scan) before `kernels.discs`."""
+    """segmentation._keep_discs (step 3 of segment_scan) before `kernels.discs` (the
+    cluster's centre by `segmentation._centre`, whose choice `kernels.discs` makes again)."""
     clusters: list[Cluster] = []
     for piece in pieces:
         c = accept_disc(piece, r_all, a_all, pts_all, sig, radius)
@@ -693,7 +673,7 @@ def keep_discs(
         if (near_l and near_r) or ((near_l or near_r) and idx.shape[0] < 3):
             continue
         rr, aa = r_all[idx], a_all[idx]
-        centre = _centre(rr, aa, radius, estimator)
+        centre = segmentation._centre(rr, aa, radius, estimator)
         clusters.append(
             Cluster(
                 beam_indices=idx.astype(np.int64),
