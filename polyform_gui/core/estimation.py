@@ -332,6 +332,99 @@ def correct(
     return x, new_cov, int(h.size)
 
 
+# --------------------------------------------------------------------- track integrity
+#
+# Two tests of whether the leader still tracks the robot it believes it does. A filter
+# that follows the wrong robot (two followers swapped at identification, say) stays
+# confident: every sweep finds a robot where it expects one. What gives it away is
+# motion or absence: the robot it follows moves otherwise than this follower was told
+# to (`update_distances`), or the follower's estimate drives on where there is no robot
+# at all and the leader's own beams pass through it (`leader_misses`).
+
+#: The largest squared Mahalanobis distance, under the predicted covariance, by which
+#: one sweep may move an estimate (x, y, theta): chi-square with 3 degrees of freedom at
+#: 1e-6 (``scipy.stats.chi2.isf(1e-6, 3)``).
+CONSISTENCY_GATE = 30.664
+#: The leader's beams that must see through a follower's believed disc (and at least
+#: half of those that returned) before the leader believes the follower is not there.
+#: Two: at a 1 degree step the inner half of a disc 200 units away spans three beams.
+MISS_BEAMS = 2
+
+
+def update_distances(
+    prior_mean: FloatArray, prior_cov: FloatArray, post_mean: FloatArray
+) -> FloatArray:
+    """(m,): each row's squared Mahalanobis distance from its prior mean (m, 3) to its
+    posterior mean under its prior covariance (m, 3, 3), the heading difference wrapped.
+    A row whose covariance cannot be solved (singular) gets 0: nothing to test."""
+    dx = np.array(post_mean, dtype=np.float64) - prior_mean
+    dx[:, 2] = wrap_angle(dx[:, 2])
+    try:
+        return np.einsum("mi,mi->m", dx, np.linalg.solve(prior_cov, dx[:, :, None])[:, :, 0])
+    except np.linalg.LinAlgError:
+        pass
+    out = np.zeros(dx.shape[0])
+    for i in range(dx.shape[0]):
+        try:
+            out[i] = float(dx[i] @ np.linalg.solve(prior_cov[i], dx[i]))
+        except np.linalg.LinAlgError:
+            continue
+    return out
+
+
+def leader_misses(
+    ranges0: FloatArray,
+    mean: FloatArray,
+    cov: FloatArray,
+    which: NDArray[np.int64],
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """For followers ``which``, the leader's beams (its sweep ``ranges0``, from its pose
+    ``mean[0]``) that pass within r/2 of the follower's estimated centre, and of those
+    how many returned from beyond the far side of where the disc would be: past the
+    point where the beam enters the disc by more than r + 3 sigma of the estimate's
+    position + 3 sigma of the range noise. Such a beam saw through the follower.
+
+    Returns (beams that returned, beams that saw through), one entry per follower. Not
+    looked at (0, 0): a follower nearer than 2 r or beyond the range, and one whose
+    position is too uncertain (sigma above r / 4: the beams through the inner half of
+    where it may be could miss it). Beams with no return (inf: out of range or
+    dropped) count in neither."""
+    m = which.shape[0]
+    through = np.zeros(m, np.int64)
+    returned = np.zeros(m, np.int64)
+    if m == 0:
+        return returned, through
+    nb = ranges0.shape[0]
+    rel = mean[which, :2] - mean[0, :2]
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    sig = np.sqrt(np.maximum(cov[which, 0, 0] + cov[which, 1, 1], 0.0))
+    look = (dist > 2.0 * radius) & (dist < max_range) & (sig <= 0.25 * radius)
+    if not look.any():
+        return returned, through
+    rows = np.flatnonzero(look)
+    d = dist[rows]
+    bearing = np.arctan2(rel[rows, 1], rel[rows, 0]) - mean[0, 2]
+    half = np.arcsin(0.5 * radius / d)
+    lo = np.ceil((bearing - half) / step).astype(np.int64)
+    hi = np.floor((bearing + half) / step).astype(np.int64)
+    if (hi < lo).all():
+        return returned, through
+    k = lo[:, None] + np.arange(int((hi - lo).max()) + 1)[None, :]
+    phi = k * step - bearing[:, None]
+    across = d[:, None] * np.sin(phi)
+    entry = d[:, None] * np.cos(phi) - np.sqrt(np.maximum(radius**2 - across**2, 0.0))
+    rho = ranges0[k % nb]
+    beyond = entry + radius + 3.0 * sig[rows, None] + 3.0 * noise_frac * entry
+    back = np.isfinite(rho) & (k <= hi[:, None])
+    returned[rows] = back.sum(axis=1)
+    through[rows] = (back & (rho > beyond)).sum(axis=1)
+    return returned, through
+
+
 def ellipse(cov_xy: FloatArray, k: float = 1.0) -> tuple[float, float, float]:
     """The k-sigma ellipse of a 2 x 2 position covariance: semi-axes (major, minor) and
     the major axis's angle (radians)."""

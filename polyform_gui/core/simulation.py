@@ -29,7 +29,15 @@ numpy calls over all robots:
    estimates as anchors), as the others drive away and uncover it; once found it is
    tracked and sent to the vertex it was assigned (event ``found``). Until then
    supervision keeps clear of every robot the first sweep saw that is none of those the
-   leader knows, where it was seen (`_unseen_robots`).
+   leader knows, where it was seen (`_unseen_robots`);
+6. closed loop only: after each correction the leader checks that it still tracks the
+   robot it believes it does (`estimation.update_distances`, `estimation.leader_misses`).
+   A filter following the wrong robot (two followers swapped at identification) stays
+   confident, but gives itself away as soon as the robots move: the correction moves
+   the estimate farther than its predicted covariance allows (each robot drives on the
+   other's commands), or the estimate drives on where no robot is and the leader's own
+   beams pass through it. Either way the leader forgets the follower, which stops, and
+   looks for it again as for one never identified (`_forget_inconsistent`).
 
 With ``"open-loop"`` the plan is driven blind on the predicted estimate (no sweep while
 followers move); when every follower believes it has arrived the leader sweeps once,
@@ -50,7 +58,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from . import capt, plugins
+from . import capt, estimation, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits, correct, sightings
@@ -547,11 +555,13 @@ class _Execution:
             if self.closed and t >= next_sweep - 1e-9:
                 next_sweep += period
                 ranges = self.sense.sweep(self.true, self.rng)
+                prior_mean, prior_cov = self.mean, self.cov
                 self.mean, self.cov, _ = self.sense.correct(
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
                 self.sweep_times.append(t)
                 self._forget_merged(t, period)
+                self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0])
                 if t >= self.search_at - 1e-9 and not self.tracked[1:].all():
                     self._search(t, ranges)
                 lap("execute: sense")
@@ -794,11 +804,60 @@ class _Execution:
             self.state[j] = MOVING
             how = "directly" if e.via is None else f"through F{e.via}"
             self.events.append(Event(t, "found", j, e.via, f"identified {how}"))
-            if self.unseen.shape[0]:
-                d = np.hypot(self.unseen[:, 0] - e.x, self.unseen[:, 1] - e.y)
-                self.unseen = self.unseen[d > 2.0 * self.s.robot.radius]
-        if self.tracked[1:].all():
-            self.unseen = np.zeros((0, 2))
+        # where the robots not identified stand now, from this sweep: one never found
+        # stands where the first sweep saw it, but one forgotten stopped where it was,
+        # which its estimate may not say (`_forget_inconsistent`)
+        known = self.tracked.copy()
+        known[0] = True
+        self.unseen = _unseen_robots(located, self.mean, known, self.s.robot.radius)
+
+    def _forget_inconsistent(
+        self,
+        t: float,
+        period: float,
+        prior_mean: np.ndarray,
+        prior_cov: np.ndarray,
+        ranges0: np.ndarray,
+    ) -> None:
+        """Followers the leader no longer believes it tracks: this sweep moved the
+        estimate by more than `estimation.CONSISTENCY_GATE` (the robot seen where this
+        one was expected moves otherwise than this one was told to), or at least
+        `estimation.MISS_BEAMS` of the leader's beams, and half of those that returned,
+        saw through the estimated disc (the leader's sweep ``ranges0``; nobody there).
+        The leader forgets them as `_forget_merged` does: they stop, the others keep
+        clear of them, and `_search` looks for them."""
+        fol = np.flatnonzero(self.tracked)
+        fol = fol[fol > 0]
+        if fol.size == 0:
+            return
+        d2 = estimation.update_distances(prior_mean[fol], prior_cov[fol], self.mean[fol])
+        sense = self.sense
+        back, through = estimation.leader_misses(
+            ranges0, self.mean, self.cov, fol, sense.r, sense.step, sense.noise,
+            sense.spec.max_range,
+        )  # fmt: skip
+        moved = d2 > estimation.CONSISTENCY_GATE
+        absent = (through >= estimation.MISS_BEAMS) & (2 * through >= back)
+        if not (moved | absent).any():
+            return
+        gone = []
+        for i in np.flatnonzero(moved | absent).tolist():
+            k = int(fol[i])
+            if moved[i]:
+                why = f"a sweep moved its estimate {math.sqrt(d2[i]):.1f} sigma"
+            else:
+                why = f"{through[i]} of the leader's {back[i]} beams there saw through it"
+            self.events.append(Event(t, "lost", k, None, why + ": not the robot believed"))
+            gone.append(k)
+        self._forget(gone)
+        self.search_at = min(self.search_at, t + period)
+
+    def _forget(self, gone: list[int]) -> None:
+        for k in gone:
+            self.tracked[k] = False
+            self.state[k] = LOST
+            self.arrived_at[k] = np.nan
+            self.unseen = np.vstack((self.unseen, self.mean[k : k + 1, :2]))
 
     def _forget_merged(self, t: float, period: float) -> None:
         """Two tracked estimates on one disc (centres closer than `_MERGED` radii): two
@@ -824,11 +883,7 @@ class _Execution:
                 )
                 if k not in gone:
                     gone.append(k)
-        for k in gone:
-            self.tracked[k] = False
-            self.state[k] = LOST
-            self.arrived_at[k] = np.nan
-            self.unseen = np.vstack((self.unseen, self.mean[k : k + 1, :2]))
+        self._forget(gone)
         self.search_at = min(self.search_at, t + period)
 
     def _correction_round(self, t: float, tol: float) -> bool:
@@ -932,11 +987,10 @@ def execute(
 def _unseen_robots(
     located: loc.Localization, est: np.ndarray, tracked: np.ndarray, radius: float
 ) -> np.ndarray:
-    """(k, 2): robots the first sweep saw (clusters of the leader's and the localised
-    followers' scans, carried into the arena with their estimates) that are none of the
-    robots the leader knows; one point per robot (points within r of each other merge).
-    Followers not localised stand still until found, so supervision keeps clear of them
-    there."""
+    """(k, 2): robots a sweep saw (clusters of the leader's and the localised followers'
+    scans, carried into the arena with their estimates) that are none of the robots the
+    leader knows; one point per robot (points within r of each other merge). Followers
+    not localised stand still until found, so supervision keeps clear of them there."""
     known = tracked.copy()
     known[0] = True
     if known.all():

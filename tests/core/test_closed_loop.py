@@ -422,9 +422,9 @@ def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
     """After the sixth correction (the start's included) F2's estimate is put on F1's
     disc (as a contact can make its hits go to the wrong estimate). The leader sees two
     estimates where one robot stands, forgets both, finds them again at the next sweep,
-    and the run succeeds; with
-    the rule turned off F2 follows F1's hits and the run fails."""
-    from polyform_gui.core import simulation
+    and the run succeeds. With the rule turned off the jump is still caught; with every
+    check off F2 follows F1's hits and the run fails."""
+    from polyform_gui.core import estimation, simulation
 
     real = simulation.correct
     calls = {"n": 0}
@@ -451,8 +451,18 @@ def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
         goal = run.goals[run.assignment.goal_of[j - 1]]
         assert math.hypot(*(run.trajectory[-1, j, :2] - goal)) <= s.motion.goal_tolerance
 
+    # without the rule, the jump itself gives F2 away (`estimation.update_distances`)
     calls["n"] = 0
     monkeypatch.setattr(simulation, "_MERGED", 0.0)
+    moved = simulate(s, "least-power")
+    lost = [e for e in moved.events if e.kind == "lost"]
+    assert [(e.robot, e.t) for e in lost] == [(2, pytest.approx(moved.sweep_times[5]))]
+    assert "sigma" in lost[0].detail
+    assert moved.metrics.success, moved.metrics.failure
+
+    calls["n"] = 0
+    monkeypatch.setattr(estimation, "CONSISTENCY_GATE", math.inf)
+    monkeypatch.setattr(estimation, "MISS_BEAMS", 10**6)
     blind = simulate(s, "least-power")
     assert not [e for e in blind.events if e.kind == "lost"]
     assert not blind.metrics.success
