@@ -428,3 +428,58 @@ def test_crowd_chance_matches_are_forgotten(n: int, layout_seed: int, scan_seed:
     placed = ~np.isnan(pos)
     assert np.all(pos[placed] < 2.0 * R), pos
     assert placed.sum() >= n - 1
+
+
+@pytest.mark.parametrize("dropout", [0.2, 0.35])
+def test_dropped_returns_do_not_split_a_disc(dropout: float) -> None:
+    """With a fifth to a third of the returns lost, every robot a sweep sees with 8 or
+    more returns (by the simulator's ground truth per beam) is one cluster, centred
+    within 5 units of the truth; no robot is two clusters. Before holes narrower than a
+    robot were bridged, most discs came out in two or three pieces. (A disc partly hidden
+    by a nearer robot: within 5.)"""
+    from polyform_gui.core import scenario as S
+
+    seen = 0
+    for seed in range(6):
+        s = S.random_scenario(7, 150.0, np.random.default_rng(3000 + seed))
+        spec = replace(s.lidar, dropout=dropout)
+        poses = s.poses()
+        scans = sweep_all(poses, 10.0, spec, (500.0, 500.0), np.random.default_rng(seed))
+        for i, sc in enumerate(scans):
+            x, y, th = poses[i]
+            cl = segment_scan(sc, 10.0)
+            centres = np.array(
+                [
+                    (
+                        x + math.cos(th) * c.centre_local[0] - math.sin(th) * c.centre_local[1],
+                        y + math.sin(th) * c.centre_local[0] + math.cos(th) * c.centre_local[1],
+                    )
+                    for c in cl
+                ]
+            ).reshape(-1, 2)
+            partial = np.array([c.partial for c in cl], dtype=bool)
+            counts = np.bincount(sc.target[sc.target >= 0], minlength=8)
+            for j in range(8):
+                near = np.hypot(*(centres - poses[j, :2]).T) if len(centres) else np.zeros(0)
+                assert (near < 10.0).sum() <= 1, (seed, i, j, np.sort(near)[:3])
+                if j != i and counts[j] >= 8:
+                    seen += 1
+                    k = int(np.argmin(near))
+                    # 1 % range noise: a few units at 100-300 (as without dropout)
+                    assert near[k] < (6.0 if partial[k] else 5.0), (seed, i, j, near[k])
+    assert seen >= 150
+
+
+def test_runs_with_a_fifth_of_the_returns_lost_localise_everyone() -> None:
+    """Ten seven-follower runs with `lidar.dropout` = 0.2: the leader identifies every
+    follower at the start and every run succeeds (before, four of these ten identified
+    nobody: split discs and wall slivers between dropped returns)."""
+    from polyform_gui.core import scenario as S
+    from polyform_gui.core.simulation import simulate
+
+    for seed in range(10):
+        s = S.random_scenario(7, 150.0, np.random.default_rng(3000 + seed))
+        s = replace(s, lidar=replace(s.lidar, dropout=0.2))
+        run = simulate(s, "least-power")
+        assert run.metrics.localised == 7, (seed, run.metrics.failure)
+        assert run.metrics.success, (seed, run.metrics.failure)
