@@ -861,6 +861,7 @@ class _Execution:
     def _forget(self, gone: list[int]) -> None:
         for k in gone:
             self.tracked[k] = False
+            self.cleared[k] = False  # found again, it waits for supervision to clear it
             self.state[k] = LOST
             self.arrived_at[k] = np.nan
             self.unseen = np.vstack((self.unseen, self.mean[k : k + 1, :2]))
