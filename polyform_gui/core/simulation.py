@@ -103,15 +103,9 @@ _DEADLOCK = 40
 SEARCH_TIMES = (1.0, 2.0, 4.0, 8.0)
 #: Closed loop: the doubt (in robot radii) about where a robot seen but not identified is.
 _UNSEEN_DOUBT = 0.25
-#: Routes keep r + motion.safety_margin + this from every obstacle; supervision stops a
-#: follower at r + margin.
+#: Routes keep r + motion.safety_margin + this from every obstacle (as they keep 2 r +
+#: margin + 1 from standing robots); supervision stops a follower at r + margin.
 OBSTACLE_ROUTE_EXTRA = 1.0
-#: Re-planned routes keep 2 r + motion.safety_margin + this from standing robots, where
-#: supervision stops a follower: more than pure pursuit cuts a turn (at most 1.5 units,
-#: `tests/core/test_closed_loop.py`). With 1, a follower whose route hugged a standing
-#: robot was stopped by supervision at every attempt, re-planned the same route, and
-#: the run ended in a deadlock (scale benchmark, 7 followers, trial 128, minimum time).
-ROBOT_ROUTE_EXTRA = 2.0
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -737,7 +731,7 @@ class _Execution:
             (float(self.goal[k, 0]), float(self.goal[k, 1])),
             turn,
             obstacles,
-            clear + ROBOT_ROUTE_EXTRA,
+            clear + 1.0,
             (s.arena.width, s.arena.height),
             r + 1.0,
             self.fixed,

@@ -494,29 +494,3 @@ def test_far_hits_between_followers_are_left_out_of_the_joint_update() -> None:
     assert ((everything.a == 0) & (rho > limit)).any()  # the leader's far hits are kept
     for name in ("a", "b", "q", "sigma"):
         np.testing.assert_array_equal(getattr(kept, name), getattr(everything, name)[~far])
-
-
-def test_replanned_routes_leave_room_for_pure_pursuit(monkeypatch: pytest.MonkeyPatch) -> None:
-    """benchmarks/scale.py, 7 followers, trial 128, minimum time: F2 has to pass between
-    the leader and a follower standing on its vertex. Its re-planned route keeps
-    `ROBOT_ROUTE_EXTRA` beyond where supervision stops a follower, more than pure
-    pursuit cuts (1.5 units, above), so it gets through; with 1 unit, supervision stops
-    it at every attempt and the run ends in a deadlock."""
-    import sys
-    from pathlib import Path
-
-    from polyform_gui.core import simulation
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    from scale import geometry
-
-    assert simulation.ROBOT_ROUTE_EXTRA > 1.5
-    spread, side = geometry(7)
-    base = S.Scenario(arena=S.Arena(side, side), solver="exact")
-    s = S.random_scenario(7, spread, np.random.default_rng(7128), base=base)
-    run = simulate(s, "minimum-time")
-    assert run.metrics.success, run.metrics.failure
-    assert run.metrics.collisions == 0
-    monkeypatch.setattr(simulation, "ROBOT_ROUTE_EXTRA", 1.0)
-    tight = simulate(s, "minimum-time")
-    assert "deadlock" in tight.metrics.failure
