@@ -221,11 +221,8 @@ def segment_scan(
     The rule, in order:
 
     1. Runs: cyclically consecutive returns (the sweep wraps at 360 degrees), broken where
-       more than ``max_gap`` beams in a row are missing and the arc they leave at the
-       nearer range is wider than a robot (2 r: something could stand in it), or where
-       adjacent ranges jump by more than r + 3 sigma: a disc's visible face never spans
-       more than r in range. Dropped returns (``lidar.dropout``) leave narrow holes in
-       discs and walls alike, and bridging them keeps each whole.
+       more than ``max_gap`` beams in a row are missing or where adjacent ranges jump by
+       more than r + 3 sigma: a disc's visible face never spans more than r in range.
     2. A run longer than a robot (chord > 2r + tol) is walls, or robots against walls or
        against each other. An iterative end-point fit (tolerance 3 sigma) breaks it into
        straight pieces; every straight piece longer than 2r + tol is a wall and goes, and
@@ -270,8 +267,7 @@ def segment_scan(
     gap[gap == 0] = n  # a single return is its own neighbour
     dr = np.abs(r_all[nxt] - r_all[fi])
     jump = radius + 3.0 * math.sqrt(2.0) * np.maximum(sig[fi], sig[nxt])
-    hole = gap * (2.0 * math.pi / n) * np.minimum(r_all[fi], r_all[nxt])
-    brk = ((gap > max_gap + 1) & (hole > 2.0 * radius)) | (dr > jump)
+    brk = (gap > max_gap + 1) | (dr > jump)
     if not brk.any():
         brk[int(np.argmax(dr))] = True  # a closed ring of returns: open it at its widest step
     first = int(np.flatnonzero(brk)[0])
