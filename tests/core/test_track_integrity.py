@@ -149,7 +149,8 @@ def test_swapped_followers_are_forgotten_before_they_collide(
         assert lost and lost[0].t <= 1.0, (seed, lost)
     monkeypatch.setattr(estimation, "CONSISTENCY_GATE", math.inf)
     monkeypatch.setattr(estimation, "MISS_BEAMS", 10**6)
-    blind = [simulation.execute(*_swapped(seed)[:2], believed=_swapped(seed)[2]) for seed in seeds]
+    cases = [_swapped(seed) for seed in seeds]
+    blind = [simulation.execute(s, goals, believed=believed) for s, goals, believed in cases]
     assert sum(ex.collisions for ex in blind) >= 3
     assert not any(e.kind == "lost" for ex in blind for e in ex.events)
 
