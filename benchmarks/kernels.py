@@ -11,11 +11,17 @@ patched in. Checks that both runs are the same bit
 for bit (trajectory, estimates, covariances, events, metrics) and prints both times,
 their ratio, and where the compiled run's time goes. Each side is the best of
 ``--repeat`` runs; the kernels are compiled (or loaded from numba's cache) before timing.
+
+Then the joint correction's covariance for m tracked followers, on one core: its 3 x 3
+diagonal blocks read from the whole inverse (a Cholesky solve against the identity, as
+below `estimation.BLOCK_INVERSE_FROM`) against the blocks alone from the inverted factor
+(`estimation._inverse_blocks`, from it on), their ratio and their largest difference.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import math
 import sys
@@ -75,6 +81,44 @@ def _best(s: S.Scenario, repeat: int, numpy: bool) -> tuple[float, simulation.Ru
     return best, run
 
 
+def _whole_blocks(c: np.ndarray, m: int) -> np.ndarray:
+    from polyform_gui.core import estimation as E
+
+    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
+    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
+    return E._cho_solve(c, np.eye(3 * m))[ii, jj]
+
+
+def _blocks_table(repeat: int) -> None:
+    from threadpoolctl import threadpool_limits
+
+    from polyform_gui.core import estimation as E
+
+    print(f"\n{'m':>4} {'whole ms':>9} {'blocks ms':>9} {'ratio':>6}  max rel diff")
+    with threadpool_limits(1, user_api="blas"):
+        for m in (10, 20, 30, 50, 100):
+            g = np.random.default_rng(m)
+            a = g.normal(size=(3 * m, 3 * m))
+            H = a @ a.T + 3 * m * np.eye(3 * m)
+            c = E._cho_factor(H)
+            whole = functools.partial(_whole_blocks, c, m)
+            blocks = functools.partial(E._inverse_blocks, c, m)
+            times, outs = [], []
+            for f in (whole, blocks):
+                best = math.inf
+                for _ in range(max(repeat, 1) * 20):
+                    t0 = time.perf_counter()
+                    out = f()
+                    best = min(best, time.perf_counter() - t0)
+                times.append(best)
+                outs.append(out)
+            diff = float(np.abs(outs[0] - outs[1]).max() / np.abs(outs[0]).max())
+            print(
+                f"{m:>4} {1e3 * times[0]:9.3f} {1e3 * times[1]:9.3f} "
+                f"{times[0] / times[1]:5.2f}x  {diff:.1e}"
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", default="7,20,50,100")
@@ -97,6 +141,7 @@ def main() -> None:
         print(f"{n:>4} {t_k:10.2f} {t_n:8.2f} {t_n / t_k:5.1f}x  {flag:>4}  {steps}")
         if not same:
             raise SystemExit(f"N = {n}: the compiled run differs from the numpy run")
+    _blocks_table(args.repeat)
 
 
 if __name__ == "__main__":

@@ -228,7 +228,15 @@ def _residuals(
     return e, Ja, Jb, sig
 
 
-_POTRF, _POTRS = get_lapack_funcs(("potrf", "potrs"), (np.zeros((1, 1)),))
+_POTRF, _POTRS, _TRTRI = get_lapack_funcs(("potrf", "potrs", "trtri"), (np.zeros((1, 1)),))
+
+#: From this many tracked followers on, `correct` takes the covariance blocks from the
+#: inverse of the Cholesky factor (`_inverse_blocks`) instead of solving for the whole
+#: inverse: 1.1-1.3 times as fast at 30, 1.6-1.7 times at 100 on one core
+#: (``benchmarks/kernels.py``), 0.7 ms of a 100-follower sweep. Below it the gain is
+#: tens of microseconds a sweep, and the whole solve is kept so that smaller teams'
+#: results (the Fig. 10 sweeps among them) stay what they were, bit for bit.
+BLOCK_INVERSE_FROM = 30
 
 
 def _cho_factor(a: FloatArray) -> FloatArray:
@@ -254,6 +262,19 @@ def _cho_solve(c: FloatArray, b: FloatArray) -> FloatArray:
     if info != 0:
         raise ValueError(f"illegal value in {-info}th argument of internal potrs")
     return np.asarray(x)
+
+
+def _inverse_blocks(c: FloatArray, m: int) -> FloatArray:
+    """(m, 3, 3): the diagonal 3 x 3 blocks of ``inv(H)`` from its upper Cholesky factor
+    ``c`` (H = U^T U, as `_cho_factor` leaves it): with V = inv(U), upper triangular,
+    inv(H) = V V^T, so block i is the product of V's three rows of block i with their
+    own transpose. One triangular inversion (n^3 / 3 flops) instead of n solves
+    (2 n^3)."""
+    v, info = _TRTRI(c, lower=False, overwrite_c=False)
+    if info != 0:
+        raise LinAlgError(f"trtri: the factor is singular at its {info}-th diagonal entry")
+    rows = np.triu(np.asarray(v)).reshape(m, 3, 3 * m)
+    return np.einsum("mik,mjk->mij", rows, rows)
 
 
 def correct(
@@ -326,8 +347,11 @@ def correct(
     if not coupled:
         new_cov[free] = np.linalg.inv(H[ii, jj])
     else:
-        inv = _cho_solve(factor if factor is not None else _cho_factor(H), np.eye(3 * m))
-        new_cov[free] = inv[ii, jj]
+        factor = factor if factor is not None else _cho_factor(H)
+        if m >= BLOCK_INVERSE_FROM:
+            new_cov[free] = _inverse_blocks(factor, m)
+        else:
+            new_cov[free] = _cho_solve(factor, np.eye(3 * m))[ii, jj]
     new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
     return x, new_cov, int(h.size)
 

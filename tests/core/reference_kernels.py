@@ -16,8 +16,11 @@ from polyform_gui.core.estimation import (
     _HIT_GATE_SIGMA,
     _HUBER,
     _SIGMA_FLOOR,
+    BLOCK_INVERSE_FROM,
     FloatArray,
     Hits,
+    _cho_factor,
+    _inverse_blocks,
     _no_hits,
     _residuals,
     move,
@@ -301,6 +304,8 @@ def correct(
     new_cov = cov.copy()
     if not coupled:
         new_cov[free] = np.linalg.inv(H[ii, jj])
+    elif m >= BLOCK_INVERSE_FROM:  # not a kernel: the same call on the same factor
+        new_cov[free] = _inverse_blocks(_cho_factor(H), m)
     else:
         inv = cho_solve(cho_factor(H), np.eye(3 * m))
         new_cov[free] = inv[ii, jj]
