@@ -46,6 +46,9 @@ def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
         mock.patch.object(simulation, "correct", ref.correct),
         mock.patch.object(simulation, "crowding", ref.crowding),
         mock.patch.object(identification._Context, "free_pairs", ref.free_pairs),
+        mock.patch.object(
+            identification._Context, "beams_through_references", ref.beams_through_references
+        ),
         mock.patch.object(segmentation, "_fit_centre", ref._fit_centre),
         mock.patch.object(segmentation, "_keep_discs", ref.keep_discs),
         mock.patch.object(segmentation, "_rms_to_circle", ref.rms_to_circle),

@@ -363,6 +363,40 @@ class _Context:
             kernels.free_pairs(*_kernel_args(self, scanner, pose, pts, unc, strict, margin))
         )
 
+    def beams_through_references(
+        self,
+        j: int,
+        h_r: NDArray[np.int64],
+        q_r: NDArray[np.int64],
+        pose: NDArray[np.float64],
+        dtheta: NDArray[np.float64],
+        g_ac: NDArray[np.float64],
+        ref_xy: NDArray[np.float64],
+        ref_g: NDArray[np.float64],
+        bound: NDArray[np.int64],
+    ) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+        """`kernels.beams_through_references` on this context's sweeps."""
+        from . import kernels
+
+        f64 = np.float64
+        proved, hints = kernels.beams_through_references(
+            self.ranges,
+            int(j),
+            np.ascontiguousarray(h_r, dtype=np.int64),
+            np.ascontiguousarray(q_r, dtype=np.int64),
+            np.ascontiguousarray(pose, dtype=f64),
+            np.ascontiguousarray(dtheta, dtype=f64),
+            np.ascontiguousarray(g_ac, dtype=f64),
+            np.ascontiguousarray(ref_xy, dtype=f64),
+            np.ascontiguousarray(ref_g, dtype=f64),
+            np.ascontiguousarray(bound, dtype=np.int64),
+            float(self.r),
+            float(self.noise),
+            float(self.floor),
+            _REFUTE_MARGIN,
+        )
+        return np.asarray(proved), np.asarray(hints)
+
 
 def _kernel_args(
     ctx: _Context,
@@ -718,26 +752,18 @@ def _not_refuted(
             h_c = h_c[keep[: h_c.size]]
             P = owner.size
         refuted[owner[ctx.free_any(known_idx, known_pose, pts, p_unc)]] = True
-    # j's beams, from the hypothesised pose, through a reference no claim can match
+    # j's beams, from the hypothesised pose, through a reference no claim can match: one
+    # proof refutes; the soft evidence only lowers the bound, and the bound only
+    # matters while a hypothesis stands, so it is counted for those still standing and
+    # no further than their bound (`kernels.beams_through_references`), which refutes
+    # exactly the same hypotheses as every pair tested.
     h_r, q_r = np.nonzero(lone_ref & ~refuted[:, None])
     if h_r.size:
-        d_un = np.hypot(ref_xy[q_r, 0] - px[h_r], ref_xy[q_r, 1] - py[h_r])
-        u_un = np.sqrt(ref_g[q_r] ** 2 + (d_un * dtheta[h_r]) ** 2 + g_ac[h_r] ** 2)
-        j_at = np.full(h_r.size, j, dtype=np.int64)
-        j_pose = np.column_stack((px[h_r], py[h_r], theta[h_r]))
-        hit = ctx.free_pairs(
-            j_at, j_pose, ref_xy[q_r], u_un * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN
+        proved, hints = ctx.beams_through_references(
+            j, h_r, q_r, np.column_stack((px, py, theta)), dtheta, g_ac, ref_xy, ref_g, bound
         )
-        refuted[h_r[hit]] = True
-        # The soft evidence only lowers the bound, and the bound only matters while a
-        # hypothesis stands: each count below is taken for those still standing (the
-        # cheap one first), which refutes exactly the same hypotheses.
-        live = ~refuted[h_r]
-        soft = ctx.free_pairs(
-            j_at[live], j_pose[live], ref_xy[q_r[live]], u_un[live],
-            strict=False, margin=_REFUTE_MARGIN,
-        )  # fmt: skip
-        bound -= np.bincount(h_r[live][soft], minlength=H)
+        refuted |= proved
+        bound -= hints
     if P and n_k and h_c.size:
         n_c = h_c.size
         live = ~refuted[h_c] & (bound[h_c] >= 1)

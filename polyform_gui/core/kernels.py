@@ -382,6 +382,71 @@ def free_any(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def beams_through_references(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    j: int,
+    h_r: np.ndarray,
+    q_r: np.ndarray,
+    pose: np.ndarray,
+    dtheta: np.ndarray,
+    g_ac: np.ndarray,
+    ref_xy: np.ndarray,
+    ref_g: np.ndarray,
+    bound: np.ndarray,
+    radius: float,
+    noise: float,
+    floor: float,
+    margin: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Robot j's beams, from each hypothesised pose ``pose[h]``, against the reference
+    robots no claim of hypothesis h can match: the pairs (``h_r``, ``q_r``), grouped by
+    h (``h_r`` non-decreasing), as `identification._not_refuted` tests them.
+
+    Returns (proved, hints), one entry per hypothesis: whether one reference is proven
+    empty (the strict `free_pairs`, its bound widened by ``margin``), and, for the
+    hypotheses not so refuted, how many references the nearest beam hints empty (the
+    loose `free_pairs` with ``margin``), counted no further than ``bound[h]``: the
+    caller only asks whether the bound drops below 1, which the full count and the
+    capped one answer alike. A pair's bound is sqrt(g_q^2 + (d dtheta_h)^2 + g_ac_h^2),
+    d the distance from the hypothesised position to the reference."""
+    nh = pose.shape[0]
+    proved = np.zeros(nh, np.bool_)
+    hints = np.zeros(nh, np.int64)
+    n = h_r.shape[0]
+    i = 0
+    while i < n:
+        h = h_r[i]
+        e = i
+        while e < n and h_r[e] == h:
+            e += 1
+        px, py, th = pose[h, 0], pose[h, 1], pose[h, 2]
+        for t in range(i, e):
+            q = q_r[t]
+            d_un = math.hypot(ref_xy[q, 0] - px, ref_xy[q, 1] - py)
+            u_un = math.sqrt(ref_g[q] ** 2 + (d_un * dtheta[h]) ** 2 + g_ac[h] ** 2)
+            if _free_one(
+                ranges, j, px, py, th, ref_xy[q, 0], ref_xy[q, 1],
+                u_un * (1.0 + margin) + margin, radius, noise, floor,
+            ):  # fmt: skip
+                proved[h] = True
+                break
+        if not proved[h]:
+            c = 0
+            for t in range(i, e):
+                if c >= bound[h]:
+                    break
+                q = q_r[t]
+                if _hint_one(
+                    ranges, j, px, py, th, ref_xy[q, 0], ref_xy[q, 1],
+                    radius, noise, floor, margin,
+                ):  # fmt: skip
+                    c += 1
+            hints[h] = c
+        i = e
+    return proved, hints
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def pairs_within(  # pragma: no cover - compiled
     px: np.ndarray, py: np.ndarray, refs: np.ndarray, radius: float
 ) -> tuple[np.ndarray, np.ndarray]:

@@ -367,6 +367,37 @@ def free_pairs(
     return np.asarray(np.bincount(flat, weights=beyond, minlength=K) > 0)
 
 
+def beams_through_references(
+    ctx: Context,
+    j: int,
+    h_r: NDArray[np.int64],
+    q_r: NDArray[np.int64],
+    pose: NDArray[np.float64],
+    dtheta: NDArray[np.float64],
+    g_ac: NDArray[np.float64],
+    ref_xy: NDArray[np.float64],
+    ref_g: NDArray[np.float64],
+    bound: NDArray[np.int64],
+    margin: float = 1e-7,
+) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+    """`identification._not_refuted`'s test of j's beams through references as numpy
+    did it: every pair strictly, then every pair of the hypotheses left loosely, the
+    hints counted in full (not capped at ``bound``)."""
+    H = pose.shape[0]
+    d_un = np.hypot(ref_xy[q_r, 0] - pose[h_r, 0], ref_xy[q_r, 1] - pose[h_r, 1])
+    u_un = np.sqrt(ref_g[q_r] ** 2 + (d_un * dtheta[h_r]) ** 2 + g_ac[h_r] ** 2)
+    j_at = np.full(h_r.size, j, dtype=np.int64)
+    j_pose = pose[h_r]
+    hit = free_pairs(ctx, j_at, j_pose, ref_xy[q_r], u_un * (1.0 + margin) + margin)
+    proved = np.zeros(H, dtype=bool)
+    proved[h_r[hit]] = True
+    live = ~proved[h_r]
+    soft = free_pairs(
+        ctx, j_at[live], j_pose[live], ref_xy[q_r[live]], u_un[live], strict=False, margin=margin
+    )
+    return proved, np.bincount(h_r[live][soft], minlength=H).astype(np.int64)
+
+
 def _fit_centre(
     pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
 ) -> NDArray[np.float64]:

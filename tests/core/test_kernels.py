@@ -13,6 +13,7 @@ module is skipped, saying why, rather than compared loosely.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -181,6 +182,48 @@ def test_free_space_test_equals_numpy(seed: int, strict: bool, margin: float) ->
     exp = ref.free_pairs(ctx, scanner, pose, pts, unc, strict, margin)  # type: ignore[arg-type]
     assert exp.any() and not exp.all()
     np.testing.assert_array_equal(got, exp)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_beams_through_references_refute_as_numpy(seed: int) -> None:
+    # Hypothesised poses of robot j near its true pose or anywhere, references at robots
+    # or anywhere: the same proofs as numpy's pair-by-pair test, and hint counts that
+    # agree wherever they can matter (capped at the bound, they leave the same
+    # hypotheses standing).
+    g = np.random.default_rng(700 + seed)
+    poses, arena, spec = _scene(seed)
+    spec = dataclasses.replace(spec, max_range=6000.0)  # beams that return, to hint
+    true_r, _ = lidar.true_ranges(poses, R, spec, arena)
+    ctx = identification._Context.__new__(identification._Context)
+    ctx.ranges, ctx.r, ctx.noise, ctx.floor = lidar.measure(true_r, spec, g), R, 0.01, 0.03
+    n = poses.shape[0]
+    j = int(g.integers(1, n))
+    H = 200
+    pose = np.where(
+        (g.random(H) < 0.5)[:, None],
+        poses[j] + g.normal(0.0, 0.5, (H, 3)) * np.array([1.0, 1.0, 0.01]),
+        np.column_stack((g.uniform(0.0, arena[0], (H, 2)), g.uniform(-3.0, 3.0, H))),
+    )
+    ref_xy = np.vstack((poses[:, :2], g.uniform(0.0, arena[0], (20, 2))))
+    ref_g = g.uniform(0.0, 0.5 * R, ref_xy.shape[0])
+    pick = g.random((H, ref_xy.shape[0])) < 0.6
+    h_r, q_r = np.nonzero(pick)
+    dtheta = g.uniform(0.0, 0.01, H)
+    # a third of the hypotheses can be proven wrong; the others' bounds pass r: hints only
+    g_ac = np.where(g.random(H) < 0.3, g.uniform(0.0, 0.3 * R, H), g.uniform(R, 1.5 * R, H))
+    args = (j, h_r, q_r, pose, dtheta, g_ac, ref_xy, ref_g)
+    want_proved, want_hints = ref.beams_through_references(ctx, *args, np.ones(H, np.int64))  # type: ignore[arg-type]
+    # bounds one below, at and one above each full count: the cap's every side
+    bound = np.maximum(want_hints + g.integers(-1, 2, H), 1)
+    proved, hints = identification._Context.beams_through_references(ctx, *args, bound)
+    assert want_proved.any() and not want_proved.all()
+    assert (want_hints[~want_proved] >= bound[~want_proved]).any()  # the count stops
+    assert (want_hints[~want_proved] < bound[~want_proved]).any()
+    np.testing.assert_array_equal(proved, want_proved)
+    np.testing.assert_array_equal(bound - hints < 1, bound - want_hints < 1)
+    small = want_hints < bound
+    np.testing.assert_array_equal(hints[small], want_hints[small])
+    np.testing.assert_array_equal(hints[~small & ~proved], bound[~small & ~proved])
 
 
 @pytest.mark.parametrize("seed", SEEDS)
