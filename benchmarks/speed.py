@@ -1,6 +1,6 @@
 """The closed loop's speed goals, end to end, on one core.
 
-    python benchmarks/speed.py [--seeds 5] [--sizes 50,100] [--trials 30]
+    python benchmarks/speed.py [--seeds 5] [--sizes 50,100] [--trials 30] [--repeat 3]
 
 Goals (issue 10): one 50-follower run in at most 2 s, one 100-follower run in at most
 6 s, and 7-follower trials ten times as fast as the open-loop engine before the closed
@@ -9,10 +9,14 @@ loop (7-9 trials/s then; 70-90 wanted).
 For each size, ``--seeds`` seeded layouts at the scale benchmark's density (scale.py),
 default settings (closed loop, cooperative localisation, least power, exact solver), run
 end to end by `simulate` one after another in this process: seconds per run (min,
-median, max), how many succeeded, and each pipeline step's share of the time. Then
-``--trials`` 7-follower trials (spread 150, every method in turn, as trial.py) per
-second. Each figure is printed beside its goal with their ratio. The kernels are
-compiled (or loaded from numba's cache) before anything is timed.
+median, max over the layouts), how many succeeded, and each pipeline step's share of the
+time. Then ``--trials`` 7-follower trials (spread 150, every method in turn, as
+trial.py) per second. Each figure is printed beside its goal with their ratios (median
+and max against the goal). Runs are deterministic, so each layout is run ``--repeat``
+times and timed by its fastest run, and the trial rate by the fastest pass over the
+trials: on a shared or virtual machine the slower repeats measure the neighbours, not
+the code. The kernels are compiled (or loaded from numba's cache) before anything is
+timed.
 """
 
 from __future__ import annotations
@@ -42,11 +46,14 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--sizes", default="50,100")
     ap.add_argument("--trials", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
+    reps = max(1, args.repeat)
     warm = S.random_scenario(3, 150.0, np.random.default_rng(0))
     simulate(warm, warm.method)  # compile or load every kernel once
     print(
-        f"{'N':>4} {'min s':>6} {'median':>6} {'max s':>6} {'goal':>5} {'ratio':>6} {'ok':>5}  time"
+        f"{'N':>4} {'min s':>6} {'median':>6} {'max s':>6} {'goal':>5} {'med/goal':>8} "
+        f"{'max/goal':>8} {'ok':>5}  time"
     )
     for n in (int(v) for v in args.sizes.split(",")):
         spread, side = geometry(n)
@@ -56,9 +63,12 @@ def main() -> None:
         timings: dict[str, float] = {}
         for k in range(args.seeds):
             s = S.random_scenario(n, spread, np.random.default_rng(1000 * n + k), base=base)
-            t0 = time.perf_counter()
-            run = simulate(s, "least-power")
-            secs.append(time.perf_counter() - t0)
+            best = float("inf")
+            for _ in range(reps):
+                t0 = time.perf_counter()
+                run = simulate(s, "least-power")
+                best = min(best, time.perf_counter() - t0)
+            secs.append(best)
             ok += bool(run.metrics.success)
             for step, v in run.timings.items():
                 timings[step] = timings.get(step, 0.0) + v
@@ -66,17 +76,21 @@ def main() -> None:
         goal = GOALS.get(n, float("nan"))
         print(
             f"{n:>4} {min(secs):6.2f} {med:6.2f} {max(secs):6.2f} {goal:5.1f} "
-            f"{med / goal:5.2f}x {ok:>2}/{args.seeds}  {_shares(timings)}"
+            f"{med / goal:7.2f}x {max(secs) / goal:7.2f}x {ok:>2}/{args.seeds}  {_shares(timings)}"
         )
     rng = np.random.default_rng(7)
     trials = [S.random_scenario(7, 150.0, rng) for _ in range(args.trials)]
     timings = {}
-    t0 = time.perf_counter()
-    for k, s in enumerate(trials):
-        run = simulate(s, S.METHODS[k % len(S.METHODS)])
-        for step, v in run.timings.items():
-            timings[step] = timings.get(step, 0.0) + v
-    rate = len(trials) / (time.perf_counter() - t0)
+    fastest = float("inf")
+    for rep in range(reps):
+        t0 = time.perf_counter()
+        for k, s in enumerate(trials):
+            run = simulate(s, S.METHODS[k % len(S.METHODS)])
+            if rep == 0:
+                for step, v in run.timings.items():
+                    timings[step] = timings.get(step, 0.0) + v
+        fastest = min(fastest, time.perf_counter() - t0)
+    rate = len(trials) / fastest
     print(
         f"7-follower trials: {rate:.1f}/s, goal {RATE_GOAL:.0f}/s "
         f"({rate / RATE_GOAL:.2f}x of it)  {_shares(timings)}"
