@@ -164,6 +164,7 @@ def localize(
     range_floor: float = RANGE_FLOOR,
     anchors: dict[int, tuple[float, float, float]] | None = None,
     clutter: bool = False,
+    dropout: float = 0.0,
 ) -> Localization:
     """Estimate every follower's pose from all robots' sweeps (Step 1, eqs. 9-21).
 
@@ -173,7 +174,8 @@ def localize(
     they drive): they are placed from the start and held fixed, and only the others are
     looked for; their entries in ``estimates`` stay None. ``clutter``: the scene holds
     things besides robots (obstacles), so a follower's cluster that lands where another
-    placed robot also saw something is explained by it (`_unexplained`).
+    placed robot also saw something is explained by it (`_unexplained`). ``dropout``:
+    the share of returns the sensor drops (``lidar.dropout``), for `segment_scan`.
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
@@ -182,7 +184,16 @@ def localize(
     n1 = len(scans)
     lp = tuple(float(v) for v in (leader_pose if leader_pose is not None else scans[0].pose))
     clusters = tuple(
-        tuple(segment_scan(s, radius, estimator, range_noise=range_noise, range_floor=range_floor))
+        tuple(
+            segment_scan(
+                s,
+                radius,
+                estimator,
+                range_noise=range_noise,
+                range_floor=range_floor,
+                dropout=dropout,
+            )  # fmt: skip
+        )
         for s in scans
     )
     views = []

@@ -215,6 +215,7 @@ def segment_scan(
     range_noise: float = RANGE_NOISE,
     range_floor: float = RANGE_FLOOR,
     max_gap: int = 1,
+    dropout: float = 0.0,
 ) -> list[Cluster]:
     """Cut a sweep into robot clusters and drop the walls, without reading ``scan.target``.
 
@@ -223,6 +224,12 @@ def segment_scan(
     1. Runs: cyclically consecutive returns (the sweep wraps at 360 degrees), broken where
        more than ``max_gap`` beams in a row are missing or where adjacent ranges jump by
        more than r + 3 sigma: a disc's visible face never spans more than r in range.
+       With a sensor that drops returns (``dropout`` > 0, the share of beams lost, as
+       ``lidar.dropout``), missing beams break a run only where the arc they leave at the
+       nearer of the two ranges is wider than a robot (2 r: something could stand in it):
+       dropped returns leave narrow holes in discs and walls alike, and bridging them
+       keeps each whole. Without dropout a missing beam is one that met nothing within
+       the range, so a hole is a real gap (between two robots, say) and always breaks.
     2. A run longer than a robot (chord > 2r + tol) is walls, or robots against walls or
        against each other. An iterative end-point fit (tolerance 3 sigma) breaks it into
        straight pieces; every straight piece longer than 2r + tol is a wall and goes, and
@@ -267,7 +274,11 @@ def segment_scan(
     gap[gap == 0] = n  # a single return is its own neighbour
     dr = np.abs(r_all[nxt] - r_all[fi])
     jump = radius + 3.0 * math.sqrt(2.0) * np.maximum(sig[fi], sig[nxt])
-    brk = (gap > max_gap + 1) | (dr > jump)
+    holes = gap > max_gap + 1
+    if dropout > 0.0:
+        arc = gap * (2.0 * math.pi / n) * np.minimum(r_all[fi], r_all[nxt])
+        holes &= arc > 2.0 * radius
+    brk = holes | (dr > jump)
     if not brk.any():
         brk[int(np.argmax(dr))] = True  # a closed ring of returns: open it at its widest step
     first = int(np.flatnonzero(brk)[0])
@@ -288,6 +299,10 @@ def segment_scan(
         pts = pts_all[idx]
         if _extent(pts) <= tol_len(idx):
             return [idx]
+        if dropout > 0.0:
+            apart = _discs_apart(idx)
+            if apart:
+                return apart
         verts = _douglas_peucker(pts, 3.0 * sig[idx])
         wall = np.zeros(idx.shape[0], dtype=bool)
         seg = np.full(idx.shape[0], -1)
@@ -313,6 +328,41 @@ def segment_scan(
             cut = int(np.argmax(steps)) + 1
             out += split(sub[:cut]) + split(sub[cut:])
         return out
+
+    def _discs_apart(idx: NDArray[np.int64]) -> list[NDArray[np.int64]]:
+        """A run longer than a robot that holds bridged holes, cut at the holes whose two
+        sides cannot be one robot (together longer than one), when every part left is a
+        disc: robots side by side with a gap between them that met nothing within the
+        range. Seen as one run they can be straight within the noise, and would go as a
+        wall. Every part must be a disc of 3 returns or more; empty when that is not what
+        the run is (a wall with dropped returns)."""
+        step = (np.diff(idx) % n) if idx.shape[0] > 1 else np.zeros(0, np.int64)
+        cuts = np.flatnonzero(step > max_gap + 1) + 1
+        if cuts.size == 0:
+            return []
+        parts = np.split(idx, cuts)
+        groups = [parts[0]]
+        for part in parts[1:]:
+            both = np.concatenate((groups[-1], part))
+            if _extent(pts_all[both]) <= tol_len(both):
+                groups[-1] = both  # one robot with returns dropped inside: keep it whole
+            else:
+                groups.append(part)
+        if len(groups) < 2 or min(g.shape[0] for g in groups) < 3:
+            return []  # 1-2 returns tell a disc from a bit of wall too weakly
+        from . import kernels
+
+        flat = np.concatenate(groups).astype(np.int64)
+        starts = np.concatenate(([0], np.cumsum([len(g) for g in groups]))).astype(np.int64)
+        code, lo, hi, _, rms, _ = kernels.discs(
+            flat, starts, r_all, a_all, pts_all, np.ascontiguousarray(sig), float(radius)
+        )
+        for p in range(len(groups)):
+            # a disc, and curved like one whatever its neighbours read: the holes beside
+            # it read as beyond it, which a bit of wall between dropped returns does too
+            if code[p] == 0 or _straight(pts_all[flat[lo[p] : hi[p]]], float(rms[p])):
+                return []
+        return groups
 
     pieces = [p for run in runs for p in split(run)]
 

@@ -428,3 +428,93 @@ def test_crowd_chance_matches_are_forgotten(n: int, layout_seed: int, scan_seed:
     placed = ~np.isnan(pos)
     assert np.all(pos[placed] < 2.0 * R), pos
     assert placed.sum() >= n - 1
+
+
+@pytest.mark.parametrize("dropout", [0.2, 0.35])
+def test_dropped_returns_do_not_split_a_disc(dropout: float) -> None:
+    """With a fifth to a third of the returns lost, every robot a sweep sees with 8 or
+    more returns (by the simulator's ground truth per beam) is one cluster, centred
+    within 5 units of the truth; no robot is two clusters. Before holes narrower than a
+    robot were bridged, most discs came out in two or three pieces. (A disc partly hidden
+    by a nearer robot: within 6.)"""
+    from polyform_gui.core import scenario as S
+
+    seen = 0
+    for seed in range(6):
+        s = S.random_scenario(7, 150.0, np.random.default_rng(3000 + seed))
+        spec = replace(s.lidar, dropout=dropout)
+        poses = s.poses()
+        scans = sweep_all(poses, 10.0, spec, (500.0, 500.0), np.random.default_rng(seed))
+        for i, sc in enumerate(scans):
+            x, y, th = poses[i]
+            cl = segment_scan(sc, 10.0, dropout=dropout)
+            centres = np.array(
+                [
+                    (
+                        x + math.cos(th) * c.centre_local[0] - math.sin(th) * c.centre_local[1],
+                        y + math.sin(th) * c.centre_local[0] + math.cos(th) * c.centre_local[1],
+                    )
+                    for c in cl
+                ]
+            ).reshape(-1, 2)
+            partial = np.array([c.partial for c in cl], dtype=bool)
+            counts = np.bincount(sc.target[sc.target >= 0], minlength=8)
+            for j in range(8):
+                near = np.hypot(*(centres - poses[j, :2]).T) if len(centres) else np.zeros(0)
+                assert (near < 10.0).sum() <= 1, (seed, i, j, np.sort(near)[:3])
+                if j != i and counts[j] >= 8:
+                    seen += 1
+                    k = int(np.argmin(near))
+                    # 1 % range noise: a few units at 100-300 (as without dropout)
+                    assert near[k] < (6.0 if partial[k] else 5.0), (seed, i, j, near[k])
+    assert seen >= 150
+
+
+def test_runs_with_a_fifth_of_the_returns_lost_localise_everyone() -> None:
+    """Ten seven-follower runs with `lidar.dropout` = 0.2: the leader identifies every
+    follower at the start and every run succeeds (before, four of these ten identified
+    nobody: split discs and wall slivers between dropped returns)."""
+    from polyform_gui.core import scenario as S
+    from polyform_gui.core.simulation import simulate
+
+    for seed in range(10):
+        s = S.random_scenario(7, 150.0, np.random.default_rng(3000 + seed))
+        s = replace(s, lidar=replace(s.lidar, dropout=0.2))
+        run = simulate(s, "least-power")
+        assert run.metrics.localised == 7, (seed, run.metrics.failure)
+        assert run.metrics.success, (seed, run.metrics.failure)
+
+
+@pytest.mark.parametrize("gap", [5.0, 8.0, 12.0, 16.0])
+@pytest.mark.parametrize("dropout", [0.0, 0.1])
+def test_robots_side_by_side_with_nothing_in_range_between_stay_two(
+    gap: float, dropout: float
+) -> None:
+    """Two robots side by side 100 units off, their facing edges ``gap`` apart, the beams
+    between them meeting nothing within the 150-unit range. Without dropout a missing
+    beam is such a gap and always breaks the run; with dropout the narrow hole is bridged
+    (it could be dropped returns), and the run, straight within the noise at that range,
+    would go as a wall: it is cut again at the hole, both sides being discs. Either way
+    two clusters, each centred within 1.5 units of its robot. (Gaps of 5 units or more:
+    narrower, one beam at most passes, and ``max_gap`` joins the two with or without
+    dropout.)"""
+    d = 100.0
+    poses = np.array(
+        [
+            [250.0, 250.0, 0.0],
+            [250.0 + d, 250.0 - R - gap / 2, 0.0],
+            [250.0 + d, 250.0 + R + gap / 2, 0.0],
+        ]
+    )
+    spec = LidarSpec(max_range=150.0, noise_frac=0.01)
+    for seed in range(4):
+        sc = sweep_all(poses, R, spec, (500.0, 500.0), np.random.default_rng(seed))[0]
+        between = np.isinf(
+            sc.ranges[np.abs(((sc.angles + math.pi) % (2 * math.pi)) - math.pi) < 0.02]
+        )
+        assert between.any()  # the beams through the gap return nothing
+        cl = segment_scan(sc, R, dropout=dropout)
+        centres = np.array([c.centre_local for c in cl]).reshape(-1, 2) + poses[0, :2]
+        assert len(cl) == 2, (seed, centres)
+        for j in (1, 2):
+            assert np.hypot(*(centres - poses[j, :2]).T).min() < 1.5, (seed, j, centres)
