@@ -231,7 +231,10 @@ def segment_scan(
        keeps each whole. Without dropout a missing beam is one that met nothing within
        the range, so a hole is a real gap (between two robots, say) and always breaks.
     2. A run longer than a robot (chord > 2r + tol) is walls, or robots against walls or
-       against each other. An iterative end-point fit (tolerance 3 sigma) breaks it into
+       against each other. (With dropout, a run with bridged holes is first cut at those
+       whose two sides are longer together than a robot, if every part is then a curved
+       disc of 3+ returns: robots side by side with a gap that met nothing in range.)
+       An iterative end-point fit (tolerance 3 sigma) breaks it into
        straight pieces; every straight piece longer than 2r + tol is a wall and goes, and
        so does a short piece beside one that lies on its line within 4 sigma (noise
        spikes cut walls into bits). What is left is regrouped, and a group still longer
