@@ -337,8 +337,8 @@ def segment_scan(
         sides cannot be one robot (together longer than one), when every part left is a
         disc: robots side by side with a gap between them that met nothing within the
         range. Seen as one run they can be straight within the noise, and would go as a
-        wall. Every part must be a disc of 3 returns or more; empty when that is not what
-        the run is (a wall with dropped returns)."""
+        wall. Every part must be a disc of 3 returns or more and no longer than a robot;
+        empty when that is not what the run is (a wall with dropped returns)."""
         step = (np.diff(idx) % n) if idx.shape[0] > 1 else np.zeros(0, np.int64)
         cuts = np.flatnonzero(step > max_gap + 1) + 1
         if cuts.size == 0:
@@ -353,6 +353,8 @@ def segment_scan(
                 groups.append(part)
         if len(groups) < 2 or min(g.shape[0] for g in groups) < 3:
             return []  # 1-2 returns tell a disc from a bit of wall too weakly
+        if any(_extent(pts_all[g]) > tol_len(g) for g in groups):
+            return []  # a part longer than a robot (two touching, a wall): step 2 as ever
         from . import kernels
 
         flat = np.concatenate(groups).astype(np.int64)
