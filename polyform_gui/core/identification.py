@@ -192,7 +192,7 @@ def localize(
                 range_noise=range_noise,
                 range_floor=range_floor,
                 dropout=dropout,
-            )  # fmt: skip
+            )
         )
         for s in scans
     )

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -339,8 +340,7 @@ def segment_scan(
         range. Seen as one run they can be straight within the noise, and would go as a
         wall. Every part must be a disc of 3 returns or more and no longer than a robot;
         empty when that is not what the run is (a wall with dropped returns)."""
-        step = (np.diff(idx) % n) if idx.shape[0] > 1 else np.zeros(0, np.int64)
-        cuts = np.flatnonzero(step > max_gap + 1) + 1
+        cuts = np.flatnonzero(np.diff(idx) % n > max_gap + 1) + 1
         if cuts.size == 0:
             return []
         parts = np.split(idx, cuts)
@@ -355,13 +355,7 @@ def segment_scan(
             return []  # 1-2 returns tell a disc from a bit of wall too weakly
         if any(_extent(pts_all[g]) > tol_len(g) for g in groups):
             return []  # a part longer than a robot (two touching, a wall): step 2 as ever
-        from . import kernels
-
-        flat = np.concatenate(groups).astype(np.int64)
-        starts = np.concatenate(([0], np.cumsum([len(g) for g in groups]))).astype(np.int64)
-        code, lo, hi, _, rms, _ = kernels.discs(
-            flat, starts, r_all, a_all, pts_all, np.ascontiguousarray(sig), float(radius)
-        )
+        flat, (code, lo, hi, _, rms, _) = _disc_test(groups, r_all, a_all, pts_all, sig, radius)
         for p in range(len(groups)):
             # a disc, and curved like one whatever its neighbours read: the holes beside
             # it read as beyond it, which a bit of wall between dropped returns does too
@@ -388,6 +382,25 @@ def _straight(pts: NDArray[np.float64], rms: float) -> bool:
     return bool(pts.shape[0] >= 3 and _line_rms(pts) <= rms)
 
 
+def _disc_test(
+    pieces: list[NDArray[np.int64]],
+    r_all: NDArray[np.float64],
+    a_all: NDArray[np.float64],
+    pts_all: NDArray[np.float64],
+    sig: NDArray[np.float64],
+    radius: float,
+) -> tuple[NDArray[np.int64], tuple[NDArray[Any], ...]]:
+    """The pieces end to end, and `kernels.discs` on them (code, lo, hi, fit, rms,
+    residual per piece; lo:hi index the first)."""
+    from . import kernels
+
+    flat = np.concatenate(pieces).astype(np.int64)
+    starts = np.concatenate(([0], np.cumsum([len(p) for p in pieces]))).astype(np.int64)
+    return flat, kernels.discs(
+        flat, starts, r_all, a_all, pts_all, np.ascontiguousarray(sig), float(radius)
+    )
+
+
 def _keep_discs(
     pieces: list[NDArray[np.int64]],
     r_all: NDArray[np.float64],
@@ -407,15 +420,9 @@ def _keep_discs(
       neighbours lie clearly beyond: inside a convex arena a piece of wall never stands
       out in front of both its neighbours, so that is a noisy robot.
     """
-    from . import kernels
-
     if not pieces:
         return []
-    flat = np.concatenate(pieces).astype(np.int64)
-    starts = np.concatenate(([0], np.cumsum([len(p) for p in pieces]))).astype(np.int64)
-    code, lo, hi, fit, rms, resid = kernels.discs(
-        flat, starts, r_all, a_all, pts_all, np.ascontiguousarray(sig), float(radius)
-    )
+    flat, (code, lo, hi, fit, rms, resid) = _disc_test(pieces, r_all, a_all, pts_all, sig, radius)
     clusters: list[Cluster] = []
     for p in np.flatnonzero(code).tolist():
         idx = flat[lo[p] : hi[p]]
