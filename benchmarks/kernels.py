@@ -4,13 +4,14 @@
 
 For each N, one seeded layout at the scale benchmark's density (see scale.py), run end
 to end by `simulate` twice in the same process: as it is (the ray casting, sightings,
-joint correction, free-space tests, candidate pairs, circle fits and disc tests, crowding
-checks, steering and motion compiled, in `polyform_gui.core.kernels`), and with the
-numpy (and k-d tree) originals of those steps (`tests/core/reference_kernels.py`)
-patched in. Checks that both runs are the same bit
-for bit (trajectory, estimates, covariances, events, metrics) and prints both times,
-their ratio, and where the compiled run's time goes. Each side is the best of
-``--repeat`` runs; the kernels are compiled (or loaded from numba's cache) before timing.
+joint correction and its Cholesky solves, free-space tests, candidate pairs, circle fits
+and disc tests, the supervision checks, steering and motion, the leader's test of its
+beams through each follower compiled, in `polyform_gui.core.kernels`), and with the numpy
+(and k-d tree) originals of those steps (`tests/core/reference_kernels.py`) patched in.
+Checks that both runs are the same bit for bit (trajectory, estimates, covariances,
+events, metrics) and prints both times, their ratio, and where the compiled run's time
+goes. Each side is the best of ``--repeat`` runs; the kernels are compiled (or loaded
+from numba's cache) before timing.
 
 Then the joint correction's covariance for m tracked followers, on one core: its 3 x 3
 diagonal blocks read from the whole inverse (a Cholesky solve against the identity, as
@@ -32,7 +33,7 @@ from unittest import mock
 import numpy as np
 from scale import geometry
 
-from polyform_gui.core import identification, kernels, segmentation, simulation
+from polyform_gui.core import estimation, identification, kernels, segmentation, simulation
 from polyform_gui.core import scenario as S
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "core"))
@@ -55,6 +56,8 @@ def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
         mock.patch.object(identification, "_pairs_within", ref.pairs_within),
         mock.patch.object(simulation, "steer", ref.steer),
         mock.patch.object(kernels, "move_and_predict", ref.move_and_predict),
+        mock.patch.object(estimation, "leader_misses", ref.leader_misses),
+        mock.patch.object(kernels, "supervise", ref.supervise),
     ]
 
 

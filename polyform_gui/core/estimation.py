@@ -325,6 +325,19 @@ def correct(
         sa.astype(np.int64),
         sb.astype(np.int64),
     )
+    if coupled:
+        x_new, blocks, upper, status = kernels.joint_update(
+            x, prior_info, free, *args, float(radius), _HUBER, _MIN_INCIDENCE,
+            iterations, m < BLOCK_INVERSE_FROM, kernels.DPOTRF, kernels.DPOTRS,
+        )  # fmt: skip
+        if status == 0 and iterations > 0:
+            new_cov = cov.copy()
+            if m >= BLOCK_INVERSE_FROM:
+                blocks = _inverse_blocks(upper, m)
+                blocks = 0.5 * (blocks + blocks.transpose(0, 2, 1))
+            new_cov[free] = blocks
+            return x_new, new_cov, int(h.size)
+        # numpy and scipy say what went wrong (or there is nothing to iterate)
     H = np.zeros((3 * m, 3 * m))
     factor = None
     for _ in range(iterations):
@@ -416,37 +429,16 @@ def leader_misses(
     looked at (0, 0): a follower nearer than 2 r or beyond the range, and one whose
     position is too uncertain (sigma above r / 4: the beams through the inner half of
     where it may be could miss it). Beams with no return (inf: out of range or
-    dropped) count in neither."""
-    m = which.shape[0]
-    through = np.zeros(m, np.int64)
-    returned = np.zeros(m, np.int64)
-    if m == 0:
-        return returned, through
-    nb = ranges0.shape[0]
-    rel = mean[which, :2] - mean[0, :2]
-    dist = np.hypot(rel[:, 0], rel[:, 1])
-    sig = np.sqrt(np.maximum(cov[which, 0, 0] + cov[which, 1, 1], 0.0))
-    look = (dist > 2.0 * radius) & (dist < max_range) & (sig <= 0.25 * radius)
-    if not look.any():
-        return returned, through
-    rows = np.flatnonzero(look)
-    d = dist[rows]
-    bearing = np.arctan2(rel[rows, 1], rel[rows, 0]) - mean[0, 2]
-    half = np.arcsin(0.5 * radius / d)
-    lo = np.ceil((bearing - half) / step).astype(np.int64)
-    hi = np.floor((bearing + half) / step).astype(np.int64)
-    if (hi < lo).all():
-        return returned, through
-    k = lo[:, None] + np.arange(int((hi - lo).max()) + 1)[None, :]
-    phi = k * step - bearing[:, None]
-    across = d[:, None] * np.sin(phi)
-    entry = d[:, None] * np.cos(phi) - np.sqrt(np.maximum(radius**2 - across**2, 0.0))
-    rho = ranges0[k % nb]
-    beyond = entry + radius + 3.0 * sig[rows, None] + 3.0 * noise_frac * entry
-    back = np.isfinite(rho) & (k <= hi[:, None])
-    returned[rows] = back.sum(axis=1)
-    through[rows] = (back & (rho > beyond)).sum(axis=1)
-    return returned, through
+    dropped) count in neither. (`kernels.leader_misses`.)"""
+    from . import kernels
+
+    return kernels.leader_misses(
+        np.ascontiguousarray(ranges0, dtype=np.float64),
+        np.ascontiguousarray(mean, dtype=np.float64),
+        np.ascontiguousarray(cov, dtype=np.float64),
+        np.ascontiguousarray(which, dtype=np.int64),
+        float(radius), float(step), float(noise_frac), float(max_range),
+    )  # fmt: skip
 
 
 def ellipse(cov_xy: FloatArray, k: float = 1.0) -> tuple[float, float, float]:

@@ -18,10 +18,12 @@ the functions that call it, so ``polyform --help`` and a refused input never loa
 
 from __future__ import annotations
 
+import ctypes
 import math
 
 import numba
 import numpy as np
+from numba.extending import get_cython_function_address
 
 _CACHE = True
 
@@ -568,6 +570,113 @@ def gauss_newton_terms(  # pragma: no cover - compiled
             for k in range(5):
                 H[cols[r], cols[k]] += wr * vals[k]
     return H, g
+
+
+# scipy's LAPACK, the library `estimation`'s potrf and potrs wrappers call, called here
+# directly (Fortran: every argument by address, matrices column-major). The kernels take
+# them as arguments: numba cannot cache a function that reads a ctypes pointer global.
+_VOID = ctypes.c_void_p
+DPOTRF = ctypes.CFUNCTYPE(None, _VOID, _VOID, _VOID, _VOID, _VOID)(
+    get_cython_function_address("scipy.linalg.cython_lapack", "dpotrf")
+)
+DPOTRS = ctypes.CFUNCTYPE(None, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID)(
+    get_cython_function_address("scipy.linalg.cython_lapack", "dpotrs")
+)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _all_finite(a: np.ndarray) -> bool:  # pragma: no cover - compiled
+    for v in a.ravel():  # noqa: SIM110 - a loop numba compiles
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def joint_update(  # pragma: no cover - compiled
+    mean: np.ndarray,
+    prior_info: np.ndarray,
+    free: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    q: np.ndarray,
+    sigma: np.ndarray,
+    sa: np.ndarray,
+    sb: np.ndarray,
+    radius: float,
+    huber: float,
+    min_incidence: float,
+    iterations: int,
+    blocks: bool,
+    potrf,  # noqa: ANN001 - `DPOTRF`
+    potrs,  # noqa: ANN001 - `DPOTRS`
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """`estimation.correct` where the followers are coupled: ``iterations`` Gauss-Newton
+    steps (`gauss_newton_terms`, the priors ``prior_info`` added to the diagonal blocks,
+    a Cholesky solve), then, if ``blocks``, the diagonal 3 x 3 blocks of the inverse
+    (a solve against the identity), symmetrised. The same arithmetic as the numpy and
+    scipy calls it replaces, in their order; ``np.einsum``'s three-term sums, as it sums
+    them (two accumulators: j = 0 and 2, then j = 1).
+
+    Returns (the new means, the blocks, the last Cholesky factor (upper, in a C-order
+    array, the lower triangle as LAPACK left it), status): status 1 where numpy or scipy
+    would have raised (a non-finite matrix or vector, a matrix not positive definite),
+    and the caller asks them, to raise what they raise."""
+    m = free.shape[0]
+    size = 3 * m
+    x = mean.copy()
+    fac = np.empty((size, size))  # column-major: fac.T is the factor
+    out = np.zeros((m, 3, 3))
+    up = np.array([ord("U")], np.uint8)
+    nn = np.array([size], np.int32)
+    one = np.array([1], np.int32)
+    info = np.zeros(1, np.int32)
+    dx = np.empty(3)
+    for _ in range(iterations):
+        H, g = gauss_newton_terms(x, a, b, q, sigma, sa, sb, radius, size, huber, min_incidence)
+        for i in range(m):
+            k = free[i]
+            for c in range(3):
+                dx[c] = x[k, c] - mean[k, c]
+            dx[2] = _wrap(dx[2])
+            for r in range(3):
+                acc0 = 0.0
+                acc1 = 0.0
+                acc0 += prior_info[i, r, 0] * dx[0]
+                acc1 += prior_info[i, r, 1] * dx[1]
+                acc0 += prior_info[i, r, 2] * dx[2]
+                g[3 * i + r] = (acc0 + acc1) + g[3 * i + r]
+                for c in range(3):
+                    H[3 * i + r, 3 * i + c] += prior_info[i, r, c]
+        if not _all_finite(H):
+            return x, out, fac.T.copy(), 1
+        for r in range(size):
+            for c in range(size):
+                fac[c, r] = H[r, c]
+        potrf(up.ctypes, nn.ctypes, fac.ctypes, nn.ctypes, info.ctypes)
+        if info[0] != 0 or not _all_finite(g) or not _all_finite(fac):
+            return x, out, fac.T.copy(), 1
+        potrs(up.ctypes, nn.ctypes, one.ctypes, fac.ctypes, nn.ctypes, g.ctypes, nn.ctypes,
+                info.ctypes)  # fmt: skip
+        for i in range(m):
+            k = free[i]
+            for c in range(3):
+                x[k, c] = x[k, c] + -g[3 * i + c]
+            x[k, 2] = _wrap(x[k, 2])
+    if blocks:
+        eye = np.zeros((size, size))
+        for i in range(size):
+            eye[i, i] = 1.0
+        potrs(up.ctypes, nn.ctypes, nn.ctypes, fac.ctypes, nn.ctypes, eye.ctypes, nn.ctypes,
+                info.ctypes)  # fmt: skip
+        # eye, column-major, is now the inverse X: X[i, j] = eye[j, i]
+        for i in range(m):
+            for r in range(3):
+                for c in range(3):
+                    xrc = eye[3 * i + c, 3 * i + r]
+                    xcr = eye[3 * i + r, 3 * i + c]
+                    out[i, r, c] = 0.5 * (xrc + xcr)
+    return x, out, fac.T.copy(), 0
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -1134,6 +1243,181 @@ def move_and_predict(  # pragma: no cover - compiled
         Q[1, 1] = k2 * (ar + al) / (axle * axle) + turn * turn * abs(dr - dl) / axle
         Q[0, 1] = Q[1, 0] = 0.5 * k2 * (ar - al) / axle
         cov[i] = np.dot(np.dot(F, cov[i]), F.T) + np.dot(np.dot(G, Q), G.T)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _nan_to_num(x: float) -> float:  # pragma: no cover - compiled
+    """``np.nan_to_num(x)``: nan to 0, infinities to the largest finite floats."""
+    if x != x:
+        return 0.0
+    if x == np.inf:
+        return 1.7976931348623157e308
+    if x == -np.inf:
+        return -1.7976931348623157e308
+    return x
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _before(ra: float, ia: int, rb: float, ib: int) -> bool:  # pragma: no cover - compiled
+    """Whether (-ra, ia) sorts before (-rb, ib) as ``np.lexsort`` sorts (nan last)."""
+    a, b = -ra, -rb
+    if a != a:
+        return b != b and ia < ib
+    if b != b:
+        return True
+    return a < b or (a == b and ia < ib)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def clear_to_move(  # pragma: no cover - compiled
+    vs_future: np.ndarray, vs_standing: np.ndarray, movers: np.ndarray, remaining: np.ndarray
+) -> np.ndarray:
+    """`supervision.clear_to_move`: the movers cleared by the priority rule (the longest
+    remaining travel first, ties by index)."""
+    n = movers.shape[0]
+    order = np.empty(n, np.int64)
+    cnt = 0
+    for i in range(n):  # insertion sort, stable: a few robots, mostly in order
+        if not movers[i]:
+            continue
+        p = cnt
+        while p > 0 and _before(remaining[i], i, remaining[order[p - 1]], order[p - 1]):
+            order[p] = order[p - 1]
+            p -= 1
+        order[p] = i
+        cnt += 1
+    rank = np.full(n, n, np.int64)
+    for r in range(cnt):
+        rank[order[r]] = r
+    conflicted = np.zeros(n, np.bool_)
+    cleared = np.zeros(n, np.bool_)
+    for k in range(n):
+        for j in range(n):
+            if vs_future[k, j] or vs_standing[k, j]:
+                conflicted[k] = True
+                break
+        cleared[k] = movers[k] and not conflicted[k]
+    for r in range(cnt):
+        k = order[r]
+        if not conflicted[k]:
+            continue
+        ok = True
+        for j in range(n):
+            before = cleared[j] and rank[j] < rank[k]
+            if (vs_future[k, j] and before) or (vs_standing[k, j] and not before):
+                ok = False
+                break
+        cleared[k] = ok
+    return cleared
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def supervise(  # pragma: no cover - compiled
+    mean: np.ndarray,
+    tracked: np.ndarray,
+    cov: np.ndarray,
+    closed: bool,
+    v: np.ndarray,
+    w: np.ndarray,
+    taus: np.ndarray,
+    active: np.ndarray,
+    s: np.ndarray,
+    count: np.ndarray,
+    progress: np.ndarray,
+    v_max: float,
+    unseen: np.ndarray,
+    doubt_sigma: float,
+    unseen_doubt: float,
+    clear: float,
+    hard: float,
+    slack: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The leader's check of a scene without obstacles, as the engine's numpy made it:
+    the known robots where the leader believes them (the others nan) and then the robots
+    seen but not identified (``unseen``, standing), each mover's predicted positions,
+    the doubts (closed loop: `doubt_sigma` standard deviations of the major axis), the
+    remaining travel times, `crowding` and `clear_to_move`. Returns (cleared, the
+    crowding of standing robots, here, remaining), rows of the known robots first."""
+    n1, u, ns = mean.shape[0], unseen.shape[0], taus.shape[0]
+    n = n1 + u
+    here = np.empty((n, 3))
+    pose = np.empty((n1, 3))
+    for i in range(n1):
+        for c in range(3):
+            here[i, c] = mean[i, c] if (tracked[i] or i == 0) else np.nan
+            pose[i, c] = _nan_to_num(here[i, c])
+    for i in range(u):
+        here[n1 + i, 0], here[n1 + i, 1], here[n1 + i, 2] = unseen[i, 0], unseen[i, 1], 0.0
+    future = np.empty((n, ns, 2))
+    ahead = predict_positions(pose, v, w, taus)
+    doubt = np.zeros(n)
+    remaining = np.zeros(n)
+    movers = np.zeros(n, np.bool_)
+    for i in range(n):
+        for t in range(ns):
+            if i < n1 and active[i]:
+                future[i, t, 0], future[i, t, 1] = ahead[i, t, 0], ahead[i, t, 1]
+            else:
+                future[i, t, 0], future[i, t, 1] = here[i, 0], here[i, 1]
+        if i >= n1:
+            doubt[i] = unseen_doubt
+            continue
+        movers[i] = active[i]
+        if closed and tracked[i]:
+            c00, c01, c11 = cov[i, 0, 0], cov[i, 0, 1], cov[i, 1, 1]
+            tr = c00 + c11
+            det = c00 * c11 - c01 * c01
+            major = 0.5 * tr + math.sqrt(_np_max0(0.25 * tr * tr - det))
+            doubt[i] = doubt_sigma * math.sqrt(_np_max0(major))
+        last = count[i] - 1 if count[i] - 1 > 0 else 0
+        remaining[i] = (s[i, last] - s[i, progress[i]]) / v_max
+    vs_future, vs_standing = crowding(here, future, movers, clear, hard, doubt, slack)
+    return clear_to_move(vs_future, vs_standing, movers, remaining), vs_standing, here, remaining
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def leader_misses(  # pragma: no cover - compiled
+    ranges0: np.ndarray,
+    mean: np.ndarray,
+    cov: np.ndarray,
+    which: np.ndarray,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """`estimation.leader_misses`: per follower of ``which``, the leader's beams through
+    the inner half of its estimated disc that returned, and those that returned from
+    beyond its far side."""
+    m, nb = which.shape[0], ranges0.shape[0]
+    returned = np.zeros(m, np.int64)
+    through = np.zeros(m, np.int64)
+    r2 = radius**2
+    for i in range(m):
+        k = which[i]
+        rx, ry = mean[k, 0] - mean[0, 0], mean[k, 1] - mean[0, 1]
+        d = math.hypot(rx, ry)
+        sig = math.sqrt(_np_max0(cov[k, 0, 0] + cov[k, 1, 1]))
+        if not (d > 2.0 * radius and d < max_range and sig <= 0.25 * radius):
+            continue
+        bearing = math.atan2(ry, rx) - mean[0, 2]
+        half = math.asin(0.5 * radius / d)
+        lo = int(math.ceil((bearing - half) / step))
+        hi = int(math.floor((bearing + half) / step))
+        back = 0
+        seen = 0
+        for j in range(lo, hi + 1):
+            rho = ranges0[j % nb]
+            if not math.isfinite(rho):
+                continue
+            phi = j * step - bearing
+            across = d * math.sin(phi)
+            entry = d * math.cos(phi) - math.sqrt(_np_max0(r2 - across * across))
+            back += 1
+            if rho > entry + radius + 3.0 * sig + 3.0 * noise_frac * entry:
+                seen += 1
+        returned[i], through[i] = back, seen
+    return returned, through
 
 
 def warm() -> None:

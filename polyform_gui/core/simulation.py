@@ -73,6 +73,7 @@ from .scenario import METHODS, Scenario, validate
 from .supervision import (
     MAX_REPLANS,
     PATIENCE,
+    SLACK,
     blockers,
     clear_to_move,
     crowding,
@@ -607,36 +608,19 @@ class _Execution:
         clear: float,
         v_max: float,
     ) -> np.ndarray:
-        here = np.where(
-            self.tracked[:, None] | (np.arange(self.n1) == 0)[:, None], self.mean, np.nan
-        )
-        future = predict_positions(np.nan_to_num(here), v, w, taus)
-        future[~active] = here[~active, None, :2]
-        doubt = self._doubt()
-        remaining = self.lines.remaining() / v_max
-        movers = active
-        if not self.field.empty:
-            # obstacles are robots that never move: who would crowd one stands this
-            # interval, and the others are judged against where it stands
-            r = self.s.robot.radius
-            margin = self.s.motion.safety_margin
-            fixed = crowding_fixed(
-                here, future, active, self.field.clearance, r + margin, r + 0.5 * margin, doubt
+        from . import kernels
+
+        if self.field.empty:
+            ok_all, vs_s, here, remaining = kernels.supervise(
+                self.mean, self.tracked, self.cov, self.closed, v, w, taus, active,
+                self.lines.s, self.lines.count, self.lines.progress, v_max,
+                np.ascontiguousarray(self.unseen, dtype=np.float64), DOUBT_SIGMA,
+                _UNSEEN_DOUBT * self.s.robot.radius, clear, self.hard, SLACK,
+            )  # fmt: skip
+        else:
+            ok_all, vs_s, here, remaining = self._crowding_with_obstacles(
+                active, v, w, taus, clear, v_max
             )
-            movers = active & ~fixed
-            future[fixed] = here[fixed, None, :2]
-        u = self.unseen.shape[0]
-        if u:
-            # robots seen but not identified stand where they were seen, rows n1...
-            here = np.vstack((here, np.column_stack((self.unseen, np.zeros(u)))))
-            future = np.concatenate(
-                (future, np.repeat(self.unseen[:, None, :], future.shape[1], axis=1))
-            )
-            doubt = np.concatenate((doubt, np.full(u, _UNSEEN_DOUBT * self.s.robot.radius)))
-            remaining = np.concatenate((remaining, np.zeros(u)))
-            movers = np.concatenate((active, np.zeros(u, dtype=bool)))
-        vs_f, vs_s = crowding(here[:, :2], future, movers, clear, self.hard, doubt)
-        ok_all = clear_to_move(vs_f, vs_s, movers, remaining)
         ok = ok_all[: self.n1]
         remaining = remaining[: self.n1]
         stuck = np.flatnonzero(active & ~ok)
@@ -665,20 +649,60 @@ class _Execution:
             self._reroute(t, int(k), here[standing, :2], 0.0, "around standing robots")
             if not ok.any():
                 break  # nobody moves: one goes round the others, and they wait for it
-        for k in np.flatnonzero(active):
-            if ok[k]:
-                if self.state[k] == WAITING:
-                    self.events.append(Event(t, "resume", int(k)))
-                self.waited[k] = 0
-                self.state[k] = MOVING
+        go, stop = active & ok, active & ~ok
+        waiting = self.state == WAITING
+        for j in np.flatnonzero((go & waiting) | (stop & ~waiting)).tolist():
+            if ok[j]:
+                self.events.append(Event(t, "resume", j))
             else:
-                if self.state[k] != WAITING:
-                    self.wait_count[k] += 1
-                    self.events.append(Event(t, "wait", int(k), None, "too close ahead"))
-                self.waited[k] += 1
-                self.state[k] = WAITING
+                self.wait_count[j] += 1
+                self.events.append(Event(t, "wait", j, None, "too close ahead"))
+        self.waited[go] = 0
+        self.waited[stop] += 1
+        self.state[go] = MOVING
+        self.state[stop] = WAITING
         self.cleared = ok
         return ok
+
+    def _crowding_with_obstacles(
+        self,
+        active: np.ndarray,
+        v: np.ndarray,
+        w: np.ndarray,
+        taus: np.ndarray,
+        clear: float,
+        v_max: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """`kernels.supervise` in a scene with obstacles: obstacles are robots that never
+        move, so who would crowd one stands this interval, and the others are judged
+        against where it stands."""
+        here = np.where(
+            self.tracked[:, None] | (np.arange(self.n1) == 0)[:, None], self.mean, np.nan
+        )
+        future = predict_positions(np.nan_to_num(here), v, w, taus)
+        future[~active] = here[~active, None, :2]
+        doubt = self._doubt()
+        remaining = self.lines.remaining() / v_max
+        r = self.s.robot.radius
+        margin = self.s.motion.safety_margin
+        fixed = crowding_fixed(
+            here, future, active, self.field.clearance, r + margin, r + 0.5 * margin, doubt
+        )
+        movers = active & ~fixed
+        future[fixed] = here[fixed, None, :2]
+        u = self.unseen.shape[0]
+        if u:
+            # robots seen but not identified stand where they were seen, rows n1...
+            here = np.vstack((here, np.column_stack((self.unseen, np.zeros(u)))))
+            future = np.concatenate(
+                (future, np.repeat(self.unseen[:, None, :], future.shape[1], axis=1))
+            )
+            doubt = np.concatenate((doubt, np.full(u, _UNSEEN_DOUBT * self.s.robot.radius)))
+            remaining = np.concatenate((remaining, np.zeros(u)))
+            movers = np.concatenate((movers, np.zeros(u, dtype=bool)))
+        vs_f, vs_s = crowding(here[:, :2], future, movers, clear, self.hard, doubt)
+        ok_all = clear_to_move(vs_f, vs_s, movers, remaining)
+        return ok_all, vs_s, here, remaining
 
     def _doubt(self) -> np.ndarray:
         """Per robot, 2 standard deviations of the leader's position estimate (major axis).

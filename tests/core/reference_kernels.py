@@ -722,3 +722,97 @@ def keep_discs(
             )
         )
     return clusters
+
+
+def leader_misses(
+    ranges0: NDArray[np.float64],
+    mean: FloatArray,
+    cov: FloatArray,
+    which: NDArray[np.int64],
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """estimation.leader_misses before `kernels.leader_misses`."""
+    m = which.shape[0]
+    through = np.zeros(m, np.int64)
+    returned = np.zeros(m, np.int64)
+    if m == 0:
+        return returned, through
+    nb = ranges0.shape[0]
+    rel = mean[which, :2] - mean[0, :2]
+    dist = np.hypot(rel[:, 0], rel[:, 1])
+    sig = np.sqrt(np.maximum(cov[which, 0, 0] + cov[which, 1, 1], 0.0))
+    look = (dist > 2.0 * radius) & (dist < max_range) & (sig <= 0.25 * radius)
+    if not look.any():
+        return returned, through
+    rows = np.flatnonzero(look)
+    d = dist[rows]
+    bearing = np.arctan2(rel[rows, 1], rel[rows, 0]) - mean[0, 2]
+    half = np.arcsin(0.5 * radius / d)
+    lo = np.ceil((bearing - half) / step).astype(np.int64)
+    hi = np.floor((bearing + half) / step).astype(np.int64)
+    if (hi < lo).all():
+        return returned, through
+    k = lo[:, None] + np.arange(int((hi - lo).max()) + 1)[None, :]
+    phi = k * step - bearing[:, None]
+    across = d[:, None] * np.sin(phi)
+    entry = d[:, None] * np.cos(phi) - np.sqrt(np.maximum(radius**2 - across**2, 0.0))
+    rho = ranges0[k % nb]
+    beyond = entry + radius + 3.0 * sig[rows, None] + 3.0 * noise_frac * entry
+    back = np.isfinite(rho) & (k <= hi[:, None])
+    returned[rows] = back.sum(axis=1)
+    through[rows] = (back & (rho > beyond)).sum(axis=1)
+    return returned, through
+
+
+def supervise(
+    mean: FloatArray,
+    tracked: BoolArray,
+    cov: FloatArray,
+    closed: bool,
+    v: FloatArray,
+    w: FloatArray,
+    taus: FloatArray,
+    active: BoolArray,
+    s: FloatArray,
+    count: NDArray[np.int64],
+    progress: NDArray[np.int64],
+    v_max: float,
+    unseen: FloatArray,
+    doubt_sigma: float,
+    unseen_doubt: float,
+    clear: float,
+    hard: float,
+    slack: float = SLACK,
+) -> tuple[BoolArray, BoolArray, FloatArray, FloatArray]:
+    """The engine's supervision check without obstacles before `kernels.supervise`
+    (``s``, ``count``, ``progress``: the followers' `guidance.Polylines`; ``slack`` is
+    `supervision.SLACK`, which `crowding` reads)."""
+    from polyform_gui.core.supervision import clear_to_move
+
+    n1 = mean.shape[0]
+    here = np.where(tracked[:, None] | (np.arange(n1) == 0)[:, None], mean, np.nan)
+    future = predict_positions(np.nan_to_num(here), v, w, taus)
+    future[~active] = here[~active, None, :2]
+    if closed:
+        cxy = cov[:, :2, :2]
+        tr = cxy[:, 0, 0] + cxy[:, 1, 1]
+        det = cxy[:, 0, 0] * cxy[:, 1, 1] - cxy[:, 0, 1] ** 2
+        major = 0.5 * tr + np.sqrt(np.maximum(0.25 * tr * tr - det, 0.0))
+        doubt = np.where(tracked, doubt_sigma * np.sqrt(np.maximum(major, 0.0)), 0.0)
+    else:
+        doubt = np.zeros(n1)
+    lines = Polylines(np.zeros(s.shape + (2,)), s, count, progress, np.zeros_like(count))
+    remaining = lines.remaining() / v_max
+    movers = active
+    u = unseen.shape[0]
+    if u:
+        here = np.vstack((here, np.column_stack((unseen, np.zeros(u)))))
+        future = np.concatenate((future, np.repeat(unseen[:, None, :], future.shape[1], axis=1)))
+        doubt = np.concatenate((doubt, np.full(u, unseen_doubt)))
+        remaining = np.concatenate((remaining, np.zeros(u)))
+        movers = np.concatenate((active, np.zeros(u, dtype=bool)))
+    vs_f, vs_s = crowding(here[:, :2], future, movers, clear, hard, doubt)
+    return clear_to_move(vs_f, vs_s, movers, remaining), vs_s, here, remaining

@@ -99,9 +99,10 @@ def test_ray_casting_equals_numpy(seed: int) -> None:
     assert (got_t >= 0).any()  # the case does test discs
 
 
-def _tracking_case(seed: int):  # type: ignore[no-untyped-def]
+def _tracking_case(seed: int, n: int | None = None):  # type: ignore[no-untyped-def]
     g = np.random.default_rng(100 + seed)
-    poses, arena, spec = _scene(seed, int(g.integers(3, 30)))
+    count = int(g.integers(3, 30))
+    poses, arena, spec = _scene(seed, count if n is None else n)
     poses[:, :2] = np.clip(poses[:, :2], R, arena[0] - R)
     true_r, _ = lidar.true_ranges(poses, R, spec, arena)
     ranges = lidar.measure(true_r, spec, g)
@@ -150,6 +151,53 @@ def test_joint_correction_equals_numpy(seed: int, cooperative: bool) -> None:
     assert got[2] == exp[2]
     np.testing.assert_array_equal(got[0], exp[0])
     np.testing.assert_array_equal(got[1], exp[1])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_joint_correction_of_many_followers_equals_numpy(seed: int) -> None:
+    """From `estimation.BLOCK_INVERSE_FROM` followers on, `kernels.joint_update` hands its
+    factor back for the covariance blocks: the same, bit for bit, as the numpy path."""
+    ranges, mean, cov, want, spec = _tracking_case(seed, 45)
+    spec = dataclasses.replace(spec, max_range=6000.0)
+    rows = want.any(axis=1)
+    scanners = np.arange(mean.shape[0])
+    hits = ref.sightings(
+        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
+    )
+    tracked = np.ones(mean.shape[0], dtype=bool)
+    tracked[0] = False
+    assert tracked.sum() >= estimation.BLOCK_INVERSE_FROM
+    got = estimation.correct(mean, cov, hits, R, tracked)
+    exp = ref.correct(mean, cov, hits, R, tracked)
+    assert got[2] == exp[2] > 0
+    np.testing.assert_array_equal(got[0], exp[0])
+    np.testing.assert_array_equal(got[1], exp[1])
+
+
+def test_a_joint_correction_that_cannot_be_solved_raises_as_numpy() -> None:
+    """Where the normal equations hold a nan, or are not positive definite, the compiled
+    update hands back to numpy and scipy, which raise what they raised."""
+    from scipy.linalg import LinAlgError
+
+    ranges, mean, cov, want, spec = _tracking_case(3, 12)
+    rows = want.any(axis=1)
+    hits = ref.sightings(
+        ranges[rows], np.arange(12)[rows], want[rows], mean, cov, R, spec.step_rad, 0.01,
+        spec.max_range,
+    )  # fmt: skip
+    tracked = np.ones(12, dtype=bool)
+    tracked[0] = False
+    bad = hits.q.copy()
+    bad[0, 0] = np.nan
+    nan_hits = estimation.Hits(hits.a, hits.b, bad, hits.sigma)
+    for fn in (estimation.correct, ref.correct):
+        with pytest.raises(ValueError, match="infs or NaNs"):
+            fn(mean, cov, nan_hits, R, tracked)
+    neg = cov.copy()
+    neg[1:] = -np.eye(3) * 1e6  # negative priors: not positive definite
+    for fn in (estimation.correct, ref.correct):
+        with pytest.raises(LinAlgError, match="not positive definite"):
+            fn(mean, neg, hits, R, tracked)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -528,3 +576,93 @@ def test_arrival_states_equal_numpy(seed: int, closed: bool) -> None:
     np.testing.assert_array_equal(got[1], want[1])
     assert want[0].size > 0 and (want[1].size > 0 or not closed)
     assert (got_state != state).any()
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_leader_misses_count_as_numpy(seed: int) -> None:
+    """The leader's beams through each follower's estimated disc, and those that saw
+    beyond it: estimates on their robots, beside them and where no robot is; some too
+    uncertain, some beyond the range, one inside 2 r of the leader."""
+    g = np.random.default_rng(1200 + seed)
+    poses, arena, spec = _scene(seed, int(g.integers(4, 30)))
+    poses[:, :2] = np.clip(poses[:, :2], R, arena[0] - R)
+    true_r, _ = lidar.true_ranges(poses, R, spec, arena)
+    ranges0 = lidar.measure(true_r, spec, g)[0]
+    n = poses.shape[0]
+    mean = poses.copy()
+    off = g.random(n) < 0.4  # estimates where no robot may be
+    mean[off, :2] += g.uniform(-4.0 * R, 4.0 * R, (int(off.sum()), 2))
+    mean[1, :2] = mean[0, :2] + (1.5 * R, 0.0)  # too near the leader to look at
+    a = g.normal(0.0, 1.0, (n, 3, 3)) * g.choice([0.1, 1.0, 5.0], (n, 1, 1))
+    cov = a @ a.transpose(0, 2, 1)
+    cov[2, 0, 0] = -cov[2, 1, 1] - 1.0  # a negative variance: clipped at 0
+    which = np.arange(1, n)
+    got = estimation.leader_misses(
+        ranges0, mean, cov, which, R, spec.step_rad, spec.noise_frac, spec.max_range
+    )
+    want = ref.leader_misses(
+        ranges0, mean, cov, which, R, spec.step_rad, spec.noise_frac, spec.max_range
+    )
+    np.testing.assert_array_equal(got[0], want[0])
+    np.testing.assert_array_equal(got[1], want[1])
+    assert got[0].dtype == want[0].dtype == np.int64
+    assert want[0].sum() > 0 or spec.max_range < 200.0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_clear_to_move_decides_as_numpy(seed: int) -> None:
+    """The priority rule over random conflicts, with ties in the remaining times (by
+    index), zeros of both signs and nan (last, as np.lexsort puts it)."""
+    g = np.random.default_rng(1300 + seed)
+    for _ in range(20):
+        n = int(g.integers(1, 25))
+        vs_f = g.random((n, n)) < g.choice([0.05, 0.2, 0.5])
+        vs_s = g.random((n, n)) < g.choice([0.05, 0.2, 0.5])
+        movers = g.random(n) < 0.7
+        np.fill_diagonal(vs_f, False)
+        np.fill_diagonal(vs_s, False)
+        vs_f[~movers], vs_s[~movers] = False, False
+        remaining = g.choice([0.0, -0.0, 1.0, 2.5, np.nan, 7.0], n) * (g.random(n) < 0.5)
+        remaining += g.choice([0.0, 3.0], n)
+        got = kernels.clear_to_move(vs_f, vs_s, movers, remaining)
+        np.testing.assert_array_equal(got, supervision.clear_to_move(vs_f, vs_s, movers, remaining))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_supervision_check_equals_numpy(seed: int) -> None:
+    """The engine's whole check of a scene without obstacles (`kernels.supervise`):
+    robots crowded together on random paths, some not known (nan), some seen but not
+    identified, closed and open loop, against the numpy it replaced."""
+    g = np.random.default_rng(1400 + seed)
+    n = int(g.integers(4, 30))
+    lines = _random_lines(g, n)
+    lines.progress[:] = g.integers(0, np.maximum(lines.count, 1))
+    mean = np.column_stack((g.uniform(0.0, 120.0, (n, 2)), g.uniform(-4.0, 4.0, n)))
+    tracked = g.random(n) < 0.8
+    tracked[0] = False  # the leader: never tracked, always known
+    mean[~tracked & (np.arange(n) > 0) & (g.random(n) < 0.5)] = np.nan
+    a = g.normal(0.0, 0.5, (n, 3, 3))
+    cov = a @ a.transpose(0, 2, 1)
+    cov[1, 0, 1] = cov[1, 1, 0] = 9.0  # not positive definite: the clipped roots
+    cov[3, :2, :2] = [[-1.0, 0.2], [0.2, -1.0]]  # negative variances: the major axis too
+    v = g.uniform(0.0, 30.0, n)
+    w = g.uniform(-2.0, 2.0, n) * (g.random(n) < 0.5)
+    active = (g.random(n) < 0.7) & (np.arange(n) > 0)
+    # robot 1 drives at robot 2, which stands
+    tracked[1:4], active[1], active[2], v[1], w[1] = True, True, False, 30.0, 0.0
+    mean[2] = (60.0, 60.0, 0.0)
+    mean[1] = (60.0 + 2.0 * R + 1.0, 60.0, math.pi)
+    unseen = g.uniform(0.0, 120.0, (int(g.integers(0, 4)), 2))
+    taus = supervision.lookahead(0.1)
+    for closed in (True, False):
+        args = (mean, tracked, cov, closed, v, w, taus, active)
+        got = kernels.supervise(
+            *args, lines.s, lines.count, lines.progress, 30.0, unseen, 2.0, 2.5, 22.0, 21.0,
+            supervision.SLACK,
+        )  # fmt: skip
+        want = ref.supervise(
+            *args, lines.s, lines.count, lines.progress, 30.0, unseen, 2.0, 2.5, 22.0, 21.0
+        )
+        for x, y in zip(got, want, strict=True):
+            np.testing.assert_array_equal(x, y)
+        assert want[1].any() and not want[0][:n][active].all()  # there were conflicts

@@ -259,3 +259,45 @@ def test_a_contact_is_counted_once_however_long_it_lasts() -> None:
     assert ex_.obstacle_contacts == starts == 1  # ... counted once
     kinds = [e.kind for e in ex_.events]
     assert kinds.count("obstacle") == 1
+
+
+@pytest.mark.parametrize("unseen", [False, True])
+def test_a_follower_about_to_crowd_an_obstacle_stands_with_robots_unidentified(
+    unseen: bool,
+) -> None:
+    """Supervision holds a follower driving at an obstacle, whether or not robots seen
+    but not identified stand elsewhere in the arena (their rows once cleared it again)."""
+    from polyform_gui.core import simulation as sim
+    from polyform_gui.core.supervision import lookahead
+
+    p = sc.Pose
+    s = sc.validate(
+        sc.Scenario(
+            leader=p(250.0, 250.0, 0.0),
+            followers=(p(100.0, 250.0, 0.0), p(100.0, 400.0, 0.0)),
+            obstacles=(sc.CircleObstacle(118.0, 250.0, 5.0),),
+        )
+    )
+    true0 = s.poses()
+    n1 = true0.shape[0]
+    tracked = np.array([False, True, True])
+    cov = np.zeros((n1, 3, 3))
+    cov[1:] = np.diag([1e-4, 1e-4, 1e-6])
+    goal = np.array([[np.nan, np.nan], [330.0, 250.0], [330.0, 400.0]])
+    fixed = sim._fixed_obstacles(s, ObstacleField.of(s.obstacles))
+    paths = [sim._route_around_leader(s, tuple(true0[k]), goal[k], None, fixed) for k in (1, 2)]
+    run = sim._Execution(
+        s, sim._Sensor(s), np.random.default_rng(0), true0, true0.copy(), cov, tracked,
+        goal, paths, None,
+    )  # fmt: skip
+    if unseen:
+        run.unseen = np.array([[400.0, 100.0]])
+    v = np.array([0.0, 30.0, 30.0])  # both drive east at top speed
+    w = np.zeros(n1)
+    active = np.array([False, True, True])
+    m, g = s.motion, s.robot
+    clear = 2.0 * g.radius + m.safety_margin
+    ok = run._supervise(0.0, active, v, w, lookahead(m.supervision_interval), clear, 30.0)
+    gap = 118.0 - 5.0 - 100.0  # centre to the obstacle's surface, now
+    assert gap - 30.0 * m.supervision_interval < g.radius + m.safety_margin  # it would crowd
+    assert ok.tolist() == [False, False, True]
