@@ -35,6 +35,8 @@ hiddenimports = [
     "polyform_gui.resources",
     # QIcon loads icon.svg through Qt's SVG icon engine, which needs the QtSvg library.
     "PySide6.QtSvg",
+    # core/kernels.py finds LAPACK's Cholesky routines in it by name, at run time.
+    "scipy.linalg.cython_lapack",
 ]
 
 # Qt modules and Python packages the app never uses: a smaller folder, a faster start.
