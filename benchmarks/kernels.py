@@ -3,11 +3,12 @@
     python benchmarks/kernels.py [--sizes 7,20,50,100] [--repeat 3]
 
 For each N, one seeded layout at the scale benchmark's density (see scale.py), run end
-to end by `simulate` twice in the same process: as it is (the ray casting, sightings,
-joint correction and its Cholesky solves, free-space tests, candidate pairs, circle fits
-and disc tests, the supervision checks, steering and motion, the leader's test of its
-beams through each follower compiled, in `polyform_gui.core.kernels`), and with the numpy
-(and k-d tree) originals of those steps (`tests/core/reference_kernels.py`) patched in.
+to end by `simulate` twice in the same process: as it is (the ray casting and the sensor
+model, sightings, the joint correction and its Cholesky solves, free-space tests,
+candidate pairs, circle fits and disc tests, the supervision checks, steering and
+motion, the leader's test of its beams through each follower: compiled, in
+`polyform_gui.core.kernels`), and with the numpy (and k-d tree) originals of those steps
+(`tests/core/reference_kernels.py`) patched in.
 Checks that both runs are the same bit for bit (trajectory, estimates, covariances,
 events, metrics) and prints both times, their ratio, and where the compiled run's time
 goes. Each side is the best of ``--repeat`` runs; the kernels are compiled (or loaded
@@ -43,7 +44,6 @@ import reference_kernels as ref  # noqa: E402
 def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
     return [
         mock.patch.object(simulation, "true_ranges", ref.true_ranges),
-        mock.patch.object(simulation, "sightings", ref.sightings),
         mock.patch.object(simulation, "correct", ref.correct),
         mock.patch.object(simulation, "crowding", ref.crowding),
         mock.patch.object(identification._Context, "free_pairs", ref.free_pairs),
@@ -58,6 +58,8 @@ def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
         mock.patch.object(kernels, "move_and_predict", ref.move_and_predict),
         mock.patch.object(estimation, "leader_misses", ref.leader_misses),
         mock.patch.object(kernels, "supervise", ref.supervise),
+        mock.patch.object(simulation._Sensor, "sweep", ref.sensor_sweep),
+        mock.patch.object(simulation._Sensor, "hits", ref.sensor_hits),
     ]
 
 

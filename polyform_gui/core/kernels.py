@@ -119,6 +119,51 @@ def cast_discs(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def sweep_ranges(  # pragma: no cover - compiled
+    p: np.ndarray, local: np.ndarray, w: float, h: float, radius: float
+) -> tuple[np.ndarray, bool]:
+    """Every robot's noise-free ranges in an arena without obstacles: `box_exit`, then
+    `cast_discs`, as `lidar.true_ranges` calls them. The second value is False when a
+    robot stands outside the arena: then the ranges are not all computed, and the
+    caller asks `lidar.true_ranges`, which has the general test for it."""
+    n = p.shape[0]
+    rows = np.arange(n)
+    out, cos_a, sin_a = box_exit(p, rows, local, w, h)
+    for i in range(n):
+        if not (p[i, 0] >= 0.0 and p[i, 0] <= w and p[i, 1] >= 0.0 and p[i, 1] <= h):
+            return out, False
+    target = np.full(out.shape, -2, np.int64)  # every beam that returns meets a wall
+    cast_discs(p, rows, local, radius, out, target, cos_a, sin_a)
+    return out, True
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def apply_noise(  # pragma: no cover - compiled
+    r: np.ndarray,
+    z: np.ndarray,
+    noise_frac: float,
+    resolution: float,
+    min_range: float,
+    max_range: float,
+) -> None:
+    """`lidar.measure`'s arithmetic, in place, up to its dropout: each finite range plus
+    ``noise_frac`` of itself times its normal draw ``z`` (when ``noise_frac`` > 0),
+    rounded to ``resolution`` (when > 0), and lost (inf) outside [min, max]."""
+    n, nb = r.shape[0], r.shape[1]
+    for i in range(n):
+        for k in range(nb):
+            v = r[i, k]
+            if math.isfinite(v):
+                if noise_frac > 0:
+                    v = v + noise_frac * v * z[i, k]
+                if resolution > 0:
+                    v = np.rint(v / resolution) * resolution
+            if v < min_range or v > max_range:
+                v = np.inf
+            r[i, k] = v
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def gate_pairs(  # pragma: no cover - compiled
     scanners: np.ndarray,
     targets_of: np.ndarray,
@@ -235,6 +280,71 @@ def sightings(  # pragma: no cover - compiled
         keep[i] = best[kk[c_pair[i]], c_beam[i]] == i
     sel = np.flatnonzero(keep)
     return c_pair[sel], c_beam[sel], c_q[sel], c_sig[sel]
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def sweep_hits(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    mean: np.ndarray,
+    cov: np.ndarray,
+    tracked: np.ndarray,
+    cooperative: bool,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+    floor: float,
+    follower_range: float,
+    sigma_floor: float,
+    gate_sigma: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The engine's hits of one sweep, as its numpy assembled them: every known robot
+    (the leader and the tracked followers) looks for every other known one (leader-only:
+    the leader for the followers and they for the leader), through `gate_pairs` and
+    `sightings`; each sigma widened by the range resolution's ``floor`` (when > 0); hits
+    between two followers farther than ``follower_range`` from the scanner dropped
+    (when it is below ``max_range``). Returns (a, b, q, sigma)."""
+    n1 = mean.shape[0]
+    known = tracked.copy()
+    known[0] = True
+    want = np.zeros((n1, n1), np.bool_)
+    for i in range(n1):
+        for j in range(n1):
+            if i != j and known[i] and known[j] and (cooperative or i == 0 or j == 0):
+                want[i, j] = True
+    nrows = 0
+    for i in range(n1):
+        if want[i].any():
+            nrows += 1
+    scanners = np.empty(nrows, np.int64)
+    sub = np.empty((nrows, ranges.shape[1]))
+    targets = np.empty((nrows, n1), np.bool_)
+    k = 0
+    for i in range(n1):
+        if want[i].any():
+            scanners[k] = i
+            sub[k] = ranges[i]
+            targets[k] = want[i]
+            k += 1
+    kk, aa, bb, rel, dist, gate = gate_pairs(scanners, targets, mean, cov, radius, max_range)
+    if kk.shape[0] == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0)
+    pair, _, q, sig = sightings(
+        sub, kk, aa, bb, rel, dist, gate, mean, radius, step, noise_frac, sigma_floor,
+        gate_sigma,
+    )  # fmt: skip
+    m = pair.shape[0]
+    keep = np.ones(m, np.bool_)
+    if floor > 0:
+        for h in range(m):
+            sig[h] = math.hypot(sig[h], floor)
+    if follower_range < max_range:
+        for h in range(m):
+            a, b = aa[pair[h]], bb[pair[h]]
+            if a != 0 and b != 0 and math.hypot(q[h, 0], q[h, 1]) > follower_range:
+                keep[h] = False
+    idx = np.flatnonzero(keep)
+    return aa[pair][idx], bb[pair][idx], q[idx], sig[idx]
 
 
 @numba.njit(cache=_CACHE, nogil=True)

@@ -61,7 +61,7 @@ import numpy as np
 from . import capt, estimation, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
-from .estimation import Hits, correct, sightings
+from .estimation import Hits, correct
 from .formation import ROTATION_STEPS, best_rotation, formation_goals
 from .guidance import make_polylines, polyline, replace_line, steer
 from .lidar import Scan, measure, sweep_all, true_ranges
@@ -343,47 +343,49 @@ class _Sensor:
         floor = self.spec.resolution / math.sqrt(12.0)
         self.noise = self.spec.noise_frac
         self.floor = floor
+        self.local = np.ascontiguousarray(self.spec.angles)  # the beams' angles, once
 
     def sweep(self, poses: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Every robot's measured ranges (n + 1, beams) at ``poses``."""
-        true_r, _ = true_ranges(poses, self.r, self.spec, self.arena, obstacles=self.field)
-        return measure(true_r, self.spec, rng)
+        """Every robot's measured ranges (n + 1, beams) at ``poses``: `lidar.true_ranges`
+        and `lidar.measure`, in an arena without obstacles with every robot inside it in
+        two compiled passes (`kernels.sweep_ranges`, `kernels.apply_noise`) between the
+        same draws."""
+        from . import kernels
+
+        spec = self.spec
+        if self.field.empty:
+            p = np.ascontiguousarray(poses, dtype=np.float64)
+            r, inside = kernels.sweep_ranges(p, self.local, *self.arena, self.r)
+            if inside:
+                noisy = spec.noise_frac > 0
+                z = rng.standard_normal(r.shape) if noisy else np.zeros((0, 0))
+                kernels.apply_noise(
+                    r, z, spec.noise_frac, spec.resolution, spec.min_range, spec.max_range
+                )
+                if spec.dropout > 0:
+                    r[rng.random(r.shape) < spec.dropout] = np.inf
+                return r
+        true_r, _ = true_ranges(poses, self.r, spec, self.arena, obstacles=self.field)
+        return measure(true_r, spec, rng)
 
     def hits(
         self, ranges: np.ndarray, mean: np.ndarray, cov: np.ndarray, tracked: np.ndarray
     ) -> Hits:
-        n1 = mean.shape[0]
-        known = tracked.copy()
-        known[0] = True
-        want = known[:, None] & known[None, :]
-        np.fill_diagonal(want, False)
-        if not self.cooperative:
-            lead = np.zeros_like(want)
-            lead[0, :] = want[0, :]
-            lead[:, 0] = want[:, 0]
-            want = lead
-        scanners = np.arange(n1)
-        rows = want.any(axis=1)
-        h = sightings(
-            ranges[rows],
-            scanners[rows],
-            want[rows],
-            mean,
-            cov,
-            self.r,
-            self.step,
-            self.noise,
-            self.spec.max_range,
-        )
-        if self.floor > 0:
-            h = Hits(h.a, h.b, h.q, np.hypot(h.sigma, self.floor))
-        if self.follower_range < self.spec.max_range:
-            far = (h.a != 0) & (h.b != 0)
-            far &= np.hypot(h.q[:, 0], h.q[:, 1]) > self.follower_range
-            if far.any():
-                keep = ~far
-                h = Hits(h.a[keep], h.b[keep], h.q[keep], h.sigma[keep])
-        return h
+        """The sweep's hits on the robots the leader knows (`estimation.sightings` for
+        every pair it looks at, then the resolution's floor and the followers' range):
+        one compiled pass, `kernels.sweep_hits`."""
+        from . import kernels
+
+        a, b, q, sigma = kernels.sweep_hits(
+            np.ascontiguousarray(ranges, dtype=np.float64),
+            np.ascontiguousarray(mean, dtype=np.float64),
+            np.ascontiguousarray(cov, dtype=np.float64),
+            np.ascontiguousarray(tracked, dtype=np.bool_),
+            self.cooperative, self.r, self.step, self.noise, self.spec.max_range,
+            self.floor, self.follower_range, estimation._SIGMA_FLOOR,
+            estimation._HIT_GATE_SIGMA,
+        )  # fmt: skip
+        return Hits(a, b, q, sigma)
 
     def correct(
         self,

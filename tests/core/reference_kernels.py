@@ -816,3 +816,46 @@ def supervise(
         movers = np.concatenate((active, np.zeros(u, dtype=bool)))
     vs_f, vs_s = crowding(here[:, :2], future, movers, clear, hard, doubt)
     return clear_to_move(vs_f, vs_s, movers, remaining), vs_s, here, remaining
+
+
+def sensor_hits(
+    sensor: object, ranges: FloatArray, mean: FloatArray, cov: FloatArray, tracked: BoolArray
+) -> Hits:
+    """simulation._Sensor.hits before `kernels.sweep_hits` (``sensor``: the `_Sensor`),
+    with the sightings as `sightings` here, before their kernels too."""
+    s = sensor
+    n1 = mean.shape[0]
+    known = tracked.copy()
+    known[0] = True
+    want = known[:, None] & known[None, :]
+    np.fill_diagonal(want, False)
+    if not s.cooperative:  # type: ignore[attr-defined]
+        lead = np.zeros_like(want)
+        lead[0, :] = want[0, :]
+        lead[:, 0] = want[:, 0]
+        want = lead
+    scanners = np.arange(n1)
+    rows = want.any(axis=1)
+    h = sightings(
+        ranges[rows], scanners[rows], want[rows], mean, cov, s.r, s.step,  # type: ignore[attr-defined]
+        s.noise, s.spec.max_range,  # type: ignore[attr-defined]
+    )  # fmt: skip
+    if s.floor > 0:  # type: ignore[attr-defined]
+        h = Hits(h.a, h.b, h.q, np.hypot(h.sigma, s.floor))  # type: ignore[attr-defined]
+    if s.follower_range < s.spec.max_range:  # type: ignore[attr-defined]
+        far = (h.a != 0) & (h.b != 0)
+        far &= np.hypot(h.q[:, 0], h.q[:, 1]) > s.follower_range  # type: ignore[attr-defined]
+        if far.any():
+            keep = ~far
+            h = Hits(h.a[keep], h.b[keep], h.q[keep], h.sigma[keep])
+    return h
+
+
+def sensor_sweep(sensor: object, poses: FloatArray, rng: np.random.Generator) -> FloatArray:
+    """simulation._Sensor.sweep before `kernels.sweep_ranges` and `kernels.apply_noise`
+    (the ray casting as `true_ranges` here, before its kernels too)."""
+    from polyform_gui.core.lidar import measure
+
+    s = sensor
+    true_r, _ = true_ranges(poses, s.r, s.spec, s.arena, obstacles=s.field)  # type: ignore[attr-defined]
+    return measure(true_r, s.spec, rng)  # type: ignore[attr-defined]

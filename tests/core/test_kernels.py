@@ -666,3 +666,56 @@ def test_supervision_check_equals_numpy(seed: int) -> None:
         for x, y in zip(got, want, strict=True):
             np.testing.assert_array_equal(x, y)
         assert want[1].any() and not want[0][:n][active].all()  # there were conflicts
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_the_engines_sweep_equals_lidars(seed: int) -> None:
+    """`simulation._Sensor.sweep` (`kernels.sweep_ranges` and `kernels.apply_noise` in an
+    arena without obstacles) gives `lidar.true_ranges` then `lidar.measure`, bit for bit,
+    from the same generator, which it leaves where they leave it; with a robot outside
+    the arena it asks them."""
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core import simulation as sim
+
+    poses, arena, spec = _scene(seed)
+    g = np.random.default_rng(1500 + seed)
+    spec = dataclasses.replace(
+        spec,
+        resolution=float(g.choice([0.0, 0.5, 1.0])),
+        min_range=float(g.choice([0.0, 15.0])),
+    )
+    s = sc.Scenario(arena=sc.Arena(*arena), lidar=spec)
+    sensor = sim._Sensor(s)
+    a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+    got = sensor.sweep(poses, a)
+    true_r, _ = lidar.true_ranges(poses, s.robot.radius, spec, arena)
+    want = lidar.measure(true_r, spec, b)
+    np.testing.assert_array_equal(got, want)
+    assert a.random() == b.random()
+    assert np.isfinite(want).any() and (np.isinf(want).any() or spec.max_range > 5000.0)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("mode", ["cooperative", "leader"])
+def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
+    """`simulation._Sensor.hits` (`kernels.sweep_hits`) against its numpy original: the
+    pairs looked at, the resolution's floor on sigma and the followers' range."""
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core import simulation as sim
+
+    ranges, mean, cov, _, spec = _tracking_case(seed)
+    g = np.random.default_rng(1600 + seed)
+    spec = dataclasses.replace(spec, resolution=float(g.choice([0.0, 1.0])))
+    follower_range = float(g.choice([60.0, 150.0, 1e9]))
+    s = sc.Scenario(
+        lidar=spec, localization=sc.LocalizationSpec(mode, follower_range=follower_range)
+    )
+    sensor = sim._Sensor(s)
+    tracked = g.random(mean.shape[0]) < 0.8
+    tracked[0] = False
+    got = sensor.hits(ranges, mean, cov, tracked)
+    want = ref.sensor_hits(sensor, ranges, mean, cov, tracked)
+    assert want.size > 0
+    for name in ("a", "b", "q", "sigma"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+        assert getattr(got, name).dtype == getattr(want, name).dtype
