@@ -6,7 +6,8 @@ For each N, one seeded layout at the scale benchmark's density (see scale.py), r
 to end by `simulate` twice in the same process: as it is (the ray casting and the sensor
 model, sightings, the joint correction and its Cholesky solves, free-space tests,
 candidate pairs, circle fits and disc tests, the supervision checks, steering and
-motion, the leader's test of its beams through each follower: compiled, in
+motion, the track checks (the leader's beams through each follower, the update's
+Mahalanobis distances, estimates on one disc): compiled, in
 `polyform_gui.core.kernels`), and with the numpy (and k-d tree) originals of those steps
 (`tests/core/reference_kernels.py`) patched in.
 Checks that both runs are the same bit for bit (trajectory, estimates, covariances,
@@ -60,6 +61,8 @@ def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
         mock.patch.object(kernels, "supervise", ref.supervise),
         mock.patch.object(simulation._Sensor, "sweep", ref.sensor_sweep),
         mock.patch.object(simulation._Sensor, "hits", ref.sensor_hits),
+        mock.patch.object(estimation, "update_distances", ref.update_distances),
+        mock.patch.object(kernels, "merged_pairs", ref.merged_pairs),
     ]
 
 

@@ -295,25 +295,21 @@ def correct(
     """
     from . import kernels
 
-    n = mean.shape[0]
-    fixed = ~tracked.copy()
-    fixed[0] = True
-    use = (~fixed[hits.a] | ~fixed[hits.b]) & ((hits.a == 0) | ~fixed[hits.a])
-    use &= (hits.b == 0) | ~fixed[hits.b]
-    if not use.any():
+    # the hits used, the free robots and each hit's slots (`kernels.update_slots`)
+    use, free, sa, sb, coupled = kernels.update_slots(
+        np.ascontiguousarray(hits.a, dtype=np.int64),
+        np.ascontiguousarray(hits.b, dtype=np.int64),
+        np.ascontiguousarray(tracked, dtype=np.bool_),
+    )
+    if use.size == 0:
         return mean, cov, 0
     h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
-    free = np.flatnonzero(~fixed)
-    slot = np.full(n, -1)
-    slot[free] = np.arange(free.size)
     m = free.size
     prior_info = np.linalg.inv(cov[free])  # (m, 3, 3)
     # Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y);
     # a slot of a robot held fixed points at column 0 with value 0, so the normal
     # equations are one sum over the rows' 5 x 5 outer products
     # (`kernels.gauss_newton_terms`, which also computes the residuals and weights).
-    sa, sb = slot[h.a], slot[h.b]
-    coupled = bool(np.any((sa >= 0) & (sb >= 0)))
     ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
     jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
     x = np.array(mean, dtype=np.float64, order="C")
@@ -393,7 +389,18 @@ def update_distances(
 ) -> FloatArray:
     """(m,): each row's squared Mahalanobis distance from its prior mean (m, 3) to its
     posterior mean under its prior covariance (m, 3, 3), the heading difference wrapped.
-    A row whose covariance cannot be solved (singular) gets 0: nothing to test."""
+    A row whose covariance cannot be solved (singular) gets 0: nothing to test.
+    (`kernels.update_distances`, which asks numpy where a covariance is singular.)"""
+    from . import kernels
+
+    d2, status = kernels.update_distances(
+        np.ascontiguousarray(prior_mean, dtype=np.float64),
+        np.ascontiguousarray(prior_cov, dtype=np.float64),
+        np.ascontiguousarray(post_mean, dtype=np.float64),
+        kernels.DGESV,
+    )
+    if status == 0:
+        return np.asarray(d2)
     dx = np.array(post_mean, dtype=np.float64) - prior_mean
     dx[:, 2] = wrap_angle(dx[:, 2])
     try:

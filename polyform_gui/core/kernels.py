@@ -692,6 +692,9 @@ DPOTRF = ctypes.CFUNCTYPE(None, _VOID, _VOID, _VOID, _VOID, _VOID)(
 DPOTRS = ctypes.CFUNCTYPE(None, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID)(
     get_cython_function_address("scipy.linalg.cython_lapack", "dpotrs")
 )
+DGESV = ctypes.CFUNCTYPE(None, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID, _VOID)(
+    get_cython_function_address("scipy.linalg.cython_lapack", "dgesv")
+)
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -700,6 +703,42 @@ def _all_finite(a: np.ndarray) -> bool:  # pragma: no cover - compiled
         if not math.isfinite(v):
             return False
     return True
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def update_slots(  # pragma: no cover - compiled
+    a: np.ndarray, b: np.ndarray, tracked: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """Which hits `estimation.correct` uses and where: the leader (robot 0) and every
+    robot not ``tracked`` are held fixed; a hit is used when one side is free and the
+    other free or the leader. Returns (the hits used, the free robots, each used hit's
+    scanner slot and target slot (-1: fixed), whether two free robots see each other)."""
+    n = tracked.shape[0]
+    slot = np.full(n, -1, np.int64)
+    m = 0
+    for i in range(1, n):
+        if tracked[i]:
+            slot[i] = m
+            m += 1
+    free = np.empty(m, np.int64)
+    for i in range(1, n):
+        if tracked[i]:
+            free[slot[i]] = i
+    use = np.empty(a.shape[0], np.int64)
+    k = 0
+    coupled = False
+    for h in range(a.shape[0]):
+        fa, fb = slot[a[h]] >= 0, slot[b[h]] >= 0
+        if (fa or fb) and (a[h] == 0 or fa) and (b[h] == 0 or fb):
+            use[k] = h
+            k += 1
+            coupled = coupled or (fa and fb)
+    use = use[:k]
+    sa = np.empty(k, np.int64)
+    sb = np.empty(k, np.int64)
+    for i in range(k):
+        sa[i], sb[i] = slot[a[use[i]]], slot[b[use[i]]]
+    return use, free, sa, sb, coupled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -787,6 +826,66 @@ def joint_update(  # pragma: no cover - compiled
                     xcr = eye[3 * i + r, 3 * i + c]
                     out[i, r, c] = 0.5 * (xrc + xcr)
     return x, out, fac.T.copy(), 0
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def update_distances(  # pragma: no cover - compiled
+    prior_mean: np.ndarray,
+    prior_cov: np.ndarray,
+    post_mean: np.ndarray,
+    gesv,  # noqa: ANN001
+) -> tuple[np.ndarray, int]:
+    """`estimation.update_distances`: each row's squared Mahalanobis distance from its
+    prior to its posterior mean, the heading wrapped, through LAPACK's ``gesv`` (`DGESV`,
+    the routine ``np.linalg.solve`` calls) and ``np.einsum``'s three-term sum. Status 1:
+    a covariance is singular, and the caller asks numpy, which says what to do then."""
+    m = prior_mean.shape[0]
+    out = np.zeros(m)
+    a = np.empty((3, 3))
+    x = np.empty(3)
+    dx = np.empty(3)
+    three = np.array([3], np.int32)
+    one = np.array([1], np.int32)
+    piv = np.zeros(3, np.int32)
+    info = np.zeros(1, np.int32)
+    for i in range(m):
+        for c in range(3):
+            dx[c] = post_mean[i, c] - prior_mean[i, c]
+        dx[2] = _wrap(dx[2])
+        for r in range(3):
+            x[r] = dx[r]
+            for c in range(3):
+                a[c, r] = prior_cov[i, r, c]  # column-major
+        gesv(three.ctypes, one.ctypes, a.ctypes, three.ctypes, piv.ctypes, x.ctypes,
+             three.ctypes, info.ctypes)  # fmt: skip
+        if info[0] != 0:
+            return out, 1
+        acc0 = 0.0
+        acc1 = 0.0
+        acc0 += dx[0] * x[0]
+        acc1 += dx[1] * x[1]
+        acc0 += dx[2] * x[2]
+        out[i] = acc0 + acc1
+    return out, 0
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def merged_pairs(  # pragma: no cover - compiled
+    xy: np.ndarray, limit: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pairs (i < j, in row order) of the points ``xy`` closer than ``limit``, with
+    their distances (``np.hypot``'s), as ``np.nonzero(np.triu(d < limit, 1))`` finds
+    them."""
+    n = xy.shape[0]
+    pa, pb, pd = [0], [0], [0.0]
+    for i in range(n):
+        for j in range(i + 1, n):
+            d = math.hypot(xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1])
+            if d < limit:
+                pa.append(i)
+                pb.append(j)
+                pd.append(d)
+    return np.array(pa[1:], np.int64), np.array(pb[1:], np.int64), np.array(pd[1:])
 
 
 @numba.njit(cache=_CACHE, nogil=True)

@@ -120,6 +120,9 @@ _WANTS_TO_MOVE = np.zeros(8, dtype=bool)
 _WANTS_TO_MOVE[[MOVING, WAITING, REPLANNING]] = True
 _ON_VERTEX = np.zeros(8, dtype=bool)
 _ON_VERTEX[[SETTLING, ARRIVED]] = True
+# The states in which a follower is done: arrived, or lost to the leader.
+_FINISHED = np.zeros(8, dtype=bool)
+_FINISHED[[ARRIVED, LOST]] = True
 
 Progress = tuple[str, float]
 _T = TypeVar("_T")
@@ -597,8 +600,7 @@ class _Execution:
         return act
 
     def _done(self) -> bool:
-        fol = self.state[1:]
-        return bool(np.all((fol == ARRIVED) | (fol == LOST)))
+        return bool(_FINISHED[self.state[1:]].all())
 
     def _supervise(
         self,
@@ -897,17 +899,18 @@ class _Execution:
         fol = fol[fol > 0]
         if fol.size < 2:
             return
-        xy = self.mean[fol, :2]
-        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-        a, b = np.nonzero(np.triu(d < _MERGED * self.s.robot.radius, 1))
+        from . import kernels
+
+        xy = np.ascontiguousarray(self.mean[fol, :2])
+        a, b, d = kernels.merged_pairs(xy, _MERGED * self.s.robot.radius)
         if a.size == 0:
             return
         gone: list[int] = []
-        for i, j in zip(a.tolist(), b.tolist(), strict=True):
+        for i, j, dij in zip(a.tolist(), b.tolist(), d.tolist(), strict=True):
             for k, other in ((fol[i], fol[j]), (fol[j], fol[i])):
                 k, other = int(k), int(other)
                 self.events.append(
-                    Event(t, "lost", k, other, f"estimates {d[i, j]:.2f} apart, on one disc")
+                    Event(t, "lost", k, other, f"estimates {dij:.2f} apart, on one disc")
                 )
                 if k not in gone:
                     gone.append(k)
@@ -943,6 +946,8 @@ class _Execution:
         )
         if self.n1 > 1:
             self.min_sep = min(self.min_sep, float(low))
+        if a_in.size == 0 and not self.in_contact and not self.touching and self.field.empty:
+            return  # no contact now, none before: nothing to record
         d = dict(zip(zip(a_in.tolist(), b_in.tolist(), strict=True), d_in.tolist(), strict=True))
         now = set(d)
         for a, b in sorted(now - self.in_contact):

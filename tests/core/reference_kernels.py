@@ -859,3 +859,29 @@ def sensor_sweep(sensor: object, poses: FloatArray, rng: np.random.Generator) ->
     s = sensor
     true_r, _ = true_ranges(poses, s.r, s.spec, s.arena, obstacles=s.field)  # type: ignore[attr-defined]
     return measure(true_r, s.spec, rng)  # type: ignore[attr-defined]
+
+
+def update_distances(
+    prior_mean: FloatArray, prior_cov: FloatArray, post_mean: FloatArray
+) -> FloatArray:
+    """estimation.update_distances before `kernels.update_distances`."""
+    dx = np.array(post_mean, dtype=np.float64) - prior_mean
+    dx[:, 2] = wrap_angle(dx[:, 2])
+    try:
+        return np.einsum("mi,mi->m", dx, np.linalg.solve(prior_cov, dx[:, :, None])[:, :, 0])
+    except np.linalg.LinAlgError:
+        pass
+    out = np.zeros(dx.shape[0])
+    for i in range(dx.shape[0]):
+        try:
+            out[i] = float(dx[i] @ np.linalg.solve(prior_cov[i], dx[i]))
+        except np.linalg.LinAlgError:
+            continue
+    return out
+
+
+def merged_pairs(xy: FloatArray, limit: float) -> tuple[NDArray[np.int64], ...]:
+    """simulation._Execution._forget_merged's pairs before `kernels.merged_pairs`."""
+    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    a, b = np.nonzero(np.triu(d < limit, 1))
+    return a, b, d[a, b]

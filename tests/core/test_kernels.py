@@ -719,3 +719,39 @@ def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
     for name in ("a", "b", "q", "sigma"):
         np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
         assert getattr(got, name).dtype == getattr(want, name).dtype
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_update_distances_equal_numpy(seed: int) -> None:
+    """The squared Mahalanobis distances of the track check, through LAPACK's gesv as
+    numpy's solve calls it: headings across the wrap, covariances from tiny to large;
+    one singular covariance sends the whole batch to numpy's row-by-row fallback."""
+    g = np.random.default_rng(1700 + seed)
+    m = int(g.integers(1, 40))
+    prior = np.column_stack((g.uniform(0.0, 500.0, (m, 2)), g.uniform(-3.2, 3.2, m)))
+    post = prior + g.normal(0.0, 1.0, (m, 3)) * g.choice([1e-3, 1.0, 10.0], (m, 1))
+    post[:, 2] = np.where(g.random(m) < 0.3, -prior[:, 2], post[:, 2])  # across +-pi
+    a = g.normal(0.0, 1.0, (m, 3, 3)) * g.choice([1e-3, 1.0, 30.0], (m, 1, 1))
+    cov = a @ a.transpose(0, 2, 1) + np.eye(3) * 1e-6
+    np.testing.assert_array_equal(
+        estimation.update_distances(prior, cov, post), ref.update_distances(prior, cov, post)
+    )
+    if m > 2:
+        cov[1] = 0.0  # singular
+        got = estimation.update_distances(prior, cov, post)
+        np.testing.assert_array_equal(got, ref.update_distances(prior, cov, post))
+        assert got[1] == 0.0 and (got > 0).sum() == m - 1
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_merged_pairs_equal_numpy(seed: int) -> None:
+    g = np.random.default_rng(1800 + seed)
+    n = int(g.integers(0, 40))
+    xy = g.uniform(0.0, 60.0, (n, 2))
+    if n > 3:
+        xy[3] = xy[2]  # two on one spot
+    got = kernels.merged_pairs(np.ascontiguousarray(xy), R)
+    want = ref.merged_pairs(xy, R)
+    for x, y in zip(got, want, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert got[0].size > 0 or n < 4
