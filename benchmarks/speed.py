@@ -17,17 +17,26 @@ times and timed by its fastest run, and the trial rate by the fastest pass over 
 trials: on a shared or virtual machine the slower repeats measure the neighbours, not
 the code. The kernels are compiled (or loaded from numba's cache) before anything is
 timed.
+
+Last, the floor under the 7-follower rate: the same trials once more with every call
+into `polyform_gui.core.kernels` timed, and the rate the trials would run at if nothing
+but those compiled calls took any time (the pipeline's numpy, scipy and Python at zero
+cost), for the identification at the start and for the rest of the run.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from scale import geometry
 
+from polyform_gui.core import identification, kernels
 from polyform_gui.core import scenario as S
 from polyform_gui.core.simulation import simulate
 
@@ -95,6 +104,65 @@ def main() -> None:
         f"7-follower trials: {rate:.1f}/s, goal {RATE_GOAL:.0f}/s "
         f"({rate / RATE_GOAL:.2f}x of it)  {_shares(timings)}"
     )
+    floor(trials)
+
+
+def floor(trials: list[S.Scenario]) -> None:
+    """Time every call into the compiled kernels over ``trials``, apart inside and
+    outside the identification at the start, and print the rate they alone allow."""
+    spent = {"identification": 0.0, "rest": 0.0}
+    each: dict[str, float] = {}
+    inside = [False]
+
+    def timed(fn: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(fn)
+        def call(*args: Any, **kw: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kw)
+            finally:
+                dt = time.perf_counter() - t0
+                spent["identification" if inside[0] else "rest"] += dt
+                each[fn.__name__] = each.get(fn.__name__, 0.0) + dt
+
+        return call
+
+    def marked(fn: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(fn)
+        def call(*args: Any, **kw: Any) -> Any:
+            inside[0] = True
+            try:
+                return fn(*args, **kw)
+            finally:
+                inside[0] = False
+
+        return call
+
+    names = [n for n, f in vars(kernels).items() if hasattr(f, "py_func")]
+    saved = {n: getattr(kernels, n) for n in names}
+    localize = identification.localize
+    try:
+        for n in names:
+            setattr(kernels, n, timed(saved[n]))
+        identification.localize = marked(localize)
+        t0 = time.perf_counter()
+        for k, s in enumerate(trials):
+            simulate(s, S.METHODS[k % len(S.METHODS)])
+        total = time.perf_counter() - t0
+    finally:
+        for n in names:
+            setattr(kernels, n, saved[n])
+        identification.localize = localize
+    compiled = sum(spent.values())
+    per = 1000.0 / len(trials)
+    print(
+        f"7-follower trials, compiled kernels only: {per * compiled:.1f} ms a trial of "
+        f"{per * total:.1f} (identification {per * spent['identification']:.1f}, the rest "
+        f"{per * spent['rest']:.1f}): at most {len(trials) / compiled:.0f} trials/s, "
+        f"{len(trials) / spent['rest']:.0f}/s without the identification"
+    )
+    top = sorted(each.items(), key=lambda kv: -kv[1])[:6]
+    print("  of which " + ", ".join(f"{k} {per * v:.1f} ms" for k, v in top))
 
 
 if __name__ == "__main__":
