@@ -329,7 +329,7 @@ def correct(
         if status == 0 and iterations > 0:
             new_cov = cov.copy()
             if m >= BLOCK_INVERSE_FROM:
-                blocks = _inverse_blocks(upper, m)
+                blocks = _inverse_blocks(upper.T, m)  # Fortran order: no copy
                 blocks = 0.5 * (blocks + blocks.transpose(0, 2, 1))
             new_cov[free] = blocks
             return x_new, new_cov, int(h.size)

@@ -638,6 +638,29 @@ def gauss_newton_terms(  # pragma: no cover - compiled
     hit by hit and slot by slot, the order in which ``np.bincount`` summed them."""
     H = np.zeros((size, size))
     g = np.zeros(size)
+    _gauss_newton_sums(H, g, False, x, a, b, q, sigma, sa, sb, radius, huber, min_incidence)
+    return H, g
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _gauss_newton_sums(  # pragma: no cover - compiled
+    H: np.ndarray,
+    g: np.ndarray,
+    transposed: bool,
+    x: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    q: np.ndarray,
+    sigma: np.ndarray,
+    sa: np.ndarray,
+    sb: np.ndarray,
+    radius: float,
+    huber: float,
+    min_incidence: float,
+) -> None:
+    """`gauss_newton_terms`' sums, added to ``H`` and ``g`` in place; ``transposed``
+    adds entry (i, j) at [j, i], so that the C-order array's memory, read column-major
+    as LAPACK reads it, holds H: the same additions in the same order either way."""
     cols = np.zeros(5, np.int64)
     vals = np.zeros(5)
     # each scanner's heading's cosine and sine, once (the same values as per hit)
@@ -677,9 +700,12 @@ def gauss_newton_terms(  # pragma: no cover - compiled
         for r in range(5):
             g[cols[r]] += vals[r] * we
             wr = w * vals[r]
-            for k in range(5):
-                H[cols[r], cols[k]] += wr * vals[k]
-    return H, g
+            if transposed:
+                for k in range(5):
+                    H[cols[k], cols[r]] += wr * vals[k]
+            else:
+                for k in range(5):
+                    H[cols[r], cols[k]] += wr * vals[k]
 
 
 # scipy's LAPACK, the library `estimation`'s potrf and potrs wrappers call, called here
@@ -767,14 +793,14 @@ def joint_update(  # pragma: no cover - compiled
     scipy calls it replaces, in their order; ``np.einsum``'s three-term sums, as it sums
     them (two accumulators: j = 0 and 2, then j = 1).
 
-    Returns (the new means, the blocks, the last Cholesky factor (upper, in a C-order
-    array, the lower triangle as LAPACK left it), status): status 1 where numpy or scipy
-    would have raised (a non-finite matrix or vector, a matrix not positive definite),
-    and the caller asks them, to raise what they raise."""
+    Returns (the new means, the blocks, the last Cholesky factor (upper, as the
+    returned array's transpose, the lower triangle as LAPACK left it), status): status 1
+    where numpy or scipy would have raised (a non-finite matrix or vector, a matrix not
+    positive definite), and the caller asks them, to raise what they raise."""
     m = free.shape[0]
     size = 3 * m
     x = mean.copy()
-    fac = np.empty((size, size))  # column-major: fac.T is the factor
+    fac = np.empty((size, size))  # read column-major (fac.T)
     out = np.zeros((m, 3, 3))
     up = np.array([ord("U")], np.uint8)
     nn = np.array([size], np.int32)
@@ -782,7 +808,9 @@ def joint_update(  # pragma: no cover - compiled
     info = np.zeros(1, np.int32)
     dx = np.empty(3)
     for _ in range(iterations):
-        H, g = gauss_newton_terms(x, a, b, q, sigma, sa, sb, radius, size, huber, min_incidence)
+        fac[:] = 0.0  # H, read column-major
+        g = np.zeros(size)
+        _gauss_newton_sums(fac, g, True, x, a, b, q, sigma, sa, sb, radius, huber, min_incidence)
         for i in range(m):
             k = free[i]
             for c in range(3):
@@ -796,15 +824,12 @@ def joint_update(  # pragma: no cover - compiled
                 acc0 += prior_info[i, r, 2] * dx[2]
                 g[3 * i + r] = (acc0 + acc1) + g[3 * i + r]
                 for c in range(3):
-                    H[3 * i + r, 3 * i + c] += prior_info[i, r, c]
-        if not _all_finite(H):
-            return x, out, fac.T.copy(), 1
-        for r in range(size):
-            for c in range(size):
-                fac[c, r] = H[r, c]
+                    fac[3 * i + c, 3 * i + r] += prior_info[i, r, c]
+        if not _all_finite(fac):
+            return x, out, fac, 1
         potrf(up.ctypes, nn.ctypes, fac.ctypes, nn.ctypes, info.ctypes)
         if info[0] != 0 or not _all_finite(g) or not _all_finite(fac):
-            return x, out, fac.T.copy(), 1
+            return x, out, fac, 1
         potrs(up.ctypes, nn.ctypes, one.ctypes, fac.ctypes, nn.ctypes, g.ctypes, nn.ctypes,
                 info.ctypes)  # fmt: skip
         for i in range(m):
@@ -825,7 +850,7 @@ def joint_update(  # pragma: no cover - compiled
                     xrc = eye[3 * i + c, 3 * i + r]
                     xcr = eye[3 * i + r, 3 * i + c]
                     out[i, r, c] = 0.5 * (xrc + xcr)
-    return x, out, fac.T.copy(), 0
+    return x, out, fac, 0
 
 
 @numba.njit(cache=_CACHE, nogil=True)
