@@ -107,6 +107,15 @@ _UNSEEN_DOUBT = 0.25
 #: Routes keep r + motion.safety_margin + this from every obstacle (as they keep 2 r +
 #: margin + 1 from standing robots); supervision stops a follower at r + margin.
 OBSTACLE_ROUTE_EXTRA = 1.0
+#: When nobody has been able to move for `_DEADLOCK` supervision intervals, each
+#: follower that wants to is routed around the standing robots with this much more room
+#: than routes keep (2 r + margin + 1 + this), up to `DEADLOCK_REROUTES` times a run,
+#: before the run fails. A route that passes a standing robot 1 unit beyond where
+#: supervision stops a follower can be cut by pure pursuit by more than that (up to 1.5
+#: units), and supervision then stops it at every attempt. Only a run that would end in a
+#: deadlock changes.
+DEADLOCK_ROOM = 1.0
+DEADLOCK_REROUTES = 2
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -459,6 +468,7 @@ class _Execution:
         self.failure = ""
         self.hard = 2.0 * s.robot.radius + 0.5 * s.motion.safety_margin
         self.corrections = 0
+        self.deadlock_reroutes = 0
         self.end_time = 0.0
         self.search_at = SEARCH_TIMES[0]
         # robots seen but not identified (standing still until found): obstacles
@@ -525,6 +535,8 @@ class _Execution:
             if (tick - 1) % every == 0:
                 ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
                 idle = 0 if ok.any() or not active.any() else idle + 1
+                if idle >= _DEADLOCK and self._reroute_deadlocked(t - dt, active):
+                    idle = 0
                 if idle >= _DEADLOCK:
                     names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
                     self._fail(
@@ -717,7 +729,12 @@ class _Execution:
             return np.zeros(self.n1)
         return np.where(self.tracked, DOUBT_SIGMA * _major_sigma(self.cov), 0.0)
 
-    def _reroute(self, t: float, k: int, obstacles: np.ndarray, turn: float, why: str) -> None:
+    def _reroute(
+        self, t: float, k: int, obstacles: np.ndarray, turn: float, why: str, room: float = 1.0
+    ) -> None:
+        """Re-plan follower ``k``'s route from its estimate to its vertex around the
+        standing robots ``obstacles`` (kept 2 r + margin + ``room``) and the scene's
+        obstacles, backing off first from one it is too close to."""
         s = self.s
         r = s.robot.radius
         clear = 2.0 * r + s.motion.safety_margin
@@ -760,7 +777,7 @@ class _Execution:
             (float(self.goal[k, 0]), float(self.goal[k, 1])),
             turn,
             obstacles,
-            clear + 1.0,
+            clear + room,
             (s.arena.width, s.arena.height),
             r + 1.0,
             self.fixed,
@@ -772,6 +789,24 @@ class _Execution:
         self.waited[k] = 0
         self.state[k] = REPLANNING
         self.events.append(Event(t, "replan", k, None, f"{len(parts)} parts, {why}"))
+
+    def _reroute_deadlocked(self, t: float, active: np.ndarray) -> bool:
+        """Nobody has moved for `_DEADLOCK` intervals: route every follower that wants to
+        move around all the others where they stand, with `DEADLOCK_ROOM` more room for
+        each time this happened, at most `DEADLOCK_REROUTES` times. False: no more."""
+        if self.deadlock_reroutes >= DEADLOCK_REROUTES:
+            return False
+        self.deadlock_reroutes += 1
+        room = 1.0 + DEADLOCK_ROOM * self.deadlock_reroutes
+        known = self.tracked.copy()
+        known[0] = True
+        for k in np.flatnonzero(active).tolist():
+            others = known.copy()
+            others[k] = False
+            standing = np.vstack((self.mean[others, :2], self.unseen))
+            why = f"around standing robots, {room:g} units of room: nobody could move"
+            self._reroute(t, k, standing, 0.0, why, room)
+        return True
 
     def _replan_if_off(self, t: float, rows: np.ndarray, cross: np.ndarray, go: np.ndarray) -> None:
         off = rows[(cross > self.s.motion.replan_distance) & go[rows]]

@@ -547,3 +547,29 @@ def test_far_hits_between_followers_are_left_out_of_the_joint_update() -> None:
     assert ((everything.a == 0) & (rho > limit)).any()  # the leader's far hits are kept
     for name in ("a", "b", "q", "sigma"):
         np.testing.assert_array_equal(getattr(kept, name), getattr(everything, name)[~far])
+
+
+@pytest.mark.parametrize("reroutes", [0, 2])
+def test_a_deadlock_is_routed_round_with_more_room(
+    reroutes: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The scale benchmark's 7-follower trial 128 (minimum time): F2's re-planned route
+    passes a robot standing on its vertex 1 unit beyond where supervision stops a
+    follower, pure pursuit cuts the corner by more, and supervision stops it at every
+    attempt. Without the deadlock's re-route (none allowed) the run fails there; with
+    it, F2 is routed round with 2 units of room, and every follower arrives with no
+    contact."""
+    from polyform_gui.core import simulation as sim
+
+    monkeypatch.setattr(sim, "DEADLOCK_REROUTES", reroutes)
+    spread, side = 150.0, 500.0  # benchmarks/scale.py's geometry(7)
+    base = S.Scenario(arena=S.Arena(side, side), solver="exact")
+    s = S.random_scenario(7, spread, np.random.default_rng(1000 * 7 + 128), base=base)
+    run = simulate(s, "minimum-time")
+    rerouted = [e for e in run.events if e.kind == "replan" and "nobody could move" in e.detail]
+    if reroutes == 0:
+        assert not run.metrics.success
+        assert "deadlock" in run.metrics.failure and not rerouted
+    else:
+        assert run.metrics.success and run.metrics.collisions == 0
+        assert [e.robot for e in rerouted] == [2] and "2 units of room" in rerouted[0].detail
