@@ -310,8 +310,6 @@ def correct(
     # a slot of a robot held fixed points at column 0 with value 0, so the normal
     # equations are one sum over the rows' 5 x 5 outer products
     # (`kernels.gauss_newton_terms`, which also computes the residuals and weights).
-    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
-    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
     x = np.array(mean, dtype=np.float64, order="C")
     args = (
         np.ascontiguousarray(h.a, dtype=np.int64),
@@ -334,6 +332,8 @@ def correct(
             new_cov[free] = blocks
             return x_new, new_cov, int(h.size)
         # numpy and scipy say what went wrong (or there is nothing to iterate)
+    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
+    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
     H = np.zeros((3 * m, 3 * m))
     factor = None
     for _ in range(iterations):

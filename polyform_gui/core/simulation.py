@@ -116,6 +116,8 @@ OBSTACLE_ROUTE_EXTRA = 1.0
 #: deadlock changes.
 DEADLOCK_ROOM = 1.0
 DEADLOCK_REROUTES = 2
+#: Re-planned routes keep 2 r + motion.safety_margin + this from standing robots.
+_ROUTE_ROOM = 1.0
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -730,7 +732,13 @@ class _Execution:
         return np.where(self.tracked, DOUBT_SIGMA * _major_sigma(self.cov), 0.0)
 
     def _reroute(
-        self, t: float, k: int, obstacles: np.ndarray, turn: float, why: str, room: float = 1.0
+        self,
+        t: float,
+        k: int,
+        obstacles: np.ndarray,
+        turn: float,
+        why: str,
+        room: float = _ROUTE_ROOM,
     ) -> None:
         """Re-plan follower ``k``'s route from its estimate to its vertex around the
         standing robots ``obstacles`` (kept 2 r + margin + ``room``) and the scene's
@@ -797,7 +805,7 @@ class _Execution:
         if self.deadlock_reroutes >= DEADLOCK_REROUTES:
             return False
         self.deadlock_reroutes += 1
-        room = 1.0 + DEADLOCK_ROOM * self.deadlock_reroutes
+        room = _ROUTE_ROOM + DEADLOCK_ROOM * self.deadlock_reroutes
         known = self.tracked.copy()
         known[0] = True
         for k in np.flatnonzero(active).tolist():
