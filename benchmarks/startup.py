@@ -33,6 +33,7 @@ def main() -> None:
             "polyform --help": "['--help']",
             "polyform run --seed x": "['run', '--seed', 'x']",
             "polyform run bad.json": f"['run', {str(bad)!r}]",
+            "polyform run --set rate=0": "['run', '--set', 'lidar.rate_hz=0']",
         }
         print(f"{'command':28} {'lazy':>8} {'eager':>8} {'ratio':>6}")
         for name, argv in cases.items():

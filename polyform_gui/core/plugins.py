@@ -23,12 +23,14 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from importlib import metadata
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .assignment import Assignment
 from .choices import METHODS
+
+if TYPE_CHECKING:  # scipy loads with it: validating a scenario need not wait for it
+    from .assignment import Assignment
 
 GROUP = "polyform.methods"
 
@@ -138,6 +140,8 @@ def plugin_assign(name: str, cost: np.ndarray) -> Assignment:
     except Exception as exc:  # noqa: BLE001 - reported, not fatal
         raise PluginError(f"method {name} failed: {type(exc).__name__}: {exc}") from None
     goal_of = check_permutation(name, answer, cost.shape[0])
+    from .assignment import Assignment
+
     picked = np.asarray(cost, dtype=float)[np.arange(len(goal_of)), goal_of]
     return Assignment(
         goal_of=goal_of,

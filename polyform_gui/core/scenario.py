@@ -352,14 +352,17 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
     ):
         if value not in choices:
             raise ScenarioError(path, value, f"must be one of {', '.join(choices)}")
-    from .plugins import method_names  # the built-in methods and installed plugins
-
     for name, allowed in (
         ("estimator", ESTIMATORS),
-        ("method", method_names()),
+        ("method", METHODS),
         ("solver", SOLVERS),
         ("profile", PROFILES),
     ):
+        if name == "method" and s.method not in METHODS:
+            # only then the installed plugins, whose entry points take a while to list
+            from .plugins import method_names
+
+            allowed = method_names()
         if getattr(s, name) not in allowed:
             raise ScenarioError(name, getattr(s, name), f"must be one of {', '.join(allowed)}")
     if not 0 <= s.seed <= MAX_SEED:

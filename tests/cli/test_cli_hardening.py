@@ -44,3 +44,34 @@ def test_a_sweep_writes_its_provenance_and_resumes_a_larger_one(tmp_path, capsys
     assert results.read(out).provenance["trials"] == 3
     leftovers = sorted(p.name for p in tmp_path.iterdir())
     assert leftovers == ["g.csv", "g.csv.provenance.json"]  # no .partial, no .lock
+
+
+def _modules_after(argv: list[str]) -> tuple[int, set[str], str]:
+    """Run the command line on ``argv`` in a fresh interpreter: its exit code, the top-level
+    packages and pipeline modules it loaded, its stderr."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\nfrom polyform_gui import cli\n"
+        f"try:\n    rc = cli.main({argv!r})\nexcept SystemExit as e:\n    rc = e.code\n"
+        "mods = {m.split('.')[0] for m in sys.modules}\n"
+        "mods |= {m for m in sys.modules if m.startswith('polyform_gui.core.')}\n"
+        "print(rc)\nprint(' '.join(sorted(mods)))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    rc, mods = out.stdout.strip().splitlines()[-2:]
+    return int(rc), set(mods.split()), out.stderr
+
+
+def test_help_and_refused_input_answer_before_the_heavy_imports() -> None:
+    rc, mods, _ = _modules_after(["--help"])
+    assert rc == 0 and "numpy" not in mods and "scipy" not in mods
+    # a refused field of a scenario needs the scenario's checks, not scipy or the pipeline
+    rc, mods, err = _modules_after(["run", "--set", "lidar.rate_hz=0"])
+    assert rc == 2 and "lidar.rate_hz" in err
+    assert "scipy" not in mods and "numba" not in mods
+    assert "polyform_gui.core.simulation" not in mods
+    # an unknown method is checked against the installed plugins too, and still refused
+    rc, mods, err = _modules_after(["run", "--set", "method=no-such-method"])
+    assert rc == 2 and "method" in err and "no-such-method" in err
