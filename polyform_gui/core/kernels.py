@@ -120,21 +120,47 @@ def cast_discs(  # pragma: no cover - compiled
 
 @numba.njit(cache=_CACHE, nogil=True)
 def sweep_ranges(  # pragma: no cover - compiled
-    p: np.ndarray, local: np.ndarray, w: float, h: float, radius: float
+    p: np.ndarray,
+    local: np.ndarray,
+    w: float,
+    h: float,
+    radius: float,
+    kept_p: np.ndarray,
+    walls: np.ndarray,
+    cos_a: np.ndarray,
+    sin_a: np.ndarray,
 ) -> tuple[np.ndarray, bool]:
     """Every robot's noise-free ranges in an arena without obstacles: `box_exit`, then
     `cast_discs`, as `lidar.true_ranges` calls them. The second value is False when a
     robot stands outside the arena: then the ranges are not all computed, and the
-    caller asks `lidar.true_ranges`, which has the general test for it."""
+    caller asks `lidar.true_ranges`, which has the general test for it.
+
+    ``kept_p`` (n, 3) and ``walls``, ``cos_a``, ``sin_a`` (n, beams) are the poses of the
+    last call and `box_exit`'s answers for them, updated here in place: a robot whose
+    pose is the same, bit for bit, keeps its row (a robot standing still; a nan pose is
+    never the same), the others' rows are computed again."""
     n = p.shape[0]
-    rows = np.arange(n)
-    out, cos_a, sin_a = box_exit(p, rows, local, w, h)
+    changed = np.empty(n, np.int64)
+    m = 0
+    for i in range(n):
+        if not (p[i, 0] == kept_p[i, 0] and p[i, 1] == kept_p[i, 1] and p[i, 2] == kept_p[i, 2]):
+            changed[m] = i
+            m += 1
+    rows = changed[:m]
+    out, ca, sa = box_exit(p, rows, local, w, h)
+    for r in range(m):
+        i = rows[r]
+        walls[i] = out[r]
+        cos_a[i] = ca[r]
+        sin_a[i] = sa[r]
+        kept_p[i] = p[i]
+    ranges = walls.copy()
     for i in range(n):
         if not (p[i, 0] >= 0.0 and p[i, 0] <= w and p[i, 1] >= 0.0 and p[i, 1] <= h):
-            return out, False
-    target = np.full(out.shape, -2, np.int64)  # every beam that returns meets a wall
-    cast_discs(p, rows, local, radius, out, target, cos_a, sin_a)
-    return out, True
+            return ranges, False
+    target = np.full(ranges.shape, -2, np.int64)  # every beam that returns meets a wall
+    cast_discs(p, np.arange(n), local, radius, ranges, target, cos_a, sin_a)
+    return ranges, True
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -224,6 +250,44 @@ def sightings(  # pragma: no cover - compiled
     """The kept hits of `estimation.sightings` for its gated pairs (k = row of ``ranges``,
     scanner a, target b): (pair index, beam, local point q, sigma) in pair-then-beam order,
     one per (row, beam), the one whose residual is smallest (the first of equals)."""
+    return _sightings(
+        ranges, kk, aa, bb, rel, dist, gate, mean, radius, step, noise_frac, sigma_floor,
+        gate_sigma, np.zeros(kk.shape[0], np.bool_),
+    )  # fmt: skip
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _hit_residual(  # pragma: no cover - compiled
+    mean: np.ndarray, a: int, b: int, c: float, s: float, qx: float, qy: float, radius: float
+) -> float:
+    """How far the point q (scanner a's frame; c, s: its heading's cosine and sine) lies
+    from the edge of b's disc."""
+    wx = mean[a, 0] + c * qx - s * qy
+    wy = mean[a, 1] + s * qx + c * qy
+    return abs(math.hypot(wx - mean[b, 0], wy - mean[b, 1]) - radius)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def _sightings(  # pragma: no cover - compiled
+    ranges: np.ndarray,
+    kk: np.ndarray,
+    aa: np.ndarray,
+    bb: np.ndarray,
+    rel: np.ndarray,
+    dist: np.ndarray,
+    gate: np.ndarray,
+    mean: np.ndarray,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    sigma_floor: float,
+    gate_sigma: float,
+    dropped: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`sightings`, where the pairs ``dropped`` are those whose every hit the caller will
+    drop: their hits are not kept, but where one of them would have been a beam's hit
+    (a smaller residual than the beam's best among the others, or an equal one from an
+    earlier pair), that beam keeps no hit, as the caller's dropping it would leave it."""
     nb = ranges.shape[1]
     npair = kk.shape[0]
     lo = np.empty(npair, np.int64)
@@ -235,7 +299,8 @@ def sightings(  # pragma: no cover - compiled
         lo[t] = math.ceil((bearing - half) / step)
         c = math.floor((bearing + half) / step) - lo[t] + 1
         cnt[t] = min(max(c, 0), nb)
-        total += cnt[t]
+        if not dropped[t]:
+            total += cnt[t]
     c_pair = np.empty(total, np.int64)
     c_beam = np.empty(total, np.int64)
     c_q = np.empty((total, 2))
@@ -249,6 +314,8 @@ def sightings(  # pragma: no cover - compiled
     have = np.zeros(nb, np.bool_)
     m = 0
     for t in range(npair):
+        if dropped[t]:
+            continue
         a, b, row = aa[t], bb[t], kk[t]
         th = mean[a, 2]
         c, s = math.cos(th), math.sin(th)
@@ -262,9 +329,7 @@ def sightings(  # pragma: no cover - compiled
                 cos_b[beam], sin_b[beam] = math.cos(ang), math.sin(ang)
                 have[beam] = True
             qx, qy = rho * cos_b[beam], rho * sin_b[beam]
-            wx = mean[a, 0] + c * qx - s * qy
-            wy = mean[a, 1] + s * qx + c * qy
-            res = abs(math.hypot(wx - mean[b, 0], wy - mean[b, 1]) - radius)
+            res = _hit_residual(mean, a, b, c, s, qx, qy, radius)
             sig = max(noise_frac * rho, sigma_floor)
             if not res <= gate[t] + gate_sigma * sig:
                 continue
@@ -275,6 +340,28 @@ def sightings(  # pragma: no cover - compiled
             if prev < 0 or res < c_res[prev]:
                 best[row, beam] = m
             m += 1
+    for t in range(npair):  # where a dropped pair's hit would have won a beam
+        if not dropped[t]:
+            continue
+        a, b, row = aa[t], bb[t], kk[t]
+        th = mean[a, 2]
+        c, s = math.cos(th), math.sin(th)
+        for u in range(cnt[t]):
+            beam = (lo[t] + u) % nb
+            rho = ranges[row, beam]
+            prev = best[row, beam]
+            if prev < 0 or not math.isfinite(rho):
+                continue
+            if not have[beam]:
+                ang = beam * step
+                cos_b[beam], sin_b[beam] = math.cos(ang), math.sin(ang)
+                have[beam] = True
+            res = _hit_residual(mean, a, b, c, s, rho * cos_b[beam], rho * sin_b[beam], radius)
+            sig = max(noise_frac * rho, sigma_floor)
+            if not res <= gate[t] + gate_sigma * sig:
+                continue
+            if res < c_res[prev] or (res == c_res[prev] and t < c_pair[prev]):
+                best[row, beam] = -2  # that beam keeps nothing
     keep = np.zeros(m, np.bool_)
     for i in range(m):
         keep[i] = best[kk[c_pair[i]], c_beam[i]] == i
@@ -329,9 +416,19 @@ def sweep_hits(  # pragma: no cover - compiled
     kk, aa, bb, rel, dist, gate = gate_pairs(scanners, targets, mean, cov, radius, max_range)
     if kk.shape[0] == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0)
-    pair, _, q, sig = sightings(
+    # A pair of followers each of whose hits lies beyond ``follower_range`` (their disc,
+    # gate and the hit's own gate put together, with room for rounding) loses them all
+    # below: `_sightings` does not collect them, only what they would have displaced.
+    dropped = np.zeros(kk.shape[0], np.bool_)
+    if follower_range < max_range:
+        for t in range(kk.shape[0]):
+            if aa[t] != 0 and bb[t] != 0:
+                d = dist[t] - radius - gate[t]
+                nearest = min(d - gate_sigma * sigma_floor, d / (1.0 + gate_sigma * noise_frac))
+                dropped[t] = nearest > follower_range + 1e-9 * (1.0 + dist[t])
+    pair, _, q, sig = _sightings(
         sub, kk, aa, bb, rel, dist, gate, mean, radius, step, noise_frac, sigma_floor,
-        gate_sigma,
+        gate_sigma, dropped,
     )  # fmt: skip
     m = pair.shape[0]
     keep = np.ones(m, np.bool_)

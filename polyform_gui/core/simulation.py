@@ -358,18 +358,24 @@ class _Sensor:
         self.noise = self.spec.noise_frac
         self.floor = floor
         self.local = np.ascontiguousarray(self.spec.angles)  # the beams' angles, once
+        # `kernels.sweep_ranges`' last poses and their walls' ranges and beam directions
+        self._kept: tuple[np.ndarray, ...] | None = None
 
     def sweep(self, poses: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Every robot's measured ranges (n + 1, beams) at ``poses``: `lidar.true_ranges`
         and `lidar.measure`, in an arena without obstacles with every robot inside it in
         two compiled passes (`kernels.sweep_ranges`, `kernels.apply_noise`) between the
-        same draws."""
+        same draws; the walls' ranges of a robot standing where it stood at the last
+        sweep are those of the last sweep."""
         from . import kernels
 
         spec = self.spec
         if self.field.empty:
             p = np.ascontiguousarray(poses, dtype=np.float64)
-            r, inside = kernels.sweep_ranges(p, self.local, *self.arena, self.r)
+            n, nb = p.shape[0], self.local.shape[0]
+            if self._kept is None or self._kept[0].shape[0] != n:
+                self._kept = (np.full((n, 3), np.nan), *(np.empty((n, nb)) for _ in range(3)))
+            r, inside = kernels.sweep_ranges(p, self.local, *self.arena, self.r, *self._kept)
             if inside:
                 noisy = spec.noise_frac > 0
                 z = rng.standard_normal(r.shape) if noisy else np.zeros((0, 0))

@@ -696,6 +696,44 @@ def test_the_engines_sweep_equals_lidars(seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", SEEDS)
+def test_the_engines_sweeps_keep_only_what_stood_still(seed: int) -> None:
+    """Sweep after sweep, the engine keeps the walls' ranges of each robot standing where
+    it stood (`kernels.sweep_ranges`' kept rows): with some robots moved a little each
+    time (one turning on the spot, one by a last bit), one leaving the arena and coming
+    back to where it was, every sweep equals `lidar.true_ranges` then `lidar.measure`
+    bit for bit."""
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core import simulation as sim
+
+    g = np.random.default_rng(1550 + seed)
+    n = int(g.integers(4, 30))
+    side = float(g.choice([200.0, 500.0]))
+    poses = np.column_stack((g.uniform(R, side - R, (n, 2)), g.uniform(-4.0, 4.0, n)))
+    spec = LidarSpec(step_deg=float(g.choice([1.0, 2.0])), noise_frac=0.01)
+    s = sc.Scenario(arena=sc.Arena(side, side), lidar=spec)
+    sensor = sim._Sensor(s)
+    start = poses.copy()
+    for k in range(6):
+        if k > 0:
+            moved = g.random(n) < 0.4
+            poses = poses.copy()
+            poses[moved] += g.normal(0.0, 1.0, (int(moved.sum()), 3)) * (0.5, 0.5, 0.05)
+            poses[n - 2, 2] += 0.01  # a turn on the spot
+            poses[n - 1, 0] = np.nextafter(poses[n - 1, 0], np.inf)  # the smallest step
+        if k == 3:
+            poses[0, :2] = (-5.0, side / 2.0)  # outside: the general test
+        if k == 4:
+            poses[0] = start[0]  # back where it stood before it left
+        a, b = np.random.default_rng(seed + k), np.random.default_rng(seed + k)
+        got = sensor.sweep(poses, a)
+        true_r, _ = lidar.true_ranges(poses, s.robot.radius, spec, (side, side))
+        np.testing.assert_array_equal(got, lidar.measure(true_r, spec, b))
+        assert a.random() == b.random()
+        assert sensor._kept is not None  # what the next sweep compares with: these poses
+        np.testing.assert_array_equal(sensor._kept[0], poses)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("mode", ["cooperative", "leader"])
 def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
     """`simulation._Sensor.hits` (`kernels.sweep_hits`) against its numpy original: the
@@ -719,6 +757,44 @@ def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
     for name in ("a", "b", "q", "sigma"):
         np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
         assert getattr(got, name).dtype == getattr(want, name).dtype
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_a_far_followers_hits_still_take_their_beams_from_the_leader(seed: int) -> None:
+    """Follower 1 looks at the leader and at follower 2 predicted almost on one spot, 40-80
+    units off, beyond the followers' range: every hit on follower 2 is dropped, and the
+    engine does not collect them (`kernels._sightings`' dropped pairs). Where such a hit
+    has the smaller residual, the beam is follower 2's and keeps no hit at all: the
+    leader's hits are as few as the numpy original's, fewer than with follower 2 not
+    tracked."""
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core import simulation as sim
+
+    g = np.random.default_rng(1650 + seed)
+    d, ang = g.uniform(40.0, 80.0), g.uniform(-np.pi, np.pi)
+    u = np.array([np.cos(ang), np.sin(ang)])
+    poses = np.zeros((3, 3))
+    poses[1] = (250.0, 250.0, g.uniform(-np.pi, np.pi))
+    poses[2, :2] = poses[1, :2] + d * u
+    poses[0, :2] = poses[2, :2] + g.normal(0.0, 0.4, 2)  # the leader, on follower 2's spot
+    spec = LidarSpec(step_deg=float(g.choice([0.5, 1.0])), noise_frac=0.01)
+    true_r, _ = lidar.true_ranges(poses, R, spec, (500.0, 500.0))
+    ranges = lidar.measure(true_r, spec, g)
+    mean = poses.copy()
+    mean[2, :2] += g.normal(0.0, 0.3, 2)
+    cov = np.zeros((3, 3, 3))
+    cov[1:] = np.diag([0.04, 0.04, 1e-4])
+    s = sc.Scenario(lidar=spec, localization=sc.LocalizationSpec(follower_range=d - 2 * R - 5))
+    sensor = sim._Sensor(s)
+    tracked = np.array([False, True, True])
+    got = sensor.hits(ranges, mean, cov, tracked)
+    want = ref.sensor_hits(sensor, ranges, mean, cov, tracked)
+    for name in ("a", "b", "q", "sigma"):
+        np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
+    assert not ((want.a == 1) & (want.b == 2)).any()  # follower 2's hits: all dropped
+    alone = ref.sensor_hits(sensor, ranges, mean, cov, np.array([False, True, False]))
+    on_leader = int(((want.a == 1) & (want.b == 0)).sum())
+    assert 0 < on_leader < int(((alone.a == 1) & (alone.b == 0)).sum())
 
 
 @pytest.mark.parametrize("seed", SEEDS)
