@@ -1,4 +1,4 @@
-"""The leader's running estimate of every follower: one filter each, corrected jointly.
+"""The leader's running estimate of every follower: one filter over them all.
 
 State and prediction. Follower j's state is its pose ``(x, y, theta)`` with a 3 x 3
 covariance. Between sweeps the leader predicts every follower from the wheel speeds it
@@ -19,16 +19,23 @@ residual depends on a's full pose and b's position, so hits on the leader seen b
 follower carry that follower's heading (the reciprocal bearings of eq. 11), and hits
 between followers (the A and B matrices of eqs. 10-11) tie neighbours together.
 
-Joint solve. Each sweep, `correct` minimises the filters' priors plus all kept hit
+Joint solve. Each sweep, `correct` (or `correct_joint`) minimises the priors plus all kept hit
 residuals over every follower's pose at once (Gauss-Newton, two iterations: an iterated
 EKF update, with a Huber weight on each hit against mis-associations). The leader's pose
 is the anchor. With ``mode="leader"`` only hits involving the leader are used, every
 residual touches one follower, and the solve is one exact 3 x 3 update per follower.
-With ``mode="cooperative"`` hits between followers couple them; the normal equations are
-assembled block by block and solved densely (3N unknowns; N = 100 is a 300 x 300
-Cholesky). Each filter keeps the marginal covariance of its own pose: the cross
-covariances between followers are dropped after the solve, which makes cooperative
-estimates somewhat optimistic (measured in the NEES tests, documented there).
+With ``mode="cooperative"`` hits between followers couple them, and `correct_joint` keeps
+the followers' full covariance, cross covariances included: the prior of each solve is
+the inverse of the predicted full covariance (`predict_joint`: each cross block carried
+through the two robots' motion Jacobians since the last sweep), the normal equations are
+solved densely (3N unknowns), and the posterior is the whole inverse. A hit between two
+followers is then counted once. Keeping each follower's own block alone (`correct`, as
+the engine did before) takes the neighbours' estimates as independent of one's own at
+every sweep and counts their mutual hits again and again: at the end of seeded runs its
+position NEES was 24 at 7 followers, 171 at 20 and 1787 at 30, where 2 is consistent
+(`tests/core/test_closed_loop.py` checks the full filter's against chi-square). From
+`JOINT_UP_TO` tracked followers on, the dense inverses cost more than the engine's speed
+goals allow, and the blocks are kept alone.
 """
 
 from __future__ import annotations
@@ -228,7 +235,9 @@ def _residuals(
     return e, Ja, Jb, sig
 
 
-_POTRF, _POTRS, _TRTRI = get_lapack_funcs(("potrf", "potrs", "trtri"), (np.zeros((1, 1)),))
+_POTRF, _POTRS, _TRTRI, _POTRI = get_lapack_funcs(
+    ("potrf", "potrs", "trtri", "potri"), (np.zeros((1, 1)),)
+)
 
 #: From this many tracked followers on, `correct` takes the covariance blocks from the
 #: inverse of the Cholesky factor (`_inverse_blocks`) instead of solving for the whole
@@ -363,6 +372,127 @@ def correct(
             new_cov[free] = _cho_solve(factor, np.eye(3 * m))[ii, jj]
     new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
     return x, new_cov, int(h.size)
+
+
+#: Up to this many tracked followers the cooperative mode's filter keeps their full
+#: covariance (`correct_joint`); beyond, only each follower's block (`correct`). The full
+#: one costs two dense inverses of 3m x 3m a sweep: at 100 followers 13 ms against 4
+#: (one run 7-8.5 s instead of 4-5, past the 6 s the engine is held to), at 50 a
+#: fraction of a millisecond. The blocks alone count the followers' mutual hits again
+#: at every sweep and are overconfident: at the end of 20- and 30-follower runs their
+#: position NEES was 171 and 1787 (2 expected); the full covariance's, 7.5 and 6.7.
+JOINT_UP_TO = 60
+
+
+def _spd_inverse(a: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The inverse of the symmetric positive definite ``a`` and ``a``'s upper Cholesky
+    factor (LAPACK's potrf then potri), symmetric to the last bit."""
+    c = _cho_factor(a)
+    return _factor_inverse(c), c
+
+
+def _factor_inverse(c: FloatArray) -> FloatArray:
+    """inv(H) from H's upper Cholesky factor ``c`` (potri), both triangles filled."""
+    from . import kernels
+
+    v, info = _POTRI(c, lower=False, overwrite_c=False)
+    if info != 0:
+        raise LinAlgError(f"potri: the factor is singular at its {info}-th diagonal entry")
+    out = np.ascontiguousarray(v)
+    kernels.mirror_upper(out)
+    return out
+
+
+def correct_joint(
+    mean: FloatArray,
+    cov: FloatArray,
+    joint: FloatArray,
+    hits: Hits,
+    radius: float,
+    tracked: NDArray[np.bool_],
+    *,
+    iterations: int = 2,
+) -> tuple[FloatArray, FloatArray, FloatArray, int]:
+    """`correct` with the followers' full covariance: one extended Kalman filter over every
+    tracked follower together (the cooperative mode's filter).
+
+    ``joint`` (3n, 3n) is the predicted covariance of every robot's pose, robot k in rows
+    and columns 3k..3k+2; its diagonal blocks are ``cov``'s, and a follower not tracked
+    has zero cross blocks. The prior of the Gauss-Newton steps is the inverse of the
+    tracked followers' block of it, cross covariances and all, so a hit between two
+    followers is counted once: a filter that kept only ``cov``'s blocks would take its
+    neighbours' estimates as independent of its own at every sweep, count what their
+    mutual hits told them again and again, and believe its estimates far better than
+    they are (the position NEES of 20 followers, 4 sweeps a second for 10-20 s, was in
+    the hundreds). Returns the new means, covariance blocks, full covariance and the
+    number of hits used."""
+    from . import kernels
+
+    use, free, sa, sb, _ = kernels.update_slots(
+        np.ascontiguousarray(hits.a, dtype=np.int64),
+        np.ascontiguousarray(hits.b, dtype=np.int64),
+        np.ascontiguousarray(tracked, dtype=np.bool_),
+    )
+    if use.size == 0:
+        return mean, cov, joint, 0
+    h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
+    m = free.size
+    every = m == tracked.shape[0] - 1  # every follower tracked: one block, sliced
+    idx = (3 * free[:, None] + np.arange(3)[None, :]).reshape(-1)
+    prior = joint[3:, 3:] if every else joint[np.ix_(idx, idx)]
+    prior = 0.5 * (prior + prior.T)
+    try:
+        prior_info, _ = _spd_inverse(prior)
+    except LinAlgError:  # cross blocks that no longer fit the blocks: the blocks alone
+        blocks = np.zeros((m, 3, m, 3))
+        blocks[np.arange(m), :, np.arange(m), :] = cov[free]
+        prior_info, _ = _spd_inverse(blocks.reshape(3 * m, 3 * m))
+    x = np.array(mean, dtype=np.float64, order="C")
+    args = (
+        np.ascontiguousarray(h.a, dtype=np.int64),
+        np.ascontiguousarray(h.b, dtype=np.int64),
+        np.ascontiguousarray(h.q, dtype=np.float64),
+        np.ascontiguousarray(h.sigma, dtype=np.float64),
+        sa.astype(np.int64),
+        sb.astype(np.int64),
+    )
+    factor = None
+    for _ in range(max(iterations, 1)):
+        H, g_hits = kernels.gauss_newton_terms(
+            x, *args, float(radius), 3 * m, _HUBER, _MIN_INCIDENCE
+        )
+        dx = x[free] - mean[free]
+        dx[:, 2] = wrap_angle(dx[:, 2])
+        g = prior_info @ dx.reshape(-1) + g_hits
+        factor = _cho_factor(H + prior_info)
+        if iterations == 0:
+            break
+        step = -_cho_solve(factor, g).reshape(m, 3)
+        x[free] = x[free] + step
+        x[free, 2] = wrap_angle(x[free, 2])
+    assert factor is not None
+    post = _factor_inverse(factor)
+    new_joint = joint.copy()
+    if every:
+        new_joint[3:, 3:] = post
+    else:
+        new_joint[np.ix_(idx, idx)] = post
+    new_cov = cov.copy()
+    new_cov[free] = post.reshape(m, 3, m, 3)[np.arange(m), :, np.arange(m), :]
+    return x, new_cov, new_joint, int(h.size)
+
+
+def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> FloatArray:
+    """The full covariance predicted from the last update's ``joint`` to now: robot i's
+    motion since then is the product ``trans[i]`` (3 x 3) of its ticks' Jacobians, so
+    the cross block (i, j) is trans[i] joint[i, j] trans[j]^T (the slip of two robots is
+    independent), and the diagonal blocks are ``cov``'s, predicted tick by tick with the
+    slip added."""
+    n = cov.shape[0]
+    blocks = joint.reshape(n, 3, n, 3)
+    out = np.einsum("iab,ibjc,jdc->iajd", trans, blocks, trans, optimize=True)
+    out[np.arange(n), :, np.arange(n), :] = cov
+    return out.reshape(3 * n, 3 * n)
 
 
 # --------------------------------------------------------------------- track integrity

@@ -829,6 +829,15 @@ def _all_finite(a: np.ndarray) -> bool:  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def mirror_upper(a: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Copy the upper triangle of the square ``a`` onto its lower one, in place."""
+    n = a.shape[0]
+    for i in range(n):
+        for j in range(i):
+            a[i, j] = a[j, i]
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def update_slots(  # pragma: no cover - compiled
     a: np.ndarray, b: np.ndarray, tracked: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
@@ -1524,12 +1533,15 @@ def move_and_predict(  # pragma: no cover - compiled
     dt: float,
     travel: float,
     turn: float,
+    trans: np.ndarray,
 ) -> None:
     """One tick's motion, in place: the wheel distances of (v, w) over ``dt``
     (`guidance.wheel_distances`), the slip drawn as ``z`` (2, n) and ``z_turn`` (n,)
     (`estimation.odometry_draw`), the true poses moved on their exact arcs and the
     distance added to ``travelled``; then every tracked robot's estimate predicted
-    from the commanded distances (`estimation.predict`)."""
+    from the commanded distances (`estimation.predict`), and its prediction's Jacobian
+    multiplied into ``trans`` (n, 3, 3; empty: not kept), the product since the last
+    joint update (`estimation.predict_joint`)."""
     k2 = travel * travel
     F = np.zeros((3, 3))
     G = np.zeros((3, 2))
@@ -1574,6 +1586,8 @@ def move_and_predict(  # pragma: no cover - compiled
         Q[1, 1] = k2 * (ar + al) / (axle * axle) + turn * turn * abs(dr - dl) / axle
         Q[0, 1] = Q[1, 0] = 0.5 * k2 * (ar - al) / axle
         cov[i] = np.dot(np.dot(F, cov[i]), F.T) + np.dot(np.dot(G, Q), G.T)
+        if trans.shape[0] > 0:
+            trans[i] = np.dot(F, trans[i])
 
 
 @numba.njit(cache=_CACHE, nogil=True)

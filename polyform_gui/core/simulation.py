@@ -61,7 +61,7 @@ import numpy as np
 from . import capt, estimation, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
-from .estimation import Hits, correct
+from .estimation import Hits, correct, correct_joint
 from .formation import ROTATION_STEPS, best_rotation, formation_goals
 from .guidance import make_polylines, polyline, replace_line, steer
 from .lidar import Scan, measure, sweep_all, true_ranges
@@ -360,6 +360,21 @@ class _Sensor:
         self.local = np.ascontiguousarray(self.spec.angles)  # the beams' angles, once
         # `kernels.sweep_ranges`' last poses and their walls' ranges and beam directions
         self._kept: tuple[np.ndarray, ...] | None = None
+        # the cooperative filter's full covariance at its last update, and each robot's
+        # motion Jacobians multiplied since (`estimation.correct_joint`, `predict_joint`)
+        self.joint: np.ndarray | None = None
+        self.trans = np.zeros((0, 3, 3))
+
+    def _start_joint(self, n: int) -> None:
+        self.joint = np.zeros((3 * n, 3 * n))
+        self.trans = np.tile(np.eye(3), (n, 1, 1))
+
+    def decouple(self, k: int) -> None:
+        """Robot k's estimate starts again (forgotten, or found): no cross covariance."""
+        if self.joint is not None:
+            self.joint[3 * k : 3 * k + 3, :] = 0.0
+            self.joint[:, 3 * k : 3 * k + 3] = 0.0
+            self.trans[k] = np.eye(3)
 
     def sweep(self, poses: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Every robot's measured ranges (n + 1, beams) at ``poses``: `lidar.true_ranges`
@@ -422,7 +437,18 @@ class _Sensor:
             cov = cov.copy()
             cov[tracked] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
         h = self.hits(ranges, mean, cov, tracked)
-        return correct(mean, cov, h, self.r, tracked)
+        if not self.cooperative:  # every hit involves the leader: one filter per follower
+            return correct(mean, cov, h, self.r, tracked)
+        if int(tracked.sum()) > estimation.JOINT_UP_TO:  # the blocks alone (see there)
+            self.joint = None
+            return correct(mean, cov, h, self.r, tracked)
+        if self.joint is None or wide or self.joint.shape[0] != 3 * mean.shape[0]:
+            self._start_joint(mean.shape[0])
+        assert self.joint is not None
+        prior = estimation.predict_joint(self.joint, cov, self.trans)
+        x, new_cov, self.joint, used = correct_joint(mean, cov, prior, h, self.r, tracked)
+        self.trans[:] = np.eye(3)
+        return x, new_cov, used
 
 
 class _Execution:
@@ -576,6 +602,7 @@ class _Execution:
                 dt,
                 odo.travel,
                 odo.turn,
+                self.sense.trans,
             )
             self._contacts(t)
             lap("execute: move")
@@ -876,6 +903,7 @@ class _Execution:
             self.tracked[j] = True
             self.mean[j] = (e.x, e.y, e.theta)
             self.cov[j] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+            self.sense.decouple(j)
             rt = _route_around_leader(self.s, tuple(self.mean[j]), self.goal[j], None, self.fixed)
             self.routes[j] = rt
             self.lines = replace_line(self.lines, j, polyline(rt))
@@ -932,6 +960,7 @@ class _Execution:
 
     def _forget(self, gone: list[int]) -> None:
         for k in gone:
+            self.sense.decouple(k)
             self.tracked[k] = False
             self.cleared[k] = False  # found again, it waits for supervision to clear it
             self.state[k] = LOST

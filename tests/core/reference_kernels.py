@@ -531,9 +531,11 @@ def move_and_predict(
     dt: float,
     travel: float,
     turn: float,
+    trans: FloatArray | None = None,
 ) -> None:
     """The tick's motion as the loop did it, in place: wheel distances, the slip of
-    `estimation.odometry_draw` (its draws given), the exact arcs, the prediction."""
+    `estimation.odometry_draw` (its draws given), the exact arcs, the prediction (and,
+    given ``trans``, its Jacobian multiplied in)."""
     dr, dl = wheel_distances(v, w, axle, dt)
     ar, al = np.abs(dr), np.abs(dl)
     r = dr + travel * np.sqrt(ar) * z[0]
@@ -544,6 +546,13 @@ def move_and_predict(
     travelled += np.hypot(new_true[:, 0] - true[:, 0], new_true[:, 1] - true[:, 1])
     true[:] = new_true
     trk = tracked
+    if trans is not None and trans.shape[0] > 0:
+        half = 0.5 * (dr[trk] - dl[trk]) / axle
+        chord = 0.5 * (dr[trk] + dl[trk]) * np.sinc(half / np.pi)
+        mid = mean[trk, 2] + half
+        F = np.broadcast_to(np.eye(3), (mid.shape[0], 3, 3)).copy()
+        F[:, 0, 2], F[:, 1, 2] = -chord * np.sin(mid), chord * np.cos(mid)
+        trans[trk] = F @ trans[trk]
     mean[trk], cov[trk] = predict(mean[trk], cov[trk], dr[trk], dl[trk], axle, travel, turn)
 
 

@@ -121,6 +121,58 @@ def test_joint_correction_matches_scipy_least_squares() -> None:
     assert np.abs(x[1:, :2] - truth[1:, :2]).max() < 0.1
 
 
+def test_two_sweeps_in_turn_count_as_both_at_once() -> None:
+    """The cooperative filter keeps the followers' cross covariances, so two sweeps of
+    standing followers corrected one after the other leave the covariance that both
+    sweeps' hits give in one update (information adds up, each hit counted once); the
+    blocks alone, the others taken as independent after the first sweep, end far more
+    confident than the hits allow."""
+    from polyform_gui.core.estimation import correct_joint
+
+    g = np.random.default_rng(5)
+    truth = np.array(
+        [[250.0, 250.0, 0.3], [290.0, 255.0, 1.0], [265.0, 295.0, -2.0], [300.0, 300.0, 2.5]]
+    )
+    spec = LidarSpec(noise_frac=0.0)
+    exact, _ = true_ranges(truth, R, spec, (500.0, 500.0))
+    noisy = dataclasses.replace(spec, noise_frac=0.01)
+    mean = truth + g.normal(0.0, 0.3, truth.shape) * np.array([[0.0], [1.0], [1.0], [1.0]]) * (
+        1,
+        1,
+        0.02,
+    )
+    cov = np.zeros((4, 3, 3))
+    cov[1:] = np.diag([1.0, 1.0, 0.01])
+    want = ~np.eye(4, dtype=bool)
+    tracked = np.array([False, True, True, True])
+    sweeps = []
+    for _ in range(2):
+        r = measure(exact, noisy, g)
+        sweeps.append(sightings(r, np.arange(4), want, mean, cov, R, spec.step_rad, 0.01, 1e9))
+    both = Hits(
+        *(np.concatenate([getattr(h, f) for h in sweeps]) for f in ("a", "b", "q", "sigma"))
+    )
+
+    def joint(c: np.ndarray) -> np.ndarray:
+        out = np.zeros((12, 12))
+        for k in range(4):
+            out[3 * k : 3 * k + 3, 3 * k : 3 * k + 3] = c[k]
+        return out
+
+    x1, c1, j1, _ = correct_joint(mean, cov, joint(cov), sweeps[0], R, tracked, iterations=8)
+    x2, c2, j2, _ = correct_joint(x1, c1, j1, sweeps[1], R, tracked, iterations=8)
+    xb, cb, jb, _ = correct_joint(mean, cov, joint(cov), both, R, tracked, iterations=8)
+    np.testing.assert_allclose(j2, jb, rtol=0.02, atol=1e-5)
+    np.testing.assert_allclose(x2, xb, atol=2e-3)
+    # the blocks alone: the second sweep's prior forgets how the first tied them
+    _, p1, _ = correct(mean, cov, sweeps[0], R, tracked, iterations=8)
+    _, p2, _ = correct(x1, p1, sweeps[1], R, tracked, iterations=8)
+    assert (
+        np.trace(p2[1:, :2, :2], axis1=1, axis2=2).sum()
+        < 0.8 * np.trace(cb[1:, :2, :2], axis1=1, axis2=2).sum()
+    )
+
+
 @pytest.mark.parametrize("m", [1, 4, 30, 57])
 def test_covariance_blocks_equal_the_whole_inverse(m: int) -> None:
     # The diagonal 3 x 3 blocks a large team's covariance is read from, against numpy's
@@ -174,13 +226,14 @@ def test_a_large_team_s_correction_equals_the_whole_solve(
     assert not np.array_equal(P, P_w)  # the two paths really were taken
 
 
-def _nees_runs(mode: str, n_runs: int) -> np.ndarray:
-    """NEES of every tracked follower's position at the end of seeded runs."""
+def _nees_runs(mode: str, n_runs: int, n: int = 4, spread: float = 180.0) -> np.ndarray:
+    """NEES of every tracked follower's position in the middle and at the end of seeded
+    runs of ``n`` followers."""
     out = []
     rng = np.random.default_rng(11)
     for _ in range(n_runs):
         base = S.Scenario(localization=S.LocalizationSpec(mode))
-        s = S.random_scenario(4, 180.0, rng, base=base)
+        s = S.random_scenario(n, spread, rng, base=base)
         run = simulate(s)
         assert run.estimates is not None and run.covariances is not None
         for k in range(1, s.n_followers + 1):
@@ -207,11 +260,19 @@ def test_filter_error_is_consistent_with_its_covariance() -> None:
     assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
 
 
-def test_cooperative_covariance_is_not_wildly_optimistic() -> None:
-    # Cooperative: dropping the cross covariances after each joint solve makes the
-    # filters somewhat optimistic; bound how much (documented in estimation.py).
-    nees = _nees_runs("cooperative", 12)
-    assert nees.mean() <= 4.0 * 2.0
+@pytest.mark.parametrize(("n", "spread"), [(4, 180.0), (7, 150.0), (12, 200.0)])
+def test_cooperative_filter_is_consistent_with_its_covariance(n: int, spread: float) -> None:
+    # Cooperative: one filter over all followers, their cross covariances kept
+    # (`estimation.correct_joint`), so a hit between two followers counts once; the
+    # position NEES's mean within the 99 % interval of that many chi2(2) draws' mean.
+    # The blocks alone (each follower's covariance, the others' taken as independent
+    # of it at every sweep) count the mutual hits again and again: 9 and 22 here.
+    nees = _nees_runs("cooperative", 10, n, spread)
+    k = nees.size
+    assert k >= 8 * n
+    lo = stats.chi2.ppf(0.005, 2 * k) / k
+    hi = stats.chi2.ppf(0.995, 2 * k) / k
+    assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
 
 
 def test_cooperative_beats_leader_only_on_a_chain() -> None:
@@ -479,18 +540,18 @@ def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
     check off F2 follows F1's hits and the run fails."""
     from polyform_gui.core import estimation, simulation
 
-    real = simulation.correct
+    real = simulation.correct_joint
     calls = {"n": 0}
 
-    def latched(mean, cov, hits, r, tracked):  # type: ignore[no-untyped-def]
-        m, c, k = real(mean, cov, hits, r, tracked)
+    def latched(mean, cov, joint, hits, r, tracked):  # type: ignore[no-untyped-def]
+        m, c, j, k = real(mean, cov, joint, hits, r, tracked)
         calls["n"] += 1
         if calls["n"] == 6:
             m, c = m.copy(), c.copy()
             m[2], c[2] = m[1] + (0.3, 0.0, 0.0), c[1]
-        return m, c, k
+        return m, c, j, k
 
-    monkeypatch.setattr(simulation, "correct", latched)
+    monkeypatch.setattr(simulation, "correct_joint", latched)
     s = S.random_scenario(5, 150.0, np.random.default_rng(seed))
     run = simulate(s, "least-power")
     lost = [e for e in run.events if e.kind == "lost"]

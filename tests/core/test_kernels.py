@@ -363,15 +363,27 @@ def test_motion_and_prediction_equal_numpy(seed: int) -> None:
     travelled = g.uniform(0.0, 100.0, n)
     ours = [x.copy() for x in (true, mean, cov, travelled)]
     theirs = [x.copy() for x in (true, mean, cov, travelled)]
+    trans = g.normal(0.0, 1.0, (n, 3, 3))
+    kept = trans.copy()
     kernels.move_and_predict(
-        ours[0], ours[1], ours[2], tracked, v, w, z, z_turn, ours[3], 16.0, 0.05, 0.05, 0.02
-    )
+        ours[0], ours[1], ours[2], tracked, v, w, z, z_turn, ours[3], 16.0, 0.05, 0.05, 0.02,
+        kept,
+    )  # fmt: skip
     ref.move_and_predict(
         theirs[0], theirs[1], theirs[2], tracked, v, w, z, z_turn, theirs[3], 16.0, 0.05, 0.05, 0.02
     )
     for got, exp, before in zip(ours, theirs, (true, mean, cov, travelled), strict=True):
         np.testing.assert_array_equal(got, exp)
         assert not np.array_equal(exp, before)
+    # the prediction's Jacobian (eq. of the arc's chord at the mid heading), multiplied in
+    dr, dl = (v + 8.0 * w) * 0.05, (v - 8.0 * w) * 0.05
+    half = 0.5 * (dr - dl) / 16.0
+    chord = 0.5 * (dr + dl) * np.sinc(half / np.pi)
+    mid = mean[:, 2] + half
+    F = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    F[:, 0, 2], F[:, 1, 2] = -chord * np.sin(mid), chord * np.cos(mid)
+    want = np.where(tracked[:, None, None], F @ trans, trans)
+    np.testing.assert_allclose(kept, want, rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
