@@ -40,8 +40,10 @@ goals allow, and the blocks are kept alone.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -482,6 +484,17 @@ def correct_joint(
     return x, new_cov, new_joint, int(h.size)
 
 
+_PREDICT_JOINT = "iab,ibjc,jdc->iajd"
+
+
+@functools.cache
+def _predict_path(n: int) -> list[Any]:
+    """`predict_joint`'s contraction order for n robots: what ``optimize=True`` (numpy's
+    greedy search) finds, found once instead of at every sweep."""
+    a, b = np.zeros((n, 3, 3)), np.zeros((n, 3, n, 3))
+    return list(np.einsum_path(_PREDICT_JOINT, a, b, a, optimize="greedy")[0])
+
+
 def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> FloatArray:
     """The full covariance predicted from the last update's ``joint`` to now: robot i's
     motion since then is the product ``trans[i]`` (3 x 3) of its ticks' Jacobians, so
@@ -490,7 +503,7 @@ def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> Floa
     slip added."""
     n = cov.shape[0]
     blocks = joint.reshape(n, 3, n, 3)
-    out = np.einsum("iab,ibjc,jdc->iajd", trans, blocks, trans, optimize=True)
+    out = np.einsum(_PREDICT_JOINT, trans, blocks, trans, optimize=_predict_path(n))
     out[np.arange(n), :, np.arange(n), :] = cov
     return out.reshape(3 * n, 3 * n)
 
