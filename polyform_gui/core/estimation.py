@@ -288,6 +288,35 @@ def _inverse_blocks(c: FloatArray, m: int) -> FloatArray:
     return np.einsum("mik,mjk->mij", rows, rows)
 
 
+#: `kernels.gauss_newton_terms`' hit arguments: a, b, q, sigma, each hit's two slots
+_HitArgs = tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]
+
+
+def _used_hits(
+    hits: Hits, tracked: NDArray[np.bool_]
+) -> tuple[Hits, NDArray[np.int64], _HitArgs, bool]:
+    """The hits a correction uses (`kernels.update_slots`), the free robots, the compiled
+    sums' hit arguments (a, b, q, sigma and each hit's two slots) and whether two free
+    robots see each other."""
+    from . import kernels
+
+    use, free, sa, sb, coupled = kernels.update_slots(
+        np.ascontiguousarray(hits.a, dtype=np.int64),
+        np.ascontiguousarray(hits.b, dtype=np.int64),
+        np.ascontiguousarray(tracked, dtype=np.bool_),
+    )
+    h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
+    args = (
+        np.ascontiguousarray(h.a, dtype=np.int64),
+        np.ascontiguousarray(h.b, dtype=np.int64),
+        np.ascontiguousarray(h.q, dtype=np.float64),
+        np.ascontiguousarray(h.sigma, dtype=np.float64),
+        sa.astype(np.int64),
+        sb.astype(np.int64),
+    )
+    return h, free, args, bool(coupled)
+
+
 def correct(
     mean: FloatArray,
     cov: FloatArray,
@@ -307,14 +336,9 @@ def correct(
     from . import kernels
 
     # the hits used, the free robots and each hit's slots (`kernels.update_slots`)
-    use, free, sa, sb, coupled = kernels.update_slots(
-        np.ascontiguousarray(hits.a, dtype=np.int64),
-        np.ascontiguousarray(hits.b, dtype=np.int64),
-        np.ascontiguousarray(tracked, dtype=np.bool_),
-    )
-    if use.size == 0:
+    h, free, args, coupled = _used_hits(hits, tracked)
+    if h.size == 0:
         return mean, cov, 0
-    h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
     m = free.size
     prior_info = np.linalg.inv(cov[free])  # (m, 3, 3)
     # Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y);
@@ -322,14 +346,6 @@ def correct(
     # equations are one sum over the rows' 5 x 5 outer products
     # (`kernels.gauss_newton_terms`, which also computes the residuals and weights).
     x = np.array(mean, dtype=np.float64, order="C")
-    args = (
-        np.ascontiguousarray(h.a, dtype=np.int64),
-        np.ascontiguousarray(h.b, dtype=np.int64),
-        np.ascontiguousarray(h.q, dtype=np.float64),
-        np.ascontiguousarray(h.sigma, dtype=np.float64),
-        sa.astype(np.int64),
-        sb.astype(np.int64),
-    )
     if coupled:
         x_new, blocks, upper, status = kernels.joint_update(
             x, prior_info, free, *args, float(radius), _HUBER, _MIN_INCIDENCE,
@@ -430,14 +446,9 @@ def correct_joint(
     number of hits used."""
     from . import kernels
 
-    use, free, sa, sb, _ = kernels.update_slots(
-        np.ascontiguousarray(hits.a, dtype=np.int64),
-        np.ascontiguousarray(hits.b, dtype=np.int64),
-        np.ascontiguousarray(tracked, dtype=np.bool_),
-    )
-    if use.size == 0:
+    h, free, args, _ = _used_hits(hits, tracked)
+    if h.size == 0:
         return mean, cov, joint, 0
-    h = Hits(hits.a[use], hits.b[use], hits.q[use], hits.sigma[use])
     m = free.size
     every = m == tracked.shape[0] - 1  # every follower tracked: one block, sliced
     idx = (3 * free[:, None] + np.arange(3)[None, :]).reshape(-1)
@@ -450,14 +461,6 @@ def correct_joint(
         blocks[np.arange(m), :, np.arange(m), :] = cov[free]
         prior_info, _ = _spd_inverse(blocks.reshape(3 * m, 3 * m))
     x = np.array(mean, dtype=np.float64, order="C")
-    args = (
-        np.ascontiguousarray(h.a, dtype=np.int64),
-        np.ascontiguousarray(h.b, dtype=np.int64),
-        np.ascontiguousarray(h.q, dtype=np.float64),
-        np.ascontiguousarray(h.sigma, dtype=np.float64),
-        sa.astype(np.int64),
-        sb.astype(np.int64),
-    )
     factor = None
     for _ in range(max(iterations, 1)):
         H, g_hits = kernels.gauss_newton_terms(
