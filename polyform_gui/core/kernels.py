@@ -257,14 +257,37 @@ def sightings(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
-def _hit_residual(  # pragma: no cover - compiled
-    mean: np.ndarray, a: int, b: int, c: float, s: float, qx: float, qy: float, radius: float
-) -> float:
-    """How far the point q (scanner a's frame; c, s: its heading's cosine and sine) lies
-    from the edge of b's disc."""
+def _gated_hit(  # pragma: no cover - compiled
+    rho: float,
+    beam: int,
+    step: float,
+    beam_dir: np.ndarray,
+    have: np.ndarray,
+    mean: np.ndarray,
+    a: int,
+    b: int,
+    c: float,
+    s: float,
+    radius: float,
+    gate: float,
+    noise_frac: float,
+    sigma_floor: float,
+    gate_sigma: float,
+) -> tuple[bool, float, float, float, float]:
+    """Range ``rho`` on ``beam`` of scanner a (c, s: its heading's cosine and sine) as a
+    hit on b's disc: (within the gate, local point qx, qy, residual: how far the point
+    lies from the disc's edge, sigma). The beam's direction in the scanner's frame is
+    computed when first asked for and kept in ``beam_dir`` (the same values as inline)."""
+    if not have[beam]:
+        ang = beam * step
+        beam_dir[beam, 0], beam_dir[beam, 1] = math.cos(ang), math.sin(ang)
+        have[beam] = True
+    qx, qy = rho * beam_dir[beam, 0], rho * beam_dir[beam, 1]
     wx = mean[a, 0] + c * qx - s * qy
     wy = mean[a, 1] + s * qx + c * qy
-    return abs(math.hypot(wx - mean[b, 0], wy - mean[b, 1]) - radius)
+    res = abs(math.hypot(wx - mean[b, 0], wy - mean[b, 1]) - radius)
+    sig = max(noise_frac * rho, sigma_floor)
+    return res <= gate + gate_sigma * sig, qx, qy, res, sig
 
 
 @numba.njit(cache=_CACHE, nogil=True)
@@ -307,10 +330,7 @@ def _sightings(  # pragma: no cover - compiled
     c_sig = np.empty(total)
     c_res = np.empty(total)
     best = np.full((ranges.shape[0], nb), -1, np.int64)
-    # each beam's direction in the scanner's frame, computed when first asked for and
-    # kept (the same values as inline)
-    cos_b = np.empty(nb)
-    sin_b = np.empty(nb)
+    beam_dir = np.empty((nb, 2))  # each beam's direction, as `_gated_hit` needs it
     have = np.zeros(nb, np.bool_)
     m = 0
     for t in range(npair):
@@ -324,14 +344,11 @@ def _sightings(  # pragma: no cover - compiled
             rho = ranges[row, beam]
             if not math.isfinite(rho):
                 continue
-            if not have[beam]:
-                ang = beam * step
-                cos_b[beam], sin_b[beam] = math.cos(ang), math.sin(ang)
-                have[beam] = True
-            qx, qy = rho * cos_b[beam], rho * sin_b[beam]
-            res = _hit_residual(mean, a, b, c, s, qx, qy, radius)
-            sig = max(noise_frac * rho, sigma_floor)
-            if not res <= gate[t] + gate_sigma * sig:
+            ok, qx, qy, res, sig = _gated_hit(
+                rho, beam, step, beam_dir, have, mean, a, b, c, s, radius, gate[t],
+                noise_frac, sigma_floor, gate_sigma,
+            )  # fmt: skip
+            if not ok:
                 continue
             c_pair[m], c_beam[m] = t, beam
             c_q[m, 0], c_q[m, 1] = qx, qy
@@ -352,13 +369,11 @@ def _sightings(  # pragma: no cover - compiled
             prev = best[row, beam]
             if prev < 0 or not math.isfinite(rho):
                 continue
-            if not have[beam]:
-                ang = beam * step
-                cos_b[beam], sin_b[beam] = math.cos(ang), math.sin(ang)
-                have[beam] = True
-            res = _hit_residual(mean, a, b, c, s, rho * cos_b[beam], rho * sin_b[beam], radius)
-            sig = max(noise_frac * rho, sigma_floor)
-            if not res <= gate[t] + gate_sigma * sig:
+            ok, _, _, res, _ = _gated_hit(
+                rho, beam, step, beam_dir, have, mean, a, b, c, s, radius, gate[t],
+                noise_frac, sigma_floor, gate_sigma,
+            )  # fmt: skip
+            if not ok:
                 continue
             if res < c_res[prev] or (res == c_res[prev] and t < c_pair[prev]):
                 best[row, beam] = -2  # that beam keeps nothing
