@@ -206,6 +206,7 @@ def sightings(
         float(noise_frac),
         _SIGMA_FLOOR,
         _HIT_GATE_SIGMA,
+        np.zeros(kk.shape[0], dtype=np.bool_),  # no pair dropped
     )
     return Hits(aa[pair], bb[pair], q, sig)
 

@@ -232,31 +232,6 @@ def gate_pairs(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
-def sightings(  # pragma: no cover - compiled
-    ranges: np.ndarray,
-    kk: np.ndarray,
-    aa: np.ndarray,
-    bb: np.ndarray,
-    rel: np.ndarray,
-    dist: np.ndarray,
-    gate: np.ndarray,
-    mean: np.ndarray,
-    radius: float,
-    step: float,
-    noise_frac: float,
-    sigma_floor: float,
-    gate_sigma: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The kept hits of `estimation.sightings` for its gated pairs (k = row of ``ranges``,
-    scanner a, target b): (pair index, beam, local point q, sigma) in pair-then-beam order,
-    one per (row, beam), the one whose residual is smallest (the first of equals)."""
-    return _sightings(
-        ranges, kk, aa, bb, rel, dist, gate, mean, radius, step, noise_frac, sigma_floor,
-        gate_sigma, np.zeros(kk.shape[0], np.bool_),
-    )  # fmt: skip
-
-
-@numba.njit(cache=_CACHE, nogil=True)
 def _gated_hit(  # pragma: no cover - compiled
     rho: float,
     beam: int,
@@ -291,7 +266,7 @@ def _gated_hit(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
-def _sightings(  # pragma: no cover - compiled
+def sightings(  # pragma: no cover - compiled
     ranges: np.ndarray,
     kk: np.ndarray,
     aa: np.ndarray,
@@ -307,10 +282,14 @@ def _sightings(  # pragma: no cover - compiled
     gate_sigma: float,
     dropped: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """`sightings`, where the pairs ``dropped`` are those whose every hit the caller will
-    drop: their hits are not kept, but where one of them would have been a beam's hit
-    (a smaller residual than the beam's best among the others, or an equal one from an
-    earlier pair), that beam keeps no hit, as the caller's dropping it would leave it."""
+    """The kept hits of `estimation.sightings` for its gated pairs (k = row of ``ranges``,
+    scanner a, target b): (pair index, beam, local point q, sigma) in pair-then-beam order,
+    one per (row, beam), the one whose residual is smallest (the first of equals).
+
+    The pairs ``dropped`` are those whose every hit the caller will drop: their hits are
+    not kept, but where one of them would have been a beam's hit (a smaller residual than
+    the beam's best among the others, or an equal one from an earlier pair), that beam
+    keeps no hit, as the caller's dropping it would leave it."""
     nb = ranges.shape[1]
     npair = kk.shape[0]
     lo = np.empty(npair, np.int64)
@@ -433,7 +412,7 @@ def sweep_hits(  # pragma: no cover - compiled
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros(0)
     # A pair of followers each of whose hits lies beyond ``follower_range`` (their disc,
     # gate and the hit's own gate put together, with room for rounding) loses them all
-    # below: `_sightings` does not collect them, only what they would have displaced.
+    # below: `sightings` does not collect them, only what they would have displaced.
     dropped = np.zeros(kk.shape[0], np.bool_)
     if follower_range < max_range:
         for t in range(kk.shape[0]):
@@ -441,7 +420,7 @@ def sweep_hits(  # pragma: no cover - compiled
                 d = dist[t] - radius - gate[t]
                 nearest = min(d - gate_sigma * sigma_floor, d / (1.0 + gate_sigma * noise_frac))
                 dropped[t] = nearest > follower_range + 1e-9 * (1.0 + dist[t])
-    pair, _, q, sig = _sightings(
+    pair, _, q, sig = sightings(
         sub, kk, aa, bb, rel, dist, gate, mean, radius, step, noise_frac, sigma_floor,
         gate_sigma, dropped,
     )  # fmt: skip

@@ -775,7 +775,7 @@ def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
 def test_a_far_followers_hits_still_take_their_beams_from_the_leader(seed: int) -> None:
     """Follower 1 looks at the leader and at follower 2 predicted almost on one spot, 40-80
     units off, beyond the followers' range: every hit on follower 2 is dropped, and the
-    engine does not collect them (`kernels._sightings`' dropped pairs). Where such a hit
+    engine does not collect them (`kernels.sightings`' dropped pairs). Where such a hit
     has the smaller residual, the beam is follower 2's and keeps no hit at all: the
     leader's hits are as few as the numpy original's, fewer than with follower 2 not
     tracked."""
