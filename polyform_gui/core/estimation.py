@@ -403,11 +403,10 @@ def correct(
 JOINT_UP_TO = 60
 
 
-def _spd_inverse(a: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """The inverse of the symmetric positive definite ``a`` and ``a``'s upper Cholesky
-    factor (LAPACK's potrf then potri), symmetric to the last bit."""
-    c = _cho_factor(a)
-    return _factor_inverse(c), c
+def _spd_inverse(a: FloatArray) -> FloatArray:
+    """The inverse of the symmetric positive definite ``a`` (LAPACK's potrf then potri),
+    symmetric to the last bit."""
+    return _factor_inverse(_cho_factor(a))
 
 
 def _factor_inverse(c: FloatArray) -> FloatArray:
@@ -456,11 +455,11 @@ def correct_joint(
     prior = joint[3:, 3:] if every else joint[np.ix_(idx, idx)]
     prior = 0.5 * (prior + prior.T)
     try:
-        prior_info, _ = _spd_inverse(prior)
+        prior_info = _spd_inverse(prior)
     except LinAlgError:  # cross blocks that no longer fit the blocks: the blocks alone
         blocks = np.zeros((m, 3, m, 3))
         blocks[np.arange(m), :, np.arange(m), :] = cov[free]
-        prior_info, _ = _spd_inverse(blocks.reshape(3 * m, 3 * m))
+        prior_info = _spd_inverse(blocks.reshape(3 * m, 3 * m))
     x = np.array(mean, dtype=np.float64, order="C")
     factor = None
     for _ in range(max(iterations, 1)):
