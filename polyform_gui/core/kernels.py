@@ -232,6 +232,27 @@ def gate_pairs(  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
+def _range_rules_out(  # pragma: no cover - compiled
+    rho: float,
+    dist: float,
+    radius: float,
+    gate: float,
+    noise_frac: float,
+    sigma_floor: float,
+    gate_sigma: float,
+) -> bool:
+    """Whether range ``rho`` alone keeps a beam's point out of `_gated_hit`'s gate around
+    a disc whose centre is ``dist`` from the scanner: the point lies ``rho`` from the
+    scanner, so at least |rho - dist| from the centre (the triangle inequality), and its
+    residual is at least that less the radius. True only when that bound clears the gate
+    by a margin far above the rounding of `_gated_hit`'s own arithmetic, so that every
+    beam it rules out is one `_gated_hit` would have turned down."""
+    sig = max(noise_frac * rho, sigma_floor)
+    bound = radius + gate + gate_sigma * sig
+    return abs(rho - dist) > bound + 1e-9 * (1.0 + rho + dist)
+
+
+@numba.njit(cache=_CACHE, nogil=True)
 def _gated_hit(  # pragma: no cover - compiled
     rho: float,
     beam: int,
@@ -321,7 +342,9 @@ def sightings(  # pragma: no cover - compiled
         for u in range(cnt[t]):
             beam = (lo[t] + u) % nb
             rho = ranges[row, beam]
-            if not math.isfinite(rho):
+            if not math.isfinite(rho) or _range_rules_out(
+                rho, dist[t], radius, gate[t], noise_frac, sigma_floor, gate_sigma
+            ):
                 continue
             ok, qx, qy, res, sig = _gated_hit(
                 rho, beam, step, beam_dir, have, mean, a, b, c, s, radius, gate[t],
@@ -347,6 +370,8 @@ def sightings(  # pragma: no cover - compiled
             rho = ranges[row, beam]
             prev = best[row, beam]
             if prev < 0 or not math.isfinite(rho):
+                continue
+            if _range_rules_out(rho, dist[t], radius, gate[t], noise_frac, sigma_floor, gate_sigma):
                 continue
             ok, _, _, res, _ = _gated_hit(
                 rho, beam, step, beam_dir, have, mean, a, b, c, s, radius, gate[t],

@@ -843,3 +843,47 @@ def test_merged_pairs_equal_numpy(seed: int) -> None:
     for x, y in zip(got, want, strict=True):
         np.testing.assert_array_equal(x, y)
     assert got[0].size > 0 or n < 4
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_range_rules_out_only_beams_the_gate_turns_down(seed: int) -> None:
+    """`kernels._range_rules_out` skips a beam on its range alone (the triangle
+    inequality: the point lies at least |rho - dist| from the disc's centre). Every beam
+    it skips must be one `_gated_hit` rejects, above all where the bound is tight: a
+    beam pointing at the centre, its range a hair beyond the gate's edge on either side
+    (the range at which |rho - dist| equals radius + gate + 3 sigma(rho))."""
+    g = np.random.default_rng(500 + seed)
+    nb = 360
+    step = 2.0 * math.pi / nb
+    beam_dir = np.empty((nb, 2))
+    have = np.zeros(nb, np.bool_)
+    noise, floor, gsig = 0.01, 0.05, 3.0
+    ruled = tight = 0
+    for _ in range(4000):
+        mean = np.zeros((2, 3))
+        mean[0] = g.uniform(0, 1000), g.uniform(0, 1000), g.uniform(-math.pi, math.pi)
+        beam = int(g.integers(nb))
+        off = float(g.normal(0.0, 0.3 * step)) if g.random() < 0.3 else 0.0
+        ang = mean[0, 2] + beam * step + off  # the beam's world direction, often the centre's
+        d0 = float(g.uniform(2.5 * R, 800.0))
+        mean[1, :2] = mean[0, :2] + d0 * np.array([math.cos(ang), math.sin(ang)])
+        dist = math.hypot(mean[1, 0] - mean[0, 0], mean[1, 1] - mean[0, 1])
+        gate = float(g.uniform(0.5, R))
+        side = 1.0 if g.random() < 0.5 else -1.0
+        # the edge: |rho - dist| = R + gate + gsig * max(noise * rho, floor), solved for rho
+        edge = (dist + side * (R + gate)) / (1.0 - side * gsig * noise)
+        if noise * edge < floor:
+            edge = dist + side * (R + gate + gsig * floor)
+        rel = float(g.choice([0.0, 1e-15, 1e-12, 1e-10, 1e-8, 1e-6, 1e-3, 0.1]))
+        rho = edge * (1.0 + side * rel)
+        if rho <= 0:
+            continue
+        c, s = math.cos(mean[0, 2]), math.sin(mean[0, 2])
+        if kernels._range_rules_out(rho, dist, R, gate, noise, floor, gsig):
+            ruled += 1
+            tight += rel <= 1e-6
+            ok = kernels._gated_hit(
+                rho, beam, step, beam_dir, have, mean, 0, 1, c, s, R, gate, noise, floor, gsig
+            )[0]
+            assert not ok, (rho, dist, gate, rel)
+    assert ruled > 1000 and tight > 100  # it does skip beams, some right at the edge
