@@ -33,9 +33,9 @@ followers is then counted once. Keeping each follower's own block alone (`correc
 the engine did before) takes the neighbours' estimates as independent of one's own at
 every sweep and counts their mutual hits again and again: at the end of seeded runs its
 position NEES was 24 at 7 followers, 171 at 20 and 1787 at 30, where 2 is consistent
-(`tests/core/test_closed_loop.py` checks the full filter's against chi-square). From
-`JOINT_UP_TO` tracked followers on, the dense inverses cost more than the engine's speed
-goals allow, and the blocks are kept alone.
+(`tests/core/test_closed_loop.py` checks the full filter's against chi-square). It does
+so at every team size the scenario allows: at 100 followers and more the blocks alone
+were overconfident by a factor of hundreds and lost followers (`JOINT_UP_TO`).
 """
 
 from __future__ import annotations
@@ -394,13 +394,15 @@ def correct(
 
 
 #: Up to this many tracked followers the cooperative mode's filter keeps their full
-#: covariance (`correct_joint`); beyond, only each follower's block (`correct`). The full
-#: one costs two dense inverses of 3m x 3m a sweep: at 100 followers 13 ms against 4
-#: (one run 7-8.5 s instead of 4-5, past the 6 s the engine is held to), at 50 a
-#: fraction of a millisecond. The blocks alone count the followers' mutual hits again
-#: at every sweep and are overconfident: at the end of 20- and 30-follower runs their
-#: position NEES was 171 and 1787 (2 expected); the full covariance's, 7.5 and 6.7.
-JOINT_UP_TO = 60
+#: covariance (`correct_joint`); beyond, only each follower's block (`correct`). It is
+#: every team the scenario allows (`scenario.MAX_FOLLOWERS`): the blocks alone count the
+#: followers' mutual hits again at every sweep and are overconfident (position NEES at
+#: the end of 20-, 30- and 100-follower runs 171, 1787 and over a thousand, where 2 is
+#: consistent), and from 150 followers on they lose runs the full covariance completes.
+#: The full one costs two more dense inverses of 3m x 3m a sweep: at 100 followers about
+#: 4 ms of a sweep's 10, 10-30 % of a run. 0 keeps the blocks alone at every size (what
+#: ``benchmarks/consistency.py`` compares against).
+JOINT_UP_TO = 500
 
 
 def _spd_inverse(a: FloatArray) -> FloatArray:

@@ -275,6 +275,46 @@ def test_cooperative_filter_is_consistent_with_its_covariance(n: int, spread: fl
     assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
 
 
+def test_a_team_of_a_hundred_and_more_keeps_its_cross_covariances() -> None:
+    # Past 60 followers the filter used to keep each follower's own block alone, whose
+    # NEES at 100 followers was over a thousand; now the full covariance is kept at any
+    # size the scenario allows. Two sweeps of a standing 120-follower layout: the
+    # filter's joint covariance holds every robot, its diagonal blocks are the
+    # returned covariances, and neighbours that see each other are correlated.
+    from polyform_gui.core import estimation
+    from polyform_gui.core.simulation import _one_blas_thread, _Sensor
+
+    assert estimation.JOINT_UP_TO >= S.MAX_FOLLOWERS
+    _one_blas_thread()
+    n = 120
+    base = S.Scenario(arena=S.Arena(1500.0, 1500.0))
+    s = S.random_scenario(n, 600.0, np.random.default_rng(11), base=base)
+    sense = _Sensor(s)
+    g = np.random.default_rng(12)
+    true = s.poses()
+    mean = true + np.column_stack(
+        (g.normal(0, 0.5, n + 1), g.normal(0, 0.5, n + 1), g.normal(0, 0.01, n + 1))
+    )
+    mean[0] = true[0]
+    cov = np.zeros((n + 1, 3, 3))
+    cov[1:] = np.diag([0.25, 0.25, 1e-4])
+    tracked = np.ones(n + 1, dtype=bool)
+    tracked[0] = False
+    for _ in range(2):
+        mean, cov, used = sense.correct(sense.sweep(true, g), mean, cov, tracked, wide=False)
+        assert used > 0
+    joint = sense.joint
+    assert joint is not None and joint.shape == (3 * (n + 1), 3 * (n + 1))
+    blocks = joint.reshape(n + 1, 3, n + 1, 3)
+    for k in range(1, n + 1):
+        np.testing.assert_allclose(blocks[k, :, k, :], cov[k], rtol=1e-12, atol=1e-15)
+    d = np.hypot(*(true[1:, None, :2] - true[None, 1:, :2]).T)
+    near = [(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] < 40.0]
+    assert len(near) > 20
+    coupled = [np.abs(blocks[i + 1, :2, j + 1, :2]).max() > 1e-9 for i, j in near]
+    assert np.mean(coupled) > 0.9
+
+
 def test_cooperative_beats_leader_only_on_a_chain() -> None:
     # A chain of followers going away from the leader: the far end sees the leader only
     # at long range (1 % range noise), or not at all when nearer followers hide it.
