@@ -251,12 +251,13 @@ _POTRF, _POTRS, _TRTRI, _POTRI = get_lapack_funcs(
 BLOCK_INVERSE_FROM = 30
 
 
-def _cho_factor(a: FloatArray) -> FloatArray:
+def _cho_factor(a: FloatArray, *, overwrite: bool = False) -> FloatArray:
     """``scipy.linalg.cho_factor(a)[0]`` (upper, not cleaned): the same LAPACK call on the
-    same array, and the same errors, without the wrapper's per-call cost."""
+    same array, and the same errors, without the wrapper's per-call cost. ``overwrite``:
+    ``a`` may be factored in place (it is, when it is in Fortran order)."""
     if not np.isfinite(a).all():
         raise ValueError("array must not contain infs or NaNs")
-    c, info = _POTRF(a, lower=False, overwrite_a=False, clean=False)
+    c, info = _POTRF(a, lower=False, overwrite_a=overwrite, clean=False)
     if info > 0:
         raise LinAlgError(f"{info}-th leading minor of the array is not positive definite")
     if info < 0:
@@ -405,21 +406,30 @@ def correct(
 JOINT_UP_TO = 500
 
 
-def _spd_inverse(a: FloatArray) -> FloatArray:
-    """The inverse of the symmetric positive definite ``a`` (LAPACK's potrf then potri),
-    symmetric to the last bit."""
+def _spd_inverse(a: FloatArray, *, symmetric: bool = False) -> FloatArray:
+    """The inverse of the symmetric positive definite ``a`` (LAPACK's potrf on its upper
+    triangle, then potri), symmetric to the last bit. ``symmetric``: ``a`` is symmetric
+    to the last bit too, and may be overwritten: its transpose, the same numbers in
+    Fortran order, is factored in place instead of a copy."""
+    if symmetric:
+        return _factor_inverse(_cho_factor(a.T, overwrite=True))
     return _factor_inverse(_cho_factor(a))
 
 
 def _factor_inverse(c: FloatArray) -> FloatArray:
-    """inv(H) from H's upper Cholesky factor ``c`` (potri), both triangles filled."""
+    """inv(H) from H's upper Cholesky factor ``c`` (potri), both triangles filled, in C
+    order. ``c`` is overwritten when it is in Fortran order, as `_cho_factor` leaves it:
+    potri works in place, and the transpose of its answer, whose lower triangle holds the
+    inverse, is mirrored upwards (the same numbers as a C-order copy mirrored down)."""
     from . import kernels
 
-    v, info = _POTRI(c, lower=False, overwrite_c=False)
+    v, info = _POTRI(c, lower=False, overwrite_c=True)
     if info != 0:
         raise LinAlgError(f"potri: the factor is singular at its {info}-th diagonal entry")
-    out = np.ascontiguousarray(v)
-    kernels.mirror_upper(out)
+    out = np.asarray(v).T
+    if not out.flags.c_contiguous:
+        out = np.ascontiguousarray(out)
+    kernels.mirror_lower(out)
     return out
 
 
@@ -455,9 +465,9 @@ def correct_joint(
     every = m == tracked.shape[0] - 1  # every follower tracked: one block, sliced
     idx = (3 * free[:, None] + np.arange(3)[None, :]).reshape(-1)
     prior = joint[3:, 3:] if every else joint[np.ix_(idx, idx)]
-    prior = 0.5 * (prior + prior.T)
+    prior = 0.5 * (prior + prior.T)  # symmetric to the bit: a + b is b + a
     try:
-        prior_info = _spd_inverse(prior)
+        prior_info = _spd_inverse(prior, symmetric=True)
     except LinAlgError:  # cross blocks that no longer fit the blocks: the blocks alone
         blocks = np.zeros((m, 3, m, 3))
         blocks[np.arange(m), :, np.arange(m), :] = cov[free]
@@ -465,13 +475,16 @@ def correct_joint(
     x = np.array(mean, dtype=np.float64, order="C")
     factor = None
     for _ in range(max(iterations, 1)):
-        H, g_hits = kernels.gauss_newton_terms(
-            x, *args, float(radius), 3 * m, _HUBER, _MIN_INCIDENCE
+        # H's transpose plus prior_info (symmetric to the bit): its own transpose is
+        # H + prior_info in Fortran order, factored in place
+        Ht, g_hits = kernels.gauss_newton_terms(
+            x, *args, float(radius), 3 * m, _HUBER, _MIN_INCIDENCE, True
         )
         dx = x[free] - mean[free]
         dx[:, 2] = wrap_angle(dx[:, 2])
         g = prior_info @ dx.reshape(-1) + g_hits
-        factor = _cho_factor(H + prior_info)
+        Ht += prior_info
+        factor = _cho_factor(Ht.T, overwrite=True)
         if iterations == 0:
             break
         step = -_cho_solve(factor, g).reshape(m, 3)

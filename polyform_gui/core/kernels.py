@@ -745,16 +745,19 @@ def gauss_newton_terms(  # pragma: no cover - compiled
     size: int,
     huber: float,
     min_incidence: float,
+    transposed: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(H, g) of one Gauss-Newton step of `estimation.correct`, before the priors.
 
     For each hit: its residual and Jacobian (`estimation._residuals`), its Huber weight,
     and its 5 slots (scanner a's x, y, theta at ``3 sa``, target b's x, y at ``3 sb``; a
     robot held fixed has slot -1, whose entries are 0 at column 0), summed into H and g
-    hit by hit and slot by slot, the order in which ``np.bincount`` summed them."""
+    hit by hit and slot by slot, the order in which ``np.bincount`` summed them.
+    ``transposed``: H's transpose, the same sums (its ``.T`` is H in Fortran order, as
+    LAPACK takes it without a copy)."""
     H = np.zeros((size, size))
     g = np.zeros(size)
-    _gauss_newton_sums(H, g, False, x, a, b, q, sigma, sa, sb, radius, huber, min_incidence)
+    _gauss_newton_sums(H, g, transposed, x, a, b, q, sigma, sa, sb, radius, huber, min_incidence)
     return H, g
 
 
@@ -853,6 +856,15 @@ def mirror_upper(a: np.ndarray) -> None:  # pragma: no cover - compiled
     n = a.shape[0]
     for i in range(n):
         for j in range(i):
+            a[i, j] = a[j, i]
+
+
+@numba.njit(cache=_CACHE, nogil=True)
+def mirror_lower(a: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Copy the lower triangle of the square ``a`` onto its upper one, in place."""
+    n = a.shape[0]
+    for i in range(n):
+        for j in range(i + 1, n):
             a[i, j] = a[j, i]
 
 

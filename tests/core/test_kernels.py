@@ -887,3 +887,45 @@ def test_a_range_rules_out_only_beams_the_gate_turns_down(seed: int) -> None:
             )[0]
             assert not ok, (rho, dist, gate, rel)
     assert ruled > 1000 and tight > 100  # it does skip beams, some right at the edge
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_transposed_normal_equations_are_the_same_sums(seed: int) -> None:
+    """`kernels.gauss_newton_terms(..., transposed=True)` is H's transpose to the bit and
+    the same g: `estimation.correct_joint` hands its transpose to LAPACK as H."""
+    ranges, mean, cov, want, spec = _tracking_case(seed)
+    rows = want.any(axis=1)
+    scanners = np.arange(mean.shape[0])
+    hits = ref.sightings(
+        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
+    )
+    tracked = np.ones(mean.shape[0], dtype=bool)
+    tracked[0] = False
+    h, free, args, _ = estimation._used_hits(hits, tracked)
+    assert h.size > 0
+    x = np.ascontiguousarray(mean, dtype=np.float64)
+    size = 3 * free.size
+    consts = (R, size, estimation._HUBER, estimation._MIN_INCIDENCE)
+    H, g = kernels.gauss_newton_terms(x, *args, *consts)
+    Ht, gt = kernels.gauss_newton_terms(x, *args, *consts, True)
+    assert not np.array_equal(H, H.T)  # the sums' rounding makes H not quite symmetric
+    np.testing.assert_array_equal(Ht, H.T)
+    np.testing.assert_array_equal(gt, g)
+
+
+@pytest.mark.parametrize("n", [3, 40, 301])
+def test_the_in_place_inverse_is_the_copying_one(n: int) -> None:
+    """`estimation._spd_inverse(a, symmetric=True)` factors a's transpose in place: the
+    same numbers to the bit as the copying path, symmetric, and the inverse (scipy)."""
+    from scipy import linalg
+
+    g = np.random.default_rng(n)
+    b = g.normal(size=(n, n))
+    a = b @ b.T + n * np.eye(n)
+    a = 0.5 * (a + a.T)
+    plain = estimation._spd_inverse(a.copy())
+    fast = estimation._spd_inverse(a.copy(), symmetric=True)
+    np.testing.assert_array_equal(fast, plain)
+    np.testing.assert_array_equal(fast, fast.T)
+    assert fast.flags.c_contiguous
+    np.testing.assert_allclose(fast, linalg.inv(a), rtol=1e-10, atol=1e-13)
