@@ -118,6 +118,15 @@ def _tracking_case(seed: int, n: int | None = None):  # type: ignore[no-untyped-
     return ranges, mean, cov, want, spec
 
 
+def _reference_hits(ranges, mean, cov, want, spec):  # type: ignore[no-untyped-def]
+    """The numpy sightings of a `_tracking_case`: every robot wanting ``want``'s targets."""
+    rows = want.any(axis=1)
+    scanners = np.arange(mean.shape[0])
+    return ref.sightings(
+        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
+    )
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_sightings_equal_numpy(seed: int) -> None:
     ranges, mean, cov, want, spec = _tracking_case(seed)
@@ -139,11 +148,7 @@ def test_joint_correction_equals_numpy(seed: int, cooperative: bool) -> None:
         lead = np.zeros_like(want)
         lead[0], lead[:, 0] = want[0], want[:, 0]
         want = lead
-    rows = want.any(axis=1)
-    scanners = np.arange(mean.shape[0])
-    hits = ref.sightings(
-        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
-    )
+    hits = _reference_hits(ranges, mean, cov, want, spec)
     tracked = np.random.default_rng(seed).random(mean.shape[0]) < 0.8
     tracked[0] = False
     got = estimation.correct(mean, cov, hits, R, tracked)
@@ -159,11 +164,7 @@ def test_joint_correction_of_many_followers_equals_numpy(seed: int) -> None:
     factor back for the covariance blocks: the same, bit for bit, as the numpy path."""
     ranges, mean, cov, want, spec = _tracking_case(seed, 45)
     spec = dataclasses.replace(spec, max_range=6000.0)
-    rows = want.any(axis=1)
-    scanners = np.arange(mean.shape[0])
-    hits = ref.sightings(
-        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
-    )
+    hits = _reference_hits(ranges, mean, cov, want, spec)
     tracked = np.ones(mean.shape[0], dtype=bool)
     tracked[0] = False
     assert tracked.sum() >= estimation.BLOCK_INVERSE_FROM
@@ -894,11 +895,7 @@ def test_the_transposed_normal_equations_are_the_same_sums(seed: int) -> None:
     """`kernels.gauss_newton_terms(..., transposed=True)` is H's transpose to the bit and
     the same g: `estimation.correct_joint` hands its transpose to LAPACK as H."""
     ranges, mean, cov, want, spec = _tracking_case(seed)
-    rows = want.any(axis=1)
-    scanners = np.arange(mean.shape[0])
-    hits = ref.sightings(
-        ranges[rows], scanners[rows], want[rows], mean, cov, R, spec.step_rad, 0.01, spec.max_range
-    )
+    hits = _reference_hits(ranges, mean, cov, want, spec)
     tracked = np.ones(mean.shape[0], dtype=bool)
     tracked[0] = False
     h, free, args, _ = estimation._used_hits(hits, tracked)
