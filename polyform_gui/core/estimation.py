@@ -33,9 +33,9 @@ followers is then counted once. Keeping each follower's own block alone (`correc
 the engine did before) takes the neighbours' estimates as independent of one's own at
 every sweep and counts their mutual hits again and again: at the end of seeded runs its
 position NEES was 24 at 7 followers, 171 at 20 and 1787 at 30, where 2 is consistent
-(`tests/core/test_closed_loop.py` checks the full filter's against chi-square). It does
-so at every team size the scenario allows: at 100 followers and more the blocks alone
-were overconfident by a factor of hundreds and lost followers (`JOINT_UP_TO`).
+(`tests/core/test_closed_loop.py` checks the full filter's against chi-square). The
+full covariance is kept at every team size the scenario allows (`JOINT_UP_TO`): the
+blocks' NEES at 100 followers was over six thousand, and at 150 and 200 they lost runs.
 """
 
 from __future__ import annotations
