@@ -398,11 +398,12 @@ def correct(
 #: covariance (`correct_joint`); beyond, only each follower's block (`correct`). It is
 #: every team the scenario allows (`scenario.MAX_FOLLOWERS`): the blocks alone count the
 #: followers' mutual hits again at every sweep and are overconfident (position NEES at
-#: the end of 20-, 30- and 100-follower runs 171, 1787 and over a thousand, where 2 is
+#: the end of 20-, 30- and 100-follower runs 171, 1787 and over six thousand, where 2 is
 #: consistent), and from 150 followers on they lose runs the full covariance completes.
-#: The full one costs two more dense inverses of 3m x 3m a sweep: at 100 followers about
-#: 4 ms of a sweep's 10, 10-30 % of a run. 0 keeps the blocks alone at every size (what
-#: ``benchmarks/consistency.py`` compares against).
+#: The full one costs two more dense inverses of 3m x 3m a sweep; with LAPACK working in
+#: place a typical 100-follower run takes what it took with the blocks alone, the
+#: slowest of ``benchmarks/speed.py``'s five 5-8 % more. 0 keeps the blocks alone at
+#: every size (what ``benchmarks/consistency.py`` compares against).
 JOINT_UP_TO = 500
 
 

@@ -851,15 +851,6 @@ def _all_finite(a: np.ndarray) -> bool:  # pragma: no cover - compiled
 
 
 @numba.njit(cache=_CACHE, nogil=True)
-def mirror_upper(a: np.ndarray) -> None:  # pragma: no cover - compiled
-    """Copy the upper triangle of the square ``a`` onto its lower one, in place."""
-    n = a.shape[0]
-    for i in range(n):
-        for j in range(i):
-            a[i, j] = a[j, i]
-
-
-@numba.njit(cache=_CACHE, nogil=True)
 def mirror_lower(a: np.ndarray) -> None:  # pragma: no cover - compiled
     """Copy the lower triangle of the square ``a`` onto its upper one, in place."""
     n = a.shape[0]
