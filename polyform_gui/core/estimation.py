@@ -58,8 +58,10 @@ FloatArray = NDArray[np.float64]
 _HIT_GATE_SIGMA = 3.0
 # Huber threshold (in sigma) for a hit residual in the joint solve.
 _HUBER = 2.0
-# A grazing beam's range error moves its hit along the disc's surface, not across it;
-# the residual's sigma is the range sigma times |cos(incidence)|, at least this fraction.
+# The most grazing incidence (|cos|) a hit's residual is linearised at (`_residuals`):
+# the range residual's derivatives are taken at no smaller |cos|, and a hit point's
+# distance to the disc's edge (where the beam misses the estimated disc) has the range
+# sigma times |cos(incidence)|, at least this fraction.
 _MIN_INCIDENCE = 0.3
 # Smallest sigma assumed for one range reading (quantisation, numerical floor).
 _SIGMA_FLOOR = 0.05
@@ -218,7 +220,23 @@ def _no_hits() -> Hits:
 def _residuals(
     x: FloatArray, hits: Hits, radius: float
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Hit residuals and their Jacobians: e, de/dpose_a (m, 3), de/dxy_b (m, 2), sigma."""
+    """Hit residuals and their Jacobians: e, de/dpose_a (m, 3), de/dxy_b (m, 2), sigma.
+
+    Where the estimate's beam (from scanner a's pose, towards the hit) meets robot b's
+    estimated disc, the residual is the range along the beam: the range t at which the
+    beam would meet the disc, less the range measured, with the range's own sigma taken
+    at t (the noise is proportional to the range: the sigma the reading would have had
+    at the predicted range). Its derivatives are taken at an incidence no more grazing
+    than |cos| = `_MIN_INCIDENCE`: near the disc's edge t changes too fast with the pose
+    for one linear step to follow, and such a hit counts for less. Where the beam misses
+    the estimated disc the residual is the hit point's distance to the disc's edge,
+    whose sigma is the range sigma times the incidence's cosine, at least
+    `_MIN_INCIDENCE`.
+
+    The point-to-edge residual alone is biased at long range: for a beam near the
+    disc's edge, the point moves across the edge less than the range does along the
+    beam, which pulls far estimates sideways and leaves them more confident than they
+    are (``benchmarks/consistency.py --standing``)."""
     a, b, q = hits.a, hits.b, hits.q
     th = x[a, 2]
     c, s = np.cos(th), np.sin(th)
@@ -235,6 +253,27 @@ def _residuals(
     qn = np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-9)
     cos_inc = np.abs((rx * ux + ry * uy) / qn)
     sig = hits.sigma * np.maximum(cos_inc, _MIN_INCIDENCE)
+    # the beam's entry into the estimated disc: t = b.c - sqrt((b.c)^2 - |c|^2 + r^2)
+    bx, by = rx / qn, ry / qn
+    cx, cy = x[b, 0] - x[a, 0], x[b, 1] - x[a, 1]
+    bd = bx * cx + by * cy
+    disc = bd * bd - (cx * cx + cy * cy - radius * radius)
+    met = disc > 0.0
+    t = bd - np.sqrt(np.where(met, disc, 0.0))
+    nx = (t * bx - cx) / radius
+    ny = (t * by - cy) / radius
+    nb = -np.maximum(np.abs(nx * bx + ny * by), _MIN_INCIDENCE)
+    ranged = met & (t > 0.0)
+    if ranged.any():
+        e = np.where(ranged, t - qn, e)
+        sig = np.where(ranged, hits.sigma * (t / qn), sig)
+        # t's derivatives (implicit, from |c_a + t b - c_b| = r): -n / (n . b) in c_a,
+        # n / (n . b) in c_b, -t (n . b_perp) / (n . b) in theta_a; n . b < 0, at least
+        # _MIN_INCIDENCE in size
+        Ja_r = np.column_stack((-nx / nb, -ny / nb, -t * (nx * -by + ny * bx) / nb))
+        Jb_r = np.column_stack((nx / nb, ny / nb))
+        Ja = np.where(ranged[:, None], Ja_r, Ja)
+        Jb = np.where(ranged[:, None], Jb_r, Jb)
     return e, Ja, Jb, sig
 
 

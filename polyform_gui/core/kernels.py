@@ -801,17 +801,38 @@ def _gauss_newton_sums(  # pragma: no cover - compiled
         qn = max(math.hypot(q0, q1), 1e-9)
         cos_inc = abs((rx * ux + ry * uy) / qn)
         sig = sigma[h] * max(cos_inc, min_incidence)
+        ja0, ja1, ja2, jb0, jb1 = ux, uy, -ux * ry + uy * rx, -ux, -uy
+        # where the estimate's beam meets the estimated disc: the range residual along
+        # the beam, its derivatives at no more grazing an incidence than min_incidence
+        # (`estimation._residuals`)
+        bx, by = rx / qn, ry / qn
+        cx, cy = x[ib, 0] - x[ia, 0], x[ib, 1] - x[ia, 1]
+        bd = bx * cx + by * cy
+        disc = bd * bd - (cx * cx + cy * cy - radius * radius)
+        if disc > 0.0:
+            t = bd - math.sqrt(disc)
+            nx = (t * bx - cx) / radius
+            ny = (t * by - cy) / radius
+            nb = -max(abs(nx * bx + ny * by), min_incidence)
+            if t > 0.0:
+                e = t - qn
+                sig = sigma[h] * (t / qn)
+                # t's derivatives (implicit, from |c_a + t b - c_b| = r): -n / (n . b) in
+                # c_a, n / (n . b) in c_b, -t (n . b_perp) / (n . b) in theta_a; n . b < 0
+                ja0, ja1 = -nx / nb, -ny / nb
+                ja2 = -t * (nx * -by + ny * bx) / nb
+                jb0, jb1 = nx / nb, ny / nb
         az = abs(e / sig)
         w = (1.0 if az <= huber else huber / max(az, 1e-12)) / sig**2
         if sa[h] >= 0:
             cols[0], cols[1], cols[2] = 3 * sa[h], 3 * sa[h] + 1, 3 * sa[h] + 2
-            vals[0], vals[1], vals[2] = ux, uy, -ux * ry + uy * rx
+            vals[0], vals[1], vals[2] = ja0, ja1, ja2
         else:
             cols[0] = cols[1] = cols[2] = 0
             vals[0] = vals[1] = vals[2] = 0.0
         if sb[h] >= 0:
             cols[3], cols[4] = 3 * sb[h], 3 * sb[h] + 1
-            vals[3], vals[4] = -ux, -uy
+            vals[3], vals[4] = jb0, jb1
         else:
             cols[3] = cols[4] = 0
             vals[3] = vals[4] = 0.0

@@ -80,9 +80,10 @@ def test_pure_pursuit_tracks_a_visible_tangent_path(start, goal) -> None:
 
 
 def test_joint_correction_matches_scipy_least_squares() -> None:
-    # The joint solve (two Gauss-Newton steps from the prior) against scipy's
-    # least_squares on the same cost: priors plus hit residuals |w - p_b| - r, unit
-    # weights on hits whose residuals stay inside the Huber threshold.
+    # The joint solve (Gauss-Newton steps from the prior) against scipy's least_squares
+    # (its own finite-difference Jacobian) on the same cost: priors plus the hits' range
+    # residuals (point-to-edge where the beam grazes or misses), unit Huber weights on
+    # hits whose residuals stay inside the Huber threshold.
     g = np.random.default_rng(3)
     truth = np.array([[250.0, 250.0, 0.3], [300.0, 260.0, 1.0], [270.0, 310.0, -2.0]])
     spec = LidarSpec(noise_frac=0.0)
@@ -99,25 +100,43 @@ def test_joint_correction_matches_scipy_least_squares() -> None:
     x, P, used = correct(mean, cov, hits, R, tracked, iterations=8)
     assert used == hits.size
 
-    from polyform_gui.core.estimation import _residuals
-
-    _, _, _, sig = _residuals(truth, hits, R)
-
     def res(theta: np.ndarray) -> np.ndarray:
+        # written from the geometry: the beam from scanner a through its hit meets disc
+        # b at t = along - sqrt(r^2 - off^2) (along: the centre's distance along the
+        # beam, off: its distance from it); where it does, the residual is t less the
+        # range read, with the reading's sigma at t; elsewhere the hit's distance to the
+        # edge, sigma times the cosine of the incidence (at least 0.3). The solve takes a
+        # beam entering more grazing than the cosine 0.3 with the derivatives at 0.3:
+        # its fixed point is the least squares' with that hit weighted by cos / 0.3.
         p = mean.copy()
         p[1:] = theta.reshape(2, 3)
         a, b, q = hits.a, hits.b, hits.q
         c, s = np.cos(p[a, 2]), np.sin(p[a, 2])
         wx = p[a, 0] + c * q[:, 0] - s * q[:, 1]
         wy = p[a, 1] + s * q[:, 0] + c * q[:, 1]
-        e = (np.hypot(wx - p[b, 0], wy - p[b, 1]) - R) / sig
+        rho = np.hypot(q[:, 0], q[:, 1])
+        ang = p[a, 2] + np.arctan2(q[:, 1], q[:, 0])
+        vx, vy = p[b, 0] - p[a, 0], p[b, 1] - p[a, 1]
+        along = vx * np.cos(ang) + vy * np.sin(ang)
+        off = np.abs(-vx * np.sin(ang) + vy * np.cos(ang))
+        entry_cos = np.sqrt(np.clip(R**2 - off**2, 0.0, None)) / R
+        t = along - R * entry_cos
+        ranged = (off < R) & (t > 0)
+        edge = np.hypot(wx - p[b, 0], wy - p[b, 1])
+        # the incidence at the hit: the beam against the outward normal there
+        inc = np.abs(((wx - p[b, 0]) * np.cos(ang) + (wy - p[b, 1]) * np.sin(ang)) / edge)
+        e = np.where(
+            ranged,
+            (t - rho) / (hits.sigma * t / rho) * np.sqrt(np.minimum(entry_cos / 0.3, 1.0)),
+            (edge - R) / (hits.sigma * np.maximum(inc, 0.3)),
+        )
         prior = (p[1:] - mean[1:]) / np.sqrt(np.diagonal(cov[1:], axis1=1, axis2=2))
         return np.concatenate((e, prior.reshape(-1)))
 
     ref = optimize.least_squares(res, mean[1:].reshape(-1), xtol=1e-12, ftol=1e-12)
     # the sigma used in the solve depends on the pose through the incidence, so the two
     # agree to the precision that small dependence allows
-    np.testing.assert_allclose(x[1:].reshape(-1), ref.x, atol=2e-3)
+    np.testing.assert_allclose(x[1:].reshape(-1), ref.x, atol=5e-4)
     assert np.abs(x[1:, :2] - truth[1:, :2]).max() < 0.1
 
 
@@ -260,19 +279,90 @@ def test_filter_error_is_consistent_with_its_covariance() -> None:
     assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
 
 
+def test_a_far_standing_follower_swept_again_and_again_stays_consistent() -> None:
+    # The sensor model alone: the leader and one follower standing 250 units apart (the
+    # range noise 2.5 units, half the robot's radius), the leader-only filter corrected
+    # by 80 sweeps of both. The same beams meet the disc at the same places each sweep,
+    # so any bias of the residual does not average out while the covariance shrinks:
+    # the position NEES over 60 layouts must stay within the 99 % interval of the mean
+    # of 60 chi2(2) draws. (A hit point's distance to the disc's edge as the residual
+    # of every hit gave 9.9 here.)
+    from polyform_gui.core.simulation import _Sensor
+
+    base = S.Scenario(arena=S.Arena(1000, 1000), localization=S.LocalizationSpec("leader"))
+    sense = _Sensor(base)
+    tracked = np.array([False, True])
+    nees = []
+    for seed in range(60):
+        rng = np.random.default_rng(100 + seed)
+        ang = rng.uniform(-math.pi, math.pi)
+        true = np.array(
+            [
+                [500.0, 500.0, rng.uniform(-3, 3)],
+                [500 + 250 * math.cos(ang), 500 + 250 * math.sin(ang), rng.uniform(-3, 3)],
+            ]
+        )
+        mean = true.copy()
+        mean[1, :2] += rng.normal(0, 0.5, 2)
+        mean[1, 2] += rng.normal(0, 0.01)
+        cov = np.zeros((2, 3, 3))
+        cov[1] = np.diag([0.25, 0.25, 1e-4])
+        for _ in range(80):
+            mean, cov, used = sense.correct(sense.sweep(true, rng), mean, cov, tracked, wide=False)
+            assert used > 0
+        e = true[1, :2] - mean[1, :2]
+        nees.append(float(e @ np.linalg.solve(cov[1, :2, :2], e)))
+    k = len(nees)
+    lo = stats.chi2.ppf(0.005, 2 * k) / k
+    hi = stats.chi2.ppf(0.995, 2 * k) / k
+    assert lo <= np.mean(nees) <= hi, (np.mean(nees), lo, hi)
+
+
 @pytest.mark.parametrize(("n", "spread"), [(4, 180.0), (7, 150.0), (12, 200.0)])
 def test_cooperative_filter_is_consistent_with_its_covariance(n: int, spread: float) -> None:
     # Cooperative: one filter over all followers, their cross covariances kept
-    # (`estimation.correct_joint`), so a hit between two followers counts once; the
-    # position NEES's mean within the 99 % interval of that many chi2(2) draws' mean.
-    # The blocks alone (each follower's covariance, the others' taken as independent
-    # of it at every sweep) count the mutual hits again and again: 9 and 22 here.
+    # (`estimation.correct_joint`), so a hit between two followers counts once. The
+    # position NEES's mean no higher than the top of the 99 % interval of that many
+    # chi2(2) draws' mean (never overconfident), and at least 1.4: the filter is a
+    # little conservative at these short ranges (1.5-1.8 here, the 1-sigma it claims at
+    # most 1.2 times the error's). The blocks alone (each follower's covariance, the
+    # others' taken as independent of it at every sweep) count the mutual hits again
+    # and again: 7.0 and 17 here, at 7 and 12 followers.
     nees = _nees_runs("cooperative", 10, n, spread)
     k = nees.size
     assert k >= 8 * n
-    lo = stats.chi2.ppf(0.005, 2 * k) / k
     hi = stats.chi2.ppf(0.995, 2 * k) / k
-    assert lo <= nees.mean() <= hi, (nees.mean(), lo, hi)
+    assert 1.4 <= nees.mean() <= hi, (nees.mean(), hi)
+
+
+@pytest.mark.parametrize(("n", "runs"), [(20, 6), (30, 3)])
+def test_a_large_formation_stays_consistent_with_its_covariance(n: int, runs: int) -> None:
+    # At the scale benchmark's density (spread 150 sqrt((n + 1) / 8), the arena round
+    # the automatic formation) the formation's far side is 160-240 units from the
+    # leader. The followers of one run share their errors, so their NEES are not
+    # independent draws and chi-square's interval for the mean is too strict: the mean
+    # must stay below 3.5 (consistent: 2) and at most 2 % above 13.8 (chi-square's one
+    # in a thousand). The point-to-edge residual of every hit gave 5.8 and 10.8 % at 20.
+    spread = 150.0 * math.sqrt((n + 1) / 8.0)
+    side = max(500.0, 2.0 * (auto_radius(n, 10.0) + spread / 2.0) + 60.0)
+    base = S.Scenario(arena=S.Arena(side, side), solver="exact")
+    rng = np.random.default_rng(21)
+    nees = []
+    for _ in range(runs):
+        run = simulate(S.random_scenario(n, spread, rng, base=base))
+        assert run.estimates is not None and run.covariances is not None
+        last = len(run.times) - 1
+        for k in range(1, n + 1):
+            for t_idx in (last // 2, last):
+                m = run.estimates[t_idx, k]
+                if not np.isfinite(m).all():
+                    continue
+                e = run.trajectory[t_idx, k, :2] - m[:2]
+                nees.append(float(e @ np.linalg.solve(run.covariances[t_idx, k, :2, :2], e)))
+    values = np.array(nees)
+    assert values.size >= runs * n
+    assert values.mean() < 3.5, values.mean()
+    assert np.mean(values > 13.8) <= 0.02, np.mean(values > 13.8)
 
 
 def test_a_team_of_a_hundred_and_more_keeps_its_cross_covariances() -> None:
