@@ -405,18 +405,20 @@ def sweep_hits(  # pragma: no cover - compiled
     gate_sigma: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The engine's hits of one sweep, as its numpy assembled them: every known robot
-    (the leader and the tracked followers) looks for every other known one (leader-only:
-    the leader for the followers and they for the leader), through `gate_pairs` and
-    `sightings`; each sigma widened by the range resolution's ``floor`` (when > 0); hits
-    between two followers farther than ``follower_range`` from the scanner dropped
-    (when it is below ``max_range``). Returns (a, b, q, sigma)."""
+    (the leader and the tracked followers) looks for every other known one, through
+    `gate_pairs` and `sightings`; each sigma widened by the range resolution's ``floor``
+    (when > 0); hits between two followers farther than ``follower_range`` from the
+    scanner dropped (when it is below ``max_range``). Leader-only (not ``cooperative``),
+    the hits between two followers are all dropped, but a follower still claims the
+    beams it explains best: a follower standing near the leader, as another sees them,
+    keeps its returns from being taken for the leader's. Returns (a, b, q, sigma)."""
     n1 = mean.shape[0]
     known = tracked.copy()
     known[0] = True
     want = np.zeros((n1, n1), np.bool_)
     for i in range(n1):
         for j in range(n1):
-            if i != j and known[i] and known[j] and (cooperative or i == 0 or j == 0):
+            if i != j and known[i] and known[j]:
                 want[i, j] = True
     nrows = 0
     for i in range(n1):
@@ -438,10 +440,13 @@ def sweep_hits(  # pragma: no cover - compiled
     # A pair of followers each of whose hits lies beyond ``follower_range`` (their disc,
     # gate and the hit's own gate put together, with room for rounding) loses them all
     # below: `sightings` does not collect them, only what they would have displaced.
+    # Leader-only, every pair of followers is dropped so.
     dropped = np.zeros(kk.shape[0], np.bool_)
-    if follower_range < max_range:
-        for t in range(kk.shape[0]):
-            if aa[t] != 0 and bb[t] != 0:
+    for t in range(kk.shape[0]):
+        if aa[t] != 0 and bb[t] != 0:
+            if not cooperative:
+                dropped[t] = True
+            elif follower_range < max_range:
                 d = dist[t] - radius - gate[t]
                 nearest = min(d - gate_sigma * sigma_floor, d / (1.0 + gate_sigma * noise_frac))
                 dropped[t] = nearest > follower_range + 1e-9 * (1.0 + dist[t])

@@ -838,11 +838,6 @@ def sensor_hits(
     known[0] = True
     want = known[:, None] & known[None, :]
     np.fill_diagonal(want, False)
-    if not s.cooperative:  # type: ignore[attr-defined]
-        lead = np.zeros_like(want)
-        lead[0, :] = want[0, :]
-        lead[:, 0] = want[:, 0]
-        want = lead
     scanners = np.arange(n1)
     rows = want.any(axis=1)
     h = sightings(
@@ -851,7 +846,11 @@ def sensor_hits(
     )  # fmt: skip
     if s.floor > 0:  # type: ignore[attr-defined]
         h = Hits(h.a, h.b, h.q, np.hypot(h.sigma, s.floor))  # type: ignore[attr-defined]
-    if s.follower_range < s.spec.max_range:  # type: ignore[attr-defined]
+    if not s.cooperative:  # type: ignore[attr-defined]
+        # leader-only: the followers' mutual hits go, after they took their beams
+        mutual = (h.a != 0) & (h.b != 0)
+        h = Hits(h.a[~mutual], h.b[~mutual], h.q[~mutual], h.sigma[~mutual])
+    elif s.follower_range < s.spec.max_range:  # type: ignore[attr-defined]
         far = (h.a != 0) & (h.b != 0)
         far &= np.hypot(h.q[:, 0], h.q[:, 1]) > s.follower_range  # type: ignore[attr-defined]
         if far.any():

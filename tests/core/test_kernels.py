@@ -926,3 +926,48 @@ def test_the_in_place_inverse_is_the_copying_one(n: int) -> None:
     np.testing.assert_array_equal(fast, fast.T)
     assert fast.flags.c_contiguous
     np.testing.assert_allclose(fast, linalg.inv(a), rtol=1e-10, atol=1e-13)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_leader_only_a_follower_beside_the_leader_keeps_its_returns(seed: int) -> None:
+    """Leader-only, a follower's sweep looks for the leader alone, but another follower
+    standing beside the leader (as the scanner sees them) still claims the beams it
+    explains best: with the scanner's own pose uncertain (1-sigma 4 units, so its gate
+    on the leader is the whole radius) none of the hits taken for the leader's lies on
+    the other follower's disc, checked against the true poses; there are hits on the
+    leader's disc itself. (Looking for the leader alone took the other's returns for
+    the leader's in 20 of 24 such layouts.)"""
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core import simulation as sim
+
+    g = np.random.default_rng(1700 + seed)
+    ang = g.uniform(-np.pi, np.pi)
+    u, v = np.array([np.cos(ang), np.sin(ang)]), np.array([-np.sin(ang), np.cos(ang)])
+    poses = np.zeros((3, 3))
+    poses[0, :2] = (250.0, 250.0)
+    poses[1, :2] = poses[0, :2] + g.uniform(120.0, 180.0) * u  # the scanner
+    # follower 2 beside the leader, 1-4 units clear of it, towards the scanner's side
+    phi = g.uniform(0.7, 1.4) * g.choice([-1, 1])
+    poses[2, :2] = poses[0, :2] + (2 * R + g.uniform(1.0, 4.0)) * (
+        np.cos(phi) * u + np.sin(phi) * v
+    )
+    poses[:, 2] = g.uniform(-np.pi, np.pi, 3)
+    spec = LidarSpec(noise_frac=0.002)  # 0.3 units at 150: the discs' returns apart
+    true_r, _ = lidar.true_ranges(poses, R, spec, (500.0, 500.0))
+    ranges = lidar.measure(true_r, spec, g)
+    mean = poses.copy()
+    cov = np.zeros((3, 3, 3))
+    cov[1] = np.diag([16.0, 16.0, 1e-3])
+    cov[2] = np.diag([0.04, 0.04, 1e-4])
+    s = sc.Scenario(lidar=spec, localization=sc.LocalizationSpec("leader"))
+    got = sim._Sensor(s).hits(ranges, mean, cov, np.array([False, True, True]))
+    mine = got.a == 1
+    assert np.all(got.b[mine] == 0)
+    th = poses[1, 2]
+    q = got.q[mine]
+    w = poses[1, :2] + np.column_stack(
+        (np.cos(th) * q[:, 0] - np.sin(th) * q[:, 1], np.sin(th) * q[:, 0] + np.cos(th) * q[:, 1])
+    )
+    on_other = np.hypot(*(w - poses[2, :2]).T) < R + 1.0
+    assert not on_other.any(), int(on_other.sum())
+    assert np.sum(np.abs(np.hypot(*(w - poses[0, :2]).T) - R) < 1.0) > 0
