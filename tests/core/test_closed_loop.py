@@ -245,13 +245,21 @@ def test_a_large_team_s_correction_equals_the_whole_solve(
     assert not np.array_equal(P, P_w)  # the two paths really were taken
 
 
-def _nees_runs(mode: str, n_runs: int, n: int = 4, spread: float = 180.0) -> np.ndarray:
+def _nees_runs(
+    mode: str,
+    n_runs: int,
+    n: int = 4,
+    spread: float = 180.0,
+    *,
+    base: S.Scenario | None = None,
+    seed: int = 11,
+) -> np.ndarray:
     """NEES of every tracked follower's position in the middle and at the end of seeded
-    runs of ``n`` followers."""
+    runs of ``n`` followers (on ``base``, in localisation ``mode``)."""
     out = []
-    rng = np.random.default_rng(11)
+    rng = np.random.default_rng(seed)
+    base = dataclasses.replace(base or S.Scenario(), localization=S.LocalizationSpec(mode))
     for _ in range(n_runs):
-        base = S.Scenario(localization=S.LocalizationSpec(mode))
         s = S.random_scenario(n, spread, rng, base=base)
         run = simulate(s)
         assert run.estimates is not None and run.covariances is not None
@@ -346,20 +354,7 @@ def test_a_large_formation_stays_consistent_with_its_covariance(n: int, runs: in
     spread = 150.0 * math.sqrt((n + 1) / 8.0)
     side = max(500.0, 2.0 * (auto_radius(n, 10.0) + spread / 2.0) + 60.0)
     base = S.Scenario(arena=S.Arena(side, side), solver="exact")
-    rng = np.random.default_rng(21)
-    nees = []
-    for _ in range(runs):
-        run = simulate(S.random_scenario(n, spread, rng, base=base))
-        assert run.estimates is not None and run.covariances is not None
-        last = len(run.times) - 1
-        for k in range(1, n + 1):
-            for t_idx in (last // 2, last):
-                m = run.estimates[t_idx, k]
-                if not np.isfinite(m).all():
-                    continue
-                e = run.trajectory[t_idx, k, :2] - m[:2]
-                nees.append(float(e @ np.linalg.solve(run.covariances[t_idx, k, :2, :2], e)))
-    values = np.array(nees)
+    values = _nees_runs("cooperative", runs, n, spread, base=base, seed=21)
     assert values.size >= runs * n
     assert values.mean() < 3.5, values.mean()
     assert np.mean(values > 13.8) <= 0.02, np.mean(values > 13.8)
