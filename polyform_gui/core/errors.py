@@ -21,6 +21,12 @@ class ScenarioError(ValueError):
         text = f"{path}: {reason} (got {show(value)})" if path else reason
         super().__init__(f"{file}: {text}" if file else text)
 
+    def __reduce__(self) -> tuple[type[ScenarioError], tuple[str, Any, str, str]]:
+        # what pickle rebuilds it from: a worker process's refusal reaches the parent
+        # as itself, not as a broken pool (``ValueError``'s own reduce passes the
+        # message alone, which ``__init__`` cannot take)
+        return (type(self), (self.path, self.value, self.reason, self.file))
+
 
 def show(value: Any) -> str:
     """A short ``repr`` for messages (long values are cut, so a message stays one line)."""

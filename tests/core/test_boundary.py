@@ -142,3 +142,20 @@ def test_a_lost_worker_is_retried() -> None:
 
 def test_a_trial_error_is_not_retried() -> None:
     assert not ex.lost_worker(ZeroDivisionError())
+
+
+def test_a_scenario_error_survives_pickling_whole() -> None:
+    # A worker process's refusal reaches the parent through pickle; ValueError's own
+    # reduce passes only the message, which ScenarioError's constructor cannot take.
+    import pickle
+
+    from polyform_gui.core.errors import ScenarioError
+
+    with pytest.raises(ScenarioError) as caught:
+        sc.validate(dataclasses.replace(sc.Scenario(), followers=()))
+    back = pickle.loads(pickle.dumps(caught.value))
+    assert type(back) is ScenarioError
+    assert (back.path, back.value, back.reason) == ("followers", [], "needs at least 1 follower")
+    assert str(back) == "followers: needs at least 1 follower (got [])"
+    named = ScenarioError("lidar.step_deg", 7.0, "must divide 360 degrees", file="s.json")
+    assert str(pickle.loads(pickle.dumps(named))) == str(named)
