@@ -16,13 +16,16 @@ read past it); the hypotheses free space refutes are found for all of a follower
 are matched globally
 (`scipy.optimize.linear_sum_assignment`, gated), and a match is kept only if it is forced,
 i.e. forbidding it lowers the best total score, and has at least one corroboration
-(`MIN_SCORE`). A follower that fits several spots equally well (a symmetric layout) stays
-None rather than being guessed. Localised followers become anchors for the next round,
-which places the followers the leader cannot see through them ("relay"); rounds repeat
-until nothing new. Then each pose is refined by weighted least squares over all its
-identified mutual sightings. Last, a placement that leaves most of the follower's own
-clusters on no placed robot (`_unexplained`: a chance match in a crowd) is forgotten, and
-the rounds run again without that follower.
+(`MIN_SCORE`). When a round accepts nothing so, a follower is still placed where one
+hypothesis is clearly better than every rival by its residual (`_lone_matches`): a
+leader that sees a single follower, the rest hidden behind it, can then place it, and
+the others through it. A follower that fits several spots equally well (a symmetric
+layout) stays None rather than being guessed. Localised followers become anchors for the
+next round, which places the followers the leader cannot see through them ("relay");
+rounds repeat until nothing new. Then each pose is refined by weighted least squares
+over all its identified mutual sightings. Last, a placement that leaves most of the
+follower's own clusters on no placed robot (`_unexplained`: a chance match in a crowd)
+is forgotten, and the rounds run again without that follower.
 """
 
 from __future__ import annotations
@@ -49,6 +52,16 @@ from .segmentation import (
 
 # Least score (1 + corroborated sightings - sightings contradicted) for a match.
 MIN_SCORE = 2
+#: An uncorroborated hypothesis stands (`_lone_matches`) only where its residual relative
+#: to its gate (`_Hyp.quality`) is this many times smaller than each rival's, and by
+#: `TIE_MARGIN` at least (`_clearly_better`). Looked at on the 45 layouts of 3-10
+#: followers (seeds 0-999 of the scale benchmark's geometry) where identification had
+#: left followers unplaced: of 171 hypotheses free space did not refute, the right ones'
+#: quality was 0.003-0.45 (two above 1, beside a right rival at another sighting of the
+#: same robot), the 113 wrong ones' 0.08-1.7, mostly mirror images (two followers at a
+#: similar distance from the anchor, swapped); these bounds accepted none of the wrong.
+TIE_RATIO = 3.0
+TIE_MARGIN = 0.1
 
 # --------------------------------------------------------------------------- localisation
 
@@ -493,7 +506,7 @@ def _round(
     ctx: _Context, poses: dict[int, tuple[float, float, float]], barred: set[int] | None = None
 ) -> dict[int, _Hyp]:
     """One round: match the not-yet-localised followers (but the ``barred``) to spots
-    seen by the anchors."""
+    seen by the anchors; when no match is corroborated, the lone ones (`_lone_matches`)."""
     n1 = len(ctx.views)
     known = sorted(poses)
     unknown = [j for j in range(1, n1) if j not in poses and j not in (barred or ())]
@@ -533,6 +546,7 @@ def _round(
     obs = np.array([(si, a, c) for si, s in enumerate(spots) for a, c in s.obs], dtype=np.int64)
     ac = ctx.offset[obs[:, 1]] + obs[:, 2]
     obs_dist, obs_rng = ctx.flat_dist[ac], ctx.flat_rng[ac]
+    feasible: dict[int, list[tuple[int, int, int, int]]] = {}
     for j in unknown:
         vj = ctx.views[j]
         if vj.centres.shape[0] == 0:
@@ -545,6 +559,7 @@ def _round(
         cand = list(zip(*(x.tolist() for x in (obs[o, 0], obs[o, 1], obs[o, 2], ks)), strict=True))
         if not cand:
             continue
+        feasible[j] = cand
         hopeful = _could_corroborate(ctx, poses, j, cand, refs) if prune else None
         by_spot: dict[int, list[tuple[int, int, int]]] = {}
         for h_i, (si, a, c, k) in enumerate(cand):
@@ -562,8 +577,9 @@ def _round(
                     best = h
             if best is not None:
                 hyps[(j, si)] = best
+    lone_args = (ctx, poses, known, known_xy, spot_xy, spot_g, feasible)
     if not hyps:
-        return {}
+        return _lone_matches(*lone_args) if prune else {}
 
     rows = unknown
     nr, ns = len(rows), len(spots)
@@ -586,7 +602,68 @@ def _round(
             need += 1  # the reciprocal sighting rests on a partly hidden disc: ask for more
         if total - alt >= 1 and h.score >= need:
             accepted[rows[ri]] = hyps[(rows[ri], si)]
+    if not accepted and prune:
+        return _lone_matches(*lone_args)
     return accepted
+
+
+def _clearly_better(q_best: float, q_other: float) -> bool:
+    """Is a hypothesis (or set of them) of gate-relative residual ``q_best`` clearly better
+    than one of ``q_other`` (`_Hyp.quality`, summed over a set)? At least `TIE_RATIO`
+    times smaller, by `TIE_MARGIN` at least."""
+    return q_other >= TIE_RATIO * q_best + TIE_MARGIN
+
+
+def _lone_matches(
+    ctx: _Context,
+    poses: dict[int, tuple[float, float, float]],
+    known: list[int],
+    known_xy: NDArray[np.float64],
+    spot_xy: NDArray[np.float64],
+    spot_g: NDArray[np.float64],
+    feasible: dict[int, list[tuple[int, int, int, int]]],
+) -> dict[int, _Hyp]:
+    """The matches a round may make when none is corroborated (`MIN_SCORE`): follower j
+    at the pose of a hypothesis that free space does not refute, that rests on no partly
+    hidden disc, and that is `_clearly_better` than each rival: j's hypotheses that put
+    it elsewhere (r away or more) or turned otherwise (by 0.5 rad or more), and the
+    other followers' that put them where both cannot stand (within 2 r). The hypotheses
+    tried are every one whose distances fit (``feasible``), not only those that could
+    be corroborated.
+
+    The robot at a spot sees its anchor back (eq. 10), so its own hypothesis is among the
+    spot's, and the distances of the two ends agree to the noise; another follower's fit
+    by chance is off by more, and where it lands its other sightings rarely escape free
+    space. Without this a leader that sees a single follower, the others hidden behind
+    it, could place nobody: that follower's other sightings land on robots the leader
+    has not seen, so nothing corroborates it, and the run failed at once (7 of 1,000
+    layouts of 3 followers at the scale benchmark's density). Asked only when a round
+    accepts nothing else."""
+    hyps: list[tuple[int, _Hyp]] = []
+    for j, cand in feasible.items():
+        for si, a, c, k in cand:
+            h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
+            if h is not None:
+                hyps.append((j, h))
+
+    def rival(j: int, h: _Hyp, jj: int, g: _Hyp) -> bool:
+        apart = math.dist(g.pose[:2], h.pose[:2])
+        if jj != j:
+            return apart < 2.0 * ctx.r
+        return apart >= ctx.r or abs(float(wrap_angle(g.pose[2] - h.pose[2]))) >= 0.5
+
+    out: dict[int, _Hyp] = {}
+    for j, h in hyps:
+        if h.weak or not all(
+            _clearly_better(h.quality, g.quality)
+            for jj, g in hyps
+            if g is not h and rival(j, h, jj, g)
+        ):
+            continue
+        best = out.get(j)
+        if best is None or h.quality < best.quality:
+            out[j] = h
+    return out
 
 
 def _could_corroborate(

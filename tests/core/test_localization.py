@@ -518,3 +518,43 @@ def test_robots_side_by_side_with_nothing_in_range_between_stay_two(
         assert len(cl) == 2, (seed, centres)
         for j in (1, 2):
             assert np.hypot(*(centres - poses[j, :2]).T).min() < 1.5, (seed, j, centres)
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_a_leader_that_sees_one_follower_places_it_and_the_rest_through_it(noise: float) -> None:
+    # F1 stands 32 from the leader and hides F2 and F3 behind it, so the leader's sweep
+    # holds one robot: nothing but F1's own distance and bearings can place F1, and F2,
+    # F3 only through F1. Placing nobody here failed the run at once.
+    poses = np.array(
+        [[200, 250, 0.4], [232, 250, 2.0], [280, 262, -1.0], [285, 240, 0.5]], dtype=float
+    )
+    for seed in range(4):
+        scans, loc, pos, head = run(poses, LidarSpec(noise_frac=noise), seed)
+        assert set(scans[0].target[scans[0].target >= 0].tolist()) == {1}, "premise"
+        assert loc.n_localised == 3, seed
+        assert_right_or_none(pos, head, 1.0, 2.0)
+        assert loc.estimates[0].how == "direct"
+        assert {loc.estimates[1].how, loc.estimates[2].how} == {"relay"}
+
+
+def test_tight_three_follower_layouts_are_localised_and_never_swapped() -> None:
+    """Three followers packed round the leader (the scale benchmark's density, 106-unit
+    square): the leader often sees one or two of them, and two followers at about the
+    same distance from it fit each other's place by distance. Of 200 seeded layouts,
+    every follower is placed within 2 of where it stands in all but at most one (all of
+    them today; before, 5 left followers unplaced, one all three), and none is placed
+    wrongly."""
+    from polyform_gui.core import scenario as S
+
+    base = S.Scenario()
+    unplaced = 0
+    for seed in range(200):
+        rng = np.random.default_rng(3000 + seed)
+        s = S.random_scenario(3, 150.0 * math.sqrt(0.5), rng, base=base)
+        truth = np.array(s.poses())
+        scans = sweep_all(truth, R, s.lidar, ARENA, np.random.default_rng(s.seed))
+        loc = localize(scans, R, s.estimator, range_noise=s.lidar.noise_frac)
+        pos, head = localization_errors(loc, truth)
+        assert np.all(pos[~np.isnan(pos)] < 2.0) and np.all(head[~np.isnan(head)] < 0.1), seed
+        unplaced += loc.n_localised < 3
+    assert unplaced <= 1
