@@ -1697,7 +1697,7 @@ def clear_to_move(  # pragma: no cover - compiled
         ok = True
         for j in range(n):
             before = cleared[j] and rank[j] < rank[k]
-            if (vs_future[k, j] and before) or (vs_standing[k, j] and not before):
+            if (vs_future[k, j] and before) or vs_standing[k, j]:
                 ok = False
                 break
         cleared[k] = ok

@@ -8,9 +8,10 @@ A follower k "crowds" robot j when, driving its current command for the next int
 (positions predicted at `LOOKAHEAD_SAMPLES` instants), it would come closer than
 ``clear = 2 r + margin`` to j *and* closer than the two are now (by more than `SLACK`, or
 at all within ``hard = 2 r + margin / 2``): moving away from a too-close robot is always
-allowed. j is taken where it will be if it was cleared before k
-(higher priority), else where it stands now (the leader, parked, waiting or lower-priority
-followers). k is cleared when it crowds no one.
+allowed. j is taken where it stands now and, if it was cleared before k (higher
+priority), where it will be too: a cleared robot may stop or turn on the spot at any
+tick before the next check (it arrives, or meets a corner of its path), and the one
+behind must not have counted on its moving away. k is cleared when it crowds no one.
 
 All pairwise tests are two (n, n) boolean matrices computed at once (`crowding`); only
 followers with a conflict in their row go through the priority rule one by one
@@ -135,7 +136,7 @@ def clear_to_move(
     cleared = movers & ~conflicted
     for k in order[conflicted[order]]:
         before = cleared & (rank < rank[k])
-        cleared[k] = not (vs_future[k] & before).any() and not (vs_standing[k] & ~before).any()
+        cleared[k] = not (vs_future[k] & before).any() and not vs_standing[k].any()
     return cleared
 
 

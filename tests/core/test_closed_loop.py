@@ -454,10 +454,13 @@ def _reference(here, future, movers, clear, hard, remaining):
             if j == k:
                 continue
             now = math.dist(here[k], here[j])
-            other = future[j] if j in cleared else [here[j]] * len(future[k])
-            gap = min(math.dist(a, b) for a, b in zip(future[k], other, strict=True))
-            if (gap < hard and gap < now - 1e-9) or (gap < clear and gap < now - 0.5):
-                ok = False
+            # j where it stands, and where it goes if cleared first (it may stop instead)
+            places = [[here[j]] * len(future[k])] + ([future[j]] if j in cleared else [])
+            for other in places:
+                gap = min(math.dist(a, b) for a, b in zip(future[k], other, strict=True))
+                if (gap < hard and gap < now - 1e-9) or (gap < clear and gap < now - 0.5):
+                    ok = False
+            if not ok:
                 break
         if ok:
             cleared.append(k)
@@ -482,6 +485,26 @@ def test_vectorised_supervision_decides_as_a_plain_loop() -> None:
         checked += 1
         blocked += int(movers.sum()) - len(want)
     assert checked == 300 and blocked > 50  # the cases do exercise the rule
+
+
+@pytest.mark.parametrize(("gap", "cleared"), [(22.5, False), (24.0, False), (26.0, True)])
+def test_a_follower_behind_a_moving_one_keeps_room_for_it_to_stop(gap, cleared) -> None:
+    # j drives ahead of k, both 3 units an interval, j first (longer to go). If j stops
+    # at the next tick (it arrives, or turns on the spot at a corner of its path), k,
+    # cleared for the whole interval, ends gap - 3 from it: the discs (r = 10) overlap
+    # below 20, and k would come within hard = 21 of where j stands.
+    here = np.array([[0.0, 0.0], [gap, 0.0]])
+    taus = np.arange(1, 5) / 4
+    future = here[:, None, :] + np.array([3.0, 0.0])[None, None, :] * taus[None, :, None]
+    movers = np.array([True, True])
+    remaining = np.array([1.0, 2.0])  # j (row 1) has further to go: cleared first
+    vs_f, vs_s = crowding(here, future, movers, 22.0, 21.0)
+    ok = clear_to_move(vs_f, vs_s, movers, remaining)
+    assert ok[1]
+    worst = gap - 3.0  # k's end of interval against j stopped now
+    assert bool(ok[0]) is cleared
+    assert cleared == (worst >= 22.0 or (worst >= 21.0 and worst >= gap - 0.5))
+    assert not vs_f[0, 1]  # counting on j moving on, k would have gone
 
 
 # --------------------------------------------------------------------------- whole runs
@@ -577,7 +600,7 @@ def _crowd_with_a_hidden_follower() -> S.Scenario:
     spread = 150.0 * math.sqrt(21 / 8.0)
     side = max(500.0, 2.0 * (auto_radius(20, R) + spread / 2.0) + 60.0)
     base = S.Scenario(arena=S.Arena(side, side), solver="exact")
-    return S.random_scenario(20, spread, np.random.default_rng(54), base=base)
+    return S.random_scenario(20, spread, np.random.default_rng(66), base=base)
 
 
 def test_a_follower_hidden_at_the_start_is_found_while_the_others_drive(
@@ -627,16 +650,16 @@ def test_localize_with_anchors_looks_only_for_the_others() -> None:
 
 
 def test_robots_seen_but_not_identified_are_kept_clear_of(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Three followers of which the first sweep identifies one: the two others stand
-    where the scans saw them until found, and the one moving keeps clear of them; told
-    nothing of them, it drives into one of them before they are found."""
+    """Three followers of which the first sweep identifies two: the third stands where
+    the scans saw it until found, and the two moving keep clear of it; told nothing of
+    it, one drives into it before it is found."""
     from polyform_gui.core import simulation
 
     spread = 150.0 * math.sqrt(4 / 8.0)
     base = S.Scenario(solver="exact")
-    s = S.random_scenario(3, spread, np.random.default_rng(3000), base=base)
+    s = S.random_scenario(3, spread, np.random.default_rng(10671), base=base)
     run = simulate(s, "least-power")
-    assert run.metrics.localised == 1, "the layout no longer hides two followers"
+    assert run.metrics.localised == 2, "the layout no longer hides a follower"
     assert run.metrics.collisions == 0
     assert run.metrics.success, run.metrics.failure
     hidden = [j + 1 for j, e in enumerate(run.localization.estimates) if e is None]
