@@ -1,15 +1,17 @@
 """Success, time per run and localisation error from 3 to 100 followers.
 
     python benchmarks/scale.py [--trials 50] [--big-trials 10] [--sizes 3,5,7,10,20,30,50,100]
-                               [--workers 2] [--quick]
+                               [--workers 2] [--first-trial 0] [--default-only]
+                               [--closed-only]
 
 Cells: every size N crossed with both objectives (least power, minimum time), guidance
 (closed vs open loop) and localisation (leader-only vs cooperative), at default noise.
 The arena and the spread grow with N so that the formation fits and the density of the
 start layout stays that of 7 followers in a 150-square (printed per size): spread =
 150 sqrt((N + 1) / 8), arena side = max(500, 2 (formation radius + spread / 2) + 60).
-Trials are seeded (trial k of size N draws its layout from seed 1000 N + k), so every
-cell of one size runs the same layouts.
+Trials are seeded (trial k of size N draws its layout from seed 1000 N + k, or
+1000 N + F + k with ``--first-trial F``, to run other layouts), so every cell of one
+size runs the same layouts.
 
 Per cell: success % with its Wilson 95 % interval, mean completion time of the successful
 runs, localisation error (mean and p95 over followers) at the start and at arrival, and
@@ -47,7 +49,7 @@ def geometry(n: int) -> tuple[float, float]:
 
 
 def trial(args: tuple[int, int, str, str, str]) -> dict:
-    n, k, method, guidance, mode = args
+    n, k, method, guidance, mode = args  # k: the seed's offset, 1000 n + k
     from polyform_gui.core.simulation import simulate
 
     spread, side = geometry(n)
@@ -101,6 +103,12 @@ def main() -> None:
     ap.add_argument("--big-trials", type=int, default=10, help="trials per cell at N >= 50")
     ap.add_argument("--sizes", default="3,5,7,10,20,30,50,100")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument(
+        "--first-trial",
+        type=int,
+        default=0,
+        help="trial k of size N draws its layout from seed 1000 N + FIRST_TRIAL + k",
+    )
     ap.add_argument("--closed-only", action="store_true", help="skip the open-loop cells")
     ap.add_argument(
         "--default-only",
@@ -108,6 +116,8 @@ def main() -> None:
         help="only the default cells (closed loop, cooperative), both objectives",
     )
     args = ap.parse_args()
+    if args.first_trial < 0 or args.first_trial + max(args.trials, args.big_trials) > 1000:
+        ap.error("--first-trial: the seeds 1000 N + FIRST_TRIAL + k must stay below 1000 (N + 1)")
     sizes = [int(v) for v in args.sizes.split(",")]
     guidance = GUIDANCE[:1] if args.closed_only or args.default_only else GUIDANCE
     modes = ("cooperative",) if args.default_only else MODES
@@ -128,7 +138,8 @@ def main() -> None:
             for g in guidance:
                 for mode in modes:
                     for method in METHODS:
-                        jobs = [(n, k, method, g, mode) for k in range(trials)]
+                        first = args.first_trial
+                        jobs = [(n, first + k, method, g, mode) for k in range(trials)]
                         rows = list(pool.map(trial, jobs))
                         ok = sum(r["success"] for r in rows)
                         lo, hi = wilson(ok, trials)
