@@ -607,11 +607,13 @@ def _round(
     return accepted
 
 
-def _clearly_better(q_best: float, q_other: float) -> bool:
-    """Is a hypothesis (or set of them) of gate-relative residual ``q_best`` clearly better
-    than one of ``q_other`` (`_Hyp.quality`, summed over a set)? At least `TIE_RATIO`
-    times smaller, by `TIE_MARGIN` at least."""
-    return q_other >= TIE_RATIO * q_best + TIE_MARGIN
+def _clearly_better(h: _Hyp, g: _Hyp) -> bool:
+    """Is hypothesis ``h`` clearly better than ``g``? Its gate-relative residual
+    (`_Hyp.quality`) is at least `TIE_RATIO` times smaller, by `TIE_MARGIN` at least, or
+    it is no larger and ``h`` has the higher score."""
+    if h.score > g.score and h.quality <= g.quality:
+        return True
+    return g.quality >= TIE_RATIO * h.quality + TIE_MARGIN
 
 
 def _lone_matches(
@@ -655,9 +657,7 @@ def _lone_matches(
     out: dict[int, _Hyp] = {}
     for j, h in hyps:
         if h.weak or not all(
-            _clearly_better(h.quality, g.quality)
-            for jj, g in hyps
-            if g is not h and rival(j, h, jj, g)
+            _clearly_better(h, g) for jj, g in hyps if g is not h and rival(j, h, jj, g)
         ):
             continue
         best = out.get(j)

@@ -558,3 +558,22 @@ def test_tight_three_follower_layouts_are_localised_and_never_swapped() -> None:
         assert np.all(pos[~np.isnan(pos)] < 2.0) and np.all(head[~np.isnan(head)] < 0.1), seed
         unplaced += loc.n_localised < 3
     assert unplaced <= 1
+
+
+def test_a_corroborated_hypothesis_beats_two_weak_ones_that_tie_it() -> None:
+    """Five followers (the scale benchmark's density, layout seed 6685): the leader sees
+    two. F1's hypothesis at one of them is corroborated (score 2, residual 1.5); F1 at
+    the other (on a partly hidden disc, residual 3.4) plus F4 at the first (residual 9.1)
+    score as much together, so the match is not forced, and the leader used to place
+    nobody. The higher score with the smaller residual wins it; all five are placed."""
+    from polyform_gui.core import scenario as S
+
+    spread = 150.0 * math.sqrt(6 / 8.0)
+    s = S.random_scenario(5, spread, np.random.default_rng(6685), base=S.Scenario())
+    truth = np.array(s.poses())
+    scans = sweep_all(truth, R, s.lidar, ARENA, np.random.default_rng(s.seed))
+    loc = localize(scans, R, s.estimator, range_noise=s.lidar.noise_frac)
+    assert len(loc.clusters[0]) == 2, "premise: the leader sees two followers"
+    pos, head = localization_errors(loc, truth)
+    assert loc.n_localised == 5
+    assert np.all(pos < 2.0) and np.all(head < 0.1)
