@@ -52,14 +52,15 @@ from .segmentation import (
 
 # Least score (1 + corroborated sightings - sightings contradicted) for a match.
 MIN_SCORE = 2
-#: An uncorroborated hypothesis stands (`_lone_matches`) only where its residual relative
-#: to its gate (`_Hyp.quality`) is this many times smaller than each rival's, and by
-#: `TIE_MARGIN` at least (`_clearly_better`). Looked at on the 45 layouts of 3-10
-#: followers (seeds 0-999 of the scale benchmark's geometry) where identification had
-#: left followers unplaced: of 171 hypotheses free space did not refute, the right ones'
-#: quality was 0.003-0.45 (two above 1, beside a right rival at another sighting of the
-#: same robot), the 113 wrong ones' 0.08-1.7, mostly mirror images (two followers at a
-#: similar distance from the anchor, swapped); these bounds accepted none of the wrong.
+#: An uncorroborated hypothesis stands (`_lone_matches`) only where its residual
+#: relative to its gate (`_Hyp.quality`) is this many times smaller than each rival's,
+#: and by `TIE_MARGIN` at least, or no larger with a higher score (`_clearly_better`).
+#: Looked at on the 45 layouts of 3-10 followers (seeds 0-999 of the scale benchmark's
+#: geometry) where identification had left followers unplaced: of 171 hypotheses free
+#: space did not refute, the right ones' quality was 0.003-0.45 (two above 1, beside a
+#: right rival at another sighting of the same robot), the 113 wrong ones' 0.08-1.7,
+#: mostly mirror images (two followers at a similar distance from the anchor,
+#: swapped); these bounds accepted none of the wrong.
 TIE_RATIO = 3.0
 TIE_MARGIN = 0.1
 

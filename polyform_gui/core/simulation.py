@@ -99,6 +99,12 @@ _SIGMA0_XY = 5.0
 _SIGMA0_THETA = 0.35
 # Supervision intervals in which no follower could move before the run is a deadlock.
 _DEADLOCK = 40
+#: Between two supervision checks a follower drives no faster than it was cleared at,
+#: the speed the check predicted its motion with. Without it one cleared while turning
+#: on the spot (speed 0) set off at full speed at the next tick, toward a robot the check
+#: had never seen it approach (Fig. 10(b), cluster matching, spread 100, trial 177: a
+#: contact). False drives each tick's steering unchecked until the next check.
+HOLD_CLEARED_SPEED = True
 #: Closed loop: when (s) the leader looks again for followers it has not identified;
 #: after the last, every doubling of the time.
 SEARCH_TIMES = (1.0, 2.0, 4.0, 8.0)
@@ -483,6 +489,9 @@ class _Execution:
         self.state = np.where(tracked, MOVING, LOST).astype(np.int8)
         self.state[0] = LEADER
         self.cleared = np.zeros(self.n1, dtype=bool)
+        # the speed each follower was cleared at, at the last check: none drives faster
+        # until the next (`run`)
+        self.cleared_speed = np.zeros(self.n1)
         self.waited = np.zeros(self.n1, dtype=np.int64)
         self.replans = np.zeros(self.n1, dtype=np.int64)
         self.wait_count = np.zeros(self.n1, dtype=np.int64)
@@ -568,6 +577,7 @@ class _Execution:
             lap("execute: steer")
             if (tick - 1) % every == 0:
                 ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
+                self.cleared_speed = np.where(ok, v, 0.0)
                 idle = 0 if ok.any() or not active.any() else idle + 1
                 if idle >= _DEADLOCK and self._reroute_deadlocked(t - dt, active):
                     idle = 0
@@ -581,6 +591,8 @@ class _Execution:
             go = self.cleared & active
             v[~go] = 0.0
             w[~go] = 0.0
+            if HOLD_CLEARED_SPEED:  # no faster than the last check cleared
+                np.minimum(v, self.cleared_speed, out=v)
             self._replan_if_off(t - dt, rows, st.cross_track, go)
             lap("execute: supervise")
             # the slip, drawn as `estimation.odometry_draw` draws it; then the motion and

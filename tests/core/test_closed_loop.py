@@ -762,23 +762,46 @@ def test_far_hits_between_followers_are_left_out_of_the_joint_update() -> None:
 def test_a_deadlock_is_routed_round_with_more_room(
     reroutes: int, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """The scale benchmark's 7-follower trial 128 (minimum time): F2's re-planned route
-    passes a robot standing on its vertex 1 unit beyond where supervision stops a
-    follower, pure pursuit cuts the corner by more, and supervision stops it at every
-    attempt. Without the deadlock's re-route (none allowed) the run fails there; with
-    it, F2 is routed round with 2 units of room, and every follower arrives with no
-    contact."""
+    """The scale benchmark's 7-follower trial 77 (least power): at 12.9 s F6 can move
+    nowhere without coming too close to a standing robot, and nobody else can move.
+    Without the deadlock's re-route (none allowed) the run fails there; with it, F6 is
+    routed round with 2 units of room, and every follower arrives with no contact. (The
+    layout was trial 128, minimum time, until followers held the speed they were cleared
+    at between checks, which changed how that run approached its deadlock.)"""
     from polyform_gui.core import simulation as sim
 
     monkeypatch.setattr(sim, "DEADLOCK_REROUTES", reroutes)
     spread, side = 150.0, 500.0  # benchmarks/scale.py's geometry(7)
     base = S.Scenario(arena=S.Arena(side, side), solver="exact")
-    s = S.random_scenario(7, spread, np.random.default_rng(1000 * 7 + 128), base=base)
-    run = simulate(s, "minimum-time")
+    s = S.random_scenario(7, spread, np.random.default_rng(1000 * 7 + 77), base=base)
+    run = simulate(s, "least-power")
     rerouted = [e for e in run.events if e.kind == "replan" and "nobody could move" in e.detail]
     if reroutes == 0:
         assert not run.metrics.success
         assert "deadlock" in run.metrics.failure and not rerouted
     else:
         assert run.metrics.success and run.metrics.collisions == 0
-        assert [e.robot for e in rerouted] == [2] and "2 units of room" in rerouted[0].detail
+        assert [e.robot for e in rerouted] == [6] and "2 units of room" in rerouted[0].detail
+
+
+def test_a_follower_cleared_while_turning_on_the_spot_does_not_set_off_unchecked(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Fig. 10(b), cluster matching, spread 100, trial 177: F1 turns on the spot 21.07
+    from F3 when it is cleared (speed 0, so the check sees no approach); driving off at
+    full speed at the next tick, before the next check, it touched F3. Held to the speed
+    it was cleared at until then, no robot touches another, and the run succeeds."""
+    from polyform_gui.core import experiments as ex
+    from polyform_gui.core import simulation
+
+    exp = ex.make_experiment({"robots": [7], "spread": [100.0]}, trials=200, seed=1)
+    (cfg,) = [c for c, t in exp.row_keys() if t == 177]
+    s, _ = ex.trial_scenario(exp.base, cfg, 177, exp.seed)
+    run = simulate(s, "cluster-matching")
+    assert run.metrics.collisions == 0 and run.metrics.success, run.metrics.failure
+    gaps = np.hypot(*(run.trajectory[:, 1, :2] - run.trajectory[:, 3, :2]).T)
+    assert gaps.min() >= 2 * s.robot.radius
+
+    monkeypatch.setattr(simulation, "HOLD_CLEARED_SPEED", False)
+    loose = simulate(s, "cluster-matching")
+    assert loose.metrics.collisions >= 1

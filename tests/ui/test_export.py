@@ -88,7 +88,13 @@ def test_render_svg_matches_png(tmp_path: Path, phase: str) -> None:
         q = stack.view.data_to_widget(float(poses[i, 0]), float(poses[i, 1]))
         centre = (2.0 * q.x(), 2.0 * q.y())
         for pixels in (a, b):
-            assert _disc_share(pixels, centre, r_px, palette.robot_hex(i)) > 0.6, i
+            # at one of three radii at least: the leader's estimate of the pose is drawn
+            # over the disc as a dashed ring, wherever the estimate is
+            share = max(
+                _disc_share(pixels, centre, r_px, palette.robot_hex(i), at)
+                for at in (0.65, 0.75, 0.85)
+            )
+            assert share > 0.6, i
     # And the PNG is what the same stack writes (File → Export's code path).
     again = tmp_path / "again.png"
     write_picture(stack.view, again)
