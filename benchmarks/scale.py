@@ -132,13 +132,13 @@ def main() -> None:
     )
     print(head)
     step_time: dict[str, float] = {}
+    first = args.first_trial
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
         for n in sizes:
             trials = args.trials if n <= 30 else args.big_trials
             for g in guidance:
                 for mode in modes:
                     for method in METHODS:
-                        first = args.first_trial
                         jobs = [(n, first + k, method, g, mode) for k in range(trials)]
                         rows = list(pool.map(trial, jobs))
                         ok = sum(r["success"] for r in rows)

@@ -548,6 +548,7 @@ def _round(
     ac = ctx.offset[obs[:, 1]] + obs[:, 2]
     obs_dist, obs_rng = ctx.flat_dist[ac], ctx.flat_rng[ac]
     feasible: dict[int, list[tuple[int, int, int, int]]] = {}
+    evaluated: dict[tuple[int, int, int, int, int], _Hyp | None] = {}  # for `_lone_matches`
     for j in unknown:
         vj = ctx.views[j]
         if vj.centres.shape[0] == 0:
@@ -572,13 +573,14 @@ def _round(
             best: _Hyp | None = None
             for a, c, k in todo:
                 h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
+                evaluated[(j, si, a, c, k)] = h
                 if h is not None and (
                     best is None or (h.score, -h.quality) > (best.score, -best.quality)
                 ):
                     best = h
             if best is not None:
                 hyps[(j, si)] = best
-    lone_args = (ctx, poses, known, known_xy, spot_xy, spot_g, feasible)
+    lone_args = (ctx, poses, known, known_xy, spot_xy, spot_g, feasible, evaluated)
     if not hyps:
         return _lone_matches(*lone_args) if prune else {}
 
@@ -625,6 +627,7 @@ def _lone_matches(
     spot_xy: NDArray[np.float64],
     spot_g: NDArray[np.float64],
     feasible: dict[int, list[tuple[int, int, int, int]]],
+    evaluated: dict[tuple[int, int, int, int, int], _Hyp | None],
 ) -> dict[int, _Hyp]:
     """The matches a round may make when none is corroborated (`MIN_SCORE`): follower j
     at the pose of a hypothesis that free space does not refute, that rests on no partly
@@ -632,7 +635,8 @@ def _lone_matches(
     it elsewhere (r away or more) or turned otherwise (by 0.5 rad or more), and the
     other followers' that put them where both cannot stand (within 2 r). The hypotheses
     tried are every one whose distances fit (``feasible``), not only those that could
-    be corroborated.
+    be corroborated; ``evaluated`` holds those the round scored already, by (j, spot, a,
+    c, k).
 
     The robot at a spot sees its anchor back (eq. 10), so its own hypothesis is among the
     spot's, and the distances of the two ends agree to the noise; another follower's fit
@@ -645,7 +649,11 @@ def _lone_matches(
     hyps: list[tuple[int, _Hyp]] = []
     for j, cand in feasible.items():
         for si, a, c, k in cand:
-            h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
+            key = (j, si, a, c, k)
+            if key in evaluated:
+                h = evaluated[key]
+            else:
+                h = _evaluate(ctx, poses, known, known_xy, spot_xy, spot_g, si, j, a, c, k)
             if h is not None:
                 hyps.append((j, h))
 
