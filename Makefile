@@ -7,11 +7,19 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: run test lint bench figures dist dist-test clean
 
-$(STAMP): pyproject.toml setup.py
+# The compiled engine's sources: a change to one rebuilds the extension modules.
+ENGINE := $(shell find polyform_gui -name '*.pyx' -o -name '*.pxd')
+# What building the extension modules needs (pyproject.toml's [build-system]): installed
+# into the venv first, so that the editable install builds them there, without a second
+# download into an isolated build environment.
+BUILD_REQS := "setuptools>=77" wheel "Cython>=3.0.10" "numpy>=2.0" "scipy>=1.11"
+PIP := $(PY) -m pip install --quiet --disable-pip-version-check
+
+$(STAMP): pyproject.toml setup.py $(ENGINE)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
-	# compile the engine's numba kernels once (about 15 s), so the first run does not wait
-	$(PY) -m polyform_gui.core.kernels
+	$(PIP) $(BUILD_REQS)
+	# builds the engine's extension modules in place (gcc, about 30 s the first time)
+	$(PIP) --no-build-isolation -e '.[test]'
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -39,7 +47,7 @@ figures: $(STAMP)
 DIST_STAMP := $(VENV)/.installed-dist
 
 $(DIST_STAMP): $(STAMP) pyproject.toml
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test,dist]'
+	$(PIP) --no-build-isolation -e '.[test,dist]'
 	touch $(DIST_STAMP)
 
 dist: $(DIST_STAMP)
@@ -55,3 +63,4 @@ dist-test: dist
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info
+	find polyform_gui \( -name "*.so" -o -name "*.pyd" -o -name "*.c" \) -delete

@@ -1,9 +1,54 @@
-"""Only what pyproject.toml cannot say: the top-level resources/ folder is the package
-polyform_gui.resources (DESIGN.md's layout), beside the automatically found packages."""
+"""What pyproject.toml cannot say: the compiled engine modules, and the top-level
+resources/ folder as the package polyform_gui.resources (DESIGN.md's layout).
 
-from setuptools import find_packages, setup
+Every ``.pyx`` under polyform_gui/ is an extension module. They are compiled without
+``-march=native`` and without fast-math, with floating-point contraction off (no fused
+multiply-add where the source has a multiply and an add), so that every CPU and every
+compiler gives the same bits for the same seed.
+"""
+
+from pathlib import Path
+
+import numpy as np
+from Cython.Build import cythonize
+from setuptools import Extension, find_packages, setup
+from setuptools.command.build_ext import build_ext
+
+_UNIX = ["-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-finite-math-only"]
+# MSVC: precise floating point, no contraction (the default since VS 2022 under
+# /fp:precise; said explicitly where the compiler knows the option).
+_MSVC = ["/O2", "/fp:precise"]
+
+
+class _BuildExt(build_ext):
+    def build_extensions(self) -> None:
+        flags = _MSVC if self.compiler.compiler_type == "msvc" else _UNIX
+        for ext in self.extensions:
+            ext.extra_compile_args = [*flags, *ext.extra_compile_args]
+        super().build_extensions()
+
+
+def _extensions() -> list[Extension]:
+    sources = sorted(Path("polyform_gui").rglob("*.pyx"))
+    exts = [
+        Extension(
+            ".".join(p.with_suffix("").parts),
+            [str(p)],
+            include_dirs=[np.get_include()],
+            define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
+        )
+        for p in sources
+    ]
+    return cythonize(
+        exts,
+        compiler_directives={"language_level": "3", "embedsignature": True},
+        quiet=True,
+    )
+
 
 setup(
     packages=[*find_packages(include=["polyform_gui", "polyform_gui.*"]), "polyform_gui.resources"],
     package_dir={"polyform_gui.resources": "resources"},
+    ext_modules=_extensions(),
+    cmdclass={"build_ext": _BuildExt},
 )

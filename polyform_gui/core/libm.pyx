@@ -1,0 +1,127 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True
+"""numpy-like elementwise sin, cos, arctan2, arcsin, hypot … computed by the C library.
+
+numpy brings vectorised versions of these functions of its own (AVX-512 on CPUs that
+have it) whose last bits differ from the C library's; the engine amplifies a last bit
+into a different decision, so a seed would not give the same bytes on every CPU. Every
+engine module calls these instead of ``np.sin`` and the like: scalars in, a float out;
+arrays in (broadcast as numpy does), a new float64 array out, the same shape.
+"""
+
+import numpy as np
+
+cimport numpy as cnp
+from libc cimport math as m
+
+cnp.import_array()
+
+ctypedef double (*unary_f)(double) noexcept nogil
+ctypedef double (*binary_f)(double, double) noexcept nogil
+
+
+cdef inline object _unary(object x, unary_f f):
+    cdef cnp.ndarray[cnp.float64_t, ndim=1] a, out
+    cdef Py_ssize_t i, n
+    if isinstance(x, float) or isinstance(x, int):
+        return np.float64(f(<double>x))
+    arr = np.asarray(x, dtype=np.float64)
+    a = np.ascontiguousarray(arr).ravel()
+    n = a.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    with nogil:
+        for i in range(n):
+            out[i] = f(a[i])
+    if arr.ndim == 0:
+        return out[0]
+    return out.reshape(arr.shape)
+
+
+cdef inline object _binary(object y, object x, binary_f f):
+    cdef cnp.ndarray[cnp.float64_t, ndim=1] a, b, out
+    cdef Py_ssize_t i, n
+    if (isinstance(y, float) or isinstance(y, int)) and (isinstance(x, float) or isinstance(x, int)):
+        return np.float64(f(<double>y, <double>x))
+    ya, xa = np.broadcast_arrays(np.asarray(y, dtype=np.float64), np.asarray(x, dtype=np.float64))
+    shape = ya.shape
+    a = np.ascontiguousarray(ya).ravel()
+    b = np.ascontiguousarray(xa).ravel()
+    n = a.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    with nogil:
+        for i in range(n):
+            out[i] = f(a[i], b[i])
+    if len(shape) == 0:
+        return out[0]
+    return out.reshape(shape)
+
+
+cdef double _sin(double x) noexcept nogil:
+    return m.sin(x)
+cdef double _cos(double x) noexcept nogil:
+    return m.cos(x)
+cdef double _tan(double x) noexcept nogil:
+    return m.tan(x)
+cdef double _asin(double x) noexcept nogil:
+    return m.asin(x)
+cdef double _acos(double x) noexcept nogil:
+    return m.acos(x)
+cdef double _atan(double x) noexcept nogil:
+    return m.atan(x)
+cdef double _exp(double x) noexcept nogil:
+    return m.exp(x)
+cdef double _log(double x) noexcept nogil:
+    return m.log(x)
+cdef double _atan2(double y, double x) noexcept nogil:
+    return m.atan2(y, x)
+cdef double _hypot(double x, double y) noexcept nogil:
+    return m.hypot(x, y)
+
+
+def sin(x):
+    """sin(x), elementwise, by the C library."""
+    return _unary(x, _sin)
+
+
+def cos(x):
+    """cos(x), elementwise, by the C library."""
+    return _unary(x, _cos)
+
+
+def tan(x):
+    """tan(x), elementwise, by the C library."""
+    return _unary(x, _tan)
+
+
+def arcsin(x):
+    """asin(x), elementwise, by the C library."""
+    return _unary(x, _asin)
+
+
+def arccos(x):
+    """acos(x), elementwise, by the C library."""
+    return _unary(x, _acos)
+
+
+def arctan(x):
+    """atan(x), elementwise, by the C library."""
+    return _unary(x, _atan)
+
+
+def exp(x):
+    """exp(x), elementwise, by the C library."""
+    return _unary(x, _exp)
+
+
+def log(x):
+    """log(x), elementwise, by the C library."""
+    return _unary(x, _log)
+
+
+def arctan2(y, x):
+    """atan2(y, x), elementwise (broadcast), by the C library."""
+    return _binary(y, x, _atan2)
+
+
+def hypot(x, y):
+    """hypot(x, y), elementwise (broadcast), by the C library."""
+    return _binary(x, y, _hypot)
