@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import cho_factor, cho_solve
 
-from polyform_gui.core import segmentation
+from polyform_gui.core import libm, segmentation
 from polyform_gui.core.estimation import (
     _HIT_GATE_SIGMA,
     _HUBER,
@@ -118,7 +118,7 @@ def true_ranges(
         # walls: every beam against the 4 segments
         ang = p[rows_c, 2:3] + local[None, :]  # (m, nb)
         o = np.repeat(centres[rows_c], nb, axis=0)
-        u = np.column_stack((np.cos(ang).reshape(-1), np.sin(ang).reshape(-1)))
+        u = np.column_stack((libm.cos(ang).reshape(-1), libm.sin(ang).reshape(-1)))
         rng_flat = _box_exit(o, u, arena)
         outside = ~np.isfinite(rng_flat)
         if outside.any():  # a robot outside the arena: the general ray-segment test
@@ -132,8 +132,8 @@ def true_ranges(
         if ii.size:
             D = np.sqrt(c2[ii, jj] + r2)
             rx, ry = rel[ii, jj, 0], rel[ii, jj, 1]
-            bearing = np.arctan2(ry, rx) - p[rows_c[ii], 2]
-            half = np.arcsin(np.minimum(1.0, radius / D)) + 1e-9
+            bearing = libm.arctan2(ry, rx) - p[rows_c[ii], 2]
+            half = libm.arcsin(np.minimum(1.0, radius / D)) + 1e-9
             k_lo = np.ceil((bearing - half) / step).astype(np.int64)
             cnt = np.floor((bearing + half) / step).astype(np.int64) - k_lo + 1
             cnt = np.clip(cnt, 0, nb)
@@ -141,7 +141,7 @@ def true_ranges(
             first = np.repeat(np.cumsum(cnt) - cnt, cnt)
             k = (k_lo[pair] + np.arange(pair.size) - first) % nb
             a = p[rows_c[ii[pair]], 2] + local[k]
-            ux, uy = np.cos(a), np.sin(a)
+            ux, uy = libm.cos(a), libm.sin(a)
             b = ux * rx[pair] + uy * ry[pair]
             cc = c2[ii[pair], jj[pair]]
             disc = b * b - cc
@@ -189,15 +189,15 @@ def sightings(
         return _no_hits()
     aa = scanners[kk]
     rel = mean[bb, :2] - mean[aa, :2]
-    D = np.hypot(rel[:, 0], rel[:, 1])
+    D = libm.hypot(rel[:, 0], rel[:, 1])
     var_rel = cov[aa, 0, 0] + cov[aa, 1, 1] + cov[bb, 0, 0] + cov[bb, 1, 1] + D * D * cov[aa, 2, 2]
     gate = np.minimum(radius, 3.0 * np.sqrt(var_rel) + 1.0)
     ok = (radius + gate < D) & (D - radius - gate < max_range)
     kk, bb, aa, rel, D, gate = kk[ok], bb[ok], aa[ok], rel[ok], D[ok], gate[ok]
     if kk.size == 0:
         return _no_hits()
-    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - mean[aa, 2]
-    half = np.arcsin(np.minimum(1.0, (radius + gate) / D))
+    bearing = libm.arctan2(rel[:, 1], rel[:, 0]) - mean[aa, 2]
+    half = libm.arcsin(np.minimum(1.0, (radius + gate) / D))
     lo = np.ceil((bearing - half) / step).astype(np.int64)
     cnt = np.clip(np.floor((bearing + half) / step).astype(np.int64) - lo + 1, 0, nb)
     pair = np.repeat(np.arange(kk.size), cnt)
@@ -207,15 +207,15 @@ def sightings(
     fin = np.isfinite(rho)
     pair, beam, rho = pair[fin], beam[fin], rho[fin]
     ang = beam * step
-    q = np.column_stack((rho * np.cos(ang), rho * np.sin(ang)))
+    q = np.column_stack((rho * libm.cos(ang), rho * libm.sin(ang)))
     # the hit in the arena frame as predicted, against b's predicted circle
     a_p = aa[pair]
     th = mean[a_p, 2]
-    c, s = np.cos(th), np.sin(th)
+    c, s = libm.cos(th), libm.sin(th)
     wx = mean[a_p, 0] + c * q[:, 0] - s * q[:, 1]
     wy = mean[a_p, 1] + s * q[:, 0] + c * q[:, 1]
     b_p = bb[pair]
-    resid = np.abs(np.hypot(wx - mean[b_p, 0], wy - mean[b_p, 1]) - radius)
+    resid = np.abs(libm.hypot(wx - mean[b_p, 0], wy - mean[b_p, 1]) - radius)
     sig = np.maximum(noise_frac * rho, _SIGMA_FLOOR)
     keep = resid <= gate[pair] + _HIT_GATE_SIGMA * sig
     pair, beam, q, sig, resid = pair[keep], beam[keep], q[keep], sig[keep], resid[keep]
@@ -333,8 +333,8 @@ def free_pairs(
         return np.zeros(0, dtype=bool)
     rx = pts[:, 0] - pose[:, 0]
     ry = pts[:, 1] - pose[:, 1]
-    D = np.hypot(rx, ry)
-    beta = np.arctan2(ry, rx) - pose[:, 2]
+    D = libm.hypot(rx, ry)
+    beta = libm.arctan2(ry, rx) - pose[:, 2]
     nb = ctx.ranges.shape[1]
     step = 2.0 * math.pi / nb
     if not strict:
@@ -343,7 +343,7 @@ def free_pairs(
         rr = ctx.ranges[scanner, k % nb]
         far = D + ctx.r + 3.0 * (ctx.noise * D + ctx.floor)
         with np.errstate(invalid="ignore"):
-            hint = (D * np.sin(off) <= ctx.r - margin) & (2.0 * ctx.r + margin <= D)
+            hint = (D * libm.sin(off) <= ctx.r - margin) & (2.0 * ctx.r + margin <= D)
             hint &= np.isfinite(rr) & (rr > far + margin)
         if margin > 0.0:
             frac = beta / step - np.floor(beta / step)
@@ -352,7 +352,7 @@ def free_pairs(
     u = unc
     lateral = ctx.r - u
     ok = (lateral > 0.0) & (2.0 * ctx.r + u <= D)
-    half = np.arcsin(np.minimum(1.0, np.maximum(lateral, 0.0) / np.maximum(D, 1e-12)))
+    half = libm.arcsin(np.minimum(1.0, np.maximum(lateral, 0.0) / np.maximum(D, 1e-12)))
     lo = np.ceil((beta - half) / step).astype(np.int64)
     hi = np.floor((beta + half) / step).astype(np.int64)
     cnt = np.where(ok, np.clip(hi - lo + 1, 0, nb), 0)
@@ -384,7 +384,7 @@ def beams_through_references(
     did it: every pair strictly, then every pair of the hypotheses left loosely, the
     hints counted in full (not capped at ``bound``)."""
     H = pose.shape[0]
-    d_un = np.hypot(ref_xy[q_r, 0] - pose[h_r, 0], ref_xy[q_r, 1] - pose[h_r, 1])
+    d_un = libm.hypot(ref_xy[q_r, 0] - pose[h_r, 0], ref_xy[q_r, 1] - pose[h_r, 1])
     u_un = np.sqrt(ref_g[q_r] ** 2 + (d_un * dtheta[h_r]) ** 2 + g_ac[h_r] ** 2)
     j_at = np.full(h_r.size, j, dtype=np.int64)
     j_pose = pose[h_r]
@@ -405,7 +405,7 @@ def _fit_centre(
     c = start.astype(float).copy()
     for _ in range(20):
         d = pts - c
-        n = np.hypot(d[:, 0], d[:, 1])
+        n = libm.hypot(d[:, 0], d[:, 1])
         n = np.where(n > 1e-12, n, 1e-12)
         f = n - radius
         ux, uy = d[:, 0] / n, d[:, 1] / n  # the Jacobian is -u; solve the 2x2 normal equations
@@ -441,12 +441,12 @@ def crowding(
     that slack can ever lose. ``doubt`` (per robot, arena units) widens both distances
     for a pair by the sum of the two robots' doubts: the leader keeps robots apart by
     what it believes plus how unsure it is."""
-    now = np.hypot(here[:, None, 0] - here[None, :, 0], here[:, None, 1] - here[None, :, 1])
+    now = libm.hypot(here[:, None, 0] - here[None, :, 0], here[:, None, 1] - here[None, :, 1])
     fx, fy = future[..., 0], future[..., 1]
-    gap_s = np.hypot(
+    gap_s = libm.hypot(
         fx[:, None, :] - here[None, :, 0, None], fy[:, None, :] - here[None, :, 1, None]
     )
-    gap_f = np.hypot(fx[:, None, :] - fx[None, :, :], fy[:, None, :] - fy[None, :, :])
+    gap_f = libm.hypot(fx[:, None, :] - fx[None, :, :], fy[:, None, :] - fy[None, :, :])
     if doubt is not None:
         extra = doubt[:, None] + doubt[None, :]
         clear = clear + extra  # type: ignore[assignment]
@@ -481,7 +481,7 @@ def steer(
     start = lines.progress[rows]
     win = np.minimum(start[:, None] + np.arange(_WINDOW)[None, :], K - 1)
     pts = lines.xy[rows[:, None], win]  # (m, W, 2)
-    d = np.hypot(pts[..., 0] - pose[:, None, 0], pts[..., 1] - pose[:, None, 1])
+    d = libm.hypot(pts[..., 0] - pose[:, None, 0], pts[..., 1] - pose[:, None, 1])
     k = np.argmin(d, axis=1)
     near = win[np.arange(rows.size), k]
     lines.progress[rows] = near
@@ -500,11 +500,11 @@ def steer(
     end = lines.count[rows] - 1 <= idx
     tgt = np.where(end[:, None], goal, tgt)
     dx, dy = tgt[:, 0] - pose[:, 0], tgt[:, 1] - pose[:, 1]
-    c, s = np.cos(pose[:, 2]), np.sin(pose[:, 2])
+    c, s = libm.cos(pose[:, 2]), libm.sin(pose[:, 2])
     xl, yl = c * dx + s * dy, -s * dx + c * dy
     l2 = np.maximum(xl * xl + yl * yl, 1e-12)
-    alpha = np.arctan2(yl, xl)
-    to_goal = np.hypot(goal[:, 0] - pose[:, 0], goal[:, 1] - pose[:, 1])
+    alpha = libm.arctan2(yl, xl)
+    to_goal = libm.hypot(goal[:, 0] - pose[:, 0], goal[:, 1] - pose[:, 1])
     v = v_max * np.clip(to_goal / _SLOW_DOWN, _CREEP, 1.0)
     w = 2.0 * yl / l2 * v
     assert lines.spinning is not None
@@ -543,7 +543,7 @@ def move_and_predict(
     extra = z_turn * turn * np.sqrt(np.abs(dr - dl) / axle)
     ds, dth = 0.5 * (r + l_), (r - l_) / axle + extra
     new_true = move(true, ds, dth)
-    travelled += np.hypot(new_true[:, 0] - true[:, 0], new_true[:, 1] - true[:, 1])
+    travelled += libm.hypot(new_true[:, 0] - true[:, 0], new_true[:, 1] - true[:, 1])
     true[:] = new_true
     trk = tracked
     if trans is not None and trans.shape[0] > 0:
@@ -551,7 +551,7 @@ def move_and_predict(
         chord = 0.5 * (dr[trk] + dl[trk]) * np.sinc(half / np.pi)
         mid = mean[trk, 2] + half
         F = np.broadcast_to(np.eye(3), (mid.shape[0], 3, 3)).copy()
-        F[:, 0, 2], F[:, 1, 2] = -chord * np.sin(mid), chord * np.cos(mid)
+        F[:, 0, 2], F[:, 1, 2] = -chord * libm.sin(mid), chord * libm.cos(mid)
         trans[trk] = F @ trans[trk]
     mean[trk], cov[trk] = predict(mean[trk], cov[trk], dr[trk], dl[trk], axle, travel, turn)
 
@@ -560,8 +560,8 @@ def _extent(pts: NDArray[np.float64]) -> float:
     """segmentation._extent before `kernels._extent`."""
     if pts.shape[0] < 2:
         return 0.0
-    a = np.hypot(*(pts - pts[0]).T).max()
-    b = np.hypot(*(pts - pts[-1]).T).max()
+    a = libm.hypot(*(pts - pts[0]).T).max()
+    b = libm.hypot(*(pts - pts[-1]).T).max()
     return float(max(a, b))
 
 
@@ -587,12 +587,12 @@ def accept_disc(
         rr, aa = r_all[cur], a_all[cur]
         paper = _shortest_beam_centre(rr, aa, radius)
         c = _fit_centre(pts, radius, paper) if cur.shape[0] >= 2 else paper
-        res = np.hypot(*(pts - c).T) - radius
+        res = libm.hypot(*(pts - c).T) - radius
         rms = float(np.sqrt(np.mean(res**2)))
         tol = 3.0 * float(sig[cur].mean())
         fits = (
             rms <= tol
-            and np.hypot(*c) >= rr.max() - tol  # beyond the hits, up to noise
+            and libm.hypot(*c) >= rr.max() - tol  # beyond the hits, up to noise
             and _extent(pts) <= tol_len(cur)
         )
         if fits:
@@ -605,7 +605,7 @@ def accept_disc(
 
 def rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
     """segmentation._rms_to_circle before `kernels.rms_to_circle`."""
-    return float(np.sqrt(np.mean((np.hypot(*(pts - c).T) - radius) ** 2)))
+    return float(np.sqrt(np.mean((libm.hypot(*(pts - c).T) - radius) ** 2)))
 
 
 def pairs_within(
@@ -658,7 +658,7 @@ def arrivals(
     )
 
     fol = np.flatnonzero(tracked)
-    d = np.hypot(mean[fol, 0] - goal[fol, 0], mean[fol, 1] - goal[fol, 1])
+    d = libm.hypot(mean[fol, 0] - goal[fol, 0], mean[fol, 1] - goal[fol, 1])
     st = state[fol]
     moving = _WANTS_TO_MOVE[st]
     reached = moving & (d <= STOP_FRACTION * tol)
@@ -751,23 +751,23 @@ def leader_misses(
         return returned, through
     nb = ranges0.shape[0]
     rel = mean[which, :2] - mean[0, :2]
-    dist = np.hypot(rel[:, 0], rel[:, 1])
+    dist = libm.hypot(rel[:, 0], rel[:, 1])
     sig = np.sqrt(np.maximum(cov[which, 0, 0] + cov[which, 1, 1], 0.0))
     look = (dist > 2.0 * radius) & (dist < max_range) & (sig <= 0.25 * radius)
     if not look.any():
         return returned, through
     rows = np.flatnonzero(look)
     d = dist[rows]
-    bearing = np.arctan2(rel[rows, 1], rel[rows, 0]) - mean[0, 2]
-    half = np.arcsin(0.5 * radius / d)
+    bearing = libm.arctan2(rel[rows, 1], rel[rows, 0]) - mean[0, 2]
+    half = libm.arcsin(0.5 * radius / d)
     lo = np.ceil((bearing - half) / step).astype(np.int64)
     hi = np.floor((bearing + half) / step).astype(np.int64)
     if (hi < lo).all():
         return returned, through
     k = lo[:, None] + np.arange(int((hi - lo).max()) + 1)[None, :]
     phi = k * step - bearing[:, None]
-    across = d[:, None] * np.sin(phi)
-    entry = d[:, None] * np.cos(phi) - np.sqrt(np.maximum(radius**2 - across**2, 0.0))
+    across = d[:, None] * libm.sin(phi)
+    entry = d[:, None] * libm.cos(phi) - np.sqrt(np.maximum(radius**2 - across**2, 0.0))
     rho = ranges0[k % nb]
     beyond = entry + radius + 3.0 * sig[rows, None] + 3.0 * noise_frac * entry
     back = np.isfinite(rho) & (k <= hi[:, None])
@@ -845,14 +845,14 @@ def sensor_hits(
         s.noise, s.spec.max_range,  # type: ignore[attr-defined]
     )  # fmt: skip
     if s.floor > 0:  # type: ignore[attr-defined]
-        h = Hits(h.a, h.b, h.q, np.hypot(h.sigma, s.floor))  # type: ignore[attr-defined]
+        h = Hits(h.a, h.b, h.q, libm.hypot(h.sigma, s.floor))  # type: ignore[attr-defined]
     if not s.cooperative:  # type: ignore[attr-defined]
         # leader-only: the followers' mutual hits go, after they took their beams
         mutual = (h.a != 0) & (h.b != 0)
         h = Hits(h.a[~mutual], h.b[~mutual], h.q[~mutual], h.sigma[~mutual])
     elif s.follower_range < s.spec.max_range:  # type: ignore[attr-defined]
         far = (h.a != 0) & (h.b != 0)
-        far &= np.hypot(h.q[:, 0], h.q[:, 1]) > s.follower_range  # type: ignore[attr-defined]
+        far &= libm.hypot(h.q[:, 0], h.q[:, 1]) > s.follower_range  # type: ignore[attr-defined]
         if far.any():
             keep = ~far
             h = Hits(h.a[keep], h.b[keep], h.q[keep], h.sigma[keep])
@@ -890,6 +890,6 @@ def update_distances(
 
 def merged_pairs(xy: FloatArray, limit: float) -> tuple[NDArray[np.int64], ...]:
     """simulation._Execution._forget_merged's pairs before `kernels.merged_pairs`."""
-    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    d = libm.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
     a, b = np.nonzero(np.triu(d < limit, 1))
     return a, b, d[a, b]

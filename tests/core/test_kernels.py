@@ -4,10 +4,10 @@ Each case draws a random scene (robots anywhere, some touching, some outside the
 noisy and lossy sweeps, random uncertainties) and compares the engine's function with
 its numpy original in `reference_kernels` with ``assert_array_equal``: not close, equal.
 
-Bit for bit holds where numpy's sin, cos, arctan2, arcsin and hypot give what the
-compiled ones give (both call the C library on x86 without AVX-512, as here). Where
-numpy brings its own vectorised versions, results may differ in the last bits: there the
-module is skipped, saying why, rather than compared loosely.
+Bit for bit holds on every CPU: the references compute sin, cos, arctan2, arcsin and
+hypot with `polyform_gui.core.libm` (the C library's, as the compiled kernels do), not
+with numpy's own vectorised versions, whose last bits differ where the CPU has AVX-512
+(`test_libm` checks libm against the C library itself, through Python's math module).
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ import dataclasses
 import math
 from types import SimpleNamespace
 
-import numba
 import numpy as np
 import pytest
 import reference_kernels as ref
@@ -36,34 +35,6 @@ from polyform_gui.core.lidar import LidarSpec
 
 R = 10.0
 SEEDS = range(12)
-
-
-@numba.njit(cache=False)
-def _compiled_functions(x: np.ndarray, y: np.ndarray, u: np.ndarray) -> np.ndarray:
-    out = np.empty((5, x.shape[0]))
-    for i in range(x.shape[0]):
-        out[0, i] = math.sin(x[i])
-        out[1, i] = math.cos(x[i])
-        out[2, i] = math.asin(u[i])
-        out[3, i] = math.atan2(y[i], x[i])
-        out[4, i] = math.hypot(x[i], y[i])
-    return out
-
-
-def _numpy_uses_the_c_library() -> bool:
-    """Whether numpy's functions give what the kernels' (compiled) ones give."""
-    g = np.random.default_rng(0)
-    x, y = g.uniform(-1000.0, 1000.0, (2, 4096))
-    u = g.uniform(-1.0, 1.0, 4096)
-    ours = _compiled_functions(x, y, u)
-    theirs = np.stack((np.sin(x), np.cos(x), np.arcsin(u), np.arctan2(y, x), np.hypot(x, y)))
-    return bool(np.array_equal(ours, theirs))
-
-
-pytestmark = pytest.mark.skipif(
-    not _numpy_uses_the_c_library(),
-    reason="numpy's sin/cos/arctan2/arcsin/hypot here differ from the compiled ones",
-)
 
 
 def _scene(seed: int, n: int | None = None) -> tuple[np.ndarray, tuple[float, float], LidarSpec]:
