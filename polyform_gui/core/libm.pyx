@@ -32,7 +32,7 @@ cdef inline object _unary(object x, unary_f f):
         for i in range(n):
             out[i] = f(a[i])
     if arr.ndim == 0:
-        return out[0]
+        return np.float64(out[0])
     return out.reshape(arr.shape)
 
 
@@ -51,7 +51,7 @@ cdef inline object _binary(object y, object x, binary_f f):
         for i in range(n):
             out[i] = f(a[i], b[i])
     if len(shape) == 0:
-        return out[0]
+        return np.float64(out[0])
     return out.reshape(shape)
 
 

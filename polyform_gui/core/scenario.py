@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from . import outputs
+from . import libm, outputs
 from .choices import (  # noqa: F401
     ESTIMATORS,
     FITS,
@@ -270,7 +270,7 @@ def _check_robots(s: Scenario) -> None:
                     f"robot is outside the arena (allowed {r:g}..{size - r:g} for radius {r:g})",
                 )
     xy = np.array([(p.x, p.y) for _, p in named])
-    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    d = libm.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
     np.fill_diagonal(d, np.inf)
     i, j = np.unravel_index(int(np.argmin(d)), d.shape)
     if d[i, j] < 2 * r:
@@ -418,7 +418,7 @@ def _check_points(s: Scenario, robots: bool) -> None:
     need = 2.0 * s.robot.radius + s.motion.safety_margin
     if len(pts) >= 2:
         xy = np.array(pts, dtype=float)
-        d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+        d = libm.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
         d[np.tril_indices(len(xy))] = np.inf
         i, j = np.unravel_index(int(np.argmin(d)), d.shape)
         if d[i, j] < need - 1e-9:
