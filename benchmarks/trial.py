@@ -1,23 +1,25 @@
-"""Trials per second of the whole pipeline (scan -> execute) and the share of each step.
+"""Closed-loop trials per second on one core, this engine against an earlier one, side
+by side in one run, and where this engine's time goes.
 
-    python benchmarks/trial.py [--trials 30]
+    python benchmarks/trial.py [--trials 30] [--repeat 3] [--against REV] [--sizes 3,5,7]
 
-For N = 3..7 followers on random layouts (spread 150), every method in turn; prints
-trials per second of the closed loop (the default) and, on the same layouts in the same
-run, of the open loop (the engine before the closed loop), their ratio, and, from the
-closed-loop Runs' own step timings, the share of the time each pipeline step took.
+For each N, ``--trials`` random layouts (spread 150), every method in turn, the whole
+pipeline (scan -> execute) by `simulate`, in a fresh interpreter for each engine: this
+tree, and ``--against`` (default `baseline.LAST_JIT_ENGINE`, the last engine compiled by
+numba on first use; ``--against none`` skips it). Each rate is the fastest of
+``--repeat`` passes over the trials (runs are deterministic: on a shared machine the
+slower passes measure the neighbours). Both engines must agree on every trial's outcome
+(success and completion time) where they implement the same behaviour; the count of
+trials whose outcome differs is printed. Last, this engine's share of the time of each
+pipeline step, from the Runs' own timings.
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import time
+import json
 
-import numpy as np
-
-from polyform_gui.core import scenario as S
-from polyform_gui.core.simulation import simulate
+import baseline
 
 STEPS = (
     "scan",
@@ -31,39 +33,70 @@ STEPS = (
     "execute: record",
 )
 
-
-def _rate(scenarios: list[S.Scenario], shares: dict[str, float] | None) -> float:
-    start = time.perf_counter()
+MEASURE = """
+import json, time
+import numpy as np
+from polyform_gui.core import scenario as S
+from polyform_gui.core.simulation import simulate
+n, trials, repeat = {n}, {trials}, {repeat}
+rng = np.random.default_rng(n)
+scenarios = [S.random_scenario(n, 150.0, rng) for _ in range(trials)]
+try:  # a numba engine: compile (or load from its cache) every kernel before timing
+    from polyform_gui.core import kernels
+    kernels.warm()
+except ImportError:
+    pass
+for k, method in enumerate(S.METHODS):  # and load everything a method uses
+    simulate(scenarios[k % trials], method)
+best, shares, outcomes = float("inf"), {{}}, []
+for rep in range(repeat):
+    t0 = time.perf_counter()
     for k, s in enumerate(scenarios):
         run = simulate(s, S.METHODS[k % len(S.METHODS)])
-        if shares is not None:
-            for step in STEPS:
-                shares[step] += run.timings.get(step, 0.0)
-    return len(scenarios) / (time.perf_counter() - start)
+        if rep == 0:
+            outcomes.append([bool(run.metrics.success), round(run.metrics.completion_time, 6)])
+            for step, v in run.timings.items():
+                shares[step] = shares.get(step, 0.0) + v
+    best = min(best, time.perf_counter() - t0)
+print(json.dumps({{"rate": trials / best, "shares": shares, "outcomes": outcomes}}))
+"""
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--sizes", default="3,4,5,6,7")
+    ap.add_argument("--against", default=baseline.LAST_JIT_ENGINE)
     args = ap.parse_args()
+    sizes = [int(v) for v in args.sizes.split(",")]
+    ours: dict[int, dict] = {}
+    theirs: dict[int, dict] = {}
+    for n in sizes:
+        code = MEASURE.format(n=n, trials=args.trials, repeat=args.repeat)
+        ours[n] = baseline.run_in(baseline.ROOT, code)  # type: ignore[assignment]
+    if args.against != "none":
+        with baseline.tree(args.against) as where:
+            for n in sizes:
+                code = MEASURE.format(n=n, trials=args.trials, repeat=args.repeat)
+                theirs[n] = baseline.run_in(where, code)  # type: ignore[assignment]
     names = [s.removeprefix("execute: ") for s in STEPS]
-    print(
-        f"{'N':>2} {'closed/s':>9} {'open/s':>7} {'ratio':>6}  "
-        + "  ".join(f"{s:>9}" for s in names)
-    )
-    for n in range(3, 8):
-        rng = np.random.default_rng(n)
-        closed = [S.random_scenario(n, 150.0, rng) for _ in range(args.trials)]
-        opened = [
-            dataclasses.replace(s, motion=dataclasses.replace(s.motion, guidance="open-loop"))
-            for s in closed
-        ]
-        shares = dict.fromkeys(STEPS, 0.0)
-        rate_c = _rate(closed, shares)
-        rate_o = _rate(opened, None)
-        total = sum(shares.values())
-        cells = "  ".join(f"{100 * shares[s] / total:8.1f}%" for s in STEPS)
-        print(f"{n:>2} {rate_c:9.1f} {rate_o:7.1f} {rate_c / rate_o:5.2f}x  {cells}")
+    head = f"{'N':>2} {'this/s':>8}"
+    if theirs:
+        head += f" {args.against + '/s':>12} {'ratio':>6} {'differ':>6}"
+    print(head + "  " + "  ".join(f"{s:>9}" for s in names))
+    for n in sizes:
+        row = f"{n:>2} {ours[n]['rate']:8.1f}"
+        if theirs:
+            differ = sum(a != b for a, b in zip(ours[n]["outcomes"], theirs[n]["outcomes"]))
+            row += (
+                f" {theirs[n]['rate']:12.1f} {ours[n]['rate'] / theirs[n]['rate']:5.2f}x"
+                f" {differ:>6}"
+            )
+        shares = ours[n]["shares"]
+        total = sum(shares.get(s, 0.0) for s in STEPS) or 1.0
+        print(row + "  " + "  ".join(f"{100 * shares.get(s, 0.0) / total:8.1f}%" for s in STEPS))
+    print(json.dumps({"this": {n: ours[n]["rate"] for n in sizes}}))
 
 
 if __name__ == "__main__":
