@@ -1,12 +1,41 @@
-# Wheel, sdist and the standalone app, then their smoke test (make dist-test), per platform.
+# Binary wheels of the compiled engine (cibuildwheel), and the sdist and the standalone
+# app with their smoke test (make dist-test), per platform.
 name: dist
 
 on:
   push:
+    branches: [main]
     tags: ["v*"]
   workflow_dispatch:
 
 jobs:
+  wheels:
+    name: wheels / ${{ matrix.os }}
+    runs-on: ${{ matrix.os }}
+    timeout-minutes: 60
+    strategy:
+      fail-fast: false
+      matrix:
+        os: [ubuntu-latest, ubuntu-24.04-arm, macos-13, macos-latest, windows-latest]
+    steps:
+      - uses: actions/checkout@v4
+      - uses: pypa/cibuildwheel@v2.23
+        env:
+          # CPython 3.11-3.13, 64-bit only; the same flags everywhere (setup.py): no
+          # -march=native, no fast-math, floating-point contraction off.
+          CIBW_BUILD: "cp311-* cp312-* cp313-*"
+          CIBW_SKIP: "*-win32 *-manylinux_i686 *-musllinux_*"
+          # Each wheel is installed in a fresh environment and the compiled engine is
+          # checked against its numpy references and for the same bytes on every run.
+          CIBW_TEST_REQUIRES: "pytest hypothesis pytest-timeout"
+          CIBW_TEST_COMMAND: >-
+            python -m pytest -p no:cacheprovider -q
+            {project}/tests/core/test_libm.py {project}/tests/core/test_kernels.py
+      - uses: actions/upload-artifact@v4
+        with:
+          name: wheels-${{ matrix.os }}
+          path: wheelhouse/*.whl
+
   dist:
     runs-on: ${{ matrix.os }}
     timeout-minutes: 60
