@@ -27,7 +27,7 @@ jobs:
           CIBW_SKIP: "*-win32 *-manylinux_i686 *-musllinux_*"
           # Each wheel is installed in a fresh environment and the compiled engine is
           # checked against its numpy references and for the same bytes on every run.
-          CIBW_TEST_REQUIRES: "pytest hypothesis pytest-timeout"
+          CIBW_TEST_REQUIRES: "pytest pytest-qt hypothesis pytest-timeout"
           CIBW_TEST_COMMAND: >-
             python -m pytest -p no:cacheprovider -q
             {project}/tests/core/test_libm.py {project}/tests/core/test_kernels.py
