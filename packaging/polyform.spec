@@ -35,9 +35,15 @@ hiddenimports = [
     "polyform_gui.resources",
     # QIcon loads icon.svg through Qt's SVG icon engine, which needs the QtSvg library.
     "PySide6.QtSvg",
-    # core/kernels.py finds LAPACK's Cholesky routines in it by name, at run time.
+    # The compiled engine cimports LAPACK's routines from it, at run time.
     "scipy.linalg.cython_lapack",
 ]
+# The engine's extension modules import one another (and numpy) from compiled code,
+# where PyInstaller's analysis of Python imports does not look: every module of the
+# package goes in.
+from PyInstaller.utils.hooks import collect_submodules
+
+hiddenimports += collect_submodules("polyform_gui")
 
 # Qt modules and Python packages the app never uses: a smaller folder, a faster start.
 excludes = [
