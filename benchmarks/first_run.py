@@ -50,9 +50,7 @@ def _install(tree: Path, tmp: Path) -> Path:
 def _first_runs(py: Path, tmp: Path, n: int, times: int = 3) -> list[tuple[float, float]]:
     home = tmp / "home"
     home.mkdir()
-    env = {
-        k: v for k, v in os.environ.items() if not k.startswith(("XDG_", "NUMBA_", "PYTHON"))
-    }
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("XDG_", "NUMBA_", "PYTHON"))}
     env.update(HOME=str(home), TMPDIR=str(tmp))
     cli = py.parent / "polyform"
     out = []
@@ -87,10 +85,11 @@ def main() -> None:
         with baseline.tree(args.against) as where:
             rows[args.against] = _measure(where, args.followers)
     print(f"`polyform run --random {args.followers}` after a fresh wheel install")
-    print(f"{'engine':>10} {'1st wall':>9} {'1st CPU':>8} {'2nd wall':>9} {'3rd wall':>9} {'env MB':>7}")
+    cols = ("1st wall", "1st CPU", "2nd wall", "3rd wall", "env MB")
+    print(f"{'engine':>10} " + " ".join(f"{c:>9}" for c in cols))
     for name, (runs, size) in rows.items():
         (w1, c1), (w2, _), (w3, _) = runs
-        print(f"{name:>10} {w1:8.2f}s {c1:7.2f}s {w2:8.2f}s {w3:8.2f}s {size:7.0f}")
+        print(f"{name:>10} {w1:8.2f}s {c1:8.2f}s {w2:8.2f}s {w3:8.2f}s {size:9.0f}")
     if len(rows) == 2:
         (ours, _), (theirs, _) = rows.values()
         print(f"first run: {theirs[0][0] / ours[0][0]:.1f}x faster wall, "
