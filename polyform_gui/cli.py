@@ -644,6 +644,9 @@ def make_parser() -> argparse.ArgumentParser:
     from .ui.commands import add_commands  # render, animate: Qt loads only when they run
 
     add_commands(sub)
+    from .replay_cli import add_replay  # real sweeps: ROS bags, RPLIDAR CSV, scan JSON
+
+    add_replay(sub)
     return parser
 
 
