@@ -948,6 +948,35 @@ def replay(
     return Replay(scans, loc, tuple(out), float(radius), estimator, drop)
 
 
+def arena_poses(
+    rep: Replay, leader_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+) -> NDArray[np.float64]:
+    """Every robot's pose, leader first, with the leader put at ``leader_pose``: the
+    leader-frame estimates turned and moved with it (nan rows for the followers not
+    localised). What a view needs to draw the real sweeps in an arena."""
+    x0, y0, t0 = (float(v) for v in leader_pose)
+    c, s = math.cos(t0), math.sin(t0)
+    out = np.full((len(rep.followers) + 1, 3), np.nan)
+    out[0] = (x0, y0, t0)
+    for j, f in enumerate(rep.followers, start=1):
+        if f.localised and f.x is not None and f.y is not None and f.theta is not None:
+            th = (t0 + f.theta + math.pi) % (2.0 * math.pi) - math.pi
+            out[j] = (x0 + c * f.x - s * f.y, y0 + s * f.x + c * f.y, th)
+    return out
+
+
+def placed_scans(
+    rep: Replay, leader_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+) -> tuple[Scan, ...]:
+    """The replayed sweeps with each robot's pose set to `arena_poses` (``Scan.points``
+    then draws every return where the leader believes it is)."""
+    poses = arena_poses(rep, leader_pose)
+    return tuple(
+        Scan(s.angles, s.ranges, s.target, (float(p[0]), float(p[1]), float(p[2])))
+        for s, p in zip(rep.scans.scans, poses, strict=True)
+    )
+
+
 def _why_not(
     loc: Localization, j: int, radius: float, range_noise: float, range_floor: float
 ) -> str:

@@ -19,8 +19,6 @@ from polyform_gui import cli
 from polyform_gui.core import lidar
 from polyform_gui.core import scenario as sc
 
-pytest.importorskip("rosbags")
-
 LAYOUT = np.array(
     [
         [200.0, 200.0, 0.4],

@@ -22,8 +22,6 @@ from polyform_gui.core import lidar
 from polyform_gui.core import replay as rp
 from polyform_gui.core.identification import localize
 
-pytest.importorskip("rosbags")
-
 # A leader and four followers in a 4 m square arena, each seen by the leader or by a
 # follower the leader sees (the simulator localises all four from this layout).
 LAYOUT = np.array(
@@ -249,6 +247,28 @@ def test_bag_messages_are_sweeps_in_order(tmp_path: Path) -> None:
         np.testing.assert_array_equal(got.ranges, want.ranges)
     with pytest.raises(rp.ScanError, match=r"/r0: has 2 complete sweep\(s\); --sweep 2"):
         rp.open_scans([bag], "/r0", sweep=2)
+
+
+def test_rplidar_ros_laserscans_are_binned_onto_one_degree(tmp_path: Path) -> None:
+    """The rplidar_ros driver's messages: n = 360 readings from -pi to +pi inclusive, so
+    2 pi / 359 apart and on no whole-degree step; each reading is the simulated range
+    of the 0.1-degree direction nearest its angle."""
+    fine = lidar.LidarSpec(step_deg=0.1, noise_frac=NOISE)
+    rng = np.random.default_rng(11)
+    ts = typestore(2)
+    inc = float(np.float32(2 * math.pi / 359))
+    angles = -math.pi + inc * np.arange(360)
+    k = np.rint(np.degrees(angles) / 0.1).astype(int) % 3600
+    topics = {}
+    for i in range(len(LAYOUT)):
+        sweep = lidar.sweep_one(LAYOUT, i, R, fine, ARENA, rng)
+        topics[f"/robot{i}/scan"] = [laserscan(ts, sweep.ranges[k] / 100.0, -math.pi, inc, 0)]
+    bag = write_bag(tmp_path / "driver", 2, topics)
+    sset = rp.open_scans([bag], "/robot0/scan")
+    assert sset.step_deg == 1.0 and all(b.binned for b in sset.binning)
+    # -pi and +pi are one direction: that beam keeps the nearer of its two readings
+    assert all(b.merged >= 1 for b in sset.binning)
+    assert_near_truth(rp.replay(sset, R).followers)
 
 
 # --------------------------------------------------------------------------- RPLIDAR CSV
@@ -505,3 +525,25 @@ def test_a_follower_that_cannot_be_placed_says_why(tmp_path: Path) -> None:
     assert reasons[0].startswith("its sweep shows no robot-sized disc")
     # what is left of the empty arena's sweep matches no robot's sighting by distance
     assert "no mutual sighting" in reasons[1]
+
+
+def test_arena_poses_put_the_estimates_around_a_placed_leader(tmp_path: Path) -> None:
+    """Placing the leader where the layout has it gives back the layout's poses."""
+    scans = simulated(seed=9)
+    path = tmp_path / "s.json"
+    path.write_text(rp.scans_json(scans))
+    rep = rp.replay(rp.open_scans([path], "leader"), R)
+    poses = rp.arena_poses(rep, tuple(LAYOUT[0]))
+    np.testing.assert_array_equal(poses[0], LAYOUT[0])
+    tol_xy, tol_th = tolerances()
+    err = np.hypot(*(poses[1:, :2] - LAYOUT[1:, :2]).T)
+    assert np.all(err <= tol_xy)
+    dth = (poses[1:, 2] - LAYOUT[1:, 2] + math.pi) % (2 * math.pi) - math.pi
+    assert np.all(np.abs(dth) <= tol_th)
+    # each follower's returns drawn from its placed pose land where its true pose puts them
+    placed = rp.placed_scans(rep, tuple(LAYOUT[0]))
+    for got, true in zip(placed[1:], scans[1:], strict=True):
+        d = np.hypot(*(got.points() - true.points()).T)
+        reach = np.hypot(*true.points_local().T)
+        bound = np.max(err) + reach * tol_th
+        assert np.all(d <= bound)
