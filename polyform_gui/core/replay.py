@@ -38,7 +38,7 @@ import io
 import json
 import math
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -213,7 +213,8 @@ def _laserscan_sweep(msg: Any, index: int, stamp_ns: int, file: str, where: str)
         if not math.isfinite(v):
             raise ScanError(file, f"{where}: {fld}", "must be a finite number", v)
     inc = float(msg.angle_increment)
-    r_m = np.asarray(msg.ranges, dtype=np.float64).reshape(-1)
+    with np.errstate(all="ignore"):  # a damaged message's ranges are checked below
+        r_m = np.asarray(msg.ranges, dtype=np.float64).reshape(-1)
     n = r_m.shape[0]
     if n == 0:
         raise ScanError(file, f"{where}: ranges", "is empty")
@@ -246,12 +247,12 @@ def _laserscan_sweep(msg: Any, index: int, stamp_ns: int, file: str, where: str)
 
 def read_rplidar_csv(path: str | os.PathLike[str], spec: LidarSpec | None = None) -> list[Stream]:
     """An RPLIDAR log, ``scan, quality, angle_deg, distance_mm`` rows (a header naming
-    them in any order, or no header and these four columns in this order), as one
+    them in any order, or no header and these four columns first, in this order), as one
     `Stream` of its complete revolutions. ``spec`` gives the range window (A1 default)."""
     name = os.fspath(path)
     spec = spec or LidarSpec()
     text = _read_text(name)
-    rows = csv.reader(io.StringIO(text))
+    rows = _csv_rows(name, csv.reader(io.StringIO(text)))
     first: list[str] | None = None
     line = 0
     for fields in rows:
@@ -290,7 +291,6 @@ def read_rplidar_csv(path: str | os.PathLike[str], spec: LidarSpec | None = None
     quality: list[float] = []
     angle: list[float] = []
     dist: list[float] = []
-    lines: list[int] = []
     for fields in data_rows:
         line += 1
         if not any(f.strip() for f in fields):
@@ -300,7 +300,7 @@ def read_rplidar_csv(path: str | os.PathLike[str], spec: LidarSpec | None = None
         if len(scan_no) >= 50 * MAX_READINGS:
             raise ScanError(name, f"line {line}", f"more than {50 * MAX_READINGS} rows")
         s = _csv_number(name, line, "scan", fields[cols["scan"]])
-        if s != math.floor(s) or s < 0:
+        if not (math.isfinite(s) and s == math.floor(s) and 0 <= s < 2**62):
             raise ScanError(
                 name, f"line {line}: scan", "must be a whole number >= 0", fields[cols["scan"]]
             )
@@ -324,7 +324,6 @@ def read_rplidar_csv(path: str | os.PathLike[str], spec: LidarSpec | None = None
         quality.append(q)
         angle.append(a)
         dist.append(d)
-        lines.append(line)
     if not scan_no:
         raise ScanError(name, "", "the CSV has a header and no rows")
     s_arr = np.array(scan_no, dtype=np.int64)
@@ -360,6 +359,19 @@ def read_rplidar_csv(path: str | os.PathLike[str], spec: LidarSpec | None = None
             f"wider than {COVER_GAP_DEG:g} degrees",
         )
     return [Stream(file=name, name="", sweeps=tuple(sweeps), skipped=skipped)]
+
+
+def _csv_rows(file: str, reader: Any) -> Iterator[list[str]]:
+    """The reader's rows; its own refusals (a field over the csv module's size limit, an
+    unclosed quote) as `ScanError` naming the line."""
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise ScanError(file, f"line {reader.line_num}", f"not a CSV row ({exc})") from None
+        yield row
 
 
 def _chain(head: list[list[str]], rest: Iterable[list[str]]) -> Iterable[list[str]]:
@@ -469,7 +481,10 @@ def _json_numbers(file: str, where: str, values: Any, nulls: bool) -> NDArray[np
         elif isinstance(v, bool) or not isinstance(v, int | float):
             raise ScanError(file, f"{where}[{k}]", "must be a number" + (" or null" * nulls), v)
         else:
-            out[k] = float(v)
+            try:
+                out[k] = float(v)
+            except OverflowError:
+                raise ScanError(file, f"{where}[{k}]", "is too large", v) from None
     return out
 
 

@@ -315,6 +315,24 @@ CASES: list[tuple[str, list[str], list[str], Callable[[Path], None] | None]] = [
         ["b.csv: line 400: scan: goes back from 1: the rows must be in recording order (got 0)"],
         _write("b.csv", _rows(bad=(399, "0,20,5,1500"))),
     ),
+    (
+        "csv scan not whole",
+        ["{d}/w.csv", *LEAD],
+        ["w.csv: line 2: scan: must be a whole number >= 0 (got '1e999')"],
+        _write("w.csv", _rows(bad=(1, "1e999,20,0,1500"))),
+    ),
+    (
+        "csv field too long",
+        ["{d}/f.csv", *LEAD],
+        ["f.csv: line 2: not a CSV row (field larger than field limit"],
+        _write("f.csv", 'scan,quality,angle_deg,distance_mm\n0,1,2,"' + "9" * 200_000 + '"\n'),
+    ),
+    (
+        "json huge number",
+        ["{d}/h.json", *LEAD],
+        ["h.json: robots[0].sweeps[0].ranges[1]: is too large"],
+        _write("h.json", _scan_json([{"name": "L", "sweeps": [{"ranges": [1, 10**400]}]}])),
+    ),
     ("csv empty", ["{d}/e.csv", *LEAD], ["e.csv: the CSV has no rows"], _write("e.csv", "")),
     (
         "csv header only",
