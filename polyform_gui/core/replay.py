@@ -38,7 +38,7 @@ import io
 import json
 import math
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Generator, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -605,11 +605,27 @@ def read_logs(
 ) -> list[Stream]:
     """Every stream of every log, each labelled with a unique source name: the topic or
     robot name where no other log has the same, else ``FILE:NAME``; a CSV's is its file."""
+    steps = read_logs_steps(paths, spec, max_sweeps)
+    while True:
+        try:
+            next(steps)
+        except StopIteration as done:
+            return list(done.value)
+
+
+def read_logs_steps(
+    paths: Sequence[str | os.PathLike[str]],
+    spec: LidarSpec | None = None,
+    max_sweeps: int | None = None,
+) -> Generator[tuple[str, float], None, list[Stream]]:
+    """`read_logs` as the core's long work: yields ``("read", share of the logs read)``
+    before each log, returns the streams."""
     if not paths:
         raise ScanError("", "", "no logs given")
     streams: list[Stream] = []
     seen: dict[str, str] = {}
-    for p in paths:
+    for i, p in enumerate(paths):
+        yield ("read", i / len(paths))
         key = os.path.realpath(os.fspath(p))
         if key in seen:
             raise ScanError(os.fspath(p), "", f"is given twice (also as {seen[key]})")
@@ -961,6 +977,38 @@ def replay(
             )
         )
     return Replay(scans, loc, tuple(out), float(radius), estimator, drop)
+
+
+def replay_steps(
+    paths: Sequence[str | os.PathLike[str]],
+    leader: str,
+    radius: float,
+    estimator: str = "fit",
+    *,
+    sweep: int = 0,
+    step_deg: float | None = None,
+    binning: bool = True,
+    spec: LidarSpec | None = None,
+    range_noise: float = RANGE_NOISE,
+    range_floor: float = RANGE_FLOOR,
+    dropout: float | None = None,
+) -> Generator[tuple[str, float], None, Replay]:
+    """`open_scans` then `replay`, as the core's long work (what a window's worker
+    drives: File -> Open scans): yields ``("read", share)`` per log and
+    ``("localise", 0.0)``, returns the `Replay`."""
+    streams = yield from read_logs_steps(paths, spec, max_sweeps=sweep + 1)
+    sset = scan_set(
+        streams, find_leader(streams, leader), sweep=sweep, step_deg=step_deg, binning=binning
+    )
+    yield ("localise", 0.0)
+    return replay(
+        sset,
+        radius,
+        estimator,
+        range_noise=range_noise,
+        range_floor=range_floor,
+        dropout=dropout,
+    )
 
 
 def arena_poses(

@@ -547,3 +547,19 @@ def test_arena_poses_put_the_estimates_around_a_placed_leader(tmp_path: Path) ->
         reach = np.hypot(*true.points_local().T)
         bound = np.max(err) + reach * tol_th
         assert np.all(d <= bound)
+
+
+def test_replay_steps_report_progress_and_return_the_replay(tmp_path: Path) -> None:
+    rng = np.random.default_rng(4)
+    paths = [rplidar_csv(tmp_path / f"robot{i}.csv", i, rng) for i in range(len(LAYOUT))]
+    steps = rp.replay_steps(paths, str(paths[0]), R)
+    seen = []
+    while True:
+        try:
+            seen.append(next(steps))
+        except StopIteration as done:
+            rep = done.value
+            break
+    assert seen == [("read", i / 5) for i in range(5)] + [("localise", 0.0)]
+    assert rep.scans.sources == tuple(str(p) for p in paths)
+    assert_near_truth(rep.followers)
