@@ -2,8 +2,8 @@
 leader's identification and localisation.
 
     polyform replay LOG... --leader TOPIC|FILE [--radius R] [--json PATH|-] [--sweep K]
-                    [--step DEG] [--no-bin] [--scenario FILE] [--estimator fit|paper]
-                    [--dropout P]
+                    [--step DEG] [--no-bin] [--scenario FILE] [--followers N]
+                    [--estimator fit|paper] [--dropout P]
 
 cli.py adds the subcommand (`add_replay`); the readers and the replay are
 `polyform_gui.core.replay`, imported only when the command runs, so ``polyform --help``
@@ -107,6 +107,13 @@ def add_replay(sub: Any) -> None:
         help="take the robot radius, the LIDAR's step, noise and range window, the "
         "estimator and the number of followers from this scenario",
     )
+    p.add_argument(
+        "--followers",
+        type=_count,
+        metavar="N",
+        help="the number of followers; logs of a different number are refused (a robot's "
+        "log missing)",
+    )
     p.add_argument("--estimator", choices=("fit", "paper"), help="disc-centre estimator")
     p.add_argument(
         "--dropout",
@@ -140,12 +147,18 @@ def cmd_replay(args: argparse.Namespace) -> int:
     leader = rp.find_leader(streams, args.leader)
     if len(streams) < 2:
         raise rp.ScanError(streams[0].source, "", "is the only robot: give the followers' logs too")
+    if args.followers is not None:
+        followers, said = args.followers, "--followers"
+    else:
+        said = args.scenario or ""
     if followers is not None and len(streams) - 1 != followers:
+        whose = "--followers says" if said == "--followers" else "the scenario has"
         raise rp.ScanError(
-            args.scenario,
+            "" if said == "--followers" else said,
             "followers",
-            f"the scenario has {followers} followers and the logs {len(streams) - 1} "
-            "(is a robot's log missing?)",
+            f"{whose} {followers} followers and the logs hold {len(streams) - 1} "
+            f"({', '.join(s.source for i, s in enumerate(streams) if i != leader) or 'none'}): "
+            "is a robot's log missing?",
         )
     sset = rp.scan_set(streams, leader, sweep=args.sweep, step_deg=step, binning=args.binning)
     for src, sw, b, skipped in zip(

@@ -132,7 +132,7 @@ def test_replay_json_to_stdout_and_scenario_settings(tmp_path: Path, capsys) -> 
     # the default scenario has a different number of followers than these four logs
     rc = cli.main(["replay", str(bag), "--leader", "/robot0/scan", "--scenario", str(scen)])
     err = capsys.readouterr().err
-    assert rc == 2 and f"has {s.n_followers} followers and the logs 4" in err
+    assert rc == 2 and f"has {s.n_followers} followers and the logs hold 4 (/robot1/scan" in err
     s4 = sc.random_scenario(4, 200.0, np.random.default_rng(0))
     sc.save(sc.apply_overrides(s4, {"lidar.step_deg": 2.0}), scen)
     rc = cli.main(["replay", str(bag), "--leader", "/robot0/scan", "--scenario", str(scen)])
@@ -419,6 +419,12 @@ CASES: list[tuple[str, list[str], list[str], Callable[[Path], None] | None]] = [
         "step not dividing 360",
         ["{d}/L.csv", "{d}/F.csv", "--leader", "{d}/L.csv", "--step", "7"],
         ["step: must divide 360 degrees (got 7.0)"],
+        _files(L=_rows(), F=_rows()),
+    ),
+    (
+        "a robot's log missing",
+        ["{d}/L.csv", "{d}/F.csv", "--leader", "{d}/L.csv", "--followers", "2"],
+        ["followers: --followers says 2 followers and the logs hold 1 (", "F.csv): is a robot's"],
         _files(L=_rows(), F=_rows()),
     ),
     (
