@@ -157,7 +157,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
             "" if said == "--followers" else said,
             "followers",
             f"{whose} {followers} followers and the logs hold {len(streams) - 1} "
-            f"({', '.join(s.source for i, s in enumerate(streams) if i != leader) or 'none'}): "
+            f"({', '.join(st.source for i, st in enumerate(streams) if i != leader) or 'none'}): "
             "is a robot's log missing?",
         )
     sset = rp.scan_set(streams, leader, sweep=args.sweep, step_deg=step, binning=args.binning)
