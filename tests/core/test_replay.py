@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from polyform_gui.core import lidar
@@ -419,6 +419,8 @@ def test_binning_keeps_the_nearest_return_of_each_beam() -> None:
     st.sampled_from([1.0, 2.0, 5.0, 45.0]),
 )
 def test_binning_matches_a_beam_by_beam_loop(readings, step_deg) -> None:
+    # a reading halfway between two beams may go to either: leave ties out
+    assume(all(abs((a / step_deg) % 1.0 - 0.5) > 1e-6 for a, _ in readings))
     n = int(round(360 / step_deg))
     a = np.radians(np.array([r[0] for r in readings]))
     r = np.array([x[1] for x in readings])
