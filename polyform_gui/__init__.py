@@ -1,7 +1,7 @@
 """Polyform: leader-follower static polygon formation simulator.
 
-The distribution is ``polyform-sim`` (``pip install polyform-sim``); the import package is
-``polyform_gui``. The notebook API is `polyform_gui.api`.
+The distribution is ``polyform-sim`` (not on the package index yet: ``make dist`` builds
+its wheel); the import package is ``polyform_gui``. The notebook API is `polyform_gui.api`.
 """
 
 from importlib import metadata as _metadata

@@ -80,6 +80,26 @@ def heap_permutations(n: int) -> Iterator[tuple[int, ...]]:
     The first is the identity and each next one differs from the previous by one swap:
     at level ``i`` the swap is ``a[0] <-> a[i]`` for even ``i`` and ``a[c[i]] <-> a[i]``
     for odd ``i``, ``c`` being the loop counters of the non-recursive algorithm.
+
+    Parameters
+    ----------
+    n : int
+        A non-negative whole number.
+
+    Yields
+    ------
+    tuple of int
+        Each permutation, ``p[i]`` being the goal of robot ``i``.
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not a non-negative integer.
+
+    Examples
+    --------
+    >>> list(heap_permutations(3))
+    [(0, 1, 2), (1, 0, 2), (2, 0, 1), (0, 2, 1), (1, 2, 0), (2, 1, 0)]
     """
     n = _check_n(n)
     a = list(range(n))
@@ -155,10 +175,34 @@ def _table(n: int, m: int, start: int, stop: int) -> IntArray:
 
 
 def heap_permutation_table(n: int, start: int = 0, stop: int | None = None) -> IntArray:
-    """Rows ``start..stop-1`` of the Heap-order permutation table, shape (rows, n).
+    """Rows ``start .. stop - 1`` of the Heap-order permutation table.
 
     Row ``r`` equals the r-th tuple of :func:`heap_permutations`. Built block by block
-    from the table of n-1 (see :func:`_block_starts`), so any range is cheap to reach.
+    from the table of n-1 (see ``_block_starts``), so any range is cheap to reach.
+
+    Parameters
+    ----------
+    n : int
+        A non-negative whole number.
+    start : int, optional
+        The first row, 0 by default.
+    stop : int, optional
+        One past the last row, ``n!`` by default.
+
+    Returns
+    -------
+    numpy.ndarray
+        Integer array of shape (stop - start, n).
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is not a non-negative integer, or not ``0 <= start <= stop <= n!``.
+
+    Examples
+    --------
+    >>> heap_permutation_table(3, 2, 4).tolist()
+    [[2, 0, 1], [0, 2, 1]]
     """
     n = _check_n(n)
     total = math.factorial(n)
@@ -289,9 +333,20 @@ def _running_best(a: FloatArray, b: FloatArray) -> IntArray:
 class HeapTrace:
     """All n! Heap candidates in order: eq. 24 sums, eq. 37 maxima, running bests.
 
-    ``best_sum_index[k]`` / ``best_max_index[k]`` is the best candidate among 0..k for
-    least power / minimum time, with the module's tie rules. Sums here are accumulated in
-    floating point, so they may differ from ``math.fsum`` in the last bits.
+    Sums here are accumulated in floating point, so they may differ from ``math.fsum`` in
+    the last bits. The arrays are read-only.
+
+    Attributes
+    ----------
+    sums : numpy.ndarray
+        Shape (n!,): candidate k's sum of costs (eq. 24).
+    maxs : numpy.ndarray
+        Shape (n!,): candidate k's largest cost (eq. 37).
+    best_sum_index : numpy.ndarray
+        Shape (n!,): the best candidate among 0..k for least power, with the module's
+        tie rules.
+    best_max_index : numpy.ndarray
+        Shape (n!,): the same for minimum time.
     """
 
     sums: FloatArray
@@ -301,7 +356,32 @@ class HeapTrace:
 
 
 def heap_trace(cost: ArrayLike) -> HeapTrace:
-    """Scan every Heap candidate of ``cost`` and keep the running bests (eqs. 23-25, 37-38)."""
+    """Scan every Heap candidate of ``cost`` and keep the running bests (eqs. 23-25, 37-38).
+
+    Parameters
+    ----------
+    cost : array_like
+        The square cost matrix of eq. 22, robots x goals, finite and non-negative.
+
+    Returns
+    -------
+    HeapTrace
+        Every candidate's sum and maximum and the best so far under each objective.
+
+    Raises
+    ------
+    ValueError
+        If ``cost`` is not a square finite non-negative matrix, or has more than
+        `TRACE_LIMIT` rows.
+
+    Examples
+    --------
+    >>> t = heap_trace([[6.0, 2.0, 7.0], [7.0, 9.0, 8.0], [3.0, 3.0, 6.0]])
+    >>> t.sums.tolist(), t.maxs.tolist()
+    ([21.0, 15.0, 17.0, 17.0, 13.0, 19.0], [9.0, 7.0, 7.0, 8.0, 8.0, 9.0])
+    >>> t.best_sum_index.tolist(), t.best_max_index.tolist()
+    ([0, 1, 1, 1, 4, 4], [0, 1, 1, 1, 1, 1])
+    """
     c = _validate(cost)
     n = c.shape[0]
     if n > TRACE_LIMIT:
@@ -328,9 +408,25 @@ def heap_trace(cost: ArrayLike) -> HeapTrace:
 class Assignment:
     """Which goal each robot takes, and what it costs (eqs. 24 and 37).
 
-    ``goal_of[i]`` is the goal of robot i. ``objective`` is ``""`` for the baselines,
-    which optimise neither. ``order`` is the movement order when robots move one after
-    another (cluster matching), else None. Not comparable with ``==`` (arrays inside).
+    Not comparable with ``==`` (arrays inside).
+
+    Attributes
+    ----------
+    goal_of : numpy.ndarray
+        ``goal_of[i]`` is the goal (column) of robot (row) i.
+    sum_cost : float
+        The sum of the chosen costs, correctly rounded (``math.fsum``).
+    max_cost : float
+        The largest chosen cost.
+    objective : str
+        ``"sum"`` or ``"max"``; ``""`` for the baselines, which optimise neither.
+    method : str
+        The method that found it (see `METHODS`).
+    candidates_evaluated : int
+        ``n!`` for Heap's scan, ``n`` for the greedy baselines, 0 for the exact solvers.
+    order : tuple of int or None
+        The movement order when robots move one after another (cluster matching), else
+        None.
     """
 
     goal_of: IntArray
@@ -596,12 +692,52 @@ def _greedy(c: FloatArray) -> IntArray:
 def assign(cost: ArrayLike, objective: str = "sum", method: str = "heap") -> Assignment:
     """Assign each robot (row) a goal (column) of the square cost matrix of eq. 22.
 
-    ``objective``: ``"sum"`` is least power (eqs. 24-25), ``"max"`` minimum time (eqs.
-    37-38). ``method``: ``"heap"`` scans all n! candidates in Heap order (vectorised, n <=
-    HEAP_LIMIT); ``"exact"`` gives the same costs in polynomial time; ``"cluster-matching"``,
-    ``"greedy"`` and ``"capt"`` (minimum sum of squared distances) are baselines and
-    ignore the objective. See the module docstring for
-    the tie rules.
+    See the module docstring for the tie rules, which every method shares.
+
+    Parameters
+    ----------
+    cost : array_like
+        The square cost matrix, robots x goals, finite and non-negative.
+    objective : {"sum", "max"}, optional
+        ``"sum"`` is least power (eqs. 24-25), ``"max"`` minimum time (eqs. 37-38).
+    method : {"heap", "exact", "cluster-matching", "greedy", "capt"}, optional
+        ``"heap"`` scans all n! candidates in Heap order (vectorised, n <= `HEAP_LIMIT`);
+        ``"exact"`` gives the same costs in polynomial time
+        (`scipy.optimize.linear_sum_assignment` for the sum, a bottleneck threshold search
+        with bipartite matchings for the maximum); ``"cluster-matching"``, ``"greedy"`` and
+        ``"capt"`` (minimum sum of squared distances) are baselines and ignore the
+        objective.
+
+    Returns
+    -------
+    Assignment
+        Each robot's goal and the costs.
+
+    Raises
+    ------
+    ValueError
+        If ``cost`` is not a square matrix of finite non-negative numbers, the objective
+        or method is unknown, or ``method="heap"`` with more than `HEAP_LIMIT` robots.
+
+    Examples
+    --------
+    Least power takes the smallest sum, minimum time the smallest largest cost (and
+    then the smallest sum):
+
+    >>> cost = [[6.0, 2.0, 7.0], [7.0, 9.0, 8.0], [3.0, 3.0, 6.0]]
+    >>> a = assign(cost, "sum")
+    >>> a.goal_of.tolist(), a.sum_cost, a.max_cost, a.candidates_evaluated
+    ([1, 2, 0], 13.0, 8.0, 6)
+    >>> b = assign(cost, "max", "exact")
+    >>> b.goal_of.tolist(), b.sum_cost, b.max_cost
+    ([1, 0, 2], 15.0, 7.0)
+
+    Cluster matching moves the robot farthest from the formation first, each to its
+    nearest free goal:
+
+    >>> c = assign(cost, method="cluster-matching")
+    >>> c.goal_of.tolist(), c.order
+    ([2, 0, 1], (1, 2, 0))
     """
     _check_choice("objective", objective, OBJECTIVES)
     _check_choice("method", method, METHODS)
@@ -629,12 +765,58 @@ def assign(cost: ArrayLike, objective: str = "sum", method: str = "heap") -> Ass
 
 
 def least_power(cost: ArrayLike, method: str = "heap") -> Assignment:
-    """Least power formation (eqs. 24-25): ``assign(cost, "sum", method)``."""
+    """Least power formation (eqs. 24-25): ``assign(cost, "sum", method)``.
+
+    Parameters
+    ----------
+    cost : array_like
+        The square cost matrix, robots x goals.
+    method : str, optional
+        ``"heap"`` (the paper's) or ``"exact"``, or a baseline (see `assign`).
+
+    Returns
+    -------
+    Assignment
+        The assignment of the smallest sum of costs (then the smallest maximum).
+
+    Raises
+    ------
+    ValueError
+        As `assign`.
+
+    Examples
+    --------
+    >>> least_power([[6.0, 2.0, 7.0], [7.0, 9.0, 8.0], [3.0, 3.0, 6.0]]).goal_of.tolist()
+    [1, 2, 0]
+    """
     return assign(cost, "sum", method)
 
 
 def minimum_time(cost: ArrayLike, method: str = "heap") -> Assignment:
-    """Minimum time formation (eqs. 37-38): ``assign(cost, "max", method)``."""
+    """Minimum time formation (eqs. 37-38): ``assign(cost, "max", method)``.
+
+    Parameters
+    ----------
+    cost : array_like
+        The square cost matrix, robots x goals.
+    method : str, optional
+        ``"heap"`` (the paper's) or ``"exact"``, or a baseline (see `assign`).
+
+    Returns
+    -------
+    Assignment
+        The assignment of the smallest largest cost (then the smallest sum).
+
+    Raises
+    ------
+    ValueError
+        As `assign`.
+
+    Examples
+    --------
+    >>> minimum_time([[6.0, 2.0, 7.0], [7.0, 9.0, 8.0], [3.0, 3.0, 6.0]]).goal_of.tolist()
+    [1, 0, 2]
+    """
     return assign(cost, "max", method)
 
 
@@ -642,7 +824,38 @@ class HeapSearch:
     """Step-through Heap scan for the GUI: one candidate at a time, best so far.
 
     The running bests come from :func:`heap_trace`, computed on first use, so jumps are
-    O(1) afterwards; above TRACE_LIMIT they are scanned over the prefix instead.
+    O(1) afterwards; above `TRACE_LIMIT` they are scanned over the prefix instead.
+
+    Parameters
+    ----------
+    cost : array_like
+        The square cost matrix, robots x goals (copied).
+
+    Attributes
+    ----------
+    n : int
+        Robots.
+    total : int
+        Candidates, ``n!``.
+    index : int
+        The current candidate, 0 .. total - 1.
+
+    Raises
+    ------
+    ValueError
+        If ``cost`` is not a valid cost matrix or has more than `HEAP_LIMIT` rows.
+
+    Examples
+    --------
+    >>> h = HeapSearch([[6.0, 2.0, 7.0], [7.0, 9.0, 8.0], [3.0, 3.0, 6.0]])
+    >>> h.total, h.candidate(4)
+    (6, ((1, 2, 0), 13.0, 8.0))
+    >>> h.step(2)
+    >>> h.index, h.best_sum(), h.best_max()
+    (2, (1, 15.0, 7.0), (1, 15.0, 7.0))
+    >>> h.step(10)
+    >>> h.index, h.done, h.best_sum()
+    (5, True, (4, 13.0, 8.0))
     """
 
     def __init__(self, cost: ArrayLike) -> None:
@@ -659,16 +872,38 @@ class HeapSearch:
 
     @property
     def trace(self) -> HeapTrace:
+        """Every candidate's sum and maximum (`heap_trace`), computed on first use."""
         if self._trace is None:
             self._trace = heap_trace(self._cost)
         return self._trace
 
     @property
     def done(self) -> bool:
+        """True at the last candidate."""
         return self.index == self.total - 1
 
     def candidate(self, i: int) -> tuple[tuple[int, ...], float, float]:
-        """Candidate i in Heap order: its permutation, sum (eq. 24) and maximum (eq. 37)."""
+        """Candidate i in Heap order.
+
+        Parameters
+        ----------
+        i : int
+            The candidate's index, 0 .. total - 1.
+
+        Returns
+        -------
+        permutation : tuple of int
+            Each robot's goal.
+        sum : float
+            Its sum of costs (eq. 24), correctly rounded.
+        max : float
+            Its largest cost (eq. 37).
+
+        Raises
+        ------
+        IndexError
+            If ``i`` is outside 0 .. total - 1.
+        """
         i = self._check_index(i)
         perm = heap_permutation_table(self.n, i, i + 1)[0]
         vals = self._cost[np.arange(self.n), perm]
@@ -676,21 +911,56 @@ class HeapSearch:
         return tuple(int(g) for g in perm), math.fsum(vals.tolist()), top
 
     def step(self, k: int = 1) -> None:
-        """Move k candidates on (back if negative), stopping at the first or the last."""
+        """Move ``k`` candidates on (back if negative), stopping at the first or the last.
+
+        Parameters
+        ----------
+        k : int, optional
+            Candidates to move, 1 by default.
+        """
         self.index = min(max(self.index + int(k), 0), self.total - 1)
 
     def jump(self, i: int) -> None:
+        """Make candidate ``i`` the current one.
+
+        Parameters
+        ----------
+        i : int
+            The candidate's index, 0 .. total - 1.
+
+        Raises
+        ------
+        IndexError
+            If ``i`` is outside 0 .. total - 1.
+        """
         self.index = self._check_index(i)
 
     def reset(self) -> None:
+        """Back to the first candidate."""
         self.index = 0
 
     def best_sum(self) -> tuple[int, float, float]:
-        """Best least-power candidate among 0..index: (index, sum, max)."""
+        """The best least-power candidate among 0 .. index.
+
+        Returns
+        -------
+        index : int
+            Its index in Heap order.
+        sum, max : float
+            Its sum of costs and its largest cost.
+        """
         return self._best("sum")
 
     def best_max(self) -> tuple[int, float, float]:
-        """Best minimum-time candidate among 0..index: (index, sum, max)."""
+        """The best minimum-time candidate among 0 .. index.
+
+        Returns
+        -------
+        index : int
+            Its index in Heap order.
+        sum, max : float
+            Its sum of costs and its largest cost.
+        """
         return self._best("max")
 
     def _best(self, objective: str) -> tuple[int, float, float]:

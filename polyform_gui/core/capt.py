@@ -39,7 +39,19 @@ SEPARATION_RADII = 2.0 * math.sqrt(2.0)
 
 @dataclass(frozen=True)
 class Condition:
-    """Whether CAPT's collision-free condition holds for these starts and goals."""
+    """Whether CAPT's collision-free condition holds for these starts and goals.
+
+    Attributes
+    ----------
+    holds : bool
+        True when both gaps are larger than ``need``.
+    start_gap : float
+        The smallest distance between two starts (inf for one robot).
+    goal_gap : float
+        The smallest distance between two goals (inf for one robot).
+    need : float
+        ``2 sqrt(2) r``: both gaps must be larger.
+    """
 
     holds: bool
     start_gap: float  # the smallest distance between two starts (inf for one robot)
@@ -47,7 +59,21 @@ class Condition:
     need: float  # 2 sqrt(2) r: both gaps must be larger
 
     def detail(self) -> str:
-        """One line for the run's ``capt`` event."""
+        """One line for the run's ``capt`` event.
+
+        Returns
+        -------
+        str
+            Whether the condition holds, both gaps and the separation needed.
+
+        Examples
+        --------
+        >>> line = condition([[0, 0], [100, 0]], [[50, 50], [50, -50]], 10.0).detail()
+        >>> line.startswith("condition holds: starts 100.00 and goals 100.00 apart at least")
+        True
+        >>> line.endswith("need more than 28.28 (2 sqrt 2 r)")
+        True
+        """
         word = "holds" if self.holds else "fails"
         return (
             f"condition {word}: starts {self.start_gap:.2f} and goals {self.goal_gap:.2f} "
@@ -64,8 +90,32 @@ def _min_gap(xy: FloatArray) -> float:
 
 
 def condition(starts: ArrayLike, goals: ArrayLike, radius: float) -> Condition:
-    """CAPT's condition for the (n, 2) ``starts`` and ``goals`` of discs of ``radius``:
-    every two starts and every two goals more than ``2 sqrt(2) radius`` apart."""
+    """CAPT's collision-free condition (its Theorem) for discs of ``radius``.
+
+    Every two starts and every two goals must be more than ``2 sqrt(2) radius`` apart;
+    then robots driven along straight lines that start and arrive together never come
+    closer than ``2 radius``.
+
+    Parameters
+    ----------
+    starts, goals : array_like
+        The robots' start positions and their goals, each of shape (n, 2).
+    radius : float
+        Every robot's radius.
+
+    Returns
+    -------
+    Condition
+        Whether it holds, with the smallest gaps and the separation needed.
+
+    Examples
+    --------
+    >>> c = condition([[0, 0], [100, 0]], [[50, 50], [50, -50]], 10.0)
+    >>> c.holds, c.start_gap, round(c.need, 2)
+    (True, 100.0, 28.28)
+    >>> condition([[0, 0], [20, 0]], [[50, 50], [50, -50]], 10.0).holds
+    False
+    """
     s = np.asarray(starts, dtype=float).reshape(-1, 2)
     g = np.asarray(goals, dtype=float).reshape(-1, 2)
     need = SEPARATION_RADII * radius
@@ -74,9 +124,33 @@ def condition(starts: ArrayLike, goals: ArrayLike, radius: float) -> Condition:
 
 
 def turn_time(angle: float, turn_rate: float) -> float:
-    """How long the guidance turns in place to face a target ``angle`` (rad) off the
-    heading: nothing within `guidance.TURN_IN_PLACE`, else full rate down to half a radian
-    and then a rate proportional to the angle left, until within `guidance.ALIGNED`."""
+    """How long the guidance turns in place to face a target ``angle`` off the heading.
+
+    Nothing within `guidance.TURN_IN_PLACE`; else full rate down to half a radian, then a
+    rate proportional to the angle left, until within `guidance.ALIGNED`.
+
+    Parameters
+    ----------
+    angle : float
+        The angle to turn through, in radians (either sign).
+    turn_rate : float
+        The full turning rate in place, in rad/s (``2 R w_max / L``).
+
+    Returns
+    -------
+    float
+        Seconds.
+
+    Examples
+    --------
+    A turn of 1.5 rad at 3.75 rad/s: 1 rad at full rate, then the exponential approach
+    from 0.5 rad down to `guidance.ALIGNED` (3 degrees) at half the rate's time constant:
+
+    >>> round(turn_time(1.5, 3.75), 4)
+    0.5675
+    >>> turn_time(0.01, 3.75)
+    0.0
+    """
     a = abs(angle)
     if a <= guidance.TURN_IN_PLACE or turn_rate <= 0:
         return 0.0
@@ -86,9 +160,30 @@ def turn_time(angle: float, turn_rate: float) -> float:
 
 
 def slow_down_extra(stop: float) -> float:
-    """The extra distance, at top speed, that the guidance's slowing down near the goal
-    costs (within `guidance._SLOW_DOWN` the speed falls linearly to a creep) when it stops
-    ``stop`` from the goal: the slowed time times the speed, less the distance."""
+    """The extra distance, at top speed, that slowing down near the goal costs.
+
+    Within `guidance._SLOW_DOWN` of the goal the guidance's speed falls linearly with the
+    distance left, down to a creep; this is the time spent in that zone times the top
+    speed, less the distance covered there, for a follower that stops ``stop`` from the
+    goal.
+
+    Parameters
+    ----------
+    stop : float
+        Where the follower stops, as a distance from the goal (clipped to the zone).
+
+    Returns
+    -------
+    float
+        The extra distance, in arena units (0 when it stops outside the zone).
+
+    Examples
+    --------
+    >>> round(slow_down_extra(0.5), 4)
+    16.1379
+    >>> slow_down_extra(100.0)
+    0.0
+    """
     zone, creep = guidance._SLOW_DOWN, guidance._CREEP
     knee = creep * zone
     stop = min(max(stop, 0.0), zone)
@@ -101,9 +196,38 @@ def slow_down_extra(stop: float) -> float:
 def synchronised_speeds(
     lengths: ArrayLike, turns: ArrayLike, v_max: float, extra: float
 ) -> FloatArray:
-    """Top speeds that make everyone arrive at once: follower i takes ``turns[i] +
-    (lengths[i] + extra) / v_i`` (turn in place, then its line at ``v_i`` with the
-    slowing down near the goal worth ``extra`` more), the slowest of them at ``v_max``."""
+    """Top speeds that make every follower arrive at once.
+
+    Follower i takes ``turns[i] + (lengths[i] + extra) / v_i``: its turn in place, then its
+    line at speed ``v_i``, the slowing down near the goal worth ``extra`` more distance.
+    The follower that takes longest drives at ``v_max``; the others are slowed to match.
+
+    Parameters
+    ----------
+    lengths : array_like
+        Each follower's route length, shape (n,).
+    turns : array_like
+        Each follower's time turning in place, in seconds, shape (n,).
+    v_max : float
+        The top speed, ``R w_max``.
+    extra : float
+        The distance the slowing down near the goal adds (`slow_down_extra`).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n,): each follower's top speed, at most ``v_max``.
+
+    Examples
+    --------
+    Routes of 100 and 50 units at a top speed of 30: the short one drives at half
+    speed. When the long one first turns for 1 s, the short one has 4.33 s for its 50:
+
+    >>> synchronised_speeds([100, 50], [0, 0], 30.0, 0.0).tolist()
+    [30.0, 15.0]
+    >>> synchronised_speeds([100, 50], [1.0, 0], 30.0, 0.0).round(4).tolist()
+    [30.0, 11.5385]
+    """
     length = np.asarray(lengths, dtype=float) + extra
     turn = np.asarray(turns, dtype=float)
     if length.size == 0:
@@ -114,10 +238,24 @@ def synchronised_speeds(
 
 
 def speeds(scenario: Scenario, routes: Sequence[Route | None], stop_fraction: float) -> FloatArray:
-    """Every robot's top speed for a CAPT run whose followers drive ``routes`` (one per
-    follower, None for one not found), stopping within ``stop_fraction`` of the goal
-    tolerance: all arrive together. The leader (row 0) and followers without a route keep
-    the wheels' limit."""
+    """Every robot's top speed for a CAPT run, so that all followers arrive together.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Gives the robots' geometry (wheel radius, wheel limit, axle) and the goal
+        tolerance.
+    routes : sequence of Route or None
+        One per follower, None for a follower not found.
+    stop_fraction : float
+        Followers stop within this fraction of the goal tolerance.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n + 1,): row 0 the leader's, then one per follower. The leader and the
+        followers without a route keep the wheels' limit ``R w_max``.
+    """
     g = scenario.robot
     v_max = g.wheel_radius * g.max_wheel_speed
     rate = 2.0 * g.wheel_radius * g.max_wheel_speed / g.axle_length  # turning in place

@@ -52,13 +52,35 @@ ROTATION_STEPS = 72
 
 
 class FormationError(ValueError):
-    """A formation that cannot be used (vertices too close, or outside the arena)."""
+    """A formation that cannot be used: vertices too close, outside the arena, on the
+    leader or on an obstacle. The message names the field or the vertex and the value."""
 
 
 def auto_radius(n: int, robot_radius: float) -> float:
     """A circumradius that keeps neighbouring vertices 2.5 robot diameters apart.
 
     At least `MIN_RADIUS`, so a small formation still leaves the leader room in the middle.
+
+    Parameters
+    ----------
+    n : int
+        Vertices (followers).
+    robot_radius : float
+        Every robot's radius.
+
+    Returns
+    -------
+    float
+        The circumradius, ``max(MIN_RADIUS, auto_spacing(r) / (2 sin(pi / n)))``.
+
+    Examples
+    --------
+    Five followers of radius 10 fit in the minimum; twelve need more:
+
+    >>> auto_radius(5, 10.0)
+    60.0
+    >>> round(auto_radius(12, 10.0), 3)
+    96.593
     """
     if n < 2:
         return MIN_RADIUS
@@ -67,7 +89,23 @@ def auto_radius(n: int, robot_radius: float) -> float:
 
 def auto_spacing(robot_radius: float) -> float:
     """The automatic distance between neighbouring followers of the line, column, wedge
-    and grid: `AUTO_DIAMETERS` robot diameters, the polygon's for many followers."""
+    and grid: `AUTO_DIAMETERS` robot diameters, the polygon's for many followers.
+
+    Parameters
+    ----------
+    robot_radius : float
+        Every robot's radius.
+
+    Returns
+    -------
+    float
+        The spacing, in arena units.
+
+    Examples
+    --------
+    >>> auto_spacing(10.0)
+    50.0
+    """
     return AUTO_DIAMETERS * 2.0 * robot_radius
 
 
@@ -76,7 +114,33 @@ def regular_polygon(
 ) -> np.ndarray:
     """The ``n`` vertices of a regular polygon, anticlockwise from angle ``rotation_deg``.
 
-    Returns an (n, 2) array; vertex k sits at angle rotation + 2*pi*k/n from the centre.
+    Vertex k sits at angle ``rotation + 2 pi k / n`` from the centre (the paper's Fig. 2).
+
+    Parameters
+    ----------
+    n : int
+        Vertices, at least 1.
+    centre : tuple of float
+        The polygon's centre (x, y).
+    radius : float
+        The circumradius, positive and finite.
+    rotation_deg : float, optional
+        The first vertex's angle, in degrees anticlockwise from +x.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, 2).
+
+    Raises
+    ------
+    FormationError
+        If ``n < 1`` or the radius is not a positive number.
+
+    Examples
+    --------
+    >>> regular_polygon(4, (0.0, 0.0), 10.0).round(6).tolist()
+    [[10.0, 0.0], [0.0, 10.0], [-10.0, 0.0], [-0.0, -10.0]]
     """
     if n < 1:
         raise FormationError(f"a formation needs at least 1 vertex (got {n})")
@@ -95,8 +159,46 @@ def _slots(n: int) -> np.ndarray:
 
 
 def local_shape(shape: str, n: int, spacing: float, points: object = None) -> np.ndarray:
-    """The (n, 2) vertices of ``shape`` in the formation's own frame: centre at the
-    origin, direction u = +x, p = +y (see the module docstring). Not for the polygon."""
+    """The vertices of ``shape`` in the formation's own frame.
+
+    The frame has the centre at the origin, the formation's direction u along +x and p
+    along +y (see the module docstring). Not for the polygon and the circle
+    (`regular_polygon`).
+
+    Parameters
+    ----------
+    shape : str
+        ``"line"``, ``"column"``, ``"wedge"``, ``"grid"`` or ``"points"``.
+    n : int
+        Vertices, at least 1.
+    spacing : float
+        The distance between neighbouring followers.
+    points : sequence of [x, y], optional
+        The vertices of ``"points"``, one per follower.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, 2).
+
+    Raises
+    ------
+    FormationError
+        If ``n < 1``, the number of points is not ``n``, or the shape has no local
+        layout.
+
+    Examples
+    --------
+    A line of three across the direction, the odd one out on the +p side; a wedge of
+    two, one on each arm behind the leader:
+
+    >>> local_shape("line", 3, 50.0).tolist()
+    [[0.0, -50.0], [0.0, 50.0], [0.0, 100.0]]
+    >>> local_shape("wedge", 2, 50.0).round(3).tolist()
+    [[-35.355, 35.355], [-35.355, -35.355]]
+    >>> local_shape("grid", 4, 50.0).tolist()
+    [[-25.0, -25.0], [-25.0, 25.0], [25.0, -25.0], [25.0, 25.0]]
+    """
     if n < 1:
         raise FormationError(f"a formation needs at least 1 vertex (got {n})")
     if shape == "line":
@@ -140,8 +242,43 @@ def shape_vertices(
     radius: float | None = None,
     points: object = None,
 ) -> np.ndarray:
-    """The (n, 2) goals of ``shape`` around ``centre``, turned by ``rotation_deg``
-    (``radius`` is the polygon's and circle's circumradius)."""
+    """The goals of ``shape`` around ``centre``, turned by ``rotation_deg``.
+
+    Parameters
+    ----------
+    shape : str
+        Any ``formation.shape``.
+    n : int
+        Vertices, at least 1.
+    centre : tuple of float
+        The formation's centre (x, y).
+    spacing : float, keyword-only
+        The distance between neighbouring followers (not for the polygon and circle).
+    rotation_deg : float, optional, keyword-only
+        The polygon's first vertex angle; for the other shapes the direction the
+        formation faces. Degrees anticlockwise from +x.
+    radius : float, optional, keyword-only
+        The polygon's and circle's circumradius (required for them).
+    points : sequence of [x, y], optional, keyword-only
+        The vertices of ``"points"``, relative to the centre.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, 2), in arena coordinates.
+
+    Raises
+    ------
+    FormationError
+        As `local_shape` and `regular_polygon`.
+
+    Examples
+    --------
+    A column of two facing +y (rotation 90 degrees), centred on (100, 100):
+
+    >>> shape_vertices("column", 2, (100.0, 100.0), spacing=50.0, rotation_deg=90).round(6).tolist()
+    [[100.0, 50.0], [100.0, 150.0]]
+    """
     if shape in ("polygon", "circle"):
         assert radius is not None
         return regular_polygon(n, centre, radius, rotation_deg)
@@ -152,8 +289,25 @@ def shape_vertices(
 
 
 def polygon_radius(scenario: Scenario) -> float:
-    """The polygon's (and circle's) circumradius: ``formation.radius``, else the one whose
-    side is ``formation.spacing``, else `auto_radius`."""
+    """The polygon's (and circle's) circumradius for ``scenario``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``formation.radius``, ``formation.spacing``, follower count and robot radius.
+
+    Returns
+    -------
+    float
+        ``formation.radius``, else the radius whose side is ``formation.spacing``, else
+        `auto_radius`.
+
+    Examples
+    --------
+    >>> from polyform_gui.core.scenario import Pose, Scenario
+    >>> polygon_radius(Scenario(followers=(Pose(100, 100), Pose(400, 100), Pose(250, 400))))
+    60.0
+    """
     spec = scenario.formation
     n = scenario.n_followers
     if spec.radius is not None:
@@ -191,12 +345,39 @@ def _shift_inside(goals: np.ndarray, w: float, h: float, r: float, what: str) ->
 def formation_goals(scenario: Scenario) -> np.ndarray:
     """The goal of every vertex for ``scenario``, checked for spacing and arena bounds.
 
-    The centre is the leader's position unless the scenario gives one. Vertices too close
-    (polygon and circle: two robot diameters between neighbours; every other shape: ``2 r +
-    motion.safety_margin`` between any two), or a vertex whose robot would not fit inside
-    the arena, raise `FormationError` naming the value; with ``formation.fit = "shift"`` a
-    formation that leaves the arena is first moved inside it (then a vertex on the leader
-    is refused).
+    The centre is the leader's position unless the scenario gives one. With
+    ``formation.fit = "shift"`` a formation that leaves the arena is first moved inside it
+    by the smallest translation.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The followers, the formation spec, the robot radius, the arena, the leader and
+        the obstacles.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, 2): vertex k's goal, in arena coordinates.
+
+    Raises
+    ------
+    FormationError
+        Vertices too close (polygon and circle: two robot diameters between neighbours;
+        every other shape: ``2 r + motion.safety_margin`` between any two), a vertex whose
+        robot would not fit inside the arena, a vertex on the leader, or a vertex less than
+        ``r + motion.safety_margin`` from an obstacle; the message names the field or the
+        vertex and the value.
+
+    Examples
+    --------
+    Three followers around the default leader at (250, 250), on a polygon of the
+    automatic radius 60:
+
+    >>> from polyform_gui.core.scenario import Pose, Scenario
+    >>> s = Scenario(followers=(Pose(100, 100), Pose(400, 100), Pose(250, 400)))
+    >>> formation_goals(s).round(2).tolist()
+    [[310.0, 250.0], [220.0, 301.96], [220.0, 198.04]]
     """
     spec = scenario.formation
     n = scenario.n_followers
@@ -276,9 +457,29 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
 
 
 def rotation_score(cost: np.ndarray, method: str) -> tuple[float, float]:
-    """What a rotation costs ``method`` on the cost matrix ``cost`` (eq. 22), smaller is
-    better: minimum time its largest distance (then the sum), CAPT its sum of squared
-    distances, every other method least power's sum (then the largest distance)."""
+    """What a rotation's goals cost ``method``; smaller is better.
+
+    Parameters
+    ----------
+    cost : numpy.ndarray
+        The cost matrix (eq. 22), followers x vertices.
+    method : str
+        The run's method.
+
+    Returns
+    -------
+    tuple of float
+        Minimum time: its largest distance, then the sum; CAPT: its sum of squared
+        distances, then the largest distance; every other method: least power's sum,
+        then the largest distance. Compared first key first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cost = np.array([[1.0, 5.0], [2.0, 1.0]])
+    >>> rotation_score(cost, "least-power"), rotation_score(cost, "minimum-time")
+    ((2.0, 1.0), (1.0, 2.0))
+    """
     if method == "minimum-time":
         a = assign(cost, "max", "exact")
         return (a.max_cost, a.sum_cost)
@@ -293,11 +494,36 @@ def rotation_score(cost: np.ndarray, method: str) -> tuple[float, float]:
 def best_rotation(
     scenario: Scenario, positions: np.ndarray, method: str, steps: int = ROTATION_STEPS
 ) -> tuple[float, np.ndarray]:
-    """The rotation (deg) among ``rotation_deg + 360 k / steps`` whose goals cost least
-    for ``method`` (`rotation_score`) from the followers' ``positions`` (n, 2; a NaN row is
-    a follower not found, which costs nothing anywhere), and those goals. Rotations the
-    formation cannot take (it would leave the arena, or sit on the leader) are skipped;
-    when none can, the first one's `FormationError` is raised. Ties keep the first."""
+    """The rotation whose goals cost ``method`` least (``formation.rotation = "best"``).
+
+    Tries ``rotation_deg + 360 k / steps`` for k = 0 .. steps - 1 and scores each with
+    `rotation_score`. Rotations the formation cannot take (it would leave the arena, sit
+    on the leader or on an obstacle) are skipped. Ties keep the first.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose formation is turned.
+    positions : numpy.ndarray
+        Shape (n, 2): the followers' positions as the leader estimates them; a NaN row is
+        a follower not found, which costs nothing anywhere.
+    method : str
+        The run's method.
+    steps : int, optional
+        Rotations tried (`ROTATION_STEPS`, every 5 degrees).
+
+    Returns
+    -------
+    rotation_deg : float
+        The best rotation, in degrees.
+    goals : numpy.ndarray
+        Shape (n, 2): its goals.
+
+    Raises
+    ------
+    FormationError
+        The first rotation's, when no rotation can be taken.
+    """
     spec = scenario.formation
     pos = np.asarray(positions, dtype=float).reshape(-1, 2)
     known = np.isfinite(pos).all(axis=1)

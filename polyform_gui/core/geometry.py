@@ -11,7 +11,27 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
-    """Wrap angles to [-pi, pi)."""
+    """Wrap angles to [-pi, pi).
+
+    Parameters
+    ----------
+    a : float or array_like
+        Angles in radians.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The same angles moved by whole turns into [-pi, pi): a float for a scalar, a
+        float array of the same shape otherwise.
+
+    Examples
+    --------
+    >>> import math
+    >>> round(wrap_angle(3 * math.pi / 2), 6)
+    -1.570796
+    >>> wrap_angle([math.pi, -math.pi, 0.5]).round(6).tolist()
+    [-3.141593, -3.141593, 0.5]
+    """
     if np.isscalar(a):
         # np.isscalar also admits str and bytes, which float() rejects, as it should.
         return (float(a) + math.pi) % TWO_PI - math.pi  # type: ignore[arg-type]
@@ -19,7 +39,36 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
 
 
 def as_rows(a: ArrayLike, width: int, name: str) -> NDArray[np.float64]:
-    """``a`` as a float (n, width) array (one row may be given alone), or ValueError."""
+    """``a`` as a float array of rows of ``width`` numbers.
+
+    Parameters
+    ----------
+    a : array_like
+        Shape (n, width), or one row of shape (width,).
+    width : int
+        The number of columns each row must have.
+    name : str
+        What ``a`` is, for the error message.
+
+    Returns
+    -------
+    numpy.ndarray
+        Float array of shape (n, width); a single row becomes shape (1, width).
+
+    Raises
+    ------
+    ValueError
+        If ``a`` has any other shape; the message names ``name`` and the shape.
+
+    Examples
+    --------
+    >>> as_rows([1, 2], 2, "point").tolist()
+    [[1.0, 2.0]]
+    >>> as_rows([[1, 2, 3]], 2, "point")
+    Traceback (most recent call last):
+    ...
+    ValueError: point must have shape (n, 2), got (1, 3)
+    """
     arr = np.asarray(a, dtype=float)
     if arr.ndim == 1 and arr.shape[0] == width:
         arr = arr[None, :]
@@ -35,15 +84,42 @@ def _as_points(a: ArrayLike, name: str) -> NDArray[np.float64]:
 def ray_disc_distance(
     origins: ArrayLike, directions: ArrayLike, centres: ArrayLike, radius: float | ArrayLike
 ) -> NDArray[np.float64]:
-    """Distance along each ray to its first crossing of each disc's boundary, shape (M, K).
+    """Distance along each ray to its first crossing of each disc's boundary.
 
-    ``radius`` is one for all discs, or one per disc (K,).
+    Solves ``norm(o + t u - c) = r`` for the smaller root ``t >= 0``. A ray that misses,
+    or whose disc lies behind its origin, gets inf. A ray that starts inside (or on) a
+    disc also gets inf for that disc: a LIDAR inside a robot's body is an overlap the
+    simulation reports elsewhere, and a robot's own disc must never block its own beams
+    (callers exclude it anyway).
 
-    ``directions`` must be unit vectors. Solves |o + t u - c| = r for the smaller root t >= 0.
-    A ray that misses, or whose disc lies behind its origin, gets inf. A ray that starts
-    inside (or on) a disc also gets inf for that disc: a LIDAR inside a robot's body is an
-    overlap the simulation reports elsewhere, and a robot's own disc must never block its
-    own beams (callers exclude it anyway).
+    Parameters
+    ----------
+    origins : array_like
+        Ray origins, shape (M, 2).
+    directions : array_like
+        Unit direction vectors, shape (M, 2).
+    centres : array_like
+        Disc centres, shape (K, 2).
+    radius : float or array_like
+        One radius for all discs, or one per disc, shape (K,).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (M, K): the distance along ray m to disc k, inf where it does not hit.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape, or origins and directions differ in length.
+
+    Examples
+    --------
+    A ray from the origin along +x meets a unit disc centred at (5, 0) at 4 and misses
+    one centred at (5, 3):
+
+    >>> ray_disc_distance([[0, 0]], [[1, 0]], [[5, 0], [5, 3]], 1.0).tolist()
+    [[4.0, inf]]
     """
     o = _as_points(origins, "origins")
     u = _as_points(directions, "directions")
@@ -70,9 +146,33 @@ def _smaller_root(b: NDArray[np.float64], c2: NDArray[np.float64]) -> NDArray[np
 def ray_segment_distance(
     origins: ArrayLike, directions: ArrayLike, a: ArrayLike, b: ArrayLike
 ) -> NDArray[np.float64]:
-    """Distance along each ray to each segment [a_s, b_s], shape (M, S); inf when missed.
+    """Distance along each ray to each segment from ``a[s]`` to ``b[s]``.
 
     Rays parallel to a segment never hit it (a grazing beam has no return).
+
+    Parameters
+    ----------
+    origins : array_like
+        Ray origins, shape (M, 2).
+    directions : array_like
+        Unit direction vectors, shape (M, 2).
+    a, b : array_like
+        The segments' end points, each of shape (S, 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (M, S): the distance along ray m to segment s, inf where it misses.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong shape, or the pairs differ in length.
+
+    Examples
+    --------
+    >>> ray_segment_distance([[0, 0]], [[1, 0]], [[3, -1], [3, 1]], [[3, 1], [3, 2]]).tolist()
+    [[3.0, inf]]
     """
     o = _as_points(origins, "origins")
     u = _as_points(directions, "directions")
@@ -94,9 +194,26 @@ def ray_segment_distance(
 
 
 def arena_walls(width: float, height: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The four walls of [0, width] x [0, height] as segment end points (a, b), each (4, 2).
+    """The four walls of the arena [0, width] x [0, height] as segments.
 
-    Order: bottom, right, top, left (anticlockwise).
+    Parameters
+    ----------
+    width, height : float
+        The arena's size in arena units.
+
+    Returns
+    -------
+    a, b : numpy.ndarray
+        Each of shape (4, 2): the walls' start and end points, in the order bottom,
+        right, top, left (anticlockwise).
+
+    Examples
+    --------
+    >>> a, b = arena_walls(500, 300)
+    >>> a.tolist()
+    [[0.0, 0.0], [500.0, 0.0], [500.0, 300.0], [0.0, 300.0]]
+    >>> b[0].tolist()
+    [500.0, 0.0]
     """
     w, h = float(width), float(height)
     corners = np.array([[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]])

@@ -50,7 +50,17 @@ MAX_DRAWS = 2000
 
 @dataclass(frozen=True)
 class CircleObstacle:
-    """A disc of radius ``r`` centred at (x, y)."""
+    """A disc of radius ``r`` centred at (x, y).
+
+    Attributes
+    ----------
+    type : str
+        ``"circle"``.
+    x, y : float
+        The centre, in arena units.
+    r : float
+        The radius, positive.
+    """
 
     type: str = field(default="circle", init=False)
     x: float
@@ -60,7 +70,15 @@ class CircleObstacle:
 
 @dataclass(frozen=True)
 class PolygonObstacle:
-    """A simple polygon, solid inside: its vertices in order (either way round)."""
+    """A simple polygon, solid inside: its vertices in order (either way round).
+
+    Attributes
+    ----------
+    type : str
+        ``"polygon"``.
+    points : tuple of (x, y)
+        Its vertices in order (either way round), at least 3, edges not crossing.
+    """
 
     type: str = field(default="polygon", init=False)
     points: tuple[tuple[float, float], ...]
@@ -68,7 +86,15 @@ class PolygonObstacle:
 
 @dataclass(frozen=True)
 class SegmentObstacle:
-    """A thin wall from ``a`` to ``b``."""
+    """A thin wall from ``a`` to ``b``.
+
+    Attributes
+    ----------
+    type : str
+        ``"segment"``.
+    a, b : tuple of float
+        The two ends (x, y).
+    """
 
     type: str = field(default="segment", init=False)
     a: tuple[float, float]
@@ -88,7 +114,25 @@ TYPES: dict[str, type] = {
 
 
 def edges(obstacle: Obstacle) -> FloatArray:
-    """The straight edges of ``obstacle`` as (m, 4) rows ``ax, ay, bx, by`` (none for a circle)."""
+    """The straight edges of ``obstacle``.
+
+    Parameters
+    ----------
+    obstacle : CircleObstacle, PolygonObstacle or SegmentObstacle
+        The obstacle.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (m, 4): rows ``ax, ay, bx, by``; a polygon's m edges in order, a segment's
+        one, none for a circle.
+
+    Examples
+    --------
+    >>> square = PolygonObstacle(((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)))
+    >>> edges(square)[:2].tolist()
+    [[0.0, 0.0, 10.0, 0.0], [10.0, 0.0, 10.0, 10.0]]
+    """
     if isinstance(obstacle, SegmentObstacle):
         return np.array([[*obstacle.a, *obstacle.b]], dtype=float)
     if isinstance(obstacle, PolygonObstacle):
@@ -98,7 +142,25 @@ def edges(obstacle: Obstacle) -> FloatArray:
 
 
 def point_segment_distance(xy: ArrayLike, seg: ArrayLike) -> FloatArray:
-    """(n, m) distances from points xy (n, 2) to segments seg (m, 4)."""
+    """Distances from points to segments.
+
+    Parameters
+    ----------
+    xy : array_like
+        Shape (n, 2).
+    seg : array_like
+        Shape (m, 4): rows ``ax, ay, bx, by``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n, m).
+
+    Examples
+    --------
+    >>> point_segment_distance([[0.0, 5.0], [15.0, 0.0]], [[0.0, 0.0, 10.0, 0.0]]).tolist()
+    [[5.0], [5.0]]
+    """
     p = np.asarray(xy, dtype=float).reshape(-1, 2)
     s = np.asarray(seg, dtype=float).reshape(-1, 4)
     a, ab = s[:, :2], s[:, 2:] - s[:, :2]
@@ -110,7 +172,26 @@ def point_segment_distance(xy: ArrayLike, seg: ArrayLike) -> FloatArray:
 
 
 def inside_polygon(xy: ArrayLike, points: ArrayLike) -> NDArray[np.bool_]:
-    """Whether each point (n, 2) is strictly inside the polygon (even-odd rule)."""
+    """Whether each point is inside the polygon (the even-odd rule).
+
+    Parameters
+    ----------
+    xy : array_like
+        Shape (n, 2).
+    points : array_like
+        The polygon's vertices in order, shape (k, 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n,), bool. A point on an edge may count either way.
+
+    Examples
+    --------
+    >>> square = PolygonObstacle(((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)))
+    >>> inside_polygon([[5.0, 5.0], [15.0, 5.0]], square.points).tolist()
+    [True, False]
+    """
     p = np.asarray(xy, dtype=float).reshape(-1, 2)
     v = np.asarray(points, dtype=float).reshape(-1, 2)
     a, b = v, np.roll(v, -1, axis=0)
@@ -123,8 +204,26 @@ def inside_polygon(xy: ArrayLike, points: ArrayLike) -> NDArray[np.bool_]:
 
 @dataclass(frozen=True)
 class ObstacleField:
-    """Every obstacle of a scenario as arrays: ``circles`` (k, 3) rows x, y, r; ``segments``
-    (m, 4), every polygon edge and every segment; ``polygons``, each polygon's vertices."""
+    """Every obstacle of a scenario as arrays, for vectorised distance tests.
+
+    Attributes
+    ----------
+    circles : numpy.ndarray
+        Shape (k, 3): rows x, y, r.
+    segments : numpy.ndarray
+        Shape (m, 4): every polygon edge and every segment, rows ``ax, ay, bx, by``.
+    polygons : tuple of numpy.ndarray
+        Each polygon's vertices.
+    source : tuple of obstacles
+        The obstacles, in the scenario's order.
+
+    Examples
+    --------
+    >>> square = PolygonObstacle(((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)))
+    >>> field = ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0), square])
+    >>> len(field), field.circles.tolist(), field.segments.shape
+    (5, [[50.0, 50.0, 10.0]], (4, 4))
+    """
 
     circles: FloatArray
     segments: FloatArray
@@ -133,6 +232,17 @@ class ObstacleField:
 
     @classmethod
     def of(cls, obstacles: Sequence[Obstacle]) -> ObstacleField:
+        """The arrays of a scenario's obstacles.
+
+        Parameters
+        ----------
+        obstacles : sequence of obstacles
+            Circles, polygons and segments, in any mix.
+
+        Returns
+        -------
+        ObstacleField
+        """
         circles = [(o.x, o.y, o.r) for o in obstacles if isinstance(o, CircleObstacle)]
         segs = [edges(o) for o in obstacles if not isinstance(o, CircleObstacle)]
         polys = tuple(
@@ -150,11 +260,30 @@ class ObstacleField:
 
     @property
     def empty(self) -> bool:
+        """True when there is no obstacle."""
         return len(self) == 0
 
     def clearance(self, xy: ArrayLike) -> FloatArray:
-        """Per point (n, 2): its distance to the nearest obstacle's surface, negative
-        inside a circle, 0 inside a polygon; inf without obstacles."""
+        """Each point's distance to the nearest obstacle's surface.
+
+        Parameters
+        ----------
+        xy : array_like
+            Shape (n, 2).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n,): negative inside a circle, 0 inside a polygon; inf without
+            obstacles.
+
+        Examples
+        --------
+        >>> square = PolygonObstacle(((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)))
+        >>> field = ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0), square])
+        >>> field.clearance([[50.0, 70.0], [5.0, 5.0], [50.0, 50.0], [20.0, 5.0]]).tolist()
+        [10.0, 0.0, -10.0, 10.0]
+        """
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
         out = np.full(p.shape[0], np.inf)
         if len(self.circles):
@@ -168,8 +297,19 @@ class ObstacleField:
         return out
 
     def away(self, xy: ArrayLike) -> FloatArray:
-        """Per point (n, 2): the unit vector from the nearest obstacle's nearest surface
-        point to it (the way out; +x for a point on a segment or at a centre)."""
+        """The way out: for each point, the unit vector from the nearest obstacle's
+        nearest surface point to it.
+
+        Parameters
+        ----------
+        xy : array_like
+            Shape (n, 2).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n, 2); +x for a point on a segment or at a circle's centre.
+        """
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
         best = np.full(p.shape[0], np.inf)
         out = np.tile([1.0, 0.0], (p.shape[0], 1))
@@ -200,7 +340,18 @@ class ObstacleField:
         return out
 
     def per_obstacle(self, xy: ArrayLike) -> FloatArray:
-        """(n, k): each point's `clearance` from each obstacle, in the scenario's order."""
+        """Each point's `clearance` from each obstacle.
+
+        Parameters
+        ----------
+        xy : array_like
+            Shape (n, 2).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n, k), the obstacles in the scenario's order.
+        """
         p = np.asarray(xy, dtype=float).reshape(-1, 2)
         return np.column_stack([_one(o).clearance(p) for o in self.source]).reshape(p.shape[0], -1)
 
@@ -210,7 +361,25 @@ def _one(o: Obstacle) -> ObstacleField:
 
 
 def clearance(obstacles: Sequence[Obstacle], xy: ArrayLike) -> FloatArray:
-    """`ObstacleField.clearance` of a list of obstacles."""
+    """`ObstacleField.clearance` of a list of obstacles.
+
+    Parameters
+    ----------
+    obstacles : sequence of obstacles
+        Circles, polygons and segments.
+    xy : array_like
+        Shape (n, 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (n,): each point's distance to the nearest obstacle's surface.
+
+    Examples
+    --------
+    >>> clearance([CircleObstacle(0.0, 0.0, 1.0)], [[3.0, 4.0]]).tolist()
+    [4.0]
+    """
     return ObstacleField.of(obstacles).clearance(xy)
 
 
@@ -236,7 +405,26 @@ def _segments_cross(s: FloatArray, t: FloatArray) -> NDArray[np.bool_]:
 
 
 def core_distance(a: Obstacle, b: Obstacle) -> float:
-    """The distance between two obstacles' surfaces (0 when they touch or overlap)."""
+    """The distance between two obstacles' surfaces.
+
+    Parameters
+    ----------
+    a, b : obstacles
+        Circles, polygons or segments.
+
+    Returns
+    -------
+    float
+        0 when they touch or overlap (or one holds the other).
+
+    Examples
+    --------
+    >>> square = PolygonObstacle(((0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (0.0, 10.0)))
+    >>> core_distance(CircleObstacle(0.0, 0.0, 1.0), CircleObstacle(10.0, 0.0, 2.0))
+    7.0
+    >>> core_distance(square, CircleObstacle(13.0, 5.0, 1.0))
+    2.0
+    """
     pa, ra = _core(a)
     pb, rb = _core(b)
     if (
@@ -282,7 +470,23 @@ def _point_to(p: FloatArray, o: Obstacle) -> float:
 
 
 def bounds(o: Obstacle) -> tuple[float, float, float, float]:
-    """The obstacle's bounding box: x min, y min, x max, y max."""
+    """The obstacle's bounding box.
+
+    Parameters
+    ----------
+    o : obstacle
+        A circle, polygon or segment.
+
+    Returns
+    -------
+    tuple of float
+        x min, y min, x max, y max.
+
+    Examples
+    --------
+    >>> bounds(CircleObstacle(5.0, 5.0, 2.0))
+    (3.0, 3.0, 7.0, 7.0)
+    """
     if isinstance(o, CircleObstacle):
         return (o.x - o.r, o.y - o.r, o.x + o.r, o.y + o.r)
     e = edges(o).reshape(-1, 2)
@@ -291,7 +495,24 @@ def bounds(o: Obstacle) -> tuple[float, float, float, float]:
 
 
 def describe(o: Obstacle) -> str:
-    """A few words naming an obstacle in messages: ``circle at (120, 80)``."""
+    """A few words naming an obstacle in messages.
+
+    Parameters
+    ----------
+    o : obstacle
+        A circle, polygon or segment.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> describe(CircleObstacle(120.0, 80.0, 15.0))
+    'circle at (120, 80) r 15'
+    >>> describe(SegmentObstacle((0.0, 0.0), (3.0, 4.0)))
+    'segment (0, 0)-(3, 4)'
+    """
     if isinstance(o, CircleObstacle):
         return f"circle at ({o.x:g}, {o.y:g}) r {o.r:g}"
     if isinstance(o, SegmentObstacle):
@@ -304,7 +525,26 @@ def describe(o: Obstacle) -> str:
 
 
 def polygon_problem(points: Sequence[Sequence[float]]) -> str:
-    """Why ``points`` is not a simple polygon, in words; "" when it is one."""
+    """Why ``points`` is not a simple polygon, in words.
+
+    Parameters
+    ----------
+    points : sequence of (x, y)
+        The vertices in order.
+
+    Returns
+    -------
+    str
+        ``""`` when it is a simple polygon; else the reason: too few points, a repeated
+        point, two edges that cross or touch (or neighbours that fold back), no area.
+
+    Examples
+    --------
+    >>> polygon_problem([(0, 0), (10, 0), (10, 10), (0, 10)])
+    ''
+    >>> polygon_problem([(0, 0), (10, 10), (10, 0), (0, 10)])
+    'is not simple: edge 0-1 crosses edge 2-3'
+    """
     n = len(points)
     if n < 3:
         return f"has {n} points; a polygon needs at least 3"
@@ -344,9 +584,35 @@ def check(
     *,
     max_length: float = math.inf,
 ) -> None:
-    """Raise `ScenarioError` (path ``obstacles[k]...``) for the first obstacle that is
-    malformed, outside the arena [0, width] x [0, height], or overlapping one of the
-    ``robots`` (name, x, y) discs of ``radius``."""
+    """Check a scenario's obstacles; refuse the first bad one.
+
+    Parameters
+    ----------
+    obstacles : sequence of obstacles
+        At most `MAX_OBSTACLES`.
+    width, height : float
+        The arena [0, width] x [0, height].
+    robots : sequence of (name, x, y), optional
+        The robots, whose discs no obstacle may overlap.
+    radius : float, optional
+        The robots' radius.
+    max_length : float, optional, keyword-only
+        The largest circle radius allowed.
+
+    Raises
+    ------
+    ScenarioError
+        For the first obstacle that is malformed (a radius not positive, a polygon that
+        is not simple, a segment of no length, too many points), outside the arena, or
+        over a robot's disc; its path is ``obstacles[k]`` or a field of it.
+
+    Examples
+    --------
+    >>> check([CircleObstacle(5.0, 50.0, 10.0)], 100.0, 100.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    polyform_gui.core.errors.ScenarioError: obstacles[0].x: puts the circle outside the arena ...
+    """
     if len(obstacles) > MAX_OBSTACLES:
         raise ScenarioError(
             "obstacles", f"{len(obstacles)} obstacles", f"at most {MAX_OBSTACLES} are allowed"
@@ -417,8 +683,28 @@ def _plain(o: Obstacle) -> dict[str, object]:
 def vertex_problem(
     goals: ArrayLike, obstacles: Sequence[Obstacle], need: float
 ) -> tuple[int, int, float] | None:
-    """The first formation vertex (index, obstacle index, gap) whose centre is closer than
-    ``need`` to an obstacle's surface, or None."""
+    """The first formation vertex too close to an obstacle.
+
+    Parameters
+    ----------
+    goals : array_like
+        The vertices, shape (n, 2).
+    obstacles : sequence of obstacles
+        The scenario's obstacles.
+    need : float
+        How far each vertex must be from every obstacle's surface.
+
+    Returns
+    -------
+    tuple of (int, int, float) or None
+        The vertex's index, the obstacle's index and the gap; None when every vertex is
+        clear.
+
+    Examples
+    --------
+    >>> vertex_problem([[0.0, 0.0], [50.0, 62.0]], [CircleObstacle(50.0, 50.0, 10.0)], 12.0)
+    (1, 0, 2.0)
+    """
     xy = np.asarray(goals, dtype=float).reshape(-1, 2)
     for j, o in enumerate(obstacles):
         gap = clearance([o], xy)
@@ -434,8 +720,21 @@ def vertex_problem(
 def random_obstacle(
     rng: np.random.Generator, region: tuple[float, float, float, float]
 ) -> Obstacle:
-    """One obstacle of the random field (module docstring), its centre uniform in the
-    ``region`` (x min, y min, x max, y max)."""
+    """One obstacle of the random field (see the module docstring).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The source of randomness.
+    region : tuple of float
+        x min, y min, x max, y max: the centre is uniform in it.
+
+    Returns
+    -------
+    CircleObstacle, SegmentObstacle or PolygonObstacle
+        A circle with probability `CIRCLE_SHARE`, else a segment or a regular polygon
+        with equal chances.
+    """
     kind = rng.random()
     x, y = float(rng.uniform(region[0], region[2])), float(rng.uniform(region[1], region[3]))
     if kind < CIRCLE_SHARE:
@@ -463,11 +762,47 @@ def random_obstacles(
     region: tuple[float, float, float, float] | None = None,
     keep_gap: ArrayLike | None = None,
 ) -> tuple[Obstacle, ...]:
-    """``k`` random obstacles (module docstring), centres in ``region`` (default: the
-    arena), each at least ``gap`` from the walls and from every other obstacle, and
-    ``keep_gap`` (default ``gap``; one for all or one per point) from the discs
-    (``radius``) centred at ``keep_clear`` (n, 2: the robots and the formation's
-    vertices). Raises `ValueError` when one cannot be placed in `MAX_DRAWS` draws."""
+    """``k`` random obstacles (see the module docstring), redrawn until they keep clear.
+
+    Parameters
+    ----------
+    k : int
+        Obstacles to place.
+    rng : numpy.random.Generator
+        The source of randomness.
+    width, height : float
+        The arena.
+    keep_clear : array_like
+        Shape (n, 2): the centres of discs to keep clear of (the robots and the
+        formation's vertices).
+    radius : float
+        Those discs' radius.
+    gap : float
+        Each obstacle keeps at least this from the walls and every other obstacle.
+    region : tuple of float, optional
+        x min, y min, x max, y max of the centres (default: the arena).
+    keep_gap : array_like, optional
+        How far from the discs each obstacle keeps: one for all or one per point
+        (default ``gap``).
+
+    Returns
+    -------
+    tuple of obstacles
+        ``k`` of them.
+
+    Raises
+    ------
+    ValueError
+        When one cannot be placed in `MAX_DRAWS` draws.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> field = random_obstacles(3, np.random.default_rng(2), 500.0, 500.0, [[250.0, 250.0]],
+    ...                          10.0, 28.0)
+    >>> len(field), bool(clearance(field, [[250.0, 250.0]])[0] >= 10.0 + 28.0)
+    (3, True)
+    """
     near = np.broadcast_to(
         np.asarray(gap if keep_gap is None else keep_gap, dtype=float),
         (len(np.asarray(keep_clear).reshape(-1, 2)),),

@@ -56,6 +56,39 @@ class Path:
     """An in-place turn (fallback), an arc on a turn circle, then a straight line.
 
     Parametrised by ``s`` in ``[s_min, length]`` as described in the module docstring.
+    Made by `visible_tangent_path` and `candidate_paths`.
+
+    Attributes
+    ----------
+    start : tuple of float
+        The start pose (x, y, theta).
+    goal : tuple of float
+        The goal (x, y).
+    turn_radius : float
+        The turn circles' radius.
+    direction : int
+        +1 for an anticlockwise (left) arc, -1 clockwise (right), 0 for no arc.
+    centre : tuple of float or None
+        The turn circle's centre, None without an arc.
+    arc_angle : float
+        The arc's signed swept angle in radians, 0 without an arc.
+    tangent_point : tuple of float
+        Where the arc ends and the line begins.
+    arc_length, line_length : float
+        The two parts' lengths.
+    in_place_turn : float
+        The signed angle turned in place before moving (the fallback), else 0.
+
+    Examples
+    --------
+    From the origin facing +x to (0, 50) with turn circles of radius 15: a left arc
+    of 2.01 rad, then the tangent line, of length sqrt(35**2 - 15**2):
+
+    >>> p = visible_tangent_path((0.0, 0.0, 0.0), (0.0, 50.0), 15.0)
+    >>> p.direction, round(p.arc_angle, 4), round(p.line_length, 4)
+    (1, 2.0137, 31.6228)
+    >>> [round(v, 4) for v in p.tangent_point]
+    [13.5526, 21.4286]
     """
 
     start: Pose
@@ -71,20 +104,55 @@ class Path:
 
     @property
     def length(self) -> float:
-        """Distance travelled by the robot centre (the in-place turn adds nothing)."""
+        """Distance travelled by the robot centre (the in-place turn adds nothing).
+
+        Returns
+        -------
+        float
+            ``arc_length + line_length``.
+        """
         return self.arc_length + self.line_length
 
     @property
     def s_min(self) -> float:
-        """First value of the path parameter: ``-|in_place_turn|`` (radians), else 0."""
+        """First value of the path parameter.
+
+        Returns
+        -------
+        float
+            ``-abs(in_place_turn)`` (radians), 0 without an in-place turn.
+        """
         return -abs(self.in_place_turn)
 
     def heading_at_end(self) -> float:
-        """Heading after the turn and the arc, kept along the tangent line."""
+        """Heading after the turn and the arc, kept along the tangent line.
+
+        Returns
+        -------
+        float
+            Radians, in [-pi, pi).
+        """
         return float(wrap_angle(self.start[2] + self.in_place_turn + self.arc_angle))
 
     def pose_at(self, s: float) -> Pose:
-        """Pose at path parameter ``s``, clamped to ``[s_min, length]``."""
+        """Pose at path parameter ``s``.
+
+        Parameters
+        ----------
+        s : float
+            The path parameter, clamped to ``[s_min, length]``.
+
+        Returns
+        -------
+        tuple of float
+            (x, y, theta). At the end it is the goal exactly.
+
+        Examples
+        --------
+        >>> p = visible_tangent_path((0.0, 0.0, 0.0), (100.0, 0.0), 15.0)
+        >>> p.pose_at(40.0), p.pose_at(1e9)
+        ((40.0, 0.0, 0.0), (100.0, 0.0, 0.0))
+        """
         x0, y0, th0 = self.start
         s = min(max(float(s), self.s_min), self.length)
         if s < 0.0:
@@ -107,9 +175,29 @@ class Path:
         return (tx + u * (gx - tx), ty + u * (gy - ty), self.heading_at_end())
 
     def sample(self, ds: float) -> NDArray[np.float64]:
-        """``(k, 3)`` poses every ``ds`` of distance, both ends included.
+        """Poses every ``ds`` of distance, both ends included.
 
         With an in-place turn the start pose (heading before the turn) comes first.
+
+        Parameters
+        ----------
+        ds : float
+            The distance between samples, positive.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, 3): (x, y, theta) rows.
+
+        Raises
+        ------
+        ValueError
+            If ``ds`` is not positive.
+
+        Examples
+        --------
+        >>> visible_tangent_path((0.0, 0.0, 0.0), (100.0, 0.0), 15.0).sample(40.0).tolist()
+        [[0.0, 0.0, 0.0], [40.0, 0.0, 0.0], [80.0, 0.0, 0.0], [100.0, 0.0, 0.0]]
         """
         if not ds > 0.0:
             raise ValueError(f"ds must be positive, got {ds!r}")
@@ -122,7 +210,23 @@ class Path:
         return np.array(poses, dtype=float).reshape(-1, 3)
 
     def sample_xy(self, ds: float) -> NDArray[np.float64]:
-        """``sample(ds)[:, :2]``, the same numbers, without a Python call per point."""
+        """``sample(ds)[:, :2]``, the same numbers, without a Python call per point.
+
+        Parameters
+        ----------
+        ds : float
+            The distance between samples, positive.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, 2).
+
+        Raises
+        ------
+        ValueError
+            If ``ds`` is not positive.
+        """
         if not ds > 0.0:
             raise ValueError(f"ds must be positive, got {ds!r}")
         n = math.ceil(self.length / ds - 1e-9) if self.length > 0.0 else 0
@@ -155,12 +259,34 @@ class Path:
         return out
 
     def raster(self, step: float = 1.0, c: float = 1.0) -> NDArray[np.float64]:
-        """``(k, 2)`` DDA points from start to goal: the arc (eqs. 33–36), then the
-        tangent line (eqs. 26–32), every point rounded to a multiple of ``c``.
+        """DDA points from start to goal: the arc (eqs. 33–36), then the tangent line
+        (eqs. 26–32), every point rounded to a multiple of ``c``.
 
         Arc points are ``<= step`` apart (angle increment ``<= step / turn_radius``), line
         points ``step`` apart in the larger coordinate; after rounding, ``<= step + c``.
         Consecutive duplicates made by the rounding are dropped.
+
+        Parameters
+        ----------
+        step : float, optional
+            The raster step, positive; 1 by default.
+        c : float, optional
+            The rounding constant of eqs. 32, 33 and 36 (0: no rounding); 1 by default.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, 2); the last point is the goal.
+
+        Raises
+        ------
+        ValueError
+            If ``step`` is not positive or ``c`` is negative.
+
+        Examples
+        --------
+        >>> visible_tangent_path((0.0, 0.0, 0.0), (100.0, 0.0), 15.0).raster(step=25.0).tolist()
+        [[0.0, 0.0], [25.0, 0.0], [50.0, 0.0], [75.0, 0.0], [100.0, 0.0]]
         """
         _check_step(step, c)
         pieces: list[NDArray[np.float64]] = []
@@ -236,7 +362,35 @@ def _arc_points(
 
 
 def dda_line(a: ArrayLike, b: ArrayLike, step: float = 1.0, c: float = 1.0) -> NDArray[np.float64]:
-    """DDA line from ``a`` to ``b`` (eqs. 26–32): ``J + 1`` points, ``J`` from eq. 28."""
+    """DDA line from ``a`` to ``b`` (eqs. 26–32).
+
+    ``J`` (eq. 28) is the larger coordinate difference in steps; the increments (eqs.
+    29–30) point from ``a`` to ``b`` (eqs. 26–27 as printed subtract the wrong way).
+
+    Parameters
+    ----------
+    a, b : array_like
+        The end points (x, y).
+    step : float, optional
+        The raster step, positive; 1 by default.
+    c : float, optional
+        The rounding constant (0: no rounding); 1 by default.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (J + 1, 2), each point rounded to a multiple of ``c``.
+
+    Raises
+    ------
+    ValueError
+        If ``step`` is not positive or ``c`` is negative.
+
+    Examples
+    --------
+    >>> dda_line((0.0, 0.0), (5.0, 2.0)).tolist()
+    [[0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [3.0, 1.0], [4.0, 2.0], [5.0, 2.0]]
+    """
     _check_step(step, c)
     return _round_to(_line_points(a, b, step), c)
 
@@ -244,7 +398,41 @@ def dda_line(a: ArrayLike, b: ArrayLike, step: float = 1.0, c: float = 1.0) -> N
 def dda_arc(
     centre: ArrayLike, start: ArrayLike, angle: float, step: float = 1.0, c: float = 1.0
 ) -> NDArray[np.float64]:
-    """DDA arc (eqs. 33–36) from ``start`` swept by signed ``angle`` about ``centre``."""
+    """DDA arc (eqs. 33–36) from ``start`` swept by signed ``angle`` about ``centre``.
+
+    The radius vector is rotated by equal exact steps of at most ``step / radius``, so
+    every point is on the circle (eqs. 34–35 as printed pull the point towards the
+    centre).
+
+    Parameters
+    ----------
+    centre, start : array_like
+        The circle's centre and the arc's first point (x, y).
+    angle : float
+        The signed swept angle, radians (positive anticlockwise).
+    step : float, optional
+        The largest distance between points before rounding; 1 by default.
+    c : float, optional
+        The rounding constant (0: no rounding); 1 by default.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (k, 2), each point rounded to a multiple of ``c``.
+
+    Raises
+    ------
+    ValueError
+        If ``step`` is not positive or ``c`` is negative.
+
+    Examples
+    --------
+    A quarter of the circle of radius 10, in steps of at most 5:
+
+    >>> import math
+    >>> dda_arc((0.0, 0.0), (10.0, 0.0), math.pi / 2, step=5.0).tolist()
+    [[10.0, 0.0], [9.0, 4.0], [7.0, 7.0], [4.0, 9.0], [0.0, 10.0]]
+    """
     _check_step(step, c)
     return _round_to(_arc_points(centre, start, angle, step), c)
 
@@ -336,6 +524,30 @@ def candidate_paths(start_pose: ArrayLike, goal_xy: ArrayLike, turn_radius: floa
 
     When neither circle can reach the goal (``turn_radius == 0``, or the goal is the
     start) the list holds the single in-place fallback path instead, so it is never empty.
+
+    Parameters
+    ----------
+    start_pose : array_like
+        (x, y, theta), finite.
+    goal_xy : array_like
+        (x, y), finite.
+    turn_radius : float
+        The turn circles' radius, finite and non-negative.
+
+    Returns
+    -------
+    list of Path
+        One or two paths.
+
+    Raises
+    ------
+    ValueError
+        If a pose, the goal or the radius is not finite (or the radius negative).
+
+    Examples
+    --------
+    >>> [p.direction for p in candidate_paths((0.0, 0.0, 0.0), (0.0, 50.0), 15.0)]
+    [1, -1]
     """
     start = _as_pose(start_pose)
     goal = _as_point(goal_xy)
@@ -349,7 +561,38 @@ def candidate_paths(start_pose: ArrayLike, goal_xy: ArrayLike, turn_radius: floa
 def visible_tangent_path(start_pose: ArrayLike, goal_xy: ArrayLike, turn_radius: float) -> Path:
     """The shorter of the two visible-tangent candidates (Step 3); ties go left.
 
-    A chosen path with no arc (goal dead ahead) is reported with ``direction = 0``.
+    A chosen path with no arc (goal dead ahead) is reported with ``direction = 0``; with
+    ``turn_radius = 0`` the path turns in place, then drives straight.
+
+    Parameters
+    ----------
+    start_pose : array_like
+        (x, y, theta), finite.
+    goal_xy : array_like
+        (x, y), finite.
+    turn_radius : float
+        The turn circles' radius, finite and non-negative.
+
+    Returns
+    -------
+    Path
+        The shorter candidate.
+
+    Raises
+    ------
+    ValueError
+        If a pose, the goal or the radius is not finite (or the radius negative).
+
+    Examples
+    --------
+    A goal dead ahead needs no arc; with no turn circle, the robot turns in place:
+
+    >>> p = visible_tangent_path((0.0, 0.0, 0.0), (100.0, 0.0), 15.0)
+    >>> p.direction, p.arc_length, p.line_length
+    (0, 0.0, 100.0)
+    >>> q = visible_tangent_path((0.0, 0.0, 0.0), (0.0, 10.0), 0.0)
+    >>> round(q.in_place_turn, 6), q.line_length
+    (1.570796, 10.0)
     """
     paths = candidate_paths(start_pose, goal_xy, turn_radius)
     best = paths[0]
@@ -375,9 +618,38 @@ def command_along(
 ) -> tuple[float, float]:
     """Fastest ``(v, w)`` allowed at parameter ``s`` within the wheel limit (eqs. 7–8).
 
-    In-place turn: ``v = 0``, ``|w| = 2 R w_max / L``. Arc: ``w = direction v / rho`` with
-    ``v`` capped by :func:`~polyform_gui.core.kinematics.arc_speed_limit`. Line: ``w = 0``,
-    ``v <= R w_max``. At the end of the path: ``(0, 0)``.
+    In-place turn: ``v = 0``, ``abs(w) = 2 R w_max / L``. Arc: ``w = direction v / rho``
+    with ``v`` capped by :func:`~polyform_gui.core.kinematics.arc_speed_limit`. Line:
+    ``w = 0``, ``v <= R w_max``. At the end of the path: ``(0, 0)``.
+
+    Parameters
+    ----------
+    path : Path
+        The path followed.
+    s : float
+        The path parameter.
+    v_max : float
+        The speed limit of the robot centre.
+    wheel_radius : float
+        R of eqs. 4-8.
+    axle_length : float
+        L of eqs. 4-8.
+    max_wheel_speed : float
+        The wheels' limit, in rad/s.
+
+    Returns
+    -------
+    v, w : float
+        The linear and angular speed.
+
+    Examples
+    --------
+    On an arc of radius 15 (R = 3, L = 16, 10 rad/s) the outer wheel limits the speed
+    to ``30 / (1 + 16 / 30)``:
+
+    >>> p = visible_tangent_path((0.0, 0.0, 0.0), (0.0, 50.0), 15.0)
+    >>> [round(x, 4) for x in command_along(p, 1.0, 30.0, 3.0, 16.0, 10.0)]
+    [19.5652, 1.3043]
     """
     if s < 0.0 and s >= path.s_min and path.in_place_turn != 0.0:
         rate = max_turn_rate(wheel_radius, axle_length, max_wheel_speed)
@@ -408,11 +680,48 @@ def advance(
 ) -> tuple[float, Pose, float, float]:
     """Move along ``path`` for ``dt`` seconds at the fastest allowed speed.
 
-    Returns ``(new_s, pose, v, w)``. The pose comes from exact integration
+    The pose comes from exact integration
     (:func:`~polyform_gui.core.kinematics.integrate`) of the commands of
     :func:`command_along`; a step that crosses from the turn to the arc or from the arc
-    to the line is split at the junction. ``(v, w)`` is the command in force at the end
-    of the step, ``(0, 0)`` once the goal is reached.
+    to the line is split at the junction.
+
+    Parameters
+    ----------
+    path : Path
+        The path followed.
+    s : float
+        The path parameter at the start of the step.
+    dt : float
+        Seconds, non-negative.
+    v_max : float
+        The speed limit of the robot centre.
+    wheel_radius : float
+        R of eqs. 4-8.
+    axle_length : float
+        L of eqs. 4-8.
+    max_wheel_speed : float
+        The wheels' limit, in rad/s.
+
+    Returns
+    -------
+    new_s : float
+        The path parameter at the end of the step.
+    pose : tuple of float
+        (x, y, theta) at the end of the step.
+    v, w : float
+        The command in force at the end of the step, ``(0, 0)`` once the goal is
+        reached.
+
+    Raises
+    ------
+    ValueError
+        If ``dt`` is negative.
+
+    Examples
+    --------
+    >>> p = visible_tangent_path((0.0, 0.0, 0.0), (100.0, 0.0), 15.0)
+    >>> advance(p, 0.0, 1.0, 30.0, 3.0, 16.0, 10.0)
+    (30.0, (30.0, 0.0, 0.0), 30.0, 0.0)
     """
     if dt < 0.0:
         raise ValueError(f"dt must be non-negative, got {dt!r}")
@@ -447,9 +756,35 @@ def time_to_traverse(
     max_wheel_speed: float,
     s: float | None = None,
 ) -> float:
-    """Exact time :func:`advance` needs from ``s`` (default ``s_min``) to the goal.
+    """Exact time :func:`advance` needs from ``s`` to the goal.
 
-    ``inf`` if some remaining part cannot be travelled (zero speed limit).
+    Parameters
+    ----------
+    path : Path
+        The path followed.
+    v_max : float
+        The speed limit of the robot centre.
+    wheel_radius : float
+        R of eqs. 4-8.
+    axle_length : float
+        L of eqs. 4-8.
+    max_wheel_speed : float
+        The wheels' limit, in rad/s.
+    s : float, optional
+        Where to start; ``path.s_min`` by default.
+
+    Returns
+    -------
+    float
+        Seconds; inf if some remaining part cannot be travelled (zero speed limit).
+
+    Examples
+    --------
+    A quarter turn in place at ``2 R w_max / L`` = 3.75 rad/s, then 10 units at 30:
+
+    >>> p = visible_tangent_path((0.0, 0.0, 0.0), (0.0, 10.0), 0.0)
+    >>> round(time_to_traverse(p, 30.0, 3.0, 16.0, 10.0), 6)
+    0.752212
     """
     s = path.s_min if s is None else min(max(float(s), path.s_min), path.length)
     total = 0.0

@@ -30,8 +30,34 @@ _SAMPLE = 2.0
 
 
 def plan_path(start: Pose, goal: Point, turn_radius: float) -> Path:
-    """The visible-tangent path (Step 3); a hop shorter than the turn circle's diameter
-    (a correction) turns in place instead of looping around a turn circle."""
+    """The visible-tangent path (Step 3) for one leg of a route.
+
+    A hop shorter than the turn circle's diameter (a correction) turns in place instead
+    of looping around a turn circle.
+
+    Parameters
+    ----------
+    start : tuple of float
+        The start pose (x, y, theta).
+    goal : tuple of float
+        The goal (x, y).
+    turn_radius : float
+        The turn circles' radius (0 turns in place).
+
+    Returns
+    -------
+    Path
+        The shorter candidate of `planning.candidate_paths`.
+
+    Examples
+    --------
+    A goal 20 units to the left is nearer than the 30-unit diameter: a quarter turn in
+    place, then the line:
+
+    >>> q = plan_path((0.0, 0.0, 0.0), (0.0, 20.0), 15.0)
+    >>> round(q.in_place_turn, 6), q.length
+    (1.570796, 20.0)
+    """
     rho = turn_radius
     if math.hypot(goal[0] - start[0], goal[1] - start[1]) < 2.0 * rho:
         rho = 0.0
@@ -130,13 +156,48 @@ def route(
     """Paths from ``start`` to ``goal`` that keep ``clear`` from every obstacle they can.
 
     The visible-tangent path itself when it is clear; otherwise the shortest way through
-    a visibility graph around the obstacles, turning in place at each waypoint. ``margin``
-    keeps waypoints that far inside the arena. Returns at least one path, ending on the
-    goal (the plain visible-tangent path when no way round exists).
+    a visibility graph around the obstacles, turning in place at each waypoint. A route
+    may always come as close to an obstacle as its start or goal already is.
 
-    ``fixed``: the scene's obstacles, inflated (`Inflated.of`). With any, the standing
-    robots join them as circles of radius ``clear`` and the route is the tangent graph's
-    (`obstacle_route`).
+    Parameters
+    ----------
+    start : tuple of float
+        The start pose (x, y, theta).
+    goal : tuple of float
+        The goal (x, y).
+    turn_radius : float
+        The turn circles' radius of the first leg.
+    obstacles : sequence of (x, y) or numpy.ndarray
+        The standing robots' centres; rows that are not finite (a robot whose place is
+        unknown) are ignored.
+    clear : float
+        How far from each standing robot's centre the route keeps.
+    arena : tuple of float
+        The arena's width and height.
+    margin : float
+        Waypoints keep this far inside the arena.
+    fixed : Inflated, optional
+        The scene's obstacles, inflated (`Inflated.of`). With any, the standing robots
+        join them as circles of radius ``clear`` and the route is the tangent graph's
+        (`obstacle_route`).
+
+    Returns
+    -------
+    list of Path
+        At least one path, the last ending on the goal (the plain visible-tangent path
+        when no way round exists).
+
+    Examples
+    --------
+    A robot stands on the straight line from (0, 0) to (100, 0); the route keeps 20
+    from it through one waypoint:
+
+    >>> parts = route((0.0, 0.0, 0.0), (100.0, 0.0), 15.0, [(50.0, 0.0)], 20.0,
+    ...               (200.0, 200.0), 0.0)
+    >>> [tuple(round(v, 3) for v in part.goal) for part in parts]
+    [(50.0, 22.776), (100.0, 0.0)]
+    >>> round(clearance_of(parts, [(50.0, 0.0)]), 3)
+    20.733
     """
     obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
     obs = obs[np.isfinite(obs).all(axis=1)]  # robots whose place is unknown are no help
@@ -164,7 +225,20 @@ def route(
 
 
 def clearance_of(paths: Sequence[Path], obstacles: np.ndarray) -> float:
-    """The closest the route comes to any obstacle (inf without obstacles)."""
+    """The closest the route comes to any obstacle, sampled every 2 units.
+
+    Parameters
+    ----------
+    paths : sequence of Path
+        The route's parts.
+    obstacles : numpy.ndarray
+        Shape (k, 2): the obstacles' centres.
+
+    Returns
+    -------
+    float
+        The smallest distance from a sampled point to a centre; inf without obstacles.
+    """
     obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
     if len(obs) == 0:
         return math.inf
@@ -179,6 +253,34 @@ class Route:
     ``length``, ``pose_at``, ``sample`` and ``raster`` run over the whole chain; the turn
     circle fields (``centre``, ``turn_radius``, ``direction``, ``tangent_point``) are the
     first part's, which is where the robot turns off its start pose.
+
+    Parameters
+    ----------
+    parts : sequence of Path
+        At least one.
+
+    Attributes
+    ----------
+    parts : tuple of Path
+        The legs, in order.
+    waypoints : tuple of (x, y)
+        Where one leg ends and the next begins.
+    arc_length, line_length : float
+        Summed over the legs.
+
+    Raises
+    ------
+    ValueError
+        If ``parts`` is empty.
+
+    Examples
+    --------
+    >>> r = Route(route((0.0, 0.0, 0.0), (100.0, 0.0), 15.0, [(50.0, 0.0)], 20.0,
+    ...                 (200.0, 200.0), 0.0))
+    >>> r
+    Route(2 parts, length 109.89)
+    >>> [round(v, 3) for v in r.waypoints[0]]
+    [50.0, 22.776]
     """
 
     def __init__(self, parts: Sequence[Path]) -> None:
@@ -199,10 +301,22 @@ class Route:
 
     @property
     def length(self) -> float:
+        """Distance travelled along the whole chain."""
         return self.arc_length + self.line_length
 
     def pose_at(self, s: float) -> Pose:
-        """Pose after travelling distance ``s`` along the chain (clamped)."""
+        """Pose after travelling distance ``s`` along the chain.
+
+        Parameters
+        ----------
+        s : float
+            Distance along the chain, clamped to [0, length].
+
+        Returns
+        -------
+        tuple of float
+            (x, y, theta).
+        """
         s = max(0.0, float(s))
         for p in self.parts[:-1]:
             if s <= p.length:
@@ -211,9 +325,35 @@ class Route:
         return self.parts[-1].pose_at(s)
 
     def sample(self, ds: float) -> np.ndarray:
+        """Every leg's `Path.sample`, one after another.
+
+        Parameters
+        ----------
+        ds : float
+            The distance between samples, positive.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, 3).
+        """
         return np.concatenate([p.sample(ds) for p in self.parts])
 
     def raster(self, step: float = 1.0, c: float = 1.0) -> np.ndarray:
+        """Every leg's DDA raster (`Path.raster`), the shared end points once.
+
+        Parameters
+        ----------
+        step : float, optional
+            The raster step, positive.
+        c : float, optional
+            The rounding constant (0: none).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, 2).
+        """
         pieces = [p.raster(step, c) for p in self.parts]
         return np.concatenate([pieces[0]] + [q[1:] for q in pieces[1:]])
 
@@ -247,9 +387,26 @@ _ARC_CHECK = 1.0
 
 @dataclass(frozen=True)
 class Inflated:
-    """Obstacles grown by ``R``: ``circles`` (k, 3) rows x, y, radius; ``walls`` (m, 4)
-    edges no path may come within ``wall_radius`` (m,) of; ``polygons``, the solid ones
-    (no point inside one is free)."""
+    """Obstacles grown by ``R``: circles, and walls no path may come near.
+
+    Attributes
+    ----------
+    circles : numpy.ndarray
+        Shape (k, 3): rows x, y, radius.
+    walls : numpy.ndarray
+        Shape (m, 4): edges x0, y0, x1, y1.
+    wall_radius : numpy.ndarray
+        Shape (m,): how close a path may come to each wall.
+    polygons : tuple of numpy.ndarray
+        The solid polygons: no point inside one is free.
+
+    Examples
+    --------
+    >>> from polyform_gui.core.obstacles import CircleObstacle, ObstacleField
+    >>> scene = Inflated.of(ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0)]), 5.0)
+    >>> scene.circles.tolist()
+    [[50.0, 50.0, 15.0]]
+    """
 
     circles: np.ndarray
     walls: np.ndarray
@@ -258,6 +415,22 @@ class Inflated:
 
     @classmethod
     def of(cls, field: ObstacleField, grow: float) -> Inflated:
+        """A scene's obstacles grown by ``grow`` (their Minkowski sum with a disc).
+
+        A circle grows by ``grow``; a polygon or segment becomes a circle of radius
+        ``grow`` at each corner and its edges become walls kept ``grow`` away.
+
+        Parameters
+        ----------
+        field : ObstacleField
+            The obstacles.
+        grow : float
+            The robot's radius plus the margin.
+
+        Returns
+        -------
+        Inflated
+        """
         corners = np.unique(field.segments.reshape(-1, 2), axis=0)
         circles = np.vstack(
             (
@@ -270,6 +443,17 @@ class Inflated:
         )
 
     def with_circles(self, extra: np.ndarray) -> Inflated:
+        """These obstacles and more circles (standing robots).
+
+        Parameters
+        ----------
+        extra : numpy.ndarray
+            Shape (k, 3): rows x, y, radius.
+
+        Returns
+        -------
+        Inflated
+        """
         return Inflated(
             np.vstack((self.circles, np.asarray(extra, dtype=float).reshape(-1, 3))),
             self.walls,
@@ -278,8 +462,26 @@ class Inflated:
         )
 
     def relaxed(self, *points: Sequence[float]) -> Inflated:
-        """Every circle and wall shrunk to leave each of ``points`` just outside: a route
-        may always leave a place already too close (as round standing robots)."""
+        """Every circle and wall shrunk to leave each of ``points`` just outside.
+
+        A route may always leave a place already too close (as round standing robots).
+
+        Parameters
+        ----------
+        *points : sequence of float
+            (x, y, ...) points, such as the start pose and the goal.
+
+        Returns
+        -------
+        Inflated
+
+        Examples
+        --------
+        >>> from polyform_gui.core.obstacles import CircleObstacle, ObstacleField
+        >>> scene = Inflated.of(ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0)]), 5.0)
+        >>> scene.relaxed((50.0, 60.0)).circles.round(6).tolist()
+        [[50.0, 50.0, 9.999999]]
+        """
         c, wr = self.circles.copy(), self.wall_radius.copy()
         for p in points:
             d = np.hypot(c[:, 0] - p[0], c[:, 1] - p[1])
@@ -290,8 +492,29 @@ class Inflated:
         return Inflated(c, self.walls, np.maximum(wr, 0.0), self.polygons)
 
     def free(self, xy: np.ndarray, own: np.ndarray | None = None) -> np.ndarray:
-        """Whether each point (n, 2) is clear of every circle (but its ``own``, index per
-        point or -1) and wall, to `_TOL`."""
+        """Whether each point is clear of every circle and wall (to a tolerance of 1e-7).
+
+        Parameters
+        ----------
+        xy : numpy.ndarray
+            Shape (n, 2).
+        own : numpy.ndarray, optional
+            Shape (n,): per point, the index of a circle it may be inside (its own), or
+            -1.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n,), bool.
+
+        Examples
+        --------
+        >>> from polyform_gui.core.obstacles import CircleObstacle, ObstacleField
+        >>> scene = Inflated.of(ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0)]), 5.0)
+        >>> import numpy as np
+        >>> scene.free(np.array([[50.0, 50.0], [50.0, 66.0]])).tolist()
+        [False, True]
+        """
         ok = np.ones(len(xy), dtype=bool)
         if len(self.circles):
             c = self.circles
@@ -309,7 +532,19 @@ class Inflated:
         return ok
 
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Whether each segment a[e]-b[e] keeps clear of every circle and wall."""
+        """Whether each segment from ``a[e]`` to ``b[e]`` keeps clear of every circle
+        and wall.
+
+        Parameters
+        ----------
+        a, b : numpy.ndarray
+            Shape (e, 2): the segments' end points.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (e,), bool.
+        """
         ok = np.ones(len(a), dtype=bool)
         if len(self.circles):
             c = self.circles
@@ -385,10 +620,21 @@ def _tangents(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
 
 @dataclass(frozen=True)
 class TangentPath:
-    """A shortest path of the tangent graph: ``points`` where it touches down (start,
-    then each circle's entry and exit, then the goal), and per circle visited its
-    ``circle`` row, entry and exit indices into points, and signed ``sweep`` (radians,
-    + anticlockwise); ``length`` is the whole path's."""
+    """A shortest path of the tangent graph.
+
+    Attributes
+    ----------
+    points : numpy.ndarray
+        Shape (k, 2): where the path touches down: the start, each circle's entry and
+        exit, then the goal.
+    visits : tuple of (int, int, int, float)
+        Per circle visited: its row in ``circles``, the entry and exit indices into
+        ``points``, and the signed sweep (radians, positive anticlockwise).
+    length : float
+        The whole path's length.
+    circles : numpy.ndarray
+        The circles of the graph (x, y, radius rows).
+    """
 
     points: np.ndarray
     visits: tuple[tuple[int, int, int, float], ...]
@@ -399,8 +645,41 @@ class TangentPath:
 def tangent_graph_path(
     start: Point, goal: Point, obstacles: Inflated, arena: Point, margin: float
 ) -> TangentPath | None:
-    """The shortest path from ``start`` to ``goal`` among ``obstacles`` (kept ``margin``
-    inside the arena), by Dijkstra over the tangent graph; None when none exists."""
+    """The shortest path from ``start`` to ``goal`` among ``obstacles``.
+
+    The graph's nodes are the start, the goal and the tangent points of every common
+    tangent of two circles (and of the tangents from the start and the goal); its edges
+    are the tangents that keep clear of every circle and wall and the arcs between
+    neighbouring tangent points of one circle. Dijkstra (`scipy.sparse.csgraph`) finds
+    the path.
+
+    Parameters
+    ----------
+    start, goal : tuple of float
+        (x, y).
+    obstacles : Inflated
+        The inflated obstacles.
+    arena : tuple of float
+        The arena's width and height.
+    margin : float
+        The path keeps this far inside the arena.
+
+    Returns
+    -------
+    TangentPath or None
+        None when no path exists.
+
+    Examples
+    --------
+    Round a circle of radius 15: two tangents of ``sqrt(50**2 - 15**2)`` and the arc
+    between them, ``15 (pi - 2 acos(15 / 50))``:
+
+    >>> from polyform_gui.core.obstacles import CircleObstacle, ObstacleField
+    >>> scene = Inflated.of(ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0)]), 5.0)
+    >>> tp = tangent_graph_path((0.0, 50.0), (100.0, 50.0), scene, (200.0, 200.0), 0.0)
+    >>> round(tp.length, 4), tp.points.round(3).tolist()
+    (104.5347, [[0.0, 50.0], [45.5, 35.691], [54.5, 35.691], [100.0, 50.0]])
+    """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
 
@@ -522,11 +801,34 @@ def tangent_graph_path(
 
 
 def tangent_waypoints(tp: TangentPath, max_turn: float = CORNER_TURN) -> list[Point]:
-    """The corners a robot drives through to follow ``tp``: each arc is replaced by the
-    circumscribed polyline of m = ceil(|sweep| / max_turn) equal turns (its corners at
-    radius rho / cos(delta / 2), every point of it at least rho from the centre), whose
-    first and last edges run on the arc's tangent lines in and out; then the goal.
-    Straight lines and turns in place at corners are what guidance follows exactly."""
+    """The corners a robot drives through to follow ``tp``.
+
+    Each arc is replaced by the circumscribed polyline of ``m = ceil(abs(sweep) /
+    max_turn)`` equal turns (its corners at radius ``rho / cos(delta / 2)``, every point
+    of it at least ``rho`` from the centre), whose first and last edges run on the arc's
+    tangent lines in and out; then the goal. Straight lines and turns in place at
+    corners are what guidance follows exactly.
+
+    Parameters
+    ----------
+    tp : TangentPath
+        The tangent graph's path.
+    max_turn : float, optional
+        The largest turn at one corner, radians (`CORNER_TURN`, 45 degrees).
+
+    Returns
+    -------
+    list of (x, y)
+        The corners, then the goal.
+
+    Examples
+    --------
+    >>> from polyform_gui.core.obstacles import CircleObstacle, ObstacleField
+    >>> scene = Inflated.of(ObstacleField.of([CircleObstacle(50.0, 50.0, 10.0)]), 5.0)
+    >>> tp = tangent_graph_path((0.0, 50.0), (100.0, 50.0), scene, (200.0, 200.0), 0.0)
+    >>> [tuple(round(v, 3) for v in p) for p in tangent_waypoints(tp)]
+    [(50.0, 34.276), (100.0, 50.0)]
+    """
     out: list[Point] = []
     for ci, entry, _leave, sweep in tp.visits:
         if abs(sweep) < 1e-9:
@@ -546,8 +848,22 @@ def tangent_waypoints(tp: TangentPath, max_turn: float = CORNER_TURN) -> list[Po
 
 
 def waypoint_parts(start: Pose, points: Sequence[Point], turn_radius: float) -> list[Path]:
-    """A turn-then-tangent start to the first point, then a turn in place and a line to
-    each next one."""
+    """The legs through ``points``: a turn-then-tangent start to the first point, then a
+    turn in place and a line to each next one.
+
+    Parameters
+    ----------
+    start : tuple of float
+        The start pose (x, y, theta).
+    points : sequence of (x, y)
+        The corners and the goal.
+    turn_radius : float
+        The first leg's turn circles' radius.
+
+    Returns
+    -------
+    list of Path
+    """
     parts = [plan_path(start, points[0], turn_radius)]
     for p in points[1:]:
         last = parts[-1]
@@ -556,7 +872,23 @@ def waypoint_parts(start: Pose, points: Sequence[Point], turn_radius: float) -> 
 
 
 def path_clear(paths: Sequence[Path], obstacles: Inflated, arena: Point, margin: float) -> bool:
-    """Whether sampled points of ``paths`` keep clear of ``obstacles`` and the walls."""
+    """Whether sampled points of ``paths`` keep clear of ``obstacles`` and the walls.
+
+    Parameters
+    ----------
+    paths : sequence of Path
+        The legs, sampled every 2 units.
+    obstacles : Inflated
+        The inflated obstacles.
+    arena : tuple of float
+        The arena's width and height.
+    margin : float
+        How far inside the arena every point must be.
+
+    Returns
+    -------
+    bool
+    """
     pts = np.concatenate([p.sample_xy(_SAMPLE) for p in paths])
     w, h = arena
     inside = (
@@ -574,9 +906,34 @@ def obstacle_route(
     arena: Point,
     margin: float,
 ) -> list[Path] | None:
-    """Paths from ``start`` to ``goal`` round ``obstacles`` (already relaxed for the start
-    and goal): the visible-tangent path when it is clear, else the tangent graph's
-    shortest path as pieces (`tangent_path_pieces`); None when no way exists."""
+    """Paths from ``start`` to ``goal`` round ``obstacles``.
+
+    The visible-tangent path when it is clear, else the tangent graph's shortest path
+    (`tangent_graph_path`) driven through its corners (`tangent_waypoints`,
+    `waypoint_parts`); the first leg turns in place when its turn circle would not keep
+    clear.
+
+    Parameters
+    ----------
+    start : tuple of float
+        The start pose (x, y, theta).
+    goal : tuple of float
+        The goal (x, y).
+    turn_radius : float
+        The turn circles' radius.
+    obstacles : Inflated
+        The inflated obstacles, already relaxed for the start and the goal
+        (`Inflated.relaxed`).
+    arena : tuple of float
+        The arena's width and height.
+    margin : float
+        The path keeps this far inside the arena.
+
+    Returns
+    -------
+    list of Path or None
+        None when no way exists.
+    """
     direct = plan_path(start, goal, turn_radius)
     if path_clear([direct], obstacles, arena, 0.0):
         return [direct]

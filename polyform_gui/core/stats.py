@@ -33,9 +33,39 @@ def _z(confidence: float) -> float:
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a success rate, as fractions in [0, 1]; (nan, nan) for n = 0.
+    """Wilson score interval of a success rate, as fractions in [0, 1].
 
-    centre = (p + z^2/2n) / (1 + z^2/n), half-width = z sqrt(p(1-p)/n + z^2/4n^2) / (1 + z^2/n).
+    With ``p = successes / n`` and ``z`` the normal quantile of the confidence, the
+    interval is centred at ``(p + z^2/2n) / (1 + z^2/n)`` with half-width
+    ``z sqrt(p(1-p)/n + z^2/4n^2) / (1 + z^2/n)``; it is exactly 0 (1) at its low (high)
+    end when no (every) trial succeeds.
+
+    Parameters
+    ----------
+    successes : int
+        Trials that succeeded, 0 to ``n``.
+    n : int
+        Trials.
+    confidence : float, optional
+        In (0, 1); 0.95 by default.
+
+    Returns
+    -------
+    low, high : float
+        The interval's ends as fractions; (nan, nan) for ``n = 0``.
+
+    Raises
+    ------
+    ValueError
+        If ``successes`` is not in 0..n, or ``confidence`` not in (0, 1).
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in wilson_interval(9, 10)]
+    [0.5958, 0.9821]
+    >>> low, high = wilson_interval(0, 5)
+    >>> low, round(high, 4)
+    (0.0, 0.4345)
     """
     if n < 0 or successes < 0 or successes > n:
         raise ValueError(f"successes: must be in 0..n (got {successes} of {n})")
@@ -58,12 +88,40 @@ def t_interval(
     *,
     floor: float | None = 0.0,
 ) -> tuple[float, float, float]:
-    """Mean and Student-t interval of ``values`` (nan entries dropped): (mean, low, high).
+    """Mean and Student-t interval of ``values``, non-finite entries dropped.
 
-    mean +- t_{n-1, (1+c)/2} s / sqrt(n), with s the sample standard deviation. The low
-    bound is clipped at ``floor`` (default 0, for times and lengths; None for signed
-    quantities such as paired differences). One value gives (value, nan, nan), none
-    gives nan throughout.
+    The interval is ``mean +- t s / sqrt(n)``, with ``t`` Student's quantile at
+    ``(1 + confidence) / 2`` with ``n - 1`` degrees of freedom and ``s`` the sample
+    standard deviation.
+
+    Parameters
+    ----------
+    values : iterable of float
+        The sample.
+    confidence : float, optional
+        In (0, 1); 0.95 by default.
+    floor : float or None, optional, keyword-only
+        Both bounds are clipped at this (default 0, for times and lengths); None for
+        signed quantities such as paired differences.
+
+    Returns
+    -------
+    mean, low, high : float
+        One value gives ``(value, nan, nan)``, none gives nan throughout.
+
+    Raises
+    ------
+    ValueError
+        If ``confidence`` is not in (0, 1).
+
+    Examples
+    --------
+    >>> [round(v, 4) for v in t_interval([1, 2, 3, 4])]
+    [2.5, 0.4457, 4.5543]
+    >>> [round(v, 4) for v in t_interval([-1, -2, 1], floor=None)]
+    [-0.6667, -4.4612, 3.1279]
+    >>> t_interval([5.0])
+    (5.0, nan, nan)
     """
     _z(confidence)  # checks the confidence
     x = np.asarray(list(values), dtype=float)
@@ -83,7 +141,22 @@ def t_interval(
 
 @dataclass(frozen=True)
 class McNemar:
-    """McNemar's test on paired successes of methods a and b."""
+    """McNemar's test on paired successes of methods a and b.
+
+    Attributes
+    ----------
+    pairs : int
+        Pairs compared.
+    a_only : int
+        Pairs where a succeeded and b failed.
+    b_only : int
+        Pairs where b succeeded and a failed.
+    p_value : float
+        Two-sided p-value.
+    exact : bool
+        True for the exact binomial test, False for chi-square with continuity
+        correction.
+    """
 
     pairs: int
     a_only: int  # pairs where a succeeded and b failed
@@ -96,9 +169,34 @@ def mcnemar(a_success: Sequence[bool], b_success: Sequence[bool]) -> McNemar:
     """McNemar's test: do a and b succeed equally often on the same layouts?
 
     Only the discordant pairs count. Below `MCNEMAR_EXACT_BELOW` of them the p-value is
-    the exact two-sided binomial test of a_only out of (a_only + b_only) at 1/2; above,
-    chi-square (|a_only - b_only| - 1)^2 / (a_only + b_only) with one degree of freedom.
-    No discordant pair gives p = 1.
+    the exact two-sided binomial test of ``a_only`` out of ``a_only + b_only`` at 1/2;
+    from there on, chi-square with one degree of freedom of
+    ``(abs(a_only - b_only) - 1)**2 / (a_only + b_only)``. No discordant pair gives p = 1.
+
+    Parameters
+    ----------
+    a_success, b_success : sequence of bool
+        Whether a, and b, succeeded on each layout, in the same order.
+
+    Returns
+    -------
+    McNemar
+        The counts and the p-value.
+
+    Raises
+    ------
+    ValueError
+        If the two sequences differ in length.
+
+    Examples
+    --------
+    Three layouts only a solved, none only b solved: exact, p = 2 / 2**3:
+
+    >>> mcnemar([True, True, True, False], [False, False, False, False])
+    McNemar(pairs=4, a_only=3, b_only=0, p_value=0.25, exact=True)
+    >>> r = mcnemar([True] * 30 + [False] * 10, [False] * 30 + [True] * 10)
+    >>> r.exact, round(r.p_value, 5)
+    (False, 0.00266)
     """
     a = np.asarray(a_success, dtype=bool)
     b = np.asarray(b_success, dtype=bool)
@@ -117,7 +215,20 @@ def mcnemar(a_success: Sequence[bool], b_success: Sequence[bool]) -> McNemar:
 
 @dataclass(frozen=True)
 class PairedDifference:
-    """a - b over pairs where both have a value: mean with its t interval, and p-values."""
+    """a - b over pairs where both have a value: mean with its t interval, and p-values.
+
+    Attributes
+    ----------
+    pairs : int
+        Pairs where both have a value.
+    mean, low, high : float
+        The mean difference and its Student-t interval (not clipped).
+    t_p_value : float
+        The paired t-test's p-value (`scipy.stats.ttest_rel`).
+    wilcoxon_p_value : float
+        The Wilcoxon signed-rank test's p-value (`scipy.stats.wilcoxon`), zero
+        differences dropped.
+    """
 
     pairs: int
     mean: float
@@ -134,6 +245,32 @@ def paired_difference(
 
     Pairs with a nan on either side (a failed run has no completion time) are dropped.
     Differences that are all equal have no spread: p = 1 when they are 0, else 0.
+
+    Parameters
+    ----------
+    a, b : sequence of float or numpy.ndarray
+        The paired values, in the same order.
+    confidence : float, optional
+        Of the interval; 0.95 by default.
+
+    Returns
+    -------
+    PairedDifference
+        The mean of ``a - b`` with its interval and both tests' p-values (nan with fewer
+        than two pairs).
+
+    Raises
+    ------
+    ValueError
+        If ``a`` and ``b`` differ in length.
+
+    Examples
+    --------
+    >>> d = paired_difference([5, 6, 7, float("nan")], [4, 4, 6, 1])
+    >>> d.pairs, round(d.mean, 4), round(d.low, 4), round(d.high, 4)
+    (3, 1.3333, -0.1009, 2.7676)
+    >>> round(d.t_p_value, 4), d.wilcoxon_p_value
+    (0.0572, 0.25)
     """
     x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if x.shape != y.shape:
