@@ -5,7 +5,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test lint bench figures dist dist-test clean
+.PHONY: run test lint docs bench figures dist dist-test clean
 
 # The compiled engine's sources: a change to one rebuilds the extension modules.
 ENGINE := $(shell find polyform_gui -name '*.pyx' -o -name '*.pxd')
@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml setup.py $(ENGINE)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) $(BUILD_REQS)
 	# builds the engine's extension modules in place (gcc, about 30 s the first time)
-	$(PIP) --no-build-isolation -e '.[test]'
+	$(PIP) --no-build-isolation -e '.[test,docs]'
 	touch $(STAMP)
 
 run: $(STAMP)
@@ -29,6 +29,12 @@ test: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m mypy
 	QT_QPA_PLATFORM=offscreen $(PY) -m pytest -n auto $(PYTEST_ARGS)
+	$(MAKE) docs
+
+# The manual (Sphinx): docs/_build/html/index.html, read afresh (-E). Warnings are errors;
+# --keep-going reports all of them before failing.
+docs: $(STAMP)
+	QT_QPA_PLATFORM=offscreen $(PY) -m sphinx -E -W --keep-going -q -b html docs docs/_build/html
 
 lint: $(STAMP)
 	$(PY) -m ruff check .
@@ -38,7 +44,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
-# The Fig. 10 sweeps under both profiles, their plots and the README's tables (long:
+# The Fig. 10 sweeps under both profiles, their plots and the manual's tables (long:
 # 31,200 runs at 200 trials). ARGS="--tables-only" redraws from the CSVs already there.
 figures: $(STAMP)
 	$(PY) docs/fig10/make_figures.py $(ARGS)
@@ -47,7 +53,7 @@ figures: $(STAMP)
 DIST_STAMP := $(VENV)/.installed-dist
 
 $(DIST_STAMP): $(STAMP) pyproject.toml
-	$(PIP) --no-build-isolation -e '.[test,dist]'
+	$(PIP) --no-build-isolation -e '.[test,docs,dist]'
 	touch $(DIST_STAMP)
 
 dist: $(DIST_STAMP)
@@ -62,5 +68,5 @@ dist-test: dist
 	$(PY) packaging/smoke_test.py
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info
+	rm -rf $(VENV) build dist *.egg-info docs/_build docs/_generated docs/_autosummary
 	find polyform_gui \( -name "*.so" -o -name "*.pyd" -o -name "*.c" \) -delete

@@ -1,4 +1,4 @@
-"""Regenerate docs/fig10/: the Fig. 10 sweeps under each profile, their plots, the README tables.
+"""Regenerate docs/fig10/: the Fig. 10 sweeps under each profile, their plots, the manual's tables.
 
     python docs/fig10/make_figures.py            # or: make figures
     python docs/fig10/make_figures.py --tables-only   # redraw plots and tables from the CSVs
@@ -6,11 +6,12 @@
 For each profile (polyform, paper) and each preset (fig10a-d) it runs
 ``polyform experiment --preset P --profile PROFILE --trials 200 --seed 1`` into
 docs/fig10/PROFILE/P.csv, draws ``polyform figure`` into P.png beside it, and writes the
-tables of ``polyform summary --format markdown --profile PROFILE`` into the README between
-the two ``fig10 tables`` marker comments (everything between them is replaced). Each
-command is the installed ``polyform``, run as a reader would run it; a command that fails
-stops the script with its exit code. ``--resume`` continues sweeps a killed run left
-(without it every sweep starts afresh, so rows of an older engine never survive).
+tables of ``polyform summary --format markdown --profile PROFILE`` into the manual's
+Results page (docs/results.md) between the two ``fig10 tables`` marker comments
+(everything between them is replaced). Each command is the installed ``polyform``, run
+as a reader would run it; a command that fails stops the script with its exit code.
+``--resume`` continues sweeps a killed run left (without it every sweep starts afresh,
+so rows of an older engine never survive).
 """
 
 from __future__ import annotations
@@ -50,8 +51,8 @@ def polyform(*args: str, capture: bool = False) -> str:
     return done.stdout if capture else ""
 
 
-def section(profile: str, out: Path, readme: Path, presets: list[str]) -> str:
-    lines = [f"#### Profile `{profile}`", ""]
+def section(profile: str, out: Path, page: Path, presets: list[str]) -> str:
+    lines = [f"### Profile `{profile}`", ""]
     for preset in presets:
         title, by = PRESETS[preset]
         csv = out / profile / f"{preset}.csv"
@@ -60,7 +61,7 @@ def section(profile: str, out: Path, readme: Path, presets: list[str]) -> str:
             continue
         rows = csv.read_text(encoding="utf-8").count("\n") - 1
         png = csv.with_suffix(".png")
-        rel = png.resolve().relative_to(readme.resolve().parent).as_posix()
+        rel = png.resolve().relative_to(page.resolve().parent).as_posix()
         tables = polyform(
             "summary", str(csv), "--by", by, "--format", "markdown", "--profile", profile,
             capture=True,
@@ -69,15 +70,15 @@ def section(profile: str, out: Path, readme: Path, presets: list[str]) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
-def write_readme(readme: Path, block: str) -> None:
-    text = readme.read_text(encoding="utf-8")
+def write_page(page: Path, block: str) -> None:
+    text = page.read_text(encoding="utf-8")
     if BEGIN not in text or END not in text:
-        sys.exit(f"{readme}: the fig10 tables markers are missing")
+        sys.exit(f"{page}: the fig10 tables markers are missing")
     head, rest = text.split(BEGIN, 1)
     _, tail = rest.split(END, 1)
-    tmp = readme.with_name(readme.name + ".tmp")
+    tmp = page.with_name(page.name + ".tmp")
     tmp.write_text(head + BEGIN + "\n\n" + block + "\n" + END + tail, encoding="utf-8")
-    tmp.replace(readme)
+    tmp.replace(page)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -88,11 +89,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--profiles", default=",".join(PROFILES))
     ap.add_argument("--presets", default=",".join(PRESETS))
     ap.add_argument("--out", default=str(ROOT / "docs" / "fig10"), help="folder of the results")
-    ap.add_argument("--readme", default=str(ROOT / "README.md"))
+    ap.add_argument(
+        "--page", default=str(ROOT / "docs" / "results.md"), help="the page the tables go in"
+    )
     ap.add_argument("--tables-only", action="store_true", help="no sweeps: redraw from the CSVs")
     ap.add_argument("--resume", action="store_true", help="continue sweeps a killed run left")
     args = ap.parse_args(argv)
-    out, readme = Path(args.out), Path(args.readme)
+    out, page = Path(args.out), Path(args.page)
     profiles = [p for p in args.profiles.split(",") if p]
     presets = [p for p in args.presets.split(",") if p]
     for name in presets:
@@ -113,8 +116,8 @@ def main(argv: list[str] | None = None) -> int:
                 polyform(
                     "figure", str(csv), "--out", str(csv.with_suffix(".png")), "--title", title
                 )
-    block = "\n".join(section(p, out, readme, presets) for p in profiles)
-    write_readme(readme, block)
+    block = "\n".join(section(p, out, page, presets) for p in profiles)
+    write_page(page, block)
     return 0
 
 
