@@ -1,4 +1,4 @@
-"""docs/fig10/make_figures.py: sweeps, plots and README tables in one command (tiny run)."""
+"""docs/fig10/make_figures.py: sweeps, plots and the manual's tables in one command (tiny run)."""
 
 from __future__ import annotations
 
@@ -19,18 +19,18 @@ def _script():
     return mod
 
 
-def test_one_tiny_regeneration_fills_the_readme_between_its_markers(tmp_path) -> None:
+def test_one_tiny_regeneration_fills_the_page_between_its_markers(tmp_path) -> None:
     mf = _script()
-    readme = tmp_path / "README.md"
-    readme.write_text(f"intro\n{mf.BEGIN}\nold tables\n{mf.END}\nrest\n", encoding="utf-8")
+    page = tmp_path / "results.md"
+    page.write_text(f"intro\n{mf.BEGIN}\nold tables\n{mf.END}\nrest\n", encoding="utf-8")
     out = tmp_path / "fig10"
     argv = ["--trials", "1", "--presets", "fig10a", "--profiles", "paper", "--workers", "1"]
-    assert mf.main([*argv, "--out", str(out), "--readme", str(readme)]) == 0
+    assert mf.main([*argv, "--out", str(out), "--page", str(page)]) == 0
     text = (out / "paper" / "fig10a.csv").read_text(encoding="utf-8")
     rows = list(csv.DictReader(io.StringIO(text)))
     assert len(rows) == 9  # 3 spreads x 3 methods x 1 trial
     assert (out / "paper" / "fig10a.png").stat().st_size > 1000
-    text = readme.read_text(encoding="utf-8")
+    text = page.read_text(encoding="utf-8")
     assert text.startswith("intro\n") and text.endswith(f"{mf.END}\nrest\n")
     assert "old tables" not in text
     assert "Profile `paper`: estimator paper, range noise 0.0" in text

@@ -1,19 +1,21 @@
-"""Every ``polyform ...`` command shown in the README runs and exits 0.
+"""Every ``polyform ...`` command shown in the README and the manual runs and exits 0.
 
-The commands are taken from the README's fenced ``sh`` blocks (also ``bash``, ``shell`` and
-``console``, where a leading ``$ `` is dropped): every line whose first word is ``polyform``;
-``polyform-gui`` and ``make`` lines are not commands of the CLI. A line ending in ``\\`` goes
-on with the next one, ``# comments`` are dropped, and the command ends at the first pipe,
-redirection or ``&&``/``;``.
+The commands are taken from the fenced ``sh`` blocks (also ``bash``, ``shell`` and
+``console``, where a leading ``$ `` is dropped) of README.md and of every page of the manual
+(docs/*.md): every line whose first word is ``polyform``; ``polyform-gui`` and ``make`` lines
+are not commands of the CLI, and blocks marked ``text`` are shown, not run. A line ending in
+``\\`` goes on with the next one, ``# comments`` are dropped, and the command ends at the
+first pipe, redirection or ``&&``/``;``.
 
-How they run: all in order, in one fresh temporary folder (so a ``polyform figure`` can read
-the CSV an earlier ``polyform experiment`` wrote), through ``polyform_gui.cli.main``. Paths
-are written in the README as a reader in the repository's root folder types them: an
-argument that names a file of the repository (``resources/scenarios/...``) is
-handed over as that file's absolute path; every other argument is left as it is, so outputs
-land in the temporary folder (with their parent folders made there). To stay fast,
-``--trials N`` becomes ``--trials 1`` and ``--workers N`` becomes ``--workers 1``; commands
-that need a running Dask scheduler (``dask://``) are skipped.
+How they run: page by page, each page's commands in order in one fresh temporary folder (so
+a ``polyform figure`` can read the CSV an earlier ``polyform experiment`` of the same page
+wrote), through ``polyform_gui.cli.main``. Paths are written as a reader in the repository's
+root folder types them: an argument that names a file of the repository
+(``resources/scenarios/...``) is handed over as that file's absolute path; every other
+argument is left as it is, so outputs land in the temporary folder (with their parent
+folders made there). To stay fast, ``--trials N`` becomes ``--trials 1`` and ``--workers N``
+becomes ``--workers 1``; commands that need a running Dask scheduler (``dask://``) are
+skipped.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from polyform_gui import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
+#: The README and every page of the manual; generated and excluded pages are not in docs/.
+PAGES = [README, *sorted((ROOT / "docs").glob("*.md"))]
 MIN_COMMANDS = 3
 
 _FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*(\S*)")
@@ -159,11 +163,26 @@ def test_readme_shows_polyform_commands() -> None:
     )
 
 
+def test_the_manual_shows_commands_of_every_kind() -> None:
+    shown = {
+        words[1]
+        for page in PAGES[1:]
+        for words in polyform_commands(page.read_text(encoding="utf-8"))
+        if len(words) > 1
+    }
+    assert {"run", "experiment", "figure", "summary", "samples", "render", "animate"} <= shown
+
+
+def _pages_with_commands() -> list[Path]:
+    return [p for p in PAGES if polyform_commands(p.read_text(encoding="utf-8"))]
+
+
 @pytest.mark.slow
-def test_readme_commands_exit_zero(tmp_path, monkeypatch, capsys) -> None:
-    commands = polyform_commands(README.read_text(encoding="utf-8"))
-    if not commands:
-        pytest.fail("README has no polyform commands")
+@pytest.mark.parametrize(
+    "page", _pages_with_commands(), ids=lambda p: p.relative_to(ROOT).as_posix()
+)
+def test_commands_of_the_page_exit_zero(page: Path, tmp_path, monkeypatch, capsys) -> None:
+    commands = polyform_commands(page.read_text(encoding="utf-8"))
     monkeypatch.chdir(tmp_path)
     failures = run_commands(commands, ROOT, tmp_path, capsys)
     assert not failures, "\n".join(failures)

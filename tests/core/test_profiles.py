@@ -1,4 +1,4 @@
-"""Profiles: plain tables of field values, applied like --set, shown in the README."""
+"""Profiles: plain tables of field values, applied like --set, shown in docs/profiles.md."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from polyform_gui.core import profiles as P
 from polyform_gui.core import scenario as S
 from polyform_gui.core.experiments import make_experiment, trial_scenario
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "profiles.md"
 
 
 def _get(s: object, dotted: str) -> object:
@@ -55,5 +55,5 @@ def test_settings_line_names_what_the_tables_need() -> None:
     assert "estimator swept" in P.settings_line("paper", ["robots", "estimator"])
 
 
-def test_readme_shows_the_profile_table() -> None:
-    assert P.markdown_table() in README.read_text(encoding="utf-8")
+def test_the_manual_shows_the_profile_table() -> None:
+    assert P.markdown_table() in PAGE.read_text(encoding="utf-8")

@@ -55,7 +55,9 @@ def test_pyproject_has_licence_classifiers_urls_and_an_index_description() -> No
         assert f"Programming Language :: Python :: {version}" in project["classifiers"]
     assert {"Source", "Issues", "Changelog"} <= set(project["urls"])
     description = (ROOT / project["readme"]["file"]).read_text(encoding="utf-8")
-    assert "make run" not in description and "pip install polyform-sim" in description
+    # Not published yet: the description says so and installs from a built wheel.
+    assert "make run" not in description and "not on the package index" in description
+    assert "pip install dist/polyform_sim-" in description
     # No install hint anywhere names the unrelated "polyform" distribution.
     for path in [ROOT / "README.md", ROOT / "docs" / "pypi.md", *ROOT.glob("polyform_gui/**/*.py")]:
         text = path.read_text(encoding="utf-8")
