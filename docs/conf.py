@@ -54,6 +54,9 @@ napoleon_use_rtype = False
 # classes share field names, so an unqualified name in a docstring or an annotation can
 # match two documented objects; Sphinx then links the first, which is the same type.
 suppress_warnings = ["ref.python"]
+# JSON examples that elide with "..." are not valid JSON; Pygments then highlights them in
+# its relaxed mode, which is what a reader wants.
+suppress_warnings += ["misc.highlighting_failure"]
 
 # --------------------------------------------------------------------------- HTML
 html_theme = "pydata_sphinx_theme"
