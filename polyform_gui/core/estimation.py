@@ -36,11 +36,17 @@ position NEES was 24 at 7 followers, 171 at 20 and 1787 at 30, where 2 is consis
 (`tests/core/test_closed_loop.py` checks the full filter's against chi-square). The
 full covariance is kept at every team size the scenario allows (`JOINT_UP_TO`): the
 blocks' NEES at 100 followers was over six thousand, and at 150 and 200 they lost runs.
+
+Compiled. The sweep's hits, both corrections and `predict_joint` run in
+`polyform_gui.core._estimation` (no numpy between them; `simulation._Sensor.correct`
+makes one call a sweep). The functions here are its Python face, with the same
+results; the module's docstring says which sums run in which order. The rest (the
+prediction, `_residuals`) takes sin, cos and hypot from the C library
+(`polyform_gui.core.libm`), as the compiled code does.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -49,6 +55,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import LinAlgError, get_lapack_funcs
 
+from . import _estimation, libm
 from .geometry import wrap_angle
 from .kinematics import integrate_poses
 
@@ -139,8 +146,8 @@ def predict(
     new = move(mean, ds, dth)
     half = 0.5 * dth
     mid = mean[:, 2] + half
-    chord = ds * np.sinc(half / np.pi)
-    c, s = np.cos(mid), np.sin(mid)
+    chord = ds * _sinc(half / np.pi)
+    c, s = libm.cos(mid), libm.sin(mid)
     n = mean.shape[0]
     F = np.zeros((n, 3, 3))
     F[:, 0, 0] = F[:, 1, 1] = F[:, 2, 2] = 1.0
@@ -157,6 +164,13 @@ def predict(
     Qu[:, 0, 1] = Qu[:, 1, 0] = cov_st
     P = F @ cov @ F.transpose(0, 2, 1) + G @ Qu @ G.transpose(0, 2, 1)
     return new, P
+
+
+def _sinc(x: FloatArray) -> FloatArray:
+    """``np.sinc``, sin(pi x) / (pi x) with eps in place of 0, through the C library's sin."""
+    y = np.pi * np.asarray(x, dtype=np.float64)
+    y = np.where(y != 0.0, y, np.finfo(np.float64).eps)
+    return np.asarray(libm.sin(y)) / y
 
 
 def sightings(
@@ -178,13 +192,11 @@ def sightings(
     its point lies within the gate of robot b's predicted circle: 3 sigma of the range
     noise plus 3 sigma of where the two robots may be relative to each other, at most r.
     """
-    from . import kernels
-
     mean = np.ascontiguousarray(mean, dtype=np.float64)
-    # the pairs, their distances and gates (`kernels.gate_pairs`: for each wanted pair
+    # the pairs, their distances and gates (`_estimation.gate_pairs`: for each wanted pair
     # the relative position D, var = the four position variances + D^2 var(theta_a),
     # gate = min(r, 3 sqrt(var) + 1), kept where r + gate < D < range + r + gate)
-    kk, aa, bb, rel, D, gate = kernels.gate_pairs(
+    kk, aa, bb, rel, D, gate = _estimation.gate_pairs(
         np.ascontiguousarray(scanners, dtype=np.int64),
         np.ascontiguousarray(targets_of, dtype=np.bool_),
         mean,
@@ -194,7 +206,7 @@ def sightings(
     )
     if kk.size == 0:
         return _no_hits()
-    pair, _, q, sig = kernels.sightings(
+    pair, _, q, sig = _estimation.sightings(
         np.ascontiguousarray(ranges, dtype=np.float64),
         kk,
         aa,
@@ -239,18 +251,18 @@ def _residuals(
     are (``benchmarks/consistency.py --standing``)."""
     a, b, q = hits.a, hits.b, hits.q
     th = x[a, 2]
-    c, s = np.cos(th), np.sin(th)
+    c, s = libm.cos(th), libm.sin(th)
     rx = c * q[:, 0] - s * q[:, 1]
     ry = s * q[:, 0] + c * q[:, 1]
     dx = x[a, 0] + rx - x[b, 0]
     dy = x[a, 1] + ry - x[b, 1]
-    n = np.maximum(np.hypot(dx, dy), 1e-9)
+    n = np.maximum(libm.hypot(dx, dy), 1e-9)
     ux, uy = dx / n, dy / n
     e = n - radius
     Ja = np.column_stack((ux, uy, -ux * ry + uy * rx))
     Jb = np.column_stack((-ux, -uy))
     # incidence: the beam direction against the surface normal at the hit
-    qn = np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-9)
+    qn = np.maximum(libm.hypot(q[:, 0], q[:, 1]), 1e-9)
     cos_inc = np.abs((rx * ux + ry * uy) / qn)
     sig = hits.sigma * np.maximum(cos_inc, _MIN_INCIDENCE)
     # the beam's entry into the estimated disc: t = b.c - sqrt((b.c)^2 - |c|^2 + r^2)
@@ -288,6 +300,11 @@ _POTRF, _POTRS, _TRTRI, _POTRI = get_lapack_funcs(
 #: tens of microseconds a sweep, and the whole solve is kept so that smaller teams'
 #: results (the Fig. 10 sweeps among them) stay what they were, bit for bit.
 BLOCK_INVERSE_FROM = 30
+
+
+# `_cho_factor`, `_cho_solve` and `_inverse_blocks` are the compiled correction's LAPACK
+# steps as scipy calls them (`_estimation` calls the same routines itself), for the
+# numpy references of the tests and ``benchmarks/kernels.py``.
 
 
 def _cho_factor(a: FloatArray, *, overwrite: bool = False) -> FloatArray:
@@ -329,19 +346,17 @@ def _inverse_blocks(c: FloatArray, m: int) -> FloatArray:
     return np.einsum("mik,mjk->mij", rows, rows)
 
 
-#: `kernels.gauss_newton_terms`' hit arguments: a, b, q, sigma, each hit's two slots
+#: `_estimation.gauss_newton_terms`' hit arguments: a, b, q, sigma, each hit's two slots
 _HitArgs = tuple[NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]
 
 
 def _used_hits(
     hits: Hits, tracked: NDArray[np.bool_]
 ) -> tuple[Hits, NDArray[np.int64], _HitArgs, bool]:
-    """The hits a correction uses (`kernels.update_slots`), the free robots, the compiled
-    sums' hit arguments (a, b, q, sigma and each hit's two slots) and whether two free
-    robots see each other."""
-    from . import kernels
-
-    use, free, sa, sb, coupled = kernels.update_slots(
+    """The hits a correction uses (`_estimation.update_slots`), the free robots, the
+    compiled sums' hit arguments (a, b, q, sigma and each hit's two slots) and whether
+    two free robots see each other."""
+    use, free, sa, sb, coupled = _estimation.update_slots(
         np.ascontiguousarray(hits.a, dtype=np.int64),
         np.ascontiguousarray(hits.b, dtype=np.int64),
         np.ascontiguousarray(tracked, dtype=np.bool_),
@@ -373,64 +388,21 @@ def correct(
     robot not ``tracked`` are held fixed (a hit on or by such a robot still informs the
     other side when the fixed one is the leader; others are dropped). Returns the new
     means, covariances and the number of hits used.
-    """
-    from . import kernels
 
-    # the hits used, the free robots and each hit's slots (`kernels.update_slots`)
-    h, free, args, coupled = _used_hits(hits, tracked)
-    if h.size == 0:
-        return mean, cov, 0
-    m = free.size
-    prior_info = np.linalg.inv(cov[free])  # (m, 3, 3)
-    # Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y);
-    # a slot of a robot held fixed points at column 0 with value 0, so the normal
-    # equations are one sum over the rows' 5 x 5 outer products
-    # (`kernels.gauss_newton_terms`, which also computes the residuals and weights).
-    x = np.array(mean, dtype=np.float64, order="C")
-    if coupled:
-        x_new, blocks, upper, status = kernels.joint_update(
-            x, prior_info, free, *args, float(radius), _HUBER, _MIN_INCIDENCE,
-            iterations, m < BLOCK_INVERSE_FROM, kernels.DPOTRF, kernels.DPOTRS,
-        )  # fmt: skip
-        if status == 0 and iterations > 0:
-            new_cov = cov.copy()
-            if m >= BLOCK_INVERSE_FROM:
-                blocks = _inverse_blocks(upper.T, m)  # Fortran order: no copy
-                blocks = 0.5 * (blocks + blocks.transpose(0, 2, 1))
-            new_cov[free] = blocks
-            return x_new, new_cov, int(h.size)
-        # numpy and scipy say what went wrong (or there is nothing to iterate)
-    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
-    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
-    H = np.zeros((3 * m, 3 * m))
-    factor = None
-    for _ in range(iterations):
-        H, g_hits = kernels.gauss_newton_terms(
-            x, *args, float(radius), 3 * m, _HUBER, _MIN_INCIDENCE
-        )
-        dx = x[free] - mean[free]
-        dx[:, 2] = wrap_angle(dx[:, 2])
-        g = np.einsum("mij,mj->mi", prior_info, dx).reshape(-1)
-        g += g_hits
-        H[ii, jj] += prior_info
-        if not coupled:
-            step = -np.linalg.solve(H[ii, jj], g.reshape(m, 3, 1))[:, :, 0]
-        else:
-            factor = _cho_factor(H)
-            step = -_cho_solve(factor, g).reshape(m, 3)
-        x[free] = x[free] + step
-        x[free, 2] = wrap_angle(x[free, 2])
-    new_cov = cov.copy()
-    if not coupled:
-        new_cov[free] = np.linalg.inv(H[ii, jj])
-    else:
-        factor = factor if factor is not None else _cho_factor(H)
-        if m >= BLOCK_INVERSE_FROM:
-            new_cov[free] = _inverse_blocks(factor, m)
-        else:
-            new_cov[free] = _cho_solve(factor, np.eye(3 * m))[ii, jj]
-    new_cov[free] = 0.5 * (new_cov[free] + new_cov[free].transpose(0, 2, 1))
-    return x, new_cov, int(h.size)
+    Each hit's Jacobian row has 5 slots: scanner a's (x, y, theta), target b's (x, y).
+    Where no hit joins two free followers, each follower's update is its own 3 x 3 solve
+    (the prior ``inv(cov)`` plus its hits, ``iterations`` Gauss-Newton steps, the
+    posterior the inverse of the last normal matrix); where hits join them, one dense
+    Cholesky solve over all of them, the posterior blocks from the inverse (solved
+    against the identity, or from the inverted factor from `BLOCK_INVERSE_FROM`
+    followers on). Compiled: `_estimation.correct`, which raises what numpy and scipy
+    raise (``ValueError`` on a non-finite system, ``LinAlgError`` on one not positive
+    definite or singular).
+    """
+    return _estimation.correct(  # type: ignore[no-any-return]
+        mean, cov, hits.a, hits.b, hits.q, hits.sigma, float(radius), tracked,
+        int(iterations), _HUBER, _MIN_INCIDENCE, BLOCK_INVERSE_FROM,
+    )  # fmt: skip
 
 
 #: Up to this many tracked followers the cooperative mode's filter keeps their full
@@ -439,10 +411,8 @@ def correct(
 #: followers' mutual hits again at every sweep and are overconfident (position NEES at
 #: the end of 20-, 30- and 100-follower runs 171, 1787 and over six thousand, where 2 is
 #: consistent), and from 150 followers on they lose runs the full covariance completes.
-#: The full one costs two more dense inverses of 3m x 3m a sweep; with LAPACK working in
-#: place a typical 100-follower run takes what it took with the blocks alone, the
-#: slowest of ``benchmarks/speed.py``'s five 5-8 % more. 0 keeps the blocks alone at
-#: every size (what ``benchmarks/consistency.py`` compares against).
+#: The full one costs two more dense inverses of 3m x 3m a sweep. 0 keeps the blocks
+#: alone at every size (what ``benchmarks/consistency.py`` compares against).
 JOINT_UP_TO = 500
 
 
@@ -461,15 +431,13 @@ def _factor_inverse(c: FloatArray) -> FloatArray:
     order. ``c`` is overwritten when it is in Fortran order, as `_cho_factor` leaves it:
     potri works in place, and the transpose of its answer, whose lower triangle holds the
     inverse, is mirrored upwards (the same numbers as a C-order copy mirrored down)."""
-    from . import kernels
-
     v, info = _POTRI(c, lower=False, overwrite_c=True)
     if info != 0:
         raise LinAlgError(f"potri: the factor is singular at its {info}-th diagonal entry")
     out = np.asarray(v).T
     if not out.flags.c_contiguous:
         out = np.ascontiguousarray(out)
-    kernels.mirror_lower(out)
+    _estimation.mirror_lower(out)
     return out
 
 
@@ -489,68 +457,21 @@ def correct_joint(
     ``joint`` (3n, 3n) is the predicted covariance of every robot's pose, robot k in rows
     and columns 3k..3k+2; its diagonal blocks are ``cov``'s, and a follower not tracked
     has zero cross blocks. The prior of the Gauss-Newton steps is the inverse of the
-    tracked followers' block of it, cross covariances and all, so a hit between two
-    followers is counted once: a filter that kept only ``cov``'s blocks would take its
-    neighbours' estimates as independent of its own at every sweep, count what their
-    mutual hits told them again and again, and believe its estimates far better than
-    they are (the position NEES of 20 followers, 4 sweeps a second for 10-20 s, was in
-    the hundreds). Returns the new means, covariance blocks, full covariance and the
-    number of hits used."""
-    from . import kernels
-
-    h, free, args, _ = _used_hits(hits, tracked)
-    if h.size == 0:
-        return mean, cov, joint, 0
-    m = free.size
-    every = m == tracked.shape[0] - 1  # every follower tracked: one block, sliced
-    idx = (3 * free[:, None] + np.arange(3)[None, :]).reshape(-1)
-    prior = joint[3:, 3:] if every else joint[np.ix_(idx, idx)]
-    prior = 0.5 * (prior + prior.T)  # symmetric to the bit: a + b is b + a
-    try:
-        prior_info = _spd_inverse(prior, symmetric=True)
-    except LinAlgError:  # cross blocks that no longer fit the blocks: the blocks alone
-        blocks = np.zeros((m, 3, m, 3))
-        blocks[np.arange(m), :, np.arange(m), :] = cov[free]
-        prior_info = _spd_inverse(blocks.reshape(3 * m, 3 * m))
-    x = np.array(mean, dtype=np.float64, order="C")
-    factor = None
-    for _ in range(max(iterations, 1)):
-        # H's transpose plus prior_info (symmetric to the bit): its own transpose is
-        # H + prior_info in Fortran order, factored in place
-        Ht, g_hits = kernels.gauss_newton_terms(
-            x, *args, float(radius), 3 * m, _HUBER, _MIN_INCIDENCE, True
-        )
-        dx = x[free] - mean[free]
-        dx[:, 2] = wrap_angle(dx[:, 2])
-        g = prior_info @ dx.reshape(-1) + g_hits
-        Ht += prior_info
-        factor = _cho_factor(Ht.T, overwrite=True)
-        if iterations == 0:
-            break
-        step = -_cho_solve(factor, g).reshape(m, 3)
-        x[free] = x[free] + step
-        x[free, 2] = wrap_angle(x[free, 2])
-    assert factor is not None
-    post = _factor_inverse(factor)
-    new_joint = joint.copy()
-    if every:
-        new_joint[3:, 3:] = post
-    else:
-        new_joint[np.ix_(idx, idx)] = post
-    new_cov = cov.copy()
-    new_cov[free] = post.reshape(m, 3, m, 3)[np.arange(m), :, np.arange(m), :]
-    return x, new_cov, new_joint, int(h.size)
-
-
-_PREDICT_JOINT = "iab,ibjc,jdc->iajd"
-
-
-@functools.cache
-def _predict_path(n: int) -> list[Any]:
-    """`predict_joint`'s contraction order for n robots: what ``optimize=True`` (numpy's
-    greedy search) finds, found once instead of at every sweep."""
-    a, b = np.zeros((n, 3, 3)), np.zeros((n, 3, n, 3))
-    return list(np.einsum_path(_PREDICT_JOINT, a, b, a, optimize="greedy")[0])
+    tracked followers' block of it (symmetrised; potrf and potri), cross covariances and
+    all, so a hit between two followers is counted once: a filter that kept only
+    ``cov``'s blocks would take its neighbours' estimates as independent of its own at
+    every sweep, count what their mutual hits told them again and again, and believe its
+    estimates far better than they are (the position NEES of 20 followers, 4 sweeps a
+    second for 10-20 s, was in the hundreds). Where that block is not positive definite
+    (cross blocks that no longer fit the blocks) the prior is the blocks alone. Each step
+    factors the normal matrix plus the prior (potrf) and solves (potrs); the posterior
+    is the whole inverse of the last (potri). Returns the new means, covariance blocks,
+    full covariance (a new array) and the number of hits used. Compiled:
+    `_estimation.correct_joint`."""
+    return _estimation.correct_joint(  # type: ignore[no-any-return]
+        mean, cov, joint, hits.a, hits.b, hits.q, hits.sigma, float(radius), tracked,
+        int(iterations), _HUBER, _MIN_INCIDENCE,
+    )  # fmt: skip
 
 
 def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> FloatArray:
@@ -558,12 +479,9 @@ def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> Floa
     motion since then is the product ``trans[i]`` (3 x 3) of its ticks' Jacobians, so
     the cross block (i, j) is trans[i] joint[i, j] trans[j]^T (the slip of two robots is
     independent), and the diagonal blocks are ``cov``'s, predicted tick by tick with the
-    slip added."""
-    n = cov.shape[0]
-    blocks = joint.reshape(n, 3, n, 3)
-    out = np.einsum(_PREDICT_JOINT, trans, blocks, trans, optimize=_predict_path(n))
-    out[np.arange(n), :, np.arange(n), :] = cov
-    return out.reshape(3 * n, 3 * n)
+    slip added. Compiled: `_estimation.predict_joint` (plain loops, each sum from its
+    first term up)."""
+    return _estimation.predict_joint(joint, cov, trans)  # type: ignore[no-any-return]
 
 
 # --------------------------------------------------------------------- track integrity
@@ -591,14 +509,11 @@ def update_distances(
     """(m,): each row's squared Mahalanobis distance from its prior mean (m, 3) to its
     posterior mean under its prior covariance (m, 3, 3), the heading difference wrapped.
     A row whose covariance cannot be solved (singular) gets 0: nothing to test.
-    (`kernels.update_distances`, which asks numpy where a covariance is singular.)"""
-    from . import kernels
-
-    d2, status = kernels.update_distances(
+    (`_estimation.update_distances`, which asks numpy where a covariance is singular.)"""
+    d2, status = _estimation.update_distances(
         np.ascontiguousarray(prior_mean, dtype=np.float64),
         np.ascontiguousarray(prior_cov, dtype=np.float64),
         np.ascontiguousarray(post_mean, dtype=np.float64),
-        kernels.DGESV,
     )
     if status == 0:
         return np.asarray(d2)
@@ -637,10 +552,8 @@ def leader_misses(
     looked at (0, 0): a follower nearer than 2 r or beyond the range, and one whose
     position is too uncertain (sigma above r / 4: the beams through the inner half of
     where it may be could miss it). Beams with no return (inf: out of range or
-    dropped) count in neither. (`kernels.leader_misses`.)"""
-    from . import kernels
-
-    return kernels.leader_misses(
+    dropped) count in neither. (`_estimation.leader_misses`.)"""
+    return _estimation.leader_misses(  # type: ignore[no-any-return]
         np.ascontiguousarray(ranges0, dtype=np.float64),
         np.ascontiguousarray(mean, dtype=np.float64),
         np.ascontiguousarray(cov, dtype=np.float64),

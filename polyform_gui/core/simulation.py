@@ -58,10 +58,10 @@ from typing import TypeVar
 
 import numpy as np
 
-from . import capt, estimation, plugins
+from . import _estimation, capt, estimation, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
-from .estimation import Hits, correct, correct_joint
+from .estimation import Hits
 from .formation import ROTATION_STEPS, best_rotation, formation_goals
 from .guidance import make_polylines, polyline, replace_line, steer
 from .lidar import Scan, measure, sweep_all, true_ranges
@@ -364,6 +364,12 @@ class _Sensor:
         self.noise = self.spec.noise_frac
         self.floor = floor
         self.local = np.ascontiguousarray(self.spec.angles)  # the beams' angles, once
+        # `_estimation.sweep_hits`' settings after (ranges, mean, cov, tracked)
+        self._hit_args = (
+            self.cooperative, float(self.r), float(self.step), float(self.noise),
+            float(self.spec.max_range), float(self.floor), float(self.follower_range),
+            estimation._SIGMA_FLOOR, estimation._HIT_GATE_SIGMA,
+        )  # fmt: skip
         # `kernels.sweep_ranges`' last poses and their walls' ranges and beam directions
         self._kept: tuple[np.ndarray, ...] | None = None
         # the cooperative filter's full covariance at its last update, and each robot's
@@ -414,18 +420,8 @@ class _Sensor:
     ) -> Hits:
         """The sweep's hits on the robots the leader knows (`estimation.sightings` for
         every pair it looks at, then the resolution's floor and the followers' range):
-        one compiled pass, `kernels.sweep_hits`."""
-        from . import kernels
-
-        a, b, q, sigma = kernels.sweep_hits(
-            np.ascontiguousarray(ranges, dtype=np.float64),
-            np.ascontiguousarray(mean, dtype=np.float64),
-            np.ascontiguousarray(cov, dtype=np.float64),
-            np.ascontiguousarray(tracked, dtype=np.bool_),
-            self.cooperative, self.r, self.step, self.noise, self.spec.max_range,
-            self.floor, self.follower_range, estimation._SIGMA_FLOOR,
-            estimation._HIT_GATE_SIGMA,
-        )  # fmt: skip
+        one compiled pass, `_estimation.sweep_hits`."""
+        a, b, q, sigma = _estimation.sweep_hits(ranges, mean, cov, tracked, *self._hit_args)
         return Hits(a, b, q, sigma)
 
     def correct(
@@ -438,22 +434,29 @@ class _Sensor:
         wide: bool,
     ) -> tuple[np.ndarray, np.ndarray, int]:
         """One sweep's correction; ``wide`` forgets the prior first (open loop's one-shot
-        re-localisation: only the current sweep counts)."""
+        re-localisation: only the current sweep counts). One compiled call,
+        `_estimation.correct_sweep`, from the ranges to the posterior: the hits
+        (`hits`), then leader-only (every hit involves the leader) or beyond
+        `estimation.JOINT_UP_TO` one filter per follower (`estimation.correct`), else
+        the full filter (`estimation.predict_joint` from the Jacobians multiplied since
+        the last sweep, which start again at the identity, and
+        `estimation.correct_joint`)."""
         if wide:
             cov = cov.copy()
             cov[tracked] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
-        h = self.hits(ranges, mean, cov, tracked)
-        if not self.cooperative:  # every hit involves the leader: one filter per follower
-            return correct(mean, cov, h, self.r, tracked)
-        if int(tracked.sum()) > estimation.JOINT_UP_TO:  # the blocks alone (see there)
-            self.joint = None
-            return correct(mean, cov, h, self.r, tracked)
-        if self.joint is None or wide or self.joint.shape[0] != 3 * mean.shape[0]:
+        blocks = not self.cooperative or int(tracked.sum()) > estimation.JOINT_UP_TO
+        if blocks:
+            if self.cooperative:  # the blocks alone (see `estimation.JOINT_UP_TO`)
+                self.joint = None
+        elif self.joint is None or wide or self.joint.shape[0] != 3 * mean.shape[0]:
             self._start_joint(mean.shape[0])
-        assert self.joint is not None
-        prior = estimation.predict_joint(self.joint, cov, self.trans)
-        x, new_cov, self.joint, used = correct_joint(mean, cov, prior, h, self.r, tracked)
-        self.trans[:] = np.eye(3)
+        x, new_cov, joint, used = _estimation.correct_sweep(
+            ranges, mean, cov, tracked, None if blocks else self.joint, self.trans,
+            *self._hit_args, estimation._HUBER, estimation._MIN_INCIDENCE, 2,
+            estimation.BLOCK_INVERSE_FROM,
+        )  # fmt: skip
+        if not blocks:
+            self.joint = joint
         return x, new_cov, used
 
 
@@ -989,10 +992,8 @@ class _Execution:
         fol = fol[fol > 0]
         if fol.size < 2:
             return
-        from . import kernels
-
         xy = np.ascontiguousarray(self.mean[fol, :2])
-        a, b, d = kernels.merged_pairs(xy, _MERGED * self.s.robot.radius)
+        a, b, d = _estimation.merged_pairs(xy, _MERGED * self.s.robot.radius)
         if a.size == 0:
             return
         gone: list[int] = []

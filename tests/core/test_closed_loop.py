@@ -688,18 +688,18 @@ def test_two_estimates_on_one_disc_are_forgotten_and_found_again(
     check off F2 follows F1's hits and the run fails."""
     from polyform_gui.core import estimation, simulation
 
-    real = simulation.correct_joint
+    real = simulation._Sensor.correct
     calls = {"n": 0}
 
-    def latched(mean, cov, joint, hits, r, tracked):  # type: ignore[no-untyped-def]
-        m, c, j, k = real(mean, cov, joint, hits, r, tracked)
+    def latched(self, ranges, mean, cov, tracked, *, wide):  # type: ignore[no-untyped-def]
+        m, c, k = real(self, ranges, mean, cov, tracked, wide=wide)
         calls["n"] += 1
         if calls["n"] == 6:
             m, c = m.copy(), c.copy()
             m[2], c[2] = m[1] + (0.3, 0.0, 0.0), c[1]
-        return m, c, j, k
+        return m, c, k
 
-    monkeypatch.setattr(simulation, "correct_joint", latched)
+    monkeypatch.setattr(simulation._Sensor, "correct", latched)
     s = S.random_scenario(5, 150.0, np.random.default_rng(seed))
     run = simulate(s, "least-power")
     lost = [e for e in run.events if e.kind == "lost"]
