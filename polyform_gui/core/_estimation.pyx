@@ -10,31 +10,27 @@ chooses the mode and keeps the filter's state (`simulation._Sensor`); the
 functions below it are also callable one by one, each with the signature and results
 of the numpy, scipy or numba code it replaced.
 
-Arithmetic. Every sum runs in the order the replaced code ran it, so that the results
-are the same bit for bit:
+Arithmetic. Every result is the one the numpy and scipy code gave, bit for bit, on
+the same machine: each sum runs in the order that code ran it.
 
-- the loops (hits, gates, residuals, the normal equations' sums hit by hit and slot by
+- The loops (hits, gates, residuals, the normal equations' sums hit by hit and slot by
   slot, the angle wrap with Python's float modulo) do the same operations in the same
-  order as the numpy they replaced, with the C library's sin, cos, atan2, asin, hypot;
+  order as the numpy they replaced, with the C library's sin, cos, atan2, asin, hypot.
 - ``np.einsum`` without ``optimize`` (the priors' three-term products, `update_distances`,
-  the covariance blocks of `_inverse_blocks`) is emulated as numpy's own loop sums: two
-  lanes (its SSE2 vectors), unrolled by four, added at the end (`_einsum_dot`);
-- the LAPACK routines numpy and scipy called (``dgesv`` for ``np.linalg.solve`` and
-  ``inv``, ``dpotrf``, ``dpotrs``, ``dpotri``, ``dtrtri``) are called here directly,
-  through ``scipy.linalg.cython_lapack``, on the same matrices in the same layout.
+  the covariance blocks of `_inverse_blocks`) is numpy's own loop, emulated: two lanes
+  (its SSE2 vectors, no fused multiply-add), eight terms at a time, the lanes added at
+  the end (`_einsum_dot`).
+- The LAPACK routines numpy and scipy called (``dgesv`` for ``np.linalg.solve`` and
+  ``inv``, ``dpotrf``, ``dpotrs``, ``dpotri``, ``dtrtri``) and the BLAS products numpy
+  handed to BLAS (`predict_joint`'s ``einsum(..., optimize=...)``, two batched
+  ``matmul``, one ``dgemm`` per batch; `correct_joint`'s ``prior_info @ dx``, a
+  ``dgemv``) are called here directly, through ``scipy.linalg.cython_lapack`` and
+  ``cython_blas``, with the operands, layouts and transposes numpy and scipy pass.
 
-Two products of the full filter went through BLAS (OpenBLAS, whose kernels depend on the
-CPU) and are plain loops here, so their last bits differ from the BLAS ones:
-
-- `predict_joint`'s cross blocks ``trans[i] @ joint[i, j] @ trans[j].T`` (numpy's
-  ``einsum(..., optimize=...)``, a batched ``matmul``): here first
-  ``t[a, c] = sum_b trans[i, a, b] joint[i, b, j, c]``, then
-  ``out[a, d] = sum_c t[a, c] trans[j, d, c]``, each sum from b, c = 0 up, left to right;
-- `correct_joint`'s prior term ``prior_info @ dx`` (``dgemv``): each row summed from
-  column 0 up, left to right, then the hits' gradient added.
-
-Leader-only localisation and the per-follower blocks use neither, and give the same
-bits as before. The LAPACK calls still run OpenBLAS's CPU-specific kernels.
+These BLAS and LAPACK calls run OpenBLAS, whose kernels depend on the CPU: where every
+follower's update is its own 3 x 3 solve (leader-only localisation), only ``dgesv`` on
+3 x 3 matrices does; the full filter factors and inverts 3m x 3m matrices, so a
+cooperative run's last bits may still differ between CPU families.
 """
 
 import numpy as np
@@ -42,7 +38,6 @@ import numpy as np
 cimport cython
 cimport numpy as cnp
 from libc.math cimport (
-    INFINITY,
     M_PI,
     asin,
     atan2,
@@ -59,6 +54,7 @@ from libc.math cimport (
 )
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
+from scipy.linalg.cython_blas cimport dgemm, dgemv
 from scipy.linalg.cython_lapack cimport dgesv, dpotrf, dpotri, dpotrs, dtrtri
 
 cnp.import_array()
@@ -540,13 +536,15 @@ cdef inline void _add(double* H, Py_ssize_t size, int layout, Py_ssize_t i, Py_s
             H[(i // 3) * 9 + (i % 3) * 3 + (j % 3)] += v
 
 
+@cython.cdivision(True)
 cdef int _gn_sums(double* H, Py_ssize_t size, int layout, double* g,
                   const double[:, ::1] x, const i64[::1] a, const i64[::1] b,
                   const double[:, ::1] q, const double[::1] sigma, const i64[::1] sa,
                   const i64[::1] sb, double radius, double huber,
                   double min_incidence) noexcept nogil:
     """`gauss_newton_terms`' sums into ``H`` (its ``layout``) and ``g``, hit by hit and
-    slot by slot as ``np.bincount`` summed them. A slot of a robot held fixed adds
+    slot by slot as ``np.bincount`` summed them. C division (no zero check): every
+    denominator is at least 1e-9, the radius, 0.3 or a positive sigma. A slot of a robot held fixed adds
     (+-0) * its row to column 0: where every term of the hit is finite that adds nothing
     (no sum here is ever -0.0: each starts at +0.0), and is skipped."""
     cdef Py_ssize_t n = x.shape[0], h, r, k, i, na
@@ -1134,33 +1132,48 @@ def correct(mean, cov, a, b, q, sigma, double radius, tracked, int iterations,
 
 cdef object predict_joint_c(const double[:, ::1] joint, const double[:, :, ::1] cov,
                             const double[:, :, ::1] trans):
-    """`predict_joint`: cross block (i, j) = trans[i] joint[i, j] trans[j]^T, each sum from
-    its first term up (not BLAS's order: see the module's docstring); the diagonal blocks
-    are ``cov``'s."""
-    cdef Py_ssize_t n = cov.shape[0], size = 3 * n, i, j, r, c, d, bb
+    """`predict_joint`: cross block (i, j) = trans[i] joint[i, j] trans[j]^T, as numpy's
+    ``einsum(..., optimize=...)`` computed it (two batched matrix products, each a BLAS
+    ``dgemm`` per batch, with the operands, layouts and transposes numpy's ``matmul``
+    hands BLAS: see the module's docstring); the diagonal blocks are ``cov``'s."""
+    cdef Py_ssize_t n = cov.shape[0], size = 3 * n, i, j, a, b, c, k
+    cdef int three = 3, cols = <int>size
+    cdef double one = 1.0, zero = 0.0
+    cdef char tr = b'T', nt = b'N'
     out_a = np.empty((size, size))
     cdef double[:, ::1] out = out_a
-    cdef double t[9]
-    cdef double acc
+    if n == 0:
+        return out_a
+    # first product, batch i: t1[i, (j, c), a] = sum_b joint[i, b, j, c] trans[i, a, b]
+    lhs_a = np.empty((n, size, 3))
+    t1_a = np.empty((n, size, 3))
+    cdef double[:, :, ::1] lhs = lhs_a, t1 = t1_a
     for i in range(n):
-        for j in range(n):
-            if i == j:
-                for r in range(3):
-                    for c in range(3):
-                        out[3 * i + r, 3 * j + c] = cov[i, r, c]
-                continue
-            for r in range(3):
+        for k in range(size):
+            for b in range(3):
+                lhs[i, k, b] = joint[3 * i + b, k]
+        # row-major C = A B^T (A: 3n x 3, B = trans[i]) is column-major C^T = B A^T
+        dgemm(&tr, &nt, &three, &cols, &three, &one, <double*>&trans[i, 0, 0], &three, &lhs[i, 0, 0],
+              &three, &zero, &t1[i, 0, 0], &three)
+    # second product, batch j: t2[j, (a, i), d] = sum_c t1[i, (j, c), a] trans[j, d, c]
+    t2_a = np.empty((n, size, 3))
+    cdef double[:, :, ::1] t2 = t2_a
+    for j in range(n):
+        for a in range(3):
+            for i in range(n):
                 for c in range(3):
-                    acc = 0.0
-                    for bb in range(3):
-                        acc = acc + trans[i, r, bb] * joint[3 * i + bb, 3 * j + c]
-                    t[r * 3 + c] = acc
-            for r in range(3):
-                for d in range(3):
-                    acc = 0.0
+                    lhs[j, a * n + i, c] = t1[i, 3 * j + c, a]
+        dgemm(&tr, &nt, &three, &cols, &three, &one, <double*>&trans[j, 0, 0], &three, &lhs[j, 0, 0],
+              &three, &zero, &t2[j, 0, 0], &three)
+    for i in range(n):
+        for a in range(3):
+            for j in range(n):
+                if i == j:
                     for c in range(3):
-                        acc = acc + t[r * 3 + c] * trans[j, d, c]
-                    out[3 * i + r, 3 * j + d] = acc
+                        out[3 * i + a, 3 * j + c] = cov[i, a, c]
+                else:
+                    for c in range(3):
+                        out[3 * i + a, 3 * j + c] = t2[j, a * n + i, c]
     return out_a
 
 
@@ -1209,8 +1222,9 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
     use_a, free_a, sa_a, sb_a, _ = update_slots_c(a, b, tracked)
     cdef const i64[::1] use = use_a, fr = free_a
     cdef Py_ssize_t k = use.shape[0], m = fr.shape[0], i, h, j, r, c, it, kk, ii
-    cdef int size = <int>(3 * m), status, info = 0, one = 1
-    cdef char up = b'U'
+    cdef int size = <int>(3 * m), status, info = 0, one = 1, ione = 1
+    cdef char up = b'U', tr = b'T'
+    cdef double done = 1.0, zero = 0.0
     if k == 0:
         return None, None, None, 0
     cdef double[:, ::1] J = joint
@@ -1262,7 +1276,6 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
     dx_a = np.empty(size)
     cdef double[:, ::1] Ht = Ht_a
     cdef double[::1] g = g_a, gh = gh_a, dxv = dx_a
-    cdef double acc
     cdef int iters = iterations if iterations > 1 else 1
     for it in range(iters):
         # H's transpose plus prior_info (symmetric to the bit): its memory, read
@@ -1277,12 +1290,11 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
             for c in range(3):
                 dxv[3 * i + c] = x[kk, c] - mean[kk, c]
             dxv[3 * i + 2] = wrap(dxv[3 * i + 2])
-        # prior_info @ dx (row by row, from column 0 up: not BLAS's order), + g_hits
+        # prior_info @ dx as numpy's matmul has BLAS compute it (row-major, no
+        # transpose: column-major dgemv of the transpose), + g_hits
+        dgemv(&tr, &size, &size, &done, &P[0, 0], &size, &dxv[0], &ione, &zero, &g[0], &ione)
         for i in range(size):
-            acc = 0.0
-            for j in range(size):
-                acc = acc + P[i, j] * dxv[j]
-            g[i] = acc + gh[i]
+            g[i] = g[i] + gh[i]
         for i in range(size):
             for j in range(size):
                 Ht[i, j] = Ht[i, j] + P[i, j]

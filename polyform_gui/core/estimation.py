@@ -479,8 +479,8 @@ def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> Floa
     motion since then is the product ``trans[i]`` (3 x 3) of its ticks' Jacobians, so
     the cross block (i, j) is trans[i] joint[i, j] trans[j]^T (the slip of two robots is
     independent), and the diagonal blocks are ``cov``'s, predicted tick by tick with the
-    slip added. Compiled: `_estimation.predict_joint` (plain loops, each sum from its
-    first term up)."""
+    slip added. Compiled: `_estimation.predict_joint` (the BLAS products numpy's
+    ``einsum`` made, called directly)."""
     return _estimation.predict_joint(joint, cov, trans)  # type: ignore[no-any-return]
 
 
