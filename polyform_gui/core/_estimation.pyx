@@ -20,12 +20,15 @@ the same machine: each sum runs in the order that code ran it.
   the covariance blocks of `_inverse_blocks`) is numpy's own loop, emulated: two lanes
   (its SSE2 vectors, no fused multiply-add), eight terms at a time, the lanes added at
   the end (`_einsum_dot`).
+- `predict_joint`'s ``einsum(..., optimize=...)`` was two batched ``matmul``, one BLAS
+  ``dgemm`` of three terms per entry: here the chain of fused multiply-adds OpenBLAS's
+  kernel makes of them (its Haswell kernel, the one this machine's numpy ran), through
+  the C library's ``fma``, exact on every CPU (`_gemm3`).
 - The LAPACK routines numpy and scipy called (``dgesv`` for ``np.linalg.solve`` and
-  ``inv``, ``dpotrf``, ``dpotrs``, ``dpotri``, ``dtrtri``) and the BLAS products numpy
-  handed to BLAS (`predict_joint`'s ``einsum(..., optimize=...)``, two batched
-  ``matmul``, one ``dgemm`` per batch; `correct_joint`'s ``prior_info @ dx``, a
-  ``dgemv``) are called here directly, through ``scipy.linalg.cython_lapack`` and
-  ``cython_blas``, with the operands, layouts and transposes numpy and scipy pass.
+  ``inv``, ``dpotrf``, ``dpotrs``, ``dpotri``, ``dtrtri``) and `correct_joint`'s
+  ``prior_info @ dx`` (numpy's ``matmul``, a BLAS ``dgemv``) are called here directly,
+  through ``scipy.linalg.cython_lapack`` and ``cython_blas``, with the operands, layouts
+  and transposes numpy and scipy pass.
 
 These BLAS and LAPACK calls run OpenBLAS, whose kernels depend on the CPU: where every
 follower's update is its own 3 x 3 solve (leader-only localisation), only ``dgesv`` on
@@ -46,6 +49,7 @@ from libc.math cimport (
     cos,
     fabs,
     floor,
+    fma,
     fmod,
     hypot,
     isfinite,
@@ -54,7 +58,7 @@ from libc.math cimport (
 )
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
-from scipy.linalg.cython_blas cimport dgemm, dgemv
+from scipy.linalg.cython_blas cimport dgemv
 from scipy.linalg.cython_lapack cimport dgesv, dpotrf, dpotri, dpotrs, dtrtri
 
 cnp.import_array()
@@ -1130,50 +1134,42 @@ def correct(mean, cov, a, b, q, sigma, double radius, tracked, int iterations,
     return x, c, used
 
 
+cdef inline double _gemm3(const double* a, Py_ssize_t sa, const double* b,
+                          Py_ssize_t sb) noexcept nogil:
+    """One entry of OpenBLAS's ``dgemm`` with three terms, as its Haswell kernel
+    computes it: a fused multiply-add chain from the first term, stored into the zeroed
+    output (``+ 0.0``: -0.0 becomes +0.0). ``fma`` is the C library's, exact on every
+    CPU."""
+    return fma(a[2 * sa], b[2 * sb], fma(a[sa], b[sb], a[0] * b[0])) + 0.0
+
+
 cdef object predict_joint_c(const double[:, ::1] joint, const double[:, :, ::1] cov,
                             const double[:, :, ::1] trans):
     """`predict_joint`: cross block (i, j) = trans[i] joint[i, j] trans[j]^T, as numpy's
-    ``einsum(..., optimize=...)`` computed it (two batched matrix products, each a BLAS
-    ``dgemm`` per batch, with the operands, layouts and transposes numpy's ``matmul``
-    hands BLAS: see the module's docstring); the diagonal blocks are ``cov``'s."""
-    cdef Py_ssize_t n = cov.shape[0], size = 3 * n, i, j, a, b, c, k
-    cdef int three = 3, cols = <int>size
-    cdef double one = 1.0, zero = 0.0
-    cdef char tr = b'T', nt = b'N'
+    ``einsum(..., optimize=...)`` computed it: two batched matrix products (numpy's
+    ``matmul``, one BLAS ``dgemm`` per batch), first t = trans[i] joint[i, j], then
+    t trans[j]^T, each entry a three-term `_gemm3`; the diagonal blocks are ``cov``'s."""
+    cdef Py_ssize_t n = cov.shape[0], size = 3 * n, i, j, a, c, d
     out_a = np.empty((size, size))
     cdef double[:, ::1] out = out_a
-    if n == 0:
-        return out_a
-    # first product, batch i: t1[i, (j, c), a] = sum_b joint[i, b, j, c] trans[i, a, b]
-    lhs_a = np.empty((n, size, 3))
-    t1_a = np.empty((n, size, 3))
-    cdef double[:, :, ::1] lhs = lhs_a, t1 = t1_a
+    cdef double t[9]
+    cdef const double* ti
+    cdef const double* tj
     for i in range(n):
-        for k in range(size):
-            for b in range(3):
-                lhs[i, k, b] = joint[3 * i + b, k]
-        # row-major C = A B^T (A: 3n x 3, B = trans[i]) is column-major C^T = B A^T
-        dgemm(&tr, &nt, &three, &cols, &three, &one, <double*>&trans[i, 0, 0], &three, &lhs[i, 0, 0],
-              &three, &zero, &t1[i, 0, 0], &three)
-    # second product, batch j: t2[j, (a, i), d] = sum_c t1[i, (j, c), a] trans[j, d, c]
-    t2_a = np.empty((n, size, 3))
-    cdef double[:, :, ::1] t2 = t2_a
-    for j in range(n):
-        for a in range(3):
-            for i in range(n):
-                for c in range(3):
-                    lhs[j, a * n + i, c] = t1[i, 3 * j + c, a]
-        dgemm(&tr, &nt, &three, &cols, &three, &one, <double*>&trans[j, 0, 0], &three, &lhs[j, 0, 0],
-              &three, &zero, &t2[j, 0, 0], &three)
-    for i in range(n):
-        for a in range(3):
-            for j in range(n):
-                if i == j:
+        ti = &trans[i, 0, 0]
+        for j in range(n):
+            if i == j:
+                for a in range(3):
                     for c in range(3):
                         out[3 * i + a, 3 * j + c] = cov[i, a, c]
-                else:
-                    for c in range(3):
-                        out[3 * i + a, 3 * j + c] = t2[j, a * n + i, c]
+                continue
+            tj = &trans[j, 0, 0]
+            for a in range(3):
+                for c in range(3):
+                    t[3 * a + c] = _gemm3(ti + 3 * a, 1, &joint[3 * i, 3 * j + c], size)
+            for a in range(3):
+                for d in range(3):
+                    out[3 * i + a, 3 * j + d] = _gemm3(tj + 3 * d, 1, t + 3 * a, 1)
     return out_a
 
 
