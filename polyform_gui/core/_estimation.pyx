@@ -545,13 +545,15 @@ cdef int _gn_sums(double* H, Py_ssize_t size, int layout, double* g,
                   const double[:, ::1] x, const i64[::1] a, const i64[::1] b,
                   const double[:, ::1] q, const double[::1] sigma, const i64[::1] sa,
                   const i64[::1] sb, double radius, double huber,
-                  double min_incidence) noexcept nogil:
+                  double min_incidence, double* qn_buf, bint qn_ready) noexcept nogil:
     """`gauss_newton_terms`' sums into ``H`` (its ``layout``) and ``g``, hit by hit and
-    slot by slot as ``np.bincount`` summed them. C division (no zero check): every
-    denominator is at least 1e-9, the radius, 0.3 or a positive sigma. A slot of a robot held fixed adds
+    slot by slot as ``np.bincount`` summed them. A slot of a robot held fixed adds
     (+-0) * its row to column 0: where every term of the hit is finite that adds nothing
-    (no sum here is ever -0.0: each starts at +0.0), and is skipped."""
-    cdef Py_ssize_t n = x.shape[0], h, r, k, i, na
+    (no sum here is ever -0.0: each starts at +0.0), and is skipped. C division (no zero
+    check): every denominator is at least 1e-9, the radius, 0.3 or a positive sigma.
+    ``qn_buf`` (one per hit, or NULL): each hit's range |q| (at least 1e-9), kept from
+    the first step of a correction for the next (``qn_ready``)."""
+    cdef Py_ssize_t n = x.shape[0], h, r, k, i, na, rs, cstr, base
     cdef i64 ia, ib
     cdef double c, s, q0, q1, rx, ry, dx, dy, nn, ux, uy, e, qn, cos_inc, sig
     cdef double ja0, ja1, ja2, jb0, jb1, bx, by, cx, cy, bd, disc, t, nx, ny, nb, az, w, we, wr
@@ -578,7 +580,12 @@ cdef int _gn_sums(double* H, Py_ssize_t size, int layout, double* g,
         ux = dx / nn
         uy = dy / nn
         e = nn - radius
-        qn = _max(hypot(q0, q1), 1e-9)
+        if qn_ready:
+            qn = qn_buf[h]
+        else:
+            qn = _max(hypot(q0, q1), 1e-9)
+            if qn_buf != NULL:
+                qn_buf[h] = qn
         cos_inc = fabs((rx * ux + ry * uy) / qn)
         sig = sigma[h] * _max(cos_inc, min_incidence)
         ja0 = ux
@@ -628,11 +635,21 @@ cdef int _gn_sums(double* H, Py_ssize_t size, int layout, double* g,
                 vals[na] = jb0
                 vals[na + 1] = jb1
                 na += 2
+            if layout == _BLOCKS:
+                for r in range(na):
+                    g[cols[r]] += vals[r] * we
+                    wr = w * vals[r]
+                    for k in range(na):
+                        _add(H, size, layout, cols[r], cols[k], wr * vals[k])
+                continue
+            rs = size if layout == _DENSE else 1
+            cstr = 1 if layout == _DENSE else size
             for r in range(na):
                 g[cols[r]] += vals[r] * we
                 wr = w * vals[r]
+                base = cols[r] * rs
                 for k in range(na):
-                    _add(H, size, layout, cols[r], cols[k], wr * vals[k])
+                    H[base + cols[k] * cstr] += wr * vals[k]
             continue
         # a term is not finite: every slot, the fixed ones at column 0, as numba did
         if sa[h] >= 0:
@@ -681,7 +698,7 @@ def _gauss_newton_sums(H, g, bint transposed, x, a, b, q, sigma, sa, sb, double 
         return
     if _gn_sums(&Hv[0, 0], size, _DENSE_T if transposed else _DENSE, &gv[0], _f64(x),
                 _i64(a), _i64(b), _f64(q), _f64(sigma), _i64(sa), _i64(sb), radius, huber,
-                min_incidence) != 0:
+                min_incidence, NULL, False) != 0:
         raise MemoryError()
 
 
@@ -862,11 +879,15 @@ cdef int _joint_steps(double[:, ::1] x, const double[:, ::1] mean, const double*
     cdef char up = b'U'
     cdef double dx[3]
     cdef double acc0, acc1
+    cdef double* qn = <double*>malloc((a.shape[0] if a.shape[0] > 0 else 1) * sizeof(double))
+    if qn == NULL:
+        return -1
     for it in range(iterations):
         memset(fac, 0, size * size * sizeof(double))  # H, read column-major
         memset(g, 0, size * sizeof(double))
         if _gn_sums(fac, size, _DENSE_T, g, x, a, b, q, sigma, sa, sb, radius, huber,
-                    min_incidence) != 0:
+                    min_incidence, qn, it > 0) != 0:
+            free(qn)
             return -1
         for i in range(m):
             k = free_[i]
@@ -883,11 +904,14 @@ cdef int _joint_steps(double[:, ::1] x, const double[:, ::1] mean, const double*
                 for c in range(3):
                     fac[(3 * i + c) * size + 3 * i + r] += prior_info[i * 9 + r * 3 + c]
         if not _all_finite_p(fac, size * size):
+            free(qn)
             return 1
         dpotrf(&up, &size, fac, &size, info)
         if info[0] != 0:
+            free(qn)
             return 2
         if not _all_finite_p(g, size) or not _all_finite_p(fac, size * size):
+            free(qn)
             return 3
         dpotrs(&up, &size, &one, fac, &size, g, &size, info)
         for i in range(m):
@@ -895,6 +919,7 @@ cdef int _joint_steps(double[:, ::1] x, const double[:, ::1] mean, const double*
             for c in range(3):
                 x[k, c] = x[k, c] + -g[3 * i + c]
             x[k, 2] = wrap(x[k, 2])
+    free(qn)
     return 0
 
 
@@ -1072,13 +1097,14 @@ cdef tuple correct_blocks_c(const double[:, ::1] mean, const double[:, :, ::1] c
     # one 3 x 3 update per follower: H's diagonal blocks
     Hb_a = np.zeros((m, 3, 3))
     g_a = np.zeros(size)
+    cdef double[::1] qnb = np.empty(k)
     cdef double[:, :, ::1] Hb = Hb_a
     cdef double[::1] g = g_a
     for it in range(iterations):
         Hb[:, :, :] = 0.0
         g[:] = 0.0
         if _gn_sums(&Hb[0, 0, 0], size, _BLOCKS, &g[0], x, ua, ub, uq, us, sa, sb, radius,
-                    huber, min_incidence) != 0:
+                    huber, min_incidence, &qnb[0], it > 0) != 0:
             raise MemoryError()
         bad = 0
         for i in range(m):
@@ -1272,6 +1298,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
     dx_a = np.empty(size)
     cdef double[:, ::1] Ht = Ht_a
     cdef double[::1] g = g_a, gh = gh_a, dxv = dx_a
+    cdef double[::1] qnb = np.empty(k)
     cdef int iters = iterations if iterations > 1 else 1
     for it in range(iters):
         # H's transpose plus prior_info (symmetric to the bit): its memory, read
@@ -1279,7 +1306,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
         Ht[:, :] = 0.0
         gh[:] = 0.0
         if _gn_sums(&Ht[0, 0], size, _DENSE_T, &gh[0], x, ua, ub, uq, us, sa, sb, radius,
-                    huber, min_incidence) != 0:
+                    huber, min_incidence, &qnb[0], it > 0) != 0:
             raise MemoryError()
         for i in range(m):
             kk = fr[i]
