@@ -399,7 +399,7 @@ def correct(
     raise (``ValueError`` on a non-finite system, ``LinAlgError`` on one not positive
     definite or singular).
     """
-    return _estimation.correct(  # type: ignore[no-any-return]
+    return _estimation.correct(
         mean, cov, hits.a, hits.b, hits.q, hits.sigma, float(radius), tracked,
         int(iterations), _HUBER, _MIN_INCIDENCE, BLOCK_INVERSE_FROM,
     )  # fmt: skip
@@ -468,7 +468,7 @@ def correct_joint(
     is the whole inverse of the last (potri). Returns the new means, covariance blocks,
     full covariance (a new array) and the number of hits used. Compiled:
     `_estimation.correct_joint`."""
-    return _estimation.correct_joint(  # type: ignore[no-any-return]
+    return _estimation.correct_joint(
         mean, cov, joint, hits.a, hits.b, hits.q, hits.sigma, float(radius), tracked,
         int(iterations), _HUBER, _MIN_INCIDENCE,
     )  # fmt: skip
@@ -481,7 +481,7 @@ def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> Floa
     independent), and the diagonal blocks are ``cov``'s, predicted tick by tick with the
     slip added. Compiled: `_estimation.predict_joint` (the BLAS products numpy's
     ``einsum`` made, called directly)."""
-    return _estimation.predict_joint(joint, cov, trans)  # type: ignore[no-any-return]
+    return _estimation.predict_joint(joint, cov, trans)
 
 
 # --------------------------------------------------------------------- track integrity
@@ -553,7 +553,7 @@ def leader_misses(
     position is too uncertain (sigma above r / 4: the beams through the inner half of
     where it may be could miss it). Beams with no return (inf: out of range or
     dropped) count in neither. (`_estimation.leader_misses`.)"""
-    return _estimation.leader_misses(  # type: ignore[no-any-return]
+    return _estimation.leader_misses(
         np.ascontiguousarray(ranges0, dtype=np.float64),
         np.ascontiguousarray(mean, dtype=np.float64),
         np.ascontiguousarray(cov, dtype=np.float64),
