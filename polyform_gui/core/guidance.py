@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _guidance
 from .geometry import wrap_angle
 from .routing import Route
 
@@ -167,15 +168,14 @@ def steer(
 ) -> Steering:
     """Pure pursuit for the followers ``rows`` (indices into ``lines``) at estimated poses
     ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2), at most at
-    ``v_max`` (one for all, or one per row). Advances their progress points in place."""
-    from . import kernels
-
+    ``v_max`` (one for all, or one per row). Advances their progress points in place
+    (compiled: `_guidance.steer`)."""
     assert lines.spinning is not None
     m = rows.shape[0]
     vm = np.asarray(v_max, dtype=np.float64)
     # one writable contiguous array either way, so the kernel has one signature
     vm = np.full(m, float(vm)) if vm.ndim == 0 else np.array(np.broadcast_to(vm, (m,)))
-    v, w, cross, to_goal = kernels.steer(
+    v, w, cross, to_goal = _guidance.steer(
         lines.xy,
         lines.s,
         lines.count,

@@ -58,7 +58,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from . import capt, estimation, plugins
+from . import _kinematics, _supervision, capt, estimation, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits, correct, correct_joint
@@ -526,8 +526,6 @@ class _Execution:
 
     def run(self, clock: _Clock | None) -> Generator[float, None, None]:
         """The tick loop; ``clock`` (if any) is told where the time goes."""
-        from . import kernels
-
         lap = clock.lap if clock is not None else _no_lap
         s = self.s
         m = s.motion
@@ -600,7 +598,7 @@ class _Execution:
             z = self.rng.standard_normal((2, self.n1))
             z_turn = np.asarray(self.rng.standard_normal(self.n1))
             self.true = self.true.copy()
-            kernels.move_and_predict(
+            _kinematics.move_and_predict(
                 self.true,
                 self.mean,
                 self.cov,
@@ -671,10 +669,8 @@ class _Execution:
         clear: float,
         v_max: float,
     ) -> np.ndarray:
-        from . import kernels
-
         if self.field.empty:
-            ok_all, vs_s, here, remaining = kernels.supervise(
+            ok_all, vs_s, here, remaining = _supervision.supervise(
                 self.mean, self.tracked, self.cov, self.closed, v, w, taus, active,
                 self.lines.s, self.lines.count, self.lines.progress, v_max,
                 np.ascontiguousarray(self.unseen, dtype=np.float64), DOUBT_SIGMA,
@@ -736,7 +732,7 @@ class _Execution:
         clear: float,
         v_max: float,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """`kernels.supervise` in a scene with obstacles: obstacles are robots that never
+        """`_supervision.supervise` in a scene with obstacles: obstacles are robots that never
         move, so who would crowd one stands this interval, and the others are judged
         against where it stands."""
         here = np.where(
@@ -872,10 +868,8 @@ class _Execution:
         """A mover whose estimate is within `STOP_FRACTION` of the tolerance stops and
         settles; closed loop, it arrives when the estimate is within the tolerance by
         `CONFIDENCE_SIGMA` of its major axis, and it drives again when the estimate
-        leaves the tolerance. Open loop, stopping is arriving. (`kernels.arrivals`.)"""
-        from . import kernels
-
-        new_arrivals, lost_it = kernels.arrivals(
+        leaves the tolerance. Open loop, stopping is arriving. (`_kinematics.arrivals`.)"""
+        new_arrivals, lost_it = _kinematics.arrivals(
             self.mean, self.goal, self.cov, self.state, self.tracked, self.closed,
             STOP_FRACTION * tol, tol, CONFIDENCE_SIGMA, _WANTS_TO_MOVE, _ON_VERTEX,
             SETTLING, ARRIVED, MOVING,
@@ -1028,10 +1022,8 @@ class _Execution:
         return back.size > 0
 
     def _contacts(self, t: float) -> None:
-        from . import kernels
-
         # `supervision.separations`' smallest entry and `supervision.contacts`, in one pass
-        low, a_in, b_in, d_in = kernels.close_pairs(
+        low, a_in, b_in, d_in = _supervision.close_pairs(
             np.ascontiguousarray(self.true[:, :2]), 2.0 * self.s.robot.radius - 1e-9
         )
         if self.n1 > 1:

@@ -28,6 +28,8 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _supervision
+
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
@@ -50,11 +52,9 @@ def predict_positions(
     pose: FloatArray, v: FloatArray, w: FloatArray, taus: FloatArray
 ) -> FloatArray:
     """Positions (n, S, 2) after driving (v, w) for each of the times ``taus`` (exact arcs,
-    `kinematics.integrate_poses` compiled: `kernels.predict_positions`)."""
-    from . import kernels
-
+    `kinematics.integrate_poses` compiled: `_supervision.predict_positions`)."""
     return np.asarray(
-        kernels.predict_positions(
+        _supervision.predict_positions(
             np.ascontiguousarray(pose, dtype=np.float64),
             np.ascontiguousarray(v, dtype=np.float64).reshape(-1),
             np.ascontiguousarray(w, dtype=np.float64).reshape(-1),
@@ -81,11 +81,9 @@ def crowding(
     a few tenths) is not held up by a hair's approach; ``hard`` (above 2 r) bounds what
     that slack can ever lose. ``doubt`` (per robot, arena units) widens both distances
     for a pair by the sum of the two robots' doubts: the leader keeps robots apart by
-    what it believes plus how unsure it is."""
-    from . import kernels
-
+    what it believes plus how unsure it is. (Compiled: `_supervision.crowding`.)"""
     d = np.zeros(0) if doubt is None else np.ascontiguousarray(doubt, dtype=np.float64)
-    vs_future, vs_standing = kernels.crowding(
+    vs_future, vs_standing = _supervision.crowding(
         np.ascontiguousarray(here, dtype=np.float64),
         np.ascontiguousarray(future, dtype=np.float64),
         np.ascontiguousarray(movers, dtype=np.bool_),

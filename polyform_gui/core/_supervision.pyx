@@ -1,0 +1,297 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False
+"""The leader's collision checks in compiled loops (`supervision`): every mover's
+predicted positions, which pairs crowd each other, the priority rule, the whole check of
+a scene without obstacles, and the contacts between the true robots.
+
+`supervision` and `simulation` call the Python functions; the compiled tick (`_tick`)
+cimports their cores (``*_c``, declared in ``_supervision.pxd``). The floating-point
+operations are those of the numpy expressions they stand for, in the same order, with
+the C library's sin, cos and hypot (the build turns off contraction into fused
+multiply-adds).
+"""
+
+import numpy as np
+
+cimport cython
+cimport numpy as cnp
+from libc.math cimport INFINITY, M_PI, NAN, cos, hypot, sin, sqrt
+from libc.stdint cimport int64_t
+from numpy cimport npy_bool
+
+from polyform_gui.core._kinematics cimport np_max0, sinc
+
+cnp.import_array()
+
+
+@cython.cdivision(True)  # by pi
+cdef void predict_positions_c(
+    const double[:, ::1] pose, const double[::1] v, const double[::1] w,
+    const double[::1] taus, double[:, :, ::1] out,
+) noexcept nogil:
+    cdef Py_ssize_t i, t, n = pose.shape[0], m = taus.shape[0]
+    cdef double a, mid, chord
+    for i in range(n):
+        for t in range(m):
+            a = w[i] * taus[t]
+            mid = pose[i, 2] + 0.5 * a
+            chord = v[i] * taus[t] * sinc(0.5 * a / M_PI)
+            out[i, t, 0] = pose[i, 0] + chord * cos(mid)
+            out[i, t, 1] = pose[i, 1] + chord * sin(mid)
+
+
+def predict_positions(
+    const double[:, ::1] pose, const double[::1] v, const double[::1] w,
+    const double[::1] taus,
+):
+    """`supervision.predict_positions`: (n, S, 2) positions after driving (v, w) for each
+    of ``taus``, by `kinematics.integrate_poses`' arithmetic."""
+    out = np.empty((pose.shape[0], taus.shape[0], 2))
+    predict_positions_c(pose, v, w, taus, out)
+    return out
+
+
+cdef double close_pairs_c(
+    const double[:, ::1] xy, double limit, int64_t[::1] pa, int64_t[::1] pb,
+    double[::1] pd, Py_ssize_t *count,
+) noexcept nogil:
+    """The smallest distance, and the pairs closer than ``limit`` into pa, pb, pd (as
+    many as they hold; ``count`` says how many there are)."""
+    cdef Py_ssize_t a, b, n = xy.shape[0], c = 0, cap = pa.shape[0]
+    cdef double d, low = INFINITY
+    for a in range(n):
+        for b in range(a + 1, n):
+            d = hypot(xy[a, 0] - xy[b, 0], xy[a, 1] - xy[b, 1])
+            low = nanmin_step(low, d)
+            if d < limit:
+                if c < cap:
+                    pa[c] = a
+                    pb[c] = b
+                    pd[c] = d
+                c += 1
+    count[0] = c
+    return low
+
+
+def close_pairs(const double[:, ::1] xy, double limit):
+    """The smallest centre distance of the robots at ``xy`` (nan if one is nan, as
+    ``np.min`` of `supervision.separations` gives it), and the pairs (a < b) closer than
+    ``limit``, in row order, with their distances."""
+    cdef Py_ssize_t n = xy.shape[0], c = 0
+    cap = n * (n - 1) // 2 if n > 1 else 0
+    pa = np.empty(cap, np.int64)
+    pb = np.empty(cap, np.int64)
+    pd = np.empty(cap)
+    low = close_pairs_c(xy, limit, pa, pb, pd, &c)
+    return low, pa[:c].copy(), pb[:c].copy(), pd[:c].copy()
+
+
+cdef void crowding_c(
+    const double[:, ::1] here, const double[:, :, ::1] future, const npy_bool[::1] movers,
+    double clear, double hard, const double[::1] doubt, double slack,
+    npy_bool[:, ::1] vs_future, npy_bool[:, ::1] vs_standing,
+) noexcept nogil:
+    cdef Py_ssize_t k, j, t, n = future.shape[0], steps = future.shape[1]
+    cdef bint widen = doubt.shape[0] > 0
+    cdef double now, gs, gf, fx, fy, cl, hd, extra
+    for k in range(n):
+        for j in range(n):
+            vs_future[k, j] = False
+            vs_standing[k, j] = False
+    for k in range(n):
+        if not movers[k]:
+            continue
+        for j in range(n):
+            if j == k:
+                continue
+            now = hypot(here[k, 0] - here[j, 0], here[k, 1] - here[j, 1])
+            gs = INFINITY
+            gf = INFINITY
+            for t in range(steps):
+                fx = future[k, t, 0]
+                fy = future[k, t, 1]
+                gs = nanmin_step(gs, hypot(fx - here[j, 0], fy - here[j, 1]))
+                gf = nanmin_step(gf, hypot(fx - future[j, t, 0], fy - future[j, t, 1]))
+            cl = clear
+            hd = hard
+            if widen:
+                extra = doubt[k] + doubt[j]
+                cl = clear + extra
+                hd = hard + extra
+            vs_standing[k, j] = (gs < hd and gs < now - 1e-9) or (gs < cl and gs < now - slack)
+            vs_future[k, j] = (gf < hd and gf < now - 1e-9) or (gf < cl and gf < now - slack)
+
+
+def crowding(
+    const double[:, ::1] here, const double[:, :, ::1] future, const npy_bool[::1] movers,
+    double clear, double hard, const double[::1] doubt, double slack,
+):
+    """`supervision.crowding` (``doubt`` of length 0 for none): the closest approach of
+    each mover's predicted positions to every other robot's (future) and standing
+    (here) position, against ``hard`` and ``clear`` widened by the two doubts."""
+    n = future.shape[0]
+    vs_future = np.zeros((n, n), np.bool_)
+    vs_standing = np.zeros((n, n), np.bool_)
+    crowding_c(here, future, movers, clear, hard, doubt, slack, vs_future, vs_standing)
+    return vs_future, vs_standing
+
+
+cdef void clear_to_move_c(
+    const npy_bool[:, ::1] vs_future, const npy_bool[:, ::1] vs_standing,
+    const npy_bool[::1] movers, const double[::1] remaining, npy_bool[::1] cleared,
+    int64_t[::1] order, int64_t[::1] rank, npy_bool[::1] conflicted,
+) noexcept nogil:
+    cdef Py_ssize_t n = movers.shape[0], i, p, r, k, j, cnt = 0
+    cdef bint ok, earlier
+    for i in range(n):  # insertion sort, stable: a few robots, mostly in order
+        if not movers[i]:
+            continue
+        p = cnt
+        while p > 0 and before(remaining[i], i, remaining[order[p - 1]], order[p - 1]):
+            order[p] = order[p - 1]
+            p -= 1
+        order[p] = i
+        cnt += 1
+    for i in range(n):
+        rank[i] = n
+    for r in range(cnt):
+        rank[order[r]] = r
+    for k in range(n):
+        conflicted[k] = False
+        for j in range(n):
+            if vs_future[k, j] or vs_standing[k, j]:
+                conflicted[k] = True
+                break
+        cleared[k] = movers[k] and not conflicted[k]
+    for r in range(cnt):
+        k = order[r]
+        if not conflicted[k]:
+            continue
+        ok = True
+        for j in range(n):
+            earlier = cleared[j] and rank[j] < rank[k]
+            if (vs_future[k, j] and earlier) or vs_standing[k, j]:
+                ok = False
+                break
+        cleared[k] = ok
+
+
+def clear_to_move(
+    const npy_bool[:, ::1] vs_future, const npy_bool[:, ::1] vs_standing,
+    const npy_bool[::1] movers, const double[::1] remaining,
+):
+    """`supervision.clear_to_move`: the movers cleared by the priority rule (the longest
+    remaining travel first, ties by index)."""
+    n = movers.shape[0]
+    cleared = np.zeros(n, np.bool_)
+    clear_to_move_c(
+        vs_future, vs_standing, movers, remaining, cleared, np.empty(n, np.int64),
+        np.empty(n, np.int64), np.empty(n, np.bool_),
+    )
+    return cleared
+
+
+@cython.cdivision(True)  # v_max > 0 (the scenario's validation)
+cdef void supervise_c(
+    const double[:, ::1] mean, const npy_bool[::1] tracked, const double[:, :, ::1] cov,
+    bint closed, const double[::1] v, const double[::1] w, const double[::1] taus,
+    const npy_bool[::1] active, const double[:, ::1] s, const int64_t[::1] count,
+    const int64_t[::1] progress, double v_max, const double[:, ::1] unseen,
+    double doubt_sigma, double unseen_doubt, double clear, double hard, double slack,
+    double[:, ::1] here, double[:, :, ::1] future, double[::1] doubt,
+    double[::1] remaining, npy_bool[::1] movers, npy_bool[:, ::1] vs_future,
+    npy_bool[:, ::1] vs_standing, npy_bool[::1] cleared, int64_t[::1] order,
+    int64_t[::1] rank, npy_bool[::1] conflicted,
+) noexcept nogil:
+    cdef Py_ssize_t n1 = mean.shape[0], u = unseen.shape[0], ns = taus.shape[0]
+    cdef Py_ssize_t n = n1 + u, i, c, t, last
+    cdef double px, py, pth, a, mid, chord, c00, c01, c11, tr, det, major
+    for i in range(n1):
+        for c in range(3):
+            here[i, c] = mean[i, c] if (tracked[i] or i == 0) else NAN
+    for i in range(u):
+        here[n1 + i, 0] = unseen[i, 0]
+        here[n1 + i, 1] = unseen[i, 1]
+        here[n1 + i, 2] = 0.0
+    for i in range(n):
+        if i < n1 and active[i]:
+            # `predict_positions` from the known pose (nan as 0, as np.nan_to_num has it)
+            px = nan_to_num(here[i, 0])
+            py = nan_to_num(here[i, 1])
+            pth = nan_to_num(here[i, 2])
+            for t in range(ns):
+                a = w[i] * taus[t]
+                mid = pth + 0.5 * a
+                chord = v[i] * taus[t] * sinc(0.5 * a / M_PI)
+                future[i, t, 0] = px + chord * cos(mid)
+                future[i, t, 1] = py + chord * sin(mid)
+        else:
+            for t in range(ns):
+                future[i, t, 0] = here[i, 0]
+                future[i, t, 1] = here[i, 1]
+        doubt[i] = 0.0
+        remaining[i] = 0.0
+        movers[i] = False
+        if i >= n1:
+            doubt[i] = unseen_doubt
+            continue
+        movers[i] = active[i]
+        if closed and tracked[i]:
+            c00 = cov[i, 0, 0]
+            c01 = cov[i, 0, 1]
+            c11 = cov[i, 1, 1]
+            tr = c00 + c11
+            det = c00 * c11 - c01 * c01
+            major = 0.5 * tr + sqrt(np_max0(0.25 * tr * tr - det))
+            doubt[i] = doubt_sigma * sqrt(np_max0(major))
+        last = count[i] - 1 if count[i] - 1 > 0 else 0
+        remaining[i] = (s[i, last] - s[i, progress[i]]) / v_max
+    crowding_c(here, future, movers, clear, hard, doubt, slack, vs_future, vs_standing)
+    clear_to_move_c(vs_future, vs_standing, movers, remaining, cleared, order, rank, conflicted)
+
+
+def supervise(
+    const double[:, ::1] mean, const npy_bool[::1] tracked, const double[:, :, ::1] cov,
+    bint closed, const double[::1] v, const double[::1] w, const double[::1] taus,
+    const npy_bool[::1] active, const double[:, ::1] s, const int64_t[::1] count,
+    const int64_t[::1] progress, double v_max, const double[:, ::1] unseen,
+    double doubt_sigma, double unseen_doubt, double clear, double hard, double slack,
+):
+    """The leader's check of a scene without obstacles, as the engine's numpy made it:
+    the known robots where the leader believes them (the others nan) and then the robots
+    seen but not identified (``unseen``, standing), each mover's predicted positions,
+    the doubts (closed loop: `doubt_sigma` standard deviations of the major axis), the
+    remaining travel times, `crowding` and `clear_to_move`. Returns (cleared, the
+    crowding of standing robots, here, remaining), rows of the known robots first."""
+    n = mean.shape[0] + unseen.shape[0]
+    here = np.empty((n, 3))
+    remaining = np.empty(n)
+    vs_standing = np.empty((n, n), np.bool_)
+    cleared = np.empty(n, np.bool_)
+    supervise_c(
+        mean, tracked, cov, closed, v, w, taus, active, s, count, progress, v_max, unseen,
+        doubt_sigma, unseen_doubt, clear, hard, slack, here,
+        np.empty((n, taus.shape[0], 2)), np.empty(n), remaining, np.empty(n, np.bool_),
+        np.empty((n, n), np.bool_), vs_standing, cleared, np.empty(n, np.int64),
+        np.empty(n, np.int64), np.empty(n, np.bool_),
+    )
+    return cleared, vs_standing, here, remaining
+
+
+def _sinc(double x):
+    """`_kinematics.sinc` (``np.sinc``) for one float."""
+    return sinc(x)
+
+
+def _nanmin_step(double m, double d):
+    """`nanmin_step` (one step of ``np.min``) for two floats."""
+    return nanmin_step(m, d)
+
+
+def _nan_to_num(double x):
+    """`nan_to_num` (``np.nan_to_num``) for one float."""
+    return nan_to_num(x)
+
+
+def _before(double ra, int64_t ia, double rb, int64_t ib):
+    """`before` (``np.lexsort``'s order of (-r, i)) for two pairs."""
+    return before(ra, ia, rb, ib)
