@@ -11,7 +11,7 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport atan2, cos, fabs, hypot, sin
+from libc.math cimport INFINITY, NAN, atan2, cos, fabs, hypot, sin
 from libc.stdint cimport int64_t
 from numpy cimport npy_bool
 
@@ -48,7 +48,7 @@ cdef void steer_c(
     cdef Py_ssize_t K = xy.shape[1], m = rows.shape[0]
     cdef double turn_rate = 2.0 * wheel_radius * max_wheel_speed / axle
     cdef Py_ssize_t i, j, q, u, p, start, near, idx, last
-    cdef double px, py, pth, best, d, target_s, tx, ty, dx, dy, c, sn, xl, yl, l2
+    cdef double px, py, pth, best, d, d2, cut, target_s, tx, ty, dx, dy, c, sn, xl, yl, l2
     cdef double alpha, to_goal, v, w, sign, half, peak, k
     cdef bint spin
     for i in range(m):
@@ -60,9 +60,30 @@ cdef void steer_c(
         start = progress[j]
         near = -1
         best = 0.0
+        # the nearest point's hypot only where the squared distance says it may be the
+        # nearest (1e-12 relative above the least: hypot and the squares are within a
+        # few ulps of the true distance); nan anywhere takes the whole loop
+        cut = INFINITY
         for u in range(window):
             p = _imin(start + u, K - 1)
-            d = hypot(xy[j, p, 0] - px, xy[j, p, 1] - py)
+            dx = xy[j, p, 0] - px
+            dy = xy[j, p, 1] - py
+            d2 = dx * dx + dy * dy
+            if not d2 < cut:
+                if d2 != d2:
+                    cut = NAN
+                    break
+                continue
+            cut = d2
+        if cut == cut:
+            cut = cut * (1.0 + 1e-12) + 1e-300
+        for u in range(window):
+            p = _imin(start + u, K - 1)
+            dx = xy[j, p, 0] - px
+            dy = xy[j, p, 1] - py
+            if cut == cut and not dx * dx + dy * dy <= cut:
+                continue
+            d = hypot(dx, dy)
             if d != d:  # np.argmin stops at the first nan
                 near = p
                 best = d

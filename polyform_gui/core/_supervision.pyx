@@ -14,8 +14,9 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport INFINITY, M_PI, NAN, cos, hypot, sin, sqrt
+from libc.math cimport INFINITY, M_PI, NAN, cos, hypot, isfinite, sin, sqrt
 from libc.stdint cimport int64_t
+from libc.stdlib cimport free, malloc
 from numpy cimport npy_bool
 
 from polyform_gui.core._kinematics cimport np_max0, sinc
@@ -55,13 +56,43 @@ cdef double close_pairs_c(
     double[::1] pd, Py_ssize_t *count,
 ) noexcept nogil:
     """The smallest distance, and the pairs closer than ``limit`` into pa, pb, pd (as
-    many as they hold; ``count`` says how many there are)."""
+    many as they hold; ``count`` says how many there are).
+
+    With every coordinate finite, the distance (hypot) of a pair is computed only where
+    its squared distance could make it the smallest so far or one closer than ``limit``:
+    a squared distance more than 1e-12 (relative) above a bound rules its hypot out, as
+    hypot and the squares are within a few ulps of the true distance. The result is the
+    hypot loop's."""
     cdef Py_ssize_t a, b, n = xy.shape[0], c = 0, cap = pa.shape[0]
-    cdef double d, low = INFINITY
+    cdef double d, dx, dy, d2, low = INFINITY, cut = INFINITY, lim2
+    cdef bint finite = True
+    for a in range(n):
+        finite = finite and isfinite(xy[a, 0]) and isfinite(xy[a, 1])
+    if not finite:
+        for a in range(n):
+            for b in range(a + 1, n):
+                d = hypot(xy[a, 0] - xy[b, 0], xy[a, 1] - xy[b, 1])
+                low = nanmin_step(low, d)
+                if d < limit:
+                    if c < cap:
+                        pa[c] = a
+                        pb[c] = b
+                        pd[c] = d
+                    c += 1
+        count[0] = c
+        return low
+    lim2 = limit * limit * (1.0 + 1e-12) + 1e-300 if limit > 0.0 else 0.0
     for a in range(n):
         for b in range(a + 1, n):
-            d = hypot(xy[a, 0] - xy[b, 0], xy[a, 1] - xy[b, 1])
-            low = nanmin_step(low, d)
+            dx = xy[a, 0] - xy[b, 0]
+            dy = xy[a, 1] - xy[b, 1]
+            d2 = dx * dx + dy * dy
+            if d2 > cut and d2 > lim2:
+                continue
+            d = hypot(dx, dy)
+            if d < low:
+                low = d
+                cut = d * d * (1.0 + 1e-12) + 1e-300
             if d < limit:
                 if c < cap:
                     pa[c] = a
@@ -85,24 +116,87 @@ def close_pairs(const double[:, ::1] xy, double limit):
     return low, pa[:c].copy(), pb[:c].copy(), pd[:c].copy()
 
 
+cdef void _boxes(
+    const double[:, ::1] here, const double[:, :, ::1] future, double *box,
+) noexcept nogil:
+    """Per robot i, box[8 i:8 i + 8]: the box of its predicted positions (x low, x high,
+    y low, y high), then that box grown to hold where it stands; nan where one of those
+    coordinates is not finite."""
+    cdef Py_ssize_t i, t, c, n = future.shape[0], steps = future.shape[1]
+    cdef double lo, hi, x, h
+    cdef bint finite
+    for i in range(n):
+        for c in range(2):
+            lo = INFINITY
+            hi = -INFINITY
+            h = here[i, c]
+            finite = isfinite(h) and steps > 0
+            for t in range(steps):
+                x = future[i, t, c]
+                finite = finite and isfinite(x)
+                lo = x if x < lo else lo
+                hi = x if x > hi else hi
+            if not finite:
+                lo = NAN
+                hi = NAN
+            box[8 * i + 2 * c] = lo
+            box[8 * i + 2 * c + 1] = hi
+            box[8 * i + 4 + 2 * c] = h if h < lo else lo
+            box[8 * i + 4 + 2 * c + 1] = h if h > hi else hi
+
+
+cdef inline double _gap(double klo, double khi, double jlo, double jhi) noexcept nogil:
+    """How far apart two intervals are (0 where they overlap; nan from a nan)."""
+    if klo != klo or khi != khi or jlo != jlo or jhi != jhi:
+        return NAN
+    if klo > jhi:
+        return klo - jhi
+    if jlo > khi:
+        return jlo - khi
+    return 0.0
+
+
 cdef void crowding_c(
     const double[:, ::1] here, const double[:, :, ::1] future, const npy_bool[::1] movers,
     double clear, double hard, const double[::1] doubt, double slack,
     npy_bool[:, ::1] vs_future, npy_bool[:, ::1] vs_standing,
 ) noexcept nogil:
+    """A pair whose two boxes (of the mover's predicted positions; of the other's
+    standing and predicted ones) are farther apart than both distances it is judged by
+    (with a 1e-9 relative margin for rounding) crowds neither way, and is not looked at
+    closer; a pair with a coordinate that is not finite always is. The result is the
+    whole loop's."""
     cdef Py_ssize_t k, j, t, n = future.shape[0], steps = future.shape[1]
     cdef bint widen = doubt.shape[0] > 0
-    cdef double now, gs, gf, fx, fy, cl, hd, extra
+    cdef double now, gs, gf, fx, fy, cl, hd, extra, top, gx, gy
+    # without memory for the boxes every pair is looked at closer
+    cdef double *box = <double *>malloc(8 * n * sizeof(double)) if n > 0 else NULL
     for k in range(n):
         for j in range(n):
             vs_future[k, j] = False
             vs_standing[k, j] = False
+    if box != NULL:
+        _boxes(here, future, box)
     for k in range(n):
         if not movers[k]:
             continue
         for j in range(n):
             if j == k:
                 continue
+            cl = clear
+            hd = hard
+            if widen:
+                extra = doubt[k] + doubt[j]
+                cl = clear + extra
+                hd = hard + extra
+            top = cl if cl > hd else hd
+            if box != NULL and top == top and top < INFINITY:
+                # k's predicted positions against where j stands and will be
+                gx = _gap(box[8 * k], box[8 * k + 1], box[8 * j + 4], box[8 * j + 5])
+                gy = _gap(box[8 * k + 2], box[8 * k + 3], box[8 * j + 6], box[8 * j + 7])
+                top = top * (1.0 + 1e-9) + 1e-9
+                if gx == gx and gy == gy and gx * gx + gy * gy > top * top:
+                    continue  # farther apart than both distances, all the interval
             now = hypot(here[k, 0] - here[j, 0], here[k, 1] - here[j, 1])
             gs = INFINITY
             gf = INFINITY
@@ -111,14 +205,9 @@ cdef void crowding_c(
                 fy = future[k, t, 1]
                 gs = nanmin_step(gs, hypot(fx - here[j, 0], fy - here[j, 1]))
                 gf = nanmin_step(gf, hypot(fx - future[j, t, 0], fy - future[j, t, 1]))
-            cl = clear
-            hd = hard
-            if widen:
-                extra = doubt[k] + doubt[j]
-                cl = clear + extra
-                hd = hard + extra
             vs_standing[k, j] = (gs < hd and gs < now - 1e-9) or (gs < cl and gs < now - slack)
             vs_future[k, j] = (gf < hd and gf < now - 1e-9) or (gf < cl and gf < now - slack)
+    free(box)
 
 
 def crowding(

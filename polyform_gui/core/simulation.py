@@ -4,8 +4,7 @@
 `simulate_steps` is the same pipeline as a generator that yields ``(phase, fraction)`` and
 returns the Run, so a GUI worker or a progress bar can follow it and stop it.
 
-Execution (the paper's Step 4) is one loop over ticks of ``motion.dt`` whose cost is a few
-numpy calls over all robots:
+Execution (the paper's Step 4) is one loop over ticks of ``motion.dt``:
 
 1. every ``supervision_interval`` the leader clears followers to move (`supervision`);
 2. cleared followers are steered along their paths from the leader's estimate
@@ -45,6 +44,20 @@ re-localises every follower from that sweep alone, and sends back whoever is mor
 half the tolerance off, up to ``motion.max_corrections`` rounds: the engine before the
 closed loop, kept for comparison.
 
+Where the loop runs (DESIGN's "its body is compiled, Python handles the rare events"):
+one call of the compiled tick (`_tick.Tick.tick`) does a tick's motion for every robot,
+steps 1 and 2 and the arrival test of step 4 (who moves, steering, the check and its
+bookkeeping, the held commands, the slip, the motion and the prediction, the closest
+approach and whether robots touch). It returns to Python only where Python has work:
+the check's events (a follower starts or stops waiting, is routed round the robots in its
+way, a queued robot goes early; in a scene with obstacles every check), a deadlock, a
+follower off its path, contacts to record, arrivals to record; and Python runs the
+sweeps and their corrections (step 3, `_Sensor`), the checks of what a correction
+found (step 6), the searches (step 5), the correction rounds of the open loop, every
+re-plan and the frames. Profiled on seeded runs of 7 and 100 followers, the tick takes
+about 11 us and 0.13 ms of CPU, and Python steps in within it at 5-7 % of the ticks (the
+check's events, mostly re-routes); of what remains, the sweep's correction is most.
+
 A run succeeds when every follower was localised, the leader believes every one arrived,
 and every true position is within the tolerance of its vertex, with no collision.
 """
@@ -58,12 +71,12 @@ from typing import TypeVar
 
 import numpy as np
 
-from . import _kinematics, _supervision, capt, estimation, plugins
+from . import _kinematics, _supervision, _tick, capt, estimation, guidance, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits, correct, correct_joint
 from .formation import ROTATION_STEPS, best_rotation, formation_goals
-from .guidance import make_polylines, polyline, replace_line, steer
+from .guidance import make_polylines, polyline, replace_line
 from .lidar import Scan, measure, sweep_all, true_ranges
 from .obstacles import ObstacleField
 from .planning import Path
@@ -485,6 +498,7 @@ class _Execution:
         self.lines = make_polylines([polyline(p) for p in self.routes], self.n1)
         self.queue = list(sequential) if sequential else []
         self.promoted: set[int] = set()  # queued robots let go early: they were in the way
+        self._promoted_mask = np.zeros(self.n1, dtype=bool)  # the same, for the tick
         self.closed = s.motion.guidance == "closed-loop"
         self.state = np.where(tracked, MOVING, LOST).astype(np.int8)
         self.state[0] = LEADER
@@ -525,7 +539,14 @@ class _Execution:
     # ------------------------------------------------------------------ the loop
 
     def run(self, clock: _Clock | None) -> Generator[float, None, None]:
-        """The tick loop; ``clock`` (if any) is told where the time goes."""
+        """The tick loop; ``clock`` (if any) is told where the time goes.
+
+        Each tick is one call of the compiled tick (`_tick.Tick.tick`: who moves,
+        steering, the check, the held commands, the slip, the motion and the
+        prediction, the contacts' test, the arrival test), which stops where Python has
+        work to do and is called again to go on; Python then records what the tick
+        flagged, runs the sweep and its correction when one completes, and records the
+        frame."""
         lap = clock.lap if clock is not None else _no_lap
         s = self.s
         m = s.motion
@@ -539,84 +560,39 @@ class _Execution:
         period = 1.0 / s.lidar.rate_hz
         next_sweep = period
         tol = m.goal_tolerance
-        odo = g.odometry_noise
-        n_ticks = int(math.floor(m.time_limit / dt + 1e-9))
-        idle = 0
-        v = np.zeros(self.n1)
-        w = np.zeros(self.n1)
         expect = max(1.0, float(np.nanmax(self.lines.length)) / v_max) if self.n1 > 1 else 1.0
+        ticker = self._make_tick(taus, clear, v_max, tol)
         self._check_arrivals(0.0, tol)
+        n_ticks = int(math.floor(m.time_limit / dt + 1e-9))
         for tick in range(1, n_ticks + 1):
             t = tick * dt
-            active = self._active()
-            if not active.any():
-                if self.closed:
-                    if self._done():
+            sweep = self.closed and t >= next_sweep - 1e-9
+            code = ticker.tick(tick, sweep)
+            while code < _tick.MOVED:  # Python's part of the tick, then the tick goes on
+                if code == _tick.DONE:
+                    break
+                if code == _tick.CORRECT:
+                    if not self._correction_round(t, tol):
                         break
-                    # nobody moves; followers settle on their vertices as sweeps come in
-                elif not self._correction_round(t, tol):
-                    break
-                active = self._active()
-            rows = np.flatnonzero(active)
-            st = steer(
-                self.lines,
-                rows,
-                self.mean[rows],
-                self.goal[rows],
-                m.lookahead,
-                v_max if self.speed is None else self.speed[rows],
-                g.wheel_radius,
-                g.axle_length,
-                g.max_wheel_speed,
-            )
-            v[:] = 0.0
-            w[:] = 0.0
-            v[rows], w[rows] = st.v, st.w
-            lap("execute: steer")
-            if (tick - 1) % every == 0:
-                ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
-                self.cleared_speed = np.where(ok, v, 0.0)
-                idle = 0 if ok.any() or not active.any() else idle + 1
-                if idle >= _DEADLOCK and self._reroute_deadlocked(t - dt, active):
-                    idle = 0
-                if idle >= _DEADLOCK:
-                    names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
-                    self._fail(
-                        t - dt,
-                        f"deadlock at t = {t - dt:.2f} s: {names} cannot move without a contact",
-                    )
-                    break
-            go = self.cleared & active
-            v[~go] = 0.0
-            w[~go] = 0.0
-            if HOLD_CLEARED_SPEED:  # no faster than the last check cleared
-                np.minimum(v, self.cleared_speed, out=v)
-            self._replan_if_off(t - dt, rows, st.cross_track, go)
-            lap("execute: supervise")
-            # the slip, drawn as `estimation.odometry_draw` draws it; then the motion and
-            # the prediction (`estimation.predict`) in one compiled pass
-            z = self.rng.standard_normal((2, self.n1))
-            z_turn = np.asarray(self.rng.standard_normal(self.n1))
-            self.true = self.true.copy()
-            _kinematics.move_and_predict(
-                self.true,
-                self.mean,
-                self.cov,
-                self.tracked,
-                v,
-                w,
-                z,
-                z_turn,
-                self.travelled,
-                g.axle_length,
-                dt,
-                odo.travel,
-                odo.turn,
-                self.sense.trans,
-            )
-            self._contacts(t)
-            lap("execute: move")
-            if self.closed and t >= next_sweep - 1e-9:
+                    resume = _tick.RESUME_ACTIVE
+                elif code == _tick.REPLAN:
+                    active = ticker.active.copy()
+                    rows = np.flatnonzero(active)
+                    self._replan_if_off(t - dt, rows, ticker.cross[rows], self.cleared & active)
+                    resume = _tick.RESUME_MOVE
+                else:  # SUPERVISE, DEADLOCK: the check's rare events
+                    if not self._check_events(ticker, code, t - dt, taus, clear, v_max):
+                        break
+                    resume = _tick.RESUME_HOLD
+                self._bind(ticker)
+                code = ticker.tick(tick, sweep, resume)
+            if code < _tick.MOVED:
+                break
+            lap("execute: tick")
+            if code & _tick.CONTACT:
+                self._contacts(t)
+                ticker.contacts_pending = bool(self.in_contact or self.touching)
+            if sweep:
                 next_sweep += period
                 ranges = self.sense.sweep(self.true, self.rng)
                 prior_mean, prior_cov = self.mean, self.cov
@@ -628,33 +604,98 @@ class _Execution:
                 self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0])
                 if t >= self.search_at - 1e-9 and not self.tracked[1:].all():
                     self._search(t, ranges)
+                self._bind(ticker)
+                code |= ticker.arrivals(tick)
                 lap("execute: sense")
-            self._check_arrivals(t, tol)
+            if code & _tick.ARRIVALS:
+                self._arrival_events(t, np.flatnonzero(ticker.new), np.flatnonzero(ticker.lost))
             self._record(t)
             self.end_time = t
             lap("execute: record")
             if tick % 20 == 0:
                 yield min(1.0, t / (2.0 * expect))
-            if self.closed and self._done():
+            if self.closed and code & _tick.FINISHED:
                 break
         else:
             if not self._done():
                 self._fail(self.end_time, f"time limit of {m.time_limit:g} s reached")
+        self.min_sep = ticker.min_sep
 
     # ------------------------------------------------------------------ pieces
 
-    def _active(self) -> np.ndarray:
-        """Followers that still want to move (and, sequentially, only the queue's head)."""
-        act = _WANTS_TO_MOVE[self.state]
-        if self.queue:
-            head = next((k for k in self.queue if act[k]), None)
-            only = np.zeros_like(act)
-            if head is not None:
-                only[head] = True
-            for k in self.promoted:
-                only[k] = act[k]
-            act = only
-        return act
+    def _make_tick(self, taus: np.ndarray, clear: float, v_max: float, tol: float) -> _tick.Tick:
+        """The compiled tick of this execution, with the module's settings as they are
+        now, bound to its arrays."""
+        m, g = self.s.motion, self.s.robot
+        odo = g.odometry_noise
+        vmax = np.full(self.n1, v_max) if self.speed is None else self.speed
+        ticker = _tick.Tick(
+            self.n1, rng=self.rng, dt=m.dt, every=max(1, round(m.supervision_interval / m.dt)),
+            taus=taus, closed=self.closed, hold=HOLD_CLEARED_SPEED,
+            obstacles=not self.field.empty, lookahead=m.lookahead,
+            wheel_radius=g.wheel_radius, axle=g.axle_length, max_wheel_speed=g.max_wheel_speed,
+            v_max=v_max, vmax=vmax, window=guidance._WINDOW,
+            span=int(math.ceil(m.lookahead / guidance.SAMPLE)) + 2,
+            slow_down=guidance._SLOW_DOWN, creep=guidance._CREEP, aligned=guidance.ALIGNED,
+            turn_in_place=guidance.TURN_IN_PLACE, replan_distance=m.replan_distance,
+            travel=odo.travel, turn=odo.turn, clear=clear, hard=self.hard, slack=SLACK,
+            doubt_sigma=DOUBT_SIGMA, unseen_doubt=_UNSEEN_DOUBT * g.radius, patience=PATIENCE,
+            max_replans=MAX_REPLANS, deadlock=_DEADLOCK, stop=STOP_FRACTION * tol, tol=tol,
+            confidence=CONFIDENCE_SIGMA, contact=2.0 * g.radius - 1e-9,
+            wants_to_move=_WANTS_TO_MOVE, on_vertex=_ON_VERTEX, finished=_FINISHED,
+            queue=np.array(self.queue, dtype=np.int64), moving=MOVING, waiting=WAITING,
+            settling=SETTLING, arrived=ARRIVED, min_sep=self.min_sep,
+        )  # fmt: skip
+        ticker.contacts_pending = bool(self.in_contact or self.touching)
+        self._bind(ticker)
+        return ticker
+
+    def _bind(self, ticker: _tick.Tick) -> None:
+        """Hand the tick the arrays it works on: Python may have replaced some (a
+        correction returns new estimates, a re-plan new polylines ...)."""
+        lines = self.lines
+        assert lines.spinning is not None
+        if self._promoted_mask.sum() != len(self.promoted):  # robots are only ever added
+            self._promoted_mask[list(self.promoted)] = True
+        ticker.bind(
+            self.true, self.mean, self.cov, self.tracked, self.state, self.goal, lines.xy,
+            lines.s, lines.count, lines.corner, lines.progress, lines.spinning, self.cleared,
+            self.cleared_speed, self.waited, self.replans, self.travelled, self.arrived_at,
+            self.sense.trans, np.ascontiguousarray(self.unseen, dtype=np.float64),
+            self._promoted_mask,
+        )  # fmt: skip
+
+    def _check_events(
+        self,
+        ticker: _tick.Tick,
+        code: int,
+        t: float,
+        taus: np.ndarray,
+        clear: float,
+        v_max: float,
+    ) -> bool:
+        """The check at ``t`` where the tick left it to Python (``code``): SUPERVISE, its
+        consequences from the tick's arrays (with obstacles, the whole check), then who
+        is cleared at what speed and the count of checks nobody could move in; either
+        way a deadlock's re-route. False: the run failed in a deadlock."""
+        active = ticker.active.copy()
+        if code == _tick.SUPERVISE:
+            if self.field.empty:
+                ok = self._after_check(
+                    t, active, ticker.ok_all.copy(), ticker.vs_standing.copy(),
+                    ticker.here.copy(), ticker.remaining.copy(),
+                )  # fmt: skip
+            else:
+                ok = self._supervise(t, active, ticker.v, ticker.w, taus, clear, v_max)
+            self.cleared_speed = np.where(ok, ticker.v, 0.0)
+            ticker.idle = 0 if ok.any() or not active.any() else ticker.idle + 1
+        if ticker.idle >= _DEADLOCK and self._reroute_deadlocked(t, active):
+            ticker.idle = 0
+        if ticker.idle >= _DEADLOCK:
+            names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
+            self._fail(t, f"deadlock at t = {t:.2f} s: {names} cannot move without a contact")
+            return False
+        return True
 
     def _done(self) -> bool:
         return bool(_FINISHED[self.state[1:]].all())
@@ -669,6 +710,8 @@ class _Execution:
         clear: float,
         v_max: float,
     ) -> np.ndarray:
+        """The leader's check at ``t`` of the followers ``active`` driving (v, w), and
+        what follows from it (`_after_check`); returns who is cleared."""
         if self.field.empty:
             ok_all, vs_s, here, remaining = _supervision.supervise(
                 self.mean, self.tracked, self.cov, self.closed, v, w, taus, active,
@@ -680,6 +723,20 @@ class _Execution:
             ok_all, vs_s, here, remaining = self._crowding_with_obstacles(
                 active, v, w, taus, clear, v_max
             )
+        return self._after_check(t, active, ok_all, vs_s, here, remaining)
+
+    def _after_check(
+        self,
+        t: float,
+        active: np.ndarray,
+        ok_all: np.ndarray,
+        vs_s: np.ndarray,
+        here: np.ndarray,
+        remaining: np.ndarray,
+    ) -> np.ndarray:
+        """What a check (`_supervise`'s arrays) sets off: a follower stuck for long is
+        routed round who stands in its way, queued robots in the way of the one moving
+        go too, waits and resumes are recorded, and the cleared go."""
         ok = ok_all[: self.n1]
         remaining = remaining[: self.n1]
         stuck = np.flatnonzero(active & ~ok)
@@ -874,12 +931,16 @@ class _Execution:
             STOP_FRACTION * tol, tol, CONFIDENCE_SIGMA, _WANTS_TO_MOVE, _ON_VERTEX,
             SETTLING, ARRIVED, MOVING,
         )  # fmt: skip
+        self.arrived_at[new_arrivals] = t
+        self.arrived_at[lost_it] = np.nan
+        self.lines.progress[lost_it] = 0
+        self._arrival_events(t, new_arrivals, lost_it)
+
+    def _arrival_events(self, t: float, new_arrivals: np.ndarray, lost_it: np.ndarray) -> None:
+        """The events of the arrival test's state changes (indices, in index order)."""
         for k in new_arrivals.tolist():
-            self.arrived_at[k] = t
             self.events.append(Event(t, "arrival", int(k)))
         for k in lost_it.tolist():
-            self.arrived_at[k] = np.nan
-            self.lines.progress[k] = 0
             self.events.append(Event(t, "replan", int(k), None, "estimate left the tolerance"))
 
     def _search(self, t: float, ranges: np.ndarray) -> None:
@@ -1022,12 +1083,11 @@ class _Execution:
         return back.size > 0
 
     def _contacts(self, t: float) -> None:
-        # `supervision.separations`' smallest entry and `supervision.contacts`, in one pass
-        low, a_in, b_in, d_in = _supervision.close_pairs(
+        """Contacts between robots, and with obstacles, that begin now (events); the
+        closest approach is the tick's (``min_sep``)."""
+        _, a_in, b_in, d_in = _supervision.close_pairs(
             np.ascontiguousarray(self.true[:, :2]), 2.0 * self.s.robot.radius - 1e-9
         )
-        if self.n1 > 1:
-            self.min_sep = min(self.min_sep, float(low))
         if a_in.size == 0 and not self.in_contact and not self.touching and self.field.empty:
             return  # no contact now, none before: nothing to record
         d = dict(zip(zip(a_in.tolist(), b_in.tolist(), strict=True), d_in.tolist(), strict=True))
