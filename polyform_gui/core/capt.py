@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import guidance
+from . import guidance, libm
 from .routing import Route
 from .scenario import Scenario
 
@@ -84,7 +84,7 @@ class Condition:
 def _min_gap(xy: FloatArray) -> float:
     if len(xy) < 2:
         return math.inf
-    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    d = libm.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
     d[np.tril_indices(len(xy))] = np.inf
     return float(d.min())
 

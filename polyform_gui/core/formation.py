@@ -38,6 +38,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from . import libm
 from .assignment import assign
 from .obstacles import describe, vertex_problem
 from .scenario import Scenario
@@ -148,7 +149,7 @@ def regular_polygon(
         raise FormationError(f"formation radius must be a positive number (got {radius!r})")
     angles = math.radians(rotation_deg) + 2.0 * math.pi * np.arange(n) / n
     return np.column_stack(
-        (centre[0] + radius * np.cos(angles), centre[1] + radius * np.sin(angles))
+        (centre[0] + radius * libm.cos(angles), centre[1] + radius * libm.sin(angles))
     )
 
 
@@ -321,7 +322,7 @@ def _closest_pair(goals: np.ndarray) -> tuple[int, int, float]:
     """The two nearest vertices (i < j) and their distance; (0, 0, inf) for one vertex."""
     if len(goals) < 2:
         return 0, 0, math.inf
-    d = np.hypot(*(goals[:, None, :] - goals[None, :, :]).transpose(2, 0, 1))
+    d = libm.hypot(*(goals[:, None, :] - goals[None, :, :]).transpose(2, 0, 1))
     d[np.tril_indices(len(goals))] = np.inf
     i, j = np.unravel_index(int(np.argmin(d)), d.shape)
     return int(i), int(j), float(d[i, j])
@@ -433,7 +434,7 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
                 'or set formation.fit = "shift"'
             )
     leader = np.array([scenario.leader.x, scenario.leader.y])
-    gap = np.hypot(*(goals - leader).T)
+    gap = libm.hypot(*(goals - leader).T)
     k = int(np.argmin(gap))
     need = 2.0 * r if spec.shape in ("polygon", "circle") else gap_min
     if gap[k] < need - 1e-9:
@@ -537,7 +538,7 @@ def best_rotation(
         except FormationError as exc:
             first_error = first_error or exc
             continue
-        cost = np.hypot(xy[:, None, 0] - goals[None, :, 0], xy[:, None, 1] - goals[None, :, 1])
+        cost = libm.hypot(xy[:, None, 0] - goals[None, :, 0], xy[:, None, 1] - goals[None, :, 1])
         cost[~known] = 0.0
         score = rotation_score(cost, method)
         if best is None or _better(score, best[0]):

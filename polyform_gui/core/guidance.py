@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _guidance
+from . import _guidance, libm
 from .geometry import wrap_angle
 from .routing import Route
 
@@ -80,7 +80,7 @@ def polyline(route: Route | None) -> FloatArray:
         return np.zeros((0, 2))
     pts = [part.sample_xy(SAMPLE) for part in route.parts]
     xy = np.concatenate(pts)
-    step = np.hypot(*np.diff(xy, axis=0).T)
+    step = libm.hypot(*np.diff(xy, axis=0).T)
     keep = np.concatenate(([True], step > 1e-9))  # in-place turns repeat a point
     return xy[keep]
 
@@ -115,11 +115,11 @@ def set_line(
     xy[j, :k] = p
     xy[j, k:] = p[-1]
     seg = np.diff(p, axis=0)
-    acc = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    acc = np.concatenate(([0.0], np.cumsum(libm.hypot(seg[:, 0], seg[:, 1]))))
     s[j, :k] = acc
     s[j, k:] = acc[-1]
     # a corner: a point where the direction turns by more than CORNER (a waypoint)
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    heading = libm.arctan2(seg[:, 1], seg[:, 0])
     turn = np.abs(wrap_angle(np.diff(heading))) if k > 2 else np.zeros(0)
     is_corner = np.zeros(K, dtype=bool)
     is_corner[1 : k - 1] = turn > CORNER

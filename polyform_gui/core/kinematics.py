@@ -16,6 +16,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from polyform_gui.core import libm
 from polyform_gui.core.geometry import wrap_angle
 
 Pose = tuple[float, float, float]
@@ -117,6 +118,14 @@ def integrate(pose: Pose | ArrayLike, v: float, w: float, dt: float) -> Pose:
     return (x + chord * math.cos(mid), y + chord * math.sin(mid), float(wrap_angle(theta + a)))
 
 
+def _sinc_pi(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``np.sinc(x)``, sin(pi x) / (pi x) with eps in place of a zero pi x, as numpy
+    computes it, with the C library's sin (`libm`)."""
+    y = np.pi * np.asarray(x, dtype=float)
+    y = np.where(y, y, np.finfo(np.float64).eps)
+    return np.asarray(libm.sin(y) / y)
+
+
 def integrate_poses(
     poses: ArrayLike, v: ArrayLike, w: ArrayLike, dt: ArrayLike
 ) -> NDArray[np.float64]:
@@ -128,10 +137,9 @@ def integrate_poses(
     dt_ = np.asarray(dt, dtype=float)
     a = np.asarray(w, dtype=float) * dt_
     mid = p[:, 2] + 0.5 * a
-    # np.sinc is sin(pi x)/(pi x) and handles x = 0 itself.
-    chord = v_ * dt_ * np.sinc(0.5 * a / np.pi)
+    chord = v_ * dt_ * _sinc_pi(0.5 * a / np.pi)
     out = np.empty_like(p)
-    out[:, 0] = p[:, 0] + chord * np.cos(mid)
-    out[:, 1] = p[:, 1] + chord * np.sin(mid)
+    out[:, 0] = p[:, 0] + chord * libm.cos(mid)
+    out[:, 1] = p[:, 1] + chord * libm.sin(mid)
     out[:, 2] = wrap_angle(p[:, 2] + a)
     return out

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from polyform_gui.core import libm
 from polyform_gui.core.geometry import wrap_angle
 from polyform_gui.core.kinematics import (
     arc_speed_limit,
@@ -347,7 +348,7 @@ def _arc_points(
 ) -> NDArray[np.float64]:
     c_ = np.asarray(centre, dtype=float)
     r = np.asarray(start, dtype=float) - c_
-    rho = float(np.hypot(r[0], r[1]))
+    rho = float(libm.hypot(r[0], r[1]))
     n = _steps(abs(angle) * rho, step)
     if n == 0:
         return (c_ + r).reshape(1, 2)
@@ -357,7 +358,7 @@ def _arc_points(
     # rotated exactly, by k dtheta with dtheta = angle / n <= step / rho, so every point
     # is on the circle and the last one is the tangent point.
     a = np.arange(n + 1) * (angle / n)
-    ca, sa = np.cos(a), np.sin(a)
+    ca, sa = libm.cos(a), libm.sin(a)
     return np.column_stack((c_[0] + ca * r[0] - sa * r[1], c_[1] + sa * r[0] + ca * r[1]))
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import libm
 from .obstacles import ObstacleField, inside_polygon, point_segment_distance
 from .planning import Path, candidate_paths
 
@@ -71,19 +72,19 @@ def _segment_gaps(a: np.ndarray, b: np.ndarray, obs: np.ndarray) -> np.ndarray:
     ao = obs[None, :, :] - a[:, None, :]
     t = np.clip((ao * ab[:, None, :]).sum(axis=2) / l2[:, None], 0.0, 1.0)
     closest = a[:, None, :] + t[:, :, None] * ab[:, None, :]
-    return np.hypot(*(obs[None, :, :] - closest).transpose(2, 0, 1))
+    return libm.hypot(*(obs[None, :, :] - closest).transpose(2, 0, 1))
 
 
 def _path_gap(path: Path, obs: np.ndarray) -> np.ndarray:
     pts = path.sample_xy(_SAMPLE)
-    return np.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1]).min(0)
+    return libm.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1]).min(0)
 
 
 def _allowed(start: Sequence[float], goal: Point, obs: np.ndarray, clear: float) -> np.ndarray:
     """Per obstacle, how close a route may come: ``clear``, or less when the start or the
     goal is already closer (moving away from a too-close robot is always allowed)."""
-    ds = np.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
-    dg = np.hypot(obs[:, 0] - goal[0], obs[:, 1] - goal[1])
+    ds = libm.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
+    dg = libm.hypot(obs[:, 0] - goal[0], obs[:, 1] - goal[1])
     return np.minimum(clear, np.minimum(ds, dg)) - 1e-9
 
 
@@ -99,7 +100,7 @@ def _shortest_waypoints(
     clearance circle (a tangent graph of discs, discretised). None when nothing connects."""
     ring = _WAYPOINT_FACTOR * clear / math.cos(math.pi / _RING)
     ang = 2.0 * math.pi * np.arange(_RING) / _RING
-    unit = np.stack((np.cos(ang), np.sin(ang)), 1)
+    unit = np.stack((libm.cos(ang), libm.sin(ang)), 1)
     around = (obs[:, None, :] + ring * unit[None]).reshape(-1, 2)
     inside = (
         (around[:, 0] >= margin)
@@ -109,7 +110,7 @@ def _shortest_waypoints(
     )
     nodes = np.vstack(([start[:2], goal], around[inside]))
     allowed = _allowed(start, goal, obs, clear)
-    node_gap = np.hypot(*(nodes[:, None, :] - obs[None]).transpose(2, 0, 1))
+    node_gap = libm.hypot(*(nodes[:, None, :] - obs[None]).transpose(2, 0, 1))
     node_ok = (node_gap >= allowed[None, :]).all(axis=1)
     node_ok[:2] = True
     nodes = nodes[node_ok]
@@ -117,7 +118,7 @@ def _shortest_waypoints(
     ii, jj = np.triu_indices(m, 1)
     ok = (_segment_gaps(nodes[ii], nodes[jj], obs) >= allowed[None, :]).all(axis=1)
     w = np.full((m, m), np.inf)
-    lengths = np.hypot(*(nodes[jj] - nodes[ii]).T)
+    lengths = libm.hypot(*(nodes[jj] - nodes[ii]).T)
     w[ii[ok], jj[ok]] = lengths[ok]
     w[jj[ok], ii[ok]] = lengths[ok]
     dist = np.full(m, np.inf)
@@ -243,7 +244,7 @@ def clearance_of(paths: Sequence[Path], obstacles: np.ndarray) -> float:
     if len(obs) == 0:
         return math.inf
     pts = np.concatenate([p.sample_xy(_SAMPLE) for p in paths])
-    d = np.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1])
+    d = libm.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1])
     return float(d.min())
 
 
@@ -484,7 +485,7 @@ class Inflated:
         """
         c, wr = self.circles.copy(), self.wall_radius.copy()
         for p in points:
-            d = np.hypot(c[:, 0] - p[0], c[:, 1] - p[1])
+            d = libm.hypot(c[:, 0] - p[0], c[:, 1] - p[1])
             c[:, 2] = np.minimum(c[:, 2], d - 1e-6)
             if len(self.walls):
                 wr = np.minimum(wr, point_segment_distance(p[:2], self.walls)[0] - 1e-6)
@@ -518,7 +519,7 @@ class Inflated:
         ok = np.ones(len(xy), dtype=bool)
         if len(self.circles):
             c = self.circles
-            d = np.hypot(xy[:, None, 0] - c[None, :, 0], xy[:, None, 1] - c[None, :, 1])
+            d = libm.hypot(xy[:, None, 0] - c[None, :, 0], xy[:, None, 1] - c[None, :, 1])
             bad = d < c[None, :, 2] - _TOL * np.maximum(1.0, c[None, :, 2])
             if own is not None:
                 rows = np.flatnonzero(own >= 0)
@@ -587,7 +588,7 @@ def _tangents(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
             keep = (c[i, 2] > 0) & (c[j, 2] > 0)
             i, j = i[keep], j[keep]
         d = c[j, :2] - c[i, :2]
-        dist = np.hypot(d[:, 0], d[:, 1])
+        dist = libm.hypot(d[:, 0], d[:, 1])
         dr = (-c[j, 2] - c[i, 2]) if inner else (c[j, 2] - c[i, 2])
         with np.errstate(invalid="ignore", divide="ignore"):
             rr = dr / dist
@@ -715,11 +716,11 @@ def tangent_graph_path(
         keep_t[keep_t] = obstacles.segments_free(tp[keep_t], tq[keep_t])
     rows = [node_p[keep_t]]
     cols = [node_q[keep_t]]
-    lens = [np.hypot(*(tq[keep_t] - tp[keep_t]).T)]
+    lens = [libm.hypot(*(tq[keep_t] - tp[keep_t]).T)]
     # arcs: consecutive nodes round each circle
     arc_from, arc_to, arc_len = [], [], []
     valid = np.flatnonzero(node_ok & (own >= 0))
-    ang = np.arctan2(xy[valid, 1] - c[own[valid] + 2, 1], xy[valid, 0] - c[own[valid] + 2, 0])
+    ang = libm.arctan2(xy[valid, 1] - c[own[valid] + 2, 1], xy[valid, 0] - c[own[valid] + 2, 0])
     order = np.lexsort((ang, own[valid]))
     valid, ang = valid[order], ang[order]
     circle_of = own[valid]
@@ -740,7 +741,7 @@ def tangent_graph_path(
             cnt - 1, cnt
         )
         th = a0[which] + frac * span[which]
-        pts = np.column_stack((c[ci, 0] + rho * np.cos(th), c[ci, 1] + rho * np.sin(th)))
+        pts = np.column_stack((c[ci, 0] + rho * libm.cos(th), c[ci, 1] + rho * libm.sin(th)))
         fine = obstacles.free(pts, np.full(len(pts), ci - 2)) & (
             (pts[:, 0] >= margin - _TOL) & (pts[:, 0] <= w - margin + _TOL)
             & (pts[:, 1] >= margin - _TOL) & (pts[:, 1] <= h - margin + _TOL)

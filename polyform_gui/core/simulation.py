@@ -71,7 +71,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from . import _kinematics, _supervision, _tick, capt, estimation, guidance, plugins
+from . import _kinematics, _supervision, _tick, capt, estimation, guidance, libm, plugins
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits, correct, correct_joint
@@ -207,7 +207,7 @@ def resolve_solver(n: int, method: str, solver: str) -> str:
 
 def cost_matrix(positions: np.ndarray, goals: np.ndarray) -> np.ndarray:
     """C[i, g]: distance from follower i to goal g (eq. 22)."""
-    return np.hypot(
+    return libm.hypot(
         positions[:, None, 0] - goals[None, :, 0], positions[:, None, 1] - goals[None, :, 1]
     )
 
@@ -852,7 +852,7 @@ class _Execution:
             # Inside someone's clearance (robots stop at about that distance): back off
             # straight away from the nearest one first, or every way round starts by
             # grazing it.
-            d = np.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
+            d = libm.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
             j = int(np.argmin(d))
             if 0.0 < d[j] < clear + 1.0:
                 away = (np.array(start[:2]) - obs[j]) / d[j]
@@ -1073,7 +1073,7 @@ class _Execution:
         )
         self.sweep_times.append(t)
         fol = np.flatnonzero(self.tracked)
-        d = np.hypot(self.mean[fol, 0] - self.goal[fol, 0], self.mean[fol, 1] - self.goal[fol, 1])
+        d = libm.hypot(self.mean[fol, 0] - self.goal[fol, 0], self.mean[fol, 1] - self.goal[fol, 1])
         back = fol[d > 0.5 * tol]
         leader = np.array([[self.s.leader.x, self.s.leader.y]])
         for k in back:
@@ -1180,7 +1180,7 @@ def _unseen_robots(
     kept: list[tuple[float, float]] = []
     ref = est[known, :2]
     for p in pts:
-        if np.min(np.hypot(ref[:, 0] - p[0], ref[:, 1] - p[1])) <= 1.5 * radius:
+        if np.min(libm.hypot(ref[:, 0] - p[0], ref[:, 1] - p[1])) <= 1.5 * radius:
             continue  # a robot the leader knows
         if all(math.hypot(p[0] - q[0], p[1] - q[1]) > radius for q in kept):
             kept.append(p)

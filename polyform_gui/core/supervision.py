@@ -28,7 +28,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _supervision
+from . import _supervision, libm
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -141,14 +141,14 @@ def clear_to_move(
 def blockers(k: int, vs_standing: BoolArray, here: FloatArray) -> NDArray[np.int64]:
     """The robots, standing where they are, that keep ``k`` from moving, nearest first."""
     js = np.flatnonzero(vs_standing[k])
-    d = np.hypot(here[js, 0] - here[k, 0], here[js, 1] - here[k, 1])
+    d = libm.hypot(here[js, 0] - here[k, 0], here[js, 1] - here[k, 1])
     return js[np.argsort(d, kind="stable")]
 
 
 def separations(poses: FloatArray) -> FloatArray:
     """(n, n) centre distances, with inf on the diagonal."""
     xy = poses[:, :2]
-    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    d = libm.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
     np.fill_diagonal(d, np.inf)
     return d
 
