@@ -37,11 +37,17 @@ The arrays the tick works on belong to the execution (`bind` takes them; Python 
 again whenever it has run, since it may have replaced some); the scratch arrays and the
 results Python reads (`active`, ``v``, ``w``, ``cross``, the check's, the arrivals') are
 the tick's own.
+
+The boundary is where profiling put it. On seeded runs, Python between the compiled
+steps cost about 0.1 ms of CPU a tick at 7 followers, three times the steps themselves;
+the tick takes 11 us there and 0.13 ms at 100 followers (a third of it the covariances'
+3 x 3 products, through BLAS as numpy's were). What stays Python runs in 5-7 % of the
+ticks and is mostly re-planning around standing robots, or is the sweep's correction,
+the largest cost of a tick that has one.
 """
 
 import numpy as np
 
-cimport cython
 cimport numpy as cnp
 from libc.math cimport NAN
 from libc.stdint cimport int8_t, int64_t
@@ -54,22 +60,38 @@ from polyform_gui.core._supervision cimport close_pairs_c, supervise_c
 cnp.import_array()
 
 # What a call returns: where it stopped for Python (below MOVED), or a finished tick.
-DONE = 1  # closed loop, nobody wants to move and every follower is done: the run ends
-CORRECT = 2  # open loop, nobody wants to move: a correction round (then RESUME_ACTIVE)
-SUPERVISE = 3  # the check is Python's (then RESUME_HOLD)
-DEADLOCK = 4  # nobody could move for the deadlock's number of checks (then RESUME_HOLD)
-REPLAN = 5  # a follower is off its path (then RESUME_MOVE)
-MOVED = 16  # the tick moved every robot; flags below
-# Flags of a finished tick.
-CONTACT = 32  # Python looks at contacts (robots touching now or before; obstacles)
-ARRIVALS = 64  # arrivals or estimates that left the tolerance: `new` and `lost`
-FINISHED = 128  # every follower is done (arrived or lost)
-CHECKED = 256  # the arrival test ran (no sweep in this tick)
-# Where a call starts.
-START = 0
-RESUME_ACTIVE = 1  # after a correction round: who wants to move, again, and on
-RESUME_HOLD = 2  # after Python's check: the commands held, then on
-RESUME_MOVE = 3  # after re-planning: the motion, then on
+cdef enum:
+    _DONE = 1  # closed loop, nobody wants to move and every follower is done: the run ends
+    _CORRECT = 2  # open loop, nobody wants to move: a correction round (then RESUME_ACTIVE)
+    _SUPERVISE = 3  # the check is Python's (then RESUME_HOLD)
+    _DEADLOCK = 4  # nobody could move for the deadlock's number of checks (then RESUME_HOLD)
+    _REPLAN = 5  # a follower is off its path (then RESUME_MOVE)
+    _MOVED = 16  # the tick moved every robot; flags below
+    # flags of a finished tick
+    _CONTACT = 32  # Python looks at contacts (robots touching now or before; obstacles)
+    _ARRIVALS = 64  # arrivals or estimates that left the tolerance: `new` and `lost`
+    _FINISHED = 128  # every follower is done (arrived or lost)
+    _CHECKED = 256  # the arrival test ran (no sweep in this tick)
+    # where a call starts
+    _START = 0
+    _RESUME_ACTIVE = 1  # after a correction round: who wants to move, again, and on
+    _RESUME_HOLD = 2  # after Python's check: the commands held, then on
+    _RESUME_MOVE = 3  # after re-planning: the motion, then on
+
+DONE = _DONE
+CORRECT = _CORRECT
+SUPERVISE = _SUPERVISE
+DEADLOCK = _DEADLOCK
+REPLAN = _REPLAN
+MOVED = _MOVED
+CONTACT = _CONTACT
+ARRIVALS = _ARRIVALS
+FINISHED = _FINISHED
+CHECKED = _CHECKED
+START = _START
+RESUME_ACTIVE = _RESUME_ACTIVE
+RESUME_HOLD = _RESUME_HOLD
+RESUME_MOVE = _RESUME_MOVE
 
 
 cdef inline double _np_min(double a, double b) noexcept nogil:
@@ -360,7 +382,7 @@ cdef class Tick:
                     python = True  # a wait or a resume to record
                     break
         if python:
-            return SUPERVISE
+            return _SUPERVISE
         for k in range(n1):
             if self._active[k]:
                 if self._ok_all[k]:
@@ -373,26 +395,26 @@ cdef class Tick:
             self.cleared_speed[k] = self._v[k] if self._ok_all[k] else 0.0
         self.idle = 0 if (any_ok or not any_active) else self.idle + 1
         if self.idle >= self.deadlock:
-            return DEADLOCK
+            return _DEADLOCK
         return 0
 
-    def tick(self, Py_ssize_t tick, bint sweep, int resume=START):
+    def tick(self, Py_ssize_t tick, bint sweep, int resume=_START):
         """Tick ``tick`` (1, 2, ...) from ``resume``; ``sweep``: a sweep completes in it
         (Python then runs the arrival test after the correction). Returns a code."""
         cdef Py_ssize_t n1 = self.n1, i, k
         cdef double t = tick * self.dt
-        cdef int code, flags = MOVED
+        cdef int code, flags = _MOVED
         cdef bint anyone, off = False
         cdef Py_ssize_t found
         cdef double low
         cdef double[:, ::1] z
-        if resume == START or resume == RESUME_ACTIVE:
+        if resume == _START or resume == _RESUME_ACTIVE:
             self._who_moves()
-            if resume == START and self.nrows == 0:
+            if resume == _START and self.nrows == 0:
                 if not self.closed:
-                    return CORRECT
+                    return _CORRECT
                 if self._done():
-                    return DONE
+                    return _DONE
                 # nobody moves; followers settle on their vertices as sweeps come in
             for k in range(n1):
                 self._v[k] = 0.0
@@ -406,12 +428,12 @@ cdef class Tick:
             )
             if (tick - 1) % self.every == 0:
                 if self.obstacles:
-                    return SUPERVISE
+                    return _SUPERVISE
                 code = self._check()
                 if code:
                     return code
-            resume = RESUME_HOLD
-        if resume == RESUME_HOLD:
+            resume = _RESUME_HOLD
+        if resume == _RESUME_HOLD:
             for k in range(n1):
                 self._go[k] = self.cleared[k] and self._active[k]
                 if not self._go[k]:
@@ -422,7 +444,7 @@ cdef class Tick:
             for i in range(self.nrows):
                 k = self._rows[i]
                 if self._cross[k] > self.replan_distance and self._go[k]:
-                    return REPLAN
+                    return _REPLAN
         # the slip, drawn as `estimation.odometry_draw` draws it; then the motion and the
         # prediction (`estimation.predict`)
         self.normal(out=self.z)
@@ -436,7 +458,7 @@ cdef class Tick:
         if n1 > 1 and low < self.min_sep:
             self.min_sep = low
         if found > 0 or self.contacts_pending or self.obstacles:
-            flags |= CONTACT
+            flags |= _CONTACT
         if sweep:
             return flags
         return flags | self._arrivals(t)
@@ -449,7 +471,7 @@ cdef class Tick:
         """The arrival test, and who arrived when (`simulation._Execution._check_arrivals`):
         CHECKED, and ARRIVALS, FINISHED where they hold."""
         cdef Py_ssize_t k
-        cdef int flags = CHECKED
+        cdef int flags = _CHECKED
         arrivals_c(
             self.mean, self.goal, self.cov, self.state, self.tracked, self.closed,
             self.stop, self.tol, self.confidence, self.wants_to_move, self.on_vertex,
@@ -457,12 +479,12 @@ cdef class Tick:
         )
         for k in range(self.n1):
             if self._new[k]:
-                flags |= ARRIVALS
+                flags |= _ARRIVALS
                 self.arrived_at[k] = t
             if self._lost[k]:
-                flags |= ARRIVALS
+                flags |= _ARRIVALS
                 self.arrived_at[k] = NAN
                 self.progress[k] = 0
         if self._done():
-            flags |= FINISHED
+            flags |= _FINISHED
         return flags
