@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _guidance, libm
 from .geometry import wrap_angle
 from .routing import Route
 
@@ -79,7 +80,7 @@ def polyline(route: Route | None) -> FloatArray:
         return np.zeros((0, 2))
     pts = [part.sample_xy(SAMPLE) for part in route.parts]
     xy = np.concatenate(pts)
-    step = np.hypot(*np.diff(xy, axis=0).T)
+    step = libm.hypot(*np.diff(xy, axis=0).T)
     keep = np.concatenate(([True], step > 1e-9))  # in-place turns repeat a point
     return xy[keep]
 
@@ -114,11 +115,11 @@ def set_line(
     xy[j, :k] = p
     xy[j, k:] = p[-1]
     seg = np.diff(p, axis=0)
-    acc = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    acc = np.concatenate(([0.0], np.cumsum(libm.hypot(seg[:, 0], seg[:, 1]))))
     s[j, :k] = acc
     s[j, k:] = acc[-1]
     # a corner: a point where the direction turns by more than CORNER (a waypoint)
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    heading = libm.arctan2(seg[:, 1], seg[:, 0])
     turn = np.abs(wrap_angle(np.diff(heading))) if k > 2 else np.zeros(0)
     is_corner = np.zeros(K, dtype=bool)
     is_corner[1 : k - 1] = turn > CORNER
@@ -167,15 +168,14 @@ def steer(
 ) -> Steering:
     """Pure pursuit for the followers ``rows`` (indices into ``lines``) at estimated poses
     ``pose`` (len(rows), 3) towards their goals ``goal`` (len(rows), 2), at most at
-    ``v_max`` (one for all, or one per row). Advances their progress points in place."""
-    from . import kernels
-
+    ``v_max`` (one for all, or one per row). Advances their progress points in place
+    (compiled: `_guidance.steer`)."""
     assert lines.spinning is not None
     m = rows.shape[0]
     vm = np.asarray(v_max, dtype=np.float64)
     # one writable contiguous array either way, so the kernel has one signature
     vm = np.full(m, float(vm)) if vm.ndim == 0 else np.array(np.broadcast_to(vm, (m,)))
-    v, w, cross, to_goal = kernels.steer(
+    v, w, cross, to_goal = _guidance.steer(
         lines.xy,
         lines.s,
         lines.count,
