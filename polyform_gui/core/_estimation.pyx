@@ -57,7 +57,7 @@ from libc.math cimport (
     sqrt,
 )
 from libc.stdlib cimport free, malloc
-from libc.string cimport memcpy, memset
+from libc.string cimport memset
 from scipy.linalg.cython_blas cimport dgemv
 from scipy.linalg.cython_lapack cimport dgesv, dpotrf, dpotri, dpotrs, dtrtri
 
@@ -71,7 +71,6 @@ cdef enum:
     _BLOCKS = 2  # only the diagonal 3 x 3 blocks, block k at 9 k
 
 cdef double _TWO_PI = 2.0 * M_PI
-cdef double _EPS_SINC = 2.220446049250313e-16
 
 
 # ---------------------------------------------------------------- scalar helpers
