@@ -2,7 +2,7 @@
 
 `sweep_all` scans every robot of a world in one pass: all beams of all robots against
 the four arena walls and, for each other robot's disc, the few beams that can reach it
-(compiled loops in `kernels`). The measurement model, in order: true range to the first
+(compiled loops in `_lidar`). The measurement model, in order: true range to the first
 obstacle; Gaussian noise with standard deviation ``noise_frac * range``; rounding to
 ``resolution``; readings outside [min_range, max_range] are lost; each remaining return is
 lost with probability ``dropout``. "Lost" means inf, as an RP LIDAR reports no return.
@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _lidar
 from .errors import ScenarioError
 from .geometry import TWO_PI, arena_walls, as_rows, ray_disc_distance, ray_segment_distance
 
@@ -188,15 +189,13 @@ def true_ranges(
     so instead of every beam against every disc (n_beams x n per robot) only those beams
     are intersected: a few per pair instead of hundreds. The ray-disc formula is the one
     of `geometry.ray_disc_distance`; the index window is padded and the exact test decides.
-    The walls and discs are `kernels.box_exit` and `kernels.cast_discs`.
+    The walls and discs are `_lidar.box_exit` and `_lidar.cast_discs`.
     """
-    from . import kernels
-
     p = np.ascontiguousarray(_as_poses(poses))
     n = p.shape[0]
     idx = np.arange(n) if rows is None else np.asarray(rows, dtype=np.int64).reshape(-1)
     local = np.ascontiguousarray(spec.angles, dtype=np.float64)
-    out_r, cos_a, sin_a = kernels.box_exit(p, idx, local, float(arena[0]), float(arena[1]))
+    out_r, cos_a, sin_a = _lidar.box_exit(p, idx, local, float(arena[0]), float(arena[1]))
     outside = ~np.isfinite(out_r)
     if outside.any():  # a robot outside the arena: the general ray-segment test
         wa, wb = arena_walls(*arena)
@@ -213,7 +212,7 @@ def true_ranges(
         closer = t_obs < out_r
         out_r[closer] = t_obs[closer]
         out_t[closer] = OBSTACLE
-    kernels.cast_discs(p, idx, local, float(radius), out_r, out_t, cos_a, sin_a)
+    _lidar.cast_discs(p, idx, local, float(radius), out_r, out_t, cos_a, sin_a)
     return out_r, out_t
 
 

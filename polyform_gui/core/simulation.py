@@ -414,10 +414,10 @@ class _Sensor:
     def sweep(self, poses: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Every robot's measured ranges (n + 1, beams) at ``poses``: `lidar.true_ranges`
         and `lidar.measure`, in an arena without obstacles with every robot inside it in
-        two compiled passes (`kernels.sweep_ranges`, `kernels.apply_noise`) between the
+        two compiled passes (`_lidar.sweep_ranges`, `_lidar.apply_noise`) between the
         same draws; the walls' ranges of a robot standing where it stood at the last
         sweep are those of the last sweep."""
-        from . import kernels
+        from . import _lidar
 
         spec = self.spec
         if self.field.empty:
@@ -425,11 +425,11 @@ class _Sensor:
             n, nb = p.shape[0], self.local.shape[0]
             if self._kept is None or self._kept[0].shape[0] != n:
                 self._kept = (np.full((n, 3), np.nan), *(np.empty((n, nb)) for _ in range(3)))
-            r, inside = kernels.sweep_ranges(p, self.local, *self.arena, self.r, *self._kept)
+            r, inside = _lidar.sweep_ranges(p, self.local, *self.arena, self.r, *self._kept)
             if inside:
                 noisy = spec.noise_frac > 0
                 z = rng.standard_normal(r.shape) if noisy else np.zeros((0, 0))
-                kernels.apply_noise(
+                _lidar.apply_noise(
                     r, z, spec.noise_frac, spec.resolution, spec.min_range, spec.max_range
                 )
                 if spec.dropout > 0:
