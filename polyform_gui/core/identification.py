@@ -39,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
+from . import _identification
 from .geometry import wrap_angle
 from .lidar import Scan
 from .segmentation import (
@@ -357,12 +358,10 @@ class _Context:
     ) -> NDArray[np.bool_]:
         """Per point, `free_pairs` for every one of ``scanners`` (at ``poses``), any of
         them: the same answer as the pairs tiled out, without tiling them."""
-        from . import kernels
-
         if pts.shape[0] == 0:
             return np.zeros(0, dtype=bool)
         return np.asarray(
-            kernels.free_any(*_kernel_args(self, scanners, poses, pts, unc, strict, margin))
+            _identification.free_any(*_kernel_args(self, scanners, poses, pts, unc, strict, margin))
         )
 
     def free_pairs(
@@ -380,12 +379,10 @@ class _Context:
         A hint with ``margin`` > 0 holds only where it would hold however the pose is
         rounded: every threshold moved by ``margin`` against it, and no hint at all for a
         point that falls halfway between two beams."""
-        from . import kernels
-
         if pts.shape[0] == 0:
             return np.zeros(0, dtype=bool)
         return np.asarray(
-            kernels.free_pairs(*_kernel_args(self, scanner, pose, pts, unc, strict, margin))
+            _identification.free_pairs(*_kernel_args(self, scanner, pose, pts, unc, strict, margin))
         )
 
     def beams_through_references(
@@ -400,11 +397,9 @@ class _Context:
         ref_g: NDArray[np.float64],
         bound: NDArray[np.int64],
     ) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
-        """`kernels.beams_through_references` on this context's sweeps."""
-        from . import kernels
-
+        """`_identification.beams_through_references` on this context's sweeps."""
         f64 = np.float64
-        proved, hints = kernels.beams_through_references(
+        proved, hints = _identification.beams_through_references(
             self.ranges,
             int(j),
             np.ascontiguousarray(h_r, dtype=np.int64),
@@ -443,7 +438,8 @@ def _kernel_args(
     bool,
     float,
 ]:
-    """The arguments of `kernels.free_pairs` and `kernels.free_any`, as they type them."""
+    """The arguments of `_identification.free_pairs` and `_identification.free_any`, as
+    they type them."""
     return (
         ctx.ranges,
         np.ascontiguousarray(scanners, dtype=np.int64).reshape(-1),
@@ -721,13 +717,11 @@ def _pairs_within(
     wx: NDArray[np.float64], wy: NDArray[np.float64], refs: NDArray[np.float64], radius: float
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """(flat index into ``wx``, row of ``refs``) of every pair that may be within
-    ``radius``: the candidates of a grid lookup (`kernels.pairs_within`), a hair wider
-    than ``radius``, for the caller to decide exactly with its own arithmetic."""
-    from . import kernels
-
+    ``radius``: the candidates of a grid lookup (`_identification.pairs_within`), a hair
+    wider than ``radius``, for the caller to decide exactly with its own arithmetic."""
     if refs.shape[0] == 0 or wx.size == 0:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    p, q = kernels.pairs_within(
+    p, q = _identification.pairs_within(
         np.ascontiguousarray(wx, dtype=np.float64).reshape(-1),
         np.ascontiguousarray(wy, dtype=np.float64).reshape(-1),
         np.ascontiguousarray(refs, dtype=np.float64),
@@ -852,7 +846,7 @@ def _not_refuted(
     # j's beams, from the hypothesised pose, through a reference no claim can match: one
     # proof refutes; the soft evidence only lowers the bound, and the bound only
     # matters while a hypothesis stands, so it is counted for those still standing and
-    # no further than their bound (`kernels.beams_through_references`), which refutes
+    # no further than their bound (`_identification.beams_through_references`), which refutes
     # exactly the same hypotheses as every pair tested.
     h_r, q_r = np.nonzero(lone_ref & ~refuted[:, None])
     if h_r.size:
