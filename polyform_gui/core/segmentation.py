@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _segmentation
 from .beamline import paper_centre
 from .lidar import Scan
 
@@ -82,10 +83,8 @@ def _fit_centre(
     pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """Gauss-Newton for min sum (|p_i - c| - r)^2 from ``start``; the radius is known."""
-    from . import kernels
-
     return np.asarray(
-        kernels.fit_centre(
+        _segmentation.fit_centre(
             np.ascontiguousarray(pts, dtype=np.float64),
             float(radius),
             np.array(start, dtype=np.float64),
@@ -94,11 +93,9 @@ def _fit_centre(
 
 
 def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
-    """RMS distance of ``pts`` from the circle (c, radius) (`kernels.rms_to_circle`)."""
-    from . import kernels
-
+    """RMS distance of ``pts`` from the circle (c, radius) (`_segmentation.rms_to_circle`)."""
     return float(
-        kernels.rms_to_circle(
+        _segmentation.rms_to_circle(
             np.ascontiguousarray(pts, dtype=np.float64), float(c[0]), float(c[1]), float(radius)
         )
     )
@@ -107,7 +104,7 @@ def _rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: flo
 def _centre(
     ranges: NDArray[np.float64], angles: NDArray[np.float64], radius: float, estimator: str
 ) -> NDArray[np.float64]:
-    """The cluster's centre by ``estimator`` (`kernels.discs` makes the same choice for
+    """The cluster's centre by ``estimator`` (`_segmentation.discs` makes the same choice for
     ``"fit"`` inside the segmentation)."""
     if estimator == "paper":
         return paper_centre(ranges, angles, radius)  # eqs. 16-19, then 20-21
@@ -144,12 +141,10 @@ def disc_centre_fit(cluster: Cluster, radius: float) -> tuple[float, float]:
 
 def _extent(pts: NDArray[np.float64]) -> float:
     """Largest distance from either end point: the chord span of an arc or a segment
-    (`kernels._extent`)."""
-    from . import kernels
-
+    (`_segmentation._extent`)."""
     if pts.shape[0] < 2:
         return 0.0
-    return float(kernels._extent(np.ascontiguousarray(pts, dtype=np.float64)))
+    return float(_segmentation._extent(np.ascontiguousarray(pts, dtype=np.float64)))
 
 
 def _tls_line(pts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -390,13 +385,11 @@ def _disc_test(
     sig: NDArray[np.float64],
     radius: float,
 ) -> tuple[NDArray[np.int64], tuple[NDArray[Any], ...]]:
-    """The pieces end to end, and `kernels.discs` on them (code, lo, hi, fit, rms,
+    """The pieces end to end, and `_segmentation.discs` on them (code, lo, hi, fit, rms,
     residual per piece; lo:hi index the first)."""
-    from . import kernels
-
     flat = np.concatenate(pieces).astype(np.int64)
     starts = np.concatenate(([0], np.cumsum([len(p) for p in pieces]))).astype(np.int64)
-    return flat, kernels.discs(
+    return flat, _segmentation.discs(
         flat, starts, r_all, a_all, pts_all, np.ascontiguousarray(sig), float(radius)
     )
 
@@ -410,7 +403,7 @@ def _keep_discs(
     radius: float,
     estimator: str,
 ) -> list[Cluster]:
-    """Step 3 of `segment_scan`: the pieces a disc fits, as clusters (`kernels.discs`,
+    """Step 3 of `segment_scan`: the pieces a disc fits, as clusters (`_segmentation.discs`,
     compiled: the disc test of rule 3, the edges, the fit estimator's centre).
 
     - Hidden on both sides, or 1-2 hits hidden on one: a single return on a wall seen
