@@ -33,6 +33,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import libm
+
 
 def beam_line(p1: tuple[float, float], p2: tuple[float, float]) -> tuple[float, float, float]:
     """Eqs. 16-18 as printed, slope corrected: (m, b, n) with m x + b y + n = 0, b = -1.
@@ -62,7 +64,7 @@ def line_distance(line: ArrayLike, point: ArrayLike) -> NDArray[np.float64]:
     """
     ln, pt = np.asarray(line, dtype=float), np.asarray(point, dtype=float)
     num = np.abs(ln[..., 0] * pt[..., 0] + ln[..., 1] * pt[..., 1] + ln[..., 2])
-    return num / np.hypot(ln[..., 0], ln[..., 1])
+    return num / libm.hypot(ln[..., 0], ln[..., 1])
 
 
 def paper_centre(
@@ -80,7 +82,7 @@ def paper_centre(
     """
     ranges = np.asarray(ranges, dtype=float)
     angles = np.asarray(angles, dtype=float)
-    u = np.column_stack((np.cos(angles), np.sin(angles)))
+    u = np.column_stack((libm.cos(angles), libm.sin(angles)))
     if ranges.shape[0] < 3:
         k = int(np.argmin(ranges))
         return (ranges[k] + radius) * u[k]

@@ -39,7 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
-from . import _identification
+from . import _identification, libm
 from .geometry import wrap_angle
 from .lidar import Scan
 from .segmentation import (
@@ -154,11 +154,11 @@ def _error_bounds(
     if not cl:
         return np.zeros(0), np.zeros(0)
     cen = np.array([c.centre_local for c in cl], dtype=float)
-    D = np.hypot(cen[:, 0], cen[:, 1])
+    D = libm.hypot(cen[:, 0], cen[:, 1])
     sig = _sigma(D, range_noise, range_floor)
     n = np.array([c.n_hits for c in cl])
     part = np.array([c.partial for c in cl], dtype=bool)
-    half_w = np.arcsin(np.minimum(1.0, radius / np.maximum(D, radius)))
+    half_w = libm.arcsin(np.minimum(1.0, radius / np.maximum(D, radius)))
     eps = np.where(n < 3, np.minimum(half_w, step), 0.5 * step)  # shortest beam's offset
     sag = np.minimum(radius, D**2 * eps**2 / (2.0 * radius))
     lat = np.minimum(radius, D * eps)
@@ -218,11 +218,11 @@ def localize(
         views.append(
             _View(
                 centres=cen,
-                dist=np.hypot(cen[:, 0], cen[:, 1]),
-                bear=np.arctan2(cen[:, 1], cen[:, 0]),
+                dist=libm.hypot(cen[:, 0], cen[:, 1]),
+                bear=libm.arctan2(cen[:, 1], cen[:, 0]),
                 e_rng=e_rng,
                 e_lat=e_lat,
-                gate=np.minimum(np.hypot(e_rng, e_lat), 1.5 * radius),
+                gate=np.minimum(libm.hypot(e_rng, e_lat), 1.5 * radius),
                 partial=np.array([c.partial for c in cl], dtype=bool),
                 n_hits=np.array([c.n_hits for c in cl], dtype=np.int64),
                 scan=s,
@@ -484,13 +484,13 @@ def _unexplained(
         if m < UNEXPLAINED_LIMIT:
             continue
         w = ctx.world(j, poses[j])
-        d = np.hypot(w[:, None, 0] - xy[None, :, 0], w[:, None, 1] - xy[None, :, 1])
+        d = libm.hypot(w[:, None, 0] - xy[None, :, 0], w[:, None, 1] - xy[None, :, 1])
         d[:, ids.index(j)] = np.inf
         if clutter:
             others = [seen_by[i] for i in ids if i != j]
             pts = np.vstack(others) if others else np.zeros((0, 2))
             if len(pts):
-                dc = np.hypot(w[:, None, 0] - pts[None, :, 0], w[:, None, 1] - pts[None, :, 1])
+                dc = libm.hypot(w[:, None, 0] - pts[None, :, 0], w[:, None, 1] - pts[None, :, 1])
                 d = np.hstack((d, dc))
         gate = np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)
         seen = int(np.sum(d.min(axis=1) <= gate))
@@ -518,7 +518,7 @@ def _round(
         w = ctx.world(a, poses[a])
         if w.shape[0] == 0:
             continue
-        dk = np.hypot(known_xy[None, :, 0] - w[:, None, 0], known_xy[None, :, 1] - w[:, None, 1])
+        dk = libm.hypot(known_xy[None, :, 0] - w[:, None, 0], known_xy[None, :, 1] - w[:, None, 1])
         placed = (dk <= np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)[:, None]).any(axis=1)
         for c in np.flatnonzero(~placed).tolist():  # not a robot already placed
             g = float(v.gate[c])
@@ -552,7 +552,7 @@ def _round(
         # j's clusters k as far from j as the anchor's sighting is from the anchor
         o, ks = np.nonzero(
             np.abs(vj.dist[None, :] - obs_dist[:, None])
-            <= np.hypot(obs_rng[:, None], vj.e_rng[None, :])
+            <= libm.hypot(obs_rng[:, None], vj.e_rng[None, :])
         )
         cand = list(zip(*(x.tolist() for x in (obs[o, 0], obs[o, 1], obs[o, 2], ks)), strict=True))
         if not cand:
@@ -690,14 +690,14 @@ def _could_corroborate(
     theta = pa[:, 2] + bear_a - vj.bear[k_i] + math.pi
     dirw = pa[:, 2] + bear_a
     d = 0.5 * (dist_a + vj.dist[k_i])
-    px, py = pa[:, 0] + d * np.cos(dirw), pa[:, 1] + d * np.sin(dirw)
-    c, s = np.cos(theta), np.sin(theta)
+    px, py = pa[:, 0] + d * libm.cos(dirw), pa[:, 1] + d * libm.sin(dirw)
+    c, s = libm.cos(theta), libm.sin(theta)
     cx, cy = vj.centres[:, 0], vj.centres[:, 1]
     wx = px[:, None] + c[:, None] * cx[None, :] - s[:, None] * cy[None, :]  # (H, m)
     wy = py[:, None] + s[:, None] * cx[None, :] + c[:, None] * cy[None, :]
     H, m = wx.shape
     p, q = _pairs_within(wx, wy, refs, 1.5 * ctx.r)
-    gap = np.hypot(wx.reshape(-1)[p] - refs[q, 0], wy.reshape(-1)[p] - refs[q, 1])
+    gap = libm.hypot(wx.reshape(-1)[p] - refs[q, 0], wy.reshape(-1)[p] - refs[q, 1])
     near = np.zeros(H * m, dtype=bool)
     near[p[gap <= 1.5 * ctx.r]] = True
     near = near.reshape(H, m)
@@ -773,9 +773,9 @@ def _not_refuted(
     theta = np.asarray(wrap_angle(pa[:, 2] + al_a - vj.bear[k_i] + math.pi), dtype=float)
     dirw = pa[:, 2] + al_a
     dist = 0.5 * (u_d + vj.dist[k_i])
-    px, py = pa[:, 0] + dist * np.cos(dirw), pa[:, 1] + dist * np.sin(dirw)
-    dtheta = np.hypot(lat_a, vj.e_lat[k_i]) / np.maximum(u_d, 1e-9)
-    cs, sn = np.cos(theta), np.sin(theta)
+    px, py = pa[:, 0] + dist * libm.cos(dirw), pa[:, 1] + dist * libm.sin(dirw)
+    dtheta = libm.hypot(lat_a, vj.e_lat[k_i]) / np.maximum(u_d, 1e-9)
+    cs, sn = libm.cos(theta), libm.sin(theta)
     cx, cy = vj.centres[:, 0], vj.centres[:, 1]
     wx = px[:, None] + cs[:, None] * cx[None, :] - sn[:, None] * cy[None, :]  # (H, m)
     wy = py[:, None] + sn[:, None] * cx[None, :] + cs[:, None] * cy[None, :]
@@ -795,7 +795,7 @@ def _not_refuted(
     n_ref = ref_xy.shape[0]
     p, q = _pairs_within(wx, wy, ref_xy, 1.5 * r * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN)
     h_p = p // m
-    gap = np.hypot(wx.reshape(-1)[p] - ref_xy[q, 0], wy.reshape(-1)[p] - ref_xy[q, 1])
+    gap = libm.hypot(wx.reshape(-1)[p] - ref_xy[q, 0], wy.reshape(-1)[p] - ref_xy[q, 1])
     tol = np.minimum(1.5 * r, np.sqrt(unc.reshape(-1)[p] ** 2 + ref_g[q] ** 2))
     near = (gap <= tol * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN) & is_ref[h_p, q]
     near &= claim.reshape(-1)[p]
@@ -880,7 +880,9 @@ def _assign(
     nr, ns = score.shape
     feas = np.isfinite(score)
     tie = 1e-3 / (1.0 + nr)
-    gain = np.where(feas, score - tie * np.tanh(qual), 0.0)
+    # tanh by the C library (math.tanh), not numpy's, whose last bits vary by CPU
+    tanh = np.array([math.tanh(v) for v in qual.ravel().tolist()]).reshape(qual.shape)
+    gain = np.where(feas, score - tie * tanh, 0.0)
     big = 1e6
     cost = np.full((nr, ns + nr), big)
     cost[:, :ns] = np.where(feas, -gain, big)
@@ -931,7 +933,7 @@ def _evaluate(
     # swung over its distance, and j's position error
     unc_claim = np.sqrt(vj.gate[others] ** 2 + (dj * dtheta) ** 2 + g_ac**2)
     if others.size and ref_xy.shape[0]:
-        dmat = np.hypot(wj[:, None, 0] - ref_xy[None, :, 0], wj[:, None, 1] - ref_xy[None, :, 1])
+        dmat = libm.hypot(wj[:, None, 0] - ref_xy[None, :, 0], wj[:, None, 1] - ref_xy[None, :, 1])
         tol = np.minimum(1.5 * ctx.r, np.sqrt(unc_claim[:, None] ** 2 + ref_g[None, :] ** 2))
         ratio = dmat / tol
         for p in np.argsort(ratio.min(axis=1)):
@@ -948,7 +950,7 @@ def _evaluate(
     # ...and j's beams must not go through a robot already seen.
     unseen = ref_xy[~used]
     if unseen.shape[0]:
-        d_un = np.hypot(*(unseen - np.array(pose[:2])).T)
+        d_un = libm.hypot(*(unseen - np.array(pose[:2])).T)
         unc_un = np.sqrt(ref_g[~used] ** 2 + (d_un * dtheta) ** 2 + g_ac**2)
         if np.any(ctx.free(j, pose, unseen, unc_un)):
             return None
@@ -988,7 +990,7 @@ def _identify(
         taken: set[int] = set()
         if w.shape[0]:
             # every cluster against every placed robot but i, nearest robot per cluster
-            d = np.hypot(xy[None, :, 0] - w[:, None, 0], xy[None, :, 1] - w[:, None, 1])
+            d = libm.hypot(xy[None, :, 0] - w[:, None, 0], xy[None, :, 1] - w[:, None, 1])
             d[:, col] = np.inf
             nearest = np.argmin(d, axis=1)
             gap = d[np.arange(d.shape[0]), nearest]

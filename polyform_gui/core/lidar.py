@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _lidar
+from . import _lidar, libm
 from .errors import ScenarioError
 from .geometry import TWO_PI, arena_walls, as_rows, ray_disc_distance, ray_segment_distance
 
@@ -157,14 +157,14 @@ class Scan:
         """Hit points of the finite returns in the robot's own frame (eqs. 12-13), (k, 2)."""
         ok = np.isfinite(self.ranges)
         r, a = self.ranges[ok], self.angles[ok]
-        return np.column_stack((r * np.cos(a), r * np.sin(a)))
+        return np.column_stack((r * libm.cos(a), r * libm.sin(a)))
 
     def points(self) -> NDArray[np.float64]:
         """Hit points of the finite returns in the arena frame, (k, 2)."""
         x, y, th = self.pose
         ok = np.isfinite(self.ranges)
         r, a = self.ranges[ok], self.angles[ok] + th
-        return np.column_stack((x + r * np.cos(a), y + r * np.sin(a)))
+        return np.column_stack((x + r * libm.cos(a), y + r * libm.sin(a)))
 
 
 def _as_poses(poses: ArrayLike) -> NDArray[np.float64]:
@@ -201,13 +201,13 @@ def true_ranges(
         wa, wb = arena_walls(*arena)
         ang = p[idx, 2:3] + local[None, :]
         o = np.broadcast_to(p[idx, None, :2], ang.shape + (2,))[outside]
-        u = np.column_stack((np.cos(ang[outside]), np.sin(ang[outside])))
+        u = np.column_stack((libm.cos(ang[outside]), libm.sin(ang[outside])))
         out_r[outside] = ray_segment_distance(o, u, wa, wb).min(axis=1)
     out_t = np.where(np.isfinite(out_r), WALL, NO_RETURN).astype(np.int64)
     if obstacles is not None and not obstacles.empty:
         ang = p[idx, 2:3] + local[None, :]
         o = np.repeat(p[idx, :2], local.shape[0], axis=0)
-        u = np.column_stack((np.cos(ang).reshape(-1), np.sin(ang).reshape(-1)))
+        u = np.column_stack((libm.cos(ang).reshape(-1), libm.sin(ang).reshape(-1)))
         t_obs = obstacle_ranges(o, u, obstacles).reshape(out_r.shape)
         closer = t_obs < out_r
         out_r[closer] = t_obs[closer]

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import libm
 from .errors import ScenarioError
 
 FloatArray = NDArray[np.float64]
@@ -168,7 +169,7 @@ def point_segment_distance(xy: ArrayLike, seg: ArrayLike) -> FloatArray:
     ap = p[:, None, :] - a[None, :, :]
     t = np.clip((ap * ab[None]).sum(axis=2) / l2[None], 0.0, 1.0)
     d = ap - t[..., None] * ab[None]
-    return np.hypot(d[..., 0], d[..., 1])
+    return libm.hypot(d[..., 0], d[..., 1])
 
 
 def inside_polygon(xy: ArrayLike, points: ArrayLike) -> NDArray[np.bool_]:
@@ -288,7 +289,7 @@ class ObstacleField:
         out = np.full(p.shape[0], np.inf)
         if len(self.circles):
             c = self.circles
-            d = np.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
+            d = libm.hypot(p[:, None, 0] - c[None, :, 0], p[:, None, 1] - c[None, :, 1])
             out = np.minimum(out, (d - c[None, :, 2]).min(axis=1))
         if len(self.segments):
             out = np.minimum(out, point_segment_distance(p, self.segments).min(axis=1))
@@ -316,7 +317,7 @@ class ObstacleField:
         if len(self.circles):
             c = self.circles
             rel = p[:, None, :] - c[None, :, :2]
-            d = np.hypot(rel[..., 0], rel[..., 1])
+            d = libm.hypot(rel[..., 0], rel[..., 1])
             gap = d - c[None, :, 2]
             j = np.argmin(gap, axis=1)
             rows = np.arange(p.shape[0])
@@ -331,7 +332,7 @@ class ObstacleField:
                 (ap * ab[None]).sum(axis=2) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0, 1
             )
             rel = ap - u[..., None] * ab[None]
-            d = np.hypot(rel[..., 0], rel[..., 1])
+            d = libm.hypot(rel[..., 0], rel[..., 1])
             j = np.argmin(d, axis=1)
             rows = np.arange(p.shape[0])
             closer = (d[rows, j] < best) & (d[rows, j] > 1e-12)
@@ -433,7 +434,7 @@ def core_distance(a: Obstacle, b: Obstacle) -> float:
         and isinstance(pb, np.ndarray)
         and (pb.shape == (2,))
     ):
-        d = float(np.hypot(*(pa - pb)))
+        d = float(libm.hypot(*(pa - pb)))
     elif isinstance(pa, np.ndarray) and pa.shape == (2,):
         d = _point_to(pa, b)
     elif isinstance(pb, np.ndarray) and pb.shape == (2,):
@@ -550,7 +551,7 @@ def polygon_problem(points: Sequence[Sequence[float]]) -> str:
         return f"has {n} points; a polygon needs at least 3"
     p = np.array(points, dtype=float)
     e = np.hstack((p, np.roll(p, -1, axis=0)))
-    length = np.hypot(e[:, 2] - e[:, 0], e[:, 3] - e[:, 1])
+    length = libm.hypot(e[:, 2] - e[:, 0], e[:, 3] - e[:, 1])
     if (length < 1e-9).any():
         k = int(np.argmax(length < 1e-9))
         return f"points {k} and {(k + 1) % n} are the same point"

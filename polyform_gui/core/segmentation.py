@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _segmentation
+from . import _segmentation, libm
 from .beamline import paper_centre
 from .lidar import Scan
 
@@ -51,7 +51,7 @@ class Cluster:
     def points(self) -> NDArray[np.float64]:
         """Hit points (eqs. 12-13), (n_hits, 2)."""
         return np.column_stack(
-            (self.ranges * np.cos(self.angles), self.ranges * np.sin(self.angles))
+            (self.ranges * libm.cos(self.angles), self.ranges * libm.sin(self.angles))
         )
 
     @property
@@ -112,14 +112,14 @@ def _centre(
     if ranges.shape[0] < 3:
         # 1-2 hits do not pin a circle down against noise; keep the paper's estimate
         return paper
-    pts = np.column_stack((ranges * np.cos(angles), ranges * np.sin(angles)))
+    pts = np.column_stack((ranges * libm.cos(angles), ranges * libm.sin(angles)))
     c = _fit_centre(pts, radius, paper)
     # The visible arc faces the scanner, so the centre lies beyond every hit; a fit that
     # flipped to the near side (flat, noisy arc) or wandered off is not a disc centre.
     if (
         not np.all(np.isfinite(c))
-        or np.hypot(*c) < ranges.max()
-        or np.hypot(*(c - paper)) > (2.0 * radius)
+        or libm.hypot(*c) < ranges.max()
+        or libm.hypot(*(c - paper)) > (2.0 * radius)
     ):
         return paper
     return c
@@ -193,7 +193,7 @@ def _douglas_peucker(pts: NDArray[np.float64], eps: NDArray[np.float64]) -> list
         L = math.hypot(*ab)
         mid = pts[i + 1 : j]
         if L < 1e-12:
-            dev = np.hypot(*(mid - a).T)
+            dev = libm.hypot(*(mid - a).T)
         else:
             dev = np.abs(ab[0] * (mid[:, 1] - a[1]) - ab[1] * (mid[:, 0] - a[0])) / L
         m = int(np.argmax(dev - eps[i + 1 : j]))
@@ -263,8 +263,8 @@ def segment_scan(
     if fi.size == 0:
         return []
     pts_all = np.zeros((n, 2))
-    pts_all[fin, 0] = r_all[fin] * np.cos(a_all[fin])
-    pts_all[fin, 1] = r_all[fin] * np.sin(a_all[fin])
+    pts_all[fin, 0] = r_all[fin] * libm.cos(a_all[fin])
+    pts_all[fin, 1] = r_all[fin] * libm.sin(a_all[fin])
     sig = np.where(fin, _sigma(np.where(fin, r_all, 0.0), range_noise, range_floor), np.inf)
 
     # 1. runs, cyclically
@@ -323,7 +323,7 @@ def segment_scan(
             if _extent(pts_all[sub]) <= tol_len(sub):
                 out.append(sub)
                 continue
-            steps = np.hypot(*np.diff(pts_all[sub], axis=0).T)
+            steps = libm.hypot(*np.diff(pts_all[sub], axis=0).T)
             cut = int(np.argmax(steps)) + 1
             out += split(sub[:cut]) + split(sub[cut:])
         return out
