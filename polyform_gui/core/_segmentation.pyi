@@ -35,3 +35,20 @@ def discs(
     NDArray[np.float64],
     NDArray[np.float64],
 ]: ...
+def segment(
+    r_all: NDArray[np.float64],
+    a_all: NDArray[np.float64],
+    radius: float,
+    range_noise: float,
+    range_floor: float,
+    max_gap: int,
+    dropout: float,
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.int64],
+    NDArray[np.bool_],
+    NDArray[np.float64],
+    NDArray[np.float64],
+]: ...

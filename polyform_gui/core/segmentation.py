@@ -147,17 +147,6 @@ def _extent(pts: NDArray[np.float64]) -> float:
     return float(_segmentation._extent(np.ascontiguousarray(pts, dtype=np.float64)))
 
 
-def _tls_line(pts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Total-least-squares line through points: (centroid, unit normal)."""
-    m = pts.mean(axis=0)
-    return m, _scatter(pts - m)[1]
-
-
-def _line_dev(pts: NDArray[np.float64], m: NDArray[np.float64], nrm: NDArray[np.float64]) -> float:
-    """Largest distance of the points from the line (m, nrm)."""
-    return float(np.abs((pts - m) @ nrm).max())
-
-
 def _line_rms(pts: NDArray[np.float64]) -> float:
     """RMS distance to the total-least-squares line."""
     lam, _ = _scatter(pts - pts.mean(axis=0))
@@ -178,29 +167,6 @@ def _scatter(q: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
         v = np.array([syy - lam, -sxy])
     norm = math.hypot(v[0], v[1])
     return lam, (v / norm if norm > 0 else np.array([0.0, 1.0]))
-
-
-def _douglas_peucker(pts: NDArray[np.float64], eps: NDArray[np.float64]) -> list[int]:
-    """Vertex indices of the iterative end-point fit; eps is a per-point tolerance."""
-    keep = {0, pts.shape[0] - 1}
-    stack = [(0, pts.shape[0] - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j - i < 2:
-            continue
-        a, b = pts[i], pts[j]
-        ab = b - a
-        L = math.hypot(*ab)
-        mid = pts[i + 1 : j]
-        if L < 1e-12:
-            dev = libm.hypot(*(mid - a).T)
-        else:
-            dev = np.abs(ab[0] * (mid[:, 1] - a[1]) - ab[1] * (mid[:, 0] - a[0])) / L
-        m = int(np.argmax(dev - eps[i + 1 : j]))
-        if dev[m] > eps[i + 1 + m]:
-            keep.add(i + 1 + m)
-            stack += [(i, i + 1 + m), (i + 1 + m, j)]
-    return sorted(keep)
 
 
 def segment_scan(
@@ -257,118 +223,40 @@ def segment_scan(
         raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
     r_all = np.asarray(scan.ranges, dtype=float)
     a_all = np.asarray(scan.angles, dtype=float)
-    n = r_all.shape[0]
-    fin = np.isfinite(r_all)
-    fi = np.flatnonzero(fin)
-    if fi.size == 0:
-        return []
-    pts_all = np.zeros((n, 2))
-    pts_all[fin, 0] = r_all[fin] * libm.cos(a_all[fin])
-    pts_all[fin, 1] = r_all[fin] * libm.sin(a_all[fin])
-    sig = np.where(fin, _sigma(np.where(fin, r_all, 0.0), range_noise, range_floor), np.inf)
-
-    # 1. runs, cyclically
-    nxt = np.roll(fi, -1)
-    gap = (nxt - fi) % n
-    gap[gap == 0] = n  # a single return is its own neighbour
-    dr = np.abs(r_all[nxt] - r_all[fi])
-    jump = radius + 3.0 * math.sqrt(2.0) * np.maximum(sig[fi], sig[nxt])
-    holes = gap > max_gap + 1
-    if dropout > 0.0:
-        arc = gap * (2.0 * math.pi / n) * np.minimum(r_all[fi], r_all[nxt])
-        holes &= arc > 2.0 * radius
-    brk = holes | (dr > jump)
-    if not brk.any():
-        brk[int(np.argmax(dr))] = True  # a closed ring of returns: open it at its widest step
-    first = int(np.flatnonzero(brk)[0])
-    order = np.roll(fi, -(first + 1))
-    brk = np.roll(brk, -(first + 1))
-    ends = np.flatnonzero(brk)
-    runs: list[NDArray[np.int64]] = []
-    start = 0
-    for e in ends.tolist():
-        runs.append(order[start : e + 1])
-        start = e + 1
-
-    def tol_len(idx: NDArray[np.int64]) -> float:
-        return 2.0 * radius + 3.0 * math.sqrt(2.0) * float(sig[idx].max())
-
-    # 2. pieces no longer than a robot
-    def split(idx: NDArray[np.int64]) -> list[NDArray[np.int64]]:
-        pts = pts_all[idx]
-        if _extent(pts) <= tol_len(idx):
-            return [idx]
-        if dropout > 0.0:
-            apart = _discs_apart(idx)
-            if apart:
-                return apart
-        verts = _douglas_peucker(pts, 3.0 * sig[idx])
-        wall = np.zeros(idx.shape[0], dtype=bool)
-        seg = np.full(idx.shape[0], -1)
-        lines: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
-        for i, j in zip(verts[:-1], verts[1:], strict=True):
-            if math.hypot(*(pts[j] - pts[i])) > tol_len(idx[i : j + 1]):
-                wall[i : j + 1] = True
-                seg[i : j + 1] = len(lines)
-                lines.append(_tls_line(pts[i : j + 1]))
-        out: list[NDArray[np.int64]] = []
-        for grp in _true_runs(~wall):
-            # A short piece between (or next to) wall pieces and on their line is the
-            # wall too: noise spikes make the end-point fit cut a wall into short bits.
-            nbr = {int(seg[q]) for q in (grp[0] - 1, grp[-1] + 1) if 0 <= q < seg.shape[0]}
-            lim = 4.0 * float(sig[idx[grp]].max())
-            if any(_line_dev(pts[grp], *lines[t]) <= lim for t in nbr if t >= 0):
-                continue
-            sub = idx[grp]
-            if _extent(pts_all[sub]) <= tol_len(sub):
-                out.append(sub)
-                continue
-            steps = libm.hypot(*np.diff(pts_all[sub], axis=0).T)
-            cut = int(np.argmax(steps)) + 1
-            out += split(sub[:cut]) + split(sub[cut:])
-        return out
-
-    def _discs_apart(idx: NDArray[np.int64]) -> list[NDArray[np.int64]]:
-        """A run longer than a robot that holds bridged holes, cut at the holes whose two
-        sides cannot be one robot (together longer than one), when every part left is a
-        disc: robots side by side with a gap between them that met nothing within the
-        range. Seen as one run they can be straight within the noise, and would go as a
-        wall. Every part must be a disc of 3 returns or more and no longer than a robot;
-        empty when that is not what the run is (a wall with dropped returns)."""
-        cuts = np.flatnonzero(np.diff(idx) % n > max_gap + 1) + 1
-        if cuts.size == 0:
-            return []
-        parts = np.split(idx, cuts)
-        groups = [parts[0]]
-        for part in parts[1:]:
-            both = np.concatenate((groups[-1], part))
-            if _extent(pts_all[both]) <= tol_len(both):
-                groups[-1] = both  # one robot with returns dropped inside: keep it whole
-            else:
-                groups.append(part)
-        if len(groups) < 2 or min(g.shape[0] for g in groups) < 3:
-            return []  # 1-2 returns tell a disc from a bit of wall too weakly
-        if any(_extent(pts_all[g]) > tol_len(g) for g in groups):
-            return []  # a part longer than a robot (two touching, a wall): step 2 as ever
-        flat, (code, lo, hi, _, rms, _) = _disc_test(groups, r_all, a_all, pts_all, sig, radius)
-        for p in range(len(groups)):
-            # a disc, and curved like one whatever its neighbours read: the holes beside
-            # it read as beyond it, which a bit of wall between dropped returns does too
-            if code[p] == 0 or _straight(pts_all[flat[lo[p] : hi[p]]], float(rms[p])):
-                return []
-        return groups
-
-    pieces = [p for run in runs for p in split(run)]
-
-    # 3. keep the pieces that look like a disc
-    return _keep_discs(pieces, r_all, a_all, pts_all, sig, radius, estimator)
-
-
-def _true_runs(mask: NDArray[np.bool_]) -> list[NDArray[np.int64]]:
-    """Index arrays of the maximal runs of True in a 1-D mask."""
-    m = np.concatenate(([False], mask, [False]))
-    d = np.flatnonzero(np.diff(m.astype(np.int8)))
-    return [np.arange(s, e) for s, e in zip(d[::2], d[1::2], strict=True)]
+    # steps 1-3, compiled: `_segmentation.segment`
+    pts_all, order, beg, end, partial, fit, resid = _segmentation.segment(
+        r_all,
+        a_all,
+        float(radius),
+        float(range_noise),
+        float(range_floor),
+        int(max_gap),
+        float(dropout),
+    )
+    clusters: list[Cluster] = []
+    for c, (b, e) in enumerate(zip(beg.tolist(), end.tolist(), strict=True)):
+        idx = order[b:e]
+        rr, aa = r_all[idx], a_all[idx]
+        if estimator == "fit":
+            centre, residual = (float(fit[c, 0]), float(fit[c, 1])), float(resid[c])
+        else:
+            cc = _centre(rr, aa, radius, estimator)
+            centre, residual = (
+                (float(cc[0]), float(cc[1])),
+                _rms_to_circle(pts_all[idx], cc, radius),
+            )
+        clusters.append(
+            Cluster(
+                beam_indices=idx.copy(),
+                ranges=rr,
+                angles=aa,
+                centre_local=centre,
+                residual=residual,
+                n_hits=int(idx.shape[0]),
+                partial=bool(partial[c]),
+            )
+        )
+    return clusters
 
 
 def _straight(pts: NDArray[np.float64], rms: float) -> bool:
