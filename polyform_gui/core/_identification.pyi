@@ -85,3 +85,12 @@ def beams_through_references(
 def pairs_within(
     px: NDArray[np.float64], py: NDArray[np.float64], refs: NDArray[np.float64], radius: float
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]: ...
+def refine(
+    p0: NDArray[np.float64],
+    w_b: NDArray[np.float64],
+    s_b: NDArray[np.float64],
+    pm: NDArray[np.float64],
+    q: NDArray[np.float64],
+    s_s: NDArray[np.float64],
+    radius: float,
+) -> tuple[NDArray[np.float64], float] | None: ...

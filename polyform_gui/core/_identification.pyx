@@ -14,10 +14,14 @@ import numpy as np
 cimport cython
 cimport numpy as cnp
 from libc.math cimport (
-    INFINITY, M_PI, asin, atan2, ceil, copysign, fabs, floor, fmod, hypot, isfinite, rint, sin,
-    sqrt,
+    INFINITY, M_PI, NAN, asin, atan2, ceil, copysign, cos, fabs, floor, fmod, hypot, isfinite,
+    rint, sin, sqrt,
 )
 from libc.stdint cimport int64_t
+from scipy.linalg.cython_blas cimport ddot
+from scipy.linalg.cython_lapack cimport dgelsd
+
+from polyform_gui.core._segmentation cimport np_mean_c, py_hypot
 
 cnp.import_array()
 
@@ -267,6 +271,134 @@ cdef tuple pairs_within_c(
                         m += 1
                     q = nxt[q]
     return out_p_a[:m].copy(), out_q_a[:m].copy()
+
+
+# --------------------------------------------------------------------------- refinement
+
+
+cdef inline double _dot(const double* x, const double* y, int n) noexcept nogil:
+    """numpy's ``x @ y`` of two contiguous vectors: ddot, added to 0."""
+    cdef int one = 1
+    return 0.0 + ddot(&n, <double*>x, &one, <double*>y, &one)
+
+
+@cython.cdivision(True)
+cdef int refine_c(
+    double* p, const double* w_b, const double* s_b, Py_ssize_t nb, const double* pm,
+    const double* q, const double* s_s, Py_ssize_t ns, double radius, double* res_out,
+    double* work, int* iwork, int lwork,
+) except -1 nogil:
+    """`identification._refine`'s weighted least squares of a pose ``p`` (3, in place,
+    its heading not wrapped) over nb sightings of it (world points ``w_b``, sigmas
+    ``s_b``) and ns sightings by it (``q`` in its frame of the robots at ``pm``, sigmas
+    ``s_s``): ten Gauss-Newton steps at most, each solved as numpy's lstsq solves it
+    (LAPACK dgelsd, m = 2 (nb + ns) >= 4 rows). Returns 1 with the RMS error in
+    ``res_out``, or 0 when the pose wandered more than ``radius`` off (or is not
+    finite). ``work`` holds 9 m + 3 + ``lwork`` doubles, ``lwork`` and ``iwork`` as
+    dgelsd's workspace query asks."""
+    cdef int m = <int>(2 * nb + 2 * ns), n3 = 3, one = 1, ldb, rank, info
+    cdef Py_ssize_t i, r, it
+    cdef double* J = work  # (m, 3) in column-major order, as LAPACK takes it
+    cdef double* A = work + 3 * m
+    cdef double* B = work + 6 * m
+    cdef double* res = work + 7 * m
+    cdef double* sv = work + 8 * m
+    cdef double* err = work + 8 * m + 3
+    cdef double* lw = work + 9 * m + 3
+    cdef double p0x = p[0], p0y = p[1], cs, sn, d0, d1, rcond, e
+    ldb = m if m > 3 else 3
+    rcond = 2.220446049250313e-16 * <double>(m if m > 3 else 3)  # numpy's eps max(m, n)
+    for i in range(3 * m):
+        J[i] = 0.0
+    for i in range(nb):
+        J[2 * i] = 1.0 / s_b[i]  # column 0, row 2 i
+        J[m + 2 * i + 1] = 1.0 / s_b[i]  # column 1, row 2 i + 1
+    for it in range(10):
+        for i in range(nb):
+            res[2 * i] = (p[0] - w_b[2 * i]) / s_b[i]
+            res[2 * i + 1] = (p[1] - w_b[2 * i + 1]) / s_b[i]
+        cs = cos(p[2])
+        sn = sin(p[2])
+        for i in range(ns):
+            d0 = pm[2 * i] - p[0]
+            d1 = pm[2 * i + 1] - p[1]
+            r = 2 * nb + 2 * i
+            J[r] = -cs / s_s[i]
+            J[m + r] = -sn / s_s[i]
+            J[2 * m + r] = (-sn * d0 + cs * d1) / s_s[i]
+            J[r + 1] = sn / s_s[i]
+            J[m + r + 1] = -cs / s_s[i]
+            J[2 * m + r + 1] = (-cs * d0 - sn * d1) / s_s[i]
+            res[r] = (cs * d0 + sn * d1 - q[2 * i]) / s_s[i]
+            res[r + 1] = (-sn * d0 + cs * d1 - q[2 * i + 1]) / s_s[i]
+        for i in range(3 * m):
+            A[i] = J[i]
+        for i in range(m):
+            B[i] = -res[i]
+        dgelsd(&m, &n3, &one, A, &m, B, &ldb, sv, &rcond, &rank, lw, &lwork, iwork, &info)
+        if info != 0:
+            with gil:
+                raise np.linalg.LinAlgError("SVD did not converge in Linear Least Squares")
+        p[0] = p[0] + B[0]
+        p[1] = p[1] + B[1]
+        p[2] = p[2] + B[2]
+        if _dot(B, B, 3) < 1e-18:
+            break
+    # a refinement that wanders off means the sightings disagree: keep the matched pose
+    if not (isfinite(p[0]) and isfinite(p[1]) and isfinite(p[2])):
+        return 0
+    # (math.hypot, as the numpy code this stands for had it: `_segmentation.py_hypot`)
+    if py_hypot(p[0] - p0x, p[1] - p0y) > radius:
+        return 0
+    for i in range(nb):
+        err[i] = py_hypot(p[0] - w_b[2 * i], p[1] - w_b[2 * i + 1])
+    cs = cos(p[2])
+    sn = sin(p[2])
+    for i in range(ns):
+        d0 = pm[2 * i] - p[0]
+        d1 = pm[2 * i + 1] - p[1]
+        err[nb + i] = py_hypot(cs * d0 + sn * d1 - q[2 * i], -sn * d0 + cs * d1 - q[2 * i + 1])
+    for i in range(nb + ns):
+        e = err[i]
+        err[i] = e * e
+    res_out[0] = sqrt(np_mean_c(err, nb + ns))
+    return 1
+
+
+def refine(p0, w_b, s_b, pm, q, s_s, double radius):
+    """`identification._refine`'s least squares from pose ``p0`` over the sightings of
+    the robot (world points ``w_b`` (nb, 2), sigmas ``s_b``) and by it (``q`` (ns, 2) in
+    its frame of the robots at ``pm``, sigmas ``s_s``): ``(pose, rms)``, the pose's
+    heading not wrapped, or None when the pose wandered more than ``radius`` off."""
+    p = np.array(p0, dtype=np.float64).reshape(-1)
+    cdef const double[:, ::1] wv = _c_f64(w_b, 2)
+    cdef const double[::1] sbv = _c_f64(s_b, 1)
+    cdef const double[:, ::1] pmv = _c_f64(pm, 2)
+    cdef const double[:, ::1] qv = _c_f64(q, 2)
+    cdef const double[::1] ssv = _c_f64(s_s, 1)
+    cdef double[::1] pv = p
+    cdef Py_ssize_t nb = wv.shape[0], ns = qv.shape[0]
+    cdef int m = <int>(2 * (nb + ns)), n3 = 3, one = 1, lwork = -1, ldb, rank, info, niw
+    cdef double query, rcond, res = NAN
+    cdef int iquery
+    if pv.shape[0] != 3 or wv.shape[1] != 2 or pmv.shape[0] != ns or qv.shape[1] != 2:
+        raise ValueError("refine: a pose (3), and (n, 2) sightings")
+    if sbv.shape[0] != nb or ssv.shape[0] != ns or m < 3:
+        raise ValueError("refine: one sigma per sighting, and two sightings at least")
+    ldb = m
+    rcond = 2.220446049250313e-16 * <double>m
+    cdef double dummy[4]
+    dgelsd(&m, &n3, &one, dummy, &m, dummy, &ldb, dummy, &rcond, &rank, &query, &lwork,
+           &iquery, &info)
+    lwork = <int>query
+    niw = iquery if iquery > 1 else 1
+    cdef double[::1] work = np.empty(lwork + 9 * m + 3)
+    cdef int[::1] iwork = np.empty(niw, dtype=np.intc)
+    ok = refine_c(
+        &pv[0], &wv[0, 0] if nb else NULL, &sbv[0] if nb else NULL, nb, &pmv[0, 0], &qv[0, 0],
+        &ssv[0], ns, radius, &res, &work[0], &iwork[0], lwork,
+    )
+    return (p, res) if ok else None
 
 
 # --------------------------------------------------------------------------- Python

@@ -1044,44 +1044,22 @@ def _refine(
     p0 = np.array(poses[j], dtype=float)
     if not sees or len(seen_by) + len(sees) < 2:
         return poses[j], float("nan")
-    p = p0.copy()
     # the rows: two per sighting of j (x, y of j against where i saw it), then two per
-    # sighting by j (where j sees m against where m is, in j's frame), each over sigma
-    nb = len(seen_by)
-    w_b = np.array([w for w, _ in seen_by], dtype=float).reshape(-1, 2)
-    s_b = np.array([s for _, s in seen_by], dtype=float)
-    pm = np.array([m for m, _, _ in sees], dtype=float).reshape(-1, 2)
-    q = np.array([c for _, c, _ in sees], dtype=float).reshape(-1, 2)
-    s_s = np.array([s for _, _, s in sees], dtype=float)
-    J = np.zeros((2 * nb + 2 * len(sees), 3))
-    J[0 : 2 * nb : 2, 0] = 1.0 / s_b
-    J[1 : 2 * nb : 2, 1] = 1.0 / s_b
-    res = np.empty(J.shape[0])
-    for _ in range(10):
-        res[0 : 2 * nb : 2] = (p[0] - w_b[:, 0]) / s_b
-        res[1 : 2 * nb : 2] = (p[1] - w_b[:, 1]) / s_b
-        cs, s_ = math.cos(p[2]), math.sin(p[2])
-        d0, d1 = pm[:, 0] - p[0], pm[:, 1] - p[1]
-        J[2 * nb :: 2, 0], J[2 * nb :: 2, 1] = -cs / s_s, -s_ / s_s
-        J[2 * nb :: 2, 2] = (-s_ * d0 + cs * d1) / s_s
-        J[2 * nb + 1 :: 2, 0], J[2 * nb + 1 :: 2, 1] = s_ / s_s, -cs / s_s
-        J[2 * nb + 1 :: 2, 2] = (-cs * d0 - s_ * d1) / s_s
-        res[2 * nb :: 2] = (cs * d0 + s_ * d1 - q[:, 0]) / s_s
-        res[2 * nb + 1 :: 2] = (-s_ * d0 + cs * d1 - q[:, 1]) / s_s
-        step, *_ = np.linalg.lstsq(J, -res, rcond=None)
-        p += step
-        if float(step @ step) < 1e-18:
-            break
-    # a refinement that wanders off means the sightings disagree: keep the matched pose
-    if not np.all(np.isfinite(p)) or math.hypot(*(p[:2] - p0[:2])) > ctx.r:
+    # sighting by j (where j sees m against where m is, in j's frame), each over sigma;
+    # Gauss-Newton solved as numpy's lstsq solves it, compiled (`_identification.refine`)
+    got = _identification.refine(
+        p0,
+        np.array([w for w, _ in seen_by], dtype=float).reshape(-1, 2),
+        np.array([s for _, s in seen_by], dtype=float),
+        np.array([m for m, _, _ in sees], dtype=float).reshape(-1, 2),
+        np.array([c for _, c, _ in sees], dtype=float).reshape(-1, 2),
+        np.array([s for _, _, s in sees], dtype=float),
+        float(ctx.r),
+    )
+    if got is None:  # a refinement that wanders off: the sightings disagree
         return poses[j], float("nan")
-    errs = [math.hypot(*(p[:2] - w)) for w, _ in seen_by]
-    cs, s_ = math.cos(p[2]), math.sin(p[2])
-    for pm, q, _ in sees:
-        d = pm - p[:2]
-        errs.append(math.hypot(cs * d[0] + s_ * d[1] - q[0], -s_ * d[0] + cs * d[1] - q[1]))
-    out = (float(p[0]), float(p[1]), float(wrap_angle(p[2])))
-    return out, float(np.sqrt(np.mean(np.square(errs))))
+    p, res = got
+    return (float(p[0]), float(p[1]), float(wrap_angle(p[2]))), float(res)
 
 
 def _matrices(
