@@ -37,9 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial import cKDTree
 
-from . import _identification, libm
+from . import _identification
 from .geometry import wrap_angle
 from .lidar import Scan
 from .segmentation import (
@@ -47,7 +46,6 @@ from .segmentation import (
     RANGE_FLOOR,
     RANGE_NOISE,
     Cluster,
-    _sigma,
     segment_scan,
 )
 
@@ -117,15 +115,6 @@ class _View:
 
 
 @dataclass
-class _Spot:
-    """A robot seen by an anchor and not yet identified."""
-
-    xy: NDArray[np.float64]
-    obs: list[tuple[int, int]]  # (anchor robot, its cluster index)
-    gate: float
-
-
-@dataclass
 class _Hyp:
     score: int
     quality: float  # smaller is better, tie-break only
@@ -136,37 +125,46 @@ class _Hyp:
     weak: bool = False  # the distance match uses a partly hidden cluster
 
 
-def _error_bounds(
+def _view(
+    scan: Scan,
     cl: Sequence[Cluster],
     radius: float,
-    step: float,
     estimator: str,
     range_noise: float,
     range_floor: float,
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Bounds (about 4 sigma) on each centre estimate's error along and across the beam.
+) -> _View:
+    """One robot's clusters as arrays, with bounds (about 4 sigma) on each centre
+    estimate's error along and across the beam (`_identification.view_arrays`).
 
     Measured on simulated sweeps: a fit to 3+ hits is off by at most ~4 sigma of a
     range reading. The paper's estimate is off sideways by up to half a step (the shortest
     beam need not point at the centre, eqs. 20-21) and too far by the matching sagitta;
     with 1-2 hits the one beam may graze the disc anywhere, up to r either way.
     """
-    if not cl:
-        return np.zeros(0), np.zeros(0)
-    cen = np.array([c.centre_local for c in cl], dtype=float)
-    D = libm.hypot(cen[:, 0], cen[:, 1])
-    sig = _sigma(D, range_noise, range_floor)
-    n = np.array([c.n_hits for c in cl])
-    part = np.array([c.partial for c in cl], dtype=bool)
-    half_w = libm.arcsin(np.minimum(1.0, radius / np.maximum(D, radius)))
-    eps = np.where(n < 3, np.minimum(half_w, step), 0.5 * step)  # shortest beam's offset
-    sag = np.minimum(radius, D**2 * eps**2 / (2.0 * radius))
-    lat = np.minimum(radius, D * eps)
-    p_rng, p_lat = sag + 3.0 * sig, np.where(part, np.maximum(lat, 0.6 * radius), lat) + 5.0 * sig
-    if estimator == "paper":
-        return p_rng, p_lat
-    fit = n >= 3
-    return np.where(fit, 4.0 * sig, p_rng), np.where(fit, 4.0 * sig, p_lat)
+    cen = np.array([c.centre_local for c in cl], dtype=float).reshape(-1, 2)
+    partial = np.array([c.partial for c in cl], dtype=bool)
+    n_hits = np.array([c.n_hits for c in cl], dtype=np.int64)
+    dist, bear, e_rng, e_lat, gate = _identification.view_arrays(
+        cen,
+        n_hits,
+        partial.view(np.uint8),
+        float(radius),
+        float(scan.step_rad),
+        estimator == "paper",
+        float(range_noise),
+        float(range_floor),
+    )
+    return _View(
+        centres=cen,
+        dist=dist,
+        bear=bear,
+        e_rng=e_rng,
+        e_lat=e_lat,
+        gate=gate,
+        partial=partial,
+        n_hits=n_hits,
+        scan=scan,
+    )
 
 
 def localize(
@@ -211,23 +209,10 @@ def localize(
         )
         for s in scans
     )
-    views = []
-    for s, cl in zip(scans, clusters, strict=True):
-        cen = np.array([c.centre_local for c in cl], dtype=float).reshape(-1, 2)
-        e_rng, e_lat = _error_bounds(cl, radius, s.step_rad, estimator, range_noise, range_floor)
-        views.append(
-            _View(
-                centres=cen,
-                dist=libm.hypot(cen[:, 0], cen[:, 1]),
-                bear=libm.arctan2(cen[:, 1], cen[:, 0]),
-                e_rng=e_rng,
-                e_lat=e_lat,
-                gate=np.minimum(libm.hypot(e_rng, e_lat), 1.5 * radius),
-                partial=np.array([c.partial for c in cl], dtype=bool),
-                n_hits=np.array([c.n_hits for c in cl], dtype=np.int64),
-                scan=s,
-            )
-        )
+    views = [
+        _view(s, cl, radius, estimator, range_noise, range_floor)
+        for s, cl in zip(scans, clusters, strict=True)
+    ]
     ctx = _Context(views, radius, range_noise, range_floor)
 
     poses: dict[int, tuple[float, float, float]] = {0: lp}  # type: ignore[dict-item]
@@ -293,6 +278,15 @@ class _Context:
         self.flat_bear = np.concatenate([v.bear for v in views])
         self.flat_lat = np.concatenate([v.e_lat for v in views])
         self.flat_gate = np.concatenate([v.gate for v in views])
+        self.flat_cen = np.ascontiguousarray(
+            np.concatenate([v.centres for v in views]).reshape(-1, 2), dtype=np.float64
+        )
+        self.flat_partial = np.concatenate([v.partial for v in views]).astype(np.uint8)
+        self.flat_nhits = np.concatenate([v.n_hits for v in views]).astype(np.int64)
+        # each view's clusters nearest first (numpy's argsort, ties as it breaks them)
+        self.dist_order = np.concatenate(
+            [np.argsort(v.dist) for v in views] + [np.zeros(0, dtype=np.int64)]
+        ).astype(np.int64)
         self._world: dict[int, tuple[tuple[float, float, float], NDArray[np.float64]]] = {}
 
     def world(self, i: int, pose: tuple[float, float, float]) -> NDArray[np.float64]:
@@ -475,26 +469,23 @@ def _unexplained(
     ``clutter`` a cluster landing on another placed robot's cluster (a thing both saw:
     an obstacle stands still and looks the same from everywhere) is explained too."""
     ids = sorted(poses)
-    xy = np.array([poses[i][:2] for i in ids], dtype=float)
-    seen_by = {i: ctx.world(i, poses[i]) for i in ids} if clutter else {}
+    cand = [j for j in sorted(found) if ctx.views[j].centres.shape[0] >= UNEXPLAINED_LIMIT]
+    if not cand:
+        return []
+    seen = _identification.unexplained_counts(
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_gate,
+        np.asarray(ids, dtype=np.int64),
+        np.array([poses[i] for i in ids], dtype=float).reshape(-1, 3),
+        np.array([ids.index(j) for j in cand], dtype=np.int64),
+        bool(clutter),
+        ctx.r,
+    ).tolist()
     out = []
-    for j in sorted(found):
-        v = ctx.views[j]
-        m = v.centres.shape[0]
-        if m < UNEXPLAINED_LIMIT:
-            continue
-        w = ctx.world(j, poses[j])
-        d = libm.hypot(w[:, None, 0] - xy[None, :, 0], w[:, None, 1] - xy[None, :, 1])
-        d[:, ids.index(j)] = np.inf
-        if clutter:
-            others = [seen_by[i] for i in ids if i != j]
-            pts = np.vstack(others) if others else np.zeros((0, 2))
-            if len(pts):
-                dc = libm.hypot(w[:, None, 0] - pts[None, :, 0], w[:, None, 1] - pts[None, :, 1])
-                d = np.hstack((d, dc))
-        gate = np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)
-        seen = int(np.sum(d.min(axis=1) <= gate))
-        if m - seen >= UNEXPLAINED_LIMIT and seen < EXPLAINED_SHARE * m:
+    for j, n_seen in zip(cand, seen, strict=True):
+        m = ctx.views[j].centres.shape[0]
+        if m - n_seen >= UNEXPLAINED_LIMIT and n_seen < EXPLAINED_SHARE * m:
             out.append(j)
     return out
 
@@ -511,38 +502,26 @@ def _round(
         return {}
     known_xy = np.array([poses[i][:2] for i in known], dtype=float)
 
-    # Spots: anchors' clusters that are not a robot already placed, merged across anchors.
-    spots: list[_Spot] = []
-    for a in known:
-        v = ctx.views[a]
-        w = ctx.world(a, poses[a])
-        if w.shape[0] == 0:
-            continue
-        dk = libm.hypot(known_xy[None, :, 0] - w[:, None, 0], known_xy[None, :, 1] - w[:, None, 1])
-        placed = (dk <= np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)[:, None]).any(axis=1)
-        for c in np.flatnonzero(~placed).tolist():  # not a robot already placed
-            g = float(v.gate[c])
-            for s in spots:
-                if math.hypot(*(s.xy - w[c])) <= max(g, s.gate):
-                    s.obs.append((a, c))
-                    break
-            else:
-                spots.append(_Spot(w[c].copy(), [(a, c)], g))
-    if not spots:
+    # Spots: anchors' clusters that are not a robot already placed, merged across anchors;
+    # every anchor's sighting of every spot, (spot, anchor, cluster), spot by spot
+    spot_xy, spot_g, obs = _identification.spots(
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_gate,
+        np.asarray(known, dtype=np.int64),
+        np.array([poses[i] for i in known], dtype=float).reshape(-1, 3),
+        ctx.r,
+    )
+    if spot_xy.shape[0] == 0:
         return {}
-    spot_xy = np.array([s.xy for s in spots])
-    spot_g = np.array([s.gate for s in spots])
+    n_spots = spot_xy.shape[0]
 
     hyps: dict[tuple[int, int], _Hyp] = {}
     # A hypothesis none of whose other sightings can land on any robot seen scores at
     # most 1, below MIN_SCORE: with more than one follower or spot in play it can never
     # be accepted, so a vectorised test finds them first and only the rest are evaluated.
-    prune = not (len(unknown) == 1 and len(spots) == 1)
+    prune = not (len(unknown) == 1 and n_spots == 1)
     refs = np.vstack((known_xy, spot_xy))
-    # every anchor's sighting of every spot, (spot, anchor, cluster), spot by spot
-    obs = np.array([(si, a, c) for si, s in enumerate(spots) for a, c in s.obs], dtype=np.int64)
-    ac = ctx.offset[obs[:, 1]] + obs[:, 2]
-    obs_dist, obs_rng = ctx.flat_dist[ac], ctx.flat_rng[ac]
     feasible: dict[int, list[tuple[int, int, int, int]]] = {}
     evaluated: dict[tuple[int, int, int, int, int], _Hyp | None] = {}  # for `_lone_matches`
     for j in unknown:
@@ -550,11 +529,7 @@ def _round(
         if vj.centres.shape[0] == 0:
             continue
         # j's clusters k as far from j as the anchor's sighting is from the anchor
-        o, ks = np.nonzero(
-            np.abs(vj.dist[None, :] - obs_dist[:, None])
-            <= libm.hypot(obs_rng[:, None], vj.e_rng[None, :])
-        )
-        cand = list(zip(*(x.tolist() for x in (obs[o, 0], obs[o, 1], obs[o, 2], ks)), strict=True))
+        cand = _identification.feasible(ctx.offset, ctx.flat_dist, ctx.flat_rng, obs, j)
         if not cand:
             continue
         feasible[j] = cand
@@ -581,7 +556,7 @@ def _round(
         return _lone_matches(*lone_args) if prune else {}
 
     rows = unknown
-    nr, ns = len(rows), len(spots)
+    nr, ns = len(rows), n_spots
     score = np.full((nr, ns), -np.inf)
     qual = np.zeros((nr, ns))
     for (j, si), h in hyps.items():
@@ -681,28 +656,20 @@ def _could_corroborate(
     """For each hypothesis (spot, anchor a, a's cluster c, j's cluster k) of follower j:
     could one of j's other clusters, carried into the arena with the pose it implies,
     land within 1.5 r (the widest gate `_evaluate` uses) of a robot seen?"""
-    vj = ctx.views[j]
-    arr = np.array([(a, c, k) for _, a, c, k in cand], dtype=np.int64)
-    a_i, c_i, k_i = arr[:, 0], arr[:, 1], arr[:, 2]
-    pa = _pose_table(poses, len(ctx.views))[a_i]
-    ac = ctx.offset[a_i] + c_i
-    dist_a, bear_a = ctx.flat_dist[ac], ctx.flat_bear[ac]
-    theta = pa[:, 2] + bear_a - vj.bear[k_i] + math.pi
-    dirw = pa[:, 2] + bear_a
-    d = 0.5 * (dist_a + vj.dist[k_i])
-    px, py = pa[:, 0] + d * libm.cos(dirw), pa[:, 1] + d * libm.sin(dirw)
-    c, s = libm.cos(theta), libm.sin(theta)
-    cx, cy = vj.centres[:, 0], vj.centres[:, 1]
-    wx = px[:, None] + c[:, None] * cx[None, :] - s[:, None] * cy[None, :]  # (H, m)
-    wy = py[:, None] + s[:, None] * cx[None, :] + c[:, None] * cy[None, :]
-    H, m = wx.shape
-    p, q = _pairs_within(wx, wy, refs, 1.5 * ctx.r)
-    gap = libm.hypot(wx.reshape(-1)[p] - refs[q, 0], wy.reshape(-1)[p] - refs[q, 1])
-    near = np.zeros(H * m, dtype=bool)
-    near[p[gap <= 1.5 * ctx.r]] = True
-    near = near.reshape(H, m)
-    near[np.arange(len(cand)), k_i] = False  # cluster k is the anchor itself
-    return np.asarray(near.any(axis=1))
+    arr = np.array([(a, c, k) for _, a, c, k in cand], dtype=np.int64).reshape(-1, 3)
+    return _identification.could_corroborate(
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_dist,
+        ctx.flat_bear,
+        _pose_table(poses, len(ctx.views)),
+        j,
+        np.ascontiguousarray(arr[:, 0]),
+        np.ascontiguousarray(arr[:, 1]),
+        np.ascontiguousarray(arr[:, 2]),
+        np.ascontiguousarray(refs, dtype=np.float64).reshape(-1, 2),
+        ctx.r,
+    )
 
 
 def _pose_table(poses: dict[int, tuple[float, float, float]], n1: int) -> NDArray[np.float64]:
@@ -733,8 +700,6 @@ def _pairs_within(
 # How much `_not_refuted` widens every bound, so that rounding can never make it refute a
 # hypothesis that `_evaluate` would keep.
 _REFUTE_MARGIN = 1e-7
-# Scanners asked first about each point (the nearest); the rest only for what is left.
-_FIRST_SCANNERS = 6
 
 
 def _not_refuted(
@@ -756,117 +721,38 @@ def _not_refuted(
     tolerance from every reference cannot be matched, and a reference farther than every
     claim's tolerance cannot be used, whatever order the matching takes; so testing only
     those, with every bound widened by `_REFUTE_MARGIN`, refutes a subset of what
-    `_evaluate` rejects. Most wrong hypotheses of a large team go here, in a handful of
-    array operations instead of one evaluation each.
+    `_evaluate` rejects. Most wrong hypotheses of a large team go here, all of j's in one
+    compiled call (`_identification.not_refuted`) instead of one evaluation each.
     """
     items = [(si, a, c, k) for si, todo in by_spot.items() for a, c, k in todo]
-    H = len(items)
-    vj = ctx.views[j]
-    m = vj.centres.shape[0]
-    r = ctx.r
-    arr = np.array(items, dtype=np.int64).reshape(H, 4)
-    si_i, a_i, c_i, k_i = arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3]
-    pa = _pose_table(poses, len(ctx.views))[a_i].reshape(H, 3)
-    ac = ctx.offset[a_i] + c_i
-    u_d, al_a = ctx.flat_dist[ac], ctx.flat_bear[ac]
-    lat_a, g_ac = ctx.flat_lat[ac], ctx.flat_gate[ac]
-    theta = np.asarray(wrap_angle(pa[:, 2] + al_a - vj.bear[k_i] + math.pi), dtype=float)
-    dirw = pa[:, 2] + al_a
-    dist = 0.5 * (u_d + vj.dist[k_i])
-    px, py = pa[:, 0] + dist * libm.cos(dirw), pa[:, 1] + dist * libm.sin(dirw)
-    dtheta = libm.hypot(lat_a, vj.e_lat[k_i]) / np.maximum(u_d, 1e-9)
-    cs, sn = libm.cos(theta), libm.sin(theta)
-    cx, cy = vj.centres[:, 0], vj.centres[:, 1]
-    wx = px[:, None] + cs[:, None] * cx[None, :] - sn[:, None] * cy[None, :]  # (H, m)
-    wy = py[:, None] + sn[:, None] * cx[None, :] + cs[:, None] * cy[None, :]
-    claim = np.ones((H, m), dtype=bool)
-    claim[np.arange(H), k_i] = False  # cluster k is the anchor itself
-    unc = np.sqrt(
-        vj.gate[None, :] ** 2 + (vj.dist[None, :] * dtheta[:, None]) ** 2 + g_ac[:, None] ** 2
+    arr = np.array(items, dtype=np.int64).reshape(-1, 4)
+    refuted = _identification.not_refuted(
+        ctx.ranges,
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_dist,
+        ctx.flat_bear,
+        ctx.flat_lat,
+        ctx.flat_gate,
+        _pose_table(poses, len(ctx.views)),
+        np.asarray(known, dtype=np.int64),
+        np.array([poses[i] for i in known], dtype=float).reshape(-1, 3),
+        np.ascontiguousarray(spot_xy, dtype=float).reshape(-1, 2),
+        np.ascontiguousarray(spot_g, dtype=float),
+        j,
+        np.ascontiguousarray(arr[:, 0]),
+        np.ascontiguousarray(arr[:, 1]),
+        np.ascontiguousarray(arr[:, 2]),
+        np.ascontiguousarray(arr[:, 3]),
+        ctx.r,
+        ctx.noise,
+        ctx.floor,
+        _REFUTE_MARGIN,
     )
-    # references: placed robots but the anchor, spots but the hypothesis's own
-    n_k = len(known)
-    ref_xy = np.vstack((known_xy, spot_xy))
-    ref_g = np.concatenate((np.full(n_k, 0.5 * r), spot_g))
-    known_idx = np.asarray(known, dtype=np.int64)
-    is_ref = np.ones((H, ref_xy.shape[0]), dtype=bool)
-    is_ref[:, :n_k] = known_idx[None, :] != a_i[:, None]
-    is_ref[np.arange(H), n_k + si_i] = False
-    n_ref = ref_xy.shape[0]
-    p, q = _pairs_within(wx, wy, ref_xy, 1.5 * r * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN)
-    h_p = p // m
-    gap = libm.hypot(wx.reshape(-1)[p] - ref_xy[q, 0], wy.reshape(-1)[p] - ref_xy[q, 1])
-    tol = np.minimum(1.5 * r, np.sqrt(unc.reshape(-1)[p] ** 2 + ref_g[q] ** 2))
-    near = (gap <= tol * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN) & is_ref[h_p, q]
-    near &= claim.reshape(-1)[p]
-    claim_near = np.zeros(H * m, dtype=bool)
-    claim_near[p[near]] = True
-    claim_near = claim_near.reshape(H, m)
-    ref_near = np.zeros(H * n_ref, dtype=bool)
-    ref_near[h_p[near] * n_ref + q[near]] = True
-    ref_near = ref_near.reshape(H, n_ref)
-    lone_claim = claim & ~claim_near  # (H, m): cannot be matched
-    lone_ref = is_ref & ~ref_near  # (H, R): cannot be used
-    refuted = np.zeros(H, dtype=bool)
-    # `_evaluate`'s score, 1 + matched - odd - missed, is at most 1 + (matches possible)
-    # - (lone claims a placed robot's nearest beam went past) - (lone references j's
-    # nearest beam went past); below 1 it is rejected
-    can_claim = (claim & claim_near).sum(axis=1)
-    can_ref = ref_near.sum(axis=1)
-    bound = 1 + np.minimum(can_claim, can_ref)
-    # placed robots' beams through j's lone claims, or through j's spot
-    h_c, k_c = np.nonzero(lone_claim)
-    pts = np.concatenate((np.column_stack((wx[h_c, k_c], wy[h_c, k_c])), np.column_stack((px, py))))
-    p_unc = np.concatenate((unc[h_c, k_c], g_ac)) * (1.0 + _REFUTE_MARGIN) + _REFUTE_MARGIN
-    owner = np.concatenate((h_c, np.arange(H)))
-    P = owner.size
-    if P and n_k:
-        known_pose = np.array([poses[i] for i in known], dtype=float)
-        if n_k > _FIRST_SCANNERS:
-            # the nearest few scanners refute most wrong hypotheses; every scanner is
-            # asked only about the points of those left
-            # (a point whose bound reaches a robot's radius can never be proven empty:
-            # no beam hits a robot anywhere within it; those are not asked)
-            sel = np.flatnonzero(r - p_unc > 0.0)
-            if sel.size:
-                _, nearest = cKDTree(known_xy).query(pts[sel], k=_FIRST_SCANNERS)
-                nearest = nearest.reshape(-1)
-                hit = ctx.free_pairs(
-                    known_idx[nearest],
-                    known_pose[nearest],
-                    np.repeat(pts[sel], _FIRST_SCANNERS, axis=0),
-                    np.repeat(p_unc[sel], _FIRST_SCANNERS),
-                )
-                refuted[owner[sel[hit.reshape(-1, _FIRST_SCANNERS).any(axis=1)]]] = True
-            keep = ~refuted[owner]
-            pts, p_unc, owner = pts[keep], p_unc[keep], owner[keep]
-            h_c = h_c[keep[: h_c.size]]
-            P = owner.size
-        refuted[owner[ctx.free_any(known_idx, known_pose, pts, p_unc)]] = True
-    # j's beams, from the hypothesised pose, through a reference no claim can match: one
-    # proof refutes; the soft evidence only lowers the bound, and the bound only
-    # matters while a hypothesis stands, so it is counted for those still standing and
-    # no further than their bound (`_identification.beams_through_references`), which refutes
-    # exactly the same hypotheses as every pair tested.
-    h_r, q_r = np.nonzero(lone_ref & ~refuted[:, None])
-    if h_r.size:
-        proved, hints = ctx.beams_through_references(
-            j, h_r, q_r, np.column_stack((px, py, theta)), dtheta, g_ac, ref_xy, ref_g, bound
-        )
-        refuted |= proved
-        bound -= hints
-    if P and n_k and h_c.size:
-        n_c = h_c.size
-        live = ~refuted[h_c] & (bound[h_c] >= 1)
-        odd = ctx.free_any(
-            known_idx, known_pose, pts[:n_c][live], p_unc[:n_c][live],
-            strict=False, margin=_REFUTE_MARGIN,
-        )  # fmt: skip
-        bound -= np.bincount(h_c[live][odd], minlength=H)
-    refuted |= bound < 1
     out: dict[int, list[tuple[int, int, int]]] = {}
-    for h_i in np.flatnonzero(~refuted):
-        out.setdefault(int(si_i[h_i]), []).append((int(a_i[h_i]), int(c_i[h_i]), int(k_i[h_i])))
+    for (si, a, c, k), gone in zip(items, refuted.tolist(), strict=True):
+        if not gone:
+            out.setdefault(si, []).append((a, c, k))
     return out
 
 
@@ -877,16 +763,13 @@ def _assign(
 
     Returns the matched pairs and the integer total; ``qual`` only breaks ties.
     """
-    nr, ns = score.shape
+    ns = score.shape[1]
     feas = np.isfinite(score)
-    tie = 1e-3 / (1.0 + nr)
-    # tanh by the C library (math.tanh), not numpy's, whose last bits vary by CPU
-    tanh = np.array([math.tanh(v) for v in qual.ravel().tolist()]).reshape(qual.shape)
-    gain = np.where(feas, score - tie * tanh, 0.0)
-    big = 1e6
-    cost = np.full((nr, ns + nr), big)
-    cost[:, :ns] = np.where(feas, -gain, big)
-    cost[np.arange(nr), ns + np.arange(nr)] = 0.0  # "not here": each row's own dummy
+    # each row's own dummy column is "not here"; the tie-break's tanh is the C library's
+    # (numpy's last bits vary by CPU)
+    cost = _identification.assign_cost(
+        np.ascontiguousarray(score, dtype=np.float64), np.ascontiguousarray(qual, dtype=np.float64)
+    )
     ri, ci = linear_sum_assignment(cost)
     pairs = [(int(r), int(c)) for r, c in zip(ri, ci, strict=True) if c < ns and feas[r, c]]
     return pairs, int(sum(score[r, c] for r, c in pairs))
@@ -905,114 +788,68 @@ def _evaluate(
     c: int,
     k: int,
 ) -> _Hyp | None:
-    """Score "j is at spot si, seen as anchor a's cluster c; j's cluster k is a"."""
-    va, vj = ctx.views[a], ctx.views[j]
-    pa = poses[a]
-    u_d, q_d = float(va.dist[c]), float(vj.dist[k])
-    alpha_aj, alpha_ja = float(va.bear[c]), float(vj.bear[k])
-    theta = float(wrap_angle(pa[2] + alpha_aj - alpha_ja + math.pi))  # reciprocal bearings
-    dirw = pa[2] + alpha_aj
-    dist = 0.5 * (u_d + q_d)  # both ends measured the same centre distance (eq. 10)
-    pose = (pa[0] + dist * math.cos(dirw), pa[1] + dist * math.sin(dirw), theta)
+    """Score "j is at spot si, seen as anchor a's cluster c; j's cluster k is a".
 
-    # j's other sightings, carried into the arena with this pose
-    others = np.array([i for i in range(vj.centres.shape[0]) if i != k], dtype=int)
-    wj = ctx.world(j, pose)[others]
-    dj = vj.dist[others]
-    g_ac = float(va.gate[c])
-    dtheta = math.hypot(va.e_lat[c], vj.e_lat[k]) / max(u_d, 1e-9)  # bearings at both ends
-
-    # references: placed robots except the anchor, and the other spots
-    ref_mask_k = np.array([i != a for i in known], dtype=bool)
-    ref_xy = np.vstack((known_xy[ref_mask_k], np.delete(spot_xy, si, axis=0)))
-    ref_g = np.concatenate((np.full(int(ref_mask_k.sum()), 0.5 * ctx.r), np.delete(spot_g, si)))
-    used = np.zeros(ref_xy.shape[0], dtype=bool)
-    matched = np.zeros(others.shape[0], dtype=bool)
-    errs = [u_d - q_d]
-    # how far each of j's claims may be off: its own centre error, j's heading error
-    # swung over its distance, and j's position error
-    unc_claim = np.sqrt(vj.gate[others] ** 2 + (dj * dtheta) ** 2 + g_ac**2)
-    if others.size and ref_xy.shape[0]:
-        dmat = libm.hypot(wj[:, None, 0] - ref_xy[None, :, 0], wj[:, None, 1] - ref_xy[None, :, 1])
-        tol = np.minimum(1.5 * ctx.r, np.sqrt(unc_claim[:, None] ** 2 + ref_g[None, :] ** 2))
-        ratio = dmat / tol
-        for p in np.argsort(ratio.min(axis=1)):
-            q = int(np.argmin(np.where(used, np.inf, ratio[p])))
-            if not used[q] and ratio[p, q] <= 1.0:
-                used[q] = matched[p] = True
-                errs.append(float(dmat[p, q]))
-
-    # Free space: what j claims must not be where a placed robot's beams went through...
-    probe = np.vstack((wj[~matched], np.array(pose[:2])[None, :]))
-    probe_unc = np.concatenate((unc_claim[~matched], [g_ac]))
-    if np.any(ctx.free_many(known, poses, probe, probe_unc)):
+    j's pose follows from the anchor's pose and the reciprocal bearings (eqs. 10-11). Its
+    other sightings, carried into the arena with it, are matched to the references (the
+    placed robots but the anchor, the other spots) surest first; it is refuted when a
+    placed robot's beams prove an unmatched claim (or j's spot) empty, or j's beams a
+    reference no claim matched; its score is 1 + matched - the claims a placed robot's
+    nearest beam went past - the references j's nearest beam went past. Compiled
+    (`_identification.evaluate`)."""
+    got = _identification.evaluate(
+        ctx.ranges,
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_dist,
+        ctx.flat_bear,
+        ctx.flat_lat,
+        ctx.flat_gate,
+        ctx.flat_partial,
+        np.asarray(known, dtype=np.int64),
+        np.array([poses[i] for i in known], dtype=float).reshape(-1, 3),
+        np.ascontiguousarray(spot_xy, dtype=float),
+        np.ascontiguousarray(spot_g, dtype=float),
+        si,
+        j,
+        a,
+        c,
+        k,
+        ctx.r,
+        ctx.noise,
+        ctx.floor,
+    )
+    if got is None:
         return None
-    # ...and j's beams must not go through a robot already seen.
-    unseen = ref_xy[~used]
-    if unseen.shape[0]:
-        d_un = libm.hypot(*(unseen - np.array(pose[:2])).T)
-        unc_un = np.sqrt(ref_g[~used] ** 2 + (d_un * dtheta) ** 2 + g_ac**2)
-        if np.any(ctx.free(j, pose, unseen, unc_un)):
-            return None
-    # Softer evidence against: claims where some placed robot's nearest beam went past,
-    # and robots already seen where j's nearest beam went past. A right pose scores
-    # about 0 here; a wrong one lands claims in the open, where beams went through.
-    odd = ctx.free_many(known, poses, probe[:-1], probe_unc[:-1], strict=False)
-    missed = 0
-    if unseen.shape[0]:
-        missed = int(ctx.free(j, pose, unseen, unc_un, strict=False).sum())
-    score = 1 + int(matched.sum()) - int(odd.sum()) - missed
-    if score < 1:
-        return None
-    res = float(np.sqrt(np.mean(np.square(errs))))
+    score, quality, pose, res, weak = got
     return _Hyp(
         score=score,
-        quality=res / max(g_ac, 1e-9),
+        quality=quality,
         pose=pose,
         anchor=a,
         cluster_k=int(k),
         residual=res,
-        weak=bool(va.partial[c] or vj.partial[k]),
+        weak=weak,
     )
 
 
 def _identify(
     ctx: _Context, poses: dict[int, tuple[float, float, float]]
 ) -> dict[int, list[tuple[int, int]]]:
-    """For each placed robot, (its cluster, the placed robot it is) pairs, by proximity."""
+    """For each placed robot, (its cluster, the placed robot it is) pairs, by proximity:
+    each cluster, nearer ones first, names the placed robot (but itself) nearest where
+    it lands, if within its gate and not named yet (`_identification.identify`)."""
     ids = sorted(poses)
-    xy = np.array([poses[i][:2] for i in ids], dtype=float)
-    out: dict[int, list[tuple[int, int]]] = {}
-    for col, i in enumerate(ids):
-        v = ctx.views[i]
-        w = ctx.world(i, poses[i])
-        pairs: list[tuple[int, int]] = []
-        taken: set[int] = set()
-        if w.shape[0]:
-            # every cluster against every placed robot but i, nearest robot per cluster
-            d = libm.hypot(xy[None, :, 0] - w[:, None, 0], xy[None, :, 1] - w[:, None, 1])
-            d[:, col] = np.inf
-            nearest = np.argmin(d, axis=1)
-            gap = d[np.arange(d.shape[0]), nearest]
-            lim = np.minimum(v.gate + 0.5 * ctx.r, 1.5 * ctx.r)
-            for c in np.argsort(v.dist).tolist():  # nearer clusters are the better measured
-                m = int(nearest[c])
-                if gap[c] <= lim[c] and ids[m] not in taken:
-                    taken.add(ids[m])
-                    pairs.append((int(c), ids[m]))
-        out[i] = pairs
-    return out
-
-
-def _sigma_cluster(ctx: _Context, i: int, c: int) -> float:
-    """How far robot i's centre estimate of its cluster c may be off (for weights)."""
-    v = ctx.views[i]
-    s = float(v.gate[c])
-    if v.partial[c]:
-        s *= 3.0  # one edge hidden: the shortest beam need not point at the centre
-    if v.n_hits[c] < 3:
-        s *= 2.0  # the paper's estimate: off by up to half a beam step sideways
-    return s
+    pairs = _identification.identify(
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_gate,
+        ctx.dist_order,
+        np.asarray(ids, dtype=np.int64),
+        np.array([poses[i] for i in ids], dtype=float).reshape(-1, 3),
+        ctx.r,
+    )
+    return dict(zip(ids, pairs, strict=True))
 
 
 def _seen_by(ident: dict[int, list[tuple[int, int]]]) -> dict[int, list[tuple[int, int]]]:
@@ -1035,26 +872,26 @@ def _refine(
     """Weighted least squares of follower j's pose over every identified mutual sighting:
     others' views of j (eqs. 12-13 in the arena frame; ``seen`` says who saw j, as
     `_seen_by` lists them) and j's views of them."""
-    # (world centre of j as robot i saw it, sigma)
-    seen_by = [(ctx.world(i, poses[i])[c], _sigma_cluster(ctx, i, c)) for i, c in seen]
-    sees = [
-        (np.array(poses[m][:2]), ctx.views[j].centres[c], _sigma_cluster(ctx, j, c))
-        for c, m in ident.get(j, [])
-    ]
-    p0 = np.array(poses[j], dtype=float)
-    if not sees or len(seen_by) + len(sees) < 2:
+    sees = ident.get(j, [])
+    if not sees or len(seen) + len(sees) < 2:
         return poses[j], float("nan")
-    # the rows: two per sighting of j (x, y of j against where i saw it), then two per
-    # sighting by j (where j sees m against where m is, in j's frame), each over sigma;
-    # Gauss-Newton solved as numpy's lstsq solves it, compiled (`_identification.refine`)
-    got = _identification.refine(
-        p0,
-        np.array([w for w, _ in seen_by], dtype=float).reshape(-1, 2),
-        np.array([s for _, s in seen_by], dtype=float),
-        np.array([m for m, _, _ in sees], dtype=float).reshape(-1, 2),
-        np.array([c for _, c, _ in sees], dtype=float).reshape(-1, 2),
-        np.array([s for _, _, s in sees], dtype=float),
-        float(ctx.r),
+    # the rows: two per sighting of j (x, y of j against where i saw it, eqs. 12-13 in the
+    # arena frame), then two per sighting by j (where j sees m against where m is, in j's
+    # frame), each over its sigma (the gate, tripled partly hidden, doubled with 1-2 hits);
+    # Gauss-Newton solved as numpy's lstsq solves it (`_identification.refine_sightings`)
+    got = _identification.refine_sightings(
+        ctx.offset,
+        ctx.flat_cen,
+        ctx.flat_gate,
+        ctx.flat_partial,
+        ctx.flat_nhits,
+        _pose_table(poses, len(ctx.views)),
+        j,
+        np.array([i for i, _ in seen], dtype=np.int64),
+        np.array([c for _, c in seen], dtype=np.int64),
+        np.array([c for c, _ in sees], dtype=np.int64),
+        np.array([m for _, m in sees], dtype=np.int64),
+        ctx.r,
     )
     if got is None:  # a refinement that wanders off: the sightings disagree
         return poses[j], float("nan")
