@@ -42,6 +42,7 @@ lint: $(STAMP)
 	$(PY) -m mypy
 
 bench: $(STAMP)
+	$(PIP) --no-build-isolation -e ".[test,docs,bench]"
 	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 # The Fig. 10 sweeps under both profiles, their plots and the manual's tables (long:

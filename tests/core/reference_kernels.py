@@ -1,6 +1,8 @@
-"""The numpy expressions that `polyform_gui.core.kernels` replaced, kept as they were
-so that tests can check that the compiled kernels decide bit for bit as they did, and
-`benchmarks/kernels.py` can time the two side by side."""
+"""The numpy expressions that the compiled engine modules (`polyform_gui.core._lidar`,
+`_identification`, `_segmentation`, `_estimation`, `_guidance`, `_kinematics`,
+`_supervision`) replaced, kept as they were so that tests can check that the compiled
+code decides bit for bit as they did, and `benchmarks/kernels.py` can time the two side
+by side."""
 
 from __future__ import annotations
 
@@ -557,7 +559,7 @@ def move_and_predict(
 
 
 def _extent(pts: NDArray[np.float64]) -> float:
-    """segmentation._extent before `kernels._extent`."""
+    """segmentation._extent before `_segmentation._extent`."""
     if pts.shape[0] < 2:
         return 0.0
     a = libm.hypot(*(pts - pts[0]).T).max()
@@ -565,7 +567,7 @@ def _extent(pts: NDArray[np.float64]) -> float:
     return float(max(a, b))
 
 
-# segmentation._accept_disc before `kernels.accept_disc` (its ``tol_len`` written out)
+# segmentation._accept_disc before `_segmentation.accept_disc` (its ``tol_len`` written out)
 def accept_disc(
     idx: NDArray[np.int64],
     r_all: NDArray[np.float64],
@@ -604,14 +606,14 @@ def accept_disc(
 
 
 def rms_to_circle(pts: NDArray[np.float64], c: NDArray[np.float64], radius: float) -> float:
-    """segmentation._rms_to_circle before `kernels.rms_to_circle`."""
+    """segmentation._rms_to_circle before `_segmentation.rms_to_circle`."""
     return float(np.sqrt(np.mean((libm.hypot(*(pts - c).T) - radius) ** 2)))
 
 
 def pairs_within(
     wx: NDArray[np.float64], wy: NDArray[np.float64], refs: NDArray[np.float64], radius: float
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """identification._pairs_within before `kernels.pairs_within`: two k-d trees."""
+    """identification._pairs_within before `_identification.pairs_within`: two k-d trees."""
     from scipy.spatial import cKDTree
 
     if refs.shape[0] == 0 or wx.size == 0:
@@ -626,7 +628,7 @@ def pairs_within(
 def predict_positions(
     pose: FloatArray, v: FloatArray, w: FloatArray, taus: FloatArray
 ) -> FloatArray:
-    """supervision.predict_positions before `kernels.predict_positions`."""
+    """supervision.predict_positions before `_supervision.predict_positions`."""
     from polyform_gui.core.kinematics import integrate_poses
 
     n, m = pose.shape[0], taus.shape[0]
@@ -644,7 +646,7 @@ def arrivals(
     closed: bool,
     tol: float,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """simulation._Execution._check_arrivals' state changes before `kernels.arrivals`:
+    """simulation._Execution._check_arrivals' state changes before `_kinematics.arrivals`:
     changes ``state`` in place, returns (arriving, leaving the tolerance)."""
     from polyform_gui.core.simulation import (
         _ON_VERTEX,
@@ -682,7 +684,7 @@ def arrivals(
 def _edges(
     idx: NDArray[np.int64], r_all: NDArray[np.float64], sig: NDArray[np.float64], radius: float
 ) -> tuple[tuple[bool, bool], tuple[bool, bool]]:
-    """segmentation._edges before `kernels.discs`: for the beam just outside each end of
+    """segmentation._edges before `_segmentation.discs`: for the beam just outside each end of
     the cluster, (clearly nearer, clearly beyond or no return)."""
     n = r_all.shape[0]
     out = []
@@ -704,8 +706,8 @@ def keep_discs(
     radius: float,
     estimator: str,
 ) -> list[Cluster]:
-    """segmentation._keep_discs (step 3 of segment_scan) before `kernels.discs` (the
-    cluster's centre by `segmentation._centre`, whose choice `kernels.discs` makes again)."""
+    """segmentation._keep_discs (step 3 of segment_scan) before `_segmentation.discs` (the
+    cluster's centre by `segmentation._centre`, whose choice `_segmentation.discs` makes again)."""
     clusters: list[Cluster] = []
     for piece in pieces:
         c = accept_disc(piece, r_all, a_all, pts_all, sig, radius)
@@ -743,7 +745,7 @@ def leader_misses(
     noise_frac: float,
     max_range: float,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """estimation.leader_misses before `kernels.leader_misses`."""
+    """estimation.leader_misses before `_estimation.leader_misses`."""
     m = which.shape[0]
     through = np.zeros(m, np.int64)
     returned = np.zeros(m, np.int64)
@@ -796,7 +798,7 @@ def supervise(
     hard: float,
     slack: float = SLACK,
 ) -> tuple[BoolArray, BoolArray, FloatArray, FloatArray]:
-    """The engine's supervision check without obstacles before `kernels.supervise`
+    """The engine's supervision check without obstacles before `_supervision.supervise`
     (``s``, ``count``, ``progress``: the followers' `guidance.Polylines`; ``slack`` is
     `supervision.SLACK`, which `crowding` reads)."""
     from polyform_gui.core.supervision import clear_to_move
@@ -830,7 +832,7 @@ def supervise(
 def sensor_hits(
     sensor: object, ranges: FloatArray, mean: FloatArray, cov: FloatArray, tracked: BoolArray
 ) -> Hits:
-    """simulation._Sensor.hits before `kernels.sweep_hits` (``sensor``: the `_Sensor`),
+    """simulation._Sensor.hits before `_estimation.sweep_hits` (``sensor``: the `_Sensor`),
     with the sightings as `sightings` here, before their kernels too."""
     s = sensor
     n1 = mean.shape[0]
@@ -860,7 +862,7 @@ def sensor_hits(
 
 
 def sensor_sweep(sensor: object, poses: FloatArray, rng: np.random.Generator) -> FloatArray:
-    """simulation._Sensor.sweep before `kernels.sweep_ranges` and `kernels.apply_noise`
+    """simulation._Sensor.sweep before `_lidar.sweep_ranges` and `_lidar.apply_noise`
     (the ray casting as `true_ranges` here, before its kernels too)."""
     from polyform_gui.core.lidar import measure
 
@@ -872,7 +874,7 @@ def sensor_sweep(sensor: object, poses: FloatArray, rng: np.random.Generator) ->
 def update_distances(
     prior_mean: FloatArray, prior_cov: FloatArray, post_mean: FloatArray
 ) -> FloatArray:
-    """estimation.update_distances before `kernels.update_distances`."""
+    """estimation.update_distances before `_estimation.update_distances`."""
     dx = np.array(post_mean, dtype=np.float64) - prior_mean
     dx[:, 2] = wrap_angle(dx[:, 2])
     try:
@@ -889,7 +891,7 @@ def update_distances(
 
 
 def merged_pairs(xy: FloatArray, limit: float) -> tuple[NDArray[np.int64], ...]:
-    """simulation._Execution._forget_merged's pairs before `kernels.merged_pairs`."""
+    """simulation._Execution._forget_merged's pairs before `_estimation.merged_pairs`."""
     d = libm.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
     a, b = np.nonzero(np.triu(d < limit, 1))
     return a, b, d[a, b]

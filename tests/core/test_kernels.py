@@ -22,10 +22,14 @@ import pytest
 import reference_kernels as ref
 
 from polyform_gui.core import (
+    _estimation,
+    _identification,
+    _kinematics,
+    _segmentation,
+    _supervision,
     estimation,
     guidance,
     identification,
-    kernels,
     lidar,
     segmentation,
     supervision,
@@ -131,7 +135,7 @@ def test_joint_correction_equals_numpy(seed: int, cooperative: bool) -> None:
 
 @pytest.mark.parametrize("seed", range(4))
 def test_joint_correction_of_many_followers_equals_numpy(seed: int) -> None:
-    """From `estimation.BLOCK_INVERSE_FROM` followers on, `kernels.joint_update` hands its
+    """From `estimation.BLOCK_INVERSE_FROM` followers on, `_estimation.joint_update` hands its
     factor back for the covariance blocks: the same, bit for bit, as the numpy path."""
     ranges, mean, cov, want, spec = _tracking_case(seed, 45)
     spec = dataclasses.replace(spec, max_range=6000.0)
@@ -337,7 +341,7 @@ def test_motion_and_prediction_equal_numpy(seed: int) -> None:
     theirs = [x.copy() for x in (true, mean, cov, travelled)]
     trans = g.normal(0.0, 1.0, (n, 3, 3))
     kept = trans.copy()
-    kernels.move_and_predict(
+    _kinematics.move_and_predict(
         ours[0], ours[1], ours[2], tracked, v, w, z, z_turn, ours[3], 16.0, 0.05, 0.05, 0.02,
         kept,
     )  # fmt: skip
@@ -402,7 +406,7 @@ def test_pairs_within_finds_exactly_the_pairs_brute_force_finds(seed: int) -> No
             if refs.shape[0]:
                 pts[2] = refs[-1]  # on a ref, at distance 0
         radius = float(g.choice([0.0, 0.01, 0.3, 3.0])) * scale
-        p, q = kernels.pairs_within(pts[:, 0].copy(), pts[:, 1].copy(), refs, radius)
+        p, q = _identification.pairs_within(pts[:, 0].copy(), pts[:, 1].copy(), refs, radius)
         d = np.hypot(pts[:, None, 0] - refs[None, :, 0], pts[:, None, 1] - refs[None, :, 1])
         want = sorted(zip(*(a.tolist() for a in np.nonzero(d <= radius)), strict=True))
         assert sorted(zip(p.tolist(), q.tolist(), strict=True)) == want
@@ -422,7 +426,7 @@ def _same_clusters(got: list, want: list) -> None:  # type: ignore[type-arg]
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("estimator", ["fit", "paper"])
 def test_disc_test_equals_numpy(seed: int, estimator: str) -> None:
-    """`kernels.discs` (via `segmentation._keep_discs`) against the numpy step 3 it
+    """`_segmentation.discs` (via `segmentation._keep_discs`) against the numpy step 3 it
     replaced: on random stretches of real sweeps (walls, discs, both, trimmed), and in
     `segment_scan` on every sweep of the scene."""
     from unittest import mock
@@ -473,7 +477,7 @@ def test_numpy_mean_is_matched_bit_for_bit() -> None:
     g = np.random.default_rng(5)
     for n in [*range(1, 300), 1000, 4099]:
         a = g.normal(0.0, 1.0, n) * float(g.choice([1.0, 1e9]))
-        assert kernels.np_mean(a) == np.mean(a)
+        assert _segmentation.np_mean(a) == np.mean(a)
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -482,7 +486,7 @@ def test_close_pairs_equal_the_separation_matrix(seed: int) -> None:
     if seed % 5 == 4:
         poses[-1, 0] = np.nan
     d = supervision.separations(poses)
-    low, a, b, dist = kernels.close_pairs(np.ascontiguousarray(poses[:, :2]), 2.0 * R - 1e-9)
+    low, a, b, dist = _supervision.close_pairs(np.ascontiguousarray(poses[:, :2]), 2.0 * R - 1e-9)
     want = float(d.min())
     assert (math.isnan(low) and math.isnan(want)) or low == want
     pairs = sorted(zip(a.tolist(), b.tolist(), strict=True))
@@ -549,7 +553,7 @@ def test_arrival_states_equal_numpy(seed: int, closed: bool) -> None:
     tracked = state != sim.LOST
     tracked[0] = False
     got_state, want_state = state.copy(), state.copy()
-    got = kernels.arrivals(
+    got = _kinematics.arrivals(
         mean, goal, cov, got_state, tracked, closed, sim.STOP_FRACTION * tol, tol,
         sim.CONFIDENCE_SIGMA, sim._WANTS_TO_MOVE, sim._ON_VERTEX,
         sim.SETTLING, sim.ARRIVED, sim.MOVING,
@@ -608,13 +612,13 @@ def test_clear_to_move_decides_as_numpy(seed: int) -> None:
         vs_f[~movers], vs_s[~movers] = False, False
         remaining = g.choice([0.0, -0.0, 1.0, 2.5, np.nan, 7.0], n) * (g.random(n) < 0.5)
         remaining += g.choice([0.0, 3.0], n)
-        got = kernels.clear_to_move(vs_f, vs_s, movers, remaining)
+        got = _supervision.clear_to_move(vs_f, vs_s, movers, remaining)
         np.testing.assert_array_equal(got, supervision.clear_to_move(vs_f, vs_s, movers, remaining))
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_supervision_check_equals_numpy(seed: int) -> None:
-    """The engine's whole check of a scene without obstacles (`kernels.supervise`):
+    """The engine's whole check of a scene without obstacles (`_supervision.supervise`):
     robots crowded together on random paths, some not known (nan), some seen but not
     identified, closed and open loop, against the numpy it replaced."""
     g = np.random.default_rng(1400 + seed)
@@ -640,7 +644,7 @@ def test_supervision_check_equals_numpy(seed: int) -> None:
     taus = supervision.lookahead(0.1)
     for closed in (True, False):
         args = (mean, tracked, cov, closed, v, w, taus, active)
-        got = kernels.supervise(
+        got = _supervision.supervise(
             *args, lines.s, lines.count, lines.progress, 30.0, unseen, 2.0, 2.5, 22.0, 21.0,
             supervision.SLACK,
         )  # fmt: skip
@@ -654,7 +658,7 @@ def test_supervision_check_equals_numpy(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_the_engines_sweep_equals_lidars(seed: int) -> None:
-    """`simulation._Sensor.sweep` (`kernels.sweep_ranges` and `kernels.apply_noise` in an
+    """`simulation._Sensor.sweep` (`_lidar.sweep_ranges` and `_lidar.apply_noise` in an
     arena without obstacles) gives `lidar.true_ranges` then `lidar.measure`, bit for bit,
     from the same generator, which it leaves where they leave it; with a robot outside
     the arena it asks them."""
@@ -682,7 +686,7 @@ def test_the_engines_sweep_equals_lidars(seed: int) -> None:
 @pytest.mark.parametrize("seed", SEEDS)
 def test_the_engines_sweeps_keep_only_what_stood_still(seed: int) -> None:
     """Sweep after sweep, the engine keeps the walls' ranges of each robot standing where
-    it stood (`kernels.sweep_ranges`' kept rows): with some robots moved a little each
+    it stood (`_lidar.sweep_ranges`' kept rows): with some robots moved a little each
     time (one turning on the spot, one by a last bit), one leaving the arena and coming
     back to where it was, every sweep equals `lidar.true_ranges` then `lidar.measure`
     bit for bit."""
@@ -720,7 +724,7 @@ def test_the_engines_sweeps_keep_only_what_stood_still(seed: int) -> None:
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("mode", ["cooperative", "leader"])
 def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
-    """`simulation._Sensor.hits` (`kernels.sweep_hits`) against its numpy original: the
+    """`simulation._Sensor.hits` (`_estimation.sweep_hits`) against its numpy original: the
     pairs looked at, the resolution's floor on sigma and the followers' range."""
     from polyform_gui.core import scenario as sc
     from polyform_gui.core import simulation as sim
@@ -747,7 +751,7 @@ def test_the_engines_hits_equal_numpy(seed: int, mode: str) -> None:
 def test_a_far_followers_hits_still_take_their_beams_from_the_leader(seed: int) -> None:
     """Follower 1 looks at the leader and at follower 2 predicted almost on one spot, 40-80
     units off, beyond the followers' range: every hit on follower 2 is dropped, and the
-    engine does not collect them (`kernels.sightings`' dropped pairs). Where such a hit
+    engine does not collect them (`_estimation.sightings`' dropped pairs). Where such a hit
     has the smaller residual, the beam is follower 2's and keeps no hit at all: the
     leader's hits are as few as the numpy original's, fewer than with follower 2 not
     tracked."""
@@ -810,7 +814,7 @@ def test_merged_pairs_equal_numpy(seed: int) -> None:
     xy = g.uniform(0.0, 60.0, (n, 2))
     if n > 3:
         xy[3] = xy[2]  # two on one spot
-    got = kernels.merged_pairs(np.ascontiguousarray(xy), R)
+    got = _estimation.merged_pairs(np.ascontiguousarray(xy), R)
     want = ref.merged_pairs(xy, R)
     for x, y in zip(got, want, strict=True):
         np.testing.assert_array_equal(x, y)
@@ -819,7 +823,7 @@ def test_merged_pairs_equal_numpy(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", range(4))
 def test_a_range_rules_out_only_beams_the_gate_turns_down(seed: int) -> None:
-    """`kernels._range_rules_out` skips a beam on its range alone (the triangle
+    """`_estimation._range_rules_out` skips a beam on its range alone (the triangle
     inequality: the point lies at least |rho - dist| from the disc's centre). Every beam
     it skips must be one `_gated_hit` rejects, above all where the bound is tight: a
     beam pointing at the centre, its range a hair beyond the gate's edge on either side
@@ -851,10 +855,10 @@ def test_a_range_rules_out_only_beams_the_gate_turns_down(seed: int) -> None:
         if rho <= 0:
             continue
         c, s = math.cos(mean[0, 2]), math.sin(mean[0, 2])
-        if kernels._range_rules_out(rho, dist, R, gate, noise, floor, gsig):
+        if _estimation._range_rules_out(rho, dist, R, gate, noise, floor, gsig):
             ruled += 1
             tight += rel <= 1e-6
-            ok = kernels._gated_hit(
+            ok = _estimation._gated_hit(
                 rho, beam, step, beam_dir, have, mean, 0, 1, c, s, R, gate, noise, floor, gsig
             )[0]
             assert not ok, (rho, dist, gate, rel)
@@ -863,7 +867,7 @@ def test_a_range_rules_out_only_beams_the_gate_turns_down(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", range(4))
 def test_the_transposed_normal_equations_are_the_same_sums(seed: int) -> None:
-    """`kernels.gauss_newton_terms(..., transposed=True)` is H's transpose to the bit and
+    """`_estimation.gauss_newton_terms(..., transposed=True)` is H's transpose to the bit and
     the same g: `estimation.correct_joint` hands its transpose to LAPACK as H."""
     ranges, mean, cov, want, spec = _tracking_case(seed)
     hits = _reference_hits(ranges, mean, cov, want, spec)
@@ -874,8 +878,8 @@ def test_the_transposed_normal_equations_are_the_same_sums(seed: int) -> None:
     x = np.ascontiguousarray(mean, dtype=np.float64)
     size = 3 * free.size
     consts = (R, size, estimation._HUBER, estimation._MIN_INCIDENCE)
-    H, g = kernels.gauss_newton_terms(x, *args, *consts)
-    Ht, gt = kernels.gauss_newton_terms(x, *args, *consts, True)
+    H, g = _estimation.gauss_newton_terms(x, *args, *consts)
+    Ht, gt = _estimation.gauss_newton_terms(x, *args, *consts, True)
     assert not np.array_equal(H, H.T)  # the sums' rounding makes H not quite symmetric
     np.testing.assert_array_equal(Ht, H.T)
     np.testing.assert_array_equal(gt, g)
