@@ -1,158 +1,103 @@
-"""The compiled kernels against the numpy expressions they replaced: whole runs.
+"""The compiled engine modules against the numpy expressions they replaced, per step.
 
-    python benchmarks/kernels.py [--sizes 7,20,50,100] [--repeat 3]
+    python benchmarks/kernels.py [--robots 8,30,100] [--repeat 20]
 
-For each N, one seeded layout at the scale benchmark's density (see scale.py), run end
-to end by `simulate` twice in the same process: as it is (the ray casting and the sensor
-model, sightings, the joint correction and its Cholesky solves, free-space tests,
-candidate pairs, circle fits and disc tests, the supervision checks, steering and
-motion, the track checks (the leader's beams through each follower, the update's
-Mahalanobis distances, estimates on one disc): compiled, in
-`polyform_gui.core.kernels`), and with the numpy (and k-d tree) originals of those steps
-(`tests/core/reference_kernels.py`) patched in.
-Checks that both runs are the same bit for bit (trajectory, estimates, covariances,
-events, metrics) and prints both times, their ratio, and where the compiled run's time
-goes. Each side is the best of ``--repeat`` runs; the kernels are compiled (or loaded
-from numba's cache) before timing.
-
-Then the joint correction's covariance for m tracked followers, on one core: its 3 x 3
-diagonal blocks read from the whole inverse (a Cholesky solve against the identity, as
-below `estimation.BLOCK_INVERSE_FROM`) against the blocks alone from the inverted factor
-(`estimation._inverse_blocks`, from it on), their ratio and their largest difference.
+For each robot count, one scene of the kernel tests' kind (tests/core/test_kernels.py)
+and each step both ways in this process: the compiled call the engine makes and its numpy
+original (tests/core/reference_kernels.py), checked equal bit for bit, then timed (the
+fastest of ``--repeat`` calls each). Steps: every robot's ray casting
+(`lidar.true_ranges`, core/_lidar), the sweep's hits on the tracked robots
+(`simulation._Sensor.hits`, core/_estimation) and the leader's collision check
+(`_supervision.supervise`).
 """
 
 from __future__ import annotations
 
 import argparse
-import functools
-import hashlib
-import math
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from unittest import mock
 
 import numpy as np
-from scale import geometry
 
-from polyform_gui.core import estimation, identification, kernels, segmentation, simulation
-from polyform_gui.core import scenario as S
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "core"))
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "core"))
 import reference_kernels as ref  # noqa: E402
+import test_kernels as cases  # noqa: E402
+
+from polyform_gui.core import _supervision, lidar, supervision  # noqa: E402
+from polyform_gui.core import scenario as sc  # noqa: E402
+from polyform_gui.core import simulation as sim  # noqa: E402
 
 
-def _numpy_patches() -> list[mock._patch]:  # type: ignore[type-arg]
-    return [
-        mock.patch.object(simulation, "true_ranges", ref.true_ranges),
-        mock.patch.object(simulation, "correct", ref.correct),
-        mock.patch.object(simulation, "crowding", ref.crowding),
-        mock.patch.object(identification._Context, "free_pairs", ref.free_pairs),
-        mock.patch.object(
-            identification._Context, "beams_through_references", ref.beams_through_references
-        ),
-        mock.patch.object(segmentation, "_fit_centre", ref._fit_centre),
-        mock.patch.object(segmentation, "_keep_discs", ref.keep_discs),
-        mock.patch.object(segmentation, "_rms_to_circle", ref.rms_to_circle),
-        mock.patch.object(identification, "_pairs_within", ref.pairs_within),
-        mock.patch.object(simulation, "steer", ref.steer),
-        mock.patch.object(kernels, "move_and_predict", ref.move_and_predict),
-        mock.patch.object(estimation, "leader_misses", ref.leader_misses),
-        mock.patch.object(kernels, "supervise", ref.supervise),
-        mock.patch.object(simulation._Sensor, "sweep", ref.sensor_sweep),
-        mock.patch.object(simulation._Sensor, "hits", ref.sensor_hits),
-        mock.patch.object(estimation, "update_distances", ref.update_distances),
-        mock.patch.object(kernels, "merged_pairs", ref.merged_pairs),
-    ]
-
-
-def _digest(run: simulation.Run) -> str:
-    h = hashlib.sha256()
-    for a in (run.trajectory, run.estimates, run.covariances, run.times):
-        h.update(np.ascontiguousarray(a).tobytes())
-    h.update(repr(run.metrics).encode())
-    h.update(repr(run.events).encode())
-    return h.hexdigest()
-
-
-def _best(s: S.Scenario, repeat: int, numpy: bool) -> tuple[float, simulation.Run]:
-    best, run = math.inf, None
+def _best(f: Callable[[], object], repeat: int) -> tuple[float, object]:
+    out, best = f(), float("inf")
     for _ in range(repeat):
-        patches = _numpy_patches() if numpy else []
-        for p in patches:
-            p.start()
-        try:
-            t0 = time.perf_counter()
-            run = simulation.simulate(s, s.method)
-            best = min(best, time.perf_counter() - t0)
-        finally:
-            for p in patches:
-                p.stop()
-    assert run is not None
-    return best, run
+        t0 = time.perf_counter()
+        f()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
 
 
-def _whole_blocks(c: np.ndarray, m: int) -> np.ndarray:
-    from polyform_gui.core import estimation as E
+def _same(a: object, b: object) -> bool:
+    if isinstance(a, tuple | list):
+        return all(_same(x, y) for x, y in zip(a, b, strict=True))  # type: ignore[arg-type]
+    if hasattr(a, "__dataclass_fields__"):
+        return all(_same(getattr(a, k), getattr(b, k)) for k in a.__dataclass_fields__)  # type: ignore[attr-defined]
+    return bool(np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True))
 
-    ii = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, :, None]
-    jj = 3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]
-    return E._cho_solve(c, np.eye(3 * m))[ii, jj]
 
-
-def _blocks_table(repeat: int) -> None:
-    from threadpoolctl import threadpool_limits
-
-    from polyform_gui.core import estimation as E
-
-    print(f"\n{'m':>4} {'whole ms':>9} {'blocks ms':>9} {'ratio':>6}  max rel diff")
-    with threadpool_limits(1, user_api="blas"):
-        for m in (10, 20, 30, 50, 100):
-            g = np.random.default_rng(m)
-            a = g.normal(size=(3 * m, 3 * m))
-            H = a @ a.T + 3 * m * np.eye(3 * m)
-            c = E._cho_factor(H)
-            whole = functools.partial(_whole_blocks, c, m)
-            blocks = functools.partial(E._inverse_blocks, c, m)
-            times, outs = [], []
-            for f in (whole, blocks):
-                best = math.inf
-                for _ in range(max(repeat, 1) * 20):
-                    t0 = time.perf_counter()
-                    out = f()
-                    best = min(best, time.perf_counter() - t0)
-                times.append(best)
-                outs.append(out)
-            diff = float(np.abs(outs[0] - outs[1]).max() / np.abs(outs[0]).max())
-            print(
-                f"{m:>4} {1e3 * times[0]:9.3f} {1e3 * times[1]:9.3f} "
-                f"{times[0] / times[1]:5.2f}x  {diff:.1e}"
-            )
+def _steps(n: int) -> dict[str, tuple[Callable[[], object], Callable[[], object]]]:
+    poses, arena, spec = cases._scene(3, n)
+    poses[:, :2] = np.clip(poses[:, :2], cases.R, arena[0] - cases.R)
+    ranges, mean, cov, _, spec2 = cases._tracking_case(5, n)
+    sensor = sim._Sensor(sc.Scenario(lidar=spec2))
+    tracked = np.ones(mean.shape[0], dtype=bool)
+    tracked[0] = False
+    g = np.random.default_rng(n)
+    lines = cases._random_lines(g, n)
+    m = np.column_stack((g.uniform(0.0, 40.0 * np.sqrt(n), (n, 2)), g.uniform(-4.0, 4.0, n)))
+    a = g.normal(0.0, 0.5, (n, 3, 3))
+    c = a @ a.transpose(0, 2, 1)
+    tr = np.ones(n, dtype=bool)
+    tr[0] = False
+    v, w = g.uniform(0.0, 30.0, n), g.uniform(-2.0, 2.0, n)
+    active = np.arange(n) > 0
+    taus = supervision.lookahead(0.1)
+    unseen = np.zeros((0, 2))
+    args = (m, tr, c, True, v, w, taus, active, lines.s, lines.count, lines.progress, 30.0)
+    tail = (unseen, 2.0, 2.5, 22.0, 21.0)
+    return {
+        "ray casting": (
+            lambda: lidar.true_ranges(poses, cases.R, spec, arena),
+            lambda: ref.true_ranges(poses, cases.R, spec, arena),
+        ),
+        "sweep hits": (
+            lambda: sensor.hits(ranges, mean, cov, tracked),
+            lambda: ref.sensor_hits(sensor, ranges, mean, cov, tracked),
+        ),
+        "supervision": (
+            lambda: _supervision.supervise(*args, *tail, supervision.SLACK),
+            lambda: ref.supervise(*args, *tail),
+        ),
+    }
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--sizes", default="7,20,50,100")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--robots", default="8,30,100")
+    ap.add_argument("--repeat", type=int, default=20)
     args = ap.parse_args()
-    warm = S.random_scenario(3, 150.0, np.random.default_rng(0))
-    simulation.simulate(warm, warm.method)  # compile or load every kernel once
-    print(f"{'N':>4} {'kernels s':>10} {'numpy s':>8} {'ratio':>6}  same  kernels run: top steps")
-    for n in (int(v) for v in args.sizes.split(",")):
-        spread, side = geometry(n)
-        base = S.Scenario(arena=S.Arena(side, side), solver="exact" if n > 7 else "heap")
-        s = S.random_scenario(n, spread, np.random.default_rng(1000 * n), base=base)
-        t_k, run_k = _best(s, args.repeat, numpy=False)
-        t_n, run_n = _best(s, args.repeat, numpy=True)
-        same = _digest(run_k) == _digest(run_n)
-        total = sum(run_k.timings.values()) or 1.0
-        top = sorted(run_k.timings.items(), key=lambda kv: -kv[1])[:4]
-        steps = ", ".join(f"{k.removeprefix('execute: ')} {100 * v / total:.0f}%" for k, v in top)
-        flag = "yes" if same else "NO"
-        print(f"{n:>4} {t_k:10.2f} {t_n:8.2f} {t_n / t_k:5.1f}x  {flag:>4}  {steps}")
-        if not same:
-            raise SystemExit(f"N = {n}: the compiled run differs from the numpy run")
-    _blocks_table(args.repeat)
+    print(f"{'robots':>6} {'step':>12} {'compiled ms':>12} {'numpy ms':>9} {'ratio':>7} same")
+    for n in (int(v) for v in args.robots.split(",")):
+        for name, (ours, theirs) in _steps(n).items():
+            t_ours, got = _best(ours, args.repeat)
+            t_theirs, want = _best(theirs, args.repeat)
+            print(
+                f"{n:>6} {name:>12} {1e3 * t_ours:12.3f} {1e3 * t_theirs:9.3f} "
+                f"{t_theirs / t_ours:6.1f}x {'yes' if _same(got, want) else 'NO'}"
+            )
 
 
 if __name__ == "__main__":
