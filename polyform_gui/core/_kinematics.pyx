@@ -7,29 +7,38 @@ The compiled tick (`_tick`) cimports the cores (``*_c``, declared in ``_kinemati
 `simulation` calls the Python functions of the same name without "_c". The floating-point
 operations are those of the numpy expressions they stand for, in the same order, with the
 C library's sin, cos, hypot and sqrt (the build turns off contraction into fused
-multiply-adds); the covariance's 3 x 3 products go through the BLAS ``dgemm`` scipy
-links (`scipy.linalg.cython_blas`), as ``np.dot`` does.
+multiply-adds). The covariance's 3 x 3 products were ``np.dot``'s, one BLAS ``dgemm``
+each: here each entry is the chain of fused multiply-adds OpenBLAS's kernel made of it
+(`_dot3`, `_dot2`), through the C library's ``fma``, exact on every CPU.
 """
 
 import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport M_PI, cos, fabs, hypot, sin, sqrt
+from libc.math cimport M_PI, cos, fabs, fma, hypot, sin, sqrt
 from libc.stdint cimport int8_t
 from numpy cimport npy_bool
-from scipy.linalg.cython_blas cimport dgemm
 
 cnp.import_array()
 
 
-cdef inline void _mm(
-    char *ta, char *tb, int m, int n, int k, double *a, int lda, double *b, int ldb,
-    double *c, int ldc,
+cdef inline double _dot3(
+    const double *a, Py_ssize_t sa, const double *b, Py_ssize_t sb
 ) noexcept nogil:
-    """``c = op(a) op(b)`` (column-major, BLAS's argument order), alpha 1 and beta 0."""
-    cdef double one = 1.0, zero = 0.0
-    dgemm(ta, tb, &m, &n, &k, &one, a, &lda, b, &ldb, &zero, c, &ldc)
+    """One entry of OpenBLAS's ``dgemm`` with three terms (a[0] b[0] + a[sa] b[sb] + a[2 sa]
+    b[2 sb]) as its Haswell kernel computes it (the one the numba engine's ``np.dot`` ran
+    where the two were compared): a fused multiply-add chain from the first term, stored
+    into the zeroed output (``+ 0.0``: -0.0 becomes +0.0). ``fma`` is the C library's,
+    exact on every CPU."""
+    return fma(a[2 * sa], b[2 * sb], fma(a[sa], b[sb], a[0] * b[0])) + 0.0
+
+
+cdef inline double _dot2(
+    const double *a, Py_ssize_t sa, const double *b, Py_ssize_t sb
+) noexcept nogil:
+    """`_dot3` with two terms."""
+    return fma(a[sa], b[sb], a[0] * b[0]) + 0.0
 
 
 @cython.cdivision(True)  # axle > 0 (the scenario's validation)
@@ -53,8 +62,7 @@ cdef void move_and_predict_c(
     cdef double GQ[6]
     cdef double GQG[9]
     cdef double FT[9]
-    cdef char *N = b"n"
-    cdef char *T = b"t"
+    cdef double *P
     for i in range(n):
         half = 0.5 * w[i] * axle
         dr = (v[i] + half) * dt
@@ -112,17 +120,29 @@ cdef void move_and_predict_c(
         Q[3] = k2 * (ar + al) / (axle * axle) + turn * turn * fabs(dr - dl) / axle
         Q[1] = 0.5 * k2 * (ar - al) / axle
         Q[2] = Q[1]
-        # np.dot(np.dot(F, P), F.T) + np.dot(np.dot(G, Q), G.T), each product one dgemm
-        # called as np.dot calls it on these layouts (row-major: the operands swapped)
-        _mm(N, N, 3, 3, 3, &cov[i, 0, 0], 3, F, 3, FP, 3)
-        _mm(T, N, 3, 3, 3, F, 3, FP, 3, FPF, 3)
-        _mm(N, N, 2, 3, 2, Q, 2, G, 2, GQ, 2)
-        _mm(T, N, 3, 3, 2, G, 2, GQ, 2, GQG, 3)
+        # np.dot(np.dot(F, P), F.T) + np.dot(np.dot(G, Q), G.T), each product's entries
+        # as the BLAS dgemm np.dot called makes them (`_dot3`, `_dot2`)
+        P = &cov[i, 0, 0]
+        for p in range(3):
+            for q in range(3):
+                FP[3 * p + q] = _dot3(&F[3 * p], 1, &P[q], 3)
+        for p in range(3):
+            for q in range(3):
+                FPF[3 * p + q] = _dot3(&FP[3 * p], 1, &F[3 * q], 1)
+        for p in range(3):
+            for q in range(2):
+                GQ[2 * p + q] = _dot2(&G[2 * p], 1, &Q[q], 2)
+        for p in range(3):
+            for q in range(3):
+                GQG[3 * p + q] = _dot2(&GQ[2 * p], 1, &G[2 * q], 1)
         for p in range(3):
             for q in range(3):
                 cov[i, p, q] = FPF[3 * p + q] + GQG[3 * p + q]
         if keep:
-            _mm(N, N, 3, 3, 3, &trans[i, 0, 0], 3, F, 3, FT, 3)
+            P = &trans[i, 0, 0]
+            for p in range(3):
+                for q in range(3):
+                    FT[3 * p + q] = _dot3(&F[3 * p], 1, &P[q], 3)
             for p in range(3):
                 for q in range(3):
                     trans[i, p, q] = FT[3 * p + q]

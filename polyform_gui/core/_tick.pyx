@@ -40,10 +40,9 @@ the tick's own.
 
 The boundary is where profiling put it. On seeded runs, Python between the compiled
 steps cost about 0.1 ms of CPU a tick at 7 followers, three times the steps themselves;
-the tick takes 11 us there and 0.13 ms at 100 followers (a third of it the covariances'
-3 x 3 products, through BLAS as numpy's were). What stays Python runs in 5-7 % of the
-ticks and is mostly re-planning around standing robots, or is the sweep's correction,
-the largest cost of a tick that has one.
+the tick takes 7 us there and 0.1 ms at 100 followers (steering and the check the most
+of it). What stays Python runs in 5-7 % of the ticks and is mostly re-planning around
+standing robots, or is the sweep's correction, the largest cost of a tick that has one.
 """
 
 import numpy as np

@@ -55,7 +55,7 @@ follower off its path, contacts to record, arrivals to record; and Python runs t
 sweeps and their corrections (step 3, `_Sensor`), the checks of what a correction
 found (step 6), the searches (step 5), the correction rounds of the open loop, every
 re-plan and the frames. Profiled on seeded runs of 7 and 100 followers, the tick takes
-about 11 us and 0.13 ms of CPU, and Python steps in within it at 5-7 % of the ticks (the
+about 7 us and 0.1 ms of CPU, and Python steps in within it at 5-7 % of the ticks (the
 check's events, mostly re-routes); of what remains, the sweep's correction is most.
 
 A run succeeds when every follower was localised, the leader believes every one arrived,
