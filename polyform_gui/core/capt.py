@@ -84,7 +84,8 @@ class Condition:
 def _min_gap(xy: FloatArray) -> float:
     if len(xy) < 2:
         return math.inf
-    d = libm.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    rel = xy[:, None, :] - xy[None, :, :]
+    d = libm.hypot(rel[..., 0], rel[..., 1])
     d[np.tril_indices(len(xy))] = np.inf
     return float(d.min())
 
