@@ -26,6 +26,12 @@ rounds repeat until nothing new. Then each pose is refined by weighted least squ
 over all its identified mutual sightings. Last, a placement that leaves most of the
 follower's own clusters on no placed robot (`_unexplained`: a chance match in a crowd)
 is forgotten, and the rounds run again without that follower.
+
+The arithmetic over arrays runs compiled (`_identification`: the views' bounds, the
+spots, the feasible hypotheses, the batched refutation, the scoring, the proximity
+identification, the refinement); Python holds the rounds' control flow, the assignment
+and the results. Identification runs once at the start and at the closed loop's rare
+searches, so it is not part of the compiled tick.
 """
 
 from __future__ import annotations

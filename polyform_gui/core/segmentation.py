@@ -5,7 +5,8 @@ cluster's disc centre comes from the paper's estimator (eqs. 16-19 pick the beam
 line passes nearest the centre, eqs. 20-21 put the centre r beyond its hit;
 `disc_centre_paper`) or from a known-radius circle fit to all its hits, started from the
 shortest beam + r (`disc_centre_fit`); range and bearing of that centre are eqs. 12-15.
-Who is who is the job of `polyform_gui.core.identification`.
+Who is who is the job of `polyform_gui.core.identification`. The rule of `segment_scan`
+runs in one compiled call per sweep (`_segmentation.segment`).
 """
 
 from __future__ import annotations
