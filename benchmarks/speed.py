@@ -12,7 +12,8 @@ first use; ``none`` skips it). Seconds per run (min, median, max over the layout
 many succeeded, the median's ratio to the goal and to the other engine, and this
 engine's three costliest pipeline steps. Runs are deterministic, so each layout is
 timed by the fastest of ``--repeat`` runs: on a shared machine the slower ones measure
-the neighbours, not the code. The 7-follower trial rate is benchmarks/trial.py's.
+the neighbours, not the code; times are CPU seconds of the measuring process
+(time.process_time). The 7-follower trial rate is benchmarks/trial.py's.
 """
 
 from __future__ import annotations
@@ -44,9 +45,9 @@ for k in range(seeds):
     s = S.random_scenario(n, spread, np.random.default_rng(1000 * n + k), base=base)
     best = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         run = simulate(s, "least-power")
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     secs.append(best)
     ok += bool(run.metrics.success)
     for step, v in run.timings.items():

@@ -8,10 +8,10 @@ pipeline (scan -> execute) by `simulate`, in a fresh interpreter for each engine
 tree, and ``--against`` (default `baseline.LAST_JIT_ENGINE`, the last engine compiled by
 numba on first use; ``--against none`` skips it). Each rate is the fastest of
 ``--repeat`` passes over the trials (runs are deterministic: on a shared machine the
-slower passes measure the neighbours). Both engines must agree on every trial's outcome
-(success and completion time) where they implement the same behaviour; the count of
-trials whose outcome differs is printed. Last, this engine's share of the time of each
-pipeline step, from the Runs' own timings.
+slower passes measure the neighbours), in CPU seconds of the measuring process
+(time.process_time), so that a busy machine slows neither engine. The count of trials
+whose outcome (success, completion time) differs between the engines is printed. Last,
+this engine's share of the time of each pipeline step, from the Runs' own timings.
 """
 
 from __future__ import annotations
@@ -50,14 +50,14 @@ for k, method in enumerate(S.METHODS):  # and load everything a method uses
     simulate(scenarios[k % trials], method)
 best, shares, outcomes = float("inf"), {{}}, []
 for rep in range(repeat):
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for k, s in enumerate(scenarios):
         run = simulate(s, S.METHODS[k % len(S.METHODS)])
         if rep == 0:
             outcomes.append([bool(run.metrics.success), round(run.metrics.completion_time, 6)])
             for step, v in run.timings.items():
                 shares[step] = shares.get(step, 0.0) + v
-    best = min(best, time.perf_counter() - t0)
+    best = min(best, time.process_time() - t0)
 print(json.dumps({{"rate": trials / best, "shares": shares, "outcomes": outcomes}}))
 """
 

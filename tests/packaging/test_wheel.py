@@ -26,10 +26,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
-TIMEOUT = 300
+# Building the wheel compiles the engine's extension modules (Cython, then the C compiler)
+# in the session fixture, which counts against the first test's timeout: minutes on a
+# busy two-core machine, more than the suite's default per test.
+TIMEOUT = 900
 WHEEL_SOURCES = ("pyproject.toml", "setup.py", "LICENSE", "polyform_gui", "resources")
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(1500)]
 
 
 def _run(cmd: list[str], cwd: Path, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
