@@ -1,8 +1,18 @@
-"""The one error type of the input boundary: a field path, the bad value and the reason.
+"""The errors Polyform raises on bad input: one base class, one subclass per kind.
 
-Every check of a scenario's values (scenario loading, the LIDAR spec, overrides from the
-command line) raises `ScenarioError`, so every refusal reads the same way:
-``lidar.step_deg: must divide 360 degrees (got 7.0)``, prefixed by the file when there is one.
+`PolyformError` is the base of every refusal of the package's own (catch it to catch them
+all); each kind is also a `ValueError`, so code that catches ``ValueError`` keeps working:
+
+- `ScenarioError`: a scenario, or a field of one, that cannot be used (a file, an
+  override, an unknown method or solver); its message names the field path and the value:
+  ``lidar.step_deg: must divide 360 degrees (got 7.0)``, prefixed by the file when there
+  is one;
+- `ExperimentError`: a sweep that cannot run (its grid, trials or seed), raised before any
+  work starts;
+- `PluginError`: a plugin method that failed, or answered something that is not an
+  assignment;
+- `ResultsError`: an experiment CSV or its provenance file that cannot be read; one line
+  naming the file and the line.
 """
 
 from __future__ import annotations
@@ -10,7 +20,11 @@ from __future__ import annotations
 from typing import Any
 
 
-class ScenarioError(ValueError):
+class PolyformError(Exception):
+    """The base class of every error Polyform raises on bad input."""
+
+
+class ScenarioError(PolyformError, ValueError):
     """A scenario that cannot be used; the message names the field path and the value."""
 
     def __init__(self, path: str, value: Any, reason: str, file: str = "") -> None:
@@ -26,6 +40,18 @@ class ScenarioError(ValueError):
         # as itself, not as a broken pool (``ValueError``'s own reduce passes the
         # message alone, which ``__init__`` cannot take)
         return (type(self), (self.path, self.value, self.reason, self.file))
+
+
+class ExperimentError(PolyformError, ValueError):
+    """A grid that cannot run; raised before any work starts, naming the value."""
+
+
+class PluginError(PolyformError, ValueError):
+    """A plugin method failed or answered something that is not an assignment."""
+
+
+class ResultsError(PolyformError, ValueError):
+    """A results file that cannot be used; one line naming the file and the line."""
 
 
 def show(value: Any) -> str:

@@ -31,6 +31,7 @@ import numpy as np
 
 from . import outputs, results
 from .assignment import HEAP_LIMIT
+from .errors import ExperimentError
 from .obstacles import MAX_OBSTACLES
 from .plugins import PluginError, method_names
 from .scenario import (
@@ -53,10 +54,6 @@ METRIC_COLUMNS = results.METRIC_COLUMNS
 KEY_COLUMNS = results.KEY_COLUMNS
 
 Row = dict[str, Any]
-
-
-class ExperimentError(ValueError):
-    """A grid that cannot run; raised before any work starts, naming the value."""
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .choices import METHODS
+from .errors import PluginError
 
 if TYPE_CHECKING:  # scipy loads with it: validating a scenario need not wait for it
     from .assignment import Assignment
@@ -42,10 +43,6 @@ _BUILTIN = METHODS
 _registered: dict[str, Method] = {}
 _loaded: dict[str, Method] | None = None
 load_errors: dict[str, str] = {}
-
-
-class PluginError(ValueError):
-    """A plugin method failed or answered something that is not an assignment."""
 
 
 def _entry_point_methods() -> dict[str, Method]:

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from .choices import ESTIMATORS, METHODS, SOLVERS
-from .errors import show
+from .errors import ResultsError, show
 from .run import Metrics
 
 PROVENANCE_FORMAT = "polyform-experiment"
@@ -48,10 +48,6 @@ _BOOL = {name for name in METRIC_COLUMNS if _HINTS[name] is bool}
 _TEXT = {name for name in METRIC_COLUMNS if _HINTS[name] is str}
 INT_COLUMNS = _INT = {name for name in METRIC_COLUMNS if _HINTS[name] is int}
 _NOT_NULL = _BOOL
-
-
-class ResultsError(ValueError):
-    """A results file that cannot be used; one line naming the file and the line."""
 
 
 def program_version() -> str:
