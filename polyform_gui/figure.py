@@ -8,26 +8,31 @@ one line per method, told apart by colour (the app's method colours, one table i
 printing. PDF, SVG or PNG by the file's extension; no Qt and no display needed
 (matplotlib's Agg/PDF/SVG canvases only).
 
-The CSV parsing, the variable labels and the method colours here are shared with the
-app's live (pyqtgraph) plots in `polyform_gui.ui.figures`.
+The rows, the variable labels and the method colours here are shared with the app's
+live (pyqtgraph) plots in `polyform_gui.ui.figures`; the CSV itself is read by
+`polyform_gui.core.results`, the one reader of experiment CSVs.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 
 from .colours import method_hex
-from .core import outputs
+from .core import outputs, results
 from .core.stats import t_interval, wilson_interval
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from .core.results import Results
 
 _MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 _LINESTYLES = ("-", "--", "-.", ":")
@@ -50,30 +55,61 @@ _NOT_X = {"method", "trial", "seed"}
 FORMATS = (".pdf", ".svg", ".png")
 
 
-def parse_rows(text: str) -> tuple[list[str], list[dict[str, Any]]]:
-    """The experiment CSV's columns and typed rows."""
-    reader = csv.DictReader(io.StringIO(text))
-    rows = []
-    for rec in reader:
-        row: dict[str, Any] = {}
-        for k, v in rec.items():
-            if v in ("true", "false"):
-                row[k] = v == "true"
-            elif k == "failure":  # text, even when it is empty
-                row[k] = v
-            else:
-                try:
-                    row[k] = float(v) if v != "" else math.nan
-                except ValueError:
-                    row[k] = v
-        rows.append(row)
-    cols = list(reader.fieldnames or [])
+#: What the figure functions draw from: a path of an experiment CSV, its text (a string
+#: with a line break in it), checked `Results`, or a DataFrame (`polyform_gui.api.sweep`,
+#: `polyform_gui.api.read_experiment`).
+Source = Union[str, "os.PathLike[str]", "Results", "pd.DataFrame"]
+
+
+def parse_rows(source: Source) -> tuple[list[str], list[dict[str, Any]]]:
+    """The experiment's columns and rows for plotting: booleans, numbers as floats
+    (missing: NaN) and text (``failure`` stays text, ``""`` on success).
+
+    A CSV (path or text) is read by `polyform_gui.core.results` (the one reader, which
+    also checks the cells and the provenance file); a DataFrame is taken as it is.
+    """
+    if _is_frame(source):
+        cols, typed = _frame_rows(source)
+    else:
+        parsed = results.load(source)
+        cols, typed = list(parsed.columns), parsed.rows
+    rows = [{k: _plot_value(v) for k, v in r.items()} for r in typed]
     need = {"success", "completion_time", "efficiency", "trial"}
     if not need <= set(cols):
         missing = sorted(need - set(cols))
-        raise ValueError(f"not an experiment CSV: missing column(s) {', '.join(missing)}")
+        raise results.ResultsError(
+            f"not an experiment CSV: missing column(s) {', '.join(missing)}"
+        )
     if not rows:
-        raise ValueError("the CSV has no rows")
+        raise results.ResultsError("the CSV has no rows")
+    return cols, rows
+
+
+def _plot_value(v: Any) -> Any:
+    if v is None:
+        return math.nan
+    if isinstance(v, int) and not isinstance(v, bool):
+        return float(v)
+    return v
+
+
+def _is_frame(source: object) -> bool:
+    return hasattr(source, "columns") and hasattr(source, "to_dict")
+
+
+def _frame_rows(df: Any) -> tuple[list[str], list[dict[str, Any]]]:
+    """A DataFrame's columns and rows as plain Python values (NA and NaN: None)."""
+    cols = [str(c) for c in df.columns]
+    rows = []
+    for rec in df.to_dict("records"):
+        row: dict[str, Any] = {}
+        for k, v in rec.items():
+            if hasattr(v, "item"):  # a numpy scalar
+                v = v.item()
+            if v is not None and not isinstance(v, str | bool | int | float):
+                v = None  # pandas.NA, NaT
+            row[str(k)] = v
+        rows.append(row)
     return cols, rows
 
 
@@ -161,12 +197,14 @@ PANEL_WIDTH_IN = 2.35  # three panels fit a 7-inch two-column text width
 PANEL_HEIGHT_IN = 1.9
 
 
-def build_figure(text: str, title: str = "") -> Any:
-    """A matplotlib `Figure` of the summary panels of an experiment CSV's text."""
+def build_figure(source: Source, title: str = "") -> Figure:
+    """A matplotlib `Figure` of the summary panels of an experiment (a CSV's path or
+    text, or a DataFrame: see `parse_rows`). No pyplot and no display: the figure is
+    shown by a notebook as it is, or written with ``fig.savefig``."""
     import matplotlib
     from matplotlib.figure import Figure
 
-    cols, rows = parse_rows(text)
+    cols, rows = parse_rows(source)
     xs = swept_variables(cols, rows)
     with matplotlib.rc_context(PRINT_STYLE):
         fig = Figure(
@@ -178,7 +216,7 @@ def build_figure(text: str, title: str = "") -> Any:
         for row_axes, x in zip(axes, xs):
             points = panel_points(rows, x)
             values = _sorted_values({r[x] for r in rows})
-            numeric = all(isinstance(v, float) for v in values)
+            numeric = all(isinstance(v, float) for v in values)  # numbers: floats
             pos = {v: (float(v) if numeric else float(i)) for i, v in enumerate(values)}
             # Methods side by side around each value, so their bars do not hide each other.
             gaps = np.diff(sorted(pos.values()))
@@ -225,8 +263,9 @@ def build_figure(text: str, title: str = "") -> Any:
     return fig
 
 
-def figure_from_csv(text: str, out: str | os.PathLike[str], title: str = "") -> Path:
-    """Draw the summary of an experiment CSV and write it to ``out`` (PDF, SVG or PNG)."""
+def figure_from_csv(source: Source, out: str | os.PathLike[str], title: str = "") -> Path:
+    """Draw the summary of an experiment (see `parse_rows`) and write it to ``out`` (PDF,
+    SVG or PNG, by its suffix; the same data gives the same bytes)."""
     import matplotlib
 
     target = Path(out)
@@ -234,7 +273,7 @@ def figure_from_csv(text: str, out: str | os.PathLike[str], title: str = "") -> 
     if ext not in FORMATS:
         raise ValueError(f"--out: {target.name} must end in .pdf, .svg or .png")
     outputs.check(target)  # before the drawing: a bad place is refused first
-    fig = build_figure(text, title)
+    fig = build_figure(source, title)
     # No creation dates: the same CSV gives the same file.
     meta: dict[str, Any] = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}
     meta["png"] = {"Software": None}

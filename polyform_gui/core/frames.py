@@ -9,20 +9,30 @@ everywhere is still float (NaN), an event without an ``other`` robot is ``<NA>``
 
 from __future__ import annotations
 
-import csv
 import io
 import math
 import os
 import typing
 from collections.abc import Iterable, Mapping
 from dataclasses import fields
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 
-from .report import FOLLOWER_COLUMNS, TRAJECTORY_COLUMNS, followers_csv, tick_times
+from . import results
+from .report import (
+    FOLLOWER_COLUMNS,
+    TRAJECTORY_COLUMNS,
+    followers_csv,
+    tick_time,
+    tick_times,
+    written_metrics,
+)
+from .results import Results
 from .run import Metrics, Run
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 TEXT = "string"
 _HINT_DTYPES = {bool: "bool", int: "int64", float: "float64", str: TEXT}
@@ -58,11 +68,22 @@ TRAJECTORY_DTYPES = {
 EVENT_DTYPES = {"t": "float64", "kind": TEXT, "robot": "int64", "other": "Int64", "detail": TEXT}
 
 
-def run_frames(run: Run) -> dict[str, Any]:
+class RunFrames(TypedDict):
+    """The DataFrames of one run (`run_frames`), by name."""
+
+    followers: pd.DataFrame
+    trajectory: pd.DataFrame
+    events: pd.DataFrame
+    metrics: pd.DataFrame
+
+
+def run_frames(run: Run) -> RunFrames:
     """``{"followers", "trajectory", "events", "metrics"}`` DataFrames of one run.
 
-    ``trajectory`` has one row per tick and robot (robot 0 is the leader), ``t`` rounded to
-    the tick as in the trajectory CSV; ``metrics`` is one row.
+    ``followers`` holds the followers CSV's columns; ``trajectory`` has one row per tick
+    and robot (robot 0 is the leader); ``metrics`` is one row. Times (``t``,
+    ``arrival_time``, ``completion_time``) are rounded to the tick as in the CSVs and the
+    JSON report (`polyform_gui.core.report.tick_time`).
     """
     pd = _pandas()
     followers = pd.read_csv(io.StringIO(followers_csv(run)), dtype=FOLLOWER_DTYPES)
@@ -79,7 +100,7 @@ def run_frames(run: Run) -> dict[str, Any]:
     ).astype(TRAJECTORY_DTYPES)
     events = pd.DataFrame(
         {
-            "t": [e.t for e in run.events],
+            "t": [tick_time(e.t, run.scenario.motion.dt) for e in run.events],
             "kind": [e.kind for e in run.events],
             "robot": [e.robot for e in run.events],
             "other": [e.other for e in run.events],
@@ -87,47 +108,46 @@ def run_frames(run: Run) -> dict[str, Any]:
         },
         columns=list(EVENT_DTYPES),
     ).astype(EVENT_DTYPES)
-    m = {f.name: [getattr(run.metrics, f.name)] for f in fields(Metrics)}
+    written = written_metrics(run)
+    m = {f.name: [getattr(written, f.name)] for f in fields(Metrics)}
     metrics = pd.DataFrame(m).astype(metric_dtypes())
-    return {"followers": followers, "trajectory": traj, "events": events, "metrics": metrics}
+    return RunFrames(followers=followers, trajectory=traj, events=events, metrics=metrics)
 
 
-def _column_dtype(values: list[str]) -> str:
-    filled = [v for v in values if v != ""]
-    try:
-        if filled and all(float(v) == int(v) for v in filled):
-            return "int64" if len(filled) == len(values) else "Int64"
-    except ValueError:
-        pass
-    try:
-        for v in filled:
-            float(v)
-        return "float64" if filled else TEXT
-    except ValueError:
+def _column_dtype(values: list[Any]) -> str:
+    """A grid column's dtype from its typed values (`polyform_gui.core.results`)."""
+    filled = [v for v in values if v is not None]
+    if not filled:
         return TEXT
+    if all(isinstance(v, bool) for v in filled):
+        return "bool" if len(filled) == len(values) else "boolean"
+    if all(isinstance(v, int) and not isinstance(v, bool) for v in filled):
+        return "int64" if len(filled) == len(values) else "Int64"
+    if all(isinstance(v, int | float) and not isinstance(v, bool) for v in filled):
+        return "float64"
+    return TEXT
 
 
-def experiment_frame(source: str | os.PathLike[str] | Iterable[Mapping[str, Any]]) -> Any:
-    """An experiment as a DataFrame: a CSV file written by ``polyform experiment`` (a path),
-    or rows as `polyform_gui.core.experiments.run_experiment` yields them.
+def experiment_frame(
+    source: str | os.PathLike[str] | Results | Iterable[Mapping[str, Any]],
+) -> pd.DataFrame:
+    """An experiment as a DataFrame: a CSV file written by ``polyform experiment`` (a
+    path, read and checked by `polyform_gui.core.results.read`), checked `Results`, or
+    typed rows (as `polyform_gui.core.results.parse` gives them).
 
-    Grid columns (before ``trial``) are int64, float64 or text by their values; ``trial``
-    and ``seed`` are int64; the metrics have the dtypes of `metric_dtypes` (``failure`` is
-    text, ``""`` on success).
+    Grid columns (before ``trial``) are int64, float64, bool or text by their values;
+    ``trial`` and ``seed`` are int64; the metrics have the dtypes of `metric_dtypes`
+    (``failure`` is text, ``""`` on success; a number never measured is NaN).
     """
     pd = _pandas()
-    if isinstance(source, str | os.PathLike):
-        text = Path(source).read_text(encoding="utf-8")
-        records = list(csv.DictReader(io.StringIO(text)))
-        columns = list(csv.DictReader(io.StringIO(text)).fieldnames or [])
+    if isinstance(source, str | os.PathLike | Results):
+        parsed = results.load(source)
+        columns, records = list(parsed.columns), parsed.rows
     else:
-        from .experiments import _cell
-
-        rows = list(source)
-        columns = list(rows[0]) if rows else []
-        records = [{k: _cell(r.get(k)) for k in columns} for r in rows]
+        records = [dict(r) for r in source]
+        columns = list(records[0]) if records else []
     if "trial" not in columns:
-        raise ValueError("not an experiment: no trial column")
+        raise results.ResultsError("not an experiment: no trial column")
     metrics = metric_dtypes()
     dtypes: dict[str, str] = {}
     for name in columns:
@@ -136,17 +156,17 @@ def experiment_frame(source: str | os.PathLike[str] | Iterable[Mapping[str, Any]
         elif name in ("trial", "seed"):
             dtypes[name] = "int64"
         else:
-            dtypes[name] = _column_dtype([r[name] for r in records])
+            dtypes[name] = _column_dtype([r.get(name) for r in records])
     data: dict[str, list[Any]] = {}
     for name in columns:
         kind = dtypes[name]
-        cells = [r[name] for r in records]
-        if kind == "bool":
-            data[name] = [c == "true" for c in cells]
+        cells = [r.get(name) for r in records]
+        if kind in ("int64", "bool") and any(c is None for c in cells):
+            raise results.ResultsError(f"{name}: a row has no value (it must be a {kind})")
+        if kind == "float64":
+            data[name] = [math.nan if c is None else float(c) for c in cells]
         elif kind == TEXT:
-            data[name] = cells
-        elif kind in ("int64", "Int64"):
-            data[name] = [int(float(c)) if c != "" else None for c in cells]
+            data[name] = ["" if c is None else str(c) for c in cells]
         else:
-            data[name] = [float(c) if c != "" else math.nan for c in cells]
+            data[name] = cells
     return pd.DataFrame(data, columns=columns).astype(dtypes)

@@ -2,19 +2,24 @@
 
 Numbers are written with Python's shortest round-trip repr, so the same Run always gives
 the same bytes; NaN and infinity (no value) are written as JSON ``null`` / empty CSV cells.
+Times on the clock of the run (``completion_time``, a follower's ``arrival_time``, an
+event's ``t``, the trajectory's ``t``) are written rounded to the tick (`tick_time`):
+``4.85``, not the ``4.8500000000000005`` that 97 summed steps of 0.05 s give.
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from typing import Any
 
 import numpy as np
 
 from .estimation import ellipse
-from .run import Run
+from .run import Metrics, Run
 from .scenario import to_dict
 
 REPORT_FORMAT = "polyform-report"
@@ -72,14 +77,42 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
+#: How close to a tick a time must be to be written as that tick (float error of summed
+#: steps is about 1e-15 s per step; a time this far off a tick is not one).
+TICK_TOLERANCE = 1e-9
+
+
+def tick_time(t: float, dt: float) -> float:
+    """A time of the run as written: the nearest tick ``k * dt`` (to 9 decimals, so the
+    float nearest the decimal) when ``t`` is within `TICK_TOLERANCE` of it, else ``t``
+    rounded to 9 decimals (1 ns). NaN and infinity are kept.
+
+    >>> tick_time(97 * 0.05, 0.05), 97 * 0.05
+    (4.85, 4.8500000000000005)
+    """
+    t = float(t)
+    if not math.isfinite(t) or not dt > 0:
+        return t
+    on_tick = round(round(t / dt) * dt, 9)
+    return on_tick if abs(t - on_tick) <= TICK_TOLERANCE else round(t, 9)
+
+
+def written_metrics(run: Run) -> Metrics:
+    """The run's metrics as the report and the CSVs write them: the completion time
+    rounded to the tick (`tick_time`), every other value as it is."""
+    m = run.metrics
+    return replace(m, completion_time=tick_time(m.completion_time, run.scenario.motion.dt))
+
+
 def metrics_dict(run: Run) -> dict[str, Any]:
-    """The run's metrics by their report names."""
-    return _clean(asdict(run.metrics))
+    """The run's metrics by their report names (times rounded to the tick)."""
+    return _clean(asdict(written_metrics(run)))
 
 
 def report_dict(run: Run) -> dict[str, Any]:
     """Everything a reader needs to check the run, as plain JSON data."""
     a = run.assignment
+    dt = run.scenario.motion.dt
     followers = []
     for f in run.followers:
         followers.append(
@@ -91,7 +124,7 @@ def report_dict(run: Run) -> dict[str, Any]:
                 "goal_index": f.goal_index,
                 "goal": f.goal,
                 "path_length": f.path_length,
-                "arrival_time": f.arrival_time,
+                "arrival_time": tick_time(f.arrival_time, dt),
                 "waits": f.waits,
                 "final_pose": f.final_pose,
                 "final_estimate": f.final_estimate,
@@ -120,8 +153,8 @@ def report_dict(run: Run) -> dict[str, Any]:
             },
             "localization": {"A": run.localization.A, "B": run.localization.B},
             "followers": followers,
-            "events": [asdict(e) for e in run.events],
-            "metrics": asdict(run.metrics),
+            "events": [{**asdict(e), "t": tick_time(e.t, dt)} for e in run.events],
+            "metrics": asdict(written_metrics(run)),
         }
     )
 
@@ -140,14 +173,17 @@ def _cell(v: Any) -> str:
 
 
 def _csv(columns: tuple[str, ...], rows: list[tuple[Any, ...]]) -> str:
-    lines = [",".join(columns)]
-    lines += [",".join(_cell(v) for v in row) for row in rows]
-    return "\n".join(lines) + "\n"
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    w.writerows([_cell(v) for v in row] for row in rows)
+    return buf.getvalue()
 
 
 def followers_csv(run: Run) -> str:
     """One row per follower: truth, estimate, goal, path and arrival."""
     rows = []
+    dt = run.scenario.motion.dt
     for f in run.followers:
         est: tuple[float | None, ...] = f.estimated_pose or (None, None, None)
         err = (
@@ -164,7 +200,7 @@ def followers_csv(run: Run) -> str:
                 f.goal_index,
                 *f.goal,
                 f.path_length,
-                f.arrival_time,
+                tick_time(f.arrival_time, dt),
                 f.waits,
                 *f.final_pose,
                 *(f.final_estimate or (None, None, None)),

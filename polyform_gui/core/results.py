@@ -12,6 +12,12 @@ it. Its provenance lives beside it in ``<csv>.provenance.json`` (`provenance_pat
 type of every cell, and, when the provenance file is there, that the CSV's grid columns,
 values and trials agree with it. Every refusal is one `ResultsError` line naming the file
 and the line: ``grid.csv: line 7: success: must be true or false (got 'maybe')``.
+
+This is the one reader of experiment CSVs: ``polyform summary`` and ``figure``
+(`polyform_gui.core.summary.parse_csv`, `polyform_gui.figure.parse_rows`), the DataFrames
+of `polyform_gui.api.read_experiment` (`polyform_gui.core.frames.experiment_frame`) and
+``--resume`` all type their cells here, so they agree on every cell: an empty ``failure``
+is the text ``""``, an empty number is missing (None here, NaN in a float column).
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ import json
 import math
 import os
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -157,7 +163,10 @@ def parse(
     lines = text.splitlines(keepends=True)
     if not lines or not lines[0].strip():
         raise _err(source, 1, "not an experiment CSV: the header line is empty")
-    header = next(csv.reader([lines[0]]))
+    try:
+        header = next(csv.reader([lines[0]]))
+    except csv.Error as exc:
+        raise _err(source, 1, f"not valid CSV ({exc})") from None
     try:
         config = tuple(header[: header.index("trial")])
     except ValueError:
@@ -188,7 +197,7 @@ def parse(
     seen: dict[tuple[Any, ...], int] = {}
     reader = csv.reader(io.StringIO(text))
     next(reader)
-    for record in reader:
+    for record in _records(reader, source):
         line = reader.line_num
         if not record:
             continue
@@ -225,6 +234,19 @@ def parse(
         seen[key] = line
         rows.append(row)
     return Results(source, tuple(header), rows, dict(provenance) if provenance else None)
+
+
+def _records(reader: Any, source: str) -> Iterator[list[str]]:
+    """The reader's records; a record the csv module cannot read (a cell longer than its
+    field limit, a quote it cannot close) is one `ResultsError` naming the line."""
+    while True:
+        try:
+            record: list[str] = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise _err(source, reader.line_num, f"not valid CSV ({exc})") from None
+        yield record
 
 
 def same_value(a: Any, b: Any) -> bool:
@@ -311,6 +333,16 @@ def read(path: str | os.PathLike[str], *, drop_cut_last_line: bool = False) -> R
     p = Path(path)
     text = read_text(p)
     return parse(text, str(p), provenance=read_provenance(p), drop_cut_last_line=drop_cut_last_line)
+
+
+def load(source: str | os.PathLike[str] | Results) -> Results:
+    """`Results` from a path (`read`, with its provenance file), from CSV text (a string
+    with a line break in it: `parse`), or a `Results` as it is."""
+    if isinstance(source, Results):
+        return source
+    if isinstance(source, str) and "\n" in source:
+        return parse(source)
+    return read(source)
 
 
 def provenance_record(

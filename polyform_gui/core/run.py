@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from .identification import Localization
 from .lidar import Scan
 from .routing import Route
 from .scenario import Scenario
+
+if TYPE_CHECKING:
+    from .frames import RunFrames
 
 
 @dataclass(frozen=True)
@@ -136,7 +139,7 @@ class Run:
     states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
 
-    def to_frames(self) -> dict[str, Any]:
+    def to_frames(self) -> RunFrames:
         """pandas DataFrames of this run (see `polyform_gui.core.frames.run_frames`)."""
         from .frames import run_frames
 

@@ -758,46 +758,23 @@ def _yaml_loads(text: str) -> Any:
         raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int | float):
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"no TOML form for {v!r}")  # a programming error
+def _without_none(node: Any) -> Any:
+    if isinstance(node, Mapping):
+        return {k: _without_none(v) for k, v in node.items() if v is not None}
+    if isinstance(node, list):
+        return [_without_none(v) for v in node]
+    return node
 
 
 def _toml_dumps(data: Mapping[str, Any]) -> str:
-    """The scenario dict as TOML: scalars, then one table per part (``[robot]``,
-    ``[robot.odometry_noise]``), then one ``[[followers]]`` table per follower.
+    """The scenario dict as TOML, written by ``tomli-w``: scalars, then one table per part
+    (``[robot]``, ``[robot.odometry_noise]``); lists of small objects (the followers) as
+    inline tables. TOML has no null: fields that are None are left out (they default to
+    None), so `loads` gives back the same scenario."""
+    import tomli_w
 
-    TOML has no null: fields that are None are left out (they default to None)."""
-    lines: list[str] = []
-
-    def table(prefix: str, node: Mapping[str, Any]) -> None:
-        subs, arrays = [], []
-        for key, v in node.items():
-            if isinstance(v, Mapping):
-                subs.append((key, v))
-            elif isinstance(v, list) and v and all(isinstance(x, Mapping) for x in v):
-                arrays.append((key, v))
-            elif v is not None:
-                lines.append(f"{key} = {_toml_value(v)}")
-        for key, v in subs:
-            name = f"{prefix}.{key}" if prefix else key
-            lines.extend(["", f"[{name}]"])
-            table(name, v)
-        for key, items in arrays:
-            name = f"{prefix}.{key}" if prefix else key
-            for item in items:
-                lines.extend(["", f"[[{name}]]"])
-                table(name, item)
-
-    table("", data)
-    return "\n".join(lines) + "\n"
+    text: str = tomli_w.dumps(_without_none(data))
+    return text
 
 
 def load(path: str | os.PathLike[str]) -> Scenario:
@@ -880,14 +857,53 @@ def apply_overrides(s: Scenario, overrides: Mapping[str, Any], *, robots: bool =
                     node = node[int(key)]
             elif isinstance(node, dict):
                 if key not in node or key in ("format", "version"):
-                    raise ScenarioError(where, value, "is not a known field")
+                    raise _unknown_field(dotted, value, data)
                 if last:
+                    if isinstance(node[key], dict) and not isinstance(value, Mapping):
+                        raise _group_set_whole(where, value, node[key])
                     node[key] = value
                 else:
                     node = node[key]
             else:
-                raise ScenarioError(where, value, "is not a known field")
+                raise _unknown_field(dotted, value, data)
     return from_dict(data, robots=robots)
+
+
+def field_paths(data: Mapping[str, Any], prefix: str = "") -> list[str]:
+    """Every settable dotted path of a scenario's JSON form (lists of robots and obstacles
+    are one field each; their items are reached by index, ``followers.0.x``)."""
+    out: list[str] = []
+    for key, value in data.items():
+        if key in ("format", "version"):
+            continue
+        path = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.extend(field_paths(value, path + "."))
+        else:
+            out.append(path)
+    return out
+
+
+def _unknown_field(dotted: str, value: Any, data: Mapping[str, Any]) -> ScenarioError:
+    """The refusal of an unknown dotted path: the whole path, and the nearest known ones."""
+    import difflib
+
+    known = field_paths(data)
+    close = difflib.get_close_matches(dotted, known, n=2, cutoff=0.8)
+    hint = f"; did you mean {' or '.join(close)}?" if close else ""
+    if not close and dotted.split(".")[0] in ("robots", "n_followers"):
+        hint = "; the number of followers is the layout's (followers= in a random layout)"
+    return ScenarioError(dotted, value, f"is not a known field{hint}")
+
+
+def _group_set_whole(where: str, value: Any, group: Mapping[str, Any]) -> ScenarioError:
+    """The refusal of one value for a group of fields (``robot = 5``)."""
+    names = ", ".join(f"{where}.{k}" for k in list(group)[:4])
+    more = ", ..." if len(group) > 4 else ""
+    hint = " (the number of followers is followers)" if where == "robot" else ""
+    return ScenarioError(
+        where, value, f"is a group of fields, not one value: set {names}{more}{hint}"
+    )
 
 
 def apply_profile(s: Scenario, name: str) -> Scenario:

@@ -63,31 +63,22 @@ PAIRED_COLUMNS = (
 
 
 def parse_csv(text: str) -> tuple[list[str], list[Row]]:
-    """An experiment CSV's columns and rows: booleans, numbers (empty = nan) and strings."""
-    reader = csv.DictReader(io.StringIO(text))
-    cols = list(reader.fieldnames or [])
-    missing = [c for c in NEEDED if c not in cols]
+    """An experiment CSV's columns and rows, typed by `polyform_gui.core.results.parse`
+    (the one reader): booleans, numbers (empty = nan), text (an empty ``failure`` is "")."""
+    from .results import ResultsError, parse
+
+    try:
+        header = next(csv.reader(io.StringIO(text[: text.find("\n") + 1 or None])), [])
+    except csv.Error:
+        header = []  # parse says what is wrong with it
+    missing = [c for c in NEEDED if c not in header]
     if missing:
-        raise ValueError(f"not an experiment CSV: missing column(s) {', '.join(missing)}")
-    rows = []
-    for rec in reader:
-        row: Row = {}
-        for k, v in rec.items():
-            if v in ("true", "false"):
-                row[k] = v == "true"
-            elif v == "" or v is None:
-                row[k] = math.nan
-            else:
-                try:
-                    row[k] = int(v)
-                except ValueError:
-                    try:
-                        row[k] = float(v)
-                    except ValueError:
-                        row[k] = v
-        rows.append(row)
+        raise ResultsError(f"not an experiment CSV: missing column(s) {', '.join(missing)}")
+    parsed = parse(text)
+    cols = list(parsed.columns)
+    rows = [{k: math.nan if v is None else v for k, v in r.items()} for r in parsed.rows]
     if not rows:
-        raise ValueError("the CSV has no rows")
+        raise ResultsError("the CSV has no rows")
     return cols, rows
 
 

@@ -6,6 +6,7 @@ import csv
 import io
 import threading
 from concurrent.futures import Executor, ThreadPoolExecutor
+from decimal import Decimal
 
 import pytest
 
@@ -48,7 +49,10 @@ def test_a_row_reruns_alone(exp, inline_csv) -> None:
     s, seed = ex.trial_scenario(exp.base, config, int(row["trial"]), exp.seed)
     assert seed == int(row["seed"])
     run = simulate(s)
-    assert repr(run.metrics.completion_time) == row["completion_time"]
+    # the CSV writes the time rounded to the tick: k * dt in decimal
+    ticks = round(run.metrics.completion_time / s.motion.dt)
+    assert abs(run.metrics.completion_time - ticks * s.motion.dt) < 1e-9
+    assert Decimal(row["completion_time"]) == ticks * Decimal(repr(s.motion.dt))
     assert run.method == row["method"] and s.n_followers == int(row["robots"])
 
 
