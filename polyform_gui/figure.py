@@ -77,9 +77,7 @@ def parse_rows(source: Source) -> tuple[list[str], list[dict[str, Any]]]:
     need = {"success", "completion_time", "efficiency", "trial"}
     if not need <= set(cols):
         missing = sorted(need - set(cols))
-        raise results.ResultsError(
-            f"not an experiment CSV: missing column(s) {', '.join(missing)}"
-        )
+        raise results.ResultsError(f"not an experiment CSV: missing column(s) {', '.join(missing)}")
     if not rows:
         raise results.ResultsError("the CSV has no rows")
     return cols, rows
