@@ -111,6 +111,16 @@ class Metrics:
     replans: int = 0
     obstacle_contacts: int = 0
 
+    def __repr__(self) -> str:
+        from .display import metrics_repr
+
+        return metrics_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .display import metrics_html
+
+        return metrics_html(self)
+
 
 @dataclass(frozen=True)
 class Run:
@@ -138,6 +148,18 @@ class Run:
     covariances: np.ndarray | None = None
     states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
+
+    def __repr__(self) -> str:
+        # one line (method, followers, outcome, time), not the arrays inside
+        from .display import run_repr
+
+        return run_repr(self)
+
+    def _repr_html_(self) -> str:
+        """Jupyter's view: the main numbers beside an SVG picture of the final state."""
+        from .display import run_html
+
+        return run_html(self)
 
     def to_frames(self) -> RunFrames:
         """pandas DataFrames of this run (see `polyform_gui.core.frames.run_frames`)."""

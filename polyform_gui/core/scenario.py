@@ -225,6 +225,18 @@ class Scenario:
     def n_followers(self) -> int:
         return len(self.followers)
 
+    def __repr__(self) -> str:
+        # one line, not every field of every part (`to_dict` has them all)
+        from .display import scenario_repr
+
+        return scenario_repr(self)
+
+    def _repr_html_(self) -> str:
+        """Jupyter's view: the main settings beside an SVG picture of the layout."""
+        from .display import scenario_html
+
+        return scenario_html(self)
+
     @property
     def robots(self) -> tuple[Pose, ...]:
         """The leader first, then the followers (robot index 0 is the leader)."""
