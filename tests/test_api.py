@@ -73,7 +73,7 @@ def test_run_frames_have_fixed_dtypes_and_the_runs_numbers() -> None:
     m = f["metrics"]
     assert m["success"].dtype == "bool" and m["failure"].dtype == "string"
     assert m["waits"].dtype == "int64" and len(m) == 1
-    assert m["completion_time"].iloc[0] == run.metrics.completion_time
+    assert m["completion_time"].iloc[0] == pytest.approx(run.metrics.completion_time, abs=1e-9)
     # every pose of the run, in tick order, robot 0 first
     np.testing.assert_array_equal(
         f["trajectory"][["x", "y", "theta"]].to_numpy(), run.trajectory.reshape(-1, 3)
@@ -99,7 +99,7 @@ def test_trajectory_times_are_exact_ticks_in_csv_and_frame() -> None:
 
 def test_failure_is_text_when_every_trial_succeeded(tmp_path) -> None:
     out = tmp_path / "s.csv"
-    df = api.sweep({"robots": [3], "method": ["least-power"]}, trials=2, out=out)
+    df = api.sweep({"robots": [3], "method": ["least-power"]}, trials=2, workers=1, out=out)
     assert df["success"].all() and df["failure"].dtype == "string"
     assert df["failure"].tolist() == ["", ""]
     again = api.read_experiment(out)

@@ -203,7 +203,7 @@ def _thin(points: np.ndarray, n: int) -> np.ndarray:
     if len(points) <= n:
         return points
     keep = np.unique(np.linspace(0, len(points) - 1, n).round().astype(int))
-    return points[keep]
+    return np.asarray(points[keep], dtype=float)
 
 
 def _num(v: float) -> str:

@@ -106,7 +106,8 @@ def written_metrics(run: Run) -> Metrics:
 
 def metrics_dict(run: Run) -> dict[str, Any]:
     """The run's metrics by their report names (times rounded to the tick)."""
-    return _clean(asdict(written_metrics(run)))
+    out: dict[str, Any] = _clean(asdict(written_metrics(run)))
+    return out
 
 
 def report_dict(run: Run) -> dict[str, Any]:
@@ -133,7 +134,7 @@ def report_dict(run: Run) -> dict[str, Any]:
                 "replans": f.replans,
             }
         )
-    return _clean(
+    out: dict[str, Any] = _clean(
         {
             "format": REPORT_FORMAT,
             "version": REPORT_VERSION,
@@ -157,6 +158,7 @@ def report_dict(run: Run) -> dict[str, Any]:
             "metrics": asdict(written_metrics(run)),
         }
     )
+    return out
 
 
 def report_json(run: Run) -> str:

@@ -35,7 +35,8 @@ from pathlib import Path
 from typing import Any
 
 from .choices import ESTIMATORS, METHODS, SOLVERS
-from .errors import ResultsError, show
+from .errors import ResultsError as ResultsError
+from .errors import show
 from .run import Metrics
 
 PROVENANCE_FORMAT = "polyform-experiment"

@@ -170,4 +170,4 @@ class Run:
     def pose_at(self, t: float) -> np.ndarray:
         """All robots' poses at time ``t`` (the last tick at or before it), (N + 1, 3)."""
         k = int(np.searchsorted(self.times, t, side="right")) - 1
-        return self.trajectory[min(max(k, 0), len(self.times) - 1)]
+        return np.asarray(self.trajectory[min(max(k, 0), len(self.times) - 1)])

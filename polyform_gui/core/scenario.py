@@ -26,33 +26,35 @@ from typing import Any
 import numpy as np
 
 from . import libm, outputs
-from .choices import (  # noqa: F401
-    ESTIMATORS,
-    FITS,
-    GUIDANCES,
-    LOCALIZATION_MODES,
-    METHODS,
-    ROTATIONS,
-    SHAPES,
-    SOLVERS,
-)
-from .errors import ScenarioError
+
+# The choices, the error and the obstacle shapes are re-exported: they are the scenario's.
+from .choices import ESTIMATORS as ESTIMATORS
+from .choices import FITS as FITS
+from .choices import GUIDANCES as GUIDANCES
+from .choices import LOCALIZATION_MODES as LOCALIZATION_MODES
+from .choices import METHODS as METHODS
+from .choices import ROTATIONS as ROTATIONS
+from .choices import SHAPES as SHAPES
+from .choices import SOLVERS as SOLVERS
+from .errors import ScenarioError as ScenarioError
 from .lidar import MAX_RANGE, LidarSpec
 from .obstacles import (  # noqa: F401 - the obstacle shapes are parts of a scenario
     MAX_OBSTACLES,
+    TYPES,
     CircleObstacle,
     Obstacle,
     PolygonObstacle,
     SegmentObstacle,
 )
-from .obstacles import TYPES as OBSTACLE_TYPES
 from .obstacles import check as check_obstacles
 from .profiles import DEFAULT as DEFAULT_PROFILE
-from .profiles import NAMES as PROFILES
-from .profiles import field_tree, profile
+from .profiles import NAMES, field_tree, profile
 
 FORMAT = "polyform-scenario"
 VERSION = 1
+#: The obstacle shapes by their ``type``, and the profiles' names.
+OBSTACLE_TYPES = TYPES
+PROFILES = NAMES
 
 
 # ---- limits: every one bounds memory or time, and each refusal names its limit.
@@ -681,7 +683,8 @@ def dumps(s: Scenario, fmt: str = "json") -> str:
     if fmt == "yaml":
         import yaml
 
-        return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+        text: str = yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+        return text
     return json.dumps(data, indent=2) + "\n"
 
 
@@ -747,7 +750,7 @@ def _toml_loads(text: str) -> Any:
 def _yaml_loads(text: str) -> Any:
     import yaml
 
-    class Loader(yaml.SafeLoader):
+    class Loader(yaml.SafeLoader):  # type: ignore[misc]  # (PyYAML has no types)
         """Safe YAML without aliases (a few lines of anchors can expand to gigabytes)."""
 
         def compose_node(self, parent: Any, index: Any) -> Any:
