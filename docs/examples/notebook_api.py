@@ -1,9 +1,10 @@
 """The notebook API in one script: python docs/examples/notebook_api.py [OUTPUT_FOLDER]
 
-Loads a bundled sample, builds and randomises scenarios, simulates them, sweeps two
-methods over seeded trials, writes the CSV and reads it back as a DataFrame, and draws
-the publication figure. The test suite runs this file (tests/test_api.py) and so does the
-wheel test, from an installed wheel outside the repository.
+Loads a bundled sample, builds and randomises scenarios, simulates them, draws a run,
+sweeps two methods over seeded trials, writes the CSV and reads it back as a DataFrame,
+and draws the publication figure; matplotlib only, no Qt. The test suite runs this file
+(tests/test_api.py) and so does the wheel test, from an installed wheel outside the
+repository.
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ import sys
 from pathlib import Path
 
 from polyform_gui import api
-from polyform_gui.figure import figure_from_csv
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 out.mkdir(parents=True, exist_ok=True)
@@ -28,17 +28,21 @@ assert api.load_scenario(out / "crowd.json") == crowd
 
 # One run; its tables as DataFrames.
 run = api.simulate(triangle, method="minimum-time")
+print(run)  # one line: method, followers, outcome, completion time
 frames = run.to_frames()
 traj = frames["trajectory"]
 print(f"triangle: success={run.metrics.success}, {len(traj)} trajectory rows")
 print(frames["followers"][["robot", "goal_index", "path_length", "arrival_time"]])
 assert (traj.t == 0.95).any()  # times are exact ticks of motion.dt
+api.plot_run(run, time=1.0).figure.savefig(out / "triangle.png", dpi=100)
 
-# A sweep of two methods on the same layouts, written as the command line writes it.
+# A sweep of two methods on the same layouts, written as the command line writes it
+# (on one worker process per core; no main guard needed).
 df = api.sweep(
-    {"robots": [3, 4], "method": ["least-power", "minimum-time"]},
+    {"followers": [3, 4], "method": ["least-power", "minimum-time"]},
     trials=3,
     seed=1,
+    progress=True,
     out=out / "sweep.csv",
 )
 print(df.groupby(["robots", "method"])["completion_time"].mean())
@@ -46,5 +50,5 @@ again = api.read_experiment(out / "sweep.csv")
 assert again.equals(df) and again["failure"].dtype == "string"
 
 # The figure of the sweep, for print.
-figure_from_csv((out / "sweep.csv").read_text(encoding="utf-8"), out / "sweep.pdf")
+api.plot_experiment(again, title="two methods").savefig(out / "sweep.pdf")
 print(f"wrote {out / 'sweep.csv'} and {out / 'sweep.pdf'}")
