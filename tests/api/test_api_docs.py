@@ -25,6 +25,7 @@ def _blocks(text: str) -> list[str]:
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)  # two process pools and a Dask cluster
 def test_the_guide_runs(tmp_path, monkeypatch, capsys) -> None:
     blocks = _blocks(GUIDE.read_text(encoding="utf-8"))
     assert len(blocks) >= 15

@@ -194,6 +194,7 @@ def test_a_script_without_main_guard_sweeps_with_registered_methods(tmp_path) ->
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(900)
 def test_a_dask_client_gives_the_process_pools_frame(tmp_path) -> None:
     distributed = pytest.importorskip("distributed")
     grid = {"followers": [3, 4], "method": ["least-power", "far-first"]}

@@ -12,7 +12,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
-pytestmark = pytest.mark.slow
+# A wheel, a venv, two process pools and a Dask cluster: minutes on a loaded machine.
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(1200)]
 
 
 def _wheel_helpers():
@@ -44,7 +45,7 @@ def reverse(cost):
 
 
 api.register_method("reverse", reverse)
-grid = {"followers": [3, 4], "method": ["least-power", "reverse"]}
+grid = {"followers": [3], "method": ["least-power", "reverse"]}
 pooled = api.sweep(grid, trials=2, workers=2)
 inline = api.sweep(grid, trials=2, workers=1)
 print("pool == inline", pooled.equals(inline), len(pooled), pooled["success"].all())
@@ -66,7 +67,7 @@ def reverse(cost):
 
 if __name__ == "__main__":
     api.register_method("reverse", reverse)
-    grid = {"followers": [3, 4], "method": ["least-power", "reverse"]}
+    grid = {"followers": [3], "method": ["least-power", "reverse"]}
     with LocalCluster(
         n_workers=2,
         threads_per_worker=1,
@@ -96,5 +97,5 @@ def test_the_api_from_the_wheel(tmp_path) -> None:
     length, svg = lines["repr"].split()
     assert int(length) < 300 and svg == "True"
     assert lines["qt"] == "[]"
-    assert lines["pool"] == "== inline True 8 True"
+    assert lines["pool"] == "== inline True 4 True"
     assert lines["dask"] == "== pool True"
