@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,6 +18,9 @@ from .identification import Localization
 from .lidar import Scan
 from .routing import Route
 from .scenario import Scenario
+
+if TYPE_CHECKING:
+    from .frames import RunFrames
 
 
 @dataclass(frozen=True)
@@ -108,6 +111,16 @@ class Metrics:
     replans: int = 0
     obstacle_contacts: int = 0
 
+    def __repr__(self) -> str:
+        from .display import metrics_repr
+
+        return metrics_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .display import metrics_html
+
+        return metrics_html(self)
+
 
 @dataclass(frozen=True)
 class Run:
@@ -136,7 +149,19 @@ class Run:
     states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
 
-    def to_frames(self) -> dict[str, Any]:
+    def __repr__(self) -> str:
+        # one line (method, followers, outcome, time), not the arrays inside
+        from .display import run_repr
+
+        return run_repr(self)
+
+    def _repr_html_(self) -> str:
+        """Jupyter's view: the main numbers beside an SVG picture of the final state."""
+        from .display import run_html
+
+        return run_html(self)
+
+    def to_frames(self) -> RunFrames:
         """pandas DataFrames of this run (see `polyform_gui.core.frames.run_frames`)."""
         from .frames import run_frames
 
@@ -145,4 +170,4 @@ class Run:
     def pose_at(self, t: float) -> np.ndarray:
         """All robots' poses at time ``t`` (the last tick at or before it), (N + 1, 3)."""
         k = int(np.searchsorted(self.times, t, side="right")) - 1
-        return self.trajectory[min(max(k, 0), len(self.times) - 1)]
+        return np.asarray(self.trajectory[min(max(k, 0), len(self.times) - 1)])
