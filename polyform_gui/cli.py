@@ -533,7 +533,7 @@ def _method_names() -> str:
 
     plugins = sys.modules.get("polyform_gui.core.plugins")
     if plugins is not None:
-        names = list(plugins.method_names())
+        names = list(plugins.listed_names())
     else:
         names = list(METHODS)
         names += sorted({ep.name for ep in metadata.entry_points(group=_PLUGIN_GROUP)} - set(names))

@@ -5,6 +5,8 @@ real with pip)."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 from pathlib import Path
 
@@ -164,3 +166,95 @@ def test_a_failing_plugin_fails_its_trials_not_the_sweep(registered) -> None:
 def test_a_plugin_cannot_take_a_built_in_name() -> None:
     with pytest.raises(ValueError, match="built-in"):
         plugins.register_method("greedy", lambda c: list(range(len(c))))
+
+
+# --------------------------------------------------------------------------- exits
+
+
+def _module_plugin(site: Path, name: str, module: str, source: str) -> None:
+    """An installed plugin ``name`` whose module ``module`` has ``source`` (under ``site``)."""
+    site.mkdir(parents=True, exist_ok=True)
+    (site / f"{module}.py").write_text(source, encoding="utf-8")
+    info = site / f"{module}-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(
+        f"Metadata-Version: 2.1\nName: {module}\nVersion: 0.1\n", encoding="utf-8"
+    )
+    (info / "entry_points.txt").write_text(
+        f"[polyform.methods]\n{name} = {module}:method\n", encoding="utf-8"
+    )
+
+
+@pytest.fixture
+def exits_on_import(tmp_path, monkeypatch):
+    """An installed plugin that calls sys.exit(3) when imported, and a working one."""
+    import sys
+
+    site = tmp_path / "site"
+    _module_plugin(site, "quitter", "polyform_quits_on_import", "import sys\nsys.exit(3)\n")
+    _module_plugin(
+        site,
+        "reverse",
+        "polyform_reverse_method",
+        "def method(cost):\n    return list(range(len(cost)))[::-1]\n",
+    )
+    monkeypatch.syspath_prepend(str(site))
+    plugins.reload()
+    yield
+    plugins.reload()
+    for m in ("polyform_quits_on_import", "polyform_reverse_method"):
+        sys.modules.pop(m, None)
+
+
+@pytest.mark.parametrize("code", ["0", "None", "'bye'"])
+def test_sys_exit_in_a_method_is_a_plugin_error(registered, capsys, code) -> None:
+    def leaves(cost):
+        raise SystemExit(eval(code))
+
+    registered("leaves", leaves)
+    assert cli.main(["run", "--method", "leaves"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"polyform: error: method leaves failed: it called sys.exit({eval(code)!r})\n"
+
+
+def test_sys_exit_in_a_method_fails_its_trials_in_a_sweep(registered, tmp_path, capsys) -> None:
+    registered("leaves", lambda c: exec("raise SystemExit(0)"))
+    out = tmp_path / "r.csv"
+    argv = ["experiment", "--robots", "3", "--method", "greedy,leaves", "--trials", "2"]
+    assert cli.main([*argv, "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    rows = {(r["method"], r["trial"]): r for r in csv.DictReader(io.StringIO(out.read_text()))}
+    assert len(rows) == 4
+    for t in ("0", "1"):
+        assert rows[("greedy", t)]["success"] == "true"
+        assert rows[("leaves", t)]["success"] == "false"
+        assert "it called sys.exit(0)" in rows[("leaves", t)]["failure"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "r.csv.provenance.json"]
+
+
+def test_a_plugin_that_exits_on_import_is_never_imported_for_built_ins(
+    exits_on_import, tmp_path, capsys
+) -> None:
+    import sys
+
+    out = tmp_path / "r.csv"
+    argv = ["experiment", "--robots", "3", "--method", "greedy,least-power", "--trials", "1"]
+    assert cli.main([*argv, "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    assert cli.main(["run", "--method", "greedy", "--set", "motion.time_limit=2"]) == 0
+    assert "polyform_quits_on_import" not in sys.modules
+    assert "polyform_reverse_method" not in sys.modules
+    assert len(list(csv.DictReader(io.StringIO(out.read_text())))) == 2
+    # The working plugin is imported alone when it is named, and works.
+    assert cli.main(["run", "--method", "reverse", "--set", "motion.time_limit=2"]) == 0
+    assert "polyform_reverse_method" in sys.modules
+    assert "polyform_quits_on_import" not in sys.modules
+    capsys.readouterr()
+
+
+def test_naming_a_plugin_that_exits_on_import_is_one_line(exits_on_import, capsys) -> None:
+    assert cli.main(["run", "--method", "quitter"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    # the warning of the plugin that cannot load, then the refusal naming the method
+    assert err[-1].startswith("polyform: error: method") and "quitter" in err[-1]
+    assert any("cannot be loaded" in line and "exits on import (3)" in line for line in err)
+    assert "quitter" not in plugins.method_names() and "reverse" in plugins.method_names()
+    assert plugins.load_errors["quitter"] == "exits on import (3)"

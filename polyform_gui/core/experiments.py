@@ -31,8 +31,9 @@ import numpy as np
 
 from . import outputs, results
 from .assignment import HEAP_LIMIT
+from .choices import METHODS
 from .obstacles import MAX_OBSTACLES
-from .plugins import PluginError, method_names
+from .plugins import PluginError, is_plugin, method_names
 from .scenario import (
     SOLVERS,
     Scenario,
@@ -166,7 +167,8 @@ def _check(exp: Experiment) -> None:
                     raise ExperimentError(f"spread: {v!r} must be a positive number")
         elif name == "method":
             for v in vals:
-                if v not in method_names():
+                # a plugin is imported only when its name is asked for
+                if not isinstance(v, str) or (v not in METHODS and not is_plugin(v)):
                     raise ExperimentError(f"method: unknown {v!r} ({', '.join(method_names())})")
         elif name == "solver":
             for v in vals:

@@ -12,10 +12,16 @@ and, once installed, ``far-first`` is a method like the built-in ones: ``polyfor
 --method far-first``, ``polyform experiment --method least-power,far-first``, the app's
 method list. `register_method` adds one in-process (a notebook).
 
-A method's errors are reported, not fatal: an exception it raises, or an answer that is
-not a permutation of the vertices, becomes one `PluginError` naming the method (the CLI
-prints it as one line, a sweep records it in the trial's ``failure`` column, the app
-shows it), and a plugin that cannot even be loaded is logged and left out.
+A method's errors are reported, not fatal: an exception it raises (``SystemExit`` too: a
+method that calls ``sys.exit``), or an answer that is not a permutation of the vertices,
+becomes one `PluginError` naming the method (the CLI prints it as one line, a sweep
+records it in the trial's ``failure`` column, the app shows it).
+
+Plugins are imported lazily: a plugin's module is imported only when its method is named
+(`is_plugin`, `plugin_assign`) or the methods are listed (`method_names`, `methods`), never
+for a built-in method. One that cannot be imported (it raises, or exits, on import) is
+one warning line, left out of the lists (`load_errors` says why), and the built-in
+methods and the other plugins work as before.
 """
 
 from __future__ import annotations
@@ -40,7 +46,8 @@ Method = Callable[[np.ndarray], Any]
 
 _BUILTIN = METHODS
 _registered: dict[str, Method] = {}
-_loaded: dict[str, Method] | None = None
+_points: dict[str, metadata.EntryPoint] | None = None  # installed plugins, not imported
+_loaded: dict[str, Method | None] = {}  # imported so far (None: could not be)
 load_errors: dict[str, str] = {}
 
 
@@ -48,41 +55,74 @@ class PluginError(ValueError):
     """A plugin method failed or answered something that is not an assignment."""
 
 
-def _entry_point_methods() -> dict[str, Method]:
-    global _loaded
-    if _loaded is None:
-        _loaded = {}
+def _entry_points() -> dict[str, metadata.EntryPoint]:
+    """The installed plugin methods by name, listed (cheap) but not imported."""
+    global _points
+    if _points is None:
+        _points = {}
         for ep in metadata.entry_points(group=GROUP):
             if ep.name in _BUILTIN:
-                load_errors[ep.name] = "the name of a built-in method"
-                log.warning("plugin method %r ignored: a built-in method has that name", ep.name)
+                if ep.name not in load_errors:
+                    load_errors[ep.name] = "the name of a built-in method"
+                    log.warning(
+                        "plugin method %r ignored: a built-in method has that name", ep.name
+                    )
                 continue
-            try:
-                func = ep.load()
-            except Exception as exc:  # noqa: BLE001 - any failure of someone else's package
-                load_errors[ep.name] = f"{type(exc).__name__}: {exc}"
-                log.warning("plugin method %r (%s) cannot be loaded: %s", ep.name, ep.value, exc)
-                continue
-            if not callable(func):
-                load_errors[ep.name] = f"{ep.value} is not callable"
-                log.warning("plugin method %r: %s is not callable", ep.name, ep.value)
-                continue
-            _loaded[ep.name] = func
-    return _loaded
+            _points.setdefault(ep.name, ep)
+    return _points
+
+
+def _load(name: str) -> Method | None:
+    """Plugin ``name``'s callable, imported on first use; None if it cannot be."""
+    if name in _loaded:
+        return _loaded[name]
+    ep = _entry_points().get(name)
+    if ep is None:
+        return None
+    func: Any = None
+    try:
+        func = ep.load()
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - someone else's package
+        why = f"exits on import ({exc.code!r})" if isinstance(exc, SystemExit) else None
+        load_errors[name] = why or f"{type(exc).__name__}: {exc}"
+        log.warning("plugin method %r (%s) cannot be loaded: %s", name, ep.value, load_errors[name])
+        func = None
+    else:
+        if not callable(func):
+            load_errors[name] = f"{ep.value} is not callable"
+            log.warning("plugin method %r: %s is not callable", name, ep.value)
+            func = None
+    _loaded[name] = func
+    return func
+
+
+def _plugin(name: str) -> Method | None:
+    if name in _BUILTIN:
+        return None
+    return _registered.get(name) or _load(name)
 
 
 def methods() -> dict[str, Method]:
-    """Every plugin method by name: installed entry points, then `register_method` ones."""
-    return {**_entry_point_methods(), **_registered}
+    """Every plugin method by name (each imported): installed entry points, then
+    `register_method` ones."""
+    found = {name: _load(name) for name in _entry_points()}
+    return {**{k: f for k, f in found.items() if f is not None}, **_registered}
 
 
 def method_names() -> tuple[str, ...]:
-    """The built-in methods, then the plugins' in name order."""
+    """The built-in methods, then the plugins' in name order (those that load)."""
     return (*_BUILTIN, *sorted(methods()))
 
 
+def listed_names() -> tuple[str, ...]:
+    """The built-in methods, then every installed or registered plugin's name, none of
+    them imported (for help texts; one that cannot load is still listed)."""
+    return (*_BUILTIN, *sorted(set(_entry_points()) | set(_registered)))
+
+
 def is_plugin(name: str) -> bool:
-    return name not in _BUILTIN and name in methods()
+    """Whether ``name`` is a plugin method that loads (only that plugin is imported)."""
+    return _plugin(name) is not None
 
 
 def register_method(name: str, func: Method) -> None:
@@ -100,8 +140,9 @@ def unregister_method(name: str) -> None:
 
 def reload() -> None:
     """Look for installed plugins again (after installing one in a running process)."""
-    global _loaded
-    _loaded = None
+    global _points
+    _points = None
+    _loaded.clear()
     load_errors.clear()
 
 
@@ -131,12 +172,19 @@ def check_permutation(name: str, answer: Any, n: int) -> np.ndarray:
 
 def plugin_assign(name: str, cost: np.ndarray) -> Assignment:
     """Run plugin ``name`` on the cost matrix; its assignment with the sum and max cost."""
-    func = methods().get(name)
+    func = _plugin(name)
     if func is None:
-        raise PluginError(f"method {name}: no such plugin method")
+        why = load_errors.get(name)
+        raise PluginError(
+            f"method {name}: cannot be loaded ({why})"
+            if why
+            else f"method {name}: no such plugin method"
+        )
     c = np.array(cost, dtype=float)  # the plugin's own copy
     try:
         answer = func(c)
+    except SystemExit as exc:  # sys.exit() in a method ends the method, not the program
+        raise PluginError(f"method {name} failed: it called sys.exit({exc.code!r})") from None
     except Exception as exc:  # noqa: BLE001 - reported, not fatal
         raise PluginError(f"method {name} failed: {type(exc).__name__}: {exc}") from None
     goal_of = check_permutation(name, answer, cost.shape[0])
