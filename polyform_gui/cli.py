@@ -32,6 +32,7 @@ from __future__ import annotations
 # answer before numpy and the pipeline load (see each command for its imports).
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, NoReturn
@@ -321,17 +322,22 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     # The output first: a folder, a device or an unwritable place is refused before a
     # lock, a .partial file or a worker exists.
     target = outputs.check(args.out, label="--out")
-    if target.in_place:
+    if target.in_place or target.path is None:
         raise CliError(
             f"--out {args.out}: must be a regular file (the sweep keeps "
             f"{Path(args.out).name}.partial and .lock beside it)"
         )
-    outputs.check(results.provenance_path(args.out), label="--out")
+    # The file itself, not a link to it: the lock, the .partial file and the provenance
+    # are named after the file, so a sweep through a link and one through the file are
+    # one sweep (the second is refused), and the provenance stays beside its CSV.
+    out = target.path
+    if os.path.islink(args.out):
+        log.info("--out %s is a link to %s", args.out, out)
+    outputs.check(results.provenance_path(out), label="--out")
     base = sc.load(args.base) if args.base else sc.default_scenario()
     if args.profile:
         base = sc.apply_profile(base, args.profile)
     exp = ex.make_experiment(experiment_grid(args), args.trials, args.seed, base)
-    out = Path(args.out)
     partial = out.with_name(out.name + ".partial")
     with ex.SweepLock(out):
         rows = _resumed_rows(ex, results, exp, out, partial) if args.resume else []

@@ -466,15 +466,23 @@ def read_csv(
 
     ``found`` is the CSV's provenance record: when it belongs to another experiment
     (another seed, base scenario, program version or grid fields) the CSV is refused,
-    saying what differs. Rows outside this grid or these trials (a larger earlier sweep of
-    the same experiment) are dropped; a row whose layout seed is not this experiment's is
-    refused.
+    saying what differs, and so it is when this experiment is smaller (fewer trials, a
+    grid value fewer: `narrower`), since its rows would be lost: a resume only adds rows.
+    A row outside this grid or these trials, or whose layout seed is not this
+    experiment's, is refused.
     """
     where = f"{source}: " if source else ""
     if found is not None:
         diff = results.differences(found, provenance(exp))
         if diff:
             raise ExperimentError(f"resume: {where}is from another experiment ({'; '.join(diff)})")
+        lost = narrower(found, exp)
+        if lost:
+            raise ExperimentError(
+                f"resume: {where}holds rows this sweep would drop ({'; '.join(lost)}); "
+                "a resume only adds rows: ask for at least its grid and trials, "
+                "or write to another --out"
+            )
     parsed = results.parse(
         text, source, provenance=found, drop_cut_last_line=drop_cut_last_line, complete=True
     )
@@ -490,21 +498,46 @@ def read_csv(
         for name in exp.columns:
             match = [v for v in grid[name] if results.same_value(v, rec[name])]
             if not match:
-                break
-            row[name] = match[0]
-        else:
-            if rec["trial"] >= exp.trials:
-                continue
-            want = trial_seed(exp.seed, int(row["robots"]), float(row["spread"]), rec["trial"])
-            if rec["seed"] != want:
                 raise ExperimentError(
-                    f"resume: {where}trial {rec['trial']} of "
-                    f"{', '.join(f'{k}={row[k]}' for k in exp.columns)} has layout seed "
-                    f"{rec['seed']}, not this experiment's {want} (made with another --seed?)"
+                    f"resume: {where}a row has {name} {rec[name]!r}, which this sweep's grid "
+                    f"({', '.join(map(str, grid[name]))}) does not hold; a resume only adds rows"
                 )
-            row.update({k: rec[k] for k in (*KEY_COLUMNS, *METRIC_COLUMNS)})
-            rows.append(row)
+            row[name] = match[0]
+        if rec["trial"] >= exp.trials:
+            raise ExperimentError(
+                f"resume: {where}a row has trial {rec['trial']}, beyond this sweep's "
+                f"{exp.trials} trials; a resume only adds rows"
+            )
+        want = trial_seed(exp.seed, int(row["robots"]), float(row["spread"]), rec["trial"])
+        if rec["seed"] != want:
+            raise ExperimentError(
+                f"resume: {where}trial {rec['trial']} of "
+                f"{', '.join(f'{k}={row[k]}' for k in exp.columns)} has layout seed "
+                f"{rec['seed']}, not this experiment's {want} (made with another --seed?)"
+            )
+        row.update({k: rec[k] for k in (*KEY_COLUMNS, *METRIC_COLUMNS)})
+        rows.append(row)
     return rows
+
+
+def narrower(found: Mapping[str, Any], exp: Experiment) -> list[str]:
+    """What a CSV's provenance record holds that ``exp`` does not: fewer trials, or grid
+    values it lacks (each a phrase, e.g. ``trials 3 there, 2 here``); empty when ``exp``
+    has every row of the record's experiment."""
+    out = []
+    trials = found.get("trials")
+    if isinstance(trials, int) and trials > exp.trials:
+        out.append(f"trials {trials} there, {exp.trials} here")
+    grid = dict(exp.grid)
+    for name, vals in (found.get("grid") or {}).items():
+        mine = grid.get(name, ())
+        gone = [v for v in vals if not any(results.same_value(v, m) for m in mine)]
+        if gone:
+            out.append(
+                f"{name} {','.join(map(str, gone))} there, not among this sweep's "
+                f"{','.join(map(str, mine))}"
+            )
+    return out
 
 
 def done_keys(exp: Experiment, rows: Iterable[Row]) -> set[tuple[Any, ...]]:

@@ -133,14 +133,17 @@ def test_a_killed_sweep_resumes_from_its_partial_file(tmp_path) -> None:
     assert not partial.exists()
 
 
-def test_resume_with_fewer_trials_keeps_only_this_grid(tmp_path) -> None:
+def test_resume_with_fewer_trials_is_refused_and_deletes_nothing(tmp_path, capsys) -> None:
     out = tmp_path / "r.csv"
     base = ["experiment", "--robots", "3", "--spread", "150", "--method", "greedy"]
     assert cli.main([*base, "--trials", "3", "--out", str(out), "--quiet", "--workers", "1"]) == 0
+    before = out.read_bytes()
+    capsys.readouterr()
     argv = [*base, "--trials", "2", "--out", str(out), "--quiet", "--workers", "1", "--resume"]
-    assert cli.main(argv) == 0
-    rows = list(csv.DictReader(io.StringIO(out.read_text())))
-    assert [r["trial"] for r in rows] == ["0", "1"]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "trials 3 there, 2 here" in err
+    assert out.read_bytes() == before
 
 
 @pytest.mark.parametrize(
