@@ -650,10 +650,73 @@ def make_parser() -> argparse.ArgumentParser:
     from .ui.commands import add_commands  # render, animate: Qt loads only when they run
 
     add_commands(sub)
+    # Their arguments are checked here, before Qt loads and before any work.
+    for name, check in (("render", check_render_args), ("animate", check_animate_args)):
+        command = sub.choices[name]
+        command.set_defaults(func=_checked(check, command.get_default("func")))
     from .replay_cli import add_replay  # real sweeps: ROS bags, RPLIDAR CSV, scan JSON
 
     add_replay(sub)
     return parser
+
+
+# --------------------------------------------------------------------- render, animate
+
+#: Sides of a rendered arena or an animation frame, in pixels (the app's largest
+#: screenshot; a larger image exhausts the image memory).
+PICTURE_SIDES = (16, 8192)
+#: Frames per second of `polyform animate`.
+FPS_RANGE = (0.1, 240.0)
+
+
+def _checked(check, run):  # noqa: ANN001, ANN202
+    def checked(args: argparse.Namespace) -> int:
+        check(args)
+        return int(run(args))
+
+    return checked
+
+
+def _number(flag: str, value: float, lo: float, hi: float | None = None) -> None:
+    import math
+
+    if math.isnan(value) or math.isinf(value):
+        raise CliError(f"{flag}: must be a finite number (got {value})")
+    if value < lo:
+        raise CliError(f"{flag}: must be at least {lo:g} (got {value})")
+    if hi is not None and value > hi:
+        raise CliError(f"{flag}: must be at most {hi:g} (got {value})")
+
+
+def picture_size(text: str) -> tuple[int, int]:
+    """``--size WxH``: whole numbers of pixels, each side in `PICTURE_SIDES`."""
+    lo, hi = PICTURE_SIDES
+    w, sep, h = text.strip().lower().partition("x")
+    w, h = w.strip(), h.strip()
+    if not (sep and w.isdigit() and h.isdigit() and len(w) <= 6 and len(h) <= 6):
+        raise CliError(f"--size: use WIDTHxHEIGHT in pixels, e.g. 900x900 (got {_short(text)})")
+    size = int(w), int(h)
+    if not all(lo <= v <= hi for v in size):
+        raise CliError(f"--size: each side must be in {lo}..{hi} pixels (got {_short(text)})")
+    return size
+
+
+def check_render_args(args: argparse.Namespace) -> None:
+    """``render``: --time is a finite number >= 0 (seconds, a share of the sweep, or a
+    Heap candidate's index, as in polyform-gui), --size in `PICTURE_SIDES`."""
+    if args.time is not None:
+        _number("--time", args.time, 0.0)
+    picture_size(args.size)
+
+
+def check_animate_args(args: argparse.Namespace) -> None:
+    """``animate``: --fps in `FPS_RANGE`, --size in `PICTURE_SIDES`."""
+    import math
+
+    if math.isfinite(args.fps) and args.fps <= 0:
+        raise CliError(f"--fps: must be above 0 (got {args.fps})")
+    _number("--fps", args.fps, *FPS_RANGE)
+    picture_size(args.size)
 
 
 def add_logging_options(parser: argparse.ArgumentParser) -> None:

@@ -18,7 +18,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
@@ -97,12 +97,12 @@ def temporary_target(path: str | os.PathLike[str], suffixes: tuple[str, ...]) ->
         yield tmp
 
 
-def _write_svg(item: Any, filename: str, title: str) -> None:
+def _svg_into(item: Any, device: QtCore.QIODevice, title: str) -> None:
     from PySide6.QtSvg import QSvgGenerator
 
     size = picture_size(item)
     generator = QSvgGenerator()
-    generator.setFileName(filename)
+    generator.setOutputDevice(device)
     generator.setSize(size)
     generator.setViewBox(QtCore.QRect(0, 0, size.width(), size.height()))
     generator.setResolution(round(SCREEN_DPI))
@@ -110,25 +110,57 @@ def _write_svg(item: Any, filename: str, title: str) -> None:
     _paint_on(generator, item, "SVG")
 
 
-def _write_pdf(item: Any, filename: str, title: str) -> None:
+def _pdf_into(item: Any, device: QtCore.QIODevice, title: str) -> None:
     size = picture_size(item)
-    writer = QtGui.QPdfWriter(filename)
+    writer = QtGui.QPdfWriter(device)
     writer.setResolution(round(SCREEN_DPI))
     points = QtCore.QSizeF(size.width(), size.height()) * (72.0 / SCREEN_DPI)
     writer.setPageSize(QtGui.QPageSize(points, QtGui.QPageSize.Unit.Point, "picture"))
     writer.setPageMargins(QtCore.QMarginsF(0, 0, 0, 0))
     writer.setTitle(title)
     _paint_on(writer, item, "PDF")
+    del writer  # the PDF is finished when its writer goes
 
 
 def _paint_on(device: QtGui.QPaintDevice, item: Any, kind: str) -> None:
     painter = QtGui.QPainter()
     if not painter.begin(device):
-        raise OSError(f"the {kind} file could not be opened")
+        raise OSError(f"the {kind} picture could not be drawn")
     try:
         paint(item, painter)
     finally:
         painter.end()
+
+
+def picture_bytes(
+    item: Any,
+    suffix: str,
+    *,
+    title: str = "",
+    width: int | None = None,
+    scale: float | None = None,
+) -> bytes:
+    """``item``'s picture encoded as ``suffix`` says (.png, .svg, .pdf), in memory: the
+    file is then written by `core.outputs`, which names the path and the reason when
+    that fails (a full disk), where Qt's encoders say neither."""
+    buffer = QtCore.QBuffer()
+    buffer.open(QtCore.QIODevice.OpenModeFlag.WriteOnly)
+    if suffix == ".png":
+        if scale is None:
+            logical = max(1, picture_size(item).width())
+            scale = (width / logical) if width else 2.0
+        image = render_image(item, scale)
+        if image.isNull() or not image.save(buffer, "PNG"):
+            raise OSError(f"the {image.width()} x {image.height()} image could not be made")
+    elif suffix == ".svg":
+        _svg_into(item, buffer, title)
+    else:
+        _pdf_into(item, buffer, title)
+    buffer.close()
+    data = bytes(buffer.data().data())
+    if not data:
+        raise OSError(f"the {suffix[1:].upper()} picture came out empty")
+    return data
 
 
 def write_picture(
@@ -138,26 +170,22 @@ def write_picture(
     title: str = "",
     width: int | None = None,
     scale: float | None = None,
+    label: str = "",
 ) -> None:
     """Write ``item``'s picture (a view, scene or pyqtgraph item) to ``path``.
 
     The format follows the extension: .png (``scale`` times the logical size, or ``width``
     pixels wide; 2x by default), .svg or .pdf (vector, the logical size). Raises
-    ``ValueError`` for another extension and ``OSError`` when the file cannot be written;
-    a failed write leaves nothing behind and the target untouched.
+    ``ValueError`` for another extension and ``OSError`` when the file cannot be written
+    (one line naming the path, and ``label``, the option that gave it, and the reason);
+    a failed write leaves nothing behind and the target untouched (`core.outputs`).
     """
-    with temporary_target(path, PICTURE_SUFFIXES) as tmp:
-        suffix = Path(tmp).suffix
-        if suffix == ".png":
-            if scale is None:
-                logical = max(1, picture_size(item).width())
-                scale = (width / logical) if width else 2.0
-            if not render_image(item, scale).save(tmp, "PNG"):
-                raise OSError("the image could not be written")
-        elif suffix == ".svg":
-            _write_svg(item, tmp, title)
-        else:
-            _write_pdf(item, tmp, title)
+    suffix = Path(path).suffix.lower()
+    if suffix not in PICTURE_SUFFIXES:
+        raise ValueError(f"{Path(path).name}: use a name ending in {', '.join(PICTURE_SUFFIXES)}")
+    target = outputs.check(path, label=label)
+    data = picture_bytes(item, suffix, title=title, width=width, scale=scale)
+    outputs.write_all([(target, data)])
 
 
 # ---------------------------------------------------------------------- animations
@@ -177,6 +205,108 @@ class _Cancelled(Exception):
     """Raised inside the temporary-file block so the partial file is removed."""
 
 
+#: Frames in one animation at most (about an hour of rendering; lower --fps for more).
+MAX_FRAMES = 100_000
+
+
+class _Ffmpeg:
+    """H.264 in an MP4 through the ffmpeg that imageio-ffmpeg bundles: raw RGB frames on
+    its stdin, its messages kept in a file, so a failure (a full disk) is one error with
+    ffmpeg's reason, and its exit status is checked (an unfinished file is never kept)."""
+
+    def __init__(self, path: str, fps: float) -> None:
+        self.path, self.fps = path, fps
+        self.proc: Any = None
+        self.log: Any = None
+        self.size: tuple[int, int] | None = None
+
+    def _start(self, width: int, height: int) -> None:
+        import subprocess
+        import tempfile
+        from fractions import Fraction
+
+        import imageio_ffmpeg
+
+        rate = Fraction(self.fps).limit_denominator(10_000)
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-f", "rawvideo", "-vcodec", "rawvideo"]
+        cmd += ["-s", f"{width}x{height}", "-pix_fmt", "rgb24", "-r", str(rate), "-i", "-"]
+        cmd += ["-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", "10"]
+        cmd += ["-v", "error", self.path]
+        self.log = tempfile.TemporaryFile()  # noqa: SIM115 - closed by close/abort
+        self.size = (width, height)
+        # its own session: Ctrl+C reaches this process, which stops ffmpeg (abort)
+        self.proc = subprocess.Popen(
+            cmd,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=self.log,
+            start_new_session=True,
+        )
+
+    def append(self, rgb: Any) -> None:
+        h, w = rgb.shape[:2]
+        if self.proc is None:
+            self._start(w, h)
+        try:
+            self.proc.stdin.write(rgb.tobytes())
+        except OSError:  # ffmpeg stopped (a full disk): its own reason
+            raise self._failure() from None
+
+    def close(self) -> None:
+        if self.proc is None:
+            return
+        with suppress(OSError):
+            self.proc.stdin.close()
+        if self.proc.wait() != 0:
+            raise self._failure()
+        self.log.close()
+
+    def abort(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        if self.log is not None:
+            self.log.close()
+
+    def _failure(self) -> OSError:
+        import re
+
+        self.abort_wait()
+        self.log.seek(0)
+        lines = self.log.read().decode("utf-8", "replace").splitlines()
+        self.log.close()
+        said = [re.sub(r"^\[[^]]*\] *", "", line).strip() for line in lines if line.strip()]
+        code = self.proc.returncode
+        if said:
+            return OSError(f"ffmpeg: {said[-1]}")
+        if code is not None and code < 0:
+            import signal
+
+            name = signal.Signals(-code).name if -code in signal.valid_signals() else -code
+            meaning = " (file size limit exceeded)" if name == "SIGXFSZ" else ""
+            return OSError(f"ffmpeg was killed by {name}{meaning}")
+        return OSError(f"ffmpeg stopped with exit status {code}")
+
+    def abort_wait(self) -> None:
+        with suppress(OSError):
+            self.proc.stdin.close()
+        try:
+            self.proc.wait(timeout=30)
+        except Exception:  # noqa: BLE001 - it is stopped either way
+            self.proc.kill()
+            self.proc.wait()
+
+
+def _rgb(image: QtGui.QImage) -> Any:
+    import numpy as np
+
+    image = image.convertToFormat(QtGui.QImage.Format.Format_RGB888)
+    w, h = image.width(), image.height()
+    stride = image.bytesPerLine()
+    buf = np.frombuffer(image.constBits(), dtype=np.uint8, count=stride * h)
+    return buf.reshape(h, stride)[:, : 3 * w].reshape(h, w, 3).copy()
+
+
 def write_animation(
     path: str | os.PathLike[str],
     frames: int,
@@ -184,14 +314,21 @@ def write_animation(
     *,
     fps: float,
     progress: Callable[[int, int], bool | None] | None = None,
+    label: str = "",
 ) -> int | None:
     """Write ``frames`` images from ``draw(k)`` to an MP4 or GIF, one frame at a time.
 
-    Frames are streamed to the writer (imageio with its bundled ffmpeg for MP4, Pillow for
-    GIF), never held together in memory. ``progress(done, total)`` is called after each
-    frame; returning False cancels: the partial file is deleted, the target is left as it
-    was and None is returned. Otherwise returns the number of frames written.
+    An MP4's frames are streamed to ffmpeg (the one imageio-ffmpeg bundles), never held
+    together in memory; a GIF is made in memory by Pillow (through imageio), then written.
+    ``progress(done, total)`` is called after each frame; returning False cancels: the
+    partial file is deleted, the target is left as it was and None is returned. Otherwise
+    returns the number of frames written. A failed write (a full disk) is one ``OSError``
+    naming the path, and ``label`` (the option that gave it), and the reason; nothing is
+    left behind.
     """
+    suffix = Path(path).suffix.lower()
+    if suffix not in ANIMATION_SUFFIXES:
+        raise ValueError(f"{Path(path).name}: use a name ending in {', '.join(ANIMATION_SUFFIXES)}")
     try:
         import imageio.v2 as imageio
     except ImportError:  # pragma: no cover - the animation extra is missing
@@ -199,43 +336,43 @@ def write_animation(
             "animation export needs imageio and imageio-ffmpeg: "
             "pip install 'polyform-sim[animation]'"
         ) from None
-    import numpy as np
+    target = outputs.check(path, label=label)
 
-    written = 0
+    def each_frame(put: Callable[[Any], None]) -> bool:
+        for k in range(frames):
+            put(_rgb(draw(k)))
+            if progress is not None and progress(k + 1, frames) is False:
+                return False
+        return True
+
+    if suffix == ".gif":
+        import io
+
+        data = io.BytesIO()
+        gif = imageio.get_writer(data, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+        try:
+            if not each_frame(gif.append_data):
+                return None
+        finally:
+            gif.close()
+        outputs.write_all([(target, data.getvalue())])
+        return frames
     try:
-        with temporary_target(path, ANIMATION_SUFFIXES) as tmp:
-            if tmp.endswith(".mp4"):
-                writer = imageio.get_writer(
-                    tmp,
-                    format="FFMPEG",
-                    mode="I",
-                    fps=fps,
-                    codec="libx264",
-                    quality=8,
-                    macro_block_size=1,
-                    pixelformat="yuv420p",
-                    ffmpeg_log_level="error",
-                )
-            else:
-                writer = imageio.get_writer(
-                    tmp, format="GIF", mode="I", duration=1000.0 / fps, loop=0
-                )
+        with outputs.writing(path, suffix=suffix, label=label) as tmp:
+            mp4 = _Ffmpeg(tmp, fps)
             try:
-                for k in range(frames):
-                    image = draw(k).convertToFormat(QtGui.QImage.Format.Format_RGB888)
-                    w, h = image.width(), image.height()
-                    stride = image.bytesPerLine()
-                    buf = np.frombuffer(image.constBits(), dtype=np.uint8, count=stride * h)
-                    rgb = buf.reshape(h, stride)[:, : 3 * w].reshape(h, w, 3)
-                    writer.append_data(rgb.copy())
-                    written += 1
-                    if progress is not None and progress(written, frames) is False:
-                        raise _Cancelled
+                if not each_frame(mp4.append):
+                    raise _Cancelled
+                mp4.close()
+            except OSError as exc:
+                raise outputs.OutputError(
+                    f"cannot write {target.describe()}: {exc.strerror or exc}"
+                ) from None
             finally:
-                writer.close()
+                mp4.abort()
     except _Cancelled:
         return None
-    return written
+    return frames
 
 
 # ---------------------------------------------------------------------- headless
@@ -312,6 +449,7 @@ def render_scenario(
     time: float | None = None,
     size: tuple[int, int] = (900, 900),
     run: Any = None,
+    label: str = "",
 ) -> None:
     """Simulate ``scenario`` (unless ``run`` is given) and write the arena at ``phase`` and
     ``time`` to ``path`` (.png, .svg, .pdf): the picture File → Export writes."""
@@ -321,7 +459,8 @@ def render_scenario(
         run = simulate(scenario)
     stack = offscreen_stack(scenario, run, size)
     show_moment(stack, phase, time)
-    write_picture(stack.view, path, title=f"Polyform arena: {scenario.name or 'scenario'}")
+    title = f"Polyform arena: {scenario.name or 'scenario'}"
+    write_picture(stack.view, path, title=title, label=label)
 
 
 SWEEP_SECONDS = 3.0  # a sweep replays in this long, as in the app's playback
@@ -377,8 +516,8 @@ def stamp(image: QtGui.QImage, text: str) -> None:
 def _check_animation(phase: str, fps: float) -> None:
     if phase not in ("execute", "scan"):
         raise ValueError(f"--phase: animate execute or scan (got {phase!r})")
-    if not fps > 0:
-        raise ValueError(f"--fps: must be above 0 (got {fps})")
+    if not fps > 0 or not math.isfinite(fps):
+        raise ValueError(f"--fps: must be a finite number above 0 (got {fps})")
 
 
 def animate_run(
@@ -390,12 +529,20 @@ def animate_run(
     fps: float = 25.0,
     size: tuple[int, int] = (800, 800),
     progress: Callable[[int, int], bool | None] | None = None,
+    label: str = "",
 ) -> int | None:
     """Write ``run``'s execution (or its sweep) to an MP4 or GIF of ``size`` (made even),
-    fps x duration frames; returns the frames written, None when ``progress`` cancelled."""
+    fps x duration frames (at most `MAX_FRAMES`); returns the frames written, None when
+    ``progress`` cancelled."""
     _check_animation(phase, fps)
+    duration = animation_duration(run, phase)
+    frames = animation_frames(duration, fps)
+    if frames > MAX_FRAMES:
+        raise ValueError(
+            f"--fps: {fps:g} frames per second for {duration:g} s is {frames} frames; "
+            f"at most {MAX_FRAMES} are written (a lower --fps gives fewer)"
+        )
     stack = offscreen_stack(scenario, run, even_size(*size))
-    frames = animation_frames(animation_duration(run, phase), fps)
 
     def draw(k: int) -> QtGui.QImage:
         draw_frame(stack, phase, k, frames, fps)
@@ -403,7 +550,7 @@ def animate_run(
         stamp(image, frame_caption(run, phase, k, frames, fps))
         return image
 
-    return write_animation(path, frames, draw, fps=fps, progress=progress)
+    return write_animation(path, frames, draw, fps=fps, progress=progress, label=label)
 
 
 # ---------------------------------------------------------------------- the command line
@@ -421,9 +568,9 @@ def cli_render(args: Any) -> int:
     if Path(name).suffix.lower() not in PICTURE_SUFFIXES:
         raise ValueError(f"--out: {name}: use a name ending in {', '.join(PICTURE_SUFFIXES)}")
     scenario = _cli_scenario(args)
-    render_scenario(
-        scenario, args.out, phase=args.phase, time=args.time, size=parse_size(args.size)
-    )
+    size = parse_size(args.size)
+    outputs.check(args.out, label="--out")  # before the run
+    render_scenario(scenario, args.out, phase=args.phase, time=args.time, size=size, label="--out")
     return 0
 
 
@@ -438,6 +585,7 @@ def cli_animate(args: Any) -> int:
         raise ValueError(f"--out: use a .mp4 or .gif name (got {args.out!r})")
     size = parse_size(args.size)
     _check_animation(args.phase, args.fps)
+    outputs.check(args.out, label="--out")  # before the run
     scenario = _cli_scenario(args)
     run = simulate(scenario)
     with tqdm(total=1, unit="frame", disable=args.quiet, leave=False) as bar:
@@ -447,7 +595,14 @@ def cli_animate(args: Any) -> int:
             bar.update(done - bar.n)
 
         frames = animate_run(
-            scenario, run, args.out, phase=args.phase, fps=args.fps, size=size, progress=progress
+            scenario,
+            run,
+            args.out,
+            phase=args.phase,
+            fps=args.fps,
+            size=size,
+            progress=progress,
+            label="--out",
         )
     if not args.quiet:
         print(f"{frames} frames in {args.out}", file=sys.stderr)
