@@ -457,13 +457,10 @@ def _cmd_figure(args: argparse.Namespace) -> int:
 def _cmd_samples(args: argparse.Namespace) -> int:
     from .samples import copy_samples, sample_scenarios
 
-    if args.copy:
-        try:
-            copied = copy_samples(args.copy)
-        except OSError as exc:
-            raise CliError(
-                f"cannot copy the samples to {args.copy}: {exc.strerror or exc}"
-            ) from None
+    if args.copy is not None:
+        # All or nothing: every destination is checked and written to a temporary name
+        # before any is renamed into place (samples.copy_samples).
+        copied = copy_samples(args.copy)
         for path in copied:
             print(path)
         log.info("copied %d samples to %s", len(copied), args.copy)

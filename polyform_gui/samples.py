@@ -48,19 +48,50 @@ def sample_scenarios() -> list[tuple[str, Path]]:
 def copy_samples(folder: str | Path) -> list[Path]:
     """Copy every sample scenario into ``folder`` (created if missing); the new paths.
 
-    An existing file of the same name is replaced (each copy is written to a temporary
-    name, then renamed).
+    All or nothing: every destination is checked first (an existing file of the same
+    name is replaced; a folder or anything else of that name is refused), every copy is
+    written to a temporary name, and only then are they renamed into place
+    (`outputs.write_all`). A failure (a full disk) leaves no copy, no temporary file and
+    no folder this call made; the error is one `OutputError` line naming the path.
     """
-    from .core.scenario import atomic_write_text
+    import os
 
-    target = Path(folder)
-    target.mkdir(parents=True, exist_ok=True)
-    out = []
-    for _, path in sample_scenarios():
-        dest = target / path.name
-        atomic_write_text(dest, path.read_text(encoding="utf-8"))
-        out.append(dest)
-    return out
+    from .core import outputs
+
+    text = os.fspath(folder)
+    if not text.strip():
+        raise outputs.OutputError("--copy: the folder path is empty")
+    target = Path(text)
+    made: list[Path] = []  # folders this call creates, removed again on failure
+    try:
+        missing = []
+        probe = target
+        while not probe.exists() and not probe.is_symlink() and probe != probe.parent:
+            missing.append(probe)
+            probe = probe.parent
+        if probe.exists() and not probe.is_dir():
+            raise outputs.OutputError(f"cannot copy the samples to {text}: {probe} is not a folder")
+        for d in reversed(missing):
+            d.mkdir()
+            made.append(d)
+        samples = sample_scenarios()
+        targets = outputs.check_all([("--copy", target / path.name) for _, path in samples])
+        for t in targets:
+            if t.in_place:  # a device or a FIFO is not replaced, nor written into
+                raise outputs.OutputError(f"cannot write {t.describe()}: not a regular file")
+        outputs.write_all([(t, path.read_bytes()) for t, (_, path) in zip(targets, samples)])
+    except BaseException as exc:
+        for d in reversed(made):
+            try:
+                d.rmdir()
+            except OSError:
+                break
+        if isinstance(exc, OSError) and not isinstance(exc, outputs.OutputError):
+            raise outputs.OutputError(
+                f"cannot copy the samples to {text}: {exc.strerror or exc}"
+            ) from None
+        raise
+    return [target / path.name for _, path in samples]
 
 
 __all__ = ["copy_samples", "resource_path", "sample_scenarios"]
