@@ -487,10 +487,14 @@ def _cmd_summary(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise CliError(f"{path}: {exc}") from None
     config = sm.config_columns(cols)
-    by = _words(args.by) if args.by else config
+    by = config if args.by is None else _words(args.by)
+    if not by:
+        raise CliError(f"--by: names no column (got {_short(args.by)}; {', '.join(config)})")
     for b in by:
         if b not in config:
-            raise CliError(f"--by: {b!r} is not a configuration column ({', '.join(config)})")
+            raise CliError(f"--by: {_short(b)} is not a configuration column ({', '.join(config)})")
+    if len(set(by)) != len(by):
+        raise CliError(f"--by: a column is named twice (got {_short(args.by)})")
     table = args.table or ("groups" if args.format == "csv" else "both")
     parts: list[str] = []
     if args.profile:
@@ -513,8 +517,13 @@ def _cmd_summary(args: argparse.Namespace) -> int:
             if pairs:
                 parts.append(fmt(sm.paired_table(pairs, by)))
             elif table == "paired":
-                raise CliError("--table paired: the CSV has no method column to pair on")
-    sys.stdout.write("\n".join(parts))
+                if "method" not in config:
+                    raise CliError("--table paired: the CSV has no method column to pair on")
+                methods = sorted({str(r["method"]) for r in rows})
+                raise CliError(
+                    f"--table paired: the CSV has one method ({', '.join(methods)}); pairs need two"
+                )
+    sys.stdout.write("\n".join(parts))  # a failed write is said once, by main
     return 0
 
 
@@ -640,6 +649,7 @@ def make_parser() -> argparse.ArgumentParser:
     )
     summ.add_argument(
         "--profile",
+        choices=PROFILES,
         help="name the profile the sweep ran with, and its settings, above the tables",
     )
     summ.set_defaults(func=_cmd_summary)

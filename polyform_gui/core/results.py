@@ -23,7 +23,7 @@ import json
 import math
 import os
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -161,7 +161,10 @@ def parse(
     lines = text.splitlines(keepends=True)
     if not lines or not lines[0].strip():
         raise _err(source, 1, "not an experiment CSV: the header line is empty")
-    header = next(csv.reader([lines[0]]))
+    try:
+        header = next(csv.reader([lines[0]]))
+    except csv.Error as exc:
+        raise _err(source, 1, f"not valid CSV ({exc})") from None
     try:
         config = tuple(header[: header.index("trial")])
     except ValueError:
@@ -192,7 +195,7 @@ def parse(
     seen: dict[tuple[Any, ...], int] = {}
     reader = csv.reader(io.StringIO(text))
     next(reader)
-    for record in reader:
+    for record in _records(reader, source):
         line = reader.line_num
         if not record:
             continue
@@ -229,6 +232,19 @@ def parse(
         seen[key] = line
         rows.append(row)
     return Results(source, tuple(header), rows, dict(provenance) if provenance else None)
+
+
+def _records(reader: Any, source: str) -> Iterator[list[str]]:
+    """The reader's records; a record the csv module cannot read (a cell longer than its
+    field limit, a quote it cannot close) is one `ResultsError` naming the line."""
+    while True:
+        try:
+            record: list[str] = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            raise _err(source, reader.line_num, f"not valid CSV ({exc})") from None
+        yield record
 
 
 def same_value(a: Any, b: Any) -> bool:
