@@ -23,7 +23,11 @@
     polyform render [SCENARIO.json] --phase P --time T --out arena.png|svg|pdf
     polyform animate [SCENARIO.json] --out run.mp4|run.gif [--fps F] [--phase execute|scan]
 
-Bad arguments and bad files end with one line on stderr and exit code 2.
+Bad arguments and bad files end with one line on stderr and exit code 2. Standard output
+that cannot be written ends with ``polyform: write error: REASON`` and exit code 1 (a
+broken pipe silently, with 141), a sweep stopped by a dead worker or a trial that raised
+with one line naming the trial and exit code 1, Ctrl+C with 130 and SIGTERM with 143.
+See docs/reliability.md.
 """
 
 from __future__ import annotations
@@ -31,19 +35,28 @@ from __future__ import annotations
 # Only the standard library at import time: `polyform --help` and a refused argument
 # answer before numpy and the pipeline load (see each command for its imports).
 import argparse
+import contextlib
+import errno
 import logging
 import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, NoReturn
 
 from .core.choices import METHODS, SOLVERS
+from .core.outputs import StdoutError
 from .core.profiles import NAMES as PROFILES
 
 if TYPE_CHECKING:
     from .core import scenario as sc
 
 EXIT_USAGE = 2
+EXIT_FAILED = 1  # a write error on standard output, a sweep stopped by a dead worker
+EXIT_INTERRUPTED = 130  # Ctrl+C (128 + SIGINT)
+EXIT_TERMINATED = 143  # SIGTERM (128 + SIGTERM)
+EXIT_BROKEN_PIPE = 141  # what a shell sees of a program killed by SIGPIPE
 #: Largest seed (layout and noise seeds are 64-bit).
 MAX_SEED = 2**63 - 1
 
@@ -52,6 +65,11 @@ log = logging.getLogger("polyform")
 
 class CliError(Exception):
     """A user error: printed as one line, exit code 2."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that the work stops as at Ctrl+C: finished
+    rows are kept, temporary files are removed."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -155,9 +173,9 @@ def build_scenario(args: argparse.Namespace) -> sc.Scenario:
         after = overrides
         if args.seed is not None:
             s = dataclasses.replace(s, seed=args.seed)
-    if args.method:
+    if args.method is not None:
         s = dataclasses.replace(s, method=args.method)
-    if args.solver:
+    if args.solver is not None:
         s = dataclasses.replace(s, solver=args.solver)
     if after:
         s = sc.apply_overrides(s, after)
@@ -212,10 +230,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _say(line: str) -> None:
-    try:
-        print(line, flush=True)
-    except OSError as exc:
-        raise CliError(f"cannot write to standard output: {exc.strerror or exc}") from None
+    # A failed write is kept by the guard on sys.stdout and said once, at the end (main).
+    print(line, flush=True)
 
 
 def _positive_int(text: str) -> int:
@@ -282,21 +298,21 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
     grid: dict[str, list] = {}
     if args.preset:
         grid.update({k: list(v) for k, v in PRESETS[args.preset].items()})
-    if args.robots:
+    if args.robots is not None:
         grid["robots"] = _ints(args.robots)
-    if args.spread:
+    if args.spread is not None:
         grid["spread"] = _floats("--spread", args.spread)
-    if args.lidar_step:
+    if args.lidar_step is not None:
         grid["lidar.step_deg"] = _floats("--lidar-step", args.lidar_step)
-    if args.method:
+    if args.method is not None:
         grid["method"] = _words(args.method)
-    if args.solver:
+    if args.solver is not None:
         grid["solver"] = _words(args.solver)
-    if args.estimator:
+    if args.estimator is not None:
         grid["estimator"] = _words(args.estimator)
-    if args.noise:
+    if args.noise is not None:
         grid["lidar.noise_frac"] = _floats("--noise", args.noise)
-    if args.obstacles:
+    if args.obstacles is not None:
         grid["obstacles"] = _counts("--obstacles", args.obstacles)
     for pair in args.grid:
         field, sep, values = pair.partition("=")
@@ -388,7 +404,7 @@ def _sweep(ex, exp, args, out, partial, rows, started) -> int:  # noqa: ANN001
         todo,
         args.executor or "process",
     )
-    interrupted = False
+    stopped: BaseException | None = None  # an interruption, or a SweepError
     try:
         outputs.write_text(results.provenance_path(partial), ex.provenance_json(exp))
         with (
@@ -406,11 +422,11 @@ def _sweep(ex, exp, args, out, partial, rows, started) -> int:  # noqa: ANN001
                     stream.write(ex.rows_to_csv(exp, prog.rows).split("\n", 1)[1])
                     stream.flush()
                     bar.update(len(prog.rows))
-            except KeyboardInterrupt:
-                interrupted = True
+            except (KeyboardInterrupt, ex.SweepError) as exc:
+                stopped = exc
                 gen.close()
-    except KeyboardInterrupt:
-        interrupted = True
+    except KeyboardInterrupt as exc:
+        stopped = exc
     except OSError as exc:
         raise CliError(f"cannot write {partial}: {exc.strerror or exc}") from None
     finally:
@@ -419,19 +435,34 @@ def _sweep(ex, exp, args, out, partial, rows, started) -> int:  # noqa: ANN001
     for p in (partial, results.provenance_path(partial)):
         p.unlink(missing_ok=True)
     elapsed = time.perf_counter() - started
-    if interrupted:
+    kept = f"{len(rows)} of {exp.size} rows are in {out}"
+    again = f"run again with --resume to finish: {_resume_command()}"
+    if isinstance(stopped, ex.SweepError):
+        if isinstance(stopped, ex.TrialError) and stopped.detail:
+            log.debug("the trial's traceback:\n%s", stopped.detail)
         print(
-            f"polyform: interrupted; {len(rows)} of {exp.size} rows are in {out} "
-            "(run again with --resume to finish)",
-            file=sys.stderr,
+            f"polyform: error: {_one_line(str(stopped), 2000)}; {kept} ({again})", file=sys.stderr
         )
-        return 130
+        return EXIT_FAILED
+    if stopped is not None:
+        print(f"polyform: interrupted; {kept} ({again})", file=sys.stderr)
+        return EXIT_TERMINATED if isinstance(stopped, Terminated) else EXIT_INTERRUPTED
     if not args.quiet:
         ran = len(rows) - len(skip)
         failed = sum(1 for r in rows if str(r.get("failure", "")).startswith("cannot set up"))
         note = f"; {failed} could not be set up (see their failure column)" if failed else ""
         print(f"{len(rows)} rows in {out} ({ran} run in {elapsed:.1f} s){note}", file=sys.stderr)
     return 0
+
+
+def _resume_command() -> str:
+    """The command line that continues this sweep: the same arguments with --resume."""
+    import shlex
+
+    argv = list(_ARGV) if _ARGV is not None else sys.argv[1:]
+    if "--resume" not in argv:
+        argv.append("--resume")
+    return shlex.join(["polyform", *argv])
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
@@ -738,38 +769,240 @@ def add_logging_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log-file", metavar="PATH", help="also write the log (debug) to PATH")
 
 
+class _LogFile(logging.Handler):
+    """The --log-file handler: each record written at once, unbuffered (so what is in the
+    file is what was said, and nothing waits to fail at exit); a failed write is kept
+    (`failed`) and said once by the command line, and nothing more is written, instead
+    of logging's "--- Logging error ---" traceback at every record."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__()
+        self.baseFilename = path  # noqa: N815 - logging.FileHandler's name
+        self.failed: OSError | None = None
+        self._fd: int | None = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if self.failed is not None or self._fd is None:
+            return
+        try:
+            data = memoryview((self.format(record) + "\n").encode("utf-8", "replace"))
+            while data:
+                data = data[os.write(self._fd, data) :]
+        except OSError as exc:
+            self.failed = exc
+
+    def close(self) -> None:
+        if self._fd is not None:
+            with contextlib.suppress(OSError):
+                os.close(self._fd)
+            self._fd = None
+        super().close()
+
+
+class _Console(logging.StreamHandler):
+    """Log lines on stderr; one that cannot be written is dropped (there is nowhere left
+    to say so)."""
+
+    def handleError(self, record: logging.LogRecord) -> None:  # noqa: N802
+        pass
+
+
 def configure_logging(verbose: int, log_file: str | None) -> None:
-    """The ``polyform`` logger: warnings by default, more with -v; a file gets everything."""
+    """The ``polyform`` logger: warnings by default, more with -v; a file gets everything.
+
+    The log file's first line is written and flushed here, so a file that cannot be
+    written (a folder, a read-only place, a full device) is refused before any work."""
     root = logging.getLogger("polyform")
     for handler in list(root.handlers):
         root.removeHandler(handler)
         handler.close()
     level = logging.WARNING if verbose <= 0 else logging.INFO if verbose == 1 else logging.DEBUG
     fmt = logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s")
-    console = logging.StreamHandler(sys.stderr)
+    console = _Console(sys.stderr)
     console.setLevel(level)
     console.setFormatter(logging.Formatter("%(name)s: %(message)s"))
     root.addHandler(console)
     root.setLevel(level)
-    if log_file:
-        try:
-            handler = logging.FileHandler(log_file, encoding="utf-8")
-        except OSError as exc:
-            raise CliError(f"--log-file: cannot write {log_file}: {exc.strerror or exc}") from None
-        handler.setLevel(logging.DEBUG)
-        handler.setFormatter(fmt)
-        root.addHandler(handler)
-        root.setLevel(logging.DEBUG)
     root.propagate = False
+    if log_file is None:
+        return
+    if not log_file:
+        raise CliError("--log-file: the path is empty")
+    if os.path.isdir(log_file):
+        raise CliError(f"--log-file: cannot write {log_file}: it is a folder")
+    try:
+        handler = _LogFile(log_file)
+    except OSError as exc:
+        raise CliError(f"--log-file: cannot write {log_file}: {exc.strerror or exc}") from None
+    handler.setLevel(logging.DEBUG)
+    handler.setFormatter(fmt)
+    root.addHandler(handler)
+    root.setLevel(logging.DEBUG)
+    from . import __version__
+
+    # The first line goes to the file alone, so a refusal is the only line on stderr.
+    first = root.makeRecord(
+        root.name,
+        logging.DEBUG,
+        __file__,
+        0,
+        "polyform %s: %s",
+        (__version__, " ".join(sys.argv[1:] if _ARGV is None else _ARGV)),
+        None,
+    )
+    handler.handle(first)
+    if handler.failed is None:
+        console.handle(first)
+    if handler.failed is not None:
+        why = handler.failed.strerror or str(handler.failed)
+        root.removeHandler(handler)
+        handler.close()
+        raise CliError(f"--log-file: cannot write {log_file}: {why}")
+
+
+def log_file_error() -> str | None:
+    """Why the --log-file could not be written during the run, if it could not."""
+    for handler in logging.getLogger("polyform").handlers:
+        if isinstance(handler, _LogFile) and handler.failed is not None:
+            return f"--log-file {handler.baseFilename}: {handler.failed.strerror or handler.failed}"
+    return None
+
+
+class _Guarded:
+    """sys.stdout or sys.stderr while a command runs: the first write that fails is kept
+    (`error`) and the output after it dropped, so the failure is said once, at the end,
+    instead of a traceback where it happened or an "Exception ignored" at exit."""
+
+    def __init__(self, stream: object) -> None:
+        self._stream = stream  # None when the process started with the descriptor closed
+        self.error: OSError | None = None
+
+    def _do(self, method: str, *args: object) -> object:
+        if self.error is None:
+            if self._stream is None:
+                if args and args[0]:  # something to write, and nowhere to write it
+                    self.error = OSError(errno.EBADF, os.strerror(errno.EBADF))
+                return None
+            try:
+                return getattr(self._stream, method)(*args)
+            except OSError as exc:
+                self.error = exc
+        return None
+
+    def write(self, text: str) -> int:
+        self._do("write", text)
+        return len(text)
+
+    def flush(self) -> None:
+        self._do("flush")
+
+    def fileno(self) -> int:
+        if self._stream is None:
+            raise OSError(errno.EBADF, os.strerror(errno.EBADF))
+        return int(self._stream.fileno())  # type: ignore[attr-defined]
+
+    @property
+    def buffer(self) -> object:
+        return getattr(self._stream, "buffer", None)
+
+    def isatty(self) -> bool:
+        try:
+            return bool(self._stream.isatty())  # type: ignore[attr-defined]
+        except (AttributeError, OSError, ValueError):
+            return False
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._stream, name)
+
+
+def _silence(stream: object) -> None:
+    """Point a failed stream's descriptor at /dev/null, so that what is left in its buffer
+    goes nowhere at exit instead of failing again (Python would say so, and exit 120)."""
+    try:
+        fd = stream.fileno()  # type: ignore[attr-defined]
+    except (AttributeError, OSError, ValueError):
+        return
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, fd)
+        os.close(null)
+    except OSError:
+        pass
+
+
+_ARGV: list[str] | None = None  # the arguments of the command running (for --resume)
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = make_parser()
-    args = parser.parse_args(argv)
+    """The ``polyform`` command; returns its exit code (see the module's docstring)."""
+    global _ARGV
+    _ARGV = list(sys.argv[1:] if argv is None else argv)
+    real_out, real_err = sys.stdout, sys.stderr
+    out, err = _Guarded(real_out), _Guarded(real_err)
+    sys.stdout, sys.stderr = out, err
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
     try:
+        code = _main(_ARGV)
+        out.flush()
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        sys.stdout, sys.stderr = real_out, real_err
+    failed = out.error
+    if failed is not None:
+        _silence(real_out)
+        if failed.errno == errno.EPIPE:  # the reader left (| head): quietly, as by SIGPIPE
+            code = EXIT_BROKEN_PIPE
+        else:
+            _complain(err, f"polyform: write error: {failed.strerror or failed}")
+            code = EXIT_FAILED if code in (0, EXIT_FAILED) else code
+    if err.error is not None:
+        _silence(real_err)
+    return code
+
+
+def _complain(err: _Guarded, line: str) -> None:
+    err.write(line + "\n")
+    err.flush()
+
+
+#: Input paths by their attribute and how the command line names them (the outputs are
+#: checked by `core.outputs`).
+_INPUT_PATHS = (("scenario", "SCENARIO"), ("base", "--base"), ("csv", "CSV"))
+
+
+def _check_input_paths(args: argparse.Namespace) -> None:
+    """An empty input path is refused (it would mean the built-in default, or ".")."""
+    for attr, flag in _INPUT_PATHS:
+        if getattr(args, attr, None) == "":
+            raise CliError(f"{flag}: the path is empty")
+
+
+def _main(argv: list[str]) -> int:
+    parser = make_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version and refused arguments
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    try:
+        _check_input_paths(args)
         configure_logging(args.verbose, args.log_file)
-        log.debug("polyform %s", " ".join(sys.argv[1:] if argv is None else argv))
-        return int(args.func(args))
+        code = int(args.func(args))
+        why = log_file_error()
+        if why is not None:
+            print(f"polyform: write error: {why}", file=sys.stderr)
+            return code or EXIT_FAILED
+        return code
+    except StdoutError as exc:  # said once, by main, with any other failed write
+        guard = sys.stdout
+        if isinstance(guard, _Guarded) and guard.error is None:
+            guard.error = exc
+        return EXIT_FAILED
     except (CliError, ValueError, OSError) as exc:
         # ScenarioError, FormationError, ExperimentError, ResultsError are ValueErrors;
         # OutputError is an OSError: each is one line naming the field, file or path.
@@ -778,9 +1011,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RecursionError:
         print("polyform: error: the input is nested too deeply", file=sys.stderr)
         return EXIT_USAGE
+    except Terminated:
+        print("polyform: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("polyform: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,9 +21,19 @@ import io
 import json
 import math
 import os
+import signal
+import threading
+import time
 import zlib
 from collections.abc import Callable, Generator, Iterable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    BrokenExecutor,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    wait,
+)
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -58,6 +68,26 @@ Row = dict[str, Any]
 
 class ExperimentError(ValueError):
     """A grid that cannot run; raised before any work starts, naming the value."""
+
+
+class SweepError(RuntimeError):
+    """A sweep that stopped part way: a trial raised, or a worker process died. The
+    message is one line naming the trial; the rows yielded before it are complete."""
+
+
+class TrialError(SweepError):
+    """A trial raised something that is not a result (a bug, not a failed run)."""
+
+    def __init__(self, message: str, detail: str = "") -> None:
+        super().__init__(message)
+        self.detail = detail  # the trial's traceback, for the debug log
+
+    def __reduce__(self) -> tuple[Any, ...]:  # whole across a process boundary
+        return (TrialError, (str(self), self.detail))
+
+
+class WorkerLost(SweepError):
+    """A worker process of the pool died (killed, or a trial ended its process)."""
 
 
 @dataclass(frozen=True)
@@ -278,10 +308,36 @@ def warm_up() -> int:
     return os.getpid()
 
 
+def describe_trial(config: tuple[tuple[str, Any], ...], trial: int) -> str:
+    """``trial 3 of robots=5, spread=150.0, method=greedy``: how messages name a row."""
+    return f"trial {trial} of " + ", ".join(f"{k}={v}" for k, v in config)
+
+
 def _run_batch(
-    base: Scenario, batch: list[tuple[tuple[tuple[str, Any], ...], int]], seed: int
+    base: Scenario,
+    batch: list[tuple[tuple[tuple[str, Any], ...], int]],
+    seed: int,
+    keys: Sequence[int] = (),
 ) -> list[Row]:
-    return [run_trial(base, c, t, seed) for c, t in batch]
+    """The rows of ``batch``; ``keys`` (the rows' indexes in `Experiment.row_keys`) are
+    posted to this worker's slot as each trial starts, so the sweep can name the trial a
+    dead worker was running (`SweepPool.casualties`)."""
+    rows = []
+    try:
+        for k, (c, t) in enumerate(batch):
+            _post(keys[k] if k < len(keys) else -1)
+            try:
+                rows.append(run_trial(base, c, t, seed))
+            except (Exception, SystemExit) as exc:  # noqa: BLE001 - named, not fatal here
+                import traceback
+
+                raise TrialError(
+                    f"{describe_trial(c, t)} raised {type(exc).__name__}: {exc}",
+                    "".join(traceback.format_exception(exc)),
+                ) from None
+    finally:
+        _post(-1)
+    return rows
 
 
 def row_key(row: Mapping[str, Any], columns: Sequence[str]) -> tuple[Any, ...]:
@@ -327,35 +383,48 @@ def run_experiment(
     runs. Closing the generator (``gen.close()``, or a cancelled GUI worker) cancels the
     batches not started and waits for none of them; the rows already yielded are complete.
     A batch whose worker was lost (a Dask worker that died or left, `lost_worker`) is
-    submitted again, up to ``retries`` times; any other error ends the sweep.
+    submitted again, up to ``retries`` times; any other error ends the sweep: a trial that
+    raises (not a failed run: a bug) as `TrialError`, a process of a pool that died (killed,
+    or a trial that ended its process) as `WorkerLost`, each one line naming the trial.
     """
     executor = executor or InlineExecutor()
     skip = skip or set()
-    todo = [(c, t) for c, t in exp.row_keys() if (*(str(v) for _, v in c), t) not in skip]
+    keyed = [
+        (k, (c, t))
+        for k, (c, t) in enumerate(exp.row_keys())
+        if (*(str(v) for _, v in c), t) not in skip
+    ]
+    todo = [ct for _, ct in keyed]
+    index = [k for k, _ in keyed]
     total = len(todo)
-    batches = [todo[i : i + batch_size] for i in range(0, len(todo), batch_size)]
+    starts = range(0, len(todo), batch_size)
+    batches = [(todo[i : i + batch_size], index[i : i + batch_size]) for i in starts]
     limit = max_pending or max(4, 4 * (os.cpu_count() or 1))
     pending: set[Future] = set()
-    batch_of: dict[Future, tuple[list, int]] = {}
+    Job = tuple[list[tuple[tuple[tuple[str, Any], ...], int]], list[int]]
+    batch_of: dict[Future, tuple[Job, int]] = {}
     done = 0
-    queue = [(b, 0) for b in reversed(batches)]
+    queue: list[tuple[Job, int]] = [(b, 0) for b in reversed(batches)]
     try:
         while queue or pending:
             while queue and len(pending) < limit:
-                batch, attempt = queue.pop()
-                fut = executor.submit(_run_batch, exp.base, batch, exp.seed)
-                batch_of[fut] = (batch, attempt)
+                (batch, keys), attempt = queue.pop()
+                fut = executor.submit(_run_batch, exp.base, batch, exp.seed, keys)
+                batch_of[fut] = ((batch, keys), attempt)
                 pending.add(fut)
             finished, pending = wait(pending, timeout=poll, return_when=FIRST_COMPLETED)
             if not finished:
                 yield Progress(rows=[], done=done, total=total)
             for fut in finished:
-                batch, attempt = batch_of.pop(fut)
+                job, attempt = batch_of.pop(fut)
                 try:
                     rows = fut.result()
+                except BrokenExecutor:
+                    # A process of the pool died, and the pool with it.
+                    raise WorkerLost(_loss(exp, executor, job[1])) from None
                 except Exception as exc:
                     if lost_worker(exc) and attempt < retries:
-                        queue.append((batch, attempt + 1))  # run it again, elsewhere
+                        queue.append((job, attempt + 1))  # run it again, elsewhere
                         continue
                     raise
                 done += len(rows)
@@ -363,6 +432,38 @@ def run_experiment(
     finally:
         for fut in pending:
             fut.cancel()
+
+
+def _loss(exp: Experiment, executor: Executor, batch_keys: Sequence[int]) -> str:
+    """One line on a broken process pool: which worker died, how, running which trial."""
+    keys = exp.row_keys()
+
+    def name(k: int) -> str:
+        return describe_trial(*keys[k]) if 0 <= k < len(keys) else "no trial"
+
+    if isinstance(executor, SweepPool):
+        lost = executor.casualties()
+        if lost:
+            return "; ".join(
+                f"worker process {pid} {_how(code)} while it ran {name(k)}"
+                if k >= 0
+                else f"worker process {pid} {_how(code)} between trials"
+                for pid, code, k in lost
+            )
+    if batch_keys:
+        return f"a worker process died while it ran one of {name(batch_keys[0])} and its batch"
+    return "a worker process died"
+
+
+def _how(code: int | None) -> str:
+    if code is None:
+        return "died"
+    if code < 0:
+        try:
+            return f"was killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"was killed by signal {-code}"
+    return f"exited with code {code}"
 
 
 #: Exceptions that mean "the worker running this task went away", not "the task failed".
@@ -649,6 +750,99 @@ def summarise(rows: Sequence[Row], by: Sequence[str]) -> list[dict[str, Any]]:
 
 # --------------------------------------------------------------------------- executors
 
+#: How often a worker process looks whether the process that started it is still there.
+PARENT_POLL_SECONDS = 0.2
+
+# In a worker of a SweepPool: (the pool's shared slots, this worker's slot index).
+_slot: tuple[Any, int] | None = None
+
+
+def _watch_parent(parent: int) -> None:
+    """A worker's watchdog thread: end the process once its parent is gone.
+
+    A worker blocks on its pool's task pipe, and it holds that pipe's write end itself, so
+    a parent that was killed outright (SIGKILL, or a crash) would never give it an end of
+    file: it would wait for good. When the parent dies the worker is handed to another
+    process (init, or a subreaper), so ``os.getppid()`` stops being the parent's pid.
+    """
+    while True:
+        time.sleep(PARENT_POLL_SECONDS)
+        if os.getppid() != parent:
+            os._exit(0)  # nobody is left to take a result; run no more Python
+
+
+def _worker_init(parent: int, slots: Any) -> None:
+    """Each worker of a `SweepPool`: start the watchdog, claim a slot in ``slots``."""
+    global _slot
+    # Ctrl+C is the sweep's to handle: it stops the pool, which terminates the workers.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(
+        target=_watch_parent, args=(parent,), name="polyform-parent-watch", daemon=True
+    ).start()
+    with slots.get_lock():
+        for i in range(0, len(slots), 2):
+            if slots[i] == 0:
+                slots[i], slots[i + 1] = os.getpid(), -1
+                _slot = (slots, i)
+                break
+
+
+def _post(key: int) -> None:
+    """Say in this worker's slot which row (`Experiment.row_keys` index) it runs now."""
+    if _slot is not None:
+        slots, i = _slot
+        slots[i + 1] = key
+
+
+class SweepPool(ProcessPoolExecutor):
+    """The process pool of a sweep: spawned workers that end when the sweep's process
+    dies (`_watch_parent`), and that post the row they run to a shared slot, so a worker
+    that dies is named with its trial (`casualties`)."""
+
+    def __init__(self, workers: int) -> None:
+        import multiprocessing
+
+        # spawn, not fork: the GUI runs sweeps from a process that has Qt threads.
+        ctx = multiprocessing.get_context("spawn")
+        self.slots = ctx.Array("q", 2 * workers)  # (pid, row index) per worker
+        super().__init__(
+            max_workers=workers,
+            mp_context=ctx,
+            initializer=_worker_init,
+            initargs=(os.getpid(), self.slots),
+        )
+
+    def stop(self) -> None:
+        """Shut the pool down now: batches not started are cancelled and the workers
+        are terminated, not waited for (their rows not yet received are not kept, so a
+        resume runs them again); what is left of them is reaped before this returns."""
+        # (shutdown forgets the processes and the thread that reaps them: keep them)
+        procs = list((getattr(self, "_processes", None) or {}).values())
+        manager = getattr(self, "_executor_manager_thread", None)
+        self.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()
+        if manager is not None:
+            manager.join(timeout=10)
+
+    def casualties(self, wait: float = 2.0) -> list[tuple[int, int | None, int]]:
+        """After the pool broke: ``(pid, exit code, row index or -1)`` of each worker that
+        died of its own accord (the pool terminates the others with SIGTERM), or of every
+        worker that was running a row when no such one is found."""
+        procs = dict(getattr(self, "_processes", None) or {})
+        deadline = time.monotonic() + wait
+        while any(p.exitcode is None for p in procs.values()) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        with self.slots.get_lock():
+            posted = {self.slots[i]: self.slots[i + 1] for i in range(0, len(self.slots), 2)}
+        codes = {pid: p.exitcode for pid, p in procs.items()}
+        dead = [pid for pid, code in codes.items() if code is not None and code != -signal.SIGTERM]
+        if not dead:
+            dead = [pid for pid, k in posted.items() if pid and k >= 0]
+        return [(pid, codes.get(pid), posted.get(pid, -1)) for pid in sorted(dead)]
+
+
 _THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
@@ -660,9 +854,6 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
     a running Dask scheduler through ``distributed.Client``; ``"dask-local"``: an
     in-process Dask ``LocalCluster`` with ``workers`` worker processes.
     """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     if spec in (None, "process"):
         n = workers or os.cpu_count() or 1
         if n == 1 and spec is None:
@@ -672,11 +863,10 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
         # the environment when they start (lazily), so it is put back on close.
         saved = {k: os.environ.get(k) for k in _THREAD_VARS}
         os.environ.update(dict.fromkeys(_THREAD_VARS, "1"))
-        # spawn, not fork: the GUI runs sweeps from a process that has Qt threads.
-        pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
+        pool = SweepPool(n)
 
         def close_pool() -> None:
-            pool.shutdown(wait=False, cancel_futures=True)
+            pool.stop()
             for k, v in saved.items():
                 if v is None:
                     os.environ.pop(k, None)

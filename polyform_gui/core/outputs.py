@@ -12,10 +12,16 @@ The rules, shared by the command line and the app's Save and Export:
 - `write_all` writes every temporary file and every in-place target before it renames any
   temporary file, so one failed write (a full disk, an I/O error) leaves every existing
   file as it was and no temporary file behind; the error is one `OutputError` line.
+  An interruption (Ctrl+C, SIGTERM) removes the temporary files too.
+- Standard output that cannot be written (closed, a full device, a broken pipe) is a
+  `StdoutError`: the command line says ``polyform: write error: REASON`` once and exits 1,
+  as coreutils do.
 """
 
 from __future__ import annotations
 
+import errno
+import io
 import os
 import stat
 import sys
@@ -30,6 +36,35 @@ STDOUT = "-"
 
 class OutputError(OSError):
     """An output that cannot be written; the message is one line naming the path."""
+
+
+class StdoutError(OutputError):
+    """Standard output cannot be written; ``strerror`` is the reason."""
+
+    def __init__(self, code: int, reason: str) -> None:
+        super().__init__(code, reason)
+
+
+def stdout_closed() -> bool:
+    """Whether the process has no standard output (started with it closed: ``>&-``)."""
+    stream = sys.stdout
+    if stream is None:
+        return True
+    try:
+        fd = stream.fileno()
+    except (io.UnsupportedOperation, AttributeError):  # a stand-in without one (tests)
+        return False
+    except (OSError, ValueError):  # none, or closed
+        return True
+    try:
+        os.fstat(fd)
+    except OSError:
+        return True
+    return False
+
+
+def _closed() -> StdoutError:
+    return StdoutError(errno.EBADF, os.strerror(errno.EBADF))
 
 
 @dataclass(frozen=True)
@@ -71,6 +106,8 @@ def check(name: str | os.PathLike[str], *, label: str = "") -> Target:
     if text == "":
         raise OutputError(f"{label + ': ' if label else ''}the output path is empty")
     if text == STDOUT:
+        if stdout_closed():
+            raise _closed()
         return Target(text, None, True, label)
     try:
         st: os.stat_result | None = os.stat(text)
@@ -81,7 +118,7 @@ def check(name: str | os.PathLike[str], *, label: str = "") -> Target:
     if st is not None and stat.S_ISDIR(st.st_mode):
         raise _fail(text, label, "it is a folder")
     if st is not None and _same_as_stdout(st):
-        return Target(text, None, True, label)
+        return Target(text, None, True, label)  # written through sys.stdout, in order
     if st is not None and not stat.S_ISREG(st.st_mode):
         if stat.S_ISSOCK(st.st_mode):
             raise _fail(text, label, "it is a socket")
@@ -153,14 +190,7 @@ def _temp_for(target: Target, suffix: str = ".tmp") -> str:
 
 def _write_in_place(target: Target, data: bytes) -> None:
     if target.to_stdout:
-        sys.stdout.flush()
-        stream = getattr(sys.stdout, "buffer", None)
-        if stream is None:  # a text-only stand-in (tests)
-            sys.stdout.write(data.decode("utf-8"))
-            sys.stdout.flush()
-        else:
-            stream.write(data)
-            stream.flush()
+        write_stdout(data)
         return
     # No O_TRUNC games: a device or FIFO is opened for writing as it is.
     with open(_file(target), "wb", buffering=0) as fh:
@@ -168,6 +198,25 @@ def _write_in_place(target: Target, data: bytes) -> None:
         while view:
             n = fh.write(view)
             view = view[n:]
+
+
+def write_stdout(data: bytes) -> None:
+    """Write ``data`` to standard output and flush it; `StdoutError` when it cannot be."""
+    out = sys.stdout
+    if out is None:
+        raise _closed()
+    try:
+        out.flush()
+        stream = getattr(out, "buffer", None)
+        if stream is None:  # a text-only stand-in (tests)
+            out.write(data.decode("utf-8"))
+            out.flush()
+        else:
+            stream.write(data)
+            stream.flush()
+    except OSError as exc:
+        code = exc.errno or errno.EIO
+        raise StdoutError(code, exc.strerror or os.strerror(code)) from None
 
 
 def write_all(items: Sequence[tuple[Target, str | bytes]]) -> None:
@@ -197,12 +246,13 @@ def write_all(items: Sequence[tuple[Target, str | bytes]]) -> None:
             publish(tmp, _file(target))
             temps.pop(0)
     except OSError as exc:
-        for tmp, _ in temps:
-            Path(tmp).unlink(missing_ok=True)
         if isinstance(exc, OutputError):
             raise
         assert current is not None
         raise _fail(current.name, current.label, exc.strerror or str(exc)) from None
+    finally:  # also on an interruption: no temporary file stays behind
+        for tmp, _ in temps:
+            Path(tmp).unlink(missing_ok=True)
 
 
 def write_text(path: str | os.PathLike[str], text: str, *, label: str = "") -> None:
