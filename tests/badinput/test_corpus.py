@@ -448,6 +448,7 @@ case(
 # 5. `experiment`.
 SMALL = ["--robots", "2", "--spread", "150", "--method", "greedy", "--trials", "2"]
 SMALL += ["--seed", "1", "--workers", "1", "--quiet"]
+SWEPT = [*SMALL, "--spread", "150,200"]  # the grid of the finished sweep the cases resume
 EXP_ARGS = [
     ("trials-zero", ["--robots", "3", "--trials", "0"], ["--trials"]),
     ("trials-word", ["--robots", "3", "--trials", "many"], ["--trials"]),
@@ -623,7 +624,7 @@ for cid, extra, setup, words in RESUME:
         setup = _setups(_done_sweep, lambda d: (d / "r.csv").write_bytes(b"robots\xff\n"))
     case(
         f"resume-{cid}",
-        ["experiment", *SMALL, *extra, "--resume", "--out", "{dir}/r.csv"],
+        ["experiment", *SWEPT, *extra, "--resume", "--out", "{dir}/r.csv"],
         words,
         setup,
     )
@@ -683,6 +684,299 @@ case(
     _setups(_done_sweep, lambda d: (d / "adir.png").mkdir()),
 )
 
+# 8. `summary`: the same reader as `figure`, and its own options.
+for cid, setup, words in FIGURE:
+    case(f"summary-{cid}", ["summary", "{dir}/r.csv"], words, setup)
+
+
+def _long_cell(text: str) -> str:
+    """A failure cell longer than the csv module's field limit (128 KiB)."""
+    return _cell_edit(3, "failure", "x" * 140_000)(text)
+
+
+def _unclosed(text: str) -> str:
+    """A quote opened on line 2 and never closed: the rest of a large file is one cell."""
+    lines = text.splitlines()
+    lines[1] = lines[1].replace(",greedy,", ',"greedy,', 1)
+    return "\n".join(lines + [lines[2]] * 2_000) + "\n"
+
+
+CSV_SYNTAX = [
+    ("long-cell", _edited(_long_cell), ["r.csv", "line", "not valid CSV", "field limit"]),
+    ("unclosed-quote", _edited(_unclosed), ["r.csv", "line", "not valid CSV"]),
+    ("long-header", _edited(lambda t: "y" * 140_000 + "," + t), ["r.csv", "line 1", "CSV"]),
+    ("quote-header", _edited(lambda t: '"robots' + t), ["r.csv", "line 1"]),
+    ("crlf-cut", _edited(lambda t: t.replace("\n", "\r\n")[:-40]), ["r.csv", "line"]),
+]
+for cid, setup, words in CSV_SYNTAX:
+    case(f"summary-{cid}", ["summary", "{dir}/r.csv"], words, setup)
+    case(f"figure-{cid}", ["figure", "{dir}/r.csv", "--out", "{dir}/f.png"], words, setup)
+    if cid != "crlf-cut":  # a resume drops a cut last line: what a killed sweep leaves
+        case(
+            f"resume-{cid}",
+            ["experiment", *SWEPT, "--resume", "--out", "{dir}/r.csv"],
+            words,
+            setup,
+        )
+SUMMARY_ARGS = [
+    ("by-empty", ["--by", ""], ["--by", "names no column"]),
+    ("by-commas", ["--by", ",,"], ["--by", "names no column"]),
+    ("by-trial", ["--by", "trial"], ["--by", "'trial'", "configuration column"]),
+    ("by-metric", ["--by", "success"], ["--by", "'success'"]),
+    ("by-unknown", ["--by", "robots,colour"], ["--by", "'colour'"]),
+    ("by-twice", ["--by", "robots,robots"], ["--by", "twice"]),
+    ("by-long", ["--by", "z" * 5000], ["--by", "5000 characters"]),
+    ("format", ["--format", "html"], ["--format"]),
+    ("table", ["--table", "all"], ["--table"]),
+    ("profile", ["--profile", "bogus"], ["--profile", "bogus"]),
+    ("path-empty", [""], ["CSV", "empty"]),
+]
+for cid, extra, words in SUMMARY_ARGS:
+    argv = ["summary", *extra] if cid == "path-empty" else ["summary", "{dir}/r.csv", *extra]
+    case(f"summary-{cid}", argv, words, _done_sweep)
+case("figure-path-empty", ["figure", "", "--out", "{dir}/f.png"], ["CSV", "empty"])
+case("figure-out-empty", ["figure", "{dir}/r.csv", "--out", ""], ["--out"], _done_sweep)
+case(
+    "summary-paired-one-method",
+    ["summary", "{dir}/r.csv", "--table", "paired", "--by", "robots"],
+    ["--table paired", "one method (greedy)", "two"],
+    _done_sweep,
+)
+
+# 9. `render` and `animate`: every float, size and path they take.
+BAD_FLOATS = [
+    ("nan", "nan", "finite"),
+    ("NaN", "NaN", "finite"),
+    ("inf", "inf", "finite"),
+    ("neg-inf", "-inf", "finite"),
+    ("infinity", "Infinity", "finite"),
+    ("overflow", "1e400", "finite"),
+    ("word", "soon", "invalid float"),
+    ("empty", "", "invalid float"),
+    ("hex", "0x10", "invalid float"),
+    ("comma", "1,5", "invalid float"),
+]
+for phase in ("execute", "scan", "assign"):
+    for cid, value, why in [*BAD_FLOATS, ("neg", "-5", "at least 0"), ("tiny-neg", "-1e-9", "")]:
+        case(
+            f"render-time-{phase}-{cid}",
+            ["render", "--phase", phase, f"--time={value}", "--out", "{dir}/a.png"],
+            ["--time", why],
+        )
+for cid, value, why in [
+    *BAD_FLOATS,
+    ("zero", "0", "above 0"),
+    ("neg-zero", "-0", "above 0"),
+    ("neg", "-1", "above 0"),
+    ("slow", "0.05", "at least 0.1"),
+    ("tiny", "1e-300", "at least 0.1"),
+    ("fast", "241", "at most 240"),
+    ("huge", "1e9", "at most 240"),
+]:
+    case(
+        f"animate-fps-{cid}", ["animate", f"--fps={value}", "--out", "{dir}/a.gif"], ["--fps", why]
+    )
+BAD_SIZES = [
+    "abc",
+    "0x0",
+    "8x8",
+    "15x900",
+    "900x15",
+    "100000x100000",
+    "8193x100",
+    "800x",
+    "x800",
+    "-800x600",
+    "800x-600",
+    "1e3x1e3",
+    "800*600",
+    "800x600x2",
+    "",
+    " ",
+    "9" * 40 + "x10",
+]
+for command, out in (("render", "a.png"), ("animate", "a.gif")):
+    for k, size in enumerate(BAD_SIZES):
+        case(
+            f"{command}-size-{k}",
+            [command, "--size", size, "--out", f"{{dir}}/{out}"],
+            ["--size"],
+        )
+    bad_outs = [
+        (
+            "suffix",
+            f"{{dir}}/a.{'bmp' if command == 'render' else 'avi'}",
+            [".png" if command == "render" else ".mp4"],
+        ),
+        ("no-suffix", "{dir}/a", ["use a"]),
+        ("folder", f"{{dir}}/adir.{out.split('.')[1]}", ["--out", "folder"]),
+        ("nodir", f"{{dir}}/no/{out}", ["--out", "does not exist"]),
+        ("proc", f"/proc/polyform-{out}", ["--out", "/proc"]),
+        ("empty", "", ["--out"]),
+    ]
+    for cid, path, words in bad_outs:
+        case(
+            f"{command}-out-{cid}",
+            [command, "--out", path],
+            words,
+            lambda d: (d / "adir.png").mkdir() or (d / "adir.gif").mkdir(),
+        )
+    case(
+        f"{command}-scenario-bad",
+        [command, "{dir}/bad.json", "--out", f"{{dir}}/{out}"],
+        ["bad.json", "lidar.step_deg"],
+        bad_base,
+    )
+    case(
+        f"{command}-scenario-missing",
+        [command, "{dir}/gone.json", "--out", f"{{dir}}/{out}"],
+        ["gone.json", "cannot read"],
+    )
+    case(
+        f"{command}-scenario-empty", [command, "", "--out", f"{{dir}}/{out}"], ["SCENARIO", "empty"]
+    )
+    case(f"{command}-phase", [command, "--phase", "dance", "--out", f"{{dir}}/{out}"], ["--phase"])
+
+# 10. `--resume` only adds rows: a sweep smaller than the CSV's is refused, naming it.
+NARROWER = [
+    ("trials", ["--trials", "1"], ["trials 2 there, 1 here"]),
+    ("spread", ["--spread", "150"], ["spread 200.0 there"]),
+    ("robots", ["--robots", "3"], ["robots 2 there"]),
+    ("method", ["--method", "least-power"], ["method greedy there"]),
+    ("swapped", ["--spread", "150,250"], ["spread 200.0 there"]),
+]
+for cid, extra, words in NARROWER:
+    case(
+        f"resume-narrower-{cid}",
+        ["experiment", *SWEPT, *extra, "--resume", "--out", "{dir}/r.csv"],
+        ["r.csv", "only adds rows", *words],
+        _done_sweep,
+    )
+
+
+def _wider_partial(d: Path) -> None:
+    """What a killed sweep of 3 trials leaves beside the finished one of 2."""
+    _done_sweep(d)
+    shutil.copy(SWEEP["csv"], d / "r.csv.partial")
+    prov = json.loads(Path(SWEEP["prov"]).read_text())
+    (d / "r.csv.partial.provenance.json").write_text(json.dumps({**prov, "trials": 3}))
+
+
+case(
+    "resume-narrower-partial",
+    ["experiment", *SWEPT, "--resume", "--out", "{dir}/r.csv"],
+    ["r.csv.partial", "trials 3 there, 2 here"],
+    _wider_partial,
+)
+
+# 11. `samples --copy`: all or nothing.
+SAMPLES = [
+    ("empty", "", ["--copy", "empty"]),
+    ("blank", "  ", ["--copy", "empty"]),
+    ("file", "{dir}/out.csv", ["out.csv", "not a folder"]),
+    ("under-file", "{dir}/out.csv/x", ["out.csv", "not a folder"]),
+    ("sample-folder", "{dir}/t", ["crowded.json", "folder"]),
+    ("proc", "/proc/polyform-samples", ["/proc/polyform-samples"]),
+]
+for cid, path, words in SAMPLES:
+    case(
+        f"samples-{cid}",
+        ["samples", "--copy", path],
+        words,
+        lambda d: (d / "t" / "crowded.json").mkdir(parents=True),
+    )
+
+# 12. The log file: refused before the run.
+LOG_FILES = [
+    ("full", "/dev/full", ["--log-file", "/dev/full", "No space left"]),
+    ("folder", "{dir}", ["--log-file", "folder"]),
+    ("nodir", "{dir}/no/run.log", ["--log-file", "run.log"]),
+    ("proc", "/proc/polyform.log", ["--log-file", "/proc"]),
+    ("empty", "", ["--log-file", "empty"]),
+]
+for cid, path, words in LOG_FILES:
+    for verbosity in ([], ["-v"], ["-vv"]):
+        case(
+            f"log-{cid}-{len(''.join(verbosity))}",
+            [*verbosity, "--log-file", path, "run", "--json", "{dir}/out.json"],
+            words,
+        )
+
+# 13. Every other float option, every whole-number option and every path option.
+for flag, prefix in (
+    ("--spread", ["run", "--random", "3"]),
+    ("--spread", ["experiment", "--robots", "3"]),
+    ("--lidar-step", ["experiment", "--robots", "3"]),
+    ("--noise", ["experiment", "--robots", "3"]),
+):
+    for cid, value, why in BAD_FLOATS:
+        if prefix[0] == "experiment" and cid in ("comma", "empty"):
+            continue  # a list: "1,5" is two values, "" no value
+        why = (
+            "finite"
+            if why == "finite"
+            else ("not a number" if prefix[0] == "experiment" else "not a number")
+        )
+        case(
+            f"float-{prefix[0]}{flag}-{cid}",
+            [
+                *prefix,
+                f"{flag}={value}",
+                "--out" if prefix[0] == "experiment" else "--json",
+                "{dir}/r",
+            ],
+            [flag, why],
+        )
+for flag, said in (
+    ("--spread", "spread: empty"),
+    ("--lidar-step", "lidar.step_deg: empty"),
+    ("--noise", "lidar.noise_frac: empty"),
+    ("--robots", "--robots: ''"),
+    ("--method", "method: empty"),
+    ("--obstacles", "obstacles: empty"),
+):
+    case(
+        f"list-empty-{flag}",
+        ["experiment", "--robots", "3", flag, "", "--out", "{dir}/r.csv"],
+        [said],
+    )
+BAD_WHOLE = [
+    ("empty", ""),
+    ("blank", " "),
+    ("half", "1.5"),
+    ("exp", "1e3"),
+    ("hex", "0x10"),
+    ("super", "\u00b2"),
+    ("signs", "+-1"),
+    ("long", "9" * 25),
+    ("word", "ten"),
+]
+WHOLE_OPTIONS = [
+    ("run", "--seed"),
+    ("run", "--random"),
+    ("run", "--obstacles"),
+    ("experiment", "--trials"),
+    ("experiment", "--seed"),
+    ("experiment", "--workers"),
+    ("experiment", "--batch"),
+]
+for command, flag in WHOLE_OPTIONS:
+    for cid, value in BAD_WHOLE:
+        extra = ["--robots", "3", "--out", "{dir}/r.csv"] if command == "experiment" else []
+        case(f"whole-{command}{flag}-{cid}", [command, *extra, flag, value], [flag])
+case("run-scenario-empty", ["run", ""], ["SCENARIO", "empty"])
+case("run-method-empty", ["run", "--method", ""], ["method"])
+case(
+    "exp-base-empty",
+    ["experiment", "--robots", "3", "--base", "", "--out", "{dir}/r.csv"],
+    ["--base", "empty"],
+)
+case(
+    "exp-executor-empty",
+    ["experiment", "--robots", "3", "--executor", "", "--out", "{dir}/r.csv"],
+    ["executor"],
+)
+
 # 7. The app's non-interactive modes.
 APP = [
     ("size-word", ["--screenshot", "{dir}/s.png", "--size", "abc"], ["--size", "abc"]),
@@ -725,7 +1019,7 @@ def finished_sweep(tmp_path_factory) -> None:
     """One small real sweep (4 trials), copied into the cases that resume or plot it."""
     d = tmp_path_factory.mktemp("sweep")
     out = d / "r.csv"
-    argv = ["experiment", *SMALL, "--spread", "150,200", "--out", str(out)]
+    argv = ["experiment", *SWEPT, "--out", str(out)]
     assert cli.main(argv) == 0
     SWEEP.update(csv=out, prov=d / "r.csv.provenance.json")
 
@@ -738,7 +1032,7 @@ def _snapshot(d: Path) -> dict[str, bytes | None]:
 
 
 def test_the_corpus_is_large() -> None:
-    assert len(CASES) >= 150
+    assert len(CASES) >= 500
     assert len({c[0] for c in CASES}) == len(CASES)
 
 
