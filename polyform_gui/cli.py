@@ -851,7 +851,7 @@ def configure_logging(verbose: int, log_file: str | None) -> None:
         None,
     )
     handler.handle(first)
-    if handler.failed is None:
+    if handler.failed is None and first.levelno >= console.level:
         console.handle(first)
     if handler.failed is not None:
         why = handler.failed.strerror or str(handler.failed)

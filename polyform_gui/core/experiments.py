@@ -415,20 +415,25 @@ def run_experiment(
             finished, pending = wait(pending, timeout=poll, return_when=FIRST_COMPLETED)
             if not finished:
                 yield Progress(rows=[], done=done, total=total)
-            for fut in finished:
+            failure: BaseException | None = None
+            for fut in finished:  # every finished batch's rows first, then the failure
                 job, attempt = batch_of.pop(fut)
                 try:
                     rows = fut.result()
                 except BrokenExecutor:
                     # A process of the pool died, and the pool with it.
-                    raise WorkerLost(_loss(exp, executor, job[1])) from None
+                    failure = failure or WorkerLost(_loss(exp, executor, job[1]))
+                    continue
                 except Exception as exc:
                     if lost_worker(exc) and attempt < retries:
                         queue.append((job, attempt + 1))  # run it again, elsewhere
                         continue
-                    raise
+                    failure = failure or exc
+                    continue
                 done += len(rows)
                 yield Progress(rows=rows, done=done, total=total)
+            if failure is not None:
+                raise failure
     finally:
         for fut in pending:
             fut.cancel()

@@ -193,7 +193,8 @@ def test_a_method_that_ends_its_worker_process_is_named(tmp_path, monkeypatch, c
 
 def test_a_trial_that_raises_is_one_line_naming_it(tmp_path, monkeypatch, capsys) -> None:
     """A trial that raises something that is not a result (a bug) stops the sweep with
-    one line naming the trial, and the rows before it are kept."""
+    one line naming the trial, and the rows finished are kept (the inline executor runs
+    each batch as it is submitted, so trial 3's is finished too)."""
     real = ex.run_trial
 
     def buggy(base, config, trial, seed):  # noqa: ANN001, ANN202
@@ -209,4 +210,5 @@ def test_a_trial_that_raises_is_one_line_naming_it(tmp_path, monkeypatch, capsys
     assert code == cli.EXIT_FAILED and err.count("\n") == 1
     assert "trial 2 of robots=3, spread=200.0, method=greedy raised ZeroDivisionError" in err
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
-    assert [r["trial"] for r in rows] == ["0", "1"]
+    assert [r["trial"] for r in rows] == ["0", "1", "3"]
+    assert "3 of 4 rows are in" in err
