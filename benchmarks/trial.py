@@ -26,6 +26,7 @@ STEPS = (
     "localise",
     "assign",
     "plan",
+    "execute: tick",
     "execute: steer",
     "execute: supervise",
     "execute: move",
