@@ -196,6 +196,7 @@ def test_the_compiled_tick_with_obstacles_and_leader_only_runs_as_the_python_loo
 ) -> None:
     s = _layout(10, 10007)
     s = S.with_random_obstacles(s, 4, S.obstacle_rng(s.seed))
-    _same_runs(s, "least-power", monkeypatch)
+    assert len(s.obstacles) == 4  # the obstacle path of the check is the one compared
+    _same_runs(s, "least-power", monkeypatch)  # asserts the two runs equal, byte for byte
     lone = dataclasses.replace(_layout(8, 8008), localization=S.LocalizationSpec("leader"))
     _same_runs(lone, "minimum-time", monkeypatch)
