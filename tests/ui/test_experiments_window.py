@@ -176,8 +176,29 @@ def test_plots_export_as_svg(win: ExperimentsWindow, qtbot: object, tmp_path: Pa
 
 
 def test_cancel_keeps_complete_rows_and_run_resumes(
-    win: ExperimentsWindow, qtbot: object, tmp_path: Path
+    win: ExperimentsWindow, qtbot: object, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    # The sweep is held before its fourth trial until Cancel is clicked, so the cancel
+    # always lands mid-sweep however fast the trials run.
+    gate = threading.Event()
+    real_make_executor = sweep.make_executor
+
+    def held_executor(spec: str, workers: int) -> tuple[Executor, object]:
+        inner, close = real_make_executor(spec, workers)
+        submitted = 0
+
+        class Held(Executor):
+            def submit(self, fn, /, *args, **kwargs):
+                nonlocal submitted
+                submitted += 1
+                if submitted > 3:
+                    assert gate.wait(TIMEOUT / 1000), "the test never clicked Cancel"
+                return inner.submit(fn, *args, **kwargs)
+
+        return Held(), close
+
+    monkeypatch.setattr(sweep, "make_executor", held_executor)
+    win.cancel_button.clicked.connect(gate.set)  # after the window's own handler
     _set_grid(win, robots="3", spread="150", methods=["least-power"], trials=12)
     with qtbot.waitSignal(win.runStarted, timeout=5000):
         assert win.start()
