@@ -22,6 +22,8 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import shutil
+import subprocess
 import sys
 import time
 from types import SimpleNamespace
@@ -323,6 +325,148 @@ def layers_table(frames: int, n_followers: int = 50, reps: int = 3) -> None:
     print(f"every / default: {ms_e / ms_d:.2f}x wall, {cpu_e / cpu_d:.2f}x cpu")
 
 
+# ---------------------------------------------------------------------- the whole window
+
+WINDOW_SIZE = (1500, 940)
+WINDOW_GOALS_MS = {7: 1000.0 / 60.0, 50: 1000.0 / 60.0, 100: 1000.0 / 30.0}
+XVFB_SCREEN = "1920x1080x24"
+
+
+def start_xvfb() -> subprocess.Popen[bytes]:
+    """An Xvfb server on a free display number; DISPLAY is set to it. Raises SystemExit
+    with the reason when Xvfb is not installed or does not start."""
+    exe = shutil.which("Xvfb")
+    if exe is None:
+        raise SystemExit(
+            "--window needs an X display: DISPLAY is unset and Xvfb is not installed "
+            "(apt-get install xvfb), or run it under xvfb-run -a -s '-screen 0 1920x1080x24'"
+        )
+    for number in range(90, 200):
+        if os.path.exists(f"/tmp/.X11-unix/X{number}") or os.path.exists(f"/tmp/.X{number}-lock"):
+            continue
+        proc = subprocess.Popen(
+            [exe, f":{number}", "-screen", "0", XVFB_SCREEN, "-nolisten", "tcp"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        for _ in range(100):  # up to 5 s for the socket to appear
+            if os.path.exists(f"/tmp/.X11-unix/X{number}"):
+                os.environ["DISPLAY"] = f":{number}"
+                return proc
+            if proc.poll() is not None:
+                break
+            time.sleep(0.05)
+        proc.kill()
+        proc.wait()
+    raise SystemExit("--window: Xvfb did not start on any display from :90 to :199")
+
+
+class PaintClock(QtCore.QObject):
+    """The wall-clock time and this thread's CPU time at each paint of a widget."""
+
+    def __init__(self, widget: QtWidgets.QWidget) -> None:
+        super().__init__(widget)
+        self.stamps: list[tuple[float, float]] = []
+        self.recording = False
+        widget.installEventFilter(self)
+
+    def eventFilter(self, obj: QtCore.QObject, event: QtCore.QEvent) -> bool:  # noqa: N802
+        if self.recording and event.type() == QtCore.QEvent.Type.Paint:
+            self.stamps.append((time.perf_counter(), time.thread_time()))
+        return False
+
+
+def _wait(seconds: float) -> None:
+    """Run the event loop for ``seconds`` of wall time."""
+    loop = QtCore.QEventLoop()
+    QtCore.QTimer.singleShot(round(1000 * seconds), loop.quit)
+    loop.exec()
+
+
+def window_playback(
+    n_followers: int, segments: int, seconds: float, size: tuple[int, int]
+) -> dict[str, object]:
+    """Open the app's `MainWindow` (default docks) on a run of ``n_followers``, play it at
+    1x from ``segments`` places spread over the run, ``seconds`` each, and time the
+    intervals between the arena's paints (wall clock) and this thread's CPU per frame."""
+    from polyform_gui.ui.main_window import MainWindow
+
+    run, sim_s = real_run(n_followers)
+    window = MainWindow(remember_settings=False)
+    window.resize(*size)
+    window.show()
+    window.document.new(run.scenario)  # type: ignore[attr-defined]
+    window.document.set_run(run)
+    window.show_phase("execute")
+    window.playback_panel.set_speed(1.0)
+    _wait(0.5)  # the first paints of every dock
+    clock = PaintClock(window.arena.viewport())
+    t_end = float(run.times[-1])  # type: ignore[attr-defined]
+    walls: list[float] = []
+    cpus: list[float] = []
+    for k in range(segments):
+        start = t_end * (0.05 + 0.9 * k / max(segments, 1))
+        window.show_time(start)
+        window.playback_panel.play()
+        _wait(0.25)  # the jump's own repaint is not a playback frame
+        clock.stamps.clear()
+        clock.recording = True
+        _wait(seconds)
+        clock.recording = False
+        window.playback_panel.pause()
+        stamps = np.array(clock.stamps).reshape(-1, 2)
+        walls.extend(np.diff(stamps[:, 0]) * 1000.0)
+        cpus.extend(np.diff(stamps[:, 1]) * 1000.0)
+    screen = window.screen().size() if window.screen() is not None else None
+    minimum = window.minimumSizeHint()
+    out = {
+        "n": n_followers,
+        "sim_s": sim_s,
+        "frames": len(walls),
+        "median": float(np.median(walls)) if walls else math.nan,
+        "p95": float(np.percentile(walls, 95)) if walls else math.nan,
+        "cpu": float(np.median(cpus)) if cpus else math.nan,
+        "size": (window.width(), window.height()),
+        "minimum": (minimum.width(), minimum.height()),
+        "screen": None if screen is None else (screen.width(), screen.height()),
+    }
+    window.document.undo_stack.setClean()
+    window.close()
+    window.deleteLater()
+    QtWidgets.QApplication.processEvents()
+    return out
+
+
+def window_table(followers: list[int], segments: int, seconds: float) -> None:
+    """The whole window's frame intervals at each size of ``followers``, printed."""
+    platform = QtWidgets.QApplication.platformName()
+    print(
+        f"the whole window (MainWindow, every default dock shown), {WINDOW_SIZE[0]}x"
+        f"{WINDOW_SIZE[1]}, on {platform} display {os.environ.get('DISPLAY', '?')}, "
+        f"Execute played at 1x: {segments} stretches of {seconds:g} s spread over each run"
+    )
+    print("interval: wall-clock time between two paints of the arena; cpu: this thread's")
+    print("CPU time between them (median); goal: p95 <= 16.7 ms (60 fps) at 7 and 50")
+    print("followers, <= 33 ms (30 fps) at 100")
+    print()
+    print(
+        f"{'followers':>9} {'frames':>6} {'median ms':>9} {'p95 ms':>7} {'fps':>6} "
+        f"{'cpu ms':>7} {'goal':>5} {'met?':>4}  {'window':>9} {'minimum':>9}"
+    )
+    for n in followers:
+        r = window_playback(n, segments, seconds, WINDOW_SIZE)
+        goal = WINDOW_GOALS_MS.get(n, 1000.0 / 30.0)
+        met = "yes" if r["p95"] <= goal else "no"  # type: ignore[operator]
+        w, h = r["size"]  # type: ignore[misc]
+        mw, mh = r["minimum"]  # type: ignore[misc]
+        print(
+            f"{n:9d} {r['frames']:6d} {r['median']:9.1f} {r['p95']:7.1f} "
+            f"{1000.0 / r['median']:6.1f} {r['cpu']:7.1f} {goal:5.1f} {met:>4}  "  # type: ignore[operator]
+            f"{f'{w}x{h}':>9} {f'{mw}x{mh}':>9}"
+        )
+        sys.stdout.flush()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=30)
@@ -330,9 +474,39 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--layers-only", action="store_true", help="only the every-layer table (50 followers)"
     )
+    parser.add_argument(
+        "--window",
+        action="store_true",
+        help="the whole window on an X display (Xvfb started when DISPLAY is unset)",
+    )
+    parser.add_argument(
+        "--followers", type=int, nargs="+", default=[7, 50, 100], help="--window: run sizes"
+    )
+    parser.add_argument(
+        "--segments", type=int, default=3, help="--window: stretches played per run"
+    )
+    parser.add_argument(
+        "--seconds", type=float, default=3.0, help="--window: seconds of each stretch"
+    )
     args = parser.parse_args(argv)
+    xvfb = None
+    if args.window:
+        if not os.environ.get("DISPLAY"):
+            xvfb = start_xvfb()
+        os.environ["QT_QPA_PLATFORM"] = "xcb"  # a real display, not the offscreen default
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication(sys.argv[:1])
     pg.setConfigOptions(antialias=True, background="w", foreground="k")
+    if args.window:
+        try:
+            from polyform_gui.ui.app import set_application_names
+
+            set_application_names()
+            window_table(args.followers, args.segments, args.seconds)
+        finally:
+            if xvfb is not None:
+                xvfb.terminate()
+                xvfb.wait()
+        return 0
     if args.layers_only:
         layers_table(args.frames)
         return 0
