@@ -8,7 +8,16 @@ import numpy as np
 import pytest
 
 from polyform_gui.core.run import STATE_CODES
-from polyform_gui.ui.panels.timeline import TRACKS, distance_to_goal, speed, wheel_speeds
+from polyform_gui.ui.panels.timeline import (
+    PLOT_MIN_HEIGHT,
+    SWEEP_SHARE,
+    TRACKS,
+    VIEW_MIN_HEIGHT,
+    distance_to_goal,
+    peak_decimate,
+    speed,
+    wheel_speeds,
+)
 
 
 @pytest.fixture
@@ -44,27 +53,149 @@ def test_one_cursor_from_the_sweep_to_the_execution(ran) -> None:
     window = ran
     panel, view, run = window.timeline_panel, window.view, window.document.run
     assert set(panel.plots) == {t.name for t in TRACKS}
-    assert len(panel.curves["distance"]) == len(run.followers)
-    # The view's time moves every plot's cursor.
+    assert panel.tracks["distance"].robots == [f.robot for f in run.followers]
+    # The view's time moves every shown plot's cursor.
     t = float(run.times[len(run.times) // 2])
     window.show_time(t)
-    assert all(c.value() == pytest.approx(t) for c in panel.cursors)
-    # Dragging the cursor into the shaded sweep shows Scan at that share of the sweep.
+    assert all(panel.cursors[n].value() == pytest.approx(t) for n in panel.shown_tracks())
+    # The sweep's span before 0 is wide enough to scrub into: at least SWEEP_SHARE of
+    # the run, and never narrower than the sweep's own duration.
     sweep_s = 1.0 / run.scenario.lidar.rate_hz
-    panel.cursors[1].setValue(-0.25 * sweep_s)
+    span = panel.sweep_span()
+    assert span == pytest.approx(max(sweep_s, SWEEP_SHARE * float(run.times[-1])))
+    # Dragging the cursor into the shaded sweep shows Scan at that share of the sweep.
+    panel.cursors[panel.shown_tracks()[-1]].setValue(-0.25 * span)
     beams = len(run.scans[0].ranges)
     assert view.phase == "scan" and view.sweep == (None, round(0.75 * beams))
     assert window.beams_layer.state() == (None, round(0.75 * beams))
     assert window.playback_panel.mode() == "sweep"
     # And past 0 the execution at that time, the robots where the run had them.
-    panel.cursors[2].setValue(float(run.times[10]))
+    panel.cursors[panel.shown_tracks()[0]].setValue(float(run.times[10]))
     assert view.phase == "execute" and view.time == pytest.approx(float(run.times[10]))
     np.testing.assert_allclose(window.robots_layer.poses, run.pose_at(float(run.times[10])))
     assert window.playback_panel.time() == pytest.approx(float(run.times[10]))
     # The selected robot's curves are drawn thicker.
     window.editor.select(2)
-    widths = {c.robot: c.opts["pen"].widthF() for c in panel.curves["speed"]}
+    track = panel.tracks["speed"]
+    widths = {track.robots[j]: track.pen(j).widthF() for j in range(len(track.robots))}
     assert widths[2] > max(w for r, w in widths.items() if r != 2)
+
+
+def test_peak_decimation_keeps_every_extreme() -> None:
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 10.0, 5003)
+    v = rng.normal(size=(len(t), 3)).cumsum(axis=0)
+    v[100:300, 1] = np.nan  # a gap in one curve
+    v[:, 2] = np.nan  # a curve with nothing to draw
+    xs, ys = peak_decimate(t, v, 2.0, 7.0, 200)
+    inside = (t >= 2.0) & (t <= 7.0)
+    # about two points a pixel column, not the 2,500 ticks in view
+    assert len(xs) <= 2 * 200 + 2 * int(np.ceil(inside.sum() / 200)) + 2
+    # the range drawn covers the range in view, to the tick either side
+    assert xs[0] <= 2.0 and xs[-1] >= 7.0 and xs[0] >= t[0] and xs[-1] <= 7.0 + 0.01
+    for j in (0, 1):
+        want = v[inside, j]
+        got = ys[(xs >= 2.0 - 0.01) & (xs <= 7.0 + 0.01), j]
+        # every extreme of the curve in view is among the points drawn
+        assert np.nanmax(got) >= np.nanmax(want) and np.nanmin(got) <= np.nanmin(want)
+        assert np.nanmax(got) <= np.nanmax(v[:, j]) and np.nanmin(got) >= np.nanmin(v[:, j])
+    assert np.isnan(ys[:, 2]).all()
+    # brute force on one bin: its two points are its minimum and its maximum
+    k = int(np.ceil(inside.sum() / 200))
+    i0 = int(np.searchsorted(t, 2.0)) - 1
+    first = v[i0 : i0 + k, 0]
+    assert (ys[0, 0], ys[1, 0]) == (first.min(), first.max())
+
+
+def test_playback_repaints_only_the_cursor(ran, qtbot) -> None:
+    """Moving through the run redraws no curve: the plots blit their cached pixmaps and
+    only the strips the cursor leaves and enters are painted."""
+    from PySide6 import QtCore, QtWidgets
+
+    window, run = ran, ran.document.run
+    panel = window.timeline_panel
+    window.show_phase("execute")
+    port = panel.graphics.viewport()
+    port.repaint()
+    painted: list[int] = []
+    for track in panel.tracks.values():
+        original = track.paint
+
+        def counting(p, *a, _orig=original):
+            painted.append(1)
+            return _orig(p, *a)
+
+        track.paint = counting
+    regions: list[QtCore.QRect] = []
+
+    class Spy(QtCore.QObject):
+        def eventFilter(self, obj, ev):  # noqa: N802
+            if ev.type() == QtCore.QEvent.Type.Paint:
+                regions.append(ev.region().boundingRect())
+            return False
+
+    spy = Spy()
+    port.installEventFilter(spy)
+    for k in range(1, 11):
+        window.show_time(float(run.times[-1]) * k / 11)
+        QtWidgets.QApplication.processEvents()  # Qt paints what changed
+        QtWidgets.QApplication.processEvents()
+    port.removeEventFilter(spy)
+    assert regions
+    assert painted == []  # no curve stroked again
+    x0 = min(r.left() for r in regions)
+    assert all(r.width() <= 0.5 * port.width() for r in regions)  # never the whole plot
+    # the last frame's strips are the cursor's, a few pixels wide each side
+    cursor = panel.cursors[panel.shown_tracks()[0]]
+    at = panel.graphics.mapFromScene(cursor.mapToScene(QtCore.QPointF(0.0, 0.0))).x()
+    assert regions[-1].left() <= at <= regions[-1].right() and x0 >= 0
+
+
+def test_curves_are_downsampled_and_clipped_to_the_view(ran) -> None:
+    window, run = ran, ran.document.run
+    panel = window.timeline_panel
+    track, plot = panel.tracks["distance"], panel.plots["distance"]
+    panel._fit_curves()
+    width = round(plot.getViewBox().width())
+    assert 0 < track.points_drawn <= len(track.robots) * (2 * width + 4)
+    # zoomed into a tenth of the run, only (about) that tenth is kept
+    t_end = float(run.times[-1])
+    plot.setXRange(0.4 * t_end, 0.5 * t_end, padding=0)
+    panel._fit_curves()
+    xs = track._paths[0]
+    rect = xs.boundingRect()
+    assert rect.left() >= 0.4 * t_end - 0.05 * t_end and rect.right() <= 0.5 * t_end + 0.05 * t_end
+
+
+def test_plots_are_chosen_and_stay_readable(ran) -> None:
+    window = ran
+    panel = window.timeline_panel
+    assert panel.shown_tracks() == ["distance", "error"]
+    panel.buttons["speed"].click()
+    assert panel.shown_tracks() == ["distance", "speed", "error"]
+    panel.show_track("distance", False)
+    panel.show_track("error", False)
+    panel.show_track("speed", False)  # the last plot stays
+    assert panel.shown_tracks() == ["speed"]
+    assert panel.buttons["speed"].isChecked() and not panel.buttons["error"].isChecked()
+    for name in ("distance", "wheels", "error"):
+        panel.show_track(name)
+    assert panel.shown_tracks() == [t.name for t in TRACKS]
+    # every plot keeps a readable height (the panel scrolls), its title above its curves
+    assert panel.graphics.minimumHeight() >= len(TRACKS) * PLOT_MIN_HEIGHT
+    window.timeline_panel.graphics.resize(600, panel.graphics.minimumHeight())
+    from PySide6 import QtWidgets
+
+    QtWidgets.QApplication.processEvents()
+    for name in panel.shown_tracks():
+        plot = panel.plots[name]
+        vb = plot.getViewBox().sceneBoundingRect()
+        title = plot.titleLabel.sceneBoundingRect()
+        assert vb.height() >= VIEW_MIN_HEIGHT - 1
+        assert title.bottom() <= vb.top() + 1  # the title is off the curves
+    # seconds, never scaled to ms or ks
+    axis = panel.plots[panel.shown_tracks()[-1]].getAxis("bottom")
+    assert "x0" not in axis.labelString() and "(s)" in axis.labelString()
 
 
 def test_estimate_error_track_and_sweep_ticks(ran) -> None:
