@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from PySide6 import QtCore, QtWidgets
+from PySide6 import QtCore, QtGui, QtWidgets
 from PySide6.QtCore import QSettings, Qt
 
 from polyform_gui.core import scenario as sc
@@ -24,6 +24,10 @@ from .export import write_picture
 if TYPE_CHECKING:
     from polyform_gui.core.run import Run
 
+DEFAULT_SIZE = (1500, 940)
+# Room for a window manager's title bar and borders before the window is first shown
+# (afterwards the real frame is measured).
+FRAME_ALLOWANCE = (16, 40)
 MAX_RECENT = 8
 SCENARIO_FILTER = "Polyform scenario (*.json *.toml *.yaml *.yml);;All files (*)"
 SCENARIO_SUFFIXES = (".json", ".toml", ".yaml", ".yml")
@@ -37,19 +41,34 @@ class FileCommands:
     view: Any
     recent_menu: QtWidgets.QMenu
     remember_settings: bool
+    docks: tuple[QtWidgets.QDockWidget, ...]
+    _default_state: QtCore.QByteArray
+    layout_note: str
 
     # ================================================================== settings
 
     def _restore_settings(self) -> None:
+        """The window's last geometry and dock layout, unless they do not fit the screen
+        it opens on now (a window remembered from a larger screen, or docks laid out for
+        one): then the default layout, sized to the screen."""
         if not self.remember_settings:
             return
         s = QSettings()
         geometry = s.value("window/geometry")
-        if isinstance(geometry, QtCore.QByteArray) and not geometry.isEmpty():
-            self.restoreGeometry(geometry)
         state = s.value("window/state")
+        restored = False
+        if isinstance(geometry, QtCore.QByteArray) and not geometry.isEmpty():
+            restored = self.restoreGeometry(geometry) or restored
         if isinstance(state, QtCore.QByteArray) and not state.isEmpty():
-            self.restoreState(state)
+            restored = self.restoreState(state) or restored
+        if restored and not self.fits_screen():
+            self.restoreState(self._default_state)
+            for dock in self.docks:
+                dock.show()
+            self.fit_to_screen()
+            self.layout_note = (
+                "The saved window layout did not fit this screen; the default layout is shown."
+            )
 
     def _save_settings(self) -> None:
         if not self.remember_settings:
@@ -99,10 +118,82 @@ class FileCommands:
         self._rebuild_recent_menu()
 
     def reset_layout(self) -> None:
-        """Every dock back in its first place, all of them shown."""
+        """Every dock back in its first place, all of them shown, in a window that fits
+        the screen it is on."""
         self.restoreState(self._default_state)
         for dock in self.docks:
             dock.show()
+        self.fit_to_screen()
+        self._schedule_stray_check()
+
+    # ================================================================== screen and layout
+
+    def available_geometry(self) -> QtCore.QRect:
+        """The part of the screen the window is on (or would open on) left to windows."""
+        screen = self.screen() or QtGui.QGuiApplication.primaryScreen()
+        if screen is None:  # no screen at all (some offscreen set-ups): the default size
+            return QtCore.QRect(0, 0, *DEFAULT_SIZE)
+        return screen.availableGeometry()
+
+    def fits_screen(self) -> bool:
+        """Whether the window, and the smallest its docks allow, fit on its screen."""
+        avail = self.available_geometry()
+        frame = self.frameGeometry()
+        smallest = self.minimumSizeHint()
+        return (
+            avail.contains(frame.topLeft())
+            and frame.width() <= avail.width()
+            and frame.height() <= avail.height()
+            and smallest.width() <= avail.width()
+            and smallest.height() <= avail.height()
+        )
+
+    def fit_to_screen(self) -> None:
+        """The default size, or the screen's where that is smaller, placed on the screen."""
+        avail = self.available_geometry()
+        layout = self.layout()
+        if layout is not None:  # the minimum of the docks as they are now, not as they were
+            layout.invalidate()
+            layout.activate()
+        # the frame (title bar, borders) is outside the size; leave it room
+        extra = self.frameGeometry().size() - self.geometry().size()
+        if not self.isVisible() or extra.width() <= 0:
+            extra = QtCore.QSize(FRAME_ALLOWANCE[0], FRAME_ALLOWANCE[1])
+        width = min(DEFAULT_SIZE[0], avail.width() - extra.width())
+        height = min(DEFAULT_SIZE[1], avail.height() - extra.height())
+        self.resize(max(width, 200), max(height, 200))
+        frame = self.frameGeometry()
+        if not avail.contains(frame):
+            frame.moveCenter(avail.center())
+            frame.moveTopLeft(
+                QtCore.QPoint(max(frame.left(), avail.left()), max(frame.top(), avail.top()))
+            )
+            self.move(frame.topLeft())
+
+    def hide_stray_tab_bars(self) -> int:
+        """Hide the tab bars Qt leaves behind, drawn over the arena, when one dock area
+        holds two groups of tabbed docks: a tab bar belongs right under one of the docks
+        it names. Returns how many were hidden."""
+        hidden = 0
+        docks = [d for d in self.docks if d.isVisible() and not d.isFloating()]
+        for bar in self.findChildren(QtWidgets.QTabBar):
+            if bar.parent() is not self or not bar.isVisible():
+                continue
+            titles = {bar.tabText(i) for i in range(bar.count())}
+            g = bar.geometry()
+            under_its_dock = any(
+                d.windowTitle() in titles
+                and abs(d.geometry().bottom() + 1 - g.top()) <= 8
+                and d.geometry().left() - 8 <= g.left() <= d.geometry().right()
+                for d in docks
+            )
+            if not under_its_dock:
+                bar.hide()
+                hidden += 1
+        return hidden
+
+    def _schedule_stray_check(self, *_: object) -> None:
+        QtCore.QTimer.singleShot(0, self.hide_stray_tab_bars)
 
     # ================================================================== dialogs (testable)
 

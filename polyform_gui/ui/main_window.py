@@ -67,7 +67,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self._build_status_bar()
         self._connect()
         self._default_state = self.saveState()
-        self.resize(1500, 940)
+        self.layout_note = ""  # why the saved layout was not restored, if it was not
+        self.fit_to_screen()
         self._restore_settings()
         self._on_scenario_changed(self.document.scenario)
         self._on_path_changed(self.document.path)
@@ -110,6 +111,11 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         left = Qt.DockWidgetArea.LeftDockWidgetArea
         right = Qt.DockWidgetArea.RightDockWidgetArea
         bottom = Qt.DockWidgetArea.BottomDockWidgetArea
+        # The side docks run the window's full height; the playback and the timeline sit
+        # under the arena only. (Set before any dock is added: set after tabifying, the
+        # layout is rebuilt and leaves stray tab bars drawn over the arena.)
+        self.setCorner(Qt.Corner.BottomLeftCorner, left)
+        self.setCorner(Qt.Corner.BottomRightCorner, right)
         self.scenario_panel = ScenarioPanel(self.document)
         self.permutation_panel = PermutationPanel()
         self.metrics_panel = MetricsPanel()
@@ -134,8 +140,6 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.scenario_dock.raise_()
         self.tabifyDockWidget(self.permutations_dock, self.matrices_dock)
         self.permutations_dock.raise_()
-        self.setCorner(Qt.Corner.BottomLeftCorner, left)
-        self.setCorner(Qt.Corner.BottomRightCorner, right)
         self.resizeDocks(
             [self.scenario_dock, self.permutations_dock], [410, 420], Qt.Orientation.Horizontal
         )
@@ -144,8 +148,20 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         )
         self.splitDockWidget(self.playback_dock, self.timeline_dock, Qt.Orientation.Vertical)
         self.resizeDocks(
-            [self.playback_dock, self.timeline_dock], [70, 230], Qt.Orientation.Vertical
+            [self.playback_dock, self.timeline_dock], [66, 262], Qt.Orientation.Vertical
         )
+        for dock in (
+            self.scenario_dock,
+            self.layers_dock,
+            self.inspector_dock,
+            self.timeline_dock,
+            self.permutations_dock,
+            self.metrics_dock,
+            self.matrices_dock,
+            self.playback_dock,
+        ):
+            dock.dockLocationChanged.connect(self._schedule_stray_check)
+            dock.topLevelChanged.connect(self._schedule_stray_check)
         self.docks = (
             self.scenario_dock,
             self.layers_dock,
@@ -510,6 +526,13 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         if menu is not None:
             menu.removeAction(self.phase_toolbar.toggleViewAction())
         return menu
+
+    def showEvent(self, ev: QtGui.QShowEvent) -> None:  # noqa: N802 - Qt's name
+        super().showEvent(ev)
+        self._schedule_stray_check()
+        if self.layout_note:
+            note, self.layout_note = self.layout_note, ""
+            QtCore.QTimer.singleShot(0, lambda: self._on_message(note))
 
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802 - Qt's name
         if not self.confirm_discard():

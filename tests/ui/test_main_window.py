@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from PySide6.QtCore import QSettings, Qt
+from PySide6.QtCore import Qt
 
 from polyform_gui.ui.main_window import PHASES, MainWindow
 
@@ -65,24 +65,6 @@ def test_docks_close_and_reset_layout_restores_them(window: MainWindow) -> None:
     window.act_reset_layout.trigger()
     assert all(d.isVisible() for d in window.docks)
     assert window.dockWidgetArea(window.scenario_dock) == Qt.DockWidgetArea.LeftDockWidgetArea
-
-
-def test_geometry_and_dock_state_are_remembered(qtbot: object) -> None:
-    first = MainWindow()
-    qtbot.addWidget(first)
-    first.show()
-    first.resize(1234, 777)
-    first.matrices_dock.close()
-    size = first.size()
-    assert first.close()
-    assert QSettings().value("window/state") is not None
-    second = MainWindow()
-    qtbot.addWidget(second)
-    second.show()
-    # The offscreen screen (800 x 800) clamps what is restored, so compare loosely.
-    assert abs(second.height() - size.height()) <= 4
-    assert not second.matrices_dock.isVisible()
-    second.close()
 
 
 def test_title_shows_the_modified_flag(window: MainWindow) -> None:

@@ -8,6 +8,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from PySide6 import QtGui
 from PySide6.QtCore import Qt
 
 from polyform_gui.core.assignment import HEAP_LIMIT, assign, heap_trace
@@ -144,7 +145,8 @@ def test_tooltip_names_followers_and_vertices():
     model.set_candidates(cost, heap_trace(cost))
     tip = model.data(model.index(1, M.COL_PERM), Qt.ItemDataRole.ToolTipRole)
     assert tip.startswith(perm_long(heap_order(3)[1]))
-    assert perm_long((2, 0, 1)) == "F1→V3  F2→V1  F3→V2"
+    # the goals as the arena labels them (G1, G2, ...), so the two can be matched
+    assert perm_long((2, 0, 1)) == "F1→G3  F2→G1  F3→G2"
     assert perm_compact((2, 0, 1)) == "[3 1 2]"
 
 
@@ -280,17 +282,63 @@ def test_legend_sits_outside_the_plot_and_columns_fit(panel):
     for name in ("sum (eq. 24)", "max (eq. 37)", "best sum so far", "best max so far"):
         assert name in panel.legend_label.text()
     header = panel.table.horizontalHeader()
-    fm = header.fontMetrics()
+    bold = QtGui.QFont(header.font())
+    bold.setBold(True)
+    fm = QtGui.QFontMetrics(bold)
     for col, title in enumerate(panel.model.COLUMNS):
         assert panel.table.columnWidth(col) >= fm.horizontalAdvance(title) + 8, title
-    # The widest permutation of 8 followers fits its column.
+    # The widest permutation of 8 followers fits its column (the last, which stretches).
     widest = max(
-        (panel.model.data(panel.model.index(r, 1)) for r in range(0, panel.model.rowCount(), 997)),
+        (
+            panel.model.data(panel.model.index(r, M.COL_PERM))
+            for r in range(0, panel.model.rowCount(), 997)
+        ),
         key=len,
     )
-    assert panel.table.columnWidth(1) >= panel.table.fontMetrics().horizontalAdvance(widest)
-    # The answer never breaks inside a permutation.
-    assert "white-space:nowrap'>[" in panel.answer_label.text()
+    assert len(M.COLUMNS) - 1 == M.COL_PERM
+    assert panel.table.columnWidth(M.COL_PERM) >= panel.table.fontMetrics().horizontalAdvance(
+        widest
+    )
+    # The chosen permutation has a line of its own, whole in the tooltip.
+    perm = tuple(int(g) for g in panel._run.assignment.goal_of)
+    assert panel.perm_label.full_text().endswith(perm_compact(perm))
+    assert "F1→G" in panel.perm_label.toolTip()
+
+
+def test_a_permutation_of_100_followers_never_widens_the_panel(panel):
+    cost = random_cost(100, seed=2)
+    run = fake_run(cost)
+    panel.set_run(run)
+    perm = tuple(int(g) for g in run.assignment.goal_of)
+    text = perm_compact(perm)
+    assert panel.fontMetrics().horizontalAdvance(text) > 1000  # far wider than the dock
+    assert panel.minimumSizeHint().width() < 400
+    assert panel.perm_label.is_elided() and panel.perm_label.full_text().endswith(text)
+    # every pair is in the tooltip, eight followers a line
+    tip = panel.perm_label.toolTip()
+    assert tip.count("→") == 100 and len(tip.splitlines()) == 13
+    assert f"F100→G{perm[-1] + 1}" in tip
+
+
+def test_unlocalised_followers_are_named(panel):
+    cost = random_cost(5, seed=3)
+    cost[[1, 3]] = 0.0  # F2 and F4: the leader could not place them
+    run = fake_run(cost)
+    estimates = [SimpleNamespace() if i not in (1, 3) else None for i in range(5)]
+    run.localization = SimpleNamespace(estimates=estimates)
+    panel.set_run(run)
+    assert panel.message_label.isVisible()
+    assert panel.message_label.text().startswith("2 of 5 followers not localised by the scan")
+    assert "(F2, F4)" in panel.message_label.text()
+    # none localised: the run failed before the assignment, and the explorer says so
+    run.cost = np.zeros((5, 5))
+    run.assignment = assign(run.cost, "sum", "heap")
+    run.localization = SimpleNamespace(estimates=[None] * 5)
+    panel.set_run(run)
+    assert "No assignment" in panel.answer_label.text()
+    assert "failed before the assignment" in panel.answer_label.text()
+    assert panel.model.rowCount() == 0 and panel.count() == 0
+    assert not panel.perm_label.isVisible() and not panel.next_button.isEnabled()
 
 
 def test_play_reaches_the_last_candidate(panel, qtbot):

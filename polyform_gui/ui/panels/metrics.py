@@ -21,6 +21,7 @@ if TYPE_CHECKING:
 
 DASH = "—"
 FAILED_BAR = "#d9d9d9"
+CHART_MIN_HEIGHT = 220
 
 
 def method_tick(method: str) -> str:
@@ -141,7 +142,7 @@ class MetricsPanel(QtWidgets.QWidget):
             QtWidgets.QSizePolicy.Policy.Expanding, QtWidgets.QSizePolicy.Policy.Maximum
         )
         self.chart = pg.GraphicsLayoutWidget()
-        self.chart.setMinimumHeight(260)
+        self.chart.setMinimumHeight(CHART_MIN_HEIGHT)
         self.time_plot = self.chart.addPlot(row=0, col=0, title="completion time (s)")
         self.path_plot = self.chart.addPlot(row=1, col=0, title="total path (cm)")
         tick_font = QtGui.QFont()
@@ -163,11 +164,16 @@ class MetricsPanel(QtWidgets.QWidget):
         self.compare_hint = QtWidgets.QLabel("Run a comparison to fill this page.")
         self.compare_hint.setStyleSheet("color: #666;")
         cl.addWidget(self.compare_hint)
+        # The page scrolls rather than asking the window for its full height.
+        compare_scroll = QtWidgets.QScrollArea()
+        compare_scroll.setWidgetResizable(True)
+        compare_scroll.setFrameShape(QtWidgets.QFrame.Shape.NoFrame)
+        compare_scroll.setWidget(compare)
 
         self.tabs = QtWidgets.QTabWidget()
         self.tabs.addTab(self.summary, "Run")
         self.tabs.addTab(self.followers, "Followers")
-        self.tabs.addTab(compare, "Compare")
+        self.tabs.addTab(compare_scroll, "Compare")
         layout = QtWidgets.QVBoxLayout(self)
         layout.setContentsMargins(4, 4, 4, 4)
         layout.addWidget(self.tabs)

@@ -20,6 +20,7 @@ from PySide6 import QtCore, QtGui, QtWidgets
 from polyform_gui.core.assignment import HEAP_LIMIT, heap_permutation_table
 
 from ..arena.palette import CHOSEN
+from .elided import ElidedLabel
 
 if TYPE_CHECKING:
     from polyform_gui.core.run import Run
@@ -42,13 +43,28 @@ _BACKGROUND = QtCore.Qt.ItemDataRole.BackgroundRole
 
 
 def perm_compact(perm: tuple[int, ...]) -> str:
-    """``[3 1 2]``: the vertex (1-based) of F1, F2, ... ."""
+    """``[3 1 2]``: the goal vertex (1-based, G1, G2, ... in the arena) of F1, F2, ... ."""
     return "[" + " ".join(str(g + 1) for g in perm) + "]"
 
 
 def perm_long(perm: tuple[int, ...]) -> str:
-    """``F1→V3  F2→V1 …``: each follower with its vertex."""
-    return "  ".join(f"F{i + 1}→V{g + 1}" for i, g in enumerate(perm))
+    """``F1→G3  F2→G1 …``: each follower with its goal vertex, as the arena labels them."""
+    return "  ".join(f"F{i + 1}→G{g + 1}" for i, g in enumerate(perm))
+
+
+def perm_lines(perm: tuple[int, ...], per_line: int = 8) -> str:
+    """`perm_long` broken into lines of ``per_line`` followers (for a tooltip)."""
+    pairs = [f"F{i + 1}→G{g + 1}" for i, g in enumerate(perm)]
+    return "\n".join("  ".join(pairs[k : k + per_line]) for k in range(0, len(pairs), per_line))
+
+
+def unlocalised(run: Any) -> list[int]:
+    """The followers (1-based) the leader could not localise: their costs are all 0, so
+    the assignment gave them whatever vertex was left (eqs. 22-25 need a position)."""
+    loc = getattr(run, "localization", None)
+    if loc is None:
+        return []
+    return [k + 1 for k, e in enumerate(loc.estimates) if e is None]
 
 
 def chosen_index(trace: Any, objective: str) -> int | None:
@@ -67,8 +83,18 @@ class HeapCandidatesModel(QtCore.QAbstractTableModel):
     are left blank. ``set_single`` shows one fixed row (the exact solver's answer).
     """
 
-    COLUMNS = ("#", "permutation", "sum", "max", "best sum so far", "best max so far")
-    COL_INDEX, COL_PERM, COL_SUM, COL_MAX, COL_BEST_SUM, COL_BEST_MAX = range(6)
+    # The permutation comes last: it is the one column whose width grows with N (elided
+    # in its cell, whole in the tooltip), so the numbers stay in view.
+    COLUMNS = ("#", "sum", "max", "best sum", "best max", "goals of F1, F2, …")
+    COL_INDEX, COL_SUM, COL_MAX, COL_BEST_SUM, COL_BEST_MAX, COL_PERM = range(6)
+    TIPS = (
+        "Heap index of the candidate",
+        "Sum of the followers' distances to their goals (least power, eq. 24)",
+        "Longest distance of a follower to its goal (minimum time, eq. 37)",
+        "Smallest sum among the candidates so far",
+        "Smallest maximum among the candidates so far",
+        "The goal vertex (G1, G2, ... in the arena) of each follower, F1 first",
+    )
 
     def __init__(self, parent: QtCore.QObject | None = None) -> None:
         super().__init__(parent)
@@ -198,6 +224,8 @@ class HeapCandidatesModel(QtCore.QAbstractTableModel):
         """Column titles."""
         if orientation == QtCore.Qt.Orientation.Horizontal and role == _DISPLAY:
             return self.COLUMNS[section]
+        if orientation == QtCore.Qt.Orientation.Horizontal and role == _TOOLTIP:
+            return self.TIPS[section]
         return None
 
     def data(self, index: QtCore.QModelIndex, role: int = _DISPLAY) -> Any:
@@ -221,7 +249,7 @@ class HeapCandidatesModel(QtCore.QAbstractTableModel):
             return None
         perm, s, m = self.candidate(row)
         if role == _TOOLTIP:
-            tip = perm_long(perm)
+            tip = perm_lines(perm)
             return tip + ("\nchosen" if row == self._chosen else "")
         if col == self.COL_INDEX:
             return "—" if self._single is not None else str(row)
@@ -278,6 +306,11 @@ class PermutationPanel(QtWidgets.QWidget):
 
         self.answer_label = QtWidgets.QLabel("No run")
         self.answer_label.setWordWrap(True)
+        # The chosen permutation on one line of its own, elided (whole in the tooltip):
+        # 100 numbers on one line made the dock as wide as three screens.
+        self.perm_label = ElidedLabel()
+        self.perm_label.setStyleSheet("color: #555;")
+        self.perm_label.hide()
         self.message_label = QtWidgets.QLabel()
         self.message_label.setWordWrap(True)
         self.message_label.setStyleSheet("color: #8a4b00;")
@@ -294,9 +327,11 @@ class PermutationPanel(QtWidgets.QWidget):
         vh.setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Fixed)
         vh.setDefaultSectionSize(self.fontMetrics().height() + 6)
         vh.hide()
+        self.table.setTextElideMode(QtCore.Qt.TextElideMode.ElideRight)
         hh = self.table.horizontalHeader()
         hh.setSectionResizeMode(QtWidgets.QHeaderView.ResizeMode.Interactive)
         hh.setStretchLastSection(True)
+        hh.setMinimumSectionSize(24)
         self._fit_columns(5)
         self.table.selectionModel().currentRowChanged.connect(self._on_row_changed)
 
@@ -396,6 +431,7 @@ class PermutationPanel(QtWidgets.QWidget):
         top_layout = QtWidgets.QVBoxLayout(top)
         top_layout.setContentsMargins(0, 0, 0, 0)
         top_layout.addWidget(self.answer_label)
+        top_layout.addWidget(self.perm_label)
         top_layout.addWidget(self.message_label)
         top_layout.addWidget(self.table, 1)
         top_layout.addLayout(controls)
@@ -517,20 +553,24 @@ class PermutationPanel(QtWidgets.QWidget):
         self.rate_spin.setValue(int(per_second))
 
     def _fit_columns(self, n: int) -> None:
-        """Columns as wide as their title and their widest value for ``n`` followers
-        (measured from the text, not from 40,320 rows: ResizeToContents would read them all).
-        """
-        fm = self.table.horizontalHeader().fontMetrics()
+        """Columns as wide as their title (in the header's bold font) and their widest
+        value for ``n`` followers, measured from the text, not from 40,320 rows
+        (ResizeToContents would read them all). The permutation, last, takes the rest."""
+        header = self.table.horizontalHeader()
+        head_font = QtGui.QFont(header.font())
+        head_font.setBold(True)  # some styles draw the header bold; leave room for it
+        fm = QtGui.QFontMetrics(head_font)
         cells = self.table.fontMetrics()
         bold = QtGui.QFont(self.table.font())
         bold.setBold(True)
         bold_fm = QtGui.QFontMetrics(bold)
-        widest = {
-            HeapCandidatesModel.COL_INDEX: str(math.factorial(max(n, 1))),
-            HeapCandidatesModel.COL_PERM: perm_compact(tuple(range(10, 10 + max(n, 1)))),
-        }
+        n = max(n, 1)
+        widest = {HeapCandidatesModel.COL_INDEX: str(math.factorial(min(n, HEAP_LIMIT)))}
         for col, title in enumerate(HeapCandidatesModel.COLUMNS):
-            sample = widest.get(col, "99999.99")
+            if col == HeapCandidatesModel.COL_PERM:
+                sample = perm_compact(tuple(range(10, 10 + min(n, HEAP_LIMIT))))
+            else:
+                sample = widest.get(col, "99999.99")
             width = max(fm.horizontalAdvance(title), bold_fm.horizontalAdvance(sample))
             width = max(width, cells.horizontalAdvance(sample))
             self.table.setColumnWidth(col, width + 24)
@@ -539,6 +579,8 @@ class PermutationPanel(QtWidgets.QWidget):
 
     def _fill(self, run: Any | None) -> None:
         self.message_label.hide()
+        self.perm_label.hide()
+        self.table.setEnabled(True)
         if run is None or getattr(run, "cost", None) is None:
             self.model.set_candidates(None)
             self.answer_label.setText("No run")
@@ -550,15 +592,32 @@ class PermutationPanel(QtWidgets.QWidget):
         objective = getattr(a, "objective", "")
         perm = tuple(int(g) for g in a.goal_of)
         what = OBJECTIVE_NAMES.get(objective, f"{getattr(a, 'method', '')} (baseline)")
-        answer = (
-            f"<b>{what}</b>: sum {a.sum_cost:.2f} cm, max {a.max_cost:.2f} cm &nbsp; "
-            f"<span style='color:#555; white-space:nowrap'>{perm_compact(perm)}</span>"
-        )
+        missing = unlocalised(run)
+        if missing and len(missing) == n:
+            # Nothing to assign from: every cost is 0 and any candidate is as good.
+            self.model.set_candidates(None)
+            self.table.setEnabled(False)
+            self.answer_label.setText(
+                f"<b>No assignment</b>: the leader localised none of the {n} followers, "
+                "so the run failed before the assignment (eqs. 22–25 need their positions)."
+            )
+            return
+        answer = f"<b>{what}</b>: sum {a.sum_cost:.2f} cm, max {a.max_cost:.2f} cm"
+        self.perm_label.set_full_text(f"goals of F1, F2, …: {perm_compact(perm)}", perm_lines(perm))
+        self.perm_label.show()
+        notes = []
+        if missing:
+            names = ", ".join(f"F{k}" for k in missing[:8]) + (" …" if len(missing) > 8 else "")
+            notes.append(
+                f"{len(missing)} of {n} followers not localised by the scan ({names}): "
+                "they cost 0 everywhere and took the vertices left over"
+            )
         if n > HEAP_LIMIT:
             self.model.set_single(perm, a.sum_cost, a.max_cost)
-            self.message_label.setText(
+            notes.append(
                 f"N = {n} is above the Heap limit ({HEAP_LIMIT}): exact solver's answer shown"
             )
+            self.message_label.setText("\n".join(notes))
             self.message_label.show()
             self.answer_label.setText(answer)
             return
@@ -566,16 +625,14 @@ class PermutationPanel(QtWidgets.QWidget):
         chosen = chosen_index(trace, objective)
         self.model.set_candidates(cost, trace, chosen)
         total = math.factorial(n)
-        where = (
-            ""
-            if chosen is None
-            else f" — <span style='white-space:nowrap'>candidate #{chosen} of {total}</span>"
-        )
+        where = "" if chosen is None else f" — candidate #{chosen} of {total}"
         self.answer_label.setText(answer + where)
         if trace is None:
-            self.message_label.setText(
+            notes.append(
                 f"{total} candidates computed on demand; no trace kept, so no running bests"
             )
+        if notes:
+            self.message_label.setText("\n".join(notes))
             self.message_label.show()
 
     def _update_controls(self) -> None:
