@@ -485,9 +485,11 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
 
     def _on_cursor_moved(self, x: float, y: float) -> None:
         self.cursor_label.setText(f"x {x:7.1f}   y {y:7.1f} cm")
+        self.stack.set_hover(x, y)
 
     def _on_cursor_left(self) -> None:
         self.cursor_label.setText("")
+        self.stack.set_hover(None, None)
 
     def _on_message(self, text: str) -> None:
         self.statusBar().showMessage(text, 8000)

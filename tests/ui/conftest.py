@@ -151,3 +151,60 @@ def window(qtbot: object) -> Iterator[object]:
 @pytest.fixture
 def arena_mouse(window: object, qtbot: object) -> ArenaMouse:
     return ArenaMouse(window.arena, qtbot)
+
+
+def scale_run(n: int, seed: int = 7) -> object:
+    """A real run of ``n`` followers at the density of benchmarks/scale.py, kept short
+    (4-degree LIDAR steps, a 1 s time limit): what the window shows at that size without
+    the minutes of a full 100-follower run."""
+    import dataclasses
+    import math
+
+    import numpy as np
+
+    from polyform_gui.core import scenario as sc
+    from polyform_gui.core.formation import auto_radius
+    from polyform_gui.core.simulation import simulate
+
+    spread = 150.0 * math.sqrt((n + 1) / 8.0)
+    side = max(500.0, 2.0 * (auto_radius(n, 10.0) + spread / 2.0) + 60.0)
+    base = sc.Scenario(arena=sc.Arena(side, side), solver="exact")
+    s = sc.random_scenario(n, spread, np.random.default_rng(seed), base=base)
+    s = dataclasses.replace(
+        s,
+        motion=dataclasses.replace(s.motion, time_limit=1.0),
+        lidar=dataclasses.replace(s.lidar, step_deg=4.0),
+    )
+    return simulate(s)
+
+
+_RUNS: dict[int, object] = {}
+
+
+@pytest.fixture
+def runs_at_scale() -> object:
+    """``runs_at_scale(n)``: `scale_run(n)`, simulated once per test session."""
+
+    def get(n: int) -> object:
+        if n not in _RUNS:
+            _RUNS[n] = scale_run(n)
+        return _RUNS[n]
+
+    return get
+
+
+@pytest.fixture
+def open_run() -> object:
+    """``open_run(window, run, phase="execute")``: show ``run`` in ``window`` as if it had
+    just been simulated there."""
+
+    def show(window: object, run: object, phase: str = "execute") -> None:
+        from PySide6 import QtWidgets
+
+        window.document.new(run.scenario)
+        window.document.set_run(run)
+        window.show_phase(phase)
+        for _ in range(3):
+            QtWidgets.QApplication.processEvents()
+
+    return show

@@ -285,16 +285,47 @@ def test_estimates_ghosts_lines_and_labels(plot, run):
     n = len(run.localization.estimates)
     localised = sum(e is not None for e in run.localization.estimates)
     assert _scatter_count(layer.fill) == localised
-    assert layer.fill.opts["pxMode"] is False
-    assert layer.fill.opts["size"] == pytest.approx(2 * run.scenario.robot.radius)
+    # the ghosts are the robot's size in arena units (or the minimum on screen)
+    px_per_cm = layer.fill.px_per_unit()
+    r = run.scenario.robot.radius
+    assert layer.fill.opts["size"] == pytest.approx(max(2 * r * px_per_cm, layer.fill.min_px))
     assert _pairs(layer.errors) == localised
     assert _pairs(layer.headings) == localised
-    assert len(layer.labels) == n
+    assert len(layer.label_texts()) == n
     est = run.localization.estimates[0]
     truth = run.trajectory[0, 1]
     d = math.hypot(est.x - truth[0], est.y - truth[1])
-    assert layer.labels[0].textItem.toPlainText().startswith(f"F1 {d:.2f} cm / ")
+    assert layer.label_texts()[0].startswith(f"F1 {d:.2f} cm / ")
     plot.grab()
+
+
+def test_estimate_labels_cover_no_label_and_no_robot(plot, run):
+    """Placed in pixels at paint time: no two labels overlap, none covers a robot where it
+    stands or where the leader put it (each rectangle against each disc, by hand)."""
+    from polyform_gui.ui.arena.labels import rects_cover_discs, rects_overlap
+
+    layer = EstimatesLayer(plot.getPlotItem())
+    layer.set_run(run)
+    plot.getPlotItem().getViewBox().setRange(xRange=(150, 400), yRange=(150, 400), padding=0)
+    plot.grab()
+    placed = layer.labels.placed()
+    assert placed  # the view has room for some
+    rects = np.array([[r.left(), r.top(), r.right(), r.bottom()] for _, _, r in placed])
+    overlap = rects_overlap(rects, rects)
+    np.fill_diagonal(overlap, False)
+    assert not overlap.any()
+    vb = plot.getPlotItem().getViewBox()
+    truth = run.trajectory[0, :, :2]
+    est = np.array([(e.x, e.y) for e in run.localization.estimates if e is not None])
+    centres = np.vstack([truth, est])
+    port = [plot.mapFromScene(vb.mapViewToScene(pg.Point(*c))) for c in centres]
+    px = np.array([[p.x(), p.y()] for p in port], dtype=float)
+    radius_px = run.scenario.robot.radius * layer.fill.px_per_unit()
+    for k, (row, _, _) in enumerate(placed):
+        cover = rects_cover_discs(rects[k : k + 1], px, np.full(len(px), radius_px - 1.0))[0]
+        anchor = layer.labels.labels()[row][1:]
+        own = np.hypot(*(centres - np.array(anchor)).T) < 1e-6
+        assert not cover[~own].any(), placed[k][1]
 
 
 def test_estimates_not_localised_marked(plot, run):
@@ -302,11 +333,10 @@ def test_estimates_not_localised_marked(plot, run):
     layer.set_run(_with_missing_and_collision(run))
     assert _scatter_count(layer.missing) == 1
     np.testing.assert_allclose(layer.missing.data["x"][0], run.trajectory[0, 2, 0])
-    texts = [lbl.textItem.toPlainText() for lbl in layer.labels]
-    assert "F2 not localised" in texts
+    assert "F2 not localised" in layer.label_texts()
     assert layer.summary()[1] == (2, None, None)
     layer.set_run(None)
-    assert layer.labels == []
+    assert layer.label_texts() == []
     assert _scatter_count(layer.fill) == 0
     plot.grab()
 
@@ -315,11 +345,11 @@ def test_estimates_visibility_includes_labels(plot, run):
     layer = EstimatesLayer(plot.getPlotItem())
     layer.set_run(run)
     layer.setVisible(False)
-    assert not any(lbl.isVisible() for lbl in layer.labels)
-    layer.set_run(run)  # new labels follow the layer's visibility
-    assert not any(lbl.isVisible() for lbl in layer.labels)
+    assert not layer.labels.isVisible()
+    layer.set_run(run)  # the labels follow the layer's visibility
+    assert not layer.labels.isVisible()
     layer.setVisible(True)
-    assert all(lbl.isVisible() for lbl in layer.labels)
+    assert layer.labels.isVisible()
 
 
 # -- paths --------------------------------------------------------------------------------

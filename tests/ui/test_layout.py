@@ -3,57 +3,17 @@ layout that does not fit, Reset layout."""
 
 from __future__ import annotations
 
-import dataclasses
-import math
-
-import numpy as np
-import pytest
 from PySide6 import QtCore, QtWidgets
 from PySide6.QtCore import Qt
 
-from polyform_gui.core import scenario as sc
-from polyform_gui.core.formation import auto_radius
-from polyform_gui.core.simulation import simulate
 from polyform_gui.ui.main_window import MainWindow
 
 SMALL_SCREEN = QtCore.QRect(0, 0, 1280, 720)
 LARGE_SCREEN = QtCore.QRect(0, 0, 1920, 1080)
 
 
-def scale_run(n: int, seed: int = 7):
-    """A real run of ``n`` followers at the density of benchmarks/scale.py, kept short
-    (the layout depends on N, not on how long the motion lasts)."""
-    spread = 150.0 * math.sqrt((n + 1) / 8.0)
-    side = max(500.0, 2.0 * (auto_radius(n, 10.0) + spread / 2.0) + 60.0)
-    base = sc.Scenario(arena=sc.Arena(side, side), solver="exact")
-    s = sc.random_scenario(n, spread, np.random.default_rng(seed), base=base)
-    s = dataclasses.replace(
-        s,
-        motion=dataclasses.replace(s.motion, time_limit=1.0),
-        lidar=dataclasses.replace(s.lidar, step_deg=4.0),
-    )
-    return simulate(s)
-
-
-@pytest.fixture(scope="module")
-def run100():
-    return scale_run(100)
-
-
-@pytest.fixture(scope="module")
-def run7():
-    return scale_run(7)
-
-
-def open_run(window: MainWindow, run) -> None:
-    window.document.new(run.scenario)
-    window.document.set_run(run)
-    window.show_phase("execute")
-    for _ in range(3):
-        QtWidgets.QApplication.processEvents()
-
-
-def test_a_100_follower_run_fits_1280_by_720(window, run100, run7) -> None:
+def test_a_100_follower_run_fits_1280_by_720(window, runs_at_scale, open_run) -> None:
+    run7, run100 = runs_at_scale(7), runs_at_scale(100)
     open_run(window, run7)
     small = window.minimumSizeHint()
     docks7 = {d.objectName(): d.minimumSizeHint().width() for d in window.docks}

@@ -18,12 +18,13 @@ from PySide6 import QtCore, QtGui
 
 from polyform_gui.core.run import STATE_CODES, Run
 
-from .discs import UnitDiscs
+from .discs import MIN_ROBOT_PX, UnitDiscs
 from .layer import Layer
 
 Z_BELIEF = 5.5
 MAGNIFY = 20.0
 _SEGMENTS = 24  # enough for an ellipse a few pixels across
+CAPTION = f"leader's belief: 1-σ ellipses ×{MAGNIFY:g}"
 
 #: ring colour per follower state (names of `core.run.STATE_CODES`)
 STATE_COLOURS = {
@@ -67,14 +68,12 @@ class BeliefLayer(Layer):
         ghost_pen.setStyle(QtCore.Qt.PenStyle.DashLine)
         # Dashed rings of the robot's radius, stamped from one sprite (a dashed pen over
         # 50 circles each frame cost more than the rest of the layer).
-        self.ghosts = UnitDiscs(symbol="o", brush=None, pen=ghost_pen)
+        self.ghosts = UnitDiscs(min_px=MIN_ROBOT_PX, symbol="o", brush=None, pen=ghost_pen)
         self.ellipses = pg.PlotCurveItem(
             pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.0), connect="finite"
         )
-        self.rings = UnitDiscs(symbol="o", brush=None)
-        self.caption = pg.TextItem(
-            f"leader's belief: 1-σ ellipses ×{MAGNIFY:g}", color="#333", anchor=(0, 0)
-        )
+        self.rings = UnitDiscs(min_px=1.3 * MIN_ROBOT_PX, symbol="o", brush=None)
+        self.caption = pg.TextItem(CAPTION, color="#333", anchor=(0, 0))
         self._items = [self.ghosts, self.ellipses, self.rings, self.caption]
         for item in self._items:
             item.setZValue(Z_BELIEF)
@@ -94,8 +93,11 @@ class BeliefLayer(Layer):
             self.ghosts.setData(pos=np.empty((0, 2)))
             self.ellipses.setData(empty, empty)
             self.rings.setData(pos=np.empty((0, 2)))
-            self.caption.setVisible(False)
+            # the layer's visibility is the stack's (its phase); with nothing to show,
+            # the caption says nothing
+            self.caption.setText("")
             return
+        self.caption.setText(CAPTION)
         self.caption.setPos(0.0, float(self._run.scenario.arena.height))
         self.set_time(0.0)
 
@@ -151,4 +153,3 @@ class BeliefLayer(Layer):
             pens = [self._pen(int(states[j])) for j in idx]
             self.rings.setData(pos=true_xy, size=size, pen=pens)
         self._rings_key = key if len(idx) else None
-        self.caption.setVisible(self._visible)

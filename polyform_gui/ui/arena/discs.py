@@ -15,13 +15,28 @@ from typing import Any
 
 import pyqtgraph as pg
 
+MIN_ROBOT_PX = 9.0  # a robot's (and a goal's) smallest disc on screen, however far out
 
-class UnitDiscs(pg.ScatterPlotItem):
-    """A scatter whose symbols are ``size_units`` across in arena units, at any zoom."""
 
-    def __init__(self, **kwargs: Any) -> None:
+class PassiveScatter(pg.ScatterPlotItem):
+    """A scatter that leaves every click to the view box behind it.
+
+    pyqtgraph's scatter takes a click on any of its points for itself; in the arena the
+    markers over a robot (its belief ring, a wait, a tangent point) then swallowed the
+    click that should select the robot (Execute: "No robot selected")."""
+
+    def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        ev.ignore()
+
+
+class UnitDiscs(PassiveScatter):
+    """A scatter whose symbols are ``size_units`` across in arena units, at any zoom,
+    and never fewer than ``min_px`` pixels (a robot at 100 followers stays a disc)."""
+
+    def __init__(self, min_px: float = 0.0, **kwargs: Any) -> None:
         super().__init__(pxMode=True, **kwargs)
         self._units = 10.0
+        self.min_px = float(min_px)
 
     def px_per_unit(self) -> float:
         vb = self.getViewBox()
@@ -33,10 +48,14 @@ class UnitDiscs(pg.ScatterPlotItem):
     def set_units_size(self, size_units: float) -> float:
         """Set the symbols' size in arena units; returns it in pixels now."""
         self._units = float(size_units)
-        return self._units * self.px_per_unit()
+        return self.size_px()
 
     def size_px(self) -> float:
-        return self._units * self.px_per_unit()
+        return max(self._units * self.px_per_unit(), self.min_px)
+
+    def size_units(self) -> float:
+        """The drawn size in arena units (larger than asked when held at ``min_px``)."""
+        return self.size_px() / self.px_per_unit()
 
     def move(self, x: Any, y: Any) -> None:
         """New centres for the same discs (same count, sizes and styles): the styles'

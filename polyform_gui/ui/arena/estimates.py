@@ -15,6 +15,8 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui
 
+from .discs import MIN_ROBOT_PX, UnitDiscs
+from .labels import LabelsItem
 from .layer import Layer
 from .palette import NOT_LOCALISED, robot_colour, robot_label
 
@@ -58,31 +60,39 @@ def circles_xy(centres: np.ndarray, radius: float, segments: int = CIRCLE_SEGMEN
 class EstimatesLayer(Layer):
     """Ghost discs of the leader's follower estimates, with their errors.
 
-    Items: ``fill`` (scatter, pxMode=False), ``outline`` (dashed curve), ``headings`` and
-    ``errors`` (pair curves), ``missing`` (scatter of the unlocalised) and one TextItem
-    label per follower.
+    Items: ``fill`` (the ghosts: translucent discs with a dashed rim, of the robot's
+    radius and at least a robot's size on screen), ``headings`` and ``errors`` (pair
+    curves), ``missing`` (rings round the unlocalised) and ``labels``: one label a
+    follower ("F3 0.12 cm / 0.4°"), each beside its ghost where it covers no other label
+    and no robot (true or estimated); the ones that cannot be placed so are left out,
+    except the selected robot's (`set_priority`).
     """
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
-        self.fill = pg.ScatterPlotItem(pxMode=False, pen=None, symbol="o")
         outline_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 200), width=1.5)
         outline_pen.setStyle(QtCore.Qt.PenStyle.DashLine)
-        self.outline = pg.PlotCurveItem(pen=outline_pen, connect="finite")
+        self.fill = UnitDiscs(min_px=MIN_ROBOT_PX, pen=outline_pen, symbol="o")
         self.headings = pg.PlotCurveItem(
             pen=pg.mkPen(QtGui.QColor(40, 40, 50, 220), width=2), connect="pairs"
         )
         error_pen = pg.mkPen(QtGui.QColor(40, 40, 50, 170), width=1)
         self.errors = pg.PlotCurveItem(pen=error_pen, connect="pairs")
-        self.missing = pg.ScatterPlotItem(
-            pxMode=False,
+        self.missing = UnitDiscs(
+            min_px=1.3 * MIN_ROBOT_PX,
             symbol="o",
             brush=None,
             pen=pg.mkPen(NOT_LOCALISED, width=2, style=QtCore.Qt.PenStyle.DotLine),
         )
+        font = QtGui.QFont()
+        font.setPointSizeF(max(font.pointSizeF() - 1.0, 7.0))
+        self.labels = LabelsItem(
+            font, "#333333", placement="beside", box=QtGui.QColor(255, 255, 255, 215),
+            declutter=True,
+        )  # fmt: skip
+        self.labels.min_radius_px = MIN_ROBOT_PX / 2.0
         self._items: list[pg.GraphicsObject] = [
             self.fill,
-            self.outline,
             self.headings,
             self.errors,
             self.missing,
@@ -90,23 +100,24 @@ class EstimatesLayer(Layer):
         for item in self._items:
             item.setZValue(Z_ESTIMATES)
             plot_item.addItem(item, ignoreBounds=True)
-        self.labels: list[pg.TextItem] = []
+        self.labels.setZValue(Z_ESTIMATES + 1)
+        plot_item.addItem(self.labels, ignoreBounds=True)
         self._visible = True
         self._summary: list[tuple[int, float | None, float | None]] = []
+        self._label_robots: list[int] = []
         self.set_run(None)
 
     def set_run(self, run: Run | None) -> None:
         """Show ``run``'s estimates (None clears the layer)."""
-        for label in self.labels:
-            self._plot.removeItem(label)
-        self.labels = []
         self._summary = []
+        self._label_robots = []
         empty = np.empty(0)
         if run is None or getattr(run, "localization", None) is None:
-            for curve in (self.outline, self.headings, self.errors):
+            for curve in (self.headings, self.errors):
                 curve.setData(empty, empty)
             self.fill.setData(pos=np.empty((0, 2)))
             self.missing.setData(pos=np.empty((0, 2)))
+            self.labels.set_labels(np.empty((0, 2)), [])
             return
         r = robot_radius(run)
         truth = true_start_poses(run)
@@ -128,11 +139,9 @@ class EstimatesLayer(Layer):
 
         brushes = [pg.mkBrush(robot_colour(i, 60)) for i in est_ids]
         if len(xy):
-            self.fill.setData(pos=xy, size=2.0 * r, brush=brushes)
+            self.fill.setData(pos=xy, size=self.fill.set_units_size(2.0 * r), brush=brushes)
         else:
             self.fill.setData(pos=np.empty((0, 2)))
-        ring = circles_xy(xy, r)
-        self.outline.setData(ring[:, 0], ring[:, 1], connect="finite")
         tips = xy + r * np.column_stack([np.cos(th), np.sin(th)])
         heads = np.stack([xy, tips], axis=1).reshape(-1, 2)
         self.headings.setData(heads[:, 0], heads[:, 1], connect="pairs")
@@ -140,25 +149,36 @@ class EstimatesLayer(Layer):
         errs = np.stack([truth[ids, :2], xy], axis=1).reshape(-1, 2)
         self.errors.setData(errs[:, 0], errs[:, 1], connect="pairs")
         miss = truth[np.array(missing_ids, dtype=int), :2] if missing_ids else np.empty((0, 2))
-        self.missing.setData(pos=miss, size=2.6 * r)
+        self.missing.setData(pos=miss, size=self.missing.set_units_size(2.6 * r))
 
+        texts, anchors, colours = [], [], []
         for i, d, deg in self._summary:
             if d is None:
-                text, colour, anchor_xy = f"{robot_label(i)} not localised", NOT_LOCALISED, truth[i]
+                texts.append(f"{robot_label(i)} not localised")
+                colours.append(QtGui.QColor(NOT_LOCALISED))
+                anchors.append(truth[i, :2])
             else:
-                text = f"{robot_label(i)} {d:.2f} cm / {deg:.1f}°"
-                colour = robot_colour(i).darker(130)
-                anchor_xy = xy[est_ids.index(i)]
-            label = pg.TextItem(text, color=colour, anchor=(0.0, 1.0))
-            label.setZValue(Z_ESTIMATES + 1)
-            label.setPos(float(anchor_xy[0]) + 0.8 * r, float(anchor_xy[1]) + 0.8 * r)
-            label.setVisible(self._visible)
-            self._plot.addItem(label, ignoreBounds=True)
-            self.labels.append(label)
+                texts.append(f"{robot_label(i)} {d:.2f} cm / {deg:.1f}°")
+                colours.append(robot_colour(i).darker(130))
+                anchors.append(xy[est_ids.index(i)])
+            self._label_robots.append(i)
+        self.labels.set_radius(r)
+        self.labels.set_labels(np.array(anchors, dtype=float).reshape(-1, 2), texts, colours)
+        # no label covers a robot where it stood or where the leader put it
+        self.labels.set_avoid(np.vstack([truth[:, :2], xy]), r, MIN_ROBOT_PX / 2.0)
+
+    def set_priority(self, robot: int | None) -> None:
+        """Always draw robot ``robot``'s label (the selected robot's), first."""
+        rows = [k for k, i in enumerate(self._label_robots) if i == robot]
+        self.labels.set_priority(rows)
+
+    def label_texts(self) -> list[str]:
+        """Every label's text, follower by follower (drawn or not)."""
+        return [t for t, _, _ in self.labels.labels()]
 
     def summary(self) -> list[tuple[int, float | None, float | None]]:
         """Per follower: (robot, position error or None, heading error in degrees or None)."""
         return list(self._summary)
 
     def items(self) -> list[pg.GraphicsObject]:
-        return [*self._items, *self.labels]
+        return [*self._items, self.labels]

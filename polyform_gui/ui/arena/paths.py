@@ -15,6 +15,7 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui
 
+from .discs import PassiveScatter
 from .estimates import circles_xy
 from .layer import Layer
 from .lines import ColouredPolylines
@@ -61,8 +62,8 @@ class PathsLayer(Layer):
         # Line styles, one per kind: planned paths dashed in their robot's colour, trails
         # solid (trails.py), the formation dotted grey (goals.py), Heap candidates dash-dot.
         self.paths = ColouredPolylines(width=1.6, alpha=200, style=QtCore.Qt.PenStyle.DashLine)
-        self.tangents = pg.ScatterPlotItem(size=7, symbol="d", pen=pg.mkPen("w", width=1))
-        self.raster = pg.ScatterPlotItem(
+        self.tangents = PassiveScatter(size=7, symbol="d", pen=pg.mkPen("w", width=1))
+        self.raster = PassiveScatter(
             size=3, symbol="s", pen=None, brush=pg.mkBrush(40, 40, 50, 150)
         )
         cand_pen = pg.mkPen(CANDIDATE, width=1.5, style=QtCore.Qt.PenStyle.DashDotLine)

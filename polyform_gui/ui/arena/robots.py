@@ -26,12 +26,13 @@ from polyform_gui.core.scenario import Pose
 
 from ..document import Document, EditRefused
 from . import palette
-from .discs import UnitDiscs
+from .discs import MIN_ROBOT_PX, UnitDiscs
 from .labels import LabelsItem
 from .view import ArenaViewBox
 
 SELECTED = "#f2a900"
 CONFLICT = "#d62828"
+PICK_PX = 4.0  # a click this close to a small disc's edge still picks it
 
 
 class _Discs(UnitDiscs):
@@ -46,7 +47,7 @@ class RobotsLayer:
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
-        self.discs = _Discs(symbol="o")
+        self.discs = _Discs(min_px=MIN_ROBOT_PX, symbol="o")
         self.headings = pg.PlotCurveItem(connect="pairs", pen=pg.mkPen(palette.LEADER, width=2.0))
         self.discs.setZValue(20)
         self.headings.setZValue(21)
@@ -55,7 +56,12 @@ class RobotsLayer:
         font = QtGui.QFont()
         font.setBold(True)
         font.setPointSizeF(8.0)
-        self.labels = LabelsItem(font, "#ffffff")
+        # Inside the discs while the names fit there (those clear of each other); when the
+        # discs are too small, only the leader's, the selected and the hovered robot's,
+        # beside their discs.
+        self.labels = LabelsItem(font, "#ffffff", placement="auto", declutter=True)
+        self.labels.min_radius_px = MIN_ROBOT_PX / 2.0
+        self.labels.always = (0,)  # the leader's "L"
         self.labels.setZValue(22)
         plot_item.addItem(self.labels, ignoreBounds=True)
         self._shown = True
@@ -63,6 +69,7 @@ class RobotsLayer:
         self._poses = np.zeros((0, 3))
         self._radius = 10.0
         self._selected: int | None = None
+        self._hovered: int | None = None
         self._conflict: int | None = None
         self._style_key: tuple[int, int | None, int | None] | None = None
         self._drawn: tuple[object, ...] | None = None  # what the discs were last set with
@@ -105,6 +112,28 @@ class RobotsLayer:
         self._redraw()
 
     @property
+    def hovered(self) -> int | None:
+        return self._hovered
+
+    def set_hovered(self, index: int | None) -> None:
+        """The robot under the mouse: its label is drawn whatever it would cover."""
+        if index != self._hovered:
+            self._hovered = index
+            self._set_priority()
+
+    def _set_priority(self) -> None:
+        n = len(self._poses)
+        first = [i for i in (self._selected, self._hovered) if i is not None and 0 <= i < n]
+        self.labels.set_priority(list(dict.fromkeys(first)))
+
+    def drawn_radius(self) -> float:
+        """The discs' radius as drawn, in arena units (at least `MIN_ROBOT_PX` across)."""
+        vb = self.discs.getViewBox()
+        if vb is None:
+            return self._radius
+        return max(self._radius, 0.5 * self.discs.min_px / self.discs.px_per_unit())
+
+    @property
     def conflict(self) -> int | None:
         """The robot drawn with a red rim because where it is dragged would be refused."""
         return self._conflict
@@ -114,13 +143,17 @@ class RobotsLayer:
             self._conflict = index
             self._redraw()
 
-    def robot_at(self, x: float, y: float) -> int | None:
-        """The robot whose disc contains (x, y) (the nearest if several), or None."""
+    def robot_at(self, x: float, y: float, slack_px: float = 0.0) -> int | None:
+        """The robot whose disc as drawn contains (x, y), or is within ``slack_px``
+        pixels of it (the nearest if several), or None."""
         if len(self._poses) == 0:
             return None
         d = np.hypot(self._poses[:, 0] - x, self._poses[:, 1] - y)
         k = int(np.argmin(d))
-        return k if d[k] <= self._radius else None
+        reach = self.drawn_radius()
+        if slack_px and self.discs.getViewBox() is not None:
+            reach += slack_px / self.discs.px_per_unit()
+        return k if d[k] <= reach else None
 
     def _redraw(self) -> None:
         p = self._poses
@@ -138,6 +171,7 @@ class RobotsLayer:
             self._drawn = (self._style_key, size, len(self.discs.data))
         if n:
             c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
+            r = self.drawn_radius()  # the ticks scale with the disc as drawn
             start = p[:, :2] + 0.55 * r * np.column_stack((c, s))
             end = p[:, :2] + 1.6 * r * np.column_stack((c, s))
             seg = np.empty((2 * n, 2))
@@ -147,7 +181,10 @@ class RobotsLayer:
             self.headings.setData(x=[], y=[])
         if len(self._names) != n:
             self._names = [palette.robot_label(i) for i in range(n)]
+        self.labels.set_radius(self._radius)
         self.labels.set_labels(p[:, :2], self._names)
+        self.labels.set_avoid(p[:, :2], self._radius, MIN_ROBOT_PX / 2.0)
+        self._set_priority()
 
     def _style(self, n: int) -> tuple[list[Any], list[Any], list[str]]:
         """Brushes, pens and symbols for ``n`` robots; made again only when the number of

@@ -319,6 +319,9 @@ class ArenaStack:
         self.goals.set_goals(
             run.goals, run.scenario.robot.radius, preview=phase in ("scan", "localise")
         )
+        # robots' names face the formation's centre, the goals' numbers face away
+        goals = np.asarray(run.goals, dtype=float).reshape(-1, 2)
+        self.robots.labels.set_outward(goals.mean(axis=0) if len(goals) > 2 else None, inward=True)
         if phase == "assign":
             chosen = tuple(int(g) for g in run.assignment.goal_of)
             self.paths.set_candidate_lines(tuple(candidate) if candidate else chosen)
@@ -347,6 +350,20 @@ class ArenaStack:
             self.robots.set_poses(self.run.pose_at(time))
             self.selection.show(self.phase, time)
 
+    def set_hover(self, x: float | None, y: float | None) -> None:
+        """The mouse at arena point (x, y) (None: off the arena): the robot and the goal
+        under it show their labels, whatever those would cover."""
+        if x is None or y is None:
+            self.robots.set_hovered(None)
+            self.goals.set_hovered(None)
+            return
+        robot = self.robots.robot_at(x, y, slack_px=3.0) if self.robots.isVisible() else None
+        self.robots.set_hovered(robot)
+        goal = None
+        if robot is None and self.goals.isVisible():
+            goal = self.goals.goal_at(x, y)
+        self.goals.set_hovered(goal)
+
     def show_sweep(self, robot: int | None, beams: int) -> None:
         """Reveal the first ``beams`` beams of ``robot``'s sweep (None: every robot's)."""
         self.beams.show_sweep(robot, beams)
@@ -354,4 +371,6 @@ class ArenaStack:
 
     def set_selection(self, robot: object) -> None:
         """Highlight robot ``robot`` (None: no robot)."""
-        self.selection.set_selection(robot if isinstance(robot, int) else None)
+        index = robot if isinstance(robot, int) else None
+        self.selection.set_selection(index)
+        self.estimates.set_priority(index)

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pyqtgraph as pg
 
+from .discs import PassiveScatter
 from .layer import Layer
 from .lines import ColouredPolylines
 from .palette import COLLISION, WAIT
@@ -35,10 +36,8 @@ class TrailsLayer(Layer):
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
         self.trails = ColouredPolylines(width=2.5, alpha=210)
-        self.waits = pg.ScatterPlotItem(
-            symbol="o", size=14, brush=None, pen=pg.mkPen(WAIT, width=2.5)
-        )
-        self.collisions = pg.ScatterPlotItem(
+        self.waits = PassiveScatter(symbol="o", size=14, brush=None, pen=pg.mkPen(WAIT, width=2.5))
+        self.collisions = PassiveScatter(
             symbol="x", size=22, pen=pg.mkPen("w", width=1), brush=pg.mkBrush(COLLISION)
         )
         self._items: list[pg.GraphicsObject] = [self.trails, self.waits, self.collisions]
