@@ -47,8 +47,12 @@ def picture_size(item: Any) -> QtCore.QSize:
     return source.size().toSize()
 
 
-def paint(item: Any, painter: QtGui.QPainter) -> None:
-    """Paint ``item``'s picture at (0, 0), one logical pixel per scene unit."""
+def paint(item: Any, painter: QtGui.QPainter, *, vector: bool = False) -> None:
+    """Paint ``item``'s picture at (0, 0), one logical pixel per scene unit.
+
+    ``vector`` (SVG, PDF): pyqtgraph's items are put in their export mode, so every
+    marker is drawn as a shape (on screen they are stamped from pixmaps).
+    """
     scene, source = _scene_and_source(item)
     painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing)
     painter.setRenderHint(QtGui.QPainter.RenderHint.TextAntialiasing)
@@ -57,6 +61,9 @@ def paint(item: Any, painter: QtGui.QPainter) -> None:
     # vectors in an SVG or PDF, exact pixels at any scale.
     no_cache = QtWidgets.QGraphicsItem.CacheMode.NoCache
     cached = [(it, it.cacheMode()) for it in scene.items() if it.cacheMode() != no_cache]
+    for it in scene.items():  # pyqtgraph's own exporters do the same
+        if vector and hasattr(it, "setExportMode"):
+            it.setExportMode(True, {"antialias": True, "resolutionScale": 1.0})
     for it, _ in cached:
         it.setCacheMode(no_cache)
     try:
@@ -64,23 +71,41 @@ def paint(item: Any, painter: QtGui.QPainter) -> None:
     finally:
         for it, mode in cached:
             it.setCacheMode(mode)
+        for it in scene.items():
+            if vector and hasattr(it, "setExportMode"):
+                it.setExportMode(False)
 
 
 def render_image(item: Any, scale: float = 1.0) -> QtGui.QImage:
-    """``item``'s picture as an image ``scale`` times its logical size (white background)."""
+    """``item``'s picture as an image ``scale`` times its logical size (white background).
+
+    At 1x the scene is painted straight into the image (the screen's pixels). At any
+    other scale it is drawn from the picture's SVG (`svg_text`): a cosmetic pen (every
+    pyqtgraph pen) is one device pixel wide whatever the scale, so painted at 2x every
+    line came out half as thick as on screen; the SVG has real stroke widths.
+    """
     size = picture_size(item)
-    image = QtGui.QImage(
-        max(1, round(size.width() * scale)),
-        max(1, round(size.height() * scale)),
-        QtGui.QImage.Format.Format_ARGB32_Premultiplied,
-    )
-    image.setDevicePixelRatio(scale)
+    width, height = max(1, round(size.width() * scale)), max(1, round(size.height() * scale))
+    image = QtGui.QImage(width, height, QtGui.QImage.Format.Format_ARGB32_Premultiplied)
     image.fill(QtGui.QColor("white"))
+    if abs(scale - 1.0) < 1e-9:
+        painter = QtGui.QPainter(image)
+        try:
+            paint(item, painter)
+        finally:
+            painter.end()
+        return image
+    from PySide6.QtSvg import QSvgRenderer
+
+    renderer = QSvgRenderer(QtCore.QByteArray(svg_text(item).encode("utf-8")))
     painter = QtGui.QPainter(image)
     try:
-        paint(item, painter)
+        painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing)
+        painter.setRenderHint(QtGui.QPainter.RenderHint.TextAntialiasing)
+        renderer.render(painter, QtCore.QRectF(0.0, 0.0, width, height))
     finally:
         painter.end()
+    image.setDevicePixelRatio(scale)
     return image
 
 
@@ -97,17 +122,29 @@ def temporary_target(path: str | os.PathLike[str], suffixes: tuple[str, ...]) ->
         yield tmp
 
 
-def _svg_into(item: Any, device: QtCore.QIODevice, title: str) -> None:
+def svg_text(item: Any, title: str = "") -> str:
+    """``item``'s picture as an SVG document: Qt's SVG with its transforms baked into the
+    geometry (`polyform_gui.ui.svg`), so that every renderer draws what Qt draws."""
     from PySide6.QtSvg import QSvgGenerator
 
+    from .svg import bake_transforms
+
     size = picture_size(item)
+    buffer = QtCore.QBuffer()
+    buffer.open(QtCore.QIODevice.OpenModeFlag.WriteOnly)
     generator = QSvgGenerator()
-    generator.setOutputDevice(device)
+    generator.setOutputDevice(buffer)
     generator.setSize(size)
     generator.setViewBox(QtCore.QRect(0, 0, size.width(), size.height()))
     generator.setResolution(round(SCREEN_DPI))
     generator.setTitle(title)
     _paint_on(generator, item, "SVG")
+    buffer.close()
+    return bake_transforms(bytes(buffer.data().data()).decode("utf-8"))
+
+
+def _svg_into(item: Any, device: QtCore.QIODevice, title: str) -> None:
+    device.write(svg_text(item, title).encode("utf-8"))
 
 
 def _pdf_into(item: Any, device: QtCore.QIODevice, title: str) -> None:
@@ -127,7 +164,7 @@ def _paint_on(device: QtGui.QPaintDevice, item: Any, kind: str) -> None:
     if not painter.begin(device):
         raise OSError(f"the {kind} picture could not be drawn")
     try:
-        paint(item, painter)
+        paint(item, painter, vector=True)
     finally:
         painter.end()
 

@@ -7,6 +7,7 @@ tolerance, never bytes); robot sizes are measured in pixels against the arena's 
 from __future__ import annotations
 
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -232,3 +233,135 @@ def test_every_animation_frame_has_its_own_caption(fps) -> None:
     assert frame_caption(r, "execute", 3, frames, fps) == (
         f"t = {float(r.times[0]) + 3 / fps:.{max(2, int(np.ceil(np.log10(fps))) + 1)}f} s"
     )
+
+
+# ---------------------------------------------------------------------- other renderers
+
+RSVG = shutil.which("rsvg-convert")
+PDFTOPPM = shutil.which("pdftoppm")
+
+
+def _compare(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """Mean absolute difference, and the share of 8 x 8 blocks whose mean differs by more
+    than 40 levels (a shift, a wrong scale or a missing shape shows there; anti-aliasing
+    and text hinting do not)."""
+    h, w = (a.shape[0] // 8) * 8, (a.shape[1] // 8) * 8
+    d = np.abs(a[:h, :w] - b[:h, :w])
+    blocks = d.reshape(h // 8, 8, w // 8, 8, 3).mean(axis=(1, 3, 4))
+    return float(d.mean()), float((blocks > 40).mean())
+
+
+def _robot_discs_match(pixels: np.ndarray, stack, run, t: float | None) -> None:
+    """Every follower's disc is where the view maps its pose, at its radius, in its
+    colour, and nothing in its colour a third of a radius outside (no blown-up rings)."""
+    poses = run.pose_at(t) if t is not None else run.trajectory[0]
+    p0, p1 = stack.view.data_to_widget(0.0, 0.0), stack.view.data_to_widget(100.0, 0.0)
+    r_px = run.scenario.robot.radius * (p1.x() - p0.x()) / 100.0
+    for i in range(1, len(poses)):
+        q = stack.view.data_to_widget(float(poses[i, 0]), float(poses[i, 1]))
+        centre = (float(q.x()), float(q.y()))
+        colour = palette.robot_hex(i)
+        inside = max(_disc_share(pixels, centre, r_px, colour, at) for at in (0.5, 0.65, 0.8))
+        assert inside > 0.6, i
+        assert _disc_share(pixels, centre, r_px, colour, at=1.6) < 0.15, i
+
+
+@pytest.mark.skipif(RSVG is None, reason="rsvg-convert (apt package librsvg2-bin) is absent")
+@pytest.mark.parametrize(("phase", "t"), [("localise", None), ("assign", None), ("execute", 2.0)])
+def test_svg_draws_in_librsvg_as_the_png(tmp_path: Path, phase: str, t: float | None) -> None:
+    """The SVG rasterised by librsvg (rsvg-convert) is the PNG export, within the noise of
+    anti-aliasing; before its transforms were baked, librsvg drew each robot as a ring 62
+    pixels thick and the leader as a black octagon."""
+    import subprocess
+
+    from polyform_gui.ui.export import offscreen_stack, show_moment, write_picture
+
+    scenario = default_scenario()
+    run = simulate(scenario)
+    stack = offscreen_stack(scenario, run, (600, 600))
+    show_moment(stack, phase, t)
+    png, svg, out = tmp_path / "a.png", tmp_path / "a.svg", tmp_path / "rsvg.png"
+    write_picture(stack.view, png, scale=1.0)
+    write_picture(stack.view, svg)
+    text = svg.read_text(encoding="utf-8")
+    assert "non-scaling-stroke" not in text  # nothing left for a renderer to ignore
+    subprocess.run(
+        [RSVG, "--background-color", "white", "-w", "600", "-h", "600", "-o", str(out), str(svg)],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
+    a, b = _array(QtGui.QImage(str(png))), _array(QtGui.QImage(str(out)))
+    assert a.shape == b.shape
+    mean, blocks = _compare(a, b)
+    assert mean < 3.0 and blocks < 0.003, (mean, blocks)
+    _robot_discs_match(b, stack, run, t if phase == "execute" else None)
+
+
+@pytest.mark.skipif(RSVG is None, reason="rsvg-convert (apt package librsvg2-bin) is absent")
+def test_svg_of_a_crowded_arena_in_librsvg(tmp_path: Path, runs_at_scale) -> None:
+    import subprocess
+
+    from polyform_gui.ui.export import offscreen_stack, show_moment, write_picture
+
+    run = runs_at_scale(50)
+    stack = offscreen_stack(run.scenario, run, (700, 700))
+    show_moment(stack, "assign", None)
+    png, svg, out = tmp_path / "a.png", tmp_path / "a.svg", tmp_path / "rsvg.png"
+    write_picture(stack.view, png, scale=1.0)
+    write_picture(stack.view, svg)
+    subprocess.run(
+        [RSVG, "--background-color", "white", "-w", "700", "-h", "700", "-o", str(out), str(svg)],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
+    mean, blocks = _compare(_array(QtGui.QImage(str(png))), _array(QtGui.QImage(str(out))))
+    assert mean < 3.0 and blocks < 0.005, (mean, blocks)
+
+
+@pytest.mark.skipif(PDFTOPPM is None, reason="pdftoppm (apt package poppler-utils) is absent")
+def test_pdf_draws_in_poppler_as_the_png(tmp_path: Path) -> None:
+    import subprocess
+
+    from polyform_gui.ui.export import offscreen_stack, show_moment, write_picture
+
+    scenario = default_scenario()
+    run = simulate(scenario)
+    stack = offscreen_stack(scenario, run, (600, 600))
+    show_moment(stack, "execute", 2.0)
+    png, pdf = tmp_path / "a.png", tmp_path / "a.pdf"
+    write_picture(stack.view, png, scale=1.0)
+    write_picture(stack.view, pdf)
+    done = subprocess.run(
+        [PDFTOPPM, "-r", "96", "-png", "-singlefile", str(pdf), str(tmp_path / "poppler")],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert "Error" not in done.stderr  # e.g. a closepath with no current point
+    a, b = _array(QtGui.QImage(str(png))), _array(QtGui.QImage(str(tmp_path / "poppler.png")))
+    assert a.shape == b.shape
+    mean, blocks = _compare(a, b)
+    assert mean < 3.0 and blocks < 0.003, (mean, blocks)
+    _robot_discs_match(b, stack, run, 2.0)
+
+
+def test_png_at_twice_the_size_is_the_picture_magnified(tmp_path: Path) -> None:
+    """A 2x PNG is the 1x picture at twice the pixels: lines twice as thick too (a cosmetic
+    pen painted at 2x stays one device pixel, which halved every line)."""
+    from polyform_gui.ui.export import offscreen_stack, show_moment, write_picture
+
+    scenario = default_scenario()
+    stack = offscreen_stack(scenario, simulate(scenario), (400, 400))
+    show_moment(stack, "plan", None)
+    one, two = tmp_path / "one.png", tmp_path / "two.png"
+    write_picture(stack.view, one, scale=1.0)
+    write_picture(stack.view, two, scale=2.0)
+    a = _array(QtGui.QImage(str(one)))
+    b = _array(QtGui.QImage(str(two)))
+    assert b.shape == (800, 800, 3)
+    halved = b.reshape(400, 2, 400, 2, 3).mean(axis=(1, 3))
+    mean, blocks = _compare(a, halved)
+    assert mean < 3.0 and blocks < 0.003, (mean, blocks)

@@ -139,8 +139,9 @@ class ColouredPolylines(pg.GraphicsObject):
                 moved[1:] = (line[1:] != line[:-1]).any(axis=1)
                 line = line[moved]
                 path = QtGui.QPainterPath()
-                path.moveTo(float(line[0, 0]), float(line[0, 1]))
-                if len(line) > 1:
+                if len(line) > 1:  # a robot that never moved has no line (and a lone
+                    # move-to is a closepath without a current point in a PDF)
+                    path.moveTo(float(line[0, 0]), float(line[0, 1]))
                     path.addPath(fn.arrayToQPath(line[:, 0], line[:, 1], connect="all"))
                 self._paths.append(path)
             self._paths_cut = self._cut
@@ -220,5 +221,6 @@ class ColouredPolylines(pg.GraphicsObject):
                     painter.setPen(self.pen(robot))
                     painter.drawPath(path)
         for live, robot in zip(self._live, self._owners):
-            painter.setPen(self.pen(robot))
-            painter.drawPolyline(_polygon(live))
+            if (live[1:] != live[:-1]).any():  # a robot standing still draws nothing
+                painter.setPen(self.pen(robot))
+                painter.drawPolyline(_polygon(live))
