@@ -63,7 +63,7 @@ ACTIONS: tuple[ActionSpec, ...] = (
     ActionSpec("export_svg", "Arena &SVG…", "export_svg", tip="The arena as on screen, as a vector drawing."),
     ActionSpec("export_pdf", "Arena P&DF…", "export_pdf", tip="The arena as on screen, as a PDF page."),
     ActionSpec("export_animation", "&Animation (MP4, GIF)…", "export_animation", ("Ctrl+Shift+E",), "The execution, or the sweep when Scan is shown, as a video or an animated GIF."),
-    ActionSpec("quit", "&Quit", "close", (Key.Quit,), "Quit Polyform."),
+    ActionSpec("quit", "&Quit", "close", (Key.Quit, "Ctrl+Q"), "Quit Polyform."),
     ActionSpec("add", "&Add follower", "_on_add_mode_toggled", ("A",), "Click the arena to place a follower (or Ctrl-click at any time).", toggle=True),
     ActionSpec("delete", "&Delete selected", "delete_selected", (Key.Delete,), "Delete the selected follower or obstacle."),
     ActionSpec("tool_circle", "Draw &circle obstacle", "_on_circle_tool", ("C",), "Press at the centre of a circle obstacle and drag out its radius.", toggle=True),
@@ -146,7 +146,14 @@ def make_action(window: Any, spec: ActionSpec) -> QtGui.QAction:
     may replace the method)."""
     action = QtGui.QAction(spec.text, window)
     if spec.keys:
-        action.setShortcuts([QtGui.QKeySequence(k) for k in spec.keys])
+        # A standard key may mean nothing on a platform (Quit on Windows) or the same as a
+        # key also listed (Ctrl+Q on Linux): each sequence once, the empty ones dropped.
+        keys: list[QtGui.QKeySequence] = []
+        for k in spec.keys:
+            seq = QtGui.QKeySequence(k)
+            if not seq.isEmpty() and seq not in keys:
+                keys.append(seq)
+        action.setShortcuts(keys)
     if spec.tip:
         action.setStatusTip(spec.tip)
         action.setToolTip(spec.tip)

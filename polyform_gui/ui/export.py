@@ -344,6 +344,92 @@ def _rgb(image: QtGui.QImage) -> Any:
     return buf.reshape(h, stride)[:, : 3 * w].reshape(h, w, 3).copy()
 
 
+class _GifFrames:
+    """A GIF's frames reduced to their palettes on a thread of their own as they come, so
+    the frames are painted on the GUI thread while the last ones are reduced. `finish`
+    encodes the file in memory; `abort` drops what was queued and returns at once:
+    nothing is encoded for a cancelled export (Pillow, through imageio, quantised every
+    captured frame at the close: 16 s on the GUI thread for the frames of a long run)."""
+
+    QUEUE_FRAMES = 4
+
+    def __init__(self, fps: float) -> None:
+        import queue
+        import threading
+
+        self._fps = fps
+        self._queue: queue.Queue[Any] = queue.Queue(maxsize=self.QUEUE_FRAMES)
+        self._stop = threading.Event()
+        self._error: BaseException | None = None
+        self._frames: list[Any] = []
+        self._thread = threading.Thread(target=self._run, name="gif-frames", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        from PIL import Image
+
+        try:
+            while not self._stop.is_set():
+                frame = self._queue.get()
+                if frame is None:
+                    return
+                image = Image.fromarray(frame, "RGB")
+                self._frames.append(image.convert("P", palette=Image.Palette.ADAPTIVE, colors=256))
+        except BaseException as exc:  # noqa: BLE001 - handed to the painting thread
+            self._error = exc
+
+    def put(self, frame: Any) -> None:
+        """Queue one (h, w, 3) uint8 frame (waits while the thread is that far behind)."""
+        import queue
+
+        while True:
+            if self._error is not None:
+                raise OSError(f"the animation could not be encoded: {self._error}")
+            try:
+                self._queue.put(frame, timeout=0.1)
+                return
+            except queue.Full:
+                if not self._thread.is_alive():
+                    raise OSError("the animation's encoder stopped") from None
+
+    def finish(self) -> bytes:
+        """The GIF, every frame queued in it."""
+        import io
+
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            raise OSError(f"the animation could not be encoded: {self._error}")
+        if not self._frames:
+            raise OSError("the animation has no frames")
+        data = io.BytesIO()
+        first, *rest = self._frames
+        first.save(
+            data,
+            format="GIF",
+            save_all=True,
+            append_images=rest,
+            duration=1000.0 / self._fps,
+            loop=0,
+        )
+        return data.getvalue()
+
+    def abort(self) -> None:
+        """Stop now: the frames queued are dropped, nothing more is encoded."""
+        import queue
+
+        self._stop.set()
+        while True:  # unblock the thread if it waits for a frame
+            try:
+                self._queue.get_nowait()
+            except queue.Empty:
+                break
+        with suppress(queue.Full):
+            self._queue.put_nowait(None)
+        self._thread.join()
+        self._frames = []
+
+
 def write_animation(
     path: str | os.PathLike[str],
     frames: int,
@@ -356,9 +442,11 @@ def write_animation(
     """Write ``frames`` images from ``draw(k)`` to an MP4 or GIF, one frame at a time.
 
     An MP4's frames are streamed to ffmpeg (the one imageio-ffmpeg bundles), never held
-    together in memory; a GIF is made in memory by Pillow (through imageio), then written.
-    ``progress(done, total)`` is called after each frame; returning False cancels: the
-    partial file is deleted, the target is left as it was and None is returned. Otherwise
+    together in memory; a GIF's are reduced to their palettes by Pillow on a thread of
+    their own (`_GifFrames`), then the GIF is made in memory and written.
+    ``progress(done, total)`` is called after each frame; returning False cancels at once,
+    nothing more encoded: the partial file is deleted, the target is left as it was and
+    None is returned. Otherwise
     returns the number of frames written. A failed write (a full disk) is one ``OSError``
     naming the path, and ``label`` (the option that gave it), and the reason; nothing is
     left behind.
@@ -367,7 +455,7 @@ def write_animation(
     if suffix not in ANIMATION_SUFFIXES:
         raise ValueError(f"{Path(path).name}: use a name ending in {', '.join(ANIMATION_SUFFIXES)}")
     try:
-        import imageio.v2 as imageio
+        import imageio_ffmpeg  # noqa: F401 - the animation extra, checked before any frame
     except ImportError:  # pragma: no cover - the animation extra is missing
         raise OSError(
             "animation export needs imageio and imageio-ffmpeg: "
@@ -383,16 +471,16 @@ def write_animation(
         return True
 
     if suffix == ".gif":
-        import io
-
-        data = io.BytesIO()
-        gif = imageio.get_writer(data, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+        gif = _GifFrames(fps)
         try:
-            if not each_frame(gif.append_data):
+            if not each_frame(gif.put):
+                gif.abort()
                 return None
-        finally:
-            gif.close()
-        outputs.write_all([(target, data.getvalue())])
+            data = gif.finish()
+        except BaseException:
+            gif.abort()
+            raise
+        outputs.write_all([(target, data)])
         return frames
     try:
         with outputs.writing(path, suffix=suffix, label=label) as tmp:
@@ -515,11 +603,20 @@ def draw_frame(stack: Any, phase: str, k: int, frames: int, fps: float) -> None:
         beams = stack.beams.n_beams
         stack.show("scan", sweep=(None, round(beams * (k + 1) / frames)))
     else:
-        t = min(float(run.times[0]) + k / fps, float(run.times[-1]))
+        t = frame_time(run, k, frames)
         if stack.phase != "execute":
             stack.show("execute", time=t)
         else:
             stack.set_time(t)
+
+
+def frame_time(run: Any, k: int, frames: int) -> float:
+    """The execution time frame ``k`` of ``frames`` shows: from the run's start to its end
+    (the last frame is the formation as it ends), evenly spaced."""
+    t0, t1 = float(run.times[0]), float(run.times[-1])
+    if frames <= 1:
+        return t1
+    return min(t0 + (t1 - t0) * k / (frames - 1), t1)
 
 
 def frame_caption(run: Any, phase: str, k: int, frames: int, fps: float) -> str:
@@ -528,13 +625,15 @@ def frame_caption(run: Any, phase: str, k: int, frames: int, fps: float) -> str:
     longer frame) keeps fps x duration frames, as an MP4 does."""
     if phase == "scan":
         return f"sweep {k + 1}/{frames}"
-    t = float(run.times[0]) + k / fps
+    t = frame_time(run, k, frames)
     decimals = max(2, math.ceil(math.log10(fps)) + 1) if fps > 0 else 2
     return f"t = {t:.{decimals}f} s"
 
 
-def stamp(image: QtGui.QImage, text: str) -> None:
-    """``text`` in the top-left corner of ``image``, dark on a light box."""
+def stamp(image: QtGui.QImage, text: str, inside: QtCore.QRectF | None = None) -> None:
+    """``text`` in the top-right corner of ``inside`` (the plot area, in the image's
+    logical pixels; default the whole image), dark on a light box: inside the plot it
+    covers no axis label."""
     painter = QtGui.QPainter(image)
     try:
         painter.setRenderHint(QtGui.QPainter.RenderHint.TextAntialiasing, True)
@@ -542,12 +641,20 @@ def stamp(image: QtGui.QImage, text: str) -> None:
         font.setPixelSize(max(8, round(image.height() / image.devicePixelRatio() / 32)))
         painter.setFont(font)
         box = painter.fontMetrics().boundingRect(text).adjusted(-3, -2, 3, 2)
-        box.moveTopLeft(QtCore.QPoint(2, 2))
+        area = inside if inside is not None else QtCore.QRectF(image.rect())
+        box.moveTopRight(QtCore.QPoint(int(area.right()) - 3, int(area.top()) + 3))
         painter.fillRect(box, QtGui.QColor(255, 255, 255, 220))
         painter.setPen(QtGui.QColor("#111111"))
         painter.drawText(box, int(QtCore.Qt.AlignmentFlag.AlignCenter), text)
     finally:
         painter.end()
+
+
+def plot_area(view: Any) -> QtCore.QRectF:
+    """The arena's plot area (inside the axes) in the view's picture, logical pixels."""
+    _, source = _scene_and_source(view)
+    box = view.plot_item.getViewBox().sceneBoundingRect()
+    return box.translated(-source.topLeft())
 
 
 def _check_animation(phase: str, fps: float) -> None:
@@ -584,7 +691,7 @@ def animate_run(
     def draw(k: int) -> QtGui.QImage:
         draw_frame(stack, phase, k, frames, fps)
         image = render_image(stack.view, 1.0)
-        stamp(image, frame_caption(run, phase, k, frames, fps))
+        stamp(image, frame_caption(run, phase, k, frames, fps), plot_area(stack.view))
         return image
 
     return write_animation(path, frames, draw, fps=fps, progress=progress, label=label)

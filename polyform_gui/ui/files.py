@@ -44,6 +44,9 @@ class FileCommands:
     docks: tuple[QtWidgets.QDockWidget, ...]
     _default_state: QtCore.QByteArray
     layout_note: str
+    export_dialog: QtWidgets.QProgressDialog | None = None  # while an animation is written
+    quit_after_export = False  # Quit was asked for during the export: close once it stops
+    act_quit: QtGui.QAction
 
     # ================================================================== settings
 
@@ -287,7 +290,7 @@ class FileCommands:
         if not confirmed and not self.confirm_discard():
             return False
         self._cancel_task()
-        self.document.new(scenario, None)
+        self.document.new(scenario, None, title=scenario.name or None)
         self._on_message(f"Opened {scenario.name or 'scenario'}.")
         return True
 
@@ -407,10 +410,27 @@ class FileCommands:
         run = self.document.run
         if run is None:
             return False
-        dialog = QtWidgets.QProgressDialog("Writing frames…", "Cancel", 0, 100, self)
-        dialog.setWindowTitle("Export animation")
+        title = "Export animation"
+        dialog = QtWidgets.QProgressDialog(
+            f"Writing the frames of {path.name}…", "Cancel", 0, 100, self
+        )
+        dialog.setWindowTitle(title)
         dialog.setWindowModality(Qt.WindowModality.WindowModal)
         dialog.setMinimumDuration(300)
+        # wide enough for its title in a window manager's title bar, and for the file name
+        fm = dialog.fontMetrics()
+        dialog.setMinimumWidth(max(380, fm.horizontalAdvance(title) + 200))
+        self.export_dialog = dialog
+        self.quit_after_export = False
+
+        def on_quit() -> None:  # Ctrl+Q while the dialog is up: stop, then quit
+            self.quit_after_export = True
+            dialog.cancel()
+
+        for seq in self.act_quit.shortcuts():  # the window's Quit keys, heard by the dialog
+            quit_key = QtGui.QShortcut(seq, dialog)
+            quit_key.setContext(Qt.ShortcutContext.WindowShortcut)
+            quit_key.activated.connect(on_quit)
 
         def progress(done: int, total: int) -> bool:
             dialog.setMaximum(total)
@@ -428,8 +448,11 @@ class FileCommands:
         finally:
             dialog.reset()
             dialog.deleteLater()
+            self.export_dialog = None
         if frames is None:
             self._on_message("Animation export cancelled; nothing was written.")
+            if self.quit_after_export:
+                QtCore.QTimer.singleShot(0, self.close)
             return False
         QSettings().setValue("lastFolder", str(path.resolve().parent))
         self._on_message(f"Exported {frames} frames to {path}.")

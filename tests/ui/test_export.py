@@ -230,9 +230,14 @@ def test_every_animation_frame_has_its_own_caption(fps) -> None:
     for phase in ("execute", "scan"):
         captions = [frame_caption(r, phase, k, frames, fps) for k in range(frames)]
         assert len(set(captions)) == frames, phase
+    t0, t1 = float(r.times[0]), float(r.times[-1])
+    decimals = max(2, int(np.ceil(np.log10(fps))) + 1)
     assert frame_caption(r, "execute", 3, frames, fps) == (
-        f"t = {float(r.times[0]) + 3 / fps:.{max(2, int(np.ceil(np.log10(fps))) + 1)}f} s"
+        f"t = {t0 + 3 * (t1 - t0) / (frames - 1):.{decimals}f} s"
     )
+    # the first frame is the start, the last the run's end time
+    assert frame_caption(r, "execute", 0, frames, fps) == f"t = {t0:.{decimals}f} s"
+    assert frame_caption(r, "execute", frames - 1, frames, fps) == f"t = {t1:.{decimals}f} s"
 
 
 # ---------------------------------------------------------------------- other renderers
