@@ -33,6 +33,13 @@ class EditRefused(ValueError):
     """
 
 
+def one_decimal(text: str) -> str:
+    """``text`` with every number of two or more decimals written to one decimal."""
+    import re
+
+    return re.sub(r"-?\d+\.\d{2,}", lambda m: f"{float(m.group(0)):.1f}", text)
+
+
 def robot_names(reason: str) -> str:
     """A scenario message in the arena's words: ``followers[3]`` → F4, ``leader`` → L,
     numbers to one decimal, no echo of the refused pose."""
@@ -42,7 +49,7 @@ def robot_names(reason: str) -> str:
     text = re.sub(r"\bleader(\.\w+)?\b", "L", text)
     text = re.sub(r"\s*\(got \(.*?\)\)$", "", text)
     text = re.sub(r"\s*\(got [^()]*\)$", "", text)
-    return re.sub(r"\d+\.\d{2,}", lambda m: f"{float(m.group(0)):.1f}", text)
+    return one_decimal(text)
 
 
 class _ScenarioCommand(QUndoCommand):
@@ -84,11 +91,13 @@ class Document(QObject):
     pathChanged = Signal(object)
     modifiedChanged = Signal(bool)
     runChanged = Signal(object)
+    replaced = Signal(object)  # a new document (File ▸ New, Open, a sample): the scenario
 
     def __init__(self, scenario: Scenario | None = None, parent: QObject | None = None) -> None:
         super().__init__(parent)
         self._scenario = scenario if scenario is not None else sc.default_scenario()
         self._path: Path | None = None
+        self._title: str | None = None  # the name of an untitled document (a sample's)
         self._run: Run | None = None
         self.undo_stack = QUndoStack(self)
         self.undo_stack.cleanChanged.connect(self._on_clean_changed)
@@ -113,8 +122,11 @@ class Document(QObject):
         return self._run
 
     def display_name(self) -> str:
-        """The file name, or "Untitled" for a scenario never saved."""
-        return self._path.name if self._path is not None else "Untitled"
+        """The file name; for a scenario never saved, the name it was opened under (a
+        sample's, an experiment trial's), else "Untitled"."""
+        if self._path is not None:
+            return self._path.name
+        return self._title or "Untitled"
 
     def set_run(self, run: Run | None) -> None:
         """Attach a run; it must have been computed from the current scenario."""
@@ -126,12 +138,17 @@ class Document(QObject):
     # ------------------------------------------------------------------ files
 
     def new(
-        self, scenario: Scenario | None = None, path: str | os.PathLike[str] | None = None
+        self,
+        scenario: Scenario | None = None,
+        path: str | os.PathLike[str] | None = None,
+        *,
+        title: str | None = None,
     ) -> None:
         """Start over with ``scenario`` (default: the built-in one), unmodified, with an
-        empty undo stack; ``path`` is its file (None: untitled)."""
+        empty undo stack; ``path`` is its file (None: untitled, shown as ``title`` or
+        "Untitled")."""
         scenario = sc.default_scenario() if scenario is None else sc.validate(scenario)
-        self._replace_all(scenario, None if path is None else Path(path))
+        self._replace_all(scenario, None if path is None else Path(path), title)
 
     def open(self, path: str | os.PathLike[str]) -> None:
         """Load a scenario file; on `ScenarioError` nothing changes."""
@@ -151,16 +168,19 @@ class Document(QObject):
         self.undo_stack.setClean()
         if target != self._path:
             self._path = target
+            self._title = None
             self.pathChanged.emit(target)
 
-    def _replace_all(self, scenario: Scenario, path: Path | None) -> None:
+    def _replace_all(self, scenario: Scenario, path: Path | None, title: str | None = None) -> None:
         was_modified = self.modified
         self.undo_stack.clear()
         self._path = path
+        self._title = title if path is None else None
         self._set_scenario(scenario)
         self.pathChanged.emit(path)
         if was_modified:
             self.modifiedChanged.emit(False)
+        self.replaced.emit(scenario)
 
     # ------------------------------------------------------------------ edits
 
@@ -189,7 +209,10 @@ class Document(QObject):
     def remove_follower(self, index: int) -> None:
         """Remove follower ``index`` (1-based robot index); `EditRefused` if invalid."""
         if index == 0:
-            raise EditRefused("the leader cannot be deleted")
+            raise EditRefused(
+                "the leader cannot be deleted: it is the robot that scans, localises and "
+                "supervises the followers, and the formation is placed around it"
+            )
         if not 1 <= index <= self._scenario.n_followers:
             raise EditRefused(f"there is no follower F{index}")
         self._edit(lambda s: s.with_follower_removed(index), f"Delete F{index}")

@@ -25,11 +25,14 @@ from .arena.palette import method_hex as method_colour
 from .arena.palette import method_symbol
 from .export import write_picture
 
+# (value, axis label, its 95 % interval or None): Wilson's for the success rate,
+# Student-t's for the mean completion time.
 PANELS = (
-    ("success_pct", "success (%)", None),
+    ("success_pct", "success (%)", "success_ci95"),
     ("completion_mean", "completion time (s)", "completion_ci95"),
     ("efficiency_mean", "efficiency (%)", None),
 )
+NO_DATA = "no data yet"
 
 
 def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[str, float]]]:
@@ -58,10 +61,18 @@ def summary(rows: Sequence[dict[str, Any]], x: str) -> dict[str, dict[Any, dict[
     return out
 
 
-def error_bars(by_x: dict[Any, dict[str, float]], xs: Sequence[Any]) -> tuple[Any, Any]:
-    """Lengths above and below the mean completion time of its t interval (0 if none); the
-    bar below stops at 0 s, since a time cannot be negative though the interval of a few
-    skewed trials can reach below it."""
+def error_bars(
+    by_x: dict[Any, dict[str, float]], xs: Sequence[Any], key: str = "completion_mean"
+) -> tuple[Any, Any]:
+    """Lengths above and below the value of panel ``key`` of its 95 % interval (0 if
+    none): the success rate's Wilson interval, or the mean completion time's t interval,
+    whose bar below stops at 0 s (a time cannot be negative though the interval of a few
+    skewed trials can reach below it)."""
+    if key == "success_pct":
+        pct = np.array([by_x[v]["success_pct"] for v in xs], dtype=float)
+        high = np.array([by_x[v]["success_high"] for v in xs], dtype=float)
+        low = np.array([by_x[v]["success_low"] for v in xs], dtype=float)
+        return np.nan_to_num(high - pct, nan=0.0), np.nan_to_num(pct - low, nan=0.0)
     mean = np.array([by_x[v]["completion_mean"] for v in xs], dtype=float)
     top = np.array([by_x[v]["completion_high"] for v in xs], dtype=float) - mean
     bottom = mean - np.array([by_x[v]["completion_low"] for v in xs], dtype=float)
@@ -69,18 +80,36 @@ def error_bars(by_x: dict[Any, dict[str, float]], xs: Sequence[Any]) -> tuple[An
     return np.nan_to_num(top, nan=0.0), bottom
 
 
-def success_range(values: Sequence[float]) -> tuple[float, float]:
-    """The success axis: from a multiple of 5 below the lowest rate up to a little above 100.
+def success_range(values: Sequence[float], lows: Sequence[float] = ()) -> tuple[float, float]:
+    """The success axis: from a multiple of 5 below the lowest rate (or the lowest end of
+    its interval, ``lows``) up to a little above 100.
 
     Success rates of a few hundred trials sit within a few percent of 100; on a 0-100 axis
     every method's line would lie on the top edge. The room above 100 (a tenth of the
     span, at least 1) keeps markers at 100 whole; methods that share a rate are told apart
     by `dodge`, not by the axis.
     """
-    finite = [float(v) for v in values if math.isfinite(float(v))]
+    finite = [float(v) for v in (*values, *lows) if math.isfinite(float(v))]
     lo = min(finite, default=0.0)
     bottom = max(0.0, 5.0 * math.floor((lo - 1.0) / 5.0))
     return bottom, 100.0 + max(1.0, 0.1 * (100.0 - bottom))
+
+
+def placeholder(plot: Any, text: str = NO_DATA) -> Any:
+    """A grey note centred in ``plot``'s view (shown while the plot has nothing to draw;
+    hide it with ``setVisible``). It stays centred as the plot is resized."""
+    import pyqtgraph as pg
+
+    note = pg.TextItem(text, color="#8a8f98", anchor=(0.5, 0.5))
+    vb = plot.getViewBox()
+    note.setParentItem(vb)
+
+    def centre(*_: Any) -> None:
+        note.setPos(vb.rect().center())
+
+    vb.sigResized.connect(centre)
+    centre()
+    return note
 
 
 def dodge(methods: Sequence[str], step: float) -> dict[str, float]:
@@ -142,7 +171,7 @@ def build_figure(text: str, title: str = "") -> Any:
                     name=m,
                 )
                 if err:
-                    top, bottom = error_bars(by_x, [v for v in values if v in by_x])
+                    top, bottom = error_bars(by_x, [v for v in values if v in by_x], key)
                     plot.addItem(
                         pg.ErrorBarItem(
                             x=xv[good],
@@ -155,7 +184,10 @@ def build_figure(text: str, title: str = "") -> Any:
                     )
             if key == "success_pct":
                 shown = [by_x[v][key] for by_x in data.values() for v in values if v in by_x]
-                plot.setYRange(*success_range(shown), padding=0)
+                lows = [
+                    by_x[v]["success_low"] for by_x in data.values() for v in values if v in by_x
+                ]
+                plot.setYRange(*success_range(shown, lows), padding=0)
             elif key == "efficiency_mean":
                 plot.setYRange(0, 102, padding=0)
         win.nextRow()

@@ -196,7 +196,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
                 action.setToolTip(actions.PHASE_TIPS[phase])
                 action.setStatusTip(actions.PHASE_TIPS[phase])
                 action.setCheckable(True)
-                action.triggered.connect(lambda _=False, p=phase: self.show_phase(p, play=True))
+                # Showing a phase only shows it: Space (or Run all) plays it.
+                action.triggered.connect(lambda _=False, p=phase: self.show_phase(p))
                 self.phase_group.addAction(action)
                 self.phase_actions[phase] = action
             menu.addActions(list(self.phase_actions.values()))
@@ -271,6 +272,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         doc.pathChanged.connect(self._on_path_changed)
         doc.modifiedChanged.connect(self._on_modified_changed)
         doc.runChanged.connect(self._on_run_changed)
+        doc.replaced.connect(self._on_document_replaced)
         self.arena.cursorMoved.connect(self._on_cursor_moved)
         self.arena.cursorLeft.connect(self._on_cursor_left)
         self.editor.message.connect(self._on_message)
@@ -373,9 +375,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
 
     def _on_selection_changed(self, index: object) -> None:
         robot = self.editor.selected
-        self.act_delete.setEnabled(
-            self.obstacle_editor.selected is not None or (robot is not None and robot > 0)
-        )
+        # The leader selected: Delete stays on, to say why the leader cannot go.
+        self.act_delete.setEnabled(self.obstacle_editor.selected is not None or robot is not None)
 
     def ask_randomise(self) -> tuple[int, float, int] | None:
         """Followers, spread and seed for a random layout, or None (tests replace this)."""
@@ -394,7 +395,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         done = self.scenario_panel.randomise(*values)
         if done:
             self._on_message(
-                f"Randomised: {values[0]} followers in {values[1]:g} cm, seed {values[2]}."
+                f"Randomised: {values[0]} followers in {values[1]:.1f} cm, seed {values[2]}."
             )
         return done
 
@@ -473,6 +474,11 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
             view.set_run(run)
         self._apply_phase()
 
+    def _on_document_replaced(self, scenario: object) -> None:
+        """A file, a sample or a trial opened: frame what it holds, name it."""
+        self.fit_to_robots()
+        self._update_title()
+
     def _on_path_changed(self, path: object) -> None:
         self._update_title()
 
@@ -537,6 +543,13 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
             QtCore.QTimer.singleShot(0, lambda: self._on_message(note))
 
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802 - Qt's name
+        if self.export_dialog is not None:
+            # Quit during an animation export: stop the export, then close (the frames
+            # are drawn in this window's event loop, which must not go away under them).
+            self.quit_after_export = True
+            self.export_dialog.cancel()
+            ev.ignore()
+            return
         if not self.confirm_discard():
             ev.ignore()
             return

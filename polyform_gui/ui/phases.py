@@ -153,11 +153,17 @@ class PhaseCommands:
         self.arena.reset_zoom()
 
     def fit_to_robots(self) -> None:
-        """Zoom to the robots and the goals (a crowded scene fills a fifth of the arena)."""
+        """Zoom to the robots, the goals and the obstacles (a crowded scene fills a fifth
+        of the arena)."""
+        from polyform_gui.core.obstacles import bounds
+
         poses = self.robots_layer.poses
         points = [poses[:, :2]] if len(poses) else []
         if len(self.goals_layer.goals):
             points.append(self.goals_layer.goals)
+        for o in self.document.scenario.obstacles:
+            x0, y0, x1, y1 = bounds(o)
+            points.append(np.array([[x0, y0], [x1, y1]], dtype=float))
         if points:
             self.arena.fit(np.concatenate(points), margin=3.0 * self.robots_layer.radius)
 

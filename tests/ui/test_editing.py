@@ -108,10 +108,14 @@ def test_the_leader_cannot_be_deleted(window: object, arena_mouse: object) -> No
     before = doc.scenario
     arena_mouse.click(before.leader.x, before.leader.y)
     assert window.editor.selected == 0
-    assert not window.act_delete.isEnabled()
-    assert not window.delete_selected()
+    # Delete stays on for the leader, so that pressing it says why nothing happens.
+    assert window.act_delete.isEnabled()
+    window.act_delete.trigger()
     assert doc.scenario == before
-    assert "leader" in window.statusBar().currentMessage()
+    message = window.statusBar().currentMessage()
+    assert message.startswith("Cannot delete: the leader cannot be deleted: it is the robot")
+    assert "scans, localises and supervises" in message
+    assert not window.delete_selected()
 
 
 def test_a_move_onto_another_robot_is_refused(window: object, arena_mouse: object) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
+import math
 import threading
 from collections.abc import Iterator
 from concurrent.futures import Executor, ThreadPoolExecutor
@@ -134,16 +135,26 @@ def test_fig10a_run_fills_the_tables_and_exports_the_cli_bytes(
     assert win.rows_model.rowCount() == 9
     assert win.progress_bar.value() == win.progress_bar.maximum() == 9
     assert "Finished: 9 rows" in win.status_label.text()
-    # The success panel is zoomed to the rates (one trial each: 0 or 100 %).
+    # The success panel holds the rates and their Wilson intervals (one trial each: 0 or
+    # 100 %, the interval of 1 of 1 reaching down to 20.7 %), with a bar for each.
     rates = [100.0 * (r["success"] == "true") for r in csv.DictReader(io.StringIO(win.csv_text()))]
     success_views = [
         next(iter(series.values())).curve.getViewBox()
         for _, key, _, series in win.plots._panels
         if key == "success_pct"
     ]
+    z = 1.959963984540054
+    low = 100.0 / (1.0 + z * z)  # Wilson's lower end for 1 success in 1 trial
     for view in success_views:
         y0, y1 = view.viewRange()[1]
-        assert y0 == (0.0 if min(rates) < 96 else 95.0) and y1 > 100.0
+        assert y0 == (0.0 if min(rates) < 96 else 5.0 * math.floor((low - 1.0) / 5.0))
+        assert y1 > 100.0
+    bars = [
+        s.bars for _, key, _, series in win.plots._panels if key == "success_pct"
+        for s in series.values()
+    ]  # fmt: skip
+    assert bars and all(b is not None and b.isVisible() for b in bars)
+    assert not any(note.isVisible() for note in win.plots.notes)  # every panel has data
     # A zoom of the user's survives a redraw with the same rates.
     success_views[0].setYRange(40.0, 60.0, padding=0)
     win.plots.update_rows(win._plain)

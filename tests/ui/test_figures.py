@@ -56,10 +56,22 @@ def test_the_success_panel_is_zoomed_to_the_rates(qtbot) -> None:
     plots = [item for item in win.ci.items if isinstance(item, pg.PlotItem)]
     assert len(plots) == len(PANELS)  # one swept variable, one row of panels
     success = plots[0]
-    (x0, x1), (y0, y1) = success.getViewBox().viewRange()
-    assert y0 == pytest.approx(85.0) and y1 > 100.0
     ys = sorted(float(y) for curve in success.listDataItems() for y in curve.getData()[1])
     assert ys == [90.0, 95.0, 100.0, 100.0]
+    # Each rate has its Wilson 95 % interval as a bar, and the axis holds the bars: the
+    # lowest end is 18 of 20's, worked out here from the formula.
+    z, n, p = 1.959963984540054, 20, 0.9
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    low = 100.0 * (centre - half)  # 69.9 %
+    bars = [item for item in success.items if isinstance(item, pg.ErrorBarItem)]
+    assert len(bars) == 2  # one a method
+    bottoms = sorted(
+        float(y - b) for bar in bars for y, b in zip(bar.opts["y"], bar.opts["bottom"])
+    )
+    assert bottoms[0] == pytest.approx(low, abs=1e-6)
+    (x0, x1), (y0, y1) = success.getViewBox().viewRange()
+    assert y0 == 5.0 * math.floor((low - 1.0) / 5.0) == 65.0 and y1 > 100.0
 
 
 def test_figure_and_window_intervals_are_wilson_and_student_t() -> None:

@@ -45,7 +45,7 @@ from polyform_gui.core.obstacles import (
     describe,
 )
 
-from ..document import Document, EditRefused, robot_names
+from ..document import Document, EditRefused, one_decimal, robot_names
 from . import palette
 from .labels import LabelsItem
 from .layer import Layer
@@ -425,7 +425,8 @@ class ObstacleEditor(QObject):
         ev.accept()
         self.select(hit)
         o = self._document.scenario.obstacles[hit]
-        self.message.emit(f"Obstacle {hit + 1}: {describe(o)}. Drag to move, Delete removes it.")
+        what = one_decimal(describe(o))
+        self.message.emit(f"Obstacle {hit + 1}: {what}. Drag to move, Delete removes it.")
         return True
 
     def _pass_click(self, ev: Any) -> bool:
@@ -524,7 +525,7 @@ class ObstacleEditor(QObject):
         except EditRefused as exc:
             self.message.emit(f"{obstacle.type.capitalize()} refused: {exc}")
             return False
-        self.message.emit(f"Added {obstacle.type} {k + 1}: {describe(obstacle)}.")
+        self.message.emit(f"Added {obstacle.type} {k + 1}: {one_decimal(describe(obstacle))}.")
         return True
 
     def add_vertex(self, x: float, y: float) -> None:

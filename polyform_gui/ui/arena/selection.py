@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pyqtgraph as pg
-from PySide6 import QtGui
+from PySide6 import QtCore, QtGui
 
+from .discs import PassiveScatter
 from .layer import Layer
 from .palette import robot_colour
 
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
 Z_SELECTION = 24.0
 ARROW_RADII = 3.0  # the magnified error is drawn about this many robot radii long
 RETURN_SIZE_PX = 9.0
+LABEL_FILL = QtGui.QColor(255, 255, 255, 200)
 
 
 def magnify_factor(error: float, radius: float, radii: float = ARROW_RADII) -> float:
@@ -74,11 +76,9 @@ class SelectionLayer(Layer):
     """The selected robot's returns (Scan) and magnified estimate error (from Localise)."""
 
     def __init__(self, plot_item: pg.PlotItem) -> None:
-        self.returns = pg.ScatterPlotItem(pxMode=True, symbol="o", size=RETURN_SIZE_PX)
+        self.returns = PassiveScatter(pxMode=True, symbol="o", size=RETURN_SIZE_PX)
         self.arrow = pg.PlotCurveItem(connect="pairs", pen=pg.mkPen("#111111", width=2.5))
-        self.label = pg.TextItem(
-            "", color="#111111", anchor=(0.0, 1.0), fill=pg.mkBrush(255, 255, 255, 200)
-        )
+        self.label = pg.TextItem("", color="#111111", anchor=(0.0, 1.0), fill=None)
         font = QtGui.QFont()
         font.setBold(True)
         self.label.setFont(font)
@@ -122,7 +122,10 @@ class SelectionLayer(Layer):
             self.arrow.setData([], [])
             if self.label.toPlainText():
                 self.label.setText("")
+            # An empty label would still paint its white box (at the arena's corner).
+            self.label.fill = QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush)
             return
+        self.label.fill = QtGui.QBrush(LABEL_FILL)
         true_xy, est_xy = pair
         tip, k = error_arrow(true_xy, est_xy, float(run.scenario.robot.radius))
         self.factor, self.tip = k, tip

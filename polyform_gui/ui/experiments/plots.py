@@ -21,6 +21,7 @@ from ..figures import (
     error_bars,
     method_colour,
     method_symbol,
+    placeholder,
     success_range,
     summary,
 )
@@ -49,6 +50,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._success_ranges: dict[str, tuple[float, float]] = {}  # last set, per variable
         self._offsets: dict[tuple[str, str], dict[str, float]] = {}
         self._legend_samples: list[pg.PlotDataItem] = []
+        self.notes: list[Any] = []  # "no data yet", one a panel, until its first rows
         self.setToolTip("Summary of the trials so far; drag to pan, wheel to zoom")
 
     def reset(self, exp: Experiment | None, title: str = "") -> None:
@@ -58,6 +60,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
         self._success_ranges = {}
         self._offsets = {}
         self._legend_samples = []
+        self.notes = []
         self._title = None
         if exp is None:
             return
@@ -120,6 +123,7 @@ class LivePlots(pg.GraphicsLayoutWidget):
                         )
                         legend.addItem(sample, m)
                         self._legend_samples.append(sample)
+                self.notes.append(placeholder(plot))
                 gaps = np.diff(sorted(pos.values()))
                 step = 0.08 * (float(gaps.min()) if len(gaps) else 1.0)
                 self._offsets[(x, key)] = dodge(methods, step)
@@ -134,12 +138,13 @@ class LivePlots(pg.GraphicsLayoutWidget):
     def update_rows(self, rows: Sequence[Row]) -> None:
         """Redraw every panel from all rows so far (``rows`` with nan, not None)."""
         by_x: dict[str, dict[str, dict[Any, dict[str, float]]]] = {}
-        for x, key, pos, series in self._panels:
+        for (x, key, pos, series), note in zip(self._panels, self.notes):
             if x not in by_x:
                 by_x[x] = summary(rows, x) if rows else {}
             data = by_x[x]
             err = next(e for k, _, e in PANELS if k == key)
             shown: list[float] = []
+            lows: list[float] = []
             for m, s in series.items():
                 per_x = data.get(m, {})
                 xs = [v for v in pos if v in per_x]
@@ -148,15 +153,19 @@ class LivePlots(pg.GraphicsLayoutWidget):
                 good = np.isfinite(yv)
                 s.curve.setData(xv[good], yv[good])
                 shown.extend(yv[good].tolist())
+                if key == "success_pct":
+                    lows.extend(per_x[v]["success_low"] for v, ok in zip(xs, good) if ok)
                 if s.bars is not None and err:
-                    top, bottom = error_bars(per_x, xs)
+                    top, bottom = error_bars(per_x, xs, key)
                     if good.any():
                         s.bars.setData(x=xv[good], y=yv[good], top=top[good], bottom=bottom[good])
                     s.bars.setVisible(bool(good.any()))
+            note.setVisible(not shown)
             if key == "success_pct" and series:
-                # As in `polyform figure`: zoomed to the rates, which sit near 100. Set
-                # only when the rates move the range, so a zoom of the user's survives.
-                wanted = success_range(shown)
+                # As in `polyform figure`: zoomed to the rates, which sit near 100, with
+                # room for their intervals. Set only when they move the range, so a zoom
+                # of the user's survives.
+                wanted = success_range(shown, lows)
                 view = next(iter(series.values())).curve.getViewBox()
                 if view is not None and self._success_ranges.get(x) != wanted:
                     self._success_ranges[x] = wanted

@@ -53,10 +53,22 @@ class LayersPanel(QtWidgets.QWidget):
         self.table.verticalHeader().hide()
         self.table.setIconSize(QtCore.QSize(36, 12))
         self.table.setSelectionMode(QtWidgets.QAbstractItemView.SelectionMode.NoSelection)
+        # The layer's title takes what is left (elided, whole in its tooltip); opacity and
+        # colour keep the width of their titles and their widest cell ("pacit" and
+        # "robots" were all that showed of them in a narrow dock).
         header = self.table.horizontalHeader()
-        header.setSectionResizeMode(COL_LAYER, QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
-        header.setSectionResizeMode(COL_OPACITY, QtWidgets.QHeaderView.ResizeMode.Stretch)
-        header.setSectionResizeMode(COL_COLOUR, QtWidgets.QHeaderView.ResizeMode.ResizeToContents)
+        header.setSectionResizeMode(COL_LAYER, QtWidgets.QHeaderView.ResizeMode.Stretch)
+        bold = QtGui.QFont(header.font())
+        bold.setBold(True)
+        head = QtGui.QFontMetrics(bold)
+        cells = self.table.fontMetrics()
+        for col, samples in ((COL_OPACITY, ("opacity",)), (COL_COLOUR, ("colour", "robots'"))):
+            header.setSectionResizeMode(col, QtWidgets.QHeaderView.ResizeMode.Fixed)
+            widest = max(
+                max(head.horizontalAdvance(t), cells.horizontalAdvance(t)) for t in samples
+            )
+            self.table.setColumnWidth(col, max(widest + 24, 72 if col == COL_OPACITY else 0))
+        self.table.setTextElideMode(QtCore.Qt.TextElideMode.ElideRight)
         self.sliders: dict[str, QtWidgets.QSlider] = {}
         self.colour_buttons: dict[str, QtWidgets.QToolButton] = {}
         self._rows: dict[str, int] = {}

@@ -15,6 +15,7 @@ import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
 from ..arena.palette import COLLISION, method_hex, robot_label
+from ..figures import placeholder
 
 if TYPE_CHECKING:
     from polyform_gui.core.run import Run
@@ -117,6 +118,12 @@ class MetricsPanel(QtWidgets.QWidget):
         self.summary.setHorizontalHeaderLabels(["value"])
         self.summary.setVerticalHeaderLabels([label for label, _ in SUMMARY_ROWS])
         self.summary.horizontalHeader().setStretchLastSection(True)
+        # The outcome of a failed run names every reason: it wraps in a row as tall as it
+        # needs, instead of being cut at the column's edge.
+        self.summary.setWordWrap(True)
+        self.summary.verticalHeader().setSectionResizeMode(
+            0, QtWidgets.QHeaderView.ResizeMode.ResizeToContents
+        )
 
         self.followers = _table(0, len(FOLLOWER_COLUMNS))
         self.followers.setHorizontalHeaderLabels(list(FOLLOWER_COLUMNS))
@@ -155,6 +162,7 @@ class MetricsPanel(QtWidgets.QWidget):
             # Room for the two-line method names under the bars.
             p.getAxis("bottom").setHeight(2 * QtGui.QFontMetrics(tick_font).height() + 12)
         self._bars: list[pg.BarGraphItem] = []
+        self.notes = [placeholder(p, "no comparison yet") for p in (self.time_plot, self.path_plot)]
 
         compare = QtWidgets.QWidget()
         cl = QtWidgets.QVBoxLayout(compare)
@@ -260,13 +268,20 @@ class MetricsPanel(QtWidgets.QWidget):
                     plot.removeItem(bar)
         self._bars = []
         ticks = [[(i, method_tick(name)) for i, name in enumerate(names)]]
+        for note in self.notes:
+            note.setVisible(not names)
         for plot, read in (
             (self.time_plot, lambda r: r.metrics.completion_time),
             (self.path_plot, lambda r: r.metrics.total_path_length),
         ):
             plot.getAxis("bottom").setTicks(ticks)
             if not names:
+                # no old method names, and no numbers of the old scale
+                plot.getAxis("left").setTicks([[]])
+                plot.setXRange(0.0, 1.0, padding=0)
+                plot.setYRange(0.0, 1.0, padding=0)
                 continue
+            plot.getAxis("left").setTicks(None)
             values = np.array([float(read(self._comparison[n])) for n in names])
             values = np.where(np.isfinite(values), values, 0.0)
             brushes = [

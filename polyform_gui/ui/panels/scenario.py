@@ -27,7 +27,10 @@ from polyform_gui.core.plugins import method_names
 from polyform_gui.core.scenario import Scenario, ScenarioError
 
 from ..document import Document
+from .checked import CheckedSpinBox
 from .wheel import WheelGuard
+
+MAX_RANDOM_FOLLOWERS = 100
 
 
 @dataclass(frozen=True)
@@ -266,7 +269,8 @@ class ScenarioPanel(QtWidgets.QWidget):
     def __init__(self, document: Document, parent: QtWidgets.QWidget | None = None) -> None:
         super().__init__(parent)
         self._document = document
-        self._spins: dict[str, tuple[QtWidgets.QDoubleSpinBox, _Field]] = {}
+        self._spins: dict[str, tuple[CheckedSpinBox, _Field]] = {}
+        self._labels: dict[QtWidgets.QWidget, str] = {}  # each number field's name
         outer = QtWidgets.QVBoxLayout(self)
         outer.setContentsMargins(0, 0, 0, 0)
         scroll = QtWidgets.QScrollArea()
@@ -336,17 +340,15 @@ class ScenarioPanel(QtWidgets.QWidget):
 
     # ------------------------------------------------------------------ building
 
-    def _spin(self, spec: _Field) -> QtWidgets.QDoubleSpinBox:
-        spin = QtWidgets.QDoubleSpinBox()
-        spin.setRange(spec.minimum, spec.maximum)
+    def _spin(self, spec: _Field) -> CheckedSpinBox:
+        spin = CheckedSpinBox(spec.minimum, spec.maximum, spec.decimals)
         spin.setSingleStep(spec.step)
-        spin.setDecimals(spec.decimals)
         spin.setSuffix(spec.suffix)
-        spin.setKeyboardTracking(False)
         spin.setToolTip(spec.tip)
         spin.setObjectName(spec.path)
         spin.valueChanged.connect(lambda value, s=spec: self._on_spin_changed(s, value))
         self._spins[spec.path] = (spin, spec)
+        self._labels[spin] = spec.label
         return spin
 
     def _combo(self, path: str, items: tuple[str, ...], tip: str) -> QtWidgets.QComboBox:
@@ -373,26 +375,28 @@ class ScenarioPanel(QtWidgets.QWidget):
             "heap: Heap's permutations, every candidate (the paper); exact: a polynomial "
             "solver with the same answer.",
         )
-        self.seed = QtWidgets.QSpinBox()
-        self.seed.setRange(0, 2**31 - 1)
-        self.seed.setKeyboardTracking(False)
+        self.seed = CheckedSpinBox(0, 2**31 - 1, 0)
+        self.seed.setObjectName("seed")
         self.seed.setToolTip("Seed of the run's random draws (LIDAR noise, dropout).")
-        self.seed.valueChanged.connect(lambda v: self._on_value("seed", int(v)))
+        self._labels[self.seed] = "Seed"
+        self.seed.valueChanged.connect(
+            lambda v: self._checked(self.seed) and self._on_value("seed", int(round(v)))
+        )
         form.addRow("Method", self.method)
         form.addRow("Solver", self.solver)
         form.addRow("Seed", self.seed)
         return box
 
-    def _length(self, path: str, tip: str) -> QtWidgets.QDoubleSpinBox:
+    def _length(self, path: str, tip: str, label: str) -> CheckedSpinBox:
         """A spin box for the length at ``path`` (1 .. 100 000 cm), one undo step per edit."""
-        spin = QtWidgets.QDoubleSpinBox()
-        spin.setRange(1.0, 100000.0)
-        spin.setDecimals(1)
+        spin = CheckedSpinBox(1.0, 100000.0, 1)
         spin.setSuffix(" cm")
-        spin.setKeyboardTracking(False)
         spin.setObjectName(path)
         spin.setToolTip(tip)
-        spin.valueChanged.connect(lambda v, p=path: self._on_value(p, float(v), p))
+        self._labels[spin] = label
+        spin.valueChanged.connect(
+            lambda v, p=path, w=spin: self._checked(w) and self._on_value(p, float(v), p)
+        )
         return spin
 
     def _formation_group(self) -> QtWidgets.QGroupBox:
@@ -421,6 +425,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             "formation.spacing",
             "Distance between neighbouring followers (line, column, wedge, grid; the "
             "polygon's side when its radius is automatic).",
+            "Spacing",
         )
         spacing_row = QtWidgets.QHBoxLayout()
         spacing_row.addWidget(self.spacing, 1)
@@ -430,32 +435,32 @@ class ScenarioPanel(QtWidgets.QWidget):
         self.radius_auto.setToolTip("Pick a radius that keeps neighbouring goals apart.")
         self.radius_auto.toggled.connect(self._on_radius_auto_toggled)
         self.radius = self._length(
-            "formation.radius", "Circumradius of the goal polygon (polygon and circle)."
+            "formation.radius", "Circumradius of the goal polygon (polygon and circle).", "Radius"
         )
-        self.rotation = QtWidgets.QDoubleSpinBox()
-        self.rotation.setRange(-360.0, 360.0)
-        self.rotation.setDecimals(1)
+        self.rotation = CheckedSpinBox(-360.0, 360.0, 1)
         self.rotation.setSingleStep(5.0)
         self.rotation.setSuffix(" °")
-        self.rotation.setKeyboardTracking(False)
+        self._labels[self.rotation] = "Rotation"
         self.rotation.setObjectName("formation.rotation_deg")
         self.rotation.setToolTip(
             "Polygon: angle of the first goal (G1) from the centre; other shapes: their direction."
         )
         self.rotation.valueChanged.connect(
-            lambda v: self._on_value("formation.rotation_deg", float(v), "rotation")
+            lambda v: (
+                self._checked(self.rotation)
+                and self._on_value("formation.rotation_deg", float(v), "rotation")
+            )
         )
         self.centre_auto = QtWidgets.QCheckBox("leader")
         self.centre_auto.setToolTip("Centre the formation on the leader.")
         self.centre_auto.toggled.connect(self._on_centre_auto_toggled)
-        self.centre_x = QtWidgets.QDoubleSpinBox()
-        self.centre_y = QtWidgets.QDoubleSpinBox()
+        self.centre_x = CheckedSpinBox(-100000.0, 100000.0, 1)
+        self.centre_y = CheckedSpinBox(-100000.0, 100000.0, 1)
         for spin, axis in ((self.centre_x, "x"), (self.centre_y, "y")):
-            spin.setRange(-100000.0, 100000.0)
-            spin.setDecimals(1)
             spin.setSuffix(" cm")
-            spin.setKeyboardTracking(False)
             spin.setToolTip(f"The formation centre's {axis}.")
+            spin.setObjectName(f"formation.centre.{axis}")
+            self._labels[spin] = f"Centre {axis}"
             spin.valueChanged.connect(self._on_centre_edited)
         radius_row = QtWidgets.QHBoxLayout()
         radius_row.addWidget(self.radius, 1)
@@ -492,20 +497,17 @@ class ScenarioPanel(QtWidgets.QWidget):
         box = QtWidgets.QGroupBox("Randomise")
         box.setToolTip("Scatter a new leader and followers; every other setting stays.")
         form = QtWidgets.QFormLayout(box)
-        self.random_n = QtWidgets.QSpinBox()
-        self.random_n.setRange(1, 50)
+        self.random_n = CheckedSpinBox(1, MAX_RANDOM_FOLLOWERS, 0)
         self.random_n.setValue(5)
         self.random_n.setToolTip("Number of followers.")
-        self.random_spread = QtWidgets.QDoubleSpinBox()
-        self.random_spread.setRange(20.0, 100000.0)
+        self.random_spread = CheckedSpinBox(20.0, 100000.0, 1)
         self.random_spread.setValue(200.0)
         self.random_spread.setSuffix(" cm")
         self.random_spread.setToolTip(
             "Side of the square the robots are scattered in, "
             "centred in the arena (the paper: 100, 150, 200)."
         )
-        self.random_seed = QtWidgets.QSpinBox()
-        self.random_seed.setRange(0, 2**31 - 1)
+        self.random_seed = CheckedSpinBox(0, 2**31 - 1, 0)
         self.random_seed.setToolTip("Seed of the layout; the same seed gives the same layout.")
         self.randomise_button = QtWidgets.QPushButton("Randomise")
         self.randomise_button.setToolTip("Replace the robots by a random layout (undoable).")
@@ -514,14 +516,20 @@ class ScenarioPanel(QtWidgets.QWidget):
         form.addRow("Spread", self.random_spread)
         form.addRow("Seed", self.random_seed)
         form.addRow(self.randomise_button)
+        for spin, label in (
+            (self.random_n, "Randomise followers"),
+            (self.random_spread, "Randomise spread"),
+            (self.random_seed, "Randomise seed"),
+        ):
+            self._labels[spin] = label
         return box
 
     def randomise_settings(self) -> tuple[int, float, int]:
         """(followers, spread, seed) of the Randomise group."""
         return (
-            int(self.random_n.value()),
+            int(round(self.random_n.value())),
             float(self.random_spread.value()),
-            int(self.random_seed.value()),
+            int(round(self.random_seed.value())),
         )
 
     def randomise(self, n: int, spread: float, seed: int) -> bool:
@@ -602,8 +610,23 @@ class ScenarioPanel(QtWidgets.QWidget):
 
     # ------------------------------------------------------------------ widgets → document
 
+    def _checked(self, spin: CheckedSpinBox) -> bool:
+        """False (and the refusal said, the field put back) when ``spin`` holds a value
+        outside its range: nothing is clamped to fit."""
+        if not spin.out_of_range():
+            return True
+        name = self._labels.get(spin, spin.objectName())
+        where = f" ({spin.objectName()})" if spin.objectName() else ""
+        self._refuse(
+            f"{name}{where} = {spin.textFromValue(spin.value())}{spin.suffix()} is out of "
+            f"range: it must be {spin.range_text()}"
+        )
+        return False
+
     def _on_spin_changed(self, spec: _Field, value: float) -> None:
-        self._on_value(spec.path, float(value) / spec.scale, spec.path)
+        spin = self._spins[spec.path][0]
+        if self._checked(spin):
+            self._on_value(spec.path, float(value) / spec.scale, spec.path)
 
     def _on_value(self, path: str, value: Any, merge_key: str = "") -> None:
         current = self._document.scenario
@@ -661,14 +684,18 @@ class ScenarioPanel(QtWidgets.QWidget):
         self._on_value("formation.centre", value)
 
     def _on_centre_edited(self) -> None:
+        if not (self._checked(self.centre_x) and self._checked(self.centre_y)):
+            return
         centre = (float(self.centre_x.value()), float(self.centre_y.value()))
         self._on_value("formation.centre", centre, "formation.centre")
 
     def _on_randomise(self) -> None:
-        rng = np.random.default_rng(int(self.random_seed.value()))
+        if not all(self._checked(s) for s in (self.random_n, self.random_spread, self.random_seed)):
+            return
+        rng = np.random.default_rng(int(round(self.random_seed.value())))
         try:
             new = sc.random_scenario(
-                int(self.random_n.value()),
+                int(round(self.random_n.value())),
                 float(self.random_spread.value()),
                 rng,
                 base=self._document.scenario,
@@ -710,7 +737,7 @@ class RandomiseDialog(QtWidgets.QDialog):
         self.setWindowTitle("Randomise the robots")
         n, spread, seed = settings
         self.n = QtWidgets.QSpinBox()
-        self.n.setRange(1, 50)
+        self.n.setRange(1, MAX_RANDOM_FOLLOWERS)
         self.n.setValue(n)
         self.n.setToolTip("Number of followers.")
         self.spread = QtWidgets.QDoubleSpinBox()

@@ -514,6 +514,8 @@ class TimelinePanel(QtWidgets.QWidget):
             for name, region in self.scan_regions.items():
                 region.setVisible(False)
                 self.plots[name].getAxis("bottom").sweep_span = 0.0
+            # back to the start, as a new run will be shown
+            self.plots[TRACKS[0].name].setXRange(0.0, 1.0, padding=0.01)
             self._place(0.0)
             return
         t = np.asarray(run.times, dtype=float)
