@@ -240,5 +240,8 @@ def test_belief_layer_follows_the_estimates(ran) -> None:
     states = layer.states_at(t)
     codes = {v: n for n, v in STATE_CODES.items()}
     assert states == {j: codes[int(c)] for j, c in enumerate(run.states[k]) if j > 0}
-    pens = [p.color().name() for p in layer.rings.data["pen"]]
-    assert pens == [STATE_COLOURS[states[j]] for j in range(1, len(run.followers) + 1)]
+    for j in range(1, len(run.followers) + 1):
+        assert layer.ring_state(run.trajectory[k][j, :2]) == states[j]
+    for code, rings in layer.rings.items():  # each state's rings in its colour
+        name = {v: n for n, v in STATE_CODES.items()}[code]
+        assert rings.opts["pen"].color().name() == STATE_COLOURS.get(name, "#999999")

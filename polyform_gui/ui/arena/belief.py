@@ -72,27 +72,38 @@ class BeliefLayer(Layer):
         self.ellipses = pg.PlotCurveItem(
             pen=pg.mkPen(QtGui.QColor(20, 20, 30, 230), width=1.0), connect="finite"
         )
-        self.rings = UnitDiscs(min_px=1.3 * MIN_ROBOT_PX, symbol="o", brush=None)
+        # One scatter of rings a state, each with its one pen: a follower changing state
+        # moves between two of them (per-ring pens rebuilt 50 sprites' styles whenever
+        # any follower changed state: nearly every frame, most of the layer's time).
+        self._names = {v: k for k, v in STATE_CODES.items()}
+        self.rings: dict[int, UnitDiscs] = {
+            code: UnitDiscs(
+                min_px=1.3 * MIN_ROBOT_PX,
+                symbol="o",
+                brush=None,
+                pen=pg.mkPen(STATE_COLOURS.get(name, "#999999"), width=3),
+            )
+            for code, name in sorted(self._names.items())
+        }
         self.caption = pg.TextItem(CAPTION, color="#333", anchor=(0, 0))
-        self._items = [self.ghosts, self.ellipses, self.rings, self.caption]
+        self._items = [self.ghosts, self.ellipses, *self.rings.values(), self.caption]
         for item in self._items:
             item.setZValue(Z_BELIEF)
             plot_item.addItem(item, ignoreBounds=True)
         self._run: Run | None = None
-        self._names = {v: k for k, v in STATE_CODES.items()}
-        self._pens: dict[int, QtGui.QPen] = {}
-        self._rings_key: tuple[object, ...] | None = None
         self._ghost_size = 0.0
+        self._ring_size = 0.0
         self.set_run(None)
 
     def set_run(self, run: Run | None) -> None:
-        self._rings_key = None
+        self._ring_size = 0.0
         self._run = run if run is not None and run.estimates is not None else None
         if self._run is None:
             empty = np.empty(0)
             self.ghosts.setData(pos=np.empty((0, 2)))
             self.ellipses.setData(empty, empty)
-            self.rings.setData(pos=np.empty((0, 2)))
+            for rings in self.rings.values():
+                rings.setData(pos=np.empty((0, 2)))
             # the layer's visibility is the stack's (its phase); with nothing to show,
             # the caption says nothing
             self.caption.setText("")
@@ -108,14 +119,6 @@ class BeliefLayer(Layer):
             return {}
         k = self._tick(t)
         return {j: self._names[int(c)] for j, c in enumerate(run.states[k]) if j > 0}
-
-    def _pen(self, code: int) -> QtGui.QPen:
-        """The ring pen of state ``code``, made once."""
-        pen = self._pens.get(code)
-        if pen is None:
-            colour = STATE_COLOURS.get(self._names.get(code, ""), "#999999")
-            pen = self._pens[code] = pg.mkPen(colour, width=3)
-        return pen
 
     def _tick(self, t: float) -> int:
         assert self._run is not None
@@ -143,13 +146,24 @@ class BeliefLayer(Layer):
         self.ellipses.setData(ell[:, 0], ell[:, 1], connect="finite")
         states = run.states[k] if run.states is not None else np.zeros(len(est), dtype=int)
         true_xy = run.trajectory[k][idx, :2]
-        size = self.rings.set_units_size(2.6 * r)
-        key = (idx.tobytes(), states[idx].tobytes(), size)
-        if not len(idx):
-            self.rings.setData(pos=np.empty((0, 2)))
-        elif key == self._rings_key:
-            self.rings.move(true_xy[:, 0], true_xy[:, 1])  # same followers, same states
-        else:
-            pens = [self._pen(int(states[j])) for j in idx]
-            self.rings.setData(pos=true_xy, size=size, pen=pens)
-        self._rings_key = key if len(idx) else None
+        codes = states[idx]
+        resized = False
+        for code, rings in self.rings.items():
+            size = rings.set_units_size(2.6 * r)
+            resized = resized or size != self._ring_size
+            mine = true_xy[codes == code]
+            if len(mine) and len(mine) == len(rings.data) and size == self._ring_size:
+                rings.move(mine[:, 0], mine[:, 1])  # the same followers in this state
+            elif len(mine) or len(rings.data):
+                rings.setData(pos=mine, size=size)
+        if resized:
+            self._ring_size = next(iter(self.rings.values())).size_px()
+
+    def ring_state(self, robot_xy: np.ndarray) -> str | None:
+        """The state whose ring is drawn at ``robot_xy`` (None: no ring there)."""
+        for code, rings in self.rings.items():
+            if len(rings.data):
+                d = np.hypot(rings.data["x"] - robot_xy[0], rings.data["y"] - robot_xy[1])
+                if d.min() < 1e-9:
+                    return self._names.get(code)
+        return None

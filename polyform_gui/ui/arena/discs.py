@@ -29,7 +29,45 @@ class PassiveScatter(pg.ScatterPlotItem):
         ev.ignore()
 
 
-class UnitDiscs(PassiveScatter):
+class CachedBoundsScatter(PassiveScatter):
+    """A passive scatter whose bounding rectangle is worked out once per change of data
+    or view, not at each of the dozens of times Qt asks for it in a frame (pyqtgraph's
+    maps two pixel vectors every time: a tenth of a 100-robot frame)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self._bounds_cache: Any = None
+        super().__init__(*args, **kwargs)
+
+    def _forget_bounds(self) -> None:
+        self._bounds_cache = None
+
+    def boundingRect(self) -> Any:  # noqa: N802 - Qt's name
+        if self._bounds_cache is None:
+            self._bounds_cache = super().boundingRect()
+        return self._bounds_cache
+
+    def prepareGeometryChange(self) -> None:  # noqa: N802 - Qt's name
+        self._bounds_cache = None
+        super().prepareGeometryChange()
+
+    def setData(self, *args: Any, **kwargs: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        self._bounds_cache = None
+        super().setData(*args, **kwargs)
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        self._bounds_cache = None
+        super().viewTransformChanged()
+
+    def _updateMaxSpotSizes(self, **kwargs: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        self._bounds_cache = None  # the padding follows the largest marker
+        super()._updateMaxSpotSizes(**kwargs)
+
+    def clear(self) -> None:
+        self._bounds_cache = None
+        super().clear()
+
+
+class UnitDiscs(CachedBoundsScatter):
     """A scatter whose symbols are ``size_units`` across in arena units, at any zoom,
     and never fewer than ``min_px`` pixels (a robot at 100 followers stays a disc)."""
 
@@ -64,6 +102,7 @@ class UnitDiscs(PassiveScatter):
             raise ValueError(f"move: {len(x)} points for {len(self.data)} discs")
         self.data["x"] = x
         self.data["y"] = y
+        self._bounds_cache = None
         self.prepareGeometryChange()
         self.informViewBoundsChanged()
         self.bounds = [None, None]
@@ -71,6 +110,7 @@ class UnitDiscs(PassiveScatter):
         self.sigPlotChanged.emit(self)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        self._bounds_cache = None
         if len(self.data):
             self.setSize(self.size_px())
         super().viewTransformChanged()

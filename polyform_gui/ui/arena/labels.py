@@ -35,7 +35,6 @@ import pyqtgraph as pg
 import pyqtgraph.functions as fn
 from PySide6 import QtCore, QtGui, QtWidgets
 
-PAD_PX = 24.0  # bounding-rect padding around the points: about a label's reach
 GAP_PX = 2.0  # between a disc's edge and a label beside it
 # The eight places beside a point, anticlockwise from north-east.
 _DIRECTIONS = np.array(
@@ -191,6 +190,8 @@ class LabelsItem(pg.GraphicsObject):
         self.places = 8  # "beside": how many of the places around a point to try
         self._priority: tuple[int, ...] = ()
         self._placed: list[tuple[int, str, QtCore.QRectF]] = []
+        self._sizes: np.ndarray | None = None
+        self._pixel: tuple[float, float] | None = None  # arena units per pixel, x and y
         # "auto" beside its disc: dark on a light box (inside: the colour given)
         self.beside_pen = QtGui.QPen(QtGui.QColor("#1b1b1f"))
         self.beside_box = QtGui.QBrush(QtGui.QColor(255, 255, 255, 210))
@@ -224,6 +225,8 @@ class LabelsItem(pg.GraphicsObject):
         ):
             return
         self.prepareGeometryChange()
+        if texts != self._texts:
+            self._sizes = None
         self._xy, self._texts, self._colours = xy.copy(), texts, pens
         if len(xy):
             lo, hi = xy.min(axis=0), xy.max(axis=0)
@@ -296,12 +299,16 @@ class LabelsItem(pg.GraphicsObject):
         return st
 
     def sizes(self) -> np.ndarray:
-        """(n, 2) width and height in pixels of each label (with its box's margin)."""
+        """(n, 2) width and height in pixels of each label (with its box's margin); made
+        again only when the texts change, not at each frame."""
+        if self._sizes is not None and len(self._sizes) == len(self._texts):
+            return self._sizes
         margin = 4.0 if self._box is not None else 0.0
         out = np.empty((len(self._texts), 2))
         for k, text in enumerate(self._texts):
             size = self._text(text).size()
             out[k] = (size.width() + margin, size.height() + margin / 2)
+        self._sizes = out
         return out
 
     def layout(self, transform: QtGui.QTransform) -> dict[int, tuple[float, float, float, float]]:
@@ -357,17 +364,29 @@ class LabelsItem(pg.GraphicsObject):
     # -- Qt -------------------------------------------------------------------------------
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
+        """The points' rectangle and the reach of a label around them: half the widest
+        label centred, or the disc and the whole widest label beside. Kept tight: it is
+        the area Qt repaints when a label moves."""
         if not self._texts:
             return QtCore.QRectF()
-        px = self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0
-        py = self.pixelLength(QtCore.QPointF(0.0, 1.0)) or 0.0
-        near = self.placement == "centre"
-        reach = PAD_PX + (0.0 if near else self.min_radius_px)
-        rx = reach * px + (0.0 if near else 2.0 * self._radius)
-        ry = reach * py + (0.0 if near else 2.0 * self._radius)
-        return self._rect.adjusted(-rx - 40 * px, -ry, rx + 40 * px, ry)
+        if self._pixel is None:  # once per change of view, not at each of Qt's calls
+            self._pixel = (
+                self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0,
+                self.pixelLength(QtCore.QPointF(0.0, 1.0)) or 0.0,
+            )
+        px, py = self._pixel
+        w, h = self.sizes().max(axis=0) + 2.0
+        if self.placement == "centre":
+            rx, ry = 0.5 * w * px, 0.5 * h * py
+        else:  # beside (or "auto", which may be): the disc, the gap, then the label
+            disc_x = max(self._radius, self.min_radius_px * px)
+            disc_y = max(self._radius, self.min_radius_px * py)
+            rx = disc_x + (GAP_PX + w) * px
+            ry = disc_y + (GAP_PX + h) * py
+        return self._rect.adjusted(-rx, -ry, rx, ry)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        self._pixel = None
         self.prepareGeometryChange()  # the padding is in pixels
         super().viewTransformChanged()
 

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pyqtgraph as pg
 
-from .discs import PassiveScatter
+from .discs import CachedBoundsScatter
 from .layer import Layer
 from .lines import ColouredPolylines
 from .palette import COLLISION, WAIT
@@ -36,8 +36,10 @@ class TrailsLayer(Layer):
     def __init__(self, plot_item: pg.PlotItem) -> None:
         self._plot = plot_item
         self.trails = ColouredPolylines(width=2.5, alpha=210)
-        self.waits = PassiveScatter(symbol="o", size=14, brush=None, pen=pg.mkPen(WAIT, width=2.5))
-        self.collisions = PassiveScatter(
+        self.waits = CachedBoundsScatter(
+            symbol="o", size=14, brush=None, pen=pg.mkPen(WAIT, width=2.5)
+        )
+        self.collisions = CachedBoundsScatter(
             symbol="x", size=22, pen=pg.mkPen("w", width=1), brush=pg.mkBrush(COLLISION)
         )
         self._items: list[pg.GraphicsObject] = [self.trails, self.waits, self.collisions]
@@ -53,6 +55,7 @@ class TrailsLayer(Layer):
         self._hit_t = np.zeros(0)
         self._hit_xy = np.zeros((0, 2))
         self._t = 0.0
+        self._shown_marks = (-1, -1)  # waits and collisions drawn
         self._restart = True
         self._visible = True
         self.set_run(None)
@@ -76,6 +79,7 @@ class TrailsLayer(Layer):
         if idx[-1] != len(times) - 1:
             idx = np.append(idx, len(times) - 1)
         self._times, self._sample_index = times, idx
+        self._shown_marks = (-1, -1)
         self._traj = traj
         xy = np.full((traj.shape[1], len(idx) + 1, 2), np.nan)
         xy[:, :-1] = traj[idx, :, :2].transpose(1, 0, 2)
@@ -109,14 +113,21 @@ class TrailsLayer(Layer):
             self.trails.set_lines([], [])
             self.waits.setData(pos=np.empty((0, 2)))
             self.collisions.setData(pos=np.empty((0, 2)))
+            self._shown_marks = (0, 0)
             return
         tick = max(int(np.searchsorted(self._times, t, side="right")) - 1, 0)
         kept = int(np.searchsorted(self._sample_index, tick, side="right"))
         # The kept samples, then the exact pose now.
         self.trails.set_growing(self._xy, kept, self._traj[tick, :, :2], restart=self._restart)
         self._restart = False
-        self.waits.setData(pos=self._wait_xy[self._wait_t <= t])
-        self.collisions.setData(pos=self._hit_xy[self._hit_t <= t])
+        # the markers so far: set again only when one more (or fewer) is due
+        waits = int(np.count_nonzero(self._wait_t <= t))
+        hits = int(np.count_nonzero(self._hit_t <= t))
+        if waits != self._shown_marks[0]:
+            self.waits.setData(pos=self._wait_xy[self._wait_t <= t])
+        if hits != self._shown_marks[1]:
+            self.collisions.setData(pos=self._hit_xy[self._hit_t <= t])
+        self._shown_marks = (waits, hits)
 
     def time(self) -> float:
         """The time shown."""

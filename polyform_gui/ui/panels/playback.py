@@ -82,7 +82,10 @@ class PlaybackPanel(QtWidgets.QWidget):
         self.time_slider.setTickPosition(QtWidgets.QSlider.TickPosition.TicksBelow)
         self.time_slider.setToolTip("Scrub through the run")
         self.time_label = QtWidgets.QLabel()
-        self.time_label.setMinimumWidth(150)
+        # A fixed width: the text changes at every frame, and a label whose size hint
+        # follows its digits makes the dock lay itself out again each time.
+        digits = self.time_label.fontMetrics().horizontalAdvance("t = 00000.00 s / 00000.00 s")
+        self.time_label.setFixedWidth(max(150, digits + 8))
         self.time_label.setAlignment(
             QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
         )
@@ -113,7 +116,7 @@ class PlaybackPanel(QtWidgets.QWidget):
         self.beam_slider = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
         self.beam_slider.setToolTip("Beams revealed")
         self.beam_label = QtWidgets.QLabel()
-        self.beam_label.setMinimumWidth(150)
+        self.beam_label.setFixedWidth(max(150, digits + 8))
         self.beam_label.setAlignment(
             QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
         )

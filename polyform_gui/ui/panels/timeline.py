@@ -443,6 +443,16 @@ class TimelinePanel(QtWidgets.QWidget):
             self.buttons[track.name] = button
         chooser.addStretch(1)
         self.plots["error"].addItem(self.sweep_marks)
+        # Everything but the cursor stays still while a run plays: painted once into a
+        # pixmap, blitted where the cursor passes.
+        still = QtWidgets.QGraphicsItem.CacheMode.DeviceCoordinateCache
+        for plot in self.plots.values():
+            for axis in plot.axes.values():
+                axis["item"].setCacheMode(still)
+            plot.titleLabel.setCacheMode(still)
+        for region in self.scan_regions.values():
+            region.setCacheMode(still)
+        self.sweep_marks.setCacheMode(still)
         self.scroll = QtWidgets.QScrollArea()
         self.scroll.setWidgetResizable(True)
         self.scroll.setFrameShape(QtWidgets.QFrame.Shape.NoFrame)
