@@ -67,6 +67,12 @@ def paint(item: Any, painter: QtGui.QPainter, *, vector: bool = False) -> None:
     for it, _ in cached:
         it.setCacheMode(no_cache)
     try:
+        if isinstance(item, QtWidgets.QGraphicsView) and hasattr(item, "draw_arena_background"):
+            # the view's own background (the arena's fill and grid): not part of the scene
+            painter.save()
+            painter.translate(-source.topLeft())
+            item.draw_arena_background(painter)
+            painter.restore()
         scene.render(painter, target, source, QtCore.Qt.AspectRatioMode.IgnoreAspectRatio)
     finally:
         for it, mode in cached:

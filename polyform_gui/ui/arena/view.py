@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Protocol
 
 import pyqtgraph as pg
@@ -10,6 +11,8 @@ from PySide6.QtCore import Signal
 
 ARENA_PEN = "#495057"
 ARENA_FILL = "#fbfbfd"
+GRID_COLOUR = "#000000"
+GRID_ALPHA = 0.15  # as pyqtgraph's showGrid(alpha=0.15)
 
 
 class ArenaHandler(Protocol):
@@ -56,7 +59,10 @@ class ArenaView(pg.PlotWidget):
         self.view_box = ArenaViewBox()
         super().__init__(parent, viewBox=self.view_box)
         self.setAspectLocked(True)
-        self.showGrid(x=True, y=True, alpha=0.15)
+        # The grid and the arena's fill are the view's background, drawn once per zoom
+        # and blitted as one opaque picture (as two axis grids and a filled rectangle,
+        # they were three layers blended over every repainted pixel of every frame).
+        self.showGrid(x=False, y=False)
         for side in ("left", "bottom"):
             axis = self.getPlotItem().getAxis(side)
             axis.setLabel("y" if side == "left" else "x", units=None)
@@ -68,11 +74,72 @@ class ArenaView(pg.PlotWidget):
         pen = QtGui.QPen(QtGui.QColor(ARENA_PEN), 2.0)
         pen.setCosmetic(True)
         self._bounds.setPen(pen)
-        self._bounds.setBrush(QtGui.QBrush(QtGui.QColor(ARENA_FILL)))
+        self._bounds.setBrush(QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush))
         self._bounds.setZValue(-100)
         self.addItem(self._bounds, ignoreBounds=True)
         self._size = (0.0, 0.0)
         self.scene().sigMouseMoved.connect(self._on_mouse_moved)
+        self.view_box.sigTransformChanged.connect(self._on_view_moved)
+        self.view_box.sigResized.connect(self._on_view_moved)
+
+    def _on_view_moved(self, *_: object) -> None:
+        self.resetCachedContent()  # the background (grid, fill) follows the zoom
+
+    def drawBackground(self, painter: QtGui.QPainter, rect: QtCore.QRectF) -> None:  # noqa: N802
+        super().drawBackground(painter, rect)
+        self.draw_arena_background(painter)
+
+    def draw_arena_background(self, painter: QtGui.QPainter) -> None:
+        """The arena's fill and the grid at the axes' ticks (their major and minor levels,
+        fainter with each level, as pyqtgraph's grid), in scene coordinates."""
+        vb = self.view_box
+        if vb.width() <= 0 or vb.height() <= 0:
+            return
+        (x0, x1), (y0, y1) = vb.viewRange()
+        to_scene = vb.childGroup.sceneTransform()
+        painter.save()
+        try:
+            painter.setClipRect(vb.sceneBoundingRect())
+            width, height = self._size
+            if width > 0 and height > 0:
+                painter.setPen(QtCore.Qt.PenStyle.NoPen)
+                painter.setBrush(QtGui.QColor(ARENA_FILL))
+                painter.drawPolygon(
+                    to_scene.map(QtGui.QPolygonF(QtCore.QRectF(0, 0, width, height)))
+                )
+            painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, False)
+            colour = QtGui.QColor(GRID_COLOUR)
+            for name, lo, hi, length in (
+                ("bottom", x0, x1, vb.width()),
+                ("left", y0, y1, vb.height()),
+            ):
+                levels = self.plot_item.getAxis(name).tickValues(lo, hi, length)
+                for i, (_spacing, values) in enumerate(levels):
+                    share = min(max(0.05 * length / (len(values) + 1), 0.0), 1.0)
+                    colour.setAlpha(int(255 / (i + 1) * GRID_ALPHA * share))
+                    pen = QtGui.QPen(colour, 1.0)
+                    pen.setCosmetic(True)
+                    painter.setPen(pen)
+                    for v in values:
+                        # on a pixel's centre (scene units are the view's pixels): one
+                        # crisp pixel wide in every renderer
+                        if name == "bottom":
+                            a, b = (
+                                to_scene.map(QtCore.QPointF(v, y0)),
+                                to_scene.map(QtCore.QPointF(v, y1)),
+                            )
+                            x = math.floor(a.x()) + 0.5
+                            a, b = QtCore.QPointF(x, a.y()), QtCore.QPointF(x, b.y())
+                        else:
+                            a, b = (
+                                to_scene.map(QtCore.QPointF(x0, v)),
+                                to_scene.map(QtCore.QPointF(x1, v)),
+                            )
+                            y = math.floor(a.y()) + 0.5
+                            a, b = QtCore.QPointF(a.x(), y), QtCore.QPointF(b.x(), y)
+                        painter.drawLine(QtCore.QLineF(a, b))
+        finally:
+            painter.restore()
 
     @property
     def plot_item(self) -> pg.PlotItem:
@@ -83,6 +150,7 @@ class ArenaView(pg.PlotWidget):
         if (width, height) == self._size:
             return
         self._size = (width, height)
+        self.resetCachedContent()
         self._bounds.setRect(QtCore.QRectF(0.0, 0.0, width, height))
         self.reset_zoom()
 
