@@ -117,7 +117,7 @@ class ColouredPolylines(pg.GraphicsObject):
             self._lo = np.minimum(self._lo, flat.min(axis=0))
             self._hi = np.maximum(self._hi, flat.max(axis=0))
             self._cut = kept
-        self.prepareGeometryChange()
+        before = self._live
         self._kept = kept
         self._owners = list(range(n))
         self._tails = np.concatenate([samples[:, kept - 1], tail], axis=1)
@@ -126,8 +126,20 @@ class ColouredPolylines(pg.GraphicsObject):
         self._lines = []
         lo = np.minimum(self._lo, self._live.reshape(-1, 2).min(axis=0))
         hi = np.maximum(self._hi, self._live.reshape(-1, 2).max(axis=0))
-        self._rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
-        self.update()
+        rect = QtCore.QRectF(lo[0], lo[1], hi[0] - lo[0], hi[1] - lo[1])
+        if rect != self._rect or before.shape != self._live.shape or self._pending:
+            self.prepareGeometryChange()
+            self._rect = rect
+            self.update()
+            return
+        # A playback frame: only the live parts moved. Repaint where they were and are
+        # (per robot, a few pixels), not the whole extent of every trail.
+        moved = np.concatenate([before, self._live], axis=1)
+        changed = (before != self._live).any(axis=(1, 2))
+        pad = 4.0 * (self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0)
+        for part in moved[changed]:
+            p_lo, p_hi = part.min(axis=0) - pad, part.max(axis=0) + pad
+            self.update(QtCore.QRectF(p_lo[0], p_lo[1], p_hi[0] - p_lo[0], p_hi[1] - p_lo[1]))
 
     def _history_paths(self) -> list[QtGui.QPainterPath]:
         """One path per robot of its samples up to the checkpoint (standing still adds
