@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 import pyqtgraph as pg
 
 MIN_ROBOT_PX = 9.0  # a robot's (and a goal's) smallest disc on screen, however far out
@@ -123,4 +124,40 @@ class UnitDiscs(CachedBoundsScatter):
             finally:
                 self._exportOpts = False
             return
-        super().paint(p, option, widget)
+        if not self._stamp(p, widget):
+            super().paint(p, option, widget)
+
+    def _stamp(self, p: Any, widget: Any) -> bool:
+        """Stamp every disc from pyqtgraph's sprite atlas, as its own paint does for the
+        screen, without first working out which discs are in view (that took more time
+        than the stamping; the painter clips what is not). False when this cannot be done
+        here (an export, a change of pixel ratio, a pyqtgraph without the atlas): then
+        pyqtgraph paints."""
+        atlas = getattr(self, "fragmentAtlas", None)
+        frags = getattr(self, "_pixmapFragments", None)
+        if (
+            self._exportOpts is not False
+            or not self.opts.get("useCache", False)
+            or atlas is None
+            or frags is None
+            or widget is None
+            or widget.devicePixelRatioF() != atlas.devicePixelRatio()
+        ):
+            return False
+        n = len(self.data)
+        if n == 0:
+            return True
+        t = p.transform()
+        x, y = self.data["x"], self.data["y"]
+        sr = np.ascontiguousarray(self.data["sourceRect"])  # a field of the records
+        dpr = atlas.devicePixelRatio()
+        p.resetTransform()
+        frags.resize(n)
+        out = frags.ndarray()
+        out[:, 0] = t.m11() * x + t.m21() * y + t.dx()
+        out[:, 1] = t.m12() * x + t.m22() * y + t.dy()
+        out[:, 2:6] = np.frombuffer(sr, dtype=int).reshape((-1, 4))
+        out[:, 6:10] = (1.0 / dpr, 1.0 / dpr, 0.0, 1.0)
+        np.clip(out[:, 0:2], -(2.0**30), 2.0**30, out=out[:, 0:2])
+        p.drawPixmapFragments(*frags.drawargs(), atlas.pixmap)
+        return True

@@ -316,6 +316,7 @@ class CursorLine(pg.GraphicsObject):
         for p in (self._pen, self._hover_pen):
             p.setCosmetic(True)
         self._hover = False
+        self._px: float | None = None  # arena units a pixel, while the view stands
         self._span = (0.0, 1.0)
         self.setAcceptHoverEvents(True)
         # A move would otherwise tell the view box its bounds changed, and the view box
@@ -337,9 +338,16 @@ class CursorLine(pg.GraphicsObject):
             self._span = (float(y0), float(y1))
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
-        w = self.HALF_WIDTH_PX * (self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0)
+        if self._px is None:  # once per change of view, not at each of Qt's calls
+            self._px = self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0
+        w = self.HALF_WIDTH_PX * self._px
         y0, y1 = self._span
         return QtCore.QRectF(-w, y0, 2.0 * w, y1 - y0)
+
+    def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        self._px = None
+        self.prepareGeometryChange()
+        super().viewTransformChanged()
 
     def paint(self, painter: QtGui.QPainter, option: Any, widget: Any = None) -> None:
         painter.setPen(self._hover_pen if self._hover else self._pen)
