@@ -14,7 +14,17 @@ layers, once with every layer on (sweep and returns, estimates and their labels,
 candidate lines, planned paths and rasters, belief, trails, labels, the selected robot's
 error arrow), side by side. The issue's goal: a frame in at most 8 ms (over 60 fps).
 
-Run: ``python benchmarks/gui.py [--frames 30] [--robots 7 50 200] [--layers-only]``.
+``--window``: the whole application window as a user has it, on a real X display: the
+app's `MainWindow` at 1500 x 940 with every default dock shown, a seeded run of 7, 50 and
+100 followers (the sizes of benchmarks/scale.py) played at 1x in Execute from three
+places spread over the run, three seconds each. It reports the wall-clock intervals
+between two paints of the arena (median and 95th percentile; the goal: p95 <= 16.7 ms,
+60 fps, at 7 and 50 followers, <= 33 ms at 100) and the GUI thread's CPU time between
+them, which other processes do not inflate. With DISPLAY unset it starts its own Xvfb
+(``apt-get install xvfb``); or run it under ``xvfb-run -a -s "-screen 0 1920x1080x24"``.
+
+Run: ``python benchmarks/gui.py [--frames 30] [--robots 7 50 200] [--layers-only]``,
+``python benchmarks/gui.py --window [--followers 7 50 100] [--segments 3] [--seconds 3]``.
 """
 
 from __future__ import annotations

@@ -13,6 +13,7 @@ ARENA_PEN = "#495057"
 ARENA_FILL = "#fbfbfd"
 GRID_COLOUR = "#000000"
 GRID_ALPHA = 0.15  # as pyqtgraph's showGrid(alpha=0.15)
+FIT_PADDING = 0.05  # of the span framed, on each side
 
 
 class ArenaHandler(Protocol):
@@ -81,6 +82,39 @@ class ArenaView(pg.PlotWidget):
         self.scene().sigMouseMoved.connect(self._on_mouse_moved)
         self.view_box.sigTransformChanged.connect(self._on_view_moved)
         self.view_box.sigResized.connect(self._on_view_moved)
+        # What was last framed (the arena, or the robots): kept in view as the docks
+        # around the arena change its shape, until the user pans or zooms.
+        self._framed: tuple[tuple[float, float], tuple[float, float], float] | None = None
+        self.view_box.sigResized.connect(self._keep_framed)
+        self.view_box.sigRangeChangedManually.connect(self._forget_framed)
+
+    def _keep_framed(self, *_: object) -> None:
+        if self._framed is not None:
+            self._frame(*self._framed)
+
+    def _frame(self, xr: tuple[float, float], yr: tuple[float, float], padding: float) -> None:
+        """Show all of ``xr`` x ``yr`` (plus ``padding`` of each): the range that is too
+        short for the view's shape is widened about its centre (pyqtgraph, the aspect
+        locked, cuts the other one instead)."""
+        (x0, x1), (y0, y1) = xr, yr
+        w, h = max(x1 - x0, 1e-9) * (1 + 2 * padding), max(y1 - y0, 1e-9) * (1 + 2 * padding)
+        width_px, height_px = self.view_box.width(), self.view_box.height()
+        if width_px > 0 and height_px > 0:
+            shape = width_px / height_px
+            if w / h < shape:
+                w = h * shape
+            else:
+                h = w / shape
+        cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        self.view_box.setRange(
+            xRange=(cx - w / 2, cx + w / 2),
+            yRange=(cy - h / 2, cy + h / 2),
+            padding=0.0,
+            update=True,
+        )
+
+    def _forget_framed(self, *_: object) -> None:
+        self._framed = None
 
     def _on_view_moved(self, *_: object) -> None:
         self.resetCachedContent()  # the background (grid, fill) follows the zoom
@@ -157,7 +191,8 @@ class ArenaView(pg.PlotWidget):
     def reset_zoom(self) -> None:
         """Show the whole arena with a small margin."""
         width, height = self._size
-        self.view_box.setRange(xRange=(0.0, width), yRange=(0.0, height), padding=0.04, update=True)
+        self._framed = ((0.0, width), (0.0, height), 0.04)
+        self._frame(*self._framed)
 
     def fit(self, points: object, margin: float = 0.0) -> None:
         """Zoom to the bounding box of ``points`` ((k, 2) arena units) plus ``margin``."""
@@ -168,7 +203,9 @@ class ArenaView(pg.PlotWidget):
         if not len(xy):
             return
         (x0, y0), (x1, y1) = xy.min(axis=0) - margin, xy.max(axis=0) + margin
-        self.view_box.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0.0, update=True)
+        # a little more all round: the goals' numbers sit outside the polygon
+        self._framed = ((float(x0), float(x1)), (float(y0), float(y1)), FIT_PADDING)
+        self._frame(*self._framed)
 
     def data_to_widget(self, x: float, y: float) -> QtCore.QPoint:
         """Where arena point (x, y) is in viewport pixels (for tests and tooltips)."""
