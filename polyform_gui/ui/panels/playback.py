@@ -19,6 +19,7 @@ if TYPE_CHECKING:
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 SWEEP_SECONDS = 3.0
 FRAME_MS = 16
+READOUT_MS = 100  # the slider and the time label while playing
 MODES = ("sweep", "execute")
 
 
@@ -51,6 +52,8 @@ class PlaybackPanel(QtWidgets.QWidget):
         self._beam_pos = 0.0
         self._mode = "execute"
         self._clock = QtCore.QElapsedTimer()
+        self._readout = QtCore.QElapsedTimer()  # since the slider and label were last set
+        self._readout.start()
         self._timer = QtCore.QTimer(self)
         self._timer.setTimerType(QtCore.Qt.TimerType.PreciseTimer)
         self._timer.setInterval(FRAME_MS)
@@ -223,6 +226,8 @@ class PlaybackPanel(QtWidgets.QWidget):
         """Stop playing."""
         self._timer.stop()
         self._sync_play_buttons()
+        if self._run is not None:  # the read-out shows where the playback stopped
+            self._set_time(self._t, emit=False)
 
     def is_playing(self) -> bool:
         """Whether a clock is running."""
@@ -283,17 +288,21 @@ class PlaybackPanel(QtWidgets.QWidget):
 
     # -- internals ------------------------------------------------------------------------
 
-    def _set_time(self, t: float, *, emit: bool = True) -> None:
+    def _set_time(self, t: float, *, emit: bool = True, playing: bool = False) -> None:
         t = min(max(t, float(self._times[0])), self._t_end)
         self._t = t
-        k = int(np.searchsorted(self._times, t, side="right")) - 1
-        k = min(max(k, 0), len(self._times) - 1)
-        if t >= self._t_end:
-            k = len(self._times) - 1
-        self.time_slider.blockSignals(True)
-        self.time_slider.setValue(k)
-        self.time_slider.blockSignals(False)
-        self._update_labels()
+        # While playing, the slider and the time read out ten times a second: redrawn
+        # at every frame they cost a tenth of the frame and no one reads them that fast.
+        if not playing or self._readout.elapsed() >= READOUT_MS or t >= self._t_end:
+            self._readout.start()
+            k = int(np.searchsorted(self._times, t, side="right")) - 1
+            k = min(max(k, 0), len(self._times) - 1)
+            if t >= self._t_end:
+                k = len(self._times) - 1
+            self.time_slider.blockSignals(True)
+            self.time_slider.setValue(k)
+            self.time_slider.blockSignals(False)
+            self._update_labels()
         if emit:
             self.timeChanged.emit(self._t)
 
@@ -328,7 +337,7 @@ class PlaybackPanel(QtWidgets.QWidget):
                 self._set_time(self._t_end)
                 self.pause()
             else:
-                self._set_time(t)
+                self._set_time(t, playing=True)
         else:
             pos = self._beam_pos + elapsed * self.rate_spin.value()
             if pos >= self._n_beams:
