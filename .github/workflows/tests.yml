@@ -25,11 +25,11 @@ jobs:
           python-version: ${{ matrix.python }}
           cache: pip
           cache-dependency-path: pyproject.toml
-      - name: Qt's system libraries (Linux)
+      - name: Qt's system libraries, and the SVG and PDF renderers the export tests draw with (Linux)
         if: runner.os == 'Linux'
         run: |
           sudo apt-get update
-          sudo apt-get install -y libegl1 libgl1 libxkbcommon0 libxcb-cursor0 libfontconfig1 libdbus-1-3
+          sudo apt-get install -y libegl1 libgl1 libxkbcommon0 libxcb-cursor0 libfontconfig1 libdbus-1-3 librsvg2-bin poppler-utils
       - name: make test (Linux, macOS)
         if: runner.os != 'Windows'
         run: ./.ci/run
