@@ -476,9 +476,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
 
     def _on_document_replaced(self, scenario: object) -> None:
         """A file, a sample or a trial opened: frame what it holds, name it."""
-        self.fit_to_robots()
-        # and again once the window is laid out (a window not yet shown has no size)
-        QtCore.QTimer.singleShot(0, self.fit_to_robots)
+        self.fit_to_robots()  # kept framed as the window is laid out (ArenaView.fit)
         self._update_title()
 
     def _on_path_changed(self, path: object) -> None:
