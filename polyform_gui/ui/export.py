@@ -308,6 +308,9 @@ class _Ffmpeg:
         if self.proc is not None and self.proc.poll() is None:
             self.proc.kill()
             self.proc.wait()
+        if self.proc is not None and self.proc.stdin is not None:
+            with suppress(OSError):  # its pipe, or a cancelled export leaves it open
+                self.proc.stdin.close()
         if self.log is not None:
             self.log.close()
 
