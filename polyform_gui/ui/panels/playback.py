@@ -18,7 +18,9 @@ if TYPE_CHECKING:
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 SWEEP_SECONDS = 3.0
-FRAME_MS = 16
+# A frame every 15 ms: one is ready in each 16.7 ms of a 60 Hz display even when the
+# timer fires a millisecond late.
+FRAME_MS = 15
 READOUT_MS = 100  # the slider and the time label while playing
 MODES = ("sweep", "execute")
 
