@@ -67,7 +67,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self._build_status_bar()
         self._connect()
         self._default_state = self.saveState()
-        self.resize(1500, 940)
+        self.layout_note = ""  # why the saved layout was not restored, if it was not
+        self.fit_to_screen()
         self._restore_settings()
         self._on_scenario_changed(self.document.scenario)
         self._on_path_changed(self.document.path)
@@ -110,6 +111,11 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         left = Qt.DockWidgetArea.LeftDockWidgetArea
         right = Qt.DockWidgetArea.RightDockWidgetArea
         bottom = Qt.DockWidgetArea.BottomDockWidgetArea
+        # The side docks run the window's full height; the playback and the timeline sit
+        # under the arena only. (Set before any dock is added: set after tabifying, the
+        # layout is rebuilt and leaves stray tab bars drawn over the arena.)
+        self.setCorner(Qt.Corner.BottomLeftCorner, left)
+        self.setCorner(Qt.Corner.BottomRightCorner, right)
         self.scenario_panel = ScenarioPanel(self.document)
         self.permutation_panel = PermutationPanel()
         self.metrics_panel = MetricsPanel()
@@ -134,8 +140,6 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.scenario_dock.raise_()
         self.tabifyDockWidget(self.permutations_dock, self.matrices_dock)
         self.permutations_dock.raise_()
-        self.setCorner(Qt.Corner.BottomLeftCorner, left)
-        self.setCorner(Qt.Corner.BottomRightCorner, right)
         self.resizeDocks(
             [self.scenario_dock, self.permutations_dock], [410, 420], Qt.Orientation.Horizontal
         )
@@ -144,8 +148,20 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         )
         self.splitDockWidget(self.playback_dock, self.timeline_dock, Qt.Orientation.Vertical)
         self.resizeDocks(
-            [self.playback_dock, self.timeline_dock], [70, 230], Qt.Orientation.Vertical
+            [self.playback_dock, self.timeline_dock], [66, 262], Qt.Orientation.Vertical
         )
+        for dock in (
+            self.scenario_dock,
+            self.layers_dock,
+            self.inspector_dock,
+            self.timeline_dock,
+            self.permutations_dock,
+            self.metrics_dock,
+            self.matrices_dock,
+            self.playback_dock,
+        ):
+            dock.dockLocationChanged.connect(self._schedule_stray_check)
+            dock.topLevelChanged.connect(self._schedule_stray_check)
         self.docks = (
             self.scenario_dock,
             self.layers_dock,
@@ -180,7 +196,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
                 action.setToolTip(actions.PHASE_TIPS[phase])
                 action.setStatusTip(actions.PHASE_TIPS[phase])
                 action.setCheckable(True)
-                action.triggered.connect(lambda _=False, p=phase: self.show_phase(p, play=True))
+                # Showing a phase only shows it: Space (or Run all) plays it.
+                action.triggered.connect(lambda _=False, p=phase: self.show_phase(p))
                 self.phase_group.addAction(action)
                 self.phase_actions[phase] = action
             menu.addActions(list(self.phase_actions.values()))
@@ -255,6 +272,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         doc.pathChanged.connect(self._on_path_changed)
         doc.modifiedChanged.connect(self._on_modified_changed)
         doc.runChanged.connect(self._on_run_changed)
+        doc.replaced.connect(self._on_document_replaced)
         self.arena.cursorMoved.connect(self._on_cursor_moved)
         self.arena.cursorLeft.connect(self._on_cursor_left)
         self.editor.message.connect(self._on_message)
@@ -357,9 +375,8 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
 
     def _on_selection_changed(self, index: object) -> None:
         robot = self.editor.selected
-        self.act_delete.setEnabled(
-            self.obstacle_editor.selected is not None or (robot is not None and robot > 0)
-        )
+        # The leader selected: Delete stays on, to say why the leader cannot go.
+        self.act_delete.setEnabled(self.obstacle_editor.selected is not None or robot is not None)
 
     def ask_randomise(self) -> tuple[int, float, int] | None:
         """Followers, spread and seed for a random layout, or None (tests replace this)."""
@@ -378,7 +395,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         done = self.scenario_panel.randomise(*values)
         if done:
             self._on_message(
-                f"Randomised: {values[0]} followers in {values[1]:g} cm, seed {values[2]}."
+                f"Randomised: {values[0]} followers in {values[1]:.1f} cm, seed {values[2]}."
             )
         return done
 
@@ -457,6 +474,11 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
             view.set_run(run)
         self._apply_phase()
 
+    def _on_document_replaced(self, scenario: object) -> None:
+        """A file, a sample or a trial opened: frame what it holds, name it."""
+        self.fit_to_robots()  # kept framed as the window is laid out (ArenaView.fit)
+        self._update_title()
+
     def _on_path_changed(self, path: object) -> None:
         self._update_title()
 
@@ -469,9 +491,11 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
 
     def _on_cursor_moved(self, x: float, y: float) -> None:
         self.cursor_label.setText(f"x {x:7.1f}   y {y:7.1f} cm")
+        self.stack.set_hover(x, y)
 
     def _on_cursor_left(self) -> None:
         self.cursor_label.setText("")
+        self.stack.set_hover(None, None)
 
     def _on_message(self, text: str) -> None:
         self.statusBar().showMessage(text, 8000)
@@ -511,7 +535,21 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
             menu.removeAction(self.phase_toolbar.toggleViewAction())
         return menu
 
+    def showEvent(self, ev: QtGui.QShowEvent) -> None:  # noqa: N802 - Qt's name
+        super().showEvent(ev)
+        self._schedule_stray_check()
+        if self.layout_note:
+            note, self.layout_note = self.layout_note, ""
+            QtCore.QTimer.singleShot(0, lambda: self._on_message(note))
+
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802 - Qt's name
+        if self.export_dialog is not None:
+            # Quit during an animation export: stop the export, then close (the frames
+            # are drawn in this window's event loop, which must not go away under them).
+            self.quit_after_export = True
+            self.export_dialog.cancel()
+            ev.ignore()
+            return
         if not self.confirm_discard():
             ev.ignore()
             return

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Protocol
 
 import pyqtgraph as pg
@@ -10,6 +11,9 @@ from PySide6.QtCore import Signal
 
 ARENA_PEN = "#495057"
 ARENA_FILL = "#fbfbfd"
+GRID_COLOUR = "#000000"
+GRID_ALPHA = 0.15  # as pyqtgraph's showGrid(alpha=0.15)
+FIT_PADDING = 0.05  # of the span framed, on each side
 
 
 class ArenaHandler(Protocol):
@@ -56,7 +60,10 @@ class ArenaView(pg.PlotWidget):
         self.view_box = ArenaViewBox()
         super().__init__(parent, viewBox=self.view_box)
         self.setAspectLocked(True)
-        self.showGrid(x=True, y=True, alpha=0.15)
+        # The grid and the arena's fill are the view's background, drawn once per zoom
+        # and blitted as one opaque picture (as two axis grids and a filled rectangle,
+        # they were three layers blended over every repainted pixel of every frame).
+        self.showGrid(x=False, y=False)
         for side in ("left", "bottom"):
             axis = self.getPlotItem().getAxis(side)
             axis.setLabel("y" if side == "left" else "x", units=None)
@@ -68,11 +75,105 @@ class ArenaView(pg.PlotWidget):
         pen = QtGui.QPen(QtGui.QColor(ARENA_PEN), 2.0)
         pen.setCosmetic(True)
         self._bounds.setPen(pen)
-        self._bounds.setBrush(QtGui.QBrush(QtGui.QColor(ARENA_FILL)))
+        self._bounds.setBrush(QtGui.QBrush(QtCore.Qt.BrushStyle.NoBrush))
         self._bounds.setZValue(-100)
         self.addItem(self._bounds, ignoreBounds=True)
         self._size = (0.0, 0.0)
         self.scene().sigMouseMoved.connect(self._on_mouse_moved)
+        self.view_box.sigTransformChanged.connect(self._on_view_moved)
+        self.view_box.sigResized.connect(self._on_view_moved)
+        # What was last framed (the arena, or the robots): kept in view as the docks
+        # around the arena change its shape, until the user pans or zooms.
+        self._framed: tuple[tuple[float, float], tuple[float, float], float] | None = None
+        self.view_box.sigResized.connect(self._keep_framed)
+        self.view_box.sigRangeChangedManually.connect(self._forget_framed)
+
+    def _keep_framed(self, *_: object) -> None:
+        if self._framed is not None:
+            self._frame(*self._framed)
+
+    def _frame(self, xr: tuple[float, float], yr: tuple[float, float], padding: float) -> None:
+        """Show all of ``xr`` x ``yr`` (plus ``padding`` of each): the range that is too
+        short for the view's shape is widened about its centre (pyqtgraph, the aspect
+        locked, cuts the other one instead)."""
+        (x0, x1), (y0, y1) = xr, yr
+        w, h = max(x1 - x0, 1e-9) * (1 + 2 * padding), max(y1 - y0, 1e-9) * (1 + 2 * padding)
+        width_px, height_px = self.view_box.width(), self.view_box.height()
+        if width_px > 0 and height_px > 0:
+            shape = width_px / height_px
+            if w / h < shape:
+                w = h * shape
+            else:
+                h = w / shape
+        cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        self.view_box.setRange(
+            xRange=(cx - w / 2, cx + w / 2),
+            yRange=(cy - h / 2, cy + h / 2),
+            padding=0.0,
+            update=True,
+        )
+
+    def _forget_framed(self, *_: object) -> None:
+        self._framed = None
+
+    def _on_view_moved(self, *_: object) -> None:
+        self.resetCachedContent()  # the background (grid, fill) follows the zoom
+
+    def drawBackground(self, painter: QtGui.QPainter, rect: QtCore.QRectF) -> None:  # noqa: N802
+        super().drawBackground(painter, rect)
+        self.draw_arena_background(painter)
+
+    def draw_arena_background(self, painter: QtGui.QPainter) -> None:
+        """The arena's fill and the grid at the axes' ticks (their major and minor levels,
+        fainter with each level, as pyqtgraph's grid), in scene coordinates."""
+        vb = self.view_box
+        if vb.width() <= 0 or vb.height() <= 0:
+            return
+        (x0, x1), (y0, y1) = vb.viewRange()
+        to_scene = vb.childGroup.sceneTransform()
+        painter.save()
+        try:
+            painter.setClipRect(vb.sceneBoundingRect())
+            width, height = self._size
+            if width > 0 and height > 0:
+                painter.setPen(QtCore.Qt.PenStyle.NoPen)
+                painter.setBrush(QtGui.QColor(ARENA_FILL))
+                painter.drawPolygon(
+                    to_scene.map(QtGui.QPolygonF(QtCore.QRectF(0, 0, width, height)))
+                )
+            painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, False)
+            colour = QtGui.QColor(GRID_COLOUR)
+            for name, lo, hi, length in (
+                ("bottom", x0, x1, vb.width()),
+                ("left", y0, y1, vb.height()),
+            ):
+                levels = self.plot_item.getAxis(name).tickValues(lo, hi, length)
+                for i, (_spacing, values) in enumerate(levels):
+                    share = min(max(0.05 * length / (len(values) + 1), 0.0), 1.0)
+                    colour.setAlpha(int(255 / (i + 1) * GRID_ALPHA * share))
+                    pen = QtGui.QPen(colour, 1.0)
+                    pen.setCosmetic(True)
+                    painter.setPen(pen)
+                    for v in values:
+                        # on a pixel's centre (scene units are the view's pixels): one
+                        # crisp pixel wide in every renderer
+                        if name == "bottom":
+                            a, b = (
+                                to_scene.map(QtCore.QPointF(v, y0)),
+                                to_scene.map(QtCore.QPointF(v, y1)),
+                            )
+                            x = math.floor(a.x()) + 0.5
+                            a, b = QtCore.QPointF(x, a.y()), QtCore.QPointF(x, b.y())
+                        else:
+                            a, b = (
+                                to_scene.map(QtCore.QPointF(x0, v)),
+                                to_scene.map(QtCore.QPointF(x1, v)),
+                            )
+                            y = math.floor(a.y()) + 0.5
+                            a, b = QtCore.QPointF(a.x(), y), QtCore.QPointF(b.x(), y)
+                        painter.drawLine(QtCore.QLineF(a, b))
+        finally:
+            painter.restore()
 
     @property
     def plot_item(self) -> pg.PlotItem:
@@ -83,13 +184,15 @@ class ArenaView(pg.PlotWidget):
         if (width, height) == self._size:
             return
         self._size = (width, height)
+        self.resetCachedContent()
         self._bounds.setRect(QtCore.QRectF(0.0, 0.0, width, height))
         self.reset_zoom()
 
     def reset_zoom(self) -> None:
         """Show the whole arena with a small margin."""
         width, height = self._size
-        self.view_box.setRange(xRange=(0.0, width), yRange=(0.0, height), padding=0.04, update=True)
+        self._framed = ((0.0, width), (0.0, height), 0.04)
+        self._frame(*self._framed)
 
     def fit(self, points: object, margin: float = 0.0) -> None:
         """Zoom to the bounding box of ``points`` ((k, 2) arena units) plus ``margin``."""
@@ -100,7 +203,9 @@ class ArenaView(pg.PlotWidget):
         if not len(xy):
             return
         (x0, y0), (x1, y1) = xy.min(axis=0) - margin, xy.max(axis=0) + margin
-        self.view_box.setRange(xRange=(x0, x1), yRange=(y0, y1), padding=0.0, update=True)
+        # a little more all round: the goals' numbers sit outside the polygon
+        self._framed = ((float(x0), float(x1)), (float(y0), float(y1)), FIT_PADDING)
+        self._frame(*self._framed)
 
     def data_to_widget(self, x: float, y: float) -> QtCore.QPoint:
         """Where arena point (x, y) is in viewport pixels (for tests and tooltips)."""

@@ -18,7 +18,10 @@ if TYPE_CHECKING:
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 SWEEP_SECONDS = 3.0
-FRAME_MS = 16
+# A frame every 15 ms: one is ready in each 16.7 ms of a 60 Hz display even when the
+# timer fires a millisecond late.
+FRAME_MS = 15
+READOUT_MS = 100  # the slider and the time label while playing
 MODES = ("sweep", "execute")
 
 
@@ -51,6 +54,8 @@ class PlaybackPanel(QtWidgets.QWidget):
         self._beam_pos = 0.0
         self._mode = "execute"
         self._clock = QtCore.QElapsedTimer()
+        self._readout = QtCore.QElapsedTimer()  # since the slider and label were last set
+        self._readout.start()
         self._timer = QtCore.QTimer(self)
         self._timer.setTimerType(QtCore.Qt.TimerType.PreciseTimer)
         self._timer.setInterval(FRAME_MS)
@@ -82,7 +87,10 @@ class PlaybackPanel(QtWidgets.QWidget):
         self.time_slider.setTickPosition(QtWidgets.QSlider.TickPosition.TicksBelow)
         self.time_slider.setToolTip("Scrub through the run")
         self.time_label = QtWidgets.QLabel()
-        self.time_label.setMinimumWidth(150)
+        # A fixed width: the text changes at every frame, and a label whose size hint
+        # follows its digits makes the dock lay itself out again each time.
+        digits = self.time_label.fontMetrics().horizontalAdvance("t = 00000.00 s / 00000.00 s")
+        self.time_label.setFixedWidth(max(150, digits + 8))
         self.time_label.setAlignment(
             QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
         )
@@ -113,7 +121,7 @@ class PlaybackPanel(QtWidgets.QWidget):
         self.beam_slider = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
         self.beam_slider.setToolTip("Beams revealed")
         self.beam_label = QtWidgets.QLabel()
-        self.beam_label.setMinimumWidth(150)
+        self.beam_label.setFixedWidth(max(150, digits + 8))
         self.beam_label.setAlignment(
             QtCore.Qt.AlignmentFlag.AlignRight | QtCore.Qt.AlignmentFlag.AlignVCenter
         )
@@ -220,6 +228,8 @@ class PlaybackPanel(QtWidgets.QWidget):
         """Stop playing."""
         self._timer.stop()
         self._sync_play_buttons()
+        if self._run is not None:  # the read-out shows where the playback stopped
+            self._set_time(self._t, emit=False)
 
     def is_playing(self) -> bool:
         """Whether a clock is running."""
@@ -280,17 +290,21 @@ class PlaybackPanel(QtWidgets.QWidget):
 
     # -- internals ------------------------------------------------------------------------
 
-    def _set_time(self, t: float, *, emit: bool = True) -> None:
+    def _set_time(self, t: float, *, emit: bool = True, playing: bool = False) -> None:
         t = min(max(t, float(self._times[0])), self._t_end)
         self._t = t
-        k = int(np.searchsorted(self._times, t, side="right")) - 1
-        k = min(max(k, 0), len(self._times) - 1)
-        if t >= self._t_end:
-            k = len(self._times) - 1
-        self.time_slider.blockSignals(True)
-        self.time_slider.setValue(k)
-        self.time_slider.blockSignals(False)
-        self._update_labels()
+        # While playing, the slider and the time read out ten times a second: redrawn
+        # at every frame they cost a tenth of the frame and no one reads them that fast.
+        if not playing or self._readout.elapsed() >= READOUT_MS or t >= self._t_end:
+            self._readout.start()
+            k = int(np.searchsorted(self._times, t, side="right")) - 1
+            k = min(max(k, 0), len(self._times) - 1)
+            if t >= self._t_end:
+                k = len(self._times) - 1
+            self.time_slider.blockSignals(True)
+            self.time_slider.setValue(k)
+            self.time_slider.blockSignals(False)
+            self._update_labels()
         if emit:
             self.timeChanged.emit(self._t)
 
@@ -325,7 +339,7 @@ class PlaybackPanel(QtWidgets.QWidget):
                 self._set_time(self._t_end)
                 self.pause()
             else:
-                self._set_time(t)
+                self._set_time(t, playing=True)
         else:
             pos = self._beam_pos + elapsed * self.rate_spin.value()
             if pos >= self._n_beams:
