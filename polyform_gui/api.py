@@ -17,7 +17,9 @@ scenario and seed give the same numbers in all three. DataFrames need pandas
 
 Every refusal of bad input is a `PolyformError` (and a `ValueError`): `ScenarioError` for
 a scenario or one of its fields (an unknown method or solver too), `ExperimentError` for a
-sweep's grid, `PluginError` for a user method, `ResultsError` for a results file.
+sweep's grid, `PluginError` for a user method, `ResultsError` for a results file,
+`FormationError` for a formation that cannot be set up (a vertex off the arena, on the
+leader or on an obstacle).
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from .core import scenario as _sc
 from .core.choices import SOLVERS
 from .core.errors import (
     ExperimentError,
+    FormationError,
     PluginError,
     PolyformError,
     ResultsError,
@@ -63,6 +66,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ExperimentError",
+    "FormationError",
     "Metrics",
     "PluginError",
     "PolyformError",

@@ -53,3 +53,34 @@ def test_the_colour_table_loads_without_qt() -> None:
         "sys.exit(any(m.startswith(('PySide6', 'pyqtgraph')) for m in sys.modules))"
     )
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def _wcag_contrast_with_white(hex_colour: str) -> float:
+    # WCAG 2.x relative luminance, written out here from the definition.
+    chans = [int(hex_colour[k : k + 2], 16) / 255 for k in (1, 3, 5)]
+    lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans]
+    y = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+    return (1.0 + 0.05) / (y + 0.05)
+
+
+def test_every_follower_up_to_two_hundred_is_distinct_and_visible_on_white() -> None:
+    from polyform_gui import colours
+
+    base = min(_wcag_contrast_with_white(c) for c in colours.FOLLOWERS)
+    shades = [colours.robot_hex(i) for i in range(1, 201)]
+    assert len(set(shades)) == 200
+    # No follower past the 24th is paler (less contrast with the arena's white) than
+    # the palest of the 24, to the hex rounding of one step in 255.
+    worst = min(shades, key=_wcag_contrast_with_white)
+    assert _wcag_contrast_with_white(worst) >= base - 0.01, worst
+    assert base >= 2.0
+
+
+def test_the_arena_and_the_pictures_share_the_robot_colours() -> None:
+    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+    from polyform_gui import colours
+    from polyform_gui.ui.arena import palette
+
+    assert [palette.robot_hex(i) for i in range(0, 120)] == [
+        colours.robot_hex(i) for i in range(0, 120)
+    ]

@@ -285,7 +285,8 @@ def _scan(cost: FloatArray, start: int, stop: int) -> Iterator[tuple[int, FloatA
 def _sum_key(x: ArrayLike) -> FloatArray:
     """Round to SUM_BITS significant bits; monotone, so it keeps the order of sums."""
     mant, expo = np.frexp(np.asarray(x, dtype=np.float64))
-    return np.ldexp(np.rint(mant * float(1 << SUM_BITS)), expo - SUM_BITS)
+    out: FloatArray = np.ldexp(np.rint(mant * float(1 << SUM_BITS)), expo - SUM_BITS)
+    return out
 
 
 def _keys(objective: str, sums: FloatArray, maxs: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -505,7 +506,8 @@ def _lsa(c: FloatArray) -> IntArray | None:
         _, cols = linear_sum_assignment(c)
     except ValueError:
         return None
-    return cols.astype(np.intp)
+    out: IntArray | None = cols.astype(np.intp)
+    return out
 
 
 def _potentials(c: FloatArray, sigma: IntArray, limit: float) -> FloatArray | None:

@@ -64,7 +64,8 @@ def line_distance(line: ArrayLike, point: ArrayLike) -> NDArray[np.float64]:
     """
     ln, pt = np.asarray(line, dtype=float), np.asarray(point, dtype=float)
     num = np.abs(ln[..., 0] * pt[..., 0] + ln[..., 1] * pt[..., 1] + ln[..., 2])
-    return num / libm.hypot(ln[..., 0], ln[..., 1])
+    out: NDArray[np.float64] = num / libm.hypot(ln[..., 0], ln[..., 1])
+    return out
 
 
 def paper_centre(
@@ -85,7 +86,8 @@ def paper_centre(
     u = np.column_stack((libm.cos(angles), libm.sin(angles)))
     if ranges.shape[0] < 3:
         k = int(np.argmin(ranges))
-        return (ranges[k] + radius) * u[k]
+        out: NDArray[np.float64] = (ranges[k] + radius) * u[k]
+        return out
     hits = ranges[:, None] * u
     lines = beam_lines(np.zeros(2), hits)  # eqs. 16-18, one line per beam
     cand = (ranges + radius)[:, None] * u  # eqs. 20-21 on every beam
@@ -95,4 +97,5 @@ def paper_centre(
     off = np.where(e <= radius, ranges[None, :] - meet, radius)
     score = np.sum(off * off, axis=1)
     k = int(np.lexsort((ranges, score))[0])  # ties: the shorter beam, as the paper
-    return cand[k].copy()
+    best: NDArray[np.float64] = cand[k].copy()
+    return best

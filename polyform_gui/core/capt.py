@@ -235,7 +235,8 @@ def synchronised_speeds(
         return np.zeros(0)
     total = float(np.max(turn + length / v_max))
     left = np.maximum(total - turn, 1e-9)
-    return np.minimum(v_max, length / left)
+    out: FloatArray = np.minimum(v_max, length / left)
+    return out
 
 
 def speeds(scenario: Scenario, routes: Sequence[Route | None], stop_fraction: float) -> FloatArray:

@@ -12,7 +12,9 @@ all); each kind is also a `ValueError`, so code that catches ``ValueError`` keep
 - `PluginError`: a plugin method that failed, or answered something that is not an
   assignment;
 - `ResultsError`: an experiment CSV or its provenance file that cannot be read; one line
-  naming the file and the line.
+  naming the file and the line;
+- `FormationError`: a formation that cannot be used (vertices too close, outside the
+  arena, on the leader or on an obstacle), naming the field or the vertex and the value.
 """
 
 from __future__ import annotations
@@ -52,6 +54,11 @@ class PluginError(PolyformError, ValueError):
 
 class ResultsError(PolyformError, ValueError):
     """A results file that cannot be used; one line naming the file and the line."""
+
+
+class FormationError(PolyformError, ValueError):
+    """A formation that cannot be used: vertices too close, outside the arena, on the
+    leader or on an obstacle. The message names the field or the vertex and the value."""
 
 
 def show(value: Any) -> str:

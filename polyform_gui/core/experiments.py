@@ -42,9 +42,9 @@ import numpy as np
 from . import outputs, results
 from .assignment import HEAP_LIMIT
 from .choices import METHODS
-from .errors import ExperimentError
+from .errors import ExperimentError, PluginError
 from .obstacles import MAX_OBSTACLES
-from .plugins import PluginError, is_plugin, method_names
+from .plugins import is_plugin, method_names
 from .scenario import (
     SOLVERS,
     Scenario,
@@ -353,8 +353,8 @@ class Progress:
 class InlineExecutor(Executor):
     """Runs each task when submitted, in this process (``--workers 1``'s cheap cousin)."""
 
-    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
-        fut: Future = Future()
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        fut: Future[Any] = Future()
         try:
             fut.set_result(fn(*args, **kwargs))
         except BaseException as exc:  # noqa: BLE001 - handed to the caller via the future
@@ -397,9 +397,9 @@ def run_experiment(
     starts = range(0, len(todo), batch_size)
     batches = [(todo[i : i + batch_size], index[i : i + batch_size]) for i in starts]
     limit = max_pending or max(4, 4 * (os.cpu_count() or 1))
-    pending: set[Future] = set()
+    pending: set[Future[Any]] = set()
     Job = tuple[list[tuple[tuple[tuple[str, Any], ...], int]], list[int]]
-    batch_of: dict[Future, tuple[Job, int]] = {}
+    batch_of: dict[Future[Any], tuple[Job, int]] = {}
     done = 0
     queue: list[tuple[Job, int]] = [(b, 0) for b in reversed(batches)]
     try:
@@ -880,12 +880,15 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
         return InlineExecutor(), lambda: None
     if spec.startswith("dask://") or spec == "dask-local":
         try:
-            from distributed import Client, LocalCluster
+            import distributed
         except ImportError:
             raise ExperimentError(
                 f"executor: {spec!r} needs Dask; "
                 "install it with pip install 'polyform-sim[cluster]'"
             ) from None
+        # Dask's own annotations leave these calls untyped: use them as Any.
+        dask_api: Any = distributed
+        Client, LocalCluster = dask_api.Client, dask_api.LocalCluster
         if spec == "dask-local":
             cluster = LocalCluster(
                 n_workers=workers or os.cpu_count() or 1,

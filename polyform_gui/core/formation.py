@@ -40,6 +40,7 @@ import numpy as np
 
 from . import libm
 from .assignment import assign
+from .errors import FormationError as FormationError
 from .obstacles import describe, vertex_problem
 from .scenario import Scenario
 
@@ -50,11 +51,6 @@ WEDGE_HALF_ANGLE = 45.0
 AUTO_DIAMETERS = 2.5
 #: ``formation.rotation = "best"`` tries this many rotations (every 5 degrees).
 ROTATION_STEPS = 72
-
-
-class FormationError(ValueError):
-    """A formation that cannot be used: vertices too close, outside the arena, on the
-    leader or on an obstacle. The message names the field or the vertex and the value."""
 
 
 def auto_radius(n: int, robot_radius: float) -> float:
@@ -222,7 +218,8 @@ def local_shape(shape: str, n: int, spacing: float, points: object = None) -> np
         keep = (a != 0.0) | (b != 0.0)
         a, b = a[keep], b[keep]
         order = np.lexsort((b, a, np.round(a * a + b * b, 9)))[:n]
-        return spacing * np.column_stack((a[order], b[order]))
+        out: np.ndarray = spacing * np.column_stack((a[order], b[order]))
+        return out
     if shape == "points":
         if points is None or len(points) != n:  # type: ignore[arg-type]
             count = 0 if points is None else len(points)  # type: ignore[arg-type]
@@ -340,7 +337,8 @@ def _shift_inside(goals: np.ndarray, w: float, h: float, r: float, what: str) ->
                 f"({w:g} x {h:g}) even when shifted; shrink it"
             )
         shift[axis] = max(r - lo[axis], 0.0) - max(hi[axis] - (size - r), 0.0)
-    return goals + shift
+    out: np.ndarray = goals + shift
+    return out
 
 
 def formation_goals(scenario: Scenario) -> np.ndarray:
@@ -448,11 +446,20 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
         if hit is not None:
             k, j, gap_k = hit
             where = "inside" if gap_k <= 0 else f"{gap_k:.3g} from"
+            # With rotation "best" already set, every rotation has been or will be tried.
+            fix = (
+                (
+                    "move the points"
+                    if spec.shape == "points"
+                    else f"move the centre or shrink the {what}"
+                )
+                if spec.rotation == "best"
+                else 'move the centre, turn the formation or set formation.rotation = "best"'
+            )
             raise FormationError(
                 f"formation: vertex {k + 1} at ({goals[k][0]:.1f}, {goals[k][1]:.1f}) is "
                 f"{where} obstacles[{j}] ({describe(scenario.obstacles[j])}); a vertex needs "
-                f"{clear:g} clear (r + motion.safety_margin): move the centre, turn the "
-                'formation or set formation.rotation = "best"'
+                f"{clear:g} clear (r + motion.safety_margin): {fix}"
             )
     return goals
 
@@ -545,8 +552,39 @@ def best_rotation(
             best = (score, rot, goals)
     if best is None:
         assert first_error is not None
-        raise first_error
+        raise _no_rotation(spec.rotation_deg, steps, first_error)
     return best[1], best[2]
+
+
+def _no_rotation(rotation_deg: float, steps: int, first: FormationError) -> FormationError:
+    return FormationError(
+        f"formation.rotation: none of the {steps} rotations tried (every "
+        f"{360.0 / steps:g} degrees) can be taken; at {rotation_deg:g} degrees: {first}"
+    )
+
+
+def fitting_goals(scenario: Scenario, steps: int = ROTATION_STEPS) -> np.ndarray:
+    """The formation's goals as a run can take them: `formation_goals`, or with
+    ``formation.rotation = "best"`` those of the first rotation tried (as `best_rotation`
+    tries them) that can be taken, so a formation is refused only when none can.
+
+    Raises
+    ------
+    FormationError
+        The formation's, or when no rotation can be taken, one saying so.
+    """
+    spec = scenario.formation
+    if spec.rotation != "best":
+        return formation_goals(scenario)
+    first_error: FormationError | None = None
+    for k in range(steps):
+        rot = spec.rotation_deg + 360.0 * k / steps
+        try:
+            return formation_goals(replace(scenario, formation=replace(spec, rotation_deg=rot)))
+        except FormationError as exc:
+            first_error = first_error or exc
+    assert first_error is not None
+    raise _no_rotation(spec.rotation_deg, steps, first_error)
 
 
 def _better(a: tuple[float, float], b: tuple[float, float]) -> bool:

@@ -35,7 +35,8 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
     if np.isscalar(a):
         # np.isscalar also admits str and bytes, which float() rejects, as it should.
         return (float(a) + math.pi) % TWO_PI - math.pi  # type: ignore[arg-type]
-    return (np.asarray(a, dtype=float) + math.pi) % TWO_PI - math.pi
+    out: NDArray[np.float64] | float = (np.asarray(a, dtype=float) + math.pi) % TWO_PI - math.pi
+    return out
 
 
 def as_rows(a: ArrayLike, width: int, name: str) -> NDArray[np.float64]:

@@ -169,7 +169,8 @@ def point_segment_distance(xy: ArrayLike, seg: ArrayLike) -> FloatArray:
     ap = p[:, None, :] - a[None, :, :]
     t = np.clip((ap * ab[None]).sum(axis=2) / l2[None], 0.0, 1.0)
     d = ap - t[..., None] * ab[None]
-    return libm.hypot(d[..., 0], d[..., 1])
+    out: FloatArray = libm.hypot(d[..., 0], d[..., 1])
+    return out
 
 
 def inside_polygon(xy: ArrayLike, points: ArrayLike) -> NDArray[np.bool_]:

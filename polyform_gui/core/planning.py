@@ -340,7 +340,8 @@ def _line_points(a: ArrayLike, b: ArrayLike, step: float) -> NDArray[np.float64]
     # a + k inc is eq. 31's running sum without its accumulated rounding.
     pts = a_ + np.arange(j + 1)[:, None] * inc
     pts[-1] = b_
-    return pts
+    out: NDArray[np.float64] = pts
+    return out
 
 
 def _arc_points(
@@ -351,7 +352,8 @@ def _arc_points(
     rho = float(libm.hypot(r[0], r[1]))
     n = _steps(abs(angle) * rho, step)
     if n == 0:
-        return (c_ + r).reshape(1, 2)
+        out: NDArray[np.float64] = (c_ + r).reshape(1, 2)
+        return out
     # Eqs. 34–35 as printed, x += (x0 - x) dtheta, pull the point towards the centre
     # instead of round it, and even the textbook DDA step x' = x - (y - y0) dtheta
     # spirals outwards by sqrt(1 + dtheta^2) per step. The radius vector is therefore

@@ -90,7 +90,8 @@ def _load(name: str) -> Method | None:
             log.warning("plugin method %r: %s is not callable", name, ep.value)
             func = None
     _loaded[name] = func
-    return func
+    out: Method | None = func
+    return out
 
 
 def _plugin(name: str) -> Method | None:

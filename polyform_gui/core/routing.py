@@ -72,12 +72,16 @@ def _segment_gaps(a: np.ndarray, b: np.ndarray, obs: np.ndarray) -> np.ndarray:
     ao = obs[None, :, :] - a[:, None, :]
     t = np.clip((ao * ab[:, None, :]).sum(axis=2) / l2[:, None], 0.0, 1.0)
     closest = a[:, None, :] + t[:, :, None] * ab[:, None, :]
-    return libm.hypot(*(obs[None, :, :] - closest).transpose(2, 0, 1))
+    out: np.ndarray = libm.hypot(*(obs[None, :, :] - closest).transpose(2, 0, 1))
+    return out
 
 
 def _path_gap(path: Path, obs: np.ndarray) -> np.ndarray:
     pts = path.sample_xy(_SAMPLE)
-    return libm.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1]).min(0)
+    out: np.ndarray = libm.hypot(
+        pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1]
+    ).min(0)
+    return out
 
 
 def _allowed(start: Sequence[float], goal: Point, obs: np.ndarray, clear: float) -> np.ndarray:
@@ -85,7 +89,8 @@ def _allowed(start: Sequence[float], goal: Point, obs: np.ndarray, clear: float)
     goal is already closer (moving away from a too-close robot is always allowed)."""
     ds = libm.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
     dg = libm.hypot(obs[:, 0] - goal[0], obs[:, 1] - goal[1])
-    return np.minimum(clear, np.minimum(ds, dg)) - 1e-9
+    out: np.ndarray = np.minimum(clear, np.minimum(ds, dg)) - 1e-9
+    return out
 
 
 def _shortest_waypoints(
@@ -565,9 +570,10 @@ def _segment_segment_distance(s: np.ndarray, t: np.ndarray) -> np.ndarray:
     )
 
     def orient(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
-        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (
-            r[..., 0] - p[..., 0]
-        )
+        out: np.ndarray = (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (
+            q[..., 1] - p[..., 1]
+        ) * (r[..., 0] - p[..., 0])
+        return out
 
     p, q = s[:, None, :2], s[:, None, 2:]
     r, u = t[None, :, :2], t[None, :, 2:]

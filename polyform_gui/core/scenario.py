@@ -721,28 +721,48 @@ def _check_data_depth(data: Any) -> None:
             stack.extend((c, depth + 1) for c in children)
 
 
-_LONG_DIGITS = re.compile(rf"[0-9_]{{{MAX_DIGITS + 1},}}")
+_INT_LIMIT = re.compile(r"Exceeds the limit \((\d+) digits\) for integer string conversion")
+_LONG_DIGITS = re.compile(r"[0-9_]{4000,}")
 
 
-def _check_digit_runs(text: str) -> None:
-    # tomllib and PyYAML convert integers with int(), which refuses more than 4300 digits
-    # in words of its own; refuse any long digit run first, naming the line.
-    m = _LONG_DIGITS.search(text)
-    if m:
-        line = text.count("\n", 0, m.start()) + 1
-        raise ScenarioError(
-            "", None, f"line {line}: a number of {len(m.group())} digits is too large"
-        )
+def _refuse_int_limit(exc: ValueError, text: str) -> None:
+    """tomllib and PyYAML convert integers with int(), which refuses more than 4300
+    digits in words of its own: say it as a scenario error, naming the line of the first
+    run of digits that long (the parser stopped at a number, not at a string or a
+    comment, but the text is not tokenised again here to say which)."""
+    m = _INT_LIMIT.search(str(exc))
+    if m is None:
+        return
+    run = _LONG_DIGITS.search(text)
+    where = f"line {text.count(chr(10), 0, run.start()) + 1}: " if run else ""
+    raise ScenarioError(
+        "", None, f"{where}a number of more than {m.group(1)} digits is too large"
+    ) from None
+
+
+def _long_ints_kept(node: Any) -> Any:
+    """``node`` with every integer longer than `MAX_DIGITS` digits as a `_LongNumber`, as
+    JSON's parser leaves it, so the field's check names the field (only numbers count:
+    a long run of digits in a string or a comment is the string's business)."""
+    if isinstance(node, Mapping):
+        return {k: _long_ints_kept(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_long_ints_kept(v) for v in node]
+    if isinstance(node, int) and not isinstance(node, bool) and abs(node) >= 10**MAX_DIGITS:
+        return _LongNumber(str(node))
+    return node
 
 
 def _toml_loads(text: str) -> Any:
     import tomllib
 
-    _check_digit_runs(text)
     try:
-        return tomllib.loads(text)
+        return _long_ints_kept(tomllib.loads(text))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("", None, f"not valid TOML: {exc}") from None
+    except ValueError as exc:
+        _refuse_int_limit(exc, text)
+        raise
     except RecursionError:
         raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
 
@@ -761,9 +781,8 @@ def _yaml_loads(text: str) -> Any:
                 )
             return super().compose_node(parent, index)
 
-    _check_digit_runs(text)
     try:
-        return yaml.load(text, Loader=Loader)  # noqa: S506 - a SafeLoader subclass
+        return _long_ints_kept(yaml.load(text, Loader=Loader))  # noqa: S506 - SafeLoader
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         mark = getattr(exc, "problem_mark", None)
@@ -771,6 +790,9 @@ def _yaml_loads(text: str) -> Any:
         raise ScenarioError("", None, f"not valid YAML: {problem}{where}") from None
     except RecursionError:
         raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
+    except ValueError as exc:
+        _refuse_int_limit(exc, text)
+        raise
 
 
 def _without_none(node: Any) -> Any:
@@ -956,6 +978,22 @@ def default_scenario() -> Scenario:
     return validate(
         Scenario(leader=Pose(288.8, 278.3, deg(-71.0)), followers=followers, name="five followers")
     )
+
+
+def roomy_geometry(n_followers: int, robot_radius: float = 10.0) -> tuple[float, float]:
+    """(spread, arena side) with room for ``n_followers`` at random and their formation.
+
+    The spread keeps the density of the paper's seven followers in a 150 square,
+    ``150 sqrt((n + 1) / 8)`` for radius-10 robots (scaled with the radius); the side holds
+    that square with the default polygon (`formation.auto_radius`) centred anywhere in it,
+    with 30 to spare on each side, and is at least the default 500. The geometry of
+    ``benchmarks/scale.py``, and of Edit > Randomise's "grow the arena".
+    """
+    from .formation import auto_radius  # formation imports this module
+
+    spread = 150.0 * math.sqrt((n_followers + 1) / 8.0) * (robot_radius / 10.0)
+    side = max(500.0, 2.0 * (auto_radius(n_followers, robot_radius) + spread / 2.0) + 60.0)
+    return spread, side
 
 
 def random_scenario(

@@ -466,7 +466,8 @@ def load_schema(name: str) -> dict[str, Any]:
     from importlib import resources
 
     file = resources.files("polyform_gui").joinpath("schemas", f"{name}.schema.json")
-    return json.loads(file.read_text(encoding="utf-8"))
+    out: dict[str, Any] = json.loads(file.read_text(encoding="utf-8"))
+    return out
 
 
 # --------------------------------------------------------------------------- the data dictionary

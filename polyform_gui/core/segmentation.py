@@ -67,7 +67,8 @@ class Cluster:
 
 
 def _sigma(rng: ArrayLike, range_noise: float, range_floor: float) -> NDArray[np.float64]:
-    return range_noise * np.asarray(rng, dtype=float) + range_floor
+    out: NDArray[np.float64] = range_noise * np.asarray(rng, dtype=float) + range_floor
+    return out
 
 
 def _shortest_beam_centre(

@@ -85,7 +85,7 @@ from . import (
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
 from .estimation import Hits
-from .formation import ROTATION_STEPS, best_rotation, formation_goals
+from .formation import ROTATION_STEPS, best_rotation, fitting_goals
 from .guidance import make_polylines, polyline, replace_line
 from .lidar import Scan, measure, sweep_all, true_ranges
 from .obstacles import ObstacleField
@@ -185,7 +185,8 @@ def drain(gen: Generator[object, None, _T]) -> _T:
         try:
             next(gen)
         except StopIteration as stop:
-            return stop.value
+            value: _T = stop.value
+            return value
 
 
 _BLAS_LIMITED = False
@@ -217,9 +218,10 @@ def resolve_solver(n: int, method: str, solver: str) -> str:
 
 def cost_matrix(positions: np.ndarray, goals: np.ndarray) -> np.ndarray:
     """C[i, g]: distance from follower i to goal g (eq. 22)."""
-    return libm.hypot(
+    cost: np.ndarray = libm.hypot(
         positions[:, None, 0] - goals[None, :, 0], positions[:, None, 1] - goals[None, :, 1]
     )
+    return cost
 
 
 class _Clock:
@@ -261,7 +263,7 @@ def simulate_steps(
 
     arena = (scenario.arena.width, scenario.arena.height)
     true0 = scenario.poses()
-    goals = formation_goals(scenario)
+    goals = fitting_goals(scenario)
     yield ("scan", 0.0)
     field = ObstacleField.of(scenario.obstacles)
     fixed = _fixed_obstacles(scenario, field)
@@ -1091,7 +1093,7 @@ class _Execution:
             self.arrived_at[k] = np.nan
             self._reroute(t, int(k), leader, self.s.robot.turn_radius, "correction round")
             self.state[k] = MOVING
-        return back.size > 0
+        return bool(back.size > 0)
 
     def _contacts(self, t: float) -> None:
         """Contacts between robots, and with obstacles, that begin now (events); the

@@ -62,6 +62,17 @@ def _time(text: str) -> float:
     return value
 
 
+def _robot(text: str) -> int:
+    """A robot number: 0 (the leader) or a follower's 1, 2, ... (the scenario's count is
+    checked once it is loaded)."""
+    t = text.strip()
+    if not (t.isdigit() and len(t) <= 6):
+        raise argparse.ArgumentTypeError(
+            f"{text[:40]!r} is not a robot number: 0 (the leader) or 1, 2, ... (F1, F2, ...)"
+        )
+    return int(t)
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> typing.NoReturn:
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
@@ -117,7 +128,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     )
     parser.add_argument(
         "--select",
-        type=int,
+        type=_robot,
         metavar="ROBOT",
         help="select robot ROBOT (1 = F1) for the screenshot",
     )
@@ -153,7 +164,21 @@ def main(argv: list[str] | None = None) -> int:
     if args.install_desktop:
         from polyform_gui.desktop import install_desktop
 
-        for path in install_desktop():
+        try:
+            written = install_desktop()
+        except OSError as exc:
+            from polyform_gui.desktop import data_home
+
+            where = data_home()
+            source = "$XDG_DATA_HOME" if os.environ.get("XDG_DATA_HOME") else "the default"
+            print(
+                f"polyform-gui: error: --install-desktop: cannot write under {where} "
+                f"({source}): {exc.strerror or exc}"
+                + (f" ({exc.filename})" if exc.filename else ""),
+                file=sys.stderr,
+            )
+            return 1
+        for path in written:
             print(path)
         return 0
     batch = args.screenshot is not None or os.environ.get("POLYFORM_QUIT_AFTER_FIRST_FRAME") == "1"
@@ -202,11 +227,19 @@ def _check_batch_inputs(args: argparse.Namespace) -> str:
             return str(exc)
         if Path(args.screenshot).suffix.lower() != ".png":
             return f"--screenshot {args.screenshot}: must end in .png"
+    from polyform_gui.core.scenario import default_scenario
+
+    scenario = default_scenario()
     if args.scenario:
         try:
-            load(args.scenario)
+            scenario = load(args.scenario)
         except ScenarioError as exc:
             return f"cannot open {exc}" if exc.file else str(exc)
+    n = scenario.n_followers
+    if getattr(args, "select", None) is not None and args.select > n:
+        return (
+            f"--select {args.select}: the scenario has {n} followers; choose 0 (the leader) to {n}"
+        )
     return ""
 
 

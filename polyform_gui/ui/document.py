@@ -253,13 +253,13 @@ class Document(QObject):
         """Make the formation the ``points`` shape with these vertices (relative to the
         formation's centre, before its rotation), one per follower; `EditRefused` if the
         scenario would be invalid or its formation could not be set up."""
-        from polyform_gui.core.formation import FormationError, formation_goals
+        from polyform_gui.core.formation import FormationError, fitting_goals
 
         def make(s: Scenario) -> Scenario:
             spec = replace(s.formation, shape="points", points=tuple(points))
             new = sc.validate(replace(s, formation=spec))
             try:
-                formation_goals(new)
+                fitting_goals(new)
             except FormationError as exc:
                 raise EditRefused(robot_names(str(exc))) from None
             return new

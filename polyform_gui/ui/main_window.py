@@ -39,6 +39,8 @@ from .view_state import PHASES, ViewState
 if TYPE_CHECKING:
     from polyform_gui.core.run import Run
 
+GROW_ARENA_KEY = "randomise/growArena"  # Edit > Randomise remembers its "grow the arena"
+
 
 class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
     """Polyform's main window."""
@@ -378,13 +380,24 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         # The leader selected: Delete stays on, to say why the leader cannot go.
         self.act_delete.setEnabled(self.obstacle_editor.selected is not None or robot is not None)
 
-    def ask_randomise(self) -> tuple[int, float, int] | None:
-        """Followers, spread and seed for a random layout, or None (tests replace this)."""
+    def ask_randomise(self) -> tuple[int, float, int] | tuple[int, float, int, bool] | None:
+        """Followers, spread, seed and whether to grow the arena to fit, for a random
+        layout, or None if cancelled (tests replace this; a 3-tuple does not grow)."""
         from .panels.scenario import RandomiseDialog
 
-        dialog = RandomiseDialog(self.scenario_panel.randomise_settings(), self)
+        s = self.document.scenario
+        settings = QtCore.QSettings()
+        dialog = RandomiseDialog(
+            self.scenario_panel.randomise_settings(),
+            self,
+            arena=(s.arena.width, s.arena.height),
+            robot_radius=s.robot.radius,
+            grow=settings.value(GROW_ARENA_KEY, True, type=bool),
+        )
         ok = dialog.exec() == QtWidgets.QDialog.DialogCode.Accepted
-        values = dialog.values()
+        values = (*dialog.values(), dialog.grow.isChecked())
+        if ok:
+            settings.setValue(GROW_ARENA_KEY, values[3])
         dialog.deleteLater()
         return values if ok else None
 
@@ -392,11 +405,18 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         values = self.ask_randomise()
         if values is None:
             return False
-        done = self.scenario_panel.randomise(*values)
+        n, spread, seed = values[:3]
+        grow = bool(values[3]) if len(values) > 3 else False
+        arena = self.document.scenario.arena
+        done = self.scenario_panel.randomise(n, spread, seed, grow=grow)
         if done:
-            self._on_message(
-                f"Randomised: {values[0]} followers in {values[1]:.1f} cm, seed {values[2]}."
-            )
+            s = self.document.scenario
+            used = self.scenario_panel.randomise_settings()[1]
+            text = f"Randomised: {n} followers in {used:.1f} cm, seed {seed}"
+            if s.arena != arena:
+                text += f"; the arena grown to {s.arena.width:.0f} x {s.arena.height:.0f} cm"
+                self.zoom_to_arena()
+            self._on_message(text + ".")
         return done
 
     # ================================================================== running

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 from PySide6.QtCore import QObject, Signal
 
-from polyform_gui.core.formation import FormationError, formation_goals
+from polyform_gui.core.formation import FormationError, fitting_goals
 
 from .workers import Task
 
@@ -107,7 +107,7 @@ class Runner(QObject):
             self.message.emit("A simulation is already running (Esc cancels it).")
             return False
         try:
-            formation_goals(scenario)
+            fitting_goals(scenario)
         except FormationError as exc:
             self.error.emit("Cannot run", str(exc))
             return False

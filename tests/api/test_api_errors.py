@@ -7,9 +7,15 @@ import pickle
 import pytest
 
 from polyform_gui import api
-from polyform_gui.core import experiments, plugins, results, scenario
+from polyform_gui.core import experiments, formation, plugins, results, scenario
 
-KINDS = (api.ScenarioError, api.ExperimentError, api.PluginError, api.ResultsError)
+KINDS = (
+    api.ScenarioError,
+    api.ExperimentError,
+    api.PluginError,
+    api.ResultsError,
+    api.FormationError,
+)
 
 
 def test_every_kind_is_a_polyform_error_and_a_value_error() -> None:
@@ -20,6 +26,7 @@ def test_every_kind_is_a_polyform_error_and_a_value_error() -> None:
     assert experiments.ExperimentError is api.ExperimentError
     assert plugins.PluginError is api.PluginError
     assert results.ResultsError is api.ResultsError
+    assert formation.FormationError is api.FormationError
     assert {k.__name__ for k in KINDS} | {"PolyformError"} <= set(api.__all__)
 
 
@@ -29,6 +36,7 @@ def test_they_survive_pickling_whole() -> None:
         api.ExperimentError("robots: 0 is not a number of followers (>= 1)"),
         api.PluginError("method x failed: ZeroDivisionError: division by zero"),
         api.ResultsError("a.csv: line 3: success: must be true or false (got 'maybe')"),
+        api.FormationError("formation: vertex 1 at (847.0, 123.7) leaves the arena (500 x 500)"),
     ):
         back = pickle.loads(pickle.dumps(err))
         assert type(back) is type(err) and str(back) == str(err)
@@ -56,3 +64,12 @@ def test_a_bad_pose_and_a_bad_results_file_are_polyform_errors(tmp_path) -> None
     bad.write_text("a,b\n1,2\n", encoding="utf-8")
     with pytest.raises(api.ResultsError, match=r"x\.csv: line 1: not an experiment CSV"):
         api.read_experiment(bad)
+
+
+def test_a_formation_that_cannot_be_set_up_is_a_polyform_error() -> None:
+    s = api.make_scenario((250, 250), [(200, 200), (300, 300)])
+    far = api.make_scenario((20, 20), [(200, 200), (300, 300)])  # the polygon leaves the arena
+    api.simulate(s)  # fits
+    with pytest.raises(api.PolyformError, match="leaves the arena") as err:
+        api.simulate(far)
+    assert isinstance(err.value, api.FormationError)

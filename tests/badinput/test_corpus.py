@@ -373,9 +373,65 @@ TEXT_FORMATS = [
     ("yaml-deep", "bad.yaml", "a: " + "[" * 5000 + "]" * 5000, "nested deeper"),
     ("yaml-nan", "bad.yaml", YAML.replace("width: 500.0", "width: .nan"), "finite"),
     ("yaml-list", "bad.yaml", "- 1\n- 2\n", "must be a JSON object"),
+    # Only numbers are checked for length: the field a long one is given is named.
+    (
+        "toml-width-huge",
+        "bad.toml",
+        TOML.replace("width = 500.0", "width = 1" + "0" * 59),
+        "arena.width",
+    ),
+    ("yaml-seed-45", "bad.yaml", YAML.replace("seed: 0", "seed: " + "4" * 45), "seed"),
+    ("yaml-seed-5000", "bad.yaml", YAML.replace("seed: 0", "seed: " + "4" * 5000), "digits"),
+    (
+        "toml-seed-underscores",
+        "bad.toml",
+        TOML.replace("seed = 0", "seed = 1" + "_000" * 20),
+        "seed",
+    ),
 ]
 for cid, name, text, why in TEXT_FORMATS:
     case(f"format-{cid}", ["run", f"{{dir}}/{name}"], [name, why], _write(name, text))
+
+
+def _ringed_text(rotation: str) -> str:
+    """Five followers whose polygon (radius 60 round the leader) eight discs of radius 25,
+    60 from the leader, ring all round: no rotation keeps every vertex clear."""
+    import math
+
+    from polyform_gui.core.obstacles import CircleObstacle
+
+    base = sc.default_scenario()
+    at = [
+        (250 + 60 * math.cos(math.radians(45 * k)), 250 + 60 * math.sin(math.radians(45 * k)))
+        for k in range(8)
+    ]
+    far = [
+        (250 + 150 * math.cos(math.radians(72 * k)), 250 + 150 * math.sin(math.radians(72 * k)))
+        for k in range(5)
+    ]
+    s = replace(
+        base,
+        leader=sc.Pose(250.0, 250.0, 0.0),
+        followers=tuple(sc.Pose(x, y, 0.0) for x, y in far),
+        obstacles=tuple(CircleObstacle(x, y, 25.0) for x, y in at),
+        formation=replace(base.formation, rotation=rotation),
+    )
+    return sc.dumps(s)
+
+
+# A vertex on an obstacle: the fix offered is one not already taken.
+case(
+    "formation-ringed-best",
+    ["run", "{dir}/r.json"],
+    ["none of the 72 rotations", "move the centre"],
+    _write("r.json", _ringed_text("best")),
+)
+case(
+    "formation-ringed-fixed",
+    ["run", "{dir}/r.json"],
+    ["obstacles[0]", 'set formation.rotation = "best"'],
+    _write("r.json", _ringed_text("fixed")),
+)
 
 # 4. `run` arguments and outputs.
 LONG = "1" * 5000
@@ -997,8 +1053,28 @@ APP = [
     ("shot-nodir", ["--screenshot", "{dir}/no/s.png"], ["--screenshot", "does not exist"]),
     ("shot-folder", ["--screenshot", "{dir}/adir.png"], ["--screenshot", "folder"]),
     ("shot-empty", ["--screenshot", ""], ["--screenshot"]),
+    # A robot to select that the scenario has: 0 (the leader) to its number of followers.
+    (
+        "select-past",
+        ["--screenshot", "{dir}/s.png", "--select", "99"],
+        ["--select 99", "5 followers"],
+    ),
+    ("select-neg", ["--screenshot", "{dir}/s.png", "--select=-3"], ["--select", "'-3'"]),
+    ("select-huge", ["--screenshot", "{dir}/s.png", "--select", "9" * 20], ["--select", "9" * 20]),
+    ("select-word", ["--screenshot", "{dir}/s.png", "--select", "F2"], ["--select", "'F2'"]),
+    ("select-float", ["--screenshot", "{dir}/s.png", "--select", "1.5"], ["--select", "'1.5'"]),
+    (
+        "select-past-file",
+        ["{dir}/five.json", "--screenshot", "{dir}/s.png", "--select", "6"],
+        ["--select 6", "5 followers"],
+    ),
 ]
-app_setup = _setups(bad_base, lambda d: (d / "adir").mkdir(), lambda d: (d / "adir.png").mkdir())
+app_setup = _setups(
+    bad_base,
+    lambda d: (d / "adir").mkdir(),
+    lambda d: (d / "adir.png").mkdir(),
+    _write("five.json", sc.dumps(sc.default_scenario())),
+)
 for cid, argv, words in APP:
     case(f"app-{cid}", ["@app", *argv], words, app_setup)
 case(

@@ -283,3 +283,41 @@ def test_file_errors_name_the_file_then_the_field(tmp_path) -> None:
         S.load(p)
     assert str(info.value).startswith(f"{p}: lidar.step_deg: must be a number")
     assert info.value.path == "lidar.step_deg" and info.value.file == str(p)
+
+
+@pytest.mark.parametrize("fmt", ["toml", "yaml"])
+def test_long_runs_of_digits_in_strings_and_comments_are_the_strings_business(fmt) -> None:
+    text = S.dumps(S.default_scenario(), fmt)
+    name = "a" + "_" * 45 + "1" * 60  # a name may hold any run of digits and underscores
+    comment = "# " + "9" * 5000 + "\n"
+    if fmt == "toml":
+        text = comment + text.replace('name = "five followers"', f'name = "{name}"')
+    else:
+        text = comment + text.replace("name: five followers", f"name: '{name}'")
+    assert S.loads(text, fmt).name == name
+
+
+@pytest.mark.parametrize("fmt", ["toml", "yaml"])
+@pytest.mark.parametrize(("field", "digits"), [("seed", 45), ("arena.width", 400), ("seed", 4000)])
+def test_a_number_too_long_names_its_field(fmt, field, digits) -> None:
+    text = S.dumps(S.default_scenario(), fmt)
+    big = "1" + "0" * (digits - 1)
+    key, old = {"seed": ("seed", "0"), "arena.width": ("width", "500.0")}[field]
+    sep = " = " if fmt == "toml" else ": "
+    assert f"{key}{sep}{old}" in text
+    text = text.replace(f"{key}{sep}{old}", f"{key}{sep}{big}", 1)
+    with pytest.raises(S.ScenarioError) as err:
+        S.loads(text, fmt)
+    assert err.value.path == field
+    assert f"{digits} digits" in str(err.value)
+
+
+@pytest.mark.parametrize("fmt", ["toml", "yaml"])
+def test_a_number_past_pythons_limit_is_refused_with_its_line(fmt) -> None:
+    text = S.dumps(S.default_scenario(), fmt)
+    sep = " = " if fmt == "toml" else ": "
+    lines = text.splitlines()
+    line = next(i for i, t in enumerate(lines) if t.startswith(f"seed{sep}")) + 1
+    text = text.replace(f"seed{sep}0", f"seed{sep}" + "7" * 5000, 1)
+    with pytest.raises(S.ScenarioError, match=rf"line {line}: a number of more than \d+ digits"):
+        S.loads(text, fmt)

@@ -148,3 +148,23 @@ def test_exec_lines_quote_paths_as_the_desktop_spec_says() -> None:
     # "$" is escaped for the Exec parser (\$) and that backslash for the file (\\$).
     assert exec_quote("/opt/$x/polyform-gui") == '"/opt/\\\\$x/polyform-gui"'
     assert 'Exec="/home/a b/polyform-gui" %f' in desktop_entry("/home/a b/polyform-gui")
+
+
+def test_install_desktop_under_a_file_says_where_and_why(tmp_path) -> None:
+    blocker = tmp_path / "data"
+    blocker.write_text("not a folder", encoding="utf-8")
+    env = {**os.environ, "XDG_DATA_HOME": str(blocker)}
+    bindir = Path(sys.executable).parent
+    proc = subprocess.run(
+        [shutil.which("polyform-gui", path=str(bindir)) or "polyform-gui", "--install-desktop"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+        check=False,
+    )
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
+    assert str(blocker) in proc.stderr and "XDG_DATA_HOME" in proc.stderr
+    assert "Not a directory" in proc.stderr
+    assert blocker.read_text(encoding="utf-8") == "not a folder"

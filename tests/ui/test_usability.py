@@ -129,3 +129,50 @@ def test_a_refused_drag_is_marked_and_said_plainly(window, arena_mouse) -> None:
     assert "F1" in message and "L" in message and "overlaps" in message
     assert "followers[" not in message and "got" not in message
     assert not re.search(r"\d+\.\d{2,}", message)  # no 275.1456453949388
+
+
+def test_randomise_grows_the_arena_to_hold_a_hundred_followers_and_their_polygon(
+    window,
+) -> None:
+    import math
+
+    before = window.document.scenario
+    window.ask_randomise = lambda: (100, 150.0, 3, True)
+    window.act_randomise.trigger()
+    s = window.document.scenario
+    assert s.n_followers == 100
+    side = min(s.arena.width, s.arena.height)
+    # The default polygon of 100 vertices, 2.5 robot diameters apart, by hand:
+    radius = 2.5 * 2 * s.robot.radius / (2 * math.sin(math.pi / 100))
+    # It fits around the leader, and every robot is inside the arena.
+    assert s.leader.x - radius >= 0 and s.leader.x + radius <= s.arena.width
+    assert s.leader.y - radius >= 0 and s.leader.y + radius <= s.arena.height
+    for p in (s.leader, *s.followers):
+        assert s.robot.radius <= p.x <= s.arena.width - s.robot.radius
+        assert s.robot.radius <= p.y <= s.arena.height - s.robot.radius
+    assert side > 2 * radius
+    assert "arena grown to" in window.statusBar().currentMessage()
+    assert not window.scenario_panel.error.text()  # nothing refused
+    # One undoable step gives back the arena and the robots.
+    window.document.undo_stack.undo()
+    assert window.document.scenario == before
+
+
+def test_randomise_without_growing_refuses_a_crowd_the_arena_cannot_hold(window) -> None:
+    before = window.document.scenario
+    window.ask_randomise = lambda: (100, 300.0, 3, False)
+    window.act_randomise.trigger()
+    assert window.document.scenario == before
+    assert "spread" in window.statusBar().currentMessage()
+
+
+def test_the_randomise_dialog_says_what_growing_will_use(window, qtbot) -> None:
+    from polyform_gui.ui.panels.scenario import RandomiseDialog
+
+    dialog = RandomiseDialog((5, 150.0, 0), window, arena=(500.0, 500.0), grow=True)
+    qtbot.addWidget(dialog)
+    assert not dialog.hint.text()  # five followers fit as they are
+    dialog.n.setValue(100)
+    assert "arena" in dialog.hint.text() and "spread" in dialog.hint.text()
+    dialog.grow.setChecked(False)
+    assert "need about" in dialog.hint.text()

@@ -3,7 +3,8 @@
 The leader is drawn dark (slate). Followers take a qualitative palette of 24 colours:
 Okabe-Ito's first (colour-blind safe) and then colours picked one by one as far as
 possible, in CIELAB, from every colour already taken, the leader and the arena; the
-nearest two are about 26 Delta-E apart. Past 24 the palette cycles with a lighter tint.
+nearest two are about 26 Delta-E apart. Past 24 the palette cycles, each cycle a darker
+or lighter shade (polyform_gui/colours.py), never paler than the palest of the 24.
 Methods have their own scheme (polyform_gui/colours.py, shared with `polyform figure`),
 dark or grey, away from every robot colour, so a chart of methods never reads as a chart
 of robots.
@@ -13,38 +14,15 @@ from __future__ import annotations
 
 from PySide6 import QtGui
 
-# The method scheme lives outside the Qt side, for `polyform figure`; re-exported here.
+# The method and robot schemes live outside the Qt side, for `polyform figure` and the
+# notebook pictures; re-exported here.
+from polyform_gui.colours import FOLLOWERS as FOLLOWERS
+from polyform_gui.colours import LEADER as LEADER
 from polyform_gui.colours import METHODS as METHODS
 from polyform_gui.colours import OTHER_METHOD as OTHER_METHOD
 from polyform_gui.colours import method_hex as method_hex
+from polyform_gui.colours import robot_hex as robot_hex
 
-LEADER = "#2b2d42"
-FOLLOWERS = (
-    "#0072b2",  # blue
-    "#e69f00",  # orange
-    "#009e73",  # bluish green
-    "#cc79a7",  # reddish purple
-    "#56b4e9",  # sky blue
-    "#d55e00",  # vermillion
-    "#7a5195",  # violet
-    "#8c6d1f",  # ochre
-    "#93c62f",
-    "#e42750",
-    "#2e70f0",
-    "#cf6eec",
-    "#dc248f",
-    "#f1a28e",
-    "#aabe7d",
-    "#2c6606",
-    "#8c443f",
-    "#06d16d",
-    "#4ac7cb",
-    "#baaeee",
-    "#6f3cb8",
-    "#c3ba0e",
-    "#b11909",
-    "#a5255b",
-)
 METHOD_SYMBOLS = {
     "least-power": "o",
     "minimum-time": "s",
@@ -62,16 +40,6 @@ NOT_LOCALISED = "#d62828"
 # robot colour and from the formation's grey (which is only ever an outline).
 OBSTACLE = "#495057"
 OBSTACLE_FILL_ALPHA = 70  # of the edge colour, over the arena's near-white
-
-
-def robot_hex(i: int) -> str:
-    """Hex colour of robot ``i`` (0 = leader, 1..N followers)."""
-    if i <= 0:
-        return LEADER
-    cycle, k = divmod(i - 1, len(FOLLOWERS))
-    if cycle == 0:
-        return FOLLOWERS[k]
-    return QtGui.QColor(FOLLOWERS[k]).lighter(100 + 25 * cycle).name()
 
 
 def robot_colour(i: int, alpha: int = 255) -> QtGui.QColor:

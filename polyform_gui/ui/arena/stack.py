@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from PySide6 import QtCore, QtGui, QtWidgets
 
-from polyform_gui.core.formation import FormationError, formation_goals
+from polyform_gui.core.formation import FormationError, fitting_goals
 
 from ..view_state import PHASES
 from .beams import BeamsLayer
@@ -290,7 +290,7 @@ class ArenaStack:
         if scenario is None:
             return
         try:
-            goals = formation_goals(scenario)
+            goals = fitting_goals(scenario)
         except FormationError:
             goals = None
         self.goals.set_goals(goals, scenario.robot.radius, preview=True)

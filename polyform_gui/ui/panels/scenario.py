@@ -9,7 +9,7 @@ reported under the form and the widget goes back to the document's value.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -21,10 +21,10 @@ from polyform_gui.core.formation import (
     FormationError,
     auto_radius,
     auto_spacing,
-    formation_goals,
+    fitting_goals,
 )
 from polyform_gui.core.plugins import method_names
-from polyform_gui.core.scenario import Scenario, ScenarioError
+from polyform_gui.core.scenario import Scenario, ScenarioError, roomy_geometry
 
 from ..document import Document
 from .checked import CheckedSpinBox
@@ -532,13 +532,24 @@ class ScenarioPanel(QtWidgets.QWidget):
             int(round(self.random_seed.value())),
         )
 
-    def randomise(self, n: int, spread: float, seed: int) -> bool:
-        """Replace the robots by a random layout (one undoable step); False if refused."""
+    def randomise(self, n: int, spread: float, seed: int, *, grow: bool = False) -> bool:
+        """Replace the robots by a random layout (one undoable step); False if refused.
+
+        ``grow``: first make the spread and the arena at least `roomy_geometry`'s for
+        ``n`` followers (never smaller than they are), in the same undoable step.
+        """
+        arena = None
+        if grow:
+            room, side = roomy_geometry(n, self._document.scenario.robot.radius)
+            spread = max(spread, room)
+            a = self._document.scenario.arena
+            if side > min(a.width, a.height):
+                arena = replace(a, width=max(a.width, side), height=max(a.height, side))
         for spin, value in ((self.random_n, n), (self.random_spread, spread)):
             spin.setValue(value)
         self.random_seed.setValue(seed)
         before = self._document.scenario
-        self._on_randomise()
+        self._randomise_in(arena)
         return self._document.scenario is not before
 
     # ------------------------------------------------------------------ document → widgets
@@ -603,7 +614,7 @@ class ScenarioPanel(QtWidgets.QWidget):
         finally:
             del blockers
         try:
-            formation_goals(scenario)
+            fitting_goals(scenario)
             self.formation_note.setText("")
         except FormationError as exc:
             self.formation_note.setText(str(exc))
@@ -660,7 +671,7 @@ class ScenarioPanel(QtWidgets.QWidget):
             return
         # No points yet: start from the vertices on show, relative to the centre.
         try:
-            goals = formation_goals(current)
+            goals = fitting_goals(current)
         except FormationError as exc:
             self._refuse(str(exc))
             return
@@ -690,15 +701,20 @@ class ScenarioPanel(QtWidgets.QWidget):
         self._on_value("formation.centre", centre, "formation.centre")
 
     def _on_randomise(self) -> None:
+        self._randomise_in(None)
+
+    def _randomise_in(self, arena: sc.Arena | None) -> None:
+        """The Randomise group's layout, in ``arena`` (default: the scenario's)."""
         if not all(self._checked(s) for s in (self.random_n, self.random_spread, self.random_seed)):
             return
         rng = np.random.default_rng(int(round(self.random_seed.value())))
+        base = self._document.scenario
         try:
             new = sc.random_scenario(
                 int(round(self.random_n.value())),
                 float(self.random_spread.value()),
                 rng,
-                base=self._document.scenario,
+                base=base if arena is None else replace(base, arena=arena),
             )
         except ScenarioError as exc:
             self._refuse(str(exc))
@@ -732,7 +748,15 @@ def obstacle_counts(obstacles: tuple[Any, ...]) -> str:
 class RandomiseDialog(QtWidgets.QDialog):
     """Edit ▸ Randomise…: followers, spread and seed of a new random layout."""
 
-    def __init__(self, settings: tuple[int, float, int], parent: QtWidgets.QWidget | None = None):
+    def __init__(
+        self,
+        settings: tuple[int, float, int],
+        parent: QtWidgets.QWidget | None = None,
+        *,
+        arena: tuple[float, float] = (500.0, 500.0),
+        robot_radius: float = 10.0,
+        grow: bool = True,
+    ):
         super().__init__(parent)
         self.setWindowTitle("Randomise the robots")
         n, spread, seed = settings
@@ -751,10 +775,27 @@ class RandomiseDialog(QtWidgets.QDialog):
         self.seed.setRange(0, 2**31 - 1)
         self.seed.setValue(seed)
         self.seed.setToolTip("Seed of the layout; the same seed gives the same layout.")
+        self.grow = QtWidgets.QCheckBox("&Grow the arena and spread to fit")
+        self.grow.setChecked(grow)
+        self.grow.setToolTip(
+            "Make the arena, and the spread, at least as large as the followers and their "
+            "formation need (the paper's density of seven followers in a 150 square, the "
+            "default polygon around the leader); they are never made smaller."
+        )
+        self.hint = QtWidgets.QLabel()
+        self.hint.setWordWrap(True)
         form = QtWidgets.QFormLayout(self)
         form.addRow("&Followers", self.n)
         form.addRow("S&pread", self.spread)
         form.addRow("&Seed", self.seed)
+        form.addRow(self.grow)
+        form.addRow(self.hint)
+        self._arena = arena
+        self._robot_radius = robot_radius
+        for w in (self.n, self.spread):
+            w.valueChanged.connect(self._update_hint)
+        self.grow.toggled.connect(self._update_hint)
+        self._update_hint()
         buttons = QtWidgets.QDialogButtonBox(
             QtWidgets.QDialogButtonBox.StandardButton.Ok
             | QtWidgets.QDialogButtonBox.StandardButton.Cancel
@@ -768,3 +809,21 @@ class RandomiseDialog(QtWidgets.QDialog):
     def values(self) -> tuple[int, float, int]:
         """(followers, spread, seed) as chosen."""
         return int(self.n.value()), float(self.spread.value()), int(self.seed.value())
+
+    def _update_hint(self) -> None:
+        spread, side = roomy_geometry(int(self.n.value()), self._robot_radius)
+        w, h = self._arena
+        if self.grow.isChecked():
+            grown = [f"spread {spread:.0f} cm"] if spread > self.spread.value() else []
+            if side > min(w, h):
+                grown.append(f"arena {max(w, side):.0f} x {max(h, side):.0f} cm")
+            text = f"Will use {' and '.join(grown)}." if grown else ""
+        elif side > min(w, h) or spread > self.spread.value():
+            text = (
+                f"{int(self.n.value())} followers and their formation need about a "
+                f"{side:.0f} cm arena and a {spread:.0f} cm spread."
+            )
+        else:
+            text = ""
+        self.hint.setText(text)
+        self.hint.setVisible(bool(text))
