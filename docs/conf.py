@@ -16,7 +16,7 @@ copyright = "The Polyform developers, MIT licence"
 version = release = __version__
 
 extensions = [
-    "myst_parser",
+    "myst_nb",  # MyST Markdown, and the tutorials executed as notebooks
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.napoleon",
@@ -24,7 +24,8 @@ extensions = [
     "polyform_reference",
 ]
 
-source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+# .rst first: autosummary names the pages it generates with the first suffix.
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb"}
 root_doc = "index"
 exclude_patterns = [
     "_build",
@@ -37,6 +38,13 @@ exclude_patterns = [
 ]
 
 # --------------------------------------------------------------------------- MyST
+# The tutorials (tutorials/*.md, MyST notebooks) run afresh at every build, in the
+# environment building the manual; an error in a cell fails the build.
+nb_execution_mode = "force"
+nb_execution_timeout = 300
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+nb_merge_streams = True
 myst_enable_extensions = ["colon_fence", "deflist", "dollarmath"]
 myst_heading_anchors = 3
 
