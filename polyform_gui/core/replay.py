@@ -631,6 +631,12 @@ def read_logs_steps(
             raise ScanError(os.fspath(p), "", f"is given twice (also as {seen[key]})")
         seen[key] = os.fspath(p)
         streams += read_log(p, spec, max_sweeps)
+    return label_streams(streams)
+
+
+def label_streams(streams: Sequence[Stream]) -> list[Stream]:
+    """The streams, each labelled with its source name: its topic or robot name where no
+    other stream has the same, else ``FILE:NAME``; a CSV's (no name) is its file."""
     count: dict[str, int] = {}
     for s in streams:
         count[s.name or s.file] = count.get(s.name or s.file, 0) + 1
@@ -1038,6 +1044,14 @@ def placed_scans(
         Scan(s.angles, s.ranges, s.target, (float(p[0]), float(p[1]), float(p[2])))
         for s, p in zip(rep.scans.scans, poses, strict=True)
     )
+
+
+def is_replayed(run: Any) -> bool:
+    """Whether ``run``'s sweeps are real ones (`placed_scans` of a replay): their returns
+    are marked `REAL_RETURN`, where a simulated sweep names what each beam hit. Such a
+    run has no ground truth for its estimates."""
+    scans = getattr(run, "scans", None) or ()
+    return any(bool(np.any(np.asarray(s.target) == REAL_RETURN)) for s in scans)
 
 
 def _why_not(
