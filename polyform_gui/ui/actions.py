@@ -54,6 +54,7 @@ class ActionSpec:
 ACTIONS: tuple[ActionSpec, ...] = (
     ActionSpec("new", "&New", "new_document", (Key.New,), "Start again from the built-in scenario.", icon=Px.SP_FileIcon),
     ActionSpec("open", "&Open…", "open_dialog", (Key.Open,), "Open a scenario file.", icon=Px.SP_DialogOpenButton),
+    ActionSpec("open_scans", "Open s&cans…", "open_scans_dialog", ("Ctrl+Shift+O",), "Replay real LIDAR logs (ROS bags, RPLIDAR CSV, scan JSON) through the leader's localisation."),
     ActionSpec("save", "&Save", "save", (Key.Save,), "Save the scenario.", icon=Px.SP_DialogSaveButton),
     ActionSpec("save_as", "Save &As…", "save_as", ("Ctrl+Shift+S",), "Save the scenario under a new name."),
     ActionSpec("export_report", "Report &JSON…", "export_report", tip="The run's full report as JSON."),
@@ -97,6 +98,7 @@ MENUS: tuple[tuple[str, tuple[MenuItem, ...]], ...] = (
             "open",
             "@recent",
             "@samples",
+            "open_scans",
             "save",
             "save_as",
             "-",

@@ -34,6 +34,7 @@ from .panels.scenario import ScenarioPanel
 from .panels.timeline import TimelinePanel
 from .phases import PhaseCommands
 from .runner import Runner, run_summary
+from .scans import ScanCommands
 from .view_state import PHASES, ViewState
 
 if TYPE_CHECKING:
@@ -42,7 +43,7 @@ if TYPE_CHECKING:
 GROW_ARENA_KEY = "randomise/growArena"  # Edit > Randomise remembers its "grow the arena"
 
 
-class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
+class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindow):
     """Polyform's main window."""
 
     runFinished = Signal(object)
@@ -264,6 +265,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.cancel_button = QtWidgets.QToolButton()
         self.cancel_button.setDefaultAction(self.act_cancel)
         self.cancel_button.hide()
+        self._build_replay_label()
         status.addPermanentWidget(self.progress)
         status.addPermanentWidget(self.cancel_button)
         status.addPermanentWidget(self.cursor_label)
@@ -441,6 +443,7 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.cancel_button.setVisible(running)
         self.act_run_all.setEnabled(not running)
         self.act_compare.setEnabled(not running)
+        self.act_open_scans.setEnabled(not running)
         if running:
             self.progress.setValue(0)
             self.progress.setFormat("starting…")
@@ -454,6 +457,9 @@ class MainWindow(FileCommands, PhaseCommands, QtWidgets.QMainWindow):
         self.show_error(title, text)
 
     def _on_runner_finished(self, kind: str, result: object, phase: str, play: bool) -> None:
+        if kind == "replay":
+            self._on_replay_finished(result)
+            return
         scenario = self.document.scenario
         if kind == "compare":
             runs = dict(result)  # type: ignore[call-overload]

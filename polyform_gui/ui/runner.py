@@ -78,6 +78,17 @@ class Runner(QObject):
         scenario = self.document.scenario
         return self._start("compare", scenario, lambda: compare_methods(scenario), "execute", play)
 
+    def replay(self, factory: Callable[[], Any], phase: str = "localise") -> bool:
+        """Read and replay real scans (File > Open scans): ``factory`` makes the generator;
+        its result goes to ``finished`` as kind "replay", for whatever document is open
+        then. False if it did not start."""
+        if self.task.running:
+            self.message.emit("A simulation is already running (Esc cancels it).")
+            return False
+        self._kind, self._scenario, self._phase, self._play = "replay", None, phase, False
+        self.task.start(factory)
+        return True
+
     def show_when_done(self, phase: str, *, play: bool = False) -> bool:
         """Show ``phase`` once there is a run: after the running task, or after a new run."""
         if self.task.running:
@@ -118,17 +129,21 @@ class Runner(QObject):
     def _on_finished(self, result: object) -> None:
         scenario, self._scenario = self._scenario, None
         phase, self._phase = self._phase or "execute", None
-        if scenario != self.document.scenario:
+        if self._kind != "replay" and scenario != self.document.scenario:
             self.message.emit("The scenario changed during the run; its result was dropped.")
             return
         self.finished.emit(self._kind, result, phase, self._play)
 
     def _on_failed(self, message: str) -> None:
         self._phase, self._scenario = None, None
-        self.error.emit("Simulation failed", message)
-        self.message.emit(f"Simulation failed: {message}")
+        title = "Cannot open scans" if self._kind == "replay" else "Simulation failed"
+        self.error.emit(title, message)
+        self.message.emit(f"{title}: {message}")
         self.failed.emit(message)
 
     def _on_cancelled(self) -> None:
         self._phase, self._scenario = None, None
-        self.message.emit("Simulation cancelled.")
+        if self._kind == "replay":
+            self.message.emit("Opening the scans cancelled; the document is unchanged.")
+        else:
+            self.message.emit("Simulation cancelled.")

@@ -19,11 +19,12 @@ def menu_texts(window: MainWindow, title: str) -> list[str]:
 
 
 def test_menus_have_the_expected_entries(window: MainWindow) -> None:
-    assert menu_texts(window, "File")[:6] == [
+    assert menu_texts(window, "File")[:7] == [
         "New",
         "Open…",
         "Open Recent",
         "Open Sample",
+        "Open scans…",
         "Save",
         "Save As…",
     ]

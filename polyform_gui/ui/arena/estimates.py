@@ -3,7 +3,8 @@
 Each localised follower gets a ghost disc at the estimated position (translucent fill,
 dashed outline of the robot's radius), a heading tick, a thin line from the true centre
 to the estimate and a label with the position and heading errors. A follower the leader
-could not place is marked with a red ring and "not localised".
+could not place is marked with a red ring and "not localised". Real sweeps (a replayed
+log) have no truth: their labels give the estimate's sigma, and no error line is drawn.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui
+
+from polyform_gui.core.replay import is_replayed
 
 from .discs import MIN_ROBOT_PX, UnitDiscs
 from .labels import LabelsItem
@@ -121,6 +124,9 @@ class EstimatesLayer(Layer):
             return
         r = robot_radius(run)
         truth = true_start_poses(run)
+        # Real sweeps (File > Open scans) have no truth: their labels give the estimate's
+        # spread (sigma) instead of an error.
+        real = is_replayed(run)
         est_xy, est_th, est_ids, missing_ids = [], [], [], []
         for k, est in enumerate(run.localization.estimates):
             i = k + 1
@@ -146,7 +152,7 @@ class EstimatesLayer(Layer):
         heads = np.stack([xy, tips], axis=1).reshape(-1, 2)
         self.headings.setData(heads[:, 0], heads[:, 1], connect="pairs")
         ids = np.array(est_ids, dtype=int)
-        errs = np.stack([truth[ids, :2], xy], axis=1).reshape(-1, 2)
+        errs = np.stack([xy if real else truth[ids, :2], xy], axis=1).reshape(-1, 2)
         self.errors.setData(errs[:, 0], errs[:, 1], connect="pairs")
         miss = truth[np.array(missing_ids, dtype=int), :2] if missing_ids else np.empty((0, 2))
         self.missing.setData(pos=miss, size=self.missing.set_units_size(2.6 * r))
@@ -157,6 +163,12 @@ class EstimatesLayer(Layer):
                 texts.append(f"{robot_label(i)} not localised")
                 colours.append(QtGui.QColor(NOT_LOCALISED))
                 anchors.append(truth[i, :2])
+            elif real:
+                res = run.localization.estimates[i - 1].residual
+                sigma = f"σ {res:.2f} cm" if math.isfinite(res) else "one sighting"
+                texts.append(f"{robot_label(i)} {sigma}")
+                colours.append(robot_colour(i).darker(130))
+                anchors.append(xy[est_ids.index(i)])
             else:
                 texts.append(f"{robot_label(i)} {d:.2f} cm / {deg:.1f}°")
                 colours.append(robot_colour(i).darker(130))

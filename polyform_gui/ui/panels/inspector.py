@@ -17,6 +17,7 @@ import numpy as np
 from PySide6 import QtCore, QtWidgets
 from PySide6.QtCore import Signal
 
+from polyform_gui.core.replay import is_replayed
 from polyform_gui.core.scenario import Pose
 
 from ..arena.palette import robot_hex, robot_label
@@ -231,7 +232,10 @@ class InspectorPanel(QtWidgets.QWidget):
             for key in ("start", "end", "state", "replans"):
                 self.facts[key].setText("—")
         else:
-            self.facts["start"].setText(pose_error(result.true_pose, result.estimated_pose))
+            start = pose_error(result.true_pose, result.estimated_pose)
+            if is_replayed(run):  # real sweeps: no truth to measure the estimate against
+                start = "— (real scans: no truth)"
+            self.facts["start"].setText(start)
             self.facts["end"].setText(pose_error(result.final_pose, result.final_estimate))
             self.facts["state"].setText(result.state or "—")
             self.facts["replans"].setText(str(result.replans))

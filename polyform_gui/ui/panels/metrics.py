@@ -14,6 +14,8 @@ import numpy as np
 import pyqtgraph as pg
 from PySide6 import QtCore, QtGui, QtWidgets
 
+from polyform_gui.core.replay import is_replayed
+
 from ..arena.palette import COLLISION, method_hex, robot_label
 from ..figures import placeholder
 
@@ -69,6 +71,9 @@ SUMMARY_ROWS: tuple[tuple[str, Callable[[Any], str]], ...] = (
     ("sum cost (eq. 24)", lambda r: fmt(r.metrics.sum_cost, 2, " cm")),
     ("max cost (eq. 37)", lambda r: fmt(r.metrics.max_cost, 2, " cm")),
 )
+
+# the rows that compare the leader's first estimates with the truth
+TRUTH_ROWS = ("localisation error mean", "localisation error max", "heading error mean")
 
 FOLLOWER_COLUMNS = ("robot", "goal", "path length", "arrival", "waits", "estimate error")
 
@@ -196,8 +201,12 @@ class MetricsPanel(QtWidgets.QWidget):
         self.summary.blockSignals(True)
         self.followers.blockSignals(True)
         try:
-            for row, (_label, read) in enumerate(SUMMARY_ROWS):
+            # real sweeps (File > Open scans) have no truth to measure an estimate against
+            real = run is not None and is_replayed(run)
+            for row, (label, read) in enumerate(SUMMARY_ROWS):
                 text = DASH if run is None else read(run)
+                if real and label in TRUTH_ROWS:
+                    text = f"{DASH} (real scans)"
                 it = _item(text, right=row > 1)
                 if row == 0 and run is not None:
                     colour = "#1b7f3b" if run.metrics.success else COLLISION
@@ -216,7 +225,7 @@ class MetricsPanel(QtWidgets.QWidget):
                     fmt(f.path_length, 1, " cm"),
                     fmt(f.arrival_time, 2, " s"),
                     fmt(int(f.waits)),
-                    DASH if f.estimated_pose is None else fmt(_estimate_error(f), 2, " cm"),
+                    DASH if f.estimated_pose is None or real else fmt(_estimate_error(f), 2, " cm"),
                 )
                 for col, text in enumerate(cells):
                     tip = "not localised" if col == 5 and f.estimated_pose is None else ""
