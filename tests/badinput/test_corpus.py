@@ -1085,6 +1085,156 @@ case(
 )
 
 
+# --------------------------------------------------------------------------- polyform replay
+# Real LIDAR logs (docs/real-scans.md): the shipped samples (a ROS 2 bag, an RPLIDAR CSV
+# set, both simulated), made bad one way each. `--json {dir}/out.json` is asked for every
+# time: a refused replay must leave the victim as it was.
+
+SCANS = Path(__file__).resolve().parents[2] / "resources" / "scans"
+REPLAY_OUT = ["--json", "{dir}/out.json"]
+
+
+def _copy_sample(name: str, to: str) -> Callable[[Path], None]:
+    def setup(d: Path) -> None:
+        src = SCANS / name
+        if src.is_dir():
+            shutil.copytree(src, d / to)
+        else:
+            shutil.copyfile(src, d / to)
+
+    return setup
+
+
+def _csv_set(skip: tuple[str, ...] = ()) -> Callable[[Path], None]:
+    """The sample RPLIDAR CSVs in {dir}/csv/, without the files named in ``skip``."""
+
+    def setup(d: Path) -> None:
+        (d / "csv").mkdir()
+        for p in sorted((SCANS / "rplidar").glob("*.csv")):
+            if p.name not in skip:
+                shutil.copyfile(p, d / "csv" / p.name)
+
+    return setup
+
+
+def _ros2_bag(d: Path, name: str, topics: dict[str, tuple[str, list[bytes]]]) -> None:
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    with Writer(d / name, version=9) as w:
+        for topic, (kind, raws) in topics.items():
+            conn = w.add_connection(topic, kind, typestore=ts)
+            for k, raw in enumerate(raws):
+                w.write(conn, (k + 1) * 10**9, raw)
+
+
+def _laserscan_raw(n: int) -> bytes:
+    """One LaserScan of ``n`` readings over the circle, every range 1.5 m."""
+    import math
+
+    import numpy as np
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    T = ts.types
+    kind = "sensor_msgs/msg/LaserScan"
+    msg = T[kind](
+        header=T["std_msgs/msg/Header"](
+            stamp=T["builtin_interfaces/msg/Time"](sec=1, nanosec=0), frame_id="laser"
+        ),
+        angle_min=0.0,
+        angle_max=2 * math.pi * (n - 1) / n,
+        angle_increment=2 * math.pi / n,
+        time_increment=0.0,
+        scan_time=0.2,
+        range_min=0.15,
+        range_max=12.0,
+        ranges=np.full(n, 1.5, dtype=np.float32),
+        intensities=np.zeros(0, dtype=np.float32),
+    )
+    return bytes(ts.serialize_cdr(msg, kind))
+
+
+def _strings_bag(d: Path) -> None:
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    raw = bytes(ts.serialize_cdr(ts.types["std_msgs/msg/String"](data="hi"), "std_msgs/msg/String"))
+    _ros2_bag(d, "chatter", {"/chatter": ("std_msgs/msg/String", [raw])})
+
+
+def _mixed_step_bag(d: Path) -> None:
+    kind = "sensor_msgs/msg/LaserScan"
+    _ros2_bag(
+        d,
+        "mixed",
+        {
+            "/leader/scan": (kind, [_laserscan_raw(360)]),
+            "/f1/scan": (kind, [_laserscan_raw(720)]),
+            "/f2/scan": (kind, [_laserscan_raw(360)]),
+        },
+    )
+
+
+def _scans_json(beams: list[int]) -> str:
+    robots = [{"name": f"r{k}", "sweeps": [{"ranges": [150.0] * n}]} for k, n in enumerate(beams)]
+    return json.dumps({"format": "polyform-scans", "version": 1, "robots": robots})
+
+
+CSVS = [f"{{dir}}/csv/{n}.csv" for n in ("leader", "f1", "f2", "f3", "f4", "f5")]
+LEADER_CSV = ["--leader", "{dir}/csv/leader.csv"]
+REPLAY = [
+    # a file that is not a bag
+    ("text-as-bag", ["{dir}/t.bag", "--leader", "x"], ["t.bag", "not a readable ROS bag"],
+     _write("t.bag", "not a bag at all\n")),
+    ("png-as-db3", ["{dir}/shot.db3", "--leader", "x"], ["shot.db3", "not a readable ROS bag"],
+     _write("shot.db3", b"\x89PNG\r\n\x1a\n" + b"\0" * 64)),
+    ("folder-not-a-bag", ["{dir}/adir", "--leader", "x"],
+     ["adir", "folder without metadata.yaml: not a ROS 2 bag"], lambda d: (d / "adir").mkdir()),
+    ("unknown-format", ["{dir}/scan.dat", "--leader", "x"], ["scan.dat", "cannot tell its format"],
+     _write("scan.dat", "0 1 2\n")),
+    ("missing-log", ["{dir}/gone.bag", "--leader", "x"], ["gone.bag", "no such file"], _none),
+    # a bag with no LaserScan topic
+    ("bag-no-laserscan", ["{dir}/chatter", "--leader", "/chatter"],
+     ["chatter", "no sensor_msgs/LaserScan topic", "/chatter (std_msgs/msg/String)"],
+     _strings_bag),
+    # a --leader topic absent
+    ("leader-absent", ["{dir}/bag", "--leader", "/robot9/scan"],
+     ["--leader: /robot9/scan is none of the logs' robots", "/leader/scan", "/f5/scan"],
+     _copy_sample("formation-bag", "bag")),
+    ("leader-file-absent", [*CSVS, "--leader", "{dir}/csv/f9.csv"],
+     ["--leader: ", "f9.csv is none of the logs' robots"], _csv_set()),
+    # a CSV with missing columns
+    ("csv-missing-distance", [*CSVS[:5], "{dir}/csv/f5.csv", *LEADER_CSV],
+     ["f5.csv: line 1: missing column distance_mm", "scan, quality, angle_deg"],
+     _setups(_csv_set(skip=("f5.csv",)),
+             _write("csv/f5.csv", "scan,quality,angle_deg\n1,47,0.5\n"))),
+    ("csv-missing-quality", [*CSVS[:5], "{dir}/csv/f5.csv", *LEADER_CSV],
+     ["f5.csv: line 1: missing column quality"],
+     _setups(_csv_set(skip=("f5.csv",)),
+             _write("csv/f5.csv", "scan,angle_deg,distance_mm\n1,0.5,1500\n"))),
+    # mismatched beam counts
+    ("bag-mismatched-beams", ["{dir}/mixed", "--leader", "/leader/scan"],
+     ["mismatched beam counts", "/f1/scan 720 beams", "give --step"], _mixed_step_bag),
+    ("json-mismatched-beams", ["{dir}/m.json", "--leader", "r0"],
+     ["mismatched beam counts", "r1 720 beams", "give --step"],
+     _write("m.json", _scans_json([360, 720, 360]))),
+    # one robot's log missing
+    ("log-missing-followers", [*CSVS[:5], *LEADER_CSV, "--followers", "5"],
+     ["followers: --followers says 5 followers and the logs hold 4", "is a robot's"],
+     _csv_set(skip=("f5.csv",))),
+    ("log-missing-scenario", [*CSVS[:5], *LEADER_CSV, "--scenario", "{dir}/five.json"],
+     ["followers:", "5 followers and the logs hold 4", "is a robot's"],
+     _setups(_csv_set(skip=("f5.csv",)),
+             _write("five.json", json.dumps(DEFAULT)))),
+    ("leader-log-alone", ["{dir}/csv/leader.csv", *LEADER_CSV],
+     ["leader.csv", "is the only robot"], _csv_set()),
+]  # fmt: skip
+for cid, argv, words, setup in REPLAY:
+    case(f"replay-{cid}", ["replay", *argv, *REPLAY_OUT], words, setup)
+
+
 # --------------------------------------------------------------------------- the runner
 
 SWEEP: dict[str, Path] = {}
