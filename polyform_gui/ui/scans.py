@@ -364,6 +364,7 @@ class ScanCommands:
     statusBar: Any
     replayed: Replayed | None = None
     replay_label: QtWidgets.QLabel
+    _replacing: sc.Scenario | None = None  # the scenario an Open scans under way replaces
 
     # the window's, from FileCommands, PhaseCommands and MainWindow (annotations only,
     # so that they do not shadow them)
@@ -421,7 +422,10 @@ class ScanCommands:
         if not confirmed and not self.confirm_discard():
             return False
         request = ScanRequest(tuple(os.fspath(p) for p in paths), leader, float(radius), sweep)
-        return bool(self.runner.replay(lambda: replay_document_steps(request)))
+        started = bool(self.runner.replay(lambda: replay_document_steps(request)))
+        if started:  # the scenario the user agreed to replace
+            self._replacing = self.document.scenario
+        return started
 
     def _on_replay_finished(self, result: object) -> None:
         if isinstance(result, str):
@@ -429,7 +433,8 @@ class ScanCommands:
             self._on_message(f"Cannot open scans: {result}")
             return
         assert isinstance(result, Replayed)
-        if self.document.modified and not self.confirm_discard():  # edited while reading
+        edited = self.document.scenario is not self._replacing
+        if edited and self.document.modified and not self.confirm_discard():  # while reading
             self._on_message("The replayed scans were not opened; the scenario is unchanged.")
             return
         self.replayed = result

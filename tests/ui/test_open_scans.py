@@ -87,6 +87,15 @@ def test_a_replayed_bag_localises_as_replay_does(window: MainWindow, qtbot: obje
     assert "real scans" in window.metrics_panel.summary_text("localisation error mean")
 
 
+def test_unsaved_changes_are_asked_about_once(window: MainWindow, qtbot: object) -> None:
+    asked: list[int] = []
+    window.ask_unsaved = lambda: asked.append(1) or "discard"
+    window.document.move_robot(1, sc.Pose(100.0, 100.0, 0.0))
+    open_and_wait(window, qtbot, ScanRequest((str(BAG),), "/leader/scan"))
+    assert asked == [1] and window.document.run is not None
+    assert not window.document.modified and window.document.scenario.n_followers == 5
+
+
 def test_the_scan_phase_draws_the_real_returns(window: MainWindow, qtbot: object) -> None:
     open_and_wait(window, qtbot, ScanRequest((str(BAG),), "/leader/scan", 10.0, 0))
     window.show_phase("scan")
