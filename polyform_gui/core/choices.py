@@ -5,6 +5,8 @@ also come from plugins: see `polyform_gui.core.plugins.method_names`.)"""
 ESTIMATORS = ("fit", "paper")
 GUIDANCES = ("closed-loop", "open-loop")
 LOCALIZATION_MODES = ("leader", "cooperative")
+MATRICES = ("leader", "paper")
+PATHS = ("continuous", "raster")
 METHODS = ("least-power", "minimum-time", "cluster-matching", "greedy", "capt")
 SOLVERS = ("heap", "exact")
 FITS = ("refuse", "shift")

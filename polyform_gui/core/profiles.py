@@ -63,6 +63,20 @@ _TABLE: dict[str, tuple[Any, Any, str]] = {
         "who localises: every robot's sightings solved jointly, or the leader's own, "
         "as the paper has it",
     ),
+    "localization.matrix": (
+        "leader",
+        "paper",
+        "with the paper's estimator, whose sightings place a follower at each sweep: the "
+        "leader's alone, or A (eq. 10) from every follower's scan, so a follower the leader "
+        "does not see is placed through one that sees it",
+    ),
+    "motion.arrival_sigma": (
+        4.0,
+        0.0,
+        "a follower has arrived when its estimate plus this many standard deviations is "
+        "within the goal tolerance, or (0) when its estimate is, as the paper has no "
+        "covariance",
+    ),
     "robot.odometry_noise.travel": (
         0.05,
         0.0,

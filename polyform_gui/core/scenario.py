@@ -32,7 +32,9 @@ from .choices import ESTIMATORS as ESTIMATORS
 from .choices import FITS as FITS
 from .choices import GUIDANCES as GUIDANCES
 from .choices import LOCALIZATION_MODES as LOCALIZATION_MODES
+from .choices import MATRICES as MATRICES
 from .choices import METHODS as METHODS
+from .choices import PATHS as PATHS
 from .choices import ROTATIONS as ROTATIONS
 from .choices import SHAPES as SHAPES
 from .choices import SOLVERS as SOLVERS
@@ -169,7 +171,11 @@ class MotionSpec:
     and steers it from its estimate) or ``"open-loop"`` (the plan driven blind from one
     localisation, then up to ``max_corrections`` correction rounds). ``lookahead`` is the
     pure-pursuit distance along the path; a follower more than ``replan_distance`` off its
-    path is re-planned from its estimate.
+    path is re-planned from its estimate. A follower has arrived once its estimate plus
+    ``arrival_sigma`` standard deviations (major axis) is within ``goal_tolerance`` of
+    its vertex (0: the estimate alone). ``path``: ``"continuous"`` (the follower steers
+    along the planned arcs and lines) or ``"raster"`` (it steers through the points of
+    the path's DDA raster, eqs. 26-36, rounded to ``lidar.resolution``).
     """
 
     dt: float = 0.05
@@ -181,6 +187,8 @@ class MotionSpec:
     guidance: str = "closed-loop"
     lookahead: float = 12.0
     replan_distance: float = 6.0
+    path: str = "continuous"
+    arrival_sigma: float = 4.0
 
 
 @dataclass(frozen=True)
@@ -197,10 +205,17 @@ class LocalizationSpec:
     scanner's heading hard while its match to a robot is least sure: a heading a few
     degrees off can match a far crowd's hits to the wrong neighbours and then hold
     itself there. A value of at least ``lidar.max_range`` uses every hit.
+
+    ``matrix`` (the paper's estimator, ``estimator = "paper"``, only): whose sightings
+    place a follower at each sweep. ``"leader"``: the leader's own (row 0 of A, eq. 10);
+    ``"paper"``: A as the paper builds it from every follower's scan, so a follower the
+    leader does not see is placed through one that sees it
+    (`polyform_gui.core.paper_localisation`).
     """
 
     mode: str = "cooperative"
     follower_range: float = 250.0
+    matrix: str = "leader"
 
 
 @dataclass(frozen=True)
@@ -355,6 +370,7 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
         )
     for name in ("lookahead", "replan_distance"):
         _positive(f"motion.{name}", getattr(m, name))
+    _positive("motion.arrival_sigma", m.arrival_sigma, zero_ok=True, most=100.0)
     _positive("localization.follower_range", s.localization.follower_range)
     for name in ("travel", "turn"):
         _positive(
@@ -363,6 +379,8 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
     for path, value, choices in (
         ("motion.guidance", m.guidance, GUIDANCES),
         ("localization.mode", s.localization.mode, LOCALIZATION_MODES),
+        ("localization.matrix", s.localization.matrix, MATRICES),
+        ("motion.path", m.path, PATHS),
     ):
         if value not in choices:
             raise ScenarioError(path, value, f"must be one of {', '.join(choices)}")

@@ -91,12 +91,28 @@ FIELDS: dict[str, tuple[str, str]] = {
     "motion.guidance": ("", "closed-loop (re-localise and steer at every sweep) or open-loop"),
     "motion.lookahead": (U, "pure-pursuit distance along the path"),
     "motion.replan_distance": (U, "a follower further than this off its path is re-planned"),
+    "motion.arrival_sigma": (
+        "sigma",
+        "arrived when the estimate plus this many standard deviations (major axis) is "
+        "within the goal tolerance; 0: the estimate alone",
+    ),
+    "motion.path": (
+        "",
+        "continuous (steer along the planned arcs and lines) or raster (through the points "
+        "of the path's DDA raster, eqs. 26-36)",
+    ),
     "localization.mode": ("", "leader (sightings involving the leader) or cooperative (all)"),
     "localization.follower_range": (
         U,
         "a follower's hits on other followers farther than this are left out of the joint "
         "update (far hits pin the heading hard and match least surely); at least "
         "lidar.max_range: all used",
+    ),
+    "localization.matrix": (
+        "",
+        "estimator paper only: leader (the leader's sightings place each follower) or paper "
+        "(A from every follower's scan: a follower the leader does not see is placed "
+        "through one that sees it)",
     ),
     "robot.odometry_noise.travel": (
         "unit^0.5",
@@ -246,6 +262,8 @@ CHOICES = {
     "profile": scenario.PROFILES,
     "motion.guidance": scenario.GUIDANCES,
     "localization.mode": scenario.LOCALIZATION_MODES,
+    "localization.matrix": scenario.MATRICES,
+    "motion.path": scenario.PATHS,
     "formation.shape": scenario.SHAPES,
     "formation.fit": scenario.FITS,
     "formation.rotation": scenario.ROTATIONS,

@@ -20,8 +20,9 @@ Execution (the paper's Step 4) is one loop over ticks of ``motion.dt``:
 4. a follower more than ``motion.replan_distance`` off its path is re-planned from its
    estimate; one whose estimate is within a quarter of the goal tolerance of its vertex
    stops, and it has arrived once the leader is sure of it: the estimate's distance to
-   the vertex plus `CONFIDENCE_SIGMA` standard deviations (major axis) is within the
-   tolerance. An arrived follower whose estimate later leaves the tolerance moves again;
+   the vertex plus ``motion.arrival_sigma`` (default `CONFIDENCE_SIGMA`) standard
+   deviations (major axis) is within the tolerance. An arrived follower whose estimate
+   later leaves the tolerance moves again;
 5. closed loop only: a follower the leader could not identify at the start (hidden in a
    crowd, or ambiguous) is looked for again in the sweeps of `SEARCH_TIMES` (1, 2, 4, 8 …
    s), through the followers it already tracks (`identification.localize` with their
@@ -80,6 +81,7 @@ from . import (
     estimation,
     guidance,
     libm,
+    paper_localisation,
     plugins,
 )
 from . import identification as loc
@@ -382,6 +384,7 @@ class _Sensor:
         self.arena = (scenario.arena.width, scenario.arena.height)
         self.r = scenario.robot.radius
         self.cooperative = scenario.localization.mode == "cooperative"
+        self.paper = scenario.estimator == "paper"
         self.follower_range = scenario.localization.follower_range
         self.field = ObstacleField.of(scenario.obstacles)
         self.step = self.spec.step_rad
@@ -469,6 +472,12 @@ class _Sensor:
         if wide:
             cov = cov.copy()
             cov[tracked] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+        if self.paper:  # eqs. 16-21 from this sweep alone, no filter (`paper_localisation`)
+            return paper_localisation.relocalise(
+                ranges, mean, cov, tracked, self.local, self.r, step=self.step,
+                noise=self.noise, floor=self.floor, matrix=self.s.localization.matrix,
+                dropout=self.spec.dropout,
+            )  # fmt: skip
         blocks = not self.cooperative or int(tracked.sum()) > estimation.JOINT_UP_TO
         if blocks:
             if self.cooperative:  # the blocks alone (see `estimation.JOINT_UP_TO`)
@@ -614,6 +623,8 @@ class _Execution:
                 self.mean, self.cov, _ = self.sense.correct(
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
+                if self.sense.paper:  # two sweeps' estimates, each with its own error
+                    prior_cov = prior_cov + self.cov
                 self.sweep_times.append(t)
                 self._forget_merged(t, period)
                 self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0])
@@ -656,7 +667,7 @@ class _Execution:
             travel=odo.travel, turn=odo.turn, clear=clear, hard=self.hard, slack=SLACK,
             doubt_sigma=DOUBT_SIGMA, unseen_doubt=_UNSEEN_DOUBT * g.radius, patience=PATIENCE,
             max_replans=MAX_REPLANS, deadlock=_DEADLOCK, stop=STOP_FRACTION * tol, tol=tol,
-            confidence=CONFIDENCE_SIGMA, contact=2.0 * g.radius - 1e-9,
+            confidence=m.arrival_sigma, contact=2.0 * g.radius - 1e-9,
             wants_to_move=_WANTS_TO_MOVE, on_vertex=_ON_VERTEX, finished=_FINISHED,
             queue=np.array(self.queue, dtype=np.int64), moving=MOVING, waiting=WAITING,
             settling=SETTLING, arrived=ARRIVED, min_sep=self.min_sep,
@@ -939,11 +950,11 @@ class _Execution:
     def _check_arrivals(self, t: float, tol: float) -> None:
         """A mover whose estimate is within `STOP_FRACTION` of the tolerance stops and
         settles; closed loop, it arrives when the estimate is within the tolerance by
-        `CONFIDENCE_SIGMA` of its major axis, and it drives again when the estimate
+        ``motion.arrival_sigma`` of its major axis, and it drives again when the estimate
         leaves the tolerance. Open loop, stopping is arriving. (`_kinematics.arrivals`.)"""
         new_arrivals, lost_it = _kinematics.arrivals(
             self.mean, self.goal, self.cov, self.state, self.tracked, self.closed,
-            STOP_FRACTION * tol, tol, CONFIDENCE_SIGMA, _WANTS_TO_MOVE, _ON_VERTEX,
+            STOP_FRACTION * tol, tol, self.s.motion.arrival_sigma, _WANTS_TO_MOVE, _ON_VERTEX,
             SETTLING, ARRIVED, MOVING,
         )  # fmt: skip
         self.arrived_at[new_arrivals] = t

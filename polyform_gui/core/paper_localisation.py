@@ -1,0 +1,240 @@
+"""The paper's re-localisation at every sweep (Step 1 and Step 4, eqs. 9-21), no filter.
+
+Under ``estimator = "paper"`` each sweep's estimate of every follower is the one eqs.
+16-21 give from that sweep alone: the leader's sweep is cut into disc clusters
+(`segmentation.segment_scan`, whose centres are `beamline.paper_centre`'s: the beam
+chosen by eqs. 16-19, then the hit range plus the radius along it, eqs. 20-21), each
+cluster is carried into the arena from the leader's pose (eqs. 12-13) and matched to
+the follower expected nearest it (Step 4: "check positions and directions of all
+robots"; a cluster farther than its gate from every expected position is not a
+follower). The heading comes from the reciprocal bearings (eq. 11): follower j's own
+sweep, cut the same way, holds the leader at bearing alpha_j0, so
+theta_j = theta_0 + alpha_0j - alpha_j0 + pi.
+
+``localization.matrix`` says whose sightings place a follower:
+
+- ``"leader"``: the leader's row of A (eq. 10) alone; a follower the leader does not
+  see in this sweep keeps its prediction (dead reckoning from the commanded wheels);
+- ``"paper"``: A as the paper builds it, every follower's distances and bearings to the
+  others (L_ij, theta_ij) sent to the leader: a follower the leader does not see is
+  placed through a follower placed in this sweep that sees it (eqs. 12-13 from that
+  follower's pose), and its heading from their reciprocal bearings.
+
+The covariance handed on is the estimate's own (`_identification.view_arrays`'
+bounds on the paper estimator's error along and across the line of sight, taken as
+uniform within them), not a filter's: nothing is fused across sweeps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import linear_sum_assignment
+
+from . import _identification, libm
+from .geometry import wrap_angle
+from .lidar import Scan
+from .segmentation import Cluster, segment_scan
+
+MATRICES = ("leader", "paper")
+
+#: a cluster is matched to an expected follower within this many radii of it, widened by
+#: 4 sigma of the expected position
+GATE_RADII = 1.5
+#: a bound of `_identification.view_arrays` to a standard deviation: the paper's centre
+#: is off across the beam by up to half a step, evenly (a uniform error on [-b, b] has
+#: a standard deviation of b / sqrt(3))
+BOUND_SIGMA = math.sqrt(3.0)
+
+
+def _clusters(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    radius: float,
+    noise: float,
+    floor: float,
+    dropout: float,
+) -> list[Cluster]:
+    none = np.full(ranges.shape[0], -1, dtype=np.int64)
+    scan = Scan(angles, ranges, none, (math.nan, math.nan, math.nan))
+    return segment_scan(
+        scan, radius, "paper", range_noise=noise, range_floor=max(floor, 1e-9), dropout=dropout
+    )
+
+
+def _local(cl: Sequence[Cluster]) -> NDArray[np.float64]:
+    return np.array([c.centre_local for c in cl], dtype=float).reshape(-1, 2)
+
+
+def _to_world(pose: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Eqs. 12-13: centres in a scanner's frame, carried into the arena from its pose."""
+    c, s = libm.cos(float(pose[2])), libm.sin(float(pose[2]))
+    x = pose[0] + c * local[:, 0] - s * local[:, 1]
+    y = pose[1] + s * local[:, 0] + c * local[:, 1]
+    return np.column_stack((x, y))
+
+
+def _bounds(
+    cl: Sequence[Cluster], radius: float, step: float, noise: float, floor: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Bounds on each paper centre's error along and across its line of sight."""
+    cen = np.ascontiguousarray(_local(cl))
+    n_hits = np.array([c.n_hits for c in cl], dtype=np.int64)
+    partial = np.array([c.partial for c in cl], dtype=np.uint8)
+    _, _, e_rng, e_lat, _ = _identification.view_arrays(
+        cen, n_hits, partial, float(radius), float(step), True, float(noise), float(floor)
+    )
+    return e_rng, e_lat
+
+
+def _match(
+    world: NDArray[np.float64],
+    expected: NDArray[np.float64],
+    gate: NDArray[np.float64],
+) -> dict[int, int]:
+    """Clusters to expected followers (row index -> cluster index), gated, one to one."""
+    if world.shape[0] == 0 or expected.shape[0] == 0:
+        return {}
+    d = libm.hypot(
+        world[None, :, 0] - expected[:, None, 0], world[None, :, 1] - expected[:, None, 1]
+    )
+    big = 1e9
+    cost = np.where(d <= gate[:, None], d, big)
+    rows, cols = linear_sum_assignment(cost)
+    return {int(r): int(c) for r, c in zip(rows, cols, strict=True) if cost[r, c] < big}
+
+
+def _cov(
+    bearing_world: float,
+    e_rng: float,
+    e_lat: float,
+    dist: float,
+    e_lat_back: float,
+) -> NDArray[np.float64]:
+    """The estimate's covariance: along / across the line of sight, and the heading's
+    from the two bearings' lateral errors (eq. 11)."""
+    c, s = math.cos(bearing_world), math.sin(bearing_world)
+    rot = np.array([[c, -s], [s, c]])
+    sr, sl = e_rng / BOUND_SIGMA, e_lat / BOUND_SIGMA
+    out = np.zeros((3, 3))
+    out[:2, :2] = rot @ np.diag([sr * sr, sl * sl]) @ rot.T
+    d = max(dist, 1e-9)
+    st = math.hypot(e_lat / d, e_lat_back / d) / BOUND_SIGMA
+    out[2, 2] = st * st
+    return out
+
+
+def relocalise(
+    ranges: NDArray[np.float64],
+    mean: NDArray[np.float64],
+    cov: NDArray[np.float64],
+    tracked: NDArray[np.bool_],
+    angles: NDArray[np.float64],
+    radius: float,
+    *,
+    step: float,
+    noise: float,
+    floor: float,
+    matrix: str = "leader",
+    dropout: float = 0.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+    """One sweep's estimates of the tracked followers by eqs. 9-21 alone.
+
+    ``ranges`` (n + 1, beams) are every robot's measured ranges, ``mean`` / ``cov`` the
+    poses expected now (row 0 the leader, whose pose is known), ``angles`` the beams'
+    angles in the scanner's frame. Returns the new means and covariances (a follower
+    not placed in this sweep keeps its expected pose and covariance) and how many
+    followers this sweep placed.
+    """
+    if matrix not in MATRICES:
+        raise ValueError(f"localization.matrix = {matrix!r}: must be one of {MATRICES}")
+    n1 = mean.shape[0]
+    mean = mean.copy()
+    cov = cov.copy()
+    want = [k for k in range(1, n1) if tracked[k]]
+    if not want:
+        return mean, cov, 0
+    expected = mean[want, :2]
+    spread = np.sqrt(np.maximum(cov[want, 0, 0] + cov[want, 1, 1], 0.0))
+    gate = GATE_RADII * radius + BOUND_SIGMA * spread
+
+    views: dict[int, list[Cluster]] = {}
+
+    def view(i: int) -> list[Cluster]:
+        if i not in views:
+            views[i] = _clusters(ranges[i], angles, radius, noise, floor, dropout)
+        return views[i]
+
+    placed: dict[int, tuple[int, int]] = {}  # follower -> (scanner, cluster)
+    pos: dict[int, NDArray[np.float64]] = {}
+    scanners = [0]
+    poses = {0: mean[0].copy()}
+    while scanners:
+        i = scanners.pop(0)
+        cl = view(i)
+        if not cl:
+            continue
+        world = _to_world(poses[i], _local(cl))
+        left = [r for r, k in enumerate(want) if k not in placed and k != i]
+        got = _match(world, expected[left], gate[left])
+        e_rng, e_lat = _bounds(cl, radius, step, noise, floor)
+        for row, c in got.items():
+            k = want[left[row]]
+            placed[k] = (i, c)
+            pos[k] = world[c]
+            back = _reciprocal(view(k), poses[i], world[c], mean[k, 2], radius, step, noise, floor)
+            bearing_world = math.atan2(world[c, 1] - poses[i][1], world[c, 0] - poses[i][0])
+            if back is None:
+                theta = float(mean[k, 2])  # the scanner is not in k's sweep: its heading stands
+                e_back = math.inf
+            else:
+                alpha_back, e_back = back
+                # eq. 11: theta_k = theta_i + alpha_ik - alpha_ki + pi
+                alpha_ik = bearing_world - float(poses[i][2])
+                theta = float(wrap_angle(float(poses[i][2]) + alpha_ik - alpha_back + math.pi))
+            mean[k] = (world[c, 0], world[c, 1], theta)
+            dist = float(math.hypot(*_local(cl)[c]))
+            new = _cov(bearing_world, float(e_rng[c]), float(e_lat[c]), dist, e_back)
+            if not math.isfinite(e_back):
+                new[2, 2] = cov[k, 2, 2]
+            if i != 0:  # through a follower: its own pose's uncertainty comes along
+                across = np.array([-math.sin(bearing_world), math.cos(bearing_world)])
+                new[:2, :2] += cov[i, :2, :2] + cov[i, 2, 2] * dist * dist * np.outer(
+                    across, across
+                )
+                new[2, 2] += cov[i, 2, 2]
+            cov[k] = new
+            if matrix == "paper":
+                poses[k] = mean[k].copy()
+                scanners.append(k)
+    return mean, cov, len(placed)
+
+
+def _reciprocal(
+    cl: Sequence[Cluster],
+    scanner_pose: NDArray[np.float64],
+    at: NDArray[np.float64],
+    heading: float,
+    radius: float,
+    step: float,
+    noise: float,
+    floor: float,
+) -> tuple[float, float] | None:
+    """The scanner's bearing alpha_ki in follower k's sweep (eq. 11) and its lateral
+    error bound: k's cluster that, from ``at`` with the expected ``heading``, lands
+    nearest the scanner, within the gate; None if none does."""
+    if not cl:
+        return None
+    pose = np.array([at[0], at[1], heading])
+    world = _to_world(pose, _local(cl))
+    d = libm.hypot(world[:, 0] - scanner_pose[0], world[:, 1] - scanner_pose[1])
+    c = int(np.argmin(d))
+    # the heading may be off by a few degrees: allow the arc that turns at this distance
+    dist = float(math.hypot(*_local(cl)[c]))
+    if d[c] > GATE_RADII * radius + 0.2 * dist:
+        return None
+    _, e_lat = _bounds([cl[c]], radius, step, noise, floor)
+    return float(cl[c].bearing), float(e_lat[0])

@@ -1,0 +1,158 @@
+"""The paper's re-localisation at every sweep (eqs. 9-21, no filter): hand-made sweeps
+whose answers are worked out here by ray-disc geometry, and the simulator under the
+paper's estimator."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from polyform_gui.core import paper_localisation as pl
+from polyform_gui.core.scenario import (
+    LocalizationSpec,
+    ScenarioError,
+    apply_profile,
+    default_scenario,
+    random_scenario,
+    validate,
+)
+from polyform_gui.core.simulation import simulate
+
+R = 10.0
+STEP = math.radians(1.0)
+ANGLES = np.arange(360) * STEP
+
+
+def ray_cast(pose: tuple[float, float, float], discs: list[tuple[float, float]]) -> np.ndarray:
+    """Each beam's range to the nearest disc of radius R (inf if none), by the quadratic
+    |o + t u - c| = R, smallest positive root."""
+    x, y, th = pose
+    out = np.full(ANGLES.shape[0], np.inf)
+    for k, a in enumerate(ANGLES):
+        ux, uy = math.cos(th + a), math.sin(th + a)
+        for cx, cy in discs:
+            fx, fy = cx - x, cy - y
+            along = fx * ux + fy * uy
+            perp2 = fx * fx + fy * fy - along * along
+            if along > 0 and perp2 <= R * R:
+                out[k] = min(out[k], along - math.sqrt(R * R - perp2))
+    return out
+
+
+def sweeps(poses: list[tuple[float, float, float]]) -> np.ndarray:
+    return np.array(
+        [
+            ray_cast(p, [(q[0], q[1]) for j, q in enumerate(poses) if j != i])
+            for i, p in enumerate(poses)
+        ]
+    )
+
+
+def run(ranges, mean, matrix="leader", cov=4.0):
+    n1 = mean.shape[0]
+    c = np.tile(np.diag([cov, cov, 0.05]), (n1, 1, 1))
+    return pl.relocalise(
+        ranges, mean, c, np.ones(n1, dtype=bool), ANGLES, R, step=STEP, noise=0.0,
+        floor=1e-6, matrix=matrix,
+    )  # fmt: skip
+
+
+def test_centre_is_the_shortest_beams_hit_plus_the_radius():
+    # follower off every beam: centre at bearing atan2(20, 60) = 18.43 degrees
+    leader, fol = (0.0, 0.0, 0.0), (60.0, 20.0, math.radians(200.0))
+    ranges = sweeps([leader, fol])
+    k = int(np.argmin(ranges[0]))  # with exact ranges, the beam nearest the centre
+    D = math.hypot(60.0, 20.0)
+    delta = math.atan2(20.0, 60.0) - math.radians(k)
+    e = D * math.sin(delta)
+    hit = D * math.cos(delta) - math.sqrt(R * R - e * e)  # ray-disc, by hand
+    want = (hit + R) * np.array([math.cos(math.radians(k)), math.sin(math.radians(k))])
+    assert k == 18
+    guess = np.array([[0.0, 0.0, 0.0], [58.0, 22.0, 3.3]])
+    mean, cov, placed = run(ranges, guess)
+    assert placed == 1
+    assert mean[1, :2] == pytest.approx(want, abs=1e-9)
+    # heading from the reciprocal bearings (eq. 11): the follower's beam nearest the
+    # leader's direction (world 198.43 deg, so 358.43 deg in its frame: beam 358)
+    k_back = int(np.argmin(ranges[1]))
+    assert k_back == 358
+    theta = math.radians(k) - math.radians(k_back) + math.pi
+    assert math.cos(mean[1, 2] - theta) == pytest.approx(1.0, abs=1e-12)
+    # the estimate is the beam's, not the truth: off by about D * (half a step) at most
+    off = math.hypot(*(mean[1, :2] - np.array(fol[:2])))
+    assert 0.1 < off < D * STEP
+    # its covariance: along / across the beam from the paper estimator's bounds
+    assert cov[1, 0, 0] > 0 and cov[1, 1, 1] > 0
+
+
+def test_exact_on_a_beam_and_a_follower_the_leader_does_not_see():
+    leader, f1, f2 = (0.0, 0.0, 0.0), (50.0, 0.0, math.pi / 2), (50.0, 40.0, 0.0)
+    ranges = sweeps([leader, f1, f2])
+    # the leader does not see F2 (its beams there return nothing)
+    toward = math.degrees(math.atan2(40.0, 50.0))
+    ranges[0, int(toward) - 12 : int(toward) + 13] = np.inf
+    guess = np.array([[0.0, 0.0, 0.0], [51.0, 1.0, 1.5], [49.0, 41.0, 0.1]])
+    mean, _, placed = run(ranges, guess, "leader")
+    assert placed == 1
+    # F1: beam 0 hits it at 40, centre 40 + 10 along it; F1's beam 90 (world 180) sees
+    # the leader: theta_1 = 0 + 0 - pi/2 + pi
+    assert mean[1] == pytest.approx([50.0, 0.0, math.pi / 2], abs=1e-9)
+    assert mean[2] == pytest.approx(guess[2])  # not seen: its expected pose stands
+    mean, _, placed = run(ranges, guess, "paper")
+    assert placed == 2
+    # through F1: F1's beam 0 (world 90 deg) hits F2 at 30, so F2 at (50, 0) + 40 (0, 1);
+    # F2's beam 270 (world 270) sees F1: theta_2 = pi/2 + 0 - 3 pi/2 + pi = 0
+    assert mean[2, :2] == pytest.approx([50.0, 40.0], abs=1e-9)
+    assert math.cos(mean[2, 2]) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_cluster_far_from_every_expected_pose_is_not_matched():
+    leader, fol = (0.0, 0.0, 0.0), (60.0, 0.0, math.pi)
+    ranges = sweeps([leader, fol])
+    guess = np.array([[0.0, 0.0, 0.0], [0.0, 80.0, 0.0]])  # expected 100 away
+    mean, _, placed = run(ranges, guess, cov=1.0)
+    assert placed == 0
+    assert mean[1] == pytest.approx(guess[1])
+
+
+def test_matrix_is_checked_by_name():
+    with pytest.raises(ValueError, match="localization.matrix = 'both'"):
+        run(sweeps([(0.0, 0.0, 0.0), (50.0, 0.0, 0.0)]), np.zeros((2, 3)), "both")
+    s = replace(default_scenario(), localization=LocalizationSpec(matrix="both"))
+    with pytest.raises(ScenarioError, match="localization.matrix.*both"):
+        validate(s)
+
+
+def _on_a_leader_beam(est: np.ndarray, leader: np.ndarray, step: float) -> bool:
+    a = math.atan2(est[1] - leader[1], est[0] - leader[0]) - leader[2]
+    q = a / step
+    return abs(q - round(q)) < 1e-6
+
+
+@pytest.mark.parametrize("estimator", ["paper", "fit"])
+def test_every_sweeps_estimate_is_eqs_16_21s(estimator):
+    """Under the paper's estimator with the leader's matrix, each estimate right after a
+    sweep that found the follower lies on one of the leader's beam lines (eqs. 20-21
+    put the centre on the chosen beam): no filter moves it off. The circle fit's do not."""
+    base = apply_profile(default_scenario(), "paper")
+    s = random_scenario(4, 150.0, np.random.default_rng(3), base=base)
+    s = replace(s, estimator=estimator, localization=replace(s.localization, matrix="leader"))
+    r = simulate(s, "least-power")
+    assert r.estimates is not None and r.sweep_times is not None
+    step = s.lidar.step_rad
+    frames = [int(np.argmin(np.abs(r.times - t))) for t in r.sweep_times[1:]]
+    on = [
+        _on_a_leader_beam(r.estimates[f, k], r.estimates[f, 0], step)
+        for f in frames
+        for k in range(1, s.n_followers + 1)
+        if np.isfinite(r.estimates[f, k, 0])
+    ]
+    assert len(on) > 50
+    share = sum(on) / len(on)
+    if estimator == "paper":
+        assert share > 0.9
+    else:
+        assert share < 0.1
