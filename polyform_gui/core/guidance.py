@@ -34,6 +34,12 @@ FloatArray = NDArray[np.float64]
 
 # Polyline spacing (arena units).
 SAMPLE = 1.0
+#: The rounding constant c of eqs. 32, 33 and 36 for ``motion.path = "raster"``: whole
+#: units (the paper's pixels), as the window draws the raster.
+RASTER_C = 1.0
+#: How many raster points each side of a point tell its direction (`set_line`): over 8
+#: points a staircase's rounding turns the chord by under 8 degrees.
+RASTER_SPAN = 8
 # How many samples ahead of the last progress point the nearest point is looked for.
 _WINDOW = 24
 # A target further off the heading than this is faced first, turning in place until it
@@ -74,10 +80,17 @@ class Polylines:
         return self.length - self.s[rows, self.progress]
 
 
-def polyline(route: Route | None) -> FloatArray:
-    """A route's points every `SAMPLE` units, start and goal included, (k, 2)."""
+def polyline(route: Route | None, raster: bool = False) -> FloatArray:
+    """A route's points every `SAMPLE` units, start and goal included, (k, 2).
+
+    ``raster`` (``motion.path = "raster"``): the route's DDA raster instead (eqs. 26-36,
+    `planning.Path.raster` with step `SAMPLE` and rounding constant `RASTER_C`, the
+    points the window draws): the follower steers through the rounded points, not along
+    the arcs and lines they were drawn from."""
     if route is None:
         return np.zeros((0, 2))
+    if raster:
+        return np.asarray(route.raster(SAMPLE, RASTER_C), dtype=float)
     pts = [part.sample_xy(SAMPLE) for part in route.parts]
     xy = np.concatenate(pts)
     step = libm.hypot(*np.diff(xy, axis=0).T)
@@ -85,15 +98,16 @@ def polyline(route: Route | None) -> FloatArray:
     return xy[keep]
 
 
-def make_polylines(lines: Sequence[FloatArray], n: int) -> Polylines:
-    """Pad ``lines`` (one per follower, possibly empty) into one `Polylines`."""
+def make_polylines(lines: Sequence[FloatArray], n: int, span: int = 1) -> Polylines:
+    """Pad ``lines`` (one per follower, possibly empty) into one `Polylines` (``span``:
+    `set_line`'s)."""
     K = max([len(p) for p in lines] + [1])
     xy = np.zeros((n, K, 2))
     s = np.zeros((n, K))
     count = np.zeros(n, dtype=np.int64)
     corner = np.zeros((n, K), dtype=np.int64)
     for j, p in enumerate(lines):
-        set_line(xy, s, count, corner, j, p)
+        set_line(xy, s, count, corner, j, p, span)
     return Polylines(xy, s, count, np.zeros(n, dtype=np.int64), corner)
 
 
@@ -104,8 +118,16 @@ def set_line(
     corner: NDArray[np.int64],
     j: int,
     p: FloatArray,
+    span: int = 1,
 ) -> None:
-    """Write follower j's polyline ``p`` into the padded arrays."""
+    """Write follower j's polyline ``p`` into the padded arrays.
+
+    ``span``: a corner is where the direction from the point ``span`` points back to
+    this one and the direction from this one to the point ``span`` points on differ by
+    more than `CORNER` (with ``span`` > 1, only the sharpest point of each such run,
+    and none within ``span`` points of either end):
+    1 for sampled arcs and lines, `RASTER_SPAN` for a raster, whose rounded points turn
+    by up to 45 degrees at every step of a staircase without the path turning."""
     k = len(p)
     count[j] = k
     K = xy.shape[1]
@@ -119,16 +141,37 @@ def set_line(
     s[j, :k] = acc
     s[j, k:] = acc[-1]
     # a corner: a point where the direction turns by more than CORNER (a waypoint)
-    heading = libm.arctan2(seg[:, 1], seg[:, 0])
-    turn = np.abs(wrap_angle(np.diff(heading))) if k > 2 else np.zeros(0)
     is_corner = np.zeros(K, dtype=bool)
-    is_corner[1 : k - 1] = turn > CORNER
+    if span == 1:
+        heading = libm.arctan2(seg[:, 1], seg[:, 0])
+        turn = np.abs(wrap_angle(np.diff(heading))) if k > 2 else np.zeros(0)
+        is_corner[1 : k - 1] = turn > CORNER
+    elif k > 2:
+        is_corner[1 : k - 1] = _chord_corners(p, span)
     is_corner[k - 1 :] = True
     idx = np.where(is_corner, np.arange(K), K - 1)
     corner[j] = np.minimum.accumulate(idx[::-1])[::-1]
 
 
-def replace_line(lines: Polylines, j: int, p: FloatArray) -> Polylines:
+def _chord_corners(p: FloatArray, span: int) -> NDArray[np.bool_]:
+    """Points 1 .. k-2 of ``p`` where the chords ``span`` points back and on turn by more
+    than `CORNER`, the sharpest of each run of such points only, and none within
+    ``span`` points of either end."""
+    k = len(p)
+    i = np.arange(1, k - 1)
+    back = p[i] - p[np.maximum(i - span, 0)]
+    on = p[np.minimum(i + span, k - 1)] - p[i]
+    turn = np.abs(
+        wrap_angle(libm.arctan2(on[:, 1], on[:, 0]) - libm.arctan2(back[:, 1], back[:, 0]))
+    )
+    # within span of either end a chord is one rounded step or a few: no direction
+    over = (turn > CORNER) & (i >= span) & (i <= k - 1 - span)
+    left = np.concatenate(([-1.0], turn[:-1]))
+    right = np.concatenate((turn[1:], [-1.0]))
+    return over & (turn >= left) & (turn > right)
+
+
+def replace_line(lines: Polylines, j: int, p: FloatArray, span: int = 1) -> Polylines:
     """``lines`` with follower j's path replaced by ``p`` (grows the padding if needed)."""
     xy, s, count, corner = lines.xy, lines.s, lines.count, lines.corner
     if len(p) > xy.shape[1]:
@@ -139,7 +182,7 @@ def replace_line(lines: Polylines, j: int, p: FloatArray) -> Polylines:
         last = np.minimum(corner[:, -1:], K - 1)
         corner = np.concatenate((corner, np.repeat(last, extra, axis=1)), axis=1)
         corner = np.where(corner == K - 1, len(p) - 1, corner)
-    set_line(xy, s, count, corner, j, p)
+    set_line(xy, s, count, corner, j, p, span)
     progress = lines.progress.copy()
     progress[j] = 0
     return Polylines(xy, s, count, progress, corner, lines.spinning)

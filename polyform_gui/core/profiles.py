@@ -77,6 +77,12 @@ _TABLE: dict[str, tuple[Any, Any, str]] = {
         "within the goal tolerance, or (0) when its estimate is, as the paper has no "
         "covariance",
     ),
+    "motion.path": (
+        "continuous",
+        "raster",
+        "what a follower steers along: the planned arcs and lines, or their DDA raster "
+        "(eqs. 26-36), the rounded points the paper's robots follow",
+    ),
     "robot.odometry_noise.travel": (
         0.05,
         0.0,

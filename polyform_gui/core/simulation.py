@@ -519,7 +519,11 @@ class _Execution:
         self.tracked = tracked
         self.goal = goal_xy
         self.routes: list[Route | None] = [None, *paths]
-        self.lines = make_polylines([polyline(p) for p in self.routes], self.n1)
+        self.raster = s.motion.path == "raster"  # follow the DDA raster (eqs. 26-36)
+        self.span = guidance.RASTER_SPAN if self.raster else 1
+        self.lines = make_polylines(
+            [polyline(p, self.raster) for p in self.routes], self.n1, self.span
+        )
         self.queue = list(sequential) if sequential else []
         self.promoted: set[int] = set()  # queued robots let go early: they were in the way
         self._promoted_mask = np.zeros(self.n1, dtype=bool)  # the same, for the tick
@@ -916,7 +920,7 @@ class _Execution:
         )
         rt = Route(parts)
         self.routes[k] = rt
-        self.lines = replace_line(self.lines, k, polyline(rt))
+        self.lines = replace_line(self.lines, k, polyline(rt, self.raster), self.span)
         self.replans[k] += 1
         self.waited[k] = 0
         self.state[k] = REPLANNING
@@ -999,7 +1003,7 @@ class _Execution:
             self.sense.decouple(j)
             rt = _route_around_leader(self.s, tuple(self.mean[j]), self.goal[j], None, self.fixed)
             self.routes[j] = rt
-            self.lines = replace_line(self.lines, j, polyline(rt))
+            self.lines = replace_line(self.lines, j, polyline(rt, self.raster), self.span)
             self.state[j] = MOVING
             how = "directly" if e.via is None else f"through F{e.via}"
             self.events.append(Event(t, "found", j, e.via, f"identified {how}"))

@@ -82,7 +82,7 @@ ACTIONS: tuple[ActionSpec, ...] = (
     ActionSpec("reset_layout", "&Reset layout", "reset_layout", tip="Put every panel back where it started."),
     ActionSpec("zoom", "&Zoom to arena", "zoom_to_arena", ("Ctrl+0",), "Show the whole arena."),
     ActionSpec("fit", "&Fit to robots", "fit_to_robots", ("Ctrl+9",), "Zoom to the robots and the goals."),
-    ActionSpec("raster", "Ra&ster points", "_on_raster_toggled", tip="Show the DDA raster every path follows (eqs. 26–36).", toggle=True),
+    ActionSpec("raster", "Ra&ster points", "_on_raster_toggled", tip="Show each path's DDA raster (eqs. 26–36); robots steer through it when motion.path = raster.", toggle=True),
     ActionSpec("trails", "&Trails", "_on_trails_toggled", tip="Show the robots' trails while executing.", toggle=True, checked=True),
     ActionSpec("shortcuts", "&Keyboard shortcuts", "show_shortcuts", (Key.HelpContents,), "Every shortcut of the window."),
     ActionSpec("about", "&About Polyform", "about", tip="The version and the paper."),

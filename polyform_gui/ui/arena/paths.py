@@ -114,7 +114,8 @@ class PathsLayer(Layer):
         self.set_candidate_lines(None)
 
     def set_raster(self, on: bool) -> None:
-        """Show (or hide) the DDA raster points every path follows (eqs. 26-36)."""
+        """Show (or hide) each path's DDA raster points (eqs. 26-36; the robots steer
+        through them with ``motion.path = "raster"``)."""
         self._raster_on = bool(on)
         self._draw_raster()
 
