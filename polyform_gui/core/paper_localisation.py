@@ -20,6 +20,12 @@ theta_j = theta_0 + alpha_0j - alpha_j0 + pi.
   placed through a follower placed in this sweep that sees it (eqs. 12-13 from that
   follower's pose), and its heading from their reciprocal bearings.
 
+d in eqs. 20-21, x0 = x1 + (d + r) cos(theta), is read as ``localization.d`` says:
+``"range"``, the chosen beam's range to its hit on the disc's near face, so that d + r
+reaches the centre; or ``"centre"``, as the paper defines it ("the distance between the
+RP LIDAR of the first robot and the centre of the second robot", that range plus r),
+which puts every centre r beyond where it is.
+
 The covariance handed on is the estimate's own (`_identification.view_arrays`'
 bounds on the paper estimator's error along and across the line of sight, taken as
 uniform within them), not a filter's: nothing is fused across sweeps.
@@ -29,17 +35,18 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from . import _identification, libm
+from .beamline import paper_centre
+from .choices import D_READINGS, MATRICES
 from .geometry import wrap_angle
 from .lidar import Scan
 from .segmentation import Cluster, segment_scan
-
-MATRICES = ("leader", "paper")
 
 #: a cluster is matched to an expected follower within this many radii of it, widened by
 #: 4 sigma of the expected position
@@ -63,6 +70,22 @@ def _clusters(
     return segment_scan(
         scan, radius, "paper", range_noise=noise, range_floor=max(floor, 1e-9), dropout=dropout
     )
+
+
+def _recentred(c: Cluster, radius: float, shape: float) -> Cluster:
+    """``c`` (told from walls with the robots' ``shape`` radius) centred by eqs. 16-21
+    with ``radius``, the leader's estimate of it."""
+    if radius == shape:
+        return c
+    centre = paper_centre(c.ranges, c.angles, radius)
+    return replace(c, centre_local=(float(centre[0]), float(centre[1])))
+
+
+def _printed_d(c: Cluster, radius: float) -> Cluster:
+    """Eqs. 20-21 with d the distance to the centre: the centre r farther along its beam."""
+    x, y = c.centre_local
+    k = (math.hypot(x, y) + radius) / max(math.hypot(x, y), 1e-12)
+    return replace(c, centre_local=(x * k, y * k))
 
 
 def _local(cl: Sequence[Cluster]) -> NDArray[np.float64]:
@@ -140,6 +163,8 @@ def relocalise(
     floor: float,
     matrix: str = "leader",
     dropout: float = 0.0,
+    shape_radius: float | None = None,
+    d: str = "range",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
     """One sweep's estimates of the tracked followers by eqs. 9-21 alone.
 
@@ -147,10 +172,15 @@ def relocalise(
     poses expected now (row 0 the leader, whose pose is known), ``angles`` the beams'
     angles in the scanner's frame. Returns the new means and covariances (a follower
     not placed in this sweep keeps its expected pose and covariance) and how many
-    followers this sweep placed.
+    followers this sweep placed. ``radius`` is the one eqs. 20-21 add (known, or the
+    leader's estimate, `estimate_radius`); ``shape_radius`` (default ``radius``) the one
+    that tells a robot's returns from a wall's (`segmentation.segment_scan`). ``d``:
+    how eqs. 20-21's d is read (`D_READINGS`).
     """
     if matrix not in MATRICES:
         raise ValueError(f"localization.matrix = {matrix!r}: must be one of {MATRICES}")
+    if d not in D_READINGS:
+        raise ValueError(f"localization.d = {d!r}: must be one of {D_READINGS}")
     n1 = mean.shape[0]
     mean = mean.copy()
     cov = cov.copy()
@@ -162,10 +192,13 @@ def relocalise(
     gate = GATE_RADII * radius + BOUND_SIGMA * spread
 
     views: dict[int, list[Cluster]] = {}
+    shape = radius if shape_radius is None else shape_radius
 
     def view(i: int) -> list[Cluster]:
         if i not in views:
-            views[i] = _clusters(ranges[i], angles, radius, noise, floor, dropout)
+            views[i] = _clusters(ranges[i], angles, shape, noise, floor, dropout)
+            if d == "centre":
+                views[i] = [_printed_d(c, radius) for c in views[i]]
         return views[i]
 
     placed: dict[int, tuple[int, int]] = {}  # follower -> (scanner, cluster)
@@ -183,9 +216,14 @@ def relocalise(
         e_rng, e_lat = _bounds(cl, radius, step, noise, floor)
         for row, c in got.items():
             k = want[left[row]]
+            if radius != shape:  # matched on the shape's centres, placed with the estimate
+                cl[c] = _recentred(cl[c], radius, shape)
+                world[c] = _to_world(poses[i], _local(cl[c : c + 1]))[0]
             placed[k] = (i, c)
             pos[k] = world[c]
-            back = _reciprocal(view(k), poses[i], world[c], mean[k, 2], radius, step, noise, floor)
+            back = _reciprocal(
+                view(k), poses[i], world[c], mean[k, 2], radius, shape, step, noise, floor
+            )
             bearing_world = math.atan2(world[c, 1] - poses[i][1], world[c, 0] - poses[i][0])
             if back is None:
                 theta = float(mean[k, 2])  # the scanner is not in k's sweep: its heading stands
@@ -219,6 +257,7 @@ def _reciprocal(
     at: NDArray[np.float64],
     heading: float,
     radius: float,
+    shape: float,
     step: float,
     noise: float,
     floor: float,
@@ -236,5 +275,126 @@ def _reciprocal(
     dist = float(math.hypot(*_local(cl)[c]))
     if d[c] > GATE_RADII * radius + 0.2 * dist:
         return None
-    _, e_lat = _bounds([cl[c]], radius, step, noise, floor)
-    return float(cl[c].bearing), float(e_lat[0])
+    chosen = _recentred(cl[c], radius, shape)
+    _, e_lat = _bounds([chosen], radius, step, noise, floor)
+    return float(chosen.bearing), float(e_lat[0])
+
+
+def radius_from_cluster(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], step: float
+) -> float:
+    """Eq. 19 for the robot's radius from one cluster of consecutive hits.
+
+    Eq. 19 is the distance r from the centre (x0, y0) to a beam's line; for a beam that
+    grazes the disc it is the radius. The centre is where eqs. 20-21 put it, on the
+    shortest beam k at d_k + r, so a beam at angle delta from beam k passes the centre
+    at (d_k + r) |sin delta|, and that equals r when r = d_k s / (1 - s), s = |sin delta|.
+    The grazing beam lies between a cluster's outermost hit (which passes within r)
+    and the next beam out (which missed: beyond r); each side's estimate is the mean of
+    those two bounds, and the cluster's the mean of its two sides. nan with fewer than
+    three hits.
+    """
+    ranges = np.asarray(ranges, dtype=float)
+    angles = np.asarray(angles, dtype=float)
+    if ranges.shape[0] < 3:
+        return math.nan
+    k = int(np.argmin(ranges))
+    d = float(ranges[k])
+
+    def bound(delta: float) -> float:
+        s = abs(math.sin(delta))
+        return d * s / (1.0 - s) if s < 1.0 else math.inf
+
+    sides = []
+    for edge, out in ((angles[0], angles[0] - step), (angles[-1], angles[-1] + step)):
+        inner = bound(float(wrap_angle(edge - angles[k])))
+        outer = bound(float(wrap_angle(out - angles[k])))
+        sides.append(0.5 * (inner + outer))
+    return float(np.mean(sides))
+
+
+def _runs(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64], step: float
+) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Runs of consecutive returns (the sweep wraps), broken at a missing return or where
+    two neighbouring hits are farther apart than three beams' width at their range:
+    what the leader can cut without a model of a robot's size."""
+    n = ranges.shape[0]
+    ok = np.isfinite(ranges)
+    start = 0 if ok.all() or not ok.any() else int(np.flatnonzero(~ok)[0])
+    order = (np.arange(n) + start) % n
+    rng = np.where(ok, ranges, 0.0)
+    pts = np.column_stack((rng * libm.cos(angles), rng * libm.sin(angles)))
+    out: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
+    run: list[int] = []
+    for b in order.tolist():
+        if ok[b] and run:
+            a = run[-1]
+            gap = float(math.hypot(*(pts[b] - pts[a])))
+            if gap > 3.0 * step * max(ranges[a], ranges[b]):
+                out.append((ranges[run], angles[run]))
+                run = []
+        if ok[b]:
+            run.append(b)
+        elif run:
+            out.append((ranges[run], angles[run]))
+            run = []
+    if run:
+        out.append((ranges[run], angles[run]))
+    return out
+
+
+def _circle_radius(ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> float:
+    """The radius of the circle through a run's first, middle and last hits (inf when
+    they are in line)."""
+    k = [0, ranges.shape[0] // 2, ranges.shape[0] - 1]
+    (ax, ay), (bx, by), (cx, cy) = (
+        (ranges[j] * math.cos(angles[j]), ranges[j] * math.sin(angles[j])) for j in k
+    )
+    den = 2.0 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by))
+    if abs(den) < 1e-12:
+        return math.inf
+    a2, b2, c2 = ax * ax + ay * ay, bx * bx + by * by, cx * cx + cy * cy
+    ux = (a2 * (by - cy) + b2 * (cy - ay) + c2 * (ay - by)) / den
+    uy = (a2 * (cx - bx) + b2 * (ax - cx) + c2 * (bx - ax)) / den
+    return math.hypot(ax - ux, ay - uy)
+
+
+def estimate_radius(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    nominal: float,
+    *,
+    step: float,
+    most: float = 3.0,
+) -> float:
+    """The robots' radius as the leader estimates it from its own sweep (eq. 19,
+    `radius_from_cluster`), the median over the sweep's runs of 3+ returns (`_runs`)
+    that bend like a disc: the circle through a run's ends and middle has a radius
+    below ``most`` times ``nominal`` (walls are straight), and both its neighbours
+    are farther than it (no edge hidden). With no such run, ``nominal``."""
+    est = []
+    for rr, aa in _runs(np.asarray(ranges, dtype=float), np.asarray(angles, dtype=float), step):
+        if rr.shape[0] < 3 or not _circle_radius(rr, aa) < most * nominal:
+            continue
+        e = radius_from_cluster(rr, aa, step)
+        if math.isfinite(e) and _edges_clear(ranges, angles, rr, aa, step):
+            est.append(e)
+    return float(np.median(est)) if est else float(nominal)
+
+
+def _edges_clear(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    rr: NDArray[np.float64],
+    aa: NDArray[np.float64],
+    step: float,
+) -> bool:
+    """Both beams just outside the run returned nothing nearer than the run: its disc's
+    edges are seen, not hidden by something in front."""
+    n = ranges.shape[0]
+    for edge, side in ((aa[0], -1), (aa[-1], 1)):
+        b = (int(round(float(edge) / step)) + side) % n
+        if np.isfinite(ranges[b]) and ranges[b] < float(np.max(rr)):
+            return False
+    return True

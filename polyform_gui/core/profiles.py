@@ -70,6 +70,19 @@ _TABLE: dict[str, tuple[Any, Any, str]] = {
         "leader's alone, or A (eq. 10) from every follower's scan, so a follower the leader "
         "does not see is placed through one that sees it",
     ),
+    "localization.radius": (
+        "known",
+        "estimated",
+        "with the paper's estimator, the radius eqs. 20-21 add: the robots' known radius, "
+        "or the leader's estimate by eq. 19 from its first sweep",
+    ),
+    "localization.d": (
+        "range",
+        "range",
+        "with the paper's estimator, d in eqs. 20-21: the beam's range to its hit, so that "
+        "d + r reaches the centre (both profiles: d as the paper defines it, the distance "
+        "to the centre, is the option `centre`, and puts every follower r too far)",
+    ),
     "motion.arrival_sigma": (
         4.0,
         0.0,

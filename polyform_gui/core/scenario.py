@@ -28,6 +28,7 @@ import numpy as np
 from . import libm, outputs
 
 # The choices, the error and the obstacle shapes are re-exported: they are the scenario's.
+from .choices import D_READINGS as D_READINGS
 from .choices import ESTIMATORS as ESTIMATORS
 from .choices import FITS as FITS
 from .choices import GUIDANCES as GUIDANCES
@@ -35,6 +36,7 @@ from .choices import LOCALIZATION_MODES as LOCALIZATION_MODES
 from .choices import MATRICES as MATRICES
 from .choices import METHODS as METHODS
 from .choices import PATHS as PATHS
+from .choices import RADII as RADII
 from .choices import ROTATIONS as ROTATIONS
 from .choices import SHAPES as SHAPES
 from .choices import SOLVERS as SOLVERS
@@ -211,11 +213,20 @@ class LocalizationSpec:
     ``"paper"``: A as the paper builds it from every follower's scan, so a follower the
     leader does not see is placed through one that sees it
     (`polyform_gui.core.paper_localisation`).
+
+    ``radius`` (the paper's estimator only): the radius eqs. 20-21 add to the range,
+    ``"known"`` (``robot.radius``) or ``"estimated"`` by eq. 19 from the leader's first
+    sweep (`paper_localisation.estimate_radius`). ``d``: d in eqs. 20-21, x0 = x1 +
+    (d + r) cos(theta): ``"range"`` (the chosen beam's range to its hit, so that d + r
+    reaches the centre) or ``"centre"`` (as the paper defines it, the distance to the
+    centre, which puts every estimate r too far; `paper_localisation.D_READINGS`).
     """
 
     mode: str = "cooperative"
     follower_range: float = 250.0
     matrix: str = "leader"
+    radius: str = "known"
+    d: str = "range"
 
 
 @dataclass(frozen=True)
@@ -380,6 +391,8 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
         ("motion.guidance", m.guidance, GUIDANCES),
         ("localization.mode", s.localization.mode, LOCALIZATION_MODES),
         ("localization.matrix", s.localization.matrix, MATRICES),
+        ("localization.radius", s.localization.radius, RADII),
+        ("localization.d", s.localization.d, D_READINGS),
         ("motion.path", m.path, PATHS),
     ):
         if value not in choices:

@@ -114,6 +114,16 @@ FIELDS: dict[str, tuple[str, str]] = {
         "(A from every follower's scan: a follower the leader does not see is placed "
         "through one that sees it)",
     ),
+    "localization.radius": (
+        "",
+        "estimator paper only: the radius eqs. 20-21 add, known (robot.radius) or estimated "
+        "by eq. 19 from the leader's first sweep",
+    ),
+    "localization.d": (
+        "",
+        "estimator paper only: d in eqs. 20-21, range (the chosen beam's range to its hit, "
+        "d + r reaches the centre) or centre (as the paper defines it: r too far)",
+    ),
     "robot.odometry_noise.travel": (
         "unit^0.5",
         "wheel slip: sd of a wheel's distance error after 1 unit, growing as sqrt(distance)",
@@ -263,6 +273,8 @@ CHOICES = {
     "motion.guidance": scenario.GUIDANCES,
     "localization.mode": scenario.LOCALIZATION_MODES,
     "localization.matrix": scenario.MATRICES,
+    "localization.radius": scenario.RADII,
+    "localization.d": scenario.D_READINGS,
     "motion.path": scenario.PATHS,
     "formation.shape": scenario.SHAPES,
     "formation.fit": scenario.FITS,

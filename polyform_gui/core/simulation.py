@@ -385,6 +385,7 @@ class _Sensor:
         self.r = scenario.robot.radius
         self.cooperative = scenario.localization.mode == "cooperative"
         self.paper = scenario.estimator == "paper"
+        self.r_paper: float | None = None  # the radius eqs. 20-21 add (`correct`)
         self.follower_range = scenario.localization.follower_range
         self.field = ObstacleField.of(scenario.obstacles)
         self.step = self.spec.step_rad
@@ -473,10 +474,16 @@ class _Sensor:
             cov = cov.copy()
             cov[tracked] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
         if self.paper:  # eqs. 16-21 from this sweep alone, no filter (`paper_localisation`)
+            if self.r_paper is None:  # eq. 19 from the leader's first sweep, or as known
+                self.r_paper = self.r
+                if self.s.localization.radius == "estimated":
+                    self.r_paper = paper_localisation.estimate_radius(
+                        ranges[0], self.local, self.r, step=self.step
+                    )
             return paper_localisation.relocalise(
-                ranges, mean, cov, tracked, self.local, self.r, step=self.step,
+                ranges, mean, cov, tracked, self.local, self.r_paper, step=self.step,
                 noise=self.noise, floor=self.floor, matrix=self.s.localization.matrix,
-                dropout=self.spec.dropout,
+                dropout=self.spec.dropout, shape_radius=self.r, d=self.s.localization.d,
             )  # fmt: skip
         blocks = not self.cooperative or int(tracked.sum()) > estimation.JOINT_UP_TO
         if blocks:

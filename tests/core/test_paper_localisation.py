@@ -26,9 +26,11 @@ STEP = math.radians(1.0)
 ANGLES = np.arange(360) * STEP
 
 
-def ray_cast(pose: tuple[float, float, float], discs: list[tuple[float, float]]) -> np.ndarray:
+def ray_cast(
+    pose: tuple[float, float, float], discs: list[tuple[float, float]], radius: float = R
+) -> np.ndarray:
     """Each beam's range to the nearest disc of radius R (inf if none), by the quadratic
-    |o + t u - c| = R, smallest positive root."""
+    |o + t u - c| = radius, smallest positive root."""
     x, y, th = pose
     out = np.full(ANGLES.shape[0], np.inf)
     for k, a in enumerate(ANGLES):
@@ -37,15 +39,15 @@ def ray_cast(pose: tuple[float, float, float], discs: list[tuple[float, float]])
             fx, fy = cx - x, cy - y
             along = fx * ux + fy * uy
             perp2 = fx * fx + fy * fy - along * along
-            if along > 0 and perp2 <= R * R:
-                out[k] = min(out[k], along - math.sqrt(R * R - perp2))
+            if along > 0 and perp2 <= radius * radius:
+                out[k] = min(out[k], along - math.sqrt(radius * radius - perp2))
     return out
 
 
-def sweeps(poses: list[tuple[float, float, float]]) -> np.ndarray:
+def sweeps(poses: list[tuple[float, float, float]], radius: float = R) -> np.ndarray:
     return np.array(
         [
-            ray_cast(p, [(q[0], q[1]) for j, q in enumerate(poses) if j != i])
+            ray_cast(p, [(q[0], q[1]) for j, q in enumerate(poses) if j != i], radius)
             for i, p in enumerate(poses)
         ]
     )
@@ -156,3 +158,55 @@ def test_every_sweeps_estimate_is_eqs_16_21s(estimator):
         assert share > 0.9
     else:
         assert share < 0.1
+
+
+def test_radius_by_eq_19_worked_by_hand():
+    # a disc of radius 10 centred 50 ahead: beams -11 .. 11 degrees hit it (asin(10 / 50)
+    # = 11.54 deg), the shortest (beam 0) at d = 40. Eq. 19 with the centre at d + r on
+    # beam 0: a beam at delta passes it at (d + r) sin(delta), = r when
+    # r = d s / (1 - s): 9.4321 for the last hit (11 deg), 10.4994 for the first miss
+    # (12 deg); each side's estimate is their mean, 9.9658 (by hand: 40 x 0.190809 /
+    # 0.809191 and 40 x 0.207912 / 0.792088)
+    ranges = sweeps([(0.0, 0.0, 0.0), (50.0, 0.0, 0.0)])[0]
+    assert np.flatnonzero(np.isfinite(ranges)).tolist() == [*range(12), *range(349, 360)]
+    got = pl.estimate_radius(ranges, ANGLES, 10.0, step=STEP)
+    assert got == pytest.approx(0.5 * (9.43209 + 10.49942), abs=1e-4)
+
+
+@pytest.mark.parametrize("true_radius", [6.0, 9.0, 15.0])
+def test_radius_is_estimated_not_assumed(true_radius):
+    """Discs of another radius than the nominal 10: the estimate follows them (within
+    5 % at a 1 degree step, 50-70 units away)."""
+    poses = [(0.0, 0.0, 0.0), (50.0, 20.0, 0.0), (-60.0, 10.0, 0.0), (10.0, -70.0, 0.0)]
+    ranges = sweeps(poses, true_radius)[0]
+    got = pl.estimate_radius(ranges, ANGLES, 10.0, step=STEP)
+    assert got == pytest.approx(true_radius, rel=0.05)
+    assert abs(got - 10.0) > 0.5
+
+
+def test_radius_is_checked_by_name():
+    s = replace(default_scenario(), localization=LocalizationSpec(radius="guessed"))
+    with pytest.raises(ScenarioError, match="localization.radius.*guessed"):
+        validate(s)
+
+
+def test_d_read_as_the_range_or_as_the_distance_to_the_centre():
+    # the follower 50 ahead: beam 0 meets its near face at 40. Read as that range, d + r
+    # = 50 is the centre; read as the paper defines d (the distance to the centre, 50),
+    # eqs. 20-21 put the centre at 50 + 10 = 60
+    ranges = sweeps([(0.0, 0.0, 0.0), (50.0, 0.0, math.pi)])
+    guess = np.array([[0.0, 0.0, 0.0], [52.0, 1.0, 3.0]])
+    c = np.tile(np.diag([4.0, 4.0, 0.05]), (2, 1, 1))
+    ones = np.ones(2, dtype=bool)
+    for d, x in (("range", 50.0), ("centre", 60.0)):
+        mean, _, _ = pl.relocalise(
+            ranges, guess, c, ones, ANGLES, R, step=STEP, noise=0.0, floor=1e-6, d=d
+        )
+        assert mean[1, :2] == pytest.approx([x, 0.0], abs=1e-9)
+    with pytest.raises(ValueError, match="localization.d = 'surface'"):
+        pl.relocalise(
+            ranges, guess, c, ones, ANGLES, R, step=STEP, noise=0.0, floor=0.0, d="surface"
+        )
+    s = replace(default_scenario(), localization=LocalizationSpec(d="surface"))
+    with pytest.raises(ScenarioError, match="localization.d.*surface"):
+        validate(s)
