@@ -5,8 +5,9 @@ and keeps its coverage near 0 % and 100 %, where the normal approximation collap
 zero-width bar); ``t_interval`` for a mean of a few trials (Student's t with n - 1 degrees
 of freedom rather than the normal 1.96, which is too narrow below about 30 trials).
 Methods run on the same layouts (paired trials, see `experiments`) are compared pair by
-pair: McNemar's test on success (exact binomial when the discordant pairs are few), a
-paired t-test and the Wilcoxon signed-rank test on completion time.
+pair: McNemar's test on success (the exact binomial test, whatever the number of
+discordant pairs), a paired t-test and the Wilcoxon signed-rank test on completion time
+(pairs with a zero difference dropped, scipy's ``zero_method="wilcox"``).
 
 Conventions: rates are *fractions* in [0, 1] (multiply by 100 for percent); every
 function returns nan where the data cannot say (no trials, one value); intervals of
@@ -21,9 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats as _st
-
-#: McNemar's test is exact (binomial) below this many discordant pairs, else chi-square.
-MCNEMAR_EXACT_BELOW = 25
 
 
 def _z(confidence: float) -> float:
@@ -152,26 +150,22 @@ class McNemar:
     b_only : int
         Pairs where b succeeded and a failed.
     p_value : float
-        Two-sided p-value.
-    exact : bool
-        True for the exact binomial test, False for chi-square with continuity
-        correction.
+        Two-sided p-value of the exact binomial test.
     """
 
     pairs: int
     a_only: int  # pairs where a succeeded and b failed
     b_only: int  # pairs where b succeeded and a failed
     p_value: float
-    exact: bool  # binomial (True) or chi-square with continuity correction
 
 
 def mcnemar(a_success: Sequence[bool], b_success: Sequence[bool]) -> McNemar:
     """McNemar's test: do a and b succeed equally often on the same layouts?
 
-    Only the discordant pairs count. Below `MCNEMAR_EXACT_BELOW` of them the p-value is
-    the exact two-sided binomial test of ``a_only`` out of ``a_only + b_only`` at 1/2;
-    from there on, chi-square with one degree of freedom of
-    ``(abs(a_only - b_only) - 1)**2 / (a_only + b_only)``. No discordant pair gives p = 1.
+    Only the discordant pairs count. The p-value is the exact two-sided binomial test of
+    ``a_only`` out of ``a_only + b_only`` at 1/2 (`scipy.stats.binomtest`), however many
+    discordant pairs there are: no chi-square approximation. No discordant pair gives
+    p = 1.
 
     Parameters
     ----------
@@ -193,10 +187,9 @@ def mcnemar(a_success: Sequence[bool], b_success: Sequence[bool]) -> McNemar:
     Three layouts only a solved, none only b solved: exact, p = 2 / 2**3:
 
     >>> mcnemar([True, True, True, False], [False, False, False, False])
-    McNemar(pairs=4, a_only=3, b_only=0, p_value=0.25, exact=True)
-    >>> r = mcnemar([True] * 30 + [False] * 10, [False] * 30 + [True] * 10)
-    >>> r.exact, round(r.p_value, 5)
-    (False, 0.00266)
+    McNemar(pairs=4, a_only=3, b_only=0, p_value=0.25)
+    >>> round(mcnemar([True] * 30 + [False] * 10, [False] * 30 + [True] * 10).p_value, 5)
+    0.00222
     """
     a = np.asarray(a_success, dtype=bool)
     b = np.asarray(b_success, dtype=bool)
@@ -205,12 +198,9 @@ def mcnemar(a_success: Sequence[bool], b_success: Sequence[bool]) -> McNemar:
     n10, n01 = int(np.sum(a & ~b)), int(np.sum(~a & b))
     k = n10 + n01
     if k == 0:
-        return McNemar(int(a.size), n10, n01, 1.0, True)
-    if k < MCNEMAR_EXACT_BELOW:
-        p = float(_st.binomtest(n10, k, 0.5).pvalue)
-        return McNemar(int(a.size), n10, n01, min(1.0, p), True)
-    chi = (abs(n10 - n01) - 1.0) ** 2 / k
-    return McNemar(int(a.size), n10, n01, float(_st.chi2.sf(chi, 1)), False)
+        return McNemar(int(a.size), n10, n01, 1.0)
+    p = float(_st.binomtest(n10, k, 0.5).pvalue)
+    return McNemar(int(a.size), n10, n01, min(1.0, p))
 
 
 @dataclass(frozen=True)

@@ -82,19 +82,26 @@ def test_mcnemar_exact_small_counts() -> None:
     a = [True] * 6 + [False] * 1 + [True] * 10 + [False] * 3
     b = [False] * 6 + [True] * 1 + [True] * 10 + [False] * 3
     res = pstats.mcnemar(a, b)
-    assert (res.a_only, res.b_only, res.pairs, res.exact) == (6, 1, 20, True)
+    assert (res.a_only, res.b_only, res.pairs) == (6, 1, 20)
     assert res.p_value == pytest.approx(16 / 128)
     assert res.p_value == pytest.approx(sst.binomtest(6, 7, 0.5).pvalue)
     assert pstats.mcnemar([True, False], [True, False]).p_value == 1.0
 
 
-def test_mcnemar_chi_square_large_counts() -> None:
+def test_mcnemar_is_exact_however_many_discordant_pairs() -> None:
+    # 30 against 10: the two-sided binomial tail 2 * sum_{k <= 10} C(40, k) / 2^40, by
+    # exact integer arithmetic, not the chi-square approximation (0.00266)
     a = [True] * 30 + [False] * 10
     b = [False] * 30 + [True] * 10
     res = pstats.mcnemar(a, b)
+    tail = 2 * sum(math.comb(40, k) for k in range(11)) / 2**40
+    assert res.p_value == pytest.approx(tail, rel=1e-12)
+    assert res.p_value == pytest.approx(0.0022214, abs=1e-6)
     chi = (abs(30 - 10) - 1) ** 2 / 40
-    assert not res.exact
-    assert res.p_value == pytest.approx(math.erfc(math.sqrt(chi / 2)))  # chi2(1) tail
+    assert abs(res.p_value - math.erfc(math.sqrt(chi / 2))) > 1e-4
+    for n10, n01 in ((24, 1), (25, 0), (13, 12), (60, 41), (3, 97)):
+        r = pstats.mcnemar([True] * n10 + [False] * n01, [False] * n10 + [True] * n01)
+        assert r.p_value == pytest.approx(sst.binomtest(n10, n10 + n01, 0.5).pvalue, rel=1e-12)
 
 
 def test_paired_difference_matches_scipy() -> None:
