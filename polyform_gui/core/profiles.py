@@ -2,8 +2,10 @@
 
 ``polyform`` is our default: every value below is the scenario's default. ``paper`` is
 what the paper assumes (its Visual Basic simulation, in pixels): its disc-centre
-estimator (eqs. 16-21, ``estimator = "paper"``) and exact ranges (a pixel simulator's
-LIDAR has no range noise). Both profiles name the same fields, so switching from one to
+estimator (eqs. 16-21, ``estimator = "paper"``) at the first look and at every sweep
+after, with no filter (`paper_localisation`), A from the followers' scans, the radius
+estimated by eq. 19, the DDA raster driven, and exact ranges (a pixel simulator's LIDAR
+has no range noise). Both profiles name the same fields, so switching from one to
 the other sets every field a profile owns, whatever was chosen before.
 
 A profile is chosen with ``--profile`` on ``polyform run`` and ``polyform experiment``,
@@ -94,7 +96,7 @@ _TABLE: dict[str, tuple[Any, Any, str]] = {
         "continuous",
         "raster",
         "what a follower steers along: the planned arcs and lines, or their DDA raster "
-        "(eqs. 26-36), the rounded points the paper's robots follow",
+        "(eqs. 26-36), the rounded points the paper computes the path with",
     ),
     "robot.odometry_noise.travel": (
         0.05,
@@ -117,8 +119,9 @@ PROFILES: dict[str, Profile] = {
     ),
     "paper": Profile(
         "paper",
-        "what the paper assumes: its estimator (eqs. 16-21), exact ranges and motion, "
-        "the leader localising alone, closed loop",
+        "what the paper assumes: its estimator (eqs. 16-21) at every sweep, no filter, "
+        "A from the followers' scans, the radius by eq. 19, the DDA raster, exact ranges "
+        "and motion",
         {k: v[1] for k, v in _TABLE.items()},
     ),
 }
