@@ -30,6 +30,7 @@ def test_summary_csv_intervals_reproduced_independently(paper_sweep, capsys) -> 
         rows = list(csv.DictReader(fh))
     assert [g["method"] for g in got] == ["least-power", "minimum-time", "cluster-matching"]
     z = st.norm.ppf(0.975)
+    timed = 0
     for g in got:
         mine = [r for r in rows if r["method"] == g["method"]]
         n = len(mine)
@@ -41,12 +42,16 @@ def test_summary_csv_intervals_reproduced_independently(paper_sweep, capsys) -> 
         assert float(g["success_low"]) == pytest.approx(max(0.0, 100 * (centre - half)))
         assert float(g["success_high"]) == pytest.approx(min(100.0, 100 * (centre + half)))
         t = [float(r["completion_time"]) for r in mine if r["success"] == "true"]
+        if len(t) < 2:  # no interval to check (the paper profile fails many layouts)
+            continue
+        timed += 1
         mean = sum(t) / len(t)
         sd = math.sqrt(sum((v - mean) ** 2 for v in t) / (len(t) - 1))
         h = st.t.ppf(0.975, len(t) - 1) * sd / math.sqrt(len(t))
         assert float(g["completion_time_mean"]) == pytest.approx(mean)
         assert float(g["completion_time_low"]) == pytest.approx(max(0.0, mean - h))
         assert float(g["completion_time_high"]) == pytest.approx(mean + h)
+    assert timed >= 1
 
 
 def test_summary_text_and_markdown(paper_sweep, capsys) -> None:
