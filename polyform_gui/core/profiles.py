@@ -2,8 +2,10 @@
 
 ``polyform`` is our default: every value below is the scenario's default. ``paper`` is
 what the paper assumes (its Visual Basic simulation, in pixels): its disc-centre
-estimator (eqs. 16-21, ``estimator = "paper"``) and exact ranges (a pixel simulator's
-LIDAR has no range noise). Both profiles name the same fields, so switching from one to
+estimator (eqs. 16-21, ``estimator = "paper"``) at the first look and at every sweep
+after, with no filter (`paper_localisation`), A from the followers' scans, the radius
+estimated by eq. 19, the DDA raster driven, and exact ranges (a pixel simulator's LIDAR
+has no range noise). Both profiles name the same fields, so switching from one to
 the other sets every field a profile owns, whatever was chosen before.
 
 A profile is chosen with ``--profile`` on ``polyform run`` and ``polyform experiment``,
@@ -63,6 +65,39 @@ _TABLE: dict[str, tuple[Any, Any, str]] = {
         "who localises: every robot's sightings solved jointly, or the leader's own, "
         "as the paper has it",
     ),
+    "localization.matrix": (
+        "leader",
+        "paper",
+        "with the paper's estimator, whose sightings place a follower at each sweep: the "
+        "leader's alone, or A (eq. 10) from every follower's scan, so a follower the leader "
+        "does not see is placed through one that sees it",
+    ),
+    "localization.radius": (
+        "known",
+        "estimated",
+        "with the paper's estimator, the radius eqs. 20-21 add: the robots' known radius, "
+        "or the leader's estimate by eq. 19 from its first sweep",
+    ),
+    "localization.d": (
+        "range",
+        "range",
+        "with the paper's estimator, d in eqs. 20-21: the beam's range to its hit, so that "
+        "d + r reaches the centre (both profiles: d as the paper defines it, the distance "
+        "to the centre, is the option `centre`, and puts every follower r too far)",
+    ),
+    "motion.arrival_sigma": (
+        4.0,
+        0.0,
+        "a follower has arrived when its estimate plus this many standard deviations is "
+        "within the goal tolerance, or (0) when its estimate is, as the paper has no "
+        "covariance",
+    ),
+    "motion.path": (
+        "continuous",
+        "raster",
+        "what a follower steers along: the planned arcs and lines, or their DDA raster "
+        "(eqs. 26-36), the rounded points the paper computes the path with",
+    ),
     "robot.odometry_noise.travel": (
         0.05,
         0.0,
@@ -84,8 +119,9 @@ PROFILES: dict[str, Profile] = {
     ),
     "paper": Profile(
         "paper",
-        "what the paper assumes: its estimator (eqs. 16-21), exact ranges and motion, "
-        "the leader localising alone, closed loop",
+        "what the paper assumes: its estimator (eqs. 16-21) at every sweep, no filter, "
+        "A from the followers' scans, the radius by eq. 19, the DDA raster, exact ranges "
+        "and motion",
         {k: v[1] for k, v in _TABLE.items()},
     ),
 }
