@@ -27,6 +27,7 @@ log = logging.getLogger("polyform.desktop")
 
 
 def data_home() -> Path:
+    """``$XDG_DATA_HOME`` when it is set to an absolute path, else ``~/.local/share``."""
     value = os.environ.get("XDG_DATA_HOME", "")
     return Path(value) if value and Path(value).is_absolute() else Path.home() / ".local/share"
 

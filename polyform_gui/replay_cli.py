@@ -125,6 +125,8 @@ def add_replay(sub: Any) -> None:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
+    """``polyform replay``: localise the followers from recorded LIDAR logs; print the text
+    report, unless ``--json`` goes to standard output. Returns the exit status, 0."""
     from .core import outputs
     from .core import replay as rp
     from .core.lidar import LidarSpec

@@ -38,9 +38,9 @@ class ScenarioError(PolyformError, ValueError):
         super().__init__(f"{file}: {text}" if file else text)
 
     def __reduce__(self) -> tuple[type[ScenarioError], tuple[str, Any, str, str]]:
-        # what pickle rebuilds it from: a worker process's refusal reaches the parent
-        # as itself, not as a broken pool (``ValueError``'s own reduce passes the
-        # message alone, which ``__init__`` cannot take)
+        """What pickle rebuilds the error from (class and the four fields), so that a worker
+        process's refusal reaches the parent as itself, not as a broken pool (``ValueError``'s
+        own reduce passes the message alone, which ``__init__`` cannot take)."""
         return (type(self), (self.path, self.value, self.reason, self.file))
 
 

@@ -48,10 +48,12 @@ class LidarSpec:
 
     @property
     def n_beams(self) -> int:
+        """Beams per sweep: 360 degrees over ``step_deg``, rounded to an integer."""
         return int(round(360.0 / self.step_deg))
 
     @property
     def step_rad(self) -> float:
+        """The angle between neighbouring beams, in radians."""
         return math.radians(self.step_deg)
 
     @property
@@ -147,10 +149,12 @@ class Scan:
 
     @property
     def n_beams(self) -> int:
+        """Number of beams in this sweep (the length of ``ranges``)."""
         return int(self.ranges.shape[0])
 
     @property
     def step_rad(self) -> float:
+        """The angle between neighbouring beams, in radians: 2 pi over `n_beams`."""
         return TWO_PI / self.n_beams
 
     def points_local(self) -> NDArray[np.float64]:

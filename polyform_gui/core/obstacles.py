@@ -258,6 +258,7 @@ class ObstacleField:
         )
 
     def __len__(self) -> int:
+        """Number of circles plus wall segments (a polygon counts one per edge)."""
         return len(self.circles) + len(self.segments)
 
     @property

@@ -78,9 +78,11 @@ class Target:
 
     @property
     def to_stdout(self) -> bool:
+        """True when the output goes to standard output (``path`` is None)."""
         return self.path is None
 
     def describe(self) -> str:
+        """The output as messages name it: the option, then the name (``--json out.json``)."""
         return f"{self.label} {self.name}" if self.label else self.name
 
 

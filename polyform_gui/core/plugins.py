@@ -133,6 +133,7 @@ def register_method(name: str, func: Method) -> None:
 
 
 def unregister_method(name: str) -> None:
+    """Remove a method added by `register_method`; an unknown name is ignored."""
     _registered.pop(name, None)
 
 

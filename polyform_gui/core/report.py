@@ -162,6 +162,11 @@ def report_dict(run: Run) -> dict[str, Any]:
 
 
 def report_json(run: Run) -> str:
+    """The run's report (`report_dict`) as indented JSON text ending in a newline.
+
+    NaN and infinity are refused (``ValueError``), since they are not JSON; missing numbers
+    are already null in the report.
+    """
     return json.dumps(report_dict(run), indent=2, allow_nan=False) + "\n"
 
 

@@ -67,6 +67,7 @@ def program_version() -> str:
 
 
 def provenance_path(csv_path: str | os.PathLike[str]) -> Path:
+    """Where the provenance of ``csv_path`` lives: the same name plus ``.provenance.json``."""
     p = Path(csv_path)
     return p.with_name(p.name + PROVENANCE_SUFFIX)
 
@@ -88,6 +89,7 @@ class Results:
 
     @property
     def config_columns(self) -> tuple[str, ...]:
+        """The configuration columns: every column before ``trial``."""
         return self.columns[: self.columns.index("trial")]
 
 
@@ -349,6 +351,27 @@ def load(source: str | os.PathLike[str] | Results) -> Results:
 def provenance_record(
     *, seed: int, trials: int, grid: Mapping[str, Sequence[Any]], base_sha256: str, rows: int
 ) -> dict[str, Any]:
+    """The provenance written beside a sweep's CSV.
+
+    Parameters
+    ----------
+    seed : int
+        The sweep's base seed.
+    trials : int
+        Trials per configuration.
+    grid : mapping of str to sequence
+        The swept fields and their values.
+    base_sha256 : str
+        `scenario_digest` of the base scenario.
+    rows : int
+        Number of data rows in the CSV.
+
+    Returns
+    -------
+    dict
+        The record with its format, version and the program's version, ready for
+        ``json.dump``.
+    """
     return {
         "format": PROVENANCE_FORMAT,
         "version": PROVENANCE_VERSION,

@@ -364,6 +364,7 @@ class Route:
         return np.concatenate([pieces[0]] + [q[1:] for q in pieces[1:]])
 
     def __repr__(self) -> str:
+        """``Route(N parts, length L)``, the length in arena units to two decimals."""
         return f"Route({len(self.parts)} parts, length {self.length:.2f})"
 
 

@@ -112,6 +112,7 @@ class Metrics:
     obstacle_contacts: int = 0
 
     def __repr__(self) -> str:
+        """``Metrics(success=..., completion_time=..., ...)``: the main values, not every field."""
         from .display import metrics_repr
 
         return metrics_repr(self)
@@ -150,7 +151,7 @@ class Run:
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
 
     def __repr__(self) -> str:
-        # one line (method, followers, outcome, time), not the arrays inside
+        """One line (method, followers, outcome, time, efficiency), not the arrays inside."""
         from .display import run_repr
 
         return run_repr(self)

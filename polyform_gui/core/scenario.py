@@ -94,6 +94,7 @@ class Pose:
     theta: float = 0.0
 
     def as_tuple(self) -> tuple[float, float, float]:
+        """The pose as ``(x, y, theta)``: arena units and radians."""
         return (self.x, self.y, self.theta)
 
 
@@ -251,10 +252,12 @@ class Scenario:
 
     @property
     def n_followers(self) -> int:
+        """Number of followers (robots other than the leader)."""
         return len(self.followers)
 
     def __repr__(self) -> str:
-        # one line, not every field of every part (`to_dict` has them all)
+        """One line (name, followers, arena, method, formation, seed), not every field of every
+        part (`to_dict` has them all)."""
         from .display import scenario_repr
 
         return scenario_repr(self)
@@ -285,6 +288,7 @@ class Scenario:
         return validate(new)
 
     def with_follower_added(self, pose: Pose) -> Scenario:
+        """A copy with a follower at ``pose`` appended as the last robot, validated."""
         return validate(replace(self, followers=(*self.followers, pose)))
 
     def with_follower_removed(self, index: int) -> Scenario:
@@ -703,6 +707,7 @@ FORMATS = {".json": "json", ".toml": "toml", ".yaml": "yaml", ".yml": "yaml"}
 
 
 def format_of(path: str | os.PathLike[str]) -> str:
+    """The file format of ``path`` by its suffix (`FORMATS`); ``json`` for any other suffix."""
     return FORMATS.get(Path(path).suffix.lower(), "json")
 
 

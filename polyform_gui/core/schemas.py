@@ -228,6 +228,7 @@ FIELDS: dict[str, tuple[str, str]] = {
 
 
 def describe(key: str) -> dict[str, str]:
+    """The JSON Schema ``description`` of field ``key`` (`FIELDS`), its unit in brackets."""
     unit, text = FIELDS[key]
     return {"description": f"{text} [{unit}]" if unit else text}
 
@@ -488,6 +489,7 @@ SCHEMAS = {"scenario.schema.json": scenario_schema, "report.schema.json": report
 
 
 def schema_text(name: str) -> str:
+    """Schema ``name`` (a key of `SCHEMAS`) as indented JSON text ending in a newline."""
     return json.dumps(SCHEMAS[name](), indent=2, ensure_ascii=False) + "\n"
 
 
@@ -582,12 +584,17 @@ _REPORT = ("report", "assignment", "localization", "follower", "event")
 
 
 def generated_files() -> dict[Path, str]:
+    """Every generated file (the schemas and the data dictionary page) and its text."""
     out = {SCHEMA_DIR / name: schema_text(name) for name in SCHEMAS}
     out[DOC_PATH] = data_dictionary()
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Write the generated files, or with ``--check`` only compare them.
+
+    Returns 1 when ``--check`` finds a file out of date (naming it), else 0.
+    """
     parser = argparse.ArgumentParser(description="write or check the schemas and data dictionary")
     parser.add_argument("--check", action="store_true", help="exit 1 if a file is out of date")
     args = parser.parse_args(argv)

@@ -79,6 +79,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The ``polyform-gui`` command line, ``argv`` without the program's name. A bad
+    argument exits with status 2 and a one-line message."""
     from polyform_gui import __version__
     from polyform_gui.cli import add_logging_options
 

@@ -106,14 +106,18 @@ class Document(QObject):
 
     @property
     def scenario(self) -> Scenario:
+        """The current scenario (edits change it through the undo stack; `new` and `open`
+        replace it)."""
         return self._scenario
 
     @property
     def path(self) -> Path | None:
+        """The scenario's file (opened from or last saved to); None while untitled."""
         return self._path
 
     @property
     def modified(self) -> bool:
+        """Whether there are edits since the document was last opened or saved."""
         return not self.undo_stack.isClean()
 
     @property

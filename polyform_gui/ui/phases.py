@@ -150,6 +150,7 @@ class PhaseCommands:
         self.playback_panel.step(k)
 
     def zoom_to_arena(self) -> None:
+        """Show the whole arena with a small margin."""
         self.arena.reset_zoom()
 
     def fit_to_robots(self) -> None:

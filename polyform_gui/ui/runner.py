@@ -62,6 +62,7 @@ class Runner(QObject):
 
     @property
     def running(self) -> bool:
+        """Whether a run or a comparison is under way."""
         return self.task.running
 
     def run(self, phase: str = "execute", *, play: bool = False) -> bool:

@@ -62,6 +62,7 @@ def parse_matrix(text: str | None) -> Matrix:
 
 
 def apply(m: Matrix, x: float, y: float) -> tuple[float, float]:
+    """The point (x, y) mapped by the SVG matrix ``m``."""
     a, b, c, d, e, f = m
     return a * x + c * y + e, b * x + d * y + f
 

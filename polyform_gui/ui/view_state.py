@@ -41,31 +41,39 @@ class ViewState(QObject):
 
     @property
     def phase(self) -> str | None:
+        """The phase shown (one of `PHASES`), or None while editing (no run)."""
         return self._phase
 
     @property
     def time(self) -> float:
+        """The execution time shown, in seconds from the start of the motion."""
         return self._time
 
     @property
     def sweep(self) -> tuple[int | None, int]:
+        """``(robot, beams)``: whose sweep is revealed (None: every robot's) and how many beams."""
         return self._sweep
 
     @property
     def candidate(self) -> tuple[int, ...] | None:
+        """The Heap candidate shown: ``perm[i]`` is the goal of follower i + 1; None for the
+        run's assignment."""
         return self._candidate
 
     @property
     def selection(self) -> int | None:
+        """The selected robot (0 = leader), or None."""
         return self._selection
 
     @property
     def comparison(self) -> dict[str, Run] | None:
+        """The runs of Compare methods by method name, or None."""
         return self._comparison
 
     # -- writing --------------------------------------------------------------------------
 
     def set_phase(self, phase: str | None) -> None:
+        """Show ``phase`` (one of `PHASES`, or None); `ValueError` for any other value."""
         if phase is not None and phase not in PHASES:
             raise ValueError(f"unknown phase {phase!r}; one of {', '.join(PHASES)}")
         if phase != self._phase:
@@ -73,29 +81,34 @@ class ViewState(QObject):
             self.phaseChanged.emit(phase)
 
     def set_time(self, t: float) -> None:
+        """Show the execution at ``t`` seconds."""
         t = float(t)
         if t != self._time:
             self._time = t
             self.timeChanged.emit(t)
 
     def set_sweep(self, robot: int | None, beams: int) -> None:
+        """Reveal the first ``beams`` beams of ``robot``'s sweep (None: of every robot's)."""
         sweep = (robot if isinstance(robot, int) else None, int(beams))
         if sweep != self._sweep:
             self._sweep = sweep
             self.sweepChanged.emit(*sweep)
 
     def set_candidate(self, perm: Any) -> None:
+        """Show Heap candidate ``perm`` (a sequence of goal indices), or None for none."""
         cand = None if perm is None else tuple(int(g) for g in perm)
         if cand != self._candidate:
             self._candidate = cand
             self.candidateChanged.emit(cand)
 
     def set_selection(self, index: int | None) -> None:
+        """Select robot ``index`` (0 = leader), or None for none."""
         if index != self._selection:
             self._selection = index
             self.selectionChanged.emit(index)
 
     def set_comparison(self, runs: dict[str, Run] | None) -> None:
+        """Show the methods' runs ``runs`` ({method: Run}), or None for none."""
         if runs is not self._comparison:
             self._comparison = runs
             self.comparisonChanged.emit(runs)

@@ -103,6 +103,7 @@ class Task(QObject):
 
     @property
     def running(self) -> bool:
+        """Whether a job is under way (its thread not yet ended)."""
         return self._thread is not None
 
     def start(self, factory: GeneratorFactory) -> None:

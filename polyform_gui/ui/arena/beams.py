@@ -140,6 +140,7 @@ class HitsItem(pg.GraphicsObject):
         return list(self._colours)
 
     def __len__(self) -> int:
+        """Number of dots drawn now (the returns revealed so far)."""
         return len(self._drawn_xy)
 
     def _dot_atlas(self, dpr: float) -> QtGui.QPixmap:
@@ -163,6 +164,8 @@ class HitsItem(pg.GraphicsObject):
     # -- QGraphicsItem --------------------------------------------------------------------
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
+        """The extent of every return of the sweep (revealed or not), padded by the dot size in
+        pixels at the current zoom; empty when there is no return."""
         if not self._has_returns:
             return QtCore.QRectF()
         # Dots are a few pixels wide whatever the zoom: pad by that many pixels.
@@ -172,10 +175,13 @@ class HitsItem(pg.GraphicsObject):
         return self._rect.adjusted(-pad * px, -pad * py, pad * px, pad * py)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        """Recompute the bounds on a zoom: their pixel padding is a different length in units."""
         self.prepareGeometryChange()  # the pixel padding changed with the zoom
         super().viewTransformChanged()
 
     def paint(self, painter: QtGui.QPainter, option: Any, widget: Any = None) -> None:
+        """Stamp the revealed dots from a pixmap atlas, one cell per robot's colour, in device
+        pixels; exports and SVG get one vector ellipse per dot instead."""
         n = len(self._drawn_xy)
         if n == 0:
             return

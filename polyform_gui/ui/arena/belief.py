@@ -96,6 +96,8 @@ class BeliefLayer(Layer):
         self.set_run(None)
 
     def set_run(self, run: Run | None) -> None:
+        """Show ``run``'s estimates and covariances (at time 0); a run without them, or None,
+        clears the layer and its caption."""
         self._ring_size = 0.0
         self._run = run if run is not None and run.estimates is not None else None
         if self._run is None:
@@ -126,6 +128,8 @@ class BeliefLayer(Layer):
         return min(max(k, 0), len(self._run.times) - 1)
 
     def set_time(self, t: float) -> None:
+        """Move the ghost discs, the covariance ellipses (magnified `MAGNIFY` times) and the
+        state rings to the tick at ``t`` seconds of execution; the leader has none."""
         run = self._run
         if run is None or run.estimates is None or run.covariances is None:
             return

@@ -27,6 +27,7 @@ class PassiveScatter(pg.ScatterPlotItem):
     click that should select the robot (Execute: "No robot selected")."""
 
     def mouseClickEvent(self, ev: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        """Leave the click to the view box behind (the arena's editors and panning)."""
         ev.ignore()
 
 
@@ -43,19 +44,23 @@ class CachedBoundsScatter(PassiveScatter):
         self._bounds_cache = None
 
     def boundingRect(self) -> Any:  # noqa: N802 - Qt's name
+        """The scatter's bounding rectangle, worked out once per change of data or view."""
         if self._bounds_cache is None:
             self._bounds_cache = super().boundingRect()
         return self._bounds_cache
 
     def prepareGeometryChange(self) -> None:  # noqa: N802 - Qt's name
+        """Forget the cached bounds, then announce the change of geometry."""
         self._bounds_cache = None
         super().prepareGeometryChange()
 
     def setData(self, *args: Any, **kwargs: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        """Set the points as pyqtgraph does, forgetting the cached bounds."""
         self._bounds_cache = None
         super().setData(*args, **kwargs)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        """Forget the cached bounds on a zoom or pan (their padding is in pixels)."""
         self._bounds_cache = None
         super().viewTransformChanged()
 
@@ -64,6 +69,7 @@ class CachedBoundsScatter(PassiveScatter):
         super()._updateMaxSpotSizes(**kwargs)
 
     def clear(self) -> None:
+        """Remove every point, forgetting the cached bounds."""
         self._bounds_cache = None
         super().clear()
 
@@ -78,6 +84,7 @@ class UnitDiscs(CachedBoundsScatter):
         self.min_px = float(min_px)
 
     def px_per_unit(self) -> float:
+        """Screen pixels per arena unit at the view's zoom now (1.0 before it is in a view)."""
         vb = self.getViewBox()
         if vb is None:
             return 1.0
@@ -90,6 +97,7 @@ class UnitDiscs(CachedBoundsScatter):
         return self.size_px()
 
     def size_px(self) -> float:
+        """The symbols' size in pixels now: ``size_units`` at this zoom, at least ``min_px``."""
         return max(self._units * self.px_per_unit(), self.min_px)
 
     def size_units(self) -> float:
@@ -111,12 +119,15 @@ class UnitDiscs(CachedBoundsScatter):
         self.sigPlotChanged.emit(self)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        """Resize the symbols to the new zoom, so that they stay ``size_units`` across."""
         self._bounds_cache = None
         if len(self.data):
             self.setSize(self.size_px())
         super().viewTransformChanged()
 
     def paint(self, p: Any, option: Any, widget: Any = None) -> None:
+        """Stamp the discs from pyqtgraph's sprite atlas on screen, else paint as pyqtgraph
+        does; painted without a widget (rendered to an image), antialiased as in an export."""
         if widget is None and self._exportOpts is False:
             self._exportOpts = {"antialias": True, "resolutionScale": 1.0}
             try:

@@ -193,4 +193,6 @@ class EstimatesLayer(Layer):
         return list(self._summary)
 
     def items(self) -> list[pg.GraphicsObject]:
+        """Every item of the layer: the ghosts, their headings, the error lines, the missing
+        marks and the labels."""
         return [*self._items, self.labels]

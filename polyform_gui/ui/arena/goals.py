@@ -68,6 +68,7 @@ class GoalsLayer:
 
     @property
     def goals(self) -> np.ndarray:
+        """The goals drawn now, (N, 2) arena units; goal k is labelled G(k + 1)."""
         return self._goals
 
     def set_goals(self, goals: np.ndarray | None, radius: float, *, preview: bool = False) -> None:
@@ -121,12 +122,15 @@ class GoalsLayer:
         return [self.outline, self.vertices, self.labels]
 
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - as the other layers
+        """Show or hide the rings, the outline and the labels (as `set_visible`)."""
         self.set_visible(visible)
 
     def isVisible(self) -> bool:  # noqa: N802
+        """Whether the layer is shown."""
         return self._shown
 
     def set_visible(self, visible: bool) -> None:
+        """Show or hide the rings, the outline and the labels."""
         self._shown = bool(visible)
         for item in self.items():
             item.setVisible(visible)

@@ -201,6 +201,7 @@ class LabelsItem(pg.GraphicsObject):
     # -- data -----------------------------------------------------------------------------
 
     def set_colour(self, colour: Any) -> None:
+        """The colour of every label without one of its own (``colours`` not given)."""
         colour = QtGui.QColor(colour)
         if colour != self._pen.color():
             self._pen = QtGui.QPen(colour)
@@ -209,6 +210,8 @@ class LabelsItem(pg.GraphicsObject):
     def set_labels(
         self, xy: np.ndarray, texts: Sequence[str], colours: Sequence[Any] | None = None
     ) -> None:
+        """Labels ``texts[i]`` at ``xy[i]`` ((k, 2) arena units), each in ``colours[i]`` if
+        given, else the item's colour; the same labels again change nothing."""
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         texts = list(texts)
         pens = None if colours is None else [QtGui.QPen(QtGui.QColor(c)) for c in colours]
@@ -386,11 +389,14 @@ class LabelsItem(pg.GraphicsObject):
         return self._rect.adjusted(-rx, -ry, rx, ry)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        """Place the labels again on a zoom or pan: their sizes and gaps are in pixels."""
         self._pixel = None
         self.prepareGeometryChange()  # the padding is in pixels
         super().viewTransformChanged()
 
     def paint(self, painter: QtGui.QPainter, option: Any, widget: Any = None) -> None:
+        """Lay the labels out for the zoom on screen (`layout`) and draw each placed one,
+        on its box if it has one; `placed` then lists them."""
         self._placed = []
         if not self._texts:
             return

@@ -14,6 +14,7 @@ class Layer:
     _items: list[Any]
 
     def items(self) -> Iterable[Any]:
+        """The layer's graphics items."""
         return self._items
 
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - Qt's spelling, like the items

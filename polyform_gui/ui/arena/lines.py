@@ -211,9 +211,12 @@ class ColouredPolylines(pg.GraphicsObject):
         return rows[:, 0], rows[:, 1]
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
+        """The extent of every polyline, in arena units."""
         return self._rect
 
     def paint(self, painter: QtGui.QPainter, option: object, widget: Any = None) -> None:
+        """Stroke each robot's polyline with its pen. Growing trails blit their history from a
+        cached pixmap (vector paths in an export) and stroke only the live part."""
         painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
         if self._growing is None:
             for path, robot in zip(self._paths, self._owners):

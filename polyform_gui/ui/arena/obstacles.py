@@ -115,6 +115,7 @@ class ObstacleItem(QtWidgets.QGraphicsPathItem):
         self.setAcceptedMouseButtons(QtCore.Qt.MouseButton.NoButton)  # the view box edits
 
     def set_obstacle(self, obstacle: Obstacle) -> None:
+        """Draw ``obstacle`` instead (a circle, polygon or segment)."""
         self.obstacle = obstacle
         self.setPath(obstacle_path(obstacle))
 
@@ -136,6 +137,7 @@ class ObstaclesLayer(Layer):
         return tuple(item.obstacle for item in self._items)
 
     def items(self) -> list[ObstacleItem]:
+        """One `ObstacleItem` per obstacle, in scenario order."""
         return list(self._items)
 
     def set_obstacles(self, obstacles: Sequence[Obstacle]) -> None:
@@ -162,16 +164,19 @@ class ObstaclesLayer(Layer):
         self._restyle()
 
     def set_colour(self, colour: str) -> None:
+        """Draw the obstacles edged in ``colour``, filled with it translucent (segments: lines)."""
         self.colour = colour
         self._restyle()
 
     def set_selected(self, index: int | None) -> None:
+        """Draw obstacle ``index`` (0-based) as selected, or none with None."""
         if index != self._selected:
             self._selected = index
             self._restyle()
 
     @property
     def selected(self) -> int | None:
+        """The obstacle drawn as selected (0-based index), or None."""
         return self._selected
 
     @property
@@ -301,10 +306,12 @@ class ObstacleEditor(QObject):
 
     @property
     def tool(self) -> str | None:
+        """The drawing tool on (one of `TOOLS`), or None for selecting and moving."""
         return self._tool
 
     @property
     def selected(self) -> int | None:
+        """The selected obstacle (0-based index in the scenario), or None."""
         return self._selected
 
     @property
@@ -351,6 +358,8 @@ class ObstacleEditor(QObject):
         }.get(self._tool or "", "")
 
     def select(self, index: int | None) -> None:
+        """Select obstacle ``index`` (None: none); selecting one clears the robots' selection.
+        Emits ``selectionChanged`` on a change."""
         if index != self._selected:
             self._selected = index
             self._layer.set_selected(index)
@@ -386,6 +395,8 @@ class ObstacleEditor(QObject):
         return self._robots_layer.robot_at(p.x(), p.y())
 
     def click(self, ev: Any) -> bool:
+        """A click in the arena: a vertex of the polygon or points being drawn, or selecting
+        an obstacle (right button: its menu); True when used, else it goes to the robots' editor."""
         if not self.enabled:
             return self._pass_click(ev)
         button = ev.button()
@@ -446,6 +457,8 @@ class ObstacleEditor(QObject):
         self.delete_selected()
 
     def drag(self, ev: Any) -> bool:
+        """A left-button drag: draw the circle or segment of the tool on, or move the obstacle
+        grabbed (one undoable step at the release); True when used, else it goes on."""
         if not self.enabled or ev.button() != QtCore.Qt.MouseButton.LeftButton:
             return self._pass_drag(ev)
         if self._tool in ("circle", "segment"):

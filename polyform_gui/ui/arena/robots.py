@@ -82,9 +82,11 @@ class RobotsLayer:
 
     @property
     def radius(self) -> float:
+        """The robots' radius drawn, in arena units."""
         return self._radius
 
     def set_radius(self, radius: float) -> None:
+        """Draw the robots with radius ``radius`` (arena units)."""
         self._radius = float(radius)
         self._redraw()
 
@@ -100,19 +102,23 @@ class RobotsLayer:
         return [self.discs, self.headings, self.labels]
 
     def setVisible(self, visible: bool) -> None:  # noqa: N802 - as the other layers
+        """Show or hide the discs, the heading lines and the labels."""
         self._shown = bool(visible)
         for item in self.items():
             item.setVisible(self._shown)
 
     def isVisible(self) -> bool:  # noqa: N802
+        """Whether the layer is shown."""
         return self._shown
 
     def set_selected(self, index: int | None) -> None:
+        """Draw robot ``index`` (0 = leader) with the selection rim, or none with None."""
         self._selected = index
         self._redraw()
 
     @property
     def hovered(self) -> int | None:
+        """The robot under the mouse (`set_hovered`), or None."""
         return self._hovered
 
     def set_hovered(self, index: int | None) -> None:
@@ -139,6 +145,7 @@ class RobotsLayer:
         return self._conflict
 
     def set_conflict(self, index: int | None) -> None:
+        """Draw robot ``index`` with the dashed red rim of a refused edit, or none with None."""
         if index != self._conflict:
             self._conflict = index
             self._redraw()
@@ -237,18 +244,22 @@ class RobotEditor(QObject):
 
     @property
     def selected(self) -> int | None:
+        """The selected robot (0 = leader), or None."""
         return self._selected
 
     @property
     def add_mode(self) -> bool:
+        """Whether a click on empty space adds a follower there."""
         return self._add_mode
 
     def set_add_mode(self, on: bool) -> None:
+        """Turn the add-follower mode on or off; emits ``addModeChanged`` on a change."""
         if on != self._add_mode:
             self._add_mode = on
             self.addModeChanged.emit(on)
 
     def select(self, index: int | None) -> None:
+        """Select robot ``index`` (0 = leader, None: none); ``selectionChanged`` on a change."""
         if index != self._selected:
             self._selected = index
             self._layer.set_selected(index)
@@ -283,6 +294,8 @@ class RobotEditor(QObject):
     # ------------------------------------------------------------------ ArenaHandler
 
     def click(self, ev: object) -> bool:
+        """A left click: select the robot under it; on empty space add a follower there (add
+        mode or Ctrl) or clear the selection. True when used."""
         if not self.enabled or ev.button() != QtCore.Qt.MouseButton.LeftButton:
             return False
         p = self._view_box.mapSceneToView(ev.scenePos())
@@ -299,6 +312,8 @@ class RobotEditor(QObject):
         return True
 
     def drag(self, ev: object) -> bool:
+        """A left-button drag that starts on a robot: move it (Shift: turn it to face the
+        cursor), previewed, one undoable step at the release. True when used."""
         if not self.enabled or ev.button() != QtCore.Qt.MouseButton.LeftButton:
             return False
         if ev.isStart():

@@ -96,16 +96,21 @@ class SelectionLayer(Layer):
         self._redraw()
 
     def set_run(self, run: Run | None) -> None:
+        """The run whose returns and estimates are shown (None: none)."""
         self._run = run
         self._redraw()
 
     def set_selection(self, robot: int | None) -> None:
+        """The robot whose returns and error are shown (None: nothing drawn)."""
         self._robot = robot
         self._redraw()
 
     def show(
         self, phase: str | None, time: float, sweep: tuple[int | None, int] | None = None
     ) -> None:
+        """Draw for ``phase`` at ``time`` seconds: in Scan the robot's returns among the
+        beams ``sweep`` reveals (kept from the last call if None), in the later phases its
+        estimate's error as an arrow magnified k times."""
         self._phase, self._time = phase, float(time)
         if sweep is not None:
             self._sweep = sweep

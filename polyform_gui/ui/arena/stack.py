@@ -70,6 +70,7 @@ class LayerEntry:
     opacity: float = 1.0
 
     def colour(self) -> str:
+        """The legend's colour as ``#rrggbb``."""
         return self.pen.color().name()
 
 
@@ -200,6 +201,7 @@ class ArenaStack:
 
     @property
     def trails_on(self) -> bool:
+        """Whether the trails layer is switched on in the layer list."""
         return self.entries["trails"].on
 
     @trails_on.setter

@@ -36,11 +36,13 @@ class ArenaViewBox(pg.ViewBox):
         self.handler: ArenaHandler | None = None
 
     def mouseClickEvent(self, ev: object) -> None:  # noqa: N802 - pyqtgraph's name
+        """Offer the click to the `ArenaHandler` first; if it does not use it, pyqtgraph's."""
         if self.handler is not None and self.handler.click(ev):
             return
         super().mouseClickEvent(ev)
 
     def mouseDragEvent(self, ev: object, axis: int | None = None) -> None:  # noqa: N802
+        """Offer the drag to the `ArenaHandler` first; if it does not use it, pan."""
         if axis is None and self.handler is not None and self.handler.drag(ev):
             return
         super().mouseDragEvent(ev, axis)
@@ -120,6 +122,7 @@ class ArenaView(pg.PlotWidget):
         self.resetCachedContent()  # the background (grid, fill) follows the zoom
 
     def drawBackground(self, painter: QtGui.QPainter, rect: QtCore.QRectF) -> None:  # noqa: N802
+        """Paint the view's background, then the arena's fill and grid over it."""
         super().drawBackground(painter, rect)
         self.draw_arena_background(painter)
 
@@ -177,6 +180,7 @@ class ArenaView(pg.PlotWidget):
 
     @property
     def plot_item(self) -> pg.PlotItem:
+        """The plot item that holds the axes and every layer's items."""
         return self.getPlotItem()
 
     def set_arena(self, width: float, height: float) -> None:
@@ -220,5 +224,6 @@ class ArenaView(pg.PlotWidget):
         self.cursorMoved.emit(float(p.x()), float(p.y()))
 
     def leaveEvent(self, ev: QtCore.QEvent) -> None:  # noqa: N802 - Qt's name
+        """Emit ``cursorLeft`` when the mouse leaves the plot."""
         self.cursorLeft.emit()
         super().leaveEvent(ev)

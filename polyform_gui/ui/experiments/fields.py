@@ -110,6 +110,7 @@ def plain_row(row: Row) -> Row:
 
 
 def format_duration(seconds: float) -> str:
+    """``seconds`` as ``m:ss``, or ``h:mm:ss`` from an hour on (rounded; negative as 0)."""
     s = int(round(max(seconds, 0.0)))
     h, rem = divmod(s, 3600)
     m, s = divmod(rem, 60)
@@ -117,6 +118,8 @@ def format_duration(seconds: float) -> str:
 
 
 def format_value(value: Any, digits: int) -> str:
+    """A value as a table shows it: floats to ``digits`` decimals, booleans as yes/no,
+    None, a non-finite float and an empty string as a dash."""
     if value is None:
         return DASH
     if isinstance(value, bool):
@@ -129,6 +132,8 @@ def format_value(value: Any, digits: int) -> str:
 
 
 def cell_text(name: str, value: Any) -> str:
+    """The text of a column ``name``'s cell: the spread and the LIDAR step in shortest
+    form (``2.5``), anything else by `format_value` with 2 decimals."""
     if isinstance(value, float) and name in ("spread", "lidar.step_deg"):
         return f"{value:g}"
     return format_value(value, 2)
@@ -140,6 +145,7 @@ def column_label(name: str) -> str:
 
 
 def swatch(colour: str) -> QtGui.QIcon:
+    """A 12 x 12 pixel icon filled with ``colour`` (a method's colour beside its name)."""
     pix = QtGui.QPixmap(12, 12)
     pix.fill(QtGui.QColor(colour))
     return QtGui.QIcon(pix)

@@ -71,9 +71,11 @@ class SummaryModel(QtCore.QAbstractTableModel):
         return self._stats.get(tuple(v for _, v in self._configs[row]))
 
     def rowCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        """One row per configuration of the grid."""
         return 0 if parent is not None and parent.isValid() else len(self._configs)
 
     def columnCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        """The grid's columns, then one per summary statistic (`SUMMARY_STATS`)."""
         if parent is not None and parent.isValid():
             return 0
         return len(self._columns) + len(SUMMARY_STATS) if self._columns else 0
@@ -81,6 +83,7 @@ class SummaryModel(QtCore.QAbstractTableModel):
     def headerData(  # noqa: N802
         self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
     ) -> Any:
+        """The column titles, and a tooltip saying how each statistic is computed."""
         if orientation != Qt.Orientation.Horizontal:
             return None
         n = len(self._columns)
@@ -101,6 +104,8 @@ class SummaryModel(QtCore.QAbstractTableModel):
         return None
 
     def data(self, index: QtCore.QModelIndex, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
+        """A configuration's values (the method with its colour), then its statistics so far,
+        right-aligned, and grey until its first trial finishes."""
         if not index.isValid():
             return None
         config = self._configs[index.row()]
@@ -185,6 +190,7 @@ class RowsModel(QtCore.QAbstractTableModel):
 
     @property
     def headers(self) -> list[str]:
+        """The column titles: the grid's fields, trial, layout seed, then the metrics."""
         return [
             *(column_label(c) for c in self._columns),
             "trial",
@@ -193,9 +199,11 @@ class RowsModel(QtCore.QAbstractTableModel):
         ]
 
     def rowCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        """One row per finished trial."""
         return 0 if parent is not None and parent.isValid() else len(self._rows)
 
     def columnCount(self, parent: QtCore.QModelIndex | None = None) -> int:  # noqa: N802
+        """The grid's columns, trial and seed, then one per metric (`ROW_METRICS`)."""
         if parent is not None and parent.isValid() or not self._columns:
             return 0
         return len(self._columns) + 2 + len(ROW_METRICS)
@@ -203,6 +211,7 @@ class RowsModel(QtCore.QAbstractTableModel):
     def headerData(  # noqa: N802
         self, section: int, orientation: Qt.Orientation, role: int = Qt.ItemDataRole.DisplayRole
     ) -> Any:
+        """The column titles (a tooltip on the seed's), and row numbers from 1."""
         if (
             role == Qt.ItemDataRole.ToolTipRole
             and orientation == Qt.Orientation.Horizontal
@@ -227,6 +236,8 @@ class RowsModel(QtCore.QAbstractTableModel):
         return ROW_METRICS[col - n - 2][0]
 
     def data(self, index: QtCore.QModelIndex, role: int = Qt.ItemDataRole.DisplayRole) -> Any:
+        """A trial's cell: numbers right-aligned, the method with its colour, a failed trial's
+        success in red, and a tooltip saying that a double click opens the trial."""
         if not index.isValid():
             return None
         row = self._rows[index.row()]

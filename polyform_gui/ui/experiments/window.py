@@ -912,6 +912,7 @@ class ExperimentsWindow(QtWidgets.QMainWindow):
         self.shutdown()
 
     def closeEvent(self, event: QtGui.QCloseEvent) -> None:  # noqa: N802
+        """Cancel a running sweep (`shutdown`), then save the settings and the window geometry."""
         self.shutdown()
         self._save_settings()
         self._save_geometry()

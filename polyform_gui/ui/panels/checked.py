@@ -48,10 +48,12 @@ class CheckedSpinBox(QtWidgets.QDoubleSpinBox):
         return f"{self.textFromValue(lo)} to {self.textFromValue(hi)}{self.suffix()}"
 
     def stepBy(self, steps: int) -> None:  # noqa: N802 - Qt's name
+        """Step by ``steps`` single steps, held within ``limits``."""
         lo, hi = self.limits
         self.setValue(min(max(self.value() + steps * self.singleStep(), lo), hi))
 
     def stepEnabled(self) -> QtWidgets.QAbstractSpinBox.StepEnabledFlag:  # noqa: N802
+        """Enable the arrows by ``limits`` (Qt's own range stays wide)."""
         flags = QtWidgets.QAbstractSpinBox.StepEnabledFlag
         lo, hi = self.limits
         out = flags.StepNone
@@ -62,9 +64,11 @@ class CheckedSpinBox(QtWidgets.QDoubleSpinBox):
         return out
 
     def sizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        """As wide as the ``limits`` need, not Qt's wide range."""
         return self._hint(super().sizeHint())
 
     def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        """As wide as the ``limits`` need, not Qt's wide range."""
         return self._hint(super().minimumSizeHint())
 
     def _hint(self, qt: QtCore.QSize) -> QtCore.QSize:

@@ -33,9 +33,11 @@ class ElidedLabel(QtWidgets.QLabel):
         self._elide()
 
     def full_text(self) -> str:
+        """The whole text, as `set_full_text` was given it."""
         return self._full
 
     def is_elided(self) -> bool:
+        """Whether the text shown is cut short."""
         return self.text() != self._full
 
     def _elide(self) -> None:
@@ -46,14 +48,17 @@ class ElidedLabel(QtWidgets.QLabel):
             super().setText(shown)
 
     def resizeEvent(self, ev: QtGui.QResizeEvent) -> None:  # noqa: N802 - Qt's name
+        """Elide the text again for the new width."""
         super().resizeEvent(ev)
         self._elide()
 
     def minimumSizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        """`MIN_CHARS` average characters wide, one line high."""
         fm = self.fontMetrics()
         return QtCore.QSize(fm.averageCharWidth() * MIN_CHARS, fm.height())
 
     def sizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        """As wide as the whole text, at most 60 average characters; one line high."""
         fm = self.fontMetrics()
         width = min(fm.horizontalAdvance(self._full), fm.averageCharWidth() * 60)
         return QtCore.QSize(max(width, self.minimumSizeHint().width()), fm.height())

@@ -239,16 +239,20 @@ class TrackCurves(pg.GraphicsObject):
             self.update()
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
+        """The extent of the curves: the run's time span by the values' range."""
         return self._rect
 
     def dataBounds(  # noqa: N802 - pyqtgraph's name
         self, ax: int, frac: float = 1.0, orthoRange: Any = None
     ) -> tuple[float, float] | tuple[None, None]:
+        """The range of times (``ax`` 0) or values (``ax`` 1) for the plot's auto-range;
+        (None, None) when there is nothing finite to show."""
         if self._rect.isNull():
             return (None, None)
         return self._x_bounds if ax == 0 else self._y_bounds
 
     def paint(self, painter: QtGui.QPainter, option: Any, widget: Any = None) -> None:
+        """Stroke every column's curve with its pen; the selected robot's last, on top."""
         painter.setRenderHint(QtGui.QPainter.RenderHint.Antialiasing, True)
         order = sorted(range(len(self._paths)), key=lambda j: self.robots[j] == self._selected)
         for j in order:
@@ -270,6 +274,8 @@ class TimeAxis(pg.AxisItem):
         self.sweep_span = 0.0
 
     def tickValues(self, minVal: float, maxVal: float, size: float) -> list[Any]:  # noqa: N802, N803
+        """pyqtgraph's ticks for times from 0 on, plus one tick in the middle of the sweep's span
+        before 0 when its word fits."""
         levels = [
             (spacing, [v for v in values if v >= -1e-9])
             for spacing, values in super().tickValues(max(minVal, 0.0), maxVal, size)
@@ -285,6 +291,7 @@ class TimeAxis(pg.AxisItem):
         return levels
 
     def tickStrings(self, values: list[float], scale: float, spacing: float) -> list[str]:  # noqa: N802
+        """The word ``scan`` for the sweep's tick, else pyqtgraph's numbers."""
         if self.sweep_span > 0 and spacing == self.sweep_span:
             return [self.SWEEP_WORD for _ in values]
         return super().tickStrings(values, scale, spacing)
@@ -324,9 +331,11 @@ class CursorLine(pg.GraphicsObject):
         self.setFlag(self.GraphicsItemFlag.ItemSendsGeometryChanges, False)
 
     def value(self) -> float:
+        """The line's x position (seconds on the time axis; negative in the sweep's span)."""
         return float(self.pos().x())
 
     def setValue(self, x: float) -> None:  # noqa: N802 - as InfiniteLine's
+        """Move the line to ``x``; emits ``sigPositionChanged`` on a change."""
         if float(x) != self.pos().x():
             self.setPos(float(x), 0.0)
             self.sigPositionChanged.emit(self)
@@ -338,6 +347,7 @@ class CursorLine(pg.GraphicsObject):
             self._span = (float(y0), float(y1))
 
     def boundingRect(self) -> QtCore.QRectF:  # noqa: N802 - Qt's name
+        """The strip `HALF_WIDTH_PX` pixels either side of the line, over its vertical span."""
         if self._px is None:  # once per change of view, not at each of Qt's calls
             self._px = self.pixelLength(QtCore.QPointF(1.0, 0.0)) or 0.0
         w = self.HALF_WIDTH_PX * self._px
@@ -345,22 +355,26 @@ class CursorLine(pg.GraphicsObject):
         return QtCore.QRectF(-w, y0, 2.0 * w, y1 - y0)
 
     def viewTransformChanged(self) -> None:  # noqa: N802 - pyqtgraph's name
+        """Measure the pixel again on a zoom: the strip's width is in pixels."""
         self._px = None
         self.prepareGeometryChange()
         super().viewTransformChanged()
 
     def paint(self, painter: QtGui.QPainter, option: Any, widget: Any = None) -> None:
+        """Draw the line, in the hover pen while the mouse is over it."""
         painter.setPen(self._hover_pen if self._hover else self._pen)
         y0, y1 = self._span
         painter.drawLine(QtCore.QPointF(0.0, y0), QtCore.QPointF(0.0, y1))
 
     def hoverEvent(self, ev: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        """Take left-button drags while the mouse is over the line, and show the hover pen."""
         hover = not ev.isExit() and ev.acceptDrags(QtCore.Qt.MouseButton.LeftButton)
         if hover != self._hover:
             self._hover = hover
             self.update()
 
     def mouseDragEvent(self, ev: Any) -> None:  # noqa: N802 - pyqtgraph's name
+        """Follow a left-button drag: the line's x goes where the mouse is."""
         if ev.button() != QtCore.Qt.MouseButton.LeftButton:
             ev.ignore()
             return
@@ -580,6 +594,7 @@ class TimelinePanel(QtWidgets.QWidget):
     # -- cursor ---------------------------------------------------------------------------
 
     def cursor_time(self) -> float:
+        """The time the cursor marks (seconds; negative in the sweep's span before 0)."""
         return float(self.cursors[self._shown[0]].value())
 
     def _place(self, x: float) -> None:
@@ -617,4 +632,5 @@ class TimelinePanel(QtWidgets.QWidget):
             track.set_selected(index if isinstance(index, int) else None)
 
     def sizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        """600 pixels wide; as high as two plots at their minimum and the time axis."""
         return QtCore.QSize(600, 2 * PLOT_MIN_HEIGHT + AXIS_HEIGHT + 30)

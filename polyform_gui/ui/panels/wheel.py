@@ -33,6 +33,8 @@ class WheelGuard(QtCore.QObject):
         ]
 
     def eventFilter(self, obj: QtCore.QObject, event: QtCore.QEvent) -> bool:  # noqa: N802
+        """Send a wheel event over an unfocused field to the scroll area's scroll bar (so that
+        scrolling the panel does not change values); True when it was sent there."""
         if (
             event.type() == QtCore.QEvent.Type.Wheel
             and isinstance(obj, QtWidgets.QWidget)
