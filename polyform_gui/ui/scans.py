@@ -298,6 +298,7 @@ class OpenScansDialog(QtWidgets.QDialog):
         self._refresh()
 
     def paths(self) -> list[str]:
+        """The log files in the list, in the order shown."""
         return [self.logs.item(i).text() for i in range(self.logs.count())]
 
     def add_paths(self, paths: Sequence[str | os.PathLike[str]]) -> None:
