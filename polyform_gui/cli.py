@@ -584,6 +584,7 @@ def _method_names() -> str:
 
 
 def make_parser() -> argparse.ArgumentParser:
+    """The ``polyform`` argument parser, every subcommand with its options."""
     from . import __version__
 
     parser = _Parser(prog="polyform", description=__doc__.split("\n")[0])

@@ -80,6 +80,7 @@ class TrialError(SweepError):
         self.detail = detail  # the trial's traceback, for the debug log
 
     def __reduce__(self) -> tuple[Any, ...]:  # whole across a process boundary
+        """Pickle whole (message and detail) across a process boundary."""
         return (TrialError, (str(self), self.detail))
 
 
@@ -104,9 +105,11 @@ class Experiment:
 
     @property
     def columns(self) -> tuple[str, ...]:
+        """The grid's varied settings, in the CSV's column order."""
         return tuple(name for name, _ in self.grid)
 
     def configurations(self) -> list[tuple[tuple[str, Any], ...]]:
+        """Every combination of the grid's values, as (name, value) pairs, in sweep order."""
         names = self.columns
         values = [vals for _, vals in self.grid]
         out = []
@@ -115,10 +118,12 @@ class Experiment:
         return out
 
     def row_keys(self) -> list[tuple[tuple[tuple[str, Any], ...], int]]:
+        """(configuration, trial) of every row the sweep makes, in order."""
         return [(c, t) for c in self.configurations() for t in range(self.trials)]
 
     @property
     def size(self) -> int:
+        """Rows in the whole sweep: configurations times trials."""
         return len(self.configurations()) * self.trials
 
 
@@ -338,6 +343,7 @@ def _run_batch(
 
 
 def row_key(row: Mapping[str, Any], columns: Sequence[str]) -> tuple[Any, ...]:
+    """The key of a result row: its grid values as text, then its trial number."""
     return (*(str(row[c]) for c in columns), int(row["trial"]))
 
 
@@ -354,6 +360,7 @@ class InlineExecutor(Executor):
     """Runs each task when submitted, in this process (``--workers 1``'s cheap cousin)."""
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        """Run ``fn`` now, in this process; a future already done (result or exception)."""
         fut: Future[Any] = Future()
         try:
             fut.set_result(fn(*args, **kwargs))
@@ -494,6 +501,7 @@ def _chain(exc: BaseException) -> Iterable[BaseException]:
 
 
 def csv_columns(exp: Experiment) -> tuple[str, ...]:
+    """The experiment CSV's header: the grid's columns, the trial keys, the metrics."""
     return (*exp.columns, *KEY_COLUMNS, *METRIC_COLUMNS)
 
 
@@ -546,6 +554,7 @@ def provenance(exp: Experiment, rows: int = 0) -> dict[str, Any]:
 
 
 def provenance_json(exp: Experiment, rows: int = 0) -> str:
+    """The provenance record (`provenance`) of a sweep of ``rows`` rows, as JSON text."""
     return json.dumps(provenance(exp, rows), indent=2) + "\n"
 
 
@@ -644,6 +653,7 @@ def narrower(found: Mapping[str, Any], exp: Experiment) -> list[str]:
 
 
 def done_keys(exp: Experiment, rows: Iterable[Row]) -> set[tuple[Any, ...]]:
+    """The `row_key` of every row in ``rows`` (what a resumed sweep skips)."""
     return {(*(str(r[c]) for c in exp.columns), int(r["trial"])) for r in rows}
 
 
@@ -657,6 +667,7 @@ class SweepLock:
         self._fd: int | None = None
 
     def __enter__(self) -> SweepLock:
+        """Take the lock (an exclusive ``flock`` on POSIX), or refuse: another sweep writes here."""
         fcntl: Any
         try:
             import fcntl
@@ -704,6 +715,7 @@ class SweepLock:
         )
 
     def __exit__(self, *exc: object) -> None:
+        """Release the lock and remove its file."""
         if self._fd is not None:
             with contextlib.suppress(OSError):
                 os.unlink(self.path)

@@ -67,11 +67,13 @@ class Polylines:
     spinning: NDArray[np.bool_] | None = None  # (n,) turning in place towards the target
 
     def __post_init__(self) -> None:
+        """No follower spinning on the spot unless told."""
         if self.spinning is None:
             self.spinning = np.zeros(self.count.shape[0], dtype=bool)
 
     @property
     def length(self) -> FloatArray:
+        """Each follower's whole path length (its last raster point's arc length)."""
         return self.s[np.arange(self.s.shape[0]), np.maximum(self.count - 1, 0)]
 
     def remaining(self) -> FloatArray:

@@ -102,6 +102,7 @@ class Localization:
 
     @property
     def n_localised(self) -> int:
+        """Followers the scans placed."""
         return sum(e is not None for e in self.estimates)
 
 

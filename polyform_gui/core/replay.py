@@ -89,6 +89,7 @@ class ScanError(ValueError):
         super().__init__(f"{file}: {text}" if file else text)
 
     def __reduce__(self) -> tuple[type[ScanError], tuple[str, str, str, Any]]:
+        """Pickle whole (file, place, reason and value) across a process boundary."""
         return (type(self), (self.file, self.where, self.reason, self.value))
 
 
@@ -130,6 +131,7 @@ class Stream:
 
     @property
     def source(self) -> str:
+        """The robot's name in messages and reports: its label, else its topic or file."""
         return self.label or self.name or self.file
 
 
@@ -834,6 +836,7 @@ class ScanSet:
 
     @property
     def n_followers(self) -> int:
+        """Followers in the set (every sweep but the leader's)."""
         return len(self.scans) - 1
 
 
@@ -1133,6 +1136,7 @@ def replay_dict(rep: Replay) -> dict[str, Any]:
 
 
 def replay_json(rep: Replay) -> str:
+    """`replay_dict` as JSON text (what ``polyform replay --json`` writes)."""
     return json.dumps(replay_dict(rep), indent=2, allow_nan=False) + "\n"
 
 

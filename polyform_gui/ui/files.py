@@ -251,6 +251,7 @@ class FileCommands:
         return True
 
     def open_dialog(self) -> bool:
+        """File ▸ Open: ask about unsaved changes, pick a scenario file and open it."""
         if not self.confirm_discard():
             return False
         name = self.ask_open_path()
@@ -304,11 +305,13 @@ class FileCommands:
         self.samples_menu = menu
 
     def save(self) -> bool:
+        """File ▸ Save: to the document's file, or ask for one (Save As) when it has none."""
         if self.document.path is None:
             return self.save_as()
         return self._save_to(self.document.path)
 
     def save_as(self) -> bool:
+        """File ▸ Save As: ask for a file name and save the scenario there."""
         suggested = self.document.display_name()
         if not suggested.endswith(".json"):
             suggested = (self.document.scenario.name or "scenario").replace(" ", "-") + ".json"
@@ -359,27 +362,33 @@ class FileCommands:
         return True
 
     def export_report(self) -> bool:
+        """File ▸ Export ▸ Report JSON: the run's full report."""
         from polyform_gui.core.report import report_json
 
         return self._export_text("report", "-report.json", "JSON (*.json)", report_json)
 
     def export_followers(self) -> bool:
+        """File ▸ Export ▸ Followers CSV: one row per follower of the run."""
         from polyform_gui.core.report import followers_csv
 
         return self._export_text("followers", "-followers.csv", "CSV (*.csv)", followers_csv)
 
     def export_trajectory(self) -> bool:
+        """File ▸ Export ▸ Trajectory CSV: every robot's pose at every tick."""
         from polyform_gui.core.report import trajectory_csv
 
         return self._export_text("trajectory", "-trajectory.csv", "CSV (*.csv)", trajectory_csv)
 
     def export_png(self) -> bool:
+        """File ▸ Export ▸ Arena PNG: the arena as on screen, at twice its pixels."""
         return self._export_picture("PNG", ".png", "PNG image (*.png)")
 
     def export_svg(self) -> bool:
+        """File ▸ Export ▸ Arena SVG: the arena as on screen, as a vector drawing."""
         return self._export_picture("SVG", ".svg", "SVG drawing (*.svg)")
 
     def export_pdf(self) -> bool:
+        """File ▸ Export ▸ Arena PDF: the arena as on screen, on a PDF page."""
         return self._export_picture("PDF", ".pdf", "PDF document (*.pdf)")
 
     def export_animation(self) -> bool:

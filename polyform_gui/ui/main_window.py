@@ -432,6 +432,7 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
         return self.runner.compare(play=play)
 
     def cancel(self) -> None:
+        """Run ▸ Cancel (Esc): stop the simulation running in the background."""
         self.runner.cancel()
 
     def _cancel_task(self) -> None:
@@ -529,6 +530,7 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
     # ================================================================== help
 
     def about(self) -> None:
+        """Help ▸ About: the version and the paper the app implements."""
         QtWidgets.QMessageBox.about(
             self,
             "About Polyform",
@@ -546,6 +548,7 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
         return actions.shortcut_rows(self.menuBar())
 
     def show_shortcuts(self) -> None:
+        """Help ▸ Keyboard shortcuts: every action with its keys."""
         rows = "".join(f"<tr><td>{a}</td><td><b>{k}</b></td></tr>" for a, k in self.shortcut_rows())
         QtWidgets.QMessageBox.information(
             self, "Keyboard shortcuts", f"<table cellspacing='6'>{rows}</table>"
@@ -562,6 +565,7 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
         return menu
 
     def showEvent(self, ev: QtGui.QShowEvent) -> None:  # noqa: N802 - Qt's name
+        """Once shown: look for Qt's stray tab bar and say why a saved layout was not restored."""
         super().showEvent(ev)
         self._schedule_stray_check()
         if self.layout_note:
@@ -569,6 +573,8 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
             QtCore.QTimer.singleShot(0, lambda: self._on_message(note))
 
     def closeEvent(self, ev: QtGui.QCloseEvent) -> None:  # noqa: N802 - Qt's name
+        """Stop an animation export first; ask about unsaved changes; stop the background
+        work and the Experiments window, save the settings and close."""
         if self.export_dialog is not None:
             # Quit during an animation export: stop the export, then close (the frames
             # are drawn in this window's event loop, which must not go away under them).
@@ -586,12 +592,14 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
         ev.accept()
 
     def dragEnterEvent(self, ev: QtGui.QDragEnterEvent) -> None:  # noqa: N802
+        """Accept a scenario file dragged over the window."""
         if self._dropped_scenario(ev.mimeData()) is not None:
             ev.acceptProposedAction()
         else:
             ev.ignore()
 
     def dropEvent(self, ev: QtGui.QDropEvent) -> None:  # noqa: N802
+        """Open the scenario file dropped on the window."""
         path = self._dropped_scenario(ev.mimeData())
         if path is None:
             ev.ignore()
