@@ -1,27 +1,87 @@
-"""The same scenario and seed give the same bytes whichever code paths numpy picks.
+"""The same scenario and seed give the same bytes whichever code paths the CPU offers.
 
-numpy dispatches sin, cos, arctan2, arcsin, hypot, exp … to vectorised code of its own
-where the CPU has AVX-512, and these differ from the C library's in the last bits. The
-engine decides with the C library's (`core.libm`, the compiled modules), so a sweep run
-with those numpy paths switched off (``NPY_DISABLE_CPU_FEATURES``) must write the same
-bytes as one run with them on. On a CPU without AVX-512 both runs take the same paths
-and the test still checks that two processes agree.
+Two libraries pick code by the CPU they run on. numpy dispatches sin, cos, arctan2,
+hypot, sums and products to vectorised loops of its own (AVX2 with FMA3, AVX-512),
+and OpenBLAS, behind numpy's and scipy's linear algebra, picks a kernel per CPU family
+(``OPENBLAS_CORETYPE``) and splits large products between threads. Either can change
+the last bits of a result. The engine decides with neither: transcendental functions
+come from the C library through the compiled modules (`core.libm`), and the linear
+algebra is `core._linalg`'s fixed-order loops. So a sweep and a run report written
+with numpy's vector paths switched off (``NPY_DISABLE_CPU_FEATURES``), with another
+OpenBLAS kernel or another thread count, must be the bytes of one written with none
+of these set. A variant whose instructions the CPU lacks is skipped (OpenBLAS would
+stop at an illegal instruction), so the test runs, with fewer variants, anywhere.
 """
 
 from __future__ import annotations
 
 import os
+import platform
 import subprocess
 import sys
+from functools import cache
 from pathlib import Path
 
 import pytest
 
-OFF = "X86_V4 AVX512_ICL AVX512_SPR"
+#: numpy's dispatched features above its x86-64 baseline (``np.show_runtime()``'s
+#: names): AVX-512 alone, then AVX2 and FMA3 (``X86_V3``) as well.
+AVX512_OFF = "X86_V4 AVX512_ICL AVX512_SPR"
+AVX2_FMA3_AVX512_OFF = "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"
+
+#: The variables this test sets, cleared from the environment of every run.
+_VARS = ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "OPENBLAS_NUM_THREADS")
+
+#: (name, environment, the CPU flags it needs on x86-64, as /proc/cpuinfo names them:
+#: SSE3 is "pni")
+VARIANTS: list[tuple[str, dict[str, str], tuple[str, ...]]] = [
+    ("numpy-avx512-off", {"NPY_DISABLE_CPU_FEATURES": AVX512_OFF}, ()),
+    ("numpy-avx2-fma3-avx512-off", {"NPY_DISABLE_CPU_FEATURES": AVX2_FMA3_AVX512_OFF}, ()),
+    ("openblas-prescott", {"OPENBLAS_CORETYPE": "Prescott"}, ("pni",)),
+    ("openblas-sandybridge", {"OPENBLAS_CORETYPE": "Sandybridge"}, ("avx",)),
+    ("openblas-haswell", {"OPENBLAS_CORETYPE": "Haswell"}, ("avx2", "fma")),
+    ("openblas-skylakex", {"OPENBLAS_CORETYPE": "SkylakeX"}, ("avx512f", "avx512bw")),
+    ("openblas-2-threads", {"OPENBLAS_NUM_THREADS": "2"}, ()),
+    (
+        "all-off-prescott-2-threads",
+        {
+            "NPY_DISABLE_CPU_FEATURES": AVX2_FMA3_AVX512_OFF,
+            "OPENBLAS_CORETYPE": "Prescott",
+            "OPENBLAS_NUM_THREADS": "2",
+        },
+        ("pni",),
+    ),
+]
+
+#: The reference: one OpenBLAS thread, numpy and OpenBLAS choosing by the CPU.
+REFERENCE = {"OPENBLAS_NUM_THREADS": "1"}
+
+
+def _cpu_flags() -> set[str]:
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return set()
+    for line in text.splitlines():
+        if line.startswith("flags"):
+            return set(line.split(":", 1)[1].split())
+    return set()
+
+
+def _runnable(needs: tuple[str, ...], env: dict[str, str]) -> str | None:
+    """Why the variant cannot run here, or None."""
+    x86 = platform.machine().lower() in ("x86_64", "amd64")
+    if not x86 and ("OPENBLAS_CORETYPE" in env or "NPY_DISABLE_CPU_FEATURES" in env):
+        return "x86-64 kernels and features"
+    if needs:
+        missing = [f for f in needs if f not in _cpu_flags()]
+        if missing:
+            return f"the CPU lacks {' '.join(missing)}"
+    return None
 
 
 def _polyform(args: list[str], env_extra: dict[str, str]) -> None:
-    env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    env = {k: v for k, v in os.environ.items() if k not in _VARS}
     env.update(env_extra)
     code = "import sys; from polyform_gui.cli import main; sys.exit(main(sys.argv[1:]))"
     done = subprocess.run(
@@ -35,40 +95,60 @@ def _polyform(args: list[str], env_extra: dict[str, str]) -> None:
     assert done.returncode == 0, done.stderr[-2000:]
 
 
-@pytest.mark.slow
-def test_a_sweep_gives_the_same_bytes_with_numpys_avx512_paths_off(tmp_path: Path) -> None:
-    outs = []
-    for k, extra in enumerate(({}, {"NPY_DISABLE_CPU_FEATURES": OFF})):
-        out = tmp_path / f"sweep{k}.csv"
-        _polyform(
-            [
-                "experiment", "--robots", "7,10", "--spread", "150,200",
-                "--method", "least-power,minimum-time", "--trials", "2", "--seed", "5",
-                "--executor", "inline", "--quiet", "--out", str(out),
-            ],
-            extra,
-        )  # fmt: skip
-        outs.append(out.read_bytes())
-    assert outs[0].count(b"\n") == 1 + 2 * 2 * 2 * 2  # the header and every row
-    assert outs[0] == outs[1]
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("mode", ["cooperative", "leader"])
-def test_a_run_report_gives_the_same_bytes_with_numpys_avx512_paths_off(
-    tmp_path: Path, mode: str
-) -> None:
-    reports = []
-    for k, extra in enumerate(({}, {"NPY_DISABLE_CPU_FEATURES": OFF})):
-        out = tmp_path / f"run{k}"
+def _outputs(env: dict[str, str], folder: Path) -> dict[str, bytes]:
+    """The bytes of a small sweep (7 and 10 followers, both methods, two spreads) and of
+    a 12-follower run report and trajectory with obstacles in each localisation mode."""
+    folder.mkdir(parents=True, exist_ok=True)
+    sweep = folder / "sweep.csv"
+    _polyform(
+        [
+            "experiment", "--robots", "7,10", "--spread", "150,200",
+            "--method", "least-power,minimum-time", "--trials", "2", "--seed", "5",
+            "--executor", "inline", "--quiet", "--out", str(sweep),
+        ],
+        env,
+    )  # fmt: skip
+    out = {"sweep": sweep.read_bytes()}
+    for mode in ("cooperative", "leader"):
+        run = folder / f"run-{mode}"
         _polyform(
             [
                 "run", "--random", "12", "--spread", "200", "--seed", "11",
                 "--set", f"localization.mode={mode}", "--obstacles", "2",
-                "--json", str(out.with_suffix(".json")),
-                "--trajectory", str(out.with_suffix(".csv")),
+                "--json", str(run.with_suffix(".json")),
+                "--trajectory", str(run.with_suffix(".csv")),
             ],
-            extra,
+            env,
         )  # fmt: skip
-        reports.append(out.with_suffix(".json").read_bytes() + out.with_suffix(".csv").read_bytes())
-    assert reports[0] == reports[1]
+        out[f"{mode} report"] = run.with_suffix(".json").read_bytes()
+        out[f"{mode} trajectory"] = run.with_suffix(".csv").read_bytes()
+    return out
+
+
+@cache
+def _reference(folder: str) -> dict[str, bytes]:
+    return _outputs(REFERENCE, Path(folder))
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
+    out = _reference(str(tmp_path_factory.mktemp("reference")))
+    assert out["sweep"].count(b"\n") == 1 + 2 * 2 * 2 * 2  # the header and every row
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "env", "needs"), VARIANTS, ids=[v[0] for v in VARIANTS])
+def test_a_sweep_and_run_reports_give_the_same_bytes_on_every_code_path(
+    tmp_path: Path,
+    reference: dict[str, bytes],
+    name: str,
+    env: dict[str, str],
+    needs: tuple[str, ...],
+) -> None:
+    why = _runnable(needs, env)
+    if why is not None:
+        pytest.skip(f"{name}: {why}")
+    got = _outputs({**REFERENCE, **env}, tmp_path)
+    differ = [k for k in reference if got[k] != reference[k]]
+    assert not differ, f"{name}: {', '.join(differ)} differ from the reference run's bytes"
