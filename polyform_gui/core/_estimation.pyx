@@ -10,30 +10,22 @@ chooses the mode and keeps the filter's state (`simulation._Sensor`); the
 functions below it are also callable one by one, each with the signature and results
 of the numpy, scipy or numba code it replaced.
 
-Arithmetic. Every result is the one the numpy and scipy code gave, bit for bit, on
-the same machine: each sum runs in the order that code ran it.
+Arithmetic. Every result is the same bits on every CPU, and each sum runs in a fixed
+order:
 
 - The loops (hits, gates, residuals, the normal equations' sums hit by hit and slot by
-  slot, the angle wrap with Python's float modulo) do the same operations in the same
-  order as the numpy they replaced, with the C library's sin, cos, atan2, asin, hypot.
-- ``np.einsum`` without ``optimize`` (the priors' three-term products, `update_distances`,
-  the covariance blocks of `_inverse_blocks`) is numpy's own loop, emulated: two lanes
-  (its SSE2 vectors, no fused multiply-add), eight terms at a time, the lanes added at
-  the end (`_einsum_dot`).
-- `predict_joint`'s ``einsum(..., optimize=...)`` was two batched ``matmul``, one BLAS
-  ``dgemm`` of three terms per entry: here the chain of fused multiply-adds OpenBLAS's
-  kernel makes of them (its Haswell kernel, the one this machine's numpy ran), through
-  the C library's ``fma``, exact on every CPU (`_gemm3`).
-- The LAPACK routines numpy and scipy called (``dgesv`` for ``np.linalg.solve`` and
-  ``inv``, ``dpotrf``, ``dpotrs``, ``dpotri``, ``dtrtri``) and `correct_joint`'s
-  ``prior_info @ dx`` (numpy's ``matmul``, a BLAS ``dgemv``) are called here directly,
-  through ``scipy.linalg.cython_lapack`` and ``cython_blas``, with the operands, layouts
-  and transposes numpy and scipy pass.
-
-These BLAS and LAPACK calls run OpenBLAS, whose kernels depend on the CPU: where every
-follower's update is its own 3 x 3 solve (leader-only localisation), only ``dgesv`` on
-3 x 3 matrices does; the full filter factors and inverts 3m x 3m matrices, so a
-cooperative run's last bits may still differ between CPU families.
+  slot, the angle wrap with Python's float modulo) do the operations of the numpy they
+  replaced, in its order, with the C library's sin, cos, atan2, asin, hypot.
+- ``np.einsum`` without ``optimize`` (the priors' three-term products, `update_distances`)
+  is numpy's own loop, emulated: two lanes (its SSE2 vectors, no fused multiply-add),
+  eight terms at a time, the lanes added at the end (`_einsum_dot`).
+- `predict_joint`'s products are each a chain of fused multiply-adds through the C
+  library's ``fma``, exact on every CPU (`_gemm3`).
+- The linear algebra (the 3 x 3 solves and inverses, the Cholesky factor, solve and
+  inverse of the normal matrices and of the prior, the prior's information times the
+  step) is `_linalg`'s: plain loops in a fixed order, no BLAS or LAPACK, whose kernels
+  (and so their last bits) OpenBLAS picks by the CPU. The covariance blocks come from the
+  inverse of the factor (`_inverse_blocks_p`) at every team size.
 """
 
 import numpy as np
@@ -57,9 +49,16 @@ from libc.math cimport (
     sqrt,
 )
 from libc.stdlib cimport free, malloc
-from libc.string cimport memset
-from scipy.linalg.cython_blas cimport dgemv
-from scipy.linalg.cython_lapack cimport dgesv, dpotrf, dpotri, dpotrs, dtrtri
+from libc.string cimport memcpy, memset
+
+from polyform_gui.core._linalg cimport (
+    chol_factor,
+    chol_inverse,
+    chol_inverse_blocks,
+    chol_solve,
+    dot,
+    solve3,
+)
 
 cnp.import_array()
 
@@ -792,25 +791,22 @@ def update_slots(a, b, tracked):
 
 cdef int _gesv3(const double* A, Py_ssize_t row_stride, const double* rhs, int nrhs,
                 double* out) noexcept nogil:
-    """``np.linalg.solve`` / ``inv`` of one 3 x 3 ``A`` (rows ``row_stride`` apart): A
-    copied column-major, LAPACK's dgesv on ``rhs`` (column-major, 3 x nrhs; NULL: the
-    identity), the solution left column-major in ``out``. Returns dgesv's info."""
-    cdef double af[9]
-    cdef int ipiv[3]
-    cdef int n3 = 3, nr = nrhs, info = 0
-    cdef int r, c
+    """The solution of one 3 x 3 system ``A`` (rows ``row_stride`` apart) by Gaussian
+    elimination with partial pivoting (`_linalg.solve3`), on ``rhs`` (3 x nrhs,
+    column-major; NULL: the identity, so ``out`` is the inverse), the solution left
+    column-major in ``out``. Returns 0, or k >= 1 where the k-th pivot is zero."""
+    cdef double b[9]
+    cdef int r, c, info
     for r in range(3):
-        for c in range(3):
-            af[c * 3 + r] = A[r * row_stride + c]
-    if rhs == NULL:
-        for r in range(3 * nrhs):
-            out[r] = 0.0
-        for r in range(3):
-            out[r * 3 + r] = 1.0
-    else:
-        for r in range(3 * nrhs):
-            out[r] = rhs[r]
-    dgesv(&n3, &nr, af, &n3, ipiv, out, &n3, &info)
+        for c in range(nrhs):
+            if rhs == NULL:
+                b[r * nrhs + c] = 1.0 if r == c else 0.0
+            else:
+                b[r * nrhs + c] = rhs[c * 3 + r]
+    info = solve3(A, row_stride, b, nrhs)
+    for r in range(3):
+        for c in range(nrhs):
+            out[c * 3 + r] = b[r * nrhs + c]
     return info
 
 
@@ -835,10 +831,10 @@ cdef int _inv3_blocks(const double* src, Py_ssize_t stride, const i64* which, Py
 
 def update_distances(prior_mean, prior_cov, post_mean, gesv=None):
     """`estimation.update_distances`: each row's squared Mahalanobis distance from its
-    prior to its posterior mean, the heading wrapped, through LAPACK's ``dgesv`` (the
-    routine ``np.linalg.solve`` calls) and ``np.einsum``'s three-term sum. Status 1:
-    a covariance is singular, and the caller asks numpy, which says what to do then.
-    (``gesv``: ignored, the compiled code calls LAPACK itself.)"""
+    prior to its posterior mean, the heading wrapped, through a 3 x 3 solve with partial
+    pivoting (`_linalg.solve3`) and ``np.einsum``'s three-term sum; 0 for a row whose
+    covariance is singular (an exactly zero pivot). Returns (distances, 0): the status is
+    kept for the callers. (``gesv``: ignored.)"""
     cdef const double[:, ::1] pm = _f64(prior_mean), qm = _f64(post_mean)
     cdef const double[:, :, ::1] pc = _f64(prior_cov)
     cdef Py_ssize_t m = pm.shape[0], i
@@ -854,7 +850,8 @@ def update_distances(prior_mean, prior_cov, post_mean, gesv=None):
         dx[2] = wrap(dx[2])
         info = _gesv3(&pc[i, 0, 0], 3, dx, 1, sol)
         if info != 0:
-            return out_a, 1
+            out[i] = 0.0
+            continue
         acc0 = 0.0
         acc1 = 0.0
         acc0 += dx[0] * sol[0]
@@ -869,13 +866,12 @@ cdef int _joint_steps(double[:, ::1] x, const double[:, ::1] mean, const double*
                       const double[:, ::1] q, const double[::1] sigma, const i64[::1] sa,
                       const i64[::1] sb, double radius, double huber, double min_incidence,
                       int iterations, double* fac, double* g, int* info) noexcept nogil:
-    """`joint_update`'s Gauss-Newton steps in ``x``: ``fac`` (size x size, read
-    column-major) ends as the last Cholesky factor, ``g`` as the last step (negated).
-    Returns 0, or where numpy or scipy would have raised: 1 a non-finite matrix, 2 not
-    positive definite (``info``), 3 a non-finite factor or right-hand side."""
+    """`joint_update`'s Gauss-Newton steps in ``x``: ``fac`` (size x size) ends as the
+    last Cholesky factor (`_linalg.chol_factor`: U in the upper triangle), ``g`` as the
+    last step (negated). Returns 0, or 1 a non-finite matrix, 2 not positive definite
+    (``info``), 3 a non-finite right-hand side."""
     cdef Py_ssize_t m = free_.shape[0], i, k
-    cdef int size = <int>(3 * m), one = 1, r, c, it
-    cdef char up = b'U'
+    cdef int size = <int>(3 * m), r, c, it
     cdef double dx[3]
     cdef double acc0, acc1
     cdef double* qn = <double*>malloc((a.shape[0] if a.shape[0] > 0 else 1) * sizeof(double))
@@ -905,14 +901,14 @@ cdef int _joint_steps(double[:, ::1] x, const double[:, ::1] mean, const double*
         if not _all_finite_p(fac, size * size):
             free(qn)
             return 1
-        dpotrf(&up, &size, fac, &size, info)
+        info[0] = chol_factor(fac, size)
         if info[0] != 0:
             free(qn)
             return 2
-        if not _all_finite_p(g, size) or not _all_finite_p(fac, size * size):
+        if not _all_finite_p(g, size):
             free(qn)
             return 3
-        dpotrs(&up, &size, &one, fac, &size, g, &size, info)
+        chol_solve(fac, size, g)
         for i in range(m):
             k = free_[i]
             for c in range(3):
@@ -922,56 +918,31 @@ cdef int _joint_steps(double[:, ::1] x, const double[:, ::1] mean, const double*
     return 0
 
 
-cdef void _solve_blocks(const double* fac, Py_ssize_t m, double* out) noexcept nogil:
-    """The diagonal 3 x 3 blocks of inv(H) from its factor ``fac``: a solve against the
-    identity (dpotrs), symmetrised, as `joint_update`'s ``blocks``."""
-    cdef int size = <int>(3 * m), info = 0
-    cdef char up = b'U'
-    cdef Py_ssize_t i, r, c
-    cdef double* eye = <double*>malloc(size * size * sizeof(double))
-    if eye == NULL:
-        return
-    memset(eye, 0, size * size * sizeof(double))
-    for i in range(size):
-        eye[i * size + i] = 1.0
-    dpotrs(&up, &size, &size, <double*>fac, &size, eye, &size, &info)
-    # eye, column-major, is now the inverse X: X[i, j] = eye[j, i]
-    for i in range(m):
-        for r in range(3):
-            for c in range(3):
-                out[i * 9 + r * 3 + c] = 0.5 * (eye[(3 * i + c) * size + 3 * i + r]
-                                                + eye[(3 * i + r) * size + 3 * i + c])
-    free(eye)
-
-
 cdef int _inverse_blocks_p(double* fac, Py_ssize_t m, double* out) noexcept nogil:
-    """`estimation._inverse_blocks` of the factor ``fac`` (upper, column-major, inverted
-    in place), then symmetrised as `correct` does: with V = inv(U), block i of inv(H) is
-    the product of V's three rows of block i with their own transpose (``np.einsum``'s
-    sums over the 3m columns, `_einsum_dot`). Returns dtrtri's info."""
-    cdef int size = <int>(3 * m), info = 0
-    cdef char up = b'U', nonunit = b'N'
-    cdef Py_ssize_t i, r, c, k
-    cdef double blk[9]
-    dtrtri(&up, &nonunit, &size, fac, &size, &info)
-    if info != 0:
-        return info
-    # V[row, k] = fac[k * size + row] for row <= k, 0 below the diagonal (np.triu)
-    cdef double* rows = <double*>malloc(3 * size * sizeof(double))
-    if rows == NULL:
+    """The diagonal 3 x 3 blocks of inv(H) from its Cholesky factor ``fac`` (overwritten):
+    with V = inv(U), block i is the product of V's three rows of block i with their own
+    transpose (`_linalg.chol_inverse_blocks`), symmetric to the bit. Returns 0, -1 out
+    of memory, or k >= 1: U's k-th diagonal entry is 0."""
+    cdef double* row = <double*>malloc((3 * m if m > 0 else 1) * sizeof(double))
+    cdef int info
+    if row == NULL:
         return -1
-    for i in range(m):
-        for r in range(3):
-            for k in range(size):
-                rows[r * size + k] = fac[k * size + 3 * i + r] if 3 * i + r <= k else 0.0
-        for r in range(3):
-            for c in range(3):
-                blk[r * 3 + c] = _einsum_dot(rows + r * size, 1, rows + c * size, 1, size)
-        for r in range(3):
-            for c in range(3):
-                out[i * 9 + r * 3 + c] = 0.5 * (blk[r * 3 + c] + blk[c * 3 + r])
-    free(rows)
-    return 0
+    info = chol_inverse_blocks(fac, 3 * m, out, row)
+    free(row)
+    return info
+
+
+cdef int _solve_blocks(const double* fac, Py_ssize_t m, double* out) noexcept nogil:
+    """`_inverse_blocks_p` of a copy of ``fac`` (which stays as it is)."""
+    cdef Py_ssize_t size = 3 * m
+    cdef double* tmp = <double*>malloc((size * size if size > 0 else 1) * sizeof(double))
+    cdef int info
+    if tmp == NULL:
+        return -1
+    memcpy(tmp, fac, size * size * sizeof(double))
+    info = _inverse_blocks_p(tmp, m, out)
+    free(tmp)
+    return info
 
 
 def joint_update(mean, prior_info, free, a, b, q, sigma, sa, sb, double radius,
@@ -1011,7 +982,11 @@ def joint_update(mean, prior_info, free, a, b, q, sigma, sa, sb, double radius,
     if status != 0:
         return x_a, out_a, fac_a, 1
     if blocks:
-        _solve_blocks(&fac[0, 0], m, &out[0, 0, 0])
+        status = _solve_blocks(&fac[0, 0], m, &out[0, 0, 0])
+        if status < 0:
+            raise MemoryError()
+        if status != 0:
+            return x_a, out_a, fac_a, 1
     return x_a, out_a, fac_a, 0
 
 
@@ -1082,15 +1057,11 @@ cdef tuple correct_blocks_c(const double[:, ::1] mean, const double[:, :, ::1] c
             raise _not_pd(info)
         if iterations <= 0:  # H is zero: scipy's cho_factor says so
             raise _not_pd(1)
-        if m >= block_inverse_from:
-            info = _inverse_blocks_p(&facv[0, 0], m, &blv[0, 0, 0])
-            if info < 0:
-                raise MemoryError()
-            if info != 0:
-                raise _linalg_error(
-                    f"trtri: the factor is singular at its {info}-th diagonal entry")
-        else:
-            _solve_blocks(&facv[0, 0], m, &blv[0, 0, 0])
+        info = _inverse_blocks_p(&facv[0, 0], m, &blv[0, 0, 0])
+        if info < 0:
+            raise MemoryError()
+        if info != 0:
+            raise _linalg_error(f"the factor is singular at its {info}-th diagonal entry")
         new_cov_a[free_a] = blocks_a
         return x_a, new_cov_a, k
     # one 3 x 3 update per follower: H's diagonal blocks
@@ -1207,30 +1178,35 @@ def predict_joint(joint, cov, trans):
 
 
 cdef int _spd_inverse_p(double* A, int size, int* info) noexcept nogil:
-    """`estimation._spd_inverse` in place: ``A`` (size x size, read column-major, its
-    upper triangle used) becomes the inverse, both triangles, symmetric to the bit.
-    Returns 0; 1 a non-finite entry (ValueError); 2 not positive definite, 3 a singular
-    factor (LinAlgError; ``info`` says where)."""
-    cdef char up = b'U'
+    """`estimation._spd_inverse` in place: ``A`` (size x size, its upper triangle used)
+    becomes the inverse, both triangles, symmetric to the bit (`_linalg.chol_factor`,
+    then `_linalg.chol_inverse`). Returns 0; 1 a non-finite entry (ValueError); 2 not
+    positive definite, 3 a singular factor (LinAlgError; ``info`` says where); -1 out
+    of memory."""
+    cdef double* row
     if not _all_finite_p(A, <Py_ssize_t>size * size):
         return 1
-    dpotrf(&up, &size, A, &size, info)
+    info[0] = chol_factor(A, size)
     if info[0] > 0:
         return 2
-    dpotri(&up, &size, A, &size, info)
+    row = <double*>malloc((size if size > 0 else 1) * sizeof(double))
+    if row == NULL:
+        return -1
+    info[0] = chol_inverse(A, size, row)
+    free(row)
     if info[0] != 0:
         return 3
-    # A's C-order lower triangle holds the inverse's column-major upper one
-    _mirror_lower_p(A, size)
     return 0
 
 
 def _spd_error(int status, int info):
+    if status < 0:
+        return MemoryError()
     if status == 1:
         return ValueError(_NOT_FINITE)
     if status == 2:
         return _not_pd(info)
-    return _linalg_error(f"potri: the factor is singular at its {info}-th diagonal entry")
+    return _linalg_error(f"the factor is singular at its {info}-th diagonal entry")
 
 
 cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] cov,
@@ -1243,9 +1219,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
     use_a, free_a, sa_a, sb_a, _ = update_slots_c(a, b, tracked)
     cdef const i64[::1] use = use_a, fr = free_a
     cdef Py_ssize_t k = use.shape[0], m = fr.shape[0], i, h, j, r, c, it, kk, ii
-    cdef int size = <int>(3 * m), status, info = 0, one = 1, ione = 1
-    cdef char up = b'U', tr = b'T'
-    cdef double done = 1.0, zero = 0.0
+    cdef int size = <int>(3 * m), status, info = 0
     if k == 0:
         return None, None, None, 0
     cdef double[:, ::1] J = joint
@@ -1276,7 +1250,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
         for j in range(size):
             P[i, j] = 0.5 * (J[idx[i], idx[j]] + J[idx[j], idx[i]])
     status = _spd_inverse_p(&P[0, 0], size, &info)
-    if status == 1:
+    if status == 1 or status < 0:
         raise _spd_error(status, info)
     if status != 0:  # cross blocks that no longer fit the blocks: the blocks alone
         P[:, :] = 0.0
@@ -1312,34 +1286,35 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
             for c in range(3):
                 dxv[3 * i + c] = x[kk, c] - mean[kk, c]
             dxv[3 * i + 2] = wrap(dxv[3 * i + 2])
-        # prior_info @ dx as numpy's matmul has BLAS compute it (row-major, no
-        # transpose: column-major dgemv of the transpose), + g_hits
-        dgemv(&tr, &size, &size, &done, &P[0, 0], &size, &dxv[0], &ione, &zero, &g[0], &ione)
+        # prior_info @ dx (row by row, left to right), + g_hits
         for i in range(size):
-            g[i] = g[i] + gh[i]
+            g[i] = dot(&P[i, 0], 1, &dxv[0], 1, size) + gh[i]
         for i in range(size):
             for j in range(size):
                 Ht[i, j] = Ht[i, j] + P[i, j]
         if not _all_finite_p(&Ht[0, 0], <Py_ssize_t>size * size):
             raise ValueError(_NOT_FINITE)
-        dpotrf(&up, &size, &Ht[0, 0], &size, &info)
+        info = chol_factor(&Ht[0, 0], size)
         if info > 0:
             raise _not_pd(info)
         if iterations == 0:
             break
-        if not (_all_finite_p(&g[0], size) and _all_finite_p(&Ht[0, 0], <Py_ssize_t>size * size)):
+        if not _all_finite_p(&g[0], size):
             raise ValueError(_NOT_FINITE)
-        dpotrs(&up, &size, &one, &Ht[0, 0], &size, &g[0], &size, &info)
+        chol_solve(&Ht[0, 0], size, &g[0])
         for i in range(m):
             kk = fr[i]
             for c in range(3):
                 x[kk, c] = x[kk, c] + -g[3 * i + c]
             x[kk, 2] = wrap(x[kk, 2])
-    # the posterior: the whole inverse (potri), mirrored to both triangles
-    dpotri(&up, &size, &Ht[0, 0], &size, &info)
+    # the posterior: the whole inverse, both triangles
+    cdef double* row = <double*>malloc((size if size > 0 else 1) * sizeof(double))
+    if row == NULL:
+        raise MemoryError()
+    info = chol_inverse(&Ht[0, 0], size, row)
+    free(row)
     if info != 0:
-        raise _linalg_error(f"potri: the factor is singular at its {info}-th diagonal entry")
-    _mirror_lower_p(&Ht[0, 0], size)
+        raise _linalg_error(f"the factor is singular at its {info}-th diagonal entry")
     for i in range(size):
         ii = idx[i]
         for j in range(size):

@@ -49,9 +49,9 @@ cdef tuple pairs_within_c(
     const double[::1] px, const double[::1] py, const double[:, ::1] refs, double radius
 )
 
-# `identification._refine`'s least squares: p (3) in place; work 9 m + 3 + lwork doubles
-# (m = 2 (nb + ns) >= 4), lwork and iwork as dgelsd's workspace query asks; 1 placed, 0
-# wandered off; LinAlgError -> -1
+# `identification._refine`'s least squares: p (3) in place; work 9 m + 3 doubles
+# (m = 2 (nb + ns) >= 4), iwork and lwork unused; 1 placed, 0 wandered off;
+# LinAlgError -> -1
 cdef int refine_c(
     double* p, const double* w_b, const double* s_b, Py_ssize_t nb, const double* pm,
     const double* q, const double* s_s, Py_ssize_t ns, double radius, double* res_out,

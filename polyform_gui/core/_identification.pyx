@@ -18,9 +18,8 @@ from libc.math cimport (
     rint, sin, sqrt, tanh,
 )
 from libc.stdint cimport int64_t
-from scipy.linalg.cython_blas cimport ddot
-from scipy.linalg.cython_lapack cimport dgelsd
 
+from polyform_gui.core._linalg cimport dot, lstsq
 from polyform_gui.core._segmentation cimport np_mean_c, py_hypot
 
 cnp.import_array()
@@ -277,9 +276,8 @@ cdef tuple pairs_within_c(
 
 
 cdef inline double _dot(const double* x, const double* y, int n) noexcept nogil:
-    """numpy's ``x @ y`` of two contiguous vectors: ddot, added to 0."""
-    cdef int one = 1
-    return 0.0 + ddot(&n, <double*>x, &one, <double*>y, &one)
+    """``x @ y`` of two contiguous vectors, added left to right."""
+    return dot(x, 1, y, 1, n)
 
 
 @cython.cdivision(True)
@@ -291,22 +289,20 @@ cdef int refine_c(
     """`identification._refine`'s weighted least squares of a pose ``p`` (3, in place,
     its heading not wrapped) over nb sightings of it (world points ``w_b``, sigmas
     ``s_b``) and ns sightings by it (``q`` in its frame of the robots at ``pm``, sigmas
-    ``s_s``): ten Gauss-Newton steps at most, each solved as numpy's lstsq solves it
-    (LAPACK dgelsd, m = 2 (nb + ns) >= 4 rows). Returns 1 with the RMS error in
-    ``res_out``, or 0 when the pose wandered more than ``radius`` off (or is not
-    finite). ``work`` holds 9 m + 3 + ``lwork`` doubles, ``lwork`` and ``iwork`` as
-    dgelsd's workspace query asks."""
-    cdef int m = <int>(2 * nb + 2 * ns), n3 = 3, one = 1, ldb, rank, info
+    ``s_s``): ten Gauss-Newton steps at most, each the minimal-norm least-squares step
+    with numpy's lstsq's cut-off (`_linalg.lstsq`, a one-sided Jacobi SVD in a fixed
+    order, m = 2 (nb + ns) >= 4 rows). Returns 1 with the RMS error in ``res_out``, or
+    0 when the pose wandered more than ``radius`` off (or is not finite). ``work``
+    holds 9 m + 3 doubles (``iwork`` and ``lwork``: unused, kept for the callers)."""
+    cdef int m = <int>(2 * nb + 2 * ns), rank
     cdef Py_ssize_t i, r, it
-    cdef double* J = work  # (m, 3) in column-major order, as LAPACK takes it
+    cdef double* J = work  # (m, 3) in column-major order
     cdef double* A = work + 3 * m
     cdef double* B = work + 6 * m
     cdef double* res = work + 7 * m
     cdef double* sv = work + 8 * m
     cdef double* err = work + 8 * m + 3
-    cdef double* lw = work + 9 * m + 3
     cdef double p0x = p[0], p0y = p[1], cs, sn, d0, d1, rcond, e
-    ldb = m if m > 3 else 3
     rcond = 2.220446049250313e-16 * <double>(m if m > 3 else 3)  # numpy's eps max(m, n)
     for i in range(3 * m):
         J[i] = 0.0
@@ -335,14 +331,14 @@ cdef int refine_c(
             A[i] = J[i]
         for i in range(m):
             B[i] = -res[i]
-        dgelsd(&m, &n3, &one, A, &m, B, &ldb, sv, &rcond, &rank, lw, &lwork, iwork, &info)
-        if info != 0:
+        rank = lstsq(A, m, 3, B, rcond, sv)
+        if rank < 0:
             with gil:
                 raise np.linalg.LinAlgError("SVD did not converge in Linear Least Squares")
-        p[0] = p[0] + B[0]
-        p[1] = p[1] + B[1]
-        p[2] = p[2] + B[2]
-        if _dot(B, B, 3) < 1e-18:
+        p[0] = p[0] + sv[0]
+        p[1] = p[1] + sv[1]
+        p[2] = p[2] + sv[2]
+        if _dot(sv, sv, 3) < 1e-18:
             break
     # a refinement that wanders off means the sightings disagree: keep the matched pose
     if not (isfinite(p[0]) and isfinite(p[1]) and isfinite(p[2])):
@@ -365,9 +361,6 @@ cdef int refine_c(
     return 1
 
 
-_GELSD_WORK = {}  # rows -> (lwork, liwork) of dgelsd for (rows, 3) systems, one right side
-
-
 def refine(p0, w_b, s_b, pm, q, s_s, double radius):
     """`identification._refine`'s least squares from pose ``p0`` over the sightings of
     the robot (world points ``w_b`` (nb, 2), sigmas ``s_b``) and by it (``q`` (ns, 2) in
@@ -381,27 +374,17 @@ def refine(p0, w_b, s_b, pm, q, s_s, double radius):
     cdef const double[::1] ssv = _c_f64(s_s, 1)
     cdef double[::1] pv = p
     cdef Py_ssize_t nb = wv.shape[0], ns = qv.shape[0]
-    cdef int m = <int>(2 * (nb + ns)), n3 = 3, one = 1, lwork = -1, ldb, rank, info, niw
-    cdef double query, rcond, res = NAN
-    cdef int iquery
+    cdef int m = <int>(2 * (nb + ns))
+    cdef double res = NAN
     if pv.shape[0] != 3 or wv.shape[1] != 2 or pmv.shape[0] != ns or qv.shape[1] != 2:
         raise ValueError("refine: a pose (3), and (n, 2) sightings")
     if sbv.shape[0] != nb or ssv.shape[0] != ns or m < 3:
         raise ValueError("refine: one sigma per sighting, and two sightings at least")
-    ldb = m
-    rcond = 2.220446049250313e-16 * <double>m
-    cdef double dummy[4]
-    sizes = _GELSD_WORK.get(m)
-    if sizes is None:  # dgelsd's workspace query, as numpy's lstsq asks it, once per size
-        dgelsd(&m, &n3, &one, dummy, &m, dummy, &ldb, dummy, &rcond, &rank, &query, &lwork,
-               &iquery, &info)
-        sizes = _GELSD_WORK[m] = (<int>query, iquery if iquery > 1 else 1)
-    lwork, niw = sizes
-    cdef double[::1] work = np.empty(lwork + 9 * m + 3)
-    cdef int[::1] iwork = np.empty(niw, dtype=np.intc)
+    cdef double[::1] work = np.empty(9 * m + 3)
+    cdef int iwork = 0
     ok = refine_c(
         &pv[0], &wv[0, 0] if nb else NULL, &sbv[0] if nb else NULL, nb, &pmv[0, 0], &qv[0, 0],
-        &ssv[0], ns, radius, &res, &work[0], &iwork[0], lwork,
+        &ssv[0], ns, radius, &res, &work[0], &iwork, 0,
     )
     return (p, res) if ok else None
 

@@ -6,9 +6,10 @@ known-radius circle fit, its RMS, a piece's extent, and step 3 of
 `segmentation` calls these; the cores (``*_c``, declared in ``_segmentation.pxd``) take
 pointers and scratch space and need no GIL. The floating-point operations are those of
 the numpy expressions they stand for, in the same order: the means add up as numpy's
-pairwise sum does, the fit's dot products go through BLAS (``ddot``, as numpy's ``@``),
-and hypot, cos, sin and sqrt are the C library's (the build turns off contraction into
-fused multiply-adds).
+pairwise sum does, and hypot, cos, sin and sqrt are the C library's (the build turns off contraction into
+fused multiply-adds). The dot products (the fit's, the line's scatter and distances)
+are `_linalg.dot`'s left-to-right sums, not BLAS, whose kernel and so whose last bits
+depend on the CPU.
 """
 
 import numpy as np
@@ -18,7 +19,8 @@ cimport numpy as cnp
 from libc.math cimport INFINITY, M_PI, NAN, cos, fabs, hypot, isfinite, sin, sqrt
 from libc.stdlib cimport free, malloc
 from libc.stdint cimport int64_t
-from scipy.linalg.cython_blas cimport ddot, dgemv
+
+from polyform_gui.core._linalg cimport dot
 
 cnp.import_array()
 
@@ -36,9 +38,8 @@ cdef inline Py_ssize_t _mod(Py_ssize_t a, Py_ssize_t n) noexcept nogil:
 
 
 cdef inline double _dot(const double* x, const double* y, Py_ssize_t n) noexcept nogil:
-    """numpy's dot product of two contiguous vectors: BLAS ddot."""
-    cdef int n_ = <int>n, one = 1
-    return ddot(&n_, <double*>x, &one, <double*>y, &one)
+    """The dot product of two contiguous vectors, added left to right."""
+    return dot(x, 1, y, 1, n)
 
 
 cdef double block_sum_c(const double* a, Py_ssize_t lo, Py_ssize_t n) noexcept nogil:
@@ -298,13 +299,12 @@ cdef void discs_c(
 
 # --------------------------------------------------------------------------- lines
 # The straight-line tests of `segmentation.segment_scan` (a total-least-squares line and
-# the distances from it), their dot products through BLAS as numpy's ``@`` does them.
+# the distances from it), their dot products added left to right.
 
 
 cdef inline double _dot2(const double* x, const double* y, Py_ssize_t k) noexcept nogil:
-    """numpy's ``q[:, a] @ q[:, b]`` of a (k, 2) array: ddot with stride 2, added to 0."""
-    cdef int n_ = <int>k, two = 2
-    return 0.0 + ddot(&n_, <double*>x, &two, <double*>y, &two)
+    """``q[:, a] @ q[:, b]`` of a (k, 2) array, added left to right."""
+    return dot(x, 2, y, 2, k)
 
 
 @cython.cdivision(True)
@@ -367,13 +367,12 @@ cdef double line_dev_c(
 ) noexcept nogil:
     cdef double* q = work
     cdef double* y = work + 2 * k
-    cdef char trans = b'T'
-    cdef int two = 2, kk = <int>k, one = 1
-    cdef double alpha = 1.0, beta = 0.0, out, v
+    cdef double out, v
     cdef Py_ssize_t i
     centred_c(pts, k, m, q)
-    # numpy's (k, 2) @ (2,): gemv of the transposed column-major (2, k) matrix
-    dgemv(&trans, &two, &kk, &alpha, q, &two, <double*>nrm, &one, &beta, y, &one)
+    # (k, 2) @ (2,): each row's two products, added in order
+    for i in range(k):
+        y[i] = 0.0 + q[2 * i] * nrm[0] + q[2 * i + 1] * nrm[1]
     out = fabs(y[0])
     for i in range(1, k):
         v = fabs(y[i])

@@ -92,7 +92,9 @@ def paper_centre(
     lines = beam_lines(np.zeros(2), hits)  # eqs. 16-18, one line per beam
     cand = (ranges + radius)[:, None] * u  # eqs. 20-21 on every beam
     e = line_distance(lines[None, :, :], cand[:, None, :])  # eq. 19: (candidate, beam)
-    along = cand @ u.T
+    # cand @ u.T written out: numpy's matmul is BLAS's dgemm, whose last bits depend on
+    # the CPU (fused multiply-adds or not); two products and one sum are the same anywhere
+    along = cand[:, 0:1] * u[None, :, 0] + cand[:, 1:2] * u[None, :, 1]
     meet = along - np.sqrt(np.maximum(radius * radius - e * e, 0.0))
     off = np.where(e <= radius, ranges[None, :] - meet, radius)
     score = np.sum(off * off, axis=1)

@@ -52,11 +52,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.linalg import LinAlgError
 from numpy.typing import NDArray
-from scipy.linalg import LinAlgError, get_lapack_funcs
 
-from . import _estimation, libm
-from .geometry import wrap_angle
+from . import _estimation, _linalg, libm
 from .kinematics import integrate_poses
 
 FloatArray = NDArray[np.float64]
@@ -289,10 +288,6 @@ def _residuals(
     return e, Ja, Jb, sig
 
 
-_POTRF, _POTRS, _TRTRI, _POTRI = get_lapack_funcs(
-    ("potrf", "potrs", "trtri", "potri"), (np.zeros((1, 1)),)
-)
-
 #: From this many tracked followers on, `correct` takes the covariance blocks from the
 #: inverse of the Cholesky factor (`_inverse_blocks`) instead of solving for the whole
 #: inverse: 1.1-1.3 times as fast at 30, 1.6-1.7 times at 100 on one core
@@ -302,48 +297,45 @@ _POTRF, _POTRS, _TRTRI, _POTRI = get_lapack_funcs(
 BLOCK_INVERSE_FROM = 30
 
 
-# `_cho_factor`, `_cho_solve` and `_inverse_blocks` are the compiled correction's LAPACK
-# steps as scipy calls them (`_estimation` calls the same routines itself), for the
-# numpy references of the tests and ``benchmarks/kernels.py``.
+# `_cho_factor`, `_cho_solve` and `_inverse_blocks` are the compiled correction's
+# linear algebra (`_linalg`'s fixed-order loops, not LAPACK, whose last bits depend on
+# the CPU), called from Python with scipy's errors, for the references of the tests and
+# ``benchmarks/kernels.py``.
 
 
 def _cho_factor(a: FloatArray, *, overwrite: bool = False) -> FloatArray:
-    """``scipy.linalg.cho_factor(a)[0]`` (upper, not cleaned): the same LAPACK call on the
-    same array, and the same errors, without the wrapper's per-call cost. ``overwrite``:
-    ``a`` may be factored in place (it is, when it is in Fortran order)."""
+    """``scipy.linalg.cho_factor(a)[0]``'s factor U (upper, a = U^T U, from a's upper
+    triangle; the lower triangle zero), and scipy's errors. ``overwrite``: ignored."""
     if not np.isfinite(a).all():
         raise ValueError("array must not contain infs or NaNs")
-    c, info = _POTRF(a, lower=False, overwrite_a=overwrite, clean=False)
+    c, info = _linalg.cholesky(a)
     if info > 0:
         raise LinAlgError(f"{info}-th leading minor of the array is not positive definite")
-    if info < 0:
-        raise ValueError(
-            f'LAPACK reported an illegal value in {-info}-th argument on entry to "POTRF".'
-        )
-    return np.asarray(c)
+    return c
 
 
 def _cho_solve(c: FloatArray, b: FloatArray) -> FloatArray:
-    """``scipy.linalg.cho_solve((c, False), b)``, as `_cho_factor` is cho_factor."""
+    """``scipy.linalg.cho_solve((c, False), b)``, b (n,) or (n, k), as `_cho_factor` is
+    cho_factor."""
     if not (np.isfinite(b).all() and np.isfinite(c).all()):
         raise ValueError("array must not contain infs or NaNs")
-    x, info = _POTRS(c, b, lower=False, overwrite_b=False)
-    if info != 0:
-        raise ValueError(f"illegal value in {-info}th argument of internal potrs")
-    return np.asarray(x)
+    b = np.asarray(b, dtype=np.float64)
+    if b.ndim == 1:
+        return _linalg.cho_solve(c, b)
+    return np.column_stack([_linalg.cho_solve(c, b[:, k]) for k in range(b.shape[1])])
 
 
 def _inverse_blocks(c: FloatArray, m: int) -> FloatArray:
     """(m, 3, 3): the diagonal 3 x 3 blocks of ``inv(H)`` from its upper Cholesky factor
     ``c`` (H = U^T U, as `_cho_factor` leaves it): with V = inv(U), upper triangular,
     inv(H) = V V^T, so block i is the product of V's three rows of block i with their
-    own transpose. One triangular inversion (n^3 / 3 flops) instead of n solves
-    (2 n^3)."""
-    v, info = _TRTRI(c, lower=False, overwrite_c=False)
+    own transpose (`_linalg.factor_inverse_blocks`)."""
+    out, info = _linalg.factor_inverse_blocks(np.triu(c))
     if info != 0:
-        raise LinAlgError(f"trtri: the factor is singular at its {info}-th diagonal entry")
-    rows = np.triu(np.asarray(v)).reshape(m, 3, 3 * m)
-    return np.einsum("mik,mjk->mij", rows, rows)
+        raise LinAlgError(f"the factor is singular at its {info}-th diagonal entry")
+    if out.shape[0] != m:
+        raise ValueError(f"_inverse_blocks: {m} blocks asked of a {c.shape[0]}-row factor")
+    return out
 
 
 #: `_estimation.gauss_newton_terms`' hit arguments: a, b, q, sigma, each hit's two slots
@@ -417,27 +409,18 @@ JOINT_UP_TO = 500
 
 
 def _spd_inverse(a: FloatArray, *, symmetric: bool = False) -> FloatArray:
-    """The inverse of the symmetric positive definite ``a`` (LAPACK's potrf on its upper
-    triangle, then potri), symmetric to the last bit. ``symmetric``: ``a`` is symmetric
-    to the last bit too, and may be overwritten: its transpose, the same numbers in
-    Fortran order, is factored in place instead of a copy."""
-    if symmetric:
-        return _factor_inverse(_cho_factor(a.T, overwrite=True))
+    """The inverse of the symmetric positive definite ``a`` (`_linalg.cholesky` on its
+    upper triangle, then `_factor_inverse`), symmetric to the last bit. ``symmetric``:
+    ignored (kept for the callers)."""
     return _factor_inverse(_cho_factor(a))
 
 
 def _factor_inverse(c: FloatArray) -> FloatArray:
-    """inv(H) from H's upper Cholesky factor ``c`` (potri), both triangles filled, in C
-    order. ``c`` is overwritten when it is in Fortran order, as `_cho_factor` leaves it:
-    potri works in place, and the transpose of its answer, whose lower triangle holds the
-    inverse, is mirrored upwards (the same numbers as a C-order copy mirrored down)."""
-    v, info = _POTRI(c, lower=False, overwrite_c=True)
+    """inv(H) from H's upper Cholesky factor ``c`` (`_linalg.factor_inverse`), both
+    triangles filled, in C order."""
+    out, info = _linalg.factor_inverse(np.triu(c))
     if info != 0:
-        raise LinAlgError(f"potri: the factor is singular at its {info}-th diagonal entry")
-    out = np.asarray(v).T
-    if not out.flags.c_contiguous:
-        out = np.ascontiguousarray(out)
-    _estimation.mirror_lower(out)
+        raise LinAlgError(f"the factor is singular at its {info}-th diagonal entry")
     return out
 
 
@@ -508,28 +491,14 @@ def update_distances(
 ) -> FloatArray:
     """(m,): each row's squared Mahalanobis distance from its prior mean (m, 3) to its
     posterior mean under its prior covariance (m, 3, 3), the heading difference wrapped.
-    A row whose covariance cannot be solved (singular) gets 0: nothing to test.
-    (`_estimation.update_distances`, which asks numpy where a covariance is singular.)"""
-    d2, status = _estimation.update_distances(
+    A row whose covariance cannot be solved (singular: an exactly zero pivot) gets 0:
+    nothing to test. (`_estimation.update_distances`.)"""
+    d2, _ = _estimation.update_distances(
         np.ascontiguousarray(prior_mean, dtype=np.float64),
         np.ascontiguousarray(prior_cov, dtype=np.float64),
         np.ascontiguousarray(post_mean, dtype=np.float64),
     )
-    if status == 0:
-        return np.asarray(d2)
-    dx = np.array(post_mean, dtype=np.float64) - prior_mean
-    dx[:, 2] = wrap_angle(dx[:, 2])
-    try:
-        return np.einsum("mi,mi->m", dx, np.linalg.solve(prior_cov, dx[:, :, None])[:, :, 0])
-    except np.linalg.LinAlgError:
-        pass
-    out = np.zeros(dx.shape[0])
-    for i in range(dx.shape[0]):
-        try:
-            out[i] = float(dx[i] @ np.linalg.solve(prior_cov[i], dx[i]))
-        except np.linalg.LinAlgError:
-            continue
-    return out
+    return np.asarray(d2)
 
 
 def leader_misses(

@@ -128,9 +128,11 @@ def ray_disc_distance(
     if o.shape[0] != u.shape[0]:
         raise ValueError("origins and directions must have the same length")
     rel = c[None, :, :] - o[:, None, :]  # (M, K, 2)
-    b = np.einsum("mkd,md->mk", rel, u)  # projection of the centre on the ray
+    # the two-term sums written out (einsum's vector loops may fuse multiply and add on
+    # some CPUs): the projection of the centre on the ray, and its squared distance
+    b = rel[:, :, 0] * u[:, None, 0] + rel[:, :, 1] * u[:, None, 1]
     r = np.asarray(radius, dtype=float)
-    c2 = np.einsum("mkd,mkd->mk", rel, rel) - r * r
+    c2 = (rel[:, :, 0] * rel[:, :, 0] + rel[:, :, 1] * rel[:, :, 1]) - r * r
     return _smaller_root(b, c2)
 
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _segmentation, libm
+from . import _linalg, _segmentation, libm
 from .beamline import paper_centre
 from .lidar import Scan
 
@@ -159,7 +159,10 @@ def _scatter(q: NDArray[np.float64]) -> tuple[float, NDArray[np.float64]]:
     """The smaller eigenvalue of the 2 x 2 scatter matrix of centred points ``q`` and its
     unit eigenvector (the normal of the total-least-squares line), in closed form: an
     SVD of the (k, 2) array would build a k x k factor it does not need."""
-    sxx, sxy, syy = float(q[:, 0] @ q[:, 0]), float(q[:, 0] @ q[:, 1]), float(q[:, 1] @ q[:, 1])
+    # left-to-right sums (`_linalg.dot_product`), as the compiled test adds them: numpy's
+    # ``@`` is BLAS's ddot, whose kernel and so whose last bits depend on the CPU
+    x, y = np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1])
+    sxx, sxy, syy = _linalg.dot_product(x, x), _linalg.dot_product(x, y), _linalg.dot_product(y, y)
     half_tr, det_half = 0.5 * (sxx + syy), math.hypot(0.5 * (sxx - syy), sxy)
     lam = half_tr - det_half
     # eigenvector of [[sxx, sxy], [sxy, syy]] for lam, from whichever row is better scaled

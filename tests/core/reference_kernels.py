@@ -2,7 +2,9 @@
 `_identification`, `_segmentation`, `_estimation`, `_guidance`, `_kinematics`,
 `_supervision`) replaced, kept as they were so that tests can check that the compiled
 code decides bit for bit as they did, and `benchmarks/kernels.py` can time the two side
-by side."""
+by side. Their linear algebra is numpy's and scipy's (LAPACK): the compiled code's is
+`_linalg`'s fixed-order loops, so results that pass through a solve or an inverse agree
+to rounding, not to the bit (`test_kernels` says how close)."""
 
 from __future__ import annotations
 
@@ -18,11 +20,8 @@ from polyform_gui.core.estimation import (
     _HIT_GATE_SIGMA,
     _HUBER,
     _SIGMA_FLOOR,
-    BLOCK_INVERSE_FROM,
     FloatArray,
     Hits,
-    _cho_factor,
-    _inverse_blocks,
     _no_hits,
     _residuals,
     move,
@@ -306,8 +305,6 @@ def correct(
     new_cov = cov.copy()
     if not coupled:
         new_cov[free] = np.linalg.inv(H[ii, jj])
-    elif m >= BLOCK_INVERSE_FROM:  # not a kernel: the same call on the same factor
-        new_cov[free] = _inverse_blocks(_cho_factor(H), m)
     else:
         inv = cho_solve(cho_factor(H), np.eye(3 * m))
         new_cov[free] = inv[ii, jj]
@@ -400,6 +397,15 @@ def beams_through_references(
     return proved, np.bincount(h_r[live][soft], minlength=H).astype(np.int64)
 
 
+def _dot(x: NDArray[np.float64], y: NDArray[np.float64]) -> float:
+    """x @ y added left to right in Python floats (the compiled fit's order; numpy's ``@``
+    is BLAS's ddot, whose order depends on the CPU)."""
+    s = 0.0
+    for a, b in zip(x.tolist(), y.tolist(), strict=True):
+        s = s + a * b
+    return s
+
+
 def _fit_centre(
     pts: NDArray[np.float64], radius: float, start: NDArray[np.float64]
 ) -> NDArray[np.float64]:
@@ -411,8 +417,8 @@ def _fit_centre(
         n = np.where(n > 1e-12, n, 1e-12)
         f = n - radius
         ux, uy = d[:, 0] / n, d[:, 1] / n  # the Jacobian is -u; solve the 2x2 normal equations
-        a, b, e = ux @ ux, ux @ uy, uy @ uy
-        gx, gy = ux @ f, uy @ f
+        a, b, e = _dot(ux, ux), _dot(ux, uy), _dot(uy, uy)
+        gx, gy = _dot(ux, f), _dot(uy, f)
         det = a * e - b * b
         if det <= 1e-12 * max(a * e, 1e-300):
             break  # all hits on one ray: no sideways information

@@ -3,6 +3,9 @@
 Each case draws a random scene (robots anywhere, some touching, some outside the arena,
 noisy and lossy sweeps, random uncertainties) and compares the engine's function with
 its numpy original in `reference_kernels` with ``assert_array_equal``: not close, equal.
+The exception is what passes through a solve or an inverse: the engine's linear algebra
+is `_linalg`'s fixed-order loops, the references' numpy's and scipy's LAPACK, and the
+two agree to rounding (`assert_close_to_lapack`; `test_linalg` checks `_linalg` itself).
 
 Bit for bit holds on every CPU: the references compute sin, cos, arctan2, arcsin and
 hypot with `polyform_gui.core.libm` (the C library's, as the compiled kernels do), not
@@ -39,6 +42,21 @@ from polyform_gui.core.lidar import LidarSpec
 
 R = 10.0
 SEEDS = range(12)
+
+#: How close a result that passes through a solve or an inverse must be to LAPACK's:
+#: both are backward stable, so they differ by a few units in the last place (2.2e-16)
+#: times the condition of what was solved and the steps taken. The corrections' normal
+#: matrices are well conditioned (each prior's information is on the diagonal), and
+#: 1e-12 of the array's largest entry leaves a margin of over 4000 eps for that, while a
+#: wrong sum, sign or index moves results by far more.
+LAPACK_RTOL = 1e-12
+
+
+def assert_close_to_lapack(got: np.ndarray, exp: np.ndarray) -> None:
+    got, exp = np.asarray(got), np.asarray(exp)
+    assert got.shape == exp.shape
+    scale = float(np.abs(exp).max()) if exp.size else 0.0
+    np.testing.assert_allclose(got, exp, rtol=LAPACK_RTOL, atol=LAPACK_RTOL * scale)
 
 
 def _scene(seed: int, n: int | None = None) -> tuple[np.ndarray, tuple[float, float], LidarSpec]:
@@ -129,14 +147,14 @@ def test_joint_correction_equals_numpy(seed: int, cooperative: bool) -> None:
     got = estimation.correct(mean, cov, hits, R, tracked)
     exp = ref.correct(mean, cov, hits, R, tracked)
     assert got[2] == exp[2]
-    np.testing.assert_array_equal(got[0], exp[0])
-    np.testing.assert_array_equal(got[1], exp[1])
+    assert_close_to_lapack(got[0], exp[0])
+    assert_close_to_lapack(got[1], exp[1])
 
 
 @pytest.mark.parametrize("seed", range(4))
 def test_joint_correction_of_many_followers_equals_numpy(seed: int) -> None:
-    """From `estimation.BLOCK_INVERSE_FROM` followers on, `_estimation.joint_update` hands its
-    factor back for the covariance blocks: the same, bit for bit, as the numpy path."""
+    """45 followers all coupled: the covariance blocks from the inverse of the factor, as
+    close to scipy's solve against the identity as `LAPACK_RTOL` says."""
     ranges, mean, cov, want, spec = _tracking_case(seed, 45)
     spec = dataclasses.replace(spec, max_range=6000.0)
     hits = _reference_hits(ranges, mean, cov, want, spec)
@@ -146,8 +164,8 @@ def test_joint_correction_of_many_followers_equals_numpy(seed: int) -> None:
     got = estimation.correct(mean, cov, hits, R, tracked)
     exp = ref.correct(mean, cov, hits, R, tracked)
     assert got[2] == exp[2] > 0
-    np.testing.assert_array_equal(got[0], exp[0])
-    np.testing.assert_array_equal(got[1], exp[1])
+    assert_close_to_lapack(got[0], exp[0])
+    assert_close_to_lapack(got[1], exp[1])
 
 
 def test_a_joint_correction_that_cannot_be_solved_raises_as_numpy() -> None:
@@ -495,7 +513,11 @@ def test_close_pairs_equal_the_separation_matrix(seed: int) -> None:
     np.testing.assert_array_equal(dist, d[a, b])
 
 
-def test_direct_cholesky_calls_equal_scipys_wrappers() -> None:
+def test_the_cholesky_calls_agree_with_scipys() -> None:
+    """`estimation._cho_factor` and `_cho_solve` (`_linalg`'s loops) against scipy's
+    cho_factor and cho_solve (LAPACK) on matrices of condition about 4 (a a^T + n I),
+    so 1e-12 is a thousand times the rounding either makes; the upper triangle is read,
+    as scipy reads it, and scipy's errors are raised."""
     from scipy.linalg import LinAlgError, cho_factor, cho_solve
 
     g = np.random.default_rng(12)
@@ -505,9 +527,9 @@ def test_direct_cholesky_calls_equal_scipys_wrappers() -> None:
         h[0, -1] += 1e-3  # not exactly symmetric, as the assembled normal equations are not
         b = g.normal(size=n)
         c = estimation._cho_factor(h)
-        np.testing.assert_array_equal(c, cho_factor(h)[0])
-        np.testing.assert_array_equal(estimation._cho_solve(c, b), cho_solve(cho_factor(h), b))
-        np.testing.assert_array_equal(
+        assert_close_to_lapack(c, np.triu(cho_factor(h)[0]))
+        assert_close_to_lapack(estimation._cho_solve(c, b), cho_solve(cho_factor(h), b))
+        assert_close_to_lapack(
             estimation._cho_solve(c, np.eye(n)), cho_solve(cho_factor(h), np.eye(n))
         )
     with pytest.raises(LinAlgError, match="2-th leading minor"):
@@ -787,9 +809,11 @@ def test_a_far_followers_hits_still_take_their_beams_from_the_leader(seed: int) 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_update_distances_equal_numpy(seed: int) -> None:
-    """The squared Mahalanobis distances of the track check, through LAPACK's gesv as
-    numpy's solve calls it: headings across the wrap, covariances from tiny to large;
-    one singular covariance sends the whole batch to numpy's row-by-row fallback."""
+    """The squared Mahalanobis distances of the track check (a 3 x 3 solve with partial
+    pivoting, `_linalg.solve3`) against numpy's solve (LAPACK's gesv): headings across
+    the wrap, covariances from tiny to large; a singular covariance gets 0, as numpy's
+    row-by-row fallback gives it. Each row within a few eps times its covariance's
+    condition number (a backward-stable solve's bound; the draws reach 7e4)."""
     g = np.random.default_rng(1700 + seed)
     m = int(g.integers(1, 40))
     prior = np.column_stack((g.uniform(0.0, 500.0, (m, 2)), g.uniform(-3.2, 3.2, m)))
@@ -797,14 +821,17 @@ def test_update_distances_equal_numpy(seed: int) -> None:
     post[:, 2] = np.where(g.random(m) < 0.3, -prior[:, 2], post[:, 2])  # across +-pi
     a = g.normal(0.0, 1.0, (m, 3, 3)) * g.choice([1e-3, 1.0, 30.0], (m, 1, 1))
     cov = a @ a.transpose(0, 2, 1) + np.eye(3) * 1e-6
-    np.testing.assert_array_equal(
-        estimation.update_distances(prior, cov, post), ref.update_distances(prior, cov, post)
-    )
+    tol = 64 * np.finfo(float).eps * np.linalg.cond(cov)
+    got = estimation.update_distances(prior, cov, post)
+    want = ref.update_distances(prior, cov, post)
+    assert (np.abs(got - want) <= tol * np.abs(want)).all()
     if m > 2:
         cov[1] = 0.0  # singular
         got = estimation.update_distances(prior, cov, post)
-        np.testing.assert_array_equal(got, ref.update_distances(prior, cov, post))
-        assert got[1] == 0.0 and (got > 0).sum() == m - 1
+        want = ref.update_distances(prior, cov, post)
+        ok = np.arange(m) != 1
+        assert (np.abs(got - want)[ok] <= (tol * np.abs(want))[ok]).all()
+        assert got[1] == want[1] == 0.0 and (got > 0).sum() == m - 1
 
 
 @pytest.mark.parametrize("seed", SEEDS)

@@ -1,0 +1,455 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, initializedcheck=False, cdivision=True
+"""The engine's linear algebra: Cholesky factor, solve and inverse, small dense solves,
+least squares and dot products, in plain C loops whose order is fixed.
+
+Why not BLAS and LAPACK. OpenBLAS, behind numpy and scipy, picks its kernels by the CPU
+(``OPENBLAS_CORETYPE``: SSE3, AVX, AVX2 with fused multiply-adds, AVX-512; NEON on
+aarch64) and splits large products between threads, and each kernel adds its terms in
+its own order, with or without fused multiply-adds. Their results differ in the last
+bits, and the engine's decisions (a gate, a wait, a re-plan) amplify the last bits into
+another run. The loops here do the same operations in the same order on every CPU:
+
+- every sum is a plain left-to-right sum (`dot`), never split across lanes or threads;
+- the updates of whole rows (``row[j] -= f * other[j]``) are element by element: a
+  compiler may run them in vector registers, which changes nothing, since each element
+  sees the same two operations in the same order;
+- ``-ffp-contract=off`` (setup.py) keeps the compiler from fusing a multiply and an add,
+  and ``sqrt`` is IEEE-exact everywhere.
+
+Layouts. Matrices are row-major. The Cholesky routines factor A = U^T U with U upper
+(row k of U is contiguous, so the elimination updates whole rows), read A's upper
+triangle, and leave the lower triangle alone; for a symmetric matrix in C order that is
+the same memory LAPACK's column-major ``uplo="U"`` reads. `lstsq` takes its matrix
+column-major (columns are what one-sided Jacobi rotates).
+
+The ``def`` functions at the end are the Python face, for tests and benchmarks.
+"""
+
+import numpy as np
+
+cimport numpy as cnp
+from libc.math cimport fabs, isfinite, sqrt
+from libc.stdlib cimport free, malloc
+
+cnp.import_array()
+
+
+cdef double dot(const double* x, Py_ssize_t sx, const double* y, Py_ssize_t sy,
+                Py_ssize_t n) noexcept nogil:
+    cdef double s = 0.0
+    cdef Py_ssize_t k
+    for k in range(n):
+        s = s + x[k * sx] * y[k * sy]
+    return s
+
+
+cdef int chol_factor(double* a, Py_ssize_t n) noexcept nogil:
+    # right-looking: row k of U from the reduced row k, then the rows below it reduced
+    # by the outer product of row k with itself (upper triangle only)
+    cdef Py_ssize_t k, i, j
+    cdef double d, f
+    cdef double* rk
+    cdef double* ri
+    for k in range(n):
+        rk = a + k * n
+        d = rk[k]
+        if not (d > 0.0) or not isfinite(d):
+            return <int>(k + 1)
+        d = sqrt(d)
+        rk[k] = d
+        f = 1.0 / d
+        for j in range(k + 1, n):
+            rk[j] = rk[j] * f
+        for i in range(k + 1, n):
+            f = rk[i]
+            if f == 0.0:  # a zero of a sparse matrix: nothing to subtract
+                continue
+            ri = a + i * n
+            for j in range(i, n):
+                ri[j] = ri[j] - f * rk[j]
+    return 0
+
+
+cdef void chol_solve(const double* u, Py_ssize_t n, double* b) noexcept nogil:
+    cdef Py_ssize_t k, j
+    cdef double y
+    cdef const double* rk
+    # U^T y = b: y[k] from b[k], then row k of U times y[k] off the rest of b
+    for k in range(n):
+        rk = u + k * n
+        y = b[k] / rk[k]
+        b[k] = y
+        if y != 0.0:
+            for j in range(k + 1, n):
+                b[j] = b[j] - rk[j] * y
+    # U x = y, from the last row up
+    for k in range(n - 1, -1, -1):
+        rk = u + k * n
+        b[k] = (b[k] - dot(rk + k + 1, 1, b + k + 1, 1, n - k - 1)) / rk[k]
+
+
+cdef int _upper_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
+    """U (upper) becomes V = inv(U) in place, from the last row up: row i of V is
+    (e_i - sum over k > i of U[i, k] V[k, :]) / U[i, i]."""
+    cdef Py_ssize_t i, k, j
+    cdef double f, d
+    cdef double* ri
+    cdef const double* vk
+    for i in range(n - 1, -1, -1):
+        ri = u + i * n
+        d = ri[i]
+        if d == 0.0:
+            return <int>(i + 1)
+        for j in range(i, n):
+            row[j] = 0.0
+        row[i] = 1.0
+        for k in range(i + 1, n):
+            f = ri[k]
+            if f == 0.0:
+                continue
+            vk = u + k * n
+            for j in range(k, n):
+                row[j] = row[j] - f * vk[j]
+        f = 1.0 / d
+        for j in range(i, n):
+            ri[j] = row[j] * f
+    return 0
+
+
+cdef int chol_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
+    # inv(A) = V V^T with V = inv(U) upper: entry (i, j), j >= i, is the dot of V's rows
+    # i and j from column j on. The lower triangle takes the entries below the diagonal
+    # (V lives in the upper one), row the diagonal; then both are copied into place.
+    cdef int info = _upper_inverse(u, n, row)
+    cdef Py_ssize_t i, j
+    if info != 0:
+        return info
+    for i in range(n):
+        row[i] = dot(u + i * n + i, 1, u + i * n + i, 1, n - i)
+        for j in range(i + 1, n):
+            u[j * n + i] = dot(u + i * n + j, 1, u + j * n + j, 1, n - j)
+    for i in range(n):
+        u[i * n + i] = row[i]
+        for j in range(i + 1, n):
+            u[i * n + j] = u[j * n + i]
+    return 0
+
+
+cdef int chol_inverse_blocks(double* u, Py_ssize_t n, double* out, double* row) noexcept nogil:
+    cdef int info = _upper_inverse(u, n, row)
+    cdef Py_ssize_t m = n // 3, b, r, c, i, j
+    cdef double v
+    if info != 0:
+        return info
+    for b in range(m):
+        for r in range(3):
+            i = 3 * b + r
+            for c in range(r, 3):
+                j = 3 * b + c
+                v = dot(u + i * n + j, 1, u + j * n + j, 1, n - j)
+                out[9 * b + 3 * r + c] = v
+                out[9 * b + 3 * c + r] = v
+    return 0
+
+
+cdef int lu_solve(double* a, Py_ssize_t n, double* b, Py_ssize_t nrhs) noexcept nogil:
+    cdef Py_ssize_t k, i, j, p
+    cdef double big, t, f
+    cdef double* rk
+    cdef double* ri
+    cdef int info = 0
+    for k in range(n):
+        p = k
+        big = fabs(a[k * n + k])
+        for i in range(k + 1, n):
+            t = fabs(a[i * n + k])
+            if t > big:
+                big = t
+                p = i
+        if p != k:
+            for j in range(n):
+                t = a[k * n + j]
+                a[k * n + j] = a[p * n + j]
+                a[p * n + j] = t
+            for j in range(nrhs):
+                t = b[k * nrhs + j]
+                b[k * nrhs + j] = b[p * nrhs + j]
+                b[p * nrhs + j] = t
+        rk = a + k * n
+        if rk[k] == 0.0:
+            if info == 0:
+                info = <int>(k + 1)
+            continue
+        for i in range(k + 1, n):
+            ri = a + i * n
+            f = ri[k] / rk[k]
+            ri[k] = f
+            if f == 0.0:
+                continue
+            for j in range(k + 1, n):
+                ri[j] = ri[j] - f * rk[j]
+            for j in range(nrhs):
+                b[i * nrhs + j] = b[i * nrhs + j] - f * b[k * nrhs + j]
+    if info != 0:
+        return info
+    for k in range(n - 1, -1, -1):
+        rk = a + k * n
+        for j in range(nrhs):
+            t = b[k * nrhs + j]
+            for i in range(k + 1, n):
+                t = t - rk[i] * b[i * nrhs + j]
+            b[k * nrhs + j] = t / rk[k]
+    return 0
+
+
+cdef int solve3(const double* a, Py_ssize_t row_stride, double* b,
+                Py_ssize_t nrhs) noexcept nogil:
+    cdef double lu[9]
+    cdef int r, c
+    for r in range(3):
+        for c in range(3):
+            lu[3 * r + c] = a[r * row_stride + c]
+    return lu_solve(lu, 3, b, nrhs)
+
+
+cdef int lstsq(double* a, Py_ssize_t m, Py_ssize_t n, double* b, double rcond,
+               double* x) noexcept nogil:
+    # one-sided Jacobi (Hestenes): rotate pairs of A's columns until every pair is
+    # orthogonal to working precision, accumulating the rotations in V; then A V = U S
+    # with S the columns' norms, and x = V S^+ U^T b.
+    cdef double v[64]
+    cdef double coef[8]
+    cdef double alpha, beta, gamma, zeta, t, c, s, ap, aq, smax, cut
+    cdef double* cp
+    cdef double* cq
+    cdef Py_ssize_t p, q, i, j, sweep
+    cdef bint rotated
+    cdef int rank = 0
+    if n > 8:
+        return -1
+    for i in range(n * n):
+        v[i] = 0.0
+    for i in range(n):
+        v[i * n + i] = 1.0
+    for sweep in range(60):
+        rotated = False
+        for p in range(n - 1):
+            cp = a + p * m
+            for q in range(p + 1, n):
+                cq = a + q * m
+                alpha = dot(cp, 1, cp, 1, m)
+                beta = dot(cq, 1, cq, 1, m)
+                gamma = dot(cp, 1, cq, 1, m)
+                if gamma == 0.0 or fabs(gamma) <= 1e-15 * sqrt(alpha * beta):
+                    continue
+                rotated = True
+                zeta = (beta - alpha) / (2.0 * gamma)
+                t = 1.0 / (fabs(zeta) + sqrt(1.0 + zeta * zeta))
+                if zeta < 0.0:
+                    t = -t
+                c = 1.0 / sqrt(1.0 + t * t)
+                s = c * t
+                for i in range(m):
+                    ap = cp[i]
+                    aq = cq[i]
+                    cp[i] = c * ap - s * aq
+                    cq[i] = s * ap + c * aq
+                for i in range(n):  # V's columns p and q (V row-major, n x n)
+                    ap = v[i * n + p]
+                    aq = v[i * n + q]
+                    v[i * n + p] = c * ap - s * aq
+                    v[i * n + q] = s * ap + c * aq
+        if not rotated:
+            break
+    else:
+        return -1
+    smax = 0.0
+    for j in range(n):
+        coef[j] = sqrt(dot(a + j * m, 1, a + j * m, 1, m))
+        if coef[j] > smax:
+            smax = coef[j]
+    cut = rcond * smax
+    for j in range(n):
+        s = coef[j]
+        if s > cut and s > 0.0:
+            coef[j] = dot(a + j * m, 1, b, 1, m) / (s * s)
+            rank += 1
+        else:
+            coef[j] = 0.0
+    for i in range(n):
+        x[i] = dot(v + i * n, 1, coef, 1, n)
+    return rank
+
+
+# ---------------------------------------------------------------- the Python face
+
+
+def _square(a, name):
+    arr = np.array(a, dtype=np.float64, order="C", copy=True)
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1]:
+        raise ValueError(f"{name}: a square matrix, not shape {arr.shape}")
+    return arr
+
+
+def cholesky(a):
+    """(U, info): U upper with a = U^T U from ``a``'s upper triangle (its lower triangle
+    zero), and 0; or info = k >= 1 where the k-th leading minor is not positive
+    definite (U then undefined)."""
+    arr = _square(a, "cholesky")
+    cdef double[:, ::1] v = arr
+    cdef Py_ssize_t n = arr.shape[0]
+    cdef int info = 0
+    if n:
+        info = chol_factor(&v[0, 0], n)
+    return np.triu(arr), info
+
+
+def cho_solve(u, b):
+    """The solution of U^T U x = b for U from `cholesky`."""
+    cdef const double[:, ::1] uv = np.ascontiguousarray(u, dtype=np.float64)
+    x = np.array(b, dtype=np.float64, copy=True).reshape(-1)
+    cdef double[::1] xv = x
+    if xv.shape[0] != uv.shape[0] or uv.shape[0] != uv.shape[1]:
+        raise ValueError("cho_solve: U (n, n) and b (n,)")
+    if xv.shape[0]:
+        chol_solve(&uv[0, 0], uv.shape[0], &xv[0])
+    return x
+
+
+def spd_inverse(a):
+    """(inv(a), info) of the symmetric positive definite ``a`` (its upper triangle read),
+    symmetric to the bit; info as `cholesky`'s (the inverse then undefined)."""
+    arr = _square(a, "spd_inverse")
+    cdef double[:, ::1] v = arr
+    cdef Py_ssize_t n = arr.shape[0]
+    cdef int info = 0
+    cdef double* row
+    if n == 0:
+        return arr, 0
+    info = chol_factor(&v[0, 0], n)
+    if info != 0:
+        return arr, info
+    row = <double*>malloc(n * sizeof(double))
+    if row == NULL:
+        raise MemoryError()
+    chol_inverse(&v[0, 0], n, row)
+    free(row)
+    return arr, 0
+
+
+def _factor(u, name):
+    arr = _square(u, name)
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name}: the factor must be finite")
+    return arr
+
+
+def factor_inverse(u):
+    """(inv(U^T U), info) from U (upper, as `cholesky` returns it; its lower triangle is
+    not read), both triangles, symmetric to the bit; info k >= 1: U[k-1, k-1] is 0."""
+    arr = _factor(u, "factor_inverse")
+    cdef double[:, ::1] v = arr
+    cdef Py_ssize_t n = arr.shape[0]
+    cdef int info
+    if n == 0:
+        return arr, 0
+    cdef double* row = <double*>malloc(n * sizeof(double))
+    if row == NULL:
+        raise MemoryError()
+    info = chol_inverse(&v[0, 0], n, row)
+    free(row)
+    return arr, info
+
+
+def factor_inverse_blocks(u):
+    """(blocks (m, 3, 3), info): the diagonal 3 x 3 blocks of inv(U^T U) from U (3 m x
+    3 m, upper, as `cholesky` returns it); info as `factor_inverse`'s."""
+    arr = _factor(u, "factor_inverse_blocks")
+    cdef double[:, ::1] v = arr
+    cdef Py_ssize_t n = arr.shape[0]
+    if n % 3:
+        raise ValueError(f"factor_inverse_blocks: a side that is a multiple of 3, not {n}")
+    out = np.zeros((n // 3, 3, 3))
+    cdef double[:, :, ::1] ov = out
+    cdef int info
+    if n == 0:
+        return out, 0
+    cdef double* row = <double*>malloc(n * sizeof(double))
+    if row == NULL:
+        raise MemoryError()
+    info = chol_inverse_blocks(&v[0, 0], n, &ov[0, 0, 0], row)
+    free(row)
+    return out, info
+
+
+def spd_inverse_blocks(a):
+    """(blocks (m, 3, 3), info): the diagonal 3 x 3 blocks of inv(a), a (3 m, 3 m)
+    symmetric positive definite; info as `cholesky`'s."""
+    arr = _square(a, "spd_inverse_blocks")
+    cdef double[:, ::1] v = arr
+    cdef Py_ssize_t n = arr.shape[0]
+    if n % 3:
+        raise ValueError(f"spd_inverse_blocks: a side that is a multiple of 3, not {n}")
+    out = np.zeros((n // 3, 3, 3))
+    cdef double[:, :, ::1] ov = out
+    cdef int info = 0
+    cdef double* row
+    if n == 0:
+        return out, 0
+    info = chol_factor(&v[0, 0], n)
+    if info != 0:
+        return out, info
+    row = <double*>malloc(n * sizeof(double))
+    if row == NULL:
+        raise MemoryError()
+    chol_inverse_blocks(&v[0, 0], n, &ov[0, 0, 0], row)
+    free(row)
+    return out, 0
+
+
+def solve(a, b):
+    """(x, info): a x = b by Gaussian elimination with partial pivoting, b (n,) or
+    (n, k); info k >= 1 where the k-th pivot is exactly zero."""
+    arr = _square(a, "solve")
+    bb = np.array(b, dtype=np.float64, order="C", copy=True)
+    if bb.shape[0] != arr.shape[0] or bb.ndim not in (1, 2):
+        raise ValueError(f"solve: b with {arr.shape[0]} rows, not shape {bb.shape}")
+    x = bb.reshape(arr.shape[0], -1)
+    cdef double[:, ::1] av = arr
+    cdef double[:, ::1] xv = x
+    cdef int info = 0
+    if arr.shape[0] and x.shape[1]:
+        info = lu_solve(&av[0, 0], arr.shape[0], &xv[0, 0], x.shape[1])
+    return x.reshape(bb.shape), info
+
+
+def least_squares(a, b, double rcond=-1.0):
+    """(x, rank): the minimal-norm least-squares solution of a x = b, a (m, n) with
+    n <= 8; ``rcond`` < 0: eps * max(m, n), numpy's lstsq's default."""
+    A = np.asfortranarray(np.array(a, dtype=np.float64, copy=True))
+    bb = np.array(b, dtype=np.float64, copy=True).reshape(-1)
+    if A.ndim != 2 or A.shape[1] > 8 or bb.shape[0] != A.shape[0]:
+        raise ValueError(f"least_squares: a (m, n <= 8) and b (m,), not {A.shape}, {bb.shape}")
+    cdef Py_ssize_t m = A.shape[0], n = A.shape[1]
+    if rcond < 0.0:
+        rcond = np.finfo(np.float64).eps * max(m, n)
+    flat = A.reshape(-1, order="F")
+    cdef double[::1] av = flat
+    cdef double[::1] bv = bb
+    x = np.zeros(n)
+    cdef double[::1] xv = x
+    cdef int rank = 0
+    if m and n:
+        rank = lstsq(&av[0], m, n, &bv[0], rcond, &xv[0])
+    return x, rank
+
+
+def dot_product(x, y):
+    """x[0] y[0] + x[1] y[1] + ..., added left to right."""
+    cdef const double[::1] xv = np.ascontiguousarray(x, dtype=np.float64).reshape(-1)
+    cdef const double[::1] yv = np.ascontiguousarray(y, dtype=np.float64).reshape(-1)
+    if xv.shape[0] != yv.shape[0]:
+        raise ValueError(f"dot_product: two vectors of one length, not {xv.shape[0]} and {yv.shape[0]}")
+    if xv.shape[0] == 0:
+        return 0.0
+    return dot(&xv[0], 1, &yv[0], 1, xv.shape[0])
