@@ -288,12 +288,8 @@ def _residuals(
     return e, Ja, Jb, sig
 
 
-#: From this many tracked followers on, `correct` takes the covariance blocks from the
-#: inverse of the Cholesky factor (`_inverse_blocks`) instead of solving for the whole
-#: inverse: 1.1-1.3 times as fast at 30, 1.6-1.7 times at 100 on one core
-#: (``benchmarks/kernels.py``), 0.7 ms of a 100-follower sweep. Below it the gain is
-#: tens of microseconds a sweep, and the whole solve is kept so that smaller teams'
-#: results (the Fig. 10 sweeps among them) stay what they were, bit for bit.
+#: Passed on to `_estimation.correct` for its callers' signature: the covariance blocks
+#: come from the inverse of the Cholesky factor (`_inverse_blocks`) at every team size.
 BLOCK_INVERSE_FROM = 30
 
 
@@ -385,11 +381,10 @@ def correct(
     Where no hit joins two free followers, each follower's update is its own 3 x 3 solve
     (the prior ``inv(cov)`` plus its hits, ``iterations`` Gauss-Newton steps, the
     posterior the inverse of the last normal matrix); where hits join them, one dense
-    Cholesky solve over all of them, the posterior blocks from the inverse (solved
-    against the identity, or from the inverted factor from `BLOCK_INVERSE_FROM`
-    followers on). Compiled: `_estimation.correct`, which raises what numpy and scipy
-    raise (``ValueError`` on a non-finite system, ``LinAlgError`` on one not positive
-    definite or singular).
+    Cholesky solve over all of them, the posterior blocks from the inverted factor.
+    Compiled: `_estimation.correct`, which raises what numpy and scipy raise
+    (``ValueError`` on a non-finite system, ``LinAlgError`` on one not positive definite
+    or singular).
     """
     return _estimation.correct(
         mean, cov, hits.a, hits.b, hits.q, hits.sigma, float(radius), tracked,

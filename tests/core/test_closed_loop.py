@@ -214,37 +214,6 @@ def test_covariance_blocks_equal_the_whole_inverse(m: int) -> None:
     np.testing.assert_allclose(got / scale, want / scale, rtol=0, atol=1e-9)
 
 
-def test_a_large_team_s_correction_equals_the_whole_solve(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    # From BLOCK_INVERSE_FROM tracked followers the covariance comes from the blocks;
-    # the same correction with the whole solve gives the same means and covariances.
-    from polyform_gui.core import estimation
-
-    g = np.random.default_rng(8)
-    n = 45
-    xy = np.stack(np.meshgrid(np.arange(9), np.arange(5)), -1).reshape(-1, 2)[:n]
-    truth = np.column_stack((60.0 + 90.0 * xy + g.uniform(-20, 20, (n, 2)), g.uniform(-3, 3, n)))
-    spec = LidarSpec()
-    ranges, _ = true_ranges(truth, R, spec, (900.0, 500.0))
-    ranges = measure(ranges, spec, g)
-    mean = truth + g.normal(0.0, 0.3, truth.shape) * np.array([1.0, 1.0, 0.01])
-    cov = np.tile(np.diag([0.2, 0.2, 1e-4]), (n, 1, 1))
-    cov[0] = 0.0
-    want = ~np.eye(n, dtype=bool)
-    hits = sightings(ranges, np.arange(n), want, mean, cov, R, spec.step_rad, 0.01, 1200.0)
-    tracked = np.ones(n, dtype=bool)
-    tracked[0] = False
-    assert n - 1 >= estimation.BLOCK_INVERSE_FROM
-    x, P, used = correct(mean, cov, hits, R, tracked)
-    monkeypatch.setattr(estimation, "BLOCK_INVERSE_FROM", 10**9)
-    x_w, P_w, used_w = correct(mean, cov, hits, R, tracked)
-    assert used == used_w > 10 * n
-    np.testing.assert_array_equal(x, x_w)
-    np.testing.assert_allclose(P, P_w, rtol=1e-9, atol=1e-15)
-    assert not np.array_equal(P, P_w)  # the two paths really were taken
-
-
 def _nees_runs(
     mode: str,
     n_runs: int,
