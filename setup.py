@@ -20,11 +20,19 @@ _UNIX = ["-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-finite-math-only"]
 _MSVC = ["/O2", "/fp:precise"]
 
 
+# `core._linalg`'s row updates (``row[j] -= f * other[j]``) run in vector registers at
+# -O3: each element still sees the same operations in the same order (no reduction is
+# reordered without -ffast-math, and contraction stays off), so the bits are the same.
+_UNIX_LINALG = ["-O3"]
+
+
 class _BuildExt(build_ext):
     def build_extensions(self) -> None:
-        flags = _MSVC if self.compiler.compiler_type == "msvc" else _UNIX
+        msvc = self.compiler.compiler_type == "msvc"
+        flags = _MSVC if msvc else _UNIX
         for ext in self.extensions:
-            ext.extra_compile_args = [*flags, *ext.extra_compile_args]
+            extra = _UNIX_LINALG if ext.name.endswith("._linalg") and not msvc else []
+            ext.extra_compile_args = [*flags, *extra, *ext.extra_compile_args]
         super().build_extensions()
 
 

@@ -43,30 +43,112 @@ cdef double dot(const double* x, Py_ssize_t sx, const double* y, Py_ssize_t sy,
     return s
 
 
+cdef extern from *:
+    """
+    /* Row updates of four rows at once: dst[j] -= f0 r0[j], then f1 r1[j], f2 r2[j],
+       f3 r3[j] (pf_sub4), or += (pf_add4), for j0 <= j < n; each element sees its four
+       operations in this order, whatever width of vector register runs them. With GCC
+       on x86-64 Linux they are compiled twice, for AVX2 and for the baseline, and the
+       loader picks one by the CPU: the same bits either way (element by element, no
+       fused multiply-add: AVX2 does not bring FMA, and contraction is off). */
+    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+    #define PF_CLONES __attribute__((target_clones("avx2", "default")))
+    #else
+    #define PF_CLONES
+    #endif
+    PF_CLONES static void pf_sub4(double* __restrict dst, const double* __restrict r0,
+                                  const double* __restrict r1, const double* __restrict r2,
+                                  const double* __restrict r3, double f0, double f1,
+                                  double f2, double f3, Py_ssize_t j0, Py_ssize_t n) {
+        for (Py_ssize_t j = j0; j < n; j++) {
+            double t = dst[j];
+            t = t - f0 * r0[j];
+            t = t - f1 * r1[j];
+            t = t - f2 * r2[j];
+            t = t - f3 * r3[j];
+            dst[j] = t;
+        }
+    }
+    PF_CLONES static void pf_sub8(double* __restrict dst, const double* __restrict r,
+                                  Py_ssize_t stride, const double* __restrict f,
+                                  Py_ssize_t j0, Py_ssize_t n) {
+        /* the same for eight rows r, r + stride, ... r + 7 stride, factors f[0..7] */
+        const double *r0 = r, *r1 = r + stride, *r2 = r + 2 * stride, *r3 = r + 3 * stride;
+        const double *r4 = r + 4 * stride, *r5 = r + 5 * stride, *r6 = r + 6 * stride;
+        const double *r7 = r + 7 * stride;
+        double f0 = f[0], f1 = f[1], f2 = f[2], f3 = f[3], f4 = f[4], f5 = f[5],
+               f6 = f[6], f7 = f[7];
+        for (Py_ssize_t j = j0; j < n; j++) {
+            double t = dst[j];
+            t = t - f0 * r0[j];
+            t = t - f1 * r1[j];
+            t = t - f2 * r2[j];
+            t = t - f3 * r3[j];
+            t = t - f4 * r4[j];
+            t = t - f5 * r5[j];
+            t = t - f6 * r6[j];
+            t = t - f7 * r7[j];
+            dst[j] = t;
+        }
+    }
+    PF_CLONES static void pf_add4(double* __restrict dst, const double* __restrict r0,
+                                  const double* __restrict r1, const double* __restrict r2,
+                                  const double* __restrict r3, double f0, double f1,
+                                  double f2, double f3, Py_ssize_t j0, Py_ssize_t n) {
+        for (Py_ssize_t j = j0; j < n; j++) {
+            double t = dst[j];
+            t = t + f0 * r0[j];
+            t = t + f1 * r1[j];
+            t = t + f2 * r2[j];
+            t = t + f3 * r3[j];
+            dst[j] = t;
+        }
+    }
+    """
+    void _sub4 "pf_sub4"(double* dst, const double* r0, const double* r1, const double* r2,
+                         const double* r3, double f0, double f1, double f2, double f3,
+                         Py_ssize_t j0, Py_ssize_t n) noexcept nogil
+    void _sub8 "pf_sub8"(double* dst, const double* r, Py_ssize_t stride, const double* f,
+                         Py_ssize_t j0, Py_ssize_t n) noexcept nogil
+    void _add4 "pf_add4"(double* dst, const double* r0, const double* r1, const double* r2,
+                         const double* r3, double f0, double f1, double f2, double f3,
+                         Py_ssize_t j0, Py_ssize_t n) noexcept nogil
+
+
 cdef int chol_factor(double* a, Py_ssize_t n) noexcept nogil:
-    # right-looking: row k of U from the reduced row k, then the rows below it reduced
-    # by the outer product of row k with itself (upper triangle only)
-    cdef Py_ssize_t k, i, j
+    # right-looking, eight rows at a time: rows k0..k0+7 of U from the reduced rows (each
+    # reducing the next ones of the eight), then every row below reduced by the outer
+    # products of those eight, in one pass (upper triangle only). Each entry sees the
+    # subtractions of rows 0, 1, 2, ... in that order.
+    cdef Py_ssize_t k0 = 0, kb, k, i, j
     cdef double d, f
     cdef double* rk
     cdef double* ri
-    for k in range(n):
-        rk = a + k * n
-        d = rk[k]
-        if not (d > 0.0) or not isfinite(d):
-            return <int>(k + 1)
-        d = sqrt(d)
-        rk[k] = d
-        f = 1.0 / d
-        for j in range(k + 1, n):
-            rk[j] = rk[j] * f
-        for i in range(k + 1, n):
-            f = rk[i]
-            if f == 0.0:  # a zero of a sparse matrix: nothing to subtract
-                continue
-            ri = a + i * n
-            for j in range(i, n):
-                ri[j] = ri[j] - f * rk[j]
+    cdef double fs[8]
+    while k0 < n:
+        kb = n - k0 if n - k0 < 8 else 8
+        for k in range(k0, k0 + kb):
+            rk = a + k * n
+            d = rk[k]
+            if not (d > 0.0) or not isfinite(d):
+                return <int>(k + 1)
+            d = sqrt(d)
+            rk[k] = d
+            f = 1.0 / d
+            for j in range(k + 1, n):
+                rk[j] = rk[j] * f
+            for i in range(k + 1, k0 + kb):
+                f = rk[i]
+                ri = a + i * n
+                for j in range(i, n):
+                    ri[j] = ri[j] - f * rk[j]
+        if kb == 8:
+            rk = a + k0 * n
+            for i in range(k0 + 8, n):
+                for j in range(8):
+                    fs[j] = rk[j * n + i]
+                _sub8(a + i * n, rk, n, fs, i, n)
+        k0 += kb
     return 0
 
 
@@ -79,9 +161,8 @@ cdef void chol_solve(const double* u, Py_ssize_t n, double* b) noexcept nogil:
         rk = u + k * n
         y = b[k] / rk[k]
         b[k] = y
-        if y != 0.0:
-            for j in range(k + 1, n):
-                b[j] = b[j] - rk[j] * y
+        for j in range(k + 1, n):
+            b[j] = b[j] - rk[j] * y
     # U x = y, from the last row up
     for k in range(n - 1, -1, -1):
         rk = u + k * n
@@ -90,11 +171,12 @@ cdef void chol_solve(const double* u, Py_ssize_t n, double* b) noexcept nogil:
 
 cdef int _upper_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
     """U (upper) becomes V = inv(U) in place, from the last row up: row i of V is
-    (e_i - sum over k > i of U[i, k] V[k, :]) / U[i, i]."""
+    (e_i - sum over k > i, in order, of U[i, k] V[k, :]) / U[i, i], four rows k of V in
+    one pass."""
     cdef Py_ssize_t i, k, j
-    cdef double f, d
+    cdef double f, f0, f1, f2, f3, d
     cdef double* ri
-    cdef const double* vk
+    cdef const double* v0
     for i in range(n - 1, -1, -1):
         ri = u + i * n
         d = ri[i]
@@ -103,13 +185,27 @@ cdef int _upper_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
         for j in range(i, n):
             row[j] = 0.0
         row[i] = 1.0
-        for k in range(i + 1, n):
+        k = i + 1
+        while k + 4 <= n:
+            v0 = u + k * n  # rows k..k+3 of V, zero left of their diagonals
+            f0 = ri[k]
+            f1 = ri[k + 1]
+            f2 = ri[k + 2]
+            f3 = ri[k + 3]
+            row[k] = row[k] - f0 * v0[k]
+            row[k + 1] = row[k + 1] - f0 * v0[k + 1]
+            row[k + 1] = row[k + 1] - f1 * v0[n + k + 1]
+            row[k + 2] = row[k + 2] - f0 * v0[k + 2]
+            row[k + 2] = row[k + 2] - f1 * v0[n + k + 2]
+            row[k + 2] = row[k + 2] - f2 * v0[2 * n + k + 2]
+            _sub4(row, v0, v0 + n, v0 + 2 * n, v0 + 3 * n, f0, f1, f2, f3, k + 3, n)
+            k += 4
+        while k < n:
             f = ri[k]
-            if f == 0.0:
-                continue
-            vk = u + k * n
+            v0 = u + k * n
             for j in range(k, n):
-                row[j] = row[j] - f * vk[j]
+                row[j] = row[j] - f * v0[j]
+            k += 1
         f = 1.0 / d
         for j in range(i, n):
             ri[j] = row[j] * f
@@ -117,19 +213,38 @@ cdef int _upper_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
 
 
 cdef int chol_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
-    # inv(A) = V V^T with V = inv(U) upper: entry (i, j), j >= i, is the dot of V's rows
-    # i and j from column j on. The lower triangle takes the entries below the diagonal
-    # (V lives in the upper one), row the diagonal; then both are copied into place.
+    # inv(A) = V V^T with V = inv(U) upper. With W = V^T (lower, written over the lower
+    # triangle), entry (i, j), j <= i, is the sum over k >= i of W[k, i] W[k, j], added
+    # in the order of k from 0.0: row i of the lower triangle is the rows k >= i of W
+    # times W[k, i], added up four rows at a time. Row i of W is not needed after row i
+    # of the inverse, which takes its place; the upper triangle is then mirrored.
     cdef int info = _upper_inverse(u, n, row)
-    cdef Py_ssize_t i, j
+    cdef Py_ssize_t i, j, k
+    cdef double f
+    cdef const double* wk
     if info != 0:
         return info
     for i in range(n):
-        row[i] = dot(u + i * n + i, 1, u + i * n + i, 1, n - i)
         for j in range(i + 1, n):
-            u[j * n + i] = dot(u + i * n + j, 1, u + j * n + j, 1, n - j)
+            u[j * n + i] = u[i * n + j]
     for i in range(n):
-        u[i * n + i] = row[i]
+        for j in range(i + 1):
+            row[j] = 0.0
+        k = i
+        while k + 4 <= n:
+            wk = u + k * n
+            _add4(row, wk, wk + n, wk + 2 * n, wk + 3 * n, wk[i], wk[n + i], wk[2 * n + i],
+                  wk[3 * n + i], 0, i + 1)
+            k += 4
+        while k < n:
+            wk = u + k * n
+            f = wk[i]
+            for j in range(i + 1):
+                row[j] = row[j] + f * wk[j]
+            k += 1
+        for j in range(i + 1):
+            u[i * n + j] = row[j]
+    for i in range(n):
         for j in range(i + 1, n):
             u[i * n + j] = u[j * n + i]
     return 0
