@@ -50,8 +50,10 @@ cdef extern from *:
        operations in this order, whatever width of vector register runs them. With GCC
        on x86-64 Linux they are compiled twice, for AVX2 and for the baseline, and the
        loader picks one by the CPU: the same bits either way (element by element, no
-       fused multiply-add: AVX2 does not bring FMA, and contraction is off). */
-    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+       fused multiply-add: AVX2 does not bring FMA, and contraction is off).
+       PF_NO_CLONES builds the baseline alone (to compare the two). */
+    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
+        && !defined(PF_NO_CLONES)
     #define PF_CLONES __attribute__((target_clones("avx2", "default")))
     #else
     #define PF_CLONES
