@@ -435,16 +435,16 @@ def correct_joint(
     ``joint`` (3n, 3n) is the predicted covariance of every robot's pose, robot k in rows
     and columns 3k..3k+2; its diagonal blocks are ``cov``'s, and a follower not tracked
     has zero cross blocks. The prior of the Gauss-Newton steps is the inverse of the
-    tracked followers' block of it (symmetrised; potrf and potri), cross covariances and
-    all, so a hit between two followers is counted once: a filter that kept only
-    ``cov``'s blocks would take its neighbours' estimates as independent of its own at
+    tracked followers' block of it (symmetrised; a Cholesky factor and inverse), cross
+    covariances and all, so a hit between two followers is counted once: a filter that
+    kept only ``cov``'s blocks would take its neighbours' estimates as independent of its own at
     every sweep, count what their mutual hits told them again and again, and believe its
     estimates far better than they are (the position NEES of 20 followers, 4 sweeps a
     second for 10-20 s, was in the hundreds). Where that block is not positive definite
     (cross blocks that no longer fit the blocks) the prior is the blocks alone. Each step
-    factors the normal matrix plus the prior (potrf) and solves (potrs); the posterior
-    is the whole inverse of the last (potri). Returns the new means, covariance blocks,
-    full covariance (a new array) and the number of hits used. Compiled:
+    factors the normal matrix plus the prior (Cholesky) and solves; the posterior is the
+    whole inverse of the last (`_linalg`'s fixed-order loops throughout). Returns the new
+    means, covariance blocks, full covariance (a new array) and the number of hits used. Compiled:
     `_estimation.correct_joint`."""
     return _estimation.correct_joint(
         mean, cov, joint, hits.a, hits.b, hits.q, hits.sigma, float(radius), tracked,
@@ -457,8 +457,8 @@ def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> Floa
     motion since then is the product ``trans[i]`` (3 x 3) of its ticks' Jacobians, so
     the cross block (i, j) is trans[i] joint[i, j] trans[j]^T (the slip of two robots is
     independent), and the diagonal blocks are ``cov``'s, predicted tick by tick with the
-    slip added. Compiled: `_estimation.predict_joint` (the BLAS products numpy's
-    ``einsum`` made, called directly)."""
+    slip added. Compiled: `_estimation.predict_joint` (each product a chain of the C
+    library's fused multiply-adds, the same on every CPU)."""
     return _estimation.predict_joint(joint, cov, trans)
 
 
