@@ -85,6 +85,7 @@ class Hits:
 
     @property
     def size(self) -> int:
+        """The number of hits."""
         return int(self.a.shape[0])
 
 

@@ -140,10 +140,15 @@ def _cov(
     """The estimate's covariance: along / across the line of sight, and the heading's
     from the two bearings' lateral errors (eq. 11)."""
     c, s = math.cos(bearing_world), math.sin(bearing_world)
-    rot = np.array([[c, -s], [s, c]])
     sr, sl = e_rng / BOUND_SIGMA, e_lat / BOUND_SIGMA
     out = np.zeros((3, 3))
-    out[:2, :2] = rot @ np.diag([sr * sr, sl * sl]) @ rot.T
+    # rot diag(a, b) rot^T written out: numpy's matmul is BLAS's dgemm, whose last bits
+    # (fused multiply-adds or not) depend on the CPU
+    a, b = sr * sr, sl * sl
+    out[0, 0] = c * a * c + s * b * s
+    out[0, 1] = c * a * s - s * b * c
+    out[1, 0] = s * a * c - c * b * s
+    out[1, 1] = s * a * s + c * b * c
     d = max(dist, 1e-9)
     st = math.hypot(e_lat / d, e_lat_back / d) / BOUND_SIGMA
     out[2, 2] = st * st
