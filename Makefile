@@ -40,6 +40,7 @@ lint: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
 	$(PY) -m mypy
+	$(PY) -m mypy --strict polyform_gui/api.py polyform_gui/core
 
 bench: $(STAMP)
 	$(PIP) --no-build-isolation -e ".[test,docs,bench]"
