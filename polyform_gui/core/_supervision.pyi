@@ -41,11 +41,12 @@ def supervise(
     progress: NDArray[np.int64],
     v_max: float,
     unseen: NDArray[np.float64],
-    doubt_sigma: float,
+    doubt_sigma: float | NDArray[np.float64],
     unseen_doubt: float,
     clear: float,
     hard: float,
     slack: float,
+    priority: float | NDArray[np.float64] = ...,
 ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.float64], NDArray[np.float64]]: ...
 def _sinc(x: float) -> float: ...
 def _nanmin_step(m: float, d: float) -> float: ...

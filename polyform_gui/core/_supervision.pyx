@@ -285,8 +285,8 @@ cdef void supervise_c(
     bint closed, const double[::1] v, const double[::1] w, const double[::1] taus,
     const npy_bool[::1] active, const double[:, ::1] s, const int64_t[::1] count,
     const int64_t[::1] progress, double v_max, const double[:, ::1] unseen,
-    double doubt_sigma, double unseen_doubt, double clear, double hard, double slack,
-    double[:, ::1] here, double[:, :, ::1] future, double[::1] doubt,
+    const double[::1] doubt_sigma, const double[::1] priority, double unseen_doubt,
+    double clear, double hard, double slack, double[:, ::1] here, double[:, :, ::1] future, double[::1] doubt,
     double[::1] remaining, npy_bool[::1] movers, npy_bool[:, ::1] vs_future,
     npy_bool[:, ::1] vs_standing, npy_bool[::1] cleared, int64_t[::1] order,
     int64_t[::1] rank, npy_bool[::1] conflicted,
@@ -331,9 +331,9 @@ cdef void supervise_c(
             tr = c00 + c11
             det = c00 * c11 - c01 * c01
             major = 0.5 * tr + sqrt(np_max0(0.25 * tr * tr - det))
-            doubt[i] = doubt_sigma * sqrt(np_max0(major))
+            doubt[i] = doubt_sigma[i] * sqrt(np_max0(major))
         last = count[i] - 1 if count[i] - 1 > 0 else 0
-        remaining[i] = (s[i, last] - s[i, progress[i]]) / v_max
+        remaining[i] = (s[i, last] - s[i, progress[i]]) / v_max + priority[i]
     crowding_c(here, future, movers, clear, hard, doubt, slack, vs_future, vs_standing)
     clear_to_move_c(vs_future, vs_standing, movers, remaining, cleared, order, rank, conflicted)
 
@@ -343,22 +343,31 @@ def supervise(
     bint closed, const double[::1] v, const double[::1] w, const double[::1] taus,
     const npy_bool[::1] active, const double[:, ::1] s, const int64_t[::1] count,
     const int64_t[::1] progress, double v_max, const double[:, ::1] unseen,
-    double doubt_sigma, double unseen_doubt, double clear, double hard, double slack,
+    doubt_sigma, double unseen_doubt, double clear, double hard, double slack,
+    priority=0.0,
 ):
     """The leader's check of a scene without obstacles, as the engine's numpy made it:
     the known robots where the leader believes them (the others nan) and then the robots
     seen but not identified (``unseen``, standing), each mover's predicted positions,
-    the doubts (closed loop: `doubt_sigma` standard deviations of the major axis), the
-    remaining travel times, `crowding` and `clear_to_move`. Returns (cleared, the
+    the doubts (closed loop: `doubt_sigma` standard deviations of the major axis, one
+    number for every robot or one per known robot), the
+    remaining travel times (plus ``priority``, per known robot or one number: seconds
+    added to rank a follower ahead of others), `crowding` and `clear_to_move`. Returns (cleared, the
     crowding of standing robots, here, remaining), rows of the known robots first."""
     n = mean.shape[0] + unseen.shape[0]
+    sig = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(doubt_sigma, dtype=np.float64), (mean.shape[0],))
+    )
+    pri = np.ascontiguousarray(
+        np.broadcast_to(np.asarray(priority, dtype=np.float64), (mean.shape[0],))
+    )
     here = np.empty((n, 3))
     remaining = np.empty(n)
     vs_standing = np.empty((n, n), np.bool_)
     cleared = np.empty(n, np.bool_)
     supervise_c(
         mean, tracked, cov, closed, v, w, taus, active, s, count, progress, v_max, unseen,
-        doubt_sigma, unseen_doubt, clear, hard, slack, here,
+        sig, pri, unseen_doubt, clear, hard, slack, here,
         np.empty((n, taus.shape[0], 2)), np.empty(n), remaining, np.empty(n, np.bool_),
         np.empty((n, n), np.bool_), vs_standing, cleared, np.empty(n, np.int64),
         np.empty(n, np.int64), np.empty(n, np.bool_),

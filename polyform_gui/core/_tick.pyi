@@ -29,6 +29,8 @@ class Tick:
     remaining: NDArray[np.float64]
     new: NDArray[np.bool_]
     lost: NDArray[np.bool_]
+    doubt_sigma: NDArray[np.float64]
+    priority: NDArray[np.float64]
     idle: int
     min_sep: float
     contacts_pending: bool

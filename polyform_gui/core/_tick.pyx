@@ -107,7 +107,8 @@ cdef class Tick:
     cdef Py_ssize_t n1, every, window, span, patience, max_replans, deadlock
     cdef double dt, lookahead, wheel_radius, axle, max_wheel_speed, v_max
     cdef double slow_down, creep, aligned, turn_in_place, replan_distance
-    cdef double travel, turn, clear, hard, slack, doubt_sigma, unseen_doubt
+    cdef double travel, turn, clear, hard, slack, unseen_doubt
+    cdef double[::1] _doubt_sigma, _priority
     cdef double stop, tol, confidence, contact
     cdef bint closed, hold, obstacles
     cdef int moving, waiting, settling, arrived
@@ -140,6 +141,12 @@ cdef class Tick:
     cdef int64_t[::1] _order, _rank, _pa, _pb
     cdef double[::1] _pd
     cdef public object active, v, w, cross, ok_all, vs_standing, here, remaining, new, lost
+    # per known robot, how many standard deviations of doubt the check adds (Python lowers
+    # it for the robots of a deadlock: `simulation._Execution._relax_doubt`)
+    cdef public object doubt_sigma
+    # per known robot, seconds added to its remaining travel in the priority rule (Python
+    # raises it for the robot another yields to: `simulation._Execution._yield`)
+    cdef public object priority
     cdef object z
     cdef public long idle
     cdef public double min_sep
@@ -182,7 +189,10 @@ cdef class Tick:
         self.clear = clear
         self.hard = hard
         self.slack = slack
-        self.doubt_sigma = doubt_sigma
+        self.doubt_sigma = np.full(n1, doubt_sigma)
+        self._doubt_sigma = self.doubt_sigma
+        self.priority = np.zeros(n1)
+        self._priority = self.priority
         self.unseen_doubt = unseen_doubt
         self.patience = patience
         self.max_replans = max_replans
@@ -345,7 +355,8 @@ cdef class Tick:
         supervise_c(
             self.mean, self.tracked, self.cov, self.closed, self._v, self._w, self.taus,
             self._active, self.s, self.count, self.progress, self.v_max, self.unseen,
-            self.doubt_sigma, self.unseen_doubt, self.clear, self.hard, self.slack,
+            self._doubt_sigma, self._priority, self.unseen_doubt, self.clear, self.hard,
+            self.slack,
             self._here, self._future, self._doubt, self._remaining, self._movers,
             self._vs_future, self._vs_standing, self._ok_all, self._order, self._rank,
             self._conflicted,

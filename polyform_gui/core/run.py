@@ -37,7 +37,8 @@ class Event:
 #: ``lost``: a tracked follower's estimate fell on another's disc; it is looked for again;
 #: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words;
 #: ``formation`` (t = 0, robot 0): the rotation ``formation.rotation = "best"`` chose;
-#: ``obstacle``: a robot's disc began to overlap an obstacle (its index in the detail).
+#: ``obstacle``: a robot's disc began to overlap an obstacle (its index in the detail);
+#: ``deadlock`` (robot 0): nobody could move for a while, and how the leader resolves it.
 EVENT_KINDS = (
     "wait",
     "resume",
@@ -50,6 +51,7 @@ EVENT_KINDS = (
     "capt",
     "formation",
     "obstacle",
+    "deadlock",
 )
 
 #: A follower's state at a tick (`Run.states`): what the leader is doing with it.

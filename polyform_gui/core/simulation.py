@@ -106,6 +106,7 @@ from .supervision import (
     lookahead,
     predict_positions,
     separations,
+    wait_for_cycle,
 )
 
 # Heap traces (every candidate's sum and max) are kept for the GUI up to this many followers.
@@ -147,6 +148,16 @@ OBSTACLE_ROUTE_EXTRA = 1.0
 #: deadlock changes.
 DEADLOCK_ROOM = 1.0
 DEADLOCK_REROUTES = 2
+#: Then, at each further deadlock, the robots of it are kept apart by half the doubt
+#: they were (`DOUBT_SIGMA` standard deviations, then 1, 0.5 ...), this many times a run.
+DOUBT_RELAXATIONS = 4
+#: A cycle of waits (`supervision.wait_for_cycle`) among followers that want to move is
+#: resolved, before the doubt is relaxed, by one of them backing off (`_yield`): to a
+#: place this far beyond the clearance from the others' routes, the next of the cycle
+#: then ranked ahead by `YIELD_PRIORITY` seconds, at most `MAX_YIELDS` times a run.
+YIELD_ROOM = 2.0
+YIELD_PRIORITY = 1000.0
+MAX_YIELDS = 2
 #: Re-planned routes keep 2 r + motion.safety_margin + this from standing robots.
 _ROUTE_ROOM = 1.0
 
@@ -561,6 +572,14 @@ class _Execution:
         self.hard = 2.0 * s.robot.radius + 0.5 * s.motion.safety_margin
         self.corrections = 0
         self.deadlock_reroutes = 0
+        self.doubt_relaxations = 0
+        # per robot, how many standard deviations of doubt the supervision adds (lowered
+        # for the robots of a deadlock: `_resolve_deadlock`); the tick's own array
+        self.doubt_sigma = np.full(self.n1, DOUBT_SIGMA)
+        # per robot, seconds added to its remaining travel in the priority rule (raised
+        # for the robot another yields to: `_yield`); the tick's own array
+        self.priority = np.zeros(self.n1)
+        self.yields = 0
         self.end_time = 0.0
         self.search_at = SEARCH_TIMES[0]
         # robots seen but not identified (standing still until found): obstacles
@@ -684,6 +703,10 @@ class _Execution:
             settling=SETTLING, arrived=ARRIVED, min_sep=self.min_sep,
         )  # fmt: skip
         ticker.contacts_pending = bool(self.in_contact or self.touching)
+        ticker.doubt_sigma[:] = self.doubt_sigma
+        self.doubt_sigma = ticker.doubt_sigma  # one array: Python lowers it in place
+        ticker.priority[:] = self.priority
+        self.priority = ticker.priority
         self._bind(ticker)
         return ticker
 
@@ -716,6 +739,7 @@ class _Execution:
         is cleared at what speed and the count of checks nobody could move in; either
         way a deadlock's re-route. False: the run failed in a deadlock."""
         active = ticker.active.copy()
+        waits = ticker.vs_standing.copy()
         if code == _tick.SUPERVISE:
             if self.field.empty:
                 ok = self._after_check(
@@ -724,9 +748,10 @@ class _Execution:
                 )  # fmt: skip
             else:
                 ok = self._supervise(t, active, ticker.v, ticker.w, taus, clear, v_max)
+                waits = self._waits
             self.cleared_speed = np.where(ok, ticker.v, 0.0)
             ticker.idle = 0 if ok.any() or not active.any() else ticker.idle + 1
-        if ticker.idle >= _DEADLOCK and self._reroute_deadlocked(t, active):
+        if ticker.idle >= _DEADLOCK and self._resolve_deadlock(t, active, waits):
             ticker.idle = 0
         if ticker.idle >= _DEADLOCK:
             names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
@@ -753,8 +778,8 @@ class _Execution:
             ok_all, vs_s, here, remaining = _supervision.supervise(
                 self.mean, self.tracked, self.cov, self.closed, v, w, taus, active,
                 self.lines.s, self.lines.count, self.lines.progress, v_max,
-                np.ascontiguousarray(self.unseen, dtype=np.float64), DOUBT_SIGMA,
-                _UNSEEN_DOUBT * self.s.robot.radius, clear, self.hard, SLACK,
+                np.ascontiguousarray(self.unseen, dtype=np.float64), self.doubt_sigma,
+                _UNSEEN_DOUBT * self.s.robot.radius, clear, self.hard, SLACK, self.priority,
             )  # fmt: skip
         else:
             ok_all, vs_s, here, remaining = self._crowding_with_obstacles(
@@ -774,6 +799,7 @@ class _Execution:
         """What a check (`_supervise`'s arrays) sets off: a follower stuck for long is
         routed round who stands in its way, queued robots in the way of the one moving
         go too, waits and resumes are recorded, and the cleared go."""
+        self._waits = vs_s
         ok = ok_all[: self.n1]
         remaining = remaining[: self.n1]
         stuck = np.flatnonzero(active & ~ok)
@@ -835,7 +861,7 @@ class _Execution:
         future = predict_positions(np.nan_to_num(here), v, w, taus)
         future[~active] = here[~active, None, :2]
         doubt = self._doubt()
-        remaining = self.lines.remaining() / v_max
+        remaining = self.lines.remaining() / v_max + self.priority
         r = self.s.robot.radius
         margin = self.s.motion.safety_margin
         fixed = crowding_fixed(
@@ -858,13 +884,14 @@ class _Execution:
         return ok_all, vs_s, here, remaining
 
     def _doubt(self) -> np.ndarray:
-        """Per robot, 2 standard deviations of the leader's position estimate (major axis).
+        """Per robot, `doubt_sigma` (`DOUBT_SIGMA`, less after a deadlock) standard
+        deviations of the leader's position estimate (major axis).
 
         Closed loop only: open loop drives blind on dead reckoning, as the engine before
         the closed loop did, and its doubt would only grow until nobody could move."""
         if not self.closed:
             return np.zeros(self.n1)
-        return np.where(self.tracked, DOUBT_SIGMA * _major_sigma(self.cov), 0.0)
+        return np.where(self.tracked, self.doubt_sigma * _major_sigma(self.cov), 0.0)
 
     def _reroute(
         self,
@@ -874,10 +901,12 @@ class _Execution:
         turn: float,
         why: str,
         room: float = _ROUTE_ROOM,
+        via: tuple[float, float] | None = None,
     ) -> None:
-        """Re-plan follower ``k``'s route from its estimate to its vertex around the
-        standing robots ``obstacles`` (kept 2 r + margin + ``room``) and the scene's
-        obstacles, backing off first from one it is too close to."""
+        """Re-plan follower ``k``'s route from its estimate to its vertex (through
+        ``via`` first, if given) around the standing robots ``obstacles`` (kept 2 r +
+        margin + ``room``) and the scene's obstacles, backing off first from one it is
+        too close to."""
         s = self.s
         r = s.robot.radius
         clear = 2.0 * r + s.motion.safety_margin
@@ -915,6 +944,10 @@ class _Execution:
                 ):
                     first.append(plan_path(start, (float(esc[0]), float(esc[1])), 0.0))
                     start = first[-1].pose_at(first[-1].length)
+        if via is not None:
+            size = (s.arena.width, s.arena.height)
+            first += route(start, via, turn, obstacles, clear + room, size, r + 1.0, self.fixed)
+            start = first[-1].pose_at(first[-1].length)
         parts = first + route(
             start,
             (float(self.goal[k, 0]), float(self.goal[k, 1])),
@@ -932,6 +965,161 @@ class _Execution:
         self.waited[k] = 0
         self.state[k] = REPLANNING
         self.events.append(Event(t, "replan", k, None, f"{len(parts)} parts, {why}"))
+
+    def _resolve_deadlock(self, t: float, active: np.ndarray, waits: np.ndarray) -> bool:
+        """Nobody has moved for `_DEADLOCK` intervals (``waits``: the last check's
+        wait-for graph, [k, j] when k cannot move for j standing where it is). The
+        resolutions, the first that is left each time: everyone who wants to move is
+        routed round the others, with more room each time (`DEADLOCK_REROUTES` times); a
+        sequential method's queue gives way (every queued follower that wants to move
+        goes); the robots of the deadlock are kept apart by half the doubt they were and
+        routed round the others again, room for their doubts included
+        (`DOUBT_RELAXATIONS` times). False: none is left, the run fails."""
+        if self._reroute_deadlocked(t, active):
+            return True
+        if self.queue:
+            wanting = _WANTS_TO_MOVE[self.state]
+            late = [j for j in self.queue if wanting[j] and j not in self.promoted]
+            if late:
+                self.promoted.update(late)
+                names = ", ".join(f"F{j}" for j in late)
+                self.events.append(
+                    Event(t, "deadlock", 0, None, f"the queue gives way: {names} go too")
+                )
+                return True
+        if self._yield(t, active, waits):
+            return True
+        return self._relax_doubt(t, active, waits)
+
+    def _yield(self, t: float, active: np.ndarray, waits: np.ndarray) -> bool:
+        """A cycle of waits among the followers that want to move: the one of it with the
+        lowest priority (least remaining travel) backs off along the way it came, to a
+        place at least `YIELD_ROOM` beyond the clearance (widened by its doubt and the
+        largest of theirs) from the route ahead of every other robot of the cycle
+        (`_place_aside`), then goes on to its vertex; the next
+        robot of the cycle goes first from then on
+        (`YIELD_PRIORITY` seconds added to its remaining travel in the priority rule);
+        at most `MAX_YIELDS` times a run. False: no cycle, no such place, or no more."""
+        if self.yields >= MAX_YIELDS:
+            return False
+        n1 = self.n1
+        ring = wait_for_cycle(waits[:n1, :n1] & active[:, None] & active[None, :])
+        if len(ring) < 2:
+            return False
+        rem = self.lines.remaining()
+        k = min(ring, key=lambda i: (self.priority[i], rem[i], -i))
+        ahead = ring[(ring.index(k) + 1) % len(ring)]
+        s = self.s
+        r = s.robot.radius
+        clear = 2.0 * r + s.motion.safety_margin
+        lines = self.lines
+        ways = []
+        for j in ring:
+            if j == k:
+                continue
+            a, b = int(lines.progress[j]), max(int(lines.count[j]), 1)
+            ways.append(lines.xy[j, a:b])
+            ways.append(self.mean[j : j + 1, :2])
+        way = np.vstack(ways)
+        doubt = self._doubt()
+        most = max(float(doubt[j]) for j in ring if j != k)
+        back = self._place_aside(k, way, clear + YIELD_ROOM + float(doubt[k]) + most)
+        if back is None:
+            return False
+        self.yields += 1
+        self.priority[ahead] += YIELD_PRIORITY
+        known = self.tracked.copy()
+        known[0] = True
+        known[k] = False
+        standing = np.vstack((self.mean[known, :2], self.unseen))
+        self._reroute(t, k, standing, 0.0, "backing off", _ROUTE_ROOM, back)
+        cycle = " -> ".join(f"F{i}" for i in ring)
+        why = f"a cycle of waits ({cycle}): F{k} backs off, F{ahead} goes first"
+        self.events.insert(len(self.events) - 1, Event(t, "deadlock", 0, None, why))
+        return True
+
+    def _place_aside(self, k: int, way: np.ndarray, room: float) -> tuple[float, float] | None:
+        """Where follower ``k`` can wait out of the way: at least ``room`` from every
+        point of ``way`` (the others' routes ahead), inside the arena, clear of the
+        scene's obstacles and of the standing robots, and not where it stands. Tried in
+        order: its estimates from the latest back (every fifth frame: the way it came),
+        each where it was and then ``room`` to one side of it in eight directions (east
+        first, anticlockwise); None if none is."""
+        s = self.s
+        r = s.robot.radius
+        w, h = s.arena.width, s.arena.height
+        known = self.tracked.copy()
+        known[0] = True
+        known[k] = False
+        others = np.vstack((self.mean[known, :2], self.unseen))
+        clear = 2.0 * r + s.motion.safety_margin
+        steps = [(0.0, 0.0)] + [
+            (room * libm.cos(a), room * libm.sin(a)) for a in np.arange(8) * (np.pi / 4)
+        ]
+        here = self.mean[k, :2]
+        seen: set[tuple[float, float]] = set()
+        for frame in reversed(self.est_frames[::5]):
+            p = frame[k, :2]
+            if not np.isfinite(p).all():
+                break
+            for dx, dy in steps:
+                q = (float(p[0] + dx), float(p[1] + dy))
+                key = (round(q[0], 0), round(q[1], 0))
+                if key in seen:
+                    continue
+                seen.add(key)
+                if float(libm.hypot(q[0] - here[0], q[1] - here[1])) < 1.0:
+                    continue  # where it stands: that is no way out
+                if not (r + 1.0 < q[0] < w - r - 1.0 and r + 1.0 < q[1] < h - r - 1.0):
+                    continue
+                if float(libm.hypot(way[:, 0] - q[0], way[:, 1] - q[1]).min()) < room:
+                    continue
+                if (
+                    len(others)
+                    and float(libm.hypot(others[:, 0] - q[0], others[:, 1] - q[1]).min())
+                    < clear + YIELD_ROOM
+                ):
+                    continue
+                grow = r + s.motion.safety_margin + OBSTACLE_ROUTE_EXTRA + 1.0
+                if not self.field.empty and self.field.clearance(np.array([q]))[0] < grow:
+                    continue
+                return q
+        return None
+
+    def _relax_doubt(self, t: float, active: np.ndarray, waits: np.ndarray) -> bool:
+        """Halve the doubt the supervision adds for the robots of a deadlock (the
+        followers that want to move, the robots they wait for, and those of the wait-for
+        cycle if there is one), then route each follower that wants to move round the
+        others with room for its doubt and the largest of theirs; at most
+        `DOUBT_RELAXATIONS` times a run. False: no more."""
+        if self.doubt_relaxations >= DOUBT_RELAXATIONS:
+            return False
+        n1 = self.n1
+        ring = wait_for_cycle(waits[:n1, :n1] & active[:, None])
+        involved = active | waits[:n1][active].any(axis=0)[:n1]
+        involved[ring] = True
+        involved[0] = False
+        self.doubt_relaxations += 1
+        self.doubt_sigma[involved] *= 0.5
+        names = ", ".join(f"F{k}" for k in np.flatnonzero(involved))
+        cycle = " (a cycle of waits: " + " -> ".join(f"F{k}" for k in ring) + ")" if ring else ""
+        why = f"{names} kept apart by half the doubt{cycle}"
+        self.events.append(Event(t, "deadlock", 0, None, why))
+        doubt = self._doubt()
+        rounds = DEADLOCK_REROUTES + self.doubt_relaxations
+        known = self.tracked.copy()
+        known[0] = True
+        for k in np.flatnonzero(active).tolist():
+            others = known.copy()
+            others[k] = False
+            standing = np.vstack((self.mean[others, :2], self.unseen))
+            most = float(doubt[others].max()) if others.any() else 0.0
+            if self.unseen.shape[0]:
+                most = max(most, _UNSEEN_DOUBT * self.s.robot.radius)
+            room = _ROUTE_ROOM + DEADLOCK_ROOM * rounds + float(doubt[k]) + most
+            self._reroute(t, k, standing, 0.0, f"around standing robots, {room:.3g} units "
+                          "of room with their doubts: nobody could move", room)  # fmt: skip
+        return True
 
     def _reroute_deadlocked(self, t: float, active: np.ndarray) -> bool:
         """Nobody has moved for `_DEADLOCK` intervals: route every follower that wants to

@@ -145,6 +145,37 @@ def blockers(k: int, vs_standing: BoolArray, here: FloatArray) -> NDArray[np.int
     return js[np.argsort(d, kind="stable")]
 
 
+def wait_for_cycle(waits: BoolArray) -> list[int]:
+    """A cycle of the wait-for graph ``waits`` ((n, n), [k, j] True when k waits for j),
+    as its robots in order (k0 waits for k1 ... waits for k0), or [] when it has none.
+
+    The search starts at robot 0, then at each robot not yet reached in index order, and
+    follows each robot's edges in index order (depth first): the cycle found is the
+    first one met that way, so the same graph always gives the same cycle. A robot that
+    waits for itself is a cycle of one."""
+    adj = np.asarray(waits, dtype=bool)
+    n = adj.shape[0]
+    state = [0] * n  # 0 not reached, 1 on the current path, 2 done
+    for root in range(n):
+        if state[root]:
+            continue
+        path = [root]
+        nexts = [iter(np.flatnonzero(adj[root]).tolist())]
+        state[root] = 1
+        while path:
+            j = next(nexts[-1], None)
+            if j is None:
+                state[path.pop()] = 2
+                nexts.pop()
+            elif state[j] == 1:
+                return path[path.index(j) :]
+            elif state[j] == 0:
+                state[j] = 1
+                path.append(j)
+                nexts.append(iter(np.flatnonzero(adj[j]).tolist()))
+    return []
+
+
 def separations(poses: FloatArray) -> FloatArray:
     """(n, n) centre distances, with inf on the diagonal."""
     xy = poses[:, :2]

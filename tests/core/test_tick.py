@@ -83,7 +83,7 @@ class _PythonLoop(sim._Execution):
                 ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
                 self.cleared_speed = np.where(ok, v, 0.0)
                 idle = 0 if ok.any() or not active.any() else idle + 1
-                if idle >= sim._DEADLOCK and self._reroute_deadlocked(t - dt, active):
+                if idle >= sim._DEADLOCK and self._resolve_deadlock(t - dt, active, self._waits):
                     idle = 0
                 if idle >= sim._DEADLOCK:
                     names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
@@ -172,12 +172,13 @@ def test_the_compiled_tick_runs_as_the_python_loop(
 def test_the_compiled_tick_waits_reroutes_and_deadlocks_as_the_python_loop(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """The scale benchmark's 7-follower trial 77 deadlocks (no re-route allowed), and a
+    """The scale benchmark's 7-follower trial 77 deadlocks (no resolution allowed), and a
     follower cleared while turning on the spot touches another when not held to the
     speed it was cleared at: waits, resumes, re-routes, the deadlock and a contact."""
     from polyform_gui.core import experiments as ex
 
-    monkeypatch.setattr(sim, "DEADLOCK_REROUTES", 0)
+    for name in ("DEADLOCK_REROUTES", "DOUBT_RELAXATIONS", "MAX_YIELDS"):
+        monkeypatch.setattr(sim, name, 0)
     base = S.Scenario(arena=S.Arena(500.0, 500.0), solver="exact")
     s77 = S.random_scenario(7, 150.0, np.random.default_rng(7077), base=base)
     run = _same_runs(s77, "least-power", monkeypatch)
