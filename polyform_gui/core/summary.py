@@ -2,8 +2,9 @@
 
 `group_summary` gives, per group of configuration values: the trials, the success rate
 with its Wilson 95 % interval, the completion time of the successful trials with its
-Student-t 95 % interval, and efficiency and total path length (all trials, failures count
-0 efficiency) with theirs. `paired_comparisons` compares every two methods on the same
+Student-t 95 % interval, efficiency and total path length (all trials, failures count
+0 efficiency) with theirs, and the failed runs by class (`failure_class`: collision,
+deadlock, timeout, localisation, arrival, setup, other). `paired_comparisons` compares every two methods on the same
 layouts (rows of one configuration apart from the method, and the same trial): McNemar's
 test on success, and the paired t and Wilcoxon signed-rank tests on the completion time of
 the layouts both solved. Both are what ``polyform summary`` prints and what the
@@ -43,7 +44,43 @@ GROUP_COLUMNS = (
     "total_path_mean",
     "total_path_low",
     "total_path_high",
+    "fail_collision",
+    "fail_deadlock",
+    "fail_timeout",
+    "fail_localisation",
+    "fail_arrival",
+    "fail_setup",
+    "fail_other",
 )
+
+#: The classes of a failed run, in the order `failure_class` tries them: the first whose
+#: words are in the row's ``failure`` text is the run's class.
+FAILURE_CLASSES: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("collision", ("collision", "obstacle contact")),
+    ("deadlock", ("deadlock at",)),
+    ("timeout", ("time limit",)),
+    ("localisation", ("was not localised", "believed within tolerance")),
+    ("arrival", ("did not arrive",)),
+    ("setup", ("cannot set up",)),
+)
+
+
+def failure_class(row: Row) -> str:
+    """Why a row failed, in one word: "" for a success; collision (robots touched, or a
+    robot and an obstacle), deadlock (nobody could move and no resolution was left),
+    timeout (the time limit), localisation (a follower never localised, or believed
+    arrived where it was not), arrival (a follower that did not arrive for another
+    reason), setup (the trial could not be set up), else other (a method's own error).
+    A run with several reasons is counted once, by the first class of `FAILURE_CLASSES`
+    it has."""
+    if row["success"] is True:
+        return ""
+    text = str(row.get("failure") or "")
+    for name, words in FAILURE_CLASSES:
+        if any(w in text for w in words):
+            return name
+    return "other"
+
 
 #: CSV columns of `paired_comparisons` after the grouping columns.
 PAIRED_COLUMNS = (
@@ -109,6 +146,7 @@ def group_summary(
         t_mean, t_lo, t_hi = t_interval(_values(ok, "completion_time"), confidence)
         e_mean, e_lo, e_hi = t_interval(_values(rs, "efficiency"), confidence)
         p_mean, p_lo, p_hi = t_interval(_values(rs, "total_path_length"), confidence)
+        classes = [failure_class(r) for r in rs]
         out.append(
             {
                 **dict(zip(by, key)),
@@ -127,6 +165,10 @@ def group_summary(
                 "total_path_mean": p_mean,
                 "total_path_low": p_lo,
                 "total_path_high": p_hi,
+                **{
+                    f"fail_{name}": classes.count(name)
+                    for name in (*(c for c, _ in FAILURE_CLASSES), "other")
+                },
             }
         )
     return out
@@ -224,9 +266,12 @@ def group_table(groups: Sequence[Mapping[str, Any]], by: Sequence[str]) -> list[
         "completion time s [95 % CI]",
         "efficiency % [95 % CI]",
         "total path [95 % CI]",
+        "failures",
     ]
     body = []
     for g in groups:
+        names = (*(c for c, _ in FAILURE_CLASSES), "other")
+        fails = ", ".join(f"{n} {g[f'fail_{n}']}" for n in names if g.get(f"fail_{n}"))
         body.append(
             [
                 *(_value_text(g[b]) for b in by),
@@ -240,6 +285,7 @@ def group_table(groups: Sequence[Mapping[str, Any]], by: Sequence[str]) -> list[
                 ),
                 _interval(g["efficiency_mean"], g["efficiency_low"], g["efficiency_high"], 1),
                 _interval(g["total_path_mean"], g["total_path_low"], g["total_path_high"], 0),
+                fails or "-",
             ]
         )
     return [head, *body]

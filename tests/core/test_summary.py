@@ -98,7 +98,7 @@ def test_csv_round_trip_and_formats() -> None:
     text = sm.as_csv(groups, ["method", *sm.GROUP_COLUMNS])
     assert text.splitlines()[0].startswith("method,trials,successes,success_pct,success_low")
     md = sm.as_markdown(sm.group_table(groups, ["method"]))
-    assert md.splitlines()[1] == "|---|---|---|---|---|---|"
+    assert md.splitlines()[1] == "|---|---|---|---|---|---|---|"
     assert "| a | 12 | " in md
     assert sm.p_text(0.0004) == "<0.001" and sm.p_text(0.0123) == "0.0123"
 
@@ -108,3 +108,41 @@ def test_parse_csv_refuses_what_is_not_an_experiment() -> None:
         sm.parse_csv("a,b\n1,2\n")
     with pytest.raises(ValueError, match="no rows"):
         sm.parse_csv("trial,success,completion_time,efficiency,total_path_length\n")
+
+
+def test_failure_classes_per_group() -> None:
+    # Failure texts as runs write them; each failed run is counted once, by its first
+    # class in FAILURE_CLASSES' order (a deadlock that also left a follower unlocalised
+    # is a deadlock; a collision beside a localisation failure is a collision).
+    texts = [
+        "",
+        "deadlock at t = 17.60 s: F3, F4 cannot move without a contact; F3 did not arrive",
+        "deadlock at t = 14.20 s: F1 cannot move without a contact; F3 was not localised",
+        "F4 was not localised; 1 collision",
+        "F2 was not localised",
+        "F1 ended 2.31 from its vertex, believed within tolerance",
+        "time limit of 120 s reached; F2 did not arrive (it ended 3.00 from its vertex)",
+        "F2 did not arrive (it ended 9.00 from its vertex)",
+        "cannot set up: followers: do not fit",
+        "2 obstacle contacts",
+        "plugin 'x' raised ValueError",
+    ]
+    rows = [{"method": "m", "success": s == "", "failure": s} for s in texts]
+    for r in rows:
+        r.update(trial=0, completion_time=1.0, efficiency=1.0, total_path_length=1.0)
+    expect = [
+        "", "deadlock", "deadlock", "collision", "localisation", "localisation", "timeout",
+        "arrival", "setup", "collision", "other",
+    ]  # fmt: skip
+    assert [sm.failure_class(r) for r in rows] == expect
+    (g,) = sm.group_summary(rows, ["method"])
+    counts = {c: g[f"fail_{c}"] for c in ("collision", "deadlock", "timeout", "localisation")}
+    assert counts == {"collision": 2, "deadlock": 2, "timeout": 1, "localisation": 2}
+    assert g["fail_arrival"] == g["fail_setup"] == g["fail_other"] == 1
+    assert sum(g[f"fail_{c}"] for c in ("collision", "deadlock", "timeout", "localisation",
+               "arrival", "setup", "other")) == len(texts) - g["successes"]  # fmt: skip
+    table = sm.group_table([g], ["method"])
+    assert table[0][-1] == "failures"
+    assert table[1][-1] == (
+        "collision 2, deadlock 2, timeout 1, localisation 2, arrival 1, setup 1, other 1"
+    )

@@ -201,3 +201,18 @@ def test_the_compiled_tick_with_obstacles_and_leader_only_runs_as_the_python_loo
     _same_runs(s, "least-power", monkeypatch)  # asserts the two runs equal, byte for byte
     lone = dataclasses.replace(_layout(8, 8008), localization=S.LocalizationSpec("leader"))
     _same_runs(lone, "minimum-time", monkeypatch)
+
+
+def test_the_compiled_tick_resolves_deadlocks_as_the_python_loop(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A paper-profile Fig. 10 trial whose followers out of the leader's range deadlock
+    on their growing doubt: the resolutions (the doubt halved for the robots of the
+    deadlock, per robot in the compiled check) give the same run in both loops."""
+    from polyform_gui.core import experiments as ex
+
+    base = S.apply_profile(S.default_scenario(), "paper")
+    cfg = (("robots", 5), ("spread", 200.0), ("lidar.max_range", 60.0), ("method", "least-power"))
+    s, _ = ex.trial_scenario(base, cfg, 0, 1)
+    run = _same_runs(s, "least-power", monkeypatch)
+    assert any(e.kind == "deadlock" for e in run.events)
