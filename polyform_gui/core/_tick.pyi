@@ -81,6 +81,7 @@ class Tick:
         settling: int,
         arrived: int,
         min_sep: float,
+        comms: tuple[int, float, object, NDArray[np.int64], NDArray[np.int64]] | None = ...,
     ) -> None: ...
     def bind(
         self,

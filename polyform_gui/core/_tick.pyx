@@ -148,6 +148,19 @@ cdef class Tick:
     # raises it for the robot another yields to: `simulation._Execution._yield`)
     cdef public object priority
     cdef object z
+    # the Wi-Fi's commands (`comms.Link`): in flight (a ring of delay + 1 ticks' (v, w)),
+    # the newest arrived per follower, the loss draws, and the scratch of the second
+    # motion call (the leader's prediction from what it sent)
+    cdef bint comms
+    cdef Py_ssize_t cmd_delay
+    cdef double cmd_loss
+    cdef object comms_random
+    cdef double[:, :, ::1] _ring
+    cdef double[::1] _vh, _wh, _vp, _wp, _u, _scratch_travelled
+    cdef double[:, ::1] _scratch_true, _scratch_mean
+    cdef double[:, :, ::1] _scratch_cov, _no_trans
+    cdef npy_bool[::1] _untracked
+    cdef int64_t[::1] _cmd_sent, _cmd_lost
     cdef public long idle
     cdef public double min_sep
     cdef public bint contacts_pending
@@ -161,7 +174,7 @@ cdef class Tick:
         double slack, double doubt_sigma, double unseen_doubt, Py_ssize_t patience,
         Py_ssize_t max_replans, Py_ssize_t deadlock, double stop, double tol,
         double confidence, double contact, wants_to_move, on_vertex, finished, queue,
-        int moving, int waiting, int settling, int arrived, double min_sep,
+        int moving, int waiting, int settling, int arrived, double min_sep, comms=None,
     ):
         self.n1 = n1
         self.normal = rng.standard_normal
@@ -229,6 +242,23 @@ cdef class Tick:
         self._new = self.new
         self._lost = self.lost
         self.z = np.zeros((3, n1))
+        self.comms = comms is not None
+        if self.comms:
+            self.cmd_delay, self.cmd_loss, self.comms_random, sent, lost = comms
+            self._cmd_sent = sent
+            self._cmd_lost = lost
+            self._ring = np.zeros((self.cmd_delay + 1, n1, 2))
+            self._vh = np.zeros(n1)
+            self._wh = np.zeros(n1)
+            self._vp = np.zeros(n1)
+            self._wp = np.zeros(n1)
+            self._u = np.zeros(n1)
+            self._scratch_travelled = np.zeros(n1)
+            self._scratch_true = np.zeros((n1, 3))
+            self._scratch_mean = np.zeros((n1, 3))
+            self._scratch_cov = np.zeros((n1, 3, 3))
+            self._no_trans = np.zeros((0, 3, 3))
+            self._untracked = np.zeros(n1, np.bool_)
         self._pa = np.zeros(0, np.int64)
         self._pb = np.zeros(0, np.int64)
         self._pd = np.zeros(0)
@@ -459,10 +489,26 @@ cdef class Tick:
         # prediction (`estimation.predict`)
         self.normal(out=self.z)
         z = self.z
-        move_and_predict_c(
-            self.true, self.mean, self.cov, self.tracked, self._v, self._w, z[:2], z[2],
-            self.travelled, self.axle, self.dt, self.travel, self.turn, self.trans,
-        )
+        if self.comms:
+            self._send(tick)
+            # the true robots drive the commands that arrived; the leader predicts from
+            # the commands due to arrive now (it cannot know which were lost; its scratch
+            # copy of the truth moves with them)
+            move_and_predict_c(
+                self.true, self._scratch_mean, self._scratch_cov, self._untracked, self._vh,
+                self._wh, z[:2], z[2], self.travelled, self.axle, self.dt, self.travel,
+                self.turn, self._no_trans,
+            )  # fmt: skip
+            move_and_predict_c(
+                self._scratch_true, self.mean, self.cov, self.tracked, self._vp, self._wp,
+                z[:2], z[2], self._scratch_travelled, self.axle, self.dt, self.travel,
+                self.turn, self.trans,
+            )  # fmt: skip
+        else:
+            move_and_predict_c(
+                self.true, self.mean, self.cov, self.tracked, self._v, self._w, z[:2], z[2],
+                self.travelled, self.axle, self.dt, self.travel, self.turn, self.trans,
+            )
         found = 0
         low = close_pairs_c(self.true, self.contact, self._pa, self._pb, self._pd, &found)
         if n1 > 1 and low < self.min_sep:
@@ -472,6 +518,30 @@ cdef class Tick:
         if sweep:
             return flags
         return flags | self._arrivals(t)
+
+    cdef void _send(self, Py_ssize_t tick):
+        """The commands of tick ``tick`` go out; those sent ``cmd_delay`` ticks ago
+        arrive, each lost when its uniform draw is below the loss (one draw per robot
+        and tick), and each follower drives the newest that arrived (`_vh`, `_wh`); the
+        leader predicts each follower's motion from the command due now (`_vp`, `_wp`):
+        it knows the delay, not which commands were lost."""
+        cdef Py_ssize_t k, d = self.cmd_delay, slot = tick % (d + 1), back
+        for k in range(self.n1):
+            self._ring[slot, k, 0] = self._v[k]
+            self._ring[slot, k, 1] = self._w[k]
+        self.comms_random(out=np.asarray(self._u))
+        if tick - d < 1:
+            return  # nothing sent long enough ago: the followers stand
+        back = (tick - d) % (d + 1)
+        for k in range(1, self.n1):
+            self._vp[k] = self._ring[back, k, 0]
+            self._wp[k] = self._ring[back, k, 1]
+            self._cmd_sent[k] += 1
+            if self._u[k] < self.cmd_loss:
+                self._cmd_lost[k] += 1
+                continue
+            self._vh[k] = self._ring[back, k, 0]
+            self._wh[k] = self._ring[back, k, 1]
 
     def arrivals(self, Py_ssize_t tick):
         """The arrival test of tick ``tick`` (after a sweep's correction): its flags."""

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .assignment import Assignment, HeapTrace
+from .comms import CommsLog
 from .identification import Localization
 from .lidar import Scan
 from .routing import Route
@@ -151,6 +152,7 @@ class Run:
     covariances: np.ndarray | None = None
     states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
+    comms: CommsLog | None = None  # what crossed the Wi-Fi; None for the ideal link
 
     def __repr__(self) -> str:
         """One line (method, followers, outcome, time, efficiency), not the arrays inside."""

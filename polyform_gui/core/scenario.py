@@ -74,6 +74,8 @@ MAX_LENGTH = MAX_RANGE
 MAX_WHEEL_SPEED = 10_000.0
 #: Correction rounds after the first move.
 MAX_CORRECTIONS = 100
+#: The longest Wi-Fi delay a scenario may have (s).
+MAX_COMMS_DELAY = 60.0
 #: Seeds are 0 .. 2**63 - 1.
 MAX_SEED = 2**63 - 1
 #: Characters in ``name`` (and any other string field).
@@ -231,6 +233,28 @@ class LocalizationSpec:
 
 
 @dataclass(frozen=True)
+class CommsSpec:
+    """The Wi-Fi between the leader and its followers (the paper's robots talk over it).
+
+    Each follower's scan of a sweep goes to the leader, and each tick's wheel command
+    from the leader to its follower, as one message: lost with probability ``loss`` and
+    otherwise arriving ``delay_s`` seconds later. The leader corrects at each sweep with
+    the newest scan of each follower that has arrived (none: that follower's scan is
+    missing from the sweep), as if it had been taken then; a follower drives the newest
+    command that has arrived (none yet: it stands) and keeps driving it when the next is
+    lost. The losses are drawn from a generator of their own, seeded by the scenario's
+    seed. The default (0, 0) is the ideal link: every message, at once.
+    """
+
+    delay_s: float = 0.0
+    loss: float = 0.0
+
+    @property
+    def ideal(self) -> bool:
+        return self.delay_s == 0.0 and self.loss == 0.0
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A leader, its followers, and every setting a run needs."""
 
@@ -243,6 +267,7 @@ class Scenario:
     formation: FormationSpec = field(default_factory=FormationSpec)
     motion: MotionSpec = field(default_factory=MotionSpec)
     localization: LocalizationSpec = field(default_factory=LocalizationSpec)
+    comms: CommsSpec = field(default_factory=CommsSpec)
     estimator: str = "fit"
     method: str = "least-power"
     solver: str = "heap"
@@ -387,6 +412,9 @@ def validate(s: Scenario, *, robots: bool = True) -> Scenario:
         _positive(f"motion.{name}", getattr(m, name))
     _positive("motion.arrival_sigma", m.arrival_sigma, zero_ok=True, most=100.0)
     _positive("localization.follower_range", s.localization.follower_range)
+    _positive("comms.delay_s", s.comms.delay_s, zero_ok=True, most=MAX_COMMS_DELAY)
+    if not 0.0 <= s.comms.loss < 1.0:
+        raise ScenarioError("comms.loss", s.comms.loss, "must be in [0, 1) (a probability)")
     for name in ("travel", "turn"):
         _positive(
             f"robot.odometry_noise.{name}", getattr(s.robot.odometry_noise, name), zero_ok=True

@@ -124,6 +124,16 @@ FIELDS: dict[str, tuple[str, str]] = {
         "estimator paper only: d in eqs. 20-21, range (the chosen beam's range to its hit, "
         "d + r reaches the centre) or centre (as the paper defines it: r too far)",
     ),
+    "comms.delay_s": (
+        "s",
+        "Wi-Fi delay of every message: followers' scans to the leader, the leader's wheel "
+        "commands to the followers (0: at once)",
+    ),
+    "comms.loss": (
+        "probability",
+        "chance that one message (a follower's scan of a sweep, one tick's command) is lost; "
+        "in [0, 1)",
+    ),
     "robot.odometry_noise.travel": (
         "unit^0.5",
         "wheel slip: sd of a wheel's distance error after 1 unit, growing as sqrt(distance)",

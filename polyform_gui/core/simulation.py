@@ -86,6 +86,7 @@ from . import (
 )
 from . import identification as loc
 from .assignment import HEAP_LIMIT, Assignment, HeapTrace, assign, heap_trace
+from .comms import Link
 from .estimation import Hits
 from .formation import ROTATION_STEPS, best_rotation, fitting_goals
 from .guidance import make_polylines, polyline, replace_line
@@ -383,6 +384,7 @@ def simulate_steps(
         covariances=np.array(ex.cov_frames),
         states=np.array(ex.state_frames, dtype=np.int8),
         sweep_times=np.array(ex.sweep_times),
+        comms=None if ex.link is None else ex.link.log(),
     )
 
 
@@ -530,6 +532,8 @@ class _Execution:
         speed: np.ndarray | None = None,
     ) -> None:
         self.s, self.sense, self.rng = s, sense, rng
+        # the Wi-Fi (`comms.Link`); None for the ideal link, which changes nothing
+        self.link = None if s.comms.ideal else Link(s.comms, true0.shape[0], s.seed, s.motion.dt)
         self.speed = speed  # per robot top speed (CAPT's synchrony); None: the wheels' limit
         self.n1 = true0.shape[0]
         self.true = true0.copy()
@@ -620,7 +624,9 @@ class _Execution:
         n_ticks = int(math.floor(m.time_limit / dt + 1e-9))
         for tick in range(1, n_ticks + 1):
             t = tick * dt
-            sweep = self.closed and t >= next_sweep - 1e-9
+            sensed = self.closed and t >= next_sweep - 1e-9
+            # a sweep is fused when it is taken, or over the Wi-Fi when it has arrived
+            sweep = sensed if self.link is None else self.link.due(t, sensed)
             code = ticker.tick(tick, sweep)
             while code < _tick.MOVED:  # Python's part of the tick, then the tick goes on
                 if code == _tick.DONE:
@@ -646,13 +652,21 @@ class _Execution:
             if code & _tick.CONTACT:
                 self._contacts(t)
                 ticker.contacts_pending = bool(self.in_contact or self.touching)
-            if sweep:
+            if sensed:
                 next_sweep += period
                 ranges = self.sense.sweep(self.true, self.rng)
+                if self.link is not None:
+                    self.link.post(t, ranges, self.mean, self.cov)
+            if sweep:
                 prior_mean, prior_cov = self.mean, self.cov
-                self.mean, self.cov, _ = self.sense.correct(
-                    ranges, self.mean, self.cov, self.tracked, wide=False
-                )
+                if self.link is None:
+                    self.mean, self.cov, _ = self.sense.correct(
+                        ranges, self.mean, self.cov, self.tracked, wide=False
+                    )
+                else:
+                    ranges, self.mean, self.cov = self.link.fuse(
+                        t, self.sense, self.mean, self.cov, self.tracked
+                    )
                 if self.sense.paper:  # two sweeps' estimates, each with its own error
                     prior_cov = prior_cov + self.cov
                 self.sweep_times.append(t)
@@ -701,6 +715,7 @@ class _Execution:
             wants_to_move=_WANTS_TO_MOVE, on_vertex=_ON_VERTEX, finished=_FINISHED,
             queue=np.array(self.queue, dtype=np.int64), moving=MOVING, waiting=WAITING,
             settling=SETTLING, arrived=ARRIVED, min_sep=self.min_sep,
+            comms=None if self.link is None else self.link.commands(),
         )  # fmt: skip
         ticker.contacts_pending = bool(self.in_contact or self.touching)
         ticker.doubt_sigma[:] = self.doubt_sigma

@@ -4,11 +4,12 @@
 with its Wilson 95 % interval, the completion time of the successful trials with its
 Student-t 95 % interval, efficiency and total path length (all trials, failures count
 0 efficiency) with theirs, and the failed runs by class (`failure_class`: collision,
-deadlock, timeout, localisation, arrival, setup, other). `paired_comparisons` compares every two methods on the same
-layouts (rows of one configuration apart from the method, and the same trial): McNemar's
-test on success, and the paired t and Wilcoxon signed-rank tests on the completion time of
-the layouts both solved. Both are what ``polyform summary`` prints and what the
-Experiments window and ``polyform figure`` show; the statistics live in `stats`.
+deadlock, timeout, localisation, arrival, setup, other). `paired_comparisons` compares
+every two methods on the same layouts (rows of one configuration apart from the method,
+and the same trial): McNemar's test on success, and the paired t and Wilcoxon
+signed-rank tests on the completion time of the layouts both solved. Both are what
+``polyform summary`` prints and what the Experiments window and ``polyform figure``
+show; the statistics live in `stats`.
 """
 
 from __future__ import annotations
