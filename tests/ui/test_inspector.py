@@ -182,3 +182,29 @@ def test_the_selected_robots_returns_are_highlighted_in_scan(window, qtbot) -> N
     # Another robot's sweep alone: none of the selected robot's returns.
     window.show_sweep(1, beams)
     assert len(window.stack.selection.returns_xy()) == 0
+
+
+def test_the_wi_fi_rows_show_the_link_of_the_run(window, qtbot) -> None:
+    import dataclasses
+
+    base = window.document.scenario
+    _run(window, qtbot)
+    panel = window.inspector_panel
+    window.editor.select(2)
+    assert panel.fact("scans") == "ideal link: all, at once"
+    lossy = dataclasses.replace(base, comms=sc.CommsSpec(0.1, 0.3))
+    run = _run(window, qtbot, lossy)
+    link = run.comms
+    assert link is not None and link.scans_lost[2] > 0 and link.commands_lost[2] > 0
+    window.editor.select(2)
+    scans = panel.fact("scans")
+    assert scans.startswith(
+        f"{link.scans_used[2]} used, {link.scans_lost[2]} lost of {link.scans_sent[2]}, "
+    )
+    assert f"newest taken at {link.last_scan[2]:.2f} s" in scans
+    # 0.1 s is 2 ticks of 0.05 s
+    assert panel.fact("commands") == (
+        f"{link.commands_lost[2]} lost of {link.commands_sent[2]}, each 0.10 s late"
+    )
+    window.editor.select(0)
+    assert panel.fact("scans") == "its own (no link)"

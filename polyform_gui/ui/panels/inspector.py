@@ -54,6 +54,27 @@ def pose_error(true: tuple[float, ...], est: tuple[float, ...] | None) -> str:
     return f"{d:.2f} cm, {dth:+.2f}°"
 
 
+def comms_text(run: Run, robot: int) -> tuple[str, str]:
+    """The inspector's two Wi-Fi rows for ``robot``: its scans, its commands."""
+    link = run.comms
+    if link is None:
+        return "ideal link: all, at once", "ideal link: all, at once"
+    if robot == 0:
+        return "its own (no link)", "—"
+    last = float(link.last_scan[robot])
+    newest = "none used" if math.isnan(last) else f"newest taken at {last:.2f} s"
+    scans = (
+        f"{link.scans_used[robot]} used, {link.scans_lost[robot]} lost of "
+        f"{link.scans_sent[robot]}, {link.scans_pending[robot]} in flight; {newest}"
+    )
+    late = link.command_delay_ticks * run.scenario.motion.dt
+    commands = (
+        f"{link.commands_lost[robot]} lost of {link.commands_sent[robot]}, "
+        f"each {late:.2f} s late"
+    )
+    return scans, commands
+
+
 def follower_result(run: Run, robot: int) -> FollowerResult | None:
     return next((f for f in run.followers if f.robot == robot), None)
 
@@ -128,6 +149,19 @@ class InspectorPanel(QtWidgets.QWidget):
             ("state", "State", "The follower's state at the end of the run."),
             ("replans", "Re-plans", "How often its path was planned again."),
             (
+                "scans",
+                "Scans (Wi-Fi)",
+                "Its scans sent to the leader over the run (comms.delay_s, comms.loss): "
+                "used, lost and still in flight at the end, and when the newest used was "
+                "taken.",
+            ),
+            (
+                "commands",
+                "Commands (Wi-Fi)",
+                "The leader's wheel commands sent to it, one a tick: how many were lost "
+                "(it kept driving the one before) and how late each arrived.",
+            ),
+            (
                 "arrow",
                 "Error drawn",
                 "The arena's arrow: (estimate - true) × k, for the estimate the phase "
@@ -161,7 +195,8 @@ class InspectorPanel(QtWidgets.QWidget):
         return None
 
     def fact(self, key: str) -> str:
-        """The text shown for ``key`` (how, start, end, state, replans, arrow)."""
+        """The text shown for ``key`` (how, start, end, state, replans, scans, commands,
+        arrow)."""
         return self.facts[key].text()
 
     # ------------------------------------------------------------------ editing
@@ -239,6 +274,9 @@ class InspectorPanel(QtWidgets.QWidget):
             self.facts["end"].setText(pose_error(result.final_pose, result.final_estimate))
             self.facts["state"].setText(result.state or "—")
             self.facts["replans"].setText(str(result.replans))
+        scans, commands = comms_text(run, robot)
+        self.facts["scans"].setText(scans)
+        self.facts["commands"].setText(commands)
         self._refresh_arrow()
 
     def _refresh_arrow(self, *_: object) -> None:
