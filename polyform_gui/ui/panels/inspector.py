@@ -69,8 +69,7 @@ def comms_text(run: Run, robot: int) -> tuple[str, str]:
     )
     late = link.command_delay_ticks * run.scenario.motion.dt
     commands = (
-        f"{link.commands_lost[robot]} lost of {link.commands_sent[robot]}, "
-        f"each {late:.2f} s late"
+        f"{link.commands_lost[robot]} lost of {link.commands_sent[robot]}, each {late:.2f} s late"
     )
     return scans, commands
 
