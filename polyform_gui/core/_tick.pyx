@@ -156,7 +156,7 @@ cdef class Tick:
     cdef double cmd_loss
     cdef object comms_random
     cdef double[:, :, ::1] _ring
-    cdef double[::1] _vh, _wh, _vp, _wp, _u, _scratch_travelled
+    cdef double[::1] _vh, _wh, _vp, _wp, _vq, _wq, _u, _scratch_travelled
     cdef double[:, ::1] _scratch_true, _scratch_mean
     cdef double[:, :, ::1] _scratch_cov, _no_trans
     cdef npy_bool[::1] _untracked
@@ -252,6 +252,8 @@ cdef class Tick:
             self._wh = np.zeros(n1)
             self._vp = np.zeros(n1)
             self._wp = np.zeros(n1)
+            self._vq = np.zeros(n1)
+            self._wq = np.zeros(n1)
             self._u = np.zeros(n1)
             self._scratch_travelled = np.zeros(n1)
             self._scratch_true = np.zeros((n1, 3))
@@ -504,6 +506,7 @@ cdef class Tick:
                 z[:2], z[2], self._scratch_travelled, self.axle, self.dt, self.travel,
                 self.turn, self.trans,
             )  # fmt: skip
+            self._loss_doubt()
         else:
             move_and_predict_c(
                 self.true, self.mean, self.cov, self.tracked, self._v, self._w, z[:2], z[2],
@@ -542,6 +545,26 @@ cdef class Tick:
                 continue
             self._vh[k] = self._ring[back, k, 0]
             self._wh[k] = self._ring[back, k, 1]
+
+    cdef void _loss_doubt(self) noexcept:
+        """The leader's doubt about a lost command: with probability ``cmd_loss`` the
+        follower drove the command before instead of the one due, so each variance of
+        its estimate grows by the loss times the square of what that would change in
+        one tick (position by the speeds' difference, heading by the turn rates')."""
+        cdef Py_ssize_t k
+        cdef double dv, dw
+        if self.cmd_loss <= 0.0:
+            return
+        for k in range(1, self.n1):
+            dv = (self._vp[k] - self._vq[k]) * self.dt
+            dw = (self._wp[k] - self._wq[k]) * self.dt
+            self._vq[k] = self._vp[k]
+            self._wq[k] = self._wp[k]
+            if not self.tracked[k]:
+                continue
+            self.cov[k, 0, 0] += self.cmd_loss * dv * dv
+            self.cov[k, 1, 1] += self.cmd_loss * dv * dv
+            self.cov[k, 2, 2] += self.cmd_loss * dw * dw
 
     def arrivals(self, Py_ssize_t tick):
         """The arrival test of tick ``tick`` (after a sweep's correction): its flags."""

@@ -118,13 +118,14 @@ class Link:
         mean: NDArray[np.float64],
         cov: NDArray[np.float64],
         tracked: NDArray[np.bool_],
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    ) -> tuple[NDArray[np.float64], ...]:
         """The oldest sweep in flight has arrived: the leader corrects its estimates of
         the instant the sweep was taken (``sense.correct``) and carries the correction
         forward to ``t`` by what it predicted since: each robot's position and heading
         change since then is added to the corrected pose, and the variances it added
         since (the diagonal's growth, at least 0) to the corrected covariance. Returns
-        the sweep's ranges (lost scans inf), the estimates and covariances now."""
+        the sweep's ranges (lost scans inf), the estimates and covariances now, and the
+        corrected estimates and covariances of the sweep's instant."""
         _, taken, ranges, m0, c0 = self.pending.pop(0)
         x, p, _ = sense.correct(ranges, m0, c0, tracked, wide=False)
         out = mean.copy()
@@ -137,11 +138,16 @@ class Link:
         out[rows, 2] = np.arctan2(np.sin(x[rows, 2] + turn), np.cos(x[rows, 2] + turn))
         grow = np.maximum(np.diagonal(cov[rows] - c0[rows], axis1=1, axis2=2), 0.0)
         new_cov[rows] = p[rows] + grow[:, :, None] * np.eye(3)[None]
+        # the sweeps still in flight were taken after this one: the estimates kept of
+        # their instants move by the same correction, which they would otherwise make
+        # again
+        for _, _, _, m1, _ in self.pending:
+            m1[rows] += out[rows] - mean[rows]
         for k in range(1, self.n1):
             if np.isfinite(ranges[k]).any():
                 self.scans_used[k] += 1
                 self.last_scan[k] = taken
-        return ranges, out, new_cov
+        return ranges, out, new_cov, x, p
 
     def log(self) -> CommsLog:
         pending = np.zeros(self.n1, dtype=np.int64)

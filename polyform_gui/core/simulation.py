@@ -659,19 +659,21 @@ class _Execution:
                     self.link.post(t, ranges, self.mean, self.cov)
             if sweep:
                 prior_mean, prior_cov = self.mean, self.cov
+                seen = None  # the posterior of the sweep's instant, when that was earlier
                 if self.link is None:
                     self.mean, self.cov, _ = self.sense.correct(
                         ranges, self.mean, self.cov, self.tracked, wide=False
                     )
                 else:
-                    ranges, self.mean, self.cov = self.link.fuse(
+                    ranges, self.mean, self.cov, *at = self.link.fuse(
                         t, self.sense, self.mean, self.cov, self.tracked
                     )
+                    seen = (at[0], at[1])
                 if self.sense.paper:  # two sweeps' estimates, each with its own error
                     prior_cov = prior_cov + self.cov
                 self.sweep_times.append(t)
                 self._forget_merged(t, period)
-                self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0])
+                self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0], seen)
                 if t >= self.search_at - 1e-9 and not self.tracked[1:].all():
                     self._search(t, ranges)
                 self._bind(ticker)
@@ -1231,22 +1233,26 @@ class _Execution:
         prior_mean: np.ndarray,
         prior_cov: np.ndarray,
         ranges0: np.ndarray,
+        seen: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
         """Followers the leader no longer believes it tracks: this sweep moved the
         estimate by more than `estimation.CONSISTENCY_GATE` (the robot seen where this
         one was expected moves otherwise than this one was told to), or at least
         `estimation.MISS_BEAMS` of the leader's beams, and half of those that returned,
-        saw through the estimated disc (the leader's sweep ``ranges0``; nobody there).
-        The leader forgets them as `_forget_merged` does: they stop, the others keep
-        clear of them, and `_search` looks for them."""
+        saw through the estimated disc (the leader's sweep ``ranges0``; nobody there;
+        the discs where the sweep's posterior ``seen`` puts them, for a sweep taken
+        earlier over the Wi-Fi, else where they are now). The leader forgets them as
+        `_forget_merged` does: they stop, the others keep clear of them, and `_search`
+        looks for them."""
         fol = np.flatnonzero(self.tracked)
         fol = fol[fol > 0]
         if fol.size == 0:
             return
         d2 = estimation.update_distances(prior_mean[fol], prior_cov[fol], self.mean[fol])
         sense = self.sense
+        at_mean, at_cov = (self.mean, self.cov) if seen is None else seen
         back, through = estimation.leader_misses(
-            ranges0, self.mean, self.cov, fol, sense.r, sense.step, sense.noise,
+            ranges0, at_mean, at_cov, fol, sense.r, sense.step, sense.noise,
             sense.spec.max_range,
         )  # fmt: skip
         moved = d2 > estimation.CONSISTENCY_GATE

@@ -71,7 +71,7 @@ def test_a_lost_scan_is_not_used() -> None:
     link.post(0.0, ranges, mean, cov)
     assert link.due(0.0, True)
     sense = _Sense()
-    got, _, _ = link.fuse(0.0, sense, mean, cov, np.ones(n1, dtype=bool))
+    got, *_ = link.fuse(0.0, sense, mean, cov, np.ones(n1, dtype=bool))
     for k in range(n1):
         if k in lost:
             assert np.isinf(got[k]).all() and np.isinf(sense.got[0][k]).all()
@@ -96,7 +96,7 @@ def test_a_delayed_sweep_is_fused_when_it_arrives_and_carried_forward() -> None:
     mean[1] += (3.0, 4.0, 0.2)
     cov = cov0.copy()
     cov[1] += np.diag([0.5, 0.25, 0.001])
-    _, m, c = link.fuse(1.2, _Sense(), mean, cov, np.ones(n1, dtype=bool))
+    _, m, c, *_ = link.fuse(1.2, _Sense(), mean, cov, np.ones(n1, dtype=bool))
     assert m[1] == pytest.approx([10.0 + 1.0 + 3.0, 20.0 - 2.0 + 4.0, 0.5 + 0.1 + 0.2])
     assert m[2] == pytest.approx([31.0, 38.0, -0.4])  # not moved: the correction alone
     assert np.allclose(c[1], np.diag([0.5 + 0.5, 0.5 + 0.25, 0.005 + 0.001]))
