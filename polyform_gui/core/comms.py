@@ -96,7 +96,7 @@ class Link:
         follower, lost below ``loss``: its row becomes inf, no return), and the leader
         keeps its own scan and its estimates of that instant until they arrive."""
         n1 = ranges.shape[0]
-        u = self.rng.random(n1)
+        u = np.asarray(self.rng.random(n1), dtype=np.float64)
         row = ranges.copy()
         for k in range(1, n1):
             self.scans_sent[k] += 1
@@ -140,9 +140,12 @@ class Link:
         new_cov[rows] = p[rows] + grow[:, :, None] * np.eye(3)[None]
         # the sweeps still in flight were taken after this one: the estimates kept of
         # their instants move by the same correction, which they would otherwise make
-        # again
-        for _, _, _, m1, _ in self.pending:
+        # again, and their covariances become this correction's plus what the leader
+        # added between the two instants
+        for _, _, _, m1, c1 in self.pending:
             m1[rows] += out[rows] - mean[rows]
+            step = np.maximum(np.diagonal(c1[rows] - c0[rows], axis1=1, axis2=2), 0.0)
+            c1[rows] = p[rows] + step[:, :, None] * np.eye(3)[None]
         for k in range(1, self.n1):
             if np.isfinite(ranges[k]).any():
                 self.scans_used[k] += 1

@@ -612,6 +612,10 @@ class _Execution:
         dt = m.dt
         every = max(1, round(m.supervision_interval / dt))
         horizon = every * dt
+        if self.link is not None:
+            # a command the leader sends now is driven a delay later: the check looks that
+            # much further ahead (what it clears now, the follower drives until then)
+            horizon += self.link.command_delay * dt
         taus = lookahead(horizon)
         clear = 2.0 * g.radius + m.safety_margin
         v_max = g.wheel_radius * g.max_wheel_speed
