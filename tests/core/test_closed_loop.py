@@ -764,13 +764,16 @@ def test_a_deadlock_is_routed_round_with_more_room(
 ) -> None:
     """The scale benchmark's 7-follower trial 77 (least power): at 12.9 s F6 can move
     nowhere without coming too close to a standing robot, and nobody else can move.
-    Without the deadlock's re-route (none allowed) the run fails there; with it, F6 is
-    routed round with 2 units of room, and every follower arrives with no contact. (The
+    Without the deadlock's re-route (none allowed, nor the later resolutions) the run
+    fails there; with it, F6 is routed round with 2 units of room, and every follower
+    arrives with no contact. (The
     layout was trial 128, minimum time, until followers held the speed they were cleared
     at between checks, which changed how that run approached its deadlock.)"""
     from polyform_gui.core import simulation as sim
 
     monkeypatch.setattr(sim, "DEADLOCK_REROUTES", reroutes)
+    for later in ("MAX_YIELDS", "DOUBT_RELAXATIONS"):  # the resolutions after the re-routes
+        monkeypatch.setattr(sim, later, 0)
     spread, side = 150.0, 500.0  # benchmarks/scale.py's geometry(7)
     base = S.Scenario(arena=S.Arena(side, side), solver="exact")
     s = S.random_scenario(7, spread, np.random.default_rng(1000 * 7 + 77), base=base)
