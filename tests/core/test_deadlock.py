@@ -139,8 +139,8 @@ def _fig10_trial(profile: str, cfg: tuple[tuple[str, object], ...], trial: int) 
 @pytest.mark.parametrize(
     ("profile", "cfg", "trial", "how"),
     [
-        # the leader sees F3, F4 no more (range 60): their doubt grows until each crowds a
-        # robot standing 55-78 away, and nobody can move
+        # the leader sees F1, F5 no more (range 60): their doubt grows until each crowds a
+        # robot standing far beyond the clearance, and nobody can move
         (
             "paper",
             (
@@ -149,7 +149,7 @@ def _fig10_trial(profile: str, cfg: tuple[tuple[str, object], ...], trial: int) 
                 ("lidar.max_range", 60.0),
                 ("method", "least-power"),
             ),
-            0,
+            53,
             "half the doubt",
         ),
         # cluster matching's queue: F1, queued, stands 9 from F4's vertex, F4 goes round F2

@@ -110,6 +110,8 @@ class _PythonLoop(sim._Execution):
                 self.mean, self.cov, _ = self.sense.correct(
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
+                if self.sense.paper:  # as the engine: two sweeps' estimates, two errors
+                    prior_cov = prior_cov + self.cov
                 self.sweep_times.append(t)
                 self._forget_merged(t, period)
                 self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0])
@@ -213,6 +215,6 @@ def test_the_compiled_tick_resolves_deadlocks_as_the_python_loop(
 
     base = S.apply_profile(S.default_scenario(), "paper")
     cfg = (("robots", 5), ("spread", 200.0), ("lidar.max_range", 60.0), ("method", "least-power"))
-    s, _ = ex.trial_scenario(base, cfg, 0, 1)
+    s, _ = ex.trial_scenario(base, cfg, 53, 1)
     run = _same_runs(s, "least-power", monkeypatch)
     assert any(e.kind == "deadlock" for e in run.events)
