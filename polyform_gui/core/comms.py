@@ -153,6 +153,7 @@ class Link:
         return ranges, out, new_cov, x, p
 
     def log(self) -> CommsLog:
+        """What crossed the link so far, as a `CommsLog`."""
         pending = np.zeros(self.n1, dtype=np.int64)
         for _, _, ranges, _, _ in self.pending:
             pending[1:] += np.isfinite(ranges[1:]).any(axis=1)

@@ -86,6 +86,7 @@ class Hits:
 
     @property
     def size(self) -> int:
+        """How many hits there are."""
         return int(self.a.shape[0])
 
 

@@ -251,6 +251,7 @@ class CommsSpec:
 
     @property
     def ideal(self) -> bool:
+        """Whether the link is ideal: no delay and no loss (then it changes nothing)."""
         return self.delay_s == 0.0 and self.loss == 0.0
 
 

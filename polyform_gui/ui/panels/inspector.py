@@ -75,6 +75,7 @@ def comms_text(run: Run, robot: int) -> tuple[str, str]:
 
 
 def follower_result(run: Run, robot: int) -> FollowerResult | None:
+    """The run's result for follower ``robot``, or None (the leader, or not in the run)."""
     return next((f for f in run.followers if f.robot == robot), None)
 
 
@@ -291,4 +292,5 @@ class InspectorPanel(QtWidgets.QWidget):
         self.facts["arrow"].setText(f"×{k:g} ({err:.2f} cm as drawn)")
 
     def sizeHint(self) -> QtCore.QSize:  # noqa: N802 - Qt's name
+        """The dock's preferred size."""
         return QtCore.QSize(260, 380)
