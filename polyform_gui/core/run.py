@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .assignment import Assignment, HeapTrace
+from .comms import CommsLog
 from .identification import Localization
 from .lidar import Scan
 from .routing import Route
@@ -37,7 +38,8 @@ class Event:
 #: ``lost``: a tracked follower's estimate fell on another's disc; it is looked for again;
 #: ``capt`` (t = 0, robot 0): a CAPT run's collision-free condition, held or not, in words;
 #: ``formation`` (t = 0, robot 0): the rotation ``formation.rotation = "best"`` chose;
-#: ``obstacle``: a robot's disc began to overlap an obstacle (its index in the detail).
+#: ``obstacle``: a robot's disc began to overlap an obstacle (its index in the detail);
+#: ``deadlock`` (robot 0): nobody could move for a while, and how the leader resolves it.
 EVENT_KINDS = (
     "wait",
     "resume",
@@ -50,6 +52,7 @@ EVENT_KINDS = (
     "capt",
     "formation",
     "obstacle",
+    "deadlock",
 )
 
 #: A follower's state at a tick (`Run.states`): what the leader is doing with it.
@@ -149,6 +152,7 @@ class Run:
     covariances: np.ndarray | None = None
     states: np.ndarray | None = None  # (T, N + 1) int8 `STATE_CODES`
     sweep_times: np.ndarray | None = None  # when sweeps completed (0 is the first scan)
+    comms: CommsLog | None = None  # what crossed the Wi-Fi; None for the ideal link
 
     def __repr__(self) -> str:
         """One line (method, followers, outcome, time, efficiency), not the arrays inside."""

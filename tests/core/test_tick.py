@@ -83,7 +83,7 @@ class _PythonLoop(sim._Execution):
                 ok = self._supervise(t - dt, active, v, w, taus, clear, v_max)
                 self.cleared_speed = np.where(ok, v, 0.0)
                 idle = 0 if ok.any() or not active.any() else idle + 1
-                if idle >= sim._DEADLOCK and self._reroute_deadlocked(t - dt, active):
+                if idle >= sim._DEADLOCK and self._resolve_deadlock(t - dt, active, self._waits):
                     idle = 0
                 if idle >= sim._DEADLOCK:
                     names = ", ".join(f"F{k}" for k in np.flatnonzero(active))
@@ -110,6 +110,8 @@ class _PythonLoop(sim._Execution):
                 self.mean, self.cov, _ = self.sense.correct(
                     ranges, self.mean, self.cov, self.tracked, wide=False
                 )
+                if self.sense.paper:  # as the engine: two sweeps' estimates, two errors
+                    prior_cov = prior_cov + self.cov
                 self.sweep_times.append(t)
                 self._forget_merged(t, period)
                 self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0])
@@ -172,12 +174,13 @@ def test_the_compiled_tick_runs_as_the_python_loop(
 def test_the_compiled_tick_waits_reroutes_and_deadlocks_as_the_python_loop(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """The scale benchmark's 7-follower trial 77 deadlocks (no re-route allowed), and a
+    """The scale benchmark's 7-follower trial 77 deadlocks (no resolution allowed), and a
     follower cleared while turning on the spot touches another when not held to the
     speed it was cleared at: waits, resumes, re-routes, the deadlock and a contact."""
     from polyform_gui.core import experiments as ex
 
-    monkeypatch.setattr(sim, "DEADLOCK_REROUTES", 0)
+    for name in ("DEADLOCK_REROUTES", "DOUBT_RELAXATIONS", "MAX_YIELDS"):
+        monkeypatch.setattr(sim, name, 0)
     base = S.Scenario(arena=S.Arena(500.0, 500.0), solver="exact")
     s77 = S.random_scenario(7, 150.0, np.random.default_rng(7077), base=base)
     run = _same_runs(s77, "least-power", monkeypatch)
@@ -200,3 +203,18 @@ def test_the_compiled_tick_with_obstacles_and_leader_only_runs_as_the_python_loo
     _same_runs(s, "least-power", monkeypatch)  # asserts the two runs equal, byte for byte
     lone = dataclasses.replace(_layout(8, 8008), localization=S.LocalizationSpec("leader"))
     _same_runs(lone, "minimum-time", monkeypatch)
+
+
+def test_the_compiled_tick_resolves_deadlocks_as_the_python_loop(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A paper-profile Fig. 10 trial whose followers out of the leader's range deadlock
+    on their growing doubt: the resolutions (the doubt halved for the robots of the
+    deadlock, per robot in the compiled check) give the same run in both loops."""
+    from polyform_gui.core import experiments as ex
+
+    base = S.apply_profile(S.default_scenario(), "paper")
+    cfg = (("robots", 5), ("spread", 200.0), ("lidar.max_range", 60.0), ("method", "least-power"))
+    s, _ = ex.trial_scenario(base, cfg, 53, 1)
+    run = _same_runs(s, "least-power", monkeypatch)
+    assert any(e.kind == "deadlock" for e in run.events)
