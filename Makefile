@@ -28,7 +28,7 @@ run: $(STAMP)
 test: $(STAMP)
 	$(PY) -m ruff check .
 	$(PY) -m mypy
-	QT_QPA_PLATFORM=offscreen $(PY) -m pytest -n auto $(PYTEST_ARGS)
+	QT_QPA_PLATFORM=offscreen $(PY) -m pytest -n auto --dist loadgroup $(PYTEST_ARGS)
 	$(MAKE) docs
 
 # The manual (Sphinx): docs/_build/html/index.html, read afresh (-E). Warnings are errors;
