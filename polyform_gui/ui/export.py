@@ -252,13 +252,66 @@ class _Cancelled(Exception):
 MAX_FRAMES = 100_000
 
 
+#: The environment variable naming the ffmpeg executable MP4 export runs.
+FFMPEG_VARIABLE = "POLYFORM_FFMPEG"
+
+#: What to install for MP4 export when no ffmpeg is found (GIF export needs none).
+FFMPEG_MISSING = (
+    "MP4 export needs ffmpeg, and none was found: install ffmpeg (Debian or Ubuntu: "
+    "apt install ffmpeg; Fedora: dnf install ffmpeg; macOS: brew install ffmpeg; Windows: "
+    "winget install ffmpeg) so that it is on PATH, or pip install imageio-ffmpeg, or set "
+    f"{FFMPEG_VARIABLE} to its path; GIF export works without it"
+)
+
+
+def find_ffmpeg() -> str | None:
+    """The ffmpeg that MP4 export runs, or None when there is none.
+
+    In this order: the path in ``$POLYFORM_FFMPEG`` (refused with a message naming it when
+    it is no executable file); the binary inside imageio-ffmpeg's wheel, when that package is
+    installed (the ``animation`` extra); ``ffmpeg`` on ``PATH`` (the standalone app carries no
+    ffmpeg of its own, so there it is the system's)."""
+    import shutil
+
+    named = os.environ.get(FFMPEG_VARIABLE, "")
+    if named:
+        found = shutil.which(named)
+        if found is None:
+            raise OSError(f"{FFMPEG_VARIABLE}={named!r}: no such executable file")
+        return found
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        pass
+    else:
+        with suppress(RuntimeError):  # its binary missing and no system one
+            return str(imageio_ffmpeg.get_ffmpeg_exe())
+    return shutil.which("ffmpeg")
+
+
+def check_animation_encoder(path: str | os.PathLike[str]) -> str | None:
+    """What writing ``path`` (.mp4 or .gif) needs, checked before any work: the ffmpeg an
+    MP4 goes through (returned), Pillow for a GIF (None returned). A missing one is an
+    ``OSError`` saying what to install."""
+    if Path(path).suffix.lower() == ".gif":
+        try:
+            import PIL  # noqa: F401 - a dependency of matplotlib, so normally installed
+        except ImportError:  # pragma: no cover - Pillow is always there with matplotlib
+            raise OSError("GIF export needs Pillow: pip install pillow") from None
+        return None
+    exe = find_ffmpeg()
+    if exe is None:
+        raise OSError(FFMPEG_MISSING)
+    return exe
+
+
 class _Ffmpeg:
-    """H.264 in an MP4 through the ffmpeg that imageio-ffmpeg bundles: raw RGB frames on
+    """H.264 in an MP4 through ffmpeg (`find_ffmpeg`): raw RGB frames on
     its stdin, its messages kept in a file, so a failure (a full disk) is one error with
     ffmpeg's reason, and its exit status is checked (an unfinished file is never kept)."""
 
-    def __init__(self, path: str, fps: float) -> None:
-        self.path, self.fps = path, fps
+    def __init__(self, path: str, fps: float, exe: str) -> None:
+        self.path, self.fps, self.exe = path, fps, exe
         self.proc: Any = None
         self.log: Any = None
         self.size: tuple[int, int] | None = None
@@ -268,10 +321,8 @@ class _Ffmpeg:
         import tempfile
         from fractions import Fraction
 
-        import imageio_ffmpeg
-
         rate = Fraction(self.fps).limit_denominator(10_000)
-        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-f", "rawvideo", "-vcodec", "rawvideo"]
+        cmd = [self.exe, "-y", "-f", "rawvideo", "-vcodec", "rawvideo"]
         cmd += ["-s", f"{width}x{height}", "-pix_fmt", "rgb24", "-r", str(rate), "-i", "-"]
         cmd += ["-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", "10"]
         cmd += ["-v", "error", self.path]
@@ -450,7 +501,7 @@ def write_animation(
 ) -> int | None:
     """Write ``frames`` images from ``draw(k)`` to an MP4 or GIF, one frame at a time.
 
-    An MP4's frames are streamed to ffmpeg (the one imageio-ffmpeg bundles), never held
+    An MP4's frames are streamed to ffmpeg (`find_ffmpeg`), never held
     together in memory; a GIF's are reduced to their palettes by Pillow on a thread of
     their own (`_GifFrames`), then the GIF is made in memory and written.
     ``progress(done, total)`` is called after each frame; returning False cancels at once,
@@ -463,13 +514,7 @@ def write_animation(
     suffix = Path(path).suffix.lower()
     if suffix not in ANIMATION_SUFFIXES:
         raise ValueError(f"{Path(path).name}: use a name ending in {', '.join(ANIMATION_SUFFIXES)}")
-    try:
-        import imageio_ffmpeg  # noqa: F401 - the animation extra, checked before any frame
-    except ImportError:  # pragma: no cover - the animation extra is missing
-        raise OSError(
-            "animation export needs imageio and imageio-ffmpeg: "
-            "pip install 'polyform-sim[animation]'"
-        ) from None
+    exe = check_animation_encoder(path)  # before any frame
     target = outputs.check(path, label=label)
 
     def each_frame(put: Callable[[Any], None]) -> bool:
@@ -493,7 +538,8 @@ def write_animation(
         return frames
     try:
         with outputs.writing(path, suffix=suffix, label=label) as tmp:
-            mp4 = _Ffmpeg(tmp, fps)
+            assert exe is not None
+            mp4 = _Ffmpeg(tmp, fps, exe)
             try:
                 if not each_frame(mp4.append):
                     raise _Cancelled
@@ -739,6 +785,7 @@ def cli_animate(args: Any) -> int:
     size = parse_size(args.size)
     _check_animation(args.phase, args.fps)
     outputs.check(args.out, label="--out")  # before the run
+    check_animation_encoder(args.out)  # an MP4 without ffmpeg: said before the run
     scenario = _cli_scenario(args)
     run = simulate(scenario)
     with tqdm(total=1, unit="frame", disable=args.quiet, leave=False) as bar:
