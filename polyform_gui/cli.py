@@ -473,6 +473,13 @@ def _cmd_figure(args: argparse.Namespace) -> int:
     path = Path(args.csv)
     if Path(args.out).suffix.lower() not in (".pdf", ".svg", ".png"):
         raise CliError(f"--out: {Path(args.out).name} must end in .pdf, .svg or .png")
+    import importlib.util
+
+    if importlib.util.find_spec("matplotlib") is None:  # the standalone app leaves it out
+        raise CliError(
+            "figure needs matplotlib, which is not installed here (the standalone app "
+            "leaves it out): pip install matplotlib, or install polyform-sim from its wheel"
+        )
     outputs.check(args.out, label="--out")
     # Columns, cell types and provenance, each refusal naming the file and the line.
     data = results.read(path)
