@@ -51,7 +51,10 @@ bench: $(STAMP)
 figures: $(STAMP)
 	$(PY) docs/fig10/make_figures.py $(ARGS)
 
-# Wheel, sdist and the standalone PyInstaller folder dist/polyform/ (for this platform).
+# Wheel, sdist and the standalone PyInstaller folder dist/polyform/ (for this platform):
+# the executables polyform and polyform-gui over one _internal folder; on Linux also the
+# tarball dist/polyform-VERSION-linux-ARCH.tar.gz. packaging/sizes.py prints what the
+# folder's parts cost.
 DIST_STAMP := $(VENV)/.installed-dist
 
 $(DIST_STAMP): $(STAMP) pyproject.toml
@@ -59,13 +62,16 @@ $(DIST_STAMP): $(STAMP) pyproject.toml
 	touch $(DIST_STAMP)
 
 dist: $(DIST_STAMP)
-	rm -rf dist/polyform dist/polyform_sim-* build/pyinstaller
-	$(PY) -m build --outdir dist .
+	rm -rf dist/polyform dist/polyform_sim-* dist/polyform-*.tar.gz build/pyinstaller
+	$(PY) -m build --no-isolation --outdir dist .
 	$(PY) -m PyInstaller --noconfirm --clean --log-level WARN \
 		--distpath dist --workpath build/pyinstaller packaging/polyform.spec
-	@du -sh dist/polyform dist/polyform_sim-*
+	if [ "$$(uname -s)" = Linux ]; then $(PY) packaging/tarball.py dist/polyform; fi
+	$(PY) packaging/sizes.py dist/polyform --top 8
 
-# Starts the built app offscreen and installs the wheel into a fresh venv (minutes).
+# Checks what `make dist` built (minutes): both commands of the unpacked app, their first
+# start under an empty HOME, and the wheel in a fresh venv (packaging/smoke_test.py). The
+# dist workflow runs it on every push to main.
 dist-test: dist
 	$(PY) packaging/smoke_test.py
 

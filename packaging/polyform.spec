@@ -1,12 +1,17 @@
-# PyInstaller spec: a one-folder build of the desktop app into dist/polyform/.
+# PyInstaller spec: a one-folder build of both commands into dist/polyform/.
 #
 #     python -m PyInstaller --noconfirm --distpath dist --workpath build/pyinstaller \
 #         packaging/polyform.spec
 #
 # (`make dist` runs this, with --clean.) PyInstaller builds for the platform it runs on;
 # pyqtgraph's own hook (pyinstaller-hooks-contrib) collects its submodules and templates.
+# The folder holds two executables, `polyform` (the command line, a console program) and
+# `polyform-gui` (the desktop app), made from one analysis of packaging/launch.py: they
+# share the one `_internal` folder, and each tells which it is from its own name.
+# packaging/sizes.py prints what each part of the folder costs.
 # ruff: noqa: F821  (Analysis, PYZ, EXE, COLLECT and SPECPATH are given by PyInstaller)
 
+import os
 import sys
 from pathlib import Path
 
@@ -52,7 +57,6 @@ excludes = [
     "PyQt6",
     "PySide2",
     "IPython",
-    "matplotlib",  # polyform figure's backend; the app's plots are pyqtgraph
     "pandas",
     "pytest",
     "_pytest",
@@ -104,7 +108,143 @@ excludes = [
     "PySide6.QtWebEngineWidgets",
     "PySide6.QtWebSockets",
     "PySide6.QtWebView",
+    # MP4 export runs the system's ffmpeg (polyform_gui.ui.export.find_ffmpeg); the 165 MB
+    # binary inside imageio-ffmpeg's wheel stays out. GIF export needs only Pillow.
+    "imageio",
+    "imageio_ffmpeg",
+    # the engine before the compiled one, kept in a development venv for benchmarks/
+    "numba",
+    "llvmlite",
+    # Qt bindings the app never imports (it renders SVG through QtSvg alone)
+    "PySide6.QtNetwork",
+    "PySide6.QtOpenGL",
+    "PySide6.QtOpenGLWidgets",
+    "PySide6.QtPrintSupport",
+    "PySide6.QtXml",
+    "PySide6.QtConcurrent",
+    "PySide6.QtDBus",
+    "PySide6.QtSvgWidgets",
 ]
+
+# scipy's subpackages that nothing in the app loads: those a fresh interpreter has not
+# imported after importing every module of polyform_gui (scipy.stats, .optimize, .sparse
+# and .linalg bring in what they need, e.g. .special and .integrate). Derived here, so a
+# new import in the app is followed by the next build.
+import json
+import subprocess
+
+_PROBE = """
+import importlib, json, pkgutil, sys
+import polyform_gui, scipy
+for m in pkgutil.walk_packages(polyform_gui.__path__, 'polyform_gui.'):
+    importlib.import_module(m.name)
+loaded = {n.split('.')[1] for n in sys.modules if n.startswith('scipy.')}
+every = {m.name for m in pkgutil.iter_modules(scipy.__path__) if not m.name.startswith('_')}
+print(json.dumps(sorted(every - loaded)))
+"""
+_env = dict(os.environ, QT_QPA_PLATFORM="offscreen")
+unused_scipy = json.loads(
+    subprocess.run(
+        [sys.executable, "-c", _PROBE], check=True, capture_output=True, text=True, env=_env
+    ).stdout
+)
+print(f"polyform.spec: leaving out scipy's {', '.join(unused_scipy)}")
+excludes += [f"scipy.{name}" for name in unused_scipy]
+# test suites shipped inside the packages
+excludes += ["numpy.tests", "scipy.conftest", "pyqtgraph.tests", "PIL.ImageQt"]
+# Development tools that optional imports of the packages would pull in (scipy's
+# docstring tools import sphinx, numpy's test helpers psutil, Cython's build tools
+# setuptools): found in the venv that builds, never used by the app.
+excludes += [
+    "sphinx",
+    "sphinxcontrib",
+    "docutils",
+    "babel",
+    "alabaster",
+    "jinja2",
+    "pygments",
+    "Cython",
+    "pyximport",
+    "setuptools",
+    "pkg_resources",
+    "psutil",
+    "mypy",
+    "ruff",
+    "jsonschema",
+    "requests",
+    "readline",
+    # `polyform figure`'s publication plots (matplotlib with kiwisolver, contourpy and its
+    # fonts, 16 MB) and `polyform replay`'s ROS bags (rosbags with apsw and lz4, 6 MB):
+    # both say what to install when they are missing. The app's own plots are pyqtgraph;
+    # replay still reads RPLIDAR CSV and scan JSON.
+    "matplotlib",
+    "mpl_toolkits",
+    "rosbags",
+    "apsw",
+    "lz4",
+    # Pillow's AVIF, WebP and colour-management codecs (their libraries are 7 MB): the app
+    # writes GIFs and reads nothing through Pillow; PNG and GIF are in its core module.
+    "PIL._avif",
+    "PIL.AvifImagePlugin",
+    "PIL._webp",
+    "PIL.WebPImagePlugin",
+    "PIL._imagingcms",
+    "PIL.ImageCms",
+    # OpenSSL (libssl and libcrypto, 6 MB): the app opens no network connection, and
+    # hashlib has its own digests without it.
+    "ssl",
+    "_ssl",
+    "_hashlib",
+]
+
+# Files the hooks collect that the app never opens: Qt's translations of its own dialogs
+# (the app's text is English); plugins of Qt parts excluded above, which would pull their
+# libraries back in; on Linux the platforms that need no display server (framebuffer,
+# EGL full screen, VNC, Vulkan display; offscreen and minimal stay) with their input
+# plugins, and the GTK 3 look (it brings GTK, GDK, Pango, Cairo and ATK, 25 MB: Qt draws
+# its own widgets; dialogs still go through the desktop portal).
+_DROP_PARTS = {
+    "translations",
+    "qmltooling",
+    "designer",
+    "sqldrivers",
+    "multimedia",
+    "egldeviceintegrations",
+    "generic",
+}
+_DROP_PREFIXES = (
+    "libqtvirtualkeyboard",
+    "libqpdf",
+    "libqtquick",
+    "libqgtk3",
+    "libqeglfs",
+    "libqlinuxfb",
+    "libqminimalegl",
+    "libqvkkhrdisplay",
+    "libqvnc",
+    "libqt6eglfs",
+    # image formats the app never reads (it loads PNG, built into Qt, and SVG)
+    "libqtiff",
+    "libqwebp",
+    "libqicns",
+    "libqtga",
+    "libqwbmp",
+)
+
+
+def keep(dest):
+    parts = Path(dest).parts
+    if any(part in _DROP_PARTS for part in parts):
+        return False
+    name = parts[-1].lower()
+    if name.startswith(_DROP_PREFIXES):
+        return False
+    return not any(part == "tests" for part in parts)
+
+# PyInstaller's own stripping would strip every binary, the ones `strip` breaks included;
+# strip_binaries() below does it on Linux, checked file by file. macOS and Windows
+# binaries stay as they are (signatures).
+STRIP = False
 
 # The executable's own icon exists on Windows and macOS only, where PyInstaller converts
 # this PNG (with Pillow installed). Linux desktops take it from the .desktop file, and the
@@ -112,7 +252,7 @@ excludes = [
 icon = str(RESOURCES / "icon-256.png") if sys.platform in ("win32", "darwin") else None
 
 a = Analysis(
-    [str(HERE / "launch_gui.py")],
+    [str(HERE / "launch.py")],
     pathex=[str(ROOT)],
     binaries=[],
     datas=datas,
@@ -122,24 +262,128 @@ a = Analysis(
     excludes=excludes,
     noarchive=False,
 )
+a.binaries = [entry for entry in a.binaries if keep(entry[0])]
+a.datas = [entry for entry in a.datas if keep(entry[0])]
+
+
+def prune_libraries(binaries):
+    """Linux: the shared libraries at the top of _internal that no binary kept needs.
+
+    PyInstaller copies there the system libraries of every binary it collects, those of the
+    plugins dropped above too, and the Qt libraries of PySide6/Qt/lib whether a module uses
+    them or not. What the kept extension modules and Qt plugins need (ldd: directly or
+    not) stays, and libpython, which the executables load."""
+    from PyInstaller.depend import bindepend
+
+    def prunable(dest):
+        dest = dest.replace("\\", "/")
+        return "/" not in dest or dest.startswith("PySide6/Qt/lib/")
+
+    needed = set()
+    for dest, src, _kind in binaries:
+        if not prunable(dest):
+            needed.update(name for name, _path in bindepend.get_imports(src))
+    kept = []
+    for entry in binaries:
+        dest = entry[0]
+        name = Path(dest).name
+        if not prunable(dest) or name.startswith("libpython") or name in needed:
+            kept.append(entry)
+    dropped = sorted({e[0] for e in binaries} - {e[0] for e in kept})
+    print(f"polyform.spec: {len(dropped)} libraries no kept binary needs: {', '.join(dropped)}")
+    return kept
+
+
+def _loads_aligned(path):
+    """Whether each loadable segment of an ELF file keeps its offset congruent to its
+    address modulo its alignment, as the dynamic loader demands: `strip` breaks that in
+    some libraries that auditwheel's patchelf rewrote (numpy's and scipy's OpenBLAS)."""
+    import struct
+
+    with open(path, "rb") as f:
+        head = f.read(64)
+        if head[:4] != b"\x7fELF" or head[4] != 2:  # 64-bit ELF only; leave others be
+            return False
+        (phoff,) = struct.unpack_from("<Q", head, 32)
+        phentsize, phnum = struct.unpack_from("<HH", head, 54)
+        f.seek(phoff)
+        table = f.read(phentsize * phnum)
+    for i in range(phnum):
+        kind, _flags, off, vaddr, _paddr, _filesz, _memsz, align = struct.unpack_from(
+            "<IIQQQQQQ", table, i * phentsize
+        )
+        if kind == 1 and align > 1 and off % align != vaddr % align:  # PT_LOAD
+            return False
+    return True
+
+
+def strip_binaries(binaries, into):
+    """Linux: each binary's debugging symbols and symbol table stripped (`strip`), on a copy
+    under ``into``; the copy is taken only when it is smaller and still loads (aligned
+    segments), else the original stays."""
+    import shutil
+
+    tool = shutil.which("strip")
+    if tool is None:
+        print("polyform.spec: no strip on PATH, the binaries keep their symbols")
+        return binaries
+    out, saved = [], 0
+    for dest, src, kind in binaries:
+        copy = Path(into) / dest
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, copy)
+        done = subprocess.run([tool, str(copy)], capture_output=True, check=False)
+        smaller = Path(src).stat().st_size - copy.stat().st_size
+        if done.returncode == 0 and smaller > 0 and _loads_aligned(copy):
+            out.append((dest, str(copy), kind))
+            saved += smaller
+        else:
+            out.append((dest, src, kind))
+    print(f"polyform.spec: stripping saved {saved / 1e6:.1f} MB")
+    return out
+
+
+if sys.platform.startswith("linux"):
+    a.binaries = prune_libraries(a.binaries)
+    a.binaries = strip_binaries(a.binaries, Path(workpath) / "stripped")
 pyz = PYZ(a.pure)
-exe = EXE(
-    pyz,
-    a.scripts,
-    [],
-    exclude_binaries=True,
-    name="polyform",
-    icon=icon,
-    console=False,
-    debug=False,
-    strip=False,
-    upx=False,
-)
-COLLECT(
-    exe,
+
+
+def executable(name, console):
+    return EXE(
+        pyz,
+        a.scripts,
+        [],
+        exclude_binaries=True,
+        name=name,
+        icon=icon,
+        console=console,
+        debug=False,
+        strip=STRIP,
+        upx=False,
+    )
+
+
+coll = COLLECT(
+    executable("polyform", console=True),
+    executable("polyform-gui", console=False),
     a.binaries,
     a.datas,
-    strip=False,
+    strip=STRIP,
     upx=False,
     name="polyform",
 )
+
+# Where the console flag means nothing (Linux), the two executables are the same bytes,
+# the archive of Python modules inside each included: one file under two names (a hard
+# link; a copy where the file system has none). Each still tells which it is by its name.
+_folder = Path(coll.name)
+_cli, _gui = _folder / "polyform", _folder / "polyform-gui"
+if _cli.is_file() and _gui.is_file() and _cli.read_bytes() == _gui.read_bytes():
+    _tmp = _gui.with_name(".polyform-gui.tmp")
+    try:
+        os.link(_cli, _tmp)
+        os.replace(_tmp, _gui)
+        print("polyform.spec: polyform-gui is a hard link of polyform")
+    except OSError as exc:
+        print(f"polyform.spec: polyform-gui stays a copy ({exc})")
