@@ -1,14 +1,27 @@
 """Smoke test of the built artefacts (`make dist-test`; run `make dist` first).
 
-    python packaging/smoke_test.py [--app PATH] [--skip-app] [--skip-wheel] [--keep]
+    python packaging/smoke_test.py [--app FOLDER] [--skip-app] [--skip-wheel] [--keep]
 
-1. The standalone app (``dist/polyform/polyform``, or ``--app PATH``, e.g. the
-   ``polyform-gui`` script of a venv) starts offscreen with
-   ``POLYFORM_QUIT_AFTER_FIRST_FRAME=1`` and exits 0; then it renders a screenshot of a
-   sample scenario that ships inside the bundle.
-2. The wheel (``dist/polyform_sim-*.whl``) installs into a fresh venv, outside the source tree;
-   there ``sample_scenarios()`` finds the samples inside the installed package, ``polyform
-   run`` runs each one, and ``polyform-gui --screenshot`` writes a PNG.
+What it expects comes from the source tree, not from lists written here: the samples are
+the files in ``resources/scenarios``, the commands those of ``polyform --help`` as
+``polyform_gui.cli.make_parser`` builds it, the version the one in ``pyproject.toml``.
+
+1. The standalone app: on Linux the tarball ``dist/polyform-VERSION-linux-ARCH.tar.gz``,
+   unpacked into a scratch folder (as a user would), elsewhere the folder
+   ``dist/polyform`` (or ``--app FOLDER``). Both executables, ``polyform`` and
+   ``polyform-gui``, share its one ``_internal`` folder; each says its version; every
+   command of ``polyform`` answers ``--help``; ``polyform samples`` lists every sample and
+   ``polyform run`` runs each; a small sweep runs on two worker processes and is
+   summarised (``figure`` says that matplotlib is not in the app); ``render`` writes a
+   PNG and ``animate`` a GIF, and an MP4 without ffmpeg is refused with what to install;
+   the app finds its samples and icon inside itself, starts offscreen and quits after its
+   first frame, and renders a screenshot; ``--install-desktop`` registers the entry,
+   pointing at this ``polyform-gui``, and the icons. The first ``polyform run --random 5``
+   and ``polyform-gui --screenshot`` under an empty HOME (no caches) are timed, with the
+   machine's load at the time.
+2. The wheel (``dist/polyform_sim-*.whl``) installs into a fresh venv, outside the source
+   tree; there ``sample_scenarios()`` finds the samples inside the installed package,
+   ``polyform run`` runs each one, and ``polyform-gui --screenshot`` writes a PNG.
 
 Every child gets a timeout, an offscreen Qt platform and a throwaway settings folder.
 Exit code 0 when every check passed, 1 otherwise.
@@ -19,12 +32,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
 import shutil
 import struct
 import subprocess
 import sys
+import tarfile
 import tempfile
 import time
+import tomllib
 import venv
 import zipfile
 from pathlib import Path
@@ -33,7 +49,37 @@ ROOT = Path(__file__).resolve().parent.parent
 DIST = ROOT / "dist"
 APP_TIMEOUT = 120.0
 PIP_TIMEOUT = 900.0
-SAMPLES = ("crowded", "occlusion", "paper-five-followers", "paper-seven-followers")
+EXE_SUFFIX = ".exe" if os.name == "nt" else ""
+
+
+def expected_version() -> str:
+    """The version written in pyproject.toml."""
+    text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    return str(tomllib.loads(text)["project"]["version"])
+
+
+def expected_samples() -> list[str]:
+    """The sample scenarios' names: the files in resources/scenarios."""
+    return sorted(p.stem for p in (ROOT / "resources" / "scenarios").glob("*.json"))
+
+
+def expected_commands() -> list[str]:
+    """The commands of ``polyform``, from the parser the source tree builds."""
+    sys.path.insert(0, str(ROOT))
+    try:
+        from polyform_gui.cli import make_parser
+    finally:
+        sys.path.remove(str(ROOT))
+    parser = make_parser()
+    for action in parser._actions:  # noqa: SLF001 - argparse keeps its subparsers only here
+        if isinstance(action, argparse._SubParsersAction):  # noqa: SLF001
+            return sorted(action.choices)
+    raise Failed("polyform's parser has no commands")
+
+
+def tarball_name(version: str) -> str:
+    """The Linux tarball's file name (packaging/tarball.py writes it)."""
+    return f"polyform-{version}-linux-{platform.machine()}.tar.gz"
 
 
 class Failed(Exception):
@@ -81,6 +127,11 @@ def png_size(path: Path) -> tuple[int, int]:
     return struct.unpack(">II", head[16:24])
 
 
+def _check_picture(path: Path) -> None:
+    if not path.is_file() or path.read_bytes()[:8] != b"\x89PNG\r\n\x1a\n":
+        raise Failed(f"no PNG at {path}")
+
+
 def _check_screenshot(path: Path) -> None:
     if not path.is_file():
         raise Failed(f"no screenshot at {path}")
@@ -90,41 +141,198 @@ def _check_screenshot(path: Path) -> None:
     print(f"    screenshot {w}x{h}, {path.stat().st_size} bytes")
 
 
-def check_frozen_resources(app: Path, scratch: Path, work: Path) -> Path:
+def check_frozen_resources(gui: Path, scratch: Path, work: Path) -> Path:
     """The frozen app finds its samples and icon through importlib.resources, inside itself.
 
     Returns the path of a sample scenario in the bundle.
     """
     env = _env(scratch, POLYFORM_SELF_CHECK="1")
-    info = json.loads(_run([str(app)], env, work, APP_TIMEOUT).stdout.strip().splitlines()[-1])
+    info = json.loads(_run([str(gui)], env, work, APP_TIMEOUT).stdout.strip().splitlines()[-1])
+    if info["command"] != "polyform-gui" or info["version"] != expected_version():
+        raise Failed(f"{gui.name} says it is {info['command']} {info['version']}")
     paths = [Path(p) for _, p in info["samples"]]
     names = sorted(p.stem for p in paths)
-    if names != sorted(SAMPLES):
+    if names != expected_samples():
         raise Failed(f"sample_scenarios() in the frozen app found {names}")
-    outside = [p for p in paths if app.parent.resolve() not in p.resolve().parents]
+    outside = [p for p in paths if gui.parent.resolve() not in p.resolve().parents]
     if outside:
         raise Failed(f"the frozen app read samples from outside its folder: {outside}")
     if not info["app_icon_loads"]:
         raise Failed(f"the frozen app cannot load its icon {info['app_icon']}")
-    print(f"    frozen: {len(paths)} samples and the icon found inside {app.parent.name}/")
-    return paths[names.index("occlusion")]
+    print(f"    frozen: {len(paths)} samples and the icon found inside {gui.parent.name}/")
+    return paths[names.index("occlusion")] if "occlusion" in names else paths[0]
 
 
-def check_app(app: Path, scratch: Path) -> None:
-    """The executable starts, shows its window and quits with 0; it renders a sample."""
-    if not app.is_file():
-        raise Failed(f"no executable at {app} (run `make dist` first)")
+def unpack_tarball(scratch: Path) -> Path:
+    """The Linux tarball, unpacked into ``scratch``; the app folder in it."""
+    tarball = DIST / tarball_name(expected_version())
+    if not tarball.is_file():
+        raise Failed(f"no tarball {tarball} (run `make dist` first)")
+    with tarfile.open(tarball) as tf:
+        names = tf.getnames()
+        for name in ("polyform/polyform", "polyform/polyform-gui", "polyform/polyform.desktop"):
+            if name not in names:
+                raise Failed(f"{tarball.name} lacks {name}")
+        tf.extractall(scratch, filter="tar")
+    print(f"    {tarball.name}: {tarball.stat().st_size / 1e6:.1f} MB, {len(names)} entries")
+    return scratch / "polyform"
+
+
+def check_commands(cli: Path, scratch: Path, work: Path) -> None:
+    """``polyform``: its version, every command's --help, samples, run, a sweep, pictures."""
+    env = _env(scratch)
+    version = _run([str(cli), "--version"], env, work, APP_TIMEOUT).stdout.strip()
+    if version != f"polyform {expected_version()}":
+        raise Failed(f"polyform --version says {version!r}")
+    usage = _run([str(cli), "--help"], env, work, APP_TIMEOUT).stdout
+    commands = expected_commands()
+    missing = [c for c in commands if c not in usage]
+    if missing:
+        raise Failed(f"polyform --help does not list {missing}")
+    for command in commands:
+        _run([str(cli), command, "--help"], env, work, APP_TIMEOUT)
+    listed = _run([str(cli), "samples"], env, work, APP_TIMEOUT).stdout
+    unlisted = [name for name in expected_samples() if name not in listed]
+    if unlisted:
+        raise Failed(f"polyform samples does not list {unlisted}")
+    copied = work / "samples"
+    _run([str(cli), "samples", "--copy", str(copied)], env, work, APP_TIMEOUT)
+    names = sorted(p.stem for p in copied.glob("*.json"))
+    if names != expected_samples():
+        raise Failed(f"polyform samples --copy wrote {names}")
+    for name in names:
+        report = work / f"{name}.report.json"
+        _run([str(cli), "run", str(copied / f"{name}.json"), "--json", str(report)], env, work,
+             APP_TIMEOUT)  # fmt: skip
+        if "metrics" not in json.loads(report.read_text(encoding="utf-8")):
+            raise Failed(f"polyform run {name}: its report has no metrics")
+    print(f"    {len(commands)} commands answer --help; {len(names)} samples run")
+
+    rows = work / "sweep.csv"
+    sweep = [str(cli), "experiment", "--robots", "3-4", "--trials", "2", "--workers", "2"]
+    _run([*sweep, "--out", str(rows)], env, work, APP_TIMEOUT)
+    lines = rows.read_text(encoding="utf-8").strip().splitlines()
+    if len(lines) < 5:  # a header and 2 robot counts x 2 trials
+        raise Failed(f"the sweep wrote {len(lines)} lines to {rows.name}")
+    _run([str(cli), "summary", str(rows)], env, work, APP_TIMEOUT)
+    # matplotlib is left out of the app (packaging/polyform.spec): figure says so, and how
+    # to get it, and writes nothing.
+    figure = work / "sweep.png"
+    proc = subprocess.run(
+        [str(cli), "figure", str(rows), "--out", str(figure)], env=env, cwd=work,
+        capture_output=True, text=True, timeout=APP_TIMEOUT, check=False,
+    )  # fmt: skip
+    if proc.returncode != 2 or "pip install matplotlib" not in proc.stderr or figure.exists():
+        raise Failed(f"figure in the app: exit {proc.returncode}, {proc.stderr.strip()!r}")
+    arena = work / "arena.png"
+    _run([str(cli), "render", "--phase", "plan", "--out", str(arena)], env, work, APP_TIMEOUT)
+    _check_picture(arena)
+    gif = work / "sweep.gif"
+    cmd = [str(cli), "animate", "--phase", "scan", "--fps", "4", "--size", "200x200"]
+    _run([*cmd, "--out", str(gif)], env, work, APP_TIMEOUT)
+    if gif.read_bytes()[:6] not in (b"GIF87a", b"GIF89a"):
+        raise Failed(f"{gif.name} is not a GIF")
+    check_mp4(cli, cmd, scratch, work)
+
+
+def check_mp4(cli: Path, cmd: list[str], scratch: Path, work: Path) -> None:
+    """The bundle carries no ffmpeg: without one on PATH an MP4 is refused before the run,
+    naming what to install; with the system's (when this machine has one) it is written."""
+    mp4 = work / "run.mp4"
+    bare = work / "no-ffmpeg"
+    bare.mkdir()
+    env = _env(scratch, PATH=str(bare))
+    env.pop("POLYFORM_FFMPEG", None)
+    proc = subprocess.run(
+        [*cmd, "--out", str(mp4)], env=env, cwd=work, capture_output=True, text=True,
+        timeout=APP_TIMEOUT, check=False,
+    )  # fmt: skip
+    if proc.returncode != 2 or "install ffmpeg" not in proc.stderr or mp4.exists():
+        raise Failed(f"an MP4 without ffmpeg: exit {proc.returncode}, {proc.stderr.strip()!r}")
+    print(f"    without ffmpeg: {proc.stderr.strip()[:100]}...")
+    system = shutil.which("ffmpeg")
+    if system is None:
+        print("    (no ffmpeg on this machine: the MP4 through the system's is not tried)")
+        return
+    _run([*cmd, "--out", str(mp4)], _env(scratch), work, APP_TIMEOUT)
+    head = mp4.read_bytes()[:12]
+    if head[4:8] != b"ftyp":
+        raise Failed(f"{mp4.name} from {system} is not an MP4")
+    print(f"    MP4 through {system}: {mp4.stat().st_size} bytes")
+
+
+def check_desktop(gui: Path, scratch: Path, work: Path) -> None:
+    """``polyform-gui --install-desktop`` registers this bundle's polyform-gui and icons."""
+    data = scratch / "data"
+    _run([str(gui), "--install-desktop"], _env(scratch, XDG_DATA_HOME=str(data)), work,
+         APP_TIMEOUT)  # fmt: skip
+    entry = (data / "applications" / "polyform.desktop").read_text(encoding="utf-8")
+    execs = [line for line in entry.splitlines() if line.startswith("Exec=")]
+    if len(execs) != 1 or str(gui) not in execs[0]:
+        raise Failed(f"the desktop entry starts {execs}, not {gui}")
+    icons = sorted((data / "icons" / "hicolor").rglob("polyform.*"))
+    shipped = sorted((ROOT / "resources").glob("icon*.*"))
+    if len(icons) != len(shipped):
+        raise Failed(f"--install-desktop wrote {len(icons)} icons for {len(shipped)} shipped")
+    print(f"    desktop entry: {execs[0]}; {len(icons)} icons")
+
+
+def load_average() -> str:
+    try:
+        one, five, _ = os.getloadavg()
+    except OSError:  # Windows
+        return "load average unknown"
+    return f"load average {one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} cores"
+
+
+def check_first_start(cli: Path, gui: Path, scratch: Path) -> None:
+    """The first run and picture of a new user account: an empty HOME, no caches, timed."""
+    home = scratch / "home"
+    home.mkdir()
+    env = _env(scratch, HOME=str(home), USERPROFILE=str(home))
+    for name in ("XDG_CONFIG_HOME", "XDG_CACHE_HOME", "XDG_DATA_HOME", "MPLCONFIGDIR"):
+        env.pop(name, None)
+    work = home / "work"
+    work.mkdir()
+    times = {}
+    for label, cmd in (
+        ("polyform run --random 5", [str(cli), "run", "--random", "5"]),
+        ("polyform-gui --screenshot", [str(gui), "--screenshot", str(work / "first.png")]),
+    ):
+        started = time.perf_counter()
+        _run(cmd, env, work, APP_TIMEOUT)
+        times[label] = time.perf_counter() - started
+    _check_picture(work / "first.png")
+    said = "; ".join(f"{label}: {took:.1f} s" for label, took in times.items())
+    print(f"    first start, empty HOME: {said} ({load_average()})")
+
+
+def check_app(folder: Path, scratch: Path) -> None:
+    """Both executables of the one folder work, as a user would call them."""
+    if sys.platform.startswith("linux") and folder == DIST / "polyform":
+        folder = unpack_tarball(scratch / "unpacked")
+    cli, gui = folder / f"polyform{EXE_SUFFIX}", folder / f"polyform-gui{EXE_SUFFIX}"
+    for exe in (cli, gui):
+        if not exe.is_file():
+            raise Failed(f"no executable at {exe} (run `make dist` first)")
+    internal = [p.name for p in folder.iterdir() if p.is_dir()]
+    if internal != ["_internal"]:
+        raise Failed(f"{folder.name}/ holds the folders {internal}, not one _internal")
     work = scratch / "app"
     work.mkdir()
-    _run([str(app)], _env(scratch, POLYFORM_QUIT_AFTER_FIRST_FRAME="1"), work, APP_TIMEOUT)
-    if (app.parent / "_internal").is_dir():
-        sample = check_frozen_resources(app, scratch, work)
-    else:  # e.g. --app .venv/bin/polyform-gui
-        sample = ROOT / "resources" / "scenarios" / "occlusion.json"
+    check_first_start(cli, gui, scratch)
+    gui_version = _run([str(gui), "--version"], _env(scratch), work, APP_TIMEOUT).stdout.strip()
+    if gui_version != f"polyform-gui {expected_version()}":
+        raise Failed(f"polyform-gui --version says {gui_version!r}")
+    check_commands(cli, scratch, work)
+    _run([str(gui)], _env(scratch, POLYFORM_QUIT_AFTER_FIRST_FRAME="1"), work, APP_TIMEOUT)
+    sample = check_frozen_resources(gui, scratch, work)
     shot = work / "shot.png"
-    cmd = [str(app), str(sample), "--screenshot", str(shot), "--size", "1200x800"]
+    cmd = [str(gui), str(sample), "--screenshot", str(shot), "--size", "1200x800"]
     _run(cmd, _env(scratch), work, APP_TIMEOUT)
     _check_screenshot(shot)
+    if sys.platform.startswith("linux"):
+        check_desktop(gui, scratch, work)
 
 
 def _newest_wheel() -> Path:
@@ -181,8 +389,8 @@ def check_wheel(scratch: Path) -> None:
         raise Failed(f"the venv imported the source tree ({package}), not the wheel")
     samples = [Path(p) for _, p in info["samples"]]
     names = sorted(p.stem for p in samples)
-    if names != sorted(SAMPLES):
-        raise Failed(f"sample_scenarios() in the venv found {names}, expected {list(SAMPLES)}")
+    if names != expected_samples():
+        raise Failed(f"sample_scenarios() in the venv found {names}, expected {expected_samples()}")
     for key in ("icon", "desktop"):
         if not Path(info[key]).is_file():
             raise Failed(f"resource {info[key]} is missing from the installed wheel")
@@ -200,12 +408,11 @@ def check_wheel(scratch: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    exe = "polyform.exe" if os.name == "nt" else "polyform"
     parser.add_argument(
         "--app",
         type=Path,
-        default=DIST / "polyform" / exe,
-        help="the executable to start (default: dist/polyform/polyform)",
+        default=DIST / "polyform",
+        help="the app's folder (default: dist/polyform, on Linux through its tarball)",
     )
     parser.add_argument("--skip-app", action="store_true", help="skip the executable's check")
     parser.add_argument("--skip-wheel", action="store_true", help="skip the fresh-venv check")

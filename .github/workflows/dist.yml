@@ -36,6 +36,9 @@ jobs:
           name: wheels-${{ matrix.os }}
           path: wheelhouse/*.whl
 
+  # `make dist-test` on every push to main: the wheel, the sdist and the standalone app
+  # (both commands, on Linux through its tarball), then packaging/smoke_test.py. It is
+  # not in .ci/run, whose `make test` already takes about 8 of its 10 minutes.
   dist:
     runs-on: ${{ matrix.os }}
     timeout-minutes: 60
@@ -73,3 +76,4 @@ jobs:
           path: |
             dist/*.whl
             dist/*.tar.gz
+            dist/polyform/
