@@ -396,9 +396,19 @@ class FileCommands:
         run = self._require_run("animation")
         if run is None:
             return False
+        from .export import find_ffmpeg
+
         base = self.document.path.stem if self.document.path else "polyform"
+        try:
+            mp4 = find_ffmpeg() is not None
+        except OSError:  # a POLYFORM_FFMPEG that names no program: said when MP4 is chosen
+            mp4 = False
+        # Without ffmpeg (the standalone app carries none) GIF is offered first.
+        kinds = ["MP4 video (*.mp4)", "Animated GIF (*.gif)"]
         target = self.ask_save_path(
-            "Export animation", "MP4 video (*.mp4);;Animated GIF (*.gif)", base + ".mp4"
+            "Export animation",
+            ";;".join(kinds if mp4 else kinds[::-1]),
+            base + (".mp4" if mp4 else ".gif"),
         )
         if not target:
             return False

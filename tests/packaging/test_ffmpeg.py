@@ -108,3 +108,30 @@ def test_imageio_ffmpeg_comes_before_path(tmp_path: Path, monkeypatch: pytest.Mo
     (bare / "ffmpeg").symlink_to(REAL_FFMPEG)
     monkeypatch.setenv("PATH", str(bare) + os.pathsep + os.environ.get("PATH", ""))
     assert export.find_ffmpeg() == REAL_FFMPEG
+
+
+def test_the_windows_export_offers_gif_first_without_ffmpeg(
+    no_ffmpeg: Path, tmp_path: Path, qtbot
+) -> None:
+    from polyform_gui.ui.main_window import MainWindow
+
+    window = MainWindow(remember_settings=False)
+    window.show_error = lambda title, text: pytest.fail(f"{title}: {text}")
+    qtbot.addWidget(window)
+    with qtbot.waitSignal(window.runFinished, timeout=60_000):
+        assert window.run_all(play=False)
+    asked: list[tuple[str, str]] = []
+
+    def ask(title: str, kinds: str, name: str) -> str:
+        asked.append((kinds, name))
+        return ""  # the dialog cancelled: what it offered is the point here
+
+    window.ask_save_path = ask
+    assert not window.export_animation()
+    ((kinds, name),) = asked
+    assert kinds.split(";;") == ["Animated GIF (*.gif)", "MP4 video (*.mp4)"]
+    assert name.endswith(".gif")
+    (no_ffmpeg / "ffmpeg").symlink_to(REAL_FFMPEG)  # with one, MP4 comes first again
+    assert not window.export_animation()
+    assert asked[1][0].startswith("MP4 video") and asked[1][1].endswith(".mp4")
+    window.task.wait()
