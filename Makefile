@@ -57,8 +57,12 @@ figures: $(STAMP)
 # folder's parts cost.
 DIST_STAMP := $(VENV)/.installed-dist
 
+# The dist extra's requirements (pyproject.toml), without a second editable install (it
+# would compile the engine again).
+DIST_REQS = $(PY) -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['dist']))"
+
 $(DIST_STAMP): $(STAMP) pyproject.toml
-	$(PIP) --no-build-isolation -e '.[test,docs,dist]'
+	$(PIP) $$($(DIST_REQS))
 	touch $(DIST_STAMP)
 
 dist: $(DIST_STAMP)

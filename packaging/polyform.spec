@@ -42,6 +42,9 @@ hiddenimports = [
     "PySide6.QtSvg",
     # The compiled engine cimports LAPACK's routines from it, at run time.
     "scipy.linalg.cython_lapack",
+    # pyqtgraph's curves import these by name (importlib) when the module loads.
+    "PySide6.QtOpenGL",
+    "PySide6.QtOpenGLWidgets",
 ]
 # The engine's extension modules import one another (and numpy) from compiled code,
 # where PyInstaller's analysis of Python imports does not look: every module of the
@@ -117,8 +120,6 @@ excludes = [
     "llvmlite",
     # Qt bindings the app never imports (it renders SVG through QtSvg alone)
     "PySide6.QtNetwork",
-    "PySide6.QtOpenGL",
-    "PySide6.QtOpenGLWidgets",
     "PySide6.QtPrintSupport",
     "PySide6.QtXml",
     "PySide6.QtConcurrent",
@@ -190,6 +191,8 @@ excludes += [
     "PIL.WebPImagePlugin",
     "PIL._imagingcms",
     "PIL.ImageCms",
+    "PIL._imagingtk",
+    "PIL.ImageTk",
     # OpenSSL (libssl and libcrypto, 6 MB): the app opens no network connection, and
     # hashlib has its own digests without it.
     "ssl",
@@ -266,23 +269,65 @@ a.binaries = [entry for entry in a.binaries if keep(entry[0])]
 a.datas = [entry for entry in a.datas if keep(entry[0])]
 
 
-def prune_libraries(binaries):
-    """Linux: the shared libraries at the top of _internal that no binary kept needs.
+# Linux: libraries a manylinux wheel may expect of the system (the policy's list) are
+# expected of it by the app too, as PySide6's wheel does, and libdbus-1 (Qt's D-Bus link;
+# docs/install.md lists it for bare systems). Every other library is bundled.
+SYSTEM_LIBRARIES = {
+    "libc.so.6",
+    "libm.so.6",
+    "libdl.so.2",
+    "librt.so.1",
+    "libpthread.so.0",
+    "libgcc_s.so.1",
+    "libstdc++.so.6",
+    "libX11.so.6",
+    "libXext.so.6",
+    "libXrender.so.1",
+    "libICE.so.6",
+    "libSM.so.6",
+    "libGL.so.1",
+    "libgobject-2.0.so.0",
+    "libgthread-2.0.so.0",
+    "libglib-2.0.so.0",
+    "libresolv.so.2",
+    "libexpat.so.1",
+    "libz.so.1",
+    "libutil.so.1",
+    "libnsl.so.1",
+    "libcrypt.so.1",
+    "libdbus-1.so.3",
+}
 
-    PyInstaller copies there the system libraries of every binary it collects, those of the
-    plugins dropped above too, and the Qt libraries of PySide6/Qt/lib whether a module uses
-    them or not. What the kept extension modules and Qt plugins need (ldd: directly or
-    not) stays, and libpython, which the executables load."""
-    from PyInstaller.depend import bindepend
+
+def _needed(path):
+    """The DT_NEEDED entries of an ELF file (readelf -d): the libraries it links directly."""
+    import re
+
+    out = subprocess.run(["readelf", "-d", str(path)], capture_output=True, text=True).stdout
+    return re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", out)
+
+
+def prune_libraries(binaries):
+    """Linux: the shared libraries no kept binary needs, and the system's (above).
+
+    PyInstaller copies to the top of _internal the system libraries of every binary it
+    collects, those of the plugins dropped above too, and the Qt libraries of PySide6/Qt/lib
+    whether a module uses them or not. Kept: the extension modules, the Qt plugins, and the
+    libraries these link (directly, or through a kept library), and libpython, which the
+    executables load."""
 
     def prunable(dest):
         dest = dest.replace("\\", "/")
         return "/" not in dest or dest.startswith("PySide6/Qt/lib/")
 
+    by_name = {Path(dest).name: src for dest, src, _kind in binaries if prunable(dest)}
     needed = set()
-    for dest, src, _kind in binaries:
-        if not prunable(dest):
-            needed.update(name for name, _path in bindepend.get_imports(src))
+    todo = [src for dest, src, _kind in binaries if not prunable(dest)]
+    while todo:
+        for name in _needed(todo.pop()):
+            if name in by_name and name not in needed and name not in SYSTEM_LIBRARIES:
+                needed.add(name)
+                todo.append(by_name[name])
     kept = []
     for entry in binaries:
         dest = entry[0]
@@ -290,7 +335,7 @@ def prune_libraries(binaries):
         if not prunable(dest) or name.startswith("libpython") or name in needed:
             kept.append(entry)
     dropped = sorted({e[0] for e in binaries} - {e[0] for e in kept})
-    print(f"polyform.spec: {len(dropped)} libraries no kept binary needs: {', '.join(dropped)}")
+    print(f"polyform.spec: {len(dropped)} libraries left to the system or unused: {', '.join(dropped)}")
     return kept
 
 
