@@ -52,6 +52,9 @@ hiddenimports = [
 from PyInstaller.utils.hooks import collect_submodules
 
 hiddenimports += collect_submodules("polyform_gui")
+# rosbags imports its message types (one module per ROS distribution) and its
+# (de)serialisers by name (importlib), when a bag is read: all of it goes in.
+hiddenimports += collect_submodules("rosbags")
 
 # Qt modules and Python packages the app never uses: a smaller folder, a faster start.
 excludes = [
@@ -175,14 +178,19 @@ excludes += [
     "requests",
     "readline",
     # `polyform figure`'s publication plots (matplotlib with kiwisolver, contourpy and its
-    # fonts, 16 MB) and `polyform replay`'s ROS bags (rosbags with apsw and lz4, 6 MB):
-    # both say what to install when they are missing. The app's own plots are pyqtgraph;
-    # replay still reads RPLIDAR CSV and scan JSON.
+    # fonts, 16 MB): figure says what to install. The app's own plots are pyqtgraph.
+    # (rosbags stays: File > Open scans and `polyform replay` read the shipped ROS 2 bag.)
     "matplotlib",
     "mpl_toolkits",
-    "rosbags",
-    "apsw",
-    "lz4",
+    # the manual's notebook kernel, in the build venv for `make docs`
+    "ipykernel",
+    "jupyter_client",
+    "jupyter_core",
+    "zmq",
+    "tornado",
+    "nbformat",
+    "nbclient",
+    "myst_nb",
     # Pillow's AVIF, WebP and colour-management codecs (their libraries are 7 MB): the app
     # writes GIFs and reads nothing through Pillow; PNG and GIF are in its core module.
     "PIL._avif",
@@ -419,16 +427,32 @@ coll = COLLECT(
     name="polyform",
 )
 
-# Where the console flag means nothing (Linux), the two executables are the same bytes,
-# the archive of Python modules inside each included: one file under two names (a hard
-# link; a copy where the file system has none). Each still tells which it is by its name.
-_folder = Path(coll.name)
-_cli, _gui = _folder / "polyform", _folder / "polyform-gui"
-if _cli.is_file() and _gui.is_file() and _cli.read_bytes() == _gui.read_bytes():
-    _tmp = _gui.with_name(".polyform-gui.tmp")
-    try:
-        os.link(_cli, _tmp)
-        os.replace(_tmp, _gui)
-        print("polyform.spec: polyform-gui is a hard link of polyform")
-    except OSError as exc:
-        print(f"polyform.spec: polyform-gui stays a copy ({exc})")
+# Files of the same bytes become one file under several names (hard links; copies where the
+# file system has none): where the console flag means nothing (Linux) the two executables,
+# the archive of Python modules inside each included (each still tells which it is by its
+# name), and the libgfortran and libquadmath that numpy and scipy each bring.
+import filecmp
+from collections import defaultdict
+
+_by_size = defaultdict(list)
+for _path in sorted(Path(coll.name).rglob("*")):
+    if _path.is_file() and not _path.is_symlink() and _path.stat().st_size >= 65536:
+        _by_size[_path.stat().st_size].append(_path)
+_linked = 0
+for _paths in _by_size.values():
+    _first = {}
+    for _path in _paths:
+        _same = next((f for f in _first if filecmp.cmp(f, _path, shallow=False)), None)
+        if _same is None:
+            _first[_path] = True
+            continue
+        _tmp = _path.with_name(f".{_path.name}.tmp")
+        try:
+            os.link(_same, _tmp)
+            os.replace(_tmp, _path)
+            _linked += _path.stat().st_size
+            print(f"polyform.spec: {_path.relative_to(coll.name)} is a hard link of {_same.name}")
+        except OSError as exc:
+            _tmp.unlink(missing_ok=True)
+            print(f"polyform.spec: {_path.name} stays a copy ({exc})")
+print(f"polyform.spec: hard links save {_linked / 1e6:.1f} MB")

@@ -12,8 +12,9 @@ the files in ``resources/scenarios``, the commands those of ``polyform --help`` 
    ``polyform-gui``, share its one ``_internal`` folder; each says its version; every
    command of ``polyform`` answers ``--help``; ``polyform samples`` lists every sample and
    ``polyform run`` runs each; a small sweep runs on two worker processes and is
-   summarised (``figure`` says that matplotlib is not in the app); ``render`` writes a
-   PNG and ``animate`` a GIF, and an MP4 without ffmpeg is refused with what to install;
+   summarised (``figure`` says that matplotlib is not in the app); the replays that
+   resources/scans/README.txt gives run on the app's copies; ``render`` writes a PNG and
+   ``animate`` a GIF, and an MP4 without ffmpeg is refused with what to install;
    the app finds its samples and icon inside itself, starts offscreen and quits after its
    first frame, and renders a screenshot; ``--install-desktop`` registers the entry,
    pointing at this ``polyform-gui``, and the icons. The first ``polyform run --random 5``
@@ -235,6 +236,34 @@ def check_commands(cli: Path, scratch: Path, work: Path) -> None:
     check_mp4(cli, cmd, scratch, work)
 
 
+def expected_replays() -> list[list[str]]:
+    """The ``polyform replay`` commands that resources/scans/README.txt gives for the
+    shipped scan samples, as argument lists (after ``polyform``), relative to that folder."""
+    readme = ROOT / "resources" / "scans" / "README.txt"
+    if not readme.is_file():
+        return []
+    lines = readme.read_text(encoding="utf-8").splitlines()
+    return [ln.split()[1:] for ln in lines if ln.strip().startswith("polyform replay ")]
+
+
+def check_replays(cli: Path, folder: Path, scratch: Path, work: Path) -> None:
+    """Each replay command of the shipped scan samples, on the copies inside the app."""
+    scans = folder / "_internal" / "polyform_gui" / "resources" / "scans"
+    commands = expected_replays()
+    for args in commands:
+        argv = []
+        for arg in args:  # the README's globs, as a shell would expand them
+            if any(ch in arg for ch in "*?["):
+                argv += sorted(str(p.relative_to(scans)) for p in scans.glob(arg))
+            else:
+                argv.append(arg)
+        report = work / "replay.json"
+        _run([str(cli), *argv, "--json", str(report)], _env(scratch), scans, APP_TIMEOUT)
+        if not json.loads(report.read_text(encoding="utf-8")):
+            raise Failed(f"polyform {' '.join(args)}: an empty report")
+    print(f"    {len(commands)} replays of the shipped scan samples")
+
+
 def check_mp4(cli: Path, cmd: list[str], scratch: Path, work: Path) -> None:
     """The bundle carries no ffmpeg: without one on PATH an MP4 is refused before the run,
     naming what to install; with the system's (when this machine has one) it is written."""
@@ -325,6 +354,7 @@ def check_app(folder: Path, scratch: Path) -> None:
     if gui_version != f"polyform-gui {expected_version()}":
         raise Failed(f"polyform-gui --version says {gui_version!r}")
     check_commands(cli, scratch, work)
+    check_replays(cli, folder, scratch, work)
     _run([str(gui)], _env(scratch, POLYFORM_QUIT_AFTER_FIRST_FRAME="1"), work, APP_TIMEOUT)
     sample = check_frozen_resources(gui, scratch, work)
     shot = work / "shot.png"
