@@ -5,7 +5,7 @@
                  [--random N [--spread S]] [--obstacles K] [--set FIELD=VALUE ...]
                  [--json PATH|-] [--followers PATH.csv] [--trajectory PATH.csv]
 
-    polyform experiment [--preset fig10a|fig10b|fig10c|fig10d] [--profile P] [--robots 3-7]
+    polyform experiment [--preset fig10a|fig10b|fig10c|fig10d] [--profile P] [--followers 3-7]
                  [--spread 100,150,200] [--lidar-step 1,2,3] [--method M,...]
                  [--obstacles 0,2,5,10] [--grid FIELD=V1,V2 ...] [--trials N] [--seed N]
                  --out results.csv
@@ -43,7 +43,7 @@ import signal
 import sys
 import threading
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from .core.choices import METHODS, SOLVERS
 from .core.outputs import StdoutError
@@ -238,7 +238,22 @@ def _positive_int(text: str) -> int:
     return _whole(text, 1, 1_000_000)
 
 
-def _ints(text: str) -> list[int]:
+class _NamedFlag(argparse.Action):
+    """Store the value, and which of the option's names was typed (``args.<dest>_flag``),
+    so a refusal names the option as the user wrote it."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, values)
+        setattr(namespace, f"{self.dest}_flag", option_string or self.option_strings[0])
+
+
+def _ints(text: str, flag: str = "--followers") -> list[int]:
     from .core.scenario import MAX_FOLLOWERS
 
     out: list[int] = []
@@ -247,12 +262,12 @@ def _ints(text: str) -> list[int]:
         lo, sep, hi = part.partition("-")
         ok = lo.strip().isdigit() and (not sep or hi.strip().isdigit())
         if not ok or len(lo) > 6 or len(hi) > 6:
-            raise CliError(f"--robots: {_short(part)} is not a number or a range like 3-7")
+            raise CliError(f"{flag}: {_short(part)} is not a number or a range like 3-7")
         a, b = int(lo), int(hi) if sep else int(lo)
         if b < a:
-            raise CliError(f"--robots: empty range {part!r}")
+            raise CliError(f"{flag}: empty range {part!r}")
         if a < 1 or b > MAX_FOLLOWERS:
-            raise CliError(f"--robots: {part!r} is outside 1..{MAX_FOLLOWERS}")
+            raise CliError(f"{flag}: {part!r} is outside 1..{MAX_FOLLOWERS}")
         out.extend(range(a, b + 1))
     return out
 
@@ -299,7 +314,7 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
     if args.preset:
         grid.update({k: list(v) for k, v in PRESETS[args.preset].items()})
     if args.robots is not None:
-        grid["robots"] = _ints(args.robots)
+        grid["robots"] = _ints(args.robots, getattr(args, "robots_flag", "--followers"))
     if args.spread is not None:
         grid["spread"] = _floats("--spread", args.spread)
     if args.lidar_step is not None:
@@ -320,7 +335,7 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
             raise CliError(f"--grid needs FIELD=V1,V2,... (got {_short(pair)})")
         grid[field.strip()] = [parse_value(v) for v in values.split(",") if v.strip()]
     if not grid:
-        raise CliError("nothing to sweep: give --preset or grid flags such as --robots 3-7")
+        raise CliError("nothing to sweep: give --preset or grid flags such as --followers 3-7")
     for name, vals in grid.items():
         if not vals:
             raise CliError(f"{name}: empty list of values")
@@ -629,7 +644,14 @@ def make_parser() -> argparse.ArgumentParser:
     exp = sub.add_parser("experiment", help="sweep a grid of settings over seeded trials")
     exp.add_argument("--preset", choices=("fig10a", "fig10b", "fig10c", "fig10d"))
     exp.add_argument("--profile", choices=PROFILES, help=PROFILE_HELP)
-    exp.add_argument("--robots", help="numbers of followers: 3-7 or 3,5,7")
+    exp.add_argument(
+        "--followers",
+        "--robots",
+        dest="robots",
+        action=_NamedFlag,
+        help="numbers of followers: 3-7 or 3,5,7 (--robots, the CSV column's name, is the "
+        "same option)",
+    )
     exp.add_argument("--spread", help="sides of the random square: 100,150,200")
     exp.add_argument("--lidar-step", help="LIDAR angular steps in degrees: 1,2,3")
     exp.add_argument("--method", help=f"methods: {_method_names()}")

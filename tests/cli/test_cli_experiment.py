@@ -161,3 +161,23 @@ def test_grids_that_would_vary_nothing_are_refused(tmp_path, extra, needle, caps
     assert info.value.code == 2
     assert needle in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_followers_and_its_former_name_robots_are_one_option(tmp_path, capsys) -> None:
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    common = ["--spread", "150", "--method", "least-power", "--trials", "2", "--seed", "3"]
+    assert (
+        cli.main(["experiment", "--followers", "3,4", *common, "--out", str(a), "--workers", "1"])
+        == 0
+    )
+    assert (
+        cli.main(["experiment", "--robots", "3,4", *common, "--out", str(b), "--workers", "1"]) == 0
+    )
+    assert a.read_bytes() == b.read_bytes()
+    rows = list(csv.DictReader(io.StringIO(a.read_text(encoding="utf-8"))))
+    assert sorted({int(r["robots"]) for r in rows}) == [3, 4] and len(rows) == 4
+    capsys.readouterr()
+    for flag in ("--followers", "--robots"):
+        assert cli.main(["experiment", flag, "0", "--out", str(tmp_path / "c.csv")]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"polyform: error: {flag}: '0' is outside"), err
