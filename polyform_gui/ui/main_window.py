@@ -153,18 +153,6 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
         self.resizeDocks(
             [self.playback_dock, self.timeline_dock], [66, 262], Qt.Orientation.Vertical
         )
-        for dock in (
-            self.scenario_dock,
-            self.layers_dock,
-            self.inspector_dock,
-            self.timeline_dock,
-            self.permutations_dock,
-            self.metrics_dock,
-            self.matrices_dock,
-            self.playback_dock,
-        ):
-            dock.dockLocationChanged.connect(self._schedule_stray_check)
-            dock.topLevelChanged.connect(self._schedule_stray_check)
         self.docks = (
             self.scenario_dock,
             self.layers_dock,
@@ -175,6 +163,9 @@ class MainWindow(FileCommands, ScanCommands, PhaseCommands, QtWidgets.QMainWindo
             self.matrices_dock,
             self.playback_dock,
         )
+        for dock in self.docks:
+            dock.dockLocationChanged.connect(self._schedule_stray_check)
+            dock.topLevelChanged.connect(self._schedule_stray_check)
 
     def _build_actions(self) -> None:
         """Every action and menu from the table in actions.py; the window fills the parts
