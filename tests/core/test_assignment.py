@@ -23,9 +23,8 @@ from polyform_gui.core.assignment import (
     minimum_time,
 )
 
-REFERENCE = (
-    Path(__file__).resolve().parents[2].parent / "shared" / "data" / "tswap-den520d-08-cost.npz"
-)
+# A 500 x 500 case with a known answer from a peer project (tests/data/README.md).
+REFERENCE = Path(__file__).resolve().parents[1] / "data" / "tswap-den520d-08-cost.npz"
 RTOL = 1e-9
 
 
@@ -273,8 +272,6 @@ def test_exact_max_matches_independent_bottleneck(seed: int) -> None:
 
 
 def test_reference_case_from_peer_project() -> None:
-    if not REFERENCE.exists():
-        pytest.skip("reference data not present in this checkout")
     c = np.load(REFERENCE)["C"].astype(float)
     assert c.shape == (500, 500)
     fast = assign(c, "max", "exact")
