@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -133,7 +134,7 @@ def test_a_worker_ends_once_its_parent_has_gone() -> None:
     assert time.monotonic() - started < 20
 
 
-def test_a_killed_worker_is_one_line_naming_its_trial(tmp_path, full) -> None:
+def test_a_killed_worker_is_one_line_naming_it_with_the_rows_kept(tmp_path, full) -> None:
     out = tmp_path / "r.csv"
     proc = _start(out)
     victim = _workers(proc.pid)[0]
@@ -141,8 +142,18 @@ def test_a_killed_worker_is_one_line_naming_its_trial(tmp_path, full) -> None:
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == cli.EXIT_FAILED, err
     assert err.count("\n") == 1 and "Traceback" not in err and "BrokenProcessPool" not in err
-    assert f"worker process {victim} was killed by SIGKILL while it ran trial " in err
-    assert "of robots=3, spread=150.0, method=greedy" in err
+    # The kill lands inside a trial or, the trials being short, between two: the line
+    # says which. (test_a_method_that_ends_its_worker_process_is_named ends a worker
+    # surely inside a trial, and checks that the line names the trial.)
+    during = re.search(
+        rf"worker process {victim} was killed by SIGKILL while it ran trial (\d+) of "
+        r"robots=3, spread=150\.0, method=greedy",
+        err,
+    )
+    between = f"worker process {victim} was killed by SIGKILL between trials" in err
+    assert during or between, err
+    if during:
+        assert 0 <= int(during.group(1)) < 30
     assert "--resume" in err and str(out) in err
     # The rows finished before it are in the CSV, and the resume finishes the sweep.
     rows = list(csv.DictReader(io.StringIO(out.read_text())))
