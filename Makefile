@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 .PHONY: run test lint docs bench figures dist dist-test clean
 
 # The compiled engine's sources: a change to one rebuilds the extension modules.
-ENGINE := $(shell find polyform_gui -name '*.pyx' -o -name '*.pxd')
+ENGINE := $(shell find polyform_gui -name '*.pyx' -o -name '*.pxd' -o -name '*.h')
 # What building the extension modules needs (pyproject.toml's [build-system]): installed
 # into the venv first, so that the editable install builds them there, without a second
 # download into an isolated build environment.

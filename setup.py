@@ -42,7 +42,7 @@ def _extensions() -> list[Extension]:
         Extension(
             ".".join(p.with_suffix("").parts),
             [str(p)],
-            include_dirs=[np.get_include()],
+            include_dirs=[np.get_include(), str(p.parent)],  # pf_math.h beside the .pyx
             define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
         )
         for p in sources

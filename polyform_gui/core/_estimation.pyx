@@ -15,7 +15,7 @@ order:
 
 - The loops (hits, gates, residuals, the normal equations' sums hit by hit and slot by
   slot, the angle wrap with Python's float modulo) do the operations of the numpy they
-  replaced, in its order, with the C library's sin, cos, atan2, asin, hypot.
+  replaced, in its order, with the engine's sin, cos, atan2, asin, hypot (``pf_math.h``).
 - ``np.einsum`` without ``optimize`` (the priors' three-term products, `update_distances`)
   is numpy's own loop, emulated: two lanes (its SSE2 vectors, no fused multiply-add),
   eight terms at a time, the lanes added at the end (`_einsum_dot`).
@@ -32,25 +32,17 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport (
-    M_PI,
-    asin,
-    atan2,
-    ceil,
-    copysign,
-    cos,
-    fabs,
-    floor,
-    fma,
-    fmod,
-    hypot,
-    isfinite,
-    sin,
-    sqrt,
-)
+from libc.math cimport M_PI, ceil, copysign, fabs, floor, fma, fmod, isfinite, sqrt
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
 
+from polyform_gui.core._pfmath cimport (
+    pf_asin as asin,
+    pf_atan2 as atan2,
+    pf_cos as cos,
+    pf_hypot as hypot,
+    pf_sin as sin,
+)
 from polyform_gui.core._linalg cimport (
     chol_factor,
     chol_inverse,

@@ -3,16 +3,23 @@
 
 `guidance.steer` calls `steer`; the compiled tick (`_tick`) cimports its core `steer_c`
 (declared in ``_guidance.pxd``). The floating-point operations are those of the numpy
-expressions it stands for, in the same order, with the C library's sin, cos, atan2 and
-hypot (the build turns off contraction into fused multiply-adds).
+expressions it stands for, in the same order, with the engine's sin, cos, atan2 and
+hypot (``pf_math.h``; the build turns off contraction into fused multiply-adds).
 """
 
 import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport INFINITY, NAN, atan2, cos, fabs, hypot, sin
+from libc.math cimport INFINITY, NAN, fabs
 from libc.stdint cimport int64_t
+
+from polyform_gui.core._pfmath cimport (
+    pf_atan2 as atan2,
+    pf_cos as cos,
+    pf_hypot as hypot,
+    pf_sin as sin,
+)
 from numpy cimport npy_bool
 
 cnp.import_array()

@@ -5,8 +5,8 @@ beams through the reference robots; and the (point, reference) pairs within a ra
 
 `identification` calls these; the cores (``*_c``, declared in ``_identification.pxd``)
 take C-contiguous buffers. The floating-point operations are those of the numpy
-expressions they stand for, in the same order, with the C library's hypot, atan2, asin,
-sin and sqrt (the build turns off contraction into fused multiply-adds).
+expressions they stand for, in the same order, with the engine's hypot, atan2, asin and
+sin (``pf_math.h``), sqrt (the build turns off contraction into fused multiply-adds).
 """
 
 import numpy as np
@@ -14,11 +14,18 @@ import numpy as np
 cimport cython
 cimport numpy as cnp
 from libc.math cimport (
-    INFINITY, M_PI, NAN, asin, atan2, ceil, copysign, cos, fabs, floor, fmod, hypot, isfinite,
-    rint, sin, sqrt, tanh,
+    INFINITY, M_PI, NAN, ceil, copysign, fabs, floor, fmod, isfinite, rint, sqrt,
 )
 from libc.stdint cimport int64_t
 
+from polyform_gui.core._pfmath cimport (
+    pf_asin as asin,
+    pf_atan2 as atan2,
+    pf_cos as cos,
+    pf_hypot as hypot,
+    pf_sin as sin,
+    pf_tanh as tanh,
+)
 from polyform_gui.core._linalg cimport dot, lstsq
 from polyform_gui.core._segmentation cimport np_mean_c, py_hypot
 
@@ -391,23 +398,11 @@ def refine(p0, w_b, s_b, pm, q, s_s, double radius):
 
 # --------------------------------------------------------------------------- hypotheses
 
-cdef extern from *:
-    """
-    #include <math.h>
-    /* Python's float ** 2.0 (Objects/floatobject.c, float_pow): its special cases, then
-       the C library's pow, which the exponent, hidden from the compiler, keeps from being
-       turned into x * x (pow's last bit can differ from the product's). */
-    static double pf_py_square(double x) {
-        volatile double two = 2.0;
-        if (x != x) return x;
-        if (isinf(x)) return INFINITY;
-        if (x == 0.0) return 0.0;
-        x = fabs(x);
-        if (x == 1.0) return 1.0;
-        return pow(x, two);
-    }
-    """
-    double py_square "pf_py_square"(double x) noexcept nogil
+cdef inline double py_square(double x) noexcept nogil:
+    """x squared, by one correctly rounded product (not the C library's pow, whose
+    last bit differs from the product's in about one square in a thousand, and between
+    glibc's code for CPUs with and without FMA)."""
+    return x * x
 
 
 cdef inline double _np_min(double a, double b) noexcept nogil:
@@ -456,8 +451,8 @@ def evaluate(
     from ``offset[i]``), the placed robots ``known`` (their poses ``known_pose``) and the
     spots. ``(score, quality, pose, residual, weak)``, or None when free space refutes it
     or its score is below 1. The same arithmetic as the numpy it stands for: math.hypot
-    where that had it (`_segmentation.py_hypot`), the C library's elsewhere, a Python
-    float's square by pow."""
+    where that had it (`_segmentation.py_hypot`), the engine's (``pf_math.h``) elsewhere, a square
+    by one product."""
     cdef Py_ssize_t n_k = known.shape[0], n_s = spot_xy.shape[0]
     cdef Py_ssize_t oa = offset[a] + c, oj = offset[j], mj = offset[j + 1] - offset[j]
     cdef Py_ssize_t M = mj - 1 if mj > 0 else 0, R, i, p, q, t, b, n_err, n_probe
@@ -1172,8 +1167,8 @@ def refine_sightings(
 
 def assign_cost(const double[:, ::1] score, const double[:, ::1] qual):
     """`identification._assign`'s cost matrix (nr, ns + nr): minus each feasible (finite)
-    score less a tie-break of at most 1e-3 / (1 + nr) by tanh of its quality (the C
-    library's tanh, as math.tanh), 1e6 where infeasible, and each row's own "not here"
+    score less a tie-break of at most 1e-3 / (1 + nr) by tanh of its quality (the engine's
+    tanh, `libm.ftanh`), 1e6 where infeasible, and each row's own "not here"
     column at 0."""
     cdef Py_ssize_t nr = score.shape[0], ns = score.shape[1], r, c
     cdef double tie = 1e-3 / (1.0 + <double>nr), big = 1e6

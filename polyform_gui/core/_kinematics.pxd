@@ -8,7 +8,9 @@
 
 cimport cython
 from libc.float cimport DBL_EPSILON
-from libc.math cimport M_PI, fmod, sin
+from libc.math cimport M_PI, fmod
+
+from polyform_gui.core._pfmath cimport pf_sin as sin
 from libc.stdint cimport int8_t
 from numpy cimport npy_bool
 

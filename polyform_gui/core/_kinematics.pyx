@@ -6,8 +6,8 @@ with their covariances (`estimation.predict`), and the arrival test on the estim
 The compiled tick (`_tick`) cimports the cores (``*_c``, declared in ``_kinematics.pxd``);
 `simulation` calls the Python functions of the same name without "_c". The floating-point
 operations are those of the numpy expressions they stand for, in the same order, with the
-C library's sin, cos, hypot and sqrt (the build turns off contraction into fused
-multiply-adds). The covariance's 3 x 3 products were ``np.dot``'s, one BLAS ``dgemm``
+engine's sin, cos and hypot (``pf_math.h``) and sqrt (the build turns off contraction
+into fused multiply-adds). The covariance's 3 x 3 products were ``np.dot``'s, one BLAS ``dgemm``
 each: here each entry is the chain of fused multiply-adds OpenBLAS's kernel made of it
 (`_dot3`, `_dot2`), through the C library's ``fma``, exact on every CPU.
 """
@@ -16,8 +16,14 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport M_PI, cos, fabs, fma, hypot, sin, sqrt
+from libc.math cimport M_PI, fabs, fma, sqrt
 from libc.stdint cimport int8_t
+
+from polyform_gui.core._pfmath cimport (
+    pf_cos as cos,
+    pf_hypot as hypot,
+    pf_sin as sin,
+)
 from numpy cimport npy_bool
 
 cnp.import_array()

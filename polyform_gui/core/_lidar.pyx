@@ -5,16 +5,23 @@ discs, and the sensor model's noise, rounding and range window.
 `lidar.true_ranges` and the closed loop's sweep (`simulation._Sensor.sweep`) call these;
 the cores (``*_c``, declared in ``_lidar.pxd``) take C-contiguous buffers and need no
 GIL, for a compiled tick to cimport. The floating-point operations are those of the
-numpy expressions they stand for, in the same order, with the C library's cos, sin,
-atan2, asin and sqrt (the build turns off contraction into fused multiply-adds).
+numpy expressions they stand for, in the same order, with the engine's cos, sin,
+atan2 and asin (``pf_math.h``), sqrt (the build turns off contraction into fused multiply-adds).
 """
 
 import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport INFINITY, NAN, M_PI, asin, atan2, ceil, cos, floor, isfinite, rint, sin, sqrt
+from libc.math cimport INFINITY, NAN, M_PI, ceil, floor, isfinite, rint, sqrt
 from libc.stdint cimport int64_t
+
+from polyform_gui.core._pfmath cimport (
+    pf_asin as asin,
+    pf_atan2 as atan2,
+    pf_cos as cos,
+    pf_sin as sin,
+)
 
 cnp.import_array()
 

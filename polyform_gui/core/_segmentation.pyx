@@ -6,8 +6,8 @@ known-radius circle fit, its RMS, a piece's extent, and step 3 of
 `segmentation` calls these; the cores (``*_c``, declared in ``_segmentation.pxd``) take
 pointers and scratch space and need no GIL. The floating-point operations are those of
 the numpy expressions they stand for, in the same order: the means add up as numpy's
-pairwise sum does, and hypot, cos, sin and sqrt are the C library's (the build turns off contraction into
-fused multiply-adds). The dot products (the fit's, the line's scatter and distances)
+pairwise sum does, and hypot, cos and sin are the engine's (``pf_math.h``; the build
+turns off contraction into fused multiply-adds). The dot products (the fit's, the line's scatter and distances)
 are `_linalg.dot`'s left-to-right sums, not BLAS, whose kernel and so whose last bits
 depend on the CPU.
 """
@@ -16,10 +16,15 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport INFINITY, M_PI, NAN, cos, fabs, hypot, isfinite, sin, sqrt
+from libc.math cimport INFINITY, M_PI, NAN, fabs, isfinite, sqrt
 from libc.stdlib cimport free, malloc
 from libc.stdint cimport int64_t
 
+from polyform_gui.core._pfmath cimport (
+    pf_cos as cos,
+    pf_hypot as hypot,
+    pf_sin as sin,
+)
 from polyform_gui.core._linalg cimport dot
 
 cnp.import_array()

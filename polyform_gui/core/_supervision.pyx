@@ -6,7 +6,7 @@ a scene without obstacles, and the contacts between the true robots.
 `supervision` and `simulation` call the Python functions; the compiled tick (`_tick`)
 cimports their cores (``*_c``, declared in ``_supervision.pxd``). The floating-point
 operations are those of the numpy expressions they stand for, in the same order, with
-the C library's sin, cos and hypot (the build turns off contraction into fused
+the engine's sin, cos and hypot (``pf_math.h``; the build turns off contraction into fused
 multiply-adds).
 """
 
@@ -14,9 +14,15 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport INFINITY, M_PI, NAN, cos, hypot, isfinite, sin, sqrt
+from libc.math cimport INFINITY, M_PI, NAN, isfinite, sqrt
 from libc.stdint cimport int64_t
 from libc.stdlib cimport free, malloc
+
+from polyform_gui.core._pfmath cimport (
+    pf_cos as cos,
+    pf_hypot as hypot,
+    pf_sin as sin,
+)
 from numpy cimport npy_bool
 
 from polyform_gui.core._kinematics cimport np_max0, sinc

@@ -156,7 +156,7 @@ def turn_time(angle: float, turn_rate: float) -> float:
     if a <= guidance.TURN_IN_PLACE or turn_rate <= 0:
         return 0.0
     fast = max(a - 0.5, 0.0) / turn_rate
-    slow = math.log(min(a, 0.5) / guidance.ALIGNED) / (2.0 * turn_rate)
+    slow = libm.flog(min(a, 0.5) / guidance.ALIGNED) / (2.0 * turn_rate)
     return fast + max(slow, 0.0)
 
 
@@ -188,7 +188,7 @@ def slow_down_extra(stop: float) -> float:
     zone, creep = guidance._SLOW_DOWN, guidance._CREEP
     knee = creep * zone
     stop = min(max(stop, 0.0), zone)
-    slowed = zone * math.log(zone / max(knee, stop))  # where v = v_top * d / zone
+    slowed = zone * libm.flog(zone / max(knee, stop))  # where v = v_top * d / zone
     if stop < knee:
         slowed += (knee - stop) / creep  # where v = v_top * creep
     return slowed - (zone - stop)

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import libm
 from .scenario import CommsSpec
 
 #: The second word of the link generator's seed (the first is the scenario's seed).
@@ -135,7 +136,7 @@ class Link:
         rows = np.flatnonzero(both)
         out[rows, :2] = x[rows, :2] + (mean[rows, :2] - m0[rows, :2])
         turn = mean[rows, 2] - m0[rows, 2]
-        out[rows, 2] = np.arctan2(np.sin(x[rows, 2] + turn), np.cos(x[rows, 2] + turn))
+        out[rows, 2] = libm.arctan2(libm.sin(x[rows, 2] + turn), libm.cos(x[rows, 2] + turn))
         grow = np.maximum(np.diagonal(cov[rows] - c0[rows], axis1=1, axis2=2), 0.0)
         new_cov[rows] = p[rows] + grow[:, :, None] * np.eye(3)[None]
         # the sweeps still in flight were taken after this one: the estimates kept of

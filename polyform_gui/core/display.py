@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import libm
 from .obstacles import CircleObstacle, PolygonObstacle, SegmentObstacle
 
 if TYPE_CHECKING:
@@ -288,7 +289,7 @@ def svg_picture(s: Scenario, run: Run | None = None, size: int = 220) -> str:
             )
     for k, (x, y, th) in enumerate(poses):
         colour = leader if k == 0 else followers[(k - 1) % len(followers)]
-        hx, hy = x + r * math.cos(th), y + r * math.sin(th)
+        hx, hy = x + r * libm.fcos(th), y + r * libm.fsin(th)
         parts.append(
             f'<circle cx="{_num(x)}" cy="{_num(y)}" r="{_num(r)}" fill="{colour}" '
             f'fill-opacity="0.85"/>'

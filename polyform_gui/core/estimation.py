@@ -41,7 +41,7 @@ Compiled. The sweep's hits, both corrections and `predict_joint` run in
 `polyform_gui.core._estimation` (no numpy between them; `simulation._Sensor.correct`
 makes one call a sweep). The functions here are its Python face, with the same
 results; the module's docstring says which sums run in which order. The rest (the
-prediction, `_residuals`) takes sin, cos and hypot from the C library
+prediction, `_residuals`) takes sin, cos and hypot from the engine's own
 (`polyform_gui.core.libm`), as the compiled code does.
 """
 
@@ -167,7 +167,7 @@ def predict(
 
 
 def _sinc(x: FloatArray) -> FloatArray:
-    """``np.sinc``, sin(pi x) / (pi x) with eps in place of 0, through the C library's sin."""
+    """``np.sinc``, sin(pi x) / (pi x) with eps in place of 0, through the engine's sin."""
     y = np.pi * np.asarray(x, dtype=np.float64)
     y = np.where(y != 0.0, y, np.finfo(np.float64).eps)
     return np.asarray(libm.sin(y)) / y
@@ -534,4 +534,4 @@ def ellipse(cov_xy: FloatArray, k: float = 1.0) -> tuple[float, float, float]:
     mid, rad = 0.5 * (a + c), math.hypot(0.5 * (a - c), b)
     major = math.sqrt(max(mid + rad, 0.0))
     minor = math.sqrt(max(mid - rad, 0.0))
-    return k * major, k * minor, 0.5 * math.atan2(2.0 * b, a - c)
+    return k * major, k * minor, 0.5 * libm.fatan2(2.0 * b, a - c)

@@ -81,7 +81,7 @@ def auto_radius(n: int, robot_radius: float) -> float:
     """
     if n < 2:
         return MIN_RADIUS
-    return max(MIN_RADIUS, auto_spacing(robot_radius) / (2.0 * math.sin(math.pi / n)))
+    return max(MIN_RADIUS, auto_spacing(robot_radius) / (2.0 * libm.fsin(math.pi / n)))
 
 
 def auto_spacing(robot_radius: float) -> float:
@@ -207,7 +207,7 @@ def local_shape(shape: str, n: int, spacing: float, points: object = None) -> np
         along = spacing * (k // 2 + 1)
         sign = np.where(k % 2 == 0, 1.0, -1.0)
         a = math.radians(WEDGE_HALF_ANGLE)
-        return np.column_stack((-along * math.cos(a), sign * along * math.sin(a)))
+        return np.column_stack((-along * libm.fcos(a), sign * along * libm.fsin(a)))
     if shape == "grid":
         side = math.isqrt(n - 1) + 1 if n > 1 else 1  # ceil(sqrt(n))
         if side % 2 == 1 and side * side - 1 < n:
@@ -281,7 +281,7 @@ def shape_vertices(
         assert radius is not None
         return regular_polygon(n, centre, radius, rotation_deg)
     local = local_shape(shape, n, spacing, points)
-    c, s = math.cos(math.radians(rotation_deg)), math.sin(math.radians(rotation_deg))
+    c, s = libm.fcos(math.radians(rotation_deg)), libm.fsin(math.radians(rotation_deg))
     x, y = local[:, 0], local[:, 1]
     return np.column_stack((centre[0] + c * x - s * y, centre[1] + s * x + c * y))
 
@@ -311,7 +311,7 @@ def polygon_radius(scenario: Scenario) -> float:
     if spec.radius is not None:
         return spec.radius
     if spec.spacing is not None and n >= 2:
-        return spec.spacing / (2.0 * math.sin(math.pi / n))
+        return spec.spacing / (2.0 * libm.fsin(math.pi / n))
     return auto_radius(n, scenario.robot.radius)
 
 
@@ -388,14 +388,14 @@ def formation_goals(scenario: Scenario) -> np.ndarray:
         radius = polygon_radius(scenario)
         what = f"{spec.shape} (radius {radius:g})"
         if n >= 2:
-            side = 2.0 * radius * math.sin(math.pi / n)
+            side = 2.0 * radius * libm.fsin(math.pi / n)
             if side < 4.0 * r - 1e-9:
                 name = "formation.radius" if spec.radius is not None else "formation.spacing"
                 value = spec.radius if spec.radius is not None else spacing
                 raise FormationError(
                     f"{name}: {value:g} puts vertices {side:.3g} apart; "
                     f"{n} followers need at least {4.0 * r:g} (two robot diameters), "
-                    f"so a radius of at least {2.0 * r / math.sin(math.pi / n):.4g}"
+                    f"so a radius of at least {2.0 * r / libm.fsin(math.pi / n):.4g}"
                 )
     else:
         radius = None

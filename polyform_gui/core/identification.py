@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
-from . import _identification
+from . import _identification, libm
 from .geometry import wrap_angle
 from .lidar import Scan
 from .segmentation import (
@@ -305,7 +305,7 @@ class _Context:
         if hit is not None and hit[0] == pose:
             return hit[1]
         v = self.views[i]
-        c, s = math.cos(pose[2]), math.sin(pose[2])
+        c, s = libm.fcos(pose[2]), libm.fsin(pose[2])
         x = pose[0] + c * v.centres[:, 0] - s * v.centres[:, 1]
         y = pose[1] + s * v.centres[:, 0] + c * v.centres[:, 1]
         out = np.column_stack((x, y))
@@ -772,8 +772,8 @@ def _assign(
     """
     ns = score.shape[1]
     feas = np.isfinite(score)
-    # each row's own dummy column is "not here"; the tie-break's tanh is the C library's
-    # (numpy's last bits vary by CPU)
+    # each row's own dummy column is "not here"; the tie-break's tanh is the engine's own
+    # (`libm`: numpy's and the C library's last bits vary by CPU)
     cost = _identification.assign_cost(
         np.ascontiguousarray(score, dtype=np.float64), np.ascontiguousarray(qual, dtype=np.float64)
     )

@@ -11,8 +11,6 @@ differ by ``w L``, so the ``R/L`` factor is correct as written.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -99,7 +97,7 @@ def _sinc(u: float) -> float:
     if abs(u) < 1e-4:
         u2 = u * u
         return 1.0 - u2 / 6.0 + u2 * u2 / 120.0
-    return math.sin(u) / u
+    return libm.fsin(u) / u
 
 
 def integrate(pose: Pose | ArrayLike, v: float, w: float, dt: float) -> Pose:
@@ -115,12 +113,12 @@ def integrate(pose: Pose | ArrayLike, v: float, w: float, dt: float) -> Pose:
     a = w * dt
     mid = theta + 0.5 * a
     chord = v * dt * _sinc(0.5 * a)
-    return (x + chord * math.cos(mid), y + chord * math.sin(mid), float(wrap_angle(theta + a)))
+    return (x + chord * libm.fcos(mid), y + chord * libm.fsin(mid), float(wrap_angle(theta + a)))
 
 
 def _sinc_pi(x: NDArray[np.float64]) -> NDArray[np.float64]:
     """``np.sinc(x)``, sin(pi x) / (pi x) with eps in place of a zero pi x, as numpy
-    computes it, with the C library's sin (`libm`)."""
+    computes it, with the engine's sin (`libm`)."""
     y = np.pi * np.asarray(x, dtype=float)
     y = np.where(y, y, np.finfo(np.float64).eps)
     return np.asarray(libm.sin(y) / y)

@@ -745,12 +745,12 @@ def random_obstacle(
     angle = float(rng.uniform(0.0, 2.0 * math.pi))
     if kind < CIRCLE_SHARE + (1.0 - CIRCLE_SHARE) / 2.0:
         half = float(rng.uniform(*SEGMENT_LENGTH)) / 2.0
-        dx, dy = half * math.cos(angle), half * math.sin(angle)
+        dx, dy = half * libm.fcos(angle), half * libm.fsin(angle)
         return SegmentObstacle((x - dx, y - dy), (x + dx, y + dy))
     sides = int(rng.integers(POLYGON_SIDES[0], POLYGON_SIDES[1] + 1))
     rad = float(rng.uniform(*POLYGON_RADIUS))
     a = angle + 2.0 * math.pi * np.arange(sides) / sides
-    pts = tuple((float(x + rad * math.cos(t)), float(y + rad * math.sin(t))) for t in a)
+    pts = tuple((float(x + rad * libm.fcos(t)), float(y + rad * libm.fsin(t))) for t in a)
     return PolygonObstacle(pts)
 
 

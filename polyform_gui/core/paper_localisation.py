@@ -139,7 +139,7 @@ def _cov(
 ) -> NDArray[np.float64]:
     """The estimate's covariance: along / across the line of sight, and the heading's
     from the two bearings' lateral errors (eq. 11)."""
-    c, s = math.cos(bearing_world), math.sin(bearing_world)
+    c, s = libm.fcos(bearing_world), libm.fsin(bearing_world)
     sr, sl = e_rng / BOUND_SIGMA, e_lat / BOUND_SIGMA
     out = np.zeros((3, 3))
     # rot diag(a, b) rot^T written out: numpy's matmul is BLAS's dgemm, whose last bits
@@ -229,7 +229,7 @@ def relocalise(
             back = _reciprocal(
                 view(k), poses[i], world[c], mean[k, 2], radius, shape, step, noise, floor
             )
-            bearing_world = math.atan2(world[c, 1] - poses[i][1], world[c, 0] - poses[i][0])
+            bearing_world = libm.fatan2(world[c, 1] - poses[i][1], world[c, 0] - poses[i][0])
             if back is None:
                 theta = float(mean[k, 2])  # the scanner is not in k's sweep: its heading stands
                 e_back = math.inf
@@ -244,7 +244,7 @@ def relocalise(
             if not math.isfinite(e_back):
                 new[2, 2] = cov[k, 2, 2]
             if i != 0:  # through a follower: its own pose's uncertainty comes along
-                across = np.array([-math.sin(bearing_world), math.cos(bearing_world)])
+                across = np.array([-libm.fsin(bearing_world), libm.fcos(bearing_world)])
                 new[:2, :2] += cov[i, :2, :2] + cov[i, 2, 2] * dist * dist * np.outer(
                     across, across
                 )
@@ -307,7 +307,7 @@ def radius_from_cluster(
     d = float(ranges[k])
 
     def bound(delta: float) -> float:
-        s = abs(math.sin(delta))
+        s = abs(libm.fsin(delta))
         return d * s / (1.0 - s) if s < 1.0 else math.inf
 
     sides = []
@@ -354,7 +354,7 @@ def _circle_radius(ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> 
     they are in line)."""
     k = [0, ranges.shape[0] // 2, ranges.shape[0] - 1]
     (ax, ay), (bx, by), (cx, cy) = (
-        (ranges[j] * math.cos(angles[j]), ranges[j] * math.sin(angles[j])) for j in k
+        (ranges[j] * libm.fcos(angles[j]), ranges[j] * libm.fsin(angles[j])) for j in k
     )
     den = 2.0 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by))
     if abs(den) < 1e-12:

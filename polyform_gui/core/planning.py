@@ -164,7 +164,7 @@ class Path:
             a = self.direction * s / self.turn_radius
             cx, cy = self.centre
             rx, ry = x0 - cx, y0 - cy
-            ca, sa = math.cos(a), math.sin(a)
+            ca, sa = libm.fcos(a), libm.fsin(a)
             return (cx + ca * rx - sa * ry, cy + sa * rx + ca * ry, float(wrap_angle(th0 + a)))
         if s >= self.length:
             return (self.goal[0], self.goal[1], self.heading_at_end())
@@ -245,7 +245,7 @@ class Path:
             arc = []
             for v in s[on_arc].tolist():
                 a = self.direction * v / self.turn_radius
-                ca, sa = math.cos(a), math.sin(a)
+                ca, sa = libm.fcos(a), libm.fsin(a)
                 arc.append((cx + ca * rx - sa * ry, cy + sa * rx + ca * ry))
             out[on_arc] = arc
         out[at_end] = self.goal
@@ -469,8 +469,8 @@ def _circle_path(start: Pose, goal: Point, rho: float, direction: int) -> Path |
     x, y, th = start
     gx, gy = goal
     # Left centre p + rho (-sin, cos), right centre p + rho (sin, -cos).
-    cx = x - direction * rho * math.sin(th)
-    cy = y + direction * rho * math.cos(th)
+    cx = x - direction * rho * libm.fsin(th)
+    cy = y + direction * rho * libm.fcos(th)
     dx, dy = gx - cx, gy - cy
     dist = math.hypot(dx, dy)
     if dist < rho * (1.0 - _ON_CIRCLE_RTOL):
@@ -479,7 +479,7 @@ def _circle_path(start: Pose, goal: Point, rho: float, direction: int) -> Path |
     # Leaving the circle in the direction of travel, the goal is seen from the centre at
     # the tangent point's angle advanced by atan2(ell, rho) in the turning sense.
     phi_start = th - direction * 0.5 * math.pi
-    phi_tangent = math.atan2(dy, dx) - direction * math.atan2(ell, rho)
+    phi_tangent = libm.fatan2(dy, dx) - direction * libm.fatan2(ell, rho)
     sweep = (direction * (phi_tangent - phi_start)) % TWO_PI
     if sweep > TWO_PI - _SWEEP_EPS:
         sweep = 0.0
@@ -487,7 +487,7 @@ def _circle_path(start: Pose, goal: Point, rho: float, direction: int) -> Path |
     # The tangent point is the start rotated about the centre, so it is on the circle and
     # consistent with pose_at() however the angles above rounded.
     rx, ry = x - cx, y - cy
-    ca, sa = math.cos(arc_angle), math.sin(arc_angle)
+    ca, sa = libm.fcos(arc_angle), libm.fsin(arc_angle)
     tangent = (cx + ca * rx - sa * ry, cy + sa * rx + ca * ry)
     return Path(
         start=start,
@@ -507,7 +507,7 @@ def _turn_then_line(start: Pose, goal: Point, rho: float) -> Path:
     x, y, th = start
     gx, gy = goal
     dist = math.hypot(gx - x, gy - y)
-    turn = 0.0 if dist <= _SAME_POINT else float(wrap_angle(math.atan2(gy - y, gx - x) - th))
+    turn = 0.0 if dist <= _SAME_POINT else float(wrap_angle(libm.fatan2(gy - y, gx - x) - th))
     return Path(
         start=start,
         goal=goal,

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import libm
 from .errors import show
 from .identification import Localization, localize
 from .lidar import NO_RETURN, LidarSpec, Scan, lidar_problem
@@ -1027,7 +1028,7 @@ def arena_poses(
     leader-frame estimates turned and moved with it (nan rows for the followers not
     localised). What a view needs to draw the real sweeps in an arena."""
     x0, y0, t0 = (float(v) for v in leader_pose)
-    c, s = math.cos(t0), math.sin(t0)
+    c, s = libm.fcos(t0), libm.fsin(t0)
     out = np.full((len(rep.followers) + 1, 3), np.nan)
     out[0] = (x0, y0, t0)
     for j, f in enumerate(rep.followers, start=1):

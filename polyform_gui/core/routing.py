@@ -103,7 +103,7 @@ def _shortest_waypoints(
 ) -> list[Point] | None:
     """Dijkstra over a visibility graph: start, goal and points around each obstacle's
     clearance circle (a tangent graph of discs, discretised). None when nothing connects."""
-    ring = _WAYPOINT_FACTOR * clear / math.cos(math.pi / _RING)
+    ring = _WAYPOINT_FACTOR * clear / libm.fcos(math.pi / _RING)
     ang = 2.0 * math.pi * np.arange(_RING) / _RING
     unit = np.stack((libm.cos(ang), libm.sin(ang)), 1)
     around = (obs[:, None, :] + ring * unit[None]).reshape(-1, 2)
@@ -793,8 +793,8 @@ def tangent_graph_path(
         cx, cy, rho = c[ci + 2]
         while i + 1 < len(chain) - 1 and own[chain[i + 1]] == ci:
             v = chain[i + 1]
-            au = math.atan2(xy[u, 1] - cy, xy[u, 0] - cx)
-            av = math.atan2(xy[v, 1] - cy, xy[v, 0] - cx)
+            au = libm.fatan2(xy[u, 1] - cy, xy[u, 0] - cx)
+            av = libm.fatan2(xy[v, 1] - cy, xy[v, 0] - cx)
             ccw = (av - au) % (2.0 * math.pi)
             used = dist[v] - dist[u]
             cw = 2.0 * math.pi - ccw
@@ -843,13 +843,13 @@ def tangent_waypoints(tp: TangentPath, max_turn: float = CORNER_TURN) -> list[Po
             continue
         cx, cy, rho = (float(v) for v in tp.circles[ci])
         ex, ey = tp.points[entry]
-        a0 = math.atan2(ey - cy, ex - cx)
+        a0 = libm.fatan2(ey - cy, ex - cx)
         m = max(1, math.ceil(abs(sweep) / max_turn - 1e-9))
         delta = sweep / m
-        far = rho / math.cos(0.5 * delta)
+        far = rho / libm.fcos(0.5 * delta)
         for k in range(m):
             a = a0 + (k + 0.5) * delta
-            out.append((cx + far * math.cos(a), cy + far * math.sin(a)))
+            out.append((cx + far * libm.fcos(a), cy + far * libm.fsin(a)))
     gx, gy = tp.points[-1]
     out.append((float(gx), float(gy)))
     return out

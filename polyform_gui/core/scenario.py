@@ -1114,7 +1114,7 @@ def random_scenario(
     )
     # Discs of radius sep/2 around the centres do not overlap and lie inside the box
     # grown by sep/2 on every side: their total area cannot exceed the grown box's.
-    if n_robots * math.pi * (sep / 2.0) ** 2 > (hi_x - lo_x + sep) * (hi_y - lo_y + sep):
+    if n_robots * math.pi * (sep / 2.0) * (sep / 2.0) > (hi_x - lo_x + sep) * (hi_y - lo_y + sep):
         raise too_small
     placed: list[tuple[float, float]] = []
     tries = restarts = 0

@@ -63,7 +63,7 @@ class Cluster:
     @property
     def bearing(self) -> float:
         """Centre bearing theta_ij in the scanner's frame (eq. 15)."""
-        return math.atan2(self.centre_local[1], self.centre_local[0])
+        return libm.fatan2(self.centre_local[1], self.centre_local[0])
 
 
 def _sigma(rng: ArrayLike, range_noise: float, range_floor: float) -> NDArray[np.float64]:
@@ -78,7 +78,7 @@ def _shortest_beam_centre(
     hits or a fit that fails (`disc_centre_paper` chooses the beam by eqs. 16-19)."""
     k = int(np.argmin(ranges))
     d = ranges[k] + radius  # eqs. 20-21: along the shortest beam, r beyond the hit
-    return np.array([d * math.cos(angles[k]), d * math.sin(angles[k])])
+    return np.array([d * libm.fcos(angles[k]), d * libm.fsin(angles[k])])
 
 
 def _fit_centre(

@@ -300,7 +300,9 @@ def simulate_steps(
         if e is not None:
             tracked[i + 1] = True
             mean[i + 1] = (e.x, e.y, e.theta)
-            cov[i + 1] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+            cov[i + 1] = np.diag(
+                [_SIGMA0_XY * _SIGMA0_XY, _SIGMA0_XY * _SIGMA0_XY, _SIGMA0_THETA * _SIGMA0_THETA]
+            )
     sense = _Sensor(scenario)
     ranges = np.array([s.ranges for s in scans])
     mean, cov, _ = sense.correct(ranges, mean, cov, tracked, wide=False)
@@ -485,7 +487,9 @@ class _Sensor:
         `estimation.correct_joint`)."""
         if wide:
             cov = cov.copy()
-            cov[tracked] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+            cov[tracked] = np.diag(
+                [_SIGMA0_XY * _SIGMA0_XY, _SIGMA0_XY * _SIGMA0_XY, _SIGMA0_THETA * _SIGMA0_THETA]
+            )
         if self.paper:  # eqs. 16-21 from this sweep alone, no filter (`paper_localisation`)
             if self.r_paper is None:  # eq. 19 from the leader's first sweep, or as known
                 self.r_paper = self.r
@@ -1215,7 +1219,9 @@ class _Execution:
                 continue
             self.tracked[j] = True
             self.mean[j] = (e.x, e.y, e.theta)
-            self.cov[j] = np.diag([_SIGMA0_XY**2, _SIGMA0_XY**2, _SIGMA0_THETA**2])
+            self.cov[j] = np.diag(
+                [_SIGMA0_XY * _SIGMA0_XY, _SIGMA0_XY * _SIGMA0_XY, _SIGMA0_THETA * _SIGMA0_THETA]
+            )
             self.sense.decouple(j)
             rt = _route_around_leader(self.s, tuple(self.mean[j]), self.goal[j], None, self.fixed)
             self.routes[j] = rt
@@ -1421,7 +1427,7 @@ def _unseen_robots(
     pts = []
     for i in np.flatnonzero(known):
         x, y, th = est[i]
-        c, s = math.cos(th), math.sin(th)
+        c, s = libm.fcos(th), libm.fsin(th)
         for cl in located.clusters[i]:
             u, w = cl.centre_local
             pts.append((x + c * u - s * w, y + s * u + c * w))

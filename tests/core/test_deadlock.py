@@ -152,11 +152,11 @@ def _fig10_trial(profile: str, cfg: tuple[tuple[str, object], ...], trial: int) 
             53,
             "half the doubt",
         ),
-        # cluster matching's queue: F1, queued, stands 9 from F4's vertex, F4 goes round F2
+        # cluster matching's queue: the robots queued behind a waiting one go too
         (
             "polyform",
-            (("robots", 7), ("spread", 150.0), ("method", "cluster-matching")),
-            7,
+            (("robots", 6), ("spread", 150.0), ("method", "cluster-matching")),
+            16,
             "the queue gives way",
         ),
     ],

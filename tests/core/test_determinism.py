@@ -1,15 +1,17 @@
 """The same scenario and seed give the same bytes whichever code paths the CPU offers.
 
-Two libraries pick code by the CPU they run on. numpy dispatches sin, cos, arctan2,
-hypot, sums and products to vectorised loops of its own (AVX2 with FMA3, AVX-512),
-and OpenBLAS, behind numpy's and scipy's linear algebra, picks a kernel per CPU family
-(``OPENBLAS_CORETYPE``) and splits large products between threads. Either can change
-the last bits of a result. The engine decides with neither: transcendental functions
-come from the C library through the compiled modules (`core.libm`), and the linear
-algebra is `core._linalg`'s fixed-order loops. So a sweep and a run report written
-with numpy's vector paths switched off (``NPY_DISABLE_CPU_FEATURES``), with another
-OpenBLAS kernel or another thread count, must be the bytes of one written with none
-of these set. A variant whose instructions the CPU lacks is skipped (OpenBLAS would
+Three libraries pick code by the CPU they run on. numpy dispatches sin, cos, arctan2,
+hypot, sums and products to vectorised loops of its own (AVX2 with FMA3, AVX-512);
+OpenBLAS, behind numpy's and scipy's linear algebra, picks a kernel per CPU family
+(``OPENBLAS_CORETYPE``) and splits large products between threads; glibc's sin, cos,
+atan2 and asin take FMA code where the CPU has FMA and AVX2 (``GLIBC_TUNABLES`` can
+hide them). Each can change the last bits of a result. The engine decides with none of
+them: its transcendental functions are its own (``pf_math.h``, through `core.libm` and
+the compiled modules), and the linear algebra is `core._linalg`'s fixed-order loops. So
+a sweep and a run report written with numpy's vector paths switched off
+(``NPY_DISABLE_CPU_FEATURES``), with another OpenBLAS kernel or another thread count,
+or with glibc's FMA code hidden, must be the bytes of one written with none of these
+set. A variant whose instructions the CPU lacks is skipped (OpenBLAS would
 stop at an illegal instruction), so the test runs, with fewer variants, anywhere.
 """
 
@@ -29,8 +31,12 @@ import pytest
 AVX512_OFF = "X86_V4 AVX512_ICL AVX512_SPR"
 AVX2_FMA3_AVX512_OFF = "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"
 
+#: glibc's CPU features hidden from its own dispatch: its FMA and AVX2 code for sin,
+#: cos, atan2 and asin (both spellings of the names, older and newer glibc).
+GLIBC_NO_FMA = "glibc.cpu.hwcaps=-AVX2_Usable,-FMA_Usable,-AVX2,-FMA"
+
 #: The variables this test sets, cleared from the environment of every run.
-_VARS = ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "OPENBLAS_NUM_THREADS")
+_VARS = ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "OPENBLAS_NUM_THREADS", "GLIBC_TUNABLES")
 
 #: (name, environment, the CPU flags it needs on x86-64, as /proc/cpuinfo names them:
 #: SSE3 is "pni")
@@ -42,12 +48,14 @@ VARIANTS: list[tuple[str, dict[str, str], tuple[str, ...]]] = [
     ("openblas-haswell", {"OPENBLAS_CORETYPE": "Haswell"}, ("avx2", "fma")),
     ("openblas-skylakex", {"OPENBLAS_CORETYPE": "SkylakeX"}, ("avx512f", "avx512bw")),
     ("openblas-2-threads", {"OPENBLAS_NUM_THREADS": "2"}, ()),
+    ("glibc-without-fma-avx2", {"GLIBC_TUNABLES": GLIBC_NO_FMA}, ()),
     (
         "all-off-prescott-2-threads",
         {
             "NPY_DISABLE_CPU_FEATURES": AVX2_FMA3_AVX512_OFF,
             "OPENBLAS_CORETYPE": "Prescott",
             "OPENBLAS_NUM_THREADS": "2",
+            "GLIBC_TUNABLES": GLIBC_NO_FMA,
         },
         ("pni",),
     ),
@@ -73,6 +81,8 @@ def _runnable(needs: tuple[str, ...], env: dict[str, str]) -> str | None:
     x86 = platform.machine().lower() in ("x86_64", "amd64")
     if not x86 and ("OPENBLAS_CORETYPE" in env or "NPY_DISABLE_CPU_FEATURES" in env):
         return "x86-64 kernels and features"
+    if "GLIBC_TUNABLES" in env and platform.libc_ver()[0] != "glibc":
+        return "glibc's tunables"
     if needs:
         missing = [f for f in needs if f not in _cpu_flags()]
         if missing:

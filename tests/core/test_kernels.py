@@ -33,6 +33,7 @@ from polyform_gui.core import (
     estimation,
     guidance,
     identification,
+    libm,
     lidar,
     segmentation,
     supervision,
@@ -459,8 +460,8 @@ def test_disc_test_equals_numpy(seed: int, estimator: str) -> None:
         a_all = spec.angles
         fin = np.isfinite(r_all)
         pts_all = np.zeros((r_all.shape[0], 2))
-        pts_all[fin, 0] = r_all[fin] * np.cos(a_all[fin])
-        pts_all[fin, 1] = r_all[fin] * np.sin(a_all[fin])
+        pts_all[fin, 0] = r_all[fin] * libm.cos(a_all[fin])
+        pts_all[fin, 1] = r_all[fin] * libm.sin(a_all[fin])
         sig = np.where(fin, 0.01 * np.where(fin, r_all, 0.0) + 0.5, np.inf)
         fi = np.flatnonzero(fin)
         if fi.size == 0:
