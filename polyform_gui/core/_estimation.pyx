@@ -37,6 +37,7 @@ from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
 
 from polyform_gui.core._pfmath cimport (
+    pf_sincos as sincos,
     pf_asin as asin,
     pf_atan2 as atan2,
     pf_cos as cos,
@@ -249,8 +250,7 @@ cdef inline bint _gated_hit_c(double rho, Py_ssize_t beam, double step, double* 
     cdef double ang, wx, wy
     if not have[beam]:
         ang = beam * step
-        beam_dir[2 * beam] = cos(ang)
-        beam_dir[2 * beam + 1] = sin(ang)
+        sincos(ang, &beam_dir[2 * beam + 1], &beam_dir[2 * beam])
         have[beam] = True
     qx[0] = rho * beam_dir[2 * beam]
     qy[0] = rho * beam_dir[2 * beam + 1]
@@ -322,8 +322,7 @@ cdef tuple sightings_c(const double[:, ::1] ranges, const i64[::1] kk,
         b = bb[t]
         row = kk[t]
         th = mean[a, 2]
-        c = cos(th)
-        s = sin(th)
+        sincos(th, &s, &c)
         for u in range(cnt[t]):
             beam = _imod(lo[t] + u, nb)
             rho = ranges[row, beam]
@@ -352,8 +351,7 @@ cdef tuple sightings_c(const double[:, ::1] ranges, const i64[::1] kk,
         b = bb[t]
         row = kk[t]
         th = mean[a, 2]
-        c = cos(th)
-        s = sin(th)
+        sincos(th, &s, &c)
         for u in range(cnt[t]):
             beam = _imod(lo[t] + u, nb)
             rho = ranges[row, beam]
@@ -553,8 +551,7 @@ cdef int _gn_sums(double* H, Py_ssize_t size, int layout, double* g,
     if cs == NULL:
         return -1
     for i in range(n):
-        cs[2 * i] = cos(x[i, 2])
-        cs[2 * i + 1] = sin(x[i, 2])
+        sincos(x[i, 2], &cs[2 * i + 1], &cs[2 * i])
     for h in range(a.shape[0]):
         ia = a[h]
         ib = b[h]
@@ -634,6 +631,17 @@ cdef int _gn_sums(double* H, Py_ssize_t size, int layout, double* g,
                 continue
             rs = size if layout == _DENSE else 1
             cstr = 1 if layout == _DENSE else size
+            if na == 5:  # both robots free (the common case): the loop below, unrolled
+                for r in range(5):
+                    g[cols[r]] += vals[r] * we
+                    wr = w * vals[r]
+                    base = cols[r] * rs
+                    H[base + cols[0] * cstr] += wr * vals[0]
+                    H[base + cols[1] * cstr] += wr * vals[1]
+                    H[base + cols[2] * cstr] += wr * vals[2]
+                    H[base + cols[3] * cstr] += wr * vals[3]
+                    H[base + cols[4] * cstr] += wr * vals[4]
+                continue
             for r in range(na):
                 g[cols[r]] += vals[r] * we
                 wr = w * vals[r]

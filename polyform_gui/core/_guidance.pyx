@@ -15,6 +15,7 @@ from libc.math cimport INFINITY, NAN, fabs
 from libc.stdint cimport int64_t
 
 from polyform_gui.core._pfmath cimport (
+    pf_sincos as sincos,
     pf_atan2 as atan2,
     pf_cos as cos,
     pf_hypot as hypot,
@@ -115,8 +116,7 @@ cdef void steer_c(
             ty = xy[j, idx, 1]
         dx = tx - px
         dy = ty - py
-        c = cos(pth)
-        sn = sin(pth)
+        sincos(pth, &sn, &c)
         xl = c * dx + sn * dy
         yl = -sn * dx + c * dy
         l2 = _max(xl * xl + yl * yl, 1e-12)

@@ -20,6 +20,7 @@ from libc.math cimport M_PI, fabs, fma, sqrt
 from libc.stdint cimport int8_t
 
 from polyform_gui.core._pfmath cimport (
+    pf_sincos as sincos,
     pf_cos as cos,
     pf_hypot as hypot,
     pf_sin as sin,
@@ -86,8 +87,9 @@ cdef void move_and_predict_c(
         a = dth * 1.0
         mid = th0 + 0.5 * a
         chord = ds * 1.0 * sinc(0.5 * a / M_PI)
-        x1 = x0 + chord * cos(mid)
-        y1 = y0 + chord * sin(mid)
+        sincos(mid, &s, &c)
+        x1 = x0 + chord * c
+        y1 = y0 + chord * s
         true[i, 0] = x1
         true[i, 1] = y1
         true[i, 2] = wrap(th0 + a)
@@ -102,14 +104,14 @@ cdef void move_and_predict_c(
         a = dth * 1.0
         mid = mth + 0.5 * a
         chord = ds * 1.0 * sinc(0.5 * a / M_PI)
-        mean[i, 0] = mx + chord * cos(mid)
-        mean[i, 1] = my + chord * sin(mid)
+        sincos(mid, &s, &c)
+        mean[i, 0] = mx + chord * c
+        mean[i, 1] = my + chord * s
         mean[i, 2] = wrap(mth + a)
         hd = 0.5 * dth
         mid = mth + hd
         chord = ds * sinc(hd / M_PI)
-        c = cos(mid)
-        s = sin(mid)
+        sincos(mid, &s, &c)
         for p in range(9):
             F[p] = 0.0
         F[0] = F[4] = F[8] = 1.0

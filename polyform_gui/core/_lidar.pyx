@@ -17,6 +17,7 @@ from libc.math cimport INFINITY, NAN, M_PI, ceil, floor, isfinite, rint, sqrt
 from libc.stdint cimport int64_t
 
 from polyform_gui.core._pfmath cimport (
+    pf_sincos as sincos,
     pf_asin as asin,
     pf_atan2 as atan2,
     pf_cos as cos,
@@ -48,8 +49,7 @@ cdef void box_row_c(
     cdef bint inside = ox >= 0.0 and ox <= w and oy >= 0.0 and oy <= h
     for k in range(nb):
         a = th + local[k]
-        ux = cos(a)
-        uy = sin(a)
+        sincos(a, &uy, &ux)
         cos_a[k] = ux
         sin_a[k] = uy
         if not inside:

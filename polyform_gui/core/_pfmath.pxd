@@ -4,6 +4,7 @@
 cdef extern from "pf_math.h" nogil:
     double pf_sin(double x)
     double pf_cos(double x)
+    void pf_sincos(double x, double* s, double* c)  # pf_sin's and pf_cos's bits
     double pf_tan(double x)
     double pf_asin(double x)
     double pf_acos(double x)

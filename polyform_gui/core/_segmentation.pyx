@@ -21,6 +21,7 @@ from libc.stdlib cimport free, malloc
 from libc.stdint cimport int64_t
 
 from polyform_gui.core._pfmath cimport (
+    pf_sincos as sincos,
     pf_cos as cos,
     pf_hypot as hypot,
     pf_sin as sin,
@@ -704,7 +705,7 @@ cdef Py_ssize_t segment_c(
     ``resid`` of its hits from that circle. Each output holds n at most."""
     cdef Py_ssize_t nf = 0, i, k, first, b, cnt, p, lo, hi
     cdef int64_t gap, nx
-    cdef double dr, jump, arc, best, rms, res, mn
+    cdef double dr, jump, arc, best, rms, res, mn, sn, cs
     cdef double step_arc = 2.0 * M_PI / <double>n
     cdef double f[2]
     cdef unsigned char* brk
@@ -715,8 +716,9 @@ cdef Py_ssize_t segment_c(
     cdef int64_t c
     for i in range(n):
         if isfinite(r[i]):
-            pts[2 * i] = r[i] * cos(a[i])
-            pts[2 * i + 1] = r[i] * sin(a[i])
+            sincos(a[i], &sn, &cs)
+            pts[2 * i] = r[i] * cs
+            pts[2 * i + 1] = r[i] * sn
             sig[i] = range_noise * r[i] + range_floor
             nf += 1
         else:

@@ -19,6 +19,7 @@ from libc.stdint cimport int64_t
 from libc.stdlib cimport free, malloc
 
 from polyform_gui.core._pfmath cimport (
+    pf_sincos as sincos,
     pf_cos as cos,
     pf_hypot as hypot,
     pf_sin as sin,
@@ -36,14 +37,15 @@ cdef void predict_positions_c(
     const double[::1] taus, double[:, :, ::1] out,
 ) noexcept nogil:
     cdef Py_ssize_t i, t, n = pose.shape[0], m = taus.shape[0]
-    cdef double a, mid, chord
+    cdef double a, mid, chord, sn, cs
     for i in range(n):
         for t in range(m):
             a = w[i] * taus[t]
             mid = pose[i, 2] + 0.5 * a
             chord = v[i] * taus[t] * sinc(0.5 * a / M_PI)
-            out[i, t, 0] = pose[i, 0] + chord * cos(mid)
-            out[i, t, 1] = pose[i, 1] + chord * sin(mid)
+            sincos(mid, &sn, &cs)
+            out[i, t, 0] = pose[i, 0] + chord * cs
+            out[i, t, 1] = pose[i, 1] + chord * sn
 
 
 def predict_positions(
@@ -299,7 +301,7 @@ cdef void supervise_c(
 ) noexcept nogil:
     cdef Py_ssize_t n1 = mean.shape[0], u = unseen.shape[0], ns = taus.shape[0]
     cdef Py_ssize_t n = n1 + u, i, c, t, last
-    cdef double px, py, pth, a, mid, chord, c00, c01, c11, tr, det, major
+    cdef double px, py, pth, a, mid, chord, sn, cs, c00, c01, c11, tr, det, major
     for i in range(n1):
         for c in range(3):
             here[i, c] = mean[i, c] if (tracked[i] or i == 0) else NAN
@@ -317,8 +319,9 @@ cdef void supervise_c(
                 a = w[i] * taus[t]
                 mid = pth + 0.5 * a
                 chord = v[i] * taus[t] * sinc(0.5 * a / M_PI)
-                future[i, t, 0] = px + chord * cos(mid)
-                future[i, t, 1] = py + chord * sin(mid)
+                sincos(mid, &sn, &cs)
+                future[i, t, 0] = px + chord * cs
+                future[i, t, 1] = py + chord * sn
         else:
             for t in range(ns):
                 future[i, t, 0] = here[i, 0]

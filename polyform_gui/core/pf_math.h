@@ -147,6 +147,27 @@ static inline double pf_cos(double x)
     }
 }
 
+/* sin(x) and cos(x) from one reduction: the bits of pf_sin(x) and pf_cos(x). */
+static inline void pf_sincos(double x, double *sn, double *cs)
+{
+    double y0, y1, ks, kc;
+    int n;
+    if (fabs(x) < 7.450580596923828e-09) {
+        *sn = x;
+        *cs = 1.0;
+        return;
+    }
+    n = pf__reduce(x, &y0, &y1);
+    ks = pf__ksin(y0, y1);
+    kc = pf__kcos(y0, y1);
+    switch (n & 3) {
+    case 0: *sn = ks; *cs = kc; break;
+    case 1: *sn = kc; *cs = -ks; break;
+    case 2: *sn = -ks; *cs = -kc; break;
+    default: *sn = -kc; *cs = ks; break;
+    }
+}
+
 static inline double pf_tan(double x)
 {
     double y0, y1;

@@ -12,6 +12,7 @@ headings ``theta`` in radians anticlockwise from +x, fields ending in ``_deg`` i
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -511,10 +512,17 @@ def _check_points(s: Scenario, robots: bool) -> None:
 _NUMBER_TYPES = {float: "a number", int: "a whole number", str: "a string"}
 
 
+@functools.cache
+def _hints(cls: type) -> dict[str, Any]:
+    """The resolved type hints of a scenario dataclass (resolving them costs more than
+    checking a whole scenario)."""
+    return typing.get_type_hints(cls)
+
+
 def _check_types(obj: Any, path: str) -> None:
     """Exact types, finite numbers (a scenario built in code gets the file's checks)."""
     if is_dataclass(obj):
-        hints = typing.get_type_hints(type(obj))
+        hints = _hints(type(obj))
         for f in fields(obj):
             sub = f"{path}.{f.name}" if path else f.name
             value = getattr(obj, f.name)
