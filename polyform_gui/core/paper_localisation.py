@@ -26,6 +26,15 @@ reaches the centre; or ``"centre"``, as the paper defines it ("the distance betw
 RP LIDAR of the first robot and the centre of the second robot", that range plus r),
 which puts every centre r beyond where it is.
 
+A disc nearer than ``lidar.min_range`` + r shows in a sweep as two arcs with no return
+between them: its near face is inside the sensor's minimum range, so the beams toward
+its middle return nothing. Eqs. 16-21 would take each arc for a disc (two centres about
+r to either side of the one disc, neither of them the robot); the two are taken for
+one disc instead (`join_near`), its bearing halfway between the arcs (the disc is
+symmetric about it) and its distance the one that puts the arcs' innermost hits on its
+face (eq. 19: a beam at angle delta from the centre line meets the disc where the line's
+distance from the centre is r).
+
 The covariance handed on is the estimate's own (`_identification.view_arrays`'
 bounds on the paper estimator's error along and across the line of sight, taken as
 uniform within them), not a filter's: nothing is fused across sweeps.
@@ -35,7 +44,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,6 +66,15 @@ GATE_RADII = 1.5
 BOUND_SIGMA = math.sqrt(3.0)
 
 
+@dataclass(frozen=True, eq=False)
+class NearCluster(Cluster):
+    """Two arcs of one disc nearer than the minimum range + r (`join_near`): the hits of
+    both, in beam order; ``inner`` the positions (in ``ranges``) of the two innermost hits,
+    beside the beams that returned nothing."""
+
+    inner: tuple[int, int] = (0, 0)
+
+
 def _clusters(
     ranges: NDArray[np.float64],
     angles: NDArray[np.float64],
@@ -64,12 +82,103 @@ def _clusters(
     noise: float,
     floor: float,
     dropout: float,
+    min_range: float = 0.0,
 ) -> list[Cluster]:
     none = np.full(ranges.shape[0], -1, dtype=np.int64)
     scan = Scan(angles, ranges, none, (math.nan, math.nan, math.nan))
-    return segment_scan(
+    cl = segment_scan(
         scan, radius, "paper", range_noise=noise, range_floor=max(floor, 1e-9), dropout=dropout
     )
+    return join_near(cl, ranges, angles, radius, min_range)
+
+
+def near_centre(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    inner: tuple[int, int],
+    radius: float,
+    turn: float = 0.0,
+) -> tuple[float, float]:
+    """The centre, in the scanner's frame, of a disc of ``radius`` seen as two arcs
+    (hits ``ranges`` at ``angles``, in beam order, the first arc's innermost hit at
+    position ``inner[0]`` and the second's at ``inner[1]``): on the bisector of the two
+    outer edges (the disc is symmetric about its centre line), at the distance D that
+    puts the two innermost hits on the disc's face. A hit at range rho, delta off the
+    centre line, lies on the face when D = rho cos(delta) + sqrt(r^2 - rho^2 sin^2(delta))
+    (eq. 19's distance of the beam from the centre, r); D is the mean of the two.
+    ``turn``: the bisector turned by that much (for the error bounds)."""
+    a0, a1 = float(angles[0]), float(angles[-1])
+    span = float(wrap_angle(a1 - a0)) % (2.0 * math.pi)
+    mid = a0 + 0.5 * span + turn
+    dist = 0.0
+    for j in inner:
+        rho = float(ranges[j])
+        delta = float(wrap_angle(float(angles[j]) - mid))
+        lat = rho * math.sin(delta)
+        dist += rho * math.cos(delta) + math.sqrt(max(radius * radius - lat * lat, 0.0))
+    dist *= 0.5
+    return (dist * math.cos(mid), dist * math.sin(mid))
+
+
+def join_near(
+    cl: list[Cluster],
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    radius: float,
+    min_range: float,
+) -> list[Cluster]:
+    """Clusters with the two arcs of each disc nearer than ``min_range`` + r joined
+    (`NearCluster`). Two clusters are such arcs when only beams with no return lie
+    between them (in beam order, the sweep wrapping), the hits beside that gap are
+    within r of the minimum range (where the face dips inside it), and the disc their
+    joined span implies (its outer edges half a step beyond the outer hits, where the
+    beams graze it) stands nearer than ``min_range`` + r."""
+    nb = ranges.shape[0]
+    if nb < 3 or min_range <= 0.0 or len(cl) < 2:
+        return cl
+    step = 2.0 * math.pi / nb
+    ok = np.isfinite(ranges)
+    by_start = sorted(range(len(cl)), key=lambda i: int(cl[i].beam_indices[0]))
+    used: set[int] = set()
+    joined: dict[int, Cluster] = {}
+    m = len(by_start)
+    for p in range(m):
+        i, j = by_start[p], by_start[(p + 1) % m]
+        if i == j or i in used or j in used:
+            continue
+        a, b = cl[i], cl[j]
+        last, first = int(a.beam_indices[-1]), int(b.beam_indices[0])
+        gap = (first - last - 1) % nb
+        if gap < 1 or gap > nb // 2:
+            continue
+        if any(ok[(last + 1 + g) % nb] for g in range(gap)):
+            continue
+        if not (a.ranges[-1] < min_range + radius and b.ranges[0] < min_range + radius):
+            continue
+        width = (int(b.beam_indices[-1]) - int(a.beam_indices[0])) % nb + 1
+        half = 0.5 * width * step  # the edges half a step beyond the outer hits
+        if not 0.0 < half < 0.5 * math.pi:
+            continue
+        if radius / math.sin(half) >= min_range + radius:
+            continue
+        rr = np.concatenate((a.ranges, b.ranges))
+        aa = np.concatenate((a.angles, b.angles))
+        inner = (a.ranges.shape[0] - 1, a.ranges.shape[0])
+        centre = near_centre(rr, aa, inner, radius)
+        joined[i] = NearCluster(
+            beam_indices=np.concatenate((a.beam_indices, b.beam_indices)),
+            ranges=rr,
+            angles=aa,
+            centre_local=centre,
+            residual=max(a.residual, b.residual),
+            n_hits=a.n_hits + b.n_hits,
+            partial=False,
+            inner=inner,
+        )
+        used.update((i, j))
+    if not joined:
+        return cl
+    return [joined.get(i, c) for i, c in enumerate(cl) if i in joined or i not in used]
 
 
 def _recentred(c: Cluster, radius: float, shape: float) -> Cluster:
@@ -77,6 +186,8 @@ def _recentred(c: Cluster, radius: float, shape: float) -> Cluster:
     with ``radius``, the leader's estimate of it."""
     if radius == shape:
         return c
+    if isinstance(c, NearCluster):
+        return replace(c, centre_local=near_centre(c.ranges, c.angles, c.inner, radius))
     centre = paper_centre(c.ranges, c.angles, radius)
     return replace(c, centre_local=(float(centre[0]), float(centre[1])))
 
@@ -103,13 +214,25 @@ def _to_world(pose: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[
 def _bounds(
     cl: Sequence[Cluster], radius: float, step: float, noise: float, floor: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Bounds on each paper centre's error along and across its line of sight."""
+    """Bounds on each paper centre's error along and across its line of sight; a
+    `NearCluster`'s from its bisector (off by up to half a step) and from how far its
+    distance moves when the bisector does."""
     cen = np.ascontiguousarray(_local(cl))
     n_hits = np.array([c.n_hits for c in cl], dtype=np.int64)
     partial = np.array([c.partial for c in cl], dtype=np.uint8)
     _, _, e_rng, e_lat, _ = _identification.view_arrays(
         cen, n_hits, partial, float(radius), float(step), True, float(noise), float(floor)
     )
+    for i, c in enumerate(cl):
+        if isinstance(c, NearCluster):
+            dist = math.hypot(*c.centre_local)
+            sig = noise * float(np.max(c.ranges)) + floor
+            turned = [
+                math.hypot(*near_centre(c.ranges, c.angles, c.inner, radius, h))
+                for h in (-0.5 * step, 0.5 * step)
+            ]
+            e_rng[i] = max(abs(t - dist) for t in turned) + 3.0 * sig
+            e_lat[i] = 0.5 * step * dist + 5.0 * sig
     return e_rng, e_lat
 
 
@@ -170,6 +293,7 @@ def relocalise(
     dropout: float = 0.0,
     shape_radius: float | None = None,
     d: str = "range",
+    min_range: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
     """One sweep's estimates of the tracked followers by eqs. 9-21 alone.
 
@@ -180,7 +304,9 @@ def relocalise(
     followers this sweep placed. ``radius`` is the one eqs. 20-21 add (known, or the
     leader's estimate, `estimate_radius`); ``shape_radius`` (default ``radius``) the one
     that tells a robot's returns from a wall's (`segmentation.segment_scan`). ``d``:
-    how eqs. 20-21's d is read (`D_READINGS`).
+    how eqs. 20-21's d is read (`D_READINGS`). ``min_range``: the sensor's
+    (``lidar.min_range``), below which a disc's face returns nothing (`join_near`; 0:
+    no disc is taken for that near).
     """
     if matrix not in MATRICES:
         raise ValueError(f"localization.matrix = {matrix!r}: must be one of {MATRICES}")
@@ -201,7 +327,7 @@ def relocalise(
 
     def view(i: int) -> list[Cluster]:
         if i not in views:
-            views[i] = _clusters(ranges[i], angles, shape, noise, floor, dropout)
+            views[i] = _clusters(ranges[i], angles, shape, noise, floor, dropout, min_range)
             if d == "centre":
                 views[i] = [_printed_d(c, radius) for c in views[i]]
         return views[i]

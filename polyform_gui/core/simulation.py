@@ -350,7 +350,7 @@ def simulate_steps(
         scenario, sense, rng, true0, mean, cov, tracked, goal_xy, paths, sequential, speed
     )
     if ex.closed:
-        ex.unseen = _unseen_robots(located, est0, tracked, r)
+        ex.unseen = _unseen_robots(located, est0, tracked, r, sense.near(ranges))
     if scenario.formation.rotation == "best":
         why = f"rotation {turned:g} deg, the cheapest of {ROTATION_STEPS} for {method}"
         ex.events.append(Event(0.0, "formation", 0, None, why))
@@ -457,6 +457,13 @@ class _Sensor:
         true_r, _ = true_ranges(poses, self.r, spec, self.arena, obstacles=self.field)
         return measure(true_r, spec, rng)
 
+    def near(self, ranges: np.ndarray) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """`_unseen_robots`' ``near`` for a sweep's ``ranges``: the paper's estimator
+        takes a disc seen as two arcs inside the minimum range for one
+        (`paper_localisation.join_near`); None for the fit, whose circle fits each arc
+        onto the one disc."""
+        return (ranges, self.local, self.spec.min_range) if self.paper else None
+
     def hits(
         self, ranges: np.ndarray, mean: np.ndarray, cov: np.ndarray, tracked: np.ndarray
     ) -> Hits:
@@ -497,6 +504,7 @@ class _Sensor:
                 ranges, mean, cov, tracked, self.local, self.r_paper, step=self.step,
                 noise=self.noise, floor=self.floor, matrix=self.s.localization.matrix,
                 dropout=self.spec.dropout, shape_radius=self.r, d=self.s.localization.d,
+                min_range=self.spec.min_range,
             )  # fmt: skip
         blocks = not self.cooperative or int(tracked.sum()) > estimation.JOINT_UP_TO
         if blocks:
@@ -936,14 +944,15 @@ class _Execution:
         obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
         obs = obs[np.isfinite(obs).all(axis=1)]
         if len(obs) and turn == 0.0:
-            # Inside someone's clearance (robots stop at about that distance): back off
-            # straight away from the nearest one first, or every way round starts by
-            # grazing it.
+            # Inside the room the route keeps from someone (robots stop at about the
+            # clearance): back off straight away from the nearest one first, or every
+            # way round starts by grazing it (or, from deeper inside a deadlock's wider
+            # room, by closing in on it).
             d = libm.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
             j = int(np.argmin(d))
-            if 0.0 < d[j] < clear + 1.0:
+            if 0.0 < d[j] < clear + room:
                 away = (np.array(start[:2]) - obs[j]) / d[j]
-                esc = np.array(start[:2]) + (clear + 2.0 - d[j]) * away
+                esc = np.array(start[:2]) + (clear + (room + 1.0) - d[j]) * away
                 w, h = s.arena.width, s.arena.height
                 free = self.field.empty or self.field.clearance(esc)[0] > r + s.motion.safety_margin
                 if r < esc[0] < w - r and r < esc[1] < h - r and free:
@@ -995,7 +1004,11 @@ class _Execution:
         sequential method's queue gives way (every queued follower that wants to move
         goes); the robots of the deadlock are kept apart by half the doubt they were and
         routed round the others again, room for their doubts included
-        (`DOUBT_RELAXATIONS` times). False: none is left, the run fails."""
+        (`DOUBT_RELAXATIONS` times). False: none is left, the run fails. Whichever it
+        is, a follower the leader has lost (or never found) is looked for again at the
+        next sweep (`_search`): it stopped where it was lost, and may be in the way."""
+        if self.closed and not self.tracked[1:].all():
+            self.search_at = min(self.search_at, t)
         if self._reroute_deadlocked(t, active):
             return True
         if self.queue:
@@ -1228,7 +1241,9 @@ class _Execution:
         # which its estimate may not say (`_forget_inconsistent`)
         known = self.tracked.copy()
         known[0] = True
-        self.unseen = _unseen_robots(located, self.mean, known, self.s.robot.radius)
+        self.unseen = _unseen_robots(
+            located, self.mean, known, self.s.robot.radius, self.sense.near(ranges)
+        )
 
     def _forget_inconsistent(
         self,
@@ -1408,23 +1423,39 @@ def execute(
 
 
 def _unseen_robots(
-    located: loc.Localization, est: np.ndarray, tracked: np.ndarray, radius: float
+    located: loc.Localization,
+    est: np.ndarray,
+    tracked: np.ndarray,
+    radius: float,
+    near: tuple[np.ndarray, np.ndarray, float] | None = None,
 ) -> np.ndarray:
     """(k, 2): robots a sweep saw (clusters of the leader's and the localised followers'
     scans, carried into the arena with their estimates) that are none of the robots the
     leader knows; one point per robot (points within r of each other merge). Followers
-    not localised stand still until found, so supervision keeps clear of them there."""
+    not localised stand still until found, so supervision keeps clear of them there.
+    ``near`` (the paper's estimator: the sweep's ranges, the beams' angles and the
+    minimum range): a disc a scanner saw as two arcs, its face inside the minimum
+    range, is one robot where `paper_localisation` puts it, not two beside it; and of
+    points that merge, one from a disc seen whole is kept before one from a disc partly
+    hidden (whose centre eqs. 16-21 put up to r to one side)."""
     known = tracked.copy()
     known[0] = True
     if known.all():
         return np.zeros((0, 2))
     pts = []
+    hidden = []
     for i in np.flatnonzero(known):
         x, y, th = est[i]
         c, s = math.cos(th), math.sin(th)
-        for cl in located.clusters[i]:
+        seen = list(located.clusters[i])
+        if near is not None:
+            seen = paper_localisation.join_near(seen, near[0][i], near[1], radius, near[2])
+        for cl in seen:
             u, w = cl.centre_local
-            pts.append((x + c * u - s * w, y + s * u + c * w))
+            (hidden if near is not None and cl.partial else pts).append(
+                (x + c * u - s * w, y + s * u + c * w)
+            )
+    pts += hidden
     kept: list[tuple[float, float]] = []
     ref = est[known, :2]
     for p in pts:
