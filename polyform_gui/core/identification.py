@@ -47,6 +47,7 @@ from scipy.optimize import linear_sum_assignment
 from . import _identification
 from .geometry import wrap_angle
 from .lidar import Scan
+from .paper_localisation import join_near
 from .segmentation import (
     ESTIMATORS,
     RANGE_FLOOR,
@@ -185,6 +186,7 @@ def localize(
     anchors: dict[int, tuple[float, float, float]] | None = None,
     clutter: bool = False,
     dropout: float = 0.0,
+    min_range: float = 0.0,
 ) -> Localization:
     """Estimate every follower's pose from all robots' sweeps (Step 1, eqs. 9-21).
 
@@ -196,6 +198,8 @@ def localize(
     things besides robots (obstacles), so a follower's cluster that lands where another
     placed robot also saw something is explained by it (`_unexplained`). ``dropout``:
     the share of returns the sensor drops (``lidar.dropout``), for `segment_scan`.
+    ``min_range`` (the paper's estimator): the sensor's minimum range; a disc that near
+    shows as two arcs, taken for one disc (`paper_localisation.join_near`).
     """
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator = {estimator!r}: must be one of {ESTIMATORS}")
@@ -216,6 +220,13 @@ def localize(
         )
         for s in scans
     )
+    if estimator == "paper" and min_range > 0.0:
+        clusters = tuple(
+            tuple(
+                join_near(list(cl), np.asarray(s.ranges), np.asarray(s.angles), radius, min_range)
+            )
+            for s, cl in zip(scans, clusters, strict=True)
+        )
     views = [
         _view(s, cl, radius, estimator, range_noise, range_floor)
         for s, cl in zip(scans, clusters, strict=True)

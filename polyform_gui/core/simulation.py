@@ -291,6 +291,7 @@ def simulate_steps(
         range_noise=scenario.lidar.noise_frac,
         clutter=bool(scenario.obstacles),
         dropout=scenario.lidar.dropout,
+        min_range=scenario.lidar.min_range,
     )
     tracked = np.zeros(n + 1, dtype=bool)
     mean = np.full((n + 1, 3), np.nan)
@@ -1222,6 +1223,7 @@ class _Execution:
         located = loc.localize(
             scans, self.s.robot.radius, self.s.estimator, range_noise=spec.noise_frac,
             anchors=anchors, clutter=bool(self.s.obstacles), dropout=spec.dropout,
+            min_range=spec.min_range,
         )  # fmt: skip
         for j, e in enumerate(located.estimates, start=1):
             if e is None or self.tracked[j]:
