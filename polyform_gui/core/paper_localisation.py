@@ -19,6 +19,10 @@ theta_j = theta_0 + alpha_0j - alpha_j0 + pi.
   others (L_ij, theta_ij) sent to the leader: a follower the leader does not see is
   placed through a follower placed in this sweep that sees it (eqs. 12-13 from that
   follower's pose), and its heading from their reciprocal bearings.
+  A follower placed from a disc partly hidden behind another (whose centre eqs. 16-21
+  put up to r to one side) is placed again from a follower that sees it whole, where
+  that placement, the follower's own uncertainty included, is the surer (the smaller
+  trace of the position's covariance).
 
 d in eqs. 20-21, x0 = x1 + (d + r) cos(theta), is read as ``localization.d`` says:
 ``"range"``, the chosen beam's range to its hit on the disc's near face, so that d + r
@@ -131,8 +135,8 @@ def join_near(
     (`NearCluster`). Two clusters are such arcs when only beams with no return lie
     between them (in beam order, the sweep wrapping), the hits beside that gap are
     within r of the minimum range (where the face dips inside it), and the disc their
-    joined span implies (its outer edges half a step beyond the outer hits, where the
-    beams graze it) stands nearer than ``min_range`` + r."""
+    joined span implies (its outer edges, where the beams graze it, half a step beyond
+    the outer hits, up to half a step more) can stand nearer than ``min_range`` + r."""
     nb = ranges.shape[0]
     if nb < 3 or min_range <= 0.0 or len(cl) < 2:
         return cl
@@ -156,7 +160,9 @@ def join_near(
         if not (a.ranges[-1] < min_range + radius and b.ranges[0] < min_range + radius):
             continue
         width = (int(b.beam_indices[-1]) - int(a.beam_indices[0])) % nb + 1
-        half = 0.5 * width * step  # the edges half a step beyond the outer hits
+        # the edges half a step beyond the outer hits, each within half a step: the
+        # half-width at most half a step more, and the disc at least this near
+        half = 0.5 * width * step + 0.5 * step
         if not 0.0 < half < 0.5 * math.pi:
             continue
         if radius / math.sin(half) >= min_range + radius:
@@ -334,6 +340,11 @@ def relocalise(
 
     placed: dict[int, tuple[int, int]] = {}  # follower -> (scanner, cluster)
     pos: dict[int, NDArray[np.float64]] = {}
+    # placed from a disc partly hidden (its centre up to r to one side): a later
+    # scanner that sees it whole (matrix "paper") places it again
+    hidden: set[int] = set()
+    expect = mean.copy()  # the poses expected, as they were before this sweep
+    expect_cov = cov.copy()
     scanners = [0]
     poses = {0: mean[0].copy()}
     while scanners:
@@ -342,43 +353,57 @@ def relocalise(
         if not cl:
             continue
         world = _to_world(poses[i], _local(cl))
-        left = [r for r, k in enumerate(want) if k not in placed and k != i]
+        left = [r for r, k in enumerate(want) if (k not in placed or k in hidden) and k != i]
         got = _match(world, expected[left], gate[left])
         e_rng, e_lat = _bounds(cl, radius, step, noise, floor)
         for row, c in got.items():
             k = want[left[row]]
+            if k in placed and cl[c].partial:
+                continue  # seen partly hidden again: the first such view stands
             if radius != shape:  # matched on the shape's centres, placed with the estimate
                 cl[c] = _recentred(cl[c], radius, shape)
                 world[c] = _to_world(poses[i], _local(cl[c : c + 1]))[0]
-            placed[k] = (i, c)
-            pos[k] = world[c]
+            again = k in placed
+            if again and any(
+                j != k and math.hypot(*(pos[j] - world[c])) < GATE_RADII * radius for j in pos
+            ):
+                continue  # another follower placed there: this disc is that one
             back = _reciprocal(
-                view(k), poses[i], world[c], mean[k, 2], radius, shape, step, noise, floor
+                view(k), poses[i], world[c], expect[k, 2], radius, shape, step, noise, floor
             )
             bearing_world = math.atan2(world[c, 1] - poses[i][1], world[c, 0] - poses[i][0])
             if back is None:
-                theta = float(mean[k, 2])  # the scanner is not in k's sweep: its heading stands
+                theta = float(expect[k, 2])  # the scanner is not in k's sweep: its heading stands
                 e_back = math.inf
             else:
                 alpha_back, e_back = back
                 # eq. 11: theta_k = theta_i + alpha_ik - alpha_ki + pi
                 alpha_ik = bearing_world - float(poses[i][2])
                 theta = float(wrap_angle(float(poses[i][2]) + alpha_ik - alpha_back + math.pi))
-            mean[k] = (world[c, 0], world[c, 1], theta)
             dist = float(math.hypot(*_local(cl)[c]))
             new = _cov(bearing_world, float(e_rng[c]), float(e_lat[c]), dist, e_back)
             if not math.isfinite(e_back):
-                new[2, 2] = cov[k, 2, 2]
+                new[2, 2] = expect_cov[k, 2, 2]
             if i != 0:  # through a follower: its own pose's uncertainty comes along
                 across = np.array([-math.sin(bearing_world), math.cos(bearing_world)])
                 new[:2, :2] += cov[i, :2, :2] + cov[i, 2, 2] * dist * dist * np.outer(
                     across, across
                 )
                 new[2, 2] += cov[i, 2, 2]
+            if again and new[0, 0] + new[1, 1] >= cov[k, 0, 0] + cov[k, 1, 1]:
+                continue  # the whole view, through its scanner, is no surer: the first stands
+            placed[k] = (i, c)
+            pos[k] = world[c]
+            if cl[c].partial:
+                hidden.add(k)
+            else:
+                hidden.discard(k)
+            mean[k] = (world[c, 0], world[c, 1], theta)
             cov[k] = new
             if matrix == "paper":
                 poses[k] = mean[k].copy()
-                scanners.append(k)
+                if not again:
+                    scanners.append(k)
     return mean, cov, len(placed)
 
 

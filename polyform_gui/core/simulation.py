@@ -161,6 +161,11 @@ YIELD_PRIORITY = 1000.0
 MAX_YIELDS = 2
 #: Re-planned routes keep 2 r + motion.safety_margin + this from standing robots.
 _ROUTE_ROOM = 1.0
+#: At each deadlock the leader looks again, at the next sweep, for the followers it has
+#: lost or never found (`_search`), whatever the resolution: one lost stops where it was
+#: lost, may stand in the way, and is otherwise looked for only at doubling intervals
+#: (a follower lost at 36 s, next at 72 s). False: the schedule alone.
+DEADLOCK_SEARCH = True
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -1008,7 +1013,7 @@ class _Execution:
         (`DOUBT_RELAXATIONS` times). False: none is left, the run fails. Whichever it
         is, a follower the leader has lost (or never found) is looked for again at the
         next sweep (`_search`): it stopped where it was lost, and may be in the way."""
-        if self.closed and not self.tracked[1:].all():
+        if DEADLOCK_SEARCH and self.closed and not self.tracked[1:].all():
             self.search_at = min(self.search_at, t)
         if self._reroute_deadlocked(t, active):
             return True
@@ -1290,6 +1295,14 @@ class _Execution:
             self.events.append(Event(t, "lost", k, None, why + ": not the robot believed"))
             gone.append(k)
         self._forget(gone)
+        if self.sense.paper:
+            # No filter follows a wrong robot here: a sweep that moved an estimate that
+            # far is eqs. 16-21 off (a disc partly hidden, say), and the robot may stand
+            # where it was expected as well as where this sweep put it. Until the next
+            # search re-reads the sweep, the others keep clear of both.
+            was = [prior_mean[int(fol[i]), :2] for i in np.flatnonzero(moved)]
+            if was:
+                self.unseen = np.vstack((self.unseen, np.array(was)))
         self.search_at = min(self.search_at, t + period)
 
     def _forget(self, gone: list[int]) -> None:

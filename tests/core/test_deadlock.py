@@ -183,3 +183,93 @@ def test_fig10_trials_that_deadlocked_finish(
     assert run.metrics.collisions == 0
     assert run.metrics.min_separation >= 2.0 * s.robot.radius
     assert any(e.kind == "deadlock" and how in e.detail for e in run.events)
+
+
+def _standing_execution(s: S.Scenario, goals: np.ndarray) -> sim._Execution:
+    """`sim.execute`'s set-up without the run: the leader believes every pose."""
+    true0 = s.poses()
+    n1 = true0.shape[0]
+    tracked = np.ones(n1, dtype=bool)
+    tracked[0] = False
+    cov = np.zeros((n1, 3, 3))
+    cov[1:] = np.diag([1e-4, 1e-4, 1e-6])
+    goal_xy = np.full((n1, 2), np.nan)
+    goal_xy[1:] = goals
+    paths = [sim._route_around_leader(s, tuple(true0[k]), goal_xy[k]) for k in range(1, n1)]
+    rng = np.random.default_rng(0)
+    return sim._Execution(
+        s, sim._Sensor(s), rng, true0, true0.copy(), cov, tracked, goal_xy, paths, None
+    )
+
+
+@pytest.mark.parametrize("room", [1.0, 4.0, 8.0])
+def test_a_deadlocks_re_route_backs_off_out_of_the_room_it_keeps(room: float) -> None:
+    # F1 stands 24 from F2 (clearance 22): inside the room a deadlock's re-route keeps
+    # (22 + room) once room > 2. Its route first backs straight away from F2 to
+    # 22 + room + 1, and never comes nearer F2 than it starts; with the room routes
+    # always keep (1), 24 is outside it and the route goes straight on as before.
+    s = _quiet(
+        S.validate(
+            S.Scenario(
+                leader=S.Pose(400.0, 400.0, 0.0),
+                followers=(S.Pose(200.0, 200.0, 0.0), S.Pose(224.0, 200.0, 0.0)),
+            )
+        )
+    )
+    goals = np.array([[300.0, 200.0], [224.0, 200.0]])
+    ex = _standing_execution(s, goals)
+    clear = 2.0 * s.robot.radius + s.motion.safety_margin
+    ex._reroute(0.0, 1, ex.mean[[2], :2], 0.0, "test", room)
+    route = ex.routes[1]
+    assert route is not None
+    pts = np.array([route.pose_at(u)[:2] for u in np.linspace(0.0, route.length, 400)])
+    d = np.hypot(pts[:, 0] - 224.0, pts[:, 1] - 200.0)
+    if clear + room > 24.0:
+        first = route.parts[0]
+        end = np.array(first.pose_at(first.length)[:2])
+        # straight back along -x, to clear + room + 1 from F2
+        assert end == pytest.approx([224.0 - (clear + room + 1.0), 200.0], abs=1e-6)
+        assert d.min() >= 24.0 - 1e-6
+        assert d[pts[:, 0] > 224.0].min() >= clear + room - 1e-6  # round F2 with the room
+    else:
+        assert pts[:, 0].min() >= 200.0 - 1e-6  # no step back: it sets off round F2
+
+
+def _no_join(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Eqs. 16-21 on every arc, as if each were a disc."""
+    from polyform_gui.core import identification, paper_localisation
+
+    def as_is(cl, *args, **kwargs):  # noqa: ANN001, ANN002, ANN003, ANN202
+        return cl
+
+    monkeypatch.setattr(paper_localisation, "join_near", as_is)
+    monkeypatch.setattr(identification, "join_near", as_is)
+
+
+@pytest.mark.parametrize(
+    ("cfg", "trial", "without"),
+    [
+        # F3, lost and never found again, stands 12 from F1's vertex: F1 cannot reach it
+        # (a deadlock on the engine before the two arcs were joined, and without them)
+        ((("robots", 5), ("spread", 100.0), ("method", "cluster-matching")), 10, "deadlock"),
+        # F3 drives past the leader 24 away, inside the LIDAR's minimum range + r: the
+        # leader sees two arcs and eqs. 16-21 a disc r to each side of it; F3 is lost
+        # and not found again (a deadlock behind it before the arcs were joined)
+        ((("robots", 7), ("spread", 100.0), ("method", "least-power")), 4, "not localised"),
+    ],
+)
+def test_paper_trials_deadlocked_by_a_disc_too_near_finish(
+    cfg: tuple[tuple[str, object], ...],
+    trial: int,
+    without: str,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    s = _fig10_trial("paper", cfg, trial)
+    with monkeypatch.context() as mp:
+        _no_join(mp)
+        before = sim.simulate(s)
+    assert without in before.metrics.failure
+    run = sim.simulate(s)
+    assert run.metrics.success, run.metrics.failure
+    assert run.metrics.collisions == 0
+    assert run.metrics.min_separation >= 2.0 * s.robot.radius

@@ -210,3 +210,99 @@ def test_d_read_as_the_range_or_as_the_distance_to_the_centre():
     s = replace(default_scenario(), localization=LocalizationSpec(d="surface"))
     with pytest.raises(ScenarioError, match="localization.d.*surface"):
         validate(s)
+
+
+# --------------------------------------------------------------------------- too near
+
+
+MIN_RANGE = 15.0
+
+
+def near_sweeps(poses: list[tuple[float, float, float]]) -> np.ndarray:
+    """`sweeps` with the returns nearer than the sensor's minimum range lost (inf), as
+    `lidar.measure` loses them."""
+    ranges = sweeps(poses)
+    ranges[ranges < MIN_RANGE] = np.inf
+    return ranges
+
+
+def _off(centre_local: tuple[float, float], scanner, truth) -> float:
+    """How far a centre in the scanner's frame lands from ``truth`` in the arena."""
+    x, y, th = scanner
+    u, w = centre_local
+    gx, gy = x + math.cos(th) * u - math.sin(th) * w, y + math.sin(th) * u + math.cos(th) * w
+    return math.hypot(gx - truth[0], gy - truth[1])
+
+
+@pytest.mark.parametrize(
+    ("dist", "bearing_deg"),
+    [(22.85, 10.0), (21.0, 0.3), (24.5, 359.6), (23.0, 181.7), (20.6, 95.0), (24.9, 270.2)],
+)
+def test_a_disc_inside_the_minimum_range_is_one_disc_where_it_stands(dist, bearing_deg):
+    # The near face (dist - R < 15) returns nothing: the sweep holds two arcs with no
+    # return between them (bearings near 0 wrap the sweep's end into its start).
+    b = math.radians(bearing_deg)
+    leader, truth = (0.0, 0.0, 0.0), (dist * math.cos(b), dist * math.sin(b))
+    ranges = near_sweeps([leader, (*truth, 1.0)])[0]
+    assert np.isinf(ranges[round(bearing_deg) % 360])  # the middle: nothing returned
+    two = pl._clusters(ranges, ANGLES, R, 0.0, 1e-6, 0.0)
+    assert len(two) == 2  # eqs. 16-21 alone: two discs to either side (r off at 21-23)
+    assert min(_off(c.centre_local, leader, truth) for c in two) > 1.5
+    one = pl._clusters(ranges, ANGLES, R, 0.0, 1e-6, 0.0, MIN_RANGE)
+    assert len(one) == 1 and isinstance(one[0], pl.NearCluster)
+    # the bisector is off by at most half a step: across, dist * step / 2 (0.22 at 25)
+    assert _off(one[0].centre_local, leader, truth) < 0.3
+    e_rng, e_lat = pl._bounds(one, R, STEP, 0.0, 1e-6)
+    c = np.array(one[0].centre_local)
+    u = np.array(truth) / dist
+    err = c - np.array(truth)
+    assert abs(err @ u) <= e_rng[0] + 1e-9
+    assert abs(err[0] * -u[1] + err[1] * u[0]) <= e_lat[0] + 1e-9
+
+
+def test_discs_with_nothing_between_them_beyond_the_minimum_range_stay_two():
+    # two followers 60 away, 30 degrees apart: the beams between them return nothing
+    # (no walls here), but their faces are far beyond the minimum range
+    leader = (0.0, 0.0, 0.0)
+    a, b = (60.0, 0.0), (60.0 * math.cos(0.5), 60.0 * math.sin(0.5))
+    ranges = near_sweeps([leader, (*a, 0.0), (*b, 0.0)])[0]
+    cl = pl._clusters(ranges, ANGLES, R, 0.0, 1e-6, 0.0, MIN_RANGE)
+    assert len(cl) == 2 and not any(isinstance(c, pl.NearCluster) for c in cl)
+    assert sorted(round(_off(c.centre_local, leader, p), 6) < 1.0 for c, p in zip(cl, (a, b)))
+
+
+def test_a_follower_inside_the_minimum_range_is_placed_where_it_stands():
+    # the follower 22.4 from the leader: each sees the other as two arcs
+    leader, fol = (100.0, 100.0, 0.3), (120.0, 110.0, math.radians(200.0))
+    ranges = near_sweeps([leader, fol])
+    guess = np.array([[*leader], [118.0, 112.0, math.radians(195.0)]])
+    c = np.tile(np.diag([4.0, 4.0, 0.05]), (2, 1, 1))
+    kw = dict(step=STEP, noise=0.0, floor=1e-6)
+    tracked = np.ones(2, dtype=bool)
+    off, _, _ = pl.relocalise(ranges, guess, c, tracked, ANGLES, R, **kw)
+    assert math.hypot(off[1, 0] - fol[0], off[1, 1] - fol[1]) > 0.4 * R
+    mean, cov, placed = pl.relocalise(
+        ranges, guess, c, tracked, ANGLES, R, min_range=MIN_RANGE, **kw
+    )
+    assert placed == 1
+    assert math.hypot(mean[1, 0] - fol[0], mean[1, 1] - fol[1]) < 0.3
+    # eq. 11 from the two bisectors, each within half a step
+    assert abs(math.remainder(mean[1, 2] - fol[2], 2 * math.pi)) < STEP
+    assert np.all(np.linalg.eigvalsh(cov[1, :2, :2]) > 0)
+
+
+def test_identification_places_a_follower_inside_the_minimum_range():
+    from polyform_gui.core import identification as loc
+    from polyform_gui.core.lidar import Scan
+
+    poses = [(100.0, 100.0, 0.0), (121.0, 104.0, 2.0), (100.0, 160.0, -1.0)]
+    ranges = near_sweeps(poses)
+    none = np.full(ANGLES.shape[0], -1, dtype=np.int64)
+    scans = [Scan(ANGLES, ranges[i], none, poses[i]) for i in range(3)]
+    kw = dict(range_noise=0.0, range_floor=1e-6)
+    found = loc.localize(scans, R, "paper", min_range=MIN_RANGE, **kw).estimates
+    assert found[0] is not None and found[1] is not None
+    assert math.hypot(found[0].x - 121.0, found[0].y - 104.0) < 0.3
+    assert math.hypot(found[1].x - 100.0, found[1].y - 160.0) < 0.3
+    plain = loc.localize(scans, R, "paper", **kw).estimates
+    assert plain[0] is None or math.hypot(plain[0].x - 121.0, plain[0].y - 104.0) > 0.4 * R
