@@ -1457,8 +1457,8 @@ def _unseen_robots(
     known[0] = True
     if known.all():
         return np.zeros((0, 2))
-    pts = []
-    hidden = []
+    pts: list[tuple[float, float]] = []
+    hidden: list[tuple[float, float]] = []
     for i in np.flatnonzero(known):
         x, y, th = est[i]
         c, s = math.cos(th), math.sin(th)

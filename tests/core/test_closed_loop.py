@@ -595,6 +595,7 @@ def test_a_follower_hidden_at_the_start_is_found_while_the_others_drive(
     assert run.metrics.localised == 19  # the start's count, as reported
 
     monkeypatch.setattr(simulation, "SEARCH_TIMES", (1e9,))
+    monkeypatch.setattr(simulation, "DEADLOCK_SEARCH", False)  # nor when the rest is stuck
     blind = simulate(s, "least-power")
     assert not blind.metrics.success
     assert f"F{j} was not localised" in blind.metrics.failure
