@@ -215,6 +215,6 @@ def test_the_compiled_tick_resolves_deadlocks_as_the_python_loop(
 
     base = S.apply_profile(S.default_scenario(), "paper")
     cfg = (("robots", 5), ("spread", 200.0), ("lidar.max_range", 60.0), ("method", "least-power"))
-    s, _ = ex.trial_scenario(base, cfg, 53, 1)
+    s, _ = ex.trial_scenario(base, cfg, 2, 1)
     run = _same_runs(s, "least-power", monkeypatch)
     assert any(e.kind == "deadlock" for e in run.events)
