@@ -306,3 +306,20 @@ def test_identification_places_a_follower_inside_the_minimum_range():
     assert math.hypot(found[1].x - 100.0, found[1].y - 160.0) < 0.3
     plain = loc.localize(scans, R, "paper", **kw).estimates
     assert plain[0] is None or math.hypot(plain[0].x - 121.0, plain[0].y - 104.0) > 0.4 * R
+
+
+def test_a_disc_partly_hidden_from_the_leader_is_placed_from_a_follower_that_sees_it_whole():
+    # F1 (50 ahead of the leader) hides the lower part of F2 (at 80, 14) from it: eqs.
+    # 16-21 on the leader's partial arc put F2 several units off. F1's sweep sees F2
+    # whole, 33 away, and F1's own pose is sure (placed by the leader, 50 away).
+    leader, f1, f2 = (0.0, 0.0, 0.0), (50.0, 0.0, 0.4), (80.0, 14.0, 2.0)
+    ranges = sweeps([leader, f1, f2])
+    guess = np.array([leader, (51.0, 1.0, 0.38), (79.0, 13.0, 2.05)])
+    only_leader, _, _ = run(ranges, guess, matrix="leader")
+    assert math.hypot(only_leader[2, 0] - f2[0], only_leader[2, 1] - f2[1]) > 2.0
+    mean, cov, placed = run(ranges, guess, matrix="paper")
+    assert placed == 2
+    assert math.hypot(mean[1, 0] - f1[0], mean[1, 1] - f1[1]) < 0.5
+    # through F1: its sweep's error (half a step across at 33) and F1's own pose error
+    assert math.hypot(mean[2, 0] - f2[0], mean[2, 1] - f2[1]) < 1.0
+    assert cov[2, 0, 0] + cov[2, 1, 1] < 4.0
