@@ -279,3 +279,29 @@ def test_paper_trials_deadlocked_by_a_disc_too_near_finish(
     assert run.metrics.success, run.metrics.failure
     assert run.metrics.collisions == 0
     assert run.metrics.min_separation >= 2.0 * s.robot.radius
+
+
+@pytest.mark.parametrize("profile", ["polyform", "paper"])
+def test_a_follower_forgotten_after_a_jump_is_kept_clear_of_where_it_was_expected(
+    profile: str,
+) -> None:
+    # A sweep moved F1's estimate 9 units (its covariance 0.01): the leader forgets it.
+    # Under the paper's estimator the jump is eqs. 16-21 off (a disc partly hidden, say),
+    # so the robot may stand where it was expected: both points are kept clear of. A
+    # filter's jump is the filter on another robot's hits: only the new point.
+    s = S.validate(
+        S.Scenario(
+            leader=S.Pose(400.0, 400.0, 0.0),
+            followers=(S.Pose(200.0, 200.0, 0.0), S.Pose(300.0, 200.0, 0.0)),
+        )
+    )
+    s = S.apply_profile(s, profile)
+    ex = _standing_execution(s, np.array([[200.0, 300.0], [300.0, 300.0]]))
+    prior_mean, prior_cov = ex.mean.copy(), ex.cov.copy() + np.diag([0.01, 0.01, 1e-4])
+    ex.mean[1, :2] = (209.0, 200.0)
+    nb = s.lidar.angles.shape[0]
+    ex._forget_inconsistent(1.0, 0.2, prior_mean, prior_cov, np.full(nb, np.inf))
+    assert not ex.tracked[1] and ex.tracked[2]
+    assert [e.robot for e in ex.events if e.kind == "lost"] == [1]
+    want = [[209.0, 200.0], [200.0, 200.0]] if profile == "paper" else [[209.0, 200.0]]
+    assert ex.unseen.tolist() == want
