@@ -19,12 +19,25 @@ theta_j = theta_0 + alpha_0j - alpha_j0 + pi.
   others (L_ij, theta_ij) sent to the leader: a follower the leader does not see is
   placed through a follower placed in this sweep that sees it (eqs. 12-13 from that
   follower's pose), and its heading from their reciprocal bearings.
+  A follower placed from a disc partly hidden behind another (whose centre eqs. 16-21
+  put up to r to one side) is placed again from a follower that sees it whole, where
+  that placement, the follower's own uncertainty included, is the surer (the smaller
+  trace of the position's covariance).
 
 d in eqs. 20-21, x0 = x1 + (d + r) cos(theta), is read as ``localization.d`` says:
 ``"range"``, the chosen beam's range to its hit on the disc's near face, so that d + r
 reaches the centre; or ``"centre"``, as the paper defines it ("the distance between the
 RP LIDAR of the first robot and the centre of the second robot", that range plus r),
 which puts every centre r beyond where it is.
+
+A disc nearer than ``lidar.min_range`` + r shows in a sweep as two arcs with no return
+between them: its near face is inside the sensor's minimum range, so the beams toward
+its middle return nothing. Eqs. 16-21 would take each arc for a disc (two centres about
+r to either side of the one disc, neither of them the robot); the two are taken for
+one disc instead (`join_near`), its bearing halfway between the arcs (the disc is
+symmetric about it) and its distance the one that puts the arcs' innermost hits on its
+face (eq. 19: a beam at angle delta from the centre line meets the disc where the line's
+distance from the centre is r).
 
 The covariance handed on is the estimate's own (`_identification.view_arrays`'
 bounds on the paper estimator's error along and across the line of sight, taken as
@@ -35,7 +48,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,6 +70,15 @@ GATE_RADII = 1.5
 BOUND_SIGMA = math.sqrt(3.0)
 
 
+@dataclass(frozen=True, eq=False)
+class NearCluster(Cluster):
+    """Two arcs of one disc nearer than the minimum range + r (`join_near`): the hits of
+    both, in beam order; ``inner`` the positions (in ``ranges``) of the two innermost hits,
+    beside the beams that returned nothing."""
+
+    inner: tuple[int, int] = (0, 0)
+
+
 def _clusters(
     ranges: NDArray[np.float64],
     angles: NDArray[np.float64],
@@ -64,12 +86,105 @@ def _clusters(
     noise: float,
     floor: float,
     dropout: float,
+    min_range: float = 0.0,
 ) -> list[Cluster]:
     none = np.full(ranges.shape[0], -1, dtype=np.int64)
     scan = Scan(angles, ranges, none, (math.nan, math.nan, math.nan))
-    return segment_scan(
+    cl = segment_scan(
         scan, radius, "paper", range_noise=noise, range_floor=max(floor, 1e-9), dropout=dropout
     )
+    return join_near(cl, ranges, angles, radius, min_range)
+
+
+def near_centre(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    inner: tuple[int, int],
+    radius: float,
+    turn: float = 0.0,
+) -> tuple[float, float]:
+    """The centre, in the scanner's frame, of a disc of ``radius`` seen as two arcs
+    (hits ``ranges`` at ``angles``, in beam order, the first arc's innermost hit at
+    position ``inner[0]`` and the second's at ``inner[1]``): on the bisector of the two
+    outer edges (the disc is symmetric about its centre line), at the distance D that
+    puts the two innermost hits on the disc's face. A hit at range rho, delta off the
+    centre line, lies on the face when D = rho cos(delta) + sqrt(r^2 - rho^2 sin^2(delta))
+    (eq. 19's distance of the beam from the centre, r); D is the mean of the two.
+    ``turn``: the bisector turned by that much (for the error bounds)."""
+    a0, a1 = float(angles[0]), float(angles[-1])
+    span = float(wrap_angle(a1 - a0)) % (2.0 * math.pi)
+    mid = a0 + 0.5 * span + turn
+    dist = 0.0
+    for j in inner:
+        rho = float(ranges[j])
+        delta = float(wrap_angle(float(angles[j]) - mid))
+        lat = rho * libm.fsin(delta)
+        dist += rho * libm.fcos(delta) + math.sqrt(max(radius * radius - lat * lat, 0.0))
+    dist *= 0.5
+    return (dist * libm.fcos(mid), dist * libm.fsin(mid))
+
+
+def join_near(
+    cl: list[Cluster],
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    radius: float,
+    min_range: float,
+) -> list[Cluster]:
+    """Clusters with the two arcs of each disc nearer than ``min_range`` + r joined
+    (`NearCluster`). Two clusters are such arcs when only beams with no return lie
+    between them (in beam order, the sweep wrapping), the hits beside that gap are
+    within r of the minimum range (where the face dips inside it), and the disc their
+    joined span implies (its outer edges, where the beams graze it, half a step beyond
+    the outer hits, up to half a step more) can stand nearer than ``min_range`` + r."""
+    nb = ranges.shape[0]
+    if nb < 3 or min_range <= 0.0 or len(cl) < 2:
+        return cl
+    step = 2.0 * math.pi / nb
+    ok = np.isfinite(ranges)
+    by_start = sorted(range(len(cl)), key=lambda i: int(cl[i].beam_indices[0]))
+    used: set[int] = set()
+    joined: dict[int, Cluster] = {}
+    m = len(by_start)
+    for p in range(m):
+        i, j = by_start[p], by_start[(p + 1) % m]
+        if i == j or i in used or j in used:
+            continue
+        a, b = cl[i], cl[j]
+        last, first = int(a.beam_indices[-1]), int(b.beam_indices[0])
+        gap = (first - last - 1) % nb
+        if gap < 1 or gap > nb // 2:
+            continue
+        if any(ok[(last + 1 + g) % nb] for g in range(gap)):
+            continue
+        if not (a.ranges[-1] < min_range + radius and b.ranges[0] < min_range + radius):
+            continue
+        width = (int(b.beam_indices[-1]) - int(a.beam_indices[0])) % nb + 1
+        # the edges half a step beyond the outer hits, each within half a step: the
+        # half-width at most half a step more, and the disc at least this near
+        half = 0.5 * width * step + 0.5 * step
+        if not 0.0 < half < 0.5 * math.pi:
+            continue
+        if radius / libm.fsin(half) >= min_range + radius:
+            continue
+        rr = np.concatenate((a.ranges, b.ranges))
+        aa = np.concatenate((a.angles, b.angles))
+        inner = (a.ranges.shape[0] - 1, a.ranges.shape[0])
+        centre = near_centre(rr, aa, inner, radius)
+        joined[i] = NearCluster(
+            beam_indices=np.concatenate((a.beam_indices, b.beam_indices)),
+            ranges=rr,
+            angles=aa,
+            centre_local=centre,
+            residual=max(a.residual, b.residual),
+            n_hits=a.n_hits + b.n_hits,
+            partial=False,
+            inner=inner,
+        )
+        used.update((i, j))
+    if not joined:
+        return cl
+    return [joined.get(i, c) for i, c in enumerate(cl) if i in joined or i not in used]
 
 
 def _recentred(c: Cluster, radius: float, shape: float) -> Cluster:
@@ -77,6 +192,8 @@ def _recentred(c: Cluster, radius: float, shape: float) -> Cluster:
     with ``radius``, the leader's estimate of it."""
     if radius == shape:
         return c
+    if isinstance(c, NearCluster):
+        return replace(c, centre_local=near_centre(c.ranges, c.angles, c.inner, radius))
     centre = paper_centre(c.ranges, c.angles, radius)
     return replace(c, centre_local=(float(centre[0]), float(centre[1])))
 
@@ -103,13 +220,25 @@ def _to_world(pose: NDArray[np.float64], local: NDArray[np.float64]) -> NDArray[
 def _bounds(
     cl: Sequence[Cluster], radius: float, step: float, noise: float, floor: float
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Bounds on each paper centre's error along and across its line of sight."""
+    """Bounds on each paper centre's error along and across its line of sight; a
+    `NearCluster`'s from its bisector (off by up to half a step) and from how far its
+    distance moves when the bisector does."""
     cen = np.ascontiguousarray(_local(cl))
     n_hits = np.array([c.n_hits for c in cl], dtype=np.int64)
     partial = np.array([c.partial for c in cl], dtype=np.uint8)
     _, _, e_rng, e_lat, _ = _identification.view_arrays(
         cen, n_hits, partial, float(radius), float(step), True, float(noise), float(floor)
     )
+    for i, c in enumerate(cl):
+        if isinstance(c, NearCluster):
+            dist = math.hypot(*c.centre_local)
+            sig = noise * float(np.max(c.ranges)) + floor
+            turned = [
+                math.hypot(*near_centre(c.ranges, c.angles, c.inner, radius, h))
+                for h in (-0.5 * step, 0.5 * step)
+            ]
+            e_rng[i] = max(abs(t - dist) for t in turned) + 3.0 * sig
+            e_lat[i] = 0.5 * step * dist + 5.0 * sig
     return e_rng, e_lat
 
 
@@ -170,6 +299,7 @@ def relocalise(
     dropout: float = 0.0,
     shape_radius: float | None = None,
     d: str = "range",
+    min_range: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
     """One sweep's estimates of the tracked followers by eqs. 9-21 alone.
 
@@ -180,7 +310,9 @@ def relocalise(
     followers this sweep placed. ``radius`` is the one eqs. 20-21 add (known, or the
     leader's estimate, `estimate_radius`); ``shape_radius`` (default ``radius``) the one
     that tells a robot's returns from a wall's (`segmentation.segment_scan`). ``d``:
-    how eqs. 20-21's d is read (`D_READINGS`).
+    how eqs. 20-21's d is read (`D_READINGS`). ``min_range``: the sensor's
+    (``lidar.min_range``), below which a disc's face returns nothing (`join_near`; 0:
+    no disc is taken for that near).
     """
     if matrix not in MATRICES:
         raise ValueError(f"localization.matrix = {matrix!r}: must be one of {MATRICES}")
@@ -201,13 +333,18 @@ def relocalise(
 
     def view(i: int) -> list[Cluster]:
         if i not in views:
-            views[i] = _clusters(ranges[i], angles, shape, noise, floor, dropout)
+            views[i] = _clusters(ranges[i], angles, shape, noise, floor, dropout, min_range)
             if d == "centre":
                 views[i] = [_printed_d(c, radius) for c in views[i]]
         return views[i]
 
     placed: dict[int, tuple[int, int]] = {}  # follower -> (scanner, cluster)
     pos: dict[int, NDArray[np.float64]] = {}
+    # placed from a disc partly hidden (its centre up to r to one side): a later
+    # scanner that sees it whole (matrix "paper") places it again
+    hidden: set[int] = set()
+    expect = mean.copy()  # the poses expected, as they were before this sweep
+    expect_cov = cov.copy()
     scanners = [0]
     poses = {0: mean[0].copy()}
     while scanners:
@@ -216,43 +353,57 @@ def relocalise(
         if not cl:
             continue
         world = _to_world(poses[i], _local(cl))
-        left = [r for r, k in enumerate(want) if k not in placed and k != i]
+        left = [r for r, k in enumerate(want) if (k not in placed or k in hidden) and k != i]
         got = _match(world, expected[left], gate[left])
         e_rng, e_lat = _bounds(cl, radius, step, noise, floor)
         for row, c in got.items():
             k = want[left[row]]
+            if k in placed and cl[c].partial:
+                continue  # seen partly hidden again: the first such view stands
             if radius != shape:  # matched on the shape's centres, placed with the estimate
                 cl[c] = _recentred(cl[c], radius, shape)
                 world[c] = _to_world(poses[i], _local(cl[c : c + 1]))[0]
-            placed[k] = (i, c)
-            pos[k] = world[c]
+            again = k in placed
+            if again and any(
+                j != k and math.hypot(*(pos[j] - world[c])) < GATE_RADII * radius for j in pos
+            ):
+                continue  # another follower placed there: this disc is that one
             back = _reciprocal(
-                view(k), poses[i], world[c], mean[k, 2], radius, shape, step, noise, floor
+                view(k), poses[i], world[c], expect[k, 2], radius, shape, step, noise, floor
             )
             bearing_world = libm.fatan2(world[c, 1] - poses[i][1], world[c, 0] - poses[i][0])
             if back is None:
-                theta = float(mean[k, 2])  # the scanner is not in k's sweep: its heading stands
+                theta = float(expect[k, 2])  # the scanner is not in k's sweep: its heading stands
                 e_back = math.inf
             else:
                 alpha_back, e_back = back
                 # eq. 11: theta_k = theta_i + alpha_ik - alpha_ki + pi
                 alpha_ik = bearing_world - float(poses[i][2])
                 theta = float(wrap_angle(float(poses[i][2]) + alpha_ik - alpha_back + math.pi))
-            mean[k] = (world[c, 0], world[c, 1], theta)
             dist = float(math.hypot(*_local(cl)[c]))
             new = _cov(bearing_world, float(e_rng[c]), float(e_lat[c]), dist, e_back)
             if not math.isfinite(e_back):
-                new[2, 2] = cov[k, 2, 2]
+                new[2, 2] = expect_cov[k, 2, 2]
             if i != 0:  # through a follower: its own pose's uncertainty comes along
                 across = np.array([-libm.fsin(bearing_world), libm.fcos(bearing_world)])
                 new[:2, :2] += cov[i, :2, :2] + cov[i, 2, 2] * dist * dist * np.outer(
                     across, across
                 )
                 new[2, 2] += cov[i, 2, 2]
+            if again and new[0, 0] + new[1, 1] >= cov[k, 0, 0] + cov[k, 1, 1]:
+                continue  # the whole view, through its scanner, is no surer: the first stands
+            placed[k] = (i, c)
+            pos[k] = world[c]
+            if cl[c].partial:
+                hidden.add(k)
+            else:
+                hidden.discard(k)
+            mean[k] = (world[c, 0], world[c, 1], theta)
             cov[k] = new
             if matrix == "paper":
                 poses[k] = mean[k].copy()
-                scanners.append(k)
+                if not again:
+                    scanners.append(k)
     return mean, cov, len(placed)
 
 

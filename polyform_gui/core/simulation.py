@@ -161,6 +161,11 @@ YIELD_PRIORITY = 1000.0
 MAX_YIELDS = 2
 #: Re-planned routes keep 2 r + motion.safety_margin + this from standing robots.
 _ROUTE_ROOM = 1.0
+#: At each deadlock the leader looks again, at the next sweep, for the followers it has
+#: lost or never found (`_search`), whatever the resolution: one lost stops where it was
+#: lost, may stand in the way, and is otherwise looked for only at doubling intervals
+#: (a follower lost at 36 s, next at 72 s). False: the schedule alone.
+DEADLOCK_SEARCH = True
 
 _OBJECTIVE = {"least-power": "sum", "minimum-time": "max"}
 
@@ -291,6 +296,7 @@ def simulate_steps(
         range_noise=scenario.lidar.noise_frac,
         clutter=bool(scenario.obstacles),
         dropout=scenario.lidar.dropout,
+        min_range=scenario.lidar.min_range,
     )
     tracked = np.zeros(n + 1, dtype=bool)
     mean = np.full((n + 1, 3), np.nan)
@@ -352,7 +358,7 @@ def simulate_steps(
         scenario, sense, rng, true0, mean, cov, tracked, goal_xy, paths, sequential, speed
     )
     if ex.closed:
-        ex.unseen = _unseen_robots(located, est0, tracked, r)
+        ex.unseen = _unseen_robots(located, est0, tracked, r, sense.near(ranges))
     if scenario.formation.rotation == "best":
         why = f"rotation {turned:g} deg, the cheapest of {ROTATION_STEPS} for {method}"
         ex.events.append(Event(0.0, "formation", 0, None, why))
@@ -459,6 +465,13 @@ class _Sensor:
         true_r, _ = true_ranges(poses, self.r, spec, self.arena, obstacles=self.field)
         return measure(true_r, spec, rng)
 
+    def near(self, ranges: np.ndarray) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """`_unseen_robots`' ``near`` for a sweep's ``ranges``: the paper's estimator
+        takes a disc seen as two arcs inside the minimum range for one
+        (`paper_localisation.join_near`); None for the fit, whose circle fits each arc
+        onto the one disc."""
+        return (ranges, self.local, self.spec.min_range) if self.paper else None
+
     def hits(
         self, ranges: np.ndarray, mean: np.ndarray, cov: np.ndarray, tracked: np.ndarray
     ) -> Hits:
@@ -501,6 +514,7 @@ class _Sensor:
                 ranges, mean, cov, tracked, self.local, self.r_paper, step=self.step,
                 noise=self.noise, floor=self.floor, matrix=self.s.localization.matrix,
                 dropout=self.spec.dropout, shape_radius=self.r, d=self.s.localization.d,
+                min_range=self.spec.min_range,
             )  # fmt: skip
         blocks = not self.cooperative or int(tracked.sum()) > estimation.JOINT_UP_TO
         if blocks:
@@ -940,14 +954,15 @@ class _Execution:
         obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
         obs = obs[np.isfinite(obs).all(axis=1)]
         if len(obs) and turn == 0.0:
-            # Inside someone's clearance (robots stop at about that distance): back off
-            # straight away from the nearest one first, or every way round starts by
-            # grazing it.
+            # Inside the room the route keeps from someone (robots stop at about the
+            # clearance): back off straight away from the nearest one first, or every
+            # way round starts by grazing it (or, from deeper inside a deadlock's wider
+            # room, by closing in on it).
             d = libm.hypot(obs[:, 0] - start[0], obs[:, 1] - start[1])
             j = int(np.argmin(d))
-            if 0.0 < d[j] < clear + 1.0:
+            if 0.0 < d[j] < clear + room:
                 away = (np.array(start[:2]) - obs[j]) / d[j]
-                esc = np.array(start[:2]) + (clear + 2.0 - d[j]) * away
+                esc = np.array(start[:2]) + (clear + (room + 1.0) - d[j]) * away
                 w, h = s.arena.width, s.arena.height
                 free = self.field.empty or self.field.clearance(esc)[0] > r + s.motion.safety_margin
                 if r < esc[0] < w - r and r < esc[1] < h - r and free:
@@ -999,7 +1014,11 @@ class _Execution:
         sequential method's queue gives way (every queued follower that wants to move
         goes); the robots of the deadlock are kept apart by half the doubt they were and
         routed round the others again, room for their doubts included
-        (`DOUBT_RELAXATIONS` times). False: none is left, the run fails."""
+        (`DOUBT_RELAXATIONS` times). False: none is left, the run fails. Whichever it
+        is, a follower the leader has lost (or never found) is looked for again at the
+        next sweep (`_search`): it stopped where it was lost, and may be in the way."""
+        if DEADLOCK_SEARCH and self.closed and not self.tracked[1:].all():
+            self.search_at = min(self.search_at, t)
         if self._reroute_deadlocked(t, active):
             return True
         if self.queue:
@@ -1213,6 +1232,7 @@ class _Execution:
         located = loc.localize(
             scans, self.s.robot.radius, self.s.estimator, range_noise=spec.noise_frac,
             anchors=anchors, clutter=bool(self.s.obstacles), dropout=spec.dropout,
+            min_range=spec.min_range,
         )  # fmt: skip
         for j, e in enumerate(located.estimates, start=1):
             if e is None or self.tracked[j]:
@@ -1234,7 +1254,9 @@ class _Execution:
         # which its estimate may not say (`_forget_inconsistent`)
         known = self.tracked.copy()
         known[0] = True
-        self.unseen = _unseen_robots(located, self.mean, known, self.s.robot.radius)
+        self.unseen = _unseen_robots(
+            located, self.mean, known, self.s.robot.radius, self.sense.near(ranges)
+        )
 
     def _forget_inconsistent(
         self,
@@ -1279,6 +1301,14 @@ class _Execution:
             self.events.append(Event(t, "lost", k, None, why + ": not the robot believed"))
             gone.append(k)
         self._forget(gone)
+        if self.sense.paper:
+            # No filter follows a wrong robot here: a sweep that moved an estimate that
+            # far is eqs. 16-21 off (a disc partly hidden, say), and the robot may stand
+            # where it was expected as well as where this sweep put it. Until the next
+            # search re-reads the sweep, the others keep clear of both.
+            was = [prior_mean[int(fol[i]), :2] for i in np.flatnonzero(moved)]
+            if was:
+                self.unseen = np.vstack((self.unseen, np.array(was)))
         self.search_at = min(self.search_at, t + period)
 
     def _forget(self, gone: list[int]) -> None:
@@ -1414,23 +1444,39 @@ def execute(
 
 
 def _unseen_robots(
-    located: loc.Localization, est: np.ndarray, tracked: np.ndarray, radius: float
+    located: loc.Localization,
+    est: np.ndarray,
+    tracked: np.ndarray,
+    radius: float,
+    near: tuple[np.ndarray, np.ndarray, float] | None = None,
 ) -> np.ndarray:
     """(k, 2): robots a sweep saw (clusters of the leader's and the localised followers'
     scans, carried into the arena with their estimates) that are none of the robots the
     leader knows; one point per robot (points within r of each other merge). Followers
-    not localised stand still until found, so supervision keeps clear of them there."""
+    not localised stand still until found, so supervision keeps clear of them there.
+    ``near`` (the paper's estimator: the sweep's ranges, the beams' angles and the
+    minimum range): a disc a scanner saw as two arcs, its face inside the minimum
+    range, is one robot where `paper_localisation` puts it, not two beside it; and of
+    points that merge, one from a disc seen whole is kept before one from a disc partly
+    hidden (whose centre eqs. 16-21 put up to r to one side)."""
     known = tracked.copy()
     known[0] = True
     if known.all():
         return np.zeros((0, 2))
-    pts = []
+    pts: list[tuple[float, float]] = []
+    hidden: list[tuple[float, float]] = []
     for i in np.flatnonzero(known):
         x, y, th = est[i]
         c, s = libm.fcos(th), libm.fsin(th)
-        for cl in located.clusters[i]:
+        seen = list(located.clusters[i])
+        if near is not None:
+            seen = paper_localisation.join_near(seen, near[0][i], near[1], radius, near[2])
+        for cl in seen:
             u, w = cl.centre_local
-            pts.append((x + c * u - s * w, y + s * u + c * w))
+            (hidden if near is not None and cl.partial else pts).append(
+                (x + c * u - s * w, y + s * u + c * w)
+            )
+    pts += hidden
     kept: list[tuple[float, float]] = []
     ref = est[known, :2]
     for p in pts:
