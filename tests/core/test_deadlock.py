@@ -157,8 +157,8 @@ def _fig10_trial(profile: str, cfg: tuple[tuple[str, object], ...], trial: int) 
         # cluster matching's queue: the robots queued behind a waiting one go too
         (
             "polyform",
-            (("robots", 6), ("spread", 150.0), ("method", "cluster-matching")),
-            16,
+            (("robots", 7), ("spread", 100.0), ("method", "cluster-matching")),
+            118,
             "the queue gives way",
         ),
     ],
