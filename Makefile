@@ -18,7 +18,7 @@ PIP := $(PY) -m pip install --quiet --disable-pip-version-check
 $(STAMP): pyproject.toml setup.py $(ENGINE)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) $(BUILD_REQS)
-	# builds the engine's extension modules in place (gcc, about 30 s the first time)
+	# builds the engine's extension modules in place, on every core (Cython, then gcc)
 	$(PIP) --no-build-isolation -e '.[test,docs]'
 	touch $(STAMP)
 

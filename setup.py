@@ -5,8 +5,16 @@ Every ``.pyx`` under polyform_gui/ is an extension module. They are compiled wit
 ``-march=native`` and without fast-math, with floating-point contraction off (no fused
 multiply-add where the source has a multiply and an add), so that every CPU and every
 compiler gives the same bits for the same seed.
+
+The build is parallel: Cython translates the modules in worker processes where the
+platform forks them, and ``build_ext`` compiles them on every core (``-j N`` says how
+many). The modules are compiled without debug information (``-g0``, overriding the ``-g``
+of Python's own flags; it does not change the generated code and costs a third of the
+compile); ``PF_DEBUG_INFO=1`` keeps it, for a debugger.
 """
 
+import multiprocessing
+import os
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +23,8 @@ from setuptools import Extension, find_packages, setup
 from setuptools.command.build_ext import build_ext
 
 _UNIX = ["-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-finite-math-only"]
+if os.environ.get("PF_DEBUG_INFO") != "1":
+    _UNIX.append("-g0")
 # MSVC: precise floating point, no contraction (the default since VS 2022 under
 # /fp:precise; said explicitly where the compiler knows the option).
 _MSVC = ["/O2", "/fp:precise"]
@@ -27,6 +37,11 @@ _UNIX_LINALG = ["-O3"]
 
 
 class _BuildExt(build_ext):
+    def finalize_options(self) -> None:
+        super().finalize_options()
+        if not self.parallel:  # -j N on the command line wins
+            self.parallel = os.cpu_count() or 1
+
     def build_extensions(self) -> None:
         msvc = self.compiler.compiler_type == "msvc"
         flags = _MSVC if msvc else _UNIX
@@ -47,9 +62,13 @@ def _extensions() -> list[Extension]:
         )
         for p in sources
     ]
+    # Worker processes only where they are forked: a spawned one would run this script
+    # again when it is run as ``python setup.py``.
+    forks = multiprocessing.get_all_start_methods()[0] == "fork"
     return cythonize(
         exts,
         compiler_directives={"language_level": "3", "embedsignature": True},
+        nthreads=(os.cpu_count() or 1) if forks else 0,
         quiet=True,
     )
 
