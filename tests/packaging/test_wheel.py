@@ -1,13 +1,19 @@
 """The wheel, installed into a fresh venv outside the repository, does what the README says.
 
 Built once per session from a copy of the sources (``pip wheel --no-build-isolation``: no
-download, a few seconds), installed with ``--no-deps`` into a new venv whose site-packages
-reaches the test venv's through a ``.pth`` file (so numpy, Qt and the rest are not
-installed again; the test venv's editable finder is not activated that way, so
-``polyform_gui`` comes from the wheel, which a check asserts). The example plugin
-(docs/examples/plugin) is installed beside it with pip. Every command runs in a scratch
-folder outside the repository. `make dist-test` (packaging/smoke_test.py) does the same
-with a venv that installs every dependency from the index, and checks the frozen app.
+download, a few seconds). The copy's build folder starts with the extension modules that
+the editable install compiled from the same sources with the same setup.py, where
+``build_ext`` looks for its own output, so that the wheel's build finds them up to date
+instead of compiling the engine a second time (a module whose ``.pyx`` or ``.c`` is newer
+than its build is compiled afresh). The wheel is then installed with ``--no-deps`` into a
+new venv whose site-packages reaches the test venv's through a ``.pth`` file (so numpy,
+Qt and the rest are not installed again; the test venv's editable finder is not activated
+that way, so ``polyform_gui`` comes from the wheel, which a check asserts). The example
+plugin (docs/examples/plugin) is installed beside it with pip. Every command runs in a
+scratch folder outside the repository. `make dist` builds the sdist and, from it, the
+wheel, compiling the engine afresh; `make dist-test` (packaging/smoke_test.py) checks that
+wheel as this does, in a venv that installs every dependency from the index, and the
+frozen app.
 """
 
 from __future__ import annotations
@@ -27,14 +33,16 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 VERSION = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
-# Building the wheel compiles the engine's extension modules (Cython, then the C compiler)
-# in the session fixture, which counts against the first test's timeout: minutes on a
-# busy two-core machine, more than the suite's default per test.
+# Building the wheel compiles any extension module the editable install left out of date
+# (Cython, then the C compiler) in the session fixture, which counts against the first
+# test's timeout: minutes on a busy two-core machine, more than the suite's default.
 TIMEOUT = 900
+EXT_SUFFIX = sysconfig.get_config_var("EXT_SUFFIX")
+PYX = sorted(p.relative_to(ROOT) for p in (ROOT / "polyform_gui").rglob("*.pyx"))
 WHEEL_SOURCES = ("pyproject.toml", "setup.py", "LICENSE", "polyform_gui", "resources")
 
 # One worker builds the wheel once for every test here (make test runs pytest with
-# --dist loadgroup): each build compiles the engine, minutes on a busy two-core machine.
+# --dist loadgroup).
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(1500), pytest.mark.xdist_group("wheel")]
 
 
@@ -57,7 +65,26 @@ def _copy_sources(target: Path) -> Path:
             shutil.copy2(src, target / name)
     (target / "docs").mkdir()
     shutil.copy2(ROOT / "docs" / "pypi.md", target / "docs" / "pypi.md")
+    _seed_build_folder(target)
     return target
+
+
+def _seed_build_folder(target: Path) -> None:
+    """Copy each extension module the editable install built, when it is newer than its
+    ``.pyx`` and its generated ``.c``, to where setuptools' ``build_ext`` writes it
+    (``build/lib.PLATFORM-TAG``, beside the copied sources); mtimes are kept, so that
+    ``build_ext`` sees it up to date."""
+    lib = target / "build" / f"lib.{sysconfig.get_platform()}-{sys.implementation.cache_tag}"
+    for pyx in PYX:
+        built = ROOT / pyx.with_name(pyx.stem + EXT_SUFFIX)
+        sources = [ROOT / pyx, ROOT / pyx.with_suffix(".c")]
+        if not built.is_file() or not all(s.is_file() for s in sources):
+            continue
+        if built.stat().st_mtime < max(s.stat().st_mtime for s in sources):
+            continue
+        dest = lib / built.relative_to(ROOT)
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(built, dest)
 
 
 class Installed:
@@ -131,6 +158,10 @@ def test_the_wheel_metadata_is_for_the_index(installed) -> None:
     assert f"polyform_sim-{VERSION}.dist-info/licenses/LICENSE" in names
     for name in ("py.typed", "schemas/scenario.schema.json", "schemas/report.schema.json"):
         assert f"polyform_gui/{name}" in names
+    # every compiled module of the engine
+    assert {n for n in names if n.endswith(EXT_SUFFIX)} == {
+        pyx.with_name(pyx.stem + EXT_SUFFIX).as_posix() for pyx in PYX
+    }
     assert not any(n.startswith(("tests/", "docs/", "resources/")) for n in names)
 
 
