@@ -15,6 +15,7 @@ stop at an illegal instruction), so the test runs, with fewer variants, anywhere
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 import subprocess
@@ -80,12 +81,24 @@ def _runnable(needs: tuple[str, ...], env: dict[str, str]) -> str | None:
     return None
 
 
-def _polyform(args: list[str], env_extra: dict[str, str]) -> None:
+#: Runs each command line given (a JSON list of argument lists) through the command
+#: line's main, in one process, and stops at the first that fails: the variables above are
+#: read when numpy and OpenBLAS load, so one process per environment is enough.
+_COMMANDS = """
+import json, sys
+from polyform_gui.cli import main
+for args in json.loads(sys.argv[1]):
+    code = main(args)
+    if code:
+        sys.exit(f"{args[0]} exited {code}")
+"""
+
+
+def _polyform(commands: list[list[str]], env_extra: dict[str, str]) -> None:
     env = {k: v for k, v in os.environ.items() if k not in _VARS}
     env.update(env_extra)
-    code = "import sys; from polyform_gui.cli import main; sys.exit(main(sys.argv[1:]))"
     done = subprocess.run(
-        [sys.executable, "-c", code, *args],
+        [sys.executable, "-c", _COMMANDS, json.dumps(commands)],
         env=env,
         capture_output=True,
         text=True,
@@ -100,26 +113,28 @@ def _outputs(env: dict[str, str], folder: Path) -> dict[str, bytes]:
     a 12-follower run report and trajectory with obstacles in each localisation mode."""
     folder.mkdir(parents=True, exist_ok=True)
     sweep = folder / "sweep.csv"
-    _polyform(
+    commands = [
         [
             "experiment", "--robots", "7,10", "--spread", "150,200",
             "--method", "least-power,minimum-time", "--trials", "2", "--seed", "5",
             "--executor", "inline", "--quiet", "--out", str(sweep),
-        ],
-        env,
-    )  # fmt: skip
-    out = {"sweep": sweep.read_bytes()}
-    for mode in ("cooperative", "leader"):
+        ]
+    ]  # fmt: skip
+    modes = ("cooperative", "leader")
+    for mode in modes:
         run = folder / f"run-{mode}"
-        _polyform(
+        commands.append(
             [
                 "run", "--random", "12", "--spread", "200", "--seed", "11",
                 "--set", f"localization.mode={mode}", "--obstacles", "2",
                 "--json", str(run.with_suffix(".json")),
                 "--trajectory", str(run.with_suffix(".csv")),
-            ],
-            env,
+            ]
         )  # fmt: skip
+    _polyform(commands, env)
+    out = {"sweep": sweep.read_bytes()}
+    for mode in modes:
+        run = folder / f"run-{mode}"
         out[f"{mode} report"] = run.with_suffix(".json").read_bytes()
         out[f"{mode} trajectory"] = run.with_suffix(".csv").read_bytes()
     return out
@@ -137,7 +152,9 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
     return out
 
 
+# One worker runs every variant (make test: --dist loadgroup), so the reference is run once.
 @pytest.mark.slow
+@pytest.mark.xdist_group("determinism")
 @pytest.mark.parametrize(("name", "env", "needs"), VARIANTS, ids=[v[0] for v in VARIANTS])
 def test_a_sweep_and_run_reports_give_the_same_bytes_on_every_code_path(
     tmp_path: Path,
