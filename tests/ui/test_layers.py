@@ -28,10 +28,16 @@ def run():
 
 @pytest.fixture
 def plot(qtbot):
-    """An arena-like plot widget, shown offscreen."""
+    """An arena-like plot widget, shown offscreen, framing the built-in scenario's arena
+    as the arena view does (at pyqtgraph's first range, 0 to 1, a robot's disc would be
+    thousands of pixels across, and its sprite seconds to render)."""
     w = pg.PlotWidget()
     w.setAspectLocked(True)
     w.resize(400, 400)
+    arena = default_scenario().arena
+    w.getPlotItem().getViewBox().setRange(
+        xRange=(0, arena.width), yRange=(0, arena.height), padding=0
+    )
     qtbot.addWidget(w)
     w.show()
     return w
