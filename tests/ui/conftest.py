@@ -26,6 +26,10 @@ def gui_thread_gc(qapp: object) -> Iterator[None]:
     collector.stop()
     collector.deleteLater()
     gc.collect()  # this test's windows and plots are freed here, on the GUI thread
+    # What survives is still referenced (modules, caches, module-scoped runs): moved out of
+    # the collector's sight, so that the next test's collections walk only the objects
+    # made since (a full collection over a worker's whole heap took a third of a second).
+    gc.freeze()
 
 
 @pytest.fixture(autouse=True)
