@@ -114,6 +114,17 @@ def test_export_animation_from_the_window(ran, tmp_path) -> None:
     with Image.open(out) as gif:
         assert gif.n_frames == round(4 * float(run.times[-1] - run.times[0]))
         assert gif.size == (64, 48)
+    # The menu's path to the file asked for: the frames at the size and rate above (the
+    # menu's own 25 fps at 800 x 800 would be hundreds of full frames, the same check).
     window.ask_save_path = lambda *a: str(tmp_path / "b.gif")
+    write, asked = window.write_animation, []
+
+    def small(path, **kwargs):
+        asked.append((path, kwargs))
+        return write(path, **kwargs, fps=4, size=(64, 48))
+
+    window.write_animation = small
     assert window.export_animation()
-    assert (tmp_path / "b.gif").is_file()
+    assert asked == [(tmp_path / "b.gif", {"phase": "execute"})]
+    with Image.open(tmp_path / "b.gif") as gif:
+        assert gif.n_frames == round(4 * float(run.times[-1] - run.times[0]))
