@@ -13,8 +13,9 @@ wrote), through ``polyform_gui.cli.main``. Paths are written as a reader in the 
 root folder types them: an argument that names a file of the repository
 (``resources/scenarios/...``) is handed over as that file's absolute path; every other
 argument is left as it is, so outputs land in the temporary folder (with their parent
-folders made there). To stay fast, ``--trials N`` becomes ``--trials 1`` and ``--workers N``
-becomes ``--workers 1``; commands that need a running Dask scheduler (``dask://``) are
+folders made there). To stay fast, ``--trials N`` becomes ``--trials 1``, ``--workers N``
+``--workers 1``, and an animation's or a picture's ``--fps`` and ``--size`` become 2 frames a
+second at 64 x 64 pixels; commands that need a running Dask scheduler (``dask://``) are
 skipped.
 """
 
@@ -37,7 +38,7 @@ MIN_COMMANDS = 3
 _FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*(\S*)")
 _SHELL_LANGS = {"sh", "bash", "shell", "console", "shell-session"}
 _STOP = {"|", "||", "&&", ";", "&", ">", ">>", "<", "2>", "2>>"}
-_SHRINK = {"--trials": "1", "--workers": "1"}
+_SHRINK = {"--trials": "1", "--workers": "1", "--fps": "2", "--size": "64x64"}
 
 
 def shell_lines(markdown: str) -> list[str]:
@@ -265,3 +266,7 @@ def test_prepare_shrinks_trials_resolves_inputs_and_skips_dask(tmp_path) -> None
     ]
     assert prepare(dask, ROOT, tmp_path) is None
     assert prepare(fig, ROOT, tmp_path) == ["figure", "results.csv", "--out", "fig 10.png"]
+    animate = ["polyform", "animate", "--out", "run.mp4", "--fps", "12", "--size=640x640"]
+    assert prepare(animate, ROOT, tmp_path) == [
+        "animate", "--out", "run.mp4", "--fps", "2", "--size=64x64"
+    ]  # fmt: skip
