@@ -522,7 +522,7 @@ def _hints(cls: type) -> dict[str, Any]:
 def _check_types(obj: Any, path: str) -> None:
     """Exact types, finite numbers (a scenario built in code gets the file's checks)."""
     if is_dataclass(obj):
-        hints = _hints(type(obj))
+        hints = _hints(typing.cast(type, type(obj)))
         for f in fields(obj):
             sub = f"{path}.{f.name}" if path else f.name
             value = getattr(obj, f.name)
