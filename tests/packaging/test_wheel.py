@@ -163,6 +163,8 @@ def test_the_wheel_metadata_is_for_the_index(installed) -> None:
         pyx.with_name(pyx.stem + EXT_SUFFIX).as_posix() for pyx in PYX
     }
     assert not any(n.startswith(("tests/", "docs/", "resources/")) for n in names)
+    # but not their sources (the generated C alone is about 17 MB)
+    assert not any(n.endswith((".c", ".h", ".pyx", ".pxd")) for n in names)
 
 
 def test_version_on_both_commands(installed) -> None:
