@@ -39,6 +39,13 @@
 
 #include <math.h>
 
+/* C99 inline; older MSVC C compilers spell it __inline */
+#if defined(_MSC_VER) && !defined(__cplusplus)
+#define PF_INLINE __inline
+#else
+#define PF_INLINE inline
+#endif
+
 /* BEGIN CONSTANTS (packaging/make_pf_math_constants.py) */
 static const double PF_INV_PIO2 = 0.6366197723675814;  /* 2 / pi */
 static const double PF_PIO2_1 = 1.5707963267341256;  /* pi / 2: its first 33 bits */
@@ -63,7 +70,7 @@ static const double PF_EXP_C[13] = {0.5, 0.16666666666666666, 0.0416666666666666
 /* END CONSTANTS */
 
 /* x less the nearest multiple n of pi/2, as y0 + y1 (|y1| tiny): returns n. */
-static inline int pf__reduce(double x, double *y0, double *y1)
+static PF_INLINE int pf__reduce(double x, double *y0, double *y1)
 {
     double ax = fabs(x), fn, r, w, s, e1, bb, w3, s2, e2, tail, y;
     if (ax <= 0.7853981633974483) {
@@ -97,7 +104,7 @@ static inline int pf__reduce(double x, double *y0, double *y1)
 }
 
 /* sin(y0 + y1) for |y0| <= pi/4 (a little more), |y1| tiny. */
-static inline double pf__ksin(double y0, double y1)
+static PF_INLINE double pf__ksin(double y0, double y1)
 {
     double z = y0 * y0;
     double p = PF_SIN_C[1] + z * (PF_SIN_C[2] + z * (PF_SIN_C[3] + z * (PF_SIN_C[4]
@@ -107,7 +114,7 @@ static inline double pf__ksin(double y0, double y1)
 }
 
 /* cos(y0 + y1) for |y0| <= pi/4 (a little more), |y1| tiny. */
-static inline double pf__kcos(double y0, double y1)
+static PF_INLINE double pf__kcos(double y0, double y1)
 {
     double z = y0 * y0;
     double q = PF_COS_C[0] + z * (PF_COS_C[1] + z * (PF_COS_C[2] + z * (PF_COS_C[3]
@@ -117,7 +124,7 @@ static inline double pf__kcos(double y0, double y1)
     return w + (((1.0 - w) - hz) + (z * z * q - y0 * y1));
 }
 
-static inline double pf_sin(double x)
+static PF_INLINE double pf_sin(double x)
 {
     double y0, y1;
     int n;
@@ -132,7 +139,7 @@ static inline double pf_sin(double x)
     }
 }
 
-static inline double pf_cos(double x)
+static PF_INLINE double pf_cos(double x)
 {
     double y0, y1;
     int n;
@@ -148,7 +155,7 @@ static inline double pf_cos(double x)
 }
 
 /* sin(x) and cos(x) from one reduction: the bits of pf_sin(x) and pf_cos(x). */
-static inline void pf_sincos(double x, double *sn, double *cs)
+static PF_INLINE void pf_sincos(double x, double *sn, double *cs)
 {
     double y0, y1, ks, kc;
     int n;
@@ -168,7 +175,7 @@ static inline void pf_sincos(double x, double *sn, double *cs)
     }
 }
 
-static inline double pf_tan(double x)
+static PF_INLINE double pf_tan(double x)
 {
     double y0, y1;
     int n;
@@ -181,7 +188,7 @@ static inline double pf_tan(double x)
 }
 
 /* atan(x) for 0 <= x <= 1. */
-static inline double pf__atan01(double x)
+static PF_INLINE double pf__atan01(double x)
 {
     int j = (int)rint(x * 8.0);
     double c = (double)j * 0.125;
@@ -192,7 +199,7 @@ static inline double pf__atan01(double x)
     return PF_ATAN_HI[j] + (PF_ATAN_LO[j] + (t + t * z * p));
 }
 
-static inline double pf_atan(double x)
+static PF_INLINE double pf_atan(double x)
 {
     double ax = fabs(x), a;
     if (isnan(x))
@@ -204,7 +211,7 @@ static inline double pf_atan(double x)
     return copysign(a, x);
 }
 
-static inline double pf_atan2(double y, double x)
+static PF_INLINE double pf_atan2(double y, double x)
 {
     double ax = fabs(x), ay = fabs(y), a;
     if (isnan(x) || isnan(y))
@@ -228,7 +235,7 @@ static inline double pf_atan2(double y, double x)
     return copysign(a, y);
 }
 
-static inline double pf_asin(double x)
+static PF_INLINE double pf_asin(double x)
 {
     double ax = fabs(x);
     if (isnan(x))
@@ -240,7 +247,7 @@ static inline double pf_asin(double x)
     return copysign(pf_atan2(ax, sqrt((1.0 - ax) * (1.0 + ax))), x);
 }
 
-static inline double pf_acos(double x)
+static PF_INLINE double pf_acos(double x)
 {
     if (isnan(x))
         return x + x;
@@ -249,7 +256,7 @@ static inline double pf_acos(double x)
     return pf_atan2(sqrt((1.0 - x) * (1.0 + x)), x);
 }
 
-static inline double pf_exp(double x)
+static PF_INLINE double pf_exp(double x)
 {
     double k, r, q, y;
     if (isnan(x))
@@ -269,7 +276,7 @@ static inline double pf_exp(double x)
 }
 
 /* exp(x) - 1, accurate also near 0. */
-static inline double pf_expm1(double x)
+static PF_INLINE double pf_expm1(double x)
 {
     double q;
     if (!(fabs(x) <= 0.34657359027997264)) /* ln 2 / 2, or nan */
@@ -284,7 +291,7 @@ static inline double pf_expm1(double x)
 }
 
 /* tanh(x) = -e / (2 + e), e = expm1(-2 |x|), with the sign of x. */
-static inline double pf_tanh(double x)
+static PF_INLINE double pf_tanh(double x)
 {
     double ax = fabs(x), e;
     if (isnan(x))
@@ -297,7 +304,7 @@ static inline double pf_tanh(double x)
     return copysign(-e / (2.0 + e), x);
 }
 
-static inline double pf_log(double x)
+static PF_INLINE double pf_log(double x)
 {
     double m, f, s, z, p, e;
     int ei;
@@ -324,7 +331,7 @@ static inline double pf_log(double x)
     return e * PF_LN2_HI + (e * PF_LN2_LO + (2.0 * s + 2.0 * s * p));
 }
 
-static inline double pf_hypot(double x, double y)
+static PF_INLINE double pf_hypot(double x, double y)
 {
     double ax = fabs(x), ay = fabs(y), t;
     if (isinf(ax) || isinf(ay))
