@@ -160,15 +160,16 @@ def fatan2(double y, double x):
 
 
 def fasin(double x):
-    """asin(x) as a Python float; ValueError outside [-1, 1], as math.asin."""
-    if not -1.0 <= x <= 1.0:
+    """asin(x) as a Python float; ValueError outside [-1, 1], as math.asin (nan in, nan
+    out)."""
+    if x > 1.0 or x < -1.0:
         raise ValueError("math domain error")
     return pf_asin(x)
 
 
 def flog(double x):
-    """log(x) as a Python float; ValueError for x <= 0, as math.log."""
-    if not x > 0.0:
+    """log(x) as a Python float; ValueError for x <= 0, as math.log (nan in, nan out)."""
+    if x <= 0.0:
         raise ValueError("math domain error")
     return pf_log(x)
 

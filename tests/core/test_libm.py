@@ -226,6 +226,11 @@ def test_the_scalar_functions_are_python_floats_with_the_array_bits() -> None:
         libm.flog(0.0)
     with pytest.raises(ValueError, match="math domain error"):
         libm.fasin(1.0000001)
+    # as math's: nan in, nan out, no error
+    assert math.isnan(libm.flog(math.nan)) and math.isnan(math.log(math.nan))
+    assert math.isnan(libm.fasin(math.nan)) and math.isnan(math.asin(math.nan))
+    with pytest.raises(ValueError, match="math domain error"):
+        libm.flog(-math.inf)
 
 
 def test_shapes_and_dtypes_follow_numpy() -> None:
