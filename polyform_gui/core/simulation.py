@@ -1151,12 +1151,8 @@ class _Execution:
         self.events.append(Event(t, "deadlock", 0, None, why))
         doubt = self._doubt()
         rounds = DEADLOCK_REROUTES + self.doubt_relaxations
-        known = self.tracked.copy()
-        known[0] = True
         for k in np.flatnonzero(active).tolist():
-            others = known.copy()
-            others[k] = False
-            standing = np.vstack((self.mean[others, :2], self.unseen))
+            others, standing = self._standing_but(k)
             most = float(doubt[others].max()) if others.any() else 0.0
             if self.unseen.shape[0]:
                 most = max(most, _UNSEEN_DOUBT * self.s.robot.radius)
@@ -1173,15 +1169,20 @@ class _Execution:
             return False
         self.deadlock_reroutes += 1
         room = _ROUTE_ROOM + DEADLOCK_ROOM * self.deadlock_reroutes
-        known = self.tracked.copy()
-        known[0] = True
         for k in np.flatnonzero(active).tolist():
-            others = known.copy()
-            others[k] = False
-            standing = np.vstack((self.mean[others, :2], self.unseen))
+            _, standing = self._standing_but(k)
             why = f"around standing robots, {room:g} units of room: nobody could move"
             self._reroute(t, k, standing, 0.0, why, room)
         return True
+
+    def _standing_but(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The robots a deadlock's re-route of follower k goes round: which of the known
+        robots (the leader and the tracked followers) are the others, and where those
+        and the unseen points stand."""
+        others = self.tracked.copy()
+        others[0] = True
+        others[k] = False
+        return others, np.vstack((self.mean[others, :2], self.unseen))
 
     def _replan_if_off(self, t: float, rows: np.ndarray, cross: np.ndarray, go: np.ndarray) -> None:
         off = rows[(cross > self.s.motion.replan_distance) & go[rows]]
