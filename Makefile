@@ -12,7 +12,7 @@ ENGINE := $(shell find polyform_gui -name '*.pyx' -o -name '*.pxd' -o -name '*.h
 # What building the extension modules needs (pyproject.toml's [build-system]): installed
 # into the venv first, so that the editable install builds them there, without a second
 # download into an isolated build environment.
-BUILD_REQS := "setuptools>=77" wheel "Cython>=3.1" "numpy>=2.0" "scipy>=1.11"
+BUILD_REQS := "setuptools>=77" wheel "Cython>=3.1" "numpy>=2.0"
 PIP := $(PY) -m pip install --quiet --disable-pip-version-check
 
 # The dependencies with the test and docs extras (pyproject.toml's), as a requirements file.

@@ -40,8 +40,6 @@ hiddenimports = [
     "polyform_gui.resources",
     # QIcon loads icon.svg through Qt's SVG icon engine, which needs the QtSvg library.
     "PySide6.QtSvg",
-    # The compiled engine cimports LAPACK's routines from it, at run time.
-    "scipy.linalg.cython_lapack",
     # pyqtgraph's curves import these by name (importlib) when the module loads.
     "PySide6.QtOpenGL",
     "PySide6.QtOpenGLWidgets",

@@ -64,6 +64,19 @@ def test_pyproject_has_licence_classifiers_urls_and_an_index_description() -> No
         assert "install polyform " not in text and "'polyform[" not in text, path
 
 
+def test_the_makefile_installs_the_build_requirements_pyproject_names() -> None:
+    # the editable install builds without isolation (--no-build-isolation), in the venv
+    # the Makefile filled with BUILD_REQS: a requirement only pyproject.toml names would
+    # be missing from `make`'s build, one only the Makefile names from `pip install .`'s
+    line = next(
+        ln
+        for ln in (ROOT / "Makefile").read_text(encoding="utf-8").splitlines()
+        if ln.startswith("BUILD_REQS")
+    )
+    made = sorted(part.strip('"') for part in line.split(":=", 1)[1].split())
+    assert made == sorted(PYPROJECT["build-system"]["requires"])
+
+
 def test_samples_command_lists_every_sample(capsys) -> None:
     assert cli.main(["samples"]) == 0
     out = capsys.readouterr().out.splitlines()
