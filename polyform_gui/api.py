@@ -29,7 +29,7 @@ import os
 import sys
 import threading
 import types
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import replace
 from multiprocessing.context import SpawnContext, SpawnProcess
@@ -113,12 +113,15 @@ ExperimentSource = Union[str, "os.PathLike[str]", "Results", "pd.DataFrame"]  # 
 _DRAWN_SEED_LIMIT = 2**31 - 1
 
 
-def _pose(p: PoseLike) -> Pose:
+def _pose(p: PoseLike, field: str = "") -> Pose:
     if isinstance(p, Pose):
         return p
-    values = [float(v) for v in p]
+    try:
+        values = [float(v) for v in p]
+    except (TypeError, ValueError, OverflowError):
+        raise ScenarioError(field, p, "a pose is (x, y) or (x, y, theta) of numbers") from None
     if len(values) not in (2, 3):
-        raise ScenarioError("", None, f"a pose is (x, y) or (x, y, theta) (got {list(p)!r})")
+        raise ScenarioError(field, list(p), "a pose is (x, y) or (x, y, theta)")
     return Pose(*values)
 
 
@@ -262,6 +265,10 @@ def copy_samples(folder: str | os.PathLike[str]) -> list[Path]:
     >>> len(copied) == len(api.sample_scenarios())
     True
     """
+    from .core.outputs import OutputError
+
+    if not isinstance(folder, str | os.PathLike) or not os.fspath(folder).strip():
+        raise OutputError(f"folder: a folder's path, not {folder!r}")
     return _samples.copy_samples(Path(folder))
 
 
@@ -318,13 +325,15 @@ def make_scenario(
     >>> s.n_followers, s.method, s.lidar.step_deg
     (2, 'minimum-time', 2.0)
     """
+    if isinstance(followers, str | bytes) or not isinstance(followers, Iterable):
+        raise ScenarioError("followers", followers, "must be a sequence of poses")
     s = replace(
         base or _sc.Scenario(),
-        leader=_pose(leader),
-        followers=tuple(_pose(p) for p in followers),
+        leader=_pose(leader, "leader"),
+        followers=tuple(_pose(p, f"followers[{i}]") for i, p in enumerate(followers)),
     )
-    s = _sc.validate(s)
-    return _sc.apply_overrides(s, settings) if settings else s
+    # the settings first (an arena made larger for the poses, say), then every check
+    return _sc.apply_overrides(s, settings) if settings else _sc.validate(s)
 
 
 def random_scenario(
@@ -384,9 +393,15 @@ def random_scenario(
         followers = n_followers
     if followers is None:
         raise TypeError("random_scenario: the number of followers is required")
+    if isinstance(followers, bool) or not isinstance(followers, int | np.integer):
+        raise ScenarioError("followers", followers, "must be a whole number of followers")
+    if isinstance(spread, bool) or not isinstance(spread, int | float | np.integer | np.floating):
+        raise ScenarioError("spread", spread, "must be a number")
     _check_seed(seed, "seed")
+    if isinstance(seed, int | np.integer) and not 0 <= seed <= _sc.MAX_SEED:
+        raise ScenarioError("seed", seed, f"must be in 0..{_sc.MAX_SEED}")
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    return _sc.random_scenario(followers, spread, rng, base=base)
+    return _sc.random_scenario(int(followers), float(spread), rng, base=base)
 
 
 # --------------------------------------------------------------------------- runs
@@ -443,9 +458,17 @@ def simulate(
     ...
     polyform_gui.core.errors.ScenarioError: method: is not a known method (least-power, ...
     """
+    from .core.simulation import heap_refusal
     from .core.simulation import simulate as _simulate
 
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(
+            "scenario", type(scenario).__name__, "must be a Scenario (load_scenario, make_scenario)"
+        )
     _check_choice(method, solver)
+    why = heap_refusal(scenario.n_followers, method or scenario.method, solver)
+    if why is not None:
+        raise ScenarioError("solver", solver, f"{why}; use solver='exact'")
     if seed is not None:
         scenario = _sc.validate(replace(scenario, seed=_seed(seed, "seed")))
     return _simulate(scenario, method, solver=solver)
@@ -672,7 +695,9 @@ def _executor(
     executor: ExecutorLike, workers: int | None
 ) -> tuple[Executor, Callable[[], None], str]:
     """The executor to run on, how to close it (only what we opened), and its name."""
-    if workers is not None and (isinstance(workers, bool) or workers < 1):
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1
+    ):
         raise ExperimentError(f"workers: must be a whole number >= 1 (got {workers!r})")
     if executor is None or isinstance(executor, str):
         spec = executor

@@ -197,7 +197,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     )
     s = build_scenario(args)
     from .core import report
-    from .core.simulation import simulate
+    from .core.simulation import heap_refusal, simulate
+
+    why = heap_refusal(s.n_followers, s.method, args.solver)
+    if why is not None:
+        raise CliError(f"--solver heap: {why}; use --solver exact")
 
     log.info(
         "scenario %r: %d followers, method %s, solver %s, seed %d",
@@ -496,11 +500,14 @@ def _cmd_figure(args: argparse.Namespace) -> int:
             "leaves it out): pip install matplotlib, or install polyform-sim from its wheel"
         )
     outputs.check(args.out, label="--out")
+    from .figure import check_title, figure_from_csv
+
+    if args.title is not None:
+        check_title(args.title, "--title")
     # Columns, cell types and provenance, each refusal naming the file and the line.
     data = results.read(path)
     if not data.rows:
         raise CliError(f"{path}: the CSV has no rows")
-    from .figure import figure_from_csv
 
     log.info("drawing %s from %s", args.out, path)
     figure_from_csv(results.read_text(path), args.out, title=args.title or path.stem)
@@ -1013,6 +1020,59 @@ def _check_input_paths(args: argparse.Namespace) -> None:
             raise CliError(f"{flag}: the path is empty")
 
 
+#: What a command writes, by attribute and flag (str values only: replay's --followers
+#: is a count); beside an experiment's --out its provenance file.
+_OUTPUT_PATHS = (("json", "--json"), ("followers", "--followers"), ("trajectory", "--trajectory"),
+                 ("out", "--out"))  # fmt: skip
+
+
+def _same_path(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them is not there (yet)
+        return os.path.realpath(a) == os.path.realpath(b)
+
+
+def _paths(args: argparse.Namespace) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
+    """(what the command reads, what it writes) as (flag, path) pairs."""
+    reads: list[tuple[str, str]] = []
+    replay = getattr(args, "logs", None) is not None
+    for attr, flag in _INPUT_PATHS:
+        path = getattr(args, attr, None)
+        if isinstance(path, str) and path:
+            reads.append(("--scenario" if replay and attr == "scenario" else flag, path))
+            if attr == "csv":
+                reads.append((flag, path + ".provenance.json"))
+    for path in getattr(args, "logs", None) or ():
+        reads.append(("LOG", path))
+    leader = getattr(args, "leader", None)
+    if isinstance(leader, str) and os.path.isfile(leader):
+        reads.append(("--leader", leader))
+    writes: list[tuple[str, str]] = []
+    for attr, flag in _OUTPUT_PATHS:
+        path = getattr(args, attr, None)
+        if isinstance(path, str) and path and path != "-":
+            writes.append((flag, path))
+            if attr == "out" and getattr(args, "trials", None) is not None:
+                writes.append((flag, path + ".provenance.json"))
+    return reads, writes
+
+
+def _check_collisions(args: argparse.Namespace) -> None:
+    """No output over an input, and no --log-file over either: the log is opened (to
+    append) before anything is read, and an output replaces its file."""
+    reads, writes = _paths(args)
+    for wflag, w in writes:
+        for rflag, r in reads:
+            if _same_path(w, r):
+                raise CliError(f"{wflag} {w}: the same file as {rflag} {r}, which is read")
+    log = getattr(args, "log_file", None)
+    if log:
+        for flag, path in reads + writes:
+            if _same_path(log, path):
+                raise CliError(f"--log-file {log}: the same file as {flag} {path}")
+
+
 def _main(argv: list[str]) -> int:
     parser = make_parser()
     try:
@@ -1021,6 +1081,7 @@ def _main(argv: list[str]) -> int:
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     try:
         _check_input_paths(args)
+        _check_collisions(args)
         configure_logging(args.verbose, args.log_file)
         code = int(args.func(args))
         why = log_file_error()

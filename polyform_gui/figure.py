@@ -195,12 +195,43 @@ PANEL_WIDTH_IN = 2.35  # three panels fit a 7-inch two-column text width
 PANEL_HEIGHT_IN = 1.9
 
 
+#: The longest title above the panels, in characters (one line across three panels).
+MAX_TITLE = 200
+
+
+def check_title(title: str, label: str = "title") -> str:
+    """``title`` when it can head the figure: a string of one line, at most `MAX_TITLE`
+    characters, whose ``$...$`` parts matplotlib's mathtext reads; else a ValueError
+    naming ``label`` and the title."""
+    if not isinstance(title, str):
+        raise ValueError(f"{label}: must be a string (got {type(title).__name__})")
+    if len(title) > MAX_TITLE:
+        raise ValueError(f"{label}: at most {MAX_TITLE} characters (got {len(title)})")
+    if "\n" in title or "\r" in title:
+        raise ValueError(f"{label}: must be one line (got {title!r})")
+    dollars = title.count("$") - title.count("\\$")
+    if dollars > 0 and dollars % 2 == 0:  # matplotlib's test for mathtext in a text
+        from matplotlib.mathtext import MathTextParser
+
+        try:
+            MathTextParser("path").parse(title)
+        except ValueError:
+            raise ValueError(
+                f"{label}: a $...$ part matplotlib's mathtext cannot read (write \\$ for a "
+                f"dollar sign) (got {title!r})"
+            ) from None
+    return title
+
+
 def build_figure(source: Source, title: str = "") -> Figure:
     """A matplotlib `Figure` of the summary panels of an experiment (a CSV's path or
     text, or a DataFrame: see `parse_rows`). No pyplot and no display: the figure is
-    shown by a notebook as it is, or written with ``fig.savefig``."""
+    shown by a notebook as it is, or written with ``fig.savefig``. A ``title`` that
+    `check_title` refuses raises its ValueError."""
     import matplotlib
     from matplotlib.figure import Figure
+
+    check_title(title)
 
     cols, rows = parse_rows(source)
     xs = swept_variables(cols, rows)

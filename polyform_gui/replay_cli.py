@@ -32,6 +32,10 @@ def _positive(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
     if not math.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"must be a positive finite number (got {text!r})")
+    from .core.scenario import MAX_LENGTH  # the scenario's bound on every length
+
+    if value > MAX_LENGTH:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_LENGTH:g} (got {text!r})")
     return value
 
 

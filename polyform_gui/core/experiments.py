@@ -46,6 +46,7 @@ from .errors import ExperimentError, PluginError
 from .obstacles import MAX_OBSTACLES
 from .plugins import is_plugin, method_names
 from .scenario import (
+    MAX_SEED,
     SOLVERS,
     Scenario,
     ScenarioError,
@@ -143,11 +144,17 @@ def make_experiment(
     base: Scenario | None = None,
 ) -> Experiment:
     """Build and check an experiment; every problem raises `ExperimentError` up front."""
+    if base is not None and not isinstance(base, Scenario):
+        raise ExperimentError(f"base: must be a Scenario or None (got {type(base).__name__})")
     base = base or default_scenario()
+    if isinstance(trials, bool) or not isinstance(trials, int | np.integer):
+        raise ExperimentError(f"trials: must be a whole number (got {trials!r})")
     if trials < 1:
         raise ExperimentError(f"trials: must be at least 1 (got {trials})")
-    if seed < 0:
-        raise ExperimentError(f"seed: must be non-negative (got {seed})")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ExperimentError(f"seed: must be a whole number (got {seed!r})")
+    if not 0 <= seed <= MAX_SEED:
+        raise ExperimentError(f"seed: must be in 0..{MAX_SEED} (got {seed})")
     items: list[tuple[str, tuple[Any, ...]]] = []
     for name, vals in grid.items():
         vals = tuple(vals)
@@ -918,10 +925,15 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
                 cluster.close()
 
             return client.get_executor(), close
+        host, sep, port = spec.removeprefix("dask://").rpartition(":")
+        if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+            raise ExperimentError(
+                f"executor: {spec!r} is not dask://HOST:PORT (a host, then a port 1..65535)"
+            )
         address = "tcp://" + spec.removeprefix("dask://")
         try:
             client = Client(address, timeout=10)
-        except OSError as exc:
+        except (OSError, ValueError) as exc:
             raise ExperimentError(f"executor: cannot reach {spec}: {exc}") from None
         return client.get_executor(), client.close
     raise ExperimentError(

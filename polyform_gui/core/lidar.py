@@ -108,6 +108,8 @@ def lidar_problem(spec: LidarSpec) -> tuple[str, object, str] | None:
             f"must be at least {MIN_STEP_DEG:g} (at most {round(360 / MIN_STEP_DEG)} beams "
             "per sweep)",
         )
+    if spec.step_deg > 360.0:  # not one beam a sweep
+        return "step_deg", spec.step_deg, "must divide 360 degrees (at most 360)"
     beams = 360.0 / spec.step_deg
     if abs(beams - round(beams)) > 1e-9:
         return "step_deg", spec.step_deg, "must divide 360 degrees"

@@ -27,6 +27,7 @@ methods and the other plugins work as before.
 from __future__ import annotations
 
 import logging
+import re
 from collections.abc import Callable
 from importlib import metadata
 from typing import TYPE_CHECKING, Any
@@ -123,8 +124,18 @@ def is_plugin(name: str) -> bool:
     return _plugin(name) is not None
 
 
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+
+
 def register_method(name: str, func: Method) -> None:
-    """Add a method in this process (as an entry point would); replaces one of that name."""
+    """Add a method in this process (as an entry point would); replaces one of that name.
+    The name is a word of letters, digits, ``_``, ``.`` and ``-`` beginning with a letter
+    or digit: it is a CSV cell and an item of ``--method a,b``."""
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        raise PluginError(
+            f"method: {name!r} is not a method name (letters, digits, _ . -, beginning "
+            "with a letter or digit)"
+        )
     if name in _BUILTIN:
         raise ValueError(f"method: {name!r} is a built-in method")
     if not callable(func):

@@ -71,6 +71,10 @@ MAX_TICKS = 100_000
 MAX_ROBOT_TICKS = 5_000_000
 #: Every length (arena sides, robot sizes, ranges, radii, margins), in arena units (1 km).
 MAX_LENGTH = MAX_RANGE
+#: The largest heading a pose may have, in radians either way: the engine's sine and
+#: cosine reduce an angle exactly up to 2^20 pi/2, about 1.6e6 (pf_math.h), and no
+#: layout needs more.
+MAX_HEADING = 1e6
 #: Wheel speed limit in rad/s.
 MAX_WHEEL_SPEED = 10_000.0
 #: Correction rounds after the first move.
@@ -333,6 +337,10 @@ def _check_robots(s: Scenario) -> None:
     w, h = s.arena.width, s.arena.height
     named = [("leader", s.leader)] + [(f"followers[{i}]", p) for i, p in enumerate(s.followers)]
     for name, p in named:
+        if abs(p.theta) > MAX_HEADING:
+            raise ScenarioError(
+                f"{name}.theta", p.theta, f"must be within ±{MAX_HEADING:g} (radians)"
+            )
         for axis, value, size in (("x", p.x, w), ("y", p.y, h)):
             if not (r <= value <= size - r):
                 raise ScenarioError(
@@ -770,8 +778,16 @@ def loads(text: str, fmt: str = "json") -> Scenario:
         data = _yaml_loads(text)
     else:
         _check_depth(text)
+        # NaN and Infinity are not JSON (Python's parser takes them): read as floats, so
+        # that the checks name the field that holds one (must be finite, or a string)
+        constants: list[str] = []
+
+        def constant(name: str) -> float:
+            constants.append(name)
+            return float(name)
+
         try:
-            data = json.loads(text, parse_constant=_reject_constant, parse_int=_parse_int)
+            data = json.loads(text, parse_constant=constant, parse_int=_parse_int)
         except json.JSONDecodeError as exc:
             raise ScenarioError(
                 "", None, f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
@@ -780,7 +796,11 @@ def loads(text: str, fmt: str = "json") -> Scenario:
             raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
     if fmt != "json":
         _check_data_depth(data)
-    return from_dict(data)
+        return from_dict(data)
+    scenario = from_dict(data)
+    if constants:  # where no check looks (a field that is ignored, say): refused still
+        _reject_constant(constants[0])
+    return scenario
 
 
 def _check_data_depth(data: Any) -> None:

@@ -235,6 +235,16 @@ def resolve_solver(n: int, method: str, solver: str) -> str:
     return "exact" if solver == "exact" or n > HEAP_LIMIT else "heap"
 
 
+def heap_refusal(n: int, method: str, solver: str | None) -> str | None:
+    """Why Heap's search, asked for by name (``solver``), cannot run: ``n`` followers
+    above `HEAP_LIMIT` for a method it solves; None when it can, or was not asked for.
+    A scenario's own ``solver`` falls back to exact there (`resolve_solver`); a command
+    or call that names the solver is refused instead."""
+    if solver == "heap" and method in _OBJECTIVE and n > HEAP_LIMIT:
+        return f"{n} followers is above the Heap limit ({HEAP_LIMIT})"
+    return None
+
+
 def cost_matrix(positions: np.ndarray, goals: np.ndarray) -> np.ndarray:
     """C[i, g]: distance from follower i to goal g (eq. 22)."""
     cost: np.ndarray = libm.hypot(

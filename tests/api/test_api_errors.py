@@ -73,3 +73,89 @@ def test_a_formation_that_cannot_be_set_up_is_a_polyform_error() -> None:
     with pytest.raises(api.PolyformError, match="leaves the arena") as err:
         api.simulate(far)
     assert isinstance(err.value, api.FormationError)
+
+
+def test_heap_by_name_above_its_limit_and_a_non_scenario_are_refused() -> None:
+    s = api.make_scenario((250, 250), [(60 + 35 * i, 60 + 30 * (i % 2)) for i in range(12)])
+    with pytest.raises(api.ScenarioError, match=r"^solver: 12 followers is above the Heap limit"):
+        api.simulate(s, solver="heap")
+    assert api.simulate(s, "greedy", solver="heap").assignment is not None  # no Heap search
+    with pytest.raises(api.ScenarioError, match=r"^scenario: must be a Scenario"):
+        api.simulate("s.json")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("name", [5, "", " ", "a,b", "a\nb", "least-power ", "-x"])
+def test_a_method_name_that_is_not_a_word_is_refused(name) -> None:
+    with pytest.raises(api.PluginError, match="is not a method name"):
+        api.register_method(name, lambda *a: None)
+    assert name not in api.method_names()
+
+
+def test_copy_samples_refuses_an_empty_folder(tmp_path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    for folder in ("", "  "):
+        with pytest.raises(OSError, match="folder: a folder's path"):
+            api.copy_samples(folder)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("title", "words"),
+    [("$x^$", "mathtext"), ("t" * 201, "at most 200"), ("a\nb", "one line")],
+)
+def test_a_figure_title_that_cannot_be_drawn_is_refused(tmp_path, title, words) -> None:
+    csv = tmp_path / "r.csv"
+    api.sweep({"robots": [2], "method": ["greedy"]}, trials=2, out=csv, executor="inline")
+    with pytest.raises(ValueError, match=f"^title: .*{words}"):
+        api.plot_experiment(csv, title=title)
+    # an odd dollar is text, an even pair mathtext that reads
+    for fine in ("cost $5", "a $x^2$ b"):
+        assert api.plot_experiment(csv, title=fine) is not None
+
+
+@pytest.mark.parametrize(
+    ("leader", "followers", "field"),
+    [
+        (("a", 250), [(100, 100)], "leader"),
+        (None, [(100, 100)], "leader"),
+        ((250, 250), None, "followers"),
+        ((10**400, 2), [(100, 100)], "leader"),
+        ((250, 250), [(100, 100), (1, 2, 3, 4)], "followers[1]"),
+    ],
+)
+def test_make_scenario_names_a_pose_it_cannot_read(leader, followers, field) -> None:
+    with pytest.raises(api.ScenarioError) as err:
+        api.make_scenario(leader, followers)
+    assert str(err.value).startswith(f"{field}: ")
+
+
+def test_make_scenario_applies_its_settings_before_checking_the_poses() -> None:
+    big = {"arena.width": 3000, "arena.height": 3000}
+    s = api.make_scenario((1500, 1500), [(100, 100)], **big)
+    assert (s.arena.width, s.leader.x) == (3000.0, 1500.0)
+    with pytest.raises(api.ScenarioError, match=r"^leader\.x: robot is outside the arena"):
+        api.make_scenario((1500, 1500), [(100, 100)])
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [((1.5,), "followers"), (("3",), "followers"), ((True,), "followers"),
+     ((3, "x"), "spread"), ((3, 150, -1), "seed"), ((3, 150, 2**64), "seed")],
+)  # fmt: skip
+def test_random_scenario_names_the_argument_it_refuses(args, field) -> None:
+    with pytest.raises(api.ScenarioError) as err:
+        api.random_scenario(*args)
+    assert str(err.value).startswith(f"{field}: ")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [({"trials": 1.5}, "trials"), ({"trials": "1"}, "trials"), ({"trials": None}, "trials"),
+     ({"trials": True}, "trials"), ({"workers": 1.5}, "workers"), ({"workers": "2"}, "workers"),
+     ({"base": "s.json"}, "base"), ({"seed": 2**64}, "seed")],
+)  # fmt: skip
+def test_sweep_rows_names_the_argument_it_refuses(kwargs, field) -> None:
+    args = {"trials": 1, "workers": 1, **kwargs}
+    with pytest.raises(api.ExperimentError) as err:
+        api.sweep_rows({"followers": [2], "method": ["greedy"]}, **args)
+    assert str(err.value).startswith(f"{field}: ")

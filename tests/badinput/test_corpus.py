@@ -330,8 +330,8 @@ STRUCTURE = [
     ("notjson", "{not json", "not valid JSON"),
     ("empty", "", "not valid JSON"),
     ("array", "[1, 2]", "must be a JSON object"),
-    ("nan", json.dumps(DEFAULT).replace('"seed": 0', '"seed": NaN'), "NaN"),
-    ("infinity", json.dumps(DEFAULT).replace('"seed": 0', '"seed": -Infinity'), "Infinity"),
+    ("nan", json.dumps(DEFAULT).replace('"seed": 0', '"seed": NaN'), "seed: "),
+    ("infinity", json.dumps(DEFAULT).replace('"seed": 0', '"seed": -Infinity'), "seed: "),
     ("unknown", json.dumps({**DEFAULT, "colour": "red"}), "colour"),
     (
         "nofollowers",
@@ -1233,6 +1233,71 @@ REPLAY = [
 ]  # fmt: skip
 for cid, argv, words, setup in REPLAY:
     case(f"replay-{cid}", ["replay", *argv, *REPLAY_OUT], words, setup)
+
+
+# --------------------------------------------------------------------------- limits and collisions
+# A LIDAR step too large for one beam, a heading beyond what the engine reduces exactly,
+# NaN in a JSON file (named by its field), Heap's search asked for by name above its
+# limit, an unreadable figure title, a Dask address that is not one; and a command whose
+# output, or --log-file, is a file it reads.
+
+SCEN = _write("s.json", json.dumps(DEFAULT))
+BAD = ["run", "{dir}/bad.json"]
+LIMITS = [
+    ("step-huge-file", BAD, ["lidar.step_deg", "at most 360"], ("lidar.step_deg", "1e12")),
+    ("step-361-set", ["run", "--set", "lidar.step_deg=361"], ["lidar.step_deg", "at most 360"]),
+    ("step-huge-sweep",
+     ["experiment", *SMALL, "--lidar-step", "1e12", "--out", "{dir}/out.csv"],
+     ["lidar.step_deg", "at most 360"]),
+    ("step-huge-replay", ["replay", *CSVS, *LEADER_CSV, "--step", "1e12", *REPLAY_OUT],
+     ["--step", "at most"]),
+    ("radius-huge-replay", ["replay", *CSVS, *LEADER_CSV, "--radius", "1e308", *REPLAY_OUT],
+     ["--radius", "at most"]),
+    ("heading-huge", BAD, ["leader.theta", "1e+06"], ("leader.theta", "1e15")),
+    ("heading-huge-follower", BAD, ["followers[1].theta", "1e+06"],
+     ("followers.1.theta", "-1e308")),
+    ("nan-named", BAD, ["followers[0].x", "nan"], ("followers.0.x", "NaN")),
+    ("heap-named", ["run", "--random", "12", "--solver", "heap"],
+     ["--solver heap", "Heap limit (11)"]),
+    ("title-mathtext", ["figure", "{dir}/r.csv", "--out", "{dir}/f.png", "--title", "$x^$"],
+     ["--title", "mathtext"]),
+    ("title-long", ["figure", "{dir}/r.csv", "--out", "{dir}/f.png", "--title", "t" * 201],
+     ["--title", "at most 200"]),
+    ("dask-address",
+     ["experiment", *SMALL, "--executor", "dask://:x", "--out", "{dir}/out.csv"],
+     ["executor", "dask://HOST:PORT"]),
+]  # fmt: skip
+for cid, argv, words, *file in LIMITS:
+    if file:
+        setup = _write("bad.json", _scenario_with(*file[0]))
+    else:
+        setup = _csv_set() if "replay" in argv else (_done_sweep if "figure" in argv else _none)
+    case(f"limit-{cid}", argv, words, setup)
+COLLISIONS = [
+    ("log-on-scenario", ["--log-file", "{dir}/s.json", "run", "{dir}/s.json"],
+     ["--log-file", "SCENARIO"], SCEN),
+    ("log-on-output", ["--log-file", "{dir}/out.json", "run", "--json", "{dir}/out.json"],
+     ["--log-file", "--json"], _none),
+    ("log-on-csv", ["--log-file", "{dir}/r.csv", "summary", "{dir}/r.csv"],
+     ["--log-file", "CSV"], _done_sweep),
+    ("log-on-provenance", ["--log-file", "{dir}/r.csv.provenance.json", "summary", "{dir}/r.csv"],
+     ["--log-file", "provenance"], _done_sweep),
+    ("log-on-sweep",
+     ["--log-file", "{dir}/out.csv", "experiment", *SMALL, "--out", "{dir}/out.csv"],
+     ["--log-file", "--out"], _none),
+    ("log-on-log", ["--log-file", "{dir}/csv/leader.csv", "replay", *CSVS, *LEADER_CSV],
+     ["--log-file", "LOG"], _csv_set()),
+    ("json-on-scenario", ["run", "{dir}/s.json", "--json", "{dir}/s.json"],
+     ["--json", "the same file as SCENARIO"], SCEN),
+    ("trajectory-on-scenario", ["run", "{dir}/s.json", "--trajectory", "{dir}/./s.json"],
+     ["--trajectory", "SCENARIO"], SCEN),
+    ("out-on-base", ["experiment", *SMALL, "--base", "{dir}/s.json", "--out", "{dir}/s.json"],
+     ["--out", "--base"], SCEN),
+    ("json-on-log", ["replay", *CSVS, *LEADER_CSV, "--json", "{dir}/csv/f1.csv"],
+     ["--json", "LOG"], _csv_set()),
+]  # fmt: skip
+for cid, argv, words, setup in COLLISIONS:
+    case(f"collision-{cid}", argv, words, setup)
 
 
 # --------------------------------------------------------------------------- the runner

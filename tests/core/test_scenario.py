@@ -168,9 +168,14 @@ def test_unknown_field() -> None:
 
 
 def test_nan_rejected() -> None:
-    text = S.dumps(S.default_scenario()).replace('"x": 175.7', '"x": NaN', 1)
-    with pytest.raises(S.ScenarioError, match="NaN"):
-        S.loads(text)
+    # NaN and Infinity are not JSON: refused, naming the field that holds one
+    s = S.default_scenario()
+    k = next(i for i, p in enumerate(s.followers) if p.x == 175.7)
+    for constant in ("NaN", "Infinity", "-Infinity"):
+        text = S.dumps(s).replace('"x": 175.7', f'"x": {constant}', 1)
+        with pytest.raises(S.ScenarioError, match="finite") as info:
+            S.loads(text)
+        assert info.value.path == f"followers[{k}].x"
 
 
 def test_nan_in_code_rejected() -> None:
