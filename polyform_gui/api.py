@@ -116,6 +116,8 @@ _DRAWN_SEED_LIMIT = 2**31 - 1
 def _pose(p: PoseLike, field: str = "") -> Pose:
     if isinstance(p, Pose):
         return p
+    if isinstance(p, str | bytes):
+        raise ScenarioError(field, p, "a pose is (x, y) or (x, y, theta) of numbers")
     try:
         values = [float(v) for v in p]
     except (TypeError, ValueError, OverflowError):

@@ -40,6 +40,7 @@ import errno
 import logging
 import os
 import signal
+import stat
 import sys
 import threading
 from collections.abc import Sequence
@@ -500,7 +501,7 @@ def _cmd_figure(args: argparse.Namespace) -> int:
             "leaves it out): pip install matplotlib, or install polyform-sim from its wheel"
         )
     outputs.check(args.out, label="--out")
-    from .figure import check_title, figure_from_csv
+    from .figure import MAX_TITLE, check_title, figure_from_csv
 
     if args.title is not None:
         check_title(args.title, "--title")
@@ -510,7 +511,8 @@ def _cmd_figure(args: argparse.Namespace) -> int:
         raise CliError(f"{path}: the CSV has no rows")
 
     log.info("drawing %s from %s", args.out, path)
-    figure_from_csv(results.read_text(path), args.out, title=args.title or path.stem)
+    title = args.title or path.stem[:MAX_TITLE]  # a long file name is cut, not refused
+    figure_from_csv(results.read_text(path), args.out, title=title)
     return 0
 
 
@@ -1027,10 +1029,14 @@ _OUTPUT_PATHS = (("json", "--json"), ("followers", "--followers"), ("trajectory"
 
 
 def _same_path(a: str, b: str) -> bool:
+    """Whether ``a`` and ``b`` are one regular file (or will be: one that is not there
+    yet, under one real path). Devices and pipes (/dev/stdout, /dev/null) are written in
+    place, never replaced, so two names of one are no collision."""
     try:
-        return os.path.samefile(a, b)
+        sa, sb = os.stat(a), os.stat(b)
     except OSError:  # one of them is not there (yet)
         return os.path.realpath(a) == os.path.realpath(b)
+    return stat.S_ISREG(sa.st_mode) and os.path.samestat(sa, sb)
 
 
 def _paths(args: argparse.Namespace) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:

@@ -199,10 +199,12 @@ PANEL_HEIGHT_IN = 1.9
 MAX_TITLE = 200
 
 
-def check_title(title: str, label: str = "title") -> str:
-    """``title`` when it can head the figure: a string of one line, at most `MAX_TITLE`
-    characters, whose ``$...$`` parts matplotlib's mathtext reads; else a ValueError
-    naming ``label`` and the title."""
+def check_title(title: str | None, label: str = "title") -> str:
+    """``title`` when it can head the figure ("" for None): a string of one line, at
+    most `MAX_TITLE` characters, whose ``$...$`` parts matplotlib's mathtext reads; else
+    a ValueError naming ``label`` and the title."""
+    if title is None:
+        return ""
     if not isinstance(title, str):
         raise ValueError(f"{label}: must be a string (got {type(title).__name__})")
     if len(title) > MAX_TITLE:
@@ -215,7 +217,7 @@ def check_title(title: str, label: str = "title") -> str:
 
         try:
             MathTextParser("path").parse(title)
-        except ValueError:
+        except (ValueError, RecursionError):
             raise ValueError(
                 f"{label}: a $...$ part matplotlib's mathtext cannot read (write \\$ for a "
                 f"dollar sign) (got {title!r})"
@@ -231,7 +233,7 @@ def build_figure(source: Source, title: str = "") -> Figure:
     import matplotlib
     from matplotlib.figure import Figure
 
-    check_title(title)
+    title = check_title(title)
 
     cols, rows = parse_rows(source)
     xs = swept_variables(cols, rows)

@@ -168,7 +168,7 @@ def make_experiment(
         if name not in grid_d:
             default = 5 if name == "robots" else 200.0
             items.insert(LAYOUT_FIELDS.index(name), (name, (default,)))
-    exp = Experiment(grid=tuple(items), trials=trials, seed=seed, base=base)
+    exp = Experiment(grid=tuple(items), trials=int(trials), seed=int(seed), base=base)
     _check(exp)
     return exp
 
@@ -926,7 +926,7 @@ def make_executor(spec: str | None, workers: int | None) -> tuple[Executor, Call
 
             return client.get_executor(), close
         host, sep, port = spec.removeprefix("dask://").rpartition(":")
-        if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        if not (sep and host and port.isascii() and port.isdigit()) or not 0 < int(port) < 65536:
             raise ExperimentError(
                 f"executor: {spec!r} is not dask://HOST:PORT (a host, then a port 1..65535)"
             )

@@ -794,7 +794,7 @@ def loads(text: str, fmt: str = "json") -> Scenario:
             ) from None
         except RecursionError:
             raise ScenarioError("", None, f"nested deeper than {MAX_DEPTH} levels") from None
-    if fmt != "json":
+    if fmt in ("toml", "yaml"):
         _check_data_depth(data)
         return from_dict(data)
     scenario = from_dict(data)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import pickle
 
+import numpy as np
 import pytest
 
 from polyform_gui import api
@@ -159,3 +161,17 @@ def test_sweep_rows_names_the_argument_it_refuses(kwargs, field) -> None:
     with pytest.raises(api.ExperimentError) as err:
         api.sweep_rows({"followers": [2], "method": ["greedy"]}, **args)
     assert str(err.value).startswith(f"{field}: ")
+
+
+def test_figure_titles_at_the_edges(tmp_path) -> None:
+    csv = tmp_path / "r.csv"
+    api.sweep_rows(
+        {"robots": [2], "method": ["greedy"]}, trials=np.int64(2), out=csv, executor="inline"
+    )  # a numpy count is a count, in the provenance too
+    assert json.loads((tmp_path / "r.csv.provenance.json").read_text())["trials"] == 2
+    assert api.plot_experiment(csv, title=None) is not None  # None: no title
+    deep = "$" + "{" * 40 + "x" + "}" * 40 + "$"
+    with pytest.raises(ValueError, match="^title: .*mathtext"):
+        api.plot_experiment(csv, title=deep)
+    with pytest.raises(api.ScenarioError, match="^leader: a pose"):
+        api.make_scenario("12", [(100, 100)])  # type: ignore[arg-type]

@@ -75,3 +75,26 @@ def test_help_and_refused_input_answer_before_the_heavy_imports() -> None:
     # an unknown method is checked against the installed plugins too, and still refused
     rc, mods, err = _modules_after(["run", "--set", "method=no-such-method"])
     assert rc == 2 and "method" in err and "no-such-method" in err
+
+
+def test_devices_named_twice_are_no_collision(tmp_path, capfd) -> None:
+    # /dev/null as log and report, and the report on standard output beside a log on
+    # standard error: written in place, never replaced, so not "the same file as"
+    argv = ["--log-file", "/dev/null", "run", *QUICK, "--json", "/dev/null"]
+    assert cli.main(argv) == 0
+    capfd.readouterr()  # the run's summary line
+    assert cli.main(["--log-file", "/dev/stderr", "run", *QUICK, "--json", "/dev/stdout"]) == 0
+    out, err = capfd.readouterr()
+    assert json.loads(out)["scenario"]["seed"] == 0 and "polyform" in err
+
+
+def test_a_symlink_to_the_scenario_is_the_scenario(tmp_path, capsys) -> None:
+    scen = tmp_path / "s.json"
+    assert cli.main(["samples", "--copy", str(tmp_path / "samples")]) == 0
+    scen.write_bytes((tmp_path / "samples" / "crowded.json").read_bytes())
+    (tmp_path / "link.json").symlink_to(scen)
+    before = scen.read_bytes()
+    capsys.readouterr()
+    assert cli.main(["run", str(scen), "--json", str(tmp_path / "link.json")]) == 2
+    assert "the same file as SCENARIO" in capsys.readouterr().err
+    assert scen.read_bytes() == before
