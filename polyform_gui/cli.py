@@ -1025,7 +1025,7 @@ def _check_input_paths(args: argparse.Namespace) -> None:
 #: What a command writes, by attribute and flag (str values only: replay's --followers
 #: is a count); beside an experiment's --out its provenance file.
 _OUTPUT_PATHS = (("json", "--json"), ("followers", "--followers"), ("trajectory", "--trajectory"),
-                 ("out", "--out"))  # fmt: skip
+                 ("out", "--out"), ("screenshot", "--screenshot"))  # fmt: skip
 
 
 def _same_path(a: str, b: str) -> bool:
@@ -1064,9 +1064,10 @@ def _paths(args: argparse.Namespace) -> tuple[list[tuple[str, str]], list[tuple[
     return reads, writes
 
 
-def _check_collisions(args: argparse.Namespace) -> None:
-    """No output over an input, and no --log-file over either: the log is opened (to
-    append) before anything is read, and an output replaces its file."""
+def check_collisions(args: argparse.Namespace) -> None:
+    """No output over an input, and no --log-file over either (`polyform` and
+    `polyform-gui`): the log is opened, to append, before anything is read, and an output
+    replaces its file. A refusal is a `CliError` naming both."""
     reads, writes = _paths(args)
     for wflag, w in writes:
         for rflag, r in reads:
@@ -1087,7 +1088,7 @@ def _main(argv: list[str]) -> int:
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     try:
         _check_input_paths(args)
-        _check_collisions(args)
+        check_collisions(args)
         configure_logging(args.verbose, args.log_file)
         code = int(args.func(args))
         why = log_file_error()

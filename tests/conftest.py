@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import os
+from collections.abc import Iterator
 
+import pytest
 from hypothesis import settings
 
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
@@ -14,6 +17,31 @@ os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 settings.register_profile("fixed", derandomize=True, database=None)
 settings.register_profile("explore", max_examples=500)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
+
+
+# --------------------------------------------------------------------------- Qt
+
+
+@pytest.fixture
+def gui_thread_gc(qapp: object) -> Iterator[None]:
+    """Collect cycles on the GUI thread only, as the application does (`ui.workers`).
+
+    Every test that makes a window needs it (tests/ui/ has it for each test): Python's
+    collector otherwise runs in whichever thread allocates, and a worker's simulation
+    destroying an earlier test's Qt wrappers off the GUI thread deadlocks against it
+    (the GUI thread waits for Qt's lock, the worker for the interpreter's).
+    """
+    from polyform_gui.ui.workers import GuiGarbageCollector
+
+    collector = GuiGarbageCollector()
+    yield
+    collector.stop()
+    collector.deleteLater()
+    gc.collect()  # this test's windows and plots are freed here, on the GUI thread
+    # What survives is still referenced (modules, caches, module-scoped runs): moved out of
+    # the collector's sight, so that the next test's collections walk only the objects
+    # made since (a full collection over a worker's whole heap took a third of a second).
+    gc.freeze()
 
 
 # --------------------------------------------------------------------------- schemas

@@ -156,9 +156,10 @@ def _configure_pyqtgraph() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the application; returns the exit code."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    from polyform_gui.cli import CliError, configure_logging
+    from polyform_gui.cli import CliError, check_collisions, configure_logging
 
     try:
+        check_collisions(args)
         configure_logging(args.verbose, args.log_file)
     except CliError as exc:
         print(f"polyform-gui: error: {exc}", file=sys.stderr)

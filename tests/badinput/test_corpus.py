@@ -1296,6 +1296,15 @@ COLLISIONS = [
     ("json-on-log", ["replay", *CSVS, *LEADER_CSV, "--json", "{dir}/csv/f1.csv"],
      ["--json", "LOG"], _csv_set()),
 ]  # fmt: skip
+COLLISIONS += [
+    ("app-log-on-scenario", ["@app", "--log-file", "{dir}/s.json", "{dir}/s.json"],
+     ["--log-file", "SCENARIO"], SCEN),
+    ("app-screenshot-on-scenario",
+     ["@app", "{dir}/s.json", "--screenshot", "{dir}/s.json"], ["--screenshot", "SCENARIO"], SCEN),
+    ("app-log-on-screenshot",
+     ["@app", "--log-file", "{dir}/shot.png", "--screenshot", "{dir}/shot.png"],
+     ["--log-file", "--screenshot"], _none),
+]  # fmt: skip
 for cid, argv, words, setup in COLLISIONS:
     case(f"collision-{cid}", argv, words, setup)
 

@@ -111,7 +111,7 @@ def test_imageio_ffmpeg_comes_before_path(tmp_path: Path, monkeypatch: pytest.Mo
 
 
 def test_the_windows_export_offers_gif_first_without_ffmpeg(
-    no_ffmpeg: Path, tmp_path: Path, qtbot
+    no_ffmpeg: Path, tmp_path: Path, qtbot, gui_thread_gc: None
 ) -> None:
     from polyform_gui.ui.main_window import MainWindow
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import gc
 import os
 from collections.abc import Iterator
 from pathlib import Path
@@ -17,19 +16,8 @@ from polyform_gui.ui.app import set_application_names  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
-def gui_thread_gc(qapp: object) -> Iterator[None]:
-    """Collect cycles on the GUI thread only, as the application does (see workers.py)."""
-    from polyform_gui.ui.workers import GuiGarbageCollector
-
-    collector = GuiGarbageCollector()
-    yield
-    collector.stop()
-    collector.deleteLater()
-    gc.collect()  # this test's windows and plots are freed here, on the GUI thread
-    # What survives is still referenced (modules, caches, module-scoped runs): moved out of
-    # the collector's sight, so that the next test's collections walk only the objects
-    # made since (a full collection over a worker's whole heap took a third of a second).
-    gc.freeze()
+def _every_test_collects_on_the_gui_thread(gui_thread_gc: None) -> None:
+    """`gui_thread_gc` (tests/conftest.py) for every UI test."""
 
 
 @pytest.fixture(autouse=True)
