@@ -155,6 +155,10 @@ def build_scenario(args: argparse.Namespace) -> sc.Scenario:
 
     if args.scenario and args.random is not None:
         raise CliError("give a scenario file or --random N, not both")
+    if getattr(args, "spread", None) is not None and args.random is None:
+        raise CliError(
+            f"--spread: only with --random N, the side of its square (got {args.spread:g})"
+        )
     overrides = _overrides(args.set)
     if args.random is not None:
         before = {k: v for k, v in overrides.items() if k.split(".")[0] not in _LAYOUT_KEYS}
@@ -162,7 +166,8 @@ def build_scenario(args: argparse.Namespace) -> sc.Scenario:
         # The default robots stand in until the layout replaces them (not checked).
         base = sc.apply_overrides(sc.default_scenario(), before, robots=False) if before else None
         seed = 0 if args.seed is None else args.seed
-        s = sc.random_scenario(args.random, args.spread, np.random.default_rng(seed), base=base)
+        spread = 200.0 if args.spread is None else args.spread
+        s = sc.random_scenario(args.random, spread, np.random.default_rng(seed), base=base)
         if args.profile:
             s = sc.apply_profile(s, args.profile)
             if before:  # --set wins over the profile, as without --random
@@ -183,7 +188,9 @@ def build_scenario(args: argparse.Namespace) -> sc.Scenario:
     if args.obstacles is not None:
         # drawn from the layout seed (--seed), after every other setting
         seed = args.seed if args.seed is not None else (0 if args.random is not None else s.seed)
-        spread = args.spread if args.random is not None else None
+        spread = (
+            (200.0 if args.spread is None else args.spread) if args.random is not None else None
+        )
         s = sc.with_random_obstacles(s, args.obstacles, sc.obstacle_rng(seed), spread)
     return sc.validate(s)
 
@@ -280,10 +287,12 @@ def _ints(text: str, flag: str = "--followers") -> list[int]:
 def _floats(flag: str, text: str) -> list[float]:
     import math
 
-    out = []
+    out: list[float] = []
+    if not text.replace(",", "").strip():  # no item at all: refused where the option is read
+        return out
     for v in text.split(","):
         if not v.strip():
-            continue
+            raise CliError(f"{flag}: an empty item in {_short(text)}")
         try:
             value = float(v)
         except ValueError:
@@ -306,8 +315,11 @@ def _counts(flag: str, text: str) -> list[int]:
     return out
 
 
-def _words(text: str) -> list[str]:
-    return [v.strip() for v in text.split(",") if v.strip()]
+def _words(text: str, flag: str) -> list[str]:
+    words = [v.strip() for v in text.split(",")]
+    if any(words) and not all(words):  # no word at all: refused where the option is read
+        raise CliError(f"{flag}: an empty item in {_short(text)}")
+    return [w for w in words if w]
 
 
 def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
@@ -325,11 +337,11 @@ def experiment_grid(args: argparse.Namespace) -> dict[str, list]:
     if args.lidar_step is not None:
         grid["lidar.step_deg"] = _floats("--lidar-step", args.lidar_step)
     if args.method is not None:
-        grid["method"] = _words(args.method)
+        grid["method"] = _words(args.method, "--method")
     if args.solver is not None:
-        grid["solver"] = _words(args.solver)
+        grid["solver"] = _words(args.solver, "--solver")
     if args.estimator is not None:
-        grid["estimator"] = _words(args.estimator)
+        grid["estimator"] = _words(args.estimator, "--estimator")
     if args.noise is not None:
         grid["lidar.noise_frac"] = _floats("--noise", args.noise)
     if args.obstacles is not None:
@@ -549,7 +561,7 @@ def _cmd_summary(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise CliError(f"{path}: {exc}") from None
     config = sm.config_columns(cols)
-    by = config if args.by is None else _words(args.by)
+    by = config if args.by is None else _words(args.by, "--by")
     if not by:
         raise CliError(f"--by: names no column (got {_short(args.by)}; {', '.join(config)})")
     for b in by:
@@ -631,7 +643,9 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--random", type=_followers, metavar="N", help="a random layout of N followers"
     )
-    run.add_argument("--spread", type=_finite, default=200.0, help="side of the random square")
+    run.add_argument(
+        "--spread", type=_finite, help="side of the random square, with --random (default 200)"
+    )
     run.add_argument(
         "--obstacles",
         type=_obstacle_count,
