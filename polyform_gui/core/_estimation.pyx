@@ -19,8 +19,9 @@ order:
 - ``np.einsum`` without ``optimize`` (the priors' three-term products, `update_distances`)
   is numpy's own loop, emulated: two lanes (its SSE2 vectors, no fused multiply-add),
   eight terms at a time, the lanes added at the end (`_einsum_dot`).
-- `predict_joint`'s products are each a chain of fused multiply-adds through the C
-  library's ``fma``, exact on every CPU (`_gemm3`).
+- `predict_joint`'s products are each a chain of fused multiply-adds, exact on every
+  CPU: the FMA instruction where the CPU has it, else the C library's ``fma``
+  (`pf_predict_joint`).
 - The linear algebra (the 3 x 3 solves and inverses, the Cholesky factor, solve and
   inverse of the normal matrices and of the prior, the prior's information times the
   step) is `_linalg`'s: plain loops in a fixed order, no BLAS or LAPACK, whose kernels
@@ -32,7 +33,8 @@ import numpy as np
 
 cimport cython
 cimport numpy as cnp
-from libc.math cimport M_PI, ceil, copysign, fabs, floor, fma, fmod, isfinite, sqrt
+from libc.math cimport M_PI, ceil, copysign, fabs, floor, fmod, isfinite, sqrt
+from libc.stdint cimport int64_t
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
 
@@ -136,12 +138,59 @@ cdef inline double _einsum_dot(const double* x, Py_ssize_t sx, const double* y,
     return 0.0 + (l0 + l1)
 
 
-cdef inline bint _all_finite_p(const double* a, Py_ssize_t n) noexcept nogil:
-    cdef Py_ssize_t i
-    for i in range(n):
-        if not isfinite(a[i]):
-            return False
-    return True
+cdef extern from *:
+    """
+    /* Whole-matrix passes in vector registers where the CPU has AVX2 (GCC on x86-64
+       Linux picks the code at load time), each element by itself, so the bits are the
+       same either way. pf_all_finite: x - x is +0.0 (all bits zero) for every finite x
+       and a NaN for an infinity or a NaN, so the OR of those bits is zero exactly when
+       every entry is finite. pf_add_into: dst[i] = dst[i] + src[i]. pf_sym_gather:
+       P[i, j] = 0.5 (J[idx[i], idx[j]] + J[idx[j], idx[i]]), in tiles, so that the
+       transposed reads stay in the cache. */
+    #include <stdint.h>
+    #include <string.h>
+    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
+        && !defined(PF_NO_CLONES)
+    #define PF_VEC_CLONES __attribute__((target_clones("avx2", "default")))
+    #else
+    #define PF_VEC_CLONES
+    #endif
+    PF_VEC_CLONES static int pf_all_finite(const double* __restrict a, Py_ssize_t n) {
+        uint64_t bad = 0;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            double z = a[i] - a[i];
+            uint64_t b;
+            memcpy(&b, &z, sizeof b);
+            bad |= b;
+        }
+        return bad == 0;
+    }
+    PF_VEC_CLONES static void pf_add_into(double* __restrict dst, const double* __restrict src,
+                                          Py_ssize_t n) {
+        for (Py_ssize_t i = 0; i < n; i++)
+            dst[i] = dst[i] + src[i];
+    }
+    static void pf_sym_gather(const double* __restrict J, Py_ssize_t nj,
+                              const int64_t* __restrict idx, Py_ssize_t size,
+                              double* __restrict P) {
+        const Py_ssize_t T = 32;
+        for (Py_ssize_t i0 = 0; i0 < size; i0 += T) {
+            Py_ssize_t i1 = i0 + T < size ? i0 + T : size;
+            for (Py_ssize_t j0 = 0; j0 < size; j0 += T) {
+                Py_ssize_t j1 = j0 + T < size ? j0 + T : size;
+                for (Py_ssize_t i = i0; i < i1; i++) {
+                    const double* row = J + idx[i] * nj;
+                    for (Py_ssize_t j = j0; j < j1; j++)
+                        P[i * size + j] = 0.5 * (row[idx[j]] + J[idx[j] * nj + idx[i]]);
+                }
+            }
+        }
+    }
+    """
+    bint _all_finite_p "pf_all_finite"(const double* a, Py_ssize_t n) noexcept nogil
+    void _add_into "pf_add_into"(double* dst, const double* src, Py_ssize_t n) noexcept nogil
+    void _sym_gather "pf_sym_gather"(const double* J, Py_ssize_t nj, const int64_t* idx,
+                                     Py_ssize_t size, double* P) noexcept nogil
 
 
 def _linalg_error(msg):
@@ -1239,13 +1288,67 @@ def correct(mean, cov, a, b, q, sigma, double radius, tracked, int iterations,
     return x, c, used
 
 
-cdef inline double _gemm3(const double* a, Py_ssize_t sa, const double* b,
-                          Py_ssize_t sb) noexcept nogil:
-    """One entry of OpenBLAS's ``dgemm`` with three terms, as its Haswell kernel
-    computes it: a fused multiply-add chain from the first term, stored into the zeroed
-    output (``+ 0.0``: -0.0 becomes +0.0). ``fma`` is the C library's, exact on every
-    CPU."""
-    return fma(a[2 * sa], b[2 * sb], fma(a[sa], b[sb], a[0] * b[0])) + 0.0
+cdef extern from *:
+    """
+    /* predict_joint's products, row of blocks by row of blocks: first t = trans[i] times
+       the block row i of joint (3 x 3n), then each cross block t[:, 3j:3j+3] trans[j]^T.
+       Each entry is one chain of fused multiply-adds from the first term's product,
+       plus 0.0, as OpenBLAS's Haswell dgemm kernel computed it (numpy's einsum before
+       it): -0.0 becomes +0.0. A fused multiply-add is exact (one rounding), so the FMA
+       instruction (GCC compiles the function for it too, and picks that code where the
+       CPU has FMA) and the C library's fma (the other compilers, and the CPUs without
+       it) give the same bits, and vector registers change nothing. */
+    #include <math.h>
+    #if defined(__GNUC__) || defined(__clang__)
+    #define PF_FMA __builtin_fma
+    #else
+    #define PF_FMA fma
+    #endif
+    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
+        && !defined(PF_NO_CLONES)
+    #define PF_FMA_CLONES __attribute__((target_clones("fma", "default")))
+    #else
+    #define PF_FMA_CLONES
+    #endif
+    PF_FMA_CLONES static void pf_predict_joint(const double* __restrict joint,
+                                               const double* __restrict cov,
+                                               const double* __restrict trans, Py_ssize_t n,
+                                               double* __restrict out, double* __restrict t) {
+        Py_ssize_t size = 3 * n;
+        for (Py_ssize_t i = 0; i < n; i++) {
+            const double* ti = trans + 9 * i;
+            const double* j0 = joint + 3 * i * size;
+            const double* j1 = j0 + size;
+            const double* j2 = j1 + size;
+            for (int a = 0; a < 3; a++) {
+                double t0 = ti[3 * a], t1 = ti[3 * a + 1], t2 = ti[3 * a + 2];
+                double* ta = t + a * size;
+                for (Py_ssize_t c = 0; c < size; c++)
+                    ta[c] = PF_FMA(t2, j2[c], PF_FMA(t1, j1[c], t0 * j0[c])) + 0.0;
+            }
+            double* orow = out + 3 * i * size;
+            for (Py_ssize_t j = 0; j < n; j++) {
+                if (j == i) {
+                    for (int a = 0; a < 3; a++)
+                        for (int d = 0; d < 3; d++)
+                            orow[a * size + 3 * j + d] = cov[9 * i + 3 * a + d];
+                    continue;
+                }
+                const double* tj = trans + 9 * j;
+                for (int a = 0; a < 3; a++) {
+                    const double* ta = t + a * size + 3 * j;
+                    for (int d = 0; d < 3; d++)
+                        orow[a * size + 3 * j + d] =
+                            PF_FMA(tj[3 * d + 2], ta[2],
+                                   PF_FMA(tj[3 * d + 1], ta[1], tj[3 * d] * ta[0])) + 0.0;
+                }
+            }
+        }
+    }
+    """
+    void _predict_joint "pf_predict_joint"(const double* joint, const double* cov,
+                                           const double* trans, Py_ssize_t n, double* out,
+                                           double* t) noexcept nogil
 
 
 cdef object predict_joint_c(const double[:, ::1] joint, const double[:, :, ::1] cov,
@@ -1253,28 +1356,22 @@ cdef object predict_joint_c(const double[:, ::1] joint, const double[:, :, ::1] 
     """`predict_joint`: cross block (i, j) = trans[i] joint[i, j] trans[j]^T, as numpy's
     ``einsum(..., optimize=...)`` computed it: two batched matrix products (numpy's
     ``matmul``, one BLAS ``dgemm`` per batch), first t = trans[i] joint[i, j], then
-    t trans[j]^T, each entry a three-term `_gemm3`; the diagonal blocks are ``cov``'s."""
-    cdef Py_ssize_t n = cov.shape[0], size = 3 * n, i, j, a, c, d
+    t trans[j]^T, each entry a three-term fused chain (`pf_predict_joint`); the diagonal
+    blocks are ``cov``'s."""
+    cdef Py_ssize_t n = cov.shape[0], size = 3 * n
+    if (joint.shape[0] != size or joint.shape[1] != size or cov.shape[1] != 3
+            or cov.shape[2] != 3 or trans.shape[0] != n or trans.shape[1] != 3
+            or trans.shape[2] != 3):
+        raise ValueError(f"cov and trans must be ({n}, 3, 3) and joint ({size}, {size})")
     out_a = np.empty((size, size))
+    if n == 0:
+        return out_a
     cdef double[:, ::1] out = out_a
-    cdef double t[9]
-    cdef const double* ti
-    cdef const double* tj
-    for i in range(n):
-        ti = &trans[i, 0, 0]
-        for j in range(n):
-            if i == j:
-                for a in range(3):
-                    for c in range(3):
-                        out[3 * i + a, 3 * j + c] = cov[i, a, c]
-                continue
-            tj = &trans[j, 0, 0]
-            for a in range(3):
-                for c in range(3):
-                    t[3 * a + c] = _gemm3(ti + 3 * a, 1, &joint[3 * i, 3 * j + c], size)
-            for a in range(3):
-                for d in range(3):
-                    out[3 * i + a, 3 * j + d] = _gemm3(tj + 3 * d, 1, t + 3 * a, 1)
+    cdef double* t = <double*>malloc(3 * size * sizeof(double))
+    if t == NULL:
+        raise MemoryError()
+    _predict_joint(&joint[0, 0], &cov[0, 0, 0], &trans[0, 0, 0], n, &out[0, 0], t)
+    free(t)
     return out_a
 
 
@@ -1361,9 +1458,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
     # the prior's information: the inverse of the tracked followers' block, symmetrised
     P_a = np.empty((size, size))
     cdef double* P = _dp(P_a)
-    for i in range(size):
-        for j in range(size):
-            P[i * size + j] = 0.5 * (J[idx[i] * nj + idx[j]] + J[idx[j] * nj + idx[i]])
+    _sym_gather(J, nj, <const int64_t*>idx, size, P)
     status = _spd_inverse_p(P, size, &info)
     if status == 1 or status < 0:
         raise _spd_error(status, info)
@@ -1407,8 +1502,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
         # prior_info @ dx (row by row, left to right), + g_hits
         for i in range(size):
             g[i] = dot(P + i * size, 1, dxv, 1, size) + gh[i]
-        for i in range(size * size):
-            Ht[i] = Ht[i] + P[i]
+        _add_into(Ht, P, <Py_ssize_t>size * size)
         if not _all_finite_p(Ht, <Py_ssize_t>size * size):
             raise ValueError(_NOT_FINITE)
         info = chol_factor(Ht, size)

@@ -458,8 +458,9 @@ def predict_joint(joint: FloatArray, cov: FloatArray, trans: FloatArray) -> Floa
     motion since then is the product ``trans[i]`` (3 x 3) of its ticks' Jacobians, so
     the cross block (i, j) is trans[i] joint[i, j] trans[j]^T (the slip of two robots is
     independent), and the diagonal blocks are ``cov``'s, predicted tick by tick with the
-    slip added. Compiled: `_estimation.predict_joint` (each product a chain of the C
-    library's fused multiply-adds, the same on every CPU)."""
+    slip added. Compiled: `_estimation.predict_joint` (each product a chain of fused
+    multiply-adds, the FMA instruction's or the C library's: the same bits on every
+    CPU)."""
     return _estimation.predict_joint(joint, cov, trans)
 
 

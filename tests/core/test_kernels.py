@@ -1050,3 +1050,69 @@ def test_the_route_through_the_visibility_graph_equals_numpy(seed: int) -> None:
         allowed = routing._allowed(start, goal, obs, clear)
         gaps = routing._segment_gaps(pts[:-1], pts[1:], obs)
         assert (gaps >= allowed[None, :]).all()
+
+
+def _fma(a: float, b: float, c: float) -> float:
+    """a * b + c rounded once, as an IEEE fused multiply-add: exact rational arithmetic,
+    then Python's correctly rounded int / int (float(Fraction))."""
+    from fractions import Fraction
+
+    return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+
+@pytest.mark.parametrize("n", [1, 2, 5])
+def test_the_predicted_joint_covariance_is_each_entrys_fused_chain(n: int) -> None:
+    """`_estimation.predict_joint`'s cross block (i, j) is trans[i] joint[i, j]
+    trans[j]^T, each product entry a fused multiply-add chain from the first term's
+    product, + 0.0 (so no -0.0), whatever vector code the CPU runs: equal, bit for bit,
+    to that chain in exact rational arithmetic, correctly rounded; the diagonal blocks
+    are cov's; and close to numpy's products."""
+    g = np.random.default_rng(40 + n)
+    joint = g.normal(size=(3 * n, 3 * n)) * 10.0 ** g.integers(-3, 4, size=(3 * n, 3 * n))
+    cov = g.normal(size=(n, 3, 3))
+    trans = g.normal(size=(n, 3, 3))
+    trans[0, 1] = 0.0  # products of zeros: a -0.0 chain must come out +0.0
+    joint[0, :] = -0.0
+    got = _estimation.predict_joint(joint, cov, trans)
+
+    def chain(x: np.ndarray, y: list[float]) -> float:  # x[0] y[0], then two fused steps
+        return _fma(x[2], y[2], _fma(x[1], y[1], x[0] * y[0])) + 0.0
+
+    exp = np.empty((3 * n, 3 * n))
+    for i in range(n):
+        for j in range(n):
+            if i == j:
+                exp[3 * i : 3 * i + 3, 3 * j : 3 * j + 3] = cov[i]
+                continue
+            blk = joint[3 * i : 3 * i + 3, 3 * j : 3 * j + 3]
+            t = [[chain(trans[i, a], list(blk[:, c])) for c in range(3)] for a in range(3)]
+            for a in range(3):
+                for d in range(3):
+                    exp[3 * i + a, 3 * j + d] = chain(trans[j, d], t[a])
+    np.testing.assert_array_equal(got, exp)
+    assert not np.signbit(got[got == 0.0]).any()
+    blocks = joint.reshape(n, 3, n, 3).transpose(0, 2, 1, 3)
+    near = np.einsum("iab,ijbc,jdc->ijad", trans, blocks, trans)
+    near = near.transpose(0, 2, 1, 3).reshape(3 * n, 3 * n)
+    off = ~np.kron(np.eye(n, dtype=bool), np.ones((3, 3), dtype=bool))
+    np.testing.assert_allclose(got[off], near[off], rtol=1e-12, atol=1e-12 * np.abs(near).max())
+    with pytest.raises(ValueError, match="joint"):
+        _estimation.predict_joint(joint[:-1, :-1], cov, trans)
+
+
+@pytest.mark.parametrize("size", [0, 1, 3, 4, 5, 17, 1000])
+def test_the_finiteness_pass_finds_every_infinity_and_nan(size: int) -> None:
+    """`_estimation._all_finite` (the matrix passes' check, run in vector registers) is
+    numpy's ``isfinite(a).all()`` for a non-finite value at every position, and keeps
+    -0.0, subnormals and the largest doubles finite."""
+    a = np.linspace(-1.0, 1.0, size)
+    if size:
+        a[0] = -0.0
+        a[-1] = np.finfo(float).max
+        a[size // 2] = 5e-324
+    assert _estimation._all_finite(a)
+    for k in range(size):
+        for bad in (np.nan, np.inf, -np.inf):
+            b = a.copy()
+            b[k] = bad
+            assert not _estimation._all_finite(b), (k, bad)
