@@ -30,6 +30,7 @@ import numpy as np
 cimport numpy as cnp
 from libc.math cimport fabs, isfinite, sqrt
 from libc.stdlib cimport free, malloc
+from libc.string cimport memcpy
 
 cnp.import_array()
 
@@ -106,7 +107,51 @@ cdef extern from *:
             dst[j] = t;
         }
     }
+    /* Four rows of the inverse at once (chol_inverse): entries (i0 + r, j0 + c), r < 4,
+       c < 8, of sum over k >= i0 + r of W[k, i0 + r] W[k, j0 + c], added in the order of
+       k from 0.0 (the first term added to 0.0, as the row by row loop does), W = V^T in
+       the lower triangle of u (row k of W is row k of u), into out[8 r + c]. Columns
+       beyond a row's diagonal are computed and not used. */
+    PF_CLONES static void pf_tile4x8(const double* __restrict u, Py_ssize_t n, Py_ssize_t i0,
+                                     Py_ssize_t j0, double* __restrict out) {
+        double a0[8], a1[8], a2[8], a3[8];
+        const double* w = u + i0 * n;
+        for (int c = 0; c < 8; c++)
+            a0[c] = 0.0 + w[i0] * w[j0 + c];
+        w += n;
+        for (int c = 0; c < 8; c++) {
+            a0[c] = a0[c] + w[i0] * w[j0 + c];
+            a1[c] = 0.0 + w[i0 + 1] * w[j0 + c];
+        }
+        w += n;
+        for (int c = 0; c < 8; c++) {
+            a0[c] = a0[c] + w[i0] * w[j0 + c];
+            a1[c] = a1[c] + w[i0 + 1] * w[j0 + c];
+            a2[c] = 0.0 + w[i0 + 2] * w[j0 + c];
+        }
+        w += n;
+        for (int c = 0; c < 8; c++)
+            a3[c] = 0.0;
+        for (Py_ssize_t k = i0 + 3; k < n; k++, w += n) {
+            double f0 = w[i0], f1 = w[i0 + 1], f2 = w[i0 + 2], f3 = w[i0 + 3];
+            for (int c = 0; c < 8; c++) {
+                double x = w[j0 + c];
+                a0[c] = a0[c] + f0 * x;
+                a1[c] = a1[c] + f1 * x;
+                a2[c] = a2[c] + f2 * x;
+                a3[c] = a3[c] + f3 * x;
+            }
+        }
+        for (int c = 0; c < 8; c++) {
+            out[c] = a0[c];
+            out[8 + c] = a1[c];
+            out[16 + c] = a2[c];
+            out[24 + c] = a3[c];
+        }
+    }
     """
+    void _tile4x8 "pf_tile4x8"(const double* u, Py_ssize_t n, Py_ssize_t i0, Py_ssize_t j0,
+                               double* out) noexcept nogil
     void _sub4 "pf_sub4"(double* dst, const double* r0, const double* r1, const double* r2,
                          const double* r3, double f0, double f1, double f2, double f3,
                          Py_ssize_t j0, Py_ssize_t n) noexcept nogil
@@ -217,19 +262,39 @@ cdef int _upper_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
 cdef int chol_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
     # inv(A) = V V^T with V = inv(U) upper. With W = V^T (lower, written over the lower
     # triangle), entry (i, j), j <= i, is the sum over k >= i of W[k, i] W[k, j], added
-    # in the order of k from 0.0: row i of the lower triangle is the rows k >= i of W
-    # times W[k, i], added up four rows at a time. Row i of W is not needed after row i
-    # of the inverse, which takes its place; the upper triangle is then mirrored.
+    # in the order of k from 0.0. Four rows i at a time (`pf_tile4x8`, eight columns a
+    # tile, the last tile shifted left to end at column n), into a buffer that then takes
+    # their place: rows i..i+3 of W are not needed after rows i..i+3 of the inverse.
+    # The rows left over (and all of them below eight, or without memory for the buffer)
+    # one at a time: the rows k >= i of W times W[k, i], added up four rows at a time.
+    # The upper triangle is then mirrored.
     cdef int info = _upper_inverse(u, n, row)
-    cdef Py_ssize_t i, j, k
+    cdef Py_ssize_t i = 0, j, k, j0, js, r
     cdef double f
     cdef const double* wk
+    cdef double tile[32]
+    cdef double* buf
     if info != 0:
         return info
     for i in range(n):
         for j in range(i + 1, n):
             u[j * n + i] = u[i * n + j]
-    for i in range(n):
+    i = 0
+    buf = <double*>malloc(4 * n * sizeof(double)) if n >= 8 else NULL
+    if buf != NULL:
+        while i + 4 <= n:
+            j0 = 0
+            while j0 < i + 4:
+                js = j0 if j0 + 8 <= n else n - 8
+                _tile4x8(u, n, i, js, tile)
+                for r in range(4):
+                    memcpy(buf + r * n + js, tile + 8 * r, 8 * sizeof(double))
+                j0 += 8
+            for r in range(4):
+                memcpy(u + (i + r) * n, buf + r * n, (i + r + 1) * sizeof(double))
+            i += 4
+        free(buf)
+    while i < n:
         for j in range(i + 1):
             row[j] = 0.0
         k = i
@@ -246,6 +311,7 @@ cdef int chol_inverse(double* u, Py_ssize_t n, double* row) noexcept nogil:
             k += 1
         for j in range(i + 1):
             u[i * n + j] = row[j]
+        i += 1
     for i in range(n):
         for j in range(i + 1, n):
             u[i * n + j] = u[j * n + i]

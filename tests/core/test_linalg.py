@@ -239,3 +239,47 @@ def test_bad_shapes_are_refused_with_their_names() -> None:
         _linalg.solve(np.eye(3), np.ones(2))
     with pytest.raises(ValueError, match="n <= 8"):
         _linalg.least_squares(np.ones((10, 9)), np.ones(10))
+
+
+def _inverse_in_order(u: np.ndarray) -> np.ndarray:
+    """inv(U^T U) from U, each entry's sum in the order `_linalg` documents, in numpy's
+    elementwise IEEE arithmetic (one rounding per multiply and per add): V = inv(U) from
+    the last row up, row i of V (e_i minus U[i, k] V[k, :] for k > i ascending, each only
+    where row k of V is nonzero) times 1 / U[i, i]; then entry (i, j), j <= i, of V V^T
+    as the sum from 0.0 over k >= i ascending of V[i, k] V[j, k]; mirrored."""
+    n = u.shape[0]
+    v = np.zeros((n, n))
+    for i in range(n - 1, -1, -1):
+        row = np.zeros(n)
+        row[i] = 1.0
+        for k in range(i + 1, n):
+            row[k:] = row[k:] - u[i, k] * v[k, k:]
+        v[i, i:] = row[i:] * (1.0 / u[i, i])
+    w = v.T
+    out = np.zeros((n, n))
+    for i in range(n):
+        row = np.zeros(i + 1)
+        for k in range(i, n):
+            row = row + w[k, i] * w[k, : i + 1]
+        out[i, : i + 1] = row
+    low = np.tril(out, -1)
+    return np.tril(out) + low.T
+
+
+@pytest.mark.parametrize("n", [*range(1, 20), 31, 32, 33, 64, 67])
+def test_the_inverse_adds_every_entry_in_its_documented_order(n: int) -> None:
+    """`factor_inverse` (tiles of four rows and eight columns, the rows left over one at a
+    time) gives, bit for bit, each entry's sum in the one documented order, whatever the
+    tiling, the width of the vector registers or the size: signed zeros included."""
+    g = np.random.default_rng(500 + n)
+    b = g.normal(size=(n, n)) * 10.0 ** g.integers(-3, 4, size=(n, n))
+    a = b @ b.T + n * np.eye(n)
+    u, info = _linalg.cholesky(a)
+    assert info == 0
+    if n > 6:
+        u[0, 5] = -0.0  # a signed zero in the factor
+    exp = _inverse_in_order(u)
+    got, info = _linalg.factor_inverse(u)
+    assert info == 0
+    np.testing.assert_array_equal(got, exp)
+    assert (np.signbit(got) == np.signbit(exp)).all()
