@@ -34,10 +34,15 @@ if os.environ.get("PF_DEBUG_INFO") != "1":
 _MSVC = ["/O2", "/fp:precise"]
 
 
-# `core._linalg`'s row updates (``row[j] -= f * other[j]``) run in vector registers at
-# -O3: each element still sees the same operations in the same order (no reduction is
-# reordered without -ffast-math, and contraction stays off), so the bits are the same.
-_UNIX_LINALG = ["-O3"]
+# -O3 for the modules whose loops are most of a run: `core._linalg`'s row updates
+# (``row[j] -= f * other[j]``) run in vector registers, and `core._estimation`'s hits and
+# normal equations (about a third of a 7-follower trial) pair their independent
+# divisions and products. Each element still sees the same operations in the same order
+# (no reduction is reordered without -ffast-math, and contraction stays off), so the
+# bits are the same. The other modules stay at -O2: -O3 would cost about 11 s more CPU
+# to compile them for little.
+_UNIX_O3 = ["-O3"]
+_O3_MODULES = ("._linalg", "._estimation")
 
 
 class _BuildExt(build_ext):
@@ -50,7 +55,7 @@ class _BuildExt(build_ext):
         msvc = self.compiler.compiler_type == "msvc"
         flags = _MSVC if msvc else _UNIX
         for ext in self.extensions:
-            extra = _UNIX_LINALG if ext.name.endswith("._linalg") and not msvc else []
+            extra = _UNIX_O3 if ext.name.endswith(_O3_MODULES) and not msvc else []
             ext.extra_compile_args = [*flags, *extra, *ext.extra_compile_args]
         super().build_extensions()
 
