@@ -987,6 +987,27 @@ cdef int _inv3_blocks(const double* src, Py_ssize_t stride, const i64* which, Py
     return bad
 
 
+cdef inline double _update_distance(const double* pm, const double* pc,
+                                    const double* qm) noexcept nogil:
+    """One row of `update_distances`: prior mean ``pm`` (3), its covariance ``pc``
+    (3 x 3, C order), posterior mean ``qm`` (3)."""
+    cdef double dx[3]
+    cdef double sol[3]
+    cdef double acc0, acc1
+    cdef int c
+    for c in range(3):
+        dx[c] = qm[c] - pm[c]
+    dx[2] = wrap(dx[2])
+    if _gesv3(pc, 3, dx, 1, sol) != 0:
+        return 0.0
+    acc0 = 0.0
+    acc1 = 0.0
+    acc0 += dx[0] * sol[0]
+    acc1 += dx[1] * sol[1]
+    acc0 += dx[2] * sol[2]
+    return acc0 + acc1
+
+
 def update_distances(prior_mean, prior_cov, post_mean, gesv=None):
     """`estimation.update_distances`: each row's squared Mahalanobis distance from its
     prior to its posterior mean, the heading wrapped, through a 3 x 3 solve with partial
@@ -998,24 +1019,8 @@ def update_distances(prior_mean, prior_cov, post_mean, gesv=None):
     cdef Py_ssize_t m = pm.shape[0], i
     out_a = np.zeros(m)
     cdef double[::1] out = out_a
-    cdef double dx[3]
-    cdef double sol[3]
-    cdef double acc0, acc1
-    cdef int c, info
     for i in range(m):
-        for c in range(3):
-            dx[c] = qm[i, c] - pm[i, c]
-        dx[2] = wrap(dx[2])
-        info = _gesv3(&pc[i, 0, 0], 3, dx, 1, sol)
-        if info != 0:
-            out[i] = 0.0
-            continue
-        acc0 = 0.0
-        acc1 = 0.0
-        acc0 += dx[0] * sol[0]
-        acc1 += dx[1] * sol[1]
-        acc0 += dx[2] * sol[2]
-        out[i] = acc0 + acc1
+        out[i] = _update_distance(&pm[i, 0], &pc[i, 0, 0], &qm[i, 0])
     return out_a, 0
 
 
@@ -1627,6 +1632,41 @@ def merged_pairs(xy, double limit):
     return pa_a[:m].copy(), pb_a[:m].copy(), pd_a[:m].copy()
 
 
+cdef void _leader_miss(const double[::1] rg, const double[:, ::1] mn,
+                       const double[:, :, ::1] cv, Py_ssize_t k, double radius, double step,
+                       double noise_frac, double max_range, i64* returned,
+                       i64* through) noexcept nogil:
+    """`leader_misses` for follower k: its beams that returned, and those that saw
+    through it, into ``returned`` and ``through`` (left alone where not looked at)."""
+    cdef Py_ssize_t nb = rg.shape[0], jj
+    cdef i64 lo, hi, back, seen
+    cdef double r2 = radius * radius, rx, ry, d, sig, bearing, half, rho, phi, across, entry
+    rx = mn[k, 0] - mn[0, 0]
+    ry = mn[k, 1] - mn[0, 1]
+    d = hypot(rx, ry)
+    sig = sqrt(_np_max0(cv[k, 0, 0] + cv[k, 1, 1]))
+    if not (d > 2.0 * radius and d < max_range and sig <= 0.25 * radius):
+        return
+    bearing = atan2(ry, rx) - mn[0, 2]
+    half = asin(0.5 * radius / d)
+    lo = <i64>ceil((bearing - half) / step)
+    hi = <i64>floor((bearing + half) / step)
+    back = 0
+    seen = 0
+    for jj in range(lo, hi + 1):
+        rho = rg[_imod(jj, nb)]
+        if not isfinite(rho):
+            continue
+        phi = jj * step - bearing
+        across = d * sin(phi)
+        entry = d * cos(phi) - sqrt(_np_max0(r2 - across * across))
+        back += 1
+        if rho > entry + radius + 3.0 * sig + 3.0 * noise_frac * entry:
+            seen += 1
+    returned[0] = back
+    through[0] = seen
+
+
 def leader_misses(ranges0, mean, cov, which, double radius, double step, double noise_frac,
                   double max_range):
     """`estimation.leader_misses`: per follower of ``which``, the leader's beams through
@@ -1636,36 +1676,56 @@ def leader_misses(ranges0, mean, cov, which, double radius, double step, double 
     cdef const double[:, ::1] mn = _f64(mean)
     cdef const double[:, :, ::1] cv = _f64(cov)
     cdef const i64[::1] wh = _i64(which)
-    cdef Py_ssize_t m = wh.shape[0], nb = rg.shape[0], i, jj, k
-    cdef i64 lo, hi, back, seen
-    cdef double r2 = radius * radius, rx, ry, d, sig, bearing, half, rho, phi, across, entry
+    cdef Py_ssize_t m = wh.shape[0], i
     returned_a = np.zeros(m, np.int64)
     through_a = np.zeros(m, np.int64)
     cdef i64[::1] returned = returned_a, through = through_a
     for i in range(m):
-        k = wh[i]
-        rx = mn[k, 0] - mn[0, 0]
-        ry = mn[k, 1] - mn[0, 1]
-        d = hypot(rx, ry)
-        sig = sqrt(_np_max0(cv[k, 0, 0] + cv[k, 1, 1]))
-        if not (d > 2.0 * radius and d < max_range and sig <= 0.25 * radius):
-            continue
-        bearing = atan2(ry, rx) - mn[0, 2]
-        half = asin(0.5 * radius / d)
-        lo = <i64>ceil((bearing - half) / step)
-        hi = <i64>floor((bearing + half) / step)
+        _leader_miss(rg, mn, cv, wh[i], radius, step, noise_frac, max_range, &returned[i],
+                     &through[i])
+    return returned_a, through_a
+
+
+def track_checks(tracked, mean, cov, prior_mean, prior_cov, ranges0, at_mean, at_cov,
+                 double merged, double gate, i64 miss_beams, double radius, double step,
+                 double noise_frac, double max_range):
+    """Would a sweep's track-integrity checks forget anyone? True when two tracked
+    followers' estimates (``mean``) are closer than ``merged`` (`merged_pairs`), or when
+    a tracked follower's update moved it by more than ``gate`` (`update_distances` from
+    ``prior_mean``, ``prior_cov``) or at least ``miss_beams`` of the leader's beams, and
+    half of those that returned, saw through it (`leader_misses` on ``ranges0`` with
+    ``at_mean``, ``at_cov``): the same arithmetic as those, in one call, so that the
+    sweeps where nobody is forgotten (nearly all) cost no Python.
+    (`simulation._Execution._forget_merged` and `_forget_inconsistent` then do the
+    work when it is True.)"""
+    cdef const unsigned char[::1] tr = _u8(tracked)
+    cdef const double[:, ::1] mn = _f64(mean), pm = _f64(prior_mean), am = _f64(at_mean)
+    cdef const double[:, :, ::1] pc = _f64(prior_cov), ac = _f64(at_cov)
+    cdef const double[::1] rg = _f64(ranges0)
+    cdef Py_ssize_t n = tr.shape[0], i, j, a, b, m = 0
+    cdef i64 back, seen
+    if mn.shape[0] != n or pm.shape[0] != n or am.shape[0] != n or pc.shape[0] != n \
+            or ac.shape[0] != n or _f64(cov).shape[0] != n:
+        raise ValueError("tracked, the means and the covariances must have a row per robot")
+    fol_a = np.empty(n, np.int64)
+    cdef i64[::1] fol = fol_a
+    for i in range(1, n):
+        if tr[i]:
+            fol[m] = i
+            m += 1
+    for i in range(m):
+        a = fol[i]
+        for j in range(i + 1, m):
+            b = fol[j]
+            if hypot(mn[a, 0] - mn[b, 0], mn[a, 1] - mn[b, 1]) < merged:
+                return True
+    for i in range(m):
+        a = fol[i]
+        if _update_distance(&pm[a, 0], &pc[a, 0, 0], &mn[a, 0]) > gate:
+            return True
         back = 0
         seen = 0
-        for jj in range(lo, hi + 1):
-            rho = rg[_imod(jj, nb)]
-            if not isfinite(rho):
-                continue
-            phi = jj * step - bearing
-            across = d * sin(phi)
-            entry = d * cos(phi) - sqrt(_np_max0(r2 - across * across))
-            back += 1
-            if rho > entry + radius + 3.0 * sig + 3.0 * noise_frac * entry:
-                seen += 1
-        returned[i] = back
-        through[i] = seen
-    return returned_a, through_a
+        _leader_miss(rg, am, ac, a, radius, step, noise_frac, max_range, &back, &seen)
+        if seen >= miss_beams and 2 * seen >= back:
+            return True
+    return False

@@ -704,8 +704,9 @@ class _Execution:
                 if self.sense.paper:  # two sweeps' estimates, each with its own error
                     prior_cov = prior_cov + self.cov
                 self.sweep_times.append(t)
-                self._forget_merged(t, period)
-                self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0], seen)
+                if self._track_checks(prior_mean, prior_cov, ranges[0], seen):
+                    self._forget_merged(t, period)
+                    self._forget_inconsistent(t, period, prior_mean, prior_cov, ranges[0], seen)
                 if t >= self.search_at - 1e-9 and not self.tracked[1:].all():
                     self._search(t, ranges)
                 self._bind(ticker)
@@ -1267,6 +1268,26 @@ class _Execution:
         known[0] = True
         self.unseen = _unseen_robots(
             located, self.mean, known, self.s.robot.radius, self.sense.near(ranges)
+        )
+
+    def _track_checks(
+        self,
+        prior_mean: np.ndarray,
+        prior_cov: np.ndarray,
+        ranges0: np.ndarray,
+        seen: tuple[np.ndarray, np.ndarray] | None,
+    ) -> bool:
+        """Would `_forget_merged` or `_forget_inconsistent` forget anyone after this
+        sweep? One compiled call with their arithmetic (`_estimation.track_checks`);
+        they run, in that order, only where it says so."""
+        sense = self.sense
+        at_mean, at_cov = (self.mean, self.cov) if seen is None else seen
+        return bool(
+            _estimation.track_checks(
+                self.tracked, self.mean, self.cov, prior_mean, prior_cov, ranges0, at_mean,
+                at_cov, _MERGED * self.s.robot.radius, estimation.CONSISTENCY_GATE,
+                estimation.MISS_BEAMS, sense.r, sense.step, sense.noise, sense.spec.max_range,
+            )  # fmt: skip
         )
 
     def _forget_inconsistent(
