@@ -121,18 +121,21 @@ class Link:
         tracked: NDArray[np.bool_],
     ) -> tuple[NDArray[np.float64], ...]:
         """The oldest sweep in flight has arrived: the leader corrects its estimates of
-        the instant the sweep was taken (``sense.correct``) and carries the correction
+        the instant the sweep was taken (``sense.correct``; a follower found since then
+        has no estimate of that instant and takes no part) and carries the correction
         forward to ``t`` by what it predicted since: each robot's position and heading
         change since then is added to the corrected pose, and the variances it added
         since (the diagonal's growth, at least 0) to the corrected covariance. Returns
         the sweep's ranges (lost scans inf), the estimates and covariances now, and the
         corrected estimates and covariances of the sweep's instant."""
         _, taken, ranges, m0, c0 = self.pending.pop(0)
-        x, p, _ = sense.correct(ranges, m0, c0, tracked, wide=False)
-        out = mean.copy()
-        new_cov = cov.copy()
+        # the followers tracked now that the leader knew when the sweep was taken: one
+        # found since (no estimate of that instant) takes no part in its correction
         both = tracked & np.isfinite(m0).all(axis=1)
         both[0] = False
+        x, p, _ = sense.correct(ranges, m0, c0, both, wide=False)
+        out = mean.copy()
+        new_cov = cov.copy()
         rows = np.flatnonzero(both)
         out[rows, :2] = x[rows, :2] + (mean[rows, :2] - m0[rows, :2])
         turn = mean[rows, 2] - m0[rows, 2]

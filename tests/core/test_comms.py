@@ -11,7 +11,7 @@ import pytest
 from polyform_gui.core import comms
 from polyform_gui.core import scenario as S
 from polyform_gui.core.errors import ScenarioError
-from polyform_gui.core.simulation import execute
+from polyform_gui.core.simulation import execute, simulate
 
 
 @pytest.mark.parametrize(
@@ -51,9 +51,11 @@ class _Sense:
 
     def __init__(self) -> None:
         self.got: list[np.ndarray] = []
+        self.tracked: list[np.ndarray] = []
 
     def correct(self, ranges, mean, cov, tracked, *, wide):  # noqa: ANN001, ANN201
         self.got.append(ranges.copy())
+        self.tracked.append(np.array(tracked, dtype=bool))
         return mean + self.shift, 0.5 * cov, 0
 
 
@@ -102,6 +104,48 @@ def test_a_delayed_sweep_is_fused_when_it_arrives_and_carried_forward() -> None:
     assert np.allclose(c[1], np.diag([0.5 + 0.5, 0.5 + 0.25, 0.005 + 0.001]))
     assert np.array_equal(m[0], mean[0])  # the leader's own pose is not corrected
     assert link.last_scan[1] == 1.0 and not link.pending
+
+
+def test_a_follower_found_while_a_sweep_is_in_flight_takes_no_part_in_it() -> None:
+    """A sweep taken before follower 2 was found arrives after it was: the leader had no
+    estimate of 2 at the sweep's instant (NaN, a zero covariance), so the correction of
+    that instant leaves 2 out, and 2's estimate and covariance now are kept."""
+    n1 = 3
+    link = comms.Link(S.CommsSpec(0.2, 0.0), n1, 7, 0.05)
+    mean0 = np.array([[0.0, 0.0, 0.0], [10.0, 20.0, 0.5], [np.nan, np.nan, np.nan]])
+    cov0 = np.tile(np.diag([1.0, 1.0, 0.01]), (n1, 1, 1))
+    cov0[2] = 0.0
+    link.post(1.0, np.ones((n1, 4)), mean0, cov0)
+    mean = mean0.copy()
+    mean[2] = (50.0, 60.0, 1.0)  # found at 1.1 s
+    cov = cov0.copy()
+    cov[2] = np.diag([25.0, 25.0, 0.12])
+    sense = _Sense()
+    tracked = np.array([False, True, True])
+    _, m, c, *_ = link.fuse(1.2, sense, mean, cov, tracked)
+    assert sense.tracked[0].tolist() == [False, True, False]
+    assert np.array_equal(m[2], mean[2]) and np.array_equal(c[2], cov[2])
+    assert m[1] == pytest.approx(mean0[1] + _Sense.shift)
+
+
+def test_runs_whose_followers_are_found_while_sweeps_are_in_flight_end() -> None:
+    """The engine on the class of run above: scans lost and late (loss 0.3, 0.2 s), eight
+    followers, some lost and found again while a sweep is on its way. Each run ends (the
+    full filter's prior was given a follower with no estimate of the sweep's instant, not
+    positive definite: a LinAlgError out of the run), and on this layout a follower is
+    found while a sweep taken before it is in flight."""
+    rng = np.random.default_rng(5)
+    found_in_flight = 0
+    for _ in range(11):
+        s = S.random_scenario(8, 150.0, rng)
+        s = dataclasses.replace(s, comms=S.CommsSpec(0.2, 0.3))
+        run = simulate(s, "least-power")  # it ends, success or failure
+        sweeps = np.asarray(run.sweep_times)
+        for e in run.events:
+            if e.kind == "found":
+                # a sweep taken up to 0.2 s before, fused at or after the find
+                found_in_flight += bool(((sweeps >= e.t - 0.2) & (sweeps < e.t)).any())
+    assert found_in_flight > 0
 
 
 def _one_follower(delay: float) -> S.Scenario:
