@@ -189,3 +189,20 @@ def leader_misses(
     noise_frac: float,
     max_range: float,
 ) -> tuple[I, I]: ...
+def track_checks(
+    tracked: ArrayLike,
+    mean: ArrayLike,
+    cov: ArrayLike,
+    prior_mean: ArrayLike,
+    prior_cov: ArrayLike,
+    ranges0: ArrayLike,
+    at_mean: ArrayLike,
+    at_cov: ArrayLike,
+    merged: float,
+    gate: float,
+    miss_beams: int,
+    radius: float,
+    step: float,
+    noise_frac: float,
+    max_range: float,
+) -> bool: ...

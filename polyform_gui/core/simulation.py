@@ -1282,13 +1282,12 @@ class _Execution:
         they run, in that order, only where it says so."""
         sense = self.sense
         at_mean, at_cov = (self.mean, self.cov) if seen is None else seen
-        return bool(
-            _estimation.track_checks(
-                self.tracked, self.mean, self.cov, prior_mean, prior_cov, ranges0, at_mean,
-                at_cov, _MERGED * self.s.robot.radius, estimation.CONSISTENCY_GATE,
-                estimation.MISS_BEAMS, sense.r, sense.step, sense.noise, sense.spec.max_range,
-            )  # fmt: skip
-        )
+        found = _estimation.track_checks(
+            self.tracked, self.mean, self.cov, prior_mean, prior_cov, ranges0, at_mean, at_cov,
+            _MERGED * self.s.robot.radius, estimation.CONSISTENCY_GATE, estimation.MISS_BEAMS,
+            sense.r, sense.step, sense.noise, sense.spec.max_range,
+        )  # fmt: skip
+        return bool(found)
 
     def _forget_inconsistent(
         self,
