@@ -1,7 +1,8 @@
 """The closed loop's speed goals end to end on one core, this engine against an earlier
 one, side by side in one run.
 
-    python benchmarks/speed.py [--seeds 5] [--sizes 50,100] [--repeat 3] [--against REV]
+    python benchmarks/speed.py [--seeds 5] [--sizes 50,100] [--repeat 3] [--rounds 2]
+                               [--against REV]
 
 Goals (issue 29): one 50-follower run in at most 0.5 s, one 100-follower run in at most
 2 s. For each size, ``--seeds`` seeded layouts at the scale benchmark's density
@@ -11,15 +12,20 @@ and ``--against`` (default `baseline.LAST_JIT_ENGINE`, the last engine numba com
 first use; ``none`` skips it). Seconds per run (min, median, max over the layouts), how
 many succeeded, the median's ratio to the goal and to the other engine, and this
 engine's three costliest pipeline steps. Runs are deterministic, so each layout is
-timed by the fastest of ``--repeat`` runs: on a shared machine the slower ones measure
-the neighbours, not the code; times are CPU seconds of the measuring process
-(time.process_time). The 7-follower trial rate is benchmarks/trial.py's.
+timed by the fastest of ``--repeat`` runs in each of ``--rounds`` interpreters per
+engine: on a shared machine the slower ones measure the neighbours, not the code; the
+two engines' interpreters take turns, round after round (the other engine built first),
+so that a machine that slows down meanwhile slows both; times are CPU seconds of the
+measuring process (time.process_time). The 7-follower trial rate is benchmarks/trial.py's.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import statistics
+from pathlib import Path
+from typing import cast
 
 import baseline
 
@@ -68,20 +74,27 @@ def main() -> None:
     ap.add_argument("--sizes", default="50,100")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--against", default=baseline.LAST_JIT_ENGINE)
+    ap.add_argument("--rounds", type=int, default=2)
     args = ap.parse_args()
     sizes = [int(v) for v in args.sizes.split(",")]
 
-    def measure(where: object) -> dict[int, dict]:
-        return {
-            n: baseline.run_in(where, MEASURE.format(n=n, seeds=args.seeds, repeat=args.repeat))  # type: ignore[arg-type,misc]
-            for n in sizes
-        }
+    def measure(where: Path, into: dict[int, dict]) -> None:
+        for n in sizes:
+            code = MEASURE.format(n=n, seeds=args.seeds, repeat=args.repeat)
+            got = cast(dict, baseline.run_in(where, code))
+            if n in into:  # each layout's fastest over the rounds
+                got["secs"] = [min(a, b) for a, b in zip(into[n]["secs"], got["secs"], strict=True)]
+                got["timings"] = into[n]["timings"]
+            into[n] = got
 
-    ours = measure(baseline.ROOT)
+    ours: dict[int, dict] = {}
     theirs: dict[int, dict] = {}
-    if args.against != "none":
-        with baseline.tree(args.against) as where:
-            theirs = measure(where)
+    with contextlib.ExitStack() as stack:
+        where = None if args.against == "none" else stack.enter_context(baseline.tree(args.against))
+        for _ in range(args.rounds):  # the two engines take turns, round after round
+            measure(baseline.ROOT, ours)
+            if where is not None:
+                measure(where, theirs)
     head = f"{'N':>4} {'min s':>6} {'median':>6} {'max s':>6} {'goal':>5} {'med/goal':>8} {'ok':>5}"
     if theirs:
         head += f" {args.against + ' med':>12} {'speed-up':>8} {'ok':>5}"
