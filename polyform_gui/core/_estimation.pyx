@@ -5,7 +5,10 @@ Huber correction, the joint or per-follower update and the covariance (`estimati
 One call, `correct_sweep`, does a whole sweep's correction: every known robot's hits on
 every other (`sweep_hits`), then either one 3 x 3 update per follower and its blocks
 (`correct`, leader-only localisation, or a team beyond `estimation.JOINT_UP_TO`) or the
-full filter over every tracked follower (`predict_joint`, then `correct_joint`). Python
+full filter over every tracked follower (`predict_joint`, then `correct_joint`). A
+second call, `track_checks`, tells whether the sweep's track-integrity checks forget
+anyone (two estimates on one disc, an update that moved too far, a follower the leader's
+beams saw through); where it does, Python does that work. Python
 chooses the mode and keeps the filter's state (`simulation._Sensor`); the
 functions below it are also callable one by one, each with the signature and results
 of the numpy, scipy or numba code it replaced.
