@@ -38,9 +38,11 @@ _MSVC = ["/O2", "/fp:precise"]
 # (``row[j] -= f * other[j]``) run in vector registers, and `core._estimation`'s hits and
 # normal equations (about a third of a 7-follower trial) pair their independent
 # divisions and products. Each element still sees the same operations in the same order
-# (no reduction is reordered without -ffast-math, and contraction stays off), so the
-# bits are the same. The other modules stay at -O2: -O3 would cost about 11 s more CPU
-# to compile them for little.
+# (no reduction is reordered without -ffast-math, and contraction stays off), so every
+# number comes out the same. A NaN's sign is the one exception: the compiler may swap
+# the operands of an addition, and x86 keeps the first of two NaNs; no comparison sees
+# a NaN's sign, and Python writes either as nan. The other modules stay at -O2: -O3
+# would cost about 11 s more CPU to compile them for little.
 _UNIX_O3 = ["-O3"]
 _O3_MODULES = ("._linalg", "._estimation")
 

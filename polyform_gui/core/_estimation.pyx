@@ -37,7 +37,6 @@ import numpy as np
 cimport cython
 cimport numpy as cnp
 from libc.math cimport M_PI, ceil, copysign, fabs, floor, fmod, isfinite, sqrt
-from libc.stdint cimport int64_t
 from libc.stdlib cimport free, malloc
 from libc.string cimport memcpy, memset
 
@@ -144,7 +143,7 @@ cdef inline double _einsum_dot(const double* x, Py_ssize_t sx, const double* y,
 cdef extern from *:
     """
     /* Whole-matrix passes in vector registers where the CPU has AVX2 (GCC on x86-64
-       Linux picks the code at load time), each element by itself, so the bits are the
+       Linux with glibc picks the code at load time), each element by itself, so the bits are the
        same either way. pf_all_finite: x - x is +0.0 (all bits zero) for every finite x
        and a NaN for an infinity or a NaN, so the OR of those bits is zero exactly when
        every entry is finite. pf_add_into: dst[i] = dst[i] + src[i]. pf_sym_gather:
@@ -153,7 +152,7 @@ cdef extern from *:
     #include <stdint.h>
     #include <string.h>
     #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
-        && !defined(PF_NO_CLONES)
+        && defined(__GLIBC__) && !defined(PF_NO_CLONES)
     #define PF_VEC_CLONES __attribute__((target_clones("avx2", "default")))
     #else
     #define PF_VEC_CLONES
@@ -174,7 +173,7 @@ cdef extern from *:
             dst[i] = dst[i] + src[i];
     }
     static void pf_sym_gather(const double* __restrict J, Py_ssize_t nj,
-                              const int64_t* __restrict idx, Py_ssize_t size,
+                              const npy_int64* __restrict idx, Py_ssize_t size,
                               double* __restrict P) {
         const Py_ssize_t T = 32;
         for (Py_ssize_t i0 = 0; i0 < size; i0 += T) {
@@ -192,7 +191,7 @@ cdef extern from *:
     """
     bint _all_finite_p "pf_all_finite"(const double* a, Py_ssize_t n) noexcept nogil
     void _add_into "pf_add_into"(double* dst, const double* src, Py_ssize_t n) noexcept nogil
-    void _sym_gather "pf_sym_gather"(const double* J, Py_ssize_t nj, const int64_t* idx,
+    void _sym_gather "pf_sym_gather"(const double* J, Py_ssize_t nj, const i64* idx,
                                      Py_ssize_t size, double* P) noexcept nogil
 
 
@@ -1313,7 +1312,7 @@ cdef extern from *:
     #define PF_FMA fma
     #endif
     #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
-        && !defined(PF_NO_CLONES)
+        && defined(__GLIBC__) && !defined(PF_NO_CLONES)
     #define PF_FMA_CLONES __attribute__((target_clones("fma", "default")))
     #else
     #define PF_FMA_CLONES
@@ -1466,7 +1465,7 @@ cdef tuple correct_joint_c(const double[:, ::1] mean, const double[:, :, ::1] co
     # the prior's information: the inverse of the tracked followers' block, symmetrised
     P_a = np.empty((size, size))
     cdef double* P = _dp(P_a)
-    _sym_gather(J, nj, <const int64_t*>idx, size, P)
+    _sym_gather(J, nj, idx, size, P)
     status = _spd_inverse_p(P, size, &info)
     if status == 1 or status < 0:
         raise _spd_error(status, info)

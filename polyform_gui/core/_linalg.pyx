@@ -49,12 +49,13 @@ cdef extern from *:
     /* Row updates of four rows at once: dst[j] -= f0 r0[j], then f1 r1[j], f2 r2[j],
        f3 r3[j] (pf_sub4), or += (pf_add4), for j0 <= j < n; each element sees its four
        operations in this order, whatever width of vector register runs them. With GCC
-       on x86-64 Linux they are compiled twice, for AVX2 and for the baseline, and the
+       on x86-64 Linux with glibc (whose loader picks among them: musl's does not) they are
+       compiled twice, for AVX2 and for the baseline, and the
        loader picks one by the CPU: the same bits either way (element by element, no
        fused multiply-add: AVX2 does not bring FMA, and contraction is off).
        PF_NO_CLONES builds the baseline alone (to compare the two). */
     #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
-        && !defined(PF_NO_CLONES)
+        && defined(__GLIBC__) && !defined(PF_NO_CLONES)
     #define PF_CLONES __attribute__((target_clones("avx2", "default")))
     #else
     #define PF_CLONES
