@@ -142,22 +142,16 @@ cdef inline double _einsum_dot(const double* x, Py_ssize_t sx, const double* y,
 
 cdef extern from *:
     """
-    /* Whole-matrix passes in vector registers where the CPU has AVX2 (GCC on x86-64
-       Linux with glibc picks the code at load time), each element by itself, so the bits are the
-       same either way. pf_all_finite: x - x is +0.0 (all bits zero) for every finite x
-       and a NaN for an infinity or a NaN, so the OR of those bits is zero exactly when
-       every entry is finite. pf_add_into: dst[i] = dst[i] + src[i]. pf_sym_gather:
-       P[i, j] = 0.5 (J[idx[i], idx[j]] + J[idx[j], idx[i]]), in tiles, so that the
-       transposed reads stay in the cache. */
+    /* Whole-matrix passes in vector registers where the CPU has AVX2 (pf_clones.h),
+       each element by itself, so the bits are the same either way. pf_all_finite: x - x
+       is +0.0 (all bits zero) for every finite x and a NaN for an infinity or a NaN, so
+       the OR of those bits is zero exactly when every entry is finite. pf_add_into:
+       dst[i] = dst[i] + src[i]. pf_sym_gather: P[i, j] = 0.5 (J[idx[i], idx[j]] +
+       J[idx[j], idx[i]]), in tiles, so that the transposed reads stay in the cache. */
     #include <stdint.h>
     #include <string.h>
-    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
-        && defined(__GLIBC__) && !defined(PF_NO_CLONES)
-    #define PF_VEC_CLONES __attribute__((target_clones("avx2", "default")))
-    #else
-    #define PF_VEC_CLONES
-    #endif
-    PF_VEC_CLONES static int pf_all_finite(const double* __restrict a, Py_ssize_t n) {
+    #include "pf_clones.h"
+    PF_CLONES_AVX2 static int pf_all_finite(const double* __restrict a, Py_ssize_t n) {
         uint64_t bad = 0;
         for (Py_ssize_t i = 0; i < n; i++) {
             double z = a[i] - a[i];
@@ -167,7 +161,7 @@ cdef extern from *:
         }
         return bad == 0;
     }
-    PF_VEC_CLONES static void pf_add_into(double* __restrict dst, const double* __restrict src,
+    PF_CLONES_AVX2 static void pf_add_into(double* __restrict dst, const double* __restrict src,
                                           Py_ssize_t n) {
         for (Py_ssize_t i = 0; i < n; i++)
             dst[i] = dst[i] + src[i];
@@ -1304,20 +1298,9 @@ cdef extern from *:
        it): -0.0 becomes +0.0. A fused multiply-add is exact (one rounding), so the FMA
        instruction (GCC compiles the function for it too, and picks that code where the
        CPU has FMA) and the C library's fma (the other compilers, and the CPUs without
-       it) give the same bits, and vector registers change nothing. */
-    #include <math.h>
-    #if defined(__GNUC__) || defined(__clang__)
-    #define PF_FMA __builtin_fma
-    #else
-    #define PF_FMA fma
-    #endif
-    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
-        && defined(__GLIBC__) && !defined(PF_NO_CLONES)
-    #define PF_FMA_CLONES __attribute__((target_clones("fma", "default")))
-    #else
-    #define PF_FMA_CLONES
-    #endif
-    PF_FMA_CLONES static void pf_predict_joint(const double* __restrict joint,
+       it) give the same bits, and vector registers change nothing (pf_clones.h). */
+    #include "pf_clones.h"
+    PF_CLONES_FMA static void pf_predict_joint(const double* __restrict joint,
                                                const double* __restrict cov,
                                                const double* __restrict trans, Py_ssize_t n,
                                                double* __restrict out, double* __restrict t) {

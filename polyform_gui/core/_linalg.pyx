@@ -48,19 +48,10 @@ cdef extern from *:
     """
     /* Row updates of four rows at once: dst[j] -= f0 r0[j], then f1 r1[j], f2 r2[j],
        f3 r3[j] (pf_sub4), or += (pf_add4), for j0 <= j < n; each element sees its four
-       operations in this order, whatever width of vector register runs them. With GCC
-       on x86-64 Linux with glibc (whose loader picks among them: musl's does not) they are
-       compiled twice, for AVX2 and for the baseline, and the
-       loader picks one by the CPU: the same bits either way (element by element, no
-       fused multiply-add: AVX2 does not bring FMA, and contraction is off).
-       PF_NO_CLONES builds the baseline alone (to compare the two). */
-    #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
-        && defined(__GLIBC__) && !defined(PF_NO_CLONES)
-    #define PF_CLONES __attribute__((target_clones("avx2", "default")))
-    #else
-    #define PF_CLONES
-    #endif
-    PF_CLONES static void pf_sub4(double* __restrict dst, const double* __restrict r0,
+       operations in this order, whatever width of vector register runs them, so the
+       AVX2 code and the baseline (pf_clones.h) give the same bits. */
+    #include "pf_clones.h"
+    PF_CLONES_AVX2 static void pf_sub4(double* __restrict dst, const double* __restrict r0,
                                   const double* __restrict r1, const double* __restrict r2,
                                   const double* __restrict r3, double f0, double f1,
                                   double f2, double f3, Py_ssize_t j0, Py_ssize_t n) {
@@ -73,7 +64,7 @@ cdef extern from *:
             dst[j] = t;
         }
     }
-    PF_CLONES static void pf_sub8(double* __restrict dst, const double* __restrict r,
+    PF_CLONES_AVX2 static void pf_sub8(double* __restrict dst, const double* __restrict r,
                                   Py_ssize_t stride, const double* __restrict f,
                                   Py_ssize_t j0, Py_ssize_t n) {
         /* the same for eight rows r, r + stride, ... r + 7 stride, factors f[0..7] */
@@ -95,7 +86,7 @@ cdef extern from *:
             dst[j] = t;
         }
     }
-    PF_CLONES static void pf_add4(double* __restrict dst, const double* __restrict r0,
+    PF_CLONES_AVX2 static void pf_add4(double* __restrict dst, const double* __restrict r0,
                                   const double* __restrict r1, const double* __restrict r2,
                                   const double* __restrict r3, double f0, double f1,
                                   double f2, double f3, Py_ssize_t j0, Py_ssize_t n) {
@@ -113,7 +104,7 @@ cdef extern from *:
        k from 0.0 (the first term added to 0.0, as the row by row loop does), W = V^T in
        the lower triangle of u (row k of W is row k of u), into out[8 r + c]. Columns
        beyond a row's diagonal are computed and not used. */
-    PF_CLONES static void pf_tile4x8(const double* __restrict u, Py_ssize_t n, Py_ssize_t i0,
+    PF_CLONES_AVX2 static void pf_tile4x8(const double* __restrict u, Py_ssize_t n, Py_ssize_t i0,
                                      Py_ssize_t j0, double* __restrict out) {
         double a0[8], a1[8], a2[8], a3[8];
         const double* w = u + i0 * n;
